@@ -1,0 +1,193 @@
+# navbot - one non-recursive Makefile for the whole tree.
+#
+#   make            build the libraries and the programs into build/
+#   make demo       the main job (see README.md); output in out/
+#   make test       every cmocka suite and scenario test; ends "N passed, N failed"
+#   make bench      benchmarks (figures, never pass/fail)
+#   make portcheck  the AI and firmware through avr-gcc (16-bit int, no FPU)
+#   make deps       install missing Debian packages (run first by the above)
+#
+# Everything builds out of tree into $(BUILD); header dependencies come from
+# -MMD -MP; libraries are found with pkg-config.  Sources are picked up by
+# directory, so adding a .c file needs no edit here:
+#   src/api/*.c        -> libapi.a   code shared around robot_api.h
+#   src/ai/*.c         -> libai.a    the AI (C99, portable)
+#   src/sim/*.c        -> libsim.a   maps, quad tree, simulator, renderers
+#   src/os/*.c, src/os/port/host/*.c -> libos.a  firmware on the host port
+#   src/tools/NAME.c   -> bin/NAME   mapedit, botsim, botmon
+#   tests/unit/test_LIB_*.c -> a cmocka suite linked with libLIB
+#   tests/scenarios/*.sh    -> scenario tests run against bin/
+#   tests/bench/*.c         -> benchmark programs run by `make bench`
+
+.SUFFIXES:
+.DELETE_ON_ERROR:
+.SECONDARY:
+.DEFAULT_GOAL := all
+
+BUILD ?= build
+B := $(BUILD)
+PKG_CONFIG ?= pkg-config
+OPT ?= -O2 -g
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+V ?= 0
+ifeq ($(V),1)
+  Q :=
+  say = @true
+else
+  Q := @
+  say = @printf '  %-6s %s\n'
+endif
+
+WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+        -Wpointer-arith -Wvla -Wformat=2 -Wundef
+HOST_STD := -std=c11 -D_POSIX_C_SOURCE=200809L
+PORT_STD := -std=c99
+CPPFLAGS := -Iinclude -Isrc
+DEPFLAGS = -MMD -MP
+
+# Sanitizer build: `make SAN=1 ...` builds everything into build/san.
+ifeq ($(SAN),1)
+  B := $(BUILD)/san
+  SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+  OPT := -O1 -g
+endif
+
+# pkg-config, evaluated once and only when a recipe first needs it (so that
+# `make deps` has installed the packages by then).
+define lazy_pkg
+$(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
+endef
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
+$(eval $(call lazy_pkg,SIM_LIBS,--libs ccd cairo osmesa))
+$(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
+
+# ---------------------------------------------------------------------------
+# Debian packages, and why each is needed (docs/build.md says more):
+#   libccd-dev      convex collision of the robot body (simulator)
+#   libcairo2-dev   2D drawing, PNG/SVG/PDF output (mapedit, botsim, botmon)
+#   libosmesa6-dev  offscreen OpenGL for the 3D frames (botsim --3d)
+#   libcmocka-dev   unit tests and mocks
+#   pkg-config      finding the above
+#   gcc-avr avr-libc  a 16-bit-int compiler for `make portcheck`
+#   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
+DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
+        gcc-avr avr-libc clang libclang-rt-14-dev
+
+.PHONY: deps
+deps: $(BUILD)/.deps-ok
+
+$(BUILD)/.deps-ok: Makefile
+	@mkdir -p $(@D)
+	@missing=""; \
+	for p in $(DEBS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "deps: installing$$missing"; \
+	    export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get install -y -q $$missing >/dev/null || { apt-get update -q >/dev/null && apt-get install -y -q $$missing >/dev/null; } \
+	      || { echo "deps: apt-get failed for:$$missing" >&2; exit 1; }; \
+	  else \
+	    echo "deps: missing packages; run: sudo apt-get install$$missing" >&2; exit 1; \
+	  fi; \
+	fi
+	@touch $@
+
+# ---------------------------------------------------------------------------
+# Sources and objects
+
+API_SRC := $(wildcard src/api/*.c)
+AI_SRC  := $(wildcard src/ai/*.c)
+SIM_SRC := $(wildcard src/sim/*.c)
+OS_SRC  := $(wildcard src/os/*.c) $(wildcard src/os/port/host/*.c)
+TOOLS   := $(basename $(notdir $(wildcard src/tools/*.c)))
+UNIT_SRC := $(wildcard tests/unit/test_*.c)
+MOCK_SRC := $(wildcard tests/mocks/*.c)
+BENCH_SRC := $(wildcard tests/bench/*.c)
+
+obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+
+LIBAPI := $(B)/lib/libapi.a
+LIBAI  := $(B)/lib/libai.a
+LIBSIM := $(B)/lib/libsim.a
+LIBOS  := $(B)/lib/libos.a
+ALL_LIBS := $(LIBSIM) $(LIBAI) $(LIBOS) $(LIBAPI)
+
+BINS := $(addprefix $(B)/bin/,$(TOOLS))
+UNITS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
+BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
+
+ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MOCK_SRC) \
+             $(BENCH_SRC) $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+
+# The AI, the firmware and the shared API code are C99 for embedded
+# compilers; everything else is C11 host code.
+$(B)/obj/src/ai/%.o: STD := $(PORT_STD)
+$(B)/obj/src/os/%.o: STD := $(PORT_STD)
+$(B)/obj/src/api/%.o: STD := $(PORT_STD)
+STD := $(HOST_STD)
+
+$(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+$(LIBAPI): $(call obj,$(API_SRC))
+$(LIBAI):  $(call obj,$(AI_SRC))
+$(LIBSIM): $(call obj,$(SIM_SRC))
+$(LIBOS):  $(call obj,$(OS_SRC))
+$(ALL_LIBS):
+	@mkdir -p $(@D)
+	@rm -f $@
+	$(say) AR $@
+	$(Q)$(AR) rcs $@ $^ $(if $^,,$(B)/obj/empty.o)
+
+# An archive with no members is still a valid library to link against.
+$(B)/obj/empty.o: | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(Q)echo 'typedef int navbot_empty_unit;' | $(CC) -x c -c - -o $@
+$(ALL_LIBS): | $(B)/obj/empty.o
+
+LDLIBS = $(SIM_LIBS) $(CMOCKA_LIBS) -lm
+
+$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(say) LINK $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+
+# Unit suites: tests/unit/test_LIB_NAME.c links with libLIB (+ libapi);
+# AI suites link the cmocka mock of robot_api.h instead of any body.
+unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
+MOCK_OBJ := $(call obj,$(MOCK_SRC))
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ)
+	@mkdir -p $(@D)
+	$(say) LINK $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
+
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(say) LINK $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+
+-include $(ALL_OBJ:.o=.d)
+
+# ---------------------------------------------------------------------------
+# Top-level targets
+
+.PHONY: all build demo test unit scenarios bench portcheck clean
+all: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) build
+
+build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES)
+
+demo: all
+	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
+
+test: all
+	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
+	  sh tests/run.sh $(UNITS) $(sort $(wildcard tests/scenarios/*.sh))
+
+bench: all
+	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
+
+clean:
+	rm -rf $(BUILD) out
