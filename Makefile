@@ -10,7 +10,8 @@
 # Everything builds out of tree into $(BUILD); header dependencies come from
 # -MMD -MP; libraries are found with pkg-config.  Sources are picked up by
 # directory, so adding a .c file needs no edit here:
-#   src/api/*.c        -> libapi.a   code shared around robot_api.h
+#   src/api/*.c        -> libapi.a   code shared around robot_api.h (portable C99)
+#   src/api/host/*.c   -> libapi.a   shared host-only code (stdio, dispatch)
 #   src/ai/*.c         -> libai.a    the AI (C99, portable)
 #   src/sim/*.c        -> libsim.a   maps, quad tree, simulator, renderers
 #   src/os/*.c, src/os/port/host/*.c -> libos.a  firmware on the host port
@@ -18,6 +19,8 @@
 #   tests/unit/test_LIB_*.c -> a cmocka suite linked with libLIB
 #   tests/scenarios/*.sh    -> scenario tests run against bin/
 #   tests/bench/*.c         -> benchmark programs run by `make bench`
+#   tests/fuzz/fuzz_NAME.c  -> a libFuzzer target; `make test` replays
+#                              tests/corpus/NAME/* through it, `make fuzz` fuzzes
 
 .SUFFIXES:
 .DELETE_ON_ERROR:
@@ -29,6 +32,9 @@ B := $(BUILD)
 PKG_CONFIG ?= pkg-config
 OPT ?= -O2 -g
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+ifeq ($(filter -j%,$(MAKEFLAGS)),)
+  MAKEFLAGS += -j$(JOBS)
+endif
 V ?= 0
 ifeq ($(V),1)
   Q :=
@@ -95,7 +101,8 @@ $(BUILD)/.deps-ok: Makefile
 # ---------------------------------------------------------------------------
 # Sources and objects
 
-API_SRC := $(wildcard src/api/*.c)
+API_SRC := $(wildcard src/api/*.c) $(wildcard src/api/host/*.c)
+PORT_API_SRC := $(wildcard src/api/*.c)
 AI_SRC  := $(wildcard src/ai/*.c)
 SIM_SRC := $(wildcard src/sim/*.c)
 OS_SRC  := $(wildcard src/os/*.c) $(wildcard src/os/port/host/*.c)
@@ -103,8 +110,14 @@ TOOLS   := $(basename $(notdir $(wildcard src/tools/*.c)))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 MOCK_SRC := $(wildcard tests/mocks/*.c)
 BENCH_SRC := $(wildcard tests/bench/*.c)
+FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+
+AVR_CC ?= avr-gcc
+AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
+PORT_SRC = $(AI_SRC) $(PORT_API_SRC) $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c)
+PORT_OBJ = $(patsubst %.c,$(BUILD)/avr/%.o,$(PORT_SRC))
 
 LIBAPI := $(B)/lib/libapi.a
 LIBAI  := $(B)/lib/libai.a
@@ -115,9 +128,10 @@ ALL_LIBS := $(LIBSIM) $(LIBAI) $(LIBOS) $(LIBAPI)
 BINS := $(addprefix $(B)/bin/,$(TOOLS))
 UNITS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
 BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
+REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
 ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MOCK_SRC) \
-             $(BENCH_SRC) $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
 # The AI, the firmware and the shared API code are C99 for embedded
 # compilers; everything else is C11 host code.
@@ -168,26 +182,66 @@ $(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS)
 	$(say) LINK $@
 	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
 
+# Fuzz targets: the same source is linked with a small main that replays
+# files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).
+$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(ALL_LIBS)
+	@mkdir -p $(@D)
+	$(say) LINK $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $^ $(LDLIBS) -o $@
+
+FUZZ_CC ?= clang
+FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) FUZZ $@
+	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
+	  $< $(API_SRC) $(SIM_SRC) $(SIM_LIBS) -lm -o $@
+
 -include $(ALL_OBJ:.o=.d)
 
 # ---------------------------------------------------------------------------
 # Top-level targets
 
-.PHONY: all build demo test unit scenarios bench portcheck clean
-all: deps
-	@$(MAKE) --no-print-directory -j$(JOBS) build
+.PHONY: all build demo test unit scenarios bench portcheck fuzz clean
+all: build
 
-build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES)
+build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
 
-test: all
+test: build $(PORT_OBJ)
+	@sh tests/portcheck.sh $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
-	  sh tests/run.sh $(UNITS) $(sort $(wildcard tests/scenarios/*.sh))
+	  sh tests/run.sh $(UNITS) $(REPLAYS) $(sort $(wildcard tests/scenarios/*.sh))
 
 bench: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
+
+# `make fuzz SECONDS=N` runs every fuzz target for N seconds (default 60)
+# from its committed corpus; new crash inputs land in $(BUILD)/fuzz/.
+SECONDS ?= 60
+fuzz: $(BUILD)/.deps-ok
+	@for f in $(FUZZ_SRC); do n=$$(basename $$f .c); \
+	  $(MAKE) --no-print-directory $(BUILD)/fuzz/$$n || exit 1; \
+	  c=tests/corpus/$${n#fuzz_}; mkdir -p $(BUILD)/fuzz/$$n.corpus; \
+	  echo "fuzz: $$n for $(SECONDS)s"; \
+	  $(BUILD)/fuzz/$$n -max_total_time=$(SECONDS) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	    $(BUILD)/fuzz/$$n.corpus $$c || exit 1; done
+
+# ---------------------------------------------------------------------------
+# portcheck: the portable code (src/ai, src/api/*.c, src/os/*.c and the
+# C167 port) through avr-gcc, a compiler with 16-bit int and no FPU.  It
+# fails on any warning, on any floating-point helper call (__addsf3 and
+# friends), and on malloc/free or stdio, then reports code and data sizes.
+$(BUILD)/avr/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) AVRCC $<
+	$(Q)$(AVR_CC) $(AVR_FLAGS) -MMD -MP -c $< -o $@
+-include $(wildcard $(BUILD)/avr/src/*/*.d $(BUILD)/avr/src/*/*/*.d $(BUILD)/avr/src/*/*/*/*.d)
+
+portcheck: $(PORT_OBJ)
+	@sh tests/portcheck.sh $(PORT_OBJ)
 
 clean:
 	rm -rf $(BUILD) out

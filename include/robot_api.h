@@ -4,7 +4,7 @@
  * This is the API of Kraut's thesis (chapter 2.4), with the function names
  * exactly as written there (including the thesis's spelling "Foward").  Two
  * bodies implement it: the simulator (src/sim, through the host dispatch in
- * src/api/robot_platform.c) and the C167 firmware (src/os).  The AI (src/ai)
+ * src/api/host/robot_platform.c) and the C167 firmware (src/os).  The AI (src/ai)
  * includes this header, its own headers and the freestanding C headers, and
  * nothing else, so whatever runs on the simulator runs unchanged on the robot.
  *

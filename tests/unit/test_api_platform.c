@@ -8,7 +8,7 @@
 
 #include <cmocka.h>
 
-#include "api/robot_platform.h"
+#include "api/host/robot_platform.h"
 
 static int ctx_token;
 

@@ -6,7 +6,7 @@
  * an entry missing, a call does nothing and returns the API's "nothing"
  * value, so an AI can never crash the host through a half-built body.
  */
-#include "api/robot_platform.h"
+#include "api/host/robot_platform.h"
 
 #include <stddef.h>
 
