@@ -1,0 +1,38 @@
+/*
+ * graph_io.h - the graph dump: a robot's topological graph as text.
+ *
+ * One format for everybody who writes or reads a graph: botsim (--graph,
+ * --graph-in), botmon (--graph) and the tests.  It is line-based so that
+ * shell tools can grep and diff it; docs/graph-format.md is the reference.
+ * The simulator may add each node's true pose at the moment the robot made
+ * it ("truth"); readers that feed a graph back into the AI drop it, since
+ * the AI must never see ground truth.
+ */
+#ifndef GRAPH_IO_H
+#define GRAPH_IO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "robot_api.h"
+
+/* The simulator's record of where the robot truly was when it sent a node:
+ * world frame, cm and degrees counter-clockwise from +x. */
+typedef struct GraphTruth {
+    bool valid;
+    double x, y, heading;
+} GraphTruth;
+
+/* Write `count` nodes to `f`.  `truth` is NULL or parallel to `nodes`.
+ * Returns 0, or -1 if the stream failed. */
+int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth);
+
+/* Read a dump from `f` (named `name` in messages) into `nodes` (room for
+ * `cap`), setting *count.  `truth` is NULL or has room for `cap`.  Every
+ * field is checked: node ids unique, links pointing at nodes in the file,
+ * values in range.  Returns 0, or -1 with "NAME:LINE: message" in err. */
+int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
+               GraphTruth *truth, char *err, size_t errlen);
+
+#endif
