@@ -45,7 +45,7 @@ else
 endif
 
 WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
-        -Wpointer-arith -Wvla -Wformat=2 -Wundef
+        -Wpointer-arith -Wvla -Wformat=2 -Wundef -Wno-format-truncation
 HOST_STD := -std=c11 -D_POSIX_C_SOURCE=200809L
 PORT_STD := -std=c99
 CPPFLAGS := -Iinclude -Isrc

@@ -1,0 +1,117 @@
+/*
+ * map_world.c - the flat world: loading by file type, lookups, teardown.
+ *
+ * map_load() is what every program calls with a user's MAP argument: it
+ * sniffs the first bytes, so a .qt file (binary, see qt_file.c) and a text
+ * map are accepted wherever a map is, whatever their names.
+ */
+#include "sim/map.h"
+#include "sim/qt.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+void map_world_free(MapWorld *w)
+{
+    free(w->surfaces);
+    free(w->segs);
+    free(w->tris);
+    free(w->groups);
+    memset(w, 0, sizeof *w);
+}
+
+int map_surface_find(const MapWorld *w, const char *name)
+{
+    for (size_t i = 0; i < w->nsurf; i++) {
+        if (strcmp(w->surfaces[i].name, name) == 0) return (int)i;
+    }
+    return -1;
+}
+
+bool map_bounds(const MapWorld *w, double *x0, double *y0, double *x1, double *y1)
+{
+    if (w->nseg == 0) return false;
+    double a = w->segs[0].x1, b = w->segs[0].y1, c = a, d = b;
+    for (size_t i = 0; i < w->nseg; i++) {
+        const MapSeg *s = &w->segs[i];
+        double xs[2] = { s->x1, s->x2 }, ys[2] = { s->y1, s->y2 };
+        for (int k = 0; k < 2; k++) {
+            if (xs[k] < a) a = xs[k];
+            if (xs[k] > c) c = xs[k];
+            if (ys[k] < b) b = ys[k];
+            if (ys[k] > d) d = ys[k];
+        }
+    }
+    *x0 = a, *y0 = b, *x1 = c, *y1 = d;
+    return true;
+}
+
+/* Read a whole file (or stdin) into memory. */
+static int slurp(const char *path, uint8_t **buf, size_t *len, char *err, size_t errlen)
+{
+    bool std_in = strcmp(path, "-") == 0;
+    FILE *f = std_in ? stdin : fopen(path, "rb");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    size_t cap = 1 << 16, n = 0;
+    uint8_t *b = malloc(cap);
+    while (b != NULL) {
+        size_t got = fread(b + n, 1, cap - n, f);
+        n += got;
+        if (n < cap) break;
+        uint8_t *nb = realloc(b, cap * 2);
+        if (nb == NULL) {
+            free(b);
+            b = NULL;
+            break;
+        }
+        b = nb;
+        cap *= 2;
+    }
+    bool bad = b == NULL || ferror(f);
+    if (!std_in) fclose(f);
+    if (bad) {
+        free(b);
+        snprintf(err, errlen, "%s: cannot read", path);
+        return -1;
+    }
+    *buf = b;
+    *len = n;
+    return 0;
+}
+
+int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    if (tree) *tree = NULL;
+    uint8_t *buf;
+    size_t len;
+    if (slurp(path, &buf, &len, err, errlen) != 0) return -1;
+    const char *name = strcmp(path, "-") == 0 ? "-" : path;
+    int rc;
+    if (len >= 4 && memcmp(buf, QT_MAGIC, 4) == 0) {
+        rc = qt_file_parse(buf, len, name, out, tree, err, errlen);
+    } else {
+        FILE *f = fmemopen(buf, len ? len : 1, "r");
+        if (len == 0) buf[0] = '\n';
+        rc = f ? map_parse_file(f, name, out, err, errlen) : -1;
+        if (f) fclose(f);
+        if (rc == 0 && tree) {
+            *tree = qt_build(out, MAP_WORLD_CM, QT_DEFAULT_DEPTH, err, errlen);
+            if (*tree == NULL) {
+                map_world_free(out);
+                rc = -1;
+            }
+        }
+    }
+    free(buf);
+    return rc;
+}
+
+int map_load(const char *path, MapWorld *out, char *err, size_t errlen)
+{
+    return map_load_tree(path, out, NULL, err, errlen);
+}

@@ -1,0 +1,598 @@
+/*
+ * qt.c - the quad tree: build, rectangle queries, ray casts.
+ *
+ * Layout.  Nodes live in one array; a node's four children are allocated
+ * together (child, child+1, child+2, child+3 are the SW, SE, NW, NE
+ * quadrants) and always come after their parent, so a tree can be checked
+ * in one pass.  Each node's segment links are a range of one index array.
+ * Leaves additionally keep a private copy of their segments' geometry, so a
+ * ray cast reads one contiguous block per leaf instead of chasing indices.
+ *
+ * Rays walk the leaf grid in the order the ray crosses it (Amanatides and
+ * Woo), but find each cell by descending the tree from the root; when the
+ * descent stops early at an empty quadrant the ray jumps over that whole
+ * quadrant.  A hit found in a cell is final once it lies before the cell's
+ * exit, because any nearer hit would lie in a cell already visited and
+ * every segment is linked in every leaf it touches.  The brute-force
+ * functions use the same intersection arithmetic, so both give identical
+ * answers, ties broken by the lower segment index.
+ */
+#include "sim/qt.h"
+#include "sim/qt_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LINK_EPS 1e-7 /* quadrants are widened this much when linking */
+
+/* ---- geometry ------------------------------------------------------------ */
+
+static void seg_geo(const MapSeg *s, QtSeg *g)
+{
+    g->x1 = s->x1;
+    g->y1 = s->y1;
+    g->dx = s->x2 - s->x1;
+    g->dy = s->y2 - s->y1;
+}
+
+/* Ray P + t R against segment S + u D, 0 <= u <= 1: the hit's t, if any. */
+static inline bool ray_seg(double px, double py, double rx, double ry, double sx, double sy,
+                           double dx, double dy, double *t)
+{
+    double den = rx * dy - ry * dx;
+    if (den == 0) return false; /* parallel: a grazing ray sees nothing */
+    double wx = sx - px, wy = sy - py;
+    double tn = wx * dy - wy * dx;
+    double un = wx * ry - wy * rx;
+    if (den > 0) {
+        if (tn < 0 || un < 0 || un > den) return false;
+    } else {
+        if (tn > 0 || un > 0 || un < den) return false;
+    }
+    *t = tn / den;
+    return true;
+}
+
+/* Does the segment touch the closed box?  Liang-Barsky clipping. */
+static bool seg_box(double x1, double y1, double dx, double dy, double bx0, double by0, double bx1,
+                    double by1)
+{
+    double t0 = 0, t1 = 1;
+    const double p[4] = { -dx, dx, -dy, dy };
+    const double q[4] = { x1 - bx0, bx1 - x1, y1 - by0, by1 - y1 };
+    for (int i = 0; i < 4; i++) {
+        if (p[i] == 0) {
+            if (q[i] < 0) return false;
+        } else {
+            double r = q[i] / p[i];
+            if (p[i] < 0) {
+                if (r > t1) return false;
+                if (r > t0) t0 = r;
+            } else {
+                if (r < t0) return false;
+                if (r < t1) t1 = r;
+            }
+        }
+    }
+    return true;
+}
+
+/* ---- building -------------------------------------------------------------- */
+
+typedef struct BNode {
+    uint32_t child;
+    uint32_t *ids;
+    uint32_t n, cap;
+} BNode;
+
+typedef struct Builder {
+    BNode *nodes;
+    uint32_t n, cap;
+    const QtSeg *geo;
+    int depth;
+    double extent;
+    bool oom;
+} Builder;
+
+static uint32_t bnode_new4(Builder *b)
+{
+    if (b->n + 4 > b->cap) {
+        uint32_t ncap = b->cap ? b->cap * 2 : 64;
+        while (ncap < b->n + 4) ncap *= 2;
+        BNode *nn = realloc(b->nodes, (size_t)ncap * sizeof *nn);
+        if (nn == NULL) {
+            b->oom = true;
+            return QT_NONE;
+        }
+        b->nodes = nn;
+        b->cap = ncap;
+    }
+    uint32_t first = b->n;
+    for (int i = 0; i < 4; i++) b->nodes[b->n++] = (BNode){ QT_NONE, NULL, 0, 0 };
+    return first;
+}
+
+static void bnode_link(Builder *b, uint32_t node, uint32_t id)
+{
+    BNode *nd = &b->nodes[node];
+    if (nd->n == nd->cap) {
+        uint32_t ncap = nd->cap ? nd->cap * 2 : 4;
+        uint32_t *ni = realloc(nd->ids, (size_t)ncap * sizeof *ni);
+        if (ni == NULL) {
+            b->oom = true;
+            return;
+        }
+        nd->ids = ni;
+        nd->cap = ncap;
+    }
+    nd->ids[nd->n++] = id;
+}
+
+static void insert(Builder *b, uint32_t node, int level, double bx, double by, double size, uint32_t id)
+{
+    bnode_link(b, node, id);
+    if (level == b->depth || b->oom) return;
+    double h = size / 2;
+    const QtSeg *g = &b->geo[id];
+    for (int q = 0; q < 4; q++) {
+        double qx = bx + (q & 1) * h, qy = by + (q >> 1) * h;
+        if (!seg_box(g->x1, g->y1, g->dx, g->dy, qx - LINK_EPS, qy - LINK_EPS, qx + h + LINK_EPS, qy + h + LINK_EPS))
+            continue;
+        if (b->nodes[node].child == QT_NONE) {
+            uint32_t c = bnode_new4(b);
+            if (c == QT_NONE) return;
+            b->nodes[node].child = c;
+        }
+        insert(b, b->nodes[node].child + (uint32_t)q, level + 1, qx, qy, h, id);
+    }
+}
+
+/* Derived data (leaf geometry, stamps) from the node and index arrays. */
+static int finish_tree(Qt *qt)
+{
+    uint32_t nleafsegs = 0;
+    for (uint32_t i = 0; i < qt->nnode; i++) {
+        if (qt->level[i] == qt->depth) nleafsegs += qt->nodes[i].cnt;
+    }
+    qt->lgeo = malloc(((size_t)nleafsegs + 1) * sizeof *qt->lgeo);
+    qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
+    if (qt->lgeo == NULL || qt->stamp == NULL) return -1;
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < qt->nnode; i++) {
+        QtNode *nd = &qt->nodes[i];
+        nd->goff = k;
+        if (qt->level[i] != qt->depth) continue;
+        for (uint32_t j = 0; j < nd->cnt; j++) {
+            uint32_t id = qt->index[nd->off + j];
+            const QtSeg *g = &qt->geo[id];
+            qt->lgeo[k++] = (QtLeafSeg){ g->x1, g->y1, g->dx, g->dy, id, 0 };
+        }
+    }
+    return 0;
+}
+
+static Qt *qt_alloc(const MapWorld *w, double extent, int depth)
+{
+    Qt *qt = calloc(1, sizeof *qt);
+    if (qt == NULL) return NULL;
+    qt->w = w;
+    qt->extent = extent;
+    qt->depth = depth;
+    qt->cells = 1u << depth;
+    qt->leaf = extent / qt->cells;
+    qt->nseg = (uint32_t)w->nseg;
+    qt->geo = malloc(((size_t)w->nseg + 1) * sizeof *qt->geo);
+    if (qt->geo == NULL) {
+        free(qt);
+        return NULL;
+    }
+    for (size_t i = 0; i < w->nseg; i++) seg_geo(&w->segs[i], &qt->geo[i]);
+    return qt;
+}
+
+static int check_args(const MapWorld *w, double extent, int depth, char *err, size_t errlen)
+{
+    if (!(extent > 0) || !isfinite(extent) || depth < 0 || depth > QT_MAX_DEPTH) {
+        snprintf(err, errlen, "quad tree: extent must be positive and depth 0..%d", QT_MAX_DEPTH);
+        return -1;
+    }
+    if (w->nseg >= QT_NONE) {
+        snprintf(err, errlen, "quad tree: too many segments");
+        return -1;
+    }
+    for (size_t i = 0; i < w->nseg; i++) {
+        const MapSeg *s = &w->segs[i];
+        double v[4] = { s->x1, s->y1, s->x2, s->y2 };
+        for (int k = 0; k < 4; k++) {
+            if (!(v[k] >= 0 && v[k] < extent)) {
+                snprintf(err, errlen, "%s:%u: segment (%g %g)-(%g %g) lies outside the world [0, %g)",
+                         w->source[0] ? w->source : "map", s->line, s->x1, s->y1, s->x2, s->y2, extent);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+Qt *qt_build(const MapWorld *w, double extent, int depth, char *err, size_t errlen)
+{
+    if (check_args(w, extent, depth, err, errlen) != 0) return NULL;
+    Qt *qt = qt_alloc(w, extent, depth);
+    Builder b = { NULL, 0, 0, NULL, depth, extent, false };
+    if (qt == NULL) goto oom;
+    b.geo = qt->geo;
+    /* the root is node 0; its block of four starts it off (1..3 unused
+     * siblings would waste space, so the root is allocated alone) */
+    b.nodes = malloc(64 * sizeof *b.nodes);
+    if (b.nodes == NULL) goto oom;
+    b.cap = 64;
+    b.nodes[0] = (BNode){ QT_NONE, NULL, 0, 0 };
+    b.n = 1;
+    for (uint32_t i = 0; i < qt->nseg && !b.oom; i++) insert(&b, 0, 0, 0, 0, extent, i);
+    if (b.oom) goto oom;
+    if (qt_adopt_builder_arrays(qt, b.nodes, b.n) != 0) goto oom;
+    for (uint32_t i = 0; i < b.n; i++) free(b.nodes[i].ids);
+    free(b.nodes);
+    return qt;
+oom:
+    if (b.nodes) {
+        for (uint32_t i = 0; i < b.n; i++) free(b.nodes[i].ids);
+        free(b.nodes);
+    }
+    qt_free(qt);
+    snprintf(err, errlen, "quad tree: out of memory");
+    return NULL;
+}
+
+/* Flatten builder nodes into the tree's arrays and derive the rest. */
+int qt_adopt_builder_arrays(Qt *qt, const void *bnodes, uint32_t n)
+{
+    const BNode *bn = bnodes;
+    uint64_t total = 0;
+    for (uint32_t i = 0; i < n; i++) total += bn[i].n;
+    if (total >= QT_NONE) return -1;
+    qt->nnode = n;
+    qt->nindex = (uint32_t)total;
+    qt->nodes = malloc((size_t)n * sizeof *qt->nodes);
+    qt->level = malloc((size_t)n);
+    qt->index = malloc(((size_t)total + 1) * sizeof *qt->index);
+    if (qt->nodes == NULL || qt->level == NULL || qt->index == NULL) return -1;
+    uint32_t off = 0;
+    qt->level[0] = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        qt->nodes[i] = (QtNode){ bn[i].child, off, bn[i].n, 0 };
+        memcpy(qt->index + off, bn[i].ids, (size_t)bn[i].n * sizeof *qt->index);
+        off += bn[i].n;
+        if (bn[i].child != QT_NONE) {
+            for (uint32_t q = 0; q < 4; q++) qt->level[bn[i].child + q] = (uint8_t)(qt->level[i] + 1);
+        }
+    }
+    return finish_tree(qt);
+}
+
+int qt_from_arrays(Qt *qt, QtNode *nodes, uint32_t nnode, uint32_t *index, uint32_t nindex,
+                   char *err, size_t errlen)
+{
+    /* Structure first: every check here guards a later array access. */
+    qt->nodes = nodes;
+    qt->nnode = nnode;
+    qt->index = index;
+    qt->nindex = nindex;
+    qt->level = malloc((size_t)nnode + 1);
+    uint8_t *has_parent = calloc((size_t)nnode + 1, 1);
+    if (qt->level == NULL || has_parent == NULL) {
+        free(has_parent);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    int rc = -1;
+    if (nnode == 0) {
+        snprintf(err, errlen, "the tree has no root");
+        goto out;
+    }
+    qt->level[0] = 0;
+    for (uint32_t i = 0; i < nnode; i++) {
+        const QtNode *nd = &nodes[i];
+        if (i > 0 && !has_parent[i]) {
+            snprintf(err, errlen, "node %u is not part of the tree", i);
+            goto out;
+        }
+        if ((uint64_t)nd->off + nd->cnt > nindex) {
+            snprintf(err, errlen, "node %u lists segments beyond the index (%u+%u > %u)", i, nd->off, nd->cnt, nindex);
+            goto out;
+        }
+        if (nd->child == QT_NONE) continue;
+        if (qt->level[i] >= qt->depth) {
+            snprintf(err, errlen, "node %u has children below the leaf level", i);
+            goto out;
+        }
+        if (nd->child <= i || (uint64_t)nd->child + 3 >= nnode) {
+            snprintf(err, errlen, "node %u has children out of range (%u)", i, nd->child);
+            goto out;
+        }
+        for (uint32_t q = 0; q < 4; q++) {
+            if (has_parent[nd->child + q]) {
+                snprintf(err, errlen, "node %u has two parents", nd->child + q);
+                goto out;
+            }
+            has_parent[nd->child + q] = 1;
+            qt->level[nd->child + q] = (uint8_t)(qt->level[i] + 1);
+        }
+    }
+    for (uint32_t k = 0; k < nindex; k++) {
+        if (index[k] >= qt->nseg) {
+            snprintf(err, errlen, "index entry %u names segment %u of %u", k, index[k], qt->nseg);
+            goto out;
+        }
+    }
+    if (finish_tree(qt) != 0) {
+        snprintf(err, errlen, "out of memory");
+        goto out;
+    }
+    rc = 0;
+out:
+    free(has_parent);
+    return rc;
+}
+
+void qt_free(Qt *qt)
+{
+    if (qt == NULL) return;
+    free(qt->nodes);
+    free(qt->level);
+    free(qt->index);
+    free(qt->geo);
+    free(qt->lgeo);
+    free(qt->stamp);
+    free(qt);
+}
+
+const MapWorld *qt_world(const Qt *qt) { return qt->w; }
+double qt_extent(const Qt *qt) { return qt->extent; }
+int qt_depth(const Qt *qt) { return qt->depth; }
+
+void qt_stats(const Qt *qt, QtStats *st)
+{
+    memset(st, 0, sizeof *st);
+    st->nodes = qt->nnode;
+    for (uint32_t i = 0; i < qt->nnode; i++) {
+        const QtNode *nd = &qt->nodes[i];
+        st->links += nd->cnt;
+        if (nd->cnt == 0) continue;
+        st->nodes_used++;
+        st->per_level[qt->level[i]]++;
+        if (qt->level[i] == qt->depth) {
+            st->leaves_used++;
+            st->leaf_links += nd->cnt;
+            if (nd->cnt > st->max_leaf) st->max_leaf = nd->cnt;
+        }
+    }
+}
+
+/* ---- rays ------------------------------------------------------------------- */
+
+static inline void better(double t, uint32_t id, double *bt, uint32_t *bid)
+{
+    if (t < *bt || (t == *bt && id < *bid)) {
+        *bt = t;
+        *bid = id;
+    }
+}
+
+static bool make_hit(double x, double y, double dx, double dy, double bt, uint32_t bid, QtHit *hit)
+{
+    if (bid == QT_NONE) return false;
+    if (hit) {
+        hit->t = bt;
+        hit->seg = bid;
+        hit->x = x + dx * bt;
+        hit->y = y + dy * bt;
+    }
+    return true;
+}
+
+bool qt_ray_brute(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+{
+    double bt = INFINITY;
+    uint32_t bid = QT_NONE;
+    for (uint32_t i = 0; i < qt->nseg; i++) {
+        const QtSeg *g = &qt->geo[i];
+        double t;
+        if (ray_seg(x, y, dx, dy, g->x1, g->y1, g->dx, g->dy, &t) && t <= max) better(t, i, &bt, &bid);
+    }
+    return make_hit(x, y, dx, dy, bt, bid, hit);
+}
+
+/* Parameter range [t0, t1] of the ray inside the box [0, e)^2, clipped to
+ * [0, max]; false if it misses. */
+static bool clip_world(double e, double x, double y, double dx, double dy, double max, double *t0, double *t1)
+{
+    double lo = 0, hi = max;
+    const double o[2] = { x, y }, d[2] = { dx, dy };
+    for (int k = 0; k < 2; k++) {
+        if (d[k] == 0) {
+            if (o[k] < 0 || o[k] > e) return false;
+            continue;
+        }
+        double a = (0 - o[k]) / d[k], b = (e - o[k]) / d[k];
+        if (a > b) {
+            double s = a;
+            a = b;
+            b = s;
+        }
+        if (a > lo) lo = a;
+        if (b < hi) hi = b;
+    }
+    *t0 = lo;
+    *t1 = hi;
+    return lo <= hi;
+}
+
+static inline int32_t cell_of(const Qt *qt, double v)
+{
+    int32_t c = (int32_t)floor(v / qt->leaf);
+    if (c < 0) c = 0;
+    if (c >= (int32_t)qt->cells) c = (int32_t)qt->cells - 1;
+    return c;
+}
+
+bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+{
+    double t, tend;
+    if (!clip_world(qt->extent, x, y, dx, dy, max, &t, &tend)) return false;
+    double bt = INFINITY;
+    uint32_t bid = QT_NONE;
+    int32_t ix = cell_of(qt, x + dx * t), iy = cell_of(qt, y + dy * t);
+    const int depth = qt->depth;
+    const double leaf = qt->leaf;
+    for (;;) {
+        /* descend to the deepest quadrant that holds cell (ix, iy) */
+        uint32_t node = 0;
+        int level = 0;
+        while (level < depth && qt->nodes[node].child != QT_NONE) {
+            int bit = depth - 1 - level;
+            node = qt->nodes[node].child + (uint32_t)(((ix >> bit) & 1) | (((iy >> bit) & 1) << 1));
+            level++;
+        }
+        const QtNode *nd = &qt->nodes[node];
+        if (level == depth) {
+            const QtLeafSeg *g = &qt->lgeo[nd->goff];
+            for (uint32_t k = 0; k < nd->cnt; k++) {
+                double th;
+                if (ray_seg(x, y, dx, dy, g[k].x1, g[k].y1, g[k].dx, g[k].dy, &th) && th <= max)
+                    better(th, g[k].id, &bt, &bid);
+            }
+        }
+        /* the quadrant's square, in cells, and where the ray leaves it */
+        int32_t w = (int32_t)1 << (depth - level);
+        int32_t bx = ix & ~(w - 1), by = iy & ~(w - 1);
+        double tx = dx > 0 ? ((bx + w) * leaf - x) / dx : dx < 0 ? (bx * leaf - x) / dx : INFINITY;
+        double ty = dy > 0 ? ((by + w) * leaf - y) / dy : dy < 0 ? (by * leaf - y) / dy : INFINITY;
+        double texit = tx < ty ? tx : ty;
+        if (bt < texit || texit >= tend) break;
+        if (tx <= ty) {
+            ix = dx > 0 ? bx + w : bx - 1;
+            int32_t ny = cell_of(qt, y + dy * tx);
+            iy = ny < by ? by : ny >= by + w ? by + w - 1 : ny;
+            if (tx == ty) iy = dy > 0 ? by + w : dy < 0 ? by - 1 : iy;
+        } else {
+            iy = dy > 0 ? by + w : by - 1;
+            int32_t nx = cell_of(qt, x + dx * ty);
+            ix = nx < bx ? bx : nx >= bx + w ? bx + w - 1 : nx;
+        }
+        if (ix < 0 || iy < 0 || ix >= (int32_t)qt->cells || iy >= (int32_t)qt->cells) break;
+    }
+    return make_hit(x, y, dx, dy, bt, bid, hit);
+}
+
+/* ---- rectangles ------------------------------------------------------------- */
+
+static int list_push(QtList *l, uint32_t id)
+{
+    if (l->n == l->cap) {
+        size_t ncap = l->cap ? l->cap * 2 : 64;
+        uint32_t *ni = realloc(l->ids, ncap * sizeof *ni);
+        if (ni == NULL) return -1;
+        l->ids = ni;
+        l->cap = ncap;
+    }
+    l->ids[l->n++] = id;
+    return 0;
+}
+
+void qt_list_free(QtList *l)
+{
+    free(l->ids);
+    memset(l, 0, sizeof *l);
+}
+
+static int take_node(Qt *qt, uint32_t node, QtList *out)
+{
+    const QtNode *nd = &qt->nodes[node];
+    for (uint32_t k = 0; k < nd->cnt; k++) {
+        uint32_t id = qt->index[nd->off + k];
+        if (qt->stamp[id] == qt->epoch) continue;
+        qt->stamp[id] = qt->epoch;
+        if (list_push(out, id) != 0) return -1;
+    }
+    return 0;
+}
+
+static int descend(Qt *qt, uint32_t node, int level, double bx, double by, double size, double x0,
+                   double y0, double x1, double y1, QtList *out)
+{
+    const QtNode *nd = &qt->nodes[node];
+    if (nd->cnt == 0) return 0;
+    if (bx + size < x0 || by + size < y0 || bx > x1 || by > y1) return 0;
+    bool inside = bx >= x0 && by >= y0 && bx + size <= x1 && by + size <= y1;
+    if (inside || level == qt->depth || nd->child == QT_NONE) return take_node(qt, node, out);
+    double h = size / 2;
+    for (uint32_t q = 0; q < 4; q++) {
+        if (descend(qt, nd->child + q, level + 1, bx + (q & 1) * h, by + (q >> 1) * h, h, x0, y0, x1, y1, out) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+static void next_epoch(Qt *qt)
+{
+    if (++qt->epoch == 0) {
+        memset(qt->stamp, 0, ((size_t)qt->nseg + 1) * sizeof *qt->stamp);
+        qt->epoch = 1;
+    }
+}
+
+int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
+{
+    next_epoch(qt);
+    return descend(qt, 0, 0, 0, 0, qt->extent, x0, y0, x1, y1, out);
+}
+
+bool qt_seg_touches_rect(const Qt *qt, uint32_t i, double x0, double y0, double x1, double y1)
+{
+    const QtSeg *g = &qt->geo[i];
+    return seg_box(g->x1, g->y1, g->dx, g->dy, x0, y0, x1, y1);
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+int qt_query(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
+{
+    size_t start = out->n;
+    if (qt_candidates(qt, x0, y0, x1, y1, out) != 0) return -1;
+    size_t w = start;
+    for (size_t k = start; k < out->n; k++) {
+        if (qt_seg_touches_rect(qt, out->ids[k], x0, y0, x1, y1)) out->ids[w++] = out->ids[k];
+    }
+    out->n = w;
+    qsort(out->ids + start, out->n - start, sizeof *out->ids, cmp_u32);
+    return 0;
+}
+
+int qt_query_brute(const Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
+{
+    for (uint32_t i = 0; i < qt->nseg; i++) {
+        if (qt_seg_touches_rect(qt, i, x0, y0, x1, y1) && list_push(out, i) != 0) return -1;
+    }
+    return 0;
+}
+
+/* ---- for qt_file.c ------------------------------------------------------------ */
+
+Qt *qt_new_empty(const MapWorld *w, double extent, int depth)
+{
+    return qt_alloc(w, extent, depth);
+}
+
+void qt_arrays(const Qt *qt, const QtNode **nodes, uint32_t *nnode, const uint32_t **index, uint32_t *nindex)
+{
+    *nodes = qt->nodes;
+    *nnode = qt->nnode;
+    *index = qt->index;
+    *nindex = qt->nindex;
+}

@@ -1,0 +1,53 @@
+/*
+ * qt_internal.h - the quad tree's representation, shared by qt.c and the
+ * file reader/writer qt_file.c only.
+ */
+#ifndef QT_INTERNAL_H
+#define QT_INTERNAL_H
+
+#include "sim/qt.h"
+
+#define QT_NONE UINT32_MAX
+
+typedef struct QtNode {
+    uint32_t child; /* first of the four children, or QT_NONE */
+    uint32_t off;   /* this node's links: index[off .. off+cnt) */
+    uint32_t cnt;
+    uint32_t goff;  /* leaves: their geometry in lgeo[goff .. goff+cnt) */
+} QtNode;
+
+typedef struct QtSeg {
+    double x1, y1, dx, dy;
+} QtSeg;
+
+typedef struct QtLeafSeg {
+    double x1, y1, dx, dy;
+    uint32_t id, pad;
+} QtLeafSeg;
+
+struct Qt {
+    const MapWorld *w;
+    double extent, leaf;
+    int depth;
+    uint32_t cells;  /* leaves along one side: 2^depth */
+    QtNode *nodes;
+    uint8_t *level;  /* depth of each node */
+    uint32_t nnode;
+    uint32_t *index;
+    uint32_t nindex;
+    QtSeg *geo;      /* every segment, by index */
+    uint32_t nseg;
+    QtLeafSeg *lgeo;
+    uint32_t *stamp; /* de-duplication of rectangle queries */
+    uint32_t epoch;
+};
+
+Qt *qt_new_empty(const MapWorld *w, double extent, int depth);
+int qt_adopt_builder_arrays(Qt *qt, const void *bnodes, uint32_t n);
+/* Take ownership of stored arrays after checking them (qt_file.c). */
+int qt_from_arrays(Qt *qt, QtNode *nodes, uint32_t nnode, uint32_t *index, uint32_t nindex,
+                   char *err, size_t errlen);
+void qt_arrays(const Qt *qt, const QtNode **nodes, uint32_t *nnode, const uint32_t **index,
+               uint32_t *nindex);
+
+#endif

@@ -1,0 +1,282 @@
+/*
+ * mapedit - the map editor's command line: build, inspect, flatten, query,
+ * cast rays through and render text line maps and .qt files.
+ *
+ * Each subcommand is a small function over the world library (src/sim/map.h,
+ * qt.h, draw.h).  Output meant for shell tools (query, ray) is one record a
+ * line with plain numbers; every error is one line on stderr and a non-zero
+ * exit, and files are written atomically so a failure leaves nothing behind.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sim/draw.h"
+#include "sim/map.h"
+#include "sim/qt.h"
+
+static const char usage[] =
+    "usage: mapedit build IN -o OUT.qt [--extent CM] [--depth N]\n"
+    "       mapedit info FILE\n"
+    "       mapedit flatten IN [-o OUT]\n"
+    "       mapedit query FILE X0 Y0 X1 Y1\n"
+    "       mapedit ray FILE X Y DEG [MAX]\n"
+    "       mapedit render IN -o OUT.png|.svg|.pdf [--view X0,Y0,X1,Y1] [--scale PX_PER_M]\n"
+    "                      [--grid] [--robot ROBOT.map]\n"
+    "IN and FILE are .map or .qt files; '-' reads a map from stdin.\n";
+
+static int die(const char *msg)
+{
+    fprintf(stderr, "mapedit: %s\n", msg);
+    return 1;
+}
+
+static int bad_usage(const char *msg)
+{
+    fprintf(stderr, "mapedit: %s\n%s", msg, usage);
+    return 2;
+}
+
+static bool number(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+}
+
+static int cmd_build(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL;
+    double extent = MAP_WORLD_CM, depth = QT_DEFAULT_DEPTH;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+            out = argv[++i];
+        } else if (strcmp(argv[i], "--extent") == 0 && i + 1 < argc) {
+            if (!number(argv[++i], &extent) || extent <= 0) return bad_usage("--extent needs a positive number");
+        } else if (strcmp(argv[i], "--depth") == 0 && i + 1 < argc) {
+            if (!number(argv[++i], &depth) || depth < 0 || depth > QT_MAX_DEPTH || depth != floor(depth))
+                return bad_usage("--depth needs a whole number 0..12");
+        } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
+            in = argv[i];
+        } else {
+            return bad_usage("build: unexpected argument");
+        }
+    }
+    if (in == NULL || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
+    MapWorld w;
+    char err[MAP_ERR_MAX];
+    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    Qt *qt = qt_build(&w, extent, (int)depth, err, sizeof err);
+    int rc = 0;
+    if (qt == NULL || qt_file_save(out, &w, qt, err, sizeof err) != 0) rc = die(err);
+    qt_free(qt);
+    map_world_free(&w);
+    return rc;
+}
+
+static int cmd_info(int argc, char **argv)
+{
+    if (argc != 1) return bad_usage("info needs one FILE");
+    MapWorld w;
+    Qt *qt;
+    char err[MAP_ERR_MAX];
+    if (map_load_tree(argv[0], &w, &qt, err, sizeof err) != 0) return die(err);
+    printf("file: %s\n", argv[0]);
+    printf("segments: %zu\n", w.nseg);
+    for (size_t s = 0; s < w.nsurf; s++) {
+        size_t n = 0;
+        for (size_t i = 0; i < w.nseg; i++) n += w.segs[i].surface == s;
+        printf("  surface %-16s %7zu  (ir=%g sonar=%g)\n", w.surfaces[s].name, n, w.surfaces[s].ir, w.surfaces[s].sonar);
+    }
+    printf("roof triangles: %zu\n", w.ntri);
+    printf("groups: %zu\n", w.ngroup - 1);
+    double x0, y0, x1, y1;
+    if (map_bounds(&w, &x0, &y0, &x1, &y1)) printf("bounds: %g %g %g %g (%g x %g cm)\n", x0, y0, x1, y1, x1 - x0, y1 - y0);
+    if (w.has_robot) printf("robot: %g %g heading %g\n", w.robot_x, w.robot_y, w.robot_heading);
+    QtStats st;
+    qt_stats(qt, &st);
+    int depth = qt_depth(qt);
+    printf("tree: extent %g cm, depth %d, leaf %g cm\n", qt_extent(qt), depth, qt_extent(qt) / (1 << depth));
+    printf("  nodes %u (%u holding segments), links %u\n", st.nodes, st.nodes_used, st.links);
+    double leaves = pow(4, depth);
+    printf("  leaves used %u of %.0f (%.2f%%), leaf links %u, mean %.2f, max %u per used leaf\n", st.leaves_used,
+           leaves, 100.0 * st.leaves_used / leaves, st.leaf_links,
+           st.leaves_used ? (double)st.leaf_links / st.leaves_used : 0.0, st.max_leaf);
+    for (int l = 0; l <= depth; l++) printf("  level %d: %u quadrants used\n", l, st.per_level[l]);
+    qt_free(qt);
+    map_world_free(&w);
+    return 0;
+}
+
+static int cmd_flatten(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) out = argv[++i];
+        else if (in == NULL) in = argv[i];
+        else return bad_usage("flatten: unexpected argument");
+    }
+    if (in == NULL) return bad_usage("flatten needs IN");
+    MapWorld w;
+    char err[MAP_ERR_MAX];
+    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    int rc = 0;
+    if (out == NULL) {
+        if (map_write_flat(stdout, &w) != 0 || fflush(stdout) != 0) rc = die("cannot write to stdout");
+    } else {
+        char tmp[4096];
+        snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", out);
+        int fd = mkstemp(tmp);
+        FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (f == NULL) {
+            fprintf(stderr, "mapedit: %s: cannot create\n", out);
+            rc = 1;
+        } else {
+            bool ok = map_write_flat(f, &w) == 0;
+            ok = fclose(f) == 0 && ok;
+            if (!ok || rename(tmp, out) != 0) {
+                unlink(tmp);
+                fprintf(stderr, "mapedit: %s: cannot write\n", out);
+                rc = 1;
+            }
+        }
+    }
+    map_world_free(&w);
+    return rc;
+}
+
+static int load_tree(const char *path, MapWorld *w, Qt **qt)
+{
+    char err[MAP_ERR_MAX];
+    if (map_load_tree(path, w, qt, err, sizeof err) != 0) return die(err);
+    return 0;
+}
+
+static int cmd_query(int argc, char **argv)
+{
+    double r[4];
+    if (argc != 5) return bad_usage("query needs FILE X0 Y0 X1 Y1");
+    for (int i = 0; i < 4; i++) {
+        if (!number(argv[i + 1], &r[i])) return bad_usage("query: X0 Y0 X1 Y1 must be numbers");
+    }
+    double x0 = fmin(r[0], r[2]), x1 = fmax(r[0], r[2]), y0 = fmin(r[1], r[3]), y1 = fmax(r[1], r[3]);
+    MapWorld w;
+    Qt *qt;
+    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    QtList l = { 0 };
+    int rc = 0;
+    if (qt_query(qt, x0, y0, x1, y1, &l) != 0) {
+        rc = die("out of memory");
+    } else {
+        char a[40], b[40], c[40], d[40];
+        for (size_t i = 0; i < l.n; i++) {
+            const MapSeg *s = &w.segs[l.ids[i]];
+            printf("%s %s %s %s %s\n", map_format_num(a, 40, s->x1), map_format_num(b, 40, s->y1),
+                   map_format_num(c, 40, s->x2), map_format_num(d, 40, s->y2), w.surfaces[s->surface].name);
+        }
+    }
+    qt_list_free(&l);
+    qt_free(qt);
+    map_world_free(&w);
+    return rc;
+}
+
+static int cmd_ray(int argc, char **argv)
+{
+    if (argc != 4 && argc != 5) return bad_usage("ray needs FILE X Y DEG [MAX]");
+    double x, y, deg, max = 2 * MAP_WORLD_CM;
+    if (!number(argv[1], &x) || !number(argv[2], &y) || !number(argv[3], &deg) ||
+        (argc == 5 && (!number(argv[4], &max) || max < 0)))
+        return bad_usage("ray: X Y DEG [MAX] must be numbers (MAX not negative)");
+    MapWorld w;
+    Qt *qt;
+    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    QtHit h;
+    double a = deg * M_PI / 180;
+    if (qt_ray(qt, x, y, cos(a), sin(a), max, &h)) {
+        char t[40];
+        printf("%s %s\n", map_format_num(t, 40, round(h.t * 1e6) / 1e6), w.surfaces[w.segs[h.seg].surface].name);
+    } else {
+        printf("none\n");
+    }
+    qt_free(qt);
+    map_world_free(&w);
+    return 0;
+}
+
+static int cmd_render(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL, *robot = NULL;
+    double scale = 50;
+    bool grid = false, have_view = false;
+    DrawView view = { 0 };
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+            out = argv[++i];
+        } else if (strcmp(argv[i], "--scale") == 0 && i + 1 < argc) {
+            if (!number(argv[++i], &scale) || scale <= 0) return bad_usage("--scale needs a positive number");
+        } else if (strcmp(argv[i], "--view") == 0 && i + 1 < argc) {
+            if (sscanf(argv[++i], "%lf,%lf,%lf,%lf", &view.x0, &view.y0, &view.x1, &view.y1) != 4 ||
+                !(view.x1 > view.x0) || !(view.y1 > view.y0))
+                return bad_usage("--view needs X0,Y0,X1,Y1 with X1 > X0 and Y1 > Y0");
+            have_view = true;
+        } else if (strcmp(argv[i], "--grid") == 0) {
+            grid = true;
+        } else if (strcmp(argv[i], "--robot") == 0 && i + 1 < argc) {
+            robot = argv[++i];
+        } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
+            in = argv[i];
+        } else {
+            return bad_usage("render: unexpected argument");
+        }
+    }
+    if (in == NULL || out == NULL) return bad_usage("render needs IN and -o OUT");
+    MapWorld w, model = { 0 };
+    char err[MAP_ERR_MAX];
+    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    if (robot && map_load(robot, &model, err, sizeof err) != 0) {
+        map_world_free(&w);
+        return die(err);
+    }
+    if (!have_view) view = draw_view_fit(&w, scale, 50);
+    view.scale = scale;
+    int rc = 0;
+    Draw *d = draw_begin(out, view, err, sizeof err);
+    if (d == NULL) {
+        rc = die(err);
+    } else {
+        if (grid) draw_grid(d, 100);
+        draw_world(d, &w);
+        if (w.has_robot) {
+            if (robot) draw_robot(d, &model, w.robot_x, w.robot_y, w.robot_heading, 0xd02020);
+            else draw_pose(d, w.robot_x, w.robot_y, w.robot_heading, 0xd02020);
+        }
+        if (draw_end(d, err, sizeof err) != 0) rc = die(err);
+    }
+    map_world_free(&w);
+    map_world_free(&model);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) return bad_usage("missing command");
+    const char *c = argv[1];
+    int n = argc - 2;
+    char **a = argv + 2;
+    if (strcmp(c, "build") == 0) return cmd_build(n, a);
+    if (strcmp(c, "info") == 0) return cmd_info(n, a);
+    if (strcmp(c, "flatten") == 0) return cmd_flatten(n, a);
+    if (strcmp(c, "query") == 0) return cmd_query(n, a);
+    if (strcmp(c, "ray") == 0) return cmd_ray(n, a);
+    if (strcmp(c, "render") == 0) return cmd_render(n, a);
+    if (strcmp(c, "-h") == 0 || strcmp(c, "--help") == 0 || strcmp(c, "help") == 0) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    return bad_usage("unknown command");
+}
