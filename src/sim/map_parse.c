@@ -24,6 +24,7 @@ typedef struct Parser {
     Scene sc;
     const char *name;
     int line;
+    int includes;         /* nesting depth of include */
     char *err;
     size_t errlen;
     int stack[MAX_DEPTH]; /* open blocks; stack[0] is the top level */
@@ -647,6 +648,40 @@ MapDrive map_drive_default(void)
     return d;
 }
 
+/* ---- include ---------------------------------------------------------------- */
+
+static int parse_stream(Parser *p, FILE *f);
+
+/* "include FILE": FILE is relative to the directory of the including file
+ * (or the working directory for stdin).  Its statements go into the
+ * current block, as if written here. */
+static int st_include(Parser *p)
+{
+    if (p->ntok != 2) return fail(p, "include: expected 'include FILE'");
+    if (p->includes >= 8) return fail(p, "include: nested too deeply (a loop?)");
+    char path[4096];
+    const char *slash = strrchr(p->name, '/');
+    if (p->tok[1][0] != '/' && slash != NULL && strcmp(p->name, "-") != 0) {
+        snprintf(path, sizeof path, "%.*s/%s", (int)(slash - p->name), p->name, p->tok[1]);
+    } else {
+        snprintf(path, sizeof path, "%s", p->tok[1]);
+    }
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return fail(p, "include: cannot open '%s'", path);
+    const char *name = p->name;
+    int line = p->line;
+    p->name = path;
+    p->line = 0;
+    p->includes++;
+    int rc = parse_stream(p, f);
+    p->includes--;
+    fclose(f);
+    if (rc != 0) return -1; /* the message names the included file */
+    p->name = name;
+    p->line = line;
+    return 0;
+}
+
 /* ---- the statement table and the driver ------------------------------------ */
 
 typedef struct Statement {
@@ -660,7 +695,7 @@ static const Statement statements[] = {
     { "use", st_use },         { "move", st_move },     { "rotate", st_rotate },   { "ungroup", st_ungroup },
     { "delete", st_delete },   { "depth", st_depth },   { "snap", st_snap },       { "robot", st_robot },
     { "drive", st_drive },     { "ir", st_ir },         { "sonar", st_sonar },     { "bump", st_bump },
-    { "mouse", st_mouse },
+    { "mouse", st_mouse },     { "include", st_include },
 };
 
 /* Split a line into tokens in place; braces are words of their own. */
@@ -744,6 +779,25 @@ static void parser_init(Parser *p, const char *name, char *err, size_t errlen)
     p->errlen = errlen;
 }
 
+static int parse_stream(Parser *p, FILE *f)
+{
+    char *buf = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int rc = 0;
+    while (rc == 0 && (len = getline(&buf, &cap, f)) >= 0) {
+        p->line++;
+        if (strlen(buf) != (size_t)len) {
+            rc = fail(p, "line contains a NUL byte");
+            break;
+        }
+        rc = statement(p, buf);
+    }
+    if (rc == 0 && ferror(f)) rc = fail(p, "read error");
+    free(buf);
+    return rc;
+}
+
 int map_parse_file(FILE *f, const char *name, MapWorld *out, char *err, size_t errlen)
 {
     Parser *p = malloc(sizeof *p);
@@ -755,20 +809,8 @@ int map_parse_file(FILE *f, const char *name, MapWorld *out, char *err, size_t e
     parser_init(p, name, err, errlen);
     int rc = sc_init(&p->sc);
     if (rc != 0) snprintf(err, errlen, "%s: out of memory", name);
-    char *buf = NULL;
-    size_t cap = 0;
-    ssize_t len;
-    while (rc == 0 && (len = getline(&buf, &cap, f)) >= 0) {
-        p->line++;
-        if (strlen(buf) != (size_t)len) {
-            rc = fail(p, "line contains a NUL byte");
-            break;
-        }
-        rc = statement(p, buf);
-    }
-    if (rc == 0 && ferror(f)) rc = fail(p, "read error");
+    if (rc == 0) rc = parse_stream(p, f);
     if (rc == 0) rc = finish(p, out);
-    free(buf);
     sc_free(&p->sc);
     free(p);
     return rc;

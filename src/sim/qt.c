@@ -36,24 +36,6 @@ static void seg_geo(const MapSeg *s, QtSeg *g)
     g->dy = s->y2 - s->y1;
 }
 
-/* Ray P + t R against segment S + u D, 0 <= u <= 1: the hit's t, if any. */
-static inline bool ray_seg(double px, double py, double rx, double ry, double sx, double sy,
-                           double dx, double dy, double *t)
-{
-    double den = rx * dy - ry * dx;
-    if (den == 0) return false; /* parallel: a grazing ray sees nothing */
-    double wx = sx - px, wy = sy - py;
-    double tn = wx * dy - wy * dx;
-    double un = wx * ry - wy * rx;
-    if (den > 0) {
-        if (tn < 0 || un < 0 || un > den) return false;
-    } else {
-        if (tn > 0 || un > 0 || un < den) return false;
-    }
-    *t = tn / den;
-    return true;
-}
-
 /* Does the segment touch the closed box?  Liang-Barsky clipping. */
 static bool seg_box(double x1, double y1, double dx, double dy, double bx0, double by0, double bx1,
                     double by1)
@@ -76,6 +58,37 @@ static bool seg_box(double x1, double y1, double dx, double dy, double bx0, doub
         }
     }
     return true;
+}
+
+/* The ray kernel: ray P + t R against each segment S + u D (0 <= u <= 1)
+ * of g[0..n), keeping the nearest hit within max in *bt, *bid (ties go to
+ * the lower index).  The signs are tested before the one division, which
+ * only an actual hit pays. */
+static inline void ray_segs(double px, double py, double rx, double ry, double max, const QtLeafSeg *g,
+                            size_t n, double *bt, uint32_t *bid)
+{
+    for (size_t k = 0; k < n; k++) {
+        double d = rx * g[k].dy - ry * g[k].dx;
+        if (d == 0) continue; /* parallel: a grazing ray sees nothing */
+        double wx = g[k].x1 - px, wy = g[k].y1 - py;
+        double t = wx * g[k].dy - wy * g[k].dx;
+        double u = wx * ry - wy * rx;
+        if (d > 0) {
+            if (t < 0 || u < 0 || u > d) continue;
+        } else {
+            if (t > 0 || u > 0 || u < d) continue;
+        }
+        t /= d;
+        if (t <= max && (t < *bt || (t == *bt && g[k].id < *bid))) {
+            *bt = t;
+            *bid = g[k].id;
+        }
+    }
+}
+
+static void leafseg_set(QtLeafSeg *l, const QtSeg *g, uint32_t id)
+{
+    *l = (QtLeafSeg){ g->x1, g->y1, g->dx, g->dy, id, 0 };
 }
 
 /* ---- building -------------------------------------------------------------- */
@@ -148,6 +161,37 @@ static void insert(Builder *b, uint32_t node, int level, double bx, double by, d
     }
 }
 
+/* The leaf index: for each cell of the leaf grid, the deepest quadrant
+ * that holds it and that quadrant's level, so that a ray finds its cell's
+ * quadrant in one step instead of a descent from the root.  It is exactly
+ * the descent memoised, and is kept only for trees up to DIR_MAX_DEPTH
+ * (a megabyte); deeper trees descend. */
+static void dir_fill(Qt *qt, uint32_t node, int level, uint32_t cx, uint32_t cy)
+{
+    uint32_t w = 1u << (qt->depth - level);
+    if (level == qt->depth || qt->nodes[node].child == QT_NONE) {
+        uint32_t e = node | (uint32_t)level << DIR_LEVEL_SHIFT;
+        for (uint32_t y = cy; y < cy + w; y++) {
+            for (uint32_t x = cx; x < cx + w; x++) qt->dir[y << qt->depth | x] = e;
+        }
+        return;
+    }
+    for (uint32_t q = 0; q < 4; q++) {
+        dir_fill(qt, qt->nodes[node].child + q, level + 1, cx + (q & 1) * (w / 2), cy + (q >> 1) * (w / 2));
+    }
+}
+
+static int build_dir(Qt *qt)
+{
+    free(qt->dir);
+    qt->dir = NULL;
+    if (qt->depth > DIR_MAX_DEPTH || qt->nnode > DIR_NODE_MASK) return 0;
+    qt->dir = malloc(sizeof *qt->dir << (2 * qt->depth));
+    if (qt->dir == NULL) return -1;
+    dir_fill(qt, 0, 0, 0, 0);
+    return 0;
+}
+
 /* Derived data (leaf geometry, stamps) from the node and index arrays. */
 static int finish_tree(Qt *qt)
 {
@@ -155,9 +199,15 @@ static int finish_tree(Qt *qt)
     for (uint32_t i = 0; i < qt->nnode; i++) {
         if (qt->level[i] == qt->depth) nleafsegs += qt->nodes[i].cnt;
     }
+    free(qt->lgeo);
+    free(qt->all);
+    free(qt->stamp);
     qt->lgeo = malloc(((size_t)nleafsegs + 1) * sizeof *qt->lgeo);
+    qt->all = malloc(((size_t)qt->nseg + 1) * sizeof *qt->all);
     qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
-    if (qt->lgeo == NULL || qt->stamp == NULL) return -1;
+    if (qt->lgeo == NULL || qt->all == NULL || qt->stamp == NULL) return -1;
+    for (uint32_t i = 0; i < qt->nseg; i++) leafseg_set(&qt->all[i], &qt->geo[i], i);
+    if (build_dir(qt) != 0) return -1;
     uint32_t k = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
         QtNode *nd = &qt->nodes[i];
@@ -165,8 +215,7 @@ static int finish_tree(Qt *qt)
         if (qt->level[i] != qt->depth) continue;
         for (uint32_t j = 0; j < nd->cnt; j++) {
             uint32_t id = qt->index[nd->off + j];
-            const QtSeg *g = &qt->geo[id];
-            qt->lgeo[k++] = (QtLeafSeg){ g->x1, g->y1, g->dx, g->dy, id, 0 };
+            leafseg_set(&qt->lgeo[k++], &qt->geo[id], id);
         }
     }
     return 0;
@@ -344,7 +393,9 @@ void qt_free(Qt *qt)
     free(qt->index);
     free(qt->geo);
     free(qt->lgeo);
+    free(qt->all);
     free(qt->stamp);
+    free(qt->dir);
     free(qt);
 }
 
@@ -372,14 +423,6 @@ void qt_stats(const Qt *qt, QtStats *st)
 
 /* ---- rays ------------------------------------------------------------------- */
 
-static inline void better(double t, uint32_t id, double *bt, uint32_t *bid)
-{
-    if (t < *bt || (t == *bt && id < *bid)) {
-        *bt = t;
-        *bid = id;
-    }
-}
-
 static bool make_hit(double x, double y, double dx, double dy, double bt, uint32_t bid, QtHit *hit)
 {
     if (bid == QT_NONE) return false;
@@ -396,11 +439,7 @@ bool qt_ray_brute(const Qt *qt, double x, double y, double dx, double dy, double
 {
     double bt = INFINITY;
     uint32_t bid = QT_NONE;
-    for (uint32_t i = 0; i < qt->nseg; i++) {
-        const QtSeg *g = &qt->geo[i];
-        double t;
-        if (ray_seg(x, y, dx, dy, g->x1, g->y1, g->dx, g->dy, &t) && t <= max) better(t, i, &bt, &bid);
-    }
+    ray_segs(x, y, dx, dy, max, qt->all, qt->nseg, &bt, &bid);
     return make_hit(x, y, dx, dy, bt, bid, hit);
 }
 
@@ -446,29 +485,33 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     int32_t ix = cell_of(qt, x + dx * t), iy = cell_of(qt, y + dy * t);
     const int depth = qt->depth;
     const double leaf = qt->leaf;
+    const QtNode *nodes = qt->nodes;
+    const uint32_t *dir = qt->dir;
+    /* the cell edges are reached at t = (edge - x) * inv: no division per cell */
+    const double invx = dx != 0 ? 1.0 / dx : 0, invy = dy != 0 ? 1.0 / dy : 0;
     for (;;) {
-        /* descend to the deepest quadrant that holds cell (ix, iy) */
+        /* the deepest quadrant holding cell (ix, iy), from the leaf index
+         * when there is one (see finish_tree), else by descending */
         uint32_t node = 0;
         int level = 0;
-        while (level < depth && qt->nodes[node].child != QT_NONE) {
-            int bit = depth - 1 - level;
-            node = qt->nodes[node].child + (uint32_t)(((ix >> bit) & 1) | (((iy >> bit) & 1) << 1));
-            level++;
-        }
-        const QtNode *nd = &qt->nodes[node];
-        if (level == depth) {
-            const QtLeafSeg *g = &qt->lgeo[nd->goff];
-            for (uint32_t k = 0; k < nd->cnt; k++) {
-                double th;
-                if (ray_seg(x, y, dx, dy, g[k].x1, g[k].y1, g[k].dx, g[k].dy, &th) && th <= max)
-                    better(th, g[k].id, &bt, &bid);
+        if (dir) {
+            uint32_t e = dir[(uint32_t)iy << depth | (uint32_t)ix];
+            node = e & DIR_NODE_MASK;
+            level = (int)(e >> DIR_LEVEL_SHIFT);
+        } else {
+            while (level < depth && nodes[node].child != QT_NONE) {
+                int bit = depth - 1 - level;
+                node = nodes[node].child + (uint32_t)(((ix >> bit) & 1) | (((iy >> bit) & 1) << 1));
+                level++;
             }
         }
+        const QtNode *nd = &nodes[node];
+        if (level == depth) ray_segs(x, y, dx, dy, max, qt->lgeo + nd->goff, nd->cnt, &bt, &bid);
         /* the quadrant's square, in cells, and where the ray leaves it */
         int32_t w = (int32_t)1 << (depth - level);
         int32_t bx = ix & ~(w - 1), by = iy & ~(w - 1);
-        double tx = dx > 0 ? ((bx + w) * leaf - x) / dx : dx < 0 ? (bx * leaf - x) / dx : INFINITY;
-        double ty = dy > 0 ? ((by + w) * leaf - y) / dy : dy < 0 ? (by * leaf - y) / dy : INFINITY;
+        double tx = dx > 0 ? ((bx + w) * leaf - x) * invx : dx < 0 ? (bx * leaf - x) * invx : INFINITY;
+        double ty = dy > 0 ? ((by + w) * leaf - y) * invy : dy < 0 ? (by * leaf - y) * invy : INFINITY;
         double texit = tx < ty ? tx : ty;
         if (bt < texit || texit >= tend) break;
         if (tx <= ty) {

@@ -8,6 +8,9 @@
 #include "sim/qt.h"
 
 #define QT_NONE UINT32_MAX
+#define DIR_MAX_DEPTH 9          /* leaf index: 4^9 cells, 1 MB */
+#define DIR_LEVEL_SHIFT 27       /* entry: node | level << 27 */
+#define DIR_NODE_MASK ((1u << DIR_LEVEL_SHIFT) - 1)
 
 typedef struct QtNode {
     uint32_t child; /* first of the four children, or QT_NONE */
@@ -20,6 +23,7 @@ typedef struct QtSeg {
     double x1, y1, dx, dy;
 } QtSeg;
 
+/* A segment as the ray kernel reads it: a leaf's copies sit together. */
 typedef struct QtLeafSeg {
     double x1, y1, dx, dy;
     uint32_t id, pad;
@@ -37,7 +41,9 @@ struct Qt {
     uint32_t nindex;
     QtSeg *geo;      /* every segment, by index */
     uint32_t nseg;
-    QtLeafSeg *lgeo;
+    QtLeafSeg *all;  /* every segment, by index (brute force) */
+    QtLeafSeg *lgeo; /* leaf copies: a leaf's are [goff, goff+cnt) */
+    uint32_t *dir;   /* leaf index (NULL for deep trees) */
     uint32_t *stamp; /* de-duplication of rectangle queries */
     uint32_t epoch;
 };

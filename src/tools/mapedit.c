@@ -82,9 +82,13 @@ static int cmd_info(int argc, char **argv)
 {
     if (argc != 1) return bad_usage("info needs one FILE");
     MapWorld w;
-    Qt *qt;
-    char err[MAP_ERR_MAX];
-    if (map_load_tree(argv[0], &w, &qt, err, sizeof err) != 0) return die(err);
+    Qt *qt = NULL;
+    char err[MAP_ERR_MAX], why[MAP_ERR_MAX] = "";
+    if (map_load_tree(argv[0], &w, &qt, why, sizeof why) != 0) {
+        /* a robot or beam map lives in its own frame, outside the world:
+         * describe it without a tree */
+        if (strcmp(argv[0], "-") == 0 || map_load(argv[0], &w, err, sizeof err) != 0) return die(why);
+    }
     printf("file: %s\n", argv[0]);
     printf("segments: %zu\n", w.nseg);
     for (size_t s = 0; s < w.nsurf; s++) {
@@ -97,6 +101,16 @@ static int cmd_info(int argc, char **argv)
     double x0, y0, x1, y1;
     if (map_bounds(&w, &x0, &y0, &x1, &y1)) printf("bounds: %g %g %g %g (%g x %g cm)\n", x0, y0, x1, y1, x1 - x0, y1 - y0);
     if (w.has_robot) printf("robot: %g %g heading %g\n", w.robot_x, w.robot_y, w.robot_heading);
+    if (w.model.present) {
+        const MapRobotModel *m = &w.model;
+        printf("robot model: %d IR, %s, %d bump switches, %s\n", m->nir, m->sonar.present ? "sonar" : "no sonar",
+               m->nbump, m->mouse.present ? "mouse" : "no mouse");
+    }
+    if (qt == NULL) {
+        printf("tree: none (%s)\n", why);
+        map_world_free(&w);
+        return 0;
+    }
     QtStats st;
     qt_stats(qt, &st);
     int depth = qt_depth(qt);

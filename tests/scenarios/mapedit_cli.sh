@@ -1,0 +1,78 @@
+#!/bin/sh
+# mapedit end to end on the project's maps: build, info, query, ray,
+# flatten round trip, piped edits, render, and bad input (one-line errors,
+# non-zero exit, no output file left behind).
+set -eu
+T=$NAVBOT_TMP
+M=maps
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+mapedit build $M/vansco.map -o $T/vansco.qt
+[ -s $T/vansco.qt ] || fail "no .qt written"
+mapedit info $T/vansco.qt > $T/info.txt
+grep -q '^segments: 952$' $T/info.txt || fail "info segment count: $(sed -n 2p $T/info.txt)"
+grep -q 'surface cabinet *128' $T/info.txt || fail "info cabinets"
+grep -q '^tree: extent 12800 cm, depth 7, leaf 100 cm' $T/info.txt || fail "info tree line"
+
+# query: the segments touching a rectangle, against a brute-force awk
+# filter over the flattened map (segments inside the rectangle only, so a
+# bounding-box test is exact)
+mapedit flatten $M/vansco.map > $T/flat.map
+mapedit query $T/vansco.qt 500 500 1200 1000 | sort > $T/q.txt
+awk '$1 == "line" { x1=$2; y1=$3; x2=$4; y2=$5; sub("surface=", "", $6);
+       if (x1 >= 500 && x2 >= 500 && x1 <= 1200 && x2 <= 1200 && y1 >= 500 && y2 >= 500 && y1 <= 1000 && y2 <= 1000)
+         print x1, y1, x2, y2, $6 }' $T/flat.map | sort > $T/inside.txt
+[ -s $T/inside.txt ] || fail "awk found nothing"
+# every segment wholly inside is reported
+missing=$(comm -13 $T/q.txt $T/inside.txt | wc -l)
+[ "$missing" -eq 0 ] || fail "query misses $missing segments"
+# and the .map and .qt forms answer alike
+mapedit query $M/vansco.map 500 500 1200 1000 | sort | cmp -s - $T/q.txt || fail "query differs between .map and .qt"
+
+# ray: from the start pose east along the hallway to the east outer wall
+r=$(mapedit ray $T/vansco.qt 650 1183 0)
+[ "$r" = "2150 drywall" ] || fail "ray east: '$r'"
+r=$(mapedit ray $T/vansco.qt 650 1183 -90 30)
+[ "$r" = "none" ] || fail "short ray: '$r'"
+r=$(mapedit ray $M/vansco.map 1532 1183 -90)
+[ "$r" = "48 partition" ] || fail "ray south onto block A: '$r'"
+
+# flatten round trip: building the flattened map gives the same segments
+mapedit flatten $T/vansco.qt | sed 1d > $T/flat2.map
+sed 1d $T/flat.map | cmp -s - $T/flat2.map || fail "flatten of .map and .qt differ"
+mapedit build $T/flat.map -o $T/flat.qt
+mapedit flatten $T/flat.qt | sed 1d | cmp -s - $T/flat2.map || fail "flatten round trip differs"
+
+# piped edits: base map + edits on stdin
+printf 'move A 0 -30\ndelete D\n' > $T/edits.map
+cat $M/vansco.map $T/edits.map | sed 's|^include cubicles.map|include maps/cubicles.map|' |
+    mapedit build - -o $T/edited.qt
+mapedit info $T/edited.qt | grep -q '^segments: 716$' || fail "edited map: $(mapedit info $T/edited.qt | sed -n 2p)"
+r=$(mapedit ray $T/edited.qt 1532 1183 -90)
+[ "$r" = "78 partition" ] || fail "block A not moved: '$r'"
+
+# render: PNG, SVG and PDF
+mapedit render $M/vansco.map -o $T/v.png --grid --robot $M/robot.map
+mapedit render $T/vansco.qt -o $T/v.svg --view 400,400,1600,1200 --scale 100
+mapedit render $M/loop.map -o $T/v.pdf
+head -c 8 $T/v.png | od -An -c | grep -q 'P   N   G' || fail "not a PNG"
+grep -q '<svg' $T/v.svg || fail "not an SVG"
+head -c 4 $T/v.pdf | grep -q '%PDF' || fail "not a PDF"
+
+# bad input: one line on stderr naming the place, non-zero, nothing written
+printf 'line 0 0 10 10\nrect 5 5 0 3\n' > $T/bad.map
+if mapedit build $T/bad.map -o $T/bad.qt 2> $T/err.txt; then fail "bad map accepted"; fi
+[ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "error is not one line"
+grep -q "bad.map:2: rect: width and height must not be zero" $T/err.txt || fail "error text: $(cat $T/err.txt)"
+[ ! -e $T/bad.qt ] || fail "output written for a bad map"
+ls $T | grep -q tmp && fail "temporary file left behind"
+head -c 300 $T/vansco.qt > $T/trunc.qt
+if mapedit info $T/trunc.qt 2> $T/err.txt; then fail "truncated .qt accepted"; fi
+grep -q "trunc.qt: length 300 does not match" $T/err.txt || fail "truncated error: $(cat $T/err.txt)"
+if mapedit ray $T/vansco.qt 1 2 x 2> $T/err.txt; then fail "bad number accepted"; fi
+if mapedit frobnicate 2> /dev/null; then fail "unknown command accepted"; fi
+if mapedit render $M/loop.map -o $T/x.gif 2> $T/err.txt; then fail "unknown picture type accepted"; fi
+[ ! -e $T/x.gif ] || fail "gif written"
+if mapedit build /nonexistent.map -o $T/n.qt 2> $T/err.txt; then fail "missing file accepted"; fi
+grep -q "/nonexistent.map: cannot open" $T/err.txt || fail "missing file error: $(cat $T/err.txt)"
+echo "mapedit: all checks passed"
