@@ -35,4 +35,15 @@ int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth 
 int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
                GraphTruth *truth, char *err, size_t errlen);
 
+/* One node as the text after "node " on a dump line (no newline), with
+ * its truth when `truth` is non-NULL and valid.  Returns the length as
+ * snprintf does.  botmon prints nodes in this form too. */
+int graph_node_format(const RobotNode *node, const GraphTruth *truth, char *buf, size_t len);
+
+/* Parse such a text into *node (and *truth if non-NULL; valid is false
+ * when the line has none).  Checks the fields of this node only; links are
+ * checked by graph_read.  Returns 0, or -1 with a message (no prefix). */
+int graph_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char *err,
+                     size_t errlen);
+
 #endif
