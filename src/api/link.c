@@ -505,3 +505,16 @@ size_t link_uart_pop(LinkUart *u, uint8_t *pkt)
         return n;
     }
 }
+
+size_t link_uart_idle(LinkUart *u, uint8_t *pkt)
+{
+    while (u->len > 0) {
+        size_t n = link_uart_pop(u, pkt);
+        if (n > 0) return n;
+        if (u->len == 0) break;
+        /* The candidate at the front waits for bytes that are not coming. */
+        uart_drop(u, 1);
+        u->stats.errors++;
+    }
+    return 0;
+}

@@ -288,6 +288,12 @@ void link_uart_put(LinkUart *u, uint8_t byte);
 /* Take the next complete packet into pkt (LINK_PACKET_MAX bytes); returns
  * its length, or 0 when none is complete. */
 size_t link_uart_pop(LinkUart *u, uint8_t *pkt);
+/* The line has been quiet (a radio module sends a frame without pauses,
+ * so a few byte times of silence will do): whatever is buffered is not
+ * waiting for more bytes.  A false sync byte whose length field reaches
+ * past a real frame would otherwise hold that frame back until the next
+ * bytes come.  Returns packets like link_uart_pop; call until 0. */
+size_t link_uart_idle(LinkUart *u, uint8_t *pkt);
 
 /* ------------------------------------------------------------------------ */
 /* Robot endpoint                                                            */
