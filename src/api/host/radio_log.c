@@ -1,0 +1,257 @@
+/*
+ * radio_log.c - write and strictly read the radio log container
+ * (radio_log.h has the layout and the reasons for it).
+ *
+ * The reader is written for hostile input: it reads each field through
+ * one helper that knows how many bytes it wanted and how many came, checks
+ * every CRC before it believes a record, and reports the byte offset of
+ * whatever it refuses.  The CRC is the link's own CRC-16, so there is one
+ * checksum in the project, with one set of test vectors.
+ */
+#define _POSIX_C_SOURCE 200809L /* src/api is built as C99 */
+
+#include "api/host/radio_log.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <string.h>
+
+static const char MAGIC[8] = {'N', 'A', 'V', 'B', 'O', 'T', 'R', 'L'};
+
+/* ------------------------------------------------------------------------ */
+/* Writing                                                                   */
+
+static void put16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+}
+
+static void put32(uint8_t *p, uint32_t v)
+{
+    put16(p, (uint16_t)v);
+    put16(p + 2, (uint16_t)(v >> 16));
+}
+
+/* Write buf and its CRC. */
+static int emit(RlogWriter *w, const uint8_t *buf, size_t n)
+{
+    uint16_t crc = link_crc16(buf, n);
+    uint8_t c[2] = {(uint8_t)(crc >> 8), (uint8_t)crc};
+    if (w->failed || fwrite(buf, 1, n, w->f) != n || fwrite(c, 1, 2, w->f) != 2) {
+        w->failed = true;
+        return -1;
+    }
+    return 0;
+}
+
+int rlog_start(RlogWriter *w, FILE *f, const char *note)
+{
+    memset(w, 0, sizeof *w);
+    w->f = f;
+    size_t n = note ? strlen(note) : 0;
+    if (n > RLOG_NOTE_MAX) n = RLOG_NOTE_MAX;
+    uint8_t buf[12 + RLOG_NOTE_MAX];
+    memcpy(buf, MAGIC, 8);
+    put16(buf + 8, RLOG_VERSION);
+    put16(buf + 10, (uint16_t)n);
+    if (n) memcpy(buf + 12, note, n);
+    return emit(w, buf, 12 + n);
+}
+
+int rlog_create(RlogWriter *w, const char *path, const char *note, char *err, size_t errlen)
+{
+    if (strcmp(path, "-") == 0) return rlog_start(w, stdout, note);
+    char tmp[sizeof w->tmp];
+    if (strlen(path) >= sizeof w->path) {
+        snprintf(err, errlen, "%.60s...: path too long", path);
+        return -1;
+    }
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "wb");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot create: %s", tmp, strerror(errno));
+        return -1;
+    }
+    int rc = rlog_start(w, f, note);
+    w->own = true;
+    snprintf(w->path, sizeof w->path, "%s", path);
+    snprintf(w->tmp, sizeof w->tmp, "%s", tmp);
+    if (rc != 0) {
+        snprintf(err, errlen, "%s: write failed", tmp);
+        rlog_abandon(w);
+    }
+    return rc;
+}
+
+int rlog_write(RlogWriter *w, const RlogRecord *rec)
+{
+    if (rec->len < 1 || rec->len > LINK_PACKET_MAX || rec->dir > RLOG_TO_PC ||
+        (rec->flags & ~(RLOG_LOST | RLOG_CORRUPTED)) ||
+        (rec->flags & (RLOG_LOST | RLOG_CORRUPTED)) == (RLOG_LOST | RLOG_CORRUPTED) ||
+        (w->count > 0 && rec->t_ms < w->last_t))
+        return -1;
+    uint8_t buf[8 + 2 * LINK_PACKET_MAX];
+    buf[0] = 'P';
+    put32(buf + 1, rec->t_ms);
+    buf[5] = rec->dir;
+    buf[6] = rec->flags;
+    buf[7] = rec->len;
+    memcpy(buf + 8, rec->data, rec->len);
+    size_t n = 8u + rec->len;
+    if (rec->flags & RLOG_CORRUPTED) {
+        memcpy(buf + n, rec->sent, rec->len);
+        n += rec->len;
+    }
+    if (emit(w, buf, n) != 0) return -1;
+    w->count++;
+    w->last_t = rec->t_ms;
+    return 0;
+}
+
+int rlog_finish(RlogWriter *w)
+{
+    uint8_t buf[5];
+    buf[0] = 'E';
+    put32(buf + 1, w->count);
+    if (emit(w, buf, 5) != 0 || fflush(w->f) != 0) {
+        w->failed = true;
+        return -1;
+    }
+    return 0;
+}
+
+int rlog_close(RlogWriter *w, char *err, size_t errlen)
+{
+    int rc = rlog_finish(w);
+    if (!w->own) return rc;
+    if (fclose(w->f) != 0) rc = -1;
+    w->f = NULL;
+    if (rc == 0 && rename(w->tmp, w->path) != 0) {
+        snprintf(err, errlen, "%s: cannot rename to %s: %s", w->tmp, w->path, strerror(errno));
+        remove(w->tmp);
+        return -1;
+    }
+    if (rc != 0) {
+        snprintf(err, errlen, "%s: write failed", w->tmp);
+        remove(w->tmp);
+    }
+    return rc;
+}
+
+void rlog_abandon(RlogWriter *w)
+{
+    if (w->own && w->f != NULL) {
+        fclose(w->f);
+        w->f = NULL;
+        remove(w->tmp);
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* Reading                                                                   */
+
+static int rfail(RlogReader *r, char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int rfail(RlogReader *r, char *err, size_t errlen, const char *fmt, ...)
+{
+    char msg[200];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    snprintf(err, errlen, "%s: offset %llu: %s", r->name, (unsigned long long)r->offset, msg);
+    return -1;
+}
+
+/* Read exactly n bytes; 1 if all came, 0 if none (clean end), -1 short. */
+static int take(RlogReader *r, uint8_t *buf, size_t n)
+{
+    size_t got = fread(buf, 1, n, r->f);
+    r->offset += got;
+    if (got == n) return 1;
+    return got == 0 ? 0 : -1;
+}
+
+static uint16_t get16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
+static uint32_t get32(const uint8_t *p) { return get16(p) | ((uint32_t)get16(p + 2) << 16); }
+
+static bool crc_ok(const uint8_t *buf, size_t n, const uint8_t *c)
+{
+    uint16_t crc = link_crc16(buf, n);
+    return c[0] == (uint8_t)(crc >> 8) && c[1] == (uint8_t)crc;
+}
+
+int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen)
+{
+    memset(r, 0, sizeof *r);
+    r->f = f;
+    snprintf(r->name, sizeof r->name, "%s", name);
+    uint8_t buf[12 + RLOG_NOTE_MAX + 2];
+    int rc = take(r, buf, 12);
+    if (rc == 0) return rfail(r, err, errlen, "empty file, not a radio log");
+    if (rc < 0 || memcmp(buf, MAGIC, 8) != 0)
+        return rfail(r, err, errlen, "not a radio log (no NAVBOTRL header)");
+    if (get16(buf + 8) != RLOG_VERSION)
+        return rfail(r, err, errlen, "radio log version %u, this reader knows %d", get16(buf + 8),
+                     RLOG_VERSION);
+    size_t n = get16(buf + 10);
+    if (n > RLOG_NOTE_MAX) return rfail(r, err, errlen, "header note of %zu bytes is too long", n);
+    if (take(r, buf + 12, n + 2) != 1) return rfail(r, err, errlen, "truncated header");
+    if (!crc_ok(buf, 12 + n, buf + 12 + n)) return rfail(r, err, errlen, "header CRC error");
+    memcpy(r->note, buf + 12, n);
+    r->note[n] = '\0';
+    return 0;
+}
+
+static int read_packet(RlogReader *r, RlogRecord *rec, uint8_t *buf, char *err, size_t errlen)
+{
+    uint64_t at = r->offset - 1;
+    if (take(r, buf + 1, 7) != 1) return rfail(r, err, errlen, "truncated record %u", r->count + 1);
+    rec->t_ms = get32(buf + 1);
+    rec->dir = buf[5];
+    rec->flags = buf[6];
+    rec->len = buf[7];
+    if (rec->len < 1 || rec->len > LINK_PACKET_MAX)
+        return rfail(r, err, errlen, "record %u: packet length %u (1..%d)", r->count + 1, rec->len,
+                     LINK_PACKET_MAX);
+    size_t n = rec->len, body = (rec->flags & RLOG_CORRUPTED) ? 2 * n : n;
+    if (take(r, buf + 8, body + 2) != 1) return rfail(r, err, errlen, "truncated record %u", r->count + 1);
+    if (!crc_ok(buf, 8 + body, buf + 8 + body)) {
+        r->offset = at;
+        return rfail(r, err, errlen, "record %u: CRC error (corrupt file)", r->count + 1);
+    }
+    if (rec->dir > RLOG_TO_PC) return rfail(r, err, errlen, "record %u: bad direction %u", r->count + 1, rec->dir);
+    if ((rec->flags & ~(RLOG_LOST | RLOG_CORRUPTED)) ||
+        rec->flags == (RLOG_LOST | RLOG_CORRUPTED))
+        return rfail(r, err, errlen, "record %u: bad flags 0x%02x", r->count + 1, rec->flags);
+    if (r->count > 0 && rec->t_ms < r->last_t)
+        return rfail(r, err, errlen, "record %u: time goes backwards (%lu after %lu)", r->count + 1,
+                     (unsigned long)rec->t_ms, (unsigned long)r->last_t);
+    memcpy(rec->data, buf + 8, n);
+    memcpy(rec->sent, (rec->flags & RLOG_CORRUPTED) ? buf + 8 + n : buf + 8, n);
+    r->count++;
+    r->last_t = rec->t_ms;
+    return 1;
+}
+
+int rlog_read(RlogReader *r, RlogRecord *rec, char *err, size_t errlen)
+{
+    uint8_t buf[8 + 2 * LINK_PACKET_MAX + 2];
+    if (r->ended) return 0;
+    int rc = take(r, buf, 1);
+    if (rc == 0)
+        return rfail(r, err, errlen, "truncated: no end record after %u records", r->count);
+    if (buf[0] == 'P') return read_packet(r, rec, buf, err, errlen);
+    if (buf[0] != 'E') return rfail(r, err, errlen, "bad record kind 0x%02x (corrupt file)", buf[0]);
+    if (take(r, buf + 1, 6) != 1) return rfail(r, err, errlen, "truncated end record");
+    if (!crc_ok(buf, 5, buf + 5)) return rfail(r, err, errlen, "end record CRC error");
+    if (get32(buf + 1) != r->count)
+        return rfail(r, err, errlen, "end record counts %lu records, file has %u",
+                     (unsigned long)get32(buf + 1), r->count);
+    uint8_t extra;
+    if (take(r, &extra, 1) != 0) return rfail(r, err, errlen, "data after the end record");
+    if (ferror(r->f)) return rfail(r, err, errlen, "read error");
+    r->ended = true;
+    return 0;
+}

@@ -1,0 +1,109 @@
+/*
+ * radio_log.h - the radio log: every packet on the air, both directions,
+ * with time stamps, in a small checked binary container.
+ *
+ * botsim --radio-log writes it (src/sim/radio.c), botmon reads it, a live
+ * botmon can record one.  Each record is one packet transmission:
+ *
+ *   a time in ms, stamped as the master experienced the packet: a PC
+ *   packet when the PC sent it, a robot packet when it reached the PC (a
+ *   lost robot packet when the robot sent it).  Records are therefore in
+ *   the order of the master's own events, and a reader that applies the
+ *   master's rules to them in order reaches the master's decisions;
+ *   its direction; whether the channel lost or corrupted it;
+ *   its bytes AS RECEIVED by the other side's radio module, because that
+ *   is what the receiving endpoint acted on: feeding these bytes to the
+ *   same decoder reproduces exactly what the live master saw.  A lost
+ *   packet was received by nobody, so it carries its bytes as sent.  A
+ *   corrupted packet carries both: as received, then as sent, so that a
+ *   reader can count corrupted messages and check that none was accepted.
+ *
+ * Layout (docs/protocol.md has the table), all integers little-endian
+ * except the CRCs, which are sent high byte first as on the link:
+ *
+ *   header  "NAVBOTRL"  version(2)=1  note_len(2)  note[note_len]  crc16(2)
+ *   record  'P' t_ms(4) dir(1) flags(1) len(1) data[len] [sent[len]] crc16(2)
+ *   end     'E' count(4) crc16(2)                 (nothing may follow)
+ *
+ * Every CRC-16 (link_crc16) covers its header or record from its first
+ * byte.  A reader refuses a file whose magic, version, CRC or field values
+ * are wrong, whose time stamps go backwards, or which ends without the end
+ * record (a truncated file), naming the file and the byte offset.
+ */
+#ifndef RADIO_LOG_H
+#define RADIO_LOG_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "api/link.h"
+
+#define RLOG_VERSION 1
+#define RLOG_NOTE_MAX 1024
+
+#define RLOG_TO_ROBOT 0 /* sent by the PC's module */
+#define RLOG_TO_PC 1    /* sent by the robot's module */
+
+#define RLOG_LOST 0x01u      /* nobody received it: data is as sent */
+#define RLOG_CORRUPTED 0x02u /* data as received, then the bytes as sent */
+
+typedef struct RlogRecord {
+    uint32_t t_ms;
+    uint8_t dir;   /* RLOG_TO_* */
+    uint8_t flags; /* RLOG_* */
+    uint8_t len;   /* 1..LINK_PACKET_MAX */
+    uint8_t data[LINK_PACKET_MAX];
+    uint8_t sent[LINK_PACKET_MAX]; /* valid when RLOG_CORRUPTED; else equal to data */
+} RlogRecord;
+
+typedef struct RlogWriter {
+    FILE *f;
+    bool own;           /* we opened f (and rename tmp over path at close) */
+    char path[4096];
+    char tmp[4096 + 16];
+    uint32_t count;
+    uint32_t last_t;
+    bool failed;
+} RlogWriter;
+
+/* Start a log on an open stream (not closed by rlog_finish). */
+int rlog_start(RlogWriter *w, FILE *f, const char *note);
+
+/* Start a log in file `path` ("-" is stdout).  The file is written as
+ * PATH.tmp and renamed at rlog_close, so a reader never sees half a log
+ * under the real name. */
+int rlog_create(RlogWriter *w, const char *path, const char *note, char *err, size_t errlen);
+
+/* Append a record.  Time stamps must not go backwards. */
+int rlog_write(RlogWriter *w, const RlogRecord *rec);
+
+/* Write the end record and flush (rlog_start streams). */
+int rlog_finish(RlogWriter *w);
+
+/* rlog_finish, close and rename (rlog_create files).  Returns 0, or -1
+ * with a message (the temporary file is then removed). */
+int rlog_close(RlogWriter *w, char *err, size_t errlen);
+
+/* Give up: close and remove the temporary file. */
+void rlog_abandon(RlogWriter *w);
+
+typedef struct RlogReader {
+    FILE *f;
+    char name[256];
+    uint64_t offset;   /* bytes consumed so far */
+    uint32_t count;    /* records read */
+    uint32_t last_t;
+    bool ended;
+    char note[RLOG_NOTE_MAX + 1];
+} RlogReader;
+
+/* Read and check the header.  Returns 0, or -1 with "NAME: message". */
+int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen);
+
+/* The next record: 1, 0 after a valid end record (with nothing after it),
+ * or -1 with "NAME: offset N: message". */
+int rlog_read(RlogReader *r, RlogRecord *rec, char *err, size_t errlen);
+
+#endif
