@@ -226,8 +226,9 @@ void radio_set_monitor(Radio *r, LinkMasterFn fn, void *user)
 
 int radio_log_open(Radio *r, const char *path, char *err, size_t errlen)
 {
-    char note[256];
-    radio_config_format(&r->cfg, note, sizeof note);
+    /* "sim " tells botmon the log holds what was sent as well as received. */
+    char note[256] = "sim ";
+    radio_config_format(&r->cfg, note + 4, sizeof note - 4);
     if (rlog_create(&r->log, path, note, err, errlen) != 0) return -1;
     r->logging = true;
     return 0;

@@ -1,0 +1,632 @@
+/*
+ * botmon - the robot monitor: decode the radio link, rebuild the graph,
+ * talk to the robot as the master.
+ *
+ *   botmon [options] FILE      a radio log (botsim --radio-log, botmon --record)
+ *   botmon [options] -         a radio log on stdin
+ *   botmon [options] DEVICE    a serial device or pty: live, botmon is the master
+ *
+ * docs/botmon.md is the manual.  The design is a thin shell around the
+ * library: a recorded log is read record by record (radio_log.h) into a
+ * trace (link_trace.h), which applies the endpoints' own rules and hands
+ * out exactly the messages the master acted on; a live session runs a
+ * LinkMaster over the device in the radio module's UART framing and feeds
+ * the packets it sends and receives into the same trace.  So printing,
+ * the rebuilt graph and the statistics are one code path for both.
+ *
+ * Output files are written under a temporary name and renamed when
+ * complete, so a reader never finds half a graph or half a log.  Any bad
+ * input ends with one line naming the place and a non-zero exit; garbage
+ * inside a stream is not bad input but noise, and the decoders skip it.
+ */
+#define _XOPEN_SOURCE 700
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "api/host/command.h"
+#include "api/host/graph_io.h"
+#include "api/host/link_text.h"
+#include "api/host/link_trace.h"
+#include "api/host/radio_log.h"
+#include "api/link.h"
+
+#define MAX_SENDS 64
+
+typedef struct Options {
+    const char *input;
+    bool json, stats, quiet;
+    const char *graph;
+    const char *record;
+    const char *sends[MAX_SENDS];
+    int nsends;
+    double replay; /* 0: as fast as possible */
+    long baud;
+    long timeout_ms;
+    long time_ms; /* live: stop after this long; 0 never */
+} Options;
+
+typedef struct Monitor {
+    const Options *opt;
+    Trace *trace;
+    bool started;
+    uint32_t t0;
+    uint32_t cmds_done;
+} Monitor;
+
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static void usage(FILE *f)
+{
+    fputs("usage: botmon [options] FILE|-|DEVICE\n"
+          "  FILE or -       read a radio log (botsim --radio-log) from a file or stdin\n"
+          "  DEVICE          a serial device or pty: live, as the master\n"
+          "options:\n"
+          "  --json          one JSON object per message instead of text\n"
+          "  -q, --quiet     no per-message output\n"
+          "  --stats         print link statistics at the end\n"
+          "  --graph FILE    write the rebuilt graph (graph dump format)\n"
+          "  --replay [F]    replay a log in real time, or F times faster\n"
+          "live options:\n"
+          "  --send 'CMD'    send a command (repeatable); without --time, exit when all are done\n"
+          "                  (without --send, commands are read from stdin, one a line)\n"
+          "  --time MS       stop after MS milliseconds\n"
+          "  --timeout MS    answer timeout before a retransmission (default 250)\n"
+          "  --baud N        serial speed (default 9600; ignored on a pty)\n"
+          "  --record FILE   write the session as a radio log\n",
+          f);
+}
+
+static int fail_usage(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int fail_usage(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "botmon: ");
+    vfprintf(stderr, fmt, ap);
+    fprintf(stderr, " (try --help)\n");
+    va_end(ap);
+    return 2;
+}
+
+static bool parse_number(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (*s == '\0' || *end != '\0' || errno != 0 || !(v >= lo && v <= hi)) return false;
+    *out = v;
+    return true;
+}
+
+static int parse_args(int argc, char **argv, Options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->baud = 9600;
+    o->timeout_ms = 250;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        double v;
+        const char *next = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage(stdout);
+            exit(0);
+        } else if (strcmp(a, "--json") == 0) {
+            o->json = true;
+        } else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0) {
+            o->quiet = true;
+        } else if (strcmp(a, "--stats") == 0) {
+            o->stats = true;
+        } else if (strcmp(a, "--replay") == 0) {
+            o->replay = 1.0;
+            if (next && parse_number(next, 1e-3, 1e6, &v)) {
+                o->replay = v;
+                i++;
+            }
+        } else if (strncmp(a, "--replay=", 9) == 0) {
+            if (!parse_number(a + 9, 1e-3, 1e6, &o->replay)) return fail_usage("--replay: bad factor '%s'", a + 9);
+        } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
+                   strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0) {
+            if (next == NULL) return fail_usage("%s needs an argument", a);
+            i++;
+            if (strcmp(a, "--graph") == 0) {
+                o->graph = next;
+            } else if (strcmp(a, "--record") == 0) {
+                o->record = next;
+            } else if (strcmp(a, "--send") == 0) {
+                if (o->nsends == MAX_SENDS) return fail_usage("too many --send (at most %d)", MAX_SENDS);
+                o->sends[o->nsends++] = next;
+            } else {
+                double lo = strcmp(a, "--baud") == 0 ? 50 : 1;
+                if (!parse_number(next, lo, 1e9, &v) || v != (double)(long)v)
+                    return fail_usage("bad number '%s'", next);
+                *(strcmp(a, "--time") == 0 ? &o->time_ms : strcmp(a, "--timeout") == 0 ? &o->timeout_ms : &o->baud) =
+                    (long)v;
+            }
+        } else if (a[0] == '-' && a[1] != '\0') {
+            return fail_usage("unknown option '%s'", a);
+        } else if (o->input != NULL) {
+            return fail_usage("more than one input ('%s')", a);
+        } else {
+            o->input = a;
+        }
+    }
+    if (o->input == NULL) return fail_usage("%s", "no input given");
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Output                                                                    */
+
+static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
+{
+    Monitor *mon = user;
+    if (mon->opt->quiet) return;
+    const char *from = dir == RLOG_TO_PC ? "robot" : "pc";
+    char buf[1024];
+    if (mon->opt->json) {
+        link_msg_json(m, t_ms, from, buf, sizeof buf);
+        printf("%s\n", buf);
+    } else {
+        link_msg_format(m, buf, sizeof buf);
+        printf("%9.3f %-5s %s\n", t_ms / 1000.0, from, buf);
+    }
+    fflush(stdout);
+}
+
+static void print_stats(const Monitor *mon)
+{
+    const TraceStats *s = trace_stats(mon->trace);
+    double secs = s->records ? (s->last_t - s->first_t) / 1000.0 : 0.0;
+    double goodput = secs > 0 ? s->goodput_bytes / secs : 0.0;
+    const TraceDirStats *up = &s->to_pc, *dn = &s->to_robot;
+    uint32_t crc = up->dec.crc_errors + dn->dec.crc_errors;
+    uint32_t resync = up->dec.resyncs + dn->dec.resyncs;
+    char corrupt[32];
+    if (s->truth)
+        snprintf(corrupt, sizeof corrupt, "%u", (unsigned)s->corrupt_accepted);
+    else
+        snprintf(corrupt, sizeof corrupt, "unknown");
+    if (mon->opt->json) {
+        printf("{\"type\":\"stats\",\"seconds\":%.3f,\"packets_to_robot\":%u,\"packets_to_pc\":%u,"
+               "\"lost\":%u,\"corrupted_packets\":%u,\"messages_to_robot\":%u,\"messages_to_pc\":%u,"
+               "\"crc_errors\":%u,\"resyncs\":%u,\"retransmissions\":%u,\"stale_answers\":%u,"
+               "\"node_repeats\":%u,\"bad_messages\":%u,\"corrupted_accepted\":%s,"
+               "\"goodput_bytes\":%llu,\"goodput_bps\":%.1f}\n",
+               secs, dn->packets, up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted,
+               dn->messages, up->messages, crc, resync, s->retransmissions, up->ignored,
+               s->node_repeats, up->bad_messages + dn->bad_messages, s->truth ? corrupt : "null",
+               (unsigned long long)s->goodput_bytes, goodput);
+        return;
+    }
+    printf("duration         %.3f s\n", secs);
+    printf("packets          %u to robot, %u to pc (%u lost, %u corrupted by the channel)\n", dn->packets,
+           up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted);
+    printf("messages         %u to robot, %u to pc (%u with a good CRC but bad contents)\n", dn->messages,
+           up->messages, up->bad_messages + dn->bad_messages);
+    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u\n",
+           up->by_type[LINK_MSG_STATUS & 7], up->by_type[LINK_MSG_POSE & 7], up->by_type[LINK_MSG_SENSORS & 7],
+           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7]);
+    printf("  to robot       ack %u, command %u\n", dn->by_type[LINK_MSG_ACK & 7], dn->by_type[LINK_MSG_COMMAND & 7]);
+    printf("crc errors       %u (corrupted messages caught)\n", crc);
+    printf("corrupted accepted %s\n", corrupt);
+    printf("resyncs          %u\n", resync);
+    printf("retransmissions  %u by the pc; %u node resends seen; %u stale answers ignored\n",
+           s->retransmissions, s->node_repeats, up->ignored);
+    printf("goodput          %llu bytes, %.1f B/s robot to pc\n", (unsigned long long)s->goodput_bytes, goodput);
+}
+
+/* Write the rebuilt graph through a temporary file. */
+static int write_graph(const Monitor *mon, const char *path)
+{
+    size_t n = trace_graph(mon->trace, NULL, 0);
+    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
+    if (nodes == NULL) {
+        fprintf(stderr, "botmon: out of memory\n");
+        return -1;
+    }
+    trace_graph(mon->trace, nodes, n);
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    int rc = -1;
+    if (f == NULL) {
+        fprintf(stderr, "botmon: %s: cannot create: %s\n", tmp, strerror(errno));
+    } else {
+        rc = graph_write(f, nodes, n, NULL);
+        if (fclose(f) != 0) rc = -1;
+        if (rc == 0 && rename(tmp, path) != 0) rc = -1;
+        if (rc != 0) {
+            fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", path, strerror(errno));
+            remove(tmp);
+        }
+    }
+    free(nodes);
+    return rc;
+}
+
+static int finish(Monitor *mon, int rc)
+{
+    if (rc == 0 && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
+    if (mon->opt->stats) print_stats(mon);
+    if (fflush(stdout) != 0 && rc == 0) {
+        fprintf(stderr, "botmon: write error on standard output\n");
+        rc = 1;
+    }
+    return rc;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Time                                                                      */
+
+static uint32_t now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
+}
+
+static void sleep_ms(uint32_t ms)
+{
+    struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !stop_requested) {
+    }
+}
+
+/* ------------------------------------------------------------------------ */
+/* Recorded logs                                                             */
+
+static int run_log(Monitor *mon, FILE *f, const char *name)
+{
+    char err[512];
+    RlogReader rd;
+    if (rlog_open(&rd, f, name, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        return 1;
+    }
+    /* Only the simulated radio knows what was sent as well as received. */
+    bool truth = strncmp(rd.note, "sim ", 4) == 0;
+    mon->trace = trace_new(truth, print_message, mon);
+    if (mon->trace == NULL) {
+        fprintf(stderr, "botmon: out of memory\n");
+        return 1;
+    }
+    RlogRecord rec;
+    int rc;
+    uint32_t wall0 = now_ms(), first = 0;
+    bool any = false;
+    while ((rc = rlog_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
+        if (mon->opt->replay > 0) {
+            if (!any) first = rec.t_ms;
+            uint32_t due = (uint32_t)((rec.t_ms - first) / mon->opt->replay);
+            uint32_t elapsed = now_ms() - wall0;
+            if (due > elapsed) sleep_ms(due - elapsed);
+        }
+        any = true;
+        trace_record(mon->trace, &rec);
+    }
+    if (rc < 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        return 1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Live                                                                      */
+
+static speed_t baud_code(long baud)
+{
+    static const struct {
+        long baud;
+        speed_t code;
+    } table[] = {{1200, B1200},   {2400, B2400},   {4800, B4800},   {9600, B9600},
+                 {19200, B19200}, {38400, B38400}, {57600, B57600}, {115200, B115200}};
+    for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
+        if (table[i].baud == baud) return table[i].code;
+    return 0;
+}
+
+static int open_device(const Options *o, const char *path)
+{
+    int fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd < 0) {
+        fprintf(stderr, "botmon: %s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    struct termios t;
+    if (tcgetattr(fd, &t) != 0) {
+        fprintf(stderr, "botmon: %s: not a serial device: %s\n", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    speed_t sp = baud_code(o->baud);
+    if (sp == 0) {
+        fprintf(stderr, "botmon: --baud %ld: not a supported speed (1200..115200)\n", o->baud);
+        close(fd);
+        return -1;
+    }
+    /* Raw 8N1: the radio module's framing is binary. */
+    t.c_iflag &= ~(tcflag_t)(IGNBRK | BRKINT | PARMRK | ISTRIP | INLCR | IGNCR | ICRNL | IXON | IXOFF);
+    t.c_oflag &= ~(tcflag_t)OPOST;
+    t.c_lflag &= ~(tcflag_t)(ECHO | ECHONL | ICANON | ISIG | IEXTEN);
+    t.c_cflag &= ~(tcflag_t)(CSIZE | PARENB | CSTOPB);
+    t.c_cflag |= CS8 | CREAD | CLOCAL;
+    t.c_cc[VMIN] = 0;
+    t.c_cc[VTIME] = 0;
+    cfsetispeed(&t, sp);
+    cfsetospeed(&t, sp);
+    if (tcsetattr(fd, TCSANOW, &t) != 0) {
+        fprintf(stderr, "botmon: %s: cannot set the line up: %s\n", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    tcflush(fd, TCIOFLUSH);
+    return fd;
+}
+
+typedef struct Live {
+    Monitor *mon;
+    LinkMaster master;
+    RlogWriter rec;
+    bool recording;
+    uint32_t t0;
+    unsigned stdin_line;
+    char linebuf[512];
+    size_t linelen;
+    bool stdin_open;
+    uint32_t silent_retx;
+} Live;
+
+static void on_master(void *user, int event, const LinkMsg *m, uint32_t t)
+{
+    Live *lv = user;
+    if (event != LINK_EV_CMD_DONE) return; /* messages reach the trace from the packets */
+    lv->mon->cmds_done++;
+    if (!lv->mon->opt->quiet && !lv->mon->opt->json) {
+        char words[96];
+        cmd_format(&m->u.command.cmd, words, sizeof words);
+        printf("%9.3f pc    command done: %s\n", t / 1000.0, words);
+    }
+}
+
+static void note_packet(Live *lv, uint32_t t, int dir, const uint8_t *p, size_t n)
+{
+    RlogRecord r;
+    r.t_ms = t;
+    r.dir = (uint8_t)dir;
+    r.flags = 0;
+    r.len = (uint8_t)n;
+    memcpy(r.data, p, n);
+    memcpy(r.sent, p, n);
+    trace_record(lv->mon->trace, &r);
+    if (lv->recording) rlog_write(&lv->rec, &r);
+}
+
+static int queue_command(Live *lv, const char *text, const char *where, unsigned line)
+{
+    RobotCommand c;
+    char err[200];
+    int rc = cmd_parse(text, &c, err, sizeof err);
+    if (rc < 0) {
+        fprintf(stderr, "botmon: %s:%u: %s\n", where, line, err);
+        return -1;
+    }
+    if (rc == 1 && link_master_command(&lv->master, &c) != LINK_OK) {
+        fprintf(stderr, "botmon: %s:%u: command queue full, '%s' dropped\n", where, line, text);
+        return -1;
+    }
+    return 0;
+}
+
+static void read_stdin(Live *lv)
+{
+    char buf[256];
+    ssize_t n = read(STDIN_FILENO, buf, sizeof buf);
+    if (n <= 0) {
+        if (n == 0 || (errno != EAGAIN && errno != EINTR)) lv->stdin_open = false;
+        return;
+    }
+    for (ssize_t i = 0; i < n; i++) {
+        if (buf[i] == '\n' || lv->linelen + 1 >= sizeof lv->linebuf) {
+            lv->linebuf[lv->linelen] = '\0';
+            lv->stdin_line++;
+            queue_command(lv, lv->linebuf, "stdin", lv->stdin_line);
+            lv->linelen = 0;
+            if (buf[i] == '\n') continue;
+        }
+        lv->linebuf[lv->linelen++] = buf[i];
+    }
+}
+
+/* Returns -1 when the device failed. */
+static int read_device(Live *lv, int fd, LinkUart *u, const char *path, bool quiet_line)
+{
+    uint8_t buf[512], pkt[LINK_PACKET_MAX];
+    ssize_t n = read(fd, buf, sizeof buf);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) n = -2;
+    if (n == 0 || n == -1) {
+        fprintf(stderr, "botmon: %s: device went away (%s)\n", path, n == 0 ? "end of file" : strerror(errno));
+        return -1;
+    }
+    uint32_t t = now_ms() - lv->t0;
+    size_t k;
+    for (ssize_t i = 0; i < n; i++) {
+        link_uart_put(u, buf[i]);
+        while ((k = link_uart_pop(u, pkt)) > 0) {
+            note_packet(lv, t, RLOG_TO_PC, pkt, k);
+            link_master_packet(&lv->master, t, pkt, k);
+            lv->silent_retx = 0;
+        }
+    }
+    if (quiet_line)
+        while ((k = link_uart_idle(u, pkt)) > 0) {
+            note_packet(lv, t, RLOG_TO_PC, pkt, k);
+            link_master_packet(&lv->master, t, pkt, k);
+        }
+    return 0;
+}
+
+static int write_device(int fd, const uint8_t *p, size_t n, const char *path)
+{
+    while (n > 0) {
+        ssize_t w = write(fd, p, n);
+        if (w < 0 && (errno == EINTR || errno == EAGAIN)) {
+            struct pollfd pf = {fd, POLLOUT, 0};
+            poll(&pf, 1, 10);
+            continue;
+        }
+        if (w <= 0) {
+            fprintf(stderr, "botmon: %s: write failed: %s\n", path, strerror(errno));
+            return -1;
+        }
+        p += w;
+        n -= (size_t)w;
+    }
+    return 0;
+}
+
+static int run_live(Monitor *mon, const char *path)
+{
+    const Options *o = mon->opt;
+    static Live lv;
+    memset(&lv, 0, sizeof lv);
+    lv.mon = mon;
+    char err[512];
+    LinkMasterConfig mc;
+    link_master_default(&mc);
+    mc.timeout_ms = (uint32_t)o->timeout_ms;
+    mc.first_seq = (uint8_t)getpid();
+    mc.first_cmd_seq = (uint8_t)(now_ms() ^ (uint32_t)getpid());
+    mc.fn = on_master;
+    mc.user = &lv;
+    link_master_init(&lv.master, &mc);
+    for (int i = 0; i < o->nsends; i++)
+        if (queue_command(&lv, o->sends[i], "--send", (unsigned)(i + 1)) != 0) return 2;
+    mon->trace = trace_new(false, print_message, mon);
+    if (mon->trace == NULL) return 1;
+    int fd = open_device(o, path);
+    if (fd < 0) return 1;
+    if (o->record) {
+        char note[300];
+        snprintf(note, sizeof note, "botmon live %.200s", path);
+        if (rlog_create(&lv.rec, o->record, note, err, sizeof err) != 0) {
+            fprintf(stderr, "botmon: %s\n", err);
+            close(fd);
+            return 1;
+        }
+        lv.recording = true;
+    }
+    lv.stdin_open = o->nsends == 0;
+    if (lv.stdin_open) fcntl(STDIN_FILENO, F_SETFL, fcntl(STDIN_FILENO, F_GETFL) | O_NONBLOCK);
+    lv.t0 = now_ms();
+    LinkUart u;
+    link_uart_init(&u);
+    int rc = 0;
+    uint32_t last_retx = 0;
+    bool warned = false;
+    while (!stop_requested) {
+        uint32_t t = now_ms() - lv.t0;
+        if (o->time_ms > 0 && t >= (uint32_t)o->time_ms) break;
+        if (o->nsends > 0 && o->time_ms == 0 && link_master_commands_pending(&lv.master) == 0) break;
+        uint8_t pkt[LINK_PACKET_MAX], frame[LINK_UART_FRAME_MAX];
+        size_t n = link_master_poll(&lv.master, t, pkt);
+        if (n > 0) {
+            note_packet(&lv, t, RLOG_TO_ROBOT, pkt, n);
+            if (write_device(fd, frame, link_uart_encode(pkt, n, frame), path) != 0) {
+                rc = 1;
+                break;
+            }
+        }
+        if (lv.master.stats.retransmissions != last_retx) {
+            last_retx = lv.master.stats.retransmissions;
+            if (++lv.silent_retx == 20 && !warned) {
+                fprintf(stderr, "botmon: %s: no answer from the robot (20 timeouts in a row); still trying\n", path);
+                warned = true;
+            }
+        }
+        struct pollfd pf[2] = {{fd, POLLIN, 0}, {STDIN_FILENO, POLLIN, 0}};
+        int np = lv.stdin_open ? 2 : 1;
+        int ready = poll(pf, (nfds_t)np, 2);
+        if (ready < 0 && errno != EINTR) {
+            fprintf(stderr, "botmon: poll: %s\n", strerror(errno));
+            rc = 1;
+            break;
+        }
+        if (ready > 0 && (pf[0].revents & (POLLIN | POLLHUP | POLLERR))) {
+            if (read_device(&lv, fd, &u, path, false) != 0) {
+                rc = 1;
+                break;
+            }
+        } else if (ready == 0) {
+            read_device(&lv, fd, &u, path, true); /* the line is quiet: flush a false sync */
+        }
+        if (np == 2 && (pf[1].revents & (POLLIN | POLLHUP))) read_stdin(&lv);
+    }
+    close(fd);
+    if (lv.recording && rlog_close(&lv.rec, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        rc = 1;
+    }
+    if (rc == 0 && link_master_commands_pending(&lv.master) > 0)
+        fprintf(stderr, "botmon: %s: %u command(s) not acknowledged\n", path,
+                (unsigned)link_master_commands_pending(&lv.master));
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    Options o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc != 0) return rc;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    Monitor mon = {&o, NULL, false, 0, 0};
+    struct stat st;
+    if (strcmp(o.input, "-") == 0) {
+        if (o.nsends) return fail_usage("%s", "--send needs a device, not a log");
+        rc = run_log(&mon, stdin, "stdin");
+    } else if (stat(o.input, &st) != 0) {
+        fprintf(stderr, "botmon: %s: %s\n", o.input, strerror(errno));
+        return 1;
+    } else if (S_ISCHR(st.st_mode)) {
+        if (o.replay > 0) return fail_usage("%s", "--replay needs a log, not a device");
+        rc = run_live(&mon, o.input);
+    } else if (S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "botmon: %s: is a directory\n", o.input);
+        return 1;
+    } else {
+        if (o.nsends) return fail_usage("%s", "--send needs a device, not a log");
+        FILE *f = fopen(o.input, "rb");
+        if (f == NULL) {
+            fprintf(stderr, "botmon: %s: cannot open: %s\n", o.input, strerror(errno));
+            return 1;
+        }
+        rc = run_log(&mon, f, o.input);
+        fclose(f);
+    }
+    if (mon.trace == NULL) return rc ? rc : 1;
+    rc = finish(&mon, rc);
+    trace_free(mon.trace);
+    return rc;
+}
