@@ -261,7 +261,10 @@ int radio_open_pty(Radio *r, char *path, size_t len, char *err, size_t errlen)
      * a hang-up while no botmon is attached, and lets us make the line raw
      * before anyone opens it. */
     int slave = name ? open(name, O_RDWR | O_NOCTTY) : -1;
-    if (slave < 0 || set_raw(slave) != 0 || fcntl(fd, F_SETFL, O_NONBLOCK) != 0) {
+    /* Close-on-exec: a child of the simulator must not keep the pty alive
+     * (botmon would never see the simulator go away). */
+    if (slave < 0 || set_raw(slave) != 0 || fcntl(fd, F_SETFL, O_NONBLOCK) != 0 ||
+        fcntl(fd, F_SETFD, FD_CLOEXEC) != 0 || fcntl(slave, F_SETFD, FD_CLOEXEC) != 0) {
         snprintf(err, errlen, "radio: cannot set up the pty: %s", strerror(errno));
         if (slave >= 0) close(slave);
         close(fd);

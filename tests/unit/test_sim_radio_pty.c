@@ -1,0 +1,175 @@
+/* A live botmon as the master over the simulated radio's pty: the real
+ * botmon binary (from $NAVBOT_BIN, else build/bin) is started on the pty's
+ * slave, sends a command, acknowledges the robot's nodes and writes the
+ * graph; the robot must get the command exactly once and see every node
+ * acknowledged, and botmon's graph must be the robot's.  Then the radio
+ * goes away under a running botmon, which must say so and exit 1.  Runs
+ * in real time (a few seconds). */
+#define _XOPEN_SOURCE 700
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "api/host/graph_io.h"
+#include "sim/radio.h"
+
+static uint32_t now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
+}
+
+static void botmon_path(char *buf, size_t len)
+{
+    const char *bin = getenv("NAVBOT_BIN");
+    snprintf(buf, len, "%s/botmon", bin ? bin : "build/bin");
+}
+
+static pid_t start_botmon(char *const argv[], const char *errfile)
+{
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        FILE *e = freopen(errfile, "w", stderr);
+        (void)e;
+        if (freopen("/dev/null", "w", stdout) == NULL) _exit(126);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+/* Step the radio in real time until `ms` pass or the child exits. */
+static int run_until(Radio *radio, pid_t pid, uint32_t ms, bool *exited)
+{
+    char err[256];
+    uint32_t t0 = now_ms();
+    int status = 0;
+    *exited = false;
+    while (now_ms() - t0 < ms) {
+        assert_int_equal(radio_step(radio, now_ms(), err, sizeof err), 0);
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+            *exited = true;
+            return status;
+        }
+        struct timespec d = {0, 500000};
+        nanosleep(&d, NULL);
+    }
+    return status;
+}
+
+static RobotNode node(uint16_t id, int16_t x, uint16_t link0)
+{
+    RobotNode n;
+    memset(&n, 0, sizeof n);
+    n.id = id;
+    n.type = ROBOT_NODE_DECISION;
+    n.x = x;
+    n.link[0] = link0;
+    n.link[1] = n.link[2] = n.link[3] = ROBOT_NODE_NONE;
+    n.path[0] = ROBOT_PATH_EXPLORED;
+    n.parent = ROBOT_NODE_NONE;
+    return n;
+}
+
+static void test_live_botmon(void **state)
+{
+    (void)state;
+    char err[256], pty[256], bin[512], graph[512], errfile[512];
+    const char *tmp = getenv("NAVBOT_TMP") ? getenv("NAVBOT_TMP") : "/tmp";
+    snprintf(graph, sizeof graph, "%s/live-%ld.graph", tmp, (long)getpid());
+    snprintf(errfile, sizeof errfile, "%s/live-%ld.err", tmp, (long)getpid());
+    botmon_path(bin, sizeof bin);
+    if (access(bin, X_OK) != 0) fail_msg("%s not built", bin);
+
+    RadioConfig rc;
+    radio_config_default(&rc);
+    rc.bandwidth = 4800;
+    rc.loss = 0.1;
+    rc.corrupt = 0.002;
+    Radio *radio = radio_new(&rc, err, sizeof err);
+    assert_int_equal(radio_open_pty(radio, pty, sizeof pty, err, sizeof err), 0);
+    LinkRobot *robot = radio_robot(radio);
+    RobotNode sent[12];
+    for (int i = 0; i < 12; i++) {
+        sent[i] = node((uint16_t)i, (int16_t)(100 * i), i ? (uint16_t)(i - 1) : ROBOT_NODE_NONE);
+        assert_int_equal(link_robot_send_node(robot, &sent[i]), LINK_OK);
+    }
+    sent[4].x = -7; /* a newer version of node 4 replaces the first */
+    link_robot_send_node(robot, &sent[4]);
+
+    char *argv[] = {bin, pty, "--send", "goto 11", "--time", "2500", "--graph", graph, "-q", NULL};
+    pid_t pid = start_botmon(argv, errfile);
+    bool exited;
+    int status = run_until(radio, pid, 8000, &exited);
+    if (!exited) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        fail_msg("botmon did not stop after --time");
+    }
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    assert_int_equal(link_robot_nodes_pending(robot), 0);
+    RobotCommand c;
+    assert_true(link_robot_command(robot, &c));
+    assert_int_equal(c.op, ROBOT_CMD_GOTO);
+    assert_int_equal(c.node, 11);
+    assert_false(link_robot_command(robot, &c)); /* exactly once */
+
+    FILE *g = fopen(graph, "r");
+    assert_non_null(g);
+    RobotNode got[32];
+    size_t n;
+    if (graph_read(g, graph, got, 32, &n, NULL, err, sizeof err) != 0) fail_msg("%s", err);
+    fclose(g);
+    assert_int_equal(n, 12);
+    for (size_t i = 0; i < n; i++) assert_memory_equal(&got[i], &sent[got[i].id], sizeof(RobotNode));
+    remove(graph);
+
+    /* The device vanishes under a running botmon. */
+    char *argv2[] = {bin, pty, "-q", "--time", "20000", NULL};
+    pid = start_botmon(argv2, errfile);
+    run_until(radio, pid, 700, &exited);
+    assert_false(exited);
+    assert_int_equal(radio_close(radio, err, sizeof err), 0);
+    uint32_t t0 = now_ms();
+    while (waitpid(pid, &status, WNOHANG) != pid) {
+        if (now_ms() - t0 > 5000) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            fail_msg("botmon did not notice the device going away");
+        }
+        struct timespec d = {0, 5000000};
+        nanosleep(&d, NULL);
+    }
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 1);
+    FILE *e = fopen(errfile, "r");
+    char line[512] = "";
+    assert_non_null(fgets(line, sizeof line, e));
+    fclose(e);
+    assert_non_null(strstr(line, "went away"));
+    assert_non_null(strstr(line, pty));
+    remove(errfile);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_live_botmon),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
