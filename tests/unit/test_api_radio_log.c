@@ -1,0 +1,169 @@
+/* The radio log container (src/api/host/radio_log.c): records round-trip
+ * exactly; a file cut at ANY byte and a file with ANY single bit flipped
+ * are refused with a message naming the file, never read as valid. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/host/radio_log.h"
+
+#define NREC 40
+
+static size_t make_log(uint8_t *buf, size_t cap, RlogRecord *recs)
+{
+    FILE *f = fmemopen(buf, cap, "wb");
+    assert_non_null(f);
+    RlogWriter w;
+    assert_int_equal(rlog_start(&w, f, "sim test note"), 0);
+    for (int i = 0; i < NREC; i++) {
+        RlogRecord *r = &recs[i];
+        memset(r, 0, sizeof *r);
+        r->t_ms = (uint32_t)(i * 37);
+        r->dir = (uint8_t)(i & 1);
+        r->flags = i % 5 == 0 ? RLOG_LOST : i % 7 == 0 ? RLOG_CORRUPTED : 0;
+        r->len = (uint8_t)(1 + (i * 13) % LINK_PACKET_MAX);
+        for (int j = 0; j < r->len; j++) r->data[j] = r->sent[j] = (uint8_t)(i * 31 + j);
+        if (r->flags & RLOG_CORRUPTED) r->data[0] ^= 0x55;
+        assert_int_equal(rlog_write(&w, r), 0);
+    }
+    assert_int_equal(rlog_finish(&w), 0);
+    long n = ftell(f);
+    fclose(f);
+    return (size_t)n;
+}
+
+/* Read a whole log: 0 if it was valid, -1 with err if refused. */
+static int read_all(const uint8_t *buf, size_t n, RlogRecord *out, int *count, char *err, size_t errlen)
+{
+    FILE *f = n ? fmemopen((void *)buf, n, "rb") : fopen("/dev/null", "rb");
+    assert_non_null(f);
+    RlogReader r;
+    int rc = rlog_open(&r, f, "t.rlog", err, errlen);
+    *count = 0;
+    if (rc == 0) {
+        RlogRecord rec;
+        while ((rc = rlog_read(&r, &rec, err, errlen)) == 1)
+            if (*count < NREC) out[(*count)++] = rec;
+        if (rc == 0 && strcmp(r.note, "sim test note") != 0) rc = -2;
+    }
+    fclose(f);
+    return rc;
+}
+
+static void test_round_trip(void **state)
+{
+    (void)state;
+    static uint8_t buf[8192];
+    RlogRecord recs[NREC], back[NREC];
+    size_t n = make_log(buf, sizeof buf, recs);
+    int count;
+    char err[256];
+    if (read_all(buf, n, back, &count, err, sizeof err) != 0) fail_msg("%s", err);
+    assert_int_equal(count, NREC);
+    for (int i = 0; i < NREC; i++) {
+        assert_int_equal(back[i].t_ms, recs[i].t_ms);
+        assert_int_equal(back[i].dir, recs[i].dir);
+        assert_int_equal(back[i].flags, recs[i].flags);
+        assert_int_equal(back[i].len, recs[i].len);
+        assert_memory_equal(back[i].data, recs[i].data, recs[i].len);
+        assert_memory_equal(back[i].sent, recs[i].sent, recs[i].len);
+    }
+}
+
+static void test_writer_refuses_bad_records(void **state)
+{
+    (void)state;
+    uint8_t buf[512];
+    FILE *f = fmemopen(buf, sizeof buf, "wb");
+    RlogWriter w;
+    rlog_start(&w, f, NULL);
+    RlogRecord r;
+    memset(&r, 0, sizeof r);
+    r.len = 0;
+    assert_int_equal(rlog_write(&w, &r), -1);
+    r.len = 33;
+    assert_int_equal(rlog_write(&w, &r), -1);
+    r.len = 1;
+    r.dir = 2;
+    assert_int_equal(rlog_write(&w, &r), -1);
+    r.dir = 0;
+    r.flags = RLOG_LOST | RLOG_CORRUPTED;
+    assert_int_equal(rlog_write(&w, &r), -1);
+    r.flags = 0;
+    r.t_ms = 100;
+    assert_int_equal(rlog_write(&w, &r), 0);
+    r.t_ms = 99;
+    assert_int_equal(rlog_write(&w, &r), -1); /* time never goes backwards */
+    fclose(f);
+}
+
+static void test_every_truncation_refused(void **state)
+{
+    (void)state;
+    static uint8_t buf[8192];
+    RlogRecord recs[NREC], back[NREC];
+    size_t n = make_log(buf, sizeof buf, recs);
+    int count;
+    char err[256];
+    for (size_t cut = 0; cut < n; cut++) {
+        err[0] = '\0';
+        int rc = read_all(buf, cut, back, &count, err, sizeof err);
+        if (rc != -1) fail_msg("log cut at %zu of %zu bytes was accepted", cut, n);
+        assert_non_null(strstr(err, "t.rlog: offset "));
+    }
+    /* and one extra byte after the end record */
+    buf[n] = 0;
+    assert_int_equal(read_all(buf, n + 1, back, &count, err, sizeof err), -1);
+    assert_non_null(strstr(err, "data after the end record"));
+}
+
+static void test_every_bit_flip_refused(void **state)
+{
+    (void)state;
+    static uint8_t buf[8192], bad[8192];
+    RlogRecord recs[NREC], back[NREC];
+    size_t n = make_log(buf, sizeof buf, recs);
+    int count;
+    char err[256];
+    for (size_t bit = 0; bit < n * 8; bit++) {
+        memcpy(bad, buf, n);
+        bad[bit / 8] ^= (uint8_t)(1u << (bit % 8));
+        if (read_all(bad, n, back, &count, err, sizeof err) != -1)
+            fail_msg("log with bit %zu flipped was accepted", bit);
+    }
+}
+
+static void test_messages(void **state)
+{
+    (void)state;
+    char err[256];
+    int count;
+    RlogRecord back[NREC];
+    const char *text = "hello, not a log";
+    assert_int_equal(read_all((const uint8_t *)text, strlen(text), back, &count, err, sizeof err), -1);
+    assert_non_null(strstr(err, "not a radio log"));
+    assert_int_equal(read_all(NULL, 0, back, &count, err, sizeof err), -1);
+    assert_non_null(strstr(err, "empty file"));
+    uint8_t v2[] = {'N', 'A', 'V', 'B', 'O', 'T', 'R', 'L', 2, 0, 0, 0, 0, 0};
+    assert_int_equal(read_all(v2, sizeof v2, back, &count, err, sizeof err), -1);
+    assert_non_null(strstr(err, "version 2"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_writer_refuses_bad_records),
+        cmocka_unit_test(test_every_truncation_refused),
+        cmocka_unit_test(test_every_bit_flip_refused),
+        cmocka_unit_test(test_messages),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
