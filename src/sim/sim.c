@@ -1,0 +1,208 @@
+/*
+ * sim.c - the simulator: one tick, the robot_api.h body, events.
+ *
+ * A tick is the robot kernel's millisecond: the tracks and body move (with
+ * the collision sweep), then the sensors that are due take their readings.
+ * The API functions the AI calls (through sim_platform()) never advance
+ * time or compute anything expensive: they read the latest readings or
+ * start an action the next ticks carry out.  So whatever the AI does, the
+ * simulated world moves on in fixed steps, and the same inputs give the
+ * same run.
+ */
+#include "sim/sim_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { STREAM_DRIVE = 1, STREAM_SONAR = 2, STREAM_WORLD = 3, STREAM_IR = 10 };
+
+SimOptions sim_options_default(void)
+{
+    SimOptions o = { 1, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0 };
+    return o;
+}
+
+void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotNode *node, const char *text)
+{
+    if (s->listener == NULL) return;
+    SimEvent ev = { kind, s->t, s->pose, arg, arg2, node, text };
+    s->listener(s->lctx, &ev);
+}
+
+/* ---- the API body ---------------------------------------------------------- */
+
+static uint32_t api_ticks(void *c) { return ((Sim *)c)->t; }
+static void api_go(void *c, int8_t speed, int8_t angle) { drive_go(c, speed, angle); }
+static void api_go_ticks(void *c, int8_t speed, int16_t ticks) { drive_go_ticks(c, speed, ticks); }
+static void api_all_stop(void *c) { drive_stop(c); }
+static void api_turn(void *c, int16_t ticks) { drive_turn(c, ticks); }
+static bool api_mv_blocking(void *c) { return ((Sim *)c)->drive.blocking; }
+static void api_mv_reset(void *c) { drive_stop(c); }
+static uint8_t api_ir(void *c, int which)
+{
+    return which >= 0 && which < RP_IR_COUNT ? ((Sim *)c)->ir[which].value : IR_NONE;
+}
+static uint8_t api_bumps(void *c) { return ((Sim *)c)->bumps; }
+static int16_t api_se_get(void *c, int counter) { return drive_counter(c, counter); }
+static void api_se_reset(void *c, int counter) { drive_reset_counter(c, counter); }
+static bool api_snr_blocking(void *c) { return ((Sim *)c)->sonar.mode == SONAR_SCAN; }
+static void api_snr_reset(void *c) { sonar_reset(c); }
+static void api_snr_forward(void *c) { sonar_set_forward(c); }
+static bool api_snr_distance(void *c, int16_t *d)
+{
+    Sim *s = c;
+    if (!s->sonar.fwd_valid) return false;
+    *d = s->sonar.fwd;
+    return true;
+}
+static void api_snr_3point(void *c) { sonar_start_scan(c); }
+static void api_snr_kinds(void *c, int16_t kinds[3])
+{
+    Sim *s = c;
+    for (int i = 0; i < 3; i++) kinds[i] = s->sonar.have_scan ? s->sonar.kinds[i] : SNR_NONE;
+}
+static void api_beep(void *c, int16_t n, int16_t ms) { sim_emit(c, SIM_EV_BEEP, n, ms, NULL, NULL); }
+static void api_send_node(void *c, const RobotNode *n) { sim_emit(c, SIM_EV_NODE, 0, 0, n, NULL); }
+static void api_send_status(void *c, uint8_t st, uint16_t arg) { sim_emit(c, SIM_EV_STATUS, st, arg, NULL, NULL); }
+static void api_send_text(void *c, const char *t) { sim_emit(c, SIM_EV_TEXT, 0, 0, NULL, t); }
+
+static void platform_init(Sim *s)
+{
+    RobotPlatform p = { s,           api_ticks,        api_go,           api_go_ticks,    api_all_stop,
+                        api_turn,    api_mv_blocking,  api_mv_reset,     api_ir,          api_bumps,
+                        api_se_get,  api_se_reset,     api_snr_blocking, api_snr_reset,   api_snr_forward,
+                        api_snr_distance, api_snr_3point, api_snr_kinds, api_beep,        api_send_node,
+                        api_send_status,  api_send_text };
+    s->plat = p;
+}
+
+/* ---- life cycle -------------------------------------------------------------- */
+
+static int surfaces_ir(Sim *s)
+{
+    s->seg_ir = malloc((s->w->nseg + 1) * sizeof *s->seg_ir);
+    if (s->seg_ir == NULL) return -1;
+    SimRng rng;
+    rng_seed(&rng, s->opt.seed, STREAM_WORLD);
+    for (size_t i = 0; i < s->w->nseg; i++) {
+        s->seg_ir[i] = s->w->surfaces[s->w->segs[i].surface].ir;
+        if (s->opt.dark > 0 && rng_uniform(&rng) < s->opt.dark) s->seg_ir[i] = 0.1;
+    }
+    return 0;
+}
+
+Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const SimPose *start,
+                const SimOptions *opt, char *err, size_t errlen)
+{
+    Sim *s = calloc(1, sizeof *s);
+    if (s == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    s->w = world;
+    s->qt = tree;
+    s->r = robot;
+    s->opt = opt ? *opt : sim_options_default();
+    if (start) {
+        s->pose = *start;
+    } else if (world->has_robot) {
+        s->pose = (SimPose){ world->robot_x, world->robot_y, world->robot_heading };
+    } else {
+        snprintf(err, errlen, "%s: the map places no robot (add 'robot X Y HEADING')", world->source);
+        free(s);
+        return NULL;
+    }
+    s->start = s->pose;
+    rng_seed(&s->rng_drive, s->opt.seed, STREAM_DRIVE);
+    rng_seed(&s->rng_sonar, s->opt.seed, STREAM_SONAR);
+    for (int k = 0; k < RP_IR_COUNT; k++) rng_seed(&s->rng_ir[k], s->opt.seed, STREAM_IR + (uint64_t)k);
+    if (surfaces_ir(s) != 0) {
+        snprintf(err, errlen, "out of memory");
+        sim_free(s);
+        return NULL;
+    }
+    if (collide_intersects(s, s->pose)) {
+        snprintf(err, errlen, "the robot's start (%g %g heading %g) overlaps a wall", s->pose.x, s->pose.y, s->pose.heading);
+        sim_free(s);
+        return NULL;
+    }
+    platform_init(s);
+    drive_init(s);
+    collide_init(s);
+    ir_init(s);
+    sonar_init(s);
+    return s;
+}
+
+void sim_free(Sim *s)
+{
+    if (s == NULL) return;
+    collide_free(s);
+    qt_list_free(&s->scratch);
+    free(s->seg_ir);
+    free(s);
+}
+
+void sim_step(Sim *s)
+{
+    bool was = s->touching;
+    drive_tick(s);
+    if (s->touching) {
+        s->stats.contact_ms++;
+        if (!was) {
+            s->stats.collisions++;
+            sim_emit(s, SIM_EV_COLLISION, s->bumps, 0, NULL, NULL);
+        }
+    }
+    ir_tick(s);
+    sonar_tick(s);
+    s->t++;
+}
+
+/* ---- queries ------------------------------------------------------------------ */
+
+uint32_t sim_time_ms(const Sim *s) { return s->t; }
+SimPose sim_pose(const Sim *s) { return s->pose; }
+SimPose sim_start(const Sim *s) { return s->start; }
+const RobotPlatform *sim_platform(Sim *s) { return &s->plat; }
+void sim_set_listener(Sim *s, SimListener fn, void *ctx)
+{
+    s->listener = fn;
+    s->lctx = ctx;
+}
+const SimStats *sim_stats(const Sim *s) { return &s->stats; }
+bool sim_touching(const Sim *s) { return s->touching; }
+
+uint8_t sim_ir_value(const Sim *s, int which) { return api_ir((void *)s, which); }
+
+bool sim_ir_ray(const Sim *s, int which, double *x0, double *y0, double *x1, double *y1)
+{
+    if (which < 0 || which >= RP_IR_COUNT) return false;
+    const IrState *st = &s->ir[which];
+    *x0 = st->ox, *y0 = st->oy;
+    *x1 = st->hx, *y1 = st->hy;
+    return st->hit;
+}
+
+bool sim_sonar_last(const Sim *s, double *x, double *y, double *dir_deg, double *range)
+{
+    const SonarState *so = &s->sonar;
+    if (!so->have_last) return false;
+    *x = so->last_x, *y = so->last_y, *dir_deg = so->last_dir, *range = so->last_range;
+    return true;
+}
+
+bool sim_sonar_scan(const Sim *s, int16_t readings[3][11])
+{
+    if (!s->sonar.have_scan) return false;
+    memcpy(readings, s->sonar.readings, sizeof s->sonar.readings);
+    return true;
+}
+
+double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg)
+{
+    return sonar_ping((Sim *)s, x, y, dir_deg, false);
+}
+
+bool sim_body_intersects(const Sim *s, SimPose pose) { return collide_intersects(s, pose); }

@@ -1,0 +1,136 @@
+/*
+ * sim.h - the tick-stepped robot simulator.
+ *
+ * A Sim is one robot in one world, advanced in fixed 1 ms ticks (the robot
+ * kernel's tick).  Each tick moves the tracks (ramps, slip), sweeps the
+ * body against the walls (libccd, never passing through, stopping at the
+ * contact), updates the encoders, bump switches and mouse, and lets the
+ * rangefinders and the sonar take their readings when they are due.  The
+ * AI never sees any of this: it gets sim_platform(), the robot_api.h body,
+ * whose calls only read the latest readings or start an action.  The caller
+ * (botsim, tests) decides when the AI steps.
+ *
+ * Everything random comes from the seed, split into one stream per
+ * source (drive, each IR, sonar) so that changing one model's noise does
+ * not change another's.  The same world, robot, seed and calls give the
+ * same results, bit for bit.
+ */
+#ifndef SIM_H
+#define SIM_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "api/host/robot_platform.h"
+#include "sim/map.h"
+#include "sim/qt.h"
+
+typedef struct Sim Sim;
+typedef struct SimRobot SimRobot;
+
+typedef struct SimPose {
+    double x, y, heading; /* cm, cm, degrees ccw */
+} SimPose;
+
+/* Fault and noise knobs.  `noise` scales every random effect: 0 exact,
+ * 1 the default realistic level, higher harsher.  The others are extra
+ * faults for sweeps (docs/simulator.md); their defaults are 1 (as the
+ * robot model says) or 0 (off). */
+typedef struct SimOptions {
+    uint64_t seed;
+    double noise;
+    double ir_noise;      /* scales the IR output noise (default 1) */
+    double dark;          /* share of surfaces made dark (ir=0.1) at random, 0..1 */
+    double slip;          /* scales the encoder slip (default 1) */
+    double sonar_loss;    /* extra probability a sonar echo is lost, 0..1 */
+    double gap;           /* extra: probability a wall segment is split by a 3 cm gap */
+} SimOptions;
+
+SimOptions sim_options_default(void);
+
+/* ---- the robot model -------------------------------------------------- */
+
+/* Build a robot from its map (maps/robot.map); the beam file named by its
+ * sonar statement is read relative to `dir`.  Checks that the model is
+ * complete (body, drive, the five IR, sonar, bumps).  Returns NULL with a
+ * message on error. */
+SimRobot *sim_robot_load(const char *path, char *err, size_t errlen);
+void sim_robot_free(SimRobot *r);
+const MapWorld *sim_robot_map(const SimRobot *r); /* its geometry, for drawing */
+/* The body outline in the robot frame: n points, counter-clockwise. */
+const double *sim_robot_hull(const SimRobot *r, size_t *n);
+double sim_robot_radius(const SimRobot *r);
+
+/* ---- the simulator ---------------------------------------------------- */
+
+/* A world (with its tree) and a robot, which must outlive the Sim.  The
+ * robot starts at `start` (the map's placement if NULL).  Fails if the
+ * start pose collides. */
+Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const SimPose *start,
+                const SimOptions *opt, char *err, size_t errlen);
+void sim_free(Sim *s);
+
+/* Advance one 1 ms tick. */
+void sim_step(Sim *s);
+
+uint32_t sim_time_ms(const Sim *s);
+SimPose sim_pose(const Sim *s);
+SimPose sim_start(const Sim *s);
+const RobotPlatform *sim_platform(Sim *s);
+
+/* Events for the log and the report, called as they happen. */
+typedef enum {
+    SIM_EV_COLLISION, /* a contact began; arg = bump bits */
+    SIM_EV_BEEP,      /* arg = count, arg2 = duration */
+    SIM_EV_NODE,      /* node = the record */
+    SIM_EV_STATUS,    /* arg = status, arg2 = argument */
+    SIM_EV_TEXT,      /* text */
+    SIM_EV_SCAN,      /* a 3-point scan finished; kinds in arg (r | f<<4 | l<<8) */
+    SIM_EV_TIMEOUT,   /* a blocking move gave up */
+} SimEventKind;
+
+typedef struct SimEvent {
+    SimEventKind kind;
+    uint32_t time_ms;
+    SimPose pose;     /* the true pose at that moment */
+    int32_t arg, arg2;
+    const RobotNode *node;
+    const char *text;
+} SimEvent;
+
+typedef void (*SimListener)(void *ctx, const SimEvent *ev);
+void sim_set_listener(Sim *s, SimListener fn, void *ctx);
+
+/* ---- what tests, frames and the report look at ----------------------- */
+
+typedef struct SimStats {
+    double distance_cm;   /* true distance travelled by the centre */
+    uint32_t collisions;  /* contacts begun */
+    uint32_t contact_ms;  /* ticks spent touching a wall */
+    uint32_t ir_readings, sonar_pings;
+    int64_t mouse_x, mouse_y; /* mouse counts since start */
+    uint32_t mouse_lost_ms;   /* ticks the mouse could not track */
+} SimStats;
+
+const SimStats *sim_stats(const Sim *s);
+bool sim_touching(const Sim *s); /* the body is in contact this tick */
+
+/* The last IR reading of sensor `which` (RP_IR_*) as the API reports it,
+ * and where its beam hit (false if nothing within reach). */
+uint8_t sim_ir_value(const Sim *s, int which);
+bool sim_ir_ray(const Sim *s, int which, double *x0, double *y0, double *x1, double *y1);
+
+/* The sonar's last ping: transducer pose and range (0: no echo). */
+bool sim_sonar_last(const Sim *s, double *x, double *y, double *dir_deg, double *range);
+/* The raw readings of the last finished 3-point scan. */
+bool sim_sonar_scan(const Sim *s, int16_t readings[3][11]);
+
+/* One sonar ping from an arbitrary pose, without noise (for tests):
+ * the range in cm or 0 for no echo. */
+double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg);
+
+/* Does the body at `pose` overlap any wall (exact 2D test)? */
+bool sim_body_intersects(const Sim *s, SimPose pose);
+
+#endif

@@ -1,0 +1,205 @@
+/*
+ * sim_drive.c - the skid-steer tracks, the shaft encoders and the mouse.
+ *
+ * Each track has a speed that ramps towards its target (MVTurn starts at
+ * once, as the real robot's 85% PWM kick does; MVAllStop stops dead).  The
+ * encoders count track travel, 1.2 cm a tick by default; the body does not
+ * move exactly as the tracks do:
+ *   - straight, it loses a little to slip (the robot model's `slip`);
+ *   - rotating, the tracks must travel (1 + turnslip) times the distance a
+ *     rolling wheel would (skid steering scrubs the carpet);
+ *   - both vary slowly and randomly (an Ornstein-Uhlenbeck process with a
+ *     2 s memory), and the two tracks differ by a fixed fraction drawn per
+ *     run, so going "straight" slowly curves.
+ * So dead reckoning from the encoders drifts a few per cent, as the
+ * thesis's robot did.  A body held by a wall does not stop its tracks: they
+ * spin, and the encoders go on counting.
+ *
+ * The mouse sits between the treads in front; it sees the floor move under
+ * it: a rotation alone moves the floor sideways under it (its Y), straight
+ * motion along it (its X), and both together give both.  Faster than it
+ * can track, it reports nothing.
+ */
+#include "sim/sim_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEV_TAU_MS 2000.0  /* memory of the slip deviations */
+#define DEV_EVERY 10       /* ms between updates of the deviations */
+#define SLIP_DEV 0.01      /* standard deviation of the straight slip at noise 1 */
+#define TURN_DEV 0.03      /* ... of the turning slip */
+#define ASYM_DEV 0.003     /* ... of the fixed track difference */
+#define TURN_RAMP 2000.0   /* cm/s^2: MVTurn is at speed within ~10 ms */
+
+static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
+
+void drive_init(Sim *s)
+{
+    Drive *d = &s->drive;
+    memset(d, 0, sizeof *d);
+    d->ramp = s->r->drive.accel;
+    d->asym = rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
+}
+
+/* Effective track separation for rotation: the scrub of skid steering. */
+static double track_eff(const Sim *s)
+{
+    double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
+    if (ts < 0) ts = 0;
+    return s->r->drive.track * (1 + ts);
+}
+
+static void set_targets(Sim *s, double v, double w_deg)
+{
+    /* the tracks are set to give the commanded rotation on average */
+    double half = w_deg * M_PI / 180 * s->r->drive.track * (1 + s->r->drive.turn_slip * s->opt.slip) / 2;
+    s->drive.target_l = v - half;
+    s->drive.target_r = v + half;
+}
+
+static void end_blocking(Sim *s)
+{
+    s->drive.blocking = false;
+    s->drive.mode = DRIVE_IDLE;
+    s->drive.target_l = s->drive.target_r = 0;
+    s->drive.vl = s->drive.vr = 0;
+}
+
+void drive_go(Sim *s, int8_t speed, int8_t angle)
+{
+    Drive *d = &s->drive;
+    d->blocking = false;
+    d->mode = DRIVE_GO;
+    d->ramp = s->r->drive.accel;
+    set_targets(s, clamp9(speed) * s->r->drive.speed_step, clamp9(angle) * s->r->drive.rate_step);
+}
+
+static void start_blocking(Sim *s, DriveMode mode, int16_t ticks)
+{
+    Drive *d = &s->drive;
+    d->mode = mode;
+    d->blocking = true;
+    d->goal = ticks < 0 ? -(int32_t)ticks : ticks;
+    d->start_l = d->ticks_l;
+    d->start_r = d->ticks_r;
+    d->deadline = s->t + (uint32_t)(s->r->drive.timeout * 1000);
+}
+
+void drive_go_ticks(Sim *s, int8_t speed, int16_t ticks)
+{
+    drive_go(s, speed, 0);
+    start_blocking(s, DRIVE_TICKS, ticks);
+    if (s->drive.goal == 0 || clamp9(speed) == 0) end_blocking(s);
+}
+
+void drive_turn(Sim *s, int16_t ticks)
+{
+    Drive *d = &s->drive;
+    start_blocking(s, DRIVE_TURN, ticks);
+    if (d->goal == 0) {
+        end_blocking(s);
+        return;
+    }
+    double v = s->r->drive.turn_speed * (ticks > 0 ? 1 : -1);
+    d->target_l = -v;
+    d->target_r = v;
+    d->ramp = TURN_RAMP;
+}
+
+void drive_stop(Sim *s) { end_blocking(s); }
+
+int16_t drive_counter(const Sim *s, int counter)
+{
+    int32_t v = counter == 1 ? s->drive.ticks_l - s->drive.base1 : s->drive.ticks_r - s->drive.base2;
+    return (int16_t)(uint16_t)(uint32_t)v; /* wraps as the firmware's counter does */
+}
+
+void drive_reset_counter(Sim *s, int counter)
+{
+    if (counter == 1) s->drive.base1 = s->drive.ticks_l;
+    else s->drive.base2 = s->drive.ticks_r;
+}
+
+static double approach(double v, double target, double step)
+{
+    if (v < target) return v + step < target ? v + step : target;
+    return v - step > target ? v - step : target;
+}
+
+/* Whole ticks out of a track's accumulated travel. */
+static int32_t count_ticks(double *travel, double tick)
+{
+    int32_t n = 0;
+    while (*travel >= tick) *travel -= tick, n++;
+    while (*travel <= -tick) *travel += tick, n--;
+    return n;
+}
+
+static void update_deviations(Sim *s)
+{
+    Drive *d = &s->drive;
+    double a = exp(-DEV_EVERY / DEV_TAU_MS), b = sqrt(1 - a * a), k = s->opt.noise * s->opt.slip;
+    d->slip_dev = a * d->slip_dev + b * SLIP_DEV * k * rng_gauss(&s->rng_drive);
+    d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * rng_gauss(&s->rng_drive);
+}
+
+static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
+{
+    const MapMouse *m = &s->r->mouse;
+    if (!m->present) return;
+    /* the floor's motion under the mouse, in the robot frame */
+    double mx = fwd - dth_rad * m->y, my = lat + dth_rad * m->x;
+    if ((mx * mx + my * my) * 1e6 > m->max_speed * m->max_speed) {
+        s->stats.mouse_lost_ms++;
+        return;
+    }
+    s->mouse.fx += mx * m->counts_per_cm;
+    s->mouse.fy += my * m->counts_per_cm;
+    double wx = trunc(s->mouse.fx), wy = trunc(s->mouse.fy);
+    s->stats.mouse_x += (int64_t)wx;
+    s->stats.mouse_y += (int64_t)wy;
+    s->mouse.fx -= wx;
+    s->mouse.fy -= wy;
+}
+
+void drive_tick(Sim *s)
+{
+    Drive *d = &s->drive;
+    const MapDrive *md = &s->r->drive;
+    const double dt = 0.001;
+    if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
+    d->vl = approach(d->vl, d->target_l, d->ramp * dt);
+    d->vr = approach(d->vr, d->target_r, d->ramp * dt);
+    if (d->vl == 0 && d->vr == 0 && !s->touching) goto blocking;
+    /* encoders count the tracks */
+    d->travel_l += d->vl * dt;
+    d->travel_r += d->vr * dt;
+    d->ticks_l += count_ticks(&d->travel_l, md->tick);
+    d->ticks_r += count_ticks(&d->travel_r, md->tick);
+    /* the body: slip going straight, scrub turning, the tracks' difference */
+    double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
+    double slip = md->slip * s->opt.slip + d->slip_dev;
+    if (slip < 0) slip = 0;
+    double v = (l + r) / 2 * (1 - slip);
+    double w = (r - l) / track_eff(s); /* rad/s */
+    double dth = w * dt, th = s->pose.heading * M_PI / 180 + dth / 2;
+    double dx = v * dt * cos(th), dy = v * dt * sin(th);
+    SimPose before = s->pose;
+    collide_move(s, dx, dy, dth * 180 / M_PI);
+    double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
+    double mth = (s->pose.heading - before.heading) * M_PI / 180;
+    s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);
+    double c = cos(th), sn = sin(th);
+    mouse_tick(s, mdx * c + mdy * sn, -mdx * sn + mdy * c, mth);
+blocking:
+    if (!d->blocking) return;
+    int32_t done = (abs(d->ticks_l - d->start_l) + abs(d->ticks_r - d->start_r)) / 2;
+    if (done >= d->goal) {
+        end_blocking(s);
+    } else if (s->t >= d->deadline) {
+        end_blocking(s);
+        sim_emit(s, SIM_EV_TIMEOUT, d->goal, done, NULL, NULL);
+    }
+}

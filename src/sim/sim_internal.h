@@ -1,0 +1,169 @@
+/*
+ * sim_internal.h - the simulator's state, shared by its modules (sim.c,
+ * sim_robot.c, sim_drive.c, sim_collide.c, sim_ir.c, sim_sonar.c) and
+ * nobody else.
+ */
+#ifndef SIM_INTERNAL_H
+#define SIM_INTERNAL_H
+
+#include "sim/sim.h"
+
+#define SIM_HULL_MAX 64
+#define SIM_BEAM_MAX 32
+#define SIM_SKIN 0.001 /* cm kept between the body and any wall */
+
+/* ---- random numbers: xoshiro256**, one stream per source ---------------- */
+
+typedef struct SimRng {
+    uint64_t s[4];
+} SimRng;
+
+void rng_seed(SimRng *r, uint64_t seed, uint64_t stream);
+uint64_t rng_u64(SimRng *r);
+double rng_uniform(SimRng *r); /* [0, 1) */
+double rng_gauss(SimRng *r);   /* standard normal */
+
+/* ---- the robot model ------------------------------------------------------ */
+
+struct SimRobot {
+    MapWorld map;
+    double hull[2 * SIM_HULL_MAX]; /* convex, counter-clockwise, robot frame */
+    size_t nhull;
+    double radius;                 /* farthest hull point from the origin */
+    MapDrive drive;
+    MapIr ir[RP_IR_COUNT];         /* indexed by RP_IR_* (same order as MAP_IR_*) */
+    MapSonar sonar;
+    double beam[2 * SIM_BEAM_MAX]; /* beam outline, transducer frame, ccw */
+    size_t nbeam;
+    double beam_range;             /* its farthest point */
+    double beam_half;              /* its half angle, radians */
+    MapBump bump[MAP_BUMP_MAX];
+    int nbump;
+    MapMouse mouse;
+};
+
+/* ---- drive ------------------------------------------------------------------ */
+
+typedef enum { DRIVE_IDLE, DRIVE_GO, DRIVE_TICKS, DRIVE_TURN } DriveMode;
+
+typedef struct Drive {
+    DriveMode mode;
+    double target_l, target_r; /* track speed targets, cm/s */
+    double vl, vr;             /* track speeds now */
+    double ramp;               /* cm/s^2 towards the targets */
+    bool blocking;
+    int32_t goal;              /* ticks the blocking move must count */
+    int32_t start_l, start_r;
+    uint32_t deadline;
+    double travel_l, travel_r; /* track travel not yet counted as a tick, cm */
+    int32_t ticks_l, ticks_r;  /* encoder ticks since start */
+    int32_t base1, base2;      /* where SEReset put the API counters */
+    double slip_dev, turn_dev; /* slowly varying slip deviations */
+    double asym;               /* fixed left/right track difference */
+} Drive;
+
+/* ---- sensors ---------------------------------------------------------------- */
+
+typedef struct IrState {
+    uint32_t next_ms;
+    uint8_t value;
+    bool hit;
+    double ox, oy, hx, hy; /* beam origin and hit point, world */
+} IrState;
+
+typedef enum { SONAR_FORWARD, SONAR_SCAN } SonarMode;
+
+typedef struct SonarState {
+    SonarMode mode;
+    double angle;         /* transducer angle in the robot frame, degrees */
+    uint32_t busy_until;  /* stepper moving or ping in flight */
+    int step;             /* scan: index into the plan */
+    int16_t readings[3][11];
+    int16_t kinds[3];
+    bool have_scan;
+    int16_t fwd;          /* last forward reading, cm */
+    bool fwd_valid;
+    uint32_t next_fwd;    /* earliest next forward ping */
+    double pending;       /* the ping in flight: its range (-1: none) */
+    int pending_dir, pending_idx;
+    double last_x, last_y, last_dir, last_range; /* for frames */
+    bool have_last;
+} SonarState;
+
+typedef struct MouseState {
+    double fx, fy; /* counts not yet whole */
+} MouseState;
+
+/* ---- collision cache ---------------------------------------------------------- */
+
+typedef struct CollideCache {
+    QtList cand;       /* segments near the robot */
+    double cx, cy;     /* where the list was gathered */
+    double reach;      /* half size of the gathered box */
+    double clear;      /* a lower bound on the body's clearance */
+    bool valid;
+} CollideCache;
+
+/* ---- the simulator ------------------------------------------------------------ */
+
+struct Sim {
+    const MapWorld *w;
+    Qt *qt;
+    const SimRobot *r;
+    SimOptions opt;
+    uint32_t t;
+    SimPose pose, start;
+    RobotPlatform plat;
+    SimListener listener;
+    void *lctx;
+    Drive drive;
+    CollideCache cc;
+    bool touching;
+    uint8_t bumps;
+    IrState ir[RP_IR_COUNT];
+    SonarState sonar;
+    MouseState mouse;
+    SimStats stats;
+    double *seg_ir;    /* IR reflectivity per segment (surfaces, dark faults) */
+    SimRng rng_drive, rng_ir[RP_IR_COUNT], rng_sonar;
+    QtList scratch;    /* sonar candidates */
+};
+
+void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotNode *node, const char *text);
+
+/* sim_drive.c */
+void drive_init(Sim *s);
+void drive_go(Sim *s, int8_t speed, int8_t angle);
+void drive_go_ticks(Sim *s, int8_t speed, int16_t ticks);
+void drive_turn(Sim *s, int16_t ticks);
+void drive_stop(Sim *s);
+void drive_tick(Sim *s); /* tracks, encoders, body motion (through collide) */
+int16_t drive_counter(const Sim *s, int counter);
+void drive_reset_counter(Sim *s, int counter);
+
+/* sim_collide.c */
+void collide_init(Sim *s);
+void collide_free(Sim *s);
+/* Move the body from s->pose by (dx, dy, dth); stops at first contact and
+ * slides along it.  Updates s->pose, s->touching, s->bumps. */
+void collide_move(Sim *s, double dx, double dy, double dth);
+bool collide_intersects(const Sim *s, SimPose p);
+
+/* sim_ir.c */
+void ir_init(Sim *s);
+void ir_tick(Sim *s);
+
+/* sim_sonar.c */
+void sonar_init(Sim *s);
+void sonar_tick(Sim *s);
+void sonar_set_forward(Sim *s);
+void sonar_start_scan(Sim *s);
+void sonar_reset(Sim *s);
+/* Range of one ping from (x, y) along dir_deg: cm, or 0 for no echo. */
+double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy);
+
+/* small geometry shared by the modules */
+double seg_point_dist(double ax, double ay, double bx, double by, double px, double py);
+double seg_seg_dist(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy);
+
+#endif

@@ -1,0 +1,131 @@
+/*
+ * sim_ir.c - the Sharp GP2D12 rangefinders.
+ *
+ * Each sensor takes a reading every `period` ms (35 by default, the
+ * sensor's refresh; the five are staggered).  The beam is about 1 cm wide:
+ * two parallel rays half a width either side of the axis, the nearer hit
+ * counting, so a gap wider than the beam between two objects shows through.
+ * The distance becomes the sensor's output voltage on the GP2D12's curve,
+ * noise is added to the voltage (so the reading's noise grows with distance
+ * as the curve flattens, as the real sensor's does), and the voltage is
+ * turned back into centimetres the way the firmware's lookup table does,
+ * on the curve's monotonic part.  Nearer than 10 cm the curve folds back,
+ * so a very near wall reads as a farther one.
+ *
+ * Surfaces: reflectivity R (1 = white paper) limits how far the sensor
+ * sees (150 cm at R = 1, as sqrt(R) below), raises the voltage noise as
+ * 1/sqrt(R), and dark surfaces (R < 0.3) give a share of wrong readings
+ * (anywhere in 10..80 cm), as the thesis's black filing cabinets did.
+ * Readings beyond 120 cm, or with nothing seen, are IR_NONE.
+ */
+#include "sim/sim_internal.h"
+
+#include <math.h>
+
+#define SEE_WHITE 150.0 /* cm a white wall is detected out to */
+#define DARK 0.3        /* reflectivity below which readings go wrong */
+#define DARK_WRONG 0.25 /* share of wrong readings on a black surface (R=0) at noise 1 */
+
+/* GP2D12 output (mV) against distance (cm), typical; the part below 10 cm
+ * is where the output falls again. */
+static const double curve_cm[] = { 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 25, 30, 35, 40, 45, 50,
+                                   55, 60, 65, 70, 75, 80, 90, 100, 110, 120, 150, 200 };
+static const double curve_mv[] = { 300, 700, 1450, 2150, 2550, 2450, 2125, 1860, 1660, 1520, 1380, 1140, 975, 850, 760,
+                                   680, 620, 580, 540, 510, 480, 450, 420, 380, 350, 325, 305, 260, 220 };
+#define CURVE_N (sizeof curve_cm / sizeof curve_cm[0])
+#define MONO_FIRST 5 /* curve index of 10 cm: monotonic from here */
+
+static double volts_at(double cm)
+{
+    if (cm <= curve_cm[0]) return curve_mv[0];
+    for (size_t i = 1; i < CURVE_N; i++) {
+        if (cm <= curve_cm[i]) {
+            double f = (cm - curve_cm[i - 1]) / (curve_cm[i] - curve_cm[i - 1]);
+            return curve_mv[i - 1] + f * (curve_mv[i] - curve_mv[i - 1]);
+        }
+    }
+    return curve_mv[CURVE_N - 1];
+}
+
+/* The firmware's conversion: mV back to cm on the monotonic part. */
+static double cm_at(double mv)
+{
+    if (mv >= curve_mv[MONO_FIRST]) return curve_cm[MONO_FIRST];
+    for (size_t i = MONO_FIRST + 1; i < CURVE_N; i++) {
+        if (mv >= curve_mv[i]) {
+            double f = (curve_mv[i - 1] - mv) / (curve_mv[i - 1] - curve_mv[i]);
+            return curve_cm[i - 1] + f * (curve_cm[i] - curve_cm[i - 1]);
+        }
+    }
+    return INFINITY;
+}
+
+static void sensor_pose(const Sim *s, int k, double *x, double *y, double *dx, double *dy)
+{
+    const MapIr *ir = &s->r->ir[k];
+    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    *x = s->pose.x + c * ir->x - sn * ir->y;
+    *y = s->pose.y + sn * ir->x + c * ir->y;
+    double a = h + ir->angle * M_PI / 180;
+    *dx = cos(a);
+    *dy = sin(a);
+}
+
+static void reading(Sim *s, int k)
+{
+    const MapIr *ir = &s->r->ir[k];
+    IrState *st = &s->ir[k];
+    double x, y, dx, dy;
+    sensor_pose(s, k, &x, &y, &dx, &dy);
+    st->ox = x, st->oy = y;
+    /* the beam's two edges */
+    double half = ir->width / 2, best = INFINITY, refl = 1;
+    st->hit = false;
+    for (int e = -1; e <= 1; e += 2) {
+        QtHit h;
+        double ex = x - dy * half * e, ey = y + dx * half * e;
+        if (qt_ray(s->qt, ex, ey, dx, dy, SEE_WHITE, &h) && h.t < best) {
+            best = h.t;
+            refl = s->seg_ir[h.seg];
+            st->hit = true;
+            st->hx = x + dx * h.t, st->hy = y + dy * h.t;
+        }
+    }
+    s->stats.ir_readings++;
+    SimRng *rng = &s->rng_ir[k];
+    double level = s->opt.noise * s->opt.ir_noise;
+    if (!st->hit || best > SEE_WHITE * sqrt(fmin(refl, 1.0))) {
+        st->value = IR_NONE;
+        return;
+    }
+    if (refl < DARK && level > 0 && rng_uniform(rng) < DARK_WRONG * level * (DARK - refl) / DARK) {
+        st->value = (uint8_t)(IR_MIN_CM + (int)(rng_uniform(rng) * 70));
+        return;
+    }
+    double mv = volts_at(best) + rng_gauss(rng) * ir->noise * level / sqrt(fmin(fmax(refl, 0.05), 1.0));
+    double cm = cm_at(mv);
+    if (!(cm <= ir->max)) {
+        st->value = IR_NONE;
+    } else {
+        double v = round(cm < ir->min ? ir->min : cm);
+        st->value = (uint8_t)v;
+    }
+}
+
+void ir_init(Sim *s)
+{
+    for (int k = 0; k < RP_IR_COUNT; k++) {
+        s->ir[k].value = IR_NONE;
+        /* staggered like free-running sensors, the same for every seed */
+        s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
+    }
+}
+
+void ir_tick(Sim *s)
+{
+    for (int k = 0; k < RP_IR_COUNT; k++) {
+        if (s->t < s->ir[k].next_ms) continue;
+        reading(s, k);
+        s->ir[k].next_ms = s->t + (uint32_t)s->r->ir[k].period;
+    }
+}

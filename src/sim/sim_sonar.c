@@ -1,0 +1,347 @@
+/*
+ * sim_sonar.c - the Polaroid 6500 on its stepper: beam, echoes, scans.
+ *
+ * A ping is an exact test of the beam's whole outline (beam.map, a convex
+ * polygon widening to about 15 degrees) against every segment along it:
+ * each segment is clipped to the beam, and the part left can echo in two
+ * ways.  Where the perpendicular from the transducer meets it, the wall
+ * faces the sonar square-on and returns a strong echo from that distance
+ * (so down a hallway the beam reads where it meets the side walls only if
+ * they face it - they rarely do).  Otherwise the wall is struck obliquely:
+ * its nearest point echoes with a strength that falls off sharply beyond
+ * the critical incidence, so a steep wall is a mirror and returns nothing.
+ * Segment ends inside the beam (edges, corners) scatter a weak echo; and a
+ * mirror-like wall on the beam's axis may send the sound on to a second
+ * wall that faces it, which returns a late echo (the sum of both legs).
+ * Strength is the surface's sonar echo strength, weakened towards the
+ * beam's edge and with range; the nearest echo above the threshold is the
+ * reading, with range noise.  The beam is searched in distance bands (1.5,
+ * 4 m, then the rest) through the quad tree, stopping at the first band
+ * holding an echo, since no farther segment can echo nearer.
+ *
+ * The stepper moves 3.6 degrees a step; the forward scan pings straight
+ * ahead at most `rate` times a second; the 3-point scan pings 11 times over
+ * +-18 degrees around -90, 0 and +90, taking the time its steps and echoes
+ * take, then classifies the three directions with the shared classifier
+ * (src/api/pathway.c) and returns to forward scanning.
+ */
+#include "sim/sim_internal.h"
+#include "api/pathway.h"
+
+#include <math.h>
+#include <string.h>
+
+#define STEP_MS 10        /* stepper delay per step */
+#define RECOVER_MS 10     /* after each ping */
+#define TIMEOUT_MS 65     /* no echo: the ranging board gives up */
+#define MS_PER_CM 0.0583  /* round trip at 343 m/s */
+#define EDGE_GAIN 0.25    /* scattering of a segment end */
+#define LATE_GAIN 0.8     /* what survives the extra bounce */
+#define PLAN_PINGS 33
+
+static double beam_gain(const Sim *s, double off)
+{
+    double f = fabs(off) / s->r->beam_half;
+    if (f > 1) f = 1;
+    return 1 - 0.5 * f * f;
+}
+
+static double range_gain(const Sim *s, double r)
+{
+    double half = s->r->beam_range / 2;
+    return r <= half ? 1 : 1 - 0.4 * (r - half) / half;
+}
+
+typedef struct Ping {
+    double ox, oy, c, sn;  /* transducer, axis */
+    double poly[2 * SIM_BEAM_MAX];
+    size_t n;
+    double best;           /* nearest echo so far */
+    double min;            /* blanking */
+    double threshold;
+    Sim *s;
+} Ping;
+
+static void consider(Ping *p, double r, double strength)
+{
+    if (r >= p->min && r < p->best && strength >= p->threshold) p->best = r;
+}
+
+static double off_axis(const Ping *p, double x, double y)
+{
+    double dx = x - p->ox, dy = y - p->oy;
+    return atan2(-p->sn * dx + p->c * dy, p->c * dx + p->sn * dy);
+}
+
+static bool inside_beam(const Ping *p, double x, double y)
+{
+    for (size_t i = 0; i < p->n; i++) {
+        size_t j = (i + 1) % p->n;
+        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        if (ex * (y - p->poly[2 * i + 1]) - ey * (x - p->poly[2 * i]) < 0) return false;
+    }
+    return true;
+}
+
+/* Cyrus-Beck: the part [t0, t1] of segment a + t (b - a) inside the beam. */
+static bool clip(const Ping *p, double ax, double ay, double dx, double dy, double *t0, double *t1)
+{
+    double lo = 0, hi = 1;
+    for (size_t i = 0; i < p->n; i++) {
+        size_t j = (i + 1) % p->n;
+        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        /* inside: ex * (y - vy) - ey * (x - vx) >= 0 */
+        double num = ex * (ay - p->poly[2 * i + 1]) - ey * (ax - p->poly[2 * i]);
+        double den = ex * dy - ey * dx;
+        if (den == 0) {
+            if (num < 0) return false;
+        } else {
+            double t = -num / den;
+            if (den > 0) lo = t > lo ? t : lo;
+            else hi = t < hi ? t : hi;
+        }
+        if (lo > hi) return false;
+    }
+    *t0 = lo;
+    *t1 = hi;
+    return true;
+}
+
+static void echo_segment(Ping *p, uint32_t id)
+{
+    Sim *s = p->s;
+    const MapSeg *g = &s->w->segs[id];
+    double S = s->w->surfaces[g->surface].sonar;
+    double crit = s->r->sonar.critical * M_PI / 180;
+    double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
+    double t0, t1;
+    if (l2 == 0 || !clip(p, g->x1, g->y1, dx, dy, &t0, &t1)) return;
+    /* the square-on point, or else the clipped end nearest to it */
+    double uf = ((p->ox - g->x1) * dx + (p->oy - g->y1) * dy) / l2;
+    double u = uf < t0 ? t0 : uf > t1 ? t1 : uf;
+    double qx = g->x1 + u * dx, qy = g->y1 + u * dy;
+    double r = hypot(qx - p->ox, qy - p->oy);
+    if (r > 0) {
+        double inc = 0;
+        if (u != uf) {
+            double nl = sqrt(l2), cosi = fabs(((qx - p->ox) * -dy + (qy - p->oy) * dx) / nl) / r;
+            inc = acos(cosi > 1 ? 1 : cosi);
+        }
+        double fall = exp(-pow(inc / crit, 4));
+        consider(p, r, S * fall * beam_gain(s, off_axis(p, qx, qy)) * range_gain(s, r));
+    }
+    /* segment ends inside the beam scatter weakly */
+    for (int e = 0; e < 2; e++) {
+        double ex = e ? g->x2 : g->x1, ey = e ? g->y2 : g->y1;
+        if (!inside_beam(p, ex, ey)) continue;
+        double re = hypot(ex - p->ox, ey - p->oy);
+        consider(p, re, S * EDGE_GAIN * beam_gain(s, off_axis(p, ex, ey)) * range_gain(s, re));
+    }
+}
+
+/* A mirror-like wall on the axis may bounce the sound to one that faces
+ * it: a late echo. */
+static void late_echo(Ping *p)
+{
+    Sim *s = p->s;
+    double crit = s->r->sonar.critical * M_PI / 180, range = s->r->beam_range;
+    QtHit h1, h2;
+    if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, range, &h1)) return;
+    const MapSeg *g = &s->w->segs[h1.seg];
+    double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = hypot(nx, ny);
+    nx /= nl, ny /= nl;
+    double dn = p->c * nx + p->sn * ny;
+    if (acos(fmin(fabs(dn), 1.0)) <= crit) return; /* square enough: the direct echo covers it */
+    double rx = p->c - 2 * dn * nx, ry = p->sn - 2 * dn * ny;
+    double sx = h1.x + rx * 0.01, sy = h1.y + ry * 0.01;
+    if (!qt_ray(s->qt, sx, sy, rx, ry, range - h1.t, &h2)) return;
+    const MapSeg *g2 = &s->w->segs[h2.seg];
+    double mx = -(g2->y2 - g2->y1), my = g2->x2 - g2->x1, ml = hypot(mx, my);
+    double inc2 = acos(fmin(fabs((rx * mx + ry * my) / ml), 1.0));
+    if (inc2 > crit) return;
+    double S1 = s->w->surfaces[g->surface].sonar, S2 = s->w->surfaces[g2->surface].sonar;
+    double r = h1.t + h2.t;
+    consider(p, r, S1 * S2 * LATE_GAIN * range_gain(s, r));
+}
+
+/* The world bounding box of the beam cut at x <= xe (transducer frame). */
+static void band_box(const Ping *p, const Sim *s, double xe, double box[4])
+{
+    const double *b = s->r->beam;
+    size_t n = s->r->nbeam;
+    box[0] = box[1] = INFINITY;
+    box[2] = box[3] = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        size_t j = (i + 1) % n;
+        double ax = b[2 * i], ay = b[2 * i + 1], bx = b[2 * j], by = b[2 * j + 1];
+        double pts[4];
+        int k = 0;
+        if (ax <= xe) pts[k++] = ax, pts[k++] = ay;
+        if ((ax - xe) * (bx - xe) < 0) {
+            double f = (xe - ax) / (bx - ax);
+            pts[k++] = xe, pts[k++] = ay + f * (by - ay);
+        }
+        for (int q = 0; q < k; q += 2) {
+            double wx = p->ox + p->c * pts[q] - p->sn * pts[q + 1], wy = p->oy + p->sn * pts[q] + p->c * pts[q + 1];
+            box[0] = fmin(box[0], wx), box[1] = fmin(box[1], wy);
+            box[2] = fmax(box[2], wx), box[3] = fmax(box[3], wy);
+        }
+    }
+}
+
+double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
+{
+    Ping p = { 0 };
+    p.s = s;
+    p.ox = x, p.oy = y;
+    p.c = cos(dir_deg * M_PI / 180), p.sn = sin(dir_deg * M_PI / 180);
+    p.n = s->r->nbeam;
+    for (size_t i = 0; i < p.n; i++) {
+        double bx = s->r->beam[2 * i], by = s->r->beam[2 * i + 1];
+        p.poly[2 * i] = x + p.c * bx - p.sn * by;
+        p.poly[2 * i + 1] = y + p.sn * bx + p.c * by;
+    }
+    p.best = INFINITY;
+    p.min = s->r->sonar.min;
+    p.threshold = s->r->sonar.threshold;
+    s->stats.sonar_pings++;
+    if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * rng_gauss(&s->rng_sonar);
+    /* bands: once an echo lies within a band, nothing outside it can be
+     * nearer; otherwise widen and look again */
+    const double bands[3] = { 150, 400, s->r->beam_range };
+    for (int k = 0; k < 3; k++) {
+        double box[4];
+        band_box(&p, s, bands[k], box);
+        s->scratch.n = 0;
+        if (qt_candidates(s->qt, box[0], box[1], box[2], box[3], &s->scratch) != 0) break;
+        p.best = INFINITY;
+        for (size_t i = 0; i < s->scratch.n; i++) echo_segment(&p, s->scratch.ids[i]);
+        if (p.best <= bands[k]) break;
+    }
+    late_echo(&p);
+    if (p.best == INFINITY || p.best > s->r->sonar.max) return 0;
+    if (noisy && s->opt.sonar_loss > 0 && rng_uniform(&s->rng_sonar) < s->opt.sonar_loss) return 0;
+    double r = p.best;
+    if (noisy && s->opt.noise > 0) r *= 1 + s->r->sonar.noise / 100 * s->opt.noise * rng_gauss(&s->rng_sonar);
+    r = round(r);
+    return r < s->r->sonar.min ? s->r->sonar.min : r;
+}
+
+/* ---- the stepper and the scans ------------------------------------------------ */
+
+/* Scan plan step k: 11 pings around each of right, forward, left, then home. */
+static bool plan(int k, double *angle, int *dir, int *idx)
+{
+    if (k < PLAN_PINGS) {
+        static const double centre[3] = { -90, 0, 90 };
+        *dir = k / PW_STEPS;
+        *idx = k % PW_STEPS;
+        *angle = centre[*dir] + (*idx - PW_HALF_SPAN) * PW_STEP_DEG_X10 / 10.0;
+        return true;
+    }
+    *dir = -1;
+    *angle = 0;
+    return k == PLAN_PINGS;
+}
+
+static uint32_t ping_ms(double range)
+{
+    return (uint32_t)(range > 0 ? range * MS_PER_CM + 1 : TIMEOUT_MS) + RECOVER_MS;
+}
+
+/* Step the transducer to `angle`; true if it is already there. */
+static bool step_to(Sim *s, double angle)
+{
+    SonarState *so = &s->sonar;
+    double d = fabs(angle - so->angle);
+    if (d < 1e-9) return true;
+    int steps = (int)ceil(d / s->r->sonar.step - 1e-9);
+    so->busy_until = s->t + (uint32_t)(steps * STEP_MS);
+    so->angle = angle;
+    return false;
+}
+
+static void ping_now(Sim *s, int dir, int idx)
+{
+    SonarState *so = &s->sonar;
+    const MapSonar *m = &s->r->sonar;
+    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
+    double a = s->pose.heading + m->angle + so->angle;
+    double r = sonar_ping(s, x, y, a, true);
+    so->pending = r;
+    so->pending_dir = dir;
+    so->pending_idx = idx;
+    so->busy_until = s->t + ping_ms(r);
+    so->last_x = x, so->last_y = y, so->last_dir = a, so->last_range = r;
+    so->have_last = true;
+}
+
+static void ping_done(Sim *s)
+{
+    SonarState *so = &s->sonar;
+    if (so->pending < 0) return;
+    if (so->pending_dir < 0) {
+        so->fwd_valid = so->pending > 0;
+        if (so->fwd_valid) so->fwd = (int16_t)so->pending;
+    } else {
+        so->readings[so->pending_dir][so->pending_idx] = (int16_t)so->pending;
+    }
+    so->pending = -1;
+}
+
+void sonar_init(Sim *s)
+{
+    memset(&s->sonar, 0, sizeof s->sonar);
+    s->sonar.pending = -1;
+}
+
+void sonar_set_forward(Sim *s)
+{
+    if (s->sonar.mode == SONAR_SCAN) s->sonar.mode = SONAR_FORWARD;
+}
+
+void sonar_start_scan(Sim *s)
+{
+    SonarState *so = &s->sonar;
+    so->mode = SONAR_SCAN;
+    so->step = 0;
+    memset(so->readings, 0, sizeof so->readings);
+}
+
+void sonar_reset(Sim *s)
+{
+    SonarState *so = &s->sonar;
+    so->mode = SONAR_FORWARD;
+    so->have_scan = false;
+    so->fwd_valid = false;
+    so->kinds[0] = so->kinds[1] = so->kinds[2] = SNR_NONE;
+    so->pending = -1;
+}
+
+void sonar_tick(Sim *s)
+{
+    SonarState *so = &s->sonar;
+    if (s->t < so->busy_until) return;
+    ping_done(s);
+    if (so->mode == SONAR_SCAN) {
+        double angle;
+        int dir, idx;
+        if (!plan(so->step, &angle, &dir, &idx)) {
+            pw_classify((const int16_t(*)[PW_STEPS])so->readings, so->kinds);
+            so->have_scan = true;
+            so->mode = SONAR_FORWARD;
+            sim_emit(s, SIM_EV_SCAN, so->kinds[0] | so->kinds[1] << 4 | so->kinds[2] << 8, 0, NULL, NULL);
+            return;
+        }
+        if (!step_to(s, angle)) return;
+        if (dir >= 0) ping_now(s, dir, idx);
+        so->step++;
+        return;
+    }
+    if (!step_to(s, 0)) return;
+    if (s->t >= so->next_fwd) {
+        ping_now(s, -1, 0);
+        so->next_fwd = s->t + (uint32_t)(1000.0 / s->r->sonar.rate);
+    }
+}
