@@ -440,7 +440,14 @@ static void read_stdin(Live *lv)
     char buf[256];
     ssize_t n = read(STDIN_FILENO, buf, sizeof buf);
     if (n <= 0) {
-        if (n == 0 || (errno != EAGAIN && errno != EINTR)) lv->stdin_open = false;
+        if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
+            lv->stdin_open = false;
+            if (lv->linelen > 0) { /* a last line without its newline */
+                lv->linebuf[lv->linelen] = '\0';
+                queue_command(lv, lv->linebuf, "stdin", ++lv->stdin_line);
+                lv->linelen = 0;
+            }
+        }
         return;
     }
     for (ssize_t i = 0; i < n; i++) {
@@ -485,9 +492,14 @@ static int read_device(Live *lv, int fd, LinkUart *u, const char *path, bool qui
 
 static int write_device(int fd, const uint8_t *p, size_t n, const char *path)
 {
+    uint32_t t0 = now_ms();
     while (n > 0) {
         ssize_t w = write(fd, p, n);
         if (w < 0 && (errno == EINTR || errno == EAGAIN)) {
+            if (now_ms() - t0 > 2000) {
+                fprintf(stderr, "botmon: %s: the device takes no data (2 s)\n", path);
+                return -1;
+            }
             struct pollfd pf = {fd, POLLOUT, 0};
             poll(&pf, 1, 10);
             continue;
@@ -533,8 +545,9 @@ static int run_live(Monitor *mon, const char *path)
         }
         lv.recording = true;
     }
+    /* stdin stays blocking (it may be the shell's terminal); it is only
+     * read when poll() says a read will not block. */
     lv.stdin_open = o->nsends == 0;
-    if (lv.stdin_open) fcntl(STDIN_FILENO, F_SETFL, fcntl(STDIN_FILENO, F_GETFL) | O_NONBLOCK);
     lv.t0 = now_ms();
     LinkUart u;
     link_uart_init(&u);

@@ -348,13 +348,13 @@ static void test_uart_robot_port(void **state)
         w.hist[w.nhist++] = n;
     }
     for (uint32_t t = 0; t < 120000 && link_robot_nodes_pending(&c167) > 0; t++) {
-        uint8_t b, pkt[LINK_PACKET_MAX], ans[LINK_UART_FRAME_MAX];
+        uint8_t b, pkt[LINK_PACKET_MAX], reply[LINK_PACKET_MAX], ans[LINK_UART_FRAME_MAX];
         size_t n;
         while (radio_uart_to_robot(radio, &b)) {
             link_uart_put(&asc0, b);
             while ((n = link_uart_pop(&asc0, pkt)) > 0) {
-                size_t k = link_robot_packet(&c167, t, pkt, n, pkt);
-                size_t f = link_uart_encode(pkt, k, ans);
+                size_t k = link_robot_packet(&c167, t, pkt, n, reply);
+                size_t f = link_uart_encode(reply, k, ans);
                 for (size_t i = 0; i < f; i++) radio_uart_from_robot(radio, ans[i]);
             }
         }

@@ -38,17 +38,25 @@ static void botmon_path(char *buf, size_t len)
     snprintf(buf, len, "%s/botmon", bin ? bin : "build/bin");
 }
 
-static pid_t start_botmon(char *const argv[], const char *errfile)
+/* Start botmon with `input` (may be NULL) on its standard input. */
+static pid_t start_botmon(char *const argv[], const char *errfile, const char *input)
 {
+    int fds[2];
+    assert_int_equal(pipe(fds), 0);
     pid_t pid = fork();
     assert_true(pid >= 0);
     if (pid == 0) {
+        close(fds[1]);
+        dup2(fds[0], STDIN_FILENO);
         FILE *e = freopen(errfile, "w", stderr);
         (void)e;
         if (freopen("/dev/null", "w", stdout) == NULL) _exit(126);
         execv(argv[0], argv);
         _exit(127);
     }
+    close(fds[0]);
+    if (input != NULL) assert_int_equal(write(fds[1], input, strlen(input)), (ssize_t)strlen(input));
+    close(fds[1]);
     return pid;
 }
 
@@ -112,7 +120,7 @@ static void test_live_botmon(void **state)
     link_robot_send_node(robot, &sent[4]);
 
     char *argv[] = {bin, pty, "--send", "goto 11", "--time", "2500", "--graph", graph, "-q", NULL};
-    pid_t pid = start_botmon(argv, errfile);
+    pid_t pid = start_botmon(argv, errfile, NULL);
     bool exited;
     int status = run_until(radio, pid, 8000, &exited);
     if (!exited) {
@@ -139,9 +147,24 @@ static void test_live_botmon(void **state)
     for (size_t i = 0; i < n; i++) assert_memory_equal(&got[i], &sent[got[i].id], sizeof(RobotNode));
     remove(graph);
 
+    /* Commands from standard input; a bad line is reported and skipped. */
+    char *argv3[] = {bin, pty, "-q", "--time", "1500", NULL};
+    pid = start_botmon(argv3, errfile, "# operator\nfly to the moon\nstop\n");
+    status = run_until(radio, pid, 6000, &exited);
+    assert_true(exited && WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    assert_true(link_robot_command(robot, &c));
+    assert_int_equal(c.op, ROBOT_CMD_STOP);
+    assert_false(link_robot_command(robot, &c));
+    FILE *e1 = fopen(errfile, "r");
+    char l1[512] = "";
+    assert_non_null(fgets(l1, sizeof l1, e1));
+    fclose(e1);
+    assert_non_null(strstr(l1, "botmon: stdin:2: unknown command 'fly'"));
+
     /* The device vanishes under a running botmon. */
     char *argv2[] = {bin, pty, "-q", "--time", "20000", NULL};
-    pid = start_botmon(argv2, errfile);
+    pid = start_botmon(argv2, errfile, NULL);
     run_until(radio, pid, 700, &exited);
     assert_false(exited);
     assert_int_equal(radio_close(radio, err, sizeof err), 0);
