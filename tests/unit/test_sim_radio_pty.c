@@ -119,7 +119,7 @@ static void test_live_botmon(void **state)
     sent[4].x = -7; /* a newer version of node 4 replaces the first */
     link_robot_send_node(robot, &sent[4]);
 
-    char *argv[] = {bin, pty, "--send", "goto 11", "--time", "2500", "--graph", graph, "-q", NULL};
+    char *argv[] = {bin, pty, "--send", "goto 11", "--time", "3500", "--graph", graph, "-q", NULL};
     pid_t pid = start_botmon(argv, errfile, NULL);
     bool exited;
     int status = run_until(radio, pid, 8000, &exited);
