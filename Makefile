@@ -138,6 +138,7 @@ ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MO
 $(B)/obj/src/ai/%.o: STD := $(PORT_STD)
 $(B)/obj/src/os/%.o: STD := $(PORT_STD)
 $(B)/obj/src/api/%.o: STD := $(PORT_STD)
+$(B)/obj/src/api/host/%.o: STD := $(HOST_STD)
 STD := $(HOST_STD)
 
 $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok

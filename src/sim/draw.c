@@ -332,6 +332,7 @@ void draw_text(Draw *d, double x, double y, double size, const char *text)
     cairo_set_source_rgb(d->cr, 0.1, 0.1, 0.1);
     cairo_move_to(d->cr, x, y);
     cairo_show_text(d->cr, text);
+    cairo_new_path(d->cr); /* show_text leaves a current point behind */
     cairo_restore(d->cr);
 }
 
@@ -381,6 +382,7 @@ static void draw_node(Draw *d, const RobotNode *n, DrawFrame f, bool label)
 {
     cairo_t *cr = d->cr;
     double wx, wy, x, y;
+    cairo_new_path(cr);
     graph_point(f, n, &wx, &wy);
     px(d, wx, wy, &x, &y);
     cairo_set_line_width(cr, 1.2);

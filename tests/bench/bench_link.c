@@ -6,7 +6,6 @@
  * clean and with 1% of the bytes corrupted.  Prints figures only; a
  * benchmark never fails a build on time.
  */
-#define _POSIX_C_SOURCE 200809L
 
 #include <stdio.h>
 #include <stdlib.h>

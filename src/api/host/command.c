@@ -8,7 +8,6 @@
  * type them; cmd_format always writes the canonical lower-case form, and
  * parsing what cmd_format wrote gives back the same command.
  */
-#define _POSIX_C_SOURCE 200809L /* strtok_r, strcasecmp: src/api is built as C99 */
 
 #include "api/host/command.h"
 

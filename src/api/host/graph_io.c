@@ -16,7 +16,6 @@
  * unknown areas) plus any other field that differs from its default, so
  * that reading a dump gives back exactly the structs that were written.
  */
-#define _POSIX_C_SOURCE 200809L /* strtok_r, strcasecmp: src/api is built as C99 */
 
 #include "api/host/graph_io.h"
 

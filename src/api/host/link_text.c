@@ -9,7 +9,6 @@
  * range) because its main user is the test-vector suite, where a typo must
  * fail loudly rather than test the wrong thing.
  */
-#define _POSIX_C_SOURCE 200809L /* strtok_r: src/api is built as C99 */
 
 #include "api/host/link_text.h"
 

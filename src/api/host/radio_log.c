@@ -8,7 +8,6 @@
  * whatever it refuses.  The CRC is the link's own CRC-16, so there is one
  * checksum in the project, with one set of test vectors.
  */
-#define _POSIX_C_SOURCE 200809L /* src/api is built as C99 */
 
 #include "api/host/radio_log.h"
 

@@ -1,0 +1,148 @@
+/*
+ * ai.c - the AI's entry points and its top level.
+ *
+ * ai_step() runs the sensor level (odometry, IR logging), sends a few
+ * pending nodes, then the decision module in charge: the mapper or the
+ * navigator, or nothing while the AI waits for a command.  A command
+ * arriving between steps is kept and acted on at the start of the next, so
+ * nothing the operator does ever runs inside another module's step.  Every
+ * change of what the AI is doing goes out as a status (robot_api.h).
+ */
+#include "ai/ai_internal.h"
+
+#include <string.h>
+
+#define SENDS_PER_STEP 4
+
+typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV } Mode;
+
+typedef struct Ai {
+    Mode mode;
+    bool have_cmd;
+    RobotCommand cmd;
+    bool started;
+} Ai;
+
+static Ai ai;
+
+void ai_status(uint8_t status, uint16_t arg) { SendStatus(status, arg); }
+
+void ai_init(void)
+{
+    memset(&ai, 0, sizeof ai);
+    params_reset();
+    odo_init();
+    irlog_init();
+    graph_init();
+    map_init();
+    nav_init();
+    SNRReset();
+    SNRSetFowardScan();
+}
+
+void ai_command(const RobotCommand *cmd)
+{
+    ai.cmd = *cmd;
+    ai.have_cmd = true;
+}
+
+bool ai_graph_load(const RobotNode *nodes, uint16_t count)
+{
+    nav_init();
+    return graph_load(nodes, count);
+}
+
+static void go_idle(void)
+{
+    MVAllStop();
+    ai.mode = MODE_IDLE;
+    ai_status(ROBOT_STATUS_IDLE, nav_current() == AI_NONE ? 0 : nav_current());
+}
+
+static void refuse(void) { ai_status(ROBOT_STATUS_BAD_COMMAND, ai.cmd.op); }
+
+static void do_command(void)
+{
+    const RobotCommand *c = &ai.cmd;
+    ai.have_cmd = false;
+    switch (c->op) {
+    case ROBOT_CMD_MAP:
+        if (c->side > 1) {
+            refuse();
+            return;
+        }
+        odo_set_pos(0, 0);
+        odo_set_dir(ROBOT_DIR_E);
+        map_start(c->side);
+        ai.mode = MODE_MAP;
+        return;
+    case ROBOT_CMD_EXPLORE:
+        if (c->side > 1 || c->dir > 3 || graph_node(c->node) == 0 || graph_node(c->node)->type != ROBOT_NODE_DECISION ||
+            nav_current() == AI_NONE) {
+            refuse();
+            go_idle();
+            return;
+        }
+        map_explore(c->node, c->dir, c->side);
+        ai.mode = MODE_MAP;
+        return;
+    case ROBOT_CMD_GOTO:
+        if (graph_node(c->node) == 0 || nav_current() == AI_NONE) {
+            refuse();
+            go_idle();
+            return;
+        }
+        ai_status(ROBOT_STATUS_NAVIGATING, c->node);
+        nav_goto(c->node);
+        ai.mode = MODE_NAV;
+        return;
+    case ROBOT_CMD_AT:
+        if (graph_node(c->node) == 0 || c->dir > 3) {
+            refuse();
+            return;
+        }
+        nav_at(c->node, c->dir);
+        go_idle();
+        return;
+    case ROBOT_CMD_STOP:
+        SNRReset();
+        SNRSetFowardScan();
+        go_idle();
+        return;
+    case ROBOT_CMD_SET:
+        if (!params_set(c->param, c->value)) refuse();
+        return;
+    default:
+        refuse();
+        return;
+    }
+}
+
+void ai_step(void)
+{
+    if (!ai.started) {
+        ai.started = true;
+        ai_status(ROBOT_STATUS_IDLE, 0);
+    }
+    odo_update();
+    irlog_update();
+    graph_send_some(SENDS_PER_STEP);
+    if (ai.have_cmd) do_command();
+    switch (ai.mode) {
+    case MODE_MAP:
+        if (!map_step()) {
+            nav_set_current(map_last_node());
+            go_idle();
+        }
+        break;
+    case MODE_NAV:
+        if (!nav_step()) {
+            if (nav_succeeded()) ai_status(ROBOT_STATUS_GOAL_REACHED, nav_current());
+            else ai_status(ROBOT_STATUS_LOST, nav_current() == AI_NONE ? 0 : nav_current());
+            go_idle();
+        }
+        break;
+    default:
+        break;
+    }
+}

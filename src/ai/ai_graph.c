@@ -1,0 +1,171 @@
+/*
+ * ai_graph.c - the topological graph in a fixed pool (thesis 4.3.8).
+ *
+ * The thesis pre-allocated its nodes in an array chained into a free list,
+ * because the robot has no heap; so does this: AI_POOL nodes (400 unless
+ * compiled otherwise), allocation pops the free list, a node's id is its
+ * place in the pool.  Every node has the same layout whatever its type;
+ * four links, one per axis direction; and a dirty mark, so that nodes that
+ * are new or have changed go to the monitor by SendNode a few at a time
+ * (a loop closing moves dozens at once, and the radio is slow).
+ */
+#include "ai/ai_internal.h"
+
+#include <string.h>
+
+typedef struct Graph {
+    AiNode pool[AI_POOL];
+    uint16_t free_head;
+    uint16_t used;
+    uint16_t seq;
+    uint16_t send_from; /* where the dirty scan resumes */
+} Graph;
+
+static Graph g;
+
+void graph_init(void)
+{
+    memset(&g, 0, sizeof g);
+    for (uint16_t i = 0; i < AI_POOL; i++) g.pool[i].next = i + 1 < AI_POOL ? (uint16_t)(i + 1) : (uint16_t)AI_NONE;
+    g.free_head = 0;
+}
+
+static void node_clear(AiNode *n)
+{
+    uint16_t next = n->next;
+    memset(n, 0, sizeof *n);
+    n->next = next;
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) n->link[d] = AI_NONE;
+    n->parent = AI_NONE;
+}
+
+uint16_t graph_new(uint8_t type)
+{
+    if (g.free_head == AI_NONE) return AI_NONE;
+    uint16_t id = g.free_head;
+    AiNode *n = &g.pool[id];
+    g.free_head = n->next;
+    node_clear(n);
+    n->next = AI_NONE;
+    n->type = type;
+    n->seq = g.seq++;
+    n->dirty = true;
+    g.used++;
+    return id;
+}
+
+AiNode *graph_node(uint16_t id)
+{
+    if (id >= AI_POOL || g.pool[id].type == 0) return (AiNode *)0;
+    return &g.pool[id];
+}
+
+uint16_t graph_used(void) { return g.used; }
+
+void graph_link(uint16_t a, uint8_t dir, uint16_t b)
+{
+    AiNode *na = graph_node(a), *nb = graph_node(b);
+    if (na == 0 || nb == 0 || a == b) return;
+    na->link[dir & 3] = b;
+    nb->link[dir_add(dir, 2)] = a;
+    na->dirty = nb->dirty = true;
+}
+
+void graph_touch(uint16_t id)
+{
+    AiNode *n = graph_node(id);
+    if (n) n->dirty = true;
+}
+
+bool graph_dirty(void)
+{
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        if (g.pool[i].type != 0 && g.pool[i].dirty) return true;
+    }
+    return false;
+}
+
+void graph_to_robot(uint16_t id, RobotNode *out)
+{
+    const AiNode *n = &g.pool[id];
+    out->id = id;
+    out->type = n->type;
+    out->heading = n->heading;
+    out->x = n->x;
+    out->y = n->y;
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+        out->link[d] = n->link[d];
+        out->path[d] = n->path[d];
+    }
+    out->loop = n->loop;
+    out->side = n->side;
+    out->event = n->event;
+    out->size = n->size;
+    out->parent = n->parent;
+}
+
+void graph_send_some(uint8_t max)
+{
+    for (uint16_t k = 0; k < AI_POOL && max > 0; k++) {
+        uint16_t i = (uint16_t)((g.send_from + k) % AI_POOL);
+        AiNode *n = &g.pool[i];
+        if (n->type == 0 || !n->dirty) continue;
+        RobotNode r;
+        graph_to_robot(i, &r);
+        n->dirty = false;
+        SendNode(&r);
+        max--;
+        g.send_from = (uint16_t)(i + 1);
+    }
+}
+
+/* A loaded graph: ids are kept (so the operator's node numbers still hold)
+ * and must fit the pool; every link must point at a loaded node. */
+bool graph_load(const RobotNode *nodes, uint16_t count)
+{
+    graph_init();
+    for (uint16_t k = 0; k < count; k++) {
+        const RobotNode *r = &nodes[k];
+        if (r->id >= AI_POOL || g.pool[r->id].type != 0 || r->type < ROBOT_NODE_LANDMARK ||
+            r->type > ROBOT_NODE_UNKNOWN || r->heading > 3 || r->side > 1) {
+            graph_init();
+            return false;
+        }
+        AiNode *n = &g.pool[r->id];
+        node_clear(n);
+        n->type = r->type;
+        n->heading = r->heading;
+        n->side = r->side;
+        n->event = r->event;
+        n->x = r->x;
+        n->y = r->y;
+        n->size = r->size;
+        n->loop = r->loop;
+        n->parent = r->parent;
+        n->seq = k;
+        for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+            n->link[d] = r->link[d];
+            n->path[d] = r->path[d];
+        }
+        g.used++;
+    }
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        for (uint8_t d = 0; d < ROBOT_DIRS && g.pool[i].type; d++) {
+            uint16_t l = g.pool[i].link[d];
+            if (l != AI_NONE && graph_node(l) == 0) {
+                graph_init();
+                return false;
+            }
+        }
+    }
+    /* rebuild the free list over what is left */
+    g.free_head = AI_NONE;
+    for (uint16_t i = AI_POOL; i-- > 0;) {
+        if (g.pool[i].type == 0) {
+            g.pool[i].next = g.free_head;
+            g.free_head = i;
+        }
+    }
+    g.seq = count;
+    return true;
+}

@@ -1,0 +1,200 @@
+/*
+ * ai_internal.h - the AI's modules and how they talk (private to src/ai).
+ *
+ * The levels of the thesis (chapter 4.3.1): sensor gathering (odometry,
+ * IR logging; the sonar's classification lives in the API), movement
+ * (follow wall, turns, seeking a wall, blind moves, rooms) and the decision
+ * level (mapping, navigation), over a fixed pool of graph nodes.  Movement
+ * modules are polled state machines: a start function, then one step call
+ * per AI step until they report how they ended; none ever waits.
+ *
+ * Portable C99 for a 16-bit-int C167: fixed-width types everywhere, no
+ * floating point, no allocation, all state in static structures.
+ */
+#ifndef AI_INTERNAL_H
+#define AI_INTERNAL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "ai/ai.h"
+#include "robot_api.h"
+
+#ifndef AI_POOL
+#define AI_POOL 400 /* graph nodes; a compile-time option */
+#endif
+
+#define AI_NONE ROBOT_NODE_NONE
+#define AI_STEP_MS_I 35
+
+/* Debug text to the monitor; compiled out unless AI_DEBUG is defined. */
+#ifdef AI_DEBUG
+#define AI_SAY(text) SendText(text)
+#else
+#define AI_SAY(text) ((void)0)
+#endif
+
+/* ---- tuning parameters (ai_params.c); ROBOT_CMD_SET changes them ---------- */
+
+enum {
+    P_SPEED,          /* speed factor while following */
+    P_TARGET,         /* side IR distance to keep, cm */
+    P_KRATE,          /* rotation per cm/s of drift, x100 */
+    P_KDIST,          /* rotation per cm off target, x100 */
+    P_LM_MIN,         /* smallest landmark step, cm */
+    P_JUMP,           /* a change this fast (cm per step) starts a transition */
+    P_LOSS_N,         /* readings without a wall before contact counts as lost */
+    P_GAIN_N,         /* readings with a wall before contact counts as gained */
+    P_FRONT_STOP,     /* front IR reading that stops the robot, cm */
+    P_TICKS90,        /* encoder ticks of a 90 degree turn on the spot */
+    P_APPROACH,       /* extra cm driven past a lost wall before the scan */
+    P_CLOSE_DIST,     /* loop closing: the largest gap accepted, cm */
+    P_PEEK,           /* how far the mapper looks into a room, cm */
+    P_SEEK_MAX,       /* the farthest a wall is sought after a turn, cm */
+    P_CONTACT_MAX,    /* the farthest side reading that counts as a wall, cm */
+    P_COUNT
+};
+
+void params_reset(void);
+int16_t param(uint8_t which);
+bool params_set(uint8_t which, int16_t value);
+
+/* ---- odometry (ai_odo.c) ------------------------------------------------------ */
+
+/* Dead reckoning along the four axis directions, from the shaft encoders.
+ * Position in mm; `dir` is the robot's axis heading (ROBOT_DIR_*), kept by
+ * the turns the AI commands; the odometer counts distance travelled. */
+void odo_init(void);
+void odo_update(void);
+int32_t odo_x(void);
+int32_t odo_y(void);
+uint8_t odo_dir(void);
+void odo_set_dir(uint8_t dir);
+void odo_set_pos(int32_t x_mm, int32_t y_mm);
+int32_t odo_meter(void); /* mm travelled forward (or back) in total */
+int16_t odo_turned(void); /* ticks each track turned since odo_mark_turn */
+void odo_mark_turn(void);
+
+uint8_t dir_add(uint8_t dir, int8_t quarters);
+uint8_t dir_side(uint8_t heading, uint8_t side); /* the direction of that side */
+
+/* ---- IR logging (ai_ir.c) -------------------------------------------------------- */
+
+#define IR_SIDES 2 /* indexed by ROBOT_SIDE_* */
+
+void irlog_init(void);
+void irlog_update(void);      /* sample all five sensors; once a step */
+bool irlog_wall(uint8_t side); /* contact after the gap filter */
+int16_t irlog_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
+int16_t irlog_raw(uint8_t side);  /* last reading, cm, 255 = none */
+/* Drift towards (-) or away from (+) the wall, cm/s x 10, over the last
+ * second of contact; false until there is enough history. */
+bool irlog_slope(uint8_t side, int16_t *cm_s_x10);
+void irlog_forget(uint8_t side);  /* drop the history (after a step change) */
+uint8_t irlog_front(void);        /* nearest of the three front IRs, cm */
+bool irlog_front_blocked(void);
+
+/* ---- movement ------------------------------------------------------------------------ */
+
+typedef enum {
+    MOVE_RUNNING,
+    MOVE_DONE,
+    MOVE_FRONT,   /* stopped: something ahead */
+    MOVE_BUMP,    /* stopped: a bump switch */
+    MOVE_LOST,    /* follow wall: contact lost */
+    MOVE_STEP,    /* follow wall: a landmark step */
+    MOVE_LIMIT,   /* seek: no wall within reach */
+} MoveResult;
+
+/* Follow wall (ai_wall.c). */
+void wall_start(uint8_t side);
+MoveResult wall_step(void);
+void wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
+
+/* Turns, seeking a wall, blind moves (ai_turn.c). */
+void turn_start(int8_t quarters); /* + counter-clockwise */
+MoveResult turn_step(void);
+void seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
+MoveResult seek_step(void);
+void move_start(int16_t cm);      /* straight on (back if negative) by cm */
+MoveResult move_step(void);
+void motion_stop(void);
+bool motion_bumped(void);
+
+/* Rooms (ai_room.c): in up to max_cm avoiding objects, and out again. */
+void room_enter_start(int16_t max_cm);
+MoveResult room_enter_step(void);
+int16_t room_entered(void);       /* cm actually entered */
+void room_leave_start(int16_t cm);
+MoveResult room_leave_step(void);
+
+/* ---- the graph (ai_graph.c) ------------------------------------------------------------ */
+
+typedef struct AiNode {
+    uint8_t type;       /* ROBOT_NODE_*; 0 = free */
+    uint8_t heading;    /* axis heading when made */
+    uint8_t side;       /* wall side followed */
+    uint8_t event;      /* landmark event */
+    int16_t x, y;       /* cm, robot frame */
+    int16_t size;       /* landmark size, cm */
+    uint16_t link[ROBOT_DIRS];
+    uint16_t loop;
+    uint8_t path[ROBOT_DIRS];
+    uint16_t parent;
+    uint16_t next;      /* free list */
+    int32_t meter;      /* odometer when made (loop closing) */
+    uint16_t seq;       /* order made */
+    bool dirty;         /* to be sent */
+} AiNode;
+
+void graph_init(void);
+uint16_t graph_new(uint8_t type); /* AI_NONE when the pool is full */
+AiNode *graph_node(uint16_t id);  /* NULL for free or bad ids */
+uint16_t graph_used(void);
+void graph_link(uint16_t a, uint8_t dir, uint16_t b);
+void graph_touch(uint16_t id);    /* mark for sending */
+void graph_send_some(uint8_t max); /* SendNode up to max dirty nodes */
+void graph_to_robot(uint16_t id, RobotNode *out);
+bool graph_load(const RobotNode *nodes, uint16_t count);
+bool graph_dirty(void);
+
+/* ---- shortest paths (ai_path.c): a search spread over steps --------------------------- */
+
+void path_start(uint16_t from, uint16_t to);
+/* Expand some nodes; true when finished (found or not). */
+bool path_step(void);
+bool path_found(void);
+/* The route, from the first hop to the goal: route[0] is the node after
+ * `from`.  Returns its length. */
+uint16_t path_route(uint16_t *route, uint16_t cap);
+uint32_t path_cost(void);
+
+/* ---- loop closing (ai_loop.c) ------------------------------------------------------------ */
+
+/* The robot stands at decision node `at` (already in the graph), which is
+ * where loop `loop` began; `now_x, now_y` (cm) is where odometry says it
+ * is.  Spread the difference back over the loop's nodes in proportion to
+ * the distance travelled to each, and mark them for sending.  Returns the
+ * largest correction in cm. */
+int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter);
+
+/* ---- the decision level ------------------------------------------------------------------ */
+
+void map_init(void);
+void map_start(uint8_t side);                                 /* a first loop, here */
+void map_explore(uint16_t node, uint8_t dir, uint8_t side);   /* a new loop from a node */
+bool map_step(void);                                          /* false when mapping is over */
+uint16_t map_last_node(void);                                 /* where mapping left the robot */
+
+void nav_init(void);
+void nav_goto(uint16_t goal);
+void nav_at(uint16_t node, uint8_t dir);
+void nav_set_current(uint16_t node);                          /* the robot is at node (mapping says) */
+bool nav_step(void);                                          /* false when navigation is over */
+bool nav_succeeded(void);
+uint16_t nav_current(void);
+
+/* Report a status once (the AI's status path). */
+void ai_status(uint8_t status, uint16_t arg);
+
+#endif

@@ -1,0 +1,38 @@
+/*
+ * ai_loop.c - closing a loop (thesis 4.3.9).
+ *
+ * Back where a loop began, odometry disagrees with the node it is at by
+ * the error gathered on the way round.  That error is random, so it is
+ * shared out: each node of the loop moves by the fraction of the loop's
+ * length travelled when it was made, the first not at all, the last by
+ * nearly the whole gap.  The nodes moved are marked for sending, so the
+ * monitor's copy of the graph is corrected too.
+ */
+#include "ai/ai_internal.h"
+
+int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter)
+{
+    const AiNode *target = graph_node(at);
+    if (target == 0) return 0;
+    int32_t ex = (int32_t)target->x - now_x, ey = (int32_t)target->y - now_y;
+    int32_t span = end_meter - start_meter;
+    if (span <= 0) return 0;
+    int16_t largest = 0;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        AiNode *n = graph_node(i);
+        if (n == 0 || n->loop != loop || i == at) continue;
+        int32_t f = n->meter - start_meter; /* how far round, in mm */
+        if (f <= 0) continue;
+        if (f > span) f = span;
+        /* scale down to keep the products inside 32 bits */
+        int32_t fs = f / 16, ss = span / 16;
+        if (ss == 0) ss = 1;
+        int32_t dx = ex * fs / ss, dy = ey * fs / ss;
+        n->x = (int16_t)(n->x + dx);
+        n->y = (int16_t)(n->y + dy);
+        n->dirty = true;
+        int32_t mag = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+        if (mag > largest) largest = (int16_t)mag;
+    }
+    return largest;
+}

@@ -1,0 +1,440 @@
+/*
+ * ai_map.c - the mapping module (thesis chapter 4.3.7.1).
+ *
+ * The robot follows a wall and turns what happens to it into nodes:
+ *   - a step in the wall: a landmark (closer or further, and by how much);
+ *   - contact lost: a landmark, then the robot drives on until it stands
+ *     as far past the wall's end as it stood from the wall, stops, takes
+ *     the 3-point sonar scan and makes a decision node with the pathway
+ *     kinds around it.  A hallway on the followed side: turn into it (the
+ *     smallest loop).  A room there: look in (up to P_PEEK cm), make an
+ *     unknown node where it stood inside, back out, and go straight on.
+ *     Else straight on if the way is open, else turn the other way, else
+ *     turn round.  After a turn or a room, it drives on until the side
+ *     sensor gains a wall again (a landmark), and follows that wall.
+ * Nodes are linked in the order they are made, along the axis direction
+ * the robot travelled between them.
+ *
+ * Loops.  A loop's anchor is its first node: for a first loop ("map"), the
+ * first loss of contact (nothing is recorded before it, so that the end of
+ * the loop, which passes the starting stretch again, does not map it
+ * twice); for a later loop ("explore N D S": the robot goes to N, faces D
+ * and seeks the wall on side S), the wall first gained.  The loop closes
+ * when, after P_LOOP_MIN of travel, the robot makes a node like the anchor
+ * (same kind, same heading) within P_CLOSE_DIST of it: the robot is taken
+ * to be at the anchor, the gap is spread back over the loop, and mapping
+ * stops to wait for the next command.  When a later loop closes on its
+ * anchor, the decision node just passed is the clone, across the hallway,
+ * of the node the loop was explored from: the two are linked (the thesis's
+ * cloned decision nodes), so the graph holds both sides of a hallway.
+ */
+#include "ai/ai_internal.h"
+
+#include <string.h>
+
+#define LOOP_MIN_MM 8000L    /* a loop must be at least this long */
+#define LOOP_MAX_MM 400000L  /* give up: no loop closes in 400 m */
+#define BACK_UP_CM 10
+#define SEEK_EXPLORE_CM 300
+
+typedef enum {
+    MS_IDLE,
+    MS_GOTO,     /* explore: navigating to the start node */
+    MS_ORIENT,   /* explore: turning to face the new direction */
+    MS_SEEK,
+    MS_FOLLOW,
+    MS_APPROACH,
+    MS_SCAN,
+    MS_TURN,
+    MS_PEEK_TURN,
+    MS_PEEK_IN,
+    MS_PEEK_OUT,
+    MS_PEEK_BACK,
+    MS_BACK_UP,
+} MapState;
+
+typedef struct Mapper {
+    MapState state;
+    uint8_t side;
+    uint16_t loop;
+    uint16_t prev;        /* the last node made */
+    uint16_t anchor;      /* the loop's first node */
+    int32_t anchor_meter;
+    bool recording;       /* nodes are being made */
+    uint16_t origin;      /* explore: the node explored from */
+    uint8_t explore_dir;
+    uint16_t decision;    /* the decision node being acted on */
+    int16_t wall_dist;    /* side distance before contact was lost */
+    int8_t quarters;      /* the turn chosen */
+    int8_t peek_quarters;
+    uint16_t loops;       /* loops mapped so far */
+    bool running;
+} Mapper;
+
+static Mapper mp;
+
+void map_init(void)
+{
+    memset(&mp, 0, sizeof mp);
+    mp.prev = mp.anchor = mp.origin = mp.decision = AI_NONE;
+}
+
+static int16_t cm(int32_t mm) { return (int16_t)(mm >= 0 ? (mm + 5) / 10 : (mm - 5) / 10); }
+
+static void stop_mapping(uint8_t status, uint16_t arg)
+{
+    MVAllStop();
+    mp.running = false;
+    mp.state = MS_IDLE;
+    ai_status(status, arg);
+}
+
+static uint8_t path_kind(int16_t snr)
+{
+    return snr == SNR_HALLWAY ? ROBOT_PATH_HALLWAY : snr == SNR_WALL ? ROBOT_PATH_WALL
+           : snr == SNR_UNKNOWN ? ROBOT_PATH_UNKNOWN : ROBOT_PATH_NONE;
+}
+
+/* ---- making nodes ---------------------------------------------------------------- */
+
+static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event)
+{
+    if (a->type != type || a->event != event || a->heading != odo_dir()) return false;
+    if (odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
+    int32_t dx = (int32_t)a->x - cm(odo_x()), dy = (int32_t)a->y - cm(odo_y());
+    if (dx < 0) dx = -dx;
+    if (dy < 0) dy = -dy;
+    return dx + dy <= param(P_CLOSE_DIST);
+}
+
+/* A later loop closing on its anchor: link the node it was explored from
+ * with the decision node just passed, across the hallway, in place of the
+ * explore link to the anchor. */
+static void link_clone(void)
+{
+    AiNode *o = graph_node(mp.origin), *p = graph_node(mp.prev), *a = graph_node(mp.anchor);
+    if (o == 0 || p == 0 || a == 0 || o->type != ROBOT_NODE_DECISION || p->type != ROBOT_NODE_DECISION) return;
+    int32_t dx = (int32_t)p->x - o->x, dy = (int32_t)p->y - o->y;
+    uint8_t d = (dx < 0 ? -dx : dx) >= (dy < 0 ? -dy : dy) ? (dx >= 0 ? ROBOT_DIR_E : ROBOT_DIR_W)
+                                                          : (dy >= 0 ? ROBOT_DIR_N : ROBOT_DIR_S);
+    uint8_t h = odo_dir();
+    if (o->link[d] != AI_NONE || p->link[dir_add(d, 2)] != AI_NONE || p->link[h] != AI_NONE) return;
+    /* the explore link o -> anchor gives way */
+    o->link[mp.explore_dir] = AI_NONE;
+    a->link[dir_add(mp.explore_dir, 2)] = AI_NONE;
+    graph_link(mp.origin, d, mp.prev);
+    graph_link(mp.prev, h, mp.anchor);
+    o->path[d] = ROBOT_PATH_EXPLORED;
+}
+
+static void close_loop(void)
+{
+    AiNode *a = graph_node(mp.anchor);
+    int16_t x = cm(odo_x()), y = cm(odo_y());
+    loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, odo_meter());
+    uint8_t h = odo_dir();
+    if (a->link[dir_add(h, 2)] == AI_NONE) {
+        graph_link(mp.prev, h, mp.anchor);
+    } else if (mp.origin != AI_NONE) {
+        link_clone();
+    }
+    odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
+    mp.loops++;
+    mp.prev = mp.anchor;
+    graph_touch(mp.anchor);
+    stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
+}
+
+/* Make a node where the robot is, linked from the last one.  Returns its
+ * id; AI_NONE when the pool is full (mapping has then stopped) or when the
+ * node closed the loop (mapping has then stopped too). */
+static uint16_t make_node(uint8_t type, uint8_t event, int16_t size)
+{
+    if (!mp.recording) return AI_NONE;
+    AiNode *a = graph_node(mp.anchor);
+    if (a && like_anchor(a, type, event)) {
+        close_loop();
+        return AI_NONE;
+    }
+    if (odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
+        stop_mapping(ROBOT_STATUS_LOST, mp.anchor);
+        return AI_NONE;
+    }
+    uint16_t id = graph_new(type);
+    if (id == AI_NONE) {
+        stop_mapping(ROBOT_STATUS_POOL_FULL, graph_used());
+        return AI_NONE;
+    }
+    AiNode *n = graph_node(id);
+    n->heading = odo_dir();
+    n->side = mp.side;
+    n->event = event;
+    n->size = size;
+    n->x = cm(odo_x());
+    n->y = cm(odo_y());
+    n->loop = mp.loop;
+    n->meter = odo_meter();
+    if (mp.prev != AI_NONE) {
+        AiNode *p = graph_node(mp.prev);
+        uint8_t h = odo_dir();
+        if (p && p->link[h] == AI_NONE) graph_link(mp.prev, h, id);
+        if (p && p->type == ROBOT_NODE_DECISION) p->path[h] = ROBOT_PATH_EXPLORED;
+    }
+    if (mp.anchor == AI_NONE) {
+        mp.anchor = id;
+        mp.anchor_meter = odo_meter();
+    }
+    mp.prev = id;
+    return id;
+}
+
+/* ---- the states ---------------------------------------------------------------------- */
+
+static void follow(void)
+{
+    wall_start(mp.side);
+    mp.state = MS_FOLLOW;
+}
+
+static void seek(int16_t max_cm)
+{
+    seek_start(mp.side, max_cm);
+    mp.state = MS_SEEK;
+}
+
+static void scan(void)
+{
+    MVAllStop();
+    SNRSet3PointScan();
+    mp.state = MS_SCAN;
+}
+
+static void back_up(void)
+{
+    ai_status(ROBOT_STATUS_COLLISION, BMPGetByte());
+    move_start(-BACK_UP_CM);
+    mp.state = MS_BACK_UP;
+}
+
+void map_start(uint8_t side)
+{
+    mp.side = side;
+    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.prev = mp.anchor = mp.origin = AI_NONE;
+    mp.anchor_meter = odo_meter();
+    mp.recording = false; /* until the first loss of contact */
+    mp.running = true;
+    ai_status(ROBOT_STATUS_MAPPING, 0);
+    if (irlog_wall(side)) follow();
+    else seek(param(P_SEEK_MAX));
+}
+
+void map_explore(uint16_t node, uint8_t dir, uint8_t side)
+{
+    mp.side = side;
+    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.origin = node;
+    mp.explore_dir = dir;
+    mp.anchor = AI_NONE;
+    mp.recording = false;
+    mp.running = true;
+    ai_status(ROBOT_STATUS_MAPPING, node);
+    nav_goto(node);
+    mp.state = MS_GOTO;
+}
+
+/* What the scan says: make the decision node and choose the way on. */
+static void decide(void)
+{
+    int16_t k[3];
+    SNRGet3PointDistance(k);
+    uint8_t h = odo_dir();
+    if (!mp.recording) {
+        mp.recording = true; /* a first loop begins at its first loss */
+    }
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0);
+    if (id == AI_NONE) return;
+    AiNode *n = graph_node(id);
+    n->path[dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
+    n->path[h] = path_kind(k[SNR_FORWARD]);
+    n->path[dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
+    n->path[dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
+    mp.decision = id;
+    int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
+    int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
+    int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
+    if (side_k == SNR_HALLWAY) {
+        mp.quarters = towards;
+    } else if (side_k == SNR_UNKNOWN && param(P_PEEK) > 0) {
+        mp.peek_quarters = towards;
+        turn_start(towards);
+        mp.state = MS_PEEK_TURN;
+        return;
+    } else if (k[SNR_FORWARD] != SNR_WALL) {
+        mp.quarters = 0;
+    } else if (other_k != SNR_WALL) {
+        mp.quarters = (int8_t)-towards;
+    } else {
+        mp.quarters = 2;
+    }
+    if (mp.quarters == 0) {
+        seek(param(P_SEEK_MAX));
+        return;
+    }
+    turn_start(mp.quarters);
+    mp.state = MS_TURN;
+}
+
+static void on_follow(MoveResult r)
+{
+    bool closer;
+    int16_t size;
+    switch (r) {
+    case MOVE_STEP:
+        wall_last_step(&closer, &size);
+        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size);
+        if (mp.running) follow();
+        break;
+    case MOVE_LOST:
+        if (!mp.recording) {
+            mp.recording = true; /* the loop begins here */
+        }
+        mp.wall_dist = irlog_dist(mp.side);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0);
+        if (!mp.running) break;
+        move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
+        mp.state = MS_APPROACH;
+        break;
+    case MOVE_FRONT:
+        scan();
+        break;
+    case MOVE_BUMP:
+        back_up();
+        break;
+    default:
+        break;
+    }
+}
+
+static void on_seek(MoveResult r)
+{
+    switch (r) {
+    case MOVE_DONE:
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0);
+        if (mp.running) follow();
+        break;
+    case MOVE_FRONT:
+    case MOVE_LIMIT:
+        scan();
+        break;
+    case MOVE_BUMP:
+        back_up();
+        break;
+    default:
+        break;
+    }
+}
+
+static void peek_step(void)
+{
+    MoveResult r;
+    switch (mp.state) {
+    case MS_PEEK_TURN:
+        if (turn_step() != MOVE_DONE) return;
+        room_enter_start(param(P_PEEK));
+        mp.state = MS_PEEK_IN;
+        return;
+    case MS_PEEK_IN: {
+        r = room_enter_step();
+        if (r == MOVE_RUNNING) return;
+        uint16_t u = graph_new(ROBOT_NODE_UNKNOWN);
+        if (u == AI_NONE) {
+            stop_mapping(ROBOT_STATUS_POOL_FULL, graph_used());
+            return;
+        }
+        AiNode *n = graph_node(u);
+        n->heading = odo_dir();
+        n->side = mp.side;
+        n->x = cm(odo_x());
+        n->y = cm(odo_y());
+        n->loop = mp.loop;
+        n->meter = odo_meter();
+        n->parent = mp.decision;
+        graph_link(mp.decision, odo_dir(), u);
+        room_leave_start(room_entered());
+        mp.state = MS_PEEK_OUT;
+        return;
+    }
+    case MS_PEEK_OUT:
+        if (room_leave_step() == MOVE_RUNNING) return;
+        turn_start((int8_t)-mp.peek_quarters);
+        mp.state = MS_PEEK_BACK;
+        return;
+    default:
+        if (turn_step() != MOVE_DONE) return;
+        seek(param(P_SEEK_MAX));
+        return;
+    }
+}
+
+bool map_step(void)
+{
+    if (!mp.running) return false;
+    switch (mp.state) {
+    case MS_GOTO:
+        if (nav_step()) return true;
+        if (!nav_succeeded()) {
+            stop_mapping(ROBOT_STATUS_LOST, mp.origin);
+            return false;
+        }
+        ai_status(ROBOT_STATUS_MAPPING, mp.origin);
+        mp.prev = mp.origin;
+        {
+            int8_t q = (int8_t)((mp.explore_dir - odo_dir() + 4) % 4);
+            if (q == 3) q = -1;
+            turn_start(q);
+        }
+        mp.state = MS_ORIENT;
+        break;
+    case MS_ORIENT:
+        if (turn_step() != MOVE_DONE) break;
+        mp.recording = true;
+        mp.anchor_meter = odo_meter();
+        seek(SEEK_EXPLORE_CM);
+        break;
+    case MS_SEEK:
+        on_seek(seek_step());
+        break;
+    case MS_FOLLOW:
+        on_follow(wall_step());
+        break;
+    case MS_APPROACH: {
+        MoveResult r = move_step();
+        if (r == MOVE_BUMP) back_up();
+        else if (r != MOVE_RUNNING) scan();
+        break;
+    }
+    case MS_SCAN:
+        if (!SNRIsBlocking()) decide();
+        break;
+    case MS_TURN:
+        if (turn_step() == MOVE_DONE) seek(param(P_SEEK_MAX));
+        break;
+    case MS_PEEK_TURN:
+    case MS_PEEK_IN:
+    case MS_PEEK_OUT:
+    case MS_PEEK_BACK:
+        peek_step();
+        break;
+    case MS_BACK_UP:
+        if (move_step() == MOVE_RUNNING) break;
+        if (irlog_wall(mp.side)) follow();
+        else seek(param(P_SEEK_MAX));
+        break;
+    default:
+        break;
+    }
+    return mp.running;
+}
+
+uint16_t map_last_node(void) { return mp.prev; }

@@ -1,0 +1,331 @@
+/*
+ * ai_nav.c - the navigation module (thesis chapter 4.3.7.2).
+ *
+ * The route from the current node to the goal comes from the shortest
+ * path search; the robot then travels it hop by hop, each hop being the
+ * same movement the mapper made between those two nodes, or its reverse:
+ *   - landmark to landmark (or to the loss that ends a wall): follow the
+ *     wall, on the side it was mapped from, or the other side when going
+ *     the other way;
+ *   - a landmark to the decision node after it: a blind move of the
+ *     stored distance (the mapper's approach);
+ *   - a decision node to the landmark where a wall begins: face the hop's
+ *     direction and seek the wall;
+ *   - decision node to decision node (a clone across a hallway): face it
+ *     and move blind by the stored distance;
+ *   - into an unknown node: face the room and enter it; out of one: back
+ *     out by the distance in.
+ * Localisation: every event the follower reports is compared with the
+ * nodes ahead on the route, up to the next decision node.  A step in the
+ * wall or a loss of contact that matches one (its kind, size and the
+ * distance travelled) puts the robot at that node - skipping any it
+ * missed - and its position is reset to the node's.  An event that
+ * matches nothing is taken for noise: a loss is followed by seeking the
+ * wall again and carrying on.  Going the other way, a mapped loss is felt
+ * as a gain and the reverse; steps count alike whichever way they face.
+ */
+#include "ai/ai_internal.h"
+
+#include <string.h>
+
+#define ROUTE_MAX 400
+#define RESEEK_CM 80
+
+typedef enum {
+    NS_IDLE,
+    NS_PLAN,
+    NS_TURN,
+    NS_FOLLOW,
+    NS_RESEEK,
+    NS_SEEK,
+    NS_MOVE,
+    NS_ENTER,
+    NS_LEAVE,
+} NavState;
+
+typedef struct Nav {
+    NavState state;
+    uint16_t current;   /* the node the robot is at (or last passed) */
+    uint16_t goal;
+    uint16_t route[ROUTE_MAX];
+    uint16_t nroute, at; /* route[at] is the next node */
+    uint8_t side;       /* side followed on this hop */
+    int32_t hop_start;  /* odometer at the current node */
+    bool ok;
+    bool known;         /* the robot's node is known */
+} Nav;
+
+static Nav nv;
+
+void nav_init(void)
+{
+    memset(&nv, 0, sizeof nv);
+    nv.current = AI_NONE;
+}
+
+uint16_t nav_current(void) { return nv.current; }
+bool nav_succeeded(void) { return nv.ok; }
+
+static void place_at(uint16_t id)
+{
+    const AiNode *n = graph_node(id);
+    if (n == 0) return;
+    nv.current = id;
+    nv.known = true;
+    odo_set_pos((int32_t)n->x * 10, (int32_t)n->y * 10);
+    nv.hop_start = odo_meter();
+}
+
+void nav_at(uint16_t node, uint8_t dir)
+{
+    odo_set_dir(dir);
+    place_at(node);
+}
+
+void nav_set_current(uint16_t node)
+{
+    nv.current = node;
+    nv.known = node != AI_NONE;
+    nv.hop_start = odo_meter();
+}
+
+static uint8_t link_dir(uint16_t from, uint16_t to)
+{
+    const AiNode *n = graph_node(from);
+    for (uint8_t d = 0; d < ROBOT_DIRS && n; d++) {
+        if (n->link[d] == to) return d;
+    }
+    return 0xFF;
+}
+
+static int16_t dist_cm(uint16_t a, uint16_t b)
+{
+    const AiNode *na = graph_node(a), *nb = graph_node(b);
+    int32_t dx = (int32_t)na->x - nb->x, dy = (int32_t)na->y - nb->y;
+    if (dx < 0) dx = -dx;
+    if (dy < 0) dy = -dy;
+    return (int16_t)(dx + dy);
+}
+
+static void finish(bool ok)
+{
+    MVAllStop();
+    nv.state = NS_IDLE;
+    nv.ok = ok;
+}
+
+void nav_goto(uint16_t goal)
+{
+    nv.goal = goal;
+    nv.ok = false;
+    if (!nv.known || graph_node(goal) == 0 || graph_node(nv.current) == 0) {
+        nv.state = NS_IDLE;
+        return;
+    }
+    if (goal == nv.current) {
+        nv.ok = true;
+        nv.state = NS_IDLE;
+        return;
+    }
+    path_start(nv.current, goal);
+    nv.state = NS_PLAN;
+}
+
+/* The event a node is felt as when it is reached going in direction d. */
+static uint8_t felt_event(const AiNode *n, uint8_t d)
+{
+    bool reversed = n->heading != d;
+    if (n->event == ROBOT_LM_LOSS) return reversed ? ROBOT_LM_GAIN : ROBOT_LM_LOSS;
+    if (n->event == ROBOT_LM_GAIN) return reversed ? ROBOT_LM_LOSS : ROBOT_LM_GAIN;
+    return n->event;
+}
+
+static uint8_t hop_side(const AiNode *mapped, uint8_t d)
+{
+    if (mapped->heading == d) return mapped->side;
+    return mapped->side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT;
+}
+
+static void begin_hop(void);
+
+static void arrive(uint16_t id, uint16_t index)
+{
+    place_at(id);
+    nv.at = (uint16_t)(index + 1);
+    if (id == nv.goal) {
+        finish(true);
+        return;
+    }
+    begin_hop();
+}
+
+/* The move a hop needs, once the robot faces its direction. */
+static void start_move(uint16_t from, uint16_t to, uint8_t d)
+{
+    const AiNode *a = graph_node(from), *b = graph_node(to);
+    if (a->type == ROBOT_NODE_UNKNOWN) {
+        room_leave_start(dist_cm(from, to));
+        nv.state = NS_LEAVE;
+    } else if (b->type == ROBOT_NODE_UNKNOWN) {
+        room_enter_start((int16_t)(dist_cm(from, to) + 10));
+        nv.state = NS_ENTER;
+    } else if (b->type == ROBOT_NODE_DECISION) {
+        move_start(dist_cm(from, to));
+        nv.state = NS_MOVE;
+    } else if (a->type == ROBOT_NODE_DECISION) {
+        nv.side = hop_side(b, d);
+        seek_start(nv.side, (int16_t)(dist_cm(from, to) + 150));
+        nv.state = NS_SEEK;
+    } else {
+        nv.side = hop_side(a, d);
+        wall_start(nv.side);
+        nv.state = NS_FOLLOW;
+    }
+}
+
+static void begin_hop(void)
+{
+    if (nv.at >= nv.nroute) {
+        finish(nv.current == nv.goal);
+        return;
+    }
+    uint16_t next = nv.route[nv.at];
+    uint8_t d = link_dir(nv.current, next);
+    if (d == 0xFF) {
+        finish(false);
+        return;
+    }
+    nv.hop_start = odo_meter();
+    const AiNode *a = graph_node(nv.current);
+    /* out of a room backwards, without turning */
+    if (a->type != ROBOT_NODE_UNKNOWN) {
+        int8_t q = (int8_t)((d - odo_dir() + 4) % 4);
+        if (q == 3) q = -1;
+        if (q != 0) {
+            turn_start(q);
+            nv.state = NS_TURN;
+            return;
+        }
+    }
+    start_move(nv.current, next, d);
+}
+
+/* Is `traveled` mm a plausible way to node `id` from the current node? */
+static bool plausible(uint16_t id, int32_t traveled)
+{
+    int32_t want = (int32_t)dist_cm(nv.current, id) * 10;
+    return traveled >= want / 2 - 500 && traveled <= want + want / 2 + 800;
+}
+
+/* An event on the way: which node ahead (before the next decision node)
+ * does it match?  Returns the route index, or -1. */
+static int32_t match(uint8_t event, int16_t size)
+{
+    int32_t traveled = odo_meter() - nv.hop_start;
+    for (uint16_t i = nv.at; i < nv.nroute; i++) {
+        uint16_t id = nv.route[i];
+        const AiNode *n = graph_node(id);
+        if (n->type != ROBOT_NODE_LANDMARK) break;
+        uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], id);
+        uint8_t felt = felt_event(n, d);
+        bool step = event == ROBOT_LM_CLOSER || event == ROBOT_LM_FURTHER;
+        bool n_step = felt == ROBOT_LM_CLOSER || felt == ROBOT_LM_FURTHER;
+        bool kind = step ? n_step : felt == event;
+        if (kind && step) {
+            int16_t diff = (int16_t)(size - n->size);
+            if (diff < 0) diff = (int16_t)-diff;
+            int16_t tol = n->size / 2 > 6 ? (int16_t)(n->size / 2) : 6;
+            kind = diff <= tol;
+        }
+        if (kind && plausible(id, traveled)) return i;
+    }
+    return -1;
+}
+
+static void on_follow(MoveResult r)
+{
+    bool closer;
+    int16_t size;
+    int32_t i;
+    switch (r) {
+    case MOVE_STEP:
+        wall_last_step(&closer, &size);
+        i = match(closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size);
+        if (i >= 0) {
+            arrive(nv.route[i], (uint16_t)i);
+        } else {
+            wall_start(nv.side);
+        }
+        break;
+    case MOVE_LOST:
+        i = match(ROBOT_LM_LOSS, 0);
+        if (i >= 0) {
+            arrive(nv.route[i], (uint16_t)i);
+        } else {
+            seek_start(nv.side, RESEEK_CM);
+            nv.state = NS_RESEEK;
+        }
+        break;
+    case MOVE_RUNNING:
+        break;
+    default:
+        finish(false);
+        break;
+    }
+}
+
+bool nav_step(void)
+{
+    MoveResult r;
+    switch (nv.state) {
+    case NS_IDLE:
+        return false;
+    case NS_PLAN:
+        if (!path_step()) break;
+        nv.nroute = path_route(nv.route, ROUTE_MAX);
+        nv.at = 0;
+        if (!path_found() || nv.nroute == 0) {
+            finish(false);
+            break;
+        }
+        begin_hop();
+        break;
+    case NS_TURN:
+        if (turn_step() != MOVE_DONE) break;
+        start_move(nv.current, nv.route[nv.at], odo_dir());
+        break;
+    case NS_FOLLOW:
+        on_follow(wall_step());
+        break;
+    case NS_RESEEK:
+        r = seek_step();
+        if (r == MOVE_DONE) {
+            wall_start(nv.side);
+            nv.state = NS_FOLLOW;
+        } else if (r != MOVE_RUNNING) {
+            finish(false);
+        }
+        break;
+    case NS_SEEK:
+        r = seek_step();
+        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
+        else if (r != MOVE_RUNNING) finish(false);
+        break;
+    case NS_MOVE:
+        r = move_step();
+        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
+        else if (r != MOVE_RUNNING) finish(false);
+        break;
+    case NS_ENTER:
+        r = room_enter_step();
+        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
+        else if (r != MOVE_RUNNING) finish(false);
+        break;
+    case NS_LEAVE:
+        r = room_leave_step();
+        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
+        else if (r != MOVE_RUNNING) finish(false);
+        break;
+    }
+    return nv.state != NS_IDLE;
+}

@@ -1,0 +1,84 @@
+/*
+ * ai_odo.c - dead reckoning from the shaft encoders.
+ *
+ * The robot only ever travels along walls that meet at right angles, so,
+ * as in the thesis, position is kept along the four axis directions: the
+ * distance the tracks report (their mean) is added along the heading the
+ * AI's own 90-degree turns have set.  Small steering corrections do not
+ * change that heading; they only make the robot weave a little, which
+ * shows up as a slight over-count of distance that a closed loop removes.
+ * The encoder counters are never reset, so that other users of them are
+ * undisturbed; their wrap-around is handled by 16-bit differences.
+ */
+#include "ai/ai_internal.h"
+
+typedef struct Odo {
+    int16_t last1, last2;
+    int32_t x, y;     /* mm */
+    int32_t meter;    /* mm */
+    uint8_t dir;
+    int16_t turn1, turn2; /* counters at the last turn mark */
+} Odo;
+
+static Odo odo;
+
+uint8_t dir_add(uint8_t dir, int8_t quarters) { return (uint8_t)((dir + 4 + (quarters % 4)) % 4); }
+
+uint8_t dir_side(uint8_t heading, uint8_t side)
+{
+    return dir_add(heading, side == ROBOT_SIDE_LEFT ? 1 : -1);
+}
+
+void odo_init(void)
+{
+    odo.last1 = SEGetTick1();
+    odo.last2 = SEGetTick2();
+    odo.x = odo.y = 0;
+    odo.meter = 0;
+    odo.dir = ROBOT_DIR_E;
+    odo_mark_turn();
+}
+
+void odo_update(void)
+{
+    int16_t t1 = SEGetTick1(), t2 = SEGetTick2();
+    int16_t d1 = (int16_t)(uint16_t)((uint16_t)t1 - (uint16_t)odo.last1);
+    int16_t d2 = (int16_t)(uint16_t)((uint16_t)t2 - (uint16_t)odo.last2);
+    odo.last1 = t1;
+    odo.last2 = t2;
+    /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM */
+    int32_t mm = ((int32_t)d1 + d2) * (SE_TICK_MM / 2);
+    odo.meter += mm < 0 ? -mm : mm;
+    switch (odo.dir) {
+    case ROBOT_DIR_E: odo.x += mm; break;
+    case ROBOT_DIR_N: odo.y += mm; break;
+    case ROBOT_DIR_W: odo.x -= mm; break;
+    default: odo.y -= mm; break;
+    }
+}
+
+int32_t odo_x(void) { return odo.x; }
+int32_t odo_y(void) { return odo.y; }
+uint8_t odo_dir(void) { return odo.dir; }
+void odo_set_dir(uint8_t dir) { odo.dir = (uint8_t)(dir & 3); }
+void odo_set_pos(int32_t x_mm, int32_t y_mm)
+{
+    odo.x = x_mm;
+    odo.y = y_mm;
+}
+int32_t odo_meter(void) { return odo.meter; }
+
+void odo_mark_turn(void)
+{
+    odo.turn1 = SEGetTick1();
+    odo.turn2 = SEGetTick2();
+}
+
+int16_t odo_turned(void)
+{
+    int16_t d1 = (int16_t)(uint16_t)((uint16_t)SEGetTick1() - (uint16_t)odo.turn1);
+    int16_t d2 = (int16_t)(uint16_t)((uint16_t)SEGetTick2() - (uint16_t)odo.turn2);
+    if (d1 < 0) d1 = (int16_t)-d1;
+    if (d2 < 0) d2 = (int16_t)-d2;
+    return (int16_t)((d1 + d2) / 2);
+}

@@ -1,0 +1,65 @@
+/*
+ * ai_room.c - the unknown-area modules (thesis 4.3.6).
+ *
+ * Rooms do not fit a topological graph, so an unknown node is a place the
+ * robot goes into a little way and comes out of the same way.  Entering:
+ * slowly straight on, up to a limit, stopping short of anything ahead and
+ * edging away from anything close at either side.  Leaving: straight back
+ * out by the distance entered, so the robot ends where it started.
+ */
+#include "ai/ai_internal.h"
+
+#define ROOM_SPEED 2   /* 10 cm/s */
+#define ROOM_AHEAD 35  /* cm: stop when the front IRs see this close */
+#define ROOM_SIDE 18   /* cm: edge away from a side this close */
+
+typedef struct Room {
+    int32_t start;
+    int32_t limit;
+    int16_t entered;
+} Room;
+
+static Room r;
+
+void room_enter_start(int16_t max_cm)
+{
+    r.start = odo_meter();
+    r.limit = (int32_t)max_cm * 10;
+    r.entered = 0;
+    MVGoFoward(ROOM_SPEED);
+}
+
+int16_t room_entered(void) { return r.entered; }
+
+MoveResult room_enter_step(void)
+{
+    r.entered = (int16_t)((odo_meter() - r.start) / 10);
+    if (motion_bumped()) return MOVE_BUMP;
+    uint8_t front = irlog_front();
+    if ((front != IR_NONE && front <= ROOM_AHEAD) || odo_meter() - r.start >= r.limit) {
+        MVAllStop();
+        return MOVE_DONE;
+    }
+    int16_t l = irlog_raw(ROBOT_SIDE_LEFT), rt = irlog_raw(ROBOT_SIDE_RIGHT);
+    int8_t angle = 0;
+    if (l != IR_NONE && l < ROOM_SIDE) angle = -3;
+    if (rt != IR_NONE && rt < ROOM_SIDE) angle = (int8_t)(angle + 3);
+    MVGoFowardWA(ROOM_SPEED, angle);
+    return MOVE_RUNNING;
+}
+
+void room_leave_start(int16_t cm)
+{
+    int32_t ticks = ((int32_t)cm * 10 + SE_TICK_MM / 2) / SE_TICK_MM;
+    if (ticks <= 0) {
+        MVAllStop();
+        return;
+    }
+    MVGoFowardT(-ROOM_SPEED, (int16_t)ticks);
+}
+
+MoveResult room_leave_step(void)
+{
+    if (motion_bumped()) return MOVE_BUMP;
+    return MVIsBlocking() ? MOVE_RUNNING : MOVE_DONE;
+}

@@ -1,0 +1,124 @@
+/*
+ * session.h - one botsim run: a simulator, an AI, a script, and records.
+ *
+ * A session ties the simulator to the AI through robot_api.h, steps the AI
+ * at its period (never inside an API call), feeds it the commands of a
+ * script, carries what the robot sends over the simulated radio, and keeps
+ * the records a user asks for: the graph as the robot last sent it (with
+ * the true pose of each node's first sending), a JSON-lines event log, a
+ * JSON report, and frames.  botsim is option parsing around it; tests and
+ * sweeps use it directly.
+ *
+ * The AI is reached through a hook table, so the simulator library does
+ * not depend on any particular AI; botsim links the AIs it offers.
+ */
+#ifndef SESSION_H
+#define SESSION_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+
+#include "api/host/graph_io.h"
+#include "robot_api.h"
+#include "sim/sim.h"
+
+typedef struct SesAi {
+    const char *name;
+    void (*init)(void);
+    void (*step)(void);
+    void (*command)(const RobotCommand *cmd);
+    bool (*load)(const RobotNode *nodes, uint16_t count);
+} SesAi;
+
+/* ---- the script (--commands) ------------------------------------------ */
+
+typedef enum {
+    SES_AI,      /* an AI command (robot_api.h RobotCommand) */
+    SES_GO,      /* MVGoFowardWA(speed, angle) */
+    SES_FORWARD, /* MVGoFowardT(speed, ticks) */
+    SES_TURN,    /* MVTurn(ticks) */
+    SES_HALT,    /* MVAllStop() */
+    SES_RESET,   /* MVReset() */
+    SES_SONAR,   /* a = 0 forward, 1 three-point scan, 2 reset */
+    SES_BEEP,    /* Beep(a, b) */
+    SES_WAIT,    /* wait `seconds` of simulated time */
+    SES_IDLE,    /* wait until the robot is idle (moves and scans done) */
+    SES_END,     /* end the run */
+} SesCmdKind;
+
+typedef struct SesCmd {
+    SesCmdKind kind;
+    double at;           /* >= 0: issue at this simulated time (s); < 0: in turn */
+    int a, b;
+    double seconds;
+    RobotCommand ai;
+    bool near;           /* the node is "the decision node nearest to (x, y)" */
+    double x, y;         /* robot frame, cm */
+    int line;
+} SesCmd;
+
+/* Parse one script line.  Returns 1 with *out, 0 for blank/comment, -1
+ * with a message (no file:line) in err. */
+int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen);
+
+/* ---- the session ----------------------------------------------------------- */
+
+typedef struct SesOptions {
+    const SesAi *ai;           /* NULL: drive by script only */
+    uint32_t ai_period_ms;     /* default AI_STEP_MS (35) */
+    double until_s;            /* stop after this much simulated time (0: 3600) */
+    const char *log_path;      /* JSON lines, or NULL */
+    const char *frames_dir;    /* PNG frames, or NULL */
+    uint32_t frame_every_ms;
+    bool frames_3d;
+    double realtime;           /* 0: as fast as possible; else pace at this factor */
+    bool progress;             /* progress on stderr */
+    const char *radio_log;     /* radio log path, or NULL */
+    bool radio_pty;
+    const char *radio_opts[16]; /* "name=value" pairs for radio_config_set */
+    int nradio_opts;
+} SesOptions;
+
+void ses_options_default(SesOptions *o);
+
+typedef struct Session Session;
+
+/* A session over a simulator the caller made (and frees after).  The
+ * script is read from `script` (NULL: none; the AI then gets "map right").
+ * `graph_in`: nodes to load into the AI first (with truth, if known). */
+Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SesOptions *opt,
+                    FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
+                    const GraphTruth *truth_in, char *err, size_t errlen);
+void ses_free(Session *s);
+
+/* Run to the end.  Returns 0, or -1 with a message (a failed write, a bad
+ * script line, a radio fault). */
+int ses_run(Session *s, char *err, size_t errlen);
+
+/* Outputs, after the run. */
+int ses_write_report(Session *s, const char *path, char *err, size_t errlen);
+int ses_write_graph(Session *s, const char *path, char *err, size_t errlen);
+int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen);
+void ses_print_summary(Session *s, FILE *f);
+
+/* What tests look at. */
+typedef struct SesResult {
+    double sim_s, wall_s;
+    uint32_t nodes[4];     /* by ROBOT_NODE_* type */
+    uint32_t loops_closed;
+    double loop_gap_cm;
+    double node_err_mean, node_err_max;
+    int goal;              /* last goal node, -1 if none */
+    bool goal_reached;
+    double goal_err_cm;
+    uint32_t navigations, navigations_ok;
+    uint32_t collisions;
+    uint8_t last_status;
+} SesResult;
+const SesResult *ses_result(Session *s);
+
+/* The graph as last sent, and each node's truth (parallel arrays). */
+size_t ses_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth);
+
+#endif

@@ -1,0 +1,281 @@
+/*
+ * botsim - the tick-stepped robot simulator's command line.
+ *
+ * botsim MAP [options]: load the world (.map or .qt) and the robot model,
+ * make a simulator and a session (src/sim/session.h), run it, and write
+ * what was asked for.  This file is only option parsing and wiring; the
+ * AIs botsim offers are the table below.  Options are checked before
+ * anything runs, every error is one line naming what is wrong, and every
+ * output is written under a temporary name and renamed into place.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "ai/ai.h"
+#include "api/host/graph_io.h"
+#include "sim/map.h"
+#include "sim/qt.h"
+#include "sim/session.h"
+#include "sim/sim.h"
+
+/* The AIs botsim can run: the thesis's topological mapper and navigator. */
+static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_graph_load };
+static const SesAi *const ais[] = { &topo, NULL };
+
+static const char usage[] =
+    "usage: botsim MAP [options]\n"
+    "  MAP                  a .map or .qt world with a robot placement\n"
+    "  --robot FILE         robot model (default: robot.map beside MAP, else maps/robot.map)\n"
+    "  --ai NAME            the AI to run: topo (default: the topological mapper and\n"
+    "                       navigator of src/ai) or none (the script drives the robot)\n"
+    "  --commands FILE|-    the script: AI commands and robot commands (docs/simulator.md)\n"
+    "  --seed N             random seed (default 1)\n"
+    "  --noise LEVEL        0 exact, 1 realistic (default), higher harsher\n"
+    "  --until SECONDS      stop after this much simulated time (default 3600)\n"
+    "  --report FILE.json   the run's report\n"
+    "  --graph FILE         the robot's graph as it last sent it, with truth\n"
+    "  --graph-png FILE     a picture of the graph over the map (.png, .svg, .pdf)\n"
+    "  --graph-in FILE      load this graph into the AI first (then say 'at NODE DIR')\n"
+    "  --log FILE           events as JSON lines\n"
+    "  --frames DIR         2D frames, one every --every MS of simulated time (default 1000)\n"
+    "  --every MS\n"
+    "  --3d                 also 3D frames (OSMesa)\n"
+    "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1)\n"
+    "  --start X,Y,DEG      start here instead of the map's placement\n"
+    "  --ai-period MS       AI step period (default 35)\n"
+    "  --radio-log FILE     record the radio's packets both ways\n"
+    "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
+    "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
+    "  --ir-noise K --dark P --slip K --sonar-loss P   fault knobs (docs/simulator.md)\n"
+    "  --quiet              no summary on stdout\n";
+
+static int bad(const char *msg, const char *what)
+{
+    fprintf(stderr, "botsim: %s%s%s\n", msg, what ? ": " : "", what ? what : "");
+    fprintf(stderr, "botsim: run 'botsim --help' for the options\n");
+    return 2;
+}
+
+static bool number(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+}
+
+typedef struct Args {
+    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in;
+    bool quiet, have_start;
+    SimPose start;
+    SimOptions sim;
+    SesOptions ses;
+    char radio_buf[16][80];
+} Args;
+
+static const SesAi *find_ai(const char *name)
+{
+    for (size_t i = 0; ais[i]; i++) {
+        if (strcmp(ais[i]->name, name) == 0) return ais[i];
+    }
+    return NULL;
+}
+
+/* A numeric option: the next argument within [lo, hi]. */
+static int num_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
+{
+    if (*i + 1 >= argc) return bad("missing value for", argv[*i]);
+    double v;
+    if (!number(argv[*i + 1], &v) || v < lo || v > hi) {
+        char msg[128];
+        snprintf(msg, sizeof msg, "%s needs a number in %g..%g, not", argv[*i], lo, hi);
+        return bad(msg, argv[*i + 1]);
+    }
+    *out = v;
+    (*i)++;
+    return 0;
+}
+
+static int radio_opt(Args *a, const char *name, const char *value)
+{
+    if (a->ses.nradio_opts >= 16) return bad("too many radio options", NULL);
+    int k = a->ses.nradio_opts++;
+    snprintf(a->radio_buf[k], sizeof a->radio_buf[k], "%s=%s", name, value);
+    a->ses.radio_opts[k] = a->radio_buf[k];
+    return 0;
+}
+
+static int parse(int argc, char **argv, Args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->sim = sim_options_default();
+    ses_options_default(&a->ses);
+    a->ai = "topo";
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        double v;
+        int rc = 0;
+        bool has_next = i + 1 < argc;
+#define STR_OPT(name, field)                                                   \
+    if (strcmp(o, name) == 0) {                                                \
+        if (!has_next) return bad("missing value for", o);                     \
+        a->field = argv[++i];                                                  \
+        continue;                                                              \
+    }
+        STR_OPT("--robot", robot)
+        STR_OPT("--ai", ai)
+        STR_OPT("--commands", commands)
+        STR_OPT("--report", report)
+        STR_OPT("--graph", graph)
+        STR_OPT("--graph-png", graph_png)
+        STR_OPT("--graph-in", graph_in)
+        STR_OPT("--log", ses.log_path)
+        STR_OPT("--frames", ses.frames_dir)
+        STR_OPT("--radio-log", ses.radio_log)
+#undef STR_OPT
+        if (strcmp(o, "--seed") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 1e15, &v);
+            a->sim.seed = (uint64_t)v;
+        } else if (strcmp(o, "--noise") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 10, &a->sim.noise);
+        } else if (strcmp(o, "--until") == 0) {
+            rc = num_opt(argc, argv, &i, 0.001, 1e6, &a->ses.until_s);
+        } else if (strcmp(o, "--every") == 0) {
+            rc = num_opt(argc, argv, &i, 1, 1e9, &v);
+            a->ses.frame_every_ms = (uint32_t)v;
+        } else if (strcmp(o, "--ai-period") == 0) {
+            rc = num_opt(argc, argv, &i, 1, 10000, &v);
+            a->ses.ai_period_ms = (uint32_t)v;
+        } else if (strcmp(o, "--3d") == 0) {
+            a->ses.frames_3d = true;
+        } else if (strcmp(o, "--realtime") == 0) {
+            a->ses.realtime = 1;
+            if (has_next && number(argv[i + 1], &v)) {
+                if (v <= 0) return bad("--realtime needs a positive factor", argv[i + 1]);
+                a->ses.realtime = v;
+                i++;
+            }
+        } else if (strcmp(o, "--start") == 0) {
+            if (!has_next || sscanf(argv[i + 1], "%lf,%lf,%lf", &a->start.x, &a->start.y, &a->start.heading) != 3)
+                return bad("--start needs X,Y,DEG", has_next ? argv[i + 1] : NULL);
+            a->have_start = true;
+            i++;
+        } else if (strcmp(o, "--radio-pty") == 0) {
+            a->ses.radio_pty = true;
+        } else if (strcmp(o, "--loss") == 0 || strcmp(o, "--corrupt") == 0 || strcmp(o, "--bandwidth") == 0 ||
+                   strcmp(o, "--latency") == 0 || strcmp(o, "--turnaround") == 0) {
+            if (!has_next) return bad("missing value for", o);
+            rc = radio_opt(a, o + 2, argv[++i]);
+        } else if (strcmp(o, "--ir-noise") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 100, &a->sim.ir_noise);
+        } else if (strcmp(o, "--dark") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 1, &a->sim.dark);
+        } else if (strcmp(o, "--slip") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 100, &a->sim.slip);
+        } else if (strcmp(o, "--sonar-loss") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 1, &a->sim.sonar_loss);
+        } else if (strcmp(o, "--quiet") == 0) {
+            a->quiet = true;
+        } else if (strcmp(o, "--help") == 0 || strcmp(o, "-h") == 0) {
+            fputs(usage, stdout);
+            exit(0);
+        } else if (o[0] == '-' && o[1] != '\0') {
+            return bad("unknown option", o);
+        } else if (a->map == NULL) {
+            a->map = o;
+        } else {
+            return bad("more than one MAP", o);
+        }
+        if (rc != 0) return rc;
+    }
+    if (a->map == NULL) return bad("missing MAP", NULL);
+    if (strcmp(a->ai, "none") != 0) {
+        a->ses.ai = find_ai(a->ai);
+        if (a->ses.ai == NULL) return bad("unknown AI (botsim knows: topo, none)", a->ai);
+    }
+    if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
+    a->ses.progress = isatty(2) && a->ses.realtime == 0;
+    return 0;
+}
+
+static const char *default_robot(const char *map, char *buf, size_t n)
+{
+    const char *slash = strrchr(map, '/');
+    if (slash) {
+        snprintf(buf, n, "%.*s/robot.map", (int)(slash - map), map);
+        if (access(buf, R_OK) == 0) return buf;
+    }
+    return "maps/robot.map";
+}
+
+static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, size_t *n, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    size_t cap = 65536;
+    *nodes = calloc(cap, sizeof **nodes);
+    *truth = calloc(cap, sizeof **truth);
+    int rc = (*nodes && *truth) ? graph_read(f, path, *nodes, cap, n, *truth, err, errlen) : -1;
+    fclose(f);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    Args a;
+    int rc = parse(argc, argv, &a);
+    if (rc != 0) return rc;
+    char err[MAP_ERR_MAX], rbuf[4096];
+    MapWorld world;
+    Qt *tree = NULL;
+    if (map_load_tree(a.map, &world, &tree, err, sizeof err) != 0) {
+        fprintf(stderr, "botsim: %s\n", err);
+        return 1;
+    }
+    const char *robot_path = a.robot ? a.robot : default_robot(a.map, rbuf, sizeof rbuf);
+    SimRobot *robot = sim_robot_load(robot_path, err, sizeof err);
+    RobotNode *gin = NULL;
+    GraphTruth *tin = NULL;
+    size_t ngin = 0;
+    Sim *sim = NULL;
+    Session *ses = NULL;
+    FILE *script = NULL;
+    rc = 1;
+    if (robot == NULL) goto out;
+    if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, err, sizeof err) != 0) goto out;
+    sim = sim_create(&world, tree, robot, a.have_start ? &a.start : NULL, &a.sim, err, sizeof err);
+    if (sim == NULL) goto out;
+    if (a.commands) {
+        script = strcmp(a.commands, "-") == 0 ? stdin : fopen(a.commands, "r");
+        if (script == NULL) {
+            snprintf(err, sizeof err, "%s: cannot open: %s", a.commands, strerror(errno));
+            goto out;
+        }
+    }
+    ses = ses_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
+    if (ses == NULL) goto out;
+    if (ses_run(ses, err, sizeof err) != 0) goto out;
+    if (a.report && ses_write_report(ses, a.report, err, sizeof err) != 0) goto out;
+    if (a.graph && ses_write_graph(ses, a.graph, err, sizeof err) != 0) goto out;
+    if (a.graph_png && ses_write_graph_png(ses, a.graph_png, err, sizeof err) != 0) goto out;
+    if (!a.quiet) ses_print_summary(ses, stdout);
+    rc = 0;
+out:
+    if (rc != 0) fprintf(stderr, "botsim: %s\n", err);
+    if (script && script != stdin) fclose(script);
+    ses_free(ses);
+    sim_free(sim);
+    sim_robot_free(robot);
+    free(gin);
+    free(tin);
+    qt_free(tree);
+    map_world_free(&world);
+    return rc;
+}
