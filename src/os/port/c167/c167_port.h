@@ -1,0 +1,32 @@
+/*
+ * c167_port.h - the real C167: registers at their addresses, interrupt
+ * functions in the compiler's own syntax.
+ *
+ * Compiled for real by a C166 toolchain (make firmware) and, to keep the
+ * portable code honest about 16-bit int, by avr-gcc in `make portcheck`.
+ * avr-gcc knows no C166 interrupt keyword, so there C167_ISR makes an
+ * ordinary function; the object code is only measured, never run.
+ */
+#ifndef C167_PORT_H
+#define C167_PORT_H
+
+#include <stdint.h>
+
+#define SFR_AT(addr) (*(volatile uint16_t *)(uintptr_t)(addr))
+#define SFR(name) SFR_AT(C167_ADDR_##name)
+
+/* Interrupt syntax per compiler (predefined macros as recalled [R]):
+ * Keil C166 defines __C166__ and writes `void f(void) interrupt 0x11`;
+ * TASKING C166 defines _C166 and writes `interrupt (0x11) void f(void)`. */
+#if defined(__C166__)
+#define C167_ISR(fn, trap) void fn(void) interrupt trap
+#elif defined(_C166)
+#define C167_ISR(fn, trap) interrupt (trap) void fn(void)
+#else
+#define C167_ISR(fn, trap) void fn(void); void fn(void)
+#endif
+
+/* Vectors are bound by the interrupt keyword at link time. */
+#define c167_vector_set(trap, fn) ((void)(trap), (void)(fn))
+
+#endif /* C167_PORT_H */
