@@ -1,0 +1,52 @@
+/*
+ * os_move.h - the movement API on top of the H-bridge driver
+ * (thesis 3.4.3.1 and 2.4.3).
+ *
+ * Speed factors map to PWM duty open loop, as on the thesis robot:
+ * factor n (1..9) is 100 + 100 n permille (n = 9 is full power), so a
+ * motor model with a 10 % dead band and a linear rise to 45 cm/s at full
+ * duty gives the API's 5 cm/s per step.  Forward motion ramps up (a
+ * kernel block adds OS_MV_RAMP_STEP every OS_MV_RAMP_MS) so the tracks do
+ * not slip; slowing down is immediate.  A turn on the spot starts at 85 %
+ * duty at once, the power the robot needs to start turning on carpet.
+ *
+ * Blocking moves (MVGoFowardT, MVTurn) are checked every tick against the
+ * shaft encoders; each carries a timeout (twice the expected time plus
+ * three seconds), and a move that times out stops the robot and raises
+ * OS_MON_F_MV_TIMEOUT in the status message.
+ */
+#ifndef OS_MOVE_H
+#define OS_MOVE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define OS_MV_RAMP_MS 20u
+#define OS_MV_RAMP_STEP 50u      /* permille per ramp step: 0..100 % in 0.4 s */
+#define OS_MV_TURN_DUTY 850u     /* 85 % */
+#define OS_MV_WA_STEP 5u         /* permille of track difference per angle step */
+#define OS_MV_TIMEOUT_SLACK_MS 3000u
+#define OS_MV_TURN_MS_PER_TICK 150u
+/* Geometry for the mouse-assisted turn (not given in the thesis). */
+#define OS_MV_TRACK_HALF_MM 125u /* robot centre to track centre */
+
+/* Duty for a speed factor (sign ignored), permille. */
+uint16_t os_mv_duty_for(int8_t speed);
+
+void os_mv_init(void);
+
+void os_mv_go(int8_t speed, int8_t angle);
+void os_mv_go_ticks(int8_t speed, int16_t ticks);
+void os_mv_all_stop(void);
+void os_mv_turn(int16_t ticks);
+bool os_mv_blocking(void);
+void os_mv_reset(void);
+
+/* End turns by the optical mouse's angle as well as by the encoders.  Off
+ * by default: the thesis found the mouse could not keep up on carpet. */
+void os_mv_set_mouse_turns(bool on);
+
+/* Blocking moves that ended by timing out, since boot. */
+uint16_t os_mv_timeouts(void);
+
+#endif /* OS_MOVE_H */

@@ -1,0 +1,181 @@
+/* The PS/2 mouse: the bit-banged start sequence against a pin-level mouse,
+ * then SSC reception and decoding of movement packets. */
+#include "os_test.h"
+
+#include "os/os_monitor.h"
+#include "os/os_mouse.h"
+#include "os/os_move.h"
+#include "os/os_hbridge.h"
+
+static int streaming(void) { return os_mouse_streaming(); }
+
+static void test_start_sequence(void **state)
+{
+    uint8_t cmds[16];
+    uint8_t n;
+    long t;
+    (void)state;
+    os_test_boot(NULL);
+    t = os_test_run_until(streaming, 2000);
+    assert_true(t > 0);
+    /* 100 ms power-up wait + 50 ms self-test + frames: well under 300 ms */
+    assert_in_range(t, 150, 300);
+    n = os_board_mouse_commands(cmds, sizeof cmds);
+    assert_int_equal(n, 3);
+    assert_int_equal(cmds[0], 0xFF); /* reset */
+    assert_int_equal(cmds[1], 0xEA); /* stream mode */
+    assert_int_equal(cmds[2], 0xF4); /* enable reporting */
+    assert_true(os_board_mouse_reporting());
+    assert_int_equal(os_mon_flags() & OS_MON_F_MOUSE_FAIL, 0);
+    assert_int_equal(c167_host_errors(), 0);
+}
+
+static void test_no_mouse_fails_and_flags(void **state)
+{
+    (void)state;
+    os_test_boot(NULL);
+    os_board_in()->mouse_absent = true;
+    os_board_run_ms(5000);
+    assert_int_equal(os_mouse_state(), OS_MOUSE_FAILED);
+    assert_true(os_mon_flags() & OS_MON_F_MOUSE_FAIL);
+    /* the polling timer is off again: no CC2 interrupts after failing */
+    {
+        uint32_t n = c167_host_isr_count(C167_TRAP_CC2);
+        os_board_run_ms(100);
+        assert_int_equal(c167_host_isr_count(C167_TRAP_CC2), n);
+    }
+}
+
+static void test_retry_after_a_bad_reply(void **state)
+{
+    uint8_t cmds[16];
+    uint8_t n;
+    (void)state;
+    os_test_boot(NULL);
+    os_board_mouse_corrupt(1); /* the first ACK arrives with bad parity */
+    assert_true(os_test_run_until(streaming, 3000) > 0);
+    n = os_board_mouse_commands(cmds, sizeof cmds);
+    assert_int_equal(n, 4);
+    assert_int_equal(cmds[0], 0xFF);
+    assert_int_equal(cmds[1], 0xFF); /* sent again */
+    assert_int_equal(cmds[2], 0xEA);
+    assert_int_equal(cmds[3], 0xF4);
+}
+
+static void test_decode_signs_and_overflow(void **state)
+{
+    OsMouseMotion m;
+    const uint8_t right_up[3] = {0x08, 10, 20};
+    const uint8_t left_down[3] = {0x38, 0xF6, 0xEC};  /* -10, -20 */
+    const uint8_t extremes[3] = {0x18, 0x00, 0xFF};   /* -256, +255 */
+    const uint8_t ovf[3] = {0x48 | 0x01, 0xFF, 0x00}; /* X overflow, left button */
+    const uint8_t not_first[3] = {0x00, 1, 2};
+    (void)state;
+    assert_true(os_mouse_decode(right_up, &m));
+    assert_int_equal(m.dx, 10);
+    assert_int_equal(m.dy, 20);
+    assert_false(m.overflow);
+    assert_true(os_mouse_decode(left_down, &m));
+    assert_int_equal(m.dx, -10);
+    assert_int_equal(m.dy, -20);
+    assert_true(os_mouse_decode(extremes, &m));
+    assert_int_equal(m.dx, -256);
+    assert_int_equal(m.dy, 255);
+    assert_true(os_mouse_decode(ovf, &m));
+    assert_true(m.overflow);
+    assert_int_equal(m.buttons, 1);
+    assert_false(os_mouse_decode(not_first, &m));
+}
+
+static void move_mouse(int16_t dx, int16_t dy, int ms)
+{
+    int t;
+    for (t = 0; t < ms; t++) {
+        os_board_in()->mouse_dx = dx;
+        os_board_in()->mouse_dy = dy;
+        os_board_tick();
+    }
+    os_board_in()->mouse_dx = 0;
+    os_board_in()->mouse_dy = 0;
+    os_board_run_ms(30); /* the last report and its decoding */
+}
+
+static void test_stream_accumulates(void **state)
+{
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    move_mouse(3, -2, 200);
+    assert_int_equal(os_mouse_x(), 600);
+    assert_int_equal(os_mouse_y(), -400);
+    assert_true(os_mouse_packets() >= 20);
+    assert_int_equal(os_mouse_frame_errors(), 0);
+    assert_int_equal(os_mouse_overflows(), 0);
+}
+
+static void test_stream_overflow_is_dropped(void **state)
+{
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    move_mouse(0, 400, 1); /* 400 counts in one report: overflow */
+    assert_int_equal(os_mouse_overflows(), 1);
+    assert_int_equal(os_mouse_y(), 0);
+    move_mouse(0, -300, 1);
+    assert_int_equal(os_mouse_overflows(), 2);
+    assert_int_equal(os_mouse_y(), 0);
+    move_mouse(0, 50, 1); /* and the next packet is fine again */
+    assert_int_equal(os_mouse_y(), 50);
+}
+
+static void test_stream_bad_parity_is_rejected(void **state)
+{
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    os_board_mouse_corrupt(1); /* first byte of the next packet */
+    move_mouse(70, 0, 1);
+    assert_int_equal(os_mouse_frame_errors(), 1);
+    assert_int_equal(os_mouse_x(), 0); /* the whole packet is dropped */
+    move_mouse(-70, 0, 1);
+    assert_int_equal(os_mouse_x(), -70);
+}
+
+static void test_mouse_ends_a_slipping_turn(void **state)
+{
+    long t;
+    int16_t deg10;
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    os_mv_set_mouse_turns(true);
+    os_mv_turn(16); /* 16 ticks is ~88 degrees of track travel */
+    /* the tracks slip: no encoder edges at all; the mouse sees the turn,
+     * 10 counts a ms */
+    for (t = 0; t < 2000 && os_mv_blocking(); t++) {
+        os_board_in()->mouse_dy = 10;
+        os_board_tick();
+    }
+    assert_false(os_mv_blocking());
+    deg10 = os_mouse_turn_deg10();
+    /* 88 degrees at 100 mm radius is 614 counts: ~62 ms plus a report */
+    assert_in_range(t, 55, 90);
+    assert_in_range(deg10, 870, 1000);
+    assert_int_equal(os_board_out()->motor_mode[0], OS_HB_BRAKE);
+    assert_int_equal(os_mv_timeouts(), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_start_sequence),
+        cmocka_unit_test(test_no_mouse_fails_and_flags),
+        cmocka_unit_test(test_retry_after_a_bad_reply),
+        cmocka_unit_test(test_decode_signs_and_overflow),
+        cmocka_unit_test(test_stream_accumulates),
+        cmocka_unit_test(test_stream_overflow_is_dropped),
+        cmocka_unit_test(test_stream_bad_parity_is_rejected),
+        cmocka_unit_test(test_mouse_ends_a_slipping_turn),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
