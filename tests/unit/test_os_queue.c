@@ -1,0 +1,175 @@
+/* Queues between interrupt level and the main loop: overflow, flush on
+ * request, the serial path through ASC0, and the system monitor (queue
+ * flushing, deadlines and remedies, the periodic status record). */
+#include "os_test.h"
+
+#include "os/os_adc.h"
+#include "os/os_krnl.h"
+#include "os/os_monitor.h"
+#include "os/os_port.h"
+#include "os/os_queue.h"
+#include "os/os_serial.h"
+
+static void test_ring_overflow(void **state)
+{
+    uint8_t buf[8];
+    OsQueue q;
+    uint8_t b;
+    int i;
+    const uint8_t five[5] = {1, 2, 3, 4, 5};
+    (void)state;
+    os_queue_init(&q, buf, sizeof buf);
+    for (i = 0; i < 7; i++) assert_true(os_queue_put(&q, (uint8_t)i));
+    assert_false(os_queue_put(&q, 99)); /* one slot always stays free */
+    assert_int_equal(q.dropped, 1);
+    assert_int_equal(os_queue_count(&q), 7);
+    assert_false(os_queue_write(&q, five, 1)); /* all or nothing */
+    for (i = 0; i < 3; i++) {
+        assert_true(os_queue_get(&q, &b));
+        assert_int_equal(b, i);
+    }
+    assert_false(os_queue_write(&q, five, 4));
+    assert_true(os_queue_write(&q, five, 3));
+    assert_true(os_queue_peek(&q, 4, &b));
+    assert_int_equal(b, 1);
+    assert_false(os_queue_peek(&q, 7, &b));
+    assert_int_equal(q.dropped, 1 + 1 + 4);
+}
+
+static void test_flush_is_done_by_the_consumer(void **state)
+{
+    uint8_t buf[16];
+    OsQueue q;
+    uint8_t b;
+    (void)state;
+    os_queue_init(&q, buf, sizeof buf);
+    assert_true(os_queue_put(&q, 1));
+    assert_true(os_queue_put(&q, 2));
+    os_queue_request_flush(&q);
+    assert_int_equal(os_queue_count(&q), 2); /* the producer side waits */
+    assert_false(os_queue_get(&q, &b));
+    assert_int_equal(q.flushes, 1);
+    assert_true(os_queue_put(&q, 3));
+    assert_true(os_queue_get(&q, &b));
+    assert_int_equal(b, 3);
+}
+
+static void test_serial_round_trip(void **state)
+{
+    const uint8_t msg[10] = {0, 1, 2, 0x7E, 0x7D, 0xFF, 6, 7, 8, 9};
+    uint8_t got[16];
+    uint8_t b;
+    int n = 0;
+    (void)state;
+    os_test_boot(NULL);
+    assert_int_equal(os_board_radio_send(msg, 10), 10);
+    os_board_run_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
+    while (n < 16 && os_ser_read(&b)) got[n++] = b;
+    assert_int_equal(n, 10);
+    assert_memory_equal(got, msg, 10);
+    assert_true(os_ser_write(msg, 10));
+    os_board_run_ms(9);
+    n = os_board_radio_recv(got, 16);
+    assert_in_range(n, 7, 9); /* the line is that slow */
+    os_board_run_ms(3);
+    n += os_board_radio_recv(got + n, (uint16_t)(16 - n));
+    assert_int_equal(n, 10);
+    assert_memory_equal(got, msg, 10);
+}
+
+static void test_monitor_flushes_a_full_rx_queue(void **state)
+{
+    uint8_t junk[200];
+    OsMonStatus st;
+    uint8_t b;
+    (void)state;
+    os_test_boot(NULL);
+    memset(junk, 0x55, sizeof junk);
+    /* as if the receive interrupt had queued faster than anyone reads */
+    assert_true(os_queue_write(os_ser_rxq(), junk, sizeof junk));
+    os_board_run_ms(110);
+    assert_true(os_mon_flags() & OS_MON_F_RXQ_FLUSHED);
+    assert_false(os_ser_read(&b)); /* gone */
+    assert_int_equal(os_ser_rx_level(), 0);
+    os_board_run_ms(1000);
+    assert_true(os_mon_status_due());
+    os_mon_status_take(&st);
+    assert_true(st.flags & OS_MON_F_RXQ_FLUSHED); /* the PC hears of it */
+    assert_false(os_mon_status_due());
+    assert_int_equal(os_mon_flags(), 0); /* reported once */
+}
+
+static void test_monitor_flushes_a_full_tx_queue(void **state)
+{
+    uint8_t big[450];
+    uint8_t out[512];
+    uint16_t n;
+    (void)state;
+    os_test_boot(NULL);
+    memset(big, 0xA5, sizeof big);
+    os_board_run_ms(99);
+    assert_true(os_ser_write(big, sizeof big));
+    os_board_run_ms(1000);
+    n = os_board_radio_recv(out, sizeof out);
+    assert_true(os_mon_flags() & OS_MON_F_TXQ_FLUSHED);
+    assert_true(n < 20); /* the rest was dropped, not sent */
+    assert_int_equal(os_ser_tx_level(), 0);
+}
+
+static void test_deadlines_and_remedies(void **state)
+{
+    uint32_t before;
+    int k;
+    (void)state;
+    os_test_boot(NULL);
+    os_board_run_ms(20);
+    /* break the A/D chain: the completion interrupt is lost */
+    SFR(ADCIC) &= (uint16_t)~C167_IC_IE;
+    os_board_run_ms(20);
+    SFR(ADCIC) &= (uint16_t)~C167_IC_IR;
+    SFR(ADCIC) |= C167_IC_IE;
+    before = os_adc_conversions();
+    os_board_run_ms(50);
+    assert_int_equal(os_adc_conversions(), before); /* stuck "busy" */
+    os_board_run_ms(200);
+    assert_true(os_mon_flags() & OS_MON_F_ADC_STALL);
+    assert_true(os_adc_conversions() > before + 10); /* restarted */
+    /* the main loop stops (the chip runs on, the loop is not called) */
+    assert_int_equal(os_mon_flags() & OS_MON_F_MAIN_STALL, 0);
+    for (k = 0; k < 400 * 100; k++) c167_host_step(C167_HOST_STEP_CLOCKS);
+    assert_true(os_mon_flags() & OS_MON_F_MAIN_STALL);
+}
+
+static void test_status_record(void **state)
+{
+    OsMonStatus st;
+    (void)state;
+    os_test_boot(NULL);
+    os_board_in()->temp_mv = 450;
+    os_mon_set_ai_status(ROBOT_STATUS_MAPPING, 7);
+    os_board_run_ms(999);
+    assert_false(os_mon_status_due());
+    os_board_tick();
+    assert_true(os_mon_status_due()); /* once a second */
+    os_mon_status_take(&st);
+    assert_int_equal(st.ticks, 1000);
+    assert_in_range(st.temp_dc, 445, 455);
+    assert_true(st.flags & OS_MON_F_FAN_ON);
+    assert_int_equal(st.ai_status, ROBOT_STATUS_MAPPING);
+    assert_int_equal(st.ai_arg, 7);
+    assert_int_equal(st.hb_faults, 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ring_overflow),
+        cmocka_unit_test(test_flush_is_done_by_the_consumer),
+        cmocka_unit_test(test_serial_round_trip),
+        cmocka_unit_test(test_monitor_flushes_a_full_rx_queue),
+        cmocka_unit_test(test_monitor_flushes_a_full_tx_queue),
+        cmocka_unit_test(test_deadlines_and_remedies),
+        cmocka_unit_test(test_status_record),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
