@@ -37,6 +37,7 @@
 
 #include "api/host/robot_platform.h"
 #include "os/os.h"
+#include "os/os_hbridge.h" /* OS_HB_* motor modes */
 
 /* World -> board.  All-zero is a quiet world: no light on the IR sensors,
  * 0 C, no motion, no contact, no echo, a mouse that is plugged in. */
