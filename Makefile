@@ -245,3 +245,52 @@ portcheck: $(PORT_OBJ)
 
 clean:
 	rm -rf $(BUILD) out
+
+# ---------------------------------------------------------------------------
+# Firmware (issue 5): the C167 build of the robot, and its size.
+#
+#   make firmware CROSS=prefix   build $(BUILD)/firmware/navbot.elf with a
+#                                GCC-style C166 cross compiler, e.g.
+#                                CROSS=xc16x-elf- (a GNU C16x port);
+#                                FW_CC / FW_CFLAGS / FW_LDFLAGS override the
+#                                driver and flags (Keil C166, TASKING: see
+#                                docs/firmware.md)
+#   make firmware-size           code and RAM of the firmware image (the AI,
+#                                src/api and src/os) from the portcheck
+#                                objects, against the evaluation board
+#
+# The image is src/os/*.c and src/os/port/c167/*.c (main() wires the AI),
+# src/api/*.c and src/ai/*.c, compiled with OS_PORT_C167 so os_port.h picks
+# the real-register port.  No C166 toolchain exists here, so `make firmware`
+# without one stops with a message instead of pretending.
+FW_SRC = $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c) $(PORT_API_SRC) $(AI_SRC)
+FW_DIR := $(BUILD)/firmware
+FW_CC ?= $(if $(CROSS),$(CROSS)gcc)
+FW_SIZE ?= $(if $(CROSS),$(CROSS)size)
+FW_CFLAGS ?= -std=c99 -Os -Wall -Wextra
+FW_LDFLAGS ?=
+FW_FLASH := 262144
+FW_RAM := 131072
+
+.PHONY: firmware firmware-size
+firmware:
+	@if [ -z "$(FW_CC)" ]; then \
+	  echo "make firmware: no C166 toolchain given." >&2; \
+	  echo "  Use: make firmware CROSS=<prefix>   (e.g. CROSS=xc16x-elf-), or FW_CC=<compiler driver>;" >&2; \
+	  echo "  docs/firmware.md lists what the build needs.  Nothing was built." >&2; \
+	  exit 2; \
+	fi
+	@command -v $(FW_CC) >/dev/null 2>&1 || { echo "make firmware: $(FW_CC) not found on PATH" >&2; exit 2; }
+	@mkdir -p $(FW_DIR)
+	$(say) FWCC navbot.elf
+	$(Q)$(FW_CC) $(FW_CFLAGS) -DOS_PORT_C167 -Iinclude -Isrc $(FW_SRC) $(FW_LDFLAGS) -o $(FW_DIR)/navbot.elf
+	$(Q)if [ -n "$(FW_SIZE)" ] && command -v $(FW_SIZE) >/dev/null 2>&1; then $(FW_SIZE) $(FW_DIR)/navbot.elf; fi
+
+# avr-gcc (16-bit int and pointers, like the C167 in its small and medium
+# memory models) stands in for the C166 compiler here; its code density is
+# not the C167's, so these are estimates.  Const tables count as flash, as
+# they are placed in ROM on the C167; the stack is not included.
+firmware-size: $(PORT_OBJ)
+	@avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
+	  printf "firmware (avr-gcc proxy): flash %d B of %d (%.1f%%), RAM %d B of %d (%.1f%%)\n", \
+	    $$1 + $$2, flash, 100 * ($$1 + $$2) / flash, $$2 + $$3, ram, 100 * ($$2 + $$3) / ram }'
