@@ -47,6 +47,7 @@
 #include "os/os_enc.h"
 #include "os/os_ir.h"
 #include "os/os_krnl.h"
+#include "os/os_link.h"
 #include "os/os_monitor.h"
 #include "os/os_move.h"
 #include "os/os_piezo.h"
@@ -86,7 +87,9 @@ void SNRGet3PointDistance(int16_t distance[3]) { os_snr_kinds(distance); }
 
 void Beep(int16_t numofbeeps, int16_t duration) { os_piezo_beep(numofbeeps, duration); }
 
+void SendNode(const RobotNode *node) { os_link_send_node(node); }
 void SendStatus(uint8_t status, uint16_t arg) { os_mon_set_ai_status(status, arg); }
+void SendText(const char *text) { os_link_send_text(text); }
 
 #ifdef OS_API_HOST
 #include "api/host/robot_platform.h"
@@ -118,7 +121,9 @@ static bool plat_snr_distance(void *ctx, int16_t *d) { (void)ctx; return os_SNRG
 static void plat_snr_3point(void *ctx) { (void)ctx; os_SNRSet3PointScan(); }
 static void plat_snr_kinds(void *ctx, int16_t k[3]) { (void)ctx; os_SNRGet3PointDistance(k); }
 static void plat_beep(void *ctx, int16_t n, int16_t d) { (void)ctx; os_Beep(n, d); }
+static void plat_send_node(void *ctx, const RobotNode *n) { (void)ctx; os_SendNode(n); }
 static void plat_send_status(void *ctx, uint8_t s, uint16_t a) { (void)ctx; os_SendStatus(s, a); }
+static void plat_send_text(void *ctx, const char *t) { (void)ctx; os_SendText(t); }
 
 const RobotPlatform os_platform = {
     .ctx = 0,
@@ -140,6 +145,8 @@ const RobotPlatform os_platform = {
     .snr_3point = plat_snr_3point,
     .snr_kinds = plat_snr_kinds,
     .beep = plat_beep,
+    .send_node = plat_send_node,
     .send_status = plat_send_status,
+    .send_text = plat_send_text,
 };
 #endif /* OS_API_HOST */

@@ -14,6 +14,7 @@ static struct {
     uint16_t last[2];
     volatile uint16_t count[2]; /* int16 counters kept unsigned: wrap is defined */
     volatile uint16_t travel[2];
+    volatile int32_t odo[2];
 } enc;
 
 void os_enc_init(void)
@@ -29,6 +30,7 @@ void os_enc_init(void)
         enc.last[i] = 0;
         enc.count[i] = 0;
         enc.travel[i] = 0;
+        enc.odo[i] = 0;
     }
 }
 
@@ -40,8 +42,10 @@ static void enc_track(uint8_t track, uint16_t now)
     enc.travel[track] = (uint16_t)(enc.travel[track] + d);
     if (os_hb_direction(track) < 0) {
         enc.count[track] = (uint16_t)(enc.count[track] - d);
+        enc.odo[track] -= d;
     } else {
         enc.count[track] = (uint16_t)(enc.count[track] + d);
+        enc.odo[track] += d;
     }
 }
 
@@ -89,4 +93,15 @@ void os_enc_travel_reset(void)
     enc.travel[0] = 0;
     enc.travel[1] = 0;
     OS_IRQ_RESTORE(irq);
+}
+
+int32_t os_enc_odo(uint8_t track)
+{
+    uint16_t irq;
+    int32_t v;
+    if (track > 1u) return 0;
+    OS_IRQ_SAVE(irq);
+    v = enc.odo[track];
+    OS_IRQ_RESTORE(irq);
+    return v;
 }

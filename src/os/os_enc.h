@@ -29,4 +29,8 @@ void os_enc_reset(uint8_t counter);
 uint16_t os_enc_travel(uint8_t track);
 void os_enc_travel_reset(void);
 
+/* Signed ticks per track (0 left, 1 right) since boot, never reset: the
+ * source for dead reckoning (os_odo.h). */
+int32_t os_enc_odo(uint8_t track);
+
 #endif /* OS_ENC_H */

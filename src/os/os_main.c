@@ -17,6 +17,7 @@
 #include "os/os_ir.h"
 #include "os/os_krnl.h"
 #include "os/os_lcd.h"
+#include "os/os_link.h"
 #include "os/os_monitor.h"
 #include "os/os_mouse.h"
 #include "os/os_move.h"
@@ -53,6 +54,7 @@ void os_boot(const OsAppHooks *hooks)
     os_piezo_init();
     os_lcd_init();
     os_ser_init();
+    os_link_init();
     os_snr_init();
     os_mouse_init();
     os_mon_watch(OS_MON_MOD_MAIN, 200u, OS_MON_F_MAIN_STALL, NULL);
@@ -114,6 +116,7 @@ void os_main_loop_once(void)
     os_ir_process();
     os_snr_process();
     os_mouse_process();
+    os_link_process();
     now = os_krnl_ticks();
     if (now - app.last_step >= OS_APP_STEP_MS) {
         app.last_step = now;

@@ -35,6 +35,7 @@ typedef struct MonQueue {
 
 static struct {
     volatile uint16_t flags;
+    volatile uint16_t history;
     MonModule mod[OS_MON_MODULES];
     MonQueue queue[MON_MAX_QUEUES];
     uint8_t nqueues;
@@ -49,10 +50,12 @@ void os_mon_flag(uint16_t flag)
     uint16_t irq;
     OS_IRQ_SAVE(irq);
     mon.flags |= flag;
+    mon.history |= flag;
     OS_IRQ_RESTORE(irq);
 }
 
 uint16_t os_mon_flags(void) { return mon.flags; }
+uint16_t os_mon_history(void) { return mon.history; }
 
 void os_mon_watch(uint8_t id, uint16_t deadline_ms, uint16_t flag, OsMonRemedy remedy)
 {
@@ -103,6 +106,7 @@ static void mon_check_modules(void)
         m->age = (uint16_t)(m->age + OS_MON_PERIOD_MS);
         if (m->age > m->deadline) {
             mon.flags |= m->flag;
+            mon.history |= m->flag;
             m->age = 0;
             if (m->remedy != NULL) m->remedy();
         }
@@ -117,6 +121,7 @@ static void mon_check_queues(void)
         if (os_queue_count(q) > (uint16_t)(os_queue_size(q) / 4u * 3u)) {
             os_queue_request_flush(q);
             mon.flags |= mon.queue[i].flag;
+            mon.history |= mon.queue[i].flag;
         }
     }
 }
@@ -125,7 +130,10 @@ void os_mon_run(void)
 {
     mon_check_modules();
     mon_check_queues();
-    if (os_hb_faults() != 0u) mon.flags |= OS_MON_F_HB_FAULT;
+    if (os_hb_faults() != 0u) {
+        mon.flags |= OS_MON_F_HB_FAULT;
+        mon.history |= OS_MON_F_HB_FAULT;
+    }
     mon.status_age = (uint16_t)(mon.status_age + OS_MON_PERIOD_MS);
     if (mon.status_age >= OS_MON_STATUS_MS) {
         mon.status_age = 0;
@@ -162,6 +170,7 @@ void os_mon_init(void)
 {
     uint8_t i;
     mon.flags = 0;
+    mon.history = 0;
     mon.nqueues = 0;
     mon.status_age = 0;
     mon.status_due = 0;

@@ -61,7 +61,9 @@ typedef void (*OsMonRemedy)(void);
 void os_mon_init(void);
 
 void os_mon_flag(uint16_t flag);
+/* Sticky flags not yet reported, and every flag raised since boot. */
 uint16_t os_mon_flags(void);
+uint16_t os_mon_history(void);
 
 /* Module `id` must call os_mon_alive() at least every `deadline_ms`;
  * otherwise `flag` is raised and `remedy` (may be NULL) is run. */

@@ -58,4 +58,13 @@ static inline long os_test_run_until(int (*cond)(void), long max_ms)
     return cond() ? t : -1;
 }
 
+/* Run only the chip for `ms` (interrupts, the kernel and its blocks),
+ * never the main loop: a main loop that has stalled, or one the test wants
+ * to stand in for. */
+static inline void os_test_chip_ms(long ms)
+{
+    long k;
+    for (k = 0; k < ms * 100; k++) c167_host_step(C167_HOST_STEP_CLOCKS);
+}
+
 #endif /* OS_TEST_H */

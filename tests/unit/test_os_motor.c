@@ -188,7 +188,7 @@ static void test_blocking_move_times_out(void **state)
     /* twice the expected time plus three seconds */
     assert_in_range(t, 2 * 2400 + 3000 - 2, 2 * 2400 + 3000 + 2);
     assert_int_equal(os_mv_timeouts(), 1);
-    assert_true(os_mon_flags() & OS_MON_F_MV_TIMEOUT);
+    assert_true(os_mon_history() & OS_MON_F_MV_TIMEOUT);
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
 }
 
@@ -261,11 +261,11 @@ static void test_bridge_status_flags(void **state)
     boot();
     os_board_run_ms(200);
     assert_int_equal(os_hb_faults(), 0);
-    assert_int_equal(os_mon_flags() & OS_MON_F_HB_FAULT, 0);
+    assert_int_equal(os_mon_history() & OS_MON_F_HB_FAULT, 0);
     os_board_in()->hb_fault[1] = true;
     os_board_run_ms(200);
     assert_int_equal(os_hb_faults(), 2);
-    assert_true(os_mon_flags() & OS_MON_F_HB_FAULT);
+    assert_true(os_mon_history() & OS_MON_F_HB_FAULT);
 }
 
 int main(void)

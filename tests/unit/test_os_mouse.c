@@ -26,7 +26,7 @@ static void test_start_sequence(void **state)
     assert_int_equal(cmds[1], 0xEA); /* stream mode */
     assert_int_equal(cmds[2], 0xF4); /* enable reporting */
     assert_true(os_board_mouse_reporting());
-    assert_int_equal(os_mon_flags() & OS_MON_F_MOUSE_FAIL, 0);
+    assert_int_equal(os_mon_history() & OS_MON_F_MOUSE_FAIL, 0);
     assert_int_equal(c167_host_errors(), 0);
 }
 
@@ -37,7 +37,7 @@ static void test_no_mouse_fails_and_flags(void **state)
     os_board_in()->mouse_absent = true;
     os_board_run_ms(5000);
     assert_int_equal(os_mouse_state(), OS_MOUSE_FAILED);
-    assert_true(os_mon_flags() & OS_MON_F_MOUSE_FAIL);
+    assert_true(os_mon_history() & OS_MON_F_MOUSE_FAIL);
     /* the polling timer is off again: no CC2 interrupts after failing */
     {
         uint32_t n = c167_host_isr_count(C167_TRAP_CC2);

@@ -63,7 +63,8 @@ static void test_serial_round_trip(void **state)
     (void)state;
     os_test_boot(NULL);
     assert_int_equal(os_board_radio_send(msg, 10), 10);
-    os_board_run_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
+    /* the driver alone: the link (main loop) would take the bytes */
+    os_test_chip_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
     while (n < 16 && os_ser_read(&b)) got[n++] = b;
     assert_int_equal(n, 10);
     assert_memory_equal(got, msg, 10);
@@ -85,18 +86,20 @@ static void test_monitor_flushes_a_full_rx_queue(void **state)
     (void)state;
     os_test_boot(NULL);
     memset(junk, 0x55, sizeof junk);
-    /* as if the receive interrupt had queued faster than anyone reads */
+    /* as if the receive interrupt had queued faster than the main loop
+     * reads: the main loop is held back */
     assert_true(os_queue_write(os_ser_rxq(), junk, sizeof junk));
-    os_board_run_ms(110);
+    os_test_chip_ms(110);
     assert_true(os_mon_flags() & OS_MON_F_RXQ_FLUSHED);
     assert_false(os_ser_read(&b)); /* gone */
     assert_int_equal(os_ser_rx_level(), 0);
-    os_board_run_ms(1000);
+    os_test_chip_ms(1000);
     assert_true(os_mon_status_due());
     os_mon_status_take(&st);
     assert_true(st.flags & OS_MON_F_RXQ_FLUSHED); /* the PC hears of it */
     assert_false(os_mon_status_due());
-    assert_int_equal(os_mon_flags(), 0); /* reported once */
+    assert_int_equal(os_mon_flags() & OS_MON_F_RXQ_FLUSHED, 0); /* reported once */
+    assert_true(os_mon_history() & OS_MON_F_RXQ_FLUSHED);
 }
 
 static void test_monitor_flushes_a_full_tx_queue(void **state)
@@ -111,7 +114,7 @@ static void test_monitor_flushes_a_full_tx_queue(void **state)
     assert_true(os_ser_write(big, sizeof big));
     os_board_run_ms(1000);
     n = os_board_radio_recv(out, sizeof out);
-    assert_true(os_mon_flags() & OS_MON_F_TXQ_FLUSHED);
+    assert_true(os_mon_history() & OS_MON_F_TXQ_FLUSHED);
     assert_true(n < 20); /* the rest was dropped, not sent */
     assert_int_equal(os_ser_tx_level(), 0);
 }
@@ -119,7 +122,6 @@ static void test_monitor_flushes_a_full_tx_queue(void **state)
 static void test_deadlines_and_remedies(void **state)
 {
     uint32_t before;
-    int k;
     (void)state;
     os_test_boot(NULL);
     os_board_run_ms(20);
@@ -132,12 +134,12 @@ static void test_deadlines_and_remedies(void **state)
     os_board_run_ms(50);
     assert_int_equal(os_adc_conversions(), before); /* stuck "busy" */
     os_board_run_ms(200);
-    assert_true(os_mon_flags() & OS_MON_F_ADC_STALL);
+    assert_true(os_mon_history() & OS_MON_F_ADC_STALL);
     assert_true(os_adc_conversions() > before + 10); /* restarted */
     /* the main loop stops (the chip runs on, the loop is not called) */
-    assert_int_equal(os_mon_flags() & OS_MON_F_MAIN_STALL, 0);
-    for (k = 0; k < 400 * 100; k++) c167_host_step(C167_HOST_STEP_CLOCKS);
-    assert_true(os_mon_flags() & OS_MON_F_MAIN_STALL);
+    assert_int_equal(os_mon_history() & OS_MON_F_MAIN_STALL, 0);
+    os_test_chip_ms(400);
+    assert_true(os_mon_history() & OS_MON_F_MAIN_STALL);
 }
 
 static void test_status_record(void **state)
@@ -145,11 +147,11 @@ static void test_status_record(void **state)
     OsMonStatus st;
     (void)state;
     os_test_boot(NULL);
-    os_board_in()->temp_mv = 450;
+    c167_host_adc_set_mv(8, 450);
     os_mon_set_ai_status(ROBOT_STATUS_MAPPING, 7);
-    os_board_run_ms(999);
+    os_test_chip_ms(999); /* no main loop: nobody takes the record */
     assert_false(os_mon_status_due());
-    os_board_tick();
+    os_test_chip_ms(1);
     assert_true(os_mon_status_due()); /* once a second */
     os_mon_status_take(&st);
     assert_int_equal(st.ticks, 1000);

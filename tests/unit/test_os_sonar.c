@@ -195,9 +195,9 @@ static void test_monitor_restarts_a_stalled_sonar(void **state)
     p = os_snr_pings();
     os_board_run_ms(400);
     assert_int_equal(os_snr_pings(), p);
-    assert_int_equal(os_mon_flags() & OS_MON_F_SONAR_STALL, 0);
+    assert_int_equal(os_mon_history() & OS_MON_F_SONAR_STALL, 0);
     os_board_run_ms(400);
-    assert_true(os_mon_flags() & OS_MON_F_SONAR_STALL);
+    assert_true(os_mon_history() & OS_MON_F_SONAR_STALL);
     os_board_run_ms(300);
     assert_true(os_snr_pings() > p + 2);
 }

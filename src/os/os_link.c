@@ -1,0 +1,163 @@
+/*
+ * os_link.c - ASC0 bytes to link packets and back.
+ *
+ * Everything here runs in the main loop: the endpoint and its queues are
+ * never touched at interrupt level, so none of them needs masking.  The
+ * bytes cross the interrupt boundary only in the ASC0 queues.
+ */
+#include "os/os_link.h"
+
+#include "os/os.h"
+#include "os/os_bump.h"
+#include "os/os_enc.h"
+#include "os/os_ir.h"
+#include "os/os_krnl.h"
+#include "os/os_monitor.h"
+#include "os/os_odo.h"
+#include "os/os_serial.h"
+#include "os/os_sonar.h"
+
+static struct {
+    LinkRobot robot;
+    LinkUart uart;
+    uint32_t last_rx;
+    uint32_t last_telemetry;
+    uint32_t last_odo;
+    uint32_t bad_uart;
+} lk;
+
+void os_link_init(void)
+{
+    link_robot_init(&lk.robot, 0);
+    link_uart_init(&lk.uart);
+    lk.last_rx = 0;
+    lk.last_telemetry = 0;
+    lk.last_odo = 0;
+    lk.bad_uart = 0;
+    os_odo_init();
+}
+
+const LinkRobot *os_link_robot(void) { return &lk.robot; }
+
+void os_link_send_node(const RobotNode *node) { (void)link_robot_send_node(&lk.robot, node); }
+void os_link_send_text(const char *text) { (void)link_robot_send_text(&lk.robot, text); }
+
+/* One packet from the master: answer it, in one UART frame. */
+static void link_answer(const uint8_t *pkt, size_t len, uint32_t now)
+{
+    uint8_t out[LINK_PACKET_MAX];
+    uint8_t frame[LINK_UART_FRAME_MAX];
+    size_t n = link_robot_packet(&lk.robot, now, pkt, len, out);
+    size_t f;
+    if (n == 0u) return; /* corrupt header: the master will repeat */
+    f = link_uart_encode(out, n, frame);
+    /* a full transmit queue loses the answer; the master repeats and the
+     * endpoint answers again from its cache */
+    if (f != 0u) (void)os_ser_write(frame, (uint16_t)f);
+}
+
+static void link_receive(uint32_t now)
+{
+    uint8_t pkt[LINK_PACKET_MAX];
+    uint8_t b;
+    size_t n;
+    uint32_t errors = lk.uart.stats.errors;
+    bool any = false;
+    while (os_ser_read(&b)) {
+        any = true;
+        link_uart_put(&lk.uart, b);
+        while ((n = link_uart_pop(&lk.uart, pkt)) != 0u) link_answer(pkt, n, now);
+    }
+    if (any) {
+        lk.last_rx = now;
+    } else if (now - lk.last_rx >= OS_LINK_IDLE_MS && lk.uart.len != 0u) {
+        while ((n = link_uart_idle(&lk.uart, pkt)) != 0u) link_answer(pkt, n, now);
+    }
+    if (lk.uart.stats.errors != errors) os_mon_flag(OS_MON_F_LINK_ERROR);
+}
+
+static int8_t link_temp(int16_t dc)
+{
+    int16_t c;
+    if (dc == -32768) return INT8_MIN; /* not measured yet */
+    c = (int16_t)(dc / 10);
+    return (int8_t)(c > 127 ? 127 : (c < -127 ? -127 : c));
+}
+
+static uint16_t link_flags(uint16_t f, uint8_t hb)
+{
+    uint16_t o = 0;
+    if (f & OS_MON_F_TXQ_FLUSHED) o |= LINK_SF_TXQ_FLUSHED;
+    if (f & OS_MON_F_RXQ_FLUSHED) o |= LINK_SF_RXQ_FLUSHED;
+    if ((f & OS_MON_F_HB_FAULT) || hb != 0u) o |= LINK_SF_HBRIDGE;
+    if (f & (OS_MON_F_FAN_ON | OS_MON_F_OVERHEAT)) o |= LINK_SF_TEMP_HIGH;
+    if (f & OS_MON_F_MAIN_STALL) o |= LINK_SF_AI_OVERRUN;
+    if (f & OS_MON_F_ADC_STALL) o |= LINK_SF_ADC;
+    if (f & OS_MON_F_SONAR_STALL) o |= LINK_SF_SONAR;
+    if (f & OS_MON_F_MV_TIMEOUT) o |= OS_LINK_SF_MV_TIMEOUT;
+    if (f & OS_MON_F_MOUSE_FAIL) o |= OS_LINK_SF_MOUSE;
+    if (f & OS_MON_F_SER_OVERRUN) o |= OS_LINK_SF_OVERRUN;
+    if (f & OS_MON_F_LINK_ERROR) o |= OS_LINK_SF_BAD_PACKET;
+    return o;
+}
+
+static void link_status(void)
+{
+    OsMonStatus m;
+    LinkStatus s;
+    os_mon_status_take(&m);
+    s.flags = link_flags(m.flags, m.hb_faults);
+    s.txq = 0; /* the endpoint fills in its own queue level */
+    s.rxq = (uint8_t)((uint32_t)m.rxq * 100u / OS_SER_RXQ);
+    s.hbridge = (uint8_t)(((m.hb_faults & 1u) ? LINK_HB_LEFT : 0u) | ((m.hb_faults & 2u) ? LINK_HB_RIGHT : 0u));
+    s.temp = link_temp(m.temp_dc);
+    s.ai_status = m.ai_status;
+    s.ai_arg = m.ai_arg;
+    s.ticks = m.ticks;
+    link_robot_send_status(&lk.robot, &s);
+}
+
+static void link_telemetry(void)
+{
+    LinkSensors s;
+    LinkPose p;
+    int16_t kinds[3];
+    int16_t d = 0;
+    uint8_t i;
+    for (i = 0; i < 5u; i++) s.ir[i] = os_ir_cm(i);
+    s.sonar = os_snr_distance(&d) ? (uint16_t)d : 0u;
+    s.bumps = os_bump_byte();
+    os_snr_kinds(kinds);
+    s.kinds = (uint8_t)((kinds[0] & 3) | ((kinds[1] & 3) << 2) | ((kinds[2] & 3) << 4));
+    link_robot_send_sensors(&lk.robot, &s);
+    p.x = os_odo_x_cm();
+    p.y = os_odo_y_cm();
+    p.heading = os_odo_heading10();
+    p.enc1 = os_enc_get(1);
+    p.enc2 = os_enc_get(2);
+    link_robot_send_pose(&lk.robot, &p);
+}
+
+void os_link_process(void)
+{
+    uint32_t now = os_krnl_ticks();
+    RobotCommand cmd;
+    link_receive(now);
+    while (link_robot_command(&lk.robot, &cmd)) os_main_command(&cmd);
+    if (os_mon_status_due()) link_status();
+    if (now - lk.last_odo >= OS_ODO_PERIOD_MS) {
+        lk.last_odo = now;
+        os_odo_update();
+    }
+    if (now - lk.last_telemetry >= OS_LINK_TELEMETRY_MS) {
+        lk.last_telemetry = now;
+        link_telemetry();
+    }
+    /* the endpoint's queue lives in the main loop, so its monitor check
+     * does too: a queue that backs up is flushed (the endpoint reports it
+     * with LINK_SF_TXQ_FLUSHED) */
+    if (link_robot_txq_level(&lk.robot) > OS_LINK_FLUSH_PERCENT) {
+        link_robot_flush(&lk.robot);
+        os_mon_flag(OS_MON_F_TXQ_FLUSHED);
+    }
+}

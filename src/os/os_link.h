@@ -1,0 +1,52 @@
+/*
+ * os_link.h - the wireless link on the robot (thesis 3.4.2.3), the codec
+ * of src/api/link.h over ASC0.
+ *
+ * The radio module hands the C167 whole packets in UART frames (A5 LEN
+ * DATA CRC8).  The main loop takes received bytes from the ASC0 queue,
+ * rebuilds packets, and gives each one from the PC (the master) to the
+ * link's robot endpoint, which answers every packet with exactly one
+ * (a blank one when there is nothing to send); the answer goes back
+ * through the ASC0 transmit queue.  Nodes (SendNode) stay in the
+ * endpoint's table and are framed again on each answer after
+ * LINK_RESEND_MS without an acknowledgement: the robot never speaks
+ * first, so resending rides on the master's polling.  The monitor's status
+ * record, the sensors and the dead-reckoned pose are handed to the
+ * endpoint as latest values.
+ *
+ * Status flags: LinkStatus.flags carries the LINK_SF_* of link.h; the
+ * monitor events link.h has no flag for travel in the spare high bits
+ * below (to be adopted into link.h).
+ */
+#ifndef OS_LINK_H
+#define OS_LINK_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "robot_api.h"
+#include "api/link.h"
+
+#define OS_LINK_SF_MV_TIMEOUT 0x0400u /* a blocking move timed out */
+#define OS_LINK_SF_MOUSE      0x0800u /* the PS/2 start sequence failed */
+#define OS_LINK_SF_OVERRUN    0x1000u /* ASC0 receive overrun */
+#define OS_LINK_SF_BAD_PACKET 0x2000u /* a corrupt packet from the radio */
+
+#define OS_LINK_TELEMETRY_MS 250u /* sensors and pose */
+#define OS_LINK_IDLE_MS 3u        /* line quiet: flush the UART deframer */
+#define OS_LINK_FLUSH_PERCENT 75u /* endpoint queue level the monitor flushes at */
+
+void os_link_init(void);
+
+/* Main loop: received bytes -> packets -> answers; commands -> the
+ * application; telemetry -> the endpoint. */
+void os_link_process(void);
+
+/* SendNode / SendText */
+void os_link_send_node(const RobotNode *node);
+void os_link_send_text(const char *text);
+
+/* The endpoint, for tests and the status page. */
+const LinkRobot *os_link_robot(void);
+
+#endif /* OS_LINK_H */

@@ -1,0 +1,32 @@
+/*
+ * os_odo.h - dead reckoning from the shaft encoders, for the pose message
+ * the PC monitor shows (the thesis's "current location").
+ *
+ * Integer only: position in 1/16384 mm, heading in hundredths of a
+ * degree.  The heading follows the difference of the two tracks' travel
+ * over the distance between them (2 * OS_MV_TRACK_HALF_MM, an assumed
+ * figure); on a skid-steer robot that slips in turns this drifts, which is
+ * why the AI does not rely on it.
+ */
+#ifndef OS_ODO_H
+#define OS_ODO_H
+
+#include <stdint.h>
+
+#define OS_ODO_PERIOD_MS 50u
+
+void os_odo_init(void);
+
+/* Main loop: fold in the encoder ticks since the last update. */
+void os_odo_update(void);
+
+/* Position in cm from the start (robot frame: +x the start heading,
+ * counter-clockwise positive), heading in tenths of a degree 0..3599. */
+int16_t os_odo_x_cm(void);
+int16_t os_odo_y_cm(void);
+int16_t os_odo_heading10(void);
+
+/* sin of `deg` degrees (any integer) in Q14 (exposed for tests). */
+int16_t os_odo_sin(int16_t deg);
+
+#endif /* OS_ODO_H */
