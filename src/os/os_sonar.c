@@ -32,6 +32,7 @@ static const uint8_t snr_coils[4] = {0x3u, 0x6u, 0xCu, 0x9u};
 
 typedef struct SnrResult {
     uint8_t tag;     /* scan point 0..32, or SNR_TAG_FORWARD */
+    uint8_t gen;     /* the scan it belongs to */
     uint16_t counts; /* T1 counts from INIT to ECHO, or SNR_NO_ECHO */
 } SnrResult;
 
@@ -44,6 +45,8 @@ static struct {
     volatile int16_t target;
     uint16_t ping_start; /* T1 at INIT */
     uint8_t ping_tag;
+    uint8_t ping_gen;
+    volatile uint8_t gen; /* bumped by every new scan and reset */
     volatile uint32_t pings;
     SnrResult ring[SNR_RING];
     volatile uint8_t head;
@@ -98,6 +101,7 @@ static void snr_listen_off(void)
 static void snr_ping(void)
 {
     snr.ping_tag = snr.scan3 ? snr.point : SNR_TAG_FORWARD;
+    snr.ping_gen = snr.gen;
     snr.ping_start = SFR(T1);
     SFR(CC13) = (uint16_t)(snr.ping_start + OS_SNR_US_TO_T1((uint32_t)OS_SNR_LISTEN_MS * 1000u));
     SFR(CC12IC) &= (uint16_t)~C167_IC_IR;
@@ -122,11 +126,12 @@ static void snr_go(int16_t step)
     }
 }
 
-static void snr_push(uint8_t tag, uint16_t counts)
+static void snr_push(uint16_t counts)
 {
     uint8_t next = (uint8_t)((snr.head + 1u) & (SNR_RING - 1u));
     if (next == snr.tail) return; /* main loop far behind: drop the reading */
-    snr.ring[snr.head].tag = tag;
+    snr.ring[snr.head].tag = snr.ping_tag;
+    snr.ring[snr.head].gen = snr.ping_gen;
     snr.ring[snr.head].counts = counts;
     snr.head = next;
 }
@@ -137,9 +142,11 @@ static void snr_ping_done(uint16_t counts)
     snr_listen_off();
     snr.pings++;
     os_mon_alive(OS_MON_MOD_SONAR);
-    snr_push(snr.ping_tag, counts);
+    snr_push(counts);
     if (snr.scan3) {
-        if (snr.ping_tag != SNR_TAG_FORWARD) snr.point++;
+        /* a ping of an older scan (restarted meanwhile) does not advance
+         * this one */
+        if (snr.ping_tag == snr.point && snr.ping_gen == snr.gen) snr.point++;
         if (snr.point < OS_SNR_POINTS) {
             snr_go(snr_point_step(snr.point));
             return;
@@ -209,6 +216,8 @@ void os_snr_init(void)
     snr.pos = 0;
     snr.target = 0;
     snr.pings = 0;
+    snr.gen = 0;
+    snr.ping_gen = 0;
     snr.head = snr.tail = 0;
     snr.blocking = false;
     snr_clear_results();
@@ -244,7 +253,7 @@ static void snr_take(const SnrResult *r)
         if (cm != 0) snr.fwd_cm = cm;
         return;
     }
-    if (r->tag >= OS_SNR_POINTS || !snr.blocking) return;
+    if (r->tag >= OS_SNR_POINTS || !snr.blocking || r->gen != snr.gen) return;
     snr.readings[r->tag / PW_STEPS][r->tag % PW_STEPS] = cm != 0 ? cm : PW_NO_ECHO;
     if (r->tag == OS_SNR_POINTS - 1) {
         pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
@@ -284,6 +293,7 @@ void os_snr_3point(void)
         for (i = 0; i < PW_STEPS; i++) snr.readings[d][i] = PW_NO_ECHO;
     }
     OS_IRQ_SAVE(irq);
+    snr.gen++;
     snr.blocking = true;
     snr.scan3 = 1;
     snr.point = 0;
@@ -297,9 +307,9 @@ void os_snr_reset(void)
     uint16_t irq;
     OS_IRQ_SAVE(irq);
     snr_listen_off();
+    snr.gen++; /* results still queued or in flight are void */
     snr.scan3 = 0;
     snr.blocking = false;
-    snr.tail = snr.head; /* results of the old scan are void */
     snr_clear_results();
     snr_go(0);
     OS_IRQ_RESTORE(irq);

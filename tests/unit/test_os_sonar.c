@@ -151,6 +151,45 @@ static void test_three_point_scan(void **state)
     }
 }
 
+static void test_scan_restarted_mid_ping(void **state)
+{
+    int16_t where[40];
+    int nping = 0;
+    int t;
+    bool was = false;
+    (void)state;
+    boot();
+    scan_world();
+    SNRSet3PointScan();
+    /* wait for the 6th scan ping to be listening, then start again */
+    for (t = 0; t < 5000; t++) {
+        bool now;
+        scan_world();
+        os_board_tick();
+        now = os_board_out()->sonar_pinging;
+        if (now && !was && ++nping == 6) break;
+        was = now;
+    }
+    assert_true(os_board_out()->sonar_pinging);
+    SNRSet3PointScan();
+    nping = 0;
+    was = true;
+    for (t = 0; t < 10000 && SNRIsBlocking(); t++) {
+        bool now;
+        scan_world();
+        os_board_tick();
+        now = os_board_out()->sonar_pinging;
+        if (now && !was && nping < 40) where[nping++] = os_board_out()->stepper_steps;
+        was = now;
+    }
+    assert_false(SNRIsBlocking());
+    assert_int_equal(nping, 33); /* the whole new plan, from its start */
+    assert_int_equal(where[0], -30);
+    assert_int_equal(where[32], 30);
+    assert_int_equal(pw_calls, 1);
+    for (t = 0; t < PW_STEPS; t++) assert_int_equal(pw_seen[PW_FORWARD][t], 51);
+}
+
 static void test_reset_during_a_scan(void **state)
 {
     int16_t kinds[3];
@@ -209,6 +248,7 @@ int main(void)
         cmocka_unit_test(test_forward_distance_from_capture),
         cmocka_unit_test(test_forward_scan_rate),
         cmocka_unit_test(test_three_point_scan),
+        cmocka_unit_test(test_scan_restarted_mid_ping),
         cmocka_unit_test(test_reset_during_a_scan),
         cmocka_unit_test(test_monitor_restarts_a_stalled_sonar),
     };
