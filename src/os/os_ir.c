@@ -8,6 +8,8 @@
  */
 #include "os/os_ir.h"
 
+#include <stddef.h>
+
 #include "robot_api.h"
 #include "os/os_adc.h"
 #include "os/os_pins.h"
@@ -65,7 +67,7 @@ void os_ir_init(void)
 
 void os_ir_set_table(uint8_t which, const OsIrPoint *table, uint8_t len)
 {
-    if (which >= OS_IR_COUNT || table == 0 || len < 2u) return;
+    if (which >= OS_IR_COUNT || table == NULL || len < 2u) return;
     ir.table[which] = table;
     ir.len[which] = len;
 }
