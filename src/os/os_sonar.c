@@ -92,7 +92,7 @@ static void snr_cc4_in(uint16_t ms)
 
 static void snr_listen_off(void)
 {
-    SFR(P2) &= (uint16_t)~OS_P2_INIT;
+    SFR(P2) &= (uint16_t)~(OS_P2_INIT | OS_P2_BINH);
     SFR(CCM3) = (uint16_t)(SFR(CCM3) & ~(C167_CCM_FIELD(12, 0xFu) | C167_CCM_FIELD(13, 0xFu)));
     SFR(CC12IC) &= (uint16_t)~C167_IC_IR;
     SFR(CC13IC) &= (uint16_t)~C167_IC_IR;
@@ -110,6 +110,7 @@ static void snr_ping(void)
                            C167_CCM_FIELD(12, C167_CCMOD_CAP_RISE | C167_CCM_ACC) |
                            C167_CCM_FIELD(13, C167_CCMOD_CMP0 | C167_CCM_ACC));
     SFR(P2) |= OS_P2_INIT;
+    SFR(CC4) = (uint16_t)(snr.ping_start + OS_SNR_US_TO_T1(OS_SNR_BLANK_US));
     snr.state = SQ_LISTEN;
 }
 
@@ -172,6 +173,9 @@ C167_ISR(os_snr_cc4_isr, C167_TRAP_CC4)
         } else {
             snr_cc4_in(OS_SNR_STEP_MS);
         }
+        break;
+    case SQ_LISTEN: /* end of blanking */
+        SFR(P2) |= OS_P2_BINH;
         break;
     case SQ_SETTLE:
     case SQ_WAIT:

@@ -27,6 +27,7 @@
 #define OS_SNR_SETTLE_MS 30u       /* let the transducer stop swinging */
 #define OS_SNR_PERIOD_MS 100u      /* forward scan: 10 Hz */
 #define OS_SNR_LISTEN_MS 60u       /* 10 m round trip is 58.3 ms */
+#define OS_SNR_BLANK_US 900u       /* BINH after this: echoes from 15 cm on */
 #define OS_SNR_SIDE_STEPS 25       /* 90 degrees */
 #define OS_SNR_POINTS 33           /* 3 directions x 11 readings */
 

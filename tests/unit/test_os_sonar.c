@@ -50,6 +50,12 @@ static void test_forward_distance_from_capture(void **state)
     os_board_in()->echo_us = 400; /* 7 cm: inside the blanking range */
     os_board_run_ms(250);
     assert_false(SNRGetFowardDistance(&d));
+    /* 17 cm: inside the module's own blanking, heard only because the
+     * firmware raised BINH after 0.9 ms */
+    os_board_in()->echo_us = (uint32_t)(17 * US_PER_CM);
+    os_board_run_ms(250);
+    assert_true(SNRGetFowardDistance(&d));
+    assert_int_equal(d, 17);
 }
 
 static void test_forward_scan_rate(void **state)

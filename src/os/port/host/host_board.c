@@ -96,9 +96,10 @@ static void board_sonar(void)
 {
     uint32_t offset = 0;
     bool init = pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_INIT, false);
+    bool binh = pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_BINH, false);
     uint16_t coils = (uint16_t)((SFR(P2) & SFR(DP2) & OS_P2_STEP_MASK) >> OS_P2_STEP_SHIFT);
     board_sonar_coils((uint8_t)coils);
-    if (board_sonar_step(init, board.in.echo_us, &offset)) {
+    if (board_sonar_step(init, binh, board.in.echo_us, &offset)) {
         c167_host_capcom_edge(12, true, offset);
     }
 }

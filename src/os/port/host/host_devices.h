@@ -23,11 +23,11 @@ uint8_t board_mouse_commands(uint8_t *dst, uint8_t max);
 bool board_mouse_reporting(void);
 void board_mouse_corrupt(uint8_t n);
 
-/* Ranging module: INIT level at the start of a step, the echo delay the
- * world offers; returns true when ECHO rose during the step, with the
- * offset in clocks into the step in *offset. */
+/* Ranging module: INIT and BINH levels at the start of a step, the echo
+ * delay the world offers; returns true when ECHO rose during the step,
+ * with the offset in clocks into the step in *offset. */
 void board_sonar_reset(void);
-bool board_sonar_step(bool init, uint32_t echo_us, uint32_t *offset);
+bool board_sonar_step(bool init, bool binh, uint32_t echo_us, uint32_t *offset);
 bool board_sonar_echo(void);
 uint32_t board_sonar_pings(void);
 /* Stepper: the coil pattern on P2.4..P2.7 (bit 0 = coil A). */

@@ -5,7 +5,9 @@
  * Ranging: when INIT rises the module transmits; if the world reports an
  * echo for that moment, ECHO rises that many microseconds later and stays
  * high until INIT falls, as on the real module.  The world's delay is
- * latched at the rising edge of INIT, the moment the burst leaves.
+ * latched at the rising edge of INIT, the moment the burst leaves.  The
+ * receiver is blanked for BLANK_US after the burst unless BINH is raised
+ * earlier; an echo that comes back while it is blanked is lost.
  * Stepper: the position follows the full-step coil sequence A+B, B+C, C+D,
  * D+A; a step forward through it is one 3.6 degree step counter-clockwise.
  */
@@ -13,11 +15,14 @@
 
 #include "os/port/host/host_c167.h"
 
+#define BLANK_US 2380u /* the module's own blanking [R]: about 41 cm */
+
 static struct {
     bool init;
     bool echo;
     bool armed;
     uint64_t echo_at; /* clock of the echo */
+    uint64_t blank_end;
     uint64_t now;     /* clock at the start of the current step */
     uint32_t pings;
     int8_t phase;     /* -1: unknown yet */
@@ -30,13 +35,14 @@ void board_sonar_reset(void)
     snr.echo = false;
     snr.armed = false;
     snr.echo_at = 0;
+    snr.blank_end = 0;
     snr.now = 0;
     snr.pings = 0;
     snr.phase = -1;
     snr.steps = 0;
 }
 
-bool board_sonar_step(bool init, uint32_t echo_us, uint32_t *offset)
+bool board_sonar_step(bool init, bool binh, uint32_t echo_us, uint32_t *offset)
 {
     bool rose = false;
     uint64_t end = snr.now + C167_HOST_STEP_CLOCKS;
@@ -44,6 +50,10 @@ bool board_sonar_step(bool init, uint32_t echo_us, uint32_t *offset)
         snr.pings++;
         snr.armed = echo_us != 0u;
         snr.echo_at = snr.now + (uint64_t)echo_us * (C167_FCPU_HZ / 1000000u);
+        snr.blank_end = snr.now + (uint64_t)BLANK_US * (C167_FCPU_HZ / 1000000u);
+    }
+    if (snr.armed && snr.echo_at < end && !binh && snr.echo_at < snr.blank_end) {
+        snr.armed = false; /* came back while the receiver was blanked */
     }
     if (!init) {
         snr.armed = false;
