@@ -1,9 +1,12 @@
 /*
  * os_link.c - ASC0 bytes to link packets and back.
  *
- * Everything here runs in the main loop: the endpoint and its queues are
- * never touched at interrupt level, so none of them needs masking.  The
- * bytes cross the interrupt boundary only in the ASC0 queues.
+ * Packets are answered from a 1 ms kernel block, at interrupt level: the
+ * one exception the thesis makes to "processing in the main loop"
+ * (3.4.1), so that the master hears its answer in time however long an
+ * AI step takes.  Everything the main loop does to the endpoint (sending
+ * nodes, texts and telemetry, taking commands) is therefore done with
+ * interrupts masked; each such call is short and bounded.
  */
 #include "os/os_link.h"
 
@@ -14,6 +17,7 @@
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_odo.h"
+#include "os/os_port.h"
 #include "os/os_serial.h"
 #include "os/os_sonar.h"
 
@@ -23,8 +27,9 @@ static struct {
     uint32_t last_rx;
     uint32_t last_telemetry;
     uint32_t last_odo;
-    uint32_t bad_uart;
 } lk;
+
+static void link_tick(void);
 
 void os_link_init(void)
 {
@@ -33,14 +38,28 @@ void os_link_init(void)
     lk.last_rx = 0;
     lk.last_telemetry = 0;
     lk.last_odo = 0;
-    lk.bad_uart = 0;
     os_odo_init();
+    os_krnl_add(link_tick, 1, 1);
 }
 
 const LinkRobot *os_link_robot(void) { return &lk.robot; }
+const LinkUartStats *os_link_uart_stats(void) { return &lk.uart.stats; }
 
-void os_link_send_node(const RobotNode *node) { (void)link_robot_send_node(&lk.robot, node); }
-void os_link_send_text(const char *text) { (void)link_robot_send_text(&lk.robot, text); }
+void os_link_send_node(const RobotNode *node)
+{
+    uint16_t irq;
+    OS_IRQ_SAVE(irq);
+    (void)link_robot_send_node(&lk.robot, node);
+    OS_IRQ_RESTORE(irq);
+}
+
+void os_link_send_text(const char *text)
+{
+    uint16_t irq;
+    OS_IRQ_SAVE(irq);
+    (void)link_robot_send_text(&lk.robot, text);
+    OS_IRQ_RESTORE(irq);
+}
 
 /* One packet from the master: answer it, in one UART frame. */
 static void link_answer(const uint8_t *pkt, size_t len, uint32_t now)
@@ -105,6 +124,7 @@ static void link_status(void)
 {
     OsMonStatus m;
     LinkStatus s;
+    uint16_t irq;
     os_mon_status_take(&m);
     s.flags = link_flags(m.flags, m.hb_faults);
     s.txq = 0; /* the endpoint fills in its own queue level */
@@ -114,13 +134,16 @@ static void link_status(void)
     s.ai_status = m.ai_status;
     s.ai_arg = m.ai_arg;
     s.ticks = m.ticks;
+    OS_IRQ_SAVE(irq);
     link_robot_send_status(&lk.robot, &s);
+    OS_IRQ_RESTORE(irq);
 }
 
 static void link_telemetry(void)
 {
     LinkSensors s;
     LinkPose p;
+    uint16_t irq;
     int16_t kinds[3];
     int16_t d = 0;
     uint8_t i;
@@ -129,21 +152,45 @@ static void link_telemetry(void)
     s.bumps = os_bump_byte();
     os_snr_kinds(kinds);
     s.kinds = (uint8_t)((kinds[0] & 3) | ((kinds[1] & 3) << 2) | ((kinds[2] & 3) << 4));
-    link_robot_send_sensors(&lk.robot, &s);
     p.x = os_odo_x_cm();
     p.y = os_odo_y_cm();
     p.heading = os_odo_heading10();
     p.enc1 = os_enc_get(1);
     p.enc2 = os_enc_get(2);
+    OS_IRQ_SAVE(irq);
+    link_robot_send_sensors(&lk.robot, &s);
     link_robot_send_pose(&lk.robot, &p);
+    OS_IRQ_RESTORE(irq);
+}
+
+/* Kernel block, every tick: received bytes -> packets -> answers.  The
+ * endpoint's own queue is watched here too, as the monitor watches the
+ * others: one that backs up is flushed, and the endpoint reports it with
+ * LINK_SF_TXQ_FLUSHED. */
+static void link_tick(void)
+{
+    link_receive(os_krnl_ticks());
+    if (link_robot_txq_level(&lk.robot) > OS_LINK_FLUSH_PERCENT) {
+        link_robot_flush(&lk.robot);
+        os_mon_flag(OS_MON_F_TXQ_FLUSHED);
+    }
+}
+
+static bool link_take_command(RobotCommand *cmd)
+{
+    uint16_t irq;
+    bool got;
+    OS_IRQ_SAVE(irq);
+    got = link_robot_command(&lk.robot, cmd);
+    OS_IRQ_RESTORE(irq);
+    return got;
 }
 
 void os_link_process(void)
 {
     uint32_t now = os_krnl_ticks();
     RobotCommand cmd;
-    link_receive(now);
-    while (link_robot_command(&lk.robot, &cmd)) os_main_command(&cmd);
+    while (link_take_command(&cmd)) os_main_command(&cmd);
     if (os_mon_status_due()) link_status();
     if (now - lk.last_odo >= OS_ODO_PERIOD_MS) {
         lk.last_odo = now;
@@ -152,12 +199,5 @@ void os_link_process(void)
     if (now - lk.last_telemetry >= OS_LINK_TELEMETRY_MS) {
         lk.last_telemetry = now;
         link_telemetry();
-    }
-    /* the endpoint's queue lives in the main loop, so its monitor check
-     * does too: a queue that backs up is flushed (the endpoint reports it
-     * with LINK_SF_TXQ_FLUSHED) */
-    if (link_robot_txq_level(&lk.robot) > OS_LINK_FLUSH_PERCENT) {
-        link_robot_flush(&lk.robot);
-        os_mon_flag(OS_MON_F_TXQ_FLUSHED);
     }
 }

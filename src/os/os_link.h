@@ -3,11 +3,12 @@
  * of src/api/link.h over ASC0.
  *
  * The radio module hands the C167 whole packets in UART frames (A5 LEN
- * DATA CRC8).  The main loop takes received bytes from the ASC0 queue,
+ * DATA CRC8).  A kernel block takes received bytes from the ASC0 queue,
  * rebuilds packets, and gives each one from the PC (the master) to the
  * link's robot endpoint, which answers every packet with exactly one
  * (a blank one when there is nothing to send); the answer goes back
- * through the ASC0 transmit queue.  Nodes (SendNode) stay in the
+ * through the ASC0 transmit queue.  That happens at interrupt level, as
+ * in the thesis, so a long AI step cannot make the master time out.  Nodes (SendNode) stay in the
  * endpoint's table and are framed again on each answer after
  * LINK_RESEND_MS without an acknowledgement: the robot never speaks
  * first, so resending rides on the master's polling.  The monitor's status
@@ -38,15 +39,16 @@
 
 void os_link_init(void);
 
-/* Main loop: received bytes -> packets -> answers; commands -> the
- * application; telemetry -> the endpoint. */
+/* Main loop: commands -> the application; status and telemetry -> the
+ * endpoint.  (Packets are answered by the link's kernel block.) */
 void os_link_process(void);
 
 /* SendNode / SendText */
 void os_link_send_node(const RobotNode *node);
 void os_link_send_text(const char *text);
 
-/* The endpoint, for tests and the status page. */
+/* The endpoint and the UART deframer, for tests and diagnostics. */
 const LinkRobot *os_link_robot(void);
+const LinkUartStats *os_link_uart_stats(void);
 
 #endif /* OS_LINK_H */

@@ -8,6 +8,7 @@
 #include "os/os_monitor.h"
 #include "os/os_port.h"
 #include "os/os_queue.h"
+#include "os/os_link.h"
 #include "os/os_serial.h"
 
 static void test_ring_overflow(void **state)
@@ -54,52 +55,66 @@ static void test_flush_is_done_by_the_consumer(void **state)
     assert_int_equal(b, 3);
 }
 
-static void test_serial_round_trip(void **state)
+static void test_serial_both_ways(void **state)
 {
     const uint8_t msg[10] = {0, 1, 2, 0x7E, 0x7D, 0xFF, 6, 7, 8, 9};
     uint8_t got[16];
-    uint8_t b;
-    int n = 0;
+    int n;
     (void)state;
     os_test_boot(NULL);
+    /* in: ten bytes that are no radio frame reach the link's deframer,
+     * which skips them */
     assert_int_equal(os_board_radio_send(msg, 10), 10);
-    /* the driver alone: the link (main loop) would take the bytes */
-    os_test_chip_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
-    while (n < 16 && os_ser_read(&b)) got[n++] = b;
-    assert_int_equal(n, 10);
-    assert_memory_equal(got, msg, 10);
+    os_board_run_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
+    assert_int_equal(os_link_uart_stats()->garbage + os_link_uart_stats()->errors, 10);
+    assert_int_equal(os_ser_rx_level(), 0);
+    /* out: queued bytes leave at the line's pace */
     assert_true(os_ser_write(msg, 10));
     os_board_run_ms(9);
     n = os_board_radio_recv(got, 16);
-    assert_in_range(n, 7, 9); /* the line is that slow */
+    assert_in_range(n, 7, 9);
     os_board_run_ms(3);
     n += os_board_radio_recv(got + n, (uint16_t)(16 - n));
     assert_int_equal(n, 10);
     assert_memory_equal(got, msg, 10);
 }
 
-static void test_monitor_flushes_a_full_rx_queue(void **state)
+static uint8_t watched_buf[64];
+static OsQueue watched;
+
+static void watch_one(void)
 {
-    uint8_t junk[200];
+    os_queue_init(&watched, watched_buf, sizeof watched_buf);
+    assert_true(os_mon_watch_queue(&watched, OS_MON_F_AUXQ_FLUSHED));
+}
+
+static const OsAppHooks watch_hooks = {watch_one, NULL, NULL};
+
+static void test_monitor_flushes_a_full_queue(void **state)
+{
+    uint8_t junk[60];
     OsMonStatus st;
     uint8_t b;
     (void)state;
-    os_test_boot(NULL);
+    os_test_boot(&watch_hooks);
     memset(junk, 0x55, sizeof junk);
-    /* as if the receive interrupt had queued faster than the main loop
-     * reads: the main loop is held back */
-    assert_true(os_queue_write(os_ser_rxq(), junk, sizeof junk));
+    /* 47 bytes: three quarters of 64 is the limit, not yet over it */
+    assert_true(os_queue_write(&watched, junk, 47));
     os_test_chip_ms(110);
-    assert_true(os_mon_flags() & OS_MON_F_RXQ_FLUSHED);
-    assert_false(os_ser_read(&b)); /* gone */
-    assert_int_equal(os_ser_rx_level(), 0);
+    assert_int_equal(os_mon_history() & OS_MON_F_AUXQ_FLUSHED, 0);
+    assert_true(os_queue_write(&watched, junk, 2));
+    os_test_chip_ms(100);
+    assert_true(os_mon_flags() & OS_MON_F_AUXQ_FLUSHED);
+    assert_int_equal(os_queue_count(&watched), 49); /* the consumer flushes ... */
+    assert_false(os_queue_get(&watched, &b));       /* ... at its next get */
+    assert_int_equal(watched.flushes, 1);
     os_test_chip_ms(1000);
     assert_true(os_mon_status_due());
     os_mon_status_take(&st);
-    assert_true(st.flags & OS_MON_F_RXQ_FLUSHED); /* the PC hears of it */
+    assert_true(st.flags & OS_MON_F_AUXQ_FLUSHED); /* the PC hears of it */
     assert_false(os_mon_status_due());
-    assert_int_equal(os_mon_flags() & OS_MON_F_RXQ_FLUSHED, 0); /* reported once */
-    assert_true(os_mon_history() & OS_MON_F_RXQ_FLUSHED);
+    assert_int_equal(os_mon_flags() & OS_MON_F_AUXQ_FLUSHED, 0); /* reported once */
+    assert_true(os_mon_history() & OS_MON_F_AUXQ_FLUSHED);
 }
 
 static void test_monitor_flushes_a_full_tx_queue(void **state)
@@ -167,8 +182,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ring_overflow),
         cmocka_unit_test(test_flush_is_done_by_the_consumer),
-        cmocka_unit_test(test_serial_round_trip),
-        cmocka_unit_test(test_monitor_flushes_a_full_rx_queue),
+        cmocka_unit_test(test_serial_both_ways),
+        cmocka_unit_test(test_monitor_flushes_a_full_queue),
         cmocka_unit_test(test_monitor_flushes_a_full_tx_queue),
         cmocka_unit_test(test_deadlines_and_remedies),
         cmocka_unit_test(test_status_record),
