@@ -290,6 +290,10 @@ firmware:
 # memory models) stands in for the C166 compiler here; its code density is
 # not the C167's, so these are estimates.  Const tables count as flash, as
 # they are placed in ROM on the C167; the stack is not included.
+# The sonar suites see what the firmware passes the shared classifier.
+WRAP_test_os_sonar := -Wl,--wrap=pw_classify
+WRAP_test_os_e2e := -Wl,--wrap=pw_classify
+
 firmware-size: $(PORT_OBJ)
 	@avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
 	  printf "firmware (avr-gcc proxy): flash %d B of %d (%.1f%%), RAM %d B of %d (%.1f%%)\n", \

@@ -1,11 +1,13 @@
 /*
- * os_test.h - shared by the test_os_* suites: cmocka's includes, a quiet
- * world, and a stand-in for the pathway classifier.
+ * os_test.h - shared by the test_os_* suites: cmocka's includes, booting
+ * into a quiet world, and a recorder for the pathway classifier.
  *
- * pw_classify() (src/api/pathway.c) is being written on main; until it is
- * there, each suite links this recording stand-in, which also lets the
- * sonar tests see exactly what the firmware passed it.  Include this file
- * from exactly one .c file per suite.
+ * A suite that defines OS_TEST_RECORD_PW before including this file, and
+ * is linked with -Wl,--wrap=pw_classify (WRAP_test_os_NAME in the
+ * Makefile's firmware section), sees every call the sonar makes to
+ * pw_classify(): the readings are copied into pw_seen, and the real
+ * classifier (src/api/pathway.c) then decides.  Include this file from
+ * exactly one .c file per suite.
  */
 #ifndef OS_TEST_H
 #define OS_TEST_H
@@ -23,27 +25,26 @@
 #include "os/port/host/host_c167.h"
 #include "os/port/host/os_board.h"
 
+#ifdef OS_TEST_RECORD_PW
 static int16_t pw_seen[3][PW_STEPS];
 static int pw_calls;
 
-/* Stand-in: remembers the readings and calls a direction a wall when its
- * centre reading is under 100 cm, a hallway when there was no echo, and
- * unknown otherwise. */
-void pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3])
+void __real_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3]);
+void __wrap_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3]);
+void __wrap_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3])
 {
-    int d;
     pw_calls++;
     memcpy(pw_seen, readings, sizeof pw_seen);
-    for (d = 0; d < 3; d++) {
-        int16_t c = readings[d][PW_HALF_SPAN];
-        kinds[d] = c == PW_NO_ECHO ? SNR_HALLWAY : (c < 100 ? SNR_WALL : SNR_UNKNOWN);
-    }
+    __real_pw_classify(readings, kinds);
 }
+#endif
 
 /* Boot with no application and a world where nothing is in range. */
 static inline void os_test_boot(const OsAppHooks *hooks)
 {
+#ifdef OS_TEST_RECORD_PW
     pw_calls = 0;
+#endif
     os_board_boot(hooks);
 }
 

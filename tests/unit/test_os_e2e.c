@@ -3,6 +3,7 @@
  * os_platform table), while a toy world plays the robot's surroundings for
  * a few simulated seconds: IR voltages from wall distances, encoder edges
  * from the PWM the firmware drives, sonar echoes from the stepper angle. */
+#define OS_TEST_RECORD_PW
 #include "os_test.h"
 
 #include <math.h>
@@ -181,8 +182,9 @@ static void test_mission(void **state)
     assert_true(ai.scan_blocking_seen);
     assert_true(ai.scan_end - ai.scan_start >= 600 + 300 + 33 * 30);
     assert_true(ai.scan_end - ai.scan_start <= 4000);
-    assert_int_equal(ai.kinds[SNR_RIGHT], SNR_WALL);    /* 55 cm: the stand-in */
-    assert_int_equal(ai.kinds[SNR_FORWARD], SNR_UNKNOWN); /* ~200 cm */
+    assert_int_equal(pw_calls, 1);
+    assert_int_equal(ai.kinds[SNR_RIGHT], SNR_WALL);      /* 55 cm */
+    assert_int_equal(ai.kinds[SNR_FORWARD], SNR_UNKNOWN); /* ~200 cm: a room */
     assert_int_equal(ai.kinds[SNR_LEFT], SNR_WALL);
     assert_int_equal(pw_seen[PW_LEFT][PW_HALF_SPAN], LEFT_WALL_CM);
     assert_int_equal(pw_seen[PW_RIGHT][0], RIGHT_WALL_CM);

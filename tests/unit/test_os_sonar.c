@@ -1,6 +1,7 @@
 /* The sonar: echo capture (CC12) to distance, timeout (CC13), the 10 Hz
  * forward scan, and the 3-point scan's stepper plan, timing and
  * classification. */
+#define OS_TEST_RECORD_PW
 #include "os_test.h"
 
 #include "robot_api.h"
