@@ -25,8 +25,9 @@ const OsIrPoint os_ir_typical[] = {
     IR_PT(850, 35),  IR_PT(760, 40),  IR_PT(680, 45),  IR_PT(620, 50),
     IR_PT(580, 55),  IR_PT(540, 60),  IR_PT(510, 65),  IR_PT(480, 70),
     IR_PT(450, 75),  IR_PT(420, 80),
-    /* beyond the datasheet: the 70..80 cm points follow V = 33600/d mV */
-    IR_PT(373, 90),  IR_PT(336, 100), IR_PT(305, 110), IR_PT(280, 120),
+    /* beyond the datasheet: the curve botsim's sensor model uses
+     * (src/sim/sim_ir.c), so readings agree in the loop */
+    IR_PT(380, 90),  IR_PT(350, 100), IR_PT(325, 110), IR_PT(305, 120),
 };
 const uint8_t os_ir_typical_len = (uint8_t)(sizeof os_ir_typical / sizeof os_ir_typical[0]);
 

@@ -26,7 +26,8 @@ typedef struct OsIrPoint {
 } OsIrPoint;
 
 /* The typical GP2D12 curve (datasheet points to 80 cm, extended to 120 cm
- * along the sensor's ~1/d fall-off), in counts of the C167's converter. */
+ * as the simulator's sensor model extends it), in counts of the C167's
+ * converter. */
 extern const OsIrPoint os_ir_typical[];
 extern const uint8_t os_ir_typical_len;
 

@@ -301,6 +301,16 @@ static int16_t ps2_frame(uint16_t w)
     return (int16_t)b;
 }
 
+/* Counts along Y -> tenths of a degree turned: arc (mm) over the radius,
+ * pi as 355/113; the arc is taken in 1/100 mm first so that the products
+ * stay inside 32 bits for a whole turn and more. */
+static int16_t ps2_deg10(int32_t counts)
+{
+    int32_t arc100 = counts * 1000 / OS_MOUSE_COUNTS_PER_CM; /* 1/100 mm */
+    int32_t a = arc100 * 18 * 113 / ((int32_t)355 * OS_MOUSE_RADIUS_MM);
+    return (int16_t)(a > 32767 ? 32767 : (a < -32767 ? -32767 : a));
+}
+
 static void ps2_take_byte(uint8_t b)
 {
     OsMouseMotion m;
@@ -317,10 +327,7 @@ static void ps2_take_byte(uint8_t b)
     ms.x += m.dx;
     ms.y += m.dy;
     ms.turn_y += m.dy;
-    {
-        int32_t a = ms.turn_y * 450 * 113 / ((int32_t)355 * OS_MOUSE_RADIUS_MM);
-        ms.turn_deg10 = (int16_t)(a > 32767 ? 32767 : (a < -32767 ? -32767 : a));
-    }
+    ms.turn_deg10 = ps2_deg10(ms.turn_y);
 }
 
 void os_mouse_process(void)

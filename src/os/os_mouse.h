@@ -31,10 +31,11 @@
 #define OS_MOUSE_RESET_WAIT_MS 1000u /* the self-test may take ~500 ms */
 #define OS_MOUSE_REPLY_WAIT_MS 50u
 #define OS_MOUSE_TRIES 3u
-/* Geometry and resolution (not given in the thesis): the mouse's distance
- * from the turning centre, and the PS/2 default of 4 counts per mm. */
-#define OS_MOUSE_RADIUS_MM 100
-#define OS_MOUSE_COUNTS_PER_MM 4
+/* Geometry and resolution, not given in the thesis; the figures of the
+ * simulator's robot model (maps/robot.map): the mouse sits 14 cm ahead of
+ * the turning centre and counts 157 per cm of floor (a 400 cpi sensor). */
+#define OS_MOUSE_RADIUS_MM 140
+#define OS_MOUSE_COUNTS_PER_CM 157
 
 #define OS_MOUSE_OFF 0u
 #define OS_MOUSE_STARTING 1u

@@ -224,11 +224,12 @@ void os_mv_all_stop(void)
 }
 
 /* The angle, in tenths of a degree, that `n` ticks of each track turn
- * the robot through: arc / radius, with pi as 355/113.  Ordered so that
- * no product leaves 32 bits for any int16 tick count. */
+ * the robot through: 2 n ticks of track difference over the track
+ * separation, with pi as 355/113.  Ordered so that no product leaves 32
+ * bits for any int16 tick count. */
 static int16_t mv_turn_deg10(uint16_t n)
 {
-    uint32_t a = (uint32_t)n * (SE_TICK_MM * 1800u) / OS_MV_TRACK_HALF_MM;
+    uint32_t a = (uint32_t)n * (SE_TICK_MM * 3600u) / OS_MV_TRACK_MM;
     a = a * 113u / 355u;
     return (int16_t)(a > 32767u ? 32767u : a);
 }

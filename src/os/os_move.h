@@ -27,8 +27,10 @@
 #define OS_MV_WA_STEP 5u         /* permille of track difference per angle step */
 #define OS_MV_TIMEOUT_SLACK_MS 3000u
 #define OS_MV_TURN_MS_PER_TICK 150u
-/* Geometry for the mouse-assisted turn (not given in the thesis). */
-#define OS_MV_TRACK_HALF_MM 125u /* robot centre to track centre */
+/* Track centres 22 cm apart: not given in the thesis; the figure of the
+ * simulator's robot model (maps/robot.map), which turns and dead reckoning
+ * here must agree with. */
+#define OS_MV_TRACK_MM 220u
 
 /* Duty for a speed factor (sign ignored), permille. */
 uint16_t os_mv_duty_for(int8_t speed);

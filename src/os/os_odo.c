@@ -2,17 +2,21 @@
  * os_odo.c - dead reckoning with a quarter-wave sine table.
  *
  * One encoder tick is SE_TICK_MM of track; a difference of one tick
- * between the tracks turns the robot by 12 / 250 rad = 2.75 degrees
- * (275 hundredths).  The position keeps Q14 fractions of a millimetre so
- * that small steps do not vanish in rounding.
+ * between the tracks turns the robot by SE_TICK_MM / OS_MV_TRACK_MM rad
+ * (3.125 degrees for 12 / 220).  The heading is kept in thousandths of a
+ * degree and the position in Q14 fractions of a millimetre, so that small
+ * steps do not vanish in rounding.
  */
 #include "os/os_odo.h"
 
 #include "robot_api.h"
 #include "os/os_enc.h"
+#include "os/os_move.h"
 
-#define ODO_HUNDREDTHS_PER_TICK 275 /* 100 * 57.2958 * 12 / 250 */
-#define ODO_FULL 36000L
+/* 180000 / pi * SE_TICK_MM / OS_MV_TRACK_MM, pi as 355/113 */
+#define ODO_MDEG_PER_TICK \
+    ((int32_t)((uint32_t)SE_TICK_MM * 180000ul * 113ul / (355ul * OS_MV_TRACK_MM)))
+#define ODO_FULL 360000L
 
 /* sin(0..90 degrees) * 16384 */
 static const int16_t odo_sine[91] = {
@@ -31,7 +35,7 @@ static const int16_t odo_sine[91] = {
 static struct {
     int32_t last[2];
     int32_t x_q14, y_q14; /* mm * 16384 */
-    int32_t heading;      /* hundredths of a degree, 0..35999 */
+    int32_t heading;      /* thousandths of a degree, 0..359999 */
 } odo;
 
 int16_t os_odo_sin(int16_t deg)
@@ -63,15 +67,15 @@ void os_odo_update(void)
     odo.last[1] = r;
     if (dl == 0 && dr == 0) return;
     /* move along the heading at the middle of the step */
-    odo.heading += (dr - dl) * ODO_HUNDREDTHS_PER_TICK / 2;
+    odo.heading += (dr - dl) * ODO_MDEG_PER_TICK / 2;
     half_mm = (dl + dr) * SE_TICK_MM;
-    deg = (int16_t)(((odo.heading % ODO_FULL) + ODO_FULL) % ODO_FULL / 100);
+    deg = (int16_t)(((odo.heading % ODO_FULL) + ODO_FULL) % ODO_FULL / 1000);
     odo.x_q14 += half_mm * os_odo_sin((int16_t)(deg + 90)) / 2;
     odo.y_q14 += half_mm * os_odo_sin(deg) / 2;
-    odo.heading += (dr - dl) * ODO_HUNDREDTHS_PER_TICK - (dr - dl) * ODO_HUNDREDTHS_PER_TICK / 2;
+    odo.heading += (dr - dl) * ODO_MDEG_PER_TICK - (dr - dl) * ODO_MDEG_PER_TICK / 2;
     odo.heading = ((odo.heading % ODO_FULL) + ODO_FULL) % ODO_FULL;
 }
 
 int16_t os_odo_x_cm(void) { return (int16_t)(odo.x_q14 / 16384 / 10); }
 int16_t os_odo_y_cm(void) { return (int16_t)(odo.y_q14 / 16384 / 10); }
-int16_t os_odo_heading10(void) { return (int16_t)(odo.heading / 10); }
+int16_t os_odo_heading10(void) { return (int16_t)(odo.heading / 100); }

@@ -2,11 +2,11 @@
  * os_odo.h - dead reckoning from the shaft encoders, for the pose message
  * the PC monitor shows (the thesis's "current location").
  *
- * Integer only: position in 1/16384 mm, heading in hundredths of a
+ * Integer only: position in 1/16384 mm, heading in thousandths of a
  * degree.  The heading follows the difference of the two tracks' travel
- * over the distance between them (2 * OS_MV_TRACK_HALF_MM, an assumed
- * figure); on a skid-steer robot that slips in turns this drifts, which is
- * why the AI does not rely on it.
+ * over the distance between them (OS_MV_TRACK_MM); on a skid-steer robot
+ * that scrubs in turns this drifts, which is why the AI does not rely on
+ * it.
  */
 #ifndef OS_ODO_H
 #define OS_ODO_H

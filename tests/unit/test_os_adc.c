@@ -88,20 +88,21 @@ static void test_restart_after_a_lost_interrupt(void **state)
 
 /* ---- IR --------------------------------------------------------------- */
 
-/* The datasheet-based points (mV, cm). */
+/* The curve's points (mV, cm): the datasheet's to 80 cm, then the
+ * simulator's. */
 static const uint16_t sheet[][2] = {
     {2450, 10}, {2125, 12}, {1860, 14}, {1660, 16}, {1520, 18}, {1380, 20},
     {1140, 25}, {975, 30},  {850, 35},  {760, 40},  {680, 45},  {620, 50},
     {580, 55},  {540, 60},  {510, 65},  {480, 70},  {450, 75},  {420, 80},
+    /* beyond the datasheet: the simulator's extension of the curve */
+    {380, 90},  {350, 100}, {325, 110}, {305, 120},
 };
 #define NSHEET (sizeof sheet / sizeof sheet[0])
 
-/* The curve's voltage at `cm` (10..80 on the datasheet points, linear in
- * between; beyond 80 cm the 1/d fall-off). */
+/* The curve's voltage at `cm` (10..120 cm), linear between its points. */
 static uint16_t curve_mv(double cm)
 {
     size_t i;
-    if (cm >= 80.0) return (uint16_t)(33600.0 / cm + 0.5);
     for (i = 1; i < NSHEET; i++) {
         if (cm <= sheet[i][1]) {
             double f = (cm - sheet[i - 1][1]) / (double)(sheet[i][1] - sheet[i - 1][1]);
@@ -141,8 +142,8 @@ static void test_out_of_range(void **state)
     (void)state;
     /* closer than 10 cm the curve folds back; the mounting prevents it */
     assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(2700)), 10);
-    assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(280)), 120);
-    assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(260)), IR_NONE);
+    assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(305)), 120);
+    assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(290)), IR_NONE);
     assert_int_equal(os_ir_lookup(os_ir_typical, os_ir_typical_len, 0), IR_NONE);
 }
 
@@ -197,7 +198,7 @@ static void test_ten_sample_average(void **state)
 }
 
 static const OsIrPoint shifted[] = {
-    {C167_ADC_COUNTS(2450), 15}, {C167_ADC_COUNTS(420), 85}, {C167_ADC_COUNTS(280), 125},
+    {C167_ADC_COUNTS(2450), 15}, {C167_ADC_COUNTS(420), 85}, {C167_ADC_COUNTS(305), 125},
 };
 
 static void test_per_sensor_tables(void **state)

@@ -22,17 +22,18 @@ static struct {
 #define LEFT_WALL_CM 30.0
 #define RIGHT_WALL_CM 55.0
 
-/* GP2D12 output for a distance: the sheet's points, 1/d beyond 80 cm. */
+/* GP2D12 output for a distance: the sheet's points, and beyond 80 cm the
+ * simulator's extension of the curve. */
 static uint16_t ir_mv_at(double cm)
 {
     static const double pts[][2] = {
         {10, 2450}, {12, 2125}, {14, 1860}, {16, 1660}, {18, 1520}, {20, 1380},
         {25, 1140}, {30, 975},  {35, 850},  {40, 760},  {45, 680},  {50, 620},
         {55, 580},  {60, 540},  {65, 510},  {70, 480},  {75, 450},  {80, 420},
+        {90, 380},  {100, 350}, {110, 325}, {120, 305}, {150, 260},
     };
     size_t i;
-    if (cm > 150.0) return 150; /* out of range */
-    if (cm >= 80.0) return (uint16_t)(33600.0 / cm + 0.5);
+    if (cm > 150.0) return 200; /* out of range */
     for (i = 1; i < sizeof pts / sizeof pts[0]; i++) {
         if (cm <= pts[i][0]) {
             double f = (cm - pts[i - 1][0]) / (pts[i][0] - pts[i - 1][0]);

@@ -304,16 +304,16 @@ static void test_pose_follows_the_encoders(void **state)
     assert_in_range(seen.last_pose.x, 119, 120);
     assert_int_equal(seen.last_pose.y, 0);
     assert_int_equal(seen.last_pose.heading, 0);
-    /* a turn on the spot: 16 ticks each way is 2 * 192 mm of track
-     * difference over a 250 mm track width, 88 degrees */
-    MVTurn(16);
-    for (t = 0; t < 16; t++) {
+    /* a turn on the spot: 14 ticks each way is 2 * 168 mm of track
+     * difference over a 220 mm track width, 87.5 degrees */
+    MVTurn(14);
+    for (t = 0; t < 14; t++) {
         os_board_in()->enc_edges[0] = os_board_in()->enc_edges[1] = 1;
         master_ms(1);
     }
     os_board_in()->enc_edges[0] = os_board_in()->enc_edges[1] = 0;
     master_ms(600);
-    assert_in_range(seen.last_pose.heading, 880 - 5, 880 + 5);
+    assert_in_range(seen.last_pose.heading, 875 - 3, 875 + 3);
     robot_platform_set(NULL);
 }
 

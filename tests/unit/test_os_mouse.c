@@ -149,7 +149,7 @@ static void test_mouse_ends_a_slipping_turn(void **state)
     os_test_boot(NULL);
     assert_true(os_test_run_until(streaming, 2000) > 0);
     os_mv_set_mouse_turns(true);
-    os_mv_turn(16); /* 16 ticks is ~88 degrees of track travel */
+    os_mv_turn(14); /* 14 ticks each way over 22 cm of track: 87.5 degrees */
     /* the tracks slip: no encoder edges at all; the mouse sees the turn,
      * 10 counts a ms */
     for (t = 0; t < 2000 && os_mv_blocking(); t++) {
@@ -158,9 +158,10 @@ static void test_mouse_ends_a_slipping_turn(void **state)
     }
     assert_false(os_mv_blocking());
     deg10 = os_mouse_turn_deg10();
-    /* 88 degrees at 100 mm radius is 614 counts: ~62 ms plus a report */
-    assert_in_range(t, 55, 90);
-    assert_in_range(deg10, 870, 1000);
+    /* 87.5 degrees at 140 mm is a 214 mm arc, 3357 counts at 157 a cm:
+     * 336 ms, plus up to one 10 ms report */
+    assert_in_range(t, 330, 360);
+    assert_in_range(deg10, 875, 900);
     assert_int_equal(os_board_out()->motor_mode[0], OS_HB_BRAKE);
     assert_int_equal(os_mv_timeouts(), 0);
 }

@@ -51,7 +51,7 @@ typedef struct OsBoardIn {
     uint32_t echo_us;      /* round trip of a ping sent now in the
                               transducer's direction (out->stepper_steps);
                               0 = no echo.  Latched when the ping starts. */
-    int16_t mouse_dx;      /* mouse counts moved this tick (4 per mm) */
+    int16_t mouse_dx;      /* mouse counts moved this tick (157 per cm) */
     int16_t mouse_dy;      /* +y: counter-clockwise turn on the spot */
     uint8_t mouse_buttons;
     bool mouse_absent;     /* unplugged: the PS/2 lines stay idle */
