@@ -75,12 +75,16 @@ static void mv_finish(void)
 }
 
 /* One ramp step of one track towards its target.  Reversing restarts
- * from zero, and any decrease in magnitude is taken at once. */
+ * from standstill, and any decrease in magnitude is taken at once.  Below
+ * the floor the tracks do not move, so the ramp starts there. */
 static void mv_ramp_track(uint8_t t)
 {
     int16_t tgt = mv.target[t];
     int16_t cur = mv.current[t];
+    const int16_t lo = (int16_t)OS_MV_RAMP_FLOOR;
     if ((tgt > 0 && cur < 0) || (tgt < 0 && cur > 0) || tgt == 0) cur = 0;
+    if (tgt > 0 && cur < lo) cur = lo;
+    if (tgt < 0 && cur > -lo) cur = (int16_t)-lo;
     if (tgt > 0) {
         cur = (int16_t)(cur + (int16_t)OS_MV_RAMP_STEP > tgt ? tgt : cur + (int16_t)OS_MV_RAMP_STEP);
     } else if (tgt < 0) {

@@ -5,9 +5,12 @@
  * Speed factors map to PWM duty open loop, as on the thesis robot:
  * factor n (1..9) is 100 + 100 n permille (n = 9 is full power), so a
  * motor model with a 10 % dead band and a linear rise to 45 cm/s at full
- * duty gives the API's 5 cm/s per step.  Forward motion ramps up (a
- * kernel block adds OS_MV_RAMP_STEP every OS_MV_RAMP_MS) so the tracks do
- * not slip; slowing down is immediate.  A turn on the spot starts at 85 %
+ * duty gives the API's 5 cm/s per step.  Forward motion ramps up so the
+ * tracks do not slip: from OS_MV_RAMP_FLOOR (the table's standstill, where
+ * the tracks begin to move) a kernel block adds OS_MV_RAMP_STEP every
+ * OS_MV_RAMP_MS - 60 cm/s^2 in that motor model's terms, the acceleration
+ * of the simulator's robot (maps/robot.map).  Slowing down is immediate.
+ * A turn on the spot starts at 85 %
  * duty at once, the power the robot needs to start turning on carpet.
  *
  * Blocking moves (MVGoFowardT, MVTurn) are checked every tick against the
@@ -22,7 +25,8 @@
 #include <stdint.h>
 
 #define OS_MV_RAMP_MS 20u
-#define OS_MV_RAMP_STEP 50u      /* permille per ramp step: 0..100 % in 0.4 s */
+#define OS_MV_RAMP_FLOOR 100u    /* permille: the ramp starts here */
+#define OS_MV_RAMP_STEP 24u      /* permille per ramp step: 1.2 cm/s per 20 ms */
 #define OS_MV_TURN_DUTY 850u     /* 85 % */
 #define OS_MV_WA_STEP 5u         /* permille of track difference per angle step */
 #define OS_MV_TIMEOUT_SLACK_MS 3000u

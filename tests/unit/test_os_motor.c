@@ -59,26 +59,27 @@ static void test_forward_ramps_up(void **state)
     (void)state;
     boot();
     MVGoFoward(9);
-    for (t = 1; t <= 600; t++) {
+    for (t = 1; t <= 1000; t++) {
         uint16_t d;
         os_board_tick();
         d = out()->motor_duty[0];
         assert_int_equal(out()->motor_duty[1], d);
         assert_true(d >= last);
-        assert_true((unsigned)(d - last) <= OS_MV_RAMP_STEP); /* never a jump */
+        /* never a jump: the first step starts from the floor */
+        assert_true((unsigned)(d - last) <= (last == 0 ? OS_MV_RAMP_FLOOR : 0u) + OS_MV_RAMP_STEP);
         if (d == 1000 && reached < 0) reached = t;
         last = d;
     }
     assert_int_equal(out()->motor_mode[0], OS_HB_FORWARD);
-    /* 1000 permille in steps of 50 every 20 ms */
-    assert_in_range(reached, 19 * 20, 20 * 20 + 1);
+    /* from 100 to 1000 permille in steps of 24 every 20 ms: 38 steps */
+    assert_in_range(reached, 37 * 20, 38 * 20 + 1);
     MVGoFoward(2); /* slowing down is immediate */
     os_board_run_ms(OS_MV_RAMP_MS);
     assert_int_equal(out()->motor_duty[0], os_mv_duty_for(2));
     MVGoFoward(-4); /* reversing starts from standstill */
     os_board_run_ms(OS_MV_RAMP_MS);
     assert_int_equal(out()->motor_mode[0], OS_HB_REVERSE);
-    assert_int_equal(out()->motor_duty[0], OS_MV_RAMP_STEP);
+    assert_int_equal(out()->motor_duty[0], OS_MV_RAMP_FLOOR + OS_MV_RAMP_STEP);
     os_board_run_ms(400);
     assert_int_equal(out()->motor_duty[0], os_mv_duty_for(4));
 }
