@@ -48,6 +48,12 @@ uint16_t os_mv_duty_for(int8_t speed)
     return n == 0u ? 0u : (uint16_t)(100u + 100u * n);
 }
 
+int16_t os_mv_wa_offset(int8_t angle)
+{
+    int32_t a = (int32_t)clamp9(angle) * OS_MV_WA_MILLIPERMILLE;
+    return (int16_t)((a + (a < 0 ? -500 : 500)) / 1000);
+}
+
 static void mv_drive(uint8_t track, int16_t signed_duty)
 {
     if (signed_duty > 0) {
@@ -173,7 +179,7 @@ static void mv_set_go(int8_t speed, int8_t angle)
 {
     int8_t s = clamp9(speed);
     int16_t base = (int16_t)os_mv_duty_for(s);
-    int16_t diff = (int16_t)((int16_t)clamp9(angle) * (int16_t)OS_MV_WA_STEP);
+    int16_t diff = os_mv_wa_offset(angle);
     int16_t l;
     int16_t r;
     if (s < 0) base = (int16_t)-base;

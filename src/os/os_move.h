@@ -28,7 +28,11 @@
 #define OS_MV_RAMP_FLOOR 100u    /* permille: the ramp starts here */
 #define OS_MV_RAMP_STEP 24u      /* permille per ramp step: 1.2 cm/s per 20 ms */
 #define OS_MV_TURN_DUTY 850u     /* 85 % */
-#define OS_MV_WA_STEP 5u         /* permille of track difference per angle step */
+/* MVGoFowardWA: each rotation step (10/9 degrees a second) offsets each
+ * track by 10/9 * pi/180 * 11 cm * 1.3 = 0.277 cm/s - half the track
+ * separation, and robot.map's 30 % of skid-steer scrub - which is 5.546
+ * permille in the duty table's terms. */
+#define OS_MV_WA_MILLIPERMILLE 5546
 #define OS_MV_TIMEOUT_SLACK_MS 3000u
 #define OS_MV_TURN_MS_PER_TICK 150u
 /* Track centres 22 cm apart: not given in the thesis; the figure of the
@@ -38,6 +42,8 @@
 
 /* Duty for a speed factor (sign ignored), permille. */
 uint16_t os_mv_duty_for(int8_t speed);
+/* Per-track duty offset for a rotation factor (sign kept), permille. */
+int16_t os_mv_wa_offset(int8_t angle);
 
 void os_mv_init(void);
 

@@ -93,10 +93,13 @@ static void test_speed_table_and_correction(void **state)
     assert_int_equal(os_mv_duty_for(9), 1000);
     assert_int_equal(os_mv_duty_for(-5), 600);
     assert_int_equal(os_mv_duty_for(40), 1000); /* clamped */
+    assert_int_equal(os_mv_wa_offset(9), 50);  /* 9 * 5.546 */
+    assert_int_equal(os_mv_wa_offset(-3), -17);
+    assert_int_equal(os_mv_wa_offset(20), 50); /* clamped */
     MVGoFowardWA(5, 9); /* counter-clockwise: the right track faster */
-    os_board_run_ms(500);
-    assert_int_equal(out()->motor_duty[0], 600 - 9 * OS_MV_WA_STEP);
-    assert_int_equal(out()->motor_duty[1], 600 + 9 * OS_MV_WA_STEP);
+    os_board_run_ms(700);
+    assert_int_equal(out()->motor_duty[0], 600 - 50);
+    assert_int_equal(out()->motor_duty[1], 600 + 50);
     MVAllStop(); /* dead stop, no ramp down */
     os_board_tick();
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
