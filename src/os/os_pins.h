@@ -12,6 +12,8 @@
 #ifndef OS_PINS_H
 #define OS_PINS_H
 
+#include <stdint.h>
+
 #define OS_BIT(n) ((uint16_t)(1u << (n)))
 
 /* Port 2 */
