@@ -72,6 +72,8 @@ uint8_t odo_dir(void);
 void odo_set_dir(uint8_t dir);
 void odo_set_pos(int32_t x_mm, int32_t y_mm);
 int32_t odo_meter(void); /* mm travelled forward (or back) in total */
+int32_t odo_along(uint8_t dir);            /* position along an axis direction, mm */
+void odo_set_along(uint8_t dir, int32_t v);
 int16_t odo_turned(void); /* ticks each track turned since odo_mark_turn */
 void odo_mark_turn(void);
 
@@ -93,6 +95,7 @@ bool irlog_slope(uint8_t side, int16_t *cm_s_x10);
 void irlog_forget(uint8_t side);  /* drop the history (after a step change) */
 uint8_t irlog_front(void);        /* nearest of the three front IRs, cm */
 bool irlog_front_blocked(void);
+void irlog_front_clear(void);     /* forget readings taken before a turn */
 
 /* ---- movement ------------------------------------------------------------------------ */
 
@@ -107,7 +110,8 @@ typedef enum {
 } MoveResult;
 
 /* Follow wall (ai_wall.c). */
-void wall_start(uint8_t side);
+void wall_start(uint8_t side);   /* a new wall: its lane is set from here */
+void wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
 MoveResult wall_step(void);
 void wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
 
@@ -117,6 +121,7 @@ MoveResult turn_step(void);
 void seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
 MoveResult seek_step(void);
 void move_start(int16_t cm);      /* straight on (back if negative) by cm */
+void nudge_start(int8_t away_side); /* a small turn away from a side (after a bump) */
 MoveResult move_step(void);
 void motion_stop(void);
 bool motion_bumped(void);

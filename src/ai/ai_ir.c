@@ -81,7 +81,11 @@ static void sample_side(Side *s, uint8_t raw)
     if (!seen) {
         if (s->none_run < 255) s->none_run++;
         s->seen_run = 0;
-        if (s->wall && s->none_run >= param(P_LOSS_N)) s->wall = false;
+        if (s->none_run >= param(P_LOSS_N)) {
+            s->wall = false;
+            s->nhist = 0; /* old readings say nothing about the next wall */
+            s->hhist = 0;
+        }
         return;
     }
     if (s->seen_run < 255) s->seen_run++;
@@ -117,6 +121,7 @@ int16_t irlog_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t irlog_raw(uint8_t side) { return ir.side[side & 1].raw; }
 uint8_t irlog_front(void) { return ir.front; }
 bool irlog_front_blocked(void) { return ir.blocked_run >= 2; }
+void irlog_front_clear(void) { ir.blocked_run = 0; }
 
 void irlog_forget(uint8_t side)
 {

@@ -51,6 +51,7 @@ typedef enum {
     MS_PEEK_OUT,
     MS_PEEK_BACK,
     MS_BACK_UP,
+    MS_NUDGE,
 } MapState;
 
 typedef struct Mapper {
@@ -68,6 +69,8 @@ typedef struct Mapper {
     int8_t quarters;      /* the turn chosen */
     int8_t peek_quarters;
     uint16_t loops;       /* loops mapped so far */
+    uint8_t bumps;        /* the switches of the last bump */
+    uint8_t bump_count;   /* bumps on this loop */
     bool running;
 } Mapper;
 
@@ -97,9 +100,13 @@ static uint8_t path_kind(int16_t snr)
 
 /* ---- making nodes ---------------------------------------------------------------- */
 
-static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event)
+/* Is a node about to be made the loop's anchor again?  Same kind, same
+ * heading, near it, after a loop's worth of travel; for a decision node,
+ * the same pathway kind on the followed side too. */
+static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, uint8_t side_kind)
 {
     if (a->type != type || a->event != event || a->heading != odo_dir()) return false;
+    if (type == ROBOT_NODE_DECISION && a->path[dir_side(a->heading, mp.side)] != side_kind) return false;
     if (odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
     int32_t dx = (int32_t)a->x - cm(odo_x()), dy = (int32_t)a->y - cm(odo_y());
     if (dx < 0) dx = -dx;
@@ -148,11 +155,11 @@ static void close_loop(void)
 /* Make a node where the robot is, linked from the last one.  Returns its
  * id; AI_NONE when the pool is full (mapping has then stopped) or when the
  * node closed the loop (mapping has then stopped too). */
-static uint16_t make_node(uint8_t type, uint8_t event, int16_t size)
+static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t side_kind)
 {
     if (!mp.recording) return AI_NONE;
     AiNode *a = graph_node(mp.anchor);
-    if (a && like_anchor(a, type, event)) {
+    if (a && like_anchor(a, type, event, side_kind)) {
         close_loop();
         return AI_NONE;
     }
@@ -209,15 +216,34 @@ static void scan(void)
     mp.state = MS_SCAN;
 }
 
+#define BUMPS_MAX 5
+#define RIGHT_BUMPS (BMP_RIGHTFRONT | BMP_RIGHTBACK | BMP_FRONTRIGHT | BMP_REARRIGHT)
+#define LEFT_BUMPS (BMP_LEFTFRONT | BMP_LEFTBACK | BMP_FRONTLEFT | BMP_REARLEFT)
+
+/* A bump: back off, turn a little away from it, carry on; too many on one
+ * loop and mapping gives up rather than grind along a wall. */
 static void back_up(void)
 {
-    ai_status(ROBOT_STATUS_COLLISION, BMPGetByte());
+    mp.bumps = BMPGetByte();
+    ai_status(ROBOT_STATUS_COLLISION, mp.bumps);
+    if (++mp.bump_count > BUMPS_MAX) {
+        stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
+        return;
+    }
     move_start(-BACK_UP_CM);
     mp.state = MS_BACK_UP;
 }
 
+static uint8_t popcount8(uint8_t v)
+{
+    uint8_t n = 0;
+    for (; v; v &= (uint8_t)(v - 1)) n++;
+    return n;
+}
+
 void map_start(uint8_t side)
 {
+    mp.bump_count = 0;
     mp.side = side;
     mp.loop = (uint16_t)(mp.loops + 1);
     mp.prev = mp.anchor = mp.origin = AI_NONE;
@@ -231,6 +257,7 @@ void map_start(uint8_t side)
 
 void map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
+    mp.bump_count = 0;
     mp.side = side;
     mp.loop = (uint16_t)(mp.loops + 1);
     mp.origin = node;
@@ -243,16 +270,24 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.state = MS_GOTO;
 }
 
-/* What the scan says: make the decision node and choose the way on. */
+/* What the scan says: make the decision node and choose the way on.  A
+ * loss of contact where the scan finds the wall still there beside the
+ * robot (the beam looked through a gap, or a black cabinet hid from the
+ * IR) is no junction: no decision node, and the robot carries on to find
+ * the wall again.  A first loop begins at its first real junction. */
 static void decide(void)
 {
     int16_t k[3];
     SNRGet3PointDistance(k);
     uint8_t h = odo_dir();
-    if (!mp.recording) {
-        mp.recording = true; /* a first loop begins at its first loss */
+    int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
+    int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
+    if (side_k == SNR_WALL && k[SNR_FORWARD] != SNR_WALL) {
+        seek(param(P_SEEK_MAX));
+        return;
     }
-    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0);
+    mp.recording = true;
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, path_kind(side_k));
     if (id == AI_NONE) return;
     AiNode *n = graph_node(id);
     n->path[dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
@@ -260,8 +295,6 @@ static void decide(void)
     n->path[dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
     n->path[dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
-    int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
-    int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
     int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
     if (side_k == SNR_HALLWAY) {
         mp.quarters = towards;
@@ -292,15 +325,15 @@ static void on_follow(MoveResult r)
     switch (r) {
     case MOVE_STEP:
         wall_last_step(&closer, &size);
-        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size);
-        if (mp.running) follow();
+        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, 0);
+        if (mp.running) {
+            wall_resume(mp.side);
+            mp.state = MS_FOLLOW;
+        }
         break;
     case MOVE_LOST:
-        if (!mp.recording) {
-            mp.recording = true; /* the loop begins here */
-        }
         mp.wall_dist = irlog_dist(mp.side);
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, 0);
         if (!mp.running) break;
         move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
         mp.state = MS_APPROACH;
@@ -320,7 +353,7 @@ static void on_seek(MoveResult r)
 {
     switch (r) {
     case MOVE_DONE:
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, 0);
         if (mp.running) follow();
         break;
     case MOVE_FRONT:
@@ -426,8 +459,15 @@ bool map_step(void)
     case MS_PEEK_BACK:
         peek_step();
         break;
-    case MS_BACK_UP:
+    case MS_BACK_UP: {
         if (move_step() == MOVE_RUNNING) break;
+        uint8_t r = popcount8(mp.bumps & RIGHT_BUMPS), l = popcount8(mp.bumps & LEFT_BUMPS);
+        nudge_start(r >= l ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT);
+        mp.state = MS_NUDGE;
+        break;
+    }
+    case MS_NUDGE:
+        if (turn_step() != MOVE_DONE) break;
         if (irlog_wall(mp.side)) follow();
         else seek(param(P_SEEK_MAX));
         break;

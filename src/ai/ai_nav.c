@@ -254,7 +254,7 @@ static void on_follow(MoveResult r)
         if (i >= 0) {
             arrive(nv.route[i], (uint16_t)i);
         } else {
-            wall_start(nv.side);
+            wall_resume(nv.side);
         }
         break;
     case MOVE_LOST:

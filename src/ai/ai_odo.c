@@ -7,6 +7,9 @@
  * AI's own 90-degree turns have set.  Small steering corrections do not
  * change that heading; they only make the robot weave a little, which
  * shows up as a slight over-count of distance that a closed loop removes.
+ * Sideways, the wall follower keeps the position honest: while it follows
+ * a wall, the robot's distance from that wall is its lateral position
+ * (odo_set_along), so drifting towards or away from a wall is not lost.
  * The encoder counters are never reset, so that other users of them are
  * undisturbed; their wrap-around is handled by 16-bit differences.
  */
@@ -67,6 +70,26 @@ void odo_set_pos(int32_t x_mm, int32_t y_mm)
     odo.y = y_mm;
 }
 int32_t odo_meter(void) { return odo.meter; }
+
+int32_t odo_along(uint8_t dir)
+{
+    switch (dir & 3) {
+    case ROBOT_DIR_E: return odo.x;
+    case ROBOT_DIR_N: return odo.y;
+    case ROBOT_DIR_W: return -odo.x;
+    default: return -odo.y;
+    }
+}
+
+void odo_set_along(uint8_t dir, int32_t v)
+{
+    switch (dir & 3) {
+    case ROBOT_DIR_E: odo.x = v; break;
+    case ROBOT_DIR_N: odo.y = v; break;
+    case ROBOT_DIR_W: odo.x = -v; break;
+    default: odo.y = -v; break;
+    }
+}
 
 void odo_mark_turn(void)
 {

@@ -48,6 +48,7 @@ void seek_start(uint8_t side, int16_t max_cm)
     m.side = side;
     m.start = odo_meter();
     m.limit = (int32_t)max_cm * 10;
+    irlog_front_clear();
     MVGoFoward((int8_t)param(P_SPEED));
 }
 
@@ -70,6 +71,7 @@ MoveResult seek_step(void)
 void move_start(int16_t cm)
 {
     m.forward = cm >= 0;
+    irlog_front_clear();
     int32_t ticks = ((int32_t)(cm < 0 ? -cm : cm) * 10 + SE_TICK_MM / 2) / SE_TICK_MM;
     int8_t speed = (int8_t)param(P_SPEED);
     if (ticks == 0) {
@@ -77,6 +79,14 @@ void move_start(int16_t cm)
         return;
     }
     MVGoFowardT(m.forward ? speed : (int8_t)-speed, (int16_t)ticks);
+}
+
+/* About 22 degrees away from the side that bumped; the heading of
+ * odometry stays, since the wall follower will square the robot up. */
+void nudge_start(int8_t away_side)
+{
+    int16_t t = (int16_t)(param(P_TICKS90) / 4);
+    MVTurn(away_side == ROBOT_SIDE_RIGHT ? t : (int16_t)-t);
 }
 
 MoveResult move_step(void)

@@ -1,14 +1,17 @@
 /*
  * pathway.c - the 3-point sonar scan classifier (see pathway.h).
  *
- * One direction's eleven readings cover +-18 degrees.  The centre five
- * (+-7.2 degrees, about the beam's own width) decide: their median range,
- * with "no echo" counting as farther than anything.
- *   - WALL     the median is short: something blocks the way close by;
- *   - HALLWAY  the median is long, or most of the centre heard nothing: the
- *              way goes on (down a hallway the side walls are parallel to
- *              the beam, act as mirrors and give no echo);
- *   - UNKNOWN  in between: an enclosed area, a room or a cubicle, whose back
+ * One direction's eleven readings cover +-18 degrees.
+ *   - HALLWAY  four readings in a row hear nothing nearer than PW_HALL_CM
+ *              (or nothing at all): somewhere in the arc the way goes on
+ *              (down a hallway the side walls are parallel to the beam, act
+ *              as mirrors and give no echo).  A run, not the centre, so that
+ *              a robot that stopped just past a corner, its arc half on the
+ *              wall it left, still sees the hallway opening beside it;
+ *   - WALL     the centre five's median (+-7.2 degrees, about the beam's own
+ *              width; "no echo" counting as farthest) is short, or most of
+ *              the arc is: something blocks the way close by;
+ *   - UNKNOWN  otherwise: an enclosed area, a room or a cubicle, whose back
  *              or furniture answers from a few metres.
  * The thresholds are set for an office of 1.3 m hallways and 2.5 x 3 m
  * cubicles (docs/ai.md gives the figures they came from).  Integer-only C99
@@ -22,18 +25,25 @@
 #define PW_WALL_CM 140      /* median at or below: a wall */
 #define PW_HALL_CM 420      /* median at or above: a hallway */
 #define PW_CENTRE 2         /* readings either side of the centre that vote */
+#define PW_HALL_RUN 4       /* far readings in a row that make a hallway */
 
 int16_t pw_classify_one(const int16_t readings[PW_STEPS])
 {
-    int16_t v[2 * PW_CENTRE + 1];
-    int n = 0, silent = 0;
-    for (int i = PW_HALF_SPAN - PW_CENTRE; i <= PW_HALF_SPAN + PW_CENTRE; i++) {
+    /* the longest run of readings that hear nothing near: a way out */
+    int run = 0, best = 0, near = 0;
+    for (int i = 0; i < PW_STEPS; i++) {
         int16_t r = readings[i];
-        if (r <= PW_NO_ECHO) {
-            r = PW_FAR;
-            silent++;
-        }
-        /* insertion sort: five values */
+        bool far = r <= PW_NO_ECHO || r >= PW_HALL_CM;
+        run = far ? run + 1 : 0;
+        if (run > best) best = run;
+        if (!far && r <= PW_WALL_CM) near++;
+    }
+    if (best >= PW_HALL_RUN) return SNR_HALLWAY;
+    /* the centre's median, "no echo" counting as farthest */
+    int16_t v[2 * PW_CENTRE + 1];
+    int n = 0;
+    for (int i = PW_HALF_SPAN - PW_CENTRE; i <= PW_HALF_SPAN + PW_CENTRE; i++) {
+        int16_t r = readings[i] <= PW_NO_ECHO ? PW_FAR : readings[i];
         int j = n++;
         while (j > 0 && v[j - 1] > r) {
             v[j] = v[j - 1];
@@ -41,10 +51,7 @@ int16_t pw_classify_one(const int16_t readings[PW_STEPS])
         }
         v[j] = r;
     }
-    int16_t median = v[PW_CENTRE];
-    if (silent > PW_CENTRE) return SNR_HALLWAY;
-    if (median <= PW_WALL_CM) return SNR_WALL;
-    if (median >= PW_HALL_CM) return SNR_HALLWAY;
+    if (v[PW_CENTRE] <= PW_WALL_CM || near > PW_STEPS / 2) return SNR_WALL;
     return SNR_UNKNOWN;
 }
 

@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #define FLUSH_S 30.0       /* at most this long after the end for the radio to deliver */
+#define SETTLE_MS 3000     /* the AI keeps stepping this long after its last task */
 #define TRAIL_EVERY_MS 200 /* one trail point per */
 #define DEFAULT_UNTIL 3600.0
 
@@ -58,6 +59,8 @@ struct Session {
     /* records */
     FILE *log;
     Radio *radio;
+    RobotNode *backlog;    /* nodes the radio's node table could not take yet */
+    size_t nbacklog, capbacklog;
     SesResult res;
     double wall0;
     double *trail;
@@ -123,8 +126,9 @@ static void store_node(Session *s, const RobotNode *n, SimPose pose)
         i = (int32_t)s->nnodes++;
         s->index[n->id] = i;
         s->truth[i] = (GraphTruth){ true, pose.x, pose.y, pose.heading };
-    } else if (s->closing && s->closing_ms == sim_time_ms(s->sim)) {
-        /* a node moved by the loop closing: how far */
+    } else if (s->closing && sim_time_ms(s->sim) - s->closing_ms < 10000) {
+        /* a node moved by the loop closing (the AI sends them over the next
+         * few steps): how far */
         double d = hypot(n->x - s->nodes[i].x, n->y - s->nodes[i].y);
         if (d > s->gap) s->gap = d;
     }
@@ -172,10 +176,21 @@ static void log_event(Session *s, const SimEvent *ev)
         fputc('"', s->log);
         break;
     }
-    case SIM_EV_SCAN:
+    case SIM_EV_SCAN: {
         log_head(s, ev, "scan");
         fprintf(s->log, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
+        int16_t rd[3][11];
+        if (sim_sonar_scan(s->sim, rd)) {
+            fputs(",\"readings\":[", s->log);
+            for (int d = 0; d < 3; d++) {
+                fputs(d ? ",[" : "[", s->log);
+                for (int i = 0; i < 11; i++) fprintf(s->log, i ? ",%d" : "%d", rd[d][i]);
+                fputc(']', s->log);
+            }
+            fputc(']', s->log);
+        }
         break;
+    }
     case SIM_EV_TIMEOUT:
         log_head(s, ev, "timeout");
         fprintf(s->log, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
@@ -227,6 +242,41 @@ static void on_status(Session *s, const SimEvent *ev)
     }
 }
 
+/* SendNode is reliable: a node the radio's table cannot take now waits
+ * here (a newer version replacing an older one) until a slot frees. */
+static void radio_send_node(Session *s, const RobotNode *n)
+{
+    for (size_t i = 0; i < s->nbacklog; i++) {
+        if (s->backlog[i].id == n->id) {
+            s->backlog[i] = *n;
+            return;
+        }
+    }
+    if (s->nbacklog == 0 && link_robot_send_node(radio_robot(s->radio), n) == 0) return;
+    if (s->nbacklog == s->capbacklog) {
+        size_t cap = s->capbacklog ? s->capbacklog * 2 : 64;
+        RobotNode *nb = realloc(s->backlog, cap * sizeof *nb);
+        if (nb == NULL) {
+            set_err(s, "out of memory");
+            return;
+        }
+        s->backlog = nb;
+        s->capbacklog = cap;
+    }
+    s->backlog[s->nbacklog++] = *n;
+}
+
+static void radio_drain(Session *s)
+{
+    size_t k = 0;
+    while (k < s->nbacklog && link_robot_send_node(radio_robot(s->radio), &s->backlog[k]) == 0) k++;
+    if (k == 0) return;
+    memmove(s->backlog, s->backlog + k, (s->nbacklog - k) * sizeof *s->backlog);
+    s->nbacklog -= k;
+}
+
+static bool radio_quiet(const Session *s) { return s->radio == NULL || (s->nbacklog == 0 && radio_idle(s->radio)); }
+
 static void listener(void *ctx, const SimEvent *ev)
 {
     Session *s = ctx;
@@ -234,7 +284,7 @@ static void listener(void *ctx, const SimEvent *ev)
     switch (ev->kind) {
     case SIM_EV_NODE:
         store_node(s, ev->node, ev->pose);
-        if (s->radio && link_robot_send_node(radio_robot(s->radio), ev->node) != 0) set_err(s, "radio: node refused");
+        if (s->radio) radio_send_node(s, ev->node);
         break;
     case SIM_EV_STATUS:
         on_status(s, ev);
@@ -574,6 +624,7 @@ void ses_free(Session *s)
     }
     robot_platform_set(NULL);
     free(s->cmds);
+    free(s->backlog);
     free(s->nodes);
     free(s->truth);
     free(s->index);
@@ -611,6 +662,7 @@ static int one_ms(Session *s, bool ai_on)
     }
     char err[MAP_ERR_MAX];
     if (s->radio) {
+        if (s->nbacklog) radio_drain(s);
         if (radio_step(s->radio, now, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
@@ -639,10 +691,13 @@ int ses_run(Session *s, char *err, size_t errlen)
         if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
         pace(s);
     }
-    /* let the radio deliver what is still on its way (the AI idles) */
-    uint32_t flush_end = sim_time_ms(s->sim) + (uint32_t)(FLUSH_S * 1000);
-    while (!s->failed && s->radio && !radio_idle(s->radio) && sim_time_ms(s->sim) < flush_end) {
-        if (one_ms(s, false) != 0) break;
+    /* the AI, now idle, still sends the nodes it has changed a few a step,
+     * and the radio delivers what is on its way: give both time */
+    uint32_t t_end = sim_time_ms(s->sim);
+    uint32_t settle_end = t_end + SETTLE_MS, flush_end = t_end + (uint32_t)(FLUSH_S * 1000);
+    while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
+           (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
+        if (one_ms(s, true) != 0) break;
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
@@ -750,7 +805,7 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
         fprintf(f, "  \"radio\": {\"to_pc\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, "
                    "\"to_robot\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, \"delivered\": %s}\n",
                 rs->to_pc.packets, rs->to_pc.lost, rs->to_pc.corrupted, rs->to_robot.packets, rs->to_robot.lost,
-                rs->to_robot.corrupted, radio_idle(s->radio) ? "true" : "false");
+                rs->to_robot.corrupted, radio_quiet(s) ? "true" : "false");
     } else {
         fprintf(f, "  \"radio\": null\n");
     }

@@ -31,7 +31,7 @@
 #define PIECE_RAD (M_PI / 180.0)
 #define BISECTIONS 16 /* 1/65536 of a tick's motion: far below the skin */
 #define BUMP_REACH 0.1    /* cm: a switch this close to a wall is pressed */
-#define TOUCH 0.05        /* cm: the body is in contact */
+#define TOUCH BUMP_REACH  /* cm: the body is in contact (and a switch pressed) */
 
 /* ---- small geometry -------------------------------------------------------- */
 
