@@ -54,7 +54,7 @@ bool ai_graph_load(const RobotNode *nodes, uint16_t count)
 
 static void go_idle(void)
 {
-    MVAllStop();
+    motor_stop();
     ai.mode = MODE_IDLE;
     ai_status(ROBOT_STATUS_IDLE, nav_current() == AI_NONE ? 0 : nav_current());
 }

@@ -39,7 +39,8 @@
 enum {
     P_SPEED,          /* speed factor while following */
     P_TARGET,         /* side IR distance to keep, cm */
-    P_KRATE,          /* rotation per cm/s of drift, x100 */
+    P_KRATE,          /* following: rotation per cm/s of drift, x100 */
+    P_KYAW,           /* blind: turn back this many hundredths of the heading error a second */
     P_KDIST,          /* rotation per cm off target, x100 */
     P_LM_MIN,         /* smallest landmark step, cm */
     P_JUMP,           /* a change this fast (cm per step) starts a transition */
@@ -52,6 +53,7 @@ enum {
     P_PEEK,           /* how far the mapper looks into a room, cm */
     P_SEEK_MAX,       /* the farthest a wall is sought after a turn, cm */
     P_CONTACT_MAX,    /* the farthest side reading that counts as a wall, cm */
+    P_SCALE,          /* odometry: mm travelled per 1000 mm the encoders count */
     P_COUNT
 };
 
@@ -75,6 +77,10 @@ int32_t odo_meter(void); /* mm travelled forward (or back) in total */
 int32_t odo_along(uint8_t dir);            /* position along an axis direction, mm */
 void odo_set_along(uint8_t dir, int32_t v);
 int16_t odo_turned(void); /* ticks each track turned since odo_mark_turn */
+void odo_command(int8_t angle);  /* the rotation factor now commanded */
+int32_t odo_yaw(void);           /* heading off the axis, mdeg ccw */
+void odo_yaw_set(int32_t mdeg);
+void odo_yaw_add(int32_t mdeg);
 void odo_mark_turn(void);
 
 uint8_t dir_add(uint8_t dir, int8_t quarters);
@@ -90,8 +96,9 @@ bool irlog_wall(uint8_t side); /* contact after the gap filter */
 int16_t irlog_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
 int16_t irlog_raw(uint8_t side);  /* last reading, cm, 255 = none */
 /* Drift towards (-) or away from (+) the wall, cm/s x 10, over the last
- * second of contact; false until there is enough history. */
-bool irlog_slope(uint8_t side, int16_t *cm_s_x10);
+ * second of contact, and how far the readings scatter about that trend
+ * (cm x 10); false until there is enough history. */
+bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10);
 void irlog_forget(uint8_t side);  /* drop the history (after a step change) */
 uint8_t irlog_front(void);        /* nearest of the three front IRs, cm */
 bool irlog_front_blocked(void);
@@ -112,10 +119,17 @@ typedef enum {
 /* Follow wall (ai_wall.c). */
 void wall_start(uint8_t side);   /* a new wall: its lane is set from here */
 void wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
+void wall_regain(uint8_t side);  /* the same wall after a gap: keep the lane, re-place */
 MoveResult wall_step(void);
 void wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
+/* How far the line of the wall's near face (the one the lane was set
+ * from) is from the robot, cm: not thrown by a shelf set back. */
+int16_t wall_lane_distance(void);
 
-/* Turns, seeking a wall, blind moves (ai_turn.c). */
+/* Motor commands, turns, seeking a wall, blind moves (ai_motion.c). */
+void motor_go(int8_t speed, int8_t angle);
+void motor_stop(void);
+int8_t heading_hold(int8_t limit); /* steering that turns the yaw back to 0 */
 void turn_start(int8_t quarters); /* + counter-clockwise */
 MoveResult turn_step(void);
 void seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */

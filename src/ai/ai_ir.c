@@ -136,18 +136,37 @@ void irlog_forget(uint8_t side)
     }
 }
 
-bool irlog_slope(uint8_t side, int16_t *cm_s_x10)
+/* Integer square root, bit by bit. */
+static uint32_t isqrt32(uint32_t v)
+{
+    uint32_t r = 0, bit = 1ul << 30;
+    while (bit > v) bit >>= 2;
+    while (bit) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return r;
+}
+
+bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
 {
     const Side *s = &ir.side[side & 1];
     int32_t n = s->nseries;
     if (n < SLOPE_MIN) return false;
     /* least squares over i = 0..n-1: slope = (n Sxy - Sx Sy) / (n Sxx - Sx^2) */
-    int32_t sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int32_t sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
     for (int32_t i = 0; i < n; i++) {
+        int32_t y = s->series[i];
         sx += i;
-        sy += s->series[i];
+        sy += y;
         sxx += i * i;
-        sxy += i * s->series[i];
+        sxy += i * y;
+        syy += y * y;
     }
     int32_t den = n * sxx - sx * sx;
     int32_t num = n * sxy - sx * sy; /* cm per step, times den */
@@ -155,5 +174,11 @@ bool irlog_slope(uint8_t side, int16_t *cm_s_x10)
      * 35 ms: x 1000 / 35 x 10 / 100 = x 20 / 7) */
     int32_t per_step_x100 = num * 100 / den;
     *cm_s_x10 = (int16_t)(per_step_x100 * 20 / 7);
+    /* the scatter about the line: n SSE = (n Syy - Sy^2) - num^2 / den */
+    int32_t syy_n = n * syy - sy * sy;
+    int32_t sse_n2 = syy_n - num * per_step_x100 / 100; /* n^2 times the mean square residual */
+    if (sse_n2 < 0) sse_n2 = 0;
+    /* sqrt(sse_n2) / n, in tenths of a cm */
+    *scatter_x10 = (int16_t)(isqrt32((uint32_t)sse_n2 * 100u) / (uint32_t)n);
     return true;
 }

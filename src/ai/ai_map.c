@@ -65,9 +65,10 @@ typedef struct Mapper {
     uint16_t origin;      /* explore: the node explored from */
     uint8_t explore_dir;
     uint16_t decision;    /* the decision node being acted on */
-    int16_t wall_dist;    /* side distance before contact was lost */
+    int16_t wall_dist;    /* how far the wall was when contact was lost */
     int8_t quarters;      /* the turn chosen */
     int8_t peek_quarters;
+    bool straight;        /* the way on from the last wall is straight ahead */
     uint16_t loops;       /* loops mapped so far */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
@@ -86,7 +87,7 @@ static int16_t cm(int32_t mm) { return (int16_t)(mm >= 0 ? (mm + 5) / 10 : (mm -
 
 static void stop_mapping(uint8_t status, uint16_t arg)
 {
-    MVAllStop();
+    motor_stop();
     mp.running = false;
     mp.state = MS_IDLE;
     ai_status(status, arg);
@@ -211,7 +212,7 @@ static void seek(int16_t max_cm)
 
 static void scan(void)
 {
-    MVAllStop();
+    motor_stop();
     SNRSet3PointScan();
     mp.state = MS_SCAN;
 }
@@ -251,6 +252,7 @@ void map_start(uint8_t side)
     mp.recording = false; /* until the first loss of contact */
     mp.running = true;
     ai_status(ROBOT_STATUS_MAPPING, 0);
+    mp.straight = false;
     if (irlog_wall(side)) follow();
     else seek(param(P_SEEK_MAX));
 }
@@ -283,6 +285,7 @@ static void decide(void)
     int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
     int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
     if (side_k == SNR_WALL && k[SNR_FORWARD] != SNR_WALL) {
+        mp.straight = true;
         seek(param(P_SEEK_MAX));
         return;
     }
@@ -310,6 +313,7 @@ static void decide(void)
     } else {
         mp.quarters = 2;
     }
+    mp.straight = mp.quarters == 0;
     if (mp.quarters == 0) {
         seek(param(P_SEEK_MAX));
         return;
@@ -332,7 +336,7 @@ static void on_follow(MoveResult r)
         }
         break;
     case MOVE_LOST:
-        mp.wall_dist = irlog_dist(mp.side);
+        mp.wall_dist = wall_lane_distance();
         make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, 0);
         if (!mp.running) break;
         move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
@@ -354,7 +358,11 @@ static void on_seek(MoveResult r)
     switch (r) {
     case MOVE_DONE:
         make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, 0);
-        if (mp.running) follow();
+        if (!mp.running) break;
+        /* straight on past a gap the wall is the same; after a turn it is new */
+        if (mp.straight) wall_regain(mp.side);
+        else wall_start(mp.side);
+        mp.state = MS_FOLLOW;
         break;
     case MOVE_FRONT:
     case MOVE_LIMIT:
@@ -405,6 +413,7 @@ static void peek_step(void)
         return;
     default:
         if (turn_step() != MOVE_DONE) return;
+        mp.straight = true;
         seek(param(P_SEEK_MAX));
         return;
     }
@@ -433,6 +442,7 @@ bool map_step(void)
         if (turn_step() != MOVE_DONE) break;
         mp.recording = true;
         mp.anchor_meter = odo_meter();
+        mp.straight = false;
         seek(SEEK_EXPLORE_CM);
         break;
     case MS_SEEK:
@@ -451,7 +461,10 @@ bool map_step(void)
         if (!SNRIsBlocking()) decide();
         break;
     case MS_TURN:
-        if (turn_step() == MOVE_DONE) seek(param(P_SEEK_MAX));
+        if (turn_step() == MOVE_DONE) {
+            mp.straight = false;
+            seek(param(P_SEEK_MAX));
+        }
         break;
     case MS_PEEK_TURN:
     case MS_PEEK_IN:

@@ -109,7 +109,7 @@ static int16_t dist_cm(uint16_t a, uint16_t b)
 
 static void finish(bool ok)
 {
-    MVAllStop();
+    motor_stop();
     nv.state = NS_IDLE;
     nv.ok = ok;
 }

@@ -7,6 +7,8 @@
  * AI's own 90-degree turns have set.  Small steering corrections do not
  * change that heading; they only make the robot weave a little, which
  * shows up as a slight over-count of distance that a closed loop removes.
+ * The heading off the axis (yaw) is kept from the rotation the AI asks
+ * for, and corrected by the wall follower from what the IR sees.
  * Sideways, the wall follower keeps the position honest: while it follows
  * a wall, the robot's distance from that wall is its lateral position
  * (odo_set_along), so drifting towards or away from a wall is not lost.
@@ -19,8 +21,11 @@ typedef struct Odo {
     int16_t last1, last2;
     int32_t x, y;     /* mm */
     int32_t meter;    /* mm */
+    int32_t frac;     /* um not yet a whole mm */
     uint8_t dir;
     int16_t turn1, turn2; /* counters at the last turn mark */
+    int8_t angle;     /* rotation factor in force */
+    int32_t yaw;      /* heading off the axis, millidegrees, counter-clockwise */
 } Odo;
 
 static Odo odo;
@@ -38,9 +43,17 @@ void odo_init(void)
     odo.last2 = SEGetTick2();
     odo.x = odo.y = 0;
     odo.meter = 0;
+    odo.frac = 0;
     odo.dir = ROBOT_DIR_E;
+    odo.angle = 0;
+    odo.yaw = 0;
     odo_mark_turn();
 }
+
+void odo_command(int8_t angle) { odo.angle = angle; }
+int32_t odo_yaw(void) { return odo.yaw; }
+void odo_yaw_set(int32_t mdeg) { odo.yaw = mdeg; }
+void odo_yaw_add(int32_t mdeg) { odo.yaw += mdeg; }
 
 void odo_update(void)
 {
@@ -49,8 +62,14 @@ void odo_update(void)
     int16_t d2 = (int16_t)(uint16_t)((uint16_t)t2 - (uint16_t)odo.last2);
     odo.last1 = t1;
     odo.last2 = t2;
-    /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM */
-    int32_t mm = ((int32_t)d1 + d2) * (SE_TICK_MM / 2);
+    /* the rotation asked for: 10/9 deg/s a step, for one AI step */
+    odo.yaw += (int32_t)odo.angle * 10000L / 9 * AI_STEP_MS_I / 1000;
+    /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM, less the
+     * tracks' calibrated slip (P_SCALE per mille); the remainder is kept so
+     * that no distance is lost to rounding */
+    odo.frac += ((int32_t)d1 + d2) * (SE_TICK_MM / 2) * (int32_t)param(P_SCALE);
+    int32_t mm = odo.frac / 1000;
+    odo.frac -= mm * 1000;
     odo.meter += mm < 0 ? -mm : mm;
     switch (odo.dir) {
     case ROBOT_DIR_E: odo.x += mm; break;

@@ -13,11 +13,12 @@ typedef struct Param {
 } Param;
 
 static const Param table[P_COUNT] = {
-    [P_SPEED] = { 4, 1, 9 },        [P_TARGET] = { 35, 20, 70 },     [P_KRATE] = { 155, 0, 1000 },
+    [P_SPEED] = { 4, 1, 9 },        [P_TARGET] = { 35, 20, 70 },     [P_KRATE] = { 155, 0, 1000 }, [P_KYAW] = { 60, 0, 500 },
     [P_KDIST] = { 23, 0, 500 },     [P_LM_MIN] = { 9, 3, 60 },       [P_JUMP] = { 6, 2, 40 },
     [P_LOSS_N] = { 6, 1, 40 },      [P_GAIN_N] = { 4, 1, 40 },       [P_FRONT_STOP] = { 30, 12, 100 },
     [P_TICKS90] = { 19, 1, 200 },   [P_APPROACH] = { 3, -50, 100 },  [P_CLOSE_DIST] = { 120, 20, 2000 },
     [P_PEEK] = { 90, 0, 200 },      [P_SEEK_MAX] = { 200, 20, 1000 }, [P_CONTACT_MAX] = { 80, 20, 120 },
+    [P_SCALE] = { 990, 800, 1200 },
 };
 
 static int16_t values[P_COUNT];

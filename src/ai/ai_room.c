@@ -26,7 +26,7 @@ void room_enter_start(int16_t max_cm)
     r.start = odo_meter();
     r.limit = (int32_t)max_cm * 10;
     r.entered = 0;
-    MVGoFoward(ROOM_SPEED);
+    motor_go(ROOM_SPEED, heading_hold(2));
 }
 
 int16_t room_entered(void) { return r.entered; }
@@ -37,29 +37,17 @@ MoveResult room_enter_step(void)
     if (motion_bumped()) return MOVE_BUMP;
     uint8_t front = irlog_front();
     if ((front != IR_NONE && front <= ROOM_AHEAD) || odo_meter() - r.start >= r.limit) {
-        MVAllStop();
+        motor_stop();
         return MOVE_DONE;
     }
     int16_t l = irlog_raw(ROBOT_SIDE_LEFT), rt = irlog_raw(ROBOT_SIDE_RIGHT);
-    int8_t angle = 0;
+    int8_t angle = heading_hold(2);
     if (l != IR_NONE && l < ROOM_SIDE) angle = -3;
     if (rt != IR_NONE && rt < ROOM_SIDE) angle = (int8_t)(angle + 3);
-    MVGoFowardWA(ROOM_SPEED, angle);
+    motor_go(ROOM_SPEED, angle);
     return MOVE_RUNNING;
 }
 
-void room_leave_start(int16_t cm)
-{
-    int32_t ticks = ((int32_t)cm * 10 + SE_TICK_MM / 2) / SE_TICK_MM;
-    if (ticks <= 0) {
-        MVAllStop();
-        return;
-    }
-    MVGoFowardT(-ROOM_SPEED, (int16_t)ticks);
-}
+void room_leave_start(int16_t cm) { move_start((int16_t)-cm); }
 
-MoveResult room_leave_step(void)
-{
-    if (motion_bumped()) return MOVE_BUMP;
-    return MVIsBlocking() ? MOVE_RUNNING : MOVE_DONE;
-}
+MoveResult room_leave_step(void) { return move_step(); }

@@ -67,6 +67,9 @@ struct Session {
     size_t ntrail, captrail;
     uint32_t next_frame;
     unsigned frame_no;
+    /* ground truth to score against */
+    double (*junction)[2], (*opening)[2];
+    int njunction, nopening;
     char err[MAP_ERR_MAX];
     bool failed;
 };
@@ -629,6 +632,8 @@ void ses_free(Session *s)
     free(s->truth);
     free(s->index);
     free(s->trail);
+    free(s->junction);
+    free(s->opening);
     free(s);
 }
 
@@ -712,12 +717,34 @@ int ses_run(Session *s, char *err, size_t errlen)
 
 /* ---- results --------------------------------------------------------------------------- */
 
+#define JUNCTION_TOL 100.0
+#define OPENING_TOL 120.0
+
+/* How many of the points have a node of `type` (its map position, in the
+ * world) within tol. */
+static int covered(const Session *s, double (*pts)[2], int n, uint8_t type, double tol)
+{
+    int found = 0;
+    for (int k = 0; k < n; k++) {
+        for (size_t i = 0; i < s->nnodes; i++) {
+            double wx, wy;
+            if (s->nodes[i].type != type) continue;
+            to_world(s, s->nodes[i].x, s->nodes[i].y, &wx, &wy);
+            if (hypot(wx - pts[k][0], wy - pts[k][1]) <= tol) {
+                found++;
+                break;
+            }
+        }
+    }
+    return found;
+}
+
 static void compute_results(Session *s)
 {
     SesResult *r = &s->res;
     memset(r->nodes, 0, sizeof r->nodes);
-    double sum = 0, max = 0;
-    size_t n = 0;
+    double sum = 0, max = 0, dsum = 0, dmax = 0;
+    size_t n = 0, dn = 0;
     for (size_t i = 0; i < s->nnodes; i++) {
         const RobotNode *nd = &s->nodes[i];
         if (nd->type < 4) r->nodes[nd->type]++;
@@ -728,11 +755,71 @@ static void compute_results(Session *s)
         sum += e;
         if (e > max) max = e;
         n++;
+        if (nd->type == ROBOT_NODE_DECISION) {
+            dsum += e;
+            if (e > dmax) dmax = e;
+            dn++;
+        }
     }
     r->node_err_mean = n ? sum / n : 0;
     r->node_err_max = max;
+    r->decision_err_mean = dn ? dsum / dn : 0;
+    r->decision_err_max = dmax;
+    r->junctions = s->njunction;
+    r->openings = s->nopening;
+    r->junctions_found = covered(s, s->junction, s->njunction, ROBOT_NODE_DECISION, JUNCTION_TOL);
+    r->openings_found = covered(s, s->opening, s->nopening, ROBOT_NODE_UNKNOWN, OPENING_TOL);
     r->loop_gap_cm = s->gap;
     r->collisions = sim_stats(s->sim)->collisions;
+}
+
+static int add_point(double (**pts)[2], int *n, double x, double y)
+{
+    double(*np)[2] = realloc(*pts, (size_t)(*n + 1) * sizeof **pts);
+    if (np == NULL) return -1;
+    np[*n][0] = x;
+    np[*n][1] = y;
+    *pts = np;
+    (*n)++;
+    return 0;
+}
+
+int ses_load_truth(Session *s, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[512];
+    int no = 0, rc = 0;
+    while (rc == 0 && fgets(line, sizeof line, f)) {
+        no++;
+        char kind[32], a[64], b[64];
+        double x, y;
+        char *hash = strchr(line, '#');
+        if (hash) *hash = '\0';
+        if (sscanf(line, "%31s", kind) != 1) continue;
+        if (strcmp(kind, "junction") == 0) {
+            if (sscanf(line, "%*s %63s %lf %lf", a, &x, &y) != 3) goto bad;
+            rc = add_point(&s->junction, &s->njunction, x, y);
+        } else if (strcmp(kind, "opening") == 0) {
+            if (sscanf(line, "%*s %63s %63s %lf %lf", a, b, &x, &y) != 4) goto bad;
+            rc = add_point(&s->opening, &s->nopening, x, y);
+        } else if (strcmp(kind, "loop") != 0 && strcmp(kind, "start") != 0) {
+            goto bad;
+        }
+        continue;
+    bad:
+        snprintf(err, errlen, "%s:%d: expected junction NAME X Y, opening BLOCK FACE X Y, loop or start", path, no);
+        rc = -1;
+    }
+    if (rc == 0 && ferror(f)) {
+        snprintf(err, errlen, "%s: read error", path);
+        rc = -1;
+    }
+    fclose(f);
+    return rc;
 }
 
 const SesResult *ses_result(Session *s)
@@ -793,6 +880,12 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
             r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_UNKNOWN]);
     fprintf(f, "  \"loops_closed\": %u,\n  \"loop_gap_cm\": %.1f,\n", r->loops_closed, r->loop_gap_cm);
     fprintf(f, "  \"node_error_cm\": {\"mean\": %.1f, \"max\": %.1f},\n", r->node_err_mean, r->node_err_max);
+    fprintf(f, "  \"decision_error_cm\": {\"mean\": %.1f, \"max\": %.1f},\n", r->decision_err_mean,
+            r->decision_err_max);
+    if (s->njunction || s->nopening) {
+        fprintf(f, "  \"truth\": {\"junctions\": %d, \"junctions_found\": %d, \"openings\": %d, \"openings_found\": %d},\n",
+                r->junctions, r->junctions_found, r->openings, r->openings_found);
+    }
     fprintf(f, "  \"navigations\": %u,\n  \"navigations_ok\": %u,\n", r->navigations, r->navigations_ok);
     fprintf(f, "  \"goal\": %d,\n  \"goal_reached\": %s,\n  \"goal_error_cm\": %.1f,\n", r->goal,
             r->goal_reached ? "true" : "false", r->goal_reached ? r->goal_err_cm : -1.0);

@@ -102,6 +102,12 @@ int ses_write_graph(Session *s, const char *path, char *err, size_t errlen);
 int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen);
 void ses_print_summary(Session *s, FILE *f);
 
+/* Ground truth to score the graph against (maps/NAME.truth): the
+ * junctions, each wanting a decision node within 100 cm, and the cubicle
+ * openings, each wanting an unknown node within 120 cm.  Read by the
+ * session only - never by the AI.  Returns 0, or -1 with "FILE:LINE: ...". */
+int ses_load_truth(Session *s, const char *path, char *err, size_t errlen);
+
 /* What tests look at. */
 typedef struct SesResult {
     double sim_s, wall_s;
@@ -115,6 +121,9 @@ typedef struct SesResult {
     uint32_t navigations, navigations_ok;
     uint32_t collisions;
     uint8_t last_status;
+    double decision_err_mean, decision_err_max; /* decision nodes against their truth */
+    int junctions, junctions_found;             /* with ses_load_truth */
+    int openings, openings_found;
 } SesResult;
 const SesResult *ses_result(Session *s);
 

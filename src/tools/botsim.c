@@ -41,6 +41,7 @@ static const char usage[] =
     "  --graph-png FILE     a picture of the graph over the map (.png, .svg, .pdf)\n"
     "  --graph-in FILE      load this graph into the AI first (then say 'at NODE DIR')\n"
     "  --log FILE           events as JSON lines\n"
+    "  --truth FILE         score the graph in the report against ground truth (maps/*.truth)\n"
     "  --frames DIR         2D frames, one every --every MS of simulated time (default 1000)\n"
     "  --every MS\n"
     "  --3d                 also 3D frames (OSMesa)\n"
@@ -69,7 +70,7 @@ static bool number(const char *s, double *v)
 }
 
 typedef struct Args {
-    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in;
+    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth;
     bool quiet, have_start;
     SimPose start;
     SimOptions sim;
@@ -133,6 +134,7 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--graph", graph)
         STR_OPT("--graph-png", graph_png)
         STR_OPT("--graph-in", graph_in)
+        STR_OPT("--truth", truth)
         STR_OPT("--log", ses.log_path)
         STR_OPT("--frames", ses.frames_dir)
         STR_OPT("--radio-log", ses.radio_log)
@@ -261,6 +263,7 @@ int main(int argc, char **argv)
     }
     ses = ses_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
+    if (a.truth && ses_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
     if (ses_run(ses, err, sizeof err) != 0) goto out;
     if (a.report && ses_write_report(ses, a.report, err, sizeof err) != 0) goto out;
     if (a.graph && ses_write_graph(ses, a.graph, err, sizeof err) != 0) goto out;
