@@ -169,6 +169,19 @@ void SNRSet3PointScan(void);
 void SNRGet3PointDistance(int16_t distance[3]);
 
 /* ------------------------------------------------------------------------ */
+/* Optical mouse (thesis 3.4.4.4) - an addition to the thesis's API          */
+
+/* The PS/2 optical mouse between the treads, ahead of the turning centre,
+ * counts the floor's motion under it: X along the robot's axis (+ when the
+ * robot goes forwards), Y across it (+ to the left, so a counter-clockwise
+ * turn on the spot counts up).  Counts since start, wrapping as int16_t;
+ * take differences.  The thesis's robot could not use it (its mouse could
+ * not keep up with a turn); a mouse that cannot track, or is absent, counts
+ * too little or nothing, so a user should check it against the encoders. */
+int16_t MSGetX(void);
+int16_t MSGetY(void);
+
+/* ------------------------------------------------------------------------ */
 /* Miscellaneous (thesis 2.4.8)                                              */
 
 /* Sound the piezo `numofbeeps` times, each `duration` ms on and off. */

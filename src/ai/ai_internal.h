@@ -54,6 +54,8 @@ enum {
     P_SEEK_MAX,       /* the farthest a wall is sought after a turn, cm */
     P_CONTACT_MAX,    /* the farthest side reading that counts as a wall, cm */
     P_SCALE,          /* odometry: mm travelled per 1000 mm the encoders count */
+    P_MOUSE_UDEG,     /* micro-degrees of turn per mouse Y count (0: ignore the mouse) */
+    P_MOUSE_CPCM,     /* mouse counts per cm of floor */
     P_COUNT
 };
 
@@ -76,12 +78,16 @@ void odo_set_pos(int32_t x_mm, int32_t y_mm);
 int32_t odo_meter(void); /* mm travelled forward (or back) in total */
 int32_t odo_along(uint8_t dir);            /* position along an axis direction, mm */
 void odo_set_along(uint8_t dir, int32_t v);
-int16_t odo_turned(void); /* ticks each track turned since odo_mark_turn */
 void odo_command(int8_t angle);  /* the rotation factor now commanded */
 int32_t odo_yaw(void);           /* heading off the axis, mdeg ccw */
 void odo_yaw_set(int32_t mdeg);
 void odo_yaw_add(int32_t mdeg);
-void odo_mark_turn(void);
+/* A rotation on the spot of `ticks` (MVTurn's argument) begins, and the
+ * axis heading moved `axis` mdeg with it.  Odometry measures the real turn
+ * (the mouse, else the encoders) and the yaw keeps the difference once the
+ * turn has ended. */
+void odo_turn_begin(int16_t ticks, int32_t axis);
+bool odo_mouse_ok(void);          /* the mouse has been tracking the floor */
 
 uint8_t dir_add(uint8_t dir, int8_t quarters);
 uint8_t dir_side(uint8_t heading, uint8_t side); /* the direction of that side */

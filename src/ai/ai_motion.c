@@ -65,9 +65,10 @@ void turn_start(int8_t quarters)
 {
     odo_command(0);
     if (quarters == 0) return;
-    MVTurn((int16_t)(quarters * param(P_TICKS90)));
+    int16_t ticks = (int16_t)(quarters * param(P_TICKS90));
+    MVTurn(ticks);
     odo_set_dir(dir_add(odo_dir(), quarters));
-    odo_mark_turn();
+    odo_turn_begin(ticks, (int32_t)quarters * 90000L);
 }
 
 MoveResult turn_step(void)
@@ -137,11 +138,12 @@ MoveResult move_step(void)
     return MOVE_RUNNING;
 }
 
-/* About 22 degrees away from the side that bumped. */
+/* About 20 degrees away from the side that bumped. */
 void nudge_start(int8_t away_side)
 {
     int16_t t = (int16_t)(param(P_TICKS90) / 4);
     odo_command(0);
-    MVTurn(away_side == ROBOT_SIDE_RIGHT ? t : (int16_t)-t);
-    odo_yaw_add(away_side == ROBOT_SIDE_RIGHT ? 22500 : -22500);
+    if (away_side != ROBOT_SIDE_RIGHT) t = (int16_t)-t;
+    MVTurn(t);
+    odo_turn_begin(t, 0);
 }

@@ -7,8 +7,15 @@
  * AI's own 90-degree turns have set.  Small steering corrections do not
  * change that heading; they only make the robot weave a little, which
  * shows up as a slight over-count of distance that a closed loop removes.
- * The heading off the axis (yaw) is kept from the rotation the AI asks
- * for, and corrected by the wall follower from what the IR sees.
+ * The heading off the axis (yaw) is kept from the optical mouse while it
+ * tracks the floor: it sits ahead of the turning centre, so every turn
+ * moves it sideways (P_MOUSE_UDEG per count) whether or not the tracks
+ * slip.  Whether it tracks is checked against the encoders, whose travel
+ * its forward counts must match to within 40% over every 10 cm; when it
+ * does not (too fast, a shiny floor, unplugged), the yaw falls back to the
+ * rotation the AI asks for, and a turn on the spot to the turn the
+ * encoders counted.  The wall follower also corrects the yaw from what the
+ * IR sees.
  * Sideways, the wall follower keeps the position honest: while it follows
  * a wall, the robot's distance from that wall is its lateral position
  * (odo_set_along), so drifting towards or away from a wall is not lost.
@@ -26,9 +33,22 @@ typedef struct Odo {
     int16_t turn1, turn2; /* counters at the last turn mark */
     int8_t angle;     /* rotation factor in force */
     int32_t yaw;      /* heading off the axis, millidegrees, counter-clockwise */
+    int16_t mx, my;   /* mouse counters at the last update */
+    int32_t mfrac;    /* udeg of mouse turn not yet a whole mdeg */
+    int32_t win_enc, win_mouse; /* the tracking check: um by encoders, by mouse */
+    bool mouse_ok;
+    bool turning;     /* a rotation on the spot is under way */
+    int16_t turn_ticks;
+    int32_t turn_axis, turn_rot; /* mdeg */
 } Odo;
 
+#define TRUST_WINDOW_UM 100000L /* the tracking check's stretch */
+#define TRUST_PERMILLE 600      /* the share of it the mouse must see */
+
 static Odo odo;
+
+static void odo_mark_turn(void);
+static int16_t odo_turned(void);
 
 uint8_t dir_add(uint8_t dir, int8_t quarters) { return (uint8_t)((dir + 4 + (quarters % 4)) % 4); }
 
@@ -47,7 +67,67 @@ void odo_init(void)
     odo.dir = ROBOT_DIR_E;
     odo.angle = 0;
     odo.yaw = 0;
+    odo.mx = MSGetX();
+    odo.my = MSGetY();
+    odo.mfrac = 0;
+    odo.win_enc = odo.win_mouse = 0;
+    odo.mouse_ok = false;
+    odo.turning = false;
     odo_mark_turn();
+}
+
+bool odo_mouse_ok(void) { return odo.mouse_ok; }
+
+static int16_t diff16(int16_t now, int16_t before)
+{
+    return (int16_t)(uint16_t)((uint16_t)now - (uint16_t)before);
+}
+
+/* The turn the mouse saw, mdeg, keeping the remainder. */
+static int32_t mouse_turn(int16_t dy)
+{
+    odo.mfrac += (int32_t)dy * param(P_MOUSE_UDEG);
+    int32_t mdeg = odo.mfrac / 1000;
+    odo.mfrac -= mdeg * 1000;
+    return mdeg;
+}
+
+/* Over every stretch of straight travel the mouse must have seen most of
+ * what the encoders counted. */
+static void mouse_check(int32_t enc_um, int16_t dx)
+{
+    odo.win_enc += enc_um < 0 ? -enc_um : enc_um;
+    odo.win_mouse += (int32_t)(dx < 0 ? -dx : dx) * 10000L / param(P_MOUSE_CPCM);
+    if (odo.win_enc < TRUST_WINDOW_UM) return;
+    odo.mouse_ok = param(P_MOUSE_UDEG) != 0 && odo.win_mouse / 100 * 1000 >= odo.win_enc / 100 * TRUST_PERMILLE;
+    odo.win_enc = odo.win_mouse = 0;
+}
+
+static void turn_end(void);
+
+void odo_turn_begin(int16_t ticks, int32_t axis)
+{
+    if (odo.turning) turn_end();
+    odo_mark_turn();
+    odo.turning = ticks != 0;
+    odo.turn_ticks = ticks;
+    odo.turn_axis = axis;
+    odo.turn_rot = 0;
+    if (!odo.turning) odo.yaw -= axis;
+}
+
+/* The turn is over: keep how far it really went.  The encoders' figure
+ * stands unless the mouse has been tracking and agrees with it to within
+ * half (a mouse that lost the floor mid-turn sees far less). */
+static void turn_end(void)
+{
+    int32_t enc = (int32_t)odo_turned() * 90000L / param(P_TICKS90);
+    if (odo.turn_ticks < 0) enc = -enc;
+    int32_t gap = odo.turn_rot - enc, half = (enc < 0 ? -enc : enc) / 2;
+    bool agree = gap <= half && gap >= -half;
+    int32_t turned = odo.mouse_ok && agree ? odo.turn_rot : enc;
+    odo.yaw += turned - odo.turn_axis;
+    odo.turning = false;
 }
 
 void odo_command(int8_t angle) { odo.angle = angle; }
@@ -62,8 +142,23 @@ void odo_update(void)
     int16_t d2 = (int16_t)(uint16_t)((uint16_t)t2 - (uint16_t)odo.last2);
     odo.last1 = t1;
     odo.last2 = t2;
-    /* the rotation asked for: 10/9 deg/s a step, for one AI step */
-    odo.yaw += (int32_t)odo.angle * 10000L / 9 * AI_STEP_MS_I / 1000;
+    int16_t mx = MSGetX(), my = MSGetY();
+    int16_t mdx = diff16(mx, odo.mx), mdy = diff16(my, odo.my);
+    odo.mx = mx;
+    odo.my = my;
+    int32_t seen = mouse_turn(mdy);
+    if (odo.turning) {
+        odo.turn_rot += seen;
+        if (!MVIsBlocking()) turn_end();
+        return; /* a turn on the spot goes nowhere */
+    }
+    if (odo.mouse_ok) {
+        odo.yaw += seen;
+    } else {
+        /* the rotation asked for: 10/9 deg/s a step, for one AI step */
+        odo.yaw += (int32_t)odo.angle * 10000L / 9 * AI_STEP_MS_I / 1000;
+    }
+    mouse_check(((int32_t)d1 + d2) * (SE_TICK_MM / 2) * 1000L, mdx);
     /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM, less the
      * tracks' calibrated slip (P_SCALE per mille); the remainder is kept so
      * that no distance is lost to rounding */
@@ -110,13 +205,13 @@ void odo_set_along(uint8_t dir, int32_t v)
     }
 }
 
-void odo_mark_turn(void)
+static void odo_mark_turn(void)
 {
     odo.turn1 = SEGetTick1();
     odo.turn2 = SEGetTick2();
 }
 
-int16_t odo_turned(void)
+static int16_t odo_turned(void)
 {
     int16_t d1 = (int16_t)(uint16_t)((uint16_t)SEGetTick1() - (uint16_t)odo.turn1);
     int16_t d2 = (int16_t)(uint16_t)((uint16_t)SEGetTick2() - (uint16_t)odo.turn2);

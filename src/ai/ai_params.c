@@ -18,7 +18,7 @@ static const Param table[P_COUNT] = {
     [P_LOSS_N] = { 6, 1, 40 },      [P_GAIN_N] = { 4, 1, 40 },       [P_FRONT_STOP] = { 30, 12, 100 },
     [P_TICKS90] = { 19, 1, 200 },   [P_APPROACH] = { 3, -50, 100 },  [P_CLOSE_DIST] = { 120, 20, 2000 },
     [P_PEEK] = { 90, 0, 200 },      [P_SEEK_MAX] = { 200, 20, 1000 }, [P_CONTACT_MAX] = { 80, 20, 120 },
-    [P_SCALE] = { 990, 800, 1200 },
+    [P_SCALE] = { 990, 800, 1200 },  [P_MOUSE_UDEG] = { 26068, 0, 32767 }, [P_MOUSE_CPCM] = { 157, 1, 2000 },
 };
 
 static int16_t values[P_COUNT];

@@ -5,9 +5,12 @@
  *   - HALLWAY  four readings in a row hear nothing nearer than PW_HALL_CM
  *              (or nothing at all): somewhere in the arc the way goes on
  *              (down a hallway the side walls are parallel to the beam, act
- *              as mirrors and give no echo).  A run, not the centre, so that
- *              a robot that stopped just past a corner, its arc half on the
- *              wall it left, still sees the hallway opening beside it;
+ *              as mirrors and give no echo).  A run, not only the centre, so
+ *              that a robot that stopped just past a corner, its arc half on
+ *              the wall it left, still sees the hallway opening beside it.
+ *              Or the centre five's median is that far: down a hallway lined
+ *              with open cubicles the arc's edges catch furniture inside
+ *              them, which can break the run though the way goes on;
  *   - WALL     the centre five's median (+-7.2 degrees, about the beam's own
  *              width; "no echo" counting as farthest) is short, or most of
  *              the arc is: something blocks the way close by;
@@ -23,7 +26,7 @@
 
 #define PW_FAR 10000        /* stands for "no echo" */
 #define PW_WALL_CM 140      /* median at or below: a wall */
-#define PW_HALL_CM 420      /* median at or above: a hallway */
+#define PW_HALL_CM 420      /* a reading this far or more hears the way go on */
 #define PW_CENTRE 2         /* readings either side of the centre that vote */
 #define PW_HALL_RUN 4       /* far readings in a row that make a hallway */
 
@@ -51,6 +54,7 @@ int16_t pw_classify_one(const int16_t readings[PW_STEPS])
         }
         v[j] = r;
     }
+    if (v[PW_CENTRE] >= PW_HALL_CM) return SNR_HALLWAY;
     if (v[PW_CENTRE] <= PW_WALL_CM || near > PW_STEPS / 2) return SNR_WALL;
     return SNR_UNKNOWN;
 }

@@ -39,6 +39,8 @@
 #define SendNode os_SendNode
 #define SendStatus os_SendStatus
 #define SendText os_SendText
+#define MSGetX os_MSGetX
+#define MSGetY os_MSGetY
 #endif
 
 #include "robot_api.h" /* first: no other header may declare the API before the renames */
@@ -49,6 +51,7 @@
 #include "os/os_krnl.h"
 #include "os/os_link.h"
 #include "os/os_monitor.h"
+#include "os/os_mouse.h"
 #include "os/os_move.h"
 #include "os/os_piezo.h"
 #include "os/os_sonar.h"
@@ -87,6 +90,9 @@ void SNRGet3PointDistance(int16_t distance[3]) { os_snr_kinds(distance); }
 
 void Beep(int16_t numofbeeps, int16_t duration) { os_piezo_beep(numofbeeps, duration); }
 
+int16_t MSGetX(void) { return (int16_t)(uint16_t)(uint32_t)os_mouse_x(); }
+int16_t MSGetY(void) { return (int16_t)(uint16_t)(uint32_t)os_mouse_y(); }
+
 void SendNode(const RobotNode *node) { os_link_send_node(node); }
 void SendStatus(uint8_t status, uint16_t arg) { os_mon_set_ai_status(status, arg); }
 void SendText(const char *text) { os_link_send_text(text); }
@@ -124,6 +130,7 @@ static void plat_beep(void *ctx, int16_t n, int16_t d) { (void)ctx; os_Beep(n, d
 static void plat_send_node(void *ctx, const RobotNode *n) { (void)ctx; os_SendNode(n); }
 static void plat_send_status(void *ctx, uint8_t s, uint16_t a) { (void)ctx; os_SendStatus(s, a); }
 static void plat_send_text(void *ctx, const char *t) { (void)ctx; os_SendText(t); }
+static int16_t plat_mouse(void *ctx, int axis) { (void)ctx; return axis == 0 ? os_MSGetX() : os_MSGetY(); }
 
 const RobotPlatform os_platform = {
     .ctx = 0,
@@ -148,5 +155,6 @@ const RobotPlatform os_platform = {
     .send_node = plat_send_node,
     .send_status = plat_send_status,
     .send_text = plat_send_text,
+    .mouse = plat_mouse,
 };
 #endif /* OS_API_HOST */

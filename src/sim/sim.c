@@ -62,6 +62,12 @@ static void api_snr_kinds(void *c, int16_t kinds[3])
     Sim *s = c;
     for (int i = 0; i < 3; i++) kinds[i] = s->sonar.have_scan ? s->sonar.kinds[i] : SNR_NONE;
 }
+static int16_t api_mouse(void *c, int axis)
+{
+    const Sim *s = c;
+    int64_t v = axis == 0 ? s->stats.mouse_x : s->stats.mouse_y;
+    return (int16_t)(uint16_t)(uint64_t)v; /* wraps as the firmware's count does */
+}
 static void api_beep(void *c, int16_t n, int16_t ms) { sim_emit(c, SIM_EV_BEEP, n, ms, NULL, NULL); }
 static void api_send_node(void *c, const RobotNode *n) { sim_emit(c, SIM_EV_NODE, 0, 0, n, NULL); }
 static void api_send_status(void *c, uint8_t st, uint16_t arg) { sim_emit(c, SIM_EV_STATUS, st, arg, NULL, NULL); }
@@ -73,7 +79,7 @@ static void platform_init(Sim *s)
                         api_turn,    api_mv_blocking,  api_mv_reset,     api_ir,          api_bumps,
                         api_se_get,  api_se_reset,     api_snr_blocking, api_snr_reset,   api_snr_forward,
                         api_snr_distance, api_snr_3point, api_snr_kinds, api_beep,        api_send_node,
-                        api_send_status,  api_send_text };
+                        api_send_status,  api_send_text,  api_mouse };
     s->plat = p;
 }
 

@@ -10,9 +10,11 @@
  * they face it - they rarely do).  Otherwise the wall is struck obliquely:
  * its nearest point echoes with a strength that falls off sharply beyond
  * the critical incidence, so a steep wall is a mirror and returns nothing.
+ * A face narrower than SIZE_REF in the beam returns proportionally less.
  * Segment ends inside the beam (edges, corners) scatter a weak echo; and a
  * mirror-like wall on the beam's axis may send the sound on to a second
  * wall that faces it, which returns a late echo (the sum of both legs).
+ * A point shadowed by a nearer wall on the line to it does not echo.
  * Strength is the surface's sonar echo strength, weakened towards the
  * beam's edge and with range; the nearest echo above the threshold is the
  * reading, with range noise.  The beam is searched in distance bands (1.5,
@@ -38,6 +40,9 @@
 #define EDGE_GAIN 0.25    /* scattering of a segment end */
 #define LATE_GAIN 0.8     /* what survives the extra bounce */
 #define PLAN_PINGS 33
+#define SIZE_REF 20.0     /* cm of face in the beam that return a full echo */
+#define SHADOW_EPS 0.5    /* cm short of an echo point a shadowing wall must be */
+#define SEAM 1.0          /* cm inside a face's end its sight is tested */
 
 static double beam_gain(const Sim *s, double off)
 {
@@ -62,9 +67,22 @@ typedef struct Ping {
     Sim *s;
 } Ping;
 
-static void consider(Ping *p, double r, double strength)
+/* An echo point counts only if the sound reaches it: a nearer wall on the
+ * line from the transducer to (x, y) shadows it.  Tested last, since it
+ * costs a ray. */
+static bool in_sight(const Ping *p, double x, double y, uint32_t self)
 {
-    if (r >= p->min && r < p->best && strength >= p->threshold) p->best = r;
+    QtHit h;
+    double r = hypot(x - p->ox, y - p->oy);
+    if (r <= SHADOW_EPS) return true;
+    if (!qt_ray(p->s->qt, p->ox, p->oy, (x - p->ox) / r, (y - p->oy) / r, r - SHADOW_EPS, &h)) return true;
+    return h.seg == self;
+}
+
+/* An echo at range r; (x, y) is where its sight is tested. */
+static void consider(Ping *p, double x, double y, double r, double strength, uint32_t self)
+{
+    if (r >= p->min && r < p->best && strength >= p->threshold && in_sight(p, x, y, self)) p->best = r;
 }
 
 static double off_axis(const Ping *p, double x, double y)
@@ -121,6 +139,10 @@ static void echo_segment(Ping *p, uint32_t id)
     double u = uf < t0 ? t0 : uf > t1 ? t1 : uf;
     double qx = g->x1 + u * dx, qy = g->y1 + u * dy;
     double r = hypot(qx - p->ox, qy - p->oy);
+    /* a small face returns little: the echo grows with the face's width
+     * in the beam, up to SIZE_REF */
+    double size = (t1 - t0) * sqrt(l2) / SIZE_REF;
+    if (size > 1) size = 1;
     if (r > 0) {
         double inc = 0;
         if (u != uf) {
@@ -128,14 +150,18 @@ static void echo_segment(Ping *p, uint32_t id)
             inc = acos(cosi > 1 ? 1 : cosi);
         }
         double fall = exp(-pow(inc / crit, 4));
-        consider(p, r, S * fall * beam_gain(s, off_axis(p, qx, qy)) * range_gain(s, r));
+        /* sight is tested a little inside the face: where two solids abut,
+         * a face's end lies in the seam and only its inside is hidden */
+        double in = fmin(SEAM, (t1 - t0) * sqrt(l2) / 2) / sqrt(l2);
+        double us = u == t0 ? u + in : u == t1 ? u - in : u;
+        consider(p, g->x1 + us * dx, g->y1 + us * dy, r, S * fall * size * beam_gain(s, off_axis(p, qx, qy)) * range_gain(s, r), id);
     }
     /* segment ends inside the beam scatter weakly */
     for (int e = 0; e < 2; e++) {
         double ex = e ? g->x2 : g->x1, ey = e ? g->y2 : g->y1;
         if (!inside_beam(p, ex, ey)) continue;
         double re = hypot(ex - p->ox, ey - p->oy);
-        consider(p, re, S * EDGE_GAIN * beam_gain(s, off_axis(p, ex, ey)) * range_gain(s, re));
+        if (re > 0) consider(p, ex, ey, re, S * EDGE_GAIN * beam_gain(s, off_axis(p, ex, ey)) * range_gain(s, re), id);
     }
 }
 
@@ -161,7 +187,7 @@ static void late_echo(Ping *p)
     if (inc2 > crit) return;
     double S1 = s->w->surfaces[g->surface].sonar, S2 = s->w->surfaces[g2->surface].sonar;
     double r = h1.t + h2.t;
-    consider(p, r, S1 * S2 * LATE_GAIN * range_gain(s, r));
+    if (r >= p->min && r < p->best && S1 * S2 * LATE_GAIN * range_gain(s, r) >= p->threshold) p->best = r;
 }
 
 /* The world bounding box of the beam cut at x <= xe (transducer frame). */

@@ -66,6 +66,9 @@ void SNRGet3PointDistance(int16_t distance[3])
     }
 }
 
+int16_t MSGetX(void) { return HAS(mouse) ? current->mouse(CTX, 0) : 0; }
+int16_t MSGetY(void) { return HAS(mouse) ? current->mouse(CTX, 1) : 0; }
+
 void Beep(int16_t numofbeeps, int16_t duration)
 {
     if (HAS(beep)) current->beep(CTX, numofbeeps, duration);
