@@ -13,19 +13,51 @@
 #include <string.h>
 
 #define SENDS_PER_STEP 4
+#define CMD_QUEUE 4 /* commands that may arrive between two steps */
 
 typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV } Mode;
 
 typedef struct Ai {
     Mode mode;
-    bool have_cmd;
-    RobotCommand cmd;
+    RobotCommand queue[CMD_QUEUE];
+    uint8_t head, count;
+    RobotCommand cmd;   /* the one being acted on */
     bool started;
 } Ai;
 
 static Ai ai;
 
 void ai_status(uint8_t status, uint16_t arg) { SendStatus(status, arg); }
+
+#ifdef AI_DEBUG
+/* Debug text with three numbers, without stdio. */
+static char *put_num(char *p, int32_t v)
+{
+    char tmp[12];
+    int n = 0;
+    uint32_t u = v < 0 ? (uint32_t)-v : (uint32_t)v;
+    do {
+        tmp[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u);
+    *p++ = ' ';
+    if (v < 0) *p++ = '-';
+    while (n) *p++ = tmp[--n];
+    return p;
+}
+
+void ai_say(const char *what, int32_t a, int32_t b, int32_t c)
+{
+    char buf[80];
+    char *p = buf;
+    while (*what && p < buf + 40) *p++ = *what++;
+    p = put_num(p, a);
+    p = put_num(p, b);
+    p = put_num(p, c);
+    *p = '\0';
+    SendText(buf);
+}
+#endif
 
 void ai_init(void)
 {
@@ -40,10 +72,17 @@ void ai_init(void)
     SNRSetFowardScan();
 }
 
+/* Commands are queued, one acted on per step, so that two sent back to
+ * back ("at 3 east" then "goto 9") both count; a full queue drops the
+ * newest and says so. */
 void ai_command(const RobotCommand *cmd)
 {
-    ai.cmd = *cmd;
-    ai.have_cmd = true;
+    if (ai.count == CMD_QUEUE) {
+        ai_status(ROBOT_STATUS_BAD_COMMAND, cmd->op);
+        return;
+    }
+    ai.queue[(ai.head + ai.count) % CMD_QUEUE] = *cmd;
+    ai.count++;
 }
 
 bool ai_graph_load(const RobotNode *nodes, uint16_t count)
@@ -63,8 +102,10 @@ static void refuse(void) { ai_status(ROBOT_STATUS_BAD_COMMAND, ai.cmd.op); }
 
 static void do_command(void)
 {
+    ai.cmd = ai.queue[ai.head];
+    ai.head = (uint8_t)((ai.head + 1) % CMD_QUEUE);
+    ai.count--;
     const RobotCommand *c = &ai.cmd;
-    ai.have_cmd = false;
     switch (c->op) {
     case ROBOT_CMD_MAP:
         if (c->side > 1) {
@@ -127,7 +168,7 @@ void ai_step(void)
     odo_update();
     irlog_update();
     graph_send_some(SENDS_PER_STEP);
-    if (ai.have_cmd) do_command();
+    if (ai.count) do_command();
     switch (ai.mode) {
     case MODE_MAP:
         if (!map_step()) {

@@ -30,8 +30,11 @@
 /* Debug text to the monitor; compiled out unless AI_DEBUG is defined. */
 #ifdef AI_DEBUG
 #define AI_SAY(text) SendText(text)
+void ai_say(const char *what, int32_t a, int32_t b, int32_t c); /* "what a b c" */
+#define AI_SAY3(what, a, b, c) ai_say(what, a, b, c)
 #else
 #define AI_SAY(text) ((void)0)
+#define AI_SAY3(what, a, b, c) ((void)0)
 #endif
 
 /* ---- tuning parameters (ai_params.c); ROBOT_CMD_SET changes them ---------- */

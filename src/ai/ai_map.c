@@ -126,7 +126,10 @@ static void link_clone(void)
     uint8_t d = (dx < 0 ? -dx : dx) >= (dy < 0 ? -dy : dy) ? (dx >= 0 ? ROBOT_DIR_E : ROBOT_DIR_W)
                                                           : (dy >= 0 ? ROBOT_DIR_N : ROBOT_DIR_S);
     uint8_t h = odo_dir();
-    if (o->link[d] != AI_NONE || p->link[dir_add(d, 2)] != AI_NONE || p->link[h] != AI_NONE) return;
+    /* the clone lies the way the loop was explored (the hallway's far
+     * side) or across it; either way the explore link gives way */
+    bool free_o = o->link[d] == AI_NONE || (d == mp.explore_dir && o->link[d] == mp.anchor);
+    if (!free_o || p->link[dir_add(d, 2)] != AI_NONE || p->link[h] != AI_NONE) return;
     /* the explore link o -> anchor gives way */
     o->link[mp.explore_dir] = AI_NONE;
     a->link[dir_add(mp.explore_dir, 2)] = AI_NONE;

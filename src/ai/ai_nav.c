@@ -20,9 +20,16 @@
  * wall or a loss of contact that matches one (its kind, size and the
  * distance travelled) puts the robot at that node - skipping any it
  * missed - and its position is reset to the node's.  An event that
- * matches nothing is taken for noise: a loss is followed by seeking the
- * wall again and carrying on.  Going the other way, a mapped loss is felt
+ * matches nothing is a gap the mapper did not see, or the mapped loss
+ * come early: the robot carries on blind towards where the next loss is
+ * expected, seeking the wall on the way - a wall found again is followed
+ * on; none by then, and the robot is at that loss.  A loss later than
+ * expected is that loss too.  Going the other way, a mapped loss is felt
  * as a gain and the reverse; steps count alike whichever way they face.
+ * Something close ahead or a bump while following or seeking a wall is
+ * not on the map (the mapper would have made a node of it): the robot has
+ * drifted too near the wall, so it backs off, turns a little away and
+ * carries on along the same wall - a few times a hop before it gives up.
  */
 #include "ai/ai_internal.h"
 
@@ -30,6 +37,8 @@
 
 #define ROUTE_MAX 400
 #define RESEEK_CM 80
+#define RECOVER_MAX 4   /* back-offs a hop may take */
+#define BACK_OFF_CM 10
 
 typedef enum {
     NS_IDLE,
@@ -41,6 +50,8 @@ typedef enum {
     NS_MOVE,
     NS_ENTER,
     NS_LEAVE,
+    NS_BACK,    /* recovering: backing off */
+    NS_NUDGE,   /* recovering: turning a little away */
 } NavState;
 
 typedef struct Nav {
@@ -50,6 +61,11 @@ typedef struct Nav {
     uint16_t route[ROUTE_MAX];
     uint16_t nroute, at; /* route[at] is the next node */
     uint8_t side;       /* side followed on this hop */
+    uint8_t recoveries; /* back-offs on this hop */
+    bool following;     /* the hop just ended was along a wall, still in contact */
+    int32_t expect;     /* reseeking: the route index of the loss expected, or -1 */
+    bool seeking;       /* recovering on the way to a hop's first wall */
+    uint8_t away;       /* the side to turn away from */
     int32_t hop_start;  /* odometer at the current node */
     bool ok;
     bool known;         /* the robot's node is known */
@@ -109,6 +125,7 @@ static int16_t dist_cm(uint16_t a, uint16_t b)
 
 static void finish(bool ok)
 {
+    AI_SAY3("nav finish", ok, nv.current, nv.goal);
     motor_stop();
     nv.state = NS_IDLE;
     nv.ok = ok;
@@ -135,9 +152,14 @@ void nav_goto(uint16_t goal)
 static uint8_t felt_event(const AiNode *n, uint8_t d)
 {
     bool reversed = n->heading != d;
-    if (n->event == ROBOT_LM_LOSS) return reversed ? ROBOT_LM_GAIN : ROBOT_LM_LOSS;
-    if (n->event == ROBOT_LM_GAIN) return reversed ? ROBOT_LM_LOSS : ROBOT_LM_GAIN;
-    return n->event;
+    if (!reversed) return n->event;
+    switch (n->event) {
+    case ROBOT_LM_LOSS: return ROBOT_LM_GAIN;
+    case ROBOT_LM_GAIN: return ROBOT_LM_LOSS;
+    case ROBOT_LM_CLOSER: return ROBOT_LM_FURTHER; /* a step passed the other way */
+    case ROBOT_LM_FURTHER: return ROBOT_LM_CLOSER;
+    default: return n->event;
+    }
 }
 
 static uint8_t hop_side(const AiNode *mapped, uint8_t d)
@@ -150,6 +172,8 @@ static void begin_hop(void);
 
 static void arrive(uint16_t id, uint16_t index)
 {
+    nv.following = nv.state == NS_FOLLOW && irlog_wall(nv.side);
+    AI_SAY3("nav arrive", id, index, odo_meter() - nv.hop_start);
     place_at(id);
     nv.at = (uint16_t)(index + 1);
     if (id == nv.goal) {
@@ -177,8 +201,13 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         seek_start(nv.side, (int16_t)(dist_cm(from, to) + 150));
         nv.state = NS_SEEK;
     } else {
-        nv.side = hop_side(a, d);
-        wall_start(nv.side);
+        /* along the wall already followed (after a step), its lane is
+         * kept, as the mapper kept it; else a new wall */
+        uint8_t side = hop_side(a, d);
+        bool same = nv.following && side == nv.side;
+        nv.side = side;
+        if (same) wall_resume(side);
+        else wall_start(side);
         nv.state = NS_FOLLOW;
     }
 }
@@ -196,6 +225,9 @@ static void begin_hop(void)
         return;
     }
     nv.hop_start = odo_meter();
+    nv.recoveries = 0;
+    nv.seeking = false;
+    AI_SAY3("nav hop", nv.current, next, odo_yaw());
     const AiNode *a = graph_node(nv.current);
     /* out of a room backwards, without turning */
     if (a->type != ROBOT_NODE_UNKNOWN) {
@@ -210,11 +242,16 @@ static void begin_hop(void)
     start_move(nv.current, next, d);
 }
 
-/* Is `traveled` mm a plausible way to node `id` from the current node? */
+/* Is `traveled` mm a plausible way to node `id` from the current node?
+ * Odometry drifts a few per cent, and the graph's distances came from it
+ * too, so early by a quarter and 30 cm is generous: any earlier, and a gap
+ * in a wall a metre short passes for the loss mapped at its end.  Late is
+ * allowed more: furniture inside a cubicle can keep the side sensor in
+ * contact past a wall's end when the robot runs a little nearer to it. */
 static bool plausible(uint16_t id, int32_t traveled)
 {
     int32_t want = (int32_t)dist_cm(nv.current, id) * 10;
-    return traveled >= want / 2 - 500 && traveled <= want + want / 2 + 800;
+    return traveled >= want - want / 4 - 300 && traveled <= want + want / 2 + 800;
 }
 
 /* An event on the way: which node ahead (before the next decision node)
@@ -229,8 +266,7 @@ static int32_t match(uint8_t event, int16_t size)
         uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], id);
         uint8_t felt = felt_event(n, d);
         bool step = event == ROBOT_LM_CLOSER || event == ROBOT_LM_FURTHER;
-        bool n_step = felt == ROBOT_LM_CLOSER || felt == ROBOT_LM_FURTHER;
-        bool kind = step ? n_step : felt == event;
+        bool kind = felt == event;
         if (kind && step) {
             int16_t diff = (int16_t)(size - n->size);
             if (diff < 0) diff = (int16_t)-diff;
@@ -242,11 +278,44 @@ static int32_t match(uint8_t event, int16_t size)
     return -1;
 }
 
+#define RIGHT_BUMPS (BMP_RIGHTFRONT | BMP_RIGHTBACK | BMP_FRONTRIGHT | BMP_REARRIGHT)
+#define LEFT_BUMPS (BMP_LEFTFRONT | BMP_LEFTBACK | BMP_FRONTLEFT | BMP_REARLEFT)
+
+/* Off the mapped way along a wall: back off and turn a little away - from
+ * the side that bumped, else from the wall - then carry on. */
+static void recover(MoveResult r)
+{
+    if (++nv.recoveries > RECOVER_MAX) {
+        finish(false);
+        return;
+    }
+    uint8_t b = BMPGetByte();
+    nv.away = nv.side;
+    if (r == MOVE_BUMP && (b & (RIGHT_BUMPS | LEFT_BUMPS)) != 0)
+        nv.away = (b & RIGHT_BUMPS) ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT;
+    move_start(-BACK_OFF_CM);
+    nv.state = NS_BACK;
+}
+
+/* The first node ahead, before the next decision node, that is felt as
+ * a loss: its route index, or -1. */
+static int32_t next_loss(void)
+{
+    for (uint16_t i = nv.at; i < nv.nroute; i++) {
+        const AiNode *n = graph_node(nv.route[i]);
+        if (n->type != ROBOT_NODE_LANDMARK) break;
+        uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], nv.route[i]);
+        if (felt_event(n, d) == ROBOT_LM_LOSS) return i;
+    }
+    return -1;
+}
+
 static void on_follow(MoveResult r)
 {
     bool closer;
     int16_t size;
     int32_t i;
+    if (r != MOVE_RUNNING) AI_SAY3("nav event", r, nv.at < nv.nroute ? nv.route[nv.at] : -1, odo_meter() - nv.hop_start);
     switch (r) {
     case MOVE_STEP:
         wall_last_step(&closer, &size);
@@ -261,12 +330,27 @@ static void on_follow(MoveResult r)
         i = match(ROBOT_LM_LOSS, 0);
         if (i >= 0) {
             arrive(nv.route[i], (uint16_t)i);
+            break;
+        }
+        i = next_loss();
+        nv.expect = i;
+        if (i >= 0) {
+            int32_t left = (int32_t)dist_cm(nv.current, nv.route[i]) * 10 - (odo_meter() - nv.hop_start);
+            if (left <= 0) {
+                arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
+                break;
+            }
+            seek_start(nv.side, (int16_t)(left / 10 + 1));
         } else {
             seek_start(nv.side, RESEEK_CM);
-            nv.state = NS_RESEEK;
         }
+        nv.state = NS_RESEEK;
         break;
     case MOVE_RUNNING:
+        break;
+    case MOVE_FRONT:
+    case MOVE_BUMP:
+        recover(r);
         break;
     default:
         finish(false);
@@ -300,16 +384,50 @@ bool nav_step(void)
     case NS_RESEEK:
         r = seek_step();
         if (r == MOVE_DONE) {
-            wall_start(nv.side);
+            wall_regain(nv.side);
             nv.state = NS_FOLLOW;
+        } else if (r == MOVE_LIMIT && nv.expect >= 0) {
+            arrive(nv.route[nv.expect], (uint16_t)nv.expect); /* no wall: that loss it was */
+        } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
+            recover(r);
         } else if (r != MOVE_RUNNING) {
             finish(false);
         }
         break;
     case NS_SEEK:
         r = seek_step();
-        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
-        else if (r != MOVE_RUNNING) finish(false);
+        if (r == MOVE_DONE) {
+            arrive(nv.route[nv.at], nv.at);
+        } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
+            nv.seeking = true;
+            recover(r);
+        } else if (r != MOVE_RUNNING) {
+            finish(false);
+        }
+        break;
+    case NS_BACK:
+        if (move_step() == MOVE_RUNNING) break;
+        nudge_start(nv.away);
+        nv.state = NS_NUDGE;
+        break;
+    case NS_NUDGE:
+        if (turn_step() != MOVE_DONE) break;
+        if (nv.seeking) {
+            /* still on the way to the wall the hop begins at */
+            nv.seeking = false;
+            seek_start(nv.side, (int16_t)(dist_cm(nv.current, nv.route[nv.at]) + 150));
+            nv.state = NS_SEEK;
+            break;
+        }
+        /* the same wall as before the back-off */
+        if (irlog_wall(nv.side)) {
+            wall_regain(nv.side);
+            nv.state = NS_FOLLOW;
+        } else {
+            nv.expect = -1;
+            seek_start(nv.side, RESEEK_CM);
+            nv.state = NS_RESEEK;
+        }
         break;
     case NS_MOVE:
         r = move_step();

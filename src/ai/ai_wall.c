@@ -198,6 +198,7 @@ static void steer(int16_t d)
     /* how far the robot is from its lane, away from the wall positive (cm) */
     int32_t off = w.lane_set ? (w.lane - odo_along(w.towards)) / 10 : 0;
     int16_t drift = 0;
+    AI_SAY3("wall", d, off, (int32_t)w.lane_set * 1000 + w.age);
     int32_t u;
     if (see_heading(&drift)) {
         /* units of MVGoFowardWA: Krate/100 per cm/s, Kdist/100 per cm */

@@ -101,10 +101,18 @@ static const char *type_name(uint8_t t)
     return t == ROBOT_NODE_LANDMARK ? "landmark" : t == ROBOT_NODE_DECISION ? "decision" : t == ROBOT_NODE_UNKNOWN ? "unknown" : "?";
 }
 
-/* The robot frame's point in the world, from the start pose. */
+/* The world pose of the robot's frame: a loaded graph's origin, else
+ * where this run started. */
+static SimPose frame_pose(const Session *s)
+{
+    if (s->opt.frame.valid) return (SimPose){ s->opt.frame.x, s->opt.frame.y, s->opt.frame.heading };
+    return sim_start(s->sim);
+}
+
+/* The robot frame's point in the world. */
 static void to_world(const Session *s, double x, double y, double *wx, double *wy)
 {
-    SimPose st = sim_start(s->sim);
+    SimPose st = frame_pose(s);
     double c = cos(st.heading * M_PI / 180), sn = sin(st.heading * M_PI / 180);
     *wx = st.x + c * x - sn * y;
     *wy = st.y + sn * x + c * y;
@@ -443,7 +451,7 @@ static void draw_scene(Session *s, Draw *d, bool labels)
 {
     draw_world(d, s->world);
     draw_polyline(d, s->trail, s->ntrail, 0x9fb8e0, 1.5);
-    SimPose st = sim_start(s->sim);
+    SimPose st = frame_pose(s);
     DrawFrame f = { st.x, st.y, st.heading };
     draw_graph(d, s->nodes, s->nnodes, f, labels);
 }
@@ -911,7 +919,9 @@ int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
     char tmp[4096];
     FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
     if (f == NULL) return -1;
-    if (graph_write(f, s->nodes, s->nnodes, s->truth) != 0) {
+    SimPose st = frame_pose(s);
+    GraphTruth origin = { true, st.x, st.y, st.heading };
+    if (graph_write(f, s->nodes, s->nnodes, s->truth, &origin) != 0) {
         fclose(f);
         unlink(tmp);
         snprintf(err, errlen, "%s: cannot write", path);

@@ -78,6 +78,8 @@ typedef struct SesOptions {
     bool radio_pty;
     const char *radio_opts[16]; /* "name=value" pairs for radio_config_set */
     int nradio_opts;
+    GraphTruth frame;          /* valid: the world pose of the robot's frame (a loaded
+                                * graph's origin); else the start pose */
 } SesOptions;
 
 void ses_options_default(SesOptions *o);

@@ -249,7 +249,7 @@ static int write_graph(const Monitor *mon, const char *path)
     if (f == NULL) {
         fprintf(stderr, "botmon: %s: cannot create: %s\n", tmp, strerror(errno));
     } else {
-        rc = graph_write(f, nodes, n, NULL);
+        rc = graph_write(f, nodes, n, NULL, NULL);
         if (fclose(f) != 0) rc = -1;
         if (rc == 0 && rename(tmp, path) != 0) rc = -1;
         if (rc != 0) {

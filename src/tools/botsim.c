@@ -214,7 +214,8 @@ static const char *default_robot(const char *map, char *buf, size_t n)
     return "maps/robot.map";
 }
 
-static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, size_t *n, char *err, size_t errlen)
+static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, size_t *n, GraphTruth *origin,
+                      char *err, size_t errlen)
 {
     FILE *f = fopen(path, "r");
     if (f == NULL) {
@@ -224,7 +225,7 @@ static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, s
     size_t cap = 65536;
     *nodes = calloc(cap, sizeof **nodes);
     *truth = calloc(cap, sizeof **truth);
-    int rc = (*nodes && *truth) ? graph_read(f, path, *nodes, cap, n, *truth, err, errlen) : -1;
+    int rc = (*nodes && *truth) ? graph_read(f, path, *nodes, cap, n, *truth, origin, err, errlen) : -1;
     fclose(f);
     return rc;
 }
@@ -251,7 +252,7 @@ int main(int argc, char **argv)
     FILE *script = NULL;
     rc = 1;
     if (robot == NULL) goto out;
-    if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, err, sizeof err) != 0) goto out;
+    if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, &a.ses.frame, err, sizeof err) != 0) goto out;
     sim = sim_create(&world, tree, robot, a.have_start ? &a.start : NULL, &a.sim, err, sizeof err);
     if (sim == NULL) goto out;
     if (a.commands) {

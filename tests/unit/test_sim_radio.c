@@ -397,7 +397,7 @@ static void test_committed_log(void **state)
         size_t n = 0;
         for (int id = 0; id < IDS; id++)
             if (w.robot_has[id]) nodes[n++] = w.robot_graph[id];
-        assert_int_equal(graph_write(g, nodes, n, NULL), 0);
+        assert_int_equal(graph_write(g, nodes, n, NULL, NULL), 0);
         fclose(g);
     }
     FILE *a = fopen(logpath, "rb"), *b = fopen(want, "rb");

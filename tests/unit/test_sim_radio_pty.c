@@ -141,7 +141,7 @@ static void test_live_botmon(void **state)
     assert_non_null(g);
     RobotNode got[32];
     size_t n;
-    if (graph_read(g, graph, got, 32, &n, NULL, err, sizeof err) != 0) fail_msg("%s", err);
+    if (graph_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
     fclose(g);
     assert_int_equal(n, 12);
     for (size_t i = 0; i < n; i++) assert_memory_equal(&got[i], &sent[got[i].id], sizeof(RobotNode));

@@ -2,7 +2,7 @@
  * graph_io.c - the graph dump: write a robot graph as text, read it back
  * strictly.
  *
- * A dump is a header "navbot-graph 1 nodes=N" and then one line per node of
+ * A dump is a header "navbot-graph 1 nodes=N [origin=X,Y,HEADING]" and then
  * key=value fields (docs/graph-format.md).  The header's count lets the
  * reader tell a cut-off file from a short graph.  The reader trusts
  * nothing: every key must be known and appear once, every value must parse
@@ -92,9 +92,14 @@ int graph_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, si
     return (int)at;
 }
 
-int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth)
+int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
+                const GraphTruth *origin)
 {
-    if (fprintf(f, "navbot-graph %d nodes=%zu\n", GRAPH_VERSION, count) < 0) return -1;
+    if (fprintf(f, "navbot-graph %d nodes=%zu", GRAPH_VERSION, count) < 0) return -1;
+    if (origin && origin->valid &&
+        fprintf(f, " origin=%.3f,%.3f,%.3f", origin->x, origin->y, origin->heading) < 0)
+        return -1;
+    if (fputc('\n', f) == EOF) return -1;
     for (size_t i = 0; i < count; i++) {
         char line[LINE_MAX_LEN];
         graph_node_format(&nodes[i], truth ? &truth[i] : NULL, line, sizeof line);
@@ -339,7 +344,25 @@ static int next_line(Reader *r, char **out)
     }
 }
 
-static int read_header(Reader *r, size_t *declared)
+/* "x,y,heading" of finite numbers. */
+static bool parse_pose(const char *s, GraphTruth *out)
+{
+    double v[3];
+    const char *p = s;
+    for (int k = 0; k < 3; k++) {
+        char *end;
+        errno = 0;
+        v[k] = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(v[k])) return false;
+        if (*end != (k < 2 ? ',' : '\0')) return false;
+        p = end + 1;
+    }
+    out->valid = true;
+    out->x = v[0], out->y = v[1], out->heading = v[2];
+    return true;
+}
+
+static int read_header(Reader *r, size_t *declared, GraphTruth *origin)
 {
     char *line;
     int rc = next_line(r, &line);
@@ -349,6 +372,7 @@ static int read_header(Reader *r, size_t *declared)
     char *magic = strtok_r(line, " \t", &save);
     char *version = strtok_r(NULL, " \t", &save);
     char *nodes = strtok_r(NULL, " \t", &save);
+    char *org = strtok_r(NULL, " \t", &save);
     char *extra = strtok_r(NULL, " \t", &save);
     long v, n;
     if (magic == NULL || strcmp(magic, "navbot-graph") != 0 || version == NULL)
@@ -356,9 +380,13 @@ static int read_header(Reader *r, size_t *declared)
     if (!parse_int(version, 0, 1000000, &v)) return fail(r, "bad version '%.20s'", version);
     if (v != GRAPH_VERSION)
         return fail(r, "unsupported version %ld (this reader knows %d)", v, GRAPH_VERSION);
-    if (nodes == NULL || strncmp(nodes, "nodes=", 6) != 0 || extra != NULL)
-        return fail(r, "expected header 'navbot-graph %d nodes=N'", GRAPH_VERSION);
+    if (nodes == NULL || strncmp(nodes, "nodes=", 6) != 0 || extra != NULL ||
+        (org != NULL && strncmp(org, "origin=", 7) != 0))
+        return fail(r, "expected header 'navbot-graph %d nodes=N [origin=X,Y,HEADING]'", GRAPH_VERSION);
     if (!parse_int(nodes + 6, 0, 1000000, &n)) return fail(r, "bad node count '%.20s'", nodes + 6);
+    GraphTruth o = { false, 0, 0, 0 };
+    if (org != NULL && !parse_pose(org + 7, &o)) return fail(r, "bad origin '%.40s' (X,Y,HEADING)", org + 7);
+    if (origin) *origin = o;
     *declared = (size_t)n;
     return 0;
 }
@@ -372,13 +400,13 @@ static int check_ref(Reader *r, const RobotNode *nodes, size_t count, uint16_t i
 }
 
 int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
-               GraphTruth *truth, char *err, size_t errlen)
+               GraphTruth *truth, GraphTruth *origin, char *err, size_t errlen)
 {
     Reader r = {.f = f, .name = name, .line = 0, .err = err, .errlen = errlen};
     size_t declared = 0, n = 0;
     unsigned *lines = NULL;
     *count = 0;
-    if (read_header(&r, &declared) != 0) return -1;
+    if (read_header(&r, &declared, origin) != 0) return -1;
     if (declared > cap) {
         return fail(&r, "%zu nodes declared, room for %zu", declared, cap);
     }

@@ -24,16 +24,20 @@ typedef struct GraphTruth {
     double x, y, heading;
 } GraphTruth;
 
-/* Write `count` nodes to `f`.  `truth` is NULL or parallel to `nodes`.
- * Returns 0, or -1 if the stream failed. */
-int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth);
+/* Write `count` nodes to `f`.  `truth` is NULL or parallel to `nodes`;
+ * `origin` is NULL or the world pose of the robot's frame (where mapping
+ * started), which the header then carries so that a later run can relate
+ * the graph to the world again.  Returns 0, or -1 if the stream failed. */
+int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
+                const GraphTruth *origin);
 
 /* Read a dump from `f` (named `name` in messages) into `nodes` (room for
- * `cap`), setting *count.  `truth` is NULL or has room for `cap`.  Every
- * field is checked: node ids unique, links pointing at nodes in the file,
- * values in range.  Returns 0, or -1 with "NAME:LINE: message" in err. */
+ * `cap`), setting *count.  `truth` is NULL or has room for `cap`; `origin`
+ * is NULL or receives the header's origin (valid false without one).
+ * Every field is checked: node ids unique, links pointing at nodes in the
+ * file, values in range.  Returns 0, or -1 with "NAME:LINE: message". */
 int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
-               GraphTruth *truth, char *err, size_t errlen);
+               GraphTruth *truth, GraphTruth *origin, char *err, size_t errlen);
 
 /* One node as the text after "node " on a dump line (no newline), with
  * its truth when `truth` is non-NULL and valid.  Returns the length as
