@@ -19,7 +19,14 @@
  * nodes ahead on the route, up to the next decision node.  A step in the
  * wall or a loss of contact that matches one (its kind, size and the
  * distance travelled) puts the robot at that node - skipping any it
- * missed - and its position is reset to the node's.  An event that
+ * missed.  Where the robot is comes from odometry; a node passed puts it
+ * at the node's place along the way only when the two agree to within
+ * SNAP_MM and a share of the distance since the last such fix, which
+ * takes out odometry's drift - an event seen much earlier or later than
+ * mapped (contact kept with furniture past a wall's end, or a wall found
+ * early across a cubicle) says less about where the robot is than the
+ * encoders over the last few metres do.  Blind moves go to the next
+ * node's place from where the robot is.  An event that
  * matches nothing is a gap the mapper did not see, or the mapped loss
  * come early: the robot carries on blind towards where the next loss is
  * expected, seeking the wall on the way - a wall found again is followed
@@ -38,6 +45,8 @@
 #define ROUTE_MAX 400
 #define RESEEK_CM 80
 #define RECOVER_MAX 4   /* back-offs a hop may take */
+#define SNAP_MM 150     /* odometry and a node agreeing this well: fix the position */
+#define SNAP_SHARE 25   /* ... or to 1/25 of the way since the last fix */
 #define BACK_OFF_CM 10
 
 typedef enum {
@@ -67,6 +76,8 @@ typedef struct Nav {
     bool seeking;       /* recovering on the way to a hop's first wall */
     uint8_t away;       /* the side to turn away from */
     int32_t hop_start;  /* odometer at the current node */
+    int32_t hop_along;  /* position along the hop's direction at its start, mm */
+    int32_t fixed_at;   /* odometer at the last position fix */
     bool ok;
     bool known;         /* the robot's node is known */
 } Nav;
@@ -82,6 +93,13 @@ void nav_init(void)
 uint16_t nav_current(void) { return nv.current; }
 bool nav_succeeded(void) { return nv.ok; }
 
+/* A node's place along axis direction d, mm. */
+static int32_t node_along(const AiNode *n, uint8_t d)
+{
+    int32_t v = (d & 1) ? n->y : n->x;
+    return ((d & 3) >= ROBOT_DIR_W ? -v : v) * 10;
+}
+
 static void place_at(uint16_t id)
 {
     const AiNode *n = graph_node(id);
@@ -89,6 +107,23 @@ static void place_at(uint16_t id)
     nv.current = id;
     nv.known = true;
     odo_set_pos((int32_t)n->x * 10, (int32_t)n->y * 10);
+    nv.hop_start = nv.fixed_at = odo_meter();
+}
+
+/* Passing node `id`: it is the current node; the position is fixed to
+ * its place along the way if odometry agrees closely enough. */
+static void pass_node(uint16_t id)
+{
+    const AiNode *n = graph_node(id);
+    uint8_t d = odo_dir();
+    int32_t want = node_along(n, d), off = want - odo_along(d);
+    int32_t window = SNAP_MM + (odo_meter() - nv.fixed_at) / SNAP_SHARE;
+    if (off <= window && off >= -window) {
+        odo_set_along(d, want);
+        nv.fixed_at = odo_meter();
+    }
+    nv.current = id;
+    nv.known = true;
     nv.hop_start = odo_meter();
 }
 
@@ -121,6 +156,13 @@ static int16_t dist_cm(uint16_t a, uint16_t b)
     if (dx < 0) dx = -dx;
     if (dy < 0) dy = -dy;
     return (int16_t)(dx + dy);
+}
+
+/* How far node `id` lies ahead of the robot along direction d, cm. */
+static int16_t ahead_cm(uint16_t id, uint8_t d)
+{
+    int32_t cm = (node_along(graph_node(id), d) - odo_along(d)) / 10;
+    return (int16_t)(cm < 0 ? 0 : cm > 30000 ? 30000 : cm);
 }
 
 static void finish(bool ok)
@@ -173,8 +215,8 @@ static void begin_hop(void);
 static void arrive(uint16_t id, uint16_t index)
 {
     nv.following = nv.state == NS_FOLLOW && irlog_wall(nv.side);
-    AI_SAY3("nav arrive", id, index, odo_meter() - nv.hop_start);
-    place_at(id);
+    AI_SAY3("nav arrive", id, index, node_along(graph_node(id), odo_dir()) - odo_along(odo_dir()));
+    pass_node(id);
     nv.at = (uint16_t)(index + 1);
     if (id == nv.goal) {
         finish(true);
@@ -194,7 +236,7 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         room_enter_start((int16_t)(dist_cm(from, to) + 10));
         nv.state = NS_ENTER;
     } else if (b->type == ROBOT_NODE_DECISION) {
-        move_start(dist_cm(from, to));
+        move_start(ahead_cm(to, d));
         nv.state = NS_MOVE;
     } else if (a->type == ROBOT_NODE_DECISION) {
         nv.side = hop_side(b, d);
@@ -225,6 +267,7 @@ static void begin_hop(void)
         return;
     }
     nv.hop_start = odo_meter();
+    nv.hop_along = odo_along(d);
     nv.recoveries = 0;
     nv.seeking = false;
     AI_SAY3("nav hop", nv.current, next, odo_yaw());
@@ -242,23 +285,25 @@ static void begin_hop(void)
     start_move(nv.current, next, d);
 }
 
-/* Is `traveled` mm a plausible way to node `id` from the current node?
- * Odometry drifts a few per cent, and the graph's distances came from it
- * too, so early by a quarter and 30 cm is generous: any earlier, and a gap
- * in a wall a metre short passes for the loss mapped at its end.  Late is
- * allowed more: furniture inside a cubicle can keep the side sensor in
- * contact past a wall's end when the robot runs a little nearer to it. */
-static bool plausible(uint16_t id, int32_t traveled)
+/* Is the robot's place a plausible one for an event of node `id`?  The
+ * graph's distances came from odometry too, so early by a quarter of the
+ * way and 30 cm is generous: any earlier, and a gap in a wall a metre
+ * short passes for the loss mapped at its end.  Late is allowed more:
+ * furniture inside a cubicle can keep the side sensor in contact past a
+ * wall's end when the robot runs a little nearer to it. */
+static bool plausible(uint16_t id)
 {
-    int32_t want = (int32_t)dist_cm(nv.current, id) * 10;
-    return traveled >= want - want / 4 - 300 && traveled <= want + want / 2 + 800;
+    uint8_t d = odo_dir();
+    int32_t at = node_along(graph_node(id), d);
+    int32_t want = at - nv.hop_along, ahead = at - odo_along(d);
+    if (want < 0) want = -want;
+    return ahead <= want / 4 + 300 && -ahead <= want / 2 + 800;
 }
 
 /* An event on the way: which node ahead (before the next decision node)
  * does it match?  Returns the route index, or -1. */
 static int32_t match(uint8_t event, int16_t size)
 {
-    int32_t traveled = odo_meter() - nv.hop_start;
     for (uint16_t i = nv.at; i < nv.nroute; i++) {
         uint16_t id = nv.route[i];
         const AiNode *n = graph_node(id);
@@ -273,7 +318,7 @@ static int32_t match(uint8_t event, int16_t size)
             int16_t tol = n->size / 2 > 6 ? (int16_t)(n->size / 2) : 6;
             kind = diff <= tol;
         }
-        if (kind && plausible(id, traveled)) return i;
+        if (kind && plausible(id)) return i;
     }
     return -1;
 }
@@ -310,6 +355,7 @@ static int32_t next_loss(void)
     return -1;
 }
 
+
 static void on_follow(MoveResult r)
 {
     bool closer;
@@ -335,7 +381,7 @@ static void on_follow(MoveResult r)
         i = next_loss();
         nv.expect = i;
         if (i >= 0) {
-            int32_t left = (int32_t)dist_cm(nv.current, nv.route[i]) * 10 - (odo_meter() - nv.hop_start);
+            int32_t left = node_along(graph_node(nv.route[i]), odo_dir()) - odo_along(odo_dir());
             if (left <= 0) {
                 arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
                 break;
