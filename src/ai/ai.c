@@ -167,6 +167,10 @@ void ai_step(void)
     }
     odo_update();
     irlog_update();
+#ifdef AI_DEBUG
+    static uint16_t dbg_n;
+    if (++dbg_n % 20 == 0) AI_SAY3("yaw", odo_yaw(), odo_mouse_ok(), odo_dir());
+#endif
     graph_send_some(SENDS_PER_STEP);
     if (ai.count) do_command();
     switch (ai.mode) {

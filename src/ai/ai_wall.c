@@ -39,6 +39,7 @@
 #define BAND_RUN 8       /* steps outside the band before the lane moves */
 #define REGAIN_MM 100    /* a wall regained this near its old face is that face */
 #define YAW_BLEND 16     /* the IR's heading corrects the estimate by 1/16 a step */
+#define YAW_BLEND_MOUSE 256 /* ... by 1/256 while the mouse keeps the heading */
 #define SCATTER_MAX 16   /* readings scattering more (cm x 10) do not correct it */
 
 typedef struct Wall {
@@ -179,7 +180,9 @@ static bool see_heading(int16_t *drift)
     int32_t seen = (int32_t)*drift * 5730 / v; /* mdeg: x10 cm/s / v * 180/pi * 1000 / 10 */
     if (w.side == ROBOT_SIDE_LEFT) seen = -seen;
     int32_t yaw = odo_yaw();
-    odo_yaw_set(yaw + (seen - yaw) / YAW_BLEND);
+    /* the mouse measures turns; the IR's view of a wall, which any
+     * furniture along it bends, only takes out its slow drift */
+    odo_yaw_set(yaw + (seen - yaw) / (odo_mouse_ok() ? YAW_BLEND_MOUSE : YAW_BLEND));
     return true;
 }
 
