@@ -133,11 +133,13 @@ void nav_at(uint16_t node, uint8_t dir)
     place_at(node);
 }
 
+/* The mapper stopped at `node`: a loop just closed there, which fixed
+ * the position. */
 void nav_set_current(uint16_t node)
 {
     nv.current = node;
     nv.known = node != AI_NONE;
-    nv.hop_start = odo_meter();
+    nv.hop_start = nv.fixed_at = odo_meter();
 }
 
 static uint8_t link_dir(uint16_t from, uint16_t to)
