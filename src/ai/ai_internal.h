@@ -139,6 +139,8 @@ int16_t wall_lane_distance(void);
 void motor_go(int8_t speed, int8_t angle);
 void motor_stop(void);
 int8_t heading_hold(int8_t limit); /* steering that turns the yaw back to 0 */
+int32_t heading_hold_x1000(void);  /* ... before rounding, thousandths of a step */
+int8_t steer_fine(int32_t u_x1000, int8_t limit); /* a fine command, dithered to steps */
 void turn_start(int8_t quarters); /* + counter-clockwise */
 MoveResult turn_step(void);
 void seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */

@@ -46,12 +46,32 @@ void motor_stop(void)
 
 void motion_stop(void) { motor_stop(); }
 
-/* The steering that turns back the estimated heading error. */
-int8_t heading_hold(int8_t limit)
+/* MVGoFowardWA's rotation comes in steps of 10/9 deg/s, too coarse for
+ * a small correction: rounded away, a heading error under two degrees
+ * would never be turned back, and the robot would drift a hand's width
+ * over a few metres.  So the fine command is dithered: what each step's
+ * whole number leaves is carried to the next, and on average the robot
+ * turns at the fine rate. */
+static int32_t steer_carry;
+
+int8_t steer_fine(int32_t u_x1000, int8_t limit)
 {
-    int32_t u = -(int32_t)param(P_KYAW) * odo_yaw() / 111100;
-    return (int8_t)(u > limit ? limit : u < -limit ? -limit : u);
+    int32_t want = u_x1000 + steer_carry;
+    int32_t u = (want >= 0 ? want + 500 : want - 500) / 1000;
+    if (u > limit || u < -limit) {
+        u = u > limit ? limit : -limit;
+        steer_carry = 0; /* saturated: nothing to carry */
+    } else {
+        steer_carry = want - u * 1000;
+    }
+    return (int8_t)u;
 }
+
+/* The steering (thousandths of a rotation step) that turns back the
+ * estimated heading error. */
+int32_t heading_hold_x1000(void) { return -(int32_t)param(P_KYAW) * odo_yaw() / 111; }
+
+int8_t heading_hold(int8_t limit) { return steer_fine(heading_hold_x1000(), limit); }
 
 bool motion_bumped(void)
 {

@@ -156,8 +156,6 @@ void wall_last_step(bool *closer, int16_t *size)
     *size = w.size;
 }
 
-static int8_t clamp9(int32_t v) { return (int8_t)(v > 9 ? 9 : v < -9 ? -9 : v); }
-
 /* Lateral dead reckoning: the wall stays put, so the side distance tells
  * where the robot is across the hallway.  Smoothed, since a reading is
  * noisy and the robot is never exactly square to the wall. */
@@ -202,18 +200,18 @@ static void steer(int16_t d)
     int32_t off = w.lane_set ? (w.lane - odo_along(w.towards)) / 10 : 0;
     int16_t drift = 0;
     AI_SAY3("wall", d, off, (int32_t)w.lane_set * 1000 + w.age);
-    int32_t u;
+    int32_t u; /* thousandths of a rotation step */
     if (see_heading(&drift)) {
         /* units of MVGoFowardWA: Krate/100 per cm/s, Kdist/100 per cm */
-        u = ((int32_t)param(P_KRATE) * drift / 10 + (int32_t)param(P_KDIST) * off) / 100;
+        u = ((int32_t)param(P_KRATE) * drift / 10 + (int32_t)param(P_KDIST) * off) * 10;
         if (w.side == ROBOT_SIDE_RIGHT) u = -u; /* towards a wall on the right is clockwise */
     } else {
         /* a wall too noisy to steer by: hold the heading odometry keeps */
-        u = (int32_t)param(P_KDIST) * off / 100;
+        u = (int32_t)param(P_KDIST) * off * 10;
         if (w.side == ROBOT_SIDE_RIGHT) u = -u;
-        u += heading_hold(9);
+        u += heading_hold_x1000();
     }
-    motor_go((int8_t)param(P_SPEED), clamp9(u));
+    motor_go((int8_t)param(P_SPEED), steer_fine(u, 9));
 }
 
 MoveResult wall_step(void)
