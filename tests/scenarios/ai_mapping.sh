@@ -1,0 +1,51 @@
+#!/bin/sh
+# The AI maps through botsim, judged against ground truth (maps/*.truth):
+#   loop.map at noise 0 and 1: the loop closes, mapping stops, every
+#     decision node within 30 cm of where it stands, no collision;
+#   vansco.map with its commands file: all four inner loops, a decision
+#     node at every junction and an unknown node at every cubicle opening,
+#     no collision; then three goals on the graph just made.
+set -eu
+T=$NAVBOT_TMP
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# num FILE KEY: the first number after "KEY": (nested objects: the key
+# inside them, e.g. max of decision_error_cm via jkey)
+num() { sed -n "s/.*\"$2\": *\(-\{0,1\}[0-9.]*\).*/\1/p" "$1" | head -n 1; }
+sub() { sed -n "s/.*\"$2\": *{[^}]*\"$3\": *\([0-9.]*\).*/\1/p" "$1" | head -n 1; }
+le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
+
+for noise in 0 1; do
+    r=$T/loop$noise.json
+    botsim maps/loop.map --noise $noise --seed 1 --truth maps/loop.truth --report $r --log $T/loop$noise.log --quiet
+    [ "$(num $r loops_closed)" = 1 ] || fail "loop.map noise $noise: loops_closed $(num $r loops_closed)"
+    [ "$(num $r collisions)" = 0 ] || fail "loop.map noise $noise: $(num $r collisions) collisions"
+    e=$(sub $r decision_error_cm max)
+    le "$e" 30 || fail "loop.map noise $noise: a decision node $e cm from its truth"
+    [ "$(sub $r truth junctions_found)" = "$(sub $r truth junctions)" ] || fail "loop.map noise $noise: junctions"
+    # it closed the loop (status 2) and then stopped (status 0, idle) for good
+    grep -q '"status":2' $T/loop$noise.log || fail "loop.map noise $noise: no loop-closed status"
+    last=$(grep '"event":"status"' $T/loop$noise.log | tail -n 1)
+    case $last in *'"status":0'*) ;; *) fail "loop.map noise $noise: did not stop: $last" ;; esac
+done
+
+# vansco: the four loops, then three goals on the fresh graph
+cp maps/vansco.commands $T/v.commands
+cat >>$T/v.commands <<'GOALS'
+goto near 921 -693
+goto near -155 735
+goto near 278 -8
+GOALS
+r=$T/vansco.json
+botsim maps/vansco.map --seed 1 --commands $T/v.commands --truth maps/vansco.truth --until 5000 \
+    --report $r --graph $T/vansco.graph --quiet
+[ "$(num $r loops_closed)" = 4 ] || fail "vansco: loops_closed $(num $r loops_closed)"
+[ "$(num $r collisions)" = 0 ] || fail "vansco: $(num $r collisions) collisions"
+[ "$(sub $r truth junctions_found)" = "$(sub $r truth junctions)" ] ||
+    fail "vansco: $(sub $r truth junctions_found) of $(sub $r truth junctions) junctions"
+[ "$(sub $r truth openings_found)" = "$(sub $r truth openings)" ] ||
+    fail "vansco: $(sub $r truth openings_found) of $(sub $r truth openings) cubicle openings"
+[ "$(num $r navigations)" = 3 ] || fail "vansco: $(num $r navigations) navigations"
+[ "$(num $r navigations_ok)" = 3 ] || fail "vansco: $(num $r navigations_ok) of 3 goals reached"
+head -n 1 $T/vansco.graph | grep -q '^navbot-graph 1 nodes=[0-9]* origin=650.000,1183.000,0.000$' ||
+    fail "vansco graph header: $(head -n 1 $T/vansco.graph)"
+echo "mapping scenarios passed"
