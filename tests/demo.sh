@@ -1,12 +1,56 @@
 #!/bin/sh
-# demo.sh - `make demo`, the main job: build the project's maps into .qt
-# files and render them, with the robot's placement, into out/.
-set -e
+# demo.sh - `make demo`, the main job, what a newcomer wants to see:
+#   1. the thesis's test floor (maps/vansco.map) built into a quad tree
+#      and drawn;
+#   2. botsim runs the AI on it: the robot maps the four inner loops as
+#      maps/vansco.commands asks, then navigates a few routes on the graph
+#      it made (into a cubicle and out again, across the floor and back);
+#   3. the report's summary on the terminal; the graph over the map (the
+#      counterpart of the thesis's figure 5-2), a handful of 2D and 3D
+#      frames, the report, the event log and the radio log in out/;
+#   4. botmon decodes the radio log and rebuilds the robot's graph from
+#      the packets alone, which must equal the graph botsim saw.
+# Everything is deterministic (seed 1); it takes about a minute.
+set -eu
 PATH="$NAVBOT_BIN:$PATH"
-mkdir -p out
-for m in vansco loop office; do
-    mapedit build maps/$m.map -o out/$m.qt
-    mapedit render maps/$m.map -o out/$m.png --grid --robot maps/robot.map
-    echo "demo: out/$m.qt and out/$m.png"
-done
-mapedit info out/vansco.qt | sed 's/^/demo: /' | head -12
+O=out
+mkdir -p $O
+rm -rf $O/frames
+say() { echo "demo: $*"; }
+
+mapedit build maps/vansco.map -o $O/vansco.qt
+mapedit render maps/vansco.map -o $O/vansco-map.png --grid --robot maps/robot.map
+say "the floor: $O/vansco.qt, $O/vansco-map.png"
+
+# the operator's script: map the loops, then some routes ("near X Y" picks
+# the decision node nearest that point of the robot's own frame, as one
+# would off the monitor's picture)
+cp maps/vansco.commands $O/demo.commands
+cat >>$O/demo.commands <<'EOF'
+# Routes on the graph just made.
+goto near 1908 -7
+goto near 921 -693
+goto near -155 735
+goto near 278 -8
+EOF
+say "mapping maps/vansco.map, then 4 routes (botsim, seed 1)"
+botsim maps/vansco.map --seed 1 --commands $O/demo.commands --until 6000 \
+    --truth maps/vansco.truth --report $O/vansco-report.json --graph $O/vansco.graph \
+    --graph-png $O/vansco-graph.png --log $O/vansco-log.jsonl --radio-log $O/vansco.radio \
+    --frames $O/frames --every 240000 --3d
+say "graph figure: $O/vansco-graph.png; frames: $O/frames/ ($(ls $O/frames | wc -l) files)"
+
+# the monitor's side: the same graph from the radio packets alone
+botmon --quiet --stats --graph $O/botmon.graph $O/vansco.radio | sed 's/^/demo: botmon: /'
+sed -n 's/^node \(.*\) truth=.*/\1/p' $O/vansco.graph | sort >$O/sim.tmp
+sed -n 's/^node //p' $O/botmon.graph | sort >$O/mon.tmp
+if cmp -s $O/sim.tmp $O/mon.tmp; then
+    say "botmon rebuilt the robot's graph from the radio log: the same $(wc -l <$O/mon.tmp) nodes as botsim's"
+else
+    say "botmon's graph differs from botsim's:"
+    diff $O/sim.tmp $O/mon.tmp | head -n 5
+    rm -f $O/sim.tmp $O/mon.tmp
+    exit 1
+fi
+rm -f $O/sim.tmp $O/mon.tmp
+say "report: $O/vansco-report.json, log: $O/vansco-log.jsonl, radio: $O/vansco.radio"

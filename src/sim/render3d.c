@@ -242,7 +242,8 @@ static View follow_view(const R3Scene *sc)
 {
     const double h = deg2rad(sc->pose.heading), fx = cos(h), fy = sin(h);
     View v;
-    v.eye = v3(sc->pose.x - FOLLOW_BACK * fx, sc->pose.y - FOLLOW_BACK * fy, FOLLOW_UP);
+    const double back = sc->follow_back > 0 && sc->follow_back < FOLLOW_BACK ? sc->follow_back : FOLLOW_BACK;
+    v.eye = v3(sc->pose.x - back * fx, sc->pose.y - back * fy, FOLLOW_UP);
     v.target = v3(sc->pose.x + FOLLOW_AHEAD * fx, sc->pose.y + FOLLOW_AHEAD * fy, FOLLOW_AIM_Z);
     v.fovy = FOLLOW_FOVY;
     v.znear = FOLLOW_NEAR;

@@ -30,6 +30,7 @@ typedef struct R3Scene {
     bool ir_hit[5];          /* each IR ray: origin and hit point (world) */
     double ir[5][4];
     R3Camera camera;
+    double follow_back;      /* R3_FOLLOW: camera this far behind (cm); 0: the default 250 */
 } R3Scene;
 
 /* Render `sc` at width x height pixels and write it to `path` (PNG,

@@ -518,6 +518,10 @@ static int write_frame(Session *s)
         sc.beam = s->robot->beam;
         sc.nbeam = s->robot->nbeam;
         sc.camera = R3_FOLLOW;
+        /* a wall behind the robot would hide it: the camera comes in
+         * front of that wall */
+        double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
+        sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
         if (sim_sonar_last(s->sim, &sc.sonar_x, &sc.sonar_y, &sc.sonar_dir, &sc.sonar_range)) sc.have_sonar = true;
         for (int k = 0; k < RP_IR_COUNT; k++) {
             sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&

@@ -212,3 +212,10 @@ double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg)
 }
 
 bool sim_body_intersects(const Sim *s, SimPose pose) { return collide_intersects(s, pose); }
+
+double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, double max)
+{
+    QtHit h;
+    double a = dir_deg * M_PI / 180;
+    return qt_ray(s->qt, x, y, cos(a), sin(a), max, &h) ? h.t : max;
+}

@@ -130,6 +130,10 @@ bool sim_sonar_scan(const Sim *s, int16_t readings[3][11]);
  * the range in cm or 0 for no echo. */
 double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg);
 
+/* How far from (x, y) towards dir_deg the way is clear of walls, up to
+ * `max` cm (for placing a camera). */
+double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, double max);
+
 /* Does the body at `pose` overlap any wall (exact 2D test)? */
 bool sim_body_intersects(const Sim *s, SimPose pose);
 
