@@ -275,6 +275,45 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.state = MS_GOTO;
 }
 
+#define CLONE_MIN 30    /* cm: another loop's decision node this far away... */
+#define CLONE_MAX 200   /* ... up to this far ... */
+#define CLONE_SKEW 30   /* ... and no further off the axis it lies along */
+
+/* A new decision node at a junction where another loop already has one -
+ * across the hallway, or across the crossing: the two are the thesis's
+ * cloned decision nodes, and linking them lets routes cross there (the
+ * four nodes of a crossing end up linked in a ring).  Each axis direction
+ * but the way the robot came and the way it goes on gets the nearest such
+ * node that lies along it, whose side facing this one is open and free. */
+static void link_clones(uint16_t id, uint8_t going, uint8_t room)
+{
+    AiNode *n = graph_node(id);
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+        if (d == going || d == room || d == dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
+            n->path[d] == ROBOT_PATH_WALL)
+            continue;
+        uint8_t back = dir_add(d, 2);
+        uint16_t best = AI_NONE;
+        int32_t best_gap = CLONE_MAX + 1;
+        for (uint16_t i = 0; i < AI_POOL; i++) {
+            AiNode *m = graph_node(i);
+            if (m == 0 || i == id || m->type != ROBOT_NODE_DECISION || m->loop == n->loop) continue;
+            if (m->link[back] != AI_NONE || m->path[back] == ROBOT_PATH_WALL) continue;
+            int32_t dx = (int32_t)m->x - n->x, dy = (int32_t)m->y - n->y;
+            int32_t gap = d == ROBOT_DIR_E ? dx : d == ROBOT_DIR_N ? dy : d == ROBOT_DIR_W ? -dx : -dy;
+            int32_t skew = (d & 1) ? dx : dy;
+            if (skew < 0) skew = -skew;
+            if (gap < CLONE_MIN || gap >= best_gap || skew > CLONE_SKEW) continue;
+            best = i;
+            best_gap = gap;
+        }
+        if (best == AI_NONE) continue;
+        graph_link(id, d, best);
+        n->path[d] = ROBOT_PATH_EXPLORED;
+        graph_node(best)->path[back] = ROBOT_PATH_EXPLORED;
+    }
+}
+
 /* What the scan says: make the decision node and choose the way on.  A
  * loss of contact where the scan finds the wall still there beside the
  * robot (the beam looked through a gap, or a black cabinet hid from the
@@ -306,6 +345,7 @@ static void decide(void)
         mp.quarters = towards;
     } else if (side_k == SNR_UNKNOWN && param(P_PEEK) > 0) {
         mp.peek_quarters = towards;
+        link_clones(id, h, dir_add(h, towards)); /* in and out of the room, then on */
         turn_start(towards);
         mp.state = MS_PEEK_TURN;
         return;
@@ -317,6 +357,7 @@ static void decide(void)
         mp.quarters = 2;
     }
     mp.straight = mp.quarters == 0;
+    link_clones(id, dir_add(h, mp.quarters), 0xFF);
     if (mp.quarters == 0) {
         seek(param(P_SEEK_MAX));
         return;
