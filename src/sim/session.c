@@ -57,7 +57,8 @@ struct Session {
     /* navigation */
     uint32_t nav_start;
     /* records */
-    FILE *log;
+    FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
+    char log_tmp[4096];
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -80,6 +81,9 @@ static double wall_now(void)
     clock_gettime(CLOCK_MONOTONIC, &t);
     return t.tv_sec + t.tv_nsec * 1e-9;
 }
+
+static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen);
+static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
 
 void ses_options_default(SesOptions *o)
 {
@@ -580,11 +584,8 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
         s->ncmd = 1;
     }
     if (s->opt.log_path) {
-        s->log = fopen(s->opt.log_path, "w");
-        if (s->log == NULL) {
-            snprintf(err, errlen, "%s: cannot create: %s", s->opt.log_path, strerror(errno));
-            goto fail;
-        }
+        s->log = open_tmp(s->opt.log_path, s->log_tmp, sizeof s->log_tmp, err, errlen);
+        if (s->log == NULL) goto fail;
     }
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
@@ -620,7 +621,11 @@ fail:
 void ses_free(Session *s)
 {
     if (s == NULL) return;
-    if (s->log) fclose(s->log);
+    if (s->log) {
+        /* the run failed or never ran: no half-written log is left */
+        fclose(s->log);
+        unlink(s->log_tmp);
+    }
     if (s->radio) {
         char err[MAP_ERR_MAX];
         radio_close(s->radio, err, sizeof err);
@@ -707,7 +712,11 @@ int ses_run(Session *s, char *err, size_t errlen)
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
     s->res.wall_s = wall_now() - s->wall0;
-    if (s->log && fflush(s->log) != 0) set_err(s, "the event log could not be written");
+    if (s->log && !s->failed) {
+        char msg[MAP_ERR_MAX];
+        if (close_tmp(s->log, s->log_tmp, s->opt.log_path, msg, sizeof msg) != 0) set_err(s, msg);
+        s->log = NULL;
+    }
     if (s->failed) {
         snprintf(err, errlen, "%s", s->err);
         rc = -1;
