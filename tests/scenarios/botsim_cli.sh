@@ -1,0 +1,149 @@
+#!/bin/sh
+# botsim end to end: a mapping run of maps/loop.map with every record
+# (report JSON with its required keys, event log, graph, picture), the same
+# seed repeating it byte for byte (but for the wall-clock fields) and
+# another seed not; bad input (missing or corrupt map, no placement,
+# unknown option or AI, malformed script line, bad --seed, a run that fails
+# part way) gets a one-line error naming the problem, a non-zero exit and
+# no output file, not even a temporary one; the progress line is written
+# only when stderr is a terminal.
+set -eu
+T=$NAVBOT_TMP
+M=maps
+fail() { echo "FAIL: $*" >&2; exit 1; }
+have_python=false
+if command -v python3 >/dev/null 2>&1 && python3 -c 'import json' 2>/dev/null; then have_python=true; fi
+
+# --help: every option, exit 0
+botsim --help > $T/help.txt || fail "--help exits non-zero"
+for o in --robot --ai --commands --seed --noise --until --report --graph --graph-png --graph-in --log \
+         --truth --frames --every --3d --realtime --start --ai-period --radio-log --radio-pty --loss \
+         --corrupt --bandwidth --latency --turnaround --ir-noise --dark --slip --sonar-loss --quiet; do
+    grep -q -- "$o" $T/help.txt || fail "--help does not mention $o"
+done
+
+# ---- a good run ----------------------------------------------------------
+botsim $M/loop.map --seed 3 --report $T/r.json --log $T/l.jsonl --graph $T/g.txt --graph-png $T/g.png \
+    --truth $M/loop.truth --quiet > $T/out.txt 2> $T/err.txt || fail "loop run failed: $(cat $T/err.txt)"
+[ ! -s $T/out.txt ] || fail "--quiet printed: $(cat $T/out.txt)"
+[ ! -s $T/err.txt ] || fail "stderr is not a terminal, but botsim wrote: $(cat $T/err.txt)"
+for f in r.json l.jsonl g.txt g.png; do [ -s $T/$f ] || fail "$f not written"; done
+head -c 8 $T/g.png | od -An -c | grep -q 'P   N   G' || fail "graph picture is not a PNG"
+keys="sim_seconds wall_seconds realtime_factor ticks distance_cm collisions nodes loops_closed loop_gap_cm node_error_cm goal_reached"
+if $have_python; then
+    python3 - $T/r.json $T/l.jsonl $keys <<'EOF' || fail "report or log check failed"
+import json, sys
+r = json.load(open(sys.argv[1]))
+missing = [k for k in sys.argv[3:] if k not in r]
+assert not missing, "report lacks %s" % missing
+assert r["ticks"] == round(r["sim_seconds"] * 1000), (r["ticks"], r["sim_seconds"])
+assert r["sim_seconds"] > 100 and r["loops_closed"] == 1, r
+assert isinstance(r["goal_reached"], bool)
+assert set(r["nodes"]) == {"total", "landmark", "decision", "unknown"}
+assert r["nodes"]["total"] == r["nodes"]["landmark"] + r["nodes"]["decision"] + r["nodes"]["unknown"] > 10
+assert set(r["node_error_cm"]) == {"mean", "max"}
+assert r["wall_seconds"] > 0 and abs(r["realtime_factor"] - r["sim_seconds"] / r["wall_seconds"]) < 0.02 * r["realtime_factor"] + 1
+assert r["truth"]["junctions"] > 0, r.get("truth")
+events = set()
+with open(sys.argv[2]) as f:
+    for n, line in enumerate(f, 1):
+        e = json.loads(line)
+        assert {"t", "event", "true"} <= set(e), (n, e)
+        events.add(e["event"])
+assert events <= {"collision", "beep", "node", "status", "text", "scan", "timeout"}, events
+assert {"node", "status", "scan"} <= events, events
+EOF
+else
+    echo "note: no python3: checking the report's keys with grep only"
+    for k in $keys; do grep -q "^  \"$k\": " $T/r.json || fail "report lacks $k"; done
+fi
+
+# ---- determinism -----------------------------------------------------------
+botsim $M/loop.map --seed 3 --report $T/r2.json --log $T/l2.jsonl --graph $T/g2.txt --quiet
+cmp -s $T/l.jsonl $T/l2.jsonl || fail "same seed, different logs"
+cmp -s $T/g.txt $T/g2.txt || fail "same seed, different graphs"
+wallfree() { grep -v -e '"wall_seconds"' -e '"realtime_factor"' -e '"truth"' "$1"; }
+wallfree $T/r.json > $T/r.a
+wallfree $T/r2.json > $T/r.b
+cmp -s $T/r.a $T/r.b || fail "same seed, reports differ beyond the wall clock: $(diff $T/r.a $T/r.b | head -5)"
+botsim $M/loop.map --seed 4 --report $T/r3.json --log $T/l3.jsonl --quiet
+if cmp -s $T/l.jsonl $T/l3.jsonl; then fail "another seed gives the same log"; fi
+wallfree $T/r3.json > $T/r.c
+if cmp -s $T/r.a $T/r.c; then fail "another seed gives the same report"; fi
+
+# ---- bad input ----------------------------------------------------------------
+# expect_fail WANT OUTPUTS -- ARGS: botsim ARGS must fail with one error line
+# containing WANT (a hint line pointing at --help may follow) and leave none
+# of OUTPUTS behind.
+expect_fail() {
+    want=$1 outs=$2
+    shift 2
+    rm -f $T/bad.err
+    if botsim "$@" > $T/bad.out 2> $T/bad.err; then fail "accepted: botsim $*"; fi
+    n=$(grep -v "^botsim: run 'botsim --help' for the options\$" $T/bad.err | wc -l)
+    [ "$n" -eq 1 ] || fail "botsim $*: $n error lines: $(cat $T/bad.err)"
+    head -1 $T/bad.err | grep -q "^botsim: " || fail "botsim $*: error does not start 'botsim: ': $(cat $T/bad.err)"
+    grep -qF -- "$want" $T/bad.err || fail "botsim $*: error '$(head -1 $T/bad.err)' does not say '$want'"
+    [ ! -s $T/bad.out ] || fail "botsim $*: wrote to stdout: $(cat $T/bad.out)"
+    for o in $outs; do [ ! -e $T/$o ] || fail "botsim $*: left $o behind"; done
+    if ls $T | grep -q 'tmp'; then fail "botsim $*: left a temporary file: $(ls $T | grep tmp)"; fi
+}
+OUTS="x.json x.jsonl x.txt x.png"
+REC="--report $T/x.json --log $T/x.jsonl --graph $T/x.txt --graph-png $T/x.png"
+
+expect_fail "$T/none.map: cannot open" "$OUTS" $T/none.map $REC
+printf 'line 0 0 10 10\nrect 5 5 0 3\nrobot 100 100 0\n' > $T/corrupt.map
+expect_fail "corrupt.map:2: rect: width and height must not be zero" "$OUTS" $T/corrupt.map $REC
+mapedit build $M/loop.map -o $T/loop.qt
+head -c 300 $T/loop.qt > $T/trunc.qt
+expect_fail "trunc.qt: length 300 does not match" "$OUTS" $T/trunc.qt $REC
+printf 'rect 100 100 500 500\n' > $T/noplace.map
+expect_fail "the map places no robot" "$OUTS" $T/noplace.map $REC
+expect_fail "overlaps a wall" "$OUTS" $M/loop.map --start 400,400,0 $REC
+expect_fail "unknown option: --frobnicate" "$OUTS" $M/loop.map --frobnicate $REC
+expect_fail "missing MAP" "$OUTS" $REC
+expect_fail "more than one MAP" "$OUTS" $M/loop.map $M/loop.map $REC
+expect_fail "unknown AI" "$OUTS" $M/loop.map --ai wander $REC
+expect_fail "$T/nocmds.txt: cannot open" "$OUTS" $M/loop.map --commands $T/nocmds.txt $REC
+printf 'map right\n# then\nforward 5\n' > $T/cmd.txt
+expect_fail "cmd.txt:3: forward needs SPEED (-9..9) and TICKS (1..32767)" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+printf '@soon map right\n' > $T/cmd.txt
+expect_fail "cmd.txt:1: '@soon': the time must be @SECONDS" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+printf 'explore near 10 east right\n' > $T/cmd.txt
+expect_fail "cmd.txt:1: near needs X Y" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+for s in x -1 1e16 1.5x ''; do
+    expect_fail "--seed needs a number in 0..1e+15, not: $s" "$OUTS" $M/loop.map --seed "$s" $REC
+done
+expect_fail "missing value for: --seed" "$OUTS" $M/loop.map $REC --seed
+expect_fail "--noise needs a number" "$OUTS" $M/loop.map --noise loud $REC
+expect_fail "--dark needs a number in 0..1" "$OUTS" $M/loop.map --dark 2 $REC
+# failures once the run has started: the log must not be left half-written
+printf 'beep 1 10\nwait 2\nmap right\n' > $T/cmd.txt
+expect_fail "script line 3: an AI command, but botsim runs with --ai none" "$OUTS" $M/loop.map --ai none \
+    --commands $T/cmd.txt $REC
+printf 'goto near 0 0\n' > $T/cmd.txt
+expect_fail "script line 1: no decision node near 0 0 yet" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+expect_fail "$T/none.truth: cannot open" "$OUTS" $M/loop.map --truth $T/none.truth $REC
+
+# ---- progress: only on a terminal ----------------------------------------------
+# An idle robot for 3000 simulated seconds (about a second of wall time);
+# the progress line is written at most twice a second, and a newline ends
+# it, so on a terminal there is always at least the newline.
+printf 'wait 3000\n' > $T/idle.txt
+botsim $M/loop.map --ai none --commands $T/idle.txt --until 3000 --quiet --report $T/p.json 2> $T/p.err
+[ ! -s $T/p.err ] || fail "progress written to a file: $(od -c $T/p.err | head -2)"
+if command -v script >/dev/null 2>&1 && script -qc true /dev/null >/dev/null 2>&1; then
+    script -qc "botsim $M/loop.map --ai none --commands $T/idle.txt --until 3000 --quiet --report $T/p2.json" /dev/null \
+        > $T/tty.txt 2>&1 || fail "botsim under script failed: $(cat $T/tty.txt)"
+    [ -s $T/tty.txt ] || fail "no progress on a terminal"
+    wall=$(sed -n 's/^  "wall_seconds": \([0-9.]*\),$/\1/p' $T/p2.json)
+    if awk -v w="$wall" 'BEGIN { exit !(w >= 0.6) }'; then
+        grep -q 'botsim: *[0-9.]* s simulated, *[0-9]*x real time, 0 nodes' $T/tty.txt ||
+            fail "no progress line in a ${wall} s run on a terminal: $(od -c $T/tty.txt | head -3)"
+    else
+        echo "note: the run took only ${wall} s, too short for a progress line; checked its final newline only"
+    fi
+else
+    echo "note: no working script(1): the terminal half of the progress check is skipped"
+fi
+echo "botsim: all checks passed"
