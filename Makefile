@@ -181,7 +181,10 @@ $(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ)
 $(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(ALL_LIBS) $(LDLIBS) -o $@
+
+# bench_sim times the simulator's subsystems through wrappers of its own.
+WRAP_bench_sim := -Wl,--wrap=drive_tick -Wl,--wrap=collide_move -Wl,--wrap=ir_tick -Wl,--wrap=sonar_tick
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).

@@ -1,0 +1,230 @@
+/*
+ * bench_sim - the simulator's real-time factor on the thesis's floor.
+ *
+ * The full mapping job of `botsim maps/vansco.map --commands
+ * maps/vansco.commands` (the topological AI, every sensor on at noise 1,
+ * the radio carrying the graph, 1 ms ticks, no frames, no log), run
+ * through the session API the way botsim runs it: simulated seconds, wall
+ * and CPU seconds and their ratios, best and median of a few runs on one
+ * core.  On a shared machine the wall clock includes waiting for the
+ * processor; CPU time does not.
+ *
+ * Then where the time goes, by sampling.  The linker's --wrap
+ * (WRAP_bench_sim in the Makefile) routes the simulator's own calls of
+ * drive_tick (tracks, encoders, mouse), collide_move (the swept collision,
+ * called inside drive_tick), ir_tick and sonar_tick through wrappers here,
+ * and the bench's AI hook wraps ai_step; each wrapper only notes which
+ * subsystem is running (two stores a call).  A timer interrupts the
+ * process every 100 us and counts a sample for the subsystem running at
+ * that moment; what is in none of them (the script, the radio, the trail,
+ * the loop) is "session".  Timing each call with clock_gettime instead
+ * does not work here: a tick costs about 200 ns and its calls 10 to 70 ns
+ * each, no more than reading the clock twice, so the timers would double
+ * the run and their own cost would swamp the cheap calls.  Samples land
+ * only while the process runs, so a busy machine does not skew the shares.
+ * The interrupts themselves slow the sampled runs down (signals are dear in
+ * a virtual machine), so the shares are turned into nanoseconds with the
+ * plain runs' CPU time.  The library is neither changed nor slowed.  Figures only; nothing here
+ * passes or fails on time.
+ *
+ *   bench_sim [--untimed]   (--untimed: the plain runs only, for a profiler)
+ */
+#include <math.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "ai/ai.h"
+#include "sim/map.h"
+#include "sim/qt.h"
+#include "sim/session.h"
+#include "sim/sim.h"
+
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+/* ---- sampled subsystems -------------------------------------------------- */
+
+enum { T_SESSION, T_DRIVE, T_COLLIDE, T_IR, T_SONAR, T_AI, T_N };
+static const char *const names[T_N] = { "session, radio, script", "drive, encoders, mouse", "swept collision",
+                                        "IR rangefinders", "sonar", "AI (ai_step)" };
+static volatile sig_atomic_t running = T_SESSION; /* the subsystem running now */
+static volatile unsigned long samples[T_N];
+static unsigned long calls[T_N];
+
+static void on_sample(int sig)
+{
+    (void)sig;
+    samples[running]++;
+}
+
+void __real_drive_tick(Sim *s);
+void __real_collide_move(Sim *s, double dx, double dy, double dth);
+void __real_ir_tick(Sim *s);
+void __real_sonar_tick(Sim *s);
+void __wrap_drive_tick(Sim *s);
+void __wrap_collide_move(Sim *s, double dx, double dy, double dth);
+void __wrap_ir_tick(Sim *s);
+void __wrap_sonar_tick(Sim *s);
+
+#define IN(k, call)                                                                                                    \
+    do {                                                                                                               \
+        sig_atomic_t was = running;                                                                                    \
+        running = (k);                                                                                                 \
+        call;                                                                                                          \
+        running = was;                                                                                                 \
+        calls[k]++;                                                                                                    \
+    } while (0)
+
+void __wrap_drive_tick(Sim *s) { IN(T_DRIVE, __real_drive_tick(s)); }
+void __wrap_collide_move(Sim *s, double dx, double dy, double dth) { IN(T_COLLIDE, __real_collide_move(s, dx, dy, dth)); }
+void __wrap_ir_tick(Sim *s) { IN(T_IR, __real_ir_tick(s)); }
+void __wrap_sonar_tick(Sim *s) { IN(T_SONAR, __real_sonar_tick(s)); }
+static void step_ai(void) { IN(T_AI, ai_step()); }
+
+static const SesAi topo = { "topo", ai_init, step_ai, ai_command, ai_graph_load };
+
+/* ---- one run --------------------------------------------------------------- */
+
+typedef struct Result {
+    double sim_s, wall_s, cpu_s;
+    uint32_t nodes, loops;
+    uint32_t ir_readings, sonar_pings;
+} Result;
+
+static int run(const MapWorld *w, Qt *qt, const SimRobot *r, Result *out)
+{
+    char err[MAP_ERR_MAX];
+    Sim *sim = sim_create(w, qt, r, NULL, NULL, err, sizeof err);
+    if (sim == NULL) {
+        fprintf(stderr, "bench_sim: %s\n", err);
+        return -1;
+    }
+    FILE *script = fopen("maps/vansco.commands", "r");
+    if (script == NULL) {
+        fprintf(stderr, "bench_sim: maps/vansco.commands: cannot open\n");
+        sim_free(sim);
+        return -1;
+    }
+    SesOptions o;
+    ses_options_default(&o);
+    o.ai = &topo;
+    Session *s = ses_create(sim, r, w, &o, script, "maps/vansco.commands", NULL, 0, NULL, err, sizeof err);
+    fclose(script);
+    double c0 = cpu_now();
+    int rc = s && ses_run(s, err, sizeof err) == 0 ? 0 : -1;
+    out->cpu_s = cpu_now() - c0;
+    if (rc != 0) {
+        fprintf(stderr, "bench_sim: %s\n", err);
+    } else {
+        const SesResult *res = ses_result(s);
+        out->sim_s = res->sim_s;
+        out->wall_s = res->wall_s;
+        out->nodes = res->nodes[1] + res->nodes[2] + res->nodes[3];
+        out->loops = res->loops_closed;
+        out->ir_readings = sim_stats(sim)->ir_readings;
+        out->sonar_pings = sim_stats(sim)->sonar_pings;
+    }
+    ses_free(s);
+    sim_free(sim);
+    return rc;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Sample every `us` microseconds (0: stop). */
+static int sampling(timer_t t, long us)
+{
+    struct itimerspec it = { { 0, us * 1000 }, { 0, us * 1000 } };
+    return timer_settime(t, 0, &it, NULL);
+}
+
+int main(int argc, char **argv)
+{
+    bool untimed = argc > 1 && strcmp(argv[1], "--untimed") == 0;
+    char err[MAP_ERR_MAX];
+    MapWorld w;
+    Qt *qt;
+    if (map_load_tree("maps/vansco.map", &w, &qt, err, sizeof err) != 0) {
+        fprintf(stderr, "bench_sim: %s (run from the repository root)\n", err);
+        return 1;
+    }
+    SimRobot *r = sim_robot_load("maps/robot.map", err, sizeof err);
+    if (r == NULL) {
+        fprintf(stderr, "bench_sim: %s\n", err);
+        return 1;
+    }
+    enum { RUNS = 5 };
+    double wall[RUNS], cpu[RUNS];
+    Result res = { 0 };
+    for (int i = 0; i < RUNS; i++) {
+        if (run(&w, qt, r, &res) != 0) return 1;
+        wall[i] = res.wall_s;
+        cpu[i] = res.cpu_s;
+    }
+    qsort(wall, RUNS, sizeof *wall, cmp_double);
+    qsort(cpu, RUNS, sizeof *cpu, cmp_double);
+    printf("sim: vansco.map, vansco.commands, topo AI, noise 1, 1 ms ticks, no frames: %u nodes, %u loops closed\n",
+           res.nodes, res.loops);
+    printf("sim: %.1f s simulated (%.0f ticks), %d runs: wall %.3f s best, %.3f s median; CPU %.3f s best, %.3f s median\n",
+           res.sim_s, res.sim_s * 1000, RUNS, wall[0], wall[RUNS / 2], cpu[0], cpu[RUNS / 2]);
+    printf("sim: real-time factor by the wall clock %.0fx best, %.0fx median; by CPU time %.0fx best, %.0fx median\n",
+           res.sim_s / wall[0], res.sim_s / wall[RUNS / 2], res.sim_s / cpu[0], res.sim_s / cpu[RUNS / 2]);
+    printf("sim: (target: 2000x on one core)  %.0f ns of CPU a simulated millisecond, everything included\n",
+           cpu[RUNS / 2] / (res.sim_s * 1000) * 1e9);
+    if (untimed) return 0;
+
+    /* the sampled runs */
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sample;
+    sa.sa_flags = SA_RESTART;
+    sigemptyset(&sa.sa_mask);
+    struct sigevent ev;
+    memset(&ev, 0, sizeof ev);
+    ev.sigev_notify = SIGEV_SIGNAL;
+    ev.sigev_signo = SIGPROF;
+    timer_t timer;
+    if (sigaction(SIGPROF, &sa, NULL) != 0 || timer_create(CLOCK_MONOTONIC, &ev, &timer) != 0) {
+        printf("sim: no sampling timer here: no split\n");
+        return 0;
+    }
+    memset(calls, 0, sizeof calls);
+    enum { SAMPLED = 3 };
+    sampling(timer, 100);
+    for (int i = 0; i < SAMPLED; i++) {
+        if (run(&w, qt, r, &res) != 0) return 1;
+    }
+    sampling(timer, 0);
+    timer_delete(timer);
+    unsigned long n = 0;
+    for (int k = 0; k < T_N; k++) n += samples[k];
+    double per_ms = cpu[RUNS / 2] / (res.sim_s * 1000) * 1e9; /* the plain runs' */
+    printf("sim: where the time goes (%d runs sampled every 100 us, %lu samples; ns of the plain runs' CPU):\n", SAMPLED, n);
+    for (int k = 0; k < T_N; k++) {
+        double share = n ? (double)samples[k] / n : 0, run_s = share * cpu[RUNS / 2];
+        printf("sim:   %-24s %5.1f%%  %4.0f ns a simulated ms", names[k], 100 * share, share * per_ms);
+        /* per unit of work: an IR reading (two rays), a sonar ping, a
+         * collision call (every tick the robot moves), an AI step */
+        if (k == T_IR) printf("  %7u readings a run, %6.0f ns each", res.ir_readings, run_s / res.ir_readings * 1e9);
+        if (k == T_SONAR) printf("  %7u pings a run,    %6.0f ns each", res.sonar_pings, run_s / res.sonar_pings * 1e9);
+        if ((k == T_COLLIDE || k == T_AI || k == T_DRIVE) && calls[k])
+            printf("  %7lu calls a run,    %6.0f ns each", calls[k] / SAMPLED, run_s / (calls[k] / SAMPLED) * 1e9);
+        printf("\n");
+    }
+    sim_robot_free(r);
+    qt_free(qt);
+    map_world_free(&w);
+    return 0;
+}
