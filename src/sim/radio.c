@@ -234,6 +234,20 @@ int radio_log_open(Radio *r, const char *path, char *err, size_t errlen)
     return 0;
 }
 
+int radio_log_finish(Radio *r, char *err, size_t errlen)
+{
+    if (!r->logging) return 0;
+    r->logging = false;
+    return rlog_close(&r->log, err, errlen);
+}
+
+void radio_log_abandon(Radio *r)
+{
+    if (!r->logging) return;
+    r->logging = false;
+    rlog_abandon(&r->log);
+}
+
 static int set_raw(int fd)
 {
     struct termios t;

@@ -108,6 +108,11 @@ int radio_open_pty(Radio *r, char *path, size_t len, char *err, size_t errlen);
 
 /* Record every packet in a radio log (radio_log.h) at `path`. */
 int radio_log_open(Radio *r, const char *path, char *err, size_t errlen);
+/* End the log now: write its end record and rename it into place (0, or -1
+ * with a message); or drop it, leaving no file.  Either is a no-op without
+ * a log, and radio_close() finishes a log left open. */
+int radio_log_finish(Radio *r, char *err, size_t errlen);
+void radio_log_abandon(Radio *r);
 
 /* Advance to now_ms (never backwards).  Returns 0, or -1 with a message
  * when the log cannot be written or the pty fails. */

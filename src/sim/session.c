@@ -628,6 +628,7 @@ void ses_free(Session *s)
     }
     if (s->radio) {
         char err[MAP_ERR_MAX];
+        radio_log_abandon(s->radio); /* a radio log still open: the run failed */
         radio_close(s->radio, err, sizeof err);
     }
     robot_platform_set(NULL);
@@ -712,10 +713,11 @@ int ses_run(Session *s, char *err, size_t errlen)
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
     s->res.wall_s = wall_now() - s->wall0;
-    if (s->log && !s->failed) {
+    if (!s->failed) {
         char msg[MAP_ERR_MAX];
-        if (close_tmp(s->log, s->log_tmp, s->opt.log_path, msg, sizeof msg) != 0) set_err(s, msg);
+        if (s->log && close_tmp(s->log, s->log_tmp, s->opt.log_path, msg, sizeof msg) != 0) set_err(s, msg);
         s->log = NULL;
+        if (s->radio && radio_log_finish(s->radio, msg, sizeof msg) != 0) set_err(s, msg);
     }
     if (s->failed) {
         snprintf(err, errlen, "%s", s->err);

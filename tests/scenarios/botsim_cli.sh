@@ -88,8 +88,8 @@ expect_fail() {
     for o in $outs; do [ ! -e $T/$o ] || fail "botsim $*: left $o behind"; done
     if ls $T | grep -q 'tmp'; then fail "botsim $*: left a temporary file: $(ls $T | grep tmp)"; fi
 }
-OUTS="x.json x.jsonl x.txt x.png"
-REC="--report $T/x.json --log $T/x.jsonl --graph $T/x.txt --graph-png $T/x.png"
+OUTS="x.json x.jsonl x.txt x.png x.rlog"
+REC="--report $T/x.json --log $T/x.jsonl --graph $T/x.txt --graph-png $T/x.png --radio-log $T/x.rlog"
 
 expect_fail "$T/none.map: cannot open" "$OUTS" $T/none.map $REC
 printf 'line 0 0 10 10\nrect 5 5 0 3\nrobot 100 100 0\n' > $T/corrupt.map
@@ -117,7 +117,8 @@ done
 expect_fail "missing value for: --seed" "$OUTS" $M/loop.map $REC --seed
 expect_fail "--noise needs a number" "$OUTS" $M/loop.map --noise loud $REC
 expect_fail "--dark needs a number in 0..1" "$OUTS" $M/loop.map --dark 2 $REC
-# failures once the run has started: the log must not be left half-written
+# failures once the run has started: the event and radio logs must not be
+# left half-written
 printf 'beep 1 10\nwait 2\nmap right\n' > $T/cmd.txt
 expect_fail "script line 3: an AI command, but botsim runs with --ai none" "$OUTS" $M/loop.map --ai none \
     --commands $T/cmd.txt $REC

@@ -4,8 +4,9 @@
  * in the wall-clock fields; another seed differs; 2D and 3D frames are PNG
  * files cairo reads back at the expected sizes; a script of robot commands
  * (--ai none) moves the robot as the kinematics say, in order, with
- * @SECONDS, wait and idle; a failed run leaves no log behind; and every
- * word of the script language parses, or is refused with its message. */
+ * @SECONDS, wait and idle; a failed run leaves no event or radio log
+ * behind; and every word of the script language parses, or is refused
+ * with its message. */
 #include "sim_test.h"
 
 #include <cairo.h>
@@ -300,16 +301,19 @@ static void test_robot_script(void **state)
     sim_free(sim);
 }
 
-/* A run that fails (an AI command with no AI) leaves no log behind. */
+/* A run that fails (an AI command with no AI) leaves no event log and no
+ * radio log behind; one that succeeds writes both. */
 static void test_failed_run_leaves_no_log(void **state)
 {
     Fix *f = *state;
-    char log[512], err[MAP_ERR_MAX] = "";
+    char log[512], rlog[512], err[MAP_ERR_MAX] = "";
     snprintf(log, sizeof log, "%s/failed.log", f->dir);
+    snprintf(rlog, sizeof rlog, "%s/failed.rlog", f->dir);
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
     SesOptions o;
     ses_options_default(&o);
     o.log_path = log;
+    o.radio_log = rlog;
     const char *script = "beep 1 10\nwait 1\nmap right\n";
     FILE *sc = fmemopen((void *)script, strlen(script), "r");
     Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
@@ -320,13 +324,28 @@ static void test_failed_run_leaves_no_log(void **state)
     ses_free(s);
     sim_free(sim);
     assert_int_not_equal(access(log, F_OK), 0);
+    assert_int_not_equal(access(rlog, F_OK), 0);
     DIR *d = opendir(f->dir);
     struct dirent *e;
     while ((e = readdir(d))) {
         if (strstr(e->d_name, "tmp")) fail_msg("left behind: %s", e->d_name);
     }
     closedir(d);
-    /* a run that succeeds writes it */
+    /* a run that succeeds writes both */
+    sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
+    const char *fine = "beep 1 10\nwait 1\n";
+    sc = fmemopen((void *)fine, strlen(fine), "r");
+    s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    fclose(sc);
+    assert_int_equal(ses_run(s, err, sizeof err), 0);
+    assert_int_equal(access(log, F_OK), 0);
+    assert_int_equal(access(rlog, F_OK), 0);
+    ses_free(s);
+    sim_free(sim);
+    size_t rn;
+    char *rtext = slurp(rlog, &rn);
+    assert_true(rn > 16);
+    free(rtext);
     run_loop(f, 1, "ok", "beep 1 10\nend\n", false);
     char ok[512];
     snprintf(ok, sizeof ok, "%s/ok.log", f->dir);
