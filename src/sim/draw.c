@@ -445,3 +445,14 @@ void draw_graph(Draw *d, const RobotNode *nodes, size_t n, DrawFrame f, bool lab
     cairo_stroke(cr);
     for (size_t i = 0; i < n; i++) draw_node(d, &nodes[i], f, labels);
 }
+
+/* Sanitizer builds (make SAN=1): fontconfig, which cairo's text drawing
+ * uses, keeps caches for the life of the process, and LeakSanitizer would
+ * report them as leaks in every program that draws text.  These hooks hide
+ * leaks allocated inside fontconfig only, quietly, and mean nothing in
+ * other builds.  They are weak: where render3d.c is linked too, its hooks
+ * (the same, and Mesa's) are used instead. */
+__attribute__((weak)) const char *__lsan_default_suppressions(void);
+__attribute__((weak)) const char *__lsan_default_suppressions(void) { return "leak:libfontconfig.so\n"; }
+__attribute__((weak)) const char *__lsan_default_options(void);
+__attribute__((weak)) const char *__lsan_default_options(void) { return "print_suppressions=0"; }

@@ -601,9 +601,15 @@ static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, in
  * OSMesaMakeCurrent made for the context (about 180 bytes a frame), so a
  * sanitizer build (make SAN=1) would fail every program that renders.
  * LeakSanitizer reads this hook; it hides only leaks allocated inside
- * libOSMesa, and means nothing in other builds. */
+ * libOSMesa, and inside fontconfig, whose caches (filled when cairo draws
+ * the 2D frames' text) live as long as the process; it means nothing in
+ * other builds. */
 const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\nleak:libfontconfig.so\n"; }
+/* ...and says nothing about the leaks it hid, so that a program's
+ * standard error stays its own. */
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void) { return "print_suppressions=0"; }
 
 int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {

@@ -429,12 +429,28 @@ static void test_robot_model_round_trip(void **state)
     assert_int_equal(map_write_flat(f, &a), 0);
     fclose(f);
     MapWorld b = parse_ok(buf);
-    assert_memory_equal(&a.model.drive, &b.model.drive, sizeof a.model.drive);
+    /* field by field: the structs' padding bytes are not part of the model */
+    assert_memory_equal(&a.model.drive, &b.model.drive, sizeof a.model.drive); /* doubles only */
     assert_int_equal(a.model.nir, b.model.nir);
-    assert_memory_equal(a.model.ir, b.model.ir, sizeof a.model.ir);
-    assert_memory_equal(&a.model.sonar, &b.model.sonar, sizeof a.model.sonar);
-    assert_memory_equal(a.model.bump, b.model.bump, sizeof a.model.bump);
-    assert_memory_equal(&a.model.mouse, &b.model.mouse, sizeof a.model.mouse);
+    for (int i = 0; i < a.model.nir; i++) {
+        const MapIr *p = &a.model.ir[i], *q = &b.model.ir[i];
+        assert_int_equal(p->kind, q->kind);
+        assert_true(p->x == q->x && p->y == q->y && p->angle == q->angle && p->min == q->min && p->max == q->max &&
+                    p->period == q->period && p->width == q->width && p->noise == q->noise);
+    }
+    const MapSonar *so = &a.model.sonar, *sb = &b.model.sonar;
+    assert_true(so->present == sb->present && so->x == sb->x && so->y == sb->y && so->angle == sb->angle &&
+                so->min == sb->min && so->max == sb->max && so->rate == sb->rate && so->step == sb->step &&
+                so->noise == sb->noise && so->critical == sb->critical && so->threshold == sb->threshold);
+    assert_string_equal(so->beam, sb->beam);
+    assert_int_equal(a.model.nbump, b.model.nbump);
+    for (int i = 0; i < a.model.nbump; i++) {
+        const MapBump *p = &a.model.bump[i], *q = &b.model.bump[i];
+        assert_true(p->bit == q->bit && p->x1 == q->x1 && p->y1 == q->y1 && p->x2 == q->x2 && p->y2 == q->y2);
+    }
+    const MapMouse *ma = &a.model.mouse, *mb = &b.model.mouse;
+    assert_true(ma->present == mb->present && ma->x == mb->x && ma->y == mb->y && ma->max_speed == mb->max_speed &&
+                ma->counts_per_cm == mb->counts_per_cm);
     free(buf);
     map_world_free(&a);
     map_world_free(&b);
