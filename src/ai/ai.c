@@ -65,6 +65,9 @@ void ai_init(void)
     params_reset();
     odo_init();
     irlog_init();
+    motion_init();
+    wall_init();
+    room_init();
     graph_init();
     map_init();
     nav_init();

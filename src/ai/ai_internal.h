@@ -126,6 +126,7 @@ typedef enum {
 } MoveResult;
 
 /* Follow wall (ai_wall.c). */
+void wall_init(void);
 void wall_start(uint8_t side);   /* a new wall: its lane is set from here */
 void wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
 void wall_regain(uint8_t side);  /* the same wall after a gap: keep the lane, re-place */
@@ -148,10 +149,12 @@ MoveResult seek_step(void);
 void move_start(int16_t cm);      /* straight on (back if negative) by cm */
 void nudge_start(int8_t away_side); /* a small turn away from a side (after a bump) */
 MoveResult move_step(void);
+void motion_init(void);
 void motion_stop(void);
 bool motion_bumped(void);
 
 /* Rooms (ai_room.c): in up to max_cm avoiding objects, and out again. */
+void room_init(void);
 void room_enter_start(int16_t max_cm);
 MoveResult room_enter_step(void);
 int16_t room_entered(void);       /* cm actually entered */

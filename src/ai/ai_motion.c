@@ -20,6 +20,8 @@
  */
 #include "ai/ai_internal.h"
 
+#include <string.h>
+
 #define HOLD_MAX 4 /* steering steps used to hold a heading */
 
 typedef struct Motion {
@@ -53,6 +55,12 @@ void motion_stop(void) { motor_stop(); }
  * whole number leaves is carried to the next, and on average the robot
  * turns at the fine rate. */
 static int32_t steer_carry;
+
+void motion_init(void)
+{
+    memset(&m, 0, sizeof m);
+    steer_carry = 0;
+}
 
 int8_t steer_fine(int32_t u_x1000, int8_t limit)
 {

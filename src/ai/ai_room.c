@@ -21,6 +21,8 @@ typedef struct Room {
 
 static Room r;
 
+void room_init(void) { r.start = r.limit = 0, r.entered = 0; }
+
 void room_enter_start(int16_t max_cm)
 {
     r.start = odo_meter();

@@ -31,6 +31,8 @@
  */
 #include "ai/ai_internal.h"
 
+#include <string.h>
+
 #define SETTLE_STEPS 4   /* readings within 1 cm of each other that end a transition */
 #define TRANSIT_MAX 60   /* steps a transition may last */
 #define BAND_IN 10       /* cm nearer than the target before the lane moves */
@@ -61,6 +63,8 @@ typedef struct Wall {
 } Wall;
 
 static Wall w;
+
+void wall_init(void) { memset(&w, 0, sizeof w); }
 
 static void anchor(uint8_t side)
 {
