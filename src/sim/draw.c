@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #define MAX_PIXELS 20000
 
@@ -107,6 +108,7 @@ Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
     } else {
         snprintf(d->tmp, sizeof d->tmp, "%s.tmpXXXXXX", path);
         int fd = mkstemp(d->tmp);
+        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
         if (fd < 0) {
             snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
             free(d);
@@ -144,6 +146,7 @@ int draw_end(Draw *d, char *err, size_t errlen)
     if (d->fmt == FMT_PNG) {
         snprintf(d->tmp, sizeof d->tmp, "%s.tmpXXXXXX", d->path);
         int fd = mkstemp(d->tmp);
+        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
         if (fd < 0) {
             snprintf(err, errlen, "%s: cannot create: %s", d->path, strerror(errno));
             d->tmp[0] = '\0';

@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #define QT_VERSION 1
 #define HEADER_SIZE 72
@@ -202,6 +203,7 @@ int qt_file_save(const char *path, const MapWorld *w, const Qt *qt, char *err, s
         return -1;
     }
     int fd = mkstemp(tmp);
+    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
     if (fd < 0) {
         snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
         return -1;

@@ -863,6 +863,7 @@ static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t e
 {
     snprintf(tmp, n, "%s.tmpXXXXXX", path);
     int fd = mkstemp(tmp);
+    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (f == NULL) {
         if (fd >= 0) close(fd), unlink(tmp);

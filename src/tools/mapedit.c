@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #include "sim/draw.h"
 #include "sim/map.h"
@@ -145,6 +146,7 @@ static int cmd_flatten(int argc, char **argv)
         char tmp[4096];
         snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", out);
         int fd = mkstemp(tmp);
+        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
         FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
         if (f == NULL) {
             fprintf(stderr, "mapedit: %s: cannot create\n", out);
