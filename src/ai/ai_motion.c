@@ -161,8 +161,9 @@ MoveResult move_step(void)
         m.active = false;
         return MOVE_DONE;
     }
-    /* backing out holds the heading the same way: the wall is still parallel */
-    motor_go(m.speed, m.speed > 0 ? heading_hold(HOLD_MAX) : (int8_t)-heading_hold(HOLD_MAX));
+    /* backing out holds the heading too; the rotation factor turns the
+     * robot counter-clockwise whichever way it drives */
+    motor_go(m.speed, heading_hold(HOLD_MAX));
     return MOVE_RUNNING;
 }
 
