@@ -283,8 +283,9 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
  * across the hallway, or across the crossing: the two are the thesis's
  * cloned decision nodes, and linking them lets routes cross there (the
  * four nodes of a crossing end up linked in a ring).  Each axis direction
- * but the way the robot came and the way it goes on gets the nearest such
- * node that lies along it, whose side facing this one is open and free. */
+ * but the way the robot came and the way it goes on gets the such node
+ * that lies most nearly straight along it, whose side facing this one is
+ * open and free. */
 static void link_clones(uint16_t id, uint8_t going, uint8_t room)
 {
     AiNode *n = graph_node(id);
@@ -294,7 +295,7 @@ static void link_clones(uint16_t id, uint8_t going, uint8_t room)
             continue;
         uint8_t back = dir_add(d, 2);
         uint16_t best = AI_NONE;
-        int32_t best_gap = CLONE_MAX + 1;
+        int32_t best_score = INT32_MAX;
         for (uint16_t i = 0; i < AI_POOL; i++) {
             AiNode *m = graph_node(i);
             if (m == 0 || i == id || m->type != ROBOT_NODE_DECISION || m->loop == n->loop) continue;
@@ -303,9 +304,12 @@ static void link_clones(uint16_t id, uint8_t going, uint8_t room)
             int32_t gap = d == ROBOT_DIR_E ? dx : d == ROBOT_DIR_N ? dy : d == ROBOT_DIR_W ? -dx : -dy;
             int32_t skew = (d & 1) ? dx : dy;
             if (skew < 0) skew = -skew;
-            if (gap < CLONE_MIN || gap >= best_gap || skew > CLONE_SKEW) continue;
+            /* straight across counts most: of two nodes across a crossing
+             * the diagonal one can lie nearer in the graph */
+            int32_t score = gap + 2 * skew;
+            if (gap < CLONE_MIN || gap > CLONE_MAX || skew > CLONE_SKEW || score >= best_score) continue;
             best = i;
-            best_gap = gap;
+            best_score = score;
         }
         if (best == AI_NONE) continue;
         graph_link(id, d, best);
