@@ -11,24 +11,16 @@
 #include <stddef.h>
 
 #include "robot_api.h"
+#include "api/gp2d12.h"
 #include "os/os_adc.h"
 #include "os/os_pins.h"
 #include "os/os_port.h"
 
-#define IR_PT(mv, cm) { C167_ADC_COUNTS(mv), (cm) }
+#define IR_PT(cm, mv) { C167_ADC_COUNTS(mv), (cm) },
 
-/* Datasheet-based points; the 25 cm entry appears as "28" in the source
- * table, which breaks the curve's monotonic slope - 25 fits it. */
-const OsIrPoint os_ir_typical[] = {
-    IR_PT(2450, 10), IR_PT(2125, 12), IR_PT(1860, 14), IR_PT(1660, 16),
-    IR_PT(1520, 18), IR_PT(1380, 20), IR_PT(1140, 25), IR_PT(975, 30),
-    IR_PT(850, 35),  IR_PT(760, 40),  IR_PT(680, 45),  IR_PT(620, 50),
-    IR_PT(580, 55),  IR_PT(540, 60),  IR_PT(510, 65),  IR_PT(480, 70),
-    IR_PT(450, 75),  IR_PT(420, 80),
-    /* beyond the datasheet: the curve botsim's sensor model uses
-     * (src/sim/sim_ir.c), so readings agree in the loop */
-    IR_PT(380, 90),  IR_PT(350, 100), IR_PT(325, 110), IR_PT(305, 120),
-};
+/* The typical curve's range part, from the one table the simulator's
+ * sensor model reads too (src/api/gp2d12.h), in this converter's counts. */
+const OsIrPoint os_ir_typical[] = { GP2D12_RANGE(IR_PT) };
 const uint8_t os_ir_typical_len = (uint8_t)(sizeof os_ir_typical / sizeof os_ir_typical[0]);
 
 static struct {

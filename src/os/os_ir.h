@@ -25,9 +25,9 @@ typedef struct OsIrPoint {
     uint8_t cm;
 } OsIrPoint;
 
-/* The typical GP2D12 curve (datasheet points to 80 cm, extended to 120 cm
- * as the simulator's sensor model extends it), in counts of the C167's
- * converter. */
+/* The typical GP2D12 curve's range part, 10..120 cm (the points of
+ * src/api/gp2d12.h, which the simulator's sensor model uses too), in
+ * counts of the C167's converter. */
 extern const OsIrPoint os_ir_typical[];
 extern const uint8_t os_ir_typical_len;
 

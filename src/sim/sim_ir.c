@@ -20,41 +20,42 @@
  */
 #include "sim/sim_internal.h"
 
+#include "api/gp2d12.h"
+
 #include <math.h>
 
 #define SEE_WHITE 150.0 /* cm a white wall is detected out to */
 #define DARK 0.3        /* reflectivity below which readings go wrong */
 #define DARK_WRONG 0.25 /* share of wrong readings on a black surface (R=0) at noise 1 */
 
-/* GP2D12 output (mV) against distance (cm), typical; the part below 10 cm
- * is where the output falls again. */
-static const double curve_cm[] = { 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 25, 30, 35, 40, 45, 50,
-                                   55, 60, 65, 70, 75, 80, 90, 100, 110, 120, 150, 200 };
-static const double curve_mv[] = { 300, 700, 1450, 2150, 2550, 2450, 2125, 1860, 1660, 1520, 1380, 1140, 975, 850, 760,
-                                   680, 620, 580, 540, 510, 480, 450, 420, 380, 350, 325, 305, 260, 220 };
-#define CURVE_N (sizeof curve_cm / sizeof curve_cm[0])
-#define MONO_FIRST 5 /* curve index of 10 cm: monotonic from here */
+/* The GP2D12's curve is the shared table (src/api/gp2d12.h); here it is
+ * interpolated in floating point. */
+static double curve_cm(size_t i) { return gp2d12_curve[i].cm; }
+static double curve_mv(size_t i) { return gp2d12_curve[i].mv; }
 
 static double volts_at(double cm)
 {
-    if (cm <= curve_cm[0]) return curve_mv[0];
-    for (size_t i = 1; i < CURVE_N; i++) {
-        if (cm <= curve_cm[i]) {
-            double f = (cm - curve_cm[i - 1]) / (curve_cm[i] - curve_cm[i - 1]);
-            return curve_mv[i - 1] + f * (curve_mv[i] - curve_mv[i - 1]);
+    if (cm <= curve_cm(0)) return curve_mv(0);
+    for (size_t i = 1; i < gp2d12_curve_len; i++) {
+        if (cm <= curve_cm(i)) {
+            double f = (cm - curve_cm(i - 1)) / (curve_cm(i) - curve_cm(i - 1));
+            return curve_mv(i - 1) + f * (curve_mv(i) - curve_mv(i - 1));
         }
     }
-    return curve_mv[CURVE_N - 1];
+    return curve_mv(gp2d12_curve_len - 1u);
 }
 
-/* The firmware's conversion: mV back to cm on the monotonic part. */
+/* The firmware's conversion: mV back to cm on the monotonic part (from
+ * 10 cm on; beyond 120 cm the simulator goes on along the far points, and
+ * the sensor's `max` cuts the reading off). */
 static double cm_at(double mv)
 {
-    if (mv >= curve_mv[MONO_FIRST]) return curve_cm[MONO_FIRST];
-    for (size_t i = MONO_FIRST + 1; i < CURVE_N; i++) {
-        if (mv >= curve_mv[i]) {
-            double f = (curve_mv[i - 1] - mv) / (curve_mv[i - 1] - curve_mv[i]);
-            return curve_cm[i - 1] + f * (curve_cm[i] - curve_cm[i - 1]);
+    size_t first = gp2d12_range_first;
+    if (mv >= curve_mv(first)) return curve_cm(first);
+    for (size_t i = first + 1; i < gp2d12_curve_len; i++) {
+        if (mv >= curve_mv(i)) {
+            double f = (curve_mv(i - 1) - mv) / (curve_mv(i - 1) - curve_mv(i));
+            return curve_cm(i - 1) + f * (curve_cm(i) - curve_cm(i - 1));
         }
     }
     return INFINITY;

@@ -8,6 +8,7 @@
 
 #include <math.h>
 
+#include "api/gp2d12.h"
 #include "robot_api.h"
 
 /* ---- the world ------------------------------------------------------- */
@@ -22,25 +23,10 @@ static struct {
 #define LEFT_WALL_CM 30.0
 #define RIGHT_WALL_CM 55.0
 
-/* GP2D12 output for a distance: the sheet's points, and beyond 80 cm the
- * simulator's extension of the curve. */
+/* GP2D12 output for a distance: the shared curve (src/api/gp2d12.h). */
 static uint16_t ir_mv_at(double cm)
 {
-    static const double pts[][2] = {
-        {10, 2450}, {12, 2125}, {14, 1860}, {16, 1660}, {18, 1520}, {20, 1380},
-        {25, 1140}, {30, 975},  {35, 850},  {40, 760},  {45, 680},  {50, 620},
-        {55, 580},  {60, 540},  {65, 510},  {70, 480},  {75, 450},  {80, 420},
-        {90, 380},  {100, 350}, {110, 325}, {120, 305}, {150, 260},
-    };
-    size_t i;
-    if (cm > 150.0) return 200; /* out of range */
-    for (i = 1; i < sizeof pts / sizeof pts[0]; i++) {
-        if (cm <= pts[i][0]) {
-            double f = (cm - pts[i - 1][0]) / (pts[i][0] - pts[i - 1][0]);
-            return (uint16_t)(pts[i - 1][1] + f * (pts[i][1] - pts[i - 1][1]) + 0.5);
-        }
-    }
-    return 2450;
+    return gp2d12_mv((uint16_t)(cm > 2000.0 ? 20000.0 : cm * 10.0 + 0.5));
 }
 
 /* Track speed for a bridge output: a 10% dead band, 45 cm/s at full. */
