@@ -34,6 +34,7 @@ enum { PORT_ENDPOINT, PORT_UART };
 enum { MOD_PC, MOD_ROBOT }; /* the sender: MOD_PC sends RLOG_TO_ROBOT */
 
 #define FLIGHTS 8
+#define RADIO_UART_IDLE_MS 3 /* as the firmware's own deframer (OS_LINK_IDLE_MS) */
 #define ROBOT_RX_MAX 1024
 
 typedef struct Flight {
@@ -67,7 +68,7 @@ struct Radio {
     Flight flight[FLIGHTS];
     int nflight;
     LinkUart robot_in;
-    bool robot_in_fresh; /* bytes came from the C167 since the last step */
+    uint32_t robot_in_last; /* when the C167 last sent a byte */
     uint8_t robot_rx[ROBOT_RX_MAX];
     uint16_t robot_rx_head, robot_rx_count;
     int pty_fd, pty_slave;
@@ -100,7 +101,9 @@ static uint32_t airtime(const RadioConfig *c, size_t len)
 uint32_t radio_timeout_ms(const RadioConfig *c)
 {
     if (c->timeout_ms) return c->timeout_ms;
-    return 2 * airtime(c, LINK_PACKET_MAX) + 2 * c->latency_ms + 2 * c->turnaround_ms + 10;
+    /* a UART byte is 10 bits: start, 8 data, stop */
+    uint32_t uart = c->uart_baud ? (uint32_t)((LINK_UART_FRAME_MAX * 10u * 1000u + c->uart_baud - 1) / c->uart_baud) : 0;
+    return 2 * airtime(c, LINK_PACKET_MAX) + 2 * c->latency_ms + 2 * c->turnaround_ms + 2 * uart + 10;
 }
 
 int radio_config_set(RadioConfig *c, const char *name, const char *value, char *err, size_t errlen)
@@ -446,7 +449,7 @@ void radio_uart_from_robot(Radio *r, uint8_t byte)
     size_t n;
     link_uart_put(&r->robot_in, byte);
     while ((n = link_uart_pop(&r->robot_in, pkt)) > 0) give(r, MOD_ROBOT, pkt, n);
-    r->robot_in_fresh = true;
+    r->robot_in_last = r->now;
 }
 
 bool radio_uart_to_robot(Radio *r, uint8_t *byte)
@@ -490,11 +493,13 @@ int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen)
     } else if (read_pty(r, err, errlen) != 0) {
         return -1;
     }
-    if (r->robot_port == PORT_UART && !r->robot_in_fresh) {
+    /* a UART sends a frame without pauses, but at 9600 baud a byte takes
+     * about a millisecond, so only a line quiet for a few ms means that a
+     * false sync is holding a frame back */
+    if (r->robot_port == PORT_UART && (uint32_t)(now_ms - r->robot_in_last) >= RADIO_UART_IDLE_MS) {
         size_t n;
         while ((n = link_uart_idle(&r->robot_in, pkt)) > 0) give(r, MOD_ROBOT, pkt, n);
     }
-    r->robot_in_fresh = false;
     /* The robot answers first when both could go: it was spoken to. */
     try_start(r, MOD_ROBOT);
     try_start(r, MOD_PC);

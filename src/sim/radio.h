@@ -68,6 +68,9 @@ typedef struct RadioConfig {
     uint32_t overhead;      /* preamble and sync bytes per packet on air (default 4) */
     uint32_t timeout_ms;    /* internal master's answer timeout; 0 derives it */
     uint32_t resend_ms;     /* internal robot's node resend time; 0 default */
+    uint32_t uart_baud;     /* robot side on UART (a C167's ASC0): its line rate,
+                               whose two legs a derived timeout allows for;
+                               0: the internal endpoint, no UART leg */
     uint64_t seed;
 } RadioConfig;
 
@@ -82,7 +85,9 @@ int radio_config_set(RadioConfig *cfg, const char *name, const char *value, char
 /* The options as "name=value ..." (written into the log's note). */
 int radio_config_format(const RadioConfig *cfg, char *buf, size_t len);
 
-/* The master timeout the channel needs (timeout_ms, or derived). */
+/* The master timeout the channel needs (timeout_ms, or derived: two
+ * full packets' airtime, latency and turnaround each way, the UART legs
+ * to and from a robot on ASC0 at uart_baud, and 10 ms of slack). */
 uint32_t radio_timeout_ms(const RadioConfig *cfg);
 
 typedef struct Radio Radio;

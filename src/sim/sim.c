@@ -212,3 +212,20 @@ double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg)
 }
 
 bool sim_body_intersects(const Sim *s, SimPose pose) { return collide_intersects(s, pose); }
+
+/* ---- hardware in the loop -------------------------------------------------------- */
+
+void sim_external(Sim *s)
+{
+    s->external = true;
+    sonar_reset(s);
+    drive_tracks(s, 0, 0);
+}
+
+bool sim_is_external(const Sim *s) { return s->external; }
+uint8_t sim_bumps(const Sim *s) { return s->bumps; }
+
+double sim_ir_mv(const Sim *s, int which)
+{
+    return which >= 0 && which < RP_IR_COUNT ? s->ir[which].mv : 0;
+}

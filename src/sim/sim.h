@@ -133,4 +133,60 @@ double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg);
 /* Does the body at `pose` overlap any wall (exact 2D test)? */
 bool sim_body_intersects(const Sim *s, SimPose pose);
 
+/* ---- hardware in the loop (botsim --firmware) -------------------------- */
+
+/* Hand the robot's body to an outside controller, a firmware on its board
+ * (src/sim/hil.h): from now on the tracks follow sim_drive_motors() or
+ * sim_drive_tracks(), and the sonar pings only when sim_sonar_ping_at()
+ * asks, wherever the caller's stepper points.  The IR sensors, bumps,
+ * encoders and mouse go on as before; read them with the queries below.
+ * sim_platform() is not for use afterwards. */
+void sim_external(Sim *s);
+bool sim_is_external(const Sim *s);
+
+/* The H-bridge of each track as the board reads it back. */
+enum { SIM_MOTOR_FREE, SIM_MOTOR_FORWARD, SIM_MOTOR_REVERSE, SIM_MOTOR_BRAKE };
+
+/* Duty to track speed.  A track does not move below `dead` (a share of
+ * full duty: the standstill of the firmware's duty table) and rises
+ * linearly to `full_cm_s` at full duty.  Skid steering loads the motors:
+ * the more of the motion is rotation, the harder they work, so that a turn
+ * on the spot at `spin_duty` runs each track at the robot's turn speed
+ * (robot.map's `turn`) while a gentle correction is hardly slowed. */
+typedef struct SimMotorModel {
+    double dead;      /* 0.1 */
+    double full_cm_s; /* 9 speed steps of robot.map (45 cm/s) */
+    double spin_duty; /* share of full duty; 0.85, where MVTurn drives */
+} SimMotorModel;
+
+SimMotorModel sim_motor_model_default(const Sim *s);
+
+/* The track speeds (cm/s, [0] left) the model gives for these bridges. */
+void sim_motor_speeds(const Sim *s, const SimMotorModel *m, const uint8_t mode[2], const uint16_t duty_permille[2],
+                      double v[2]);
+
+/* Drive the tracks from their bridges: forward and reverse through the
+ * model; brake stops a track at once; freewheel lets it coast to rest. */
+void sim_drive_motors(Sim *s, const SimMotorModel *m, const uint8_t mode[2], const uint16_t duty_permille[2]);
+
+/* Or set the track speeds to approach directly, cm/s (the motors take a
+ * few ms to follow). */
+void sim_drive_tracks(Sim *s, double left, double right);
+
+/* Encoder ticks of each track since the start, signed by the direction
+ * the track really moved (a real encoder sees only the edges). */
+void sim_encoders(const Sim *s, int32_t *left, int32_t *right);
+
+/* The bump switches pressed now (BMP_* bits). */
+uint8_t sim_bumps(const Sim *s);
+
+/* The output voltage of IR sensor `which` (RP_IR_*), mV, as of its latest
+ * reading, noise included: what an A/D converter on its line samples. */
+double sim_ir_mv(const Sim *s, int which);
+
+/* One ping now with the transducer at `angle_deg` in the robot frame
+ * (counter-clockwise from straight ahead): the range in cm, 0 for no
+ * echo, with the sonar's noise.  It counts as the last ping for frames. */
+double sim_sonar_ping_at(Sim *s, double angle_deg);
+
 #endif

@@ -19,6 +19,12 @@
  * it: a rotation alone moves the floor sideways under it (its Y), straight
  * motion along it (its X), and both together give both.  Faster than it
  * can track, it reports nothing.
+ *
+ * Under botsim --firmware the tracks are driven from outside instead: the
+ * firmware's H-bridge duties go through a motor model (sim_drive_motors:
+ * a dead band, a linear rise to full speed, and the load of skid steering)
+ * into track speeds, and everything downstream - slip, scrub, encoders,
+ * the body's sweep, the mouse - is the same as for the direct API.
  */
 #include "sim/sim_internal.h"
 
@@ -109,6 +115,70 @@ void drive_turn(Sim *s, int16_t ticks)
 }
 
 void drive_stop(Sim *s) { end_blocking(s); }
+
+/* ---- driven from outside (hardware in the loop) -------------------------- */
+
+void drive_tracks(Sim *s, double vl, double vr)
+{
+    Drive *d = &s->drive;
+    d->mode = DRIVE_EXTERNAL;
+    d->blocking = false;
+    d->target_l = vl;
+    d->target_r = vr;
+    d->ramp = TURN_RAMP; /* the motors follow their drive within a few ms */
+}
+
+void drive_brake(Sim *s, int track)
+{
+    Drive *d = &s->drive;
+    if (track == 0) d->target_l = d->vl = 0;
+    else d->target_r = d->vr = 0;
+}
+
+SimMotorModel sim_motor_model_default(const Sim *s)
+{
+    SimMotorModel m = { 0.1, MV_SPEED_MAX * s->r->drive.speed_step, 0.85 };
+    return m;
+}
+
+static double free_speed(const SimMotorModel *m, double share)
+{
+    return share <= m->dead ? 0 : m->full_cm_s * (share - m->dead) / (1 - m->dead);
+}
+
+void sim_motor_speeds(const Sim *s, const SimMotorModel *m, const uint8_t mode[2], const uint16_t duty[2], double v[2])
+{
+    for (int k = 0; k < 2; k++) {
+        double f = free_speed(m, (duty[k] > 1000 ? 1000 : duty[k]) / 1000.0);
+        v[k] = mode[k] == SIM_MOTOR_FORWARD ? f : mode[k] == SIM_MOTOR_REVERSE ? -f : 0;
+    }
+    /* the share of rotation in the motion loads the motors: at spin_duty
+     * on the spot (all rotation) each track runs at the turn speed */
+    double spin = free_speed(m, m->spin_duty), load = spin > s->r->drive.turn_speed ? 1 - s->r->drive.turn_speed / spin : 0;
+    double c = fabs(v[0] + v[1]) / 2, w = fabs(v[1] - v[0]) / 2;
+    if (c + w > 0) {
+        double k = 1 - load * w / (c + w);
+        v[0] *= k;
+        v[1] *= k;
+    }
+}
+
+void sim_drive_motors(Sim *s, const SimMotorModel *m, const uint8_t mode[2], const uint16_t duty[2])
+{
+    double v[2];
+    sim_motor_speeds(s, m, mode, duty, v);
+    drive_tracks(s, v[0], v[1]);
+    for (int k = 0; k < 2; k++)
+        if (mode[k] == SIM_MOTOR_BRAKE) drive_brake(s, k);
+}
+
+void sim_drive_tracks(Sim *s, double left, double right) { drive_tracks(s, left, right); }
+
+void sim_encoders(const Sim *s, int32_t *left, int32_t *right)
+{
+    *left = s->drive.ticks_l;
+    *right = s->drive.ticks_r;
+}
 
 int16_t drive_counter(const Sim *s, int counter)
 {

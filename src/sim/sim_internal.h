@@ -44,7 +44,7 @@ struct SimRobot {
 
 /* ---- drive ------------------------------------------------------------------ */
 
-typedef enum { DRIVE_IDLE, DRIVE_GO, DRIVE_TICKS, DRIVE_TURN } DriveMode;
+typedef enum { DRIVE_IDLE, DRIVE_GO, DRIVE_TICKS, DRIVE_TURN, DRIVE_EXTERNAL } DriveMode;
 
 typedef struct Drive {
     DriveMode mode;
@@ -67,6 +67,7 @@ typedef struct Drive {
 typedef struct IrState {
     uint32_t next_ms;
     uint8_t value;
+    double mv; /* the sensor's output voltage for this reading */
     bool hit;
     double ox, oy, hx, hy; /* beam origin and hit point, world */
 } IrState;
@@ -111,6 +112,7 @@ struct Sim {
     Qt *qt;
     const SimRobot *r;
     SimOptions opt;
+    bool external;     /* the body is driven from outside (sim_external) */
     uint32_t t;
     SimPose pose, start;
     RobotPlatform plat;
@@ -139,6 +141,8 @@ void drive_turn(Sim *s, int16_t ticks);
 void drive_stop(Sim *s);
 void drive_tick(Sim *s); /* tracks, encoders, body motion (through collide) */
 int16_t drive_counter(const Sim *s, int counter);
+void drive_tracks(Sim *s, double vl, double vr); /* external: track speed targets */
+void drive_brake(Sim *s, int track);             /* external: stop a track dead */
 void drive_reset_counter(Sim *s, int counter);
 
 /* sim_collide.c */

@@ -17,6 +17,10 @@
  * 1/sqrt(R), and dark surfaces (R < 0.3) give a share of wrong readings
  * (anywhere in 10..80 cm), as the thesis's black filing cabinets did.
  * Readings beyond 120 cm, or with nothing seen, are IR_NONE.
+ *
+ * The voltage of each reading is kept too (sim_ir_mv): under botsim
+ * --firmware it is what the firmware's A/D converter samples, and the
+ * firmware does the conversion to centimetres itself.
  */
 #include "sim/sim_internal.h"
 
@@ -97,13 +101,16 @@ static void reading(Sim *s, int k)
     double level = s->opt.noise * s->opt.ir_noise;
     if (!st->hit || best > SEE_WHITE * sqrt(fmin(refl, 1.0))) {
         st->value = IR_NONE;
+        st->mv = volts_at(INFINITY);
         return;
     }
     if (refl < DARK && level > 0 && rng_uniform(rng) < DARK_WRONG * level * (DARK - refl) / DARK) {
         st->value = (uint8_t)(IR_MIN_CM + (int)(rng_uniform(rng) * 70));
+        st->mv = volts_at(st->value);
         return;
     }
     double mv = volts_at(best) + rng_gauss(rng) * ir->noise * level / sqrt(fmin(fmax(refl, 0.05), 1.0));
+    st->mv = mv;
     double cm = cm_at(mv);
     if (!(cm <= ir->max)) {
         st->value = IR_NONE;
@@ -117,6 +124,7 @@ void ir_init(Sim *s)
 {
     for (int k = 0; k < RP_IR_COUNT; k++) {
         s->ir[k].value = IR_NONE;
+        s->ir[k].mv = volts_at(INFINITY);
         /* staggered like free-running sensors, the same for every seed */
         s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
     }

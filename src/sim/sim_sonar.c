@@ -345,9 +345,24 @@ void sonar_reset(Sim *s)
     so->pending = -1;
 }
 
+double sim_sonar_ping_at(Sim *s, double angle_deg)
+{
+    SonarState *so = &s->sonar;
+    const MapSonar *m = &s->r->sonar;
+    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
+    double a = s->pose.heading + m->angle + angle_deg;
+    double r = sonar_ping(s, x, y, a, true);
+    so->angle = angle_deg;
+    so->last_x = x, so->last_y = y, so->last_dir = a, so->last_range = r;
+    so->have_last = true;
+    return r;
+}
+
 void sonar_tick(Sim *s)
 {
     SonarState *so = &s->sonar;
+    if (s->external) return; /* the firmware steps and pings (sim_sonar_ping_at) */
     if (s->t < so->busy_until) return;
     ping_done(s);
     if (so->mode == SONAR_SCAN) {

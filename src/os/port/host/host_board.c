@@ -27,7 +27,16 @@ static struct {
     bool bus_clk; /* PS/2 lines as last seen */
     bool bus_dat;
     uint32_t lcd_flushes;
+    bool init_seen; /* INIT as last seen, for the echo callback */
+    OsBoardEchoFn echo_fn;
+    void *echo_ctx;
 } board;
+
+void os_board_set_echo(OsBoardEchoFn fn, void *ctx)
+{
+    board.echo_fn = fn;
+    board.echo_ctx = ctx;
+}
 
 void c167_lcd_flush(const uint8_t *fb)
 {
@@ -98,8 +107,11 @@ static void board_sonar(void)
     bool init = pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_INIT, false);
     bool binh = pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_BINH, false);
     uint16_t coils = (uint16_t)((SFR(P2) & SFR(DP2) & OS_P2_STEP_MASK) >> OS_P2_STEP_SHIFT);
+    uint32_t echo = board.in.echo_us;
     board_sonar_coils((uint8_t)coils);
-    if (board_sonar_step(init, binh, board.in.echo_us, &offset)) {
+    if (init && !board.init_seen && board.echo_fn != NULL) echo = board.echo_fn(board.echo_ctx, board_sonar_steps());
+    board.init_seen = init;
+    if (board_sonar_step(init, binh, echo, &offset)) {
         c167_host_capcom_edge(12, true, offset);
     }
 }

@@ -91,6 +91,15 @@ uint32_t os_board_ms(void);
 uint16_t os_board_radio_send(const uint8_t *src, uint16_t n);
 uint16_t os_board_radio_recv(uint8_t *dst, uint16_t max);
 
+/* The echo, answered by the world at the moment a ping leaves: when INIT
+ * rises the board calls `fn` with the transducer's direction then (in
+ * stepper steps, as out->stepper_steps) and uses the round trip it returns
+ * (us, 0 for no echo) instead of in->echo_us.  So a simulator need not
+ * work out an echo every millisecond in case a ping starts.  NULL goes
+ * back to in->echo_us; os_board_boot() clears it, so set it after. */
+typedef uint32_t (*OsBoardEchoFn)(void *ctx, int16_t stepper_steps);
+void os_board_set_echo(OsBoardEchoFn fn, void *ctx);
+
 /* The robot API as the firmware implements it: os_platform is the table
  * (defined with the API in os_api.c), os_board_platform() returns it. */
 extern const RobotPlatform os_platform;
