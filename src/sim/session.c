@@ -14,6 +14,7 @@
 
 #include "api/host/command.h"
 #include "sim/draw.h"
+#include "sim/hil.h"
 #include "sim/radio.h"
 #include "sim/render3d.h"
 #include "sim/sim_internal.h"
@@ -56,6 +57,9 @@ struct Session {
     double gap;
     /* navigation */
     uint32_t nav_start;
+    /* the firmware under the AI (--firmware), or NULL: the direct API */
+    Hil *hil;
+    OsAppHooks hooks;
     /* records */
     FILE *log;
     Radio *radio;
@@ -235,7 +239,7 @@ static void on_status(Session *s, const SimEvent *ev)
     }
     if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
     if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
-    if (s->radio) {
+    if (s->radio && s->hil == NULL) { /* the firmware reports the AI's status itself */
         LinkStatus ls;
         memset(&ls, 0, sizeof ls);
         ls.ai_status = st;
@@ -278,7 +282,10 @@ static void radio_drain(Session *s)
     s->nbacklog -= k;
 }
 
-static bool radio_quiet(const Session *s) { return s->radio == NULL || (s->nbacklog == 0 && radio_idle(s->radio)); }
+static bool radio_quiet(const Session *s)
+{
+    return s->radio == NULL || (s->nbacklog == 0 && radio_idle(s->radio) && (s->hil == NULL || hil_idle(s->hil)));
+}
 
 static void listener(void *ctx, const SimEvent *ev)
 {
@@ -287,13 +294,13 @@ static void listener(void *ctx, const SimEvent *ev)
     switch (ev->kind) {
     case SIM_EV_NODE:
         store_node(s, ev->node, ev->pose);
-        if (s->radio) radio_send_node(s, ev->node);
+        if (s->radio && s->hil == NULL) radio_send_node(s, ev->node);
         break;
     case SIM_EV_STATUS:
         on_status(s, ev);
         break;
     case SIM_EV_TEXT:
-        if (s->radio) link_robot_send_text(radio_robot(s->radio), ev->text);
+        if (s->radio && s->hil == NULL) link_robot_send_text(radio_robot(s->radio), ev->text);
         break;
     default:
         break;
@@ -376,7 +383,8 @@ static void issue(Session *s, SesCmd *c)
             }
             cmd.node = (uint16_t)id;
         }
-        s->opt.ai->command(&cmd);
+        if (s->hil) hil_command(s->hil, &cmd);
+        else s->opt.ai->command(&cmd);
         s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
         s->seen_busy = false;
         break;
@@ -531,6 +539,7 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     RadioConfig rc;
     radio_config_default(&rc);
     rc.seed = s->sim->opt.seed ^ 0x5ad10ull;
+    if (s->opt.firmware) rc.uart_baud = HIL_UART_BAUD; /* the C167's ASC0 sits between the module and the AI */
     for (int i = 0; i < s->opt.nradio_opts; i++) {
         char name[64];
         const char *eq = strchr(s->opt.radio_opts[i], '=');
@@ -592,9 +601,16 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     }
     if (radio_setup(s, err, errlen) != 0) goto fail;
     sim_set_listener(sim, listener, s);
-    robot_platform_set(sim_platform(sim));
+    if (s->opt.firmware) {
+        /* the firmware boots, calls the AI's init and from then on steps it */
+        if (s->opt.ai) s->hooks = (OsAppHooks){ s->opt.ai->init, s->opt.ai->step, s->opt.ai->command };
+        s->hil = hil_new(sim, s->radio, s->opt.ai ? &s->hooks : NULL, err, errlen);
+        if (s->hil == NULL) goto fail;
+    } else {
+        robot_platform_set(sim_platform(sim));
+        if (s->opt.ai) s->opt.ai->init();
+    }
     if (s->opt.ai) {
-        s->opt.ai->init();
         if (graph_in) {
             if (!s->opt.ai->load(graph_in, (uint16_t)ngraph_in)) {
                 snprintf(err, errlen, "the graph does not fit the AI's pool or is inconsistent");
@@ -625,6 +641,7 @@ void ses_free(Session *s)
         char err[MAP_ERR_MAX];
         radio_close(s->radio, err, sizeof err);
     }
+    hil_free(s->hil);
     robot_platform_set(NULL);
     free(s->cmds);
     free(s->backlog);
@@ -659,9 +676,16 @@ static void pace(Session *s)
 
 static int one_ms(Session *s, bool ai_on)
 {
-    sim_step(s->sim);
+    if (s->hil) {
+        /* a millisecond of firmware (the AI steps inside it) against the
+         * world as it stands, then the world's millisecond */
+        hil_tick(s->hil);
+        sim_step(s->sim);
+    } else {
+        sim_step(s->sim);
+    }
     uint32_t now = sim_time_ms(s->sim);
-    if (ai_on && s->opt.ai && now >= s->next_ai) {
+    if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
     }
@@ -673,7 +697,7 @@ static int one_ms(Session *s, bool ai_on)
             return -1;
         }
         RobotCommand c;
-        while (s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) s->opt.ai->command(&c);
+        while (s->hil == NULL && s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) s->opt.ai->command(&c);
     }
     if (now % TRAIL_EVERY_MS == 0) trail_add(s);
     if (s->opt.frames_dir && now >= s->next_frame) {
@@ -872,6 +896,17 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
     fprintf(f, "  \"map\": \"%s\",\n", s->world->source);
     fprintf(f, "  \"seed\": %llu,\n  \"noise\": %g,\n", (unsigned long long)s->sim->opt.seed, s->sim->opt.noise);
     fprintf(f, "  \"ai\": \"%s\",\n", s->opt.ai ? s->opt.ai->name : "none");
+    fprintf(f, "  \"body\": \"%s\",\n", s->hil ? "firmware" : "direct");
+    if (s->hil) {
+        HilStats hs;
+        hil_stats(s->hil, &hs);
+        fprintf(f, "  \"firmware\": {\"ai_steps\": %u, \"pings\": %u, \"echoes\": %u, \"mouse_packets\": %u, "
+                   "\"mouse_overflows\": %u, \"mouse_frame_errors\": %u, \"mouse_counts\": [%ld, %ld], \"move_timeouts\": %u, \"monitor_flags\": %u, "
+                   "\"nodes_sent\": %u, \"node_resends\": %u, \"nodes_refused\": %u, \"chip_errors\": %u},\n",
+                hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mouse_overflows, hs.mouse_frame_errors, (long)hs.mouse_x,
+                (long)hs.mouse_y, hs.mv_timeouts,
+                hs.monitor, hs.nodes_sent, hs.node_resends, hs.nodes_refused, hs.chip_errors);
+    }
     fprintf(f, "  \"sim_seconds\": %.3f,\n  \"wall_seconds\": %.3f,\n  \"realtime_factor\": %.1f,\n", r->sim_s, r->wall_s,
             r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0);
     fprintf(f, "  \"ticks\": %u,\n  \"distance_cm\": %.1f,\n  \"collisions\": %u,\n  \"contact_ms\": %u,\n",
@@ -939,6 +974,12 @@ void ses_print_summary(Session *s, FILE *f)
             s->nnodes, r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_UNKNOWN],
             r->loops_closed, r->loop_gap_cm);
     fprintf(f, "botsim: node error against the truth: mean %.1f cm, max %.1f cm\n", r->node_err_mean, r->node_err_max);
+    if (s->hil) {
+        HilStats hs;
+        hil_stats(s->hil, &hs);
+        fprintf(f, "botsim: firmware: %u AI steps, %u pings (%u echoes), %u mouse packets, %u move timeouts, %u nodes refused\n",
+                hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mv_timeouts, hs.nodes_refused);
+    }
     if (r->navigations) {
         fprintf(f, "botsim: %u navigations, %u reached within 50 cm; last goal %d %s (%.1f cm)\n", r->navigations,
                 r->navigations_ok, r->goal, r->goal_reached ? "reached" : "not reached",

@@ -78,6 +78,7 @@ typedef struct SesOptions {
     bool radio_pty;
     const char *radio_opts[16]; /* "name=value" pairs for radio_config_set */
     int nradio_opts;
+    bool firmware;             /* run the AI on the C167 firmware (src/sim/hil.h) */
 } SesOptions;
 
 void ses_options_default(SesOptions *o);

@@ -48,6 +48,8 @@ static const char usage[] =
     "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1)\n"
     "  --start X,Y,DEG      start here instead of the map's placement\n"
     "  --ai-period MS       AI step period (default 35)\n"
+    "  --firmware           hardware in the loop: run the AI on the C167 firmware (src/os)\n"
+    "                       on its simulated chip, the world driving its pins (docs/firmware.md)\n"
     "  --radio-log FILE     record the radio's packets both ways\n"
     "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
     "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
@@ -71,7 +73,7 @@ static bool number(const char *s, double *v)
 
 typedef struct Args {
     const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth;
-    bool quiet, have_start;
+    bool quiet, have_start, have_period;
     SimPose start;
     SimOptions sim;
     SesOptions ses;
@@ -152,6 +154,7 @@ static int parse(int argc, char **argv, Args *a)
         } else if (strcmp(o, "--ai-period") == 0) {
             rc = num_opt(argc, argv, &i, 1, 10000, &v);
             a->ses.ai_period_ms = (uint32_t)v;
+            a->have_period = true;
         } else if (strcmp(o, "--3d") == 0) {
             a->ses.frames_3d = true;
         } else if (strcmp(o, "--realtime") == 0) {
@@ -166,6 +169,8 @@ static int parse(int argc, char **argv, Args *a)
                 return bad("--start needs X,Y,DEG", has_next ? argv[i + 1] : NULL);
             a->have_start = true;
             i++;
+        } else if (strcmp(o, "--firmware") == 0) {
+            a->ses.firmware = true;
         } else if (strcmp(o, "--radio-pty") == 0) {
             a->ses.radio_pty = true;
         } else if (strcmp(o, "--loss") == 0 || strcmp(o, "--corrupt") == 0 || strcmp(o, "--bandwidth") == 0 ||
@@ -200,6 +205,8 @@ static int parse(int argc, char **argv, Args *a)
         if (a->ses.ai == NULL) return bad("unknown AI (botsim knows: topo, none)", a->ai);
     }
     if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
+    if (a->ses.firmware && a->have_period)
+        return bad("--ai-period does not apply with --firmware (the firmware steps the AI every 35 ms)", NULL);
     a->ses.progress = isatty(2) && a->ses.realtime == 0;
     return 0;
 }
