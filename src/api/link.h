@@ -396,6 +396,10 @@ bool link_robot_command(LinkRobot *r, RobotCommand *cmd);
 uint8_t link_robot_txq_level(const LinkRobot *r);
 uint16_t link_robot_nodes_pending(const LinkRobot *r);
 
+/* Is a version of node `id` awaiting acknowledgement?  (A SendNode of it
+ * then replaces that version and needs no free slot.) */
+bool link_robot_node_pending(const LinkRobot *r, uint16_t id);
+
 /* Empty the tx queue (the system monitor's remedy, thesis 3.4.2.4) and
  * raise LINK_SF_TXQ_FLUSHED.  Pending nodes stay pending. */
 void link_robot_flush(LinkRobot *r);

@@ -116,6 +116,13 @@ uint8_t link_robot_txq_level(const LinkRobot *r)
     return (uint8_t)(((uint32_t)r->txq_count * 100u) / LINK_TXQ_SIZE);
 }
 
+bool link_robot_node_pending(const LinkRobot *r, uint16_t id)
+{
+    for (int i = 0; i < LINK_NODE_SLOTS; i++)
+        if (r->nodes[i].state != SLOT_FREE && r->nodes[i].node.id == id) return true;
+    return false;
+}
+
 uint16_t link_robot_nodes_pending(const LinkRobot *r)
 {
     uint16_t n = 0;

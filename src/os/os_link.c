@@ -24,6 +24,8 @@
 static struct {
     LinkRobot robot;
     LinkUart uart;
+    RobotNode backlog[OS_LINK_BACKLOG]; /* a ring, oldest at head */
+    uint16_t back_head, back_count;
     uint32_t last_rx;
     uint32_t last_telemetry;
     uint32_t last_odo;
@@ -35,6 +37,8 @@ void os_link_init(void)
 {
     link_robot_init(&lk.robot, 0);
     link_uart_init(&lk.uart);
+    lk.back_head = 0;
+    lk.back_count = 0;
     lk.last_rx = 0;
     lk.last_telemetry = 0;
     lk.last_odo = 0;
@@ -45,12 +49,53 @@ void os_link_init(void)
 const LinkRobot *os_link_robot(void) { return &lk.robot; }
 const LinkUartStats *os_link_uart_stats(void) { return &lk.uart.stats; }
 
+static RobotNode *back_at(uint16_t i)
+{
+    return &lk.backlog[(uint16_t)((lk.back_head + i) % OS_LINK_BACKLOG)];
+}
+
+static bool table_room(void) { return link_robot_nodes_pending(&lk.robot) < LINK_NODE_SLOTS; }
+
 void os_link_send_node(const RobotNode *node)
 {
     uint16_t irq;
+    uint16_t i;
     OS_IRQ_SAVE(irq);
-    (void)link_robot_send_node(&lk.robot, node);
+    for (i = 0; i < lk.back_count; i++) {
+        if (back_at(i)->id == node->id) { /* still waiting: the newer version waits instead */
+            *back_at(i) = *node;
+            OS_IRQ_RESTORE(irq);
+            return;
+        }
+    }
+    if (link_robot_node_pending(&lk.robot, node->id) || (lk.back_count == 0 && table_room()) ||
+        lk.back_count == OS_LINK_BACKLOG) {
+        /* into the table (refused, and reported, only with the backlog full) */
+        (void)link_robot_send_node(&lk.robot, node);
+    } else {
+        *back_at(lk.back_count) = *node;
+        lk.back_count++;
+    }
     OS_IRQ_RESTORE(irq);
+}
+
+uint16_t os_link_backlog(void) { return lk.back_count; }
+
+/* Main loop: waiting nodes into the slots acknowledgements have freed. */
+static void link_drain(void)
+{
+    uint16_t irq;
+    bool more = true;
+    while (more) {
+        OS_IRQ_SAVE(irq);
+        more = lk.back_count > 0u && table_room();
+        if (more) {
+            (void)link_robot_send_node(&lk.robot, back_at(0));
+            lk.back_head = (uint16_t)((lk.back_head + 1u) % OS_LINK_BACKLOG);
+            lk.back_count--;
+        }
+        OS_IRQ_RESTORE(irq);
+    }
 }
 
 void os_link_send_text(const char *text)
@@ -190,6 +235,7 @@ void os_link_process(void)
 {
     uint32_t now = os_krnl_ticks();
     RobotCommand cmd;
+    link_drain();
     while (link_take_command(&cmd)) os_main_command(&cmd);
     if (os_mon_status_due()) link_status();
     if (now - lk.last_odo >= OS_ODO_PERIOD_MS) {

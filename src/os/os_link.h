@@ -37,6 +37,14 @@
 #define OS_LINK_IDLE_MS 3u        /* line quiet: flush the UART deframer */
 #define OS_LINK_FLUSH_PERCENT 75u /* endpoint queue level the monitor flushes at */
 
+/* SendNode is reliable, but the endpoint's node table holds only
+ * LINK_NODE_SLOTS nodes awaiting acknowledgement, and the AI sends a few
+ * every step - at a loop closing every node it has moved, faster than the
+ * radio can carry them.  Nodes that find the table full wait here (a newer
+ * version of one replacing it in place) and go into the table as slots
+ * free.  Only with this full too is a node refused (LINK_SF_NODES_FULL). */
+#define OS_LINK_BACKLOG 128u
+
 void os_link_init(void);
 
 /* Main loop: commands -> the application; status and telemetry -> the
@@ -45,6 +53,8 @@ void os_link_process(void);
 
 /* SendNode / SendText */
 void os_link_send_node(const RobotNode *node);
+/* Nodes waiting for a slot in the endpoint's table. */
+uint16_t os_link_backlog(void);
 void os_link_send_text(const char *text);
 
 /* The endpoint and the UART deframer, for tests and diagnostics. */

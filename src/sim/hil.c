@@ -208,7 +208,7 @@ bool hil_idle(const Hil *h)
 {
     const LinkRobot *lr = os_link_robot();
     (void)h;
-    return link_robot_nodes_pending(lr) == 0 && lr->txq_count == 0;
+    return link_robot_nodes_pending(lr) == 0 && lr->txq_count == 0 && os_link_backlog() == 0;
 }
 
 void hil_stats(const Hil *h, HilStats *st)

@@ -163,6 +163,7 @@ static struct {
     LinkSensors last_sensors;
     LinkPose last_pose;
     char text_got[LINK_TEXT_MAX + 1];
+    int16_t node_x[64]; /* the latest x received for each node id */
 } seen;
 
 static void on_master(void *user, int event, const LinkMsg *m, uint32_t now_ms)
@@ -184,7 +185,10 @@ static void on_master(void *user, int event, const LinkMsg *m, uint32_t now_ms)
         seen.text++;
         memcpy(seen.text_got, m->u.text.text, sizeof seen.text_got);
         break;
-    case LINK_MSG_NODE: seen.nodes++; break;
+    case LINK_MSG_NODE:
+        seen.nodes++;
+        if (m->u.node.node.id < 64) seen.node_x[m->u.node.node.id] = m->u.node.node.x;
+        break;
     default: break;
     }
 }
@@ -317,9 +321,48 @@ static void test_pose_follows_the_encoders(void **state)
     robot_platform_set(NULL);
 }
 
+/* More nodes than the endpoint's table holds, sent at once (a loop
+ * closing): the rest wait in the firmware's backlog, a newer version of a
+ * waiting node replaces it there, and all arrive, none refused. */
+static void test_backlog_beyond_the_node_table(void **state)
+{
+    enum { N = LINK_NODE_SLOTS + 20 };
+    RobotNode n = a_node();
+    uint16_t id;
+    (void)state;
+    os_test_boot(NULL);
+    robot_platform_set(os_board_platform());
+    master_start();
+    for (id = 0; id < N; id++) {
+        n.id = id;
+        n.x = (int16_t)id;
+        SendNode(&n);
+    }
+    assert_int_equal(link_robot_nodes_pending(os_link_robot()), LINK_NODE_SLOTS);
+    assert_int_equal(os_link_backlog(), N - LINK_NODE_SLOTS);
+    n.id = N - 1; /* waiting: replaced where it waits */
+    n.x = 999;
+    SendNode(&n);
+    n.id = 0; /* in the table: replaced there */
+    n.x = 500;
+    SendNode(&n);
+    assert_int_equal(os_link_backlog(), N - LINK_NODE_SLOTS);
+    master_ms(15000);
+    assert_int_equal(os_link_backlog(), 0);
+    assert_int_equal(link_robot_nodes_pending(os_link_robot()), 0);
+    assert_int_equal(os_link_robot()->stats.nodes_refused, 0);
+    assert_true(seen.nodes >= N);
+    for (id = 1; id < N - 1; id++) assert_int_equal(seen.node_x[id], id);
+    assert_int_equal(seen.node_x[0], 500);
+    assert_int_equal(seen.node_x[N - 1], 999);
+    assert_false(seen.last_status.flags & LINK_SF_NODES_FULL);
+    robot_platform_set(NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_backlog_beyond_the_node_table),
         cmocka_unit_test(test_node_resent_until_acknowledged),
         cmocka_unit_test(test_corrupt_header_is_not_answered),
         cmocka_unit_test(test_traffic_with_a_master),
