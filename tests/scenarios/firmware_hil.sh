@@ -1,0 +1,53 @@
+#!/bin/sh
+# firmware_hil.sh - hardware in the loop (botsim --firmware, docs/firmware.md):
+# maps/loop.map mapped by the AI on the C167 firmware, on its simulated chip
+# with the world driving its pins, against the same mapping through the
+# simulator's direct API, at noise 0 and 1.  The same topology: as many
+# decision and unknown nodes, each decision with the same pathway kinds and
+# links, the same wall contacts gained and lost, every wall step of the
+# direct run found again, the loop closed, and every paired node within
+# 30 cm of the direct run's (tests/scenarios/graph_match.awk).  The
+# firmware's radio log gives botmon the robot's own graph.
+#
+# One difference is pinned, not hidden: at noise 1 the firmware run maps 4
+# wall steps more than the direct run (10 against 6).  The firmware averages
+# 10 A/D samples (70 ms, two sensor refreshes), so one wild reading off a
+# black filing cabinet becomes two half-wild readings in a row, which the
+# AI's median of five does not always remove (docs/firmware.md, "Hardware in
+# the loop").  More fails, and every step of the direct run must be found.
+set -u
+T=$NAVBOT_TMP
+M=maps/loop.map
+AWK="$NAVBOT_ROOT/tests/scenarios/graph_match.awk"
+fail() { echo "FAIL: $*"; exit 1; }
+field() { sed -n "s/.*\"$1\": \([0-9.]*\).*/\1/p" "$2" | head -1; }
+
+for n in 0 1; do
+    botsim $M --noise $n --quiet --graph "$T/d$n.graph" --report "$T/d$n.json" || fail "direct run, noise $n"
+    botsim $M --noise $n --firmware --quiet --graph "$T/f$n.graph" --report "$T/f$n.json" \
+        --radio-log "$T/f$n.rlog" || fail "firmware run, noise $n"
+    grep -q '"body": "firmware"' "$T/f$n.json" || fail "noise $n: the report does not say the firmware ran"
+    for r in d f; do
+        [ "$(field loops_closed "$T/$r$n.json")" -ge 1 ] || fail "noise $n: $r run did not close the loop"
+    done
+    for k in chip_errors nodes_refused move_timeouts mouse_frame_errors; do
+        [ "$(field $k "$T/f$n.json")" = 0 ] || fail "noise $n: firmware $k = $(field $k "$T/f$n.json")"
+    done
+    [ "$(field mouse_packets "$T/f$n.json")" -gt 10000 ] || fail "noise $n: the mouse did not report through PS/2"
+    if [ $n = 0 ]; then extra=0; else extra=4; fi
+    echo "noise $n: direct against firmware"
+    awk -v tol=30 -v extra=$extra -f "$AWK" "$T/d$n.graph" "$T/f$n.graph" || fail "noise $n: the graphs differ"
+    # the firmware's serial port went through the radio model: botmon
+    # rebuilds exactly the robot's graph from the log (truth aside)
+    botmon -q --stats --graph "$T/m$n.graph" "$T/f$n.rlog" >"$T/stats$n.txt" || fail "noise $n: botmon"
+    sed 's/ truth=[^ ]*//' "$T/f$n.graph" | diff - "$T/m$n.graph" >/dev/null ||
+        fail "noise $n: botmon's graph from the firmware's radio log is not the robot's"
+    grep -q '^corrupted accepted 0$' "$T/stats$n.txt" || fail "noise $n: corrupted messages accepted"
+    echo "noise $n: real-time factor $(field realtime_factor "$T/f$n.json") (firmware), $(field realtime_factor "$T/d$n.json") (direct)"
+done
+
+# an option that makes no sense with the firmware is refused
+botsim $M --firmware --ai-period 20 2>"$T/err.txt"
+[ $? -eq 2 ] || fail "--firmware --ai-period accepted"
+grep -q 'ai-period does not apply with --firmware' "$T/err.txt" || fail "message: $(cat "$T/err.txt")"
+echo "firmware hardware-in-the-loop scenario passed"
