@@ -14,6 +14,10 @@
  * the packets it sends and receives into the same trace.  So printing,
  * the rebuilt graph and the statistics are one code path for both.
  *
+ * The rebuilt graph can also be drawn (--graph-png), with the simulator's
+ * renderer (src/sim/draw.h) that botsim's --graph-png uses, over a map if
+ * one is given.
+ *
  * Output files are written under a temporary name and renamed when
  * complete, so a reader never finds half a graph or half a log.  Any bad
  * input ends with one line naming the place and a non-zero exit; garbage
@@ -23,6 +27,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -40,6 +45,9 @@
 #include "api/host/link_trace.h"
 #include "api/host/radio_log.h"
 #include "api/link.h"
+#include "sim/draw.h"
+#include "sim/map.h"
+#include "sim/qt.h"
 
 #define MAX_SENDS 64
 
@@ -47,6 +55,10 @@ typedef struct Options {
     const char *input;
     bool json, stats, quiet;
     const char *graph;
+    const char *graph_png;
+    const char *map;
+    bool have_start;
+    double start[3]; /* where the robot frame sits in the map: x, y, heading */
     const char *record;
     const char *sends[MAX_SENDS];
     int nsends;
@@ -59,6 +71,8 @@ typedef struct Options {
 typedef struct Monitor {
     const Options *opt;
     Trace *trace;
+    MapWorld world; /* --map */
+    bool have_world;
     bool started;
     uint32_t t0;
     uint32_t cmds_done;
@@ -82,6 +96,9 @@ static void usage(FILE *f)
           "  -q, --quiet     no per-message output\n"
           "  --stats         print link statistics at the end\n"
           "  --graph FILE    write the rebuilt graph (graph dump format)\n"
+          "  --graph-png FILE  draw the rebuilt graph (.png, .svg or .pdf), as botsim does\n"
+          "  --map FILE      draw it over this map (.map or .qt), placed at the map's robot\n"
+          "  --start X,Y,DEG   ... or here: where the robot started mapping, in the map\n"
           "  --replay [F]    replay a log in real time, or F times faster\n"
           "live options:\n"
           "  --send 'CMD'    send a command (repeatable); without --time, exit when all are done\n"
@@ -141,6 +158,25 @@ static int parse_args(int argc, char **argv, Options *o)
             }
         } else if (strncmp(a, "--replay=", 9) == 0) {
             if (!parse_number(a + 9, 1e-3, 1e6, &o->replay)) return fail_usage("--replay: bad factor '%s'", a + 9);
+        } else if (strcmp(a, "--graph-png") == 0 || strcmp(a, "--map") == 0 || strcmp(a, "--start") == 0) {
+            if (next == NULL) return fail_usage("%s needs an argument", a);
+            i++;
+            if (strcmp(a, "--graph-png") == 0) {
+                o->graph_png = next;
+            } else if (strcmp(a, "--map") == 0) {
+                o->map = next;
+            } else {
+                char *end;
+                const char *p = next;
+                for (int k = 0; k < 3; k++) {
+                    errno = 0;
+                    o->start[k] = strtod(p, &end);
+                    if (end == p || errno != 0 || !isfinite(o->start[k]) || *end != (k < 2 ? ',' : '\0'))
+                        return fail_usage("--start needs X,Y,DEG, not '%s'", next);
+                    p = end + 1;
+                }
+                o->have_start = true;
+            }
         } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
                    strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
@@ -168,6 +204,8 @@ static int parse_args(int argc, char **argv, Options *o)
         }
     }
     if (o->input == NULL) return fail_usage("%s", "no input given");
+    if (o->map && o->graph_png == NULL) return fail_usage("%s", "--map is for --graph-png");
+    if (o->have_start && o->map == NULL) return fail_usage("%s", "--start places the graph in a --map");
     return 0;
 }
 
@@ -261,9 +299,52 @@ static int write_graph(const Monitor *mon, const char *path)
     return rc;
 }
 
+/* Draw the rebuilt graph, over the map if there is one, as botsim draws
+ * its own (--graph-png). */
+static int write_graph_png(const Monitor *mon, const char *path)
+{
+    const Options *o = mon->opt;
+    size_t n = trace_graph(mon->trace, NULL, 0);
+    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
+    if (nodes == NULL) {
+        fprintf(stderr, "botmon: out of memory\n");
+        return -1;
+    }
+    trace_graph(mon->trace, nodes, n);
+    DrawFrame f = { 0, 0, 0 };
+    if (o->have_start) {
+        f = (DrawFrame){ o->start[0], o->start[1], o->start[2] };
+    } else if (mon->have_world) {
+        f = (DrawFrame){ mon->world.robot_x, mon->world.robot_y, mon->world.robot_heading };
+    }
+    /* the map's view, grown to hold every node (or the nodes' own, at
+     * least 4 m across, when there is no map) */
+    DrawView v = { f.x - 200, f.y - 200, f.x + 200, f.y + 200, 100 };
+    if (mon->have_world) v = draw_view_fit(&mon->world, 100, 80);
+    double c = cos(f.heading * M_PI / 180), sn = sin(f.heading * M_PI / 180);
+    for (size_t i = 0; i < n; i++) {
+        double wx = f.x + c * nodes[i].x - sn * nodes[i].y, wy = f.y + sn * nodes[i].x + c * nodes[i].y;
+        v.x0 = fmin(v.x0, wx - 80), v.y0 = fmin(v.y0, wy - 80);
+        v.x1 = fmax(v.x1, wx + 80), v.y1 = fmax(v.y1, wy + 80);
+    }
+    char err[512];
+    Draw *d = draw_begin(path, v, err, sizeof err);
+    int rc = -1;
+    if (d != NULL) {
+        draw_grid(d, 100);
+        if (mon->have_world) draw_world(d, &mon->world);
+        draw_graph(d, nodes, n, f, true);
+        rc = draw_end(d, err, sizeof err);
+    }
+    if (rc != 0) fprintf(stderr, "botmon: %s\n", err);
+    free(nodes);
+    return rc;
+}
+
 static int finish(Monitor *mon, int rc)
 {
     if (rc == 0 && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
+    if (rc == 0 && mon->opt->graph_png && write_graph_png(mon, mon->opt->graph_png) != 0) rc = 1;
     if (mon->opt->stats) print_stats(mon);
     if (fflush(stdout) != 0 && rc == 0) {
         fprintf(stderr, "botmon: write error on standard output\n");
@@ -603,6 +684,59 @@ static int run_live(Monitor *mon, const char *path)
     return rc;
 }
 
+/* Read the input, whichever kind it is.  Returns the exit status so far;
+ * mon->trace stays NULL when nothing could be read. */
+static int run_input(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    struct stat st;
+    int rc;
+    if (strcmp(o->input, "-") == 0) {
+        if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
+        return run_log(mon, stdin, "stdin");
+    }
+    if (stat(o->input, &st) != 0) {
+        fprintf(stderr, "botmon: %s: %s\n", o->input, strerror(errno));
+        return 1;
+    }
+    if (S_ISCHR(st.st_mode)) {
+        if (o->replay > 0) return fail_usage("%s", "--replay needs a log, not a device");
+        return run_live(mon, o->input);
+    }
+    if (S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "botmon: %s: is a directory\n", o->input);
+        return 1;
+    }
+    if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
+    FILE *f = fopen(o->input, "rb");
+    if (f == NULL) {
+        fprintf(stderr, "botmon: %s: cannot open: %s\n", o->input, strerror(errno));
+        return 1;
+    }
+    rc = run_log(mon, f, o->input);
+    fclose(f);
+    return rc;
+}
+
+/* --map: read before any work, so that a bad map is found at once. */
+static int load_map(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    char err[512];
+    Qt *tree = NULL;
+    if (map_load_tree(o->map, &mon->world, &tree, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        return 1;
+    }
+    qt_free(tree);
+    mon->have_world = true;
+    if (!mon->world.has_robot && !o->have_start) {
+        fprintf(stderr, "botmon: %s: the map places no robot; give --start X,Y,DEG\n", o->map);
+        return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     Options o;
@@ -614,32 +748,17 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
-    Monitor mon = {&o, NULL, false, 0, 0};
-    struct stat st;
-    if (strcmp(o.input, "-") == 0) {
-        if (o.nsends) return fail_usage("%s", "--send needs a device, not a log");
-        rc = run_log(&mon, stdin, "stdin");
-    } else if (stat(o.input, &st) != 0) {
-        fprintf(stderr, "botmon: %s: %s\n", o.input, strerror(errno));
-        return 1;
-    } else if (S_ISCHR(st.st_mode)) {
-        if (o.replay > 0) return fail_usage("%s", "--replay needs a log, not a device");
-        rc = run_live(&mon, o.input);
-    } else if (S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "botmon: %s: is a directory\n", o.input);
-        return 1;
-    } else {
-        if (o.nsends) return fail_usage("%s", "--send needs a device, not a log");
-        FILE *f = fopen(o.input, "rb");
-        if (f == NULL) {
-            fprintf(stderr, "botmon: %s: cannot open: %s\n", o.input, strerror(errno));
-            return 1;
-        }
-        rc = run_log(&mon, f, o.input);
-        fclose(f);
+    Monitor mon;
+    memset(&mon, 0, sizeof mon);
+    mon.opt = &o;
+    rc = o.map ? load_map(&mon) : 0;
+    if (rc == 0) rc = run_input(&mon);
+    if (mon.trace != NULL) {
+        rc = finish(&mon, rc);
+        trace_free(mon.trace);
+    } else if (rc == 0) {
+        rc = 1;
     }
-    if (mon.trace == NULL) return rc ? rc : 1;
-    rc = finish(&mon, rc);
-    trace_free(mon.trace);
+    if (mon.have_world) map_world_free(&mon.world);
     return rc;
 }
