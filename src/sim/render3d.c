@@ -601,9 +601,11 @@ static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, in
  * OSMesaMakeCurrent made for the context (about 180 bytes a frame), so a
  * sanitizer build (make SAN=1) would fail every program that renders.
  * LeakSanitizer reads this hook; it hides only leaks allocated inside
- * libOSMesa, and means nothing in other builds. */
+ * libOSMesa, and means nothing in other builds.  Fontconfig, which cairo's
+ * text (the 2D frames' caption) loads, keeps its configuration until exit
+ * the same way (641 bytes). */
 const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\nleak:libfontconfig.so\n"; }
 
 int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {

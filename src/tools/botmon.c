@@ -684,6 +684,13 @@ static int run_live(Monitor *mon, const char *path)
     return rc;
 }
 
+/* Fontconfig, which cairo's text (the node labels of --graph-png) loads,
+ * keeps its configuration until exit; a sanitizer build (make SAN=1) would
+ * call that a leak.  LeakSanitizer reads this hook (botsim has its own, in
+ * render3d.c); it means nothing in other builds. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libfontconfig.so\n"; }
+
 /* Read the input, whichever kind it is.  Returns the exit status so far;
  * mon->trace stays NULL when nothing could be read. */
 static int run_input(Monitor *mon)
