@@ -80,6 +80,7 @@ typedef struct SesOptions {
     int nradio_opts;
     GraphTruth frame;          /* valid: the world pose of the robot's frame (a loaded
                                 * graph's origin); else the start pose */
+    bool firmware;             /* run the AI on the C167 firmware (src/sim/hil.h) */
 } SesOptions;
 
 void ses_options_default(SesOptions *o);

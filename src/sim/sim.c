@@ -219,3 +219,20 @@ double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, doub
     double a = dir_deg * M_PI / 180;
     return qt_ray(s->qt, x, y, cos(a), sin(a), max, &h) ? h.t : max;
 }
+
+/* ---- hardware in the loop -------------------------------------------------------- */
+
+void sim_external(Sim *s)
+{
+    s->external = true;
+    sonar_reset(s);
+    drive_tracks(s, 0, 0);
+}
+
+bool sim_is_external(const Sim *s) { return s->external; }
+uint8_t sim_bumps(const Sim *s) { return s->bumps; }
+
+double sim_ir_mv(const Sim *s, int which)
+{
+    return which >= 0 && which < RP_IR_COUNT ? s->ir[which].mv : 0;
+}

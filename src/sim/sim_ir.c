@@ -17,8 +17,14 @@
  * 1/sqrt(R), and dark surfaces (R < 0.3) give a share of wrong readings
  * (anywhere in 10..80 cm), as the thesis's black filing cabinets did.
  * Readings beyond 120 cm, or with nothing seen, are IR_NONE.
+ *
+ * The voltage of each reading is kept too (sim_ir_mv): under botsim
+ * --firmware it is what the firmware's A/D converter samples, and the
+ * firmware does the conversion to centimetres itself.
  */
 #include "sim/sim_internal.h"
+
+#include "api/gp2d12.h"
 
 #include <math.h>
 
@@ -26,35 +32,34 @@
 #define DARK 0.3        /* reflectivity below which readings go wrong */
 #define DARK_WRONG 0.25 /* share of wrong readings on a black surface (R=0) at noise 1 */
 
-/* GP2D12 output (mV) against distance (cm), typical; the part below 10 cm
- * is where the output falls again. */
-static const double curve_cm[] = { 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 25, 30, 35, 40, 45, 50,
-                                   55, 60, 65, 70, 75, 80, 90, 100, 110, 120, 150, 200 };
-static const double curve_mv[] = { 300, 700, 1450, 2150, 2550, 2450, 2125, 1860, 1660, 1520, 1380, 1140, 975, 850, 760,
-                                   680, 620, 580, 540, 510, 480, 450, 420, 380, 350, 325, 305, 260, 220 };
-#define CURVE_N (sizeof curve_cm / sizeof curve_cm[0])
-#define MONO_FIRST 5 /* curve index of 10 cm: monotonic from here */
+/* The GP2D12's curve is the shared table (src/api/gp2d12.h); here it is
+ * interpolated in floating point. */
+static double curve_cm(size_t i) { return gp2d12_curve[i].cm; }
+static double curve_mv(size_t i) { return gp2d12_curve[i].mv; }
 
 static double volts_at(double cm)
 {
-    if (cm <= curve_cm[0]) return curve_mv[0];
-    for (size_t i = 1; i < CURVE_N; i++) {
-        if (cm <= curve_cm[i]) {
-            double f = (cm - curve_cm[i - 1]) / (curve_cm[i] - curve_cm[i - 1]);
-            return curve_mv[i - 1] + f * (curve_mv[i] - curve_mv[i - 1]);
+    if (cm <= curve_cm(0)) return curve_mv(0);
+    for (size_t i = 1; i < gp2d12_curve_len; i++) {
+        if (cm <= curve_cm(i)) {
+            double f = (cm - curve_cm(i - 1)) / (curve_cm(i) - curve_cm(i - 1));
+            return curve_mv(i - 1) + f * (curve_mv(i) - curve_mv(i - 1));
         }
     }
-    return curve_mv[CURVE_N - 1];
+    return curve_mv(gp2d12_curve_len - 1u);
 }
 
-/* The firmware's conversion: mV back to cm on the monotonic part. */
+/* The firmware's conversion: mV back to cm on the monotonic part (from
+ * 10 cm on; beyond 120 cm the simulator goes on along the far points, and
+ * the sensor's `max` cuts the reading off). */
 static double cm_at(double mv)
 {
-    if (mv >= curve_mv[MONO_FIRST]) return curve_cm[MONO_FIRST];
-    for (size_t i = MONO_FIRST + 1; i < CURVE_N; i++) {
-        if (mv >= curve_mv[i]) {
-            double f = (curve_mv[i - 1] - mv) / (curve_mv[i - 1] - curve_mv[i]);
-            return curve_cm[i - 1] + f * (curve_cm[i] - curve_cm[i - 1]);
+    size_t first = gp2d12_range_first;
+    if (mv >= curve_mv(first)) return curve_cm(first);
+    for (size_t i = first + 1; i < gp2d12_curve_len; i++) {
+        if (mv >= curve_mv(i)) {
+            double f = (curve_mv(i - 1) - mv) / (curve_mv(i - 1) - curve_mv(i));
+            return curve_cm(i - 1) + f * (curve_cm(i) - curve_cm(i - 1));
         }
     }
     return INFINITY;
@@ -96,13 +101,16 @@ static void reading(Sim *s, int k)
     double level = s->opt.noise * s->opt.ir_noise;
     if (!st->hit || best > SEE_WHITE * sqrt(fmin(refl, 1.0))) {
         st->value = IR_NONE;
+        st->mv = volts_at(INFINITY);
         return;
     }
     if (refl < DARK && level > 0 && rng_uniform(rng) < DARK_WRONG * level * (DARK - refl) / DARK) {
         st->value = (uint8_t)(IR_MIN_CM + (int)(rng_uniform(rng) * 70));
+        st->mv = volts_at(st->value);
         return;
     }
     double mv = volts_at(best) + rng_gauss(rng) * ir->noise * level / sqrt(fmin(fmax(refl, 0.05), 1.0));
+    st->mv = mv;
     double cm = cm_at(mv);
     if (!(cm <= ir->max)) {
         st->value = IR_NONE;
@@ -116,6 +124,7 @@ void ir_init(Sim *s)
 {
     for (int k = 0; k < RP_IR_COUNT; k++) {
         s->ir[k].value = IR_NONE;
+        s->ir[k].mv = volts_at(INFINITY);
         /* staggered like free-running sensors, the same for every seed */
         s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
     }
