@@ -66,7 +66,9 @@ void MVGoFowardWA(int8_t speed, int8_t angle);
  * have counted `ticks` (>0) ticks of travel; the robot then stops. */
 void MVGoFowardT(int8_t speed, int16_t ticks);
 
-/* Dead stop: motors off at once, no ramp down.  Clears nothing else. */
+/* Dead stop: motors off at once, no ramp down.  Clears nothing else: a
+ * blocking move stopped this way stays blocking until MVReset (or its
+ * timeout). */
 void MVAllStop(void);
 
 /* Rotate on the spot until each track has travelled |ticks| encoder ticks:

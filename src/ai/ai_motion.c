@@ -43,6 +43,8 @@ void motor_go(int8_t speed, int8_t angle)
 void motor_stop(void)
 {
     MVAllStop();
+    /* a dead stop clears nothing else: a blocking move must be reset too */
+    if (MVIsBlocking()) MVReset();
     odo_command(0);
 }
 

@@ -35,7 +35,7 @@ void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotN
 static uint32_t api_ticks(void *c) { return ((Sim *)c)->t; }
 static void api_go(void *c, int8_t speed, int8_t angle) { drive_go(c, speed, angle); }
 static void api_go_ticks(void *c, int8_t speed, int16_t ticks) { drive_go_ticks(c, speed, ticks); }
-static void api_all_stop(void *c) { drive_stop(c); }
+static void api_all_stop(void *c) { drive_all_stop(c); }
 static void api_turn(void *c, int16_t ticks) { drive_turn(c, ticks); }
 static bool api_mv_blocking(void *c) { return ((Sim *)c)->drive.blocking; }
 static void api_mv_reset(void *c) { drive_stop(c); }

@@ -116,6 +116,15 @@ void drive_turn(Sim *s, int16_t ticks)
 
 void drive_stop(Sim *s) { end_blocking(s); }
 
+/* MVAllStop: a dead stop that clears nothing else, as on the robot: a
+ * blocking move stays blocking until MVReset or its timeout. */
+void drive_all_stop(Sim *s)
+{
+    bool blocking = s->drive.blocking;
+    end_blocking(s);
+    s->drive.blocking = blocking;
+}
+
 /* ---- driven from outside (hardware in the loop) -------------------------- */
 
 void drive_tracks(Sim *s, double vl, double vr)

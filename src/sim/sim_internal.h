@@ -139,6 +139,7 @@ void drive_go(Sim *s, int8_t speed, int8_t angle);
 void drive_go_ticks(Sim *s, int8_t speed, int16_t ticks);
 void drive_turn(Sim *s, int16_t ticks);
 void drive_stop(Sim *s);
+void drive_all_stop(Sim *s); /* MVAllStop: stop, a blocking move stays blocking */
 void drive_tick(Sim *s); /* tracks, encoders, body motion (through collide) */
 int16_t drive_counter(const Sim *s, int counter);
 void drive_tracks(Sim *s, double vl, double vr); /* external: track speed targets */

@@ -206,8 +206,9 @@ static void test_steering_rate(void **state)
     tsim_free(s);
 }
 
-/* MVAllStop and MVReset stop dead and end a blocking move; SEReset puts
- * each counter back to 0 on its own. */
+/* MVAllStop stops dead and clears nothing else (a blocking move stays
+ * blocking, as on the robot); MVReset ends it; SEReset puts each counter
+ * back to 0 on its own. */
 static void test_stop_and_counters(void **state)
 {
     Fix *f = *state;
@@ -227,6 +228,11 @@ static void test_stop_and_counters(void **state)
     MVTurn(100);
     run_ms(s, 200);
     assert_true(MVIsBlocking());
+    MVAllStop();
+    double stopped = sim_pose(s).heading;
+    run_ms(s, 300);
+    assert_true(MVIsBlocking());
+    assert_near(sim_pose(s).heading, stopped, 0);
     MVReset();
     assert_false(MVIsBlocking());
     double h = sim_pose(s).heading;
