@@ -51,11 +51,16 @@ PORT_STD := -std=c99
 CPPFLAGS := -Iinclude -Isrc
 DEPFLAGS = -MMD -MP
 
-# Sanitizer build: `make SAN=1 ...` builds everything into build/san.
+# Sanitizer build: `make SAN=1 ...` builds everything into build/san with
+# AddressSanitizer (and LeakSanitizer) and UBSan at -O1; every program links
+# tests/san_hooks.c (the runtimes' defaults: known library leaks, halt on
+# any undefined behaviour).  `make test` runs this build's suites too.
+SAN_B := $(BUILD)/san
 ifeq ($(SAN),1)
-  B := $(BUILD)/san
+  B := $(SAN_B)
   SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
   OPT := -O1 -g
+  SAN_OBJ = $(B)/obj/tests/san_hooks.o
 endif
 
 # pkg-config, evaluated once and only when a recipe first needs it (so that
@@ -131,7 +136,7 @@ BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
 REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
 ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MOCK_SRC) \
-             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
 # The AI, the firmware and the shared API code are C99 for embedded
 # compilers; everything else is C11 host code.
@@ -164,39 +169,39 @@ $(ALL_LIBS): | $(B)/obj/empty.o
 
 LDLIBS = $(SIM_LIBS) $(CMOCKA_LIBS) -lm
 
-$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS)
+$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
 
 # Unit suites: tests/unit/test_LIB_NAME.c links with libLIB (+ libapi);
 # AI suites link the cmocka mock of robot_api.h instead of any body.
 unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
 MOCK_OBJ := $(call obj,$(MOCK_SRC))
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ)
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
 
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).
-$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(ALL_LIBS)
+$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(OPT) $(SANFLAGS) $^ $(LDLIBS) -o $@
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) | $(BUILD)/.deps-ok
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
-	  $< $(API_SRC) $(SIM_SRC) $(SIM_LIBS) -lm -o $@
+	  $< $(API_SRC) $(SIM_SRC) tests/san_hooks.c $(SIM_LIBS) -lm -o $@
 
 -include $(ALL_OBJ:.o=.d)
 
@@ -211,10 +216,28 @@ build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
 
-test: build $(PORT_OBJ)
+# `make test` runs everything twice: the normal build, then (tagged "san:")
+# the suites, corpus replays and scenarios of the sanitizer build, built by
+# a sub-make with SAN=1 into $(SAN_B).  `make SAN=1 test` runs only the
+# latter.  Any sanitizer report fails the test it came from (tests/run.sh).
+SCENARIOS := $(sort $(wildcard tests/scenarios/*.sh))
+san_path = $(patsubst $(B)/%,$(SAN_B)/%,$(1))
+ifeq ($(SAN),1)
+  SAN_PASS :=
+else
+  SAN_PASS := --tag san: --bin $(abspath $(SAN_B)/bin) \
+    $(call san_path,$(UNITS) $(REPLAYS)) $(SCENARIOS)
+endif
+
+.PHONY: san-build san-units
+san-build: | $(BUILD)/.deps-ok
+	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
+san-units: $(UNITS) $(REPLAYS) $(BINS)
+
+test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@sh tests/portcheck.sh $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
-	  sh tests/run.sh $(UNITS) $(REPLAYS) $(sort $(wildcard tests/scenarios/*.sh))
+	  sh tests/run.sh $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
 bench: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)

@@ -5,25 +5,60 @@
 # suite's cases are counted from cmocka's own summary; each scenario script
 # is one test that passes when it exits 0.  Scenario scripts run with
 # NAVBOT_BIN on PATH, in a fresh scratch directory ($NAVBOT_TMP), from the
-# repository root.  The last line is always "N passed, N failed", and the
-# exit status is non-zero when anything failed.
+# repository root.  Two options may come between tests and apply to the
+# tests after them: `--tag T` prefixes their names with T (the sanitizer
+# pass of `make test` is tagged "san:"), `--bin DIR` makes DIR the
+# scenarios' NAVBOT_BIN.  The last line is always "N passed, N failed", and
+# the exit status is non-zero when anything failed.
+#
+# Sanitizer reports: the runtimes write them to files in a scratch
+# directory (log_path), not to the test's output, so that a report from a
+# program a scenario runs quietly is still seen.  A test after which any
+# report file exists fails, whatever its exit status, and the reports are
+# shown.
 passed=0
 failed=0
 failures=""
 root=$(pwd)
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/navbot-test.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT INT TERM
-PATH="$NAVBOT_BIN:$PATH"
+base_path=$PATH
+PATH="$NAVBOT_BIN:$base_path"
 export PATH NAVBOT_BIN
+sanlog="$scratch/sanitizer"
+mkdir -p "$sanlog"
+ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}log_path=$sanlog/report"
+UBSAN_OPTIONS="${UBSAN_OPTIONS:+$UBSAN_OPTIONS:}halt_on_error=1:print_stacktrace=1:log_path=$sanlog/report"
+LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}print_suppressions=0"
+export ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
+tag=""
 
-for t in "$@"; do
-    name=$(basename "$t")
+# Fail the test just run if a sanitizer wrote a report; print and clear them.
+san_reports() {
+    set -- "$sanlog"/report*
+    [ -e "$1" ] || return 1
+    echo "[ FAIL ] $name: sanitizer report(s):"
+    for f in "$@"; do sed -e '/^Shadow bytes around/,/ABORTING/d' -e 's/^/    /' "$f" | head -60; rm -f "$f"; done
+    return 0
+}
+
+while [ $# -gt 0 ]; do
+    t=$1
+    shift
+    case "$t" in
+    --tag) tag=$1; shift; continue ;;
+    --bin) NAVBOT_BIN=$1; PATH="$NAVBOT_BIN:$base_path"; shift; continue ;;
+    esac
+    name=$tag$(basename "$t")
     case "$t" in
     *.sh)
         dir="$scratch/$name"
         mkdir -p "$dir"
         start=$(date +%s)
-        if NAVBOT_TMP="$dir" NAVBOT_ROOT="$root" timeout 900 sh "$t" >"$dir.log" 2>&1; then
+        NAVBOT_TMP="$dir" NAVBOT_ROOT="$root" timeout 900 sh "$t" >"$dir.log" 2>&1
+        rc=$?
+        san_reports && rc=1
+        if [ "$rc" -eq 0 ]; then
             passed=$((passed + 1))
             echo "[ PASS ] scenario $name ($(( $(date +%s) - start ))s)"
         else
@@ -38,6 +73,7 @@ for t in "$@"; do
         timeout 900 "$t" >"$out" 2>&1
         rc=$?
         cat "$out"
+        san_reports && [ "$rc" -eq 0 ] && rc=1
         ran=$(sed -n 's/.*\[==========\] .*\b\([0-9][0-9]*\) test(s) run\..*/\1/p' "$out" | tail -1)
         [ -n "$ran" ] || ran=$(sed -n 's/.*\[==========\] Running \([0-9][0-9]*\) test(s)\..*/\1/p' "$out" | tail -1)
         [ -n "$ran" ] || ran=1

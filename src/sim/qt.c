@@ -311,7 +311,7 @@ int qt_adopt_builder_arrays(Qt *qt, const void *bnodes, uint32_t n)
     qt->level[0] = 0;
     for (uint32_t i = 0; i < n; i++) {
         qt->nodes[i] = (QtNode){ bn[i].child, off, bn[i].n, 0 };
-        memcpy(qt->index + off, bn[i].ids, (size_t)bn[i].n * sizeof *qt->index);
+        if (bn[i].n) memcpy(qt->index + off, bn[i].ids, (size_t)bn[i].n * sizeof *qt->index); /* ids may be NULL */
         off += bn[i].n;
         if (bn[i].child != QT_NONE) {
             for (uint32_t q = 0; q < 4; q++) qt->level[bn[i].child + q] = (uint8_t)(qt->level[i] + 1);
@@ -613,7 +613,7 @@ int qt_query(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
         if (qt_seg_touches_rect(qt, out->ids[k], x0, y0, x1, y1)) out->ids[w++] = out->ids[k];
     }
     out->n = w;
-    qsort(out->ids + start, out->n - start, sizeof *out->ids, cmp_u32);
+    if (out->n > start) qsort(out->ids + start, out->n - start, sizeof *out->ids, cmp_u32); /* ids may be NULL */
     return 0;
 }
 

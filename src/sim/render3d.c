@@ -598,12 +598,9 @@ static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, in
 }
 
 /* Mesa 22's OSMesaDestroyContext does not free the framebuffer record that
- * OSMesaMakeCurrent made for the context (about 180 bytes a frame), so a
- * sanitizer build (make SAN=1) would fail every program that renders.
- * LeakSanitizer reads this hook; it hides only leaks allocated inside
- * libOSMesa, and means nothing in other builds. */
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+ * OSMesaMakeCurrent made for the context (about 180 bytes a frame).  The
+ * sanitizer builds hide leaks allocated inside libOSMesa with the
+ * LeakSanitizer hook in tests/san_hooks.c. */
 
 int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {

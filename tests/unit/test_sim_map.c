@@ -429,12 +429,29 @@ static void test_robot_model_round_trip(void **state)
     assert_int_equal(map_write_flat(f, &a), 0);
     fclose(f);
     MapWorld b = parse_ok(buf);
-    assert_memory_equal(&a.model.drive, &b.model.drive, sizeof a.model.drive);
+    /* Field by field: the structs have padding (after a bool or an int),
+     * whose bytes are indeterminate and differ between builds. */
+    _Static_assert(offsetof(MapIr, noise) - offsetof(MapIr, x) == 7 * sizeof(double), "MapIr doubles");
+    _Static_assert(offsetof(MapSonar, threshold) - offsetof(MapSonar, x) == 9 * sizeof(double), "MapSonar doubles");
+    _Static_assert(offsetof(MapMouse, counts_per_cm) - offsetof(MapMouse, x) == 3 * sizeof(double), "MapMouse doubles");
+    assert_memory_equal(&a.model.drive, &b.model.drive, sizeof a.model.drive); /* doubles only */
     assert_int_equal(a.model.nir, b.model.nir);
-    assert_memory_equal(a.model.ir, b.model.ir, sizeof a.model.ir);
-    assert_memory_equal(&a.model.sonar, &b.model.sonar, sizeof a.model.sonar);
-    assert_memory_equal(a.model.bump, b.model.bump, sizeof a.model.bump);
-    assert_memory_equal(&a.model.mouse, &b.model.mouse, sizeof a.model.mouse);
+    for (int i = 0; i < a.model.nir; i++) {
+        const MapIr *x = &a.model.ir[i], *y = &b.model.ir[i];
+        assert_int_equal(x->kind, y->kind);
+        assert_memory_equal(&x->x, &y->x, 8 * sizeof(double)); /* x .. noise */
+    }
+    const MapSonar *sa = &a.model.sonar, *sb = &b.model.sonar;
+    assert_int_equal(sa->present, sb->present);
+    assert_memory_equal(&sa->x, &sb->x, 10 * sizeof(double)); /* x .. threshold */
+    assert_string_equal(sa->beam, sb->beam);
+    assert_int_equal(a.model.nbump, b.model.nbump);
+    for (int i = 0; i < a.model.nbump; i++) {
+        assert_int_equal(a.model.bump[i].bit, b.model.bump[i].bit);
+        assert_memory_equal(&a.model.bump[i].x1, &b.model.bump[i].x1, 4 * sizeof(double));
+    }
+    assert_int_equal(a.model.mouse.present, b.model.mouse.present);
+    assert_memory_equal(&a.model.mouse.x, &b.model.mouse.x, 4 * sizeof(double));
     free(buf);
     map_world_free(&a);
     map_world_free(&b);

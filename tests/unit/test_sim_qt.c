@@ -183,7 +183,7 @@ static void test_rect_queries_random(void **state)
         if (a.n) assert_memory_equal(a.ids, b.ids, a.n * sizeof *a.ids);
         /* the thesis's descent returns a superset, without duplicates */
         assert_int_equal(qt_candidates(qt, x0, y0, x0 + wd, y0 + ht, &c), 0);
-        qsort(c.ids, c.n, sizeof *c.ids, cmp_u32);
+        if (c.n) qsort(c.ids, c.n, sizeof *c.ids, cmp_u32); /* ids is NULL when empty */
         for (size_t k = 1; k < c.n; k++) assert_true(c.ids[k] > c.ids[k - 1]);
         size_t j = 0;
         for (size_t k = 0; k < c.n && j < b.n; k++) j += c.ids[k] == b.ids[j];
