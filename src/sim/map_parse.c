@@ -130,7 +130,7 @@ static double opt_height(const Parser *p, const Opts *o)
 static int add_line(Parser *p, int g, double x1, double y1, double x2, double y2, const Opts *o)
 {
     if (sc_line(&p->sc, g, x1, y1, x2, y2, opt_surface(o), opt_height(p, o), p->line) != 0)
-        return fail(p, "out of memory");
+        return fail(p, "%s", p->sc.why);
     return 0;
 }
 
@@ -232,7 +232,7 @@ static int st_tri(Parser *p)
     Opts o;
     if (parse_opts(p, 7, "surface height", &o) != 0) return -1;
     if (sc_tri(&p->sc, container(p), x, y, opt_surface(&o), opt_height(p, &o), p->line) != 0)
-        return fail(p, "out of memory");
+        return fail(p, "%s", p->sc.why);
     return 0;
 }
 

@@ -136,31 +136,56 @@ int sc_group_new(Scene *s, const char *name, ScKind kind, int parent, ScFrame fr
     g->kind = kind;
     g->frame = frame;
     g->line = line;
+    g->last = -1;
     return (int)s->ngroup++;
 }
 
 static int push_item(Scene *s, const ScItem *it)
 {
+    if (s->nitem >= SC_MAX_ITEMS) {
+        s->why = "map too large (more than 1000000 lines and triangles)";
+        return -1;
+    }
+    s->why = "out of memory";
     if (grow((void **)&s->items, &s->capitem, s->nitem + 1, sizeof *s->items) != 0) return -1;
-    s->items[s->nitem++] = *it;
+    ScItem *n = &s->items[s->nitem];
+    *n = *it;
+    n->prev = s->groups[it->group].last;
+    s->groups[it->group].last = (int)s->nitem++;
     return 0;
 }
 
+/* Rebuild every group's list of primitives after primitives changed group. */
+static void relink(Scene *s)
+{
+    for (size_t i = 0; i < s->ngroup; i++) s->groups[i].last = -1;
+    for (size_t i = 0; i < s->nitem; i++) {
+        ScItem *it = &s->items[i];
+        it->prev = s->groups[it->group].last;
+        s->groups[it->group].last = (int)i;
+    }
+}
+
 /* Endpoint snapping: move (x, y) onto the nearest live line endpoint of the
- * same group within the snap tolerance. */
+ * same group within the snap tolerance; of equally near ones, the newest
+ * (the last end of the newest line).  Only the group's own primitives are
+ * searched (its list from ScGroup.last), so a map with many groups of
+ * snapped lines does not take quadratic time over all of them. */
 static void snap_endpoint(const Scene *s, int g, double *x, double *y)
 {
     double tol = s->snap_endpoint;
     if (tol <= 0) return;
     double best = tol * tol;
     double bx = *x, by = *y;
-    for (size_t i = 0; i < s->nitem; i++) {
+    bool found = false;
+    for (int i = s->groups[g].last; i >= 0; i = s->items[i].prev) {
         const ScItem *it = &s->items[i];
-        if (it->dead || it->tri || it->group != g) continue;
-        for (int k = 0; k < 2; k++) {
+        if (it->dead || it->tri) continue;
+        for (int k = 1; k >= 0; k--) {
             double dx = it->x[k] - *x, dy = it->y[k] - *y;
             double d2 = dx * dx + dy * dy;
-            if (d2 <= best) {
+            if (d2 < best || (!found && d2 <= best)) {
+                found = true;
                 best = d2;
                 bx = it->x[k];
                 by = it->y[k];
@@ -176,14 +201,14 @@ int sc_line(Scene *s, int g, double x1, double y1, double x2, double y2, uint16_
 {
     snap_endpoint(s, g, &x1, &y1);
     snap_endpoint(s, g, &x2, &y2);
-    ScItem it = { false, { x1, x2, 0 }, { y1, y2, 0 }, height, surface, g, false, line };
+    ScItem it = { false, { x1, x2, 0 }, { y1, y2, 0 }, height, surface, g, false, line, -1 };
     return push_item(s, &it);
 }
 
 int sc_tri(Scene *s, int g, const double x[3], const double y[3], uint16_t surface,
            double height, int line)
 {
-    ScItem it = { true, { x[0], x[1], x[2] }, { y[0], y[1], y[2] }, height, surface, g, false, line };
+    ScItem it = { true, { x[0], x[1], x[2] }, { y[0], y[1], y[2] }, height, surface, g, false, line, -1 };
     return push_item(s, &it);
 }
 
@@ -275,7 +300,7 @@ int sc_copy(Scene *s, int src, const char *new_name, int parent, const ScFrame *
         it.group = map[it.group];
         if (push_item(s, &it) != 0) {
             free(map);
-            snprintf(err, errlen, "out of memory");
+            snprintf(err, errlen, "%s", s->why);
             return -1;
         }
     }
@@ -339,6 +364,7 @@ int sc_ungroup(Scene *s, int g, char *err, size_t errlen)
         for (int k = 0; k < 3; k++) sc_apply(f, it->x[k], it->y[k], &it->x[k], &it->y[k]);
         it->group = p;
     }
+    relink(s);
     for (size_t i = (size_t)g + 1; i < s->ngroup; i++) {
         ScGroup *c = &s->groups[i];
         if (!c->dead && c->parent == g) {
@@ -398,7 +424,7 @@ int sc_depth(Scene *s, int g, double thickness, bool inward, double height, int 
     in = NULL;
     for (size_t i = 0; i < out.nline; i++) {
         const DepthLine *d = &out.lines[i];
-        ScItem it = { false, { d->x1, d->x2, 0 }, { d->y1, d->y2, 0 }, d->height, d->surface, g, false, line };
+        ScItem it = { false, { d->x1, d->x2, 0 }, { d->y1, d->y2, 0 }, d->height, d->surface, g, false, line, -1 };
         if (push_item(s, &it) != 0) goto oom_out;
     }
     for (size_t i = 0; i < out.ntri; i++) {
@@ -409,6 +435,9 @@ int sc_depth(Scene *s, int g, double thickness, bool inward, double height, int 
     return 0;
 oom_out:
     depth_out_free(&out);
+    free(in);
+    snprintf(err, errlen, "%s", s->why);
+    return -1;
 oom:
     free(in);
     snprintf(err, errlen, "out of memory");

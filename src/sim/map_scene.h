@@ -29,6 +29,7 @@ typedef struct ScGroup {
     ScFrame frame;           /* in the parent's frame */
     bool dead;               /* deleted or ungrouped */
     int line;                /* where it was made */
+    int last;                /* its newest primitive, or -1 (ScItem.prev links the rest) */
 } ScGroup;
 
 typedef struct ScItem {
@@ -39,7 +40,14 @@ typedef struct ScItem {
     int group;
     bool dead;
     int line;
+    int prev;           /* the group's primitive made before this one, or -1 */
 } ScItem;
+
+/* At most this many primitives (lines and roof triangles, deleted ones
+ * included) in a scene: a few lines of copies can double a scene again and
+ * again, and a map must not be able to eat the machine's memory.  The
+ * largest worlds in use have about 10^5 segments. */
+#define SC_MAX_ITEMS 1000000
 
 typedef struct Scene {
     ScGroup *groups;
@@ -54,6 +62,7 @@ typedef struct Scene {
     double robot_x, robot_y, robot_heading;
     MapRobotModel model;
     unsigned copies;      /* counter for automatic copy names */
+    const char *why;      /* why the last primitive could not be added */
 } Scene;
 
 int sc_init(Scene *s);
@@ -72,7 +81,8 @@ int sc_group_new(Scene *s, const char *name, ScKind kind, int parent, ScFrame fr
 int sc_group_find(const Scene *s, const char *name);
 
 /* Primitives in group `g`'s frame.  Grid snapping happens in the parser;
- * endpoint snapping here, against the live lines of the same group. */
+ * endpoint snapping here, against the live lines of the same group.  They
+ * return -1 with s->why set when memory or SC_MAX_ITEMS runs out. */
 int sc_line(Scene *s, int g, double x1, double y1, double x2, double y2, uint16_t surface,
             double height, int line);
 int sc_tri(Scene *s, int g, const double x[3], const double y[3], uint16_t surface,

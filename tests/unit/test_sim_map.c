@@ -374,6 +374,20 @@ static void test_errors(void **state)
     parse_err("include /nonexistent/x.map\n", "cannot open");
 }
 
+/* A few lines of copies can double a scene again and again: the scene
+ * stops at SC_MAX_ITEMS primitives with a message, not when memory ends
+ * (tests/corpus/map/regress-doubling-copies.map is the same map). */
+static void test_too_large(void **state)
+{
+    (void)state;
+    char text[4096];
+    size_t at = (size_t)snprintf(text, sizeof text, "group g0 { line 0 0 1 1 }\n");
+    for (int i = 1; i < 30; i++)
+        at += (size_t)snprintf(text + at, sizeof text - at, "group g%d {\nuse g%d as a%d\nuse g%d as b%d\n}\nungroup a%d\nungroup b%d\n",
+                               i, i - 1, i, i - 1, i, i, i);
+    parse_err(text, "map too large");
+}
+
 static void test_nul_byte(void **state)
 {
     (void)state;
@@ -482,7 +496,7 @@ int main(void)
         cmocka_unit_test(test_ungroup_delete),   cmocka_unit_test(test_snap),
         cmocka_unit_test(test_depth_rect),       cmocka_unit_test(test_depth_open_chain),
         cmocka_unit_test(test_include),          cmocka_unit_test(test_robot_statements),
-        cmocka_unit_test(test_errors),           cmocka_unit_test(test_nul_byte),
+        cmocka_unit_test(test_errors),           cmocka_unit_test(test_nul_byte), cmocka_unit_test(test_too_large),
         cmocka_unit_test(test_flatten_round_trip), cmocka_unit_test(test_robot_model_round_trip),
         cmocka_unit_test(test_project_maps_parse),
     };
