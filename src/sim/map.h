@@ -147,6 +147,15 @@ int map_surface_find(const MapWorld *w, const char *name);
 /* Bounding box of all segments; false if there are none. */
 bool map_bounds(const MapWorld *w, double *x0, double *y0, double *x1, double *y1);
 
+/* The gaps fault (botsim --gaps, map_gaps.c): cut gaps of gap_cm into the
+ * world's segments, as joints between wall panels.  Each segment at least
+ * 40 cm long gets, for every metre of its length, a gap with probability
+ * per_m (0..1), at a random place at least 10 cm from its ends; the same
+ * seed gives the same gaps.  Cut segments are replaced by their pieces,
+ * so a quad tree built before must be built again.  Returns the number of
+ * gaps cut, or -1 when out of memory (the world is then unchanged). */
+long map_cut_gaps(MapWorld *w, double per_m, double gap_cm, uint64_t seed);
+
 /* Write the world as plain statements (mapedit flatten): surfaces, one
  * `line` per segment, roof triangles, the robot placement and any robot
  * model statements.  Reading the output back gives the same world. */

@@ -871,6 +871,12 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
     fprintf(f, "{\n");
     fprintf(f, "  \"map\": \"%s\",\n", s->world->source);
     fprintf(f, "  \"seed\": %llu,\n  \"noise\": %g,\n", (unsigned long long)s->sim->opt.seed, s->sim->opt.noise);
+    const SimOptions *o = &s->sim->opt;
+    SimPose sp = sim_start(s->sim);
+    fprintf(f, "  \"faults\": {\"ir_noise\": %g, \"dark\": %g, \"slip\": %g, \"sonar_loss\": %g, \"gaps\": %g, "
+               "\"gap_cm\": %g, \"start_jitter\": [%g, %g]},\n",
+            o->ir_noise, o->dark, o->slip, o->sonar_loss, o->gaps, o->gap_cm, o->jitter_cm, o->jitter_deg);
+    fprintf(f, "  \"start_pose\": [%.1f, %.1f, %.1f],\n", sp.x, sp.y, sp.heading);
     fprintf(f, "  \"ai\": \"%s\",\n", s->opt.ai ? s->opt.ai->name : "none");
     fprintf(f, "  \"sim_seconds\": %.3f,\n  \"wall_seconds\": %.3f,\n  \"realtime_factor\": %.1f,\n", r->sim_s, r->wall_s,
             r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0);

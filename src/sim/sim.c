@@ -15,11 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { STREAM_DRIVE = 1, STREAM_SONAR = 2, STREAM_WORLD = 3, STREAM_IR = 10 };
+enum { STREAM_DRIVE = 1, STREAM_SONAR = 2, STREAM_WORLD = 3, STREAM_START = 4, STREAM_IR = 10 };
 
 SimOptions sim_options_default(void)
 {
-    SimOptions o = { 1, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0 };
+    SimOptions o = { 1, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 3.0 };
     return o;
 }
 
@@ -119,15 +119,26 @@ Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const Si
         free(s);
         return NULL;
     }
-    s->start = s->pose;
-    rng_seed(&s->rng_drive, s->opt.seed, STREAM_DRIVE);
-    rng_seed(&s->rng_sonar, s->opt.seed, STREAM_SONAR);
-    for (int k = 0; k < RP_IR_COUNT; k++) rng_seed(&s->rng_ir[k], s->opt.seed, STREAM_IR + (uint64_t)k);
     if (surfaces_ir(s) != 0) {
         snprintf(err, errlen, "out of memory");
         sim_free(s);
         return NULL;
     }
+    if (s->opt.jitter_cm > 0 || s->opt.jitter_deg > 0) {
+        SimRng rng;
+        rng_seed(&rng, s->opt.seed, STREAM_START);
+        SimPose base = s->pose;
+        for (int tries = 0; tries < 100; tries++) {
+            double r = s->opt.jitter_cm * sqrt(rng_uniform(&rng)), a = 2 * M_PI * rng_uniform(&rng);
+            double dh = s->opt.jitter_deg * (2 * rng_uniform(&rng) - 1);
+            s->pose = (SimPose){ base.x + r * cos(a), base.y + r * sin(a), base.heading + dh };
+            if (!collide_intersects(s, s->pose)) break;
+        }
+    }
+    s->start = s->pose;
+    rng_seed(&s->rng_drive, s->opt.seed, STREAM_DRIVE);
+    rng_seed(&s->rng_sonar, s->opt.seed, STREAM_SONAR);
+    for (int k = 0; k < RP_IR_COUNT; k++) rng_seed(&s->rng_ir[k], s->opt.seed, STREAM_IR + (uint64_t)k);
     if (collide_intersects(s, s->pose)) {
         snprintf(err, errlen, "the robot's start (%g %g heading %g) overlaps a wall", s->pose.x, s->pose.y, s->pose.heading);
         sim_free(s);

@@ -44,7 +44,14 @@ typedef struct SimOptions {
     double dark;          /* share of surfaces made dark (ir=0.1) at random, 0..1 */
     double slip;          /* scales the encoder slip (default 1) */
     double sonar_loss;    /* extra probability a sonar echo is lost, 0..1 */
-    double gap;           /* extra: probability a wall segment is split by a 3 cm gap */
+    double jitter_cm;     /* start displaced by up to this far, at random (default 0) */
+    double jitter_deg;    /* and turned by up to this much either way (default 0) */
+    /* Gaps in the walls (default 0 per metre, 3 cm wide) change the world
+     * itself, so sim_create does not apply them: the caller cuts them with
+     * map_cut_gaps() before building the tree (botsim does).  They are
+     * here so the report can say what the run's world was. */
+    double gaps;          /* probability of a gap per metre of wall, 0..1 */
+    double gap_cm;        /* gap width, cm */
 } SimOptions;
 
 SimOptions sim_options_default(void);
@@ -65,8 +72,12 @@ double sim_robot_radius(const SimRobot *r);
 /* ---- the simulator ---------------------------------------------------- */
 
 /* A world (with its tree) and a robot, which must outlive the Sim.  The
- * robot starts at `start` (the map's placement if NULL).  Fails if the
- * start pose collides. */
+ * robot starts at `start` (the map's placement if NULL).  With a start
+ * jitter (opt->jitter_cm or jitter_deg) that pose is displaced by a random
+ * offset, uniform over the disc of radius jitter_cm, and turned by a
+ * uniform angle within +-jitter_deg, drawn from the seed (a stream of its
+ * own), and drawn again (up to 100 times) while the body would overlap a
+ * wall.  Fails if the start pose collides. */
 Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const SimPose *start,
                 const SimOptions *opt, char *err, size_t errlen);
 void sim_free(Sim *s);

@@ -47,11 +47,13 @@ static const char usage[] =
     "  --3d                 also 3D frames (OSMesa)\n"
     "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1)\n"
     "  --start X,Y,DEG      start here instead of the map's placement\n"
+    "  --start-jitter CM,DEG  displace the start at random by up to CM and DEG (seeded)\n"
     "  --ai-period MS       AI step period (default 35)\n"
     "  --radio-log FILE     record the radio's packets both ways\n"
     "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
     "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
-    "  --ir-noise K --dark P --slip K --sonar-loss P   fault knobs (docs/simulator.md)\n"
+    "  --ir-noise K --dark P --slip K --sonar-loss P   fault knobs (docs/faults.md)\n"
+    "  --gaps P [--gap-width CM]   cut CM-wide gaps (default 3) into the walls, P per metre\n"
     "  --quiet              no summary on stdout\n";
 
 static int bad(const char *msg, const char *what)
@@ -166,6 +168,19 @@ static int parse(int argc, char **argv, Args *a)
                 return bad("--start needs X,Y,DEG", has_next ? argv[i + 1] : NULL);
             a->have_start = true;
             i++;
+        } else if (strcmp(o, "--start-jitter") == 0) {
+            char tail;
+            double cm, deg;
+            if (!has_next || sscanf(argv[i + 1], "%lf,%lf%c", &cm, &deg, &tail) != 2 || !(cm >= 0 && cm <= 1000) ||
+                !(deg >= 0 && deg <= 180))
+                return bad("--start-jitter needs CM,DEG (0..1000 cm, 0..180 degrees)", has_next ? argv[i + 1] : NULL);
+            a->sim.jitter_cm = cm;
+            a->sim.jitter_deg = deg;
+            i++;
+        } else if (strcmp(o, "--gaps") == 0) {
+            rc = num_opt(argc, argv, &i, 0, 1, &a->sim.gaps);
+        } else if (strcmp(o, "--gap-width") == 0) {
+            rc = num_opt(argc, argv, &i, 0.1, 100, &a->sim.gap_cm);
         } else if (strcmp(o, "--radio-pty") == 0) {
             a->ses.radio_pty = true;
         } else if (strcmp(o, "--loss") == 0 || strcmp(o, "--corrupt") == 0 || strcmp(o, "--bandwidth") == 0 ||
@@ -240,6 +255,23 @@ int main(int argc, char **argv)
     if (map_load_tree(a.map, &world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botsim: %s\n", err);
         return 1;
+    }
+    if (a.sim.gaps > 0) {
+        /* the gaps are geometry: cut them, then build the tree again */
+        double extent = qt_extent(tree);
+        int depth = qt_depth(tree);
+        qt_free(tree);
+        tree = NULL;
+        if (map_cut_gaps(&world, a.sim.gaps, a.sim.gap_cm, a.sim.seed) < 0) {
+            snprintf(err, sizeof err, "out of memory");
+        } else {
+            tree = qt_build(&world, extent, depth, err, sizeof err);
+        }
+        if (tree == NULL) {
+            fprintf(stderr, "botsim: %s\n", err);
+            map_world_free(&world);
+            return 1;
+        }
     }
     const char *robot_path = a.robot ? a.robot : default_robot(a.map, rbuf, sizeof rbuf);
     SimRobot *robot = sim_robot_load(robot_path, err, sizeof err);
