@@ -2,9 +2,12 @@
 #
 #   make            build the libraries and the programs into build/
 #   make demo       the main job (see README.md); output in out/
-#   make test       every cmocka suite and scenario test; ends "N passed, N failed"
+#   make test       every cmocka suite, corpus replay and scenario, then again from the
+#                   sanitizer build (build/san); ends "N passed, N failed"
 #   make bench      benchmarks (figures, never pass/fail)
 #   make portcheck  the AI and firmware through avr-gcc (16-bit int, no FPU)
+#   make sweep      seeded trials across fault conditions (docs/faults.md)
+#   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
 #   make deps       install missing Debian packages (run first by the above)
 #
 # Everything builds out of tree into $(BUILD); header dependencies come from
@@ -242,15 +245,24 @@ test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 bench: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
 
+# `make sweep`: seeded botsim trials across fault conditions, in parallel on
+# the local cores (tests/sweep.plan; docs/faults.md).  Results, tables and
+# plot in out/sweep/.  SWEEP_ARGS adds options, e.g. SWEEP_ARGS='--jobs 8'.
+.PHONY: sweep
+sweep: $(BINS)
+	@sh tests/sweep.sh --plan tests/sweep.plan --bin $(abspath $(B)/bin) --out out/sweep $(SWEEP_ARGS)
+
 # `make fuzz SECONDS=N` runs every fuzz target for N seconds (default 60)
-# from its committed corpus; new crash inputs land in $(BUILD)/fuzz/.
+# from its committed corpus; new crash inputs land in $(BUILD)/fuzz/.  An
+# input that takes more than FUZZ_TIMEOUT seconds counts as a crash too.
 SECONDS ?= 60
+FUZZ_TIMEOUT ?= 10
 fuzz: $(BUILD)/.deps-ok
 	@for f in $(FUZZ_SRC); do n=$$(basename $$f .c); \
 	  $(MAKE) --no-print-directory $(BUILD)/fuzz/$$n || exit 1; \
 	  c=tests/corpus/$${n#fuzz_}; mkdir -p $(BUILD)/fuzz/$$n.corpus; \
 	  echo "fuzz: $$n for $(SECONDS)s"; \
-	  $(BUILD)/fuzz/$$n -max_total_time=$(SECONDS) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	  $(BUILD)/fuzz/$$n -max_total_time=$(SECONDS) -timeout=$(FUZZ_TIMEOUT) -artifact_prefix=$(BUILD)/fuzz/$$n- \
 	    $(BUILD)/fuzz/$$n.corpus $$c || exit 1; done
 
 # ---------------------------------------------------------------------------

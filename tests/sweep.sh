@@ -1,0 +1,373 @@
+#!/bin/sh
+# sweep.sh - many seeded botsim trials across fault conditions, and how
+# often the robot maps its world (docs/faults.md).
+#
+#   sh tests/sweep.sh [--plan FILE | --types LIST --seeds N|A-B [--fault KNOB=L1:L2...]...]
+#                     [--jobs N] [--out DIR] [--bin DIR] [--resume] [--quiet]
+#   sh tests/sweep.sh ... --emit        print one botsim command line per trial, run nothing
+#   sh tests/sweep.sh --summarize [--out DIR]   tables and plot from the reports in DIR
+#
+# Every trial is an independent botsim process with its own seed, writing
+# its report to DIR/reports/TYPE+FAULT+LEVEL+SEED.json; locally they run
+# side by side on the cores (xargs -P), elsewhere anything that can run a
+# list of command lines can run them (--emit; GNU parallel, a Slurm job
+# array), after which --summarize reads what came back.  A trial whose
+# report is missing (botsim failed, or never ran) counts as a failure and
+# is listed.
+#
+# Trial types (TYPE):
+#   loop     maps/loop.map, the thesis's single loop: 1 loop expected
+#   vansco   maps/vansco.map with maps/vansco.commands: 4 loops expected
+#   loopnav  maps/loop.map with maps/loop-nav.commands (map, then goto):
+#            navigation; needs that script, which the navigator's work adds
+# A mapping trial succeeds when the AI closed every expected loop
+# (loops_closed >= expected), found every ground-truth junction
+# (truth.junctions_found == truth.junctions) and never touched a wall
+# (collisions == 0).  A navigation trial must also reach every goal it was
+# sent to within 50 cm (navigations_ok == navigations > 0); for types that
+# do not navigate the nav column says n/a.
+#
+# Output in DIR: trials.tsv (the expanded plan), reports/, logs/ (stderr
+# of failed runs), results.tsv (one line a trial), summary.tsv (one line a
+# condition, also printed), fifty.tsv (where success falls under 50%),
+# plot.tsv and sweep.png (success against fault level, by tools plotsweep).
+# Paths must not contain blanks.
+set -u
+
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+PROG=$0
+OUT=${SWEEP_OUT:-out/sweep}
+BIN=${SWEEP_BIN:-$ROOT/build/bin}
+JOBS=$(nproc 2>/dev/null || echo 2)
+PLAN=""
+TYPES=""
+SEEDS=""
+FAULTS=""
+MODE=run
+RESUME=0
+QUIET=0
+
+die() { echo "sweep: $*" >&2; exit 2; }
+
+usage() {
+    sed -n '3,8p' "$PROG" | sed 's/^# \{0,1\}//'
+    exit "${1:-0}"
+}
+
+# ---- trial types ------------------------------------------------------------
+
+# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV for a trial type.
+type_info() {
+    CMDS=""
+    NAV=0
+    case $1 in
+    loop)    MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 ;;
+    vansco)  MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 ;;
+    loopnav) MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth CMDS=$ROOT/maps/loop-nav.commands UNTIL=3000 NAV=1 ;;
+    *) die "unknown trial type '$1' (loop, vansco, loopnav)" ;;
+    esac
+    LOOPS=$(grep -c '^loop ' "$TRUTH")
+}
+
+# fault_args FAULT LEVEL: botsim's options for a condition.
+fault_args() {
+    case $1 in
+    default) echo "" ;;
+    ir-noise|dark|slip|sonar-loss|gaps|start-jitter|noise) echo "--$1 $2" ;;
+    gap-width) echo "--gaps 1 --gap-width $2" ;;
+    *) die "unknown fault '$1' (ir-noise dark slip sonar-loss gaps gap-width start-jitter noise)" ;;
+    esac
+}
+
+# The botsim command line of one trial.
+trial_cmd() {
+    type_info "$1"
+    c="$BIN/botsim $MAP --truth $TRUTH"
+    [ -n "$CMDS" ] && c="$c --commands $CMDS"
+    c="$c --seed $4 --until $UNTIL --quiet"
+    f=$(fault_args "$2" "$3")
+    [ -n "$f" ] && c="$c $f"
+    echo "$c --report $OUT/reports/$1+$2+$3+$4.json"
+}
+
+# ---- one trial (what xargs runs) ---------------------------------------------
+
+if [ "${1:-}" = "--one" ]; then
+    shift
+    id="$1+$2+$3+$4"
+    t0=$(date +%s)
+    cmd=$(trial_cmd "$@")
+    rm -f "$OUT/logs/$id.err"
+    if $cmd 2>"$OUT/logs/$id.err"; then
+        rc=0
+        rm -f "$OUT/logs/$id.err"
+    else
+        rc=$?
+        rm -f "$OUT/reports/$id.json"
+        echo "exit status $rc: $cmd" >>"$OUT/logs/$id.err"
+    fi
+    echo "$id $rc $(( $(date +%s) - t0 ))" >>"$OUT/done.log"
+    exit 0
+fi
+
+# ---- options -------------------------------------------------------------------
+
+while [ $# -gt 0 ]; do
+    case $1 in
+    --plan) PLAN=${2:?}; shift ;;
+    --types) TYPES=$(echo "${2:?}" | tr ',' ' '); shift ;;
+    --seeds) SEEDS=${2:?}; shift ;;
+    --fault) FAULTS="$FAULTS ${2:?}"; shift ;;
+    --jobs) JOBS=${2:?}; shift ;;
+    --out) OUT=${2:?}; shift ;;
+    --bin) BIN=${2:?}; shift ;;
+    --emit) MODE=emit ;;
+    --summarize) MODE=summarize ;;
+    --resume) RESUME=1 ;;
+    --quiet) QUIET=1 ;;
+    -h|--help) usage 0 ;;
+    *) echo "sweep: unknown option '$1'" >&2; usage 2 ;;
+    esac
+    shift
+done
+case $JOBS in ''|*[!0-9]*|0) die "--jobs needs a positive number" ;; esac
+case "$OUT$BIN$ROOT" in *[[:space:]]*) die "paths with blanks are not supported" ;; esac
+case $OUT in /*) ;; *) OUT=$(pwd)/$OUT ;; esac
+case $BIN in /*) ;; *) BIN=$(pwd)/$BIN ;; esac
+export SWEEP_OUT="$OUT" SWEEP_BIN="$BIN"
+
+# ---- the plan: blocks "TYPE SEEDS FAULT LEVELS", expanded into trials ------------
+
+plan_lines() {
+    if [ -n "$TYPES$SEEDS$FAULTS" ]; then
+        [ -z "$PLAN" ] || die "--plan or --types/--seeds/--fault, not both"
+        [ -n "$TYPES" ] || TYPES=loop
+        [ -n "$SEEDS" ] || SEEDS=10
+        [ -n "$FAULTS" ] || FAULTS="default=-"
+        for t in $TYPES; do
+            for f in $FAULTS; do
+                case $f in *=*) ;; *) die "--fault needs KNOB=LEVEL[:LEVEL...], not '$f'" ;; esac
+                echo "$t $SEEDS ${f%%=*} ${f#*=}"
+            done
+        done
+    else
+        [ -n "$PLAN" ] || PLAN=$ROOT/tests/sweep.plan
+        [ -r "$PLAN" ] || die "cannot read the plan '$PLAN'"
+        sed -e 's/#.*//' "$PLAN" | awk 'NF'
+    fi
+}
+
+expand() {
+    while read -r t seeds f levels extra; do
+        [ -n "$levels" ] && [ -z "${extra:-}" ] || die "bad plan line: $t $seeds $f $levels ${extra:-}"
+        type_info "$t"
+        fault_args "$f" x >/dev/null
+        case $seeds in
+        *-*) a=${seeds%-*} b=${seeds#*-} ;;
+        *) a=1 b=$seeds ;;
+        esac
+        case "$a$b" in ''|*[!0-9]*) die "bad seeds '$seeds' (N or A-B)" ;; esac
+        [ "$f" = default ] && levels=-
+        for l in $(echo "$levels" | tr ':' ' '); do
+            case $l in *[!0-9.,]*) [ "$l" = - ] || die "bad level '$l' for $f" ;; esac
+            s=$a
+            while [ "$s" -le "$b" ]; do
+                printf '%s\t%s\t%s\t%s\n' "$t" "$f" "$l" "$s"
+                s=$((s + 1))
+            done
+        done
+    done
+}
+
+# ---- summary: reports -> results.tsv, summary.tsv, fifty.tsv, plot.tsv, png -------
+
+summarize() {
+    [ -r "$OUT/trials.tsv" ] || die "no $OUT/trials.tsv: nothing was planned there"
+    for t in $(cut -f1 "$OUT/trials.tsv" | sort -u); do
+        type_info "$t"
+        echo "$t $LOOPS $NAV"
+    done >"$OUT/types.txt"
+    awk -v out="$OUT" -f - "$OUT/types.txt" "$OUT/trials.tsv" <<'AWK'
+# The value after "KEY": on a report line (the keys are fixed, see
+# src/sim/session.c), or "" when the line has no such key.
+function val(line, key,    i, s) {
+    i = index(line, "\"" key "\": ")
+    if (i == 0) return ""
+    s = substr(line, i + length(key) + 4)
+    sub(/[],}].*/, "", s)
+    return s
+}
+function dflt(f) { return f == "ir-noise" || f == "slip" || f == "noise" ? 1 : f == "start-jitter" ? "0,0" : 0 }
+# Where the line from level a (rate ra) to level b (rate rb) crosses 50%,
+# component by component for levels like "CM,DEG".
+function cross(a, b, ra, rb,    na, nb, pa, pb, i, r) {
+    na = split(a, pa, ","); nb = split(b, pb, ",")
+    r = ""
+    for (i = 1; i <= na; i++) {
+        if (i > nb) pb[i] = pb[nb]
+        r = r (i > 1 ? "," : "") sprintf("%.3g", pa[i] + (50 - ra) * (pb[i] - pa[i]) / (rb - ra))
+    }
+    return r
+}
+function pct(a, b) { return b > 0 ? sprintf("%.0f%%", 100 * a / b) : "-" }
+BEGIN { resf = out "/results.tsv"; sumf = out "/summary.tsv"; plotf = out "/plot.tsv"; fiftyf = out "/fifty.tsv" }
+FNR == NR { loops[$1] = $2; navtype[$1] = $3; next }
+{
+    t = $1; f = $2; l = $3; s = $4
+    key = t SUBSEP f SUBSEP l
+    if (!(key in n)) { order[++nkeys] = key; kt[key] = t; kf[key] = f; kl[key] = l }
+    n[key]++
+    path = out "/reports/" t "+" f "+" l "+" s ".json"
+    have = 0; lc = jf = jn = col = navs = navok = -1; gap = err = ""
+    while ((getline line < path) > 0) {
+        have = 1
+        if ((v = val(line, "collisions")) != "") col = v + 0
+        if ((v = val(line, "loops_closed")) != "") lc = v + 0
+        if ((v = val(line, "loop_gap_cm")) != "") gap = v + 0
+        if (line ~ /"node_error_cm":/) err = val(line, "mean") + 0
+        if (line ~ /"truth":/) { jn = val(line, "junctions") + 0; jf = val(line, "junctions_found") + 0 }
+        if ((v = val(line, "navigations")) != "") navs = v + 0
+        if ((v = val(line, "navigations_ok")) != "") navok = v + 0
+    }
+    close(path)
+    if (!have || lc < 0 || col < 0) {
+        status = "error"; nerr[key]++
+    } else {
+        okl = lc >= loops[t]; okj = jn >= 0 && jf == jn; okc = col == 0
+        okn = !navtype[t] || (navs > 0 && navok == navs)
+        nl[key] += okl; nj[key] += okj; nc[key] += okc
+        if (navtype[t]) { nnav[key] += okn; navn[key]++ }
+        status = okl && okj && okc && okn ? "ok" : "fail"
+        if (status == "ok") nok[key]++
+        if (lc > 0) { gsum[key] += gap; gn[key]++ }
+        esum[key] += err; en[key]++
+    }
+    printf "%s\t%s\t%s\t%s\t%s\t%d\t%d\t%d\t%d\t%d\t%s\t%s\t%d\t%d\n", t, f, l, s, status, lc, loops[t], jf, jn, col,
+        gap == "" ? "-" : gap, err == "" ? "-" : err, navs, navok > resf
+}
+END {
+    hdr = "type\tfault\tlevel\ttrials\tsuccess\tloop_closed\tall_junctions\tno_collision\tmean_loop_gap_cm\tmean_node_error_cm\tnav\terrors"
+    print hdr > sumf
+    printf "%-8s %-13s %-7s %6s %8s %7s %9s %8s %8s %9s %6s %6s\n", "type", "fault", "level", "trials", "success",
+        "loops", "junctions", "no-coll", "gap cm", "node cm", "nav", "errors"
+    for (i = 1; i <= nkeys; i++) {
+        k = order[i]
+        sr = pct(nok[k], n[k])
+        gm = gn[k] ? sprintf("%.1f", gsum[k] / gn[k]) : "-"
+        em = en[k] ? sprintf("%.1f", esum[k] / en[k]) : "-"
+        nv = navtype[kt[k]] ? pct(nnav[k], navn[k]) : "n/a"
+        printf "%s\t%s\t%s\t%d\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%d\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
+            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0 > sumf
+        printf "%-8s %-13s %-7s %6d %8s %7s %9s %8s %8s %9s %6s %6d\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
+            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0
+        rate[k] = 100 * nok[k] / n[k]
+        if (kf[k] == "default") base[kt[k]] = k
+    }
+    # plot.tsv: for each (type, fault) its levels, after the default level
+    # (the type's default block, if it ran); fifty.tsv: where the success
+    # rate first falls under 50%, interpolated on the level's first number
+    print "# type\tfault\tlevel\tsuccess_pct\ttrials" > plotf
+    print "type\tfault\tunder_50_at\tbetween" > fiftyf
+    for (i = 1; i <= nkeys; i++) {
+        k = order[i]; t = kt[k]; f = kf[k]
+        if (f == "default" || ((t, f) in seen)) continue
+        seen[t, f] = 1
+        m = 0
+        if (t in base) { m++; px[m] = dflt(f); pl[m] = dflt(f) " (default)"; py[m] = rate[base[t]]; pn[m] = n[base[t]] }
+        for (j = i; j <= nkeys; j++) {
+            q = order[j]
+            if (kt[q] != t || kf[q] != f) continue
+            m++; px[m] = kl[q]; pl[m] = kl[q]; py[m] = rate[q]; pn[m] = n[q]
+        }
+        for (a = 1; a <= m; a++) printf "%s\t%s\t%s\t%.1f\t%d\n", t, f, pl[a], py[a], pn[a] > plotf
+        # under_50_at: a level, "<LEVEL" (already below at the first
+        # level), or ">LEVEL" (not below within the levels)
+        at = ">" px[m]; btw = "-"
+        for (a = 1; a <= m; a++) {
+            if (py[a] >= 50) continue
+            if (a == 1) { at = "<" px[a]; break }
+            at = cross(px[a - 1], px[a], py[a - 1], py[a]); btw = pl[a - 1] " .. " pl[a]
+            break
+        }
+        printf "%s\t%s\t%s\t%s\n", t, f, at, btw > fiftyf
+    }
+}
+AWK
+    if [ "$(wc -l <"$OUT/fifty.tsv")" -gt 1 ]; then
+        echo
+        echo "success falls under 50%:"
+        tail -n +2 "$OUT/fifty.tsv" | awk -F'\t' '{
+            w = $3 ~ /^</ ? "already at " substr($3, 2) : $3 ~ /^>/ ? "not up to " substr($3, 2) : "at about " $3 "  (between " $4 ")"
+            printf "  %-8s %-13s %s\n", $1, $2, w }'
+        if [ -x "$BIN/plotsweep" ]; then
+            "$BIN/plotsweep" "$OUT/plot.tsv" -o "$OUT/sweep.png" && echo "sweep: plot in $OUT/sweep.png"
+        else
+            echo "sweep: no $BIN/plotsweep, no plot" >&2
+        fi
+    fi
+    bad=$(awk -F'\t' '$5 == "error" { n++ } END { print n + 0 }' "$OUT/results.tsv")
+    [ "$bad" -eq 0 ] || echo "sweep: $bad trial(s) without a report (botsim failed or never ran): see $OUT/logs/ and results.tsv"
+    echo "sweep: tables in $OUT/summary.tsv (per condition) and $OUT/results.tsv (per trial)"
+}
+
+# ---- run ---------------------------------------------------------------------------
+
+if [ "$MODE" = summarize ]; then
+    summarize
+    exit 0
+fi
+
+[ -x "$BIN/botsim" ] || die "no $BIN/botsim (build first: make, or give --bin)"
+plan=$(plan_lines) || exit 2
+for t in $(echo "$plan" | awk '{ print $1 }' | sort -u); do
+    type_info "$t"
+    [ -z "$CMDS" ] || [ -r "$CMDS" ] || die "trial type '$t' needs $CMDS, which does not exist yet"
+done
+mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
+echo "$plan" | expand >"$OUT/trials.tsv.new" || exit 2
+mv "$OUT/trials.tsv.new" "$OUT/trials.tsv"
+total=$(wc -l <"$OUT/trials.tsv")
+
+if [ "$MODE" = emit ]; then
+    while IFS="$(printf '\t')" read -r t f l s; do trial_cmd "$t" "$f" "$l" "$s"; done <"$OUT/trials.tsv"
+    echo "sweep: $total trial command lines; afterwards: sh $PROG --summarize --out $OUT" >&2
+    exit 0
+fi
+
+[ "$RESUME" -eq 1 ] || rm -f "$OUT"/reports/*.json "$OUT"/logs/*.err
+rm -f "$OUT/done.log"
+: >"$OUT/done.log"
+todo="$OUT/todo.tsv"
+while IFS="$(printf '\t')" read -r t f l s; do
+    [ -s "$OUT/reports/$t+$f+$l+$s.json" ] || printf '%s %s %s %s\n' "$t" "$f" "$l" "$s"
+done <"$OUT/trials.tsv" >"$todo"
+ntodo=$(wc -l <"$todo")
+[ "$QUIET" -eq 1 ] || echo "sweep: $ntodo of $total trials to run, $JOBS at a time, into $OUT"
+start=$(date +%s)
+# progress on a terminal, from the trials' lines in done.log
+progress() {
+    while :; do
+        d=$(wc -l <"$OUT/done.log")
+        e=$(( $(date +%s) - start ))
+        eta=$([ "$d" -gt 0 ] && echo "$(( e * (ntodo - d) / d )) s" || echo "?")
+        printf '\rsweep: %d/%d trials done, %d failed to run, %d s, about %s to go   ' "$d" "$ntodo" \
+            "$(awk '$2 != 0' "$OUT/done.log" | wc -l)" "$e" "$eta" >&2
+        sleep 1
+    done
+}
+ppid_=""
+if [ "$QUIET" -eq 0 ] && [ -t 2 ]; then
+    progress &
+    ppid_=$!
+fi
+trap '[ -z "$ppid_" ] || kill "$ppid_" 2>/dev/null; exit 130' INT TERM
+xargs -P "$JOBS" -n 4 sh "$PROG" --one <"$todo"
+trap - INT TERM
+if [ -n "$ppid_" ]; then
+    kill "$ppid_" 2>/dev/null
+    wait "$ppid_" 2>/dev/null
+    printf '\rsweep: %d/%d trials done%40s\n' "$(wc -l <"$OUT/done.log")" "$ntodo" "" >&2
+fi
+rm -f "$todo"
+[ "$QUIET" -eq 1 ] || echo "sweep: $ntodo trials in $(( $(date +%s) - start )) s"
+summarize
