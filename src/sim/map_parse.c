@@ -11,6 +11,7 @@
 #include "sim/map.h"
 #include "sim/map_scene.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -238,13 +239,15 @@ static int st_tri(Parser *p)
 
 /* ---- surfaces ------------------------------------------------------------- */
 
+/* "#RRGGBB": exactly six hex digits (strtoul alone would also take a
+ * sign or a 0x, and "#-51515" would become a colour no file can hold). */
 static bool parse_color(const char *s, uint32_t *c)
 {
     if (s[0] != '#' || strlen(s) != 7) return false;
-    char *end;
-    unsigned long v = strtoul(s + 1, &end, 16);
-    if (*end != '\0') return false;
-    *c = (uint32_t)v;
+    for (int i = 1; i < 7; i++) {
+        if (!isxdigit((unsigned char)s[i])) return false;
+    }
+    *c = (uint32_t)strtoul(s + 1, NULL, 16);
     return true;
 }
 

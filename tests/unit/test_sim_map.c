@@ -346,6 +346,9 @@ static void test_errors(void **state)
     parse_err("surface s ir=11\n", "ir must be 0..10");
     parse_err("surface s sonar=2\n", "sonar must be 0..1");
     parse_err("surface s color=red\n", "color must be #RRGGBB");
+    parse_err("surface s color=#-51515\n", "color must be #RRGGBB"); /* found by fuzz_map */
+    parse_err("surface s color=#+12345\n", "color must be #RRGGBB");
+    parse_err("surface s color=#0x1234\n", "color must be #RRGGBB");
     parse_err("surface s\nsurface s\n", "t.map:2: surface 's' is already defined");
     parse_err("group a {\nline 0 0 1 1\n", "t.map:1: 'a' is never closed");
     parse_err("}\n", "without an open group");
