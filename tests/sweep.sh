@@ -50,7 +50,7 @@ QUIET=0
 die() { echo "sweep: $*" >&2; exit 2; }
 
 usage() {
-    sed -n '3,8p' "$PROG" | sed 's/^# \{0,1\}//'
+    sed -n '2,8p' "$PROG" | sed 's/^# \{0,1\}//'
     exit "${1:-0}"
 }
 
