@@ -2,9 +2,12 @@
 #
 #   make            build the libraries and the programs into build/
 #   make demo       the main job (see README.md); output in out/
-#   make test       every cmocka suite and scenario test; ends "N passed, N failed"
+#   make test       every cmocka suite, corpus replay and scenario, then again from the
+#                   sanitizer build (build/san); ends "N passed, N failed"
 #   make bench      benchmarks (figures, never pass/fail)
 #   make portcheck  the AI and firmware through avr-gcc (16-bit int, no FPU)
+#   make sweep      seeded trials across fault conditions (docs/faults.md)
+#   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
 #   make deps       install missing Debian packages (run first by the above)
 #
 # Everything builds out of tree into $(BUILD); header dependencies come from
@@ -51,11 +54,16 @@ PORT_STD := -std=c99
 CPPFLAGS := -Iinclude -Isrc
 DEPFLAGS = -MMD -MP
 
-# Sanitizer build: `make SAN=1 ...` builds everything into build/san.
+# Sanitizer build: `make SAN=1 ...` builds everything into build/san with
+# AddressSanitizer (and LeakSanitizer) and UBSan at -O1; every program links
+# tests/san_hooks.c (the runtimes' defaults: known library leaks, halt on
+# any undefined behaviour).  `make test` runs this build's suites too.
+SAN_B := $(BUILD)/san
 ifeq ($(SAN),1)
-  B := $(BUILD)/san
+  B := $(SAN_B)
   SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
   OPT := -O1 -g
+  SAN_OBJ = $(B)/obj/tests/san_hooks.o
 endif
 
 # pkg-config, evaluated once and only when a recipe first needs it (so that
@@ -131,7 +139,7 @@ BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
 REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
 ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MOCK_SRC) \
-             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
 # The AI, the firmware and the shared API code are C99 for embedded
 # compilers; everything else is C11 host code.
@@ -164,42 +172,42 @@ $(ALL_LIBS): | $(B)/obj/empty.o
 
 LDLIBS = $(SIM_LIBS) $(CMOCKA_LIBS) -lm
 
-$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS)
+$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
 
 # Unit suites: tests/unit/test_LIB_NAME.c links with libLIB (+ libapi);
 # AI suites link the cmocka mock of robot_api.h instead of any body.
 unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
 MOCK_OBJ := $(call obj,$(MOCK_SRC))
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ)
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
 
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
 WRAP_bench_sim := -Wl,--wrap=drive_tick -Wl,--wrap=collide_move -Wl,--wrap=ir_tick -Wl,--wrap=sonar_tick
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).
-$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(ALL_LIBS)
+$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(ALL_LIBS)
 	@mkdir -p $(@D)
 	$(say) LINK $@
 	$(Q)$(CC) $(OPT) $(SANFLAGS) $^ $(LDLIBS) -o $@
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) | $(BUILD)/.deps-ok
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
-	  $< $(API_SRC) $(SIM_SRC) $(SIM_LIBS) -lm -o $@
+	  $< $(API_SRC) $(SIM_SRC) tests/san_hooks.c $(SIM_LIBS) -lm -o $@
 
 -include $(ALL_OBJ:.o=.d)
 
@@ -214,23 +222,50 @@ build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
 
-test: build $(PORT_OBJ)
+# `make test` runs everything twice: the normal build, then (tagged "san:")
+# the suites, corpus replays and scenarios of the sanitizer build, built by
+# a sub-make with SAN=1 into $(SAN_B).  `make SAN=1 test` runs only the
+# latter.  Any sanitizer report fails the test it came from (tests/run.sh).
+SCENARIOS := $(sort $(wildcard tests/scenarios/*.sh))
+san_path = $(patsubst $(B)/%,$(SAN_B)/%,$(1))
+ifeq ($(SAN),1)
+  SAN_PASS :=
+else
+  SAN_PASS := --tag san: --bin $(abspath $(SAN_B)/bin) \
+    $(call san_path,$(UNITS) $(REPLAYS)) $(SCENARIOS)
+endif
+
+.PHONY: san-build san-units
+san-build: | $(BUILD)/.deps-ok
+	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
+san-units: $(UNITS) $(REPLAYS) $(BINS)
+
+test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@sh tests/portcheck.sh $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
-	  sh tests/run.sh $(UNITS) $(REPLAYS) $(sort $(wildcard tests/scenarios/*.sh))
+	  sh tests/run.sh $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
 bench: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
 
+# `make sweep`: seeded botsim trials across fault conditions, in parallel on
+# the local cores (tests/sweep.plan; docs/faults.md).  Results, tables and
+# plot in out/sweep/.  SWEEP_ARGS adds options, e.g. SWEEP_ARGS='--jobs 8'.
+.PHONY: sweep
+sweep: $(BINS)
+	@sh tests/sweep.sh --plan tests/sweep.plan --bin $(abspath $(B)/bin) --out out/sweep $(SWEEP_ARGS)
+
 # `make fuzz SECONDS=N` runs every fuzz target for N seconds (default 60)
-# from its committed corpus; new crash inputs land in $(BUILD)/fuzz/.
+# from its committed corpus; new crash inputs land in $(BUILD)/fuzz/.  An
+# input that takes more than FUZZ_TIMEOUT seconds counts as a crash too.
 SECONDS ?= 60
+FUZZ_TIMEOUT ?= 10
 fuzz: $(BUILD)/.deps-ok
 	@for f in $(FUZZ_SRC); do n=$$(basename $$f .c); \
 	  $(MAKE) --no-print-directory $(BUILD)/fuzz/$$n || exit 1; \
 	  c=tests/corpus/$${n#fuzz_}; mkdir -p $(BUILD)/fuzz/$$n.corpus; \
 	  echo "fuzz: $$n for $(SECONDS)s"; \
-	  $(BUILD)/fuzz/$$n -max_total_time=$(SECONDS) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	  $(BUILD)/fuzz/$$n -max_total_time=$(SECONDS) -timeout=$(FUZZ_TIMEOUT) -artifact_prefix=$(BUILD)/fuzz/$$n- \
 	    $(BUILD)/fuzz/$$n.corpus $$c || exit 1; done
 
 # ---------------------------------------------------------------------------

@@ -11,6 +11,7 @@
 #include "sim/map.h"
 #include "sim/map_scene.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -130,7 +131,7 @@ static double opt_height(const Parser *p, const Opts *o)
 static int add_line(Parser *p, int g, double x1, double y1, double x2, double y2, const Opts *o)
 {
     if (sc_line(&p->sc, g, x1, y1, x2, y2, opt_surface(o), opt_height(p, o), p->line) != 0)
-        return fail(p, "out of memory");
+        return fail(p, "%s", p->sc.why);
     return 0;
 }
 
@@ -232,19 +233,21 @@ static int st_tri(Parser *p)
     Opts o;
     if (parse_opts(p, 7, "surface height", &o) != 0) return -1;
     if (sc_tri(&p->sc, container(p), x, y, opt_surface(&o), opt_height(p, &o), p->line) != 0)
-        return fail(p, "out of memory");
+        return fail(p, "%s", p->sc.why);
     return 0;
 }
 
 /* ---- surfaces ------------------------------------------------------------- */
 
+/* "#RRGGBB": exactly six hex digits (strtoul alone would also take a
+ * sign or a 0x, and "#-51515" would become a colour no file can hold). */
 static bool parse_color(const char *s, uint32_t *c)
 {
     if (s[0] != '#' || strlen(s) != 7) return false;
-    char *end;
-    unsigned long v = strtoul(s + 1, &end, 16);
-    if (*end != '\0') return false;
-    *c = (uint32_t)v;
+    for (int i = 1; i < 7; i++) {
+        if (!isxdigit((unsigned char)s[i])) return false;
+    }
+    *c = (uint32_t)strtoul(s + 1, NULL, 16);
     return true;
 }
 

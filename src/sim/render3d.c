@@ -599,18 +599,9 @@ static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, in
 }
 
 /* Mesa 22's OSMesaDestroyContext does not free the framebuffer record that
- * OSMesaMakeCurrent made for the context (about 180 bytes a frame), so a
- * sanitizer build (make SAN=1) would fail every program that renders.
- * LeakSanitizer reads this hook; it hides only leaks allocated inside
- * libOSMesa, and inside fontconfig, whose caches (filled when cairo draws
- * the 2D frames' text) live as long as the process; it means nothing in
- * other builds. */
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\nleak:libfontconfig.so\n"; }
-/* ...and says nothing about the leaks it hid, so that a program's
- * standard error stays its own. */
-const char *__lsan_default_options(void);
-const char *__lsan_default_options(void) { return "print_suppressions=0"; }
+ * OSMesaMakeCurrent made for the context (about 180 bytes a frame).  The
+ * sanitizer builds hide leaks allocated inside libOSMesa with the
+ * LeakSanitizer hook in tests/san_hooks.c. */
 
 int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {

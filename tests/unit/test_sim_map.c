@@ -346,6 +346,9 @@ static void test_errors(void **state)
     parse_err("surface s ir=11\n", "ir must be 0..10");
     parse_err("surface s sonar=2\n", "sonar must be 0..1");
     parse_err("surface s color=red\n", "color must be #RRGGBB");
+    parse_err("surface s color=#-51515\n", "color must be #RRGGBB"); /* found by fuzz_map */
+    parse_err("surface s color=#+12345\n", "color must be #RRGGBB");
+    parse_err("surface s color=#0x1234\n", "color must be #RRGGBB");
     parse_err("surface s\nsurface s\n", "t.map:2: surface 's' is already defined");
     parse_err("group a {\nline 0 0 1 1\n", "t.map:1: 'a' is never closed");
     parse_err("}\n", "without an open group");
@@ -372,6 +375,20 @@ static void test_errors(void **state)
     parse_err("drive track=0\n", "track must be a number in");
     parse_err("drive wheels=4\n", "unknown option 'wheels=4'");
     parse_err("include /nonexistent/x.map\n", "cannot open");
+}
+
+/* A few lines of copies can double a scene again and again: the scene
+ * stops at SC_MAX_ITEMS primitives with a message, not when memory ends
+ * (tests/corpus/map/regress-doubling-copies.map is the same map). */
+static void test_too_large(void **state)
+{
+    (void)state;
+    char text[4096];
+    size_t at = (size_t)snprintf(text, sizeof text, "group g0 { line 0 0 1 1 }\n");
+    for (int i = 1; i < 30; i++)
+        at += (size_t)snprintf(text + at, sizeof text - at, "group g%d {\nuse g%d as a%d\nuse g%d as b%d\n}\nungroup a%d\nungroup b%d\n",
+                               i, i - 1, i, i - 1, i, i, i);
+    parse_err(text, "map too large");
 }
 
 static void test_nul_byte(void **state)
@@ -481,7 +498,7 @@ int main(void)
         cmocka_unit_test(test_ungroup_delete),   cmocka_unit_test(test_snap),
         cmocka_unit_test(test_depth_rect),       cmocka_unit_test(test_depth_open_chain),
         cmocka_unit_test(test_include),          cmocka_unit_test(test_robot_statements),
-        cmocka_unit_test(test_errors),           cmocka_unit_test(test_nul_byte),
+        cmocka_unit_test(test_errors),           cmocka_unit_test(test_nul_byte), cmocka_unit_test(test_too_large),
         cmocka_unit_test(test_flatten_round_trip), cmocka_unit_test(test_robot_model_round_trip),
         cmocka_unit_test(test_project_maps_parse),
     };
