@@ -21,12 +21,20 @@
 #     --botsim PATH   default build/bin/botsim
 #     --emit          print one botsim command line per trial instead of running
 #                     them (for GNU parallel or a job array; see docs/ai.md)
+#     --after-map LOOPS REPORT -- BOTSIM MAP OPTIONS...
+#                     one trial of a sweep (tests/sweep.sh): run the mapping
+#                     command given after --, and if it closed LOOPS loops,
+#                     the trials on the graph it made, with its fault options
+#                     (--noise --ir-noise --dark --slip --sonar-loss --gaps
+#                     --gap-width) and map; REPORT is the mapping run's report
+#                     with navigations and navigations_ok set to the trials'
 # Prints one line per trial (from, to, ok, error cm, collisions, seconds) and a
 # summary "navigation: K of N reached within 50 cm (P%)".  Exit 0 when all trials
 # ran (whatever their outcome), 2 on a usage or input error.
 set -eu
 
 map=maps/vansco.map pairs=20 seed=1 unknown=0 noise=1 jobs= out= botsim=build/bin/botsim emit=0 graph=
+after=0 loops= report= faults=
 die() { echo "navtrial: $*" >&2; exit 2; }
 while [ $# -gt 0 ]; do
     case $1 in
@@ -38,12 +46,39 @@ while [ $# -gt 0 ]; do
     --jobs) jobs=${2:?}; shift ;;
     --out) out=${2:?}; shift ;;
     --botsim) botsim=${2:?}; shift ;;
+    --faults) faults=${2?}; shift ;;
     --emit) emit=1 ;;
+    --after-map) after=1; loops=${2:?}; report=${3:?}; shift 2 ;;
+    --) shift; break ;;
     -*) die "unknown option '$1'" ;;
     *) [ -z "$graph" ] || die "one graph only"; graph=$1 ;;
     esac
     shift
 done
+if [ "$after" = 1 ]; then
+    # the mapping run: botsim MAP options..., with a graph and a report of ours
+    [ $# -ge 2 ] || die "--after-map needs the mapping command after --"
+    botsim=$1 map=$2
+    faults=$(echo "$@" | awk '{ for (i = 3; i < NF; i++) if ($i ~ /^--(ir-noise|dark|slip|sonar-loss|gaps|gap-width)$/) printf " %s %s", $i, $(i + 1) }')
+    case " $* " in *" --noise "*) noise=$(echo "$@" | awk '{ for (i = 1; i < NF; i++) if ($i == "--noise") print $(i + 1) }') ;; esac
+    work=$(mktemp -d "${TMPDIR:-/tmp}/navtrial.XXXXXX")
+    trap 'rm -rf "$work"' EXIT
+    "$@" --graph "$work/map.graph" --report "$work/map.json" || exit 1
+    closed=$(sed -n 's/.*"loops_closed": *\([0-9]*\).*/\1/p' "$work/map.json")
+    ok=0 n=0
+    if [ "${closed:-0}" -ge "$loops" ]; then
+        set --
+        [ "$unknown" = 1 ] && set -- --unknown
+        sh "$0" --map "$map" --pairs "$pairs" --seed "$seed" --noise "$noise" --jobs "${jobs:-1}" \
+            --botsim "$botsim" --faults "$faults" "$@" "$work/map.graph" >"$work/nav.txt" || exit 1
+        n=$(sed -n 's/^navigation: [0-9]* of \([0-9]*\) .*/\1/p' "$work/nav.txt")
+        ok=$(sed -n 's/^navigation: \([0-9]*\) of .*/\1/p' "$work/nav.txt")
+    fi
+    sed -e "s/\"navigations\": *[0-9]*/\"navigations\": ${n:-0}/" \
+        -e "s/\"navigations_ok\": *[0-9]*/\"navigations_ok\": ${ok:-0}/" "$work/map.json" >"$report.tmp" &&
+        mv "$report.tmp" "$report"
+    exit 0
+fi
 [ -n "$graph" ] || die "usage: tests/navtrial.sh [options] GRAPH (see the top of the script)"
 [ -r "$graph" ] || die "$graph: cannot read"
 [ -r "$map" ] || die "$map: cannot read"
@@ -87,7 +122,7 @@ END {
 
 while read -r k a b x y h d; do
     printf 'at %s %s\ngoto %s\n' "$a" "$d" "$b" >"$out/c$k"
-    echo "$botsim $map --seed $((seed * 1000 + k)) --noise $noise --graph-in $graph --start $x,$y,$h" \
+    echo "$botsim $map --seed $((seed * 1000 + k)) --noise $noise$faults --graph-in $graph --start $x,$y,$h" \
         "--commands $out/c$k --until 1500 --report $out/r$k.json --quiet"
 done <"$out/trials" >"$out/commands"
 

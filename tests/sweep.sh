@@ -18,14 +18,18 @@
 # Trial types (TYPE):
 #   loop     maps/loop.map, the thesis's single loop: 1 loop expected
 #   vansco   maps/vansco.map with maps/vansco.commands: 4 loops expected
-#   loopnav  maps/loop.map with maps/loop-nav.commands (map, then goto):
-#            navigation; needs that script, which the navigator's work adds
+#   loopnav, vansconav  the same mapping run, then, if it closed every
+#            loop, NAV_PAIRS (default 10) navigations on the graph it made
+#            (tests/navtrial.sh: a fresh robot put at a decision node with
+#            the graph loaded, sent to another node; for vansconav every
+#            other goal is a cubicle), under the same faults
 # A mapping trial succeeds when the AI closed every expected loop
 # (loops_closed >= expected), found every ground-truth junction
 # (truth.junctions_found == truth.junctions) and never touched a wall
-# (collisions == 0).  A navigation trial must also reach every goal it was
-# sent to within 50 cm (navigations_ok == navigations > 0); for types that
-# do not navigate the nav column says n/a.
+# (collisions == 0).  The nav column is the share of all navigations of a
+# condition that reached the goal within 50 cm (navigations_ok over
+# navigations, summed over its trials); for types that do not navigate it
+# says n/a.
 #
 # Output in DIR: trials.tsv (the expanded plan), reports/, logs/ (stderr
 # of failed runs), results.tsv (one line a trial), summary.tsv (one line a
@@ -63,8 +67,9 @@ type_info() {
     case $1 in
     loop)    MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 ;;
     vansco)  MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 ;;
-    loopnav) MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth CMDS=$ROOT/maps/loop-nav.commands UNTIL=3000 NAV=1 ;;
-    *) die "unknown trial type '$1' (loop, vansco, loopnav)" ;;
+    loopnav) MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 NAV=1 ;;
+    vansconav) MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 NAV=2 ;;
+    *) die "unknown trial type '$1' (loop, vansco, loopnav, vansconav)" ;;
     esac
     LOOPS=$(grep -c '^loop ' "$TRUTH")
 }
@@ -79,7 +84,8 @@ fault_args() {
     esac
 }
 
-# The botsim command line of one trial.
+# The command line of one trial: botsim, or for a navigation type
+# tests/navtrial.sh running botsim's mapping and then its navigations.
 trial_cmd() {
     type_info "$1"
     c="$BIN/botsim $MAP --truth $TRUTH"
@@ -87,7 +93,14 @@ trial_cmd() {
     c="$c --seed $4 --until $UNTIL --quiet"
     f=$(fault_args "$2" "$3")
     [ -n "$f" ] && c="$c $f"
-    echo "$c --report $OUT/reports/$1+$2+$3+$4.json"
+    r=$OUT/reports/$1+$2+$3+$4.json
+    if [ "$NAV" -gt 0 ]; then
+        u=""
+        [ "$NAV" -eq 2 ] && u="--unknown"
+        echo "sh $ROOT/tests/navtrial.sh --after-map $LOOPS $r --pairs ${NAV_PAIRS:-10} --seed $4 --jobs 1 $u -- $c"
+    else
+        echo "$c --report $r"
+    fi
 }
 
 # ---- one trial (what xargs runs) ---------------------------------------------
@@ -234,10 +247,9 @@ FNR == NR { loops[$1] = $2; navtype[$1] = $3; next }
         status = "error"; nerr[key]++
     } else {
         okl = lc >= loops[t]; okj = jn >= 0 && jf == jn; okc = col == 0
-        okn = !navtype[t] || (navs > 0 && navok == navs)
         nl[key] += okl; nj[key] += okj; nc[key] += okc
-        if (navtype[t]) { nnav[key] += okn; navn[key]++ }
-        status = okl && okj && okc && okn ? "ok" : "fail"
+        if (navtype[t] && navs > 0) { nnav[key] += navok; navn[key] += navs }
+        status = okl && okj && okc ? "ok" : "fail"
         if (status == "ok") nok[key]++
         if (lc > 0) { gsum[key] += gap; gn[key]++ }
         esum[key] += err; en[key]++
