@@ -32,7 +32,9 @@ awk -F'\t' '$4 == 3 && $5 != "error" { ok = 1 } $4 == 4 && $5 == "error" { bad =
 # bad input is refused
 if sh tests/sweep.sh --types nowhere --out $T/x 2>/dev/null; then fail "unknown type accepted"; fi
 if sh tests/sweep.sh --fault warp=1 --out $T/x 2>/dev/null; then fail "unknown fault accepted"; fi
-if sh tests/sweep.sh --types loopnav --out $T/x 2>$T/e; then
-    [ -r maps/loop-nav.commands ] || fail "loopnav without its script accepted"
-fi
+# a navigation type: one mapping run, then three navigations on its graph
+NAV_PAIRS=3 sh tests/sweep.sh --types loopnav --seeds 1 --jobs 2 --quiet --out $T/nav >$T/nav.txt 2>&1 ||
+    fail "loopnav sweep: $(tail -n 3 $T/nav.txt)"
+grep -q '^loopnav  *default  *-  *1  *100% .* 100%  *0$' $T/nav.txt || fail "loopnav row: $(grep loopnav $T/nav.txt)"
+grep -q '"navigations": 3,' $T/nav/reports/loopnav+default+-+1.json || fail "loopnav: not 3 navigations"
 echo ok
