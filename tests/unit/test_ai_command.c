@@ -1,0 +1,270 @@
+/* Operator commands (src/ai/ai.c, ai_params.c): commands arriving between
+ * two steps are queued and each acts (one a step), a full queue refuses
+ * the newest; every command the AI cannot obey is refused with
+ * SendStatus(ROBOT_STATUS_BAD_COMMAND, op); "set" changes a parameter only
+ * within its range, the new value is what the AI then uses, and ai_init
+ * puts the defaults back; "stop" stops. */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+static RobotCommand cmd(uint8_t op, uint16_t node, uint8_t dir, uint8_t side)
+{
+    RobotCommand c = { .op = op, .node = node, .dir = dir, .side = side };
+    return c;
+}
+
+static void send_cmd(RobotCommand c) { ai_command(&c); }
+
+static void set(uint8_t param, int16_t value)
+{
+    RobotCommand c = { .op = ROBOT_CMD_SET, .param = param, .value = value };
+    ai_command(&c);
+}
+
+static RobotNode rnode(uint16_t id, uint8_t type, int16_t x, int16_t y)
+{
+    RobotNode r;
+    memset(&r, 0, sizeof r);
+    r.id = id;
+    r.type = type;
+    r.x = x;
+    r.y = y;
+    r.loop = 1;
+    r.parent = ROBOT_NODE_NONE;
+    for (int d = 0; d < ROBOT_DIRS; d++) r.link[d] = ROBOT_NODE_NONE;
+    return r;
+}
+
+/* Junction 3 at the origin, junction 9 two metres east, landmark 5 north. */
+static void small_graph(void)
+{
+    RobotNode n[3] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0),
+                       rnode(5, ROBOT_NODE_LANDMARK, 0, 150) };
+    n[0].link[ROBOT_DIR_E] = 9;
+    n[1].link[ROBOT_DIR_W] = 3;
+    n[0].link[ROBOT_DIR_N] = 5;
+    n[2].link[ROBOT_DIR_S] = 3;
+    assert_true(ai_graph_load(n, 3));
+}
+
+static void test_two_commands_between_steps(void **state)
+{
+    (void)state;
+    small_graph();
+    ai_test_tick(); /* the first step says the AI is idle */
+    assert_int_equal(mock.n_status, 1);
+    assert_int_equal(mock.status[0].status, ROBOT_STATUS_IDLE);
+    send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    mock.check |= MOCK_CHECK_STATUS;
+    expect_value(SendStatus, status, ROBOT_STATUS_IDLE); /* "at 3 east": idle at 3 */
+    expect_value(SendStatus, arg, 3);
+    ai_test_tick();
+    expect_value(SendStatus, status, ROBOT_STATUS_NAVIGATING); /* then "goto 9" */
+    expect_value(SendStatus, arg, 9);
+    ai_test_tick();
+    mock.check &= ~MOCK_CHECK_STATUS;
+    /* and it gets there: two metres east, blind, junction to junction */
+    for (int i = 0; i < 600 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == 0; i++) ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 1);
+    assert_in_range((long)mock.x_mm, 1900, 2100);
+    assert_int_equal(mock.n_turn, 0);
+    assert_int_equal(nav_current(), 9);
+}
+
+static void test_queue_full(void **state)
+{
+    (void)state;
+    ai_test_tick();
+    mock.check |= MOCK_CHECK_STATUS;
+    for (int i = 0; i < 4; i++) set(P_SPEED, (int16_t)(2 + i));
+    expect_value(SendStatus, status, ROBOT_STATUS_BAD_COMMAND); /* the fifth, at once */
+    expect_value(SendStatus, arg, ROBOT_CMD_GOTO);
+    send_cmd(cmd(ROBOT_CMD_GOTO, 1, 0, 0));
+    mock.check &= ~MOCK_CHECK_STATUS;
+    /* the four queued act one a step, in order */
+    for (int i = 0; i < 4; i++) {
+        ai_test_tick();
+        assert_int_equal(param(P_SPEED), 2 + i);
+    }
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    /* room again */
+    set(P_SPEED, 9);
+    ai_test_tick();
+    assert_int_equal(param(P_SPEED), 9);
+}
+
+/* Refused: BAD_COMMAND with the op, once. */
+static void refused(RobotCommand c)
+{
+    uint32_t before = mock_status_count(ROBOT_STATUS_BAD_COMMAND);
+    ai_command(&c);
+    ai_test_tick();
+    if (mock_status_count(ROBOT_STATUS_BAD_COMMAND) != before + 1)
+        fail_msg("op %u node %u dir %u side %u not refused", c.op, c.node, c.dir, c.side);
+    uint32_t n = mock.n_status;
+    bool found = false;
+    for (uint32_t i = 0; i < n; i++) found |= mock.status[i].status == ROBOT_STATUS_BAD_COMMAND && mock.status[i].arg == c.op;
+    assert_true(found);
+}
+
+static void test_bad_commands(void **state)
+{
+    (void)state;
+    ai_test_tick();
+    refused(cmd(ROBOT_CMD_NONE, 0, 0, 0));
+    refused(cmd(7, 0, 0, 0));
+    refused(cmd(255, 0, 0, 0));
+    refused(cmd(ROBOT_CMD_MAP, 0, 0, 2));
+    /* no graph yet */
+    refused(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
+    refused(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    refused(cmd(ROBOT_CMD_EXPLORE, 3, ROBOT_DIR_N, ROBOT_SIDE_RIGHT));
+    small_graph();
+    /* the robot's place not known yet */
+    refused(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    refused(cmd(ROBOT_CMD_EXPLORE, 9, ROBOT_DIR_N, ROBOT_SIDE_RIGHT));
+    refused(cmd(ROBOT_CMD_AT, 3, 4, 0));
+    refused(cmd(ROBOT_CMD_AT, 4, ROBOT_DIR_E, 0));
+    refused(cmd(ROBOT_CMD_AT, AI_POOL, ROBOT_DIR_E, 0));
+    send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    ai_test_tick();
+    assert_int_equal(nav_current(), 3);
+    refused(cmd(ROBOT_CMD_GOTO, 4, 0, 0));
+    refused(cmd(ROBOT_CMD_GOTO, ROBOT_NODE_NONE, 0, 0));
+    refused(cmd(ROBOT_CMD_EXPLORE, 5, ROBOT_DIR_N, ROBOT_SIDE_RIGHT)); /* a landmark, not a junction */
+    refused(cmd(ROBOT_CMD_EXPLORE, 9, 4, ROBOT_SIDE_RIGHT));
+    refused(cmd(ROBOT_CMD_EXPLORE, 9, ROBOT_DIR_N, 2));
+    refused(cmd(ROBOT_CMD_EXPLORE, 11, ROBOT_DIR_N, ROBOT_SIDE_RIGHT));
+    RobotCommand s = { .op = ROBOT_CMD_SET, .param = P_COUNT, .value = 1 };
+    refused(s);
+    s.param = 255;
+    refused(s);
+    /* none of it moved the robot */
+    assert_int_equal(mock.n_go, 0);
+    assert_int_equal(mock.n_turn, 0);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_MAPPING), 0);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 0);
+    /* and good ones still work */
+    send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 1);
+}
+
+typedef struct Range {
+    uint8_t p;
+    int16_t lo, hi;
+} Range;
+
+/* The ranges docs/ai.md gives for a few parameters. */
+static const Range ranges[] = {
+    { P_SPEED, 1, 9 },     { P_TARGET, 20, 70 },     { P_APPROACH, -50, 100 },
+    { P_SCALE, 800, 1200 }, { P_MOUSE_UDEG, 0, 32767 }, { P_LOSS_N, 1, 40 },
+};
+
+static void test_set_within_range(void **state)
+{
+    (void)state;
+    ai_test_tick();
+    for (size_t i = 0; i < sizeof ranges / sizeof ranges[0]; i++) {
+        const Range *r = &ranges[i];
+        int16_t def = param(r->p);
+        assert_true(def >= r->lo && def <= r->hi);
+        uint32_t bad = mock_status_count(ROBOT_STATUS_BAD_COMMAND);
+        set(r->p, r->lo);
+        ai_test_tick();
+        assert_int_equal(param(r->p), r->lo);
+        set(r->p, r->hi);
+        ai_test_tick();
+        assert_int_equal(param(r->p), r->hi);
+        assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), bad);
+        set(r->p, def);
+        ai_test_tick();
+        if (r->lo > INT16_MIN) {
+            set(r->p, (int16_t)(r->lo - 1));
+            ai_test_tick();
+            assert_int_equal(param(r->p), def);
+            assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), ++bad);
+        }
+        if (r->hi < INT16_MAX) {
+            set(r->p, (int16_t)(r->hi + 1));
+            ai_test_tick();
+            assert_int_equal(param(r->p), def);
+            assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), ++bad);
+        }
+        assert_int_equal(mock.status[mock.n_status - 1].arg, ROBOT_CMD_SET);
+    }
+    /* every parameter: its own value is accepted; a refused value changes nothing */
+    for (uint8_t p = 0; p < P_COUNT; p++) {
+        int16_t def = param(p);
+        set(p, def);
+        ai_test_tick();
+        assert_int_equal(param(p), def);
+        set(p, INT16_MIN);
+        ai_test_tick();
+        assert_int_equal(param(p), def);
+    }
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 11 + P_COUNT);
+    /* ai_init puts the defaults back */
+    set(P_SPEED, 7);
+    ai_test_tick();
+    assert_int_equal(param(P_SPEED), 7);
+    ai_init();
+    assert_int_equal(param(P_SPEED), 4);
+}
+
+/* A new speed is the speed the robot then follows a wall at. */
+static void test_set_takes_effect(void **state)
+{
+    (void)state;
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    set(P_SPEED, 7);
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    for (int i = 0; i < 8; i++) ai_test_tick();
+    mock.check |= MOCK_CHECK_GO;
+    expect_value_count(MVGoFowardWA, speed, 7, 20);
+    expect_any_count(MVGoFowardWA, angle, 20);
+    for (int i = 0; i < 20; i++) ai_test_tick();
+    mock.check &= ~MOCK_CHECK_GO;
+    /* 7 * 5 cm/s for 0.7 s */
+    double x = mock.x_mm;
+    for (int i = 0; i < 20; i++) ai_test_tick();
+    assert_true(fabs(mock.x_mm - x - 245) < 5);
+}
+
+static void test_stop(void **state)
+{
+    (void)state;
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    for (int i = 0; i < 20; i++) ai_test_tick();
+    assert_true(mock.speed > 0);
+    uint32_t resets = mock.n_snr_reset;
+    send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock.speed, 0);
+    assert_int_equal(mock.n_snr_reset, resets + 1);
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
+    uint32_t go = mock.n_go;
+    for (int i = 0; i < 50; i++) ai_test_tick();
+    assert_int_equal(mock.n_go, go);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_two_commands_between_steps, setup),
+        cmocka_unit_test_setup(test_queue_full, setup),
+        cmocka_unit_test_setup(test_bad_commands, setup),
+        cmocka_unit_test_setup(test_set_within_range, setup),
+        cmocka_unit_test_setup(test_set_takes_effect, setup),
+        cmocka_unit_test_setup(test_stop, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

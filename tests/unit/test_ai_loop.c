@@ -1,0 +1,186 @@
+/* Loop closing (src/ai/ai_loop.c): a loop of nodes with odometer readings
+ * is closed with a known gap between where odometry says the robot is and
+ * the anchor it is at.  Each node of the loop must move by the gap times
+ * the fraction of the loop's length travelled when it was made (the first
+ * not at all, the last by nearly the whole gap, in order in between); the
+ * anchor, nodes of other loops and nodes made before the loop began stay
+ * put; the moved nodes, and only they, are sent again; the largest
+ * correction is returned; long loops do not overflow. */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+static uint16_t node(uint16_t loop, int16_t x, int16_t y, int32_t meter)
+{
+    uint16_t id = graph_new(ROBOT_NODE_LANDMARK);
+    assert_int_not_equal(id, AI_NONE);
+    AiNode *n = graph_node(id);
+    n->loop = loop;
+    n->x = x;
+    n->y = y;
+    n->meter = meter;
+    return id;
+}
+
+typedef struct Loop {
+    uint16_t anchor, first, last;
+    uint16_t ids[64];
+    int16_t x[64], y[64];
+    int32_t meter[64];
+    int n;
+} Loop;
+
+/* A rectangle `w` x `h` cm walked from (x0, y0), a node every `every` cm,
+ * starting at odometer `start` mm; the anchor is its first node. */
+static void rectangle(Loop *l, uint16_t loop, int16_t x0, int16_t y0, int16_t w, int16_t h, int16_t every,
+                      int32_t start)
+{
+    l->n = 0;
+    int16_t x = x0, y = y0;
+    int32_t m = start;
+    static const int dx[4] = { 1, 0, -1, 0 }, dy[4] = { 0, 1, 0, -1 };
+    for (int side = 0; side < 4; side++) {
+        int16_t len = side % 2 ? h : w;
+        for (int16_t along = 0; along < len; along += every) {
+            l->ids[l->n] = node(loop, x, y, m);
+            l->x[l->n] = x;
+            l->y[l->n] = y;
+            l->meter[l->n] = m;
+            l->n++;
+            x = (int16_t)(x + dx[side] * every);
+            y = (int16_t)(y + dy[side] * every);
+            m += every * 10;
+        }
+    }
+    l->anchor = l->ids[0];
+    l->first = l->ids[1];
+    l->last = l->ids[l->n - 1];
+}
+
+/* Every node moved by gap * (meter - start) / span, to 1 cm. */
+static void check_moved(const Loop *l, int32_t ex, int32_t ey, int32_t start, int32_t span)
+{
+    for (int i = 1; i < l->n; i++) {
+        const AiNode *n = graph_node(l->ids[i]);
+        int32_t f = l->meter[i] - start;
+        if (f < 0) f = 0;
+        if (f > span) f = span;
+        double wx = l->x[i] + (double)ex * f / span, wy = l->y[i] + (double)ey * f / span;
+        if (fabs(n->x - wx) > 1.0 || fabs(n->y - wy) > 1.0)
+            fail_msg("node %d (%.0f%% round) at %d,%d, wanted %.1f,%.1f", i, 100.0 * f / span, n->x, n->y, wx, wy);
+    }
+}
+
+static void test_error_spread(void **state)
+{
+    (void)state;
+    Loop l, other;
+    int32_t start = 5000;
+    rectangle(&l, 1, 0, 0, 600, 400, 50, start);
+    rectangle(&other, 2, -300, -300, 200, 200, 50, start); /* another loop's nodes, odometer alike */
+    uint16_t before = node(1, 999, 999, start - 700);        /* made before the loop began */
+    uint16_t at_start = node(1, 5, 5, start);                /* made as it began */
+    /* round the loop and back at the anchor, odometry says (37, -52) */
+    int32_t end = start + 2000 * 10;
+    ai_test_flush();
+    uint32_t sent = mock.n_nodes;
+    int16_t largest = loop_close(1, l.anchor, 37, -52, start, end);
+    int32_t ex = -37, ey = 52;
+    check_moved(&l, ex, ey, start, end - start);
+    /* the anchor and a node made as the loop began not at all */
+    assert_int_equal(graph_node(l.anchor)->x, 0);
+    assert_int_equal(graph_node(l.anchor)->y, 0);
+    assert_int_equal(graph_node(at_start)->x, 5);
+    assert_int_equal(graph_node(at_start)->y, 5);
+    const AiNode *last = graph_node(l.last);
+    assert_int_equal(l.meter[l.n - 1], end - 500);
+    assert_true(abs(last->x - l.x[l.n - 1] - ex) <= 2 && abs(last->y - l.y[l.n - 1] - ey) <= 2); /* nearly the gap */
+    /* in order: the further round, the larger the move */
+    int32_t prev = -1;
+    for (int i = 1; i < l.n; i++) {
+        const AiNode *n = graph_node(l.ids[i]);
+        int32_t mv = abs(n->x - l.x[i]) + abs(n->y - l.y[i]);
+        assert_true(mv >= prev);
+        prev = mv;
+    }
+    assert_int_equal(largest, prev);
+    for (int i = 0; i < other.n; i++) {
+        const AiNode *n = graph_node(other.ids[i]);
+        assert_int_equal(n->x, other.x[i]);
+        assert_int_equal(n->y, other.y[i]);
+    }
+    assert_int_equal(graph_node(before)->x, 999);
+    assert_int_equal(graph_node(before)->y, 999);
+    /* sent again: the nodes that moved (not the anchor nor the others) */
+    ai_test_flush();
+    bool resent[AI_POOL] = { false };
+    for (uint32_t i = sent; i < mock.n_nodes; i++) resent[mock.nodes[i].id] = true;
+    for (int i = 1; i < l.n; i++) {
+        const AiNode *n = graph_node(l.ids[i]);
+        bool moved = n->x != l.x[i] || n->y != l.y[i];
+        if (moved) {
+            assert_true(resent[l.ids[i]]);
+            assert_int_equal(mock_node(l.ids[i])->x, n->x);
+            assert_int_equal(mock_node(l.ids[i])->y, n->y);
+        }
+    }
+    assert_false(resent[l.anchor]);
+    assert_false(resent[before]);
+    assert_false(resent[at_start]);
+    for (int i = 0; i < other.n; i++) assert_false(resent[other.ids[i]]);
+}
+
+/* A loop closed by its own odometer reading of where it started, not the
+ * pool's: the same loop started at another odometer reading moves alike. */
+static void test_start_offset(void **state)
+{
+    (void)state;
+    Loop l;
+    rectangle(&l, 3, 100, 200, 300, 300, 30, 123456);
+    loop_close(3, l.anchor, 150, 180, 123456, 123456 + 12000);
+    check_moved(&l, -50, 20, 123456, 12000);
+}
+
+/* 300 m round, a 2.5 m gap: no overflow in 32 bits. */
+static void test_long_loop(void **state)
+{
+    (void)state;
+    Loop l;
+    rectangle(&l, 1, 0, 0, 9000, 6000, 600, 0);
+    assert_true(l.n <= 64);
+    int32_t span = 30000 * 10;
+    int16_t largest = loop_close(1, l.anchor, -180, 170, 0, span);
+    check_moved(&l, 180, -170, 0, span);
+    assert_in_range(largest, 330, 350);
+}
+
+static void test_nothing_to_do(void **state)
+{
+    (void)state;
+    Loop l;
+    rectangle(&l, 1, 0, 0, 200, 200, 50, 1000);
+    assert_int_equal(loop_close(1, l.anchor, 30, 30, 1000, 1000), 0); /* no length */
+    assert_int_equal(loop_close(1, l.anchor, 30, 30, 1000, 900), 0);
+    assert_int_equal(loop_close(1, 399, 30, 30, 1000, 9000), 0); /* no such anchor */
+    assert_int_equal(loop_close(1, l.anchor, 0, 0, 1000, 9000), 0); /* no gap */
+    for (int i = 0; i < l.n; i++) {
+        assert_int_equal(graph_node(l.ids[i])->x, l.x[i]);
+        assert_int_equal(graph_node(l.ids[i])->y, l.y[i]);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_error_spread, setup),
+        cmocka_unit_test_setup(test_start_offset, setup),
+        cmocka_unit_test_setup(test_long_loop, setup),
+        cmocka_unit_test_setup(test_nothing_to_do, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
