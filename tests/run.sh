@@ -6,9 +6,12 @@
 # is one test that passes when it exits 0.  Scenario scripts run with
 # NAVBOT_BIN on PATH, in a fresh scratch directory ($NAVBOT_TMP), from the
 # repository root.  The last line is always "N passed, N failed", and the
-# exit status is non-zero when anything failed.
+# exit status is non-zero when anything failed.  Cases a suite skips (a
+# known bug waiting for its fix) count as neither; a line before the last
+# says how many there were.
 passed=0
 failed=0
+skipped=0
 failures=""
 root=$(pwd)
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/navbot-test.XXXXXX")
@@ -41,6 +44,10 @@ for t in "$@"; do
         ran=$(sed -n 's/.*\[==========\] .*\b\([0-9][0-9]*\) test(s) run\..*/\1/p' "$out" | tail -1)
         [ -n "$ran" ] || ran=$(sed -n 's/.*\[==========\] Running \([0-9][0-9]*\) test(s)\..*/\1/p' "$out" | tail -1)
         [ -n "$ran" ] || ran=1
+        skip=$(sed -n 's/^ *\([0-9][0-9]*\) SKIPPED TEST(S).*/\1/p' "$out" | tail -1)
+        [ -n "$skip" ] || skip=0
+        skipped=$((skipped + skip))
+        ran=$((ran - skip))
         if [ "$rc" -eq 0 ]; then
             passed=$((passed + ran))
         else
@@ -56,5 +63,6 @@ for t in "$@"; do
 done
 
 [ -z "$failures" ] || echo "failing:$failures"
+[ "$skipped" -eq 0 ] || echo "$skipped skipped (known bugs: see the skipped cases' comments)"
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

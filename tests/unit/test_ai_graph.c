@@ -1,0 +1,181 @@
+/* The graph pool (src/ai/ai_graph.c): ids from the free list, links made
+ * both ways, the record sent to the monitor, loading a graph, and sending
+ * the nodes marked dirty a few at a time (graph_send_some). */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+static void test_pool_ids(void **state)
+{
+    (void)state;
+    assert_null(graph_node(0));
+    for (uint16_t i = 0; i < 10; i++) assert_int_equal(graph_new(ROBOT_NODE_DECISION), i);
+    assert_int_equal(graph_used(), 10);
+    assert_non_null(graph_node(9));
+    assert_null(graph_node(10));
+    assert_null(graph_node(AI_POOL));
+    assert_null(graph_node(AI_NONE));
+    const AiNode *n = graph_node(3);
+    assert_int_equal(n->type, ROBOT_NODE_DECISION);
+    for (int d = 0; d < ROBOT_DIRS; d++) assert_int_equal(n->link[d], AI_NONE);
+    assert_int_equal(n->parent, AI_NONE);
+}
+
+static void test_links_both_ways(void **state)
+{
+    (void)state;
+    uint16_t a = graph_new(ROBOT_NODE_LANDMARK), b = graph_new(ROBOT_NODE_LANDMARK);
+    graph_link(a, ROBOT_DIR_N, b);
+    assert_int_equal(graph_node(a)->link[ROBOT_DIR_N], b);
+    assert_int_equal(graph_node(b)->link[ROBOT_DIR_S], a);
+    graph_link(a, ROBOT_DIR_E, a);   /* to itself: ignored */
+    graph_link(a, ROBOT_DIR_W, 300); /* to a free node: ignored */
+    assert_int_equal(graph_node(a)->link[ROBOT_DIR_E], AI_NONE);
+    assert_int_equal(graph_node(a)->link[ROBOT_DIR_W], AI_NONE);
+}
+
+static void test_to_robot(void **state)
+{
+    (void)state;
+    uint16_t a = graph_new(ROBOT_NODE_LANDMARK), b = graph_new(ROBOT_NODE_DECISION);
+    AiNode *n = graph_node(a);
+    n->heading = ROBOT_DIR_W;
+    n->side = ROBOT_SIDE_LEFT;
+    n->event = ROBOT_LM_CLOSER;
+    n->size = 17;
+    n->x = -1234;
+    n->y = 567;
+    n->loop = 3;
+    n->path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    graph_link(a, ROBOT_DIR_S, b);
+    RobotNode r;
+    graph_to_robot(a, &r);
+    assert_int_equal(r.id, a);
+    assert_int_equal(r.type, ROBOT_NODE_LANDMARK);
+    assert_int_equal(r.heading, ROBOT_DIR_W);
+    assert_int_equal(r.side, ROBOT_SIDE_LEFT);
+    assert_int_equal(r.event, ROBOT_LM_CLOSER);
+    assert_int_equal(r.size, 17);
+    assert_int_equal(r.x, -1234);
+    assert_int_equal(r.y, 567);
+    assert_int_equal(r.loop, 3);
+    assert_int_equal(r.link[ROBOT_DIR_S], b);
+    assert_int_equal(r.link[ROBOT_DIR_N], ROBOT_NODE_NONE);
+    assert_int_equal(r.path[ROBOT_DIR_S], ROBOT_PATH_HALLWAY);
+    assert_int_equal(r.parent, ROBOT_NODE_NONE);
+}
+
+/* Whatever the batches, every dirty node is sent, once per change, and
+ * a clean graph sends nothing. */
+static void test_all_sent_eventually(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 50; i++) graph_new(ROBOT_NODE_LANDMARK);
+    int calls = 0;
+    while (graph_dirty() && calls < 100) {
+        graph_send_some(4);
+        calls++;
+    }
+    assert_false(graph_dirty());
+    assert_int_equal(mock.n_nodes, 50);
+    bool seen[50] = { false };
+    for (uint32_t i = 0; i < mock.n_nodes; i++) {
+        assert_false(seen[mock.nodes[i].id]);
+        seen[mock.nodes[i].id] = true;
+    }
+    graph_send_some(4);
+    assert_int_equal(mock.n_nodes, 50);
+    graph_touch(17);
+    graph_send_some(4);
+    assert_int_equal(mock.n_nodes, 51);
+    assert_int_equal(mock.nodes[50].id, 17);
+}
+
+/* KNOWN BUG, reported, not fixed here (src/ai is being changed in another
+ * branch): graph_send_some(max) scans the pool from g.send_from + k but
+ * moves g.send_from to just past each node it sends, inside the same
+ * loop, so after every send the scan jumps k + 1 places ahead and skips
+ * dirty nodes.  Four dirty nodes 0..3 and graph_send_some(4): it sends 0,
+ * 2, then 1 (on the scan's wrap-around), three of four, out of order; ten
+ * dirty nodes 0..9 take five calls of 4 instead of three (0 2 5 9 | 1 |
+ * 3 6 4 | 7 | 8).  The sends a step
+ * (SENDS_PER_STEP) are then fewer than designed - after a loop closing
+ * marks dozens of nodes, the monitor's copy lags longer - and they go out
+ * of order.  Run with AI_TEST_KNOWN_BUGS=1 to see it fail; drop the skip
+ * once fixed. */
+static void test_send_some_sends_max_in_order(void **state)
+{
+    (void)state;
+    if (!getenv("AI_TEST_KNOWN_BUGS")) skip();
+    for (int i = 0; i < 10; i++) graph_new(ROBOT_NODE_LANDMARK);
+    graph_send_some(4);
+    assert_int_equal(mock.n_nodes, 4);
+    for (uint32_t i = 0; i < 4; i++) assert_int_equal(mock.nodes[i].id, i);
+    graph_send_some(4);
+    graph_send_some(4);
+    assert_int_equal(mock.n_nodes, 10);
+    for (uint32_t i = 0; i < 10; i++) assert_int_equal(mock.nodes[i].id, i);
+    assert_false(graph_dirty());
+}
+
+static RobotNode rnode(uint16_t id, uint8_t type)
+{
+    RobotNode r;
+    memset(&r, 0, sizeof r);
+    r.id = id;
+    r.type = type;
+    r.parent = ROBOT_NODE_NONE;
+    for (int d = 0; d < ROBOT_DIRS; d++) r.link[d] = ROBOT_NODE_NONE;
+    return r;
+}
+
+static void test_load(void **state)
+{
+    (void)state;
+    RobotNode nodes[3] = { rnode(5, ROBOT_NODE_DECISION), rnode(40, ROBOT_NODE_LANDMARK), rnode(2, ROBOT_NODE_UNKNOWN) };
+    nodes[0].link[ROBOT_DIR_E] = 40;
+    nodes[1].link[ROBOT_DIR_W] = 5;
+    nodes[0].link[ROBOT_DIR_S] = 2;
+    nodes[2].link[ROBOT_DIR_N] = 5;
+    nodes[2].parent = 5;
+    nodes[1].x = 300;
+    assert_true(ai_graph_load(nodes, 3));
+    assert_int_equal(graph_used(), 3);
+    assert_int_equal(graph_node(5)->link[ROBOT_DIR_E], 40);
+    assert_int_equal(graph_node(40)->x, 300);
+    assert_int_equal(graph_node(2)->parent, 5);
+    /* new nodes take the free ids around the loaded ones */
+    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 0);
+    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 1);
+    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 3);
+    /* a link to a node not loaded, a bad type, a bad heading: refused, empty */
+    nodes[1].link[ROBOT_DIR_N] = 41;
+    assert_false(ai_graph_load(nodes, 3));
+    assert_int_equal(graph_used(), 0);
+    nodes[1].link[ROBOT_DIR_N] = ROBOT_NODE_NONE;
+    nodes[2].type = 4;
+    assert_false(ai_graph_load(nodes, 3));
+    nodes[2].type = ROBOT_NODE_UNKNOWN;
+    nodes[0].heading = 4;
+    assert_false(ai_graph_load(nodes, 3));
+    nodes[0].heading = 0;
+    assert_true(ai_graph_load(nodes, 3));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_pool_ids, setup),
+        cmocka_unit_test_setup(test_links_both_ways, setup),
+        cmocka_unit_test_setup(test_to_robot, setup),
+        cmocka_unit_test_setup(test_all_sent_eventually, setup),
+        cmocka_unit_test_setup(test_send_some_sends_max_in_order, setup),
+        cmocka_unit_test_setup(test_load, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
