@@ -76,8 +76,9 @@ $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 #   pkg-config      finding the above
 #   gcc-avr avr-libc  a 16-bit-int compiler for `make portcheck`
 #   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
+#   valgrind        callgrind's instruction counts for `make bench` (bench_ai)
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
-        gcc-avr avr-libc clang libclang-rt-14-dev
+        gcc-avr avr-libc clang libclang-rt-14-dev valgrind
 
 .PHONY: deps
 deps: $(BUILD)/.deps-ok
