@@ -28,7 +28,10 @@
  *      from one callgrind dump of all the steps.  Then a shortest-path
  *      search over a full pool - a 20 x 20 grid of 400 nodes, corner to
  *      corner, every node settled - with path_start and each path_step
- *      measured; and the same on the graph the run mapped.
+ *      measured; and the same on the graph the run mapped.  Last, the
+ *      dearest step the run's graph does not reach: a junction met with
+ *      the pool all but full of other loops' junctions, every one a
+ *      candidate clone (a small scripted body drives it).
  *
  * The counts are host (x86-64, gcc -O2) instructions, a proxy for the
  * C167's: the C167 is a 16-bit machine, so the AI's 32-bit arithmetic
@@ -529,6 +532,70 @@ static int write_trace(const char *path)
     return 0;
 }
 
+/* A junction met with the pool all but full of other loops' junctions
+ * along the way: the mapper's decision then looks at every one of them
+ * for a clone to link (the dearest step there is).  A small scripted
+ * body: a wall on the right that ends, a scan that finds hallways all
+ * round, encoders that count what the AI drives. */
+typedef struct Synth {
+    int8_t speed;
+    int32_t um;     /* travel not yet a whole tick */
+    int16_t ticks;
+    uint8_t right;
+    int scan_left;
+} Synth;
+
+static Synth syn;
+static uint8_t s_ir(void *c, int which) { return which == RP_IR_RIGHT ? ((Synth *)c)->right : IR_NONE; }
+static int16_t s_se_get(void *c, int k) { return (void)k, ((Synth *)c)->ticks; }
+static void s_go(void *c, int8_t speed, int8_t angle) { (void)angle, ((Synth *)c)->speed = speed; }
+static void s_all_stop(void *c) { ((Synth *)c)->speed = 0; }
+static void s_snr_3point(void *c) { ((Synth *)c)->scan_left = 3; }
+static bool s_snr_blocking(void *c) { return ((Synth *)c)->scan_left > 0; }
+static void s_snr_kinds(void *c, int16_t k[3])
+{
+    (void)c;
+    k[0] = k[1] = k[2] = SNR_HALLWAY;
+}
+
+static const RobotPlatform synth = {
+    .ctx = &syn, .ir = s_ir, .se_get = s_se_get, .go = s_go, .all_stop = s_all_stop,
+    .snr_3point = s_snr_3point, .snr_blocking = s_snr_blocking, .snr_kinds = s_snr_kinds,
+};
+
+static void measure_full_pool_decision(void)
+{
+    memset(&syn, 0, sizeof syn);
+    syn.right = 35;
+    robot_platform_set(&synth);
+    ai_init();
+    for (int i = 0; i < AI_POOL - 2; i++) {
+        uint16_t id = graph_new(ROBOT_NODE_DECISION);
+        AiNode *n = graph_node(id);
+        n->loop = 99;
+        n->x = (int16_t)(100 + i % 40 * 5); /* ahead and to the left, all within reach */
+        n->y = (int16_t)(i / 40 * 3);
+        n->dirty = false;
+    }
+    RobotCommand map = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&map);
+    if (per_step) fprintf(stderr, "bench_ai: full\n");
+    for (int k = 0; k < 400; k++) {
+        if (k == 60) syn.right = IR_NONE; /* the wall ends */
+        CALLGRIND_TOGGLE_COLLECT;
+        ai_step();
+        CALLGRIND_TOGGLE_COLLECT;
+        mark();
+        syn.um += (int32_t)syn.speed * MV_SPEED_CM_S * 10 * AI_STEP_MS; /* um a step */
+        syn.ticks = (int16_t)(syn.ticks + syn.um / (SE_TICK_MM * 1000));
+        syn.um %= SE_TICK_MM * 1000;
+        if (syn.scan_left > 0) syn.scan_left--;
+    }
+    /* it met the junction: the decision node took one of the last two */
+    if (per_step && graph_used() >= AI_POOL - 1) fprintf(stderr, "bench_ai: full decided\n");
+    robot_platform_set(NULL);
+}
+
 static int replay(const char *path)
 {
     if (read_trace(path) != 0) return 1;
@@ -589,6 +656,7 @@ static int replay(const char *path)
         if (i >= 20) graph_link((uint16_t)(id - 20), ROBOT_DIR_N, id);
     }
     measure_search(0, AI_POOL - 1);
+    measure_full_pool_decision();
     fprintf(stderr, "bench_ai: replayed %zu entries\n", ntrace);
     return 0;
 }
@@ -617,6 +685,7 @@ static int cmp_u64(const void *a, const void *b)
 }
 
 static char tmpdir[256];
+static bool full_decided; /* the full-pool scenario reached its junction */
 
 static void cleanup(void)
 {
@@ -633,7 +702,7 @@ static void cleanup(void)
  * reading the running totals from its log as it goes: the empty regions
  * into cal, the steps into steps, each search's calls into search[].
  * Returns 0, 1 when valgrind is not there, -1 when it failed. */
-static int run_valgrind(const char *self, Counts *cal, Counts *steps, Counts search[2])
+static int run_valgrind(const char *self, Counts *cal, Counts *steps, Counts search[2], Counts *full)
 {
     char trace_path[300], opt_out[330];
     snprintf(trace_path, sizeof trace_path, "%s/trace", tmpdir);
@@ -657,6 +726,8 @@ static int run_valgrind(const char *self, Counts *cal, Counts *steps, Counts sea
     FILE *log = fdopen(fds[0], "r");
     char line[1024], last[8][256];
     int nlast = 0, searches = 0;
+    bool in_full = false;
+    full_decided = false;
     uint64_t before = 0;
     size_t marks = 0;
     bool done = false;
@@ -665,11 +736,15 @@ static int run_valgrind(const char *self, Counts *cal, Counts *steps, Counts sea
             /* a running total: the region just measured is the difference */
             uint64_t now = strtoull(line + 10, NULL, 10), v = now - before;
             before = now;
-            Counts *to = marks < 3 ? cal : searches == 0 ? steps : &search[searches - 1];
+            Counts *to = marks < 3 ? cal : in_full ? full : searches == 0 ? steps : &search[searches - 1];
             add(to, v);
             marks++;
         } else if (strcmp(line, "bench_ai: zeroed\n") == 0) {
             before = 0;
+        } else if (strcmp(line, "bench_ai: full decided\n") == 0) {
+            full_decided = true;
+        } else if (strcmp(line, "bench_ai: full\n") == 0) {
+            in_full = true;
         } else if (strcmp(line, "bench_ai: search\n") == 0) {
             searches = searches < 2 ? searches + 1 : 2;
         } else if (strncmp(line, "bench_ai: replayed", 18) == 0) {
@@ -845,8 +920,8 @@ int main(int argc, char **argv)
     if (n > 0) self[n] = '\0';
     else snprintf(self, sizeof self, "%s", argv[0]);
     time_t w0 = time(NULL);
-    Counts cal = { 0 }, steps = { 0 }, search[2] = { { 0 }, { 0 } };
-    int rc = run_valgrind(self, &cal, &steps, search);
+    Counts cal = { 0 }, steps = { 0 }, search[2] = { { 0 }, { 0 } }, full = { 0 };
+    int rc = run_valgrind(self, &cal, &steps, search, &full);
     if (rc == 1) {
         printf("ai: note: valgrind is not installed: no instruction counts (make deps installs it)\n");
         return 0;
@@ -932,6 +1007,16 @@ int main(int argc, char **argv)
     }
     print_search("the mapped vansco graph, node 0 to the last", &search[0], overhead);
     print_search("a full pool (400 nodes, a 20 x 20 grid, 760 links), corner to corner", &search[1], overhead);
+    uint64_t fw = 0, fsum = 0;
+    for (size_t i = 0; i < full.n; i++) {
+        uint64_t v = full.v[i] > overhead ? full.v[i] - overhead : 0;
+        fsum += v;
+        if (v > fw) fw = v;
+    }
+    if (full.n && full_decided)
+        printf("ai: a junction with the pool all but full of other loops' junctions (every one a clone candidate): "
+               "worst step %llu (%.2f ms at 20 MIPS), mean %.0f over %zu steps\n",
+               (unsigned long long)fw, fw / 20e3, (double)fsum / full.n, full.n);
     printf("ai: (the replay under callgrind took %.0f s; an empty measured region, %llu instructions, is subtracted "
            "from each figure)\n",
            difftime(time(NULL), w0), (unsigned long long)overhead);
