@@ -717,7 +717,7 @@ static int run_valgrind(const char *self, Counts *cal, Counts *steps, Counts sea
         dup2(fds[1], 1);
         dup2(fds[1], 2);
         close(fds[1]);
-        char *argv[] = { "valgrind", "-q", "--tool=callgrind", "--collect-atstart=no", "--dump-instr=no",
+        char *argv[] = { "valgrind", "-q", "--tool=callgrind", "--vgdb=yes", "--collect-atstart=no", "--dump-instr=no",
                          "--combine-dumps=yes", opt_out, (char *)self, "--replay", trace_path, "--per-step", NULL };
         execvp(argv[0], argv);
         _exit(127);
