@@ -19,6 +19,7 @@ typedef struct Graph {
     uint16_t used;
     uint16_t seq;
     uint16_t send_from; /* where the dirty scan resumes */
+    uint16_t pending;   /* nodes marked dirty */
 } Graph;
 
 static Graph g;
@@ -28,6 +29,15 @@ void graph_init(void)
     memset(&g, 0, sizeof g);
     for (uint16_t i = 0; i < AI_POOL; i++) g.pool[i].next = i + 1 < AI_POOL ? (uint16_t)(i + 1) : (uint16_t)AI_NONE;
     g.free_head = 0;
+}
+
+/* Mark a node to be sent; the count spares each step a scan of the pool
+ * when nothing waits. */
+static void mark(AiNode *n)
+{
+    if (n->dirty) return;
+    n->dirty = true;
+    g.pending++;
 }
 
 static void node_clear(AiNode *n)
@@ -49,7 +59,7 @@ uint16_t graph_new(uint8_t type)
     n->next = AI_NONE;
     n->type = type;
     n->seq = g.seq++;
-    n->dirty = true;
+    mark(n);
     g.used++;
     return id;
 }
@@ -68,22 +78,17 @@ void graph_link(uint16_t a, uint8_t dir, uint16_t b)
     if (na == 0 || nb == 0 || a == b) return;
     na->link[dir & 3] = b;
     nb->link[dir_add(dir, 2)] = a;
-    na->dirty = nb->dirty = true;
+    mark(na);
+    mark(nb);
 }
 
 void graph_touch(uint16_t id)
 {
     AiNode *n = graph_node(id);
-    if (n) n->dirty = true;
+    if (n) mark(n);
 }
 
-bool graph_dirty(void)
-{
-    for (uint16_t i = 0; i < AI_POOL; i++) {
-        if (g.pool[i].type != 0 && g.pool[i].dirty) return true;
-    }
-    return false;
-}
+bool graph_dirty(void) { return g.pending > 0; }
 
 void graph_to_robot(uint16_t id, RobotNode *out)
 {
@@ -104,18 +109,22 @@ void graph_to_robot(uint16_t id, RobotNode *out)
     out->parent = n->parent;
 }
 
+/* Up to `max` waiting nodes, in pool order from where the last call
+ * stopped, so that every node gets its turn. */
 void graph_send_some(uint8_t max)
 {
-    for (uint16_t k = 0; k < AI_POOL && max > 0; k++) {
-        uint16_t i = (uint16_t)((g.send_from + k) % AI_POOL);
+    uint16_t start = g.send_from;
+    for (uint16_t k = 0; k < AI_POOL && max > 0 && g.pending > 0; k++) {
+        uint16_t i = (uint16_t)((start + k) % AI_POOL);
         AiNode *n = &g.pool[i];
         if (n->type == 0 || !n->dirty) continue;
         RobotNode r;
         graph_to_robot(i, &r);
         n->dirty = false;
+        g.pending--;
         SendNode(&r);
         max--;
-        g.send_from = (uint16_t)(i + 1);
+        g.send_from = (uint16_t)((i + 1) % AI_POOL);
     }
 }
 

@@ -30,7 +30,7 @@ int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int
         int32_t dx = ex * fs / ss, dy = ey * fs / ss;
         n->x = (int16_t)(n->x + dx);
         n->y = (int16_t)(n->y + dy);
-        n->dirty = true;
+        graph_touch(i);
         int32_t mag = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
         if (mag > largest) largest = (int16_t)mag;
     }

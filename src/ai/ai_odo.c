@@ -35,6 +35,7 @@ typedef struct Odo {
     int32_t yaw;      /* heading off the axis, millidegrees, counter-clockwise */
     int16_t mx, my;   /* mouse counters at the last update */
     int32_t mfrac;    /* udeg of mouse turn not yet a whole mdeg */
+    int32_t cfrac;    /* ninths of a mdeg of commanded turn not yet a whole one */
     int32_t win_enc, win_mouse; /* the tracking check: um by encoders, by mouse */
     bool mouse_ok;
     bool turning;     /* a rotation on the spot is under way */
@@ -70,6 +71,7 @@ void odo_init(void)
     odo.mx = MSGetX();
     odo.my = MSGetY();
     odo.mfrac = 0;
+    odo.cfrac = 0;
     odo.win_enc = odo.win_mouse = 0;
     odo.mouse_ok = false;
     odo.turning = false;
@@ -155,8 +157,12 @@ void odo_update(void)
     if (odo.mouse_ok) {
         odo.yaw += seen;
     } else {
-        /* the rotation asked for: 10/9 deg/s a step, for one AI step */
-        odo.yaw += (int32_t)odo.angle * 10000L / 9 * AI_STEP_MS_I / 1000;
+        /* the rotation asked for: 10/9 deg/s a step, for one AI step, in
+         * ninths of a mdeg so that nothing is lost to rounding */
+        odo.cfrac += (int32_t)odo.angle * 10 * AI_STEP_MS_I;
+        int32_t mdeg = odo.cfrac / 9;
+        odo.cfrac -= mdeg * 9;
+        odo.yaw += mdeg;
     }
     mouse_check(((int32_t)d1 + d2) * (SE_TICK_MM / 2) * 1000L, mdx);
     /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM, less the
