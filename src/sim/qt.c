@@ -9,11 +9,14 @@
  * ray cast reads one contiguous block per leaf instead of chasing indices.
  *
  * Rays walk the leaf grid in the order the ray crosses it (Amanatides and
- * Woo), but find each cell by descending the tree from the root; when the
- * descent stops early at an empty quadrant the ray jumps over that whole
- * quadrant.  A hit found in a cell is final once it lies before the cell's
- * exit, because any nearer hit would lie in a cell already visited and
- * every segment is linked in every leaf it touches.  The brute-force
+ * Woo).  Each cell's quadrant - where the descent from the root would stop
+ * - comes from a leaf index in one load (deep trees descend); when that is
+ * an empty quadrant above the leaves the ray jumps over the whole
+ * quadrant, and from a leaf it steps one cell with no division.  A hit
+ * found in a cell is final once it lies before the cell's exit, because
+ * any nearer hit would lie in a cell already visited and every segment is
+ * linked in every leaf it touches (rounding in the walk moves a cell edge
+ * by far less than the links' widening, LINK_EPS).  The brute-force
  * functions use the same intersection arithmetic, so both give identical
  * answers, ties broken by the lower segment index.
  */
@@ -162,22 +165,24 @@ static void insert(Builder *b, uint32_t node, int level, double bx, double by, d
 }
 
 /* The leaf index: for each cell of the leaf grid, the deepest quadrant
- * that holds it and that quadrant's level, so that a ray finds its cell's
- * quadrant in one step instead of a descent from the root.  It is exactly
- * the descent memoised, and is kept only for trees up to DIR_MAX_DEPTH
- * (a megabyte); deeper trees descend. */
+ * that holds it - its level and, for a leaf, where its segment copies lie
+ * - so that a ray finds its cell's segments in one load instead of a
+ * descent from the root.  It is exactly the descent memoised, and is kept
+ * only for trees up to DIR_MAX_DEPTH (2 MB); deeper trees descend. */
 static void dir_fill(Qt *qt, uint32_t node, int level, uint32_t cx, uint32_t cy)
 {
     uint32_t w = 1u << (qt->depth - level);
-    if (level == qt->depth || qt->nodes[node].child == QT_NONE) {
-        uint32_t e = node | (uint32_t)level << DIR_LEVEL_SHIFT;
+    const QtNode *nd = &qt->nodes[node];
+    if (level == qt->depth || nd->child == QT_NONE) {
+        uint32_t cnt = level == qt->depth ? nd->cnt : 0;
+        QtCell e = { nd->goff, cnt << DIR_LEVEL_BITS | (uint32_t)level };
         for (uint32_t y = cy; y < cy + w; y++) {
             for (uint32_t x = cx; x < cx + w; x++) qt->dir[y << qt->depth | x] = e;
         }
         return;
     }
     for (uint32_t q = 0; q < 4; q++) {
-        dir_fill(qt, qt->nodes[node].child + q, level + 1, cx + (q & 1) * (w / 2), cy + (q >> 1) * (w / 2));
+        dir_fill(qt, nd->child + q, level + 1, cx + (q & 1) * (w / 2), cy + (q >> 1) * (w / 2));
     }
 }
 
@@ -185,14 +190,18 @@ static int build_dir(Qt *qt)
 {
     free(qt->dir);
     qt->dir = NULL;
-    if (qt->depth > DIR_MAX_DEPTH || qt->nnode > DIR_NODE_MASK) return 0;
+    if (qt->depth > DIR_MAX_DEPTH) return 0;
+    for (uint32_t i = 0; i < qt->nnode; i++) {
+        if (qt->nodes[i].cnt > DIR_CNT_MAX) return 0; /* cannot be packed: descend */
+    }
     qt->dir = malloc(sizeof *qt->dir << (2 * qt->depth));
     if (qt->dir == NULL) return -1;
     dir_fill(qt, 0, 0, 0, 0);
     return 0;
 }
 
-/* Derived data (leaf geometry, stamps) from the node and index arrays. */
+/* Derived data (leaf geometry, leaf index, stamps) from the node and
+ * index arrays. */
 static int finish_tree(Qt *qt)
 {
     uint32_t nleafsegs = 0;
@@ -207,7 +216,6 @@ static int finish_tree(Qt *qt)
     qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
     if (qt->lgeo == NULL || qt->all == NULL || qt->stamp == NULL) return -1;
     for (uint32_t i = 0; i < qt->nseg; i++) leafseg_set(&qt->all[i], &qt->geo[i], i);
-    if (build_dir(qt) != 0) return -1;
     uint32_t k = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
         QtNode *nd = &qt->nodes[i];
@@ -218,7 +226,7 @@ static int finish_tree(Qt *qt)
             leafseg_set(&qt->lgeo[k++], &qt->geo[id], id);
         }
     }
-    return 0;
+    return build_dir(qt);
 }
 
 static Qt *qt_alloc(const MapWorld *w, double extent, int depth)
@@ -230,6 +238,7 @@ static Qt *qt_alloc(const MapWorld *w, double extent, int depth)
     qt->depth = depth;
     qt->cells = 1u << depth;
     qt->leaf = extent / qt->cells;
+    qt->inv_leaf = qt->cells / extent;
     qt->nseg = (uint32_t)w->nseg;
     qt->geo = malloc(((size_t)w->nseg + 1) * sizeof *qt->geo);
     if (qt->geo == NULL) {
@@ -468,12 +477,88 @@ static bool clip_world(double e, double x, double y, double dx, double dy, doubl
     return lo <= hi;
 }
 
+/* The cell column (or row) holding coordinate v, clamped to the grid;
+ * NaN goes to 0.  Multiplying by the inverse may be off by one at a cell
+ * edge, which the links' widening (LINK_EPS) absorbs. */
 static inline int32_t cell_of(const Qt *qt, double v)
 {
-    int32_t c = (int32_t)floor(v / qt->leaf);
-    if (c < 0) c = 0;
-    if (c >= (int32_t)qt->cells) c = (int32_t)qt->cells - 1;
-    return c;
+    double c = v * qt->inv_leaf;
+    if (!(c >= 0)) return 0; /* and the cast below truncates, i.e. floors */
+    if (c >= qt->cells) return (int32_t)qt->cells - 1;
+    return (int32_t)c;
+}
+
+/* The cell (ix, iy)'s quadrant: its level and its leaf segments. */
+typedef struct CellView {
+    uint32_t off, cnt;
+    int level;
+} CellView;
+
+static inline CellView cell_view(const Qt *qt, int32_t ix, int32_t iy)
+{
+    if (qt->dir) {
+        QtCell e = qt->dir[(uint32_t)iy << qt->depth | (uint32_t)ix];
+        return (CellView){ e.off, e.cnt_level >> DIR_LEVEL_BITS, (int)(e.cnt_level & ((1u << DIR_LEVEL_BITS) - 1)) };
+    }
+    uint32_t node = 0;
+    int level = 0;
+    while (level < qt->depth && qt->nodes[node].child != QT_NONE) {
+        int bit = qt->depth - 1 - level;
+        node = qt->nodes[node].child + (uint32_t)(((ix >> bit) & 1) | (((iy >> bit) & 1) << 1));
+        level++;
+    }
+    const QtNode *nd = &qt->nodes[node];
+    return (CellView){ nd->goff, level == qt->depth ? nd->cnt : 0, level };
+}
+
+/* A ray's walk over the grid: the current cell, the steps, and the
+ * crossing of cell column edge i at t = i * kx + cx (kx = leaf / dx,
+ * cx = -x / dx, with i one past the cell moving right), so that a step
+ * costs no division; along an axis (dx = 0) kx = 0 and cx = inf. */
+typedef struct Walk {
+    int32_t ix, iy, sx, sy, ox, oy;
+    double kx, cx, ky, cy;
+} Walk;
+
+/* A component too small for leaf / d to be finite (or NaN) moves the ray
+ * less than 1e-300 cm across the world: it is taken as 0. */
+static void walk_axis(double o, double d, double leaf, int32_t *s, int32_t *off, double *k, double *c)
+{
+    *s = d > 0 ? 1 : -1;
+    *off = d > 0;
+    *k = leaf / d;
+    *c = -o / d;
+    if (!isfinite(*k) || !isfinite(*c)) {
+        *k = 0;
+        *c = INFINITY;
+    }
+}
+
+/* Leave the quadrant of w x w cells holding the current cell (w = 1: a
+ * leaf) at t = min(tx, ty), into the cell the ray enters; across a corner
+ * (tx == ty) it moves diagonally. */
+static void walk_step(const Qt *qt, Walk *k, int32_t w, double x, double y, double dx, double dy, double tx, double ty)
+{
+    int32_t bx = k->ix & ~(w - 1), by = k->iy & ~(w - 1);
+    if (w == 1) {
+        if (!(tx <= ty)) {
+            k->iy += k->sy;
+        } else {
+            k->ix += k->sx;
+            if (tx == ty) k->iy += k->sy;
+        }
+        return;
+    }
+    if (tx <= ty) {
+        k->ix = k->sx > 0 ? bx + w : bx - 1;
+        int32_t ny = cell_of(qt, y + dy * tx);
+        k->iy = ny < by ? by : ny >= by + w ? by + w - 1 : ny;
+        if (tx == ty && dy != 0) k->iy = dy > 0 ? by + w : by - 1;
+    } else {
+        k->iy = k->sy > 0 ? by + w : by - 1;
+        int32_t nx = cell_of(qt, x + dx * ty);
+        k->ix = nx < bx ? bx : nx >= bx + w ? bx + w - 1 : nx;
+    }
 }
 
 bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
@@ -482,49 +567,22 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     if (!clip_world(qt->extent, x, y, dx, dy, max, &t, &tend)) return false;
     double bt = INFINITY;
     uint32_t bid = QT_NONE;
-    int32_t ix = cell_of(qt, x + dx * t), iy = cell_of(qt, y + dy * t);
     const int depth = qt->depth;
-    const double leaf = qt->leaf;
-    const QtNode *nodes = qt->nodes;
-    const uint32_t *dir = qt->dir;
-    /* the cell edges are reached at t = (edge - x) * inv: no division per cell */
-    const double invx = dx != 0 ? 1.0 / dx : 0, invy = dy != 0 ? 1.0 / dy : 0;
+    const int32_t cells = (int32_t)qt->cells;
+    Walk k = { .ix = cell_of(qt, x + dx * t), .iy = cell_of(qt, y + dy * t) };
+    walk_axis(x, dx, qt->leaf, &k.sx, &k.ox, &k.kx, &k.cx);
+    walk_axis(y, dy, qt->leaf, &k.sy, &k.oy, &k.ky, &k.cy);
     for (;;) {
-        /* the deepest quadrant holding cell (ix, iy), from the leaf index
-         * when there is one (see finish_tree), else by descending */
-        uint32_t node = 0;
-        int level = 0;
-        if (dir) {
-            uint32_t e = dir[(uint32_t)iy << depth | (uint32_t)ix];
-            node = e & DIR_NODE_MASK;
-            level = (int)(e >> DIR_LEVEL_SHIFT);
-        } else {
-            while (level < depth && nodes[node].child != QT_NONE) {
-                int bit = depth - 1 - level;
-                node = nodes[node].child + (uint32_t)(((ix >> bit) & 1) | (((iy >> bit) & 1) << 1));
-                level++;
-            }
-        }
-        const QtNode *nd = &nodes[node];
-        if (level == depth) ray_segs(x, y, dx, dy, max, qt->lgeo + nd->goff, nd->cnt, &bt, &bid);
-        /* the quadrant's square, in cells, and where the ray leaves it */
-        int32_t w = (int32_t)1 << (depth - level);
-        int32_t bx = ix & ~(w - 1), by = iy & ~(w - 1);
-        double tx = dx > 0 ? ((bx + w) * leaf - x) * invx : dx < 0 ? (bx * leaf - x) * invx : INFINITY;
-        double ty = dy > 0 ? ((by + w) * leaf - y) * invy : dy < 0 ? (by * leaf - y) * invy : INFINITY;
+        CellView c = cell_view(qt, k.ix, k.iy);
+        if (c.cnt) ray_segs(x, y, dx, dy, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
+        /* where the ray leaves the cell's quadrant (w x w cells) */
+        int32_t w = (int32_t)1 << (depth - c.level);
+        int32_t ex = (k.ix & ~(w - 1)) + (k.ox ? w : 0), ey = (k.iy & ~(w - 1)) + (k.oy ? w : 0);
+        double tx = ex * k.kx + k.cx, ty = ey * k.ky + k.cy;
         double texit = tx < ty ? tx : ty;
         if (bt < texit || texit >= tend) break;
-        if (tx <= ty) {
-            ix = dx > 0 ? bx + w : bx - 1;
-            int32_t ny = cell_of(qt, y + dy * tx);
-            iy = ny < by ? by : ny >= by + w ? by + w - 1 : ny;
-            if (tx == ty) iy = dy > 0 ? by + w : dy < 0 ? by - 1 : iy;
-        } else {
-            iy = dy > 0 ? by + w : by - 1;
-            int32_t nx = cell_of(qt, x + dx * ty);
-            ix = nx < bx ? bx : nx >= bx + w ? bx + w - 1 : nx;
-        }
-        if (ix < 0 || iy < 0 || ix >= (int32_t)qt->cells || iy >= (int32_t)qt->cells) break;
+        walk_step(qt, &k, w, x, y, dx, dy, tx, ty);
+        if (k.ix < 0 || k.iy < 0 || k.ix >= cells || k.iy >= cells) break;
     }
     return make_hit(x, y, dx, dy, bt, bid, hit);
 }

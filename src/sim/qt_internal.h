@@ -8,9 +8,9 @@
 #include "sim/qt.h"
 
 #define QT_NONE UINT32_MAX
-#define DIR_MAX_DEPTH 9          /* leaf index: 4^9 cells, 1 MB */
-#define DIR_LEVEL_SHIFT 27       /* entry: node | level << 27 */
-#define DIR_NODE_MASK ((1u << DIR_LEVEL_SHIFT) - 1)
+#define DIR_MAX_DEPTH 9          /* leaf index: 4^9 cells, 2 MB */
+#define DIR_LEVEL_BITS 4         /* QtCell.cnt_level: cnt << 4 | level */
+#define DIR_CNT_MAX (UINT32_MAX >> DIR_LEVEL_BITS)
 
 typedef struct QtNode {
     uint32_t child; /* first of the four children, or QT_NONE */
@@ -29,9 +29,17 @@ typedef struct QtLeafSeg {
     uint32_t id, pad;
 } QtLeafSeg;
 
+/* A cell of the leaf grid as the ray walk reads it: the level of the
+ * deepest quadrant holding it and, for a leaf, its segment copies
+ * lgeo[off .. off + cnt) (cnt is 0 for an empty quadrant of any level). */
+typedef struct QtCell {
+    uint32_t off;
+    uint32_t cnt_level;
+} QtCell;
+
 struct Qt {
     const MapWorld *w;
-    double extent, leaf;
+    double extent, leaf, inv_leaf;
     int depth;
     uint32_t cells;  /* leaves along one side: 2^depth */
     QtNode *nodes;
@@ -43,7 +51,7 @@ struct Qt {
     uint32_t nseg;
     QtLeafSeg *all;  /* every segment, by index (brute force) */
     QtLeafSeg *lgeo; /* leaf copies: a leaf's are [goff, goff+cnt) */
-    uint32_t *dir;   /* leaf index (NULL for deep trees) */
+    QtCell *dir;     /* leaf index (NULL for deep trees) */
     uint32_t *stamp; /* de-duplication of rectangle queries */
     uint32_t epoch;
 };

@@ -69,6 +69,18 @@ static void random_world(MapWorld *w, size_t n, double extent)
     }
 }
 
+/* The tree and brute force must give the same answer, bit for bit. */
+static void check_dir(const Qt *qt, double x, double y, double dx, double dy, double max)
+{
+    QtHit a1, a2;
+    bool h1 = qt_ray(qt, x, y, dx, dy, max, &a1);
+    bool h2 = qt_ray_brute(qt, x, y, dx, dy, max, &a2);
+    if (h1 != h2) fail_msg("ray (%.17g %.17g dir %.17g %.17g max %g): tree %d brute %d", x, y, dx, dy, max, h1, h2);
+    if (h1 && (a1.seg != a2.seg || memcmp(&a1.t, &a2.t, sizeof a1.t) != 0))
+        fail_msg("ray (%.17g %.17g dir %.17g %.17g max %g): tree seg %u t %.17g, brute seg %u t %.17g", x, y, dx, dy, max,
+                 a1.seg, a1.t, a2.seg, a2.t);
+}
+
 static void check_ray(const Qt *qt, double x, double y, double a, double max)
 {
     double dx = cos(a), dy = sin(a);
@@ -77,13 +89,7 @@ static void check_ray(const Qt *qt, double x, double y, double a, double max)
         dx = k == 0 ? 1 : k == 1 ? -1 : 0;
         dy = k == 2 ? 1 : k == 3 ? -1 : 0;
     }
-    QtHit a1, a2;
-    bool h1 = qt_ray(qt, x, y, dx, dy, max, &a1);
-    bool h2 = qt_ray_brute(qt, x, y, dx, dy, max, &a2);
-    if (h1 != h2) fail_msg("ray (%.17g %.17g dir %.17g %.17g max %g): tree %d brute %d", x, y, dx, dy, max, h1, h2);
-    if (h1 && (a1.seg != a2.seg || a1.t != a2.t))
-        fail_msg("ray (%.17g %.17g dir %g %g): tree seg %u t %.17g, brute seg %u t %.17g", x, y, dx, dy, a1.seg, a1.t,
-                 a2.seg, a2.t);
+    check_dir(qt, x, y, dx, dy, max);
 }
 
 static void rays_against_brute(size_t nseg, int depth, double extent, int nrays, uint64_t seed)
@@ -153,6 +159,76 @@ static void test_rays_grid_walls(void **state)
         rng_state = 99 + (uint64_t)i;
         check_ray(qt, urand(800, 2200), urand(800, 2200), urand(0, 2 * M_PI), urand(0, 2000));
     }
+    qt_free(qt);
+    map_world_free(&w);
+}
+
+/* Rays that meet the walk's and the kernel's edge cases: along cell
+ * edges and walls lying on them, through cell corners, through segment
+ * endpoints (shared and free), parallel to segments and offset from them
+ * by a hair, with components too small to step (or NaN, or zero), and
+ * with odd ranges.  Each must agree with brute force. */
+static void test_rays_edge_cases(void **state)
+{
+    (void)state;
+    MapWorld w;
+    char err[MAP_ERR_MAX];
+    assert_int_equal(map_parse_string("line 200 150 200 450\nline 100 300 400 300\nline 300 300 350 380\n"
+                                      "line 350 380 500 380\nline 600 600 700 700\nline 700 600 600 700\n"
+                                      "line 800 200 800 200.5\nline 1000 100 1000 900\nline 1000 900 1500 900\n",
+                                      "edges.map", &w, err, sizeof err),
+                     0);
+    Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+    assert_non_null(qt);
+    const double tiny[] = { 0, 6.123233995736766e-17, -6.123233995736766e-17, 1e-300, 1e-310, 5e-324, -5e-324 };
+    for (size_t i = 0; i < sizeof tiny / sizeof *tiny; i++) {
+        for (double x = 0; x <= 1100; x += 100) { /* along every column edge, both ways, and a hair beside */
+            check_dir(qt, x, 0, tiny[i], 1, 2000);
+            check_dir(qt, x, 1000, tiny[i], -1, 2000);
+            check_dir(qt, nextafter(x, 0), 0, tiny[i], 1, 2000);
+            check_dir(qt, nextafter(x, 2000), 1000, -tiny[i], -1, 2000);
+            check_dir(qt, 0, x, 1, tiny[i], 2000); /* and every row edge */
+            check_dir(qt, 1600, x, -1, tiny[i], 2000);
+        }
+    }
+    /* from cell corners through cell corners, at 45 degrees */
+    for (double x = 0; x <= 800; x += 100) {
+        for (int q = 0; q < 4; q++) {
+            double h = sqrt(0.5), dx = q & 1 ? -h : h, dy = q & 2 ? -h : h;
+            check_dir(qt, x, 200, dx, dy, 3000);
+            check_dir(qt, 600 + (q & 1) * 100, 600, dx, dy, 3000);
+        }
+    }
+    /* at every endpoint, from a ring of origins, and from the endpoint */
+    for (size_t i = 0; i < w.nseg; i++) {
+        const MapSeg *s = &w.segs[i];
+        const double ex[2] = { s->x1, s->x2 }, ey[2] = { s->y1, s->y2 };
+        for (int e = 0; e < 2; e++) {
+            for (int k = 0; k < 16; k++) {
+                double a = k * M_PI / 8, ox = ex[e] + 90 * cos(a), oy = ey[e] + 90 * sin(a);
+                double l = hypot(ex[e] - ox, ey[e] - oy);
+                check_dir(qt, ox, oy, (ex[e] - ox) / l, (ey[e] - oy) / l, 200);
+                check_dir(qt, ox, oy, (ex[e] - ox) / l, (ey[e] - oy) / l, l);
+                check_dir(qt, ex[e], ey[e], cos(a), sin(a), 200);
+            }
+        }
+        /* along the segment (parallel), from before it and from on it */
+        double l = hypot(s->x2 - s->x1, s->y2 - s->y1), ux = (s->x2 - s->x1) / l, uy = (s->y2 - s->y1) / l;
+        check_dir(qt, s->x1 - 50 * ux, s->y1 - 50 * uy, ux, uy, 1000);
+        check_dir(qt, s->x1 - 50 * ux - 1e-9 * uy, s->y1 - 50 * uy + 1e-9 * ux, ux, uy, 1000);
+        check_dir(qt, (s->x1 + s->x2) / 2, (s->y1 + s->y2) / 2, -ux, -uy, 1000);
+    }
+    /* degenerate directions and ranges: no hit, or the same hit, and no hang */
+    const double odd[][3] = { { 0, 0, 500 }, { NAN, 1, 500 }, { 1, NAN, 500 }, { NAN, NAN, 500 }, { 0, 1, 0 },
+                              { 0, 1, INFINITY }, { 0, 1, NAN }, { 0, 1, -1 }, { 1, 0, 1e300 } };
+    for (size_t i = 0; i < sizeof odd / sizeof *odd; i++) {
+        check_dir(qt, 200, 100, odd[i][0], odd[i][1], odd[i][2]);
+        check_dir(qt, 150, 300, odd[i][0], odd[i][1], odd[i][2]);
+    }
+    check_dir(qt, NAN, 100, 0, 1, 500);
+    check_dir(qt, 150, 300, 1, 0, 0); /* starting on segment 1 (parallel) */
+    check_dir(qt, 200, 300, 1, 0, 0); /* at the crossing of 0 and 1, range 0 */
+    check_dir(qt, 200, 300, 0, 1, 0);
     qt_free(qt);
     map_world_free(&w);
 }
@@ -481,6 +557,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rays_random_maps),
         cmocka_unit_test(test_rays_grid_walls),
+        cmocka_unit_test(test_rays_edge_cases),
         cmocka_unit_test(test_rect_queries_random),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
