@@ -63,12 +63,12 @@ static bool seg_box(double x1, double y1, double dx, double dy, double bx0, doub
     return true;
 }
 
-/* The ray kernel: ray P + t R against each segment S + u D (0 <= u <= 1)
- * of g[0..n), keeping the nearest hit within max in *bt, *bid (ties go to
- * the lower index).  The signs are tested before the one division, which
- * only an actual hit pays. */
-static inline void ray_segs(double px, double py, double rx, double ry, double max, const QtLeafSeg *g,
-                            size_t n, double *bt, uint32_t *bid)
+/* The reference ray kernel (brute force): ray P + t R against each
+ * segment S + u D (0 <= u <= 1) of g[0..n), keeping the nearest hit within
+ * max in *bt, *bid (ties go to the lower index).  The signs are tested
+ * before the one division, which only an actual hit pays. */
+static void ray_segs(double px, double py, double rx, double ry, double max, const QtLeafSeg *g, size_t n,
+                     double *bt, uint32_t *bid)
 {
     for (size_t k = 0; k < n; k++) {
         double d = rx * g[k].dy - ry * g[k].dx;
@@ -85,6 +85,50 @@ static inline void ray_segs(double px, double py, double rx, double ry, double m
         if (t <= max && (t < *bt || (t == *bt && g[k].id < *bid))) {
             *bt = t;
             *bid = g[k].id;
+        }
+    }
+}
+
+/* The tree's kernel: the same arithmetic as ray_segs, so the same
+ * answers, but without a branch per segment (the tests' outcomes are
+ * unpredictable, and mispredicted branches cost more than the tests) and
+ * QT_LANES segments at a time, in a loop the compiler vectorises.
+ * Multiplying d, t and u by the sign of d is exact and turns the two sign
+ * cases into one.  Each lane's q is t / d if the ray hits it within lim,
+ * else -1 (a hit is never negative). */
+static inline void ray_block(double px, double py, double rx, double ry, double lim, const QtBlock *b,
+                             double q[QT_LANES])
+{
+    for (int j = 0; j < QT_LANES; j++) {
+        double d = rx * b->dy[j] - ry * b->dx[j];
+        double wx = b->x1[j] - px, wy = b->y1[j] - py;
+        double t = wx * b->dy[j] - wy * b->dx[j];
+        double u = wx * ry - wy * rx;
+        double s = copysign(1.0, d);
+        double ad = d * s, at = t * s, au = u * s;
+        double qj = at / ad;
+        int ok = (ad > 0) & (at >= 0) & (au >= 0) & (au <= ad) & (qj <= lim);
+        q[j] = ok ? qj : -1.0;
+    }
+}
+
+/* Blocks b[0..n) against the ray, as ray_segs: a block is looked at lane
+ * by lane only when one of its lanes hits before min(max, best) (NaN if
+ * max is, as then ray_segs accepts nothing). */
+static inline void ray_blocks(double px, double py, double rx, double ry, double max, const QtBlock *b, size_t n,
+                              double *bt, uint32_t *bid)
+{
+    for (size_t k = 0; k < n; k++) {
+        double q[QT_LANES];
+        ray_block(px, py, rx, ry, max >= *bt ? *bt : max, &b[k], q);
+        double m = q[0];
+        for (int j = 1; j < QT_LANES; j++) m = q[j] > m ? q[j] : m;
+        if (m < 0) continue;
+        for (int j = 0; j < QT_LANES; j++) {
+            if (q[j] >= 0 && (q[j] < *bt || (q[j] == *bt && b[k].id[j] < *bid))) {
+                *bt = q[j];
+                *bid = b[k].id[j];
+            }
         }
     }
 }
@@ -164,6 +208,9 @@ static void insert(Builder *b, uint32_t node, int level, double bx, double by, d
     }
 }
 
+/* The blocks of QT_LANES that hold cnt segments. */
+static uint32_t blocks_of(uint32_t cnt) { return cnt / QT_LANES + (cnt % QT_LANES != 0); }
+
 /* The leaf index: for each cell of the leaf grid, the deepest quadrant
  * that holds it - its level and, for a leaf, where its segment copies lie
  * - so that a ray finds its cell's segments in one load instead of a
@@ -174,7 +221,7 @@ static void dir_fill(Qt *qt, uint32_t node, int level, uint32_t cx, uint32_t cy)
     uint32_t w = 1u << (qt->depth - level);
     const QtNode *nd = &qt->nodes[node];
     if (level == qt->depth || nd->child == QT_NONE) {
-        uint32_t cnt = level == qt->depth ? nd->cnt : 0;
+        uint32_t cnt = level == qt->depth ? blocks_of(nd->cnt) : 0;
         QtCell e = { nd->goff, cnt << DIR_LEVEL_BITS | (uint32_t)level };
         for (uint32_t y = cy; y < cy + w; y++) {
             for (uint32_t x = cx; x < cx + w; x++) qt->dir[y << qt->depth | x] = e;
@@ -200,18 +247,37 @@ static int build_dir(Qt *qt)
     return 0;
 }
 
+/* Copy a leaf's segments into its blocks, padding the last one. */
+static void leaf_blocks(const Qt *qt, const QtNode *nd, QtBlock *b)
+{
+    for (uint32_t j = 0; j < blocks_of(nd->cnt) * QT_LANES; j++) {
+        QtBlock *k = &b[j / QT_LANES];
+        uint32_t l = j % QT_LANES;
+        if (j >= nd->cnt) {
+            k->x1[l] = k->y1[l] = k->dx[l] = k->dy[l] = 0;
+            k->id[l] = QT_NONE;
+            continue;
+        }
+        uint32_t id = qt->index[nd->off + j];
+        const QtSeg *g = &qt->geo[id];
+        k->x1[l] = g->x1, k->y1[l] = g->y1, k->dx[l] = g->dx, k->dy[l] = g->dy;
+        k->id[l] = id;
+    }
+}
+
 /* Derived data (leaf geometry, leaf index, stamps) from the node and
  * index arrays. */
 static int finish_tree(Qt *qt)
 {
-    uint32_t nleafsegs = 0;
+    uint64_t nblocks = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
-        if (qt->level[i] == qt->depth) nleafsegs += qt->nodes[i].cnt;
+        if (qt->level[i] == qt->depth) nblocks += blocks_of(qt->nodes[i].cnt);
     }
+    if (nblocks >= QT_NONE) return -1;
     free(qt->lgeo);
     free(qt->all);
     free(qt->stamp);
-    qt->lgeo = malloc(((size_t)nleafsegs + 1) * sizeof *qt->lgeo);
+    qt->lgeo = malloc(((size_t)nblocks + 1) * sizeof *qt->lgeo);
     qt->all = malloc(((size_t)qt->nseg + 1) * sizeof *qt->all);
     qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
     if (qt->lgeo == NULL || qt->all == NULL || qt->stamp == NULL) return -1;
@@ -221,10 +287,8 @@ static int finish_tree(Qt *qt)
         QtNode *nd = &qt->nodes[i];
         nd->goff = k;
         if (qt->level[i] != qt->depth) continue;
-        for (uint32_t j = 0; j < nd->cnt; j++) {
-            uint32_t id = qt->index[nd->off + j];
-            leafseg_set(&qt->lgeo[k++], &qt->geo[id], id);
-        }
+        leaf_blocks(qt, nd, qt->lgeo + k);
+        k += blocks_of(nd->cnt);
     }
     return build_dir(qt);
 }
@@ -508,7 +572,7 @@ static inline CellView cell_view(const Qt *qt, int32_t ix, int32_t iy)
         level++;
     }
     const QtNode *nd = &qt->nodes[node];
-    return (CellView){ nd->goff, level == qt->depth ? nd->cnt : 0, level };
+    return (CellView){ nd->goff, level == qt->depth ? blocks_of(nd->cnt) : 0, level };
 }
 
 /* A ray's walk over the grid: the current cell, the steps, and the
@@ -574,7 +638,7 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     walk_axis(y, dy, qt->leaf, &k.sy, &k.oy, &k.ky, &k.cy);
     for (;;) {
         CellView c = cell_view(qt, k.ix, k.iy);
-        if (c.cnt) ray_segs(x, y, dx, dy, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
+        if (c.cnt) ray_blocks(x, y, dx, dy, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
         /* where the ray leaves the cell's quadrant (w x w cells) */
         int32_t w = (int32_t)1 << (depth - c.level);
         int32_t ex = (k.ix & ~(w - 1)) + (k.ox ? w : 0), ey = (k.iy & ~(w - 1)) + (k.oy ? w : 0);

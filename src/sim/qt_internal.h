@@ -16,7 +16,7 @@ typedef struct QtNode {
     uint32_t child; /* first of the four children, or QT_NONE */
     uint32_t off;   /* this node's links: index[off .. off+cnt) */
     uint32_t cnt;
-    uint32_t goff;  /* leaves: their geometry in lgeo[goff .. goff+cnt) */
+    uint32_t goff;  /* leaves: their geometry, blocks lgeo[goff ..) */
 } QtNode;
 
 typedef struct QtSeg {
@@ -29,8 +29,20 @@ typedef struct QtLeafSeg {
     uint32_t id, pad;
 } QtLeafSeg;
 
+/* A leaf's segments as the ray kernel reads them: QT_LANES at a time,
+ * each field a small array, so that the compiler can test them in vector
+ * registers.  The last block of a leaf is padded with segments of length
+ * 0 (id QT_NONE), which no ray hits. */
+#ifndef QT_LANES
+#define QT_LANES 2
+#endif
+typedef struct QtBlock {
+    double x1[QT_LANES], y1[QT_LANES], dx[QT_LANES], dy[QT_LANES];
+    uint32_t id[QT_LANES];
+} QtBlock;
+
 /* A cell of the leaf grid as the ray walk reads it: the level of the
- * deepest quadrant holding it and, for a leaf, its segment copies
+ * deepest quadrant holding it and, for a leaf, its segment blocks
  * lgeo[off .. off + cnt) (cnt is 0 for an empty quadrant of any level). */
 typedef struct QtCell {
     uint32_t off;
@@ -50,7 +62,7 @@ struct Qt {
     QtSeg *geo;      /* every segment, by index */
     uint32_t nseg;
     QtLeafSeg *all;  /* every segment, by index (brute force) */
-    QtLeafSeg *lgeo; /* leaf copies: a leaf's are [goff, goff+cnt) */
+    QtBlock *lgeo;   /* leaf copies, in blocks: a leaf's start at goff */
     QtCell *dir;     /* leaf index (NULL for deep trees) */
     uint32_t *stamp; /* de-duplication of rectangle queries */
     uint32_t epoch;
