@@ -517,9 +517,17 @@ bool qt_ray_brute(const Qt *qt, double x, double y, double dx, double dy, double
 }
 
 /* Parameter range [t0, t1] of the ray inside the box [0, e)^2, clipped to
- * [0, max]; false if it misses. */
+ * [0, max]; false if it misses.  From inside the box, the usual case, t1
+ * is just max: the walk stops at the box's edge anyway, when it leaves the
+ * grid, and the four divisions, which every ray waited for before reaching
+ * its first cell, are saved. */
 static bool clip_world(double e, double x, double y, double dx, double dy, double max, double *t0, double *t1)
 {
+    if (x >= 0 && y >= 0 && x < e && y < e) {
+        *t0 = 0;
+        *t1 = max;
+        return max >= 0;
+    }
     double lo = 0, hi = max;
     const double o[2] = { x, y }, d[2] = { dx, dy };
     for (int k = 0; k < 2; k++) {
