@@ -6,7 +6,9 @@
  * quadrants) and always come after their parent, so a tree can be checked
  * in one pass.  Each node's segment links are a range of one index array.
  * Leaves additionally keep a private copy of their segments' geometry, so a
- * ray cast reads one contiguous block per leaf instead of chasing indices.
+ * ray cast reads one contiguous run per leaf instead of chasing indices;
+ * the copies are stored field by field in blocks of QT_LANES segments,
+ * which the tree's ray kernel tests without branches in vector registers.
  *
  * Rays walk the leaf grid in the order the ray crosses it (Amanatides and
  * Woo).  Each cell's quadrant - where the descent from the root would stop
@@ -17,8 +19,9 @@
  * any nearer hit would lie in a cell already visited and every segment is
  * linked in every leaf it touches (rounding in the walk moves a cell edge
  * by far less than the links' widening, LINK_EPS).  The brute-force
- * functions use the same intersection arithmetic, so both give identical
- * answers, ties broken by the lower segment index.
+ * functions keep the plain scalar kernel; the tree's kernel performs the
+ * very same floating-point operations, so both give identical answers,
+ * ties broken by the lower segment index.
  */
 #include "sim/qt.h"
 #include "sim/qt_internal.h"

@@ -23,19 +23,19 @@ typedef struct QtSeg {
     double x1, y1, dx, dy;
 } QtSeg;
 
-/* A segment as the ray kernel reads it: a leaf's copies sit together. */
+/* A segment as the reference kernel (brute force) reads it. */
 typedef struct QtLeafSeg {
     double x1, y1, dx, dy;
     uint32_t id, pad;
 } QtLeafSeg;
 
-/* A leaf's segments as the ray kernel reads them: QT_LANES at a time,
- * each field a small array, so that the compiler can test them in vector
- * registers.  The last block of a leaf is padded with segments of length
- * 0 (id QT_NONE), which no ray hits. */
-#ifndef QT_LANES
+/* A leaf's segments as the tree's ray kernel reads them: QT_LANES at a
+ * time, each field a small array, so that the compiler can test them in
+ * vector registers (two doubles fill an SSE2 register; blocks of four were
+ * slower, the padding costing more than the wider loop saved).  The last
+ * block of a leaf is padded with segments of length 0 (id QT_NONE), which
+ * no ray hits. */
 #define QT_LANES 2
-#endif
 typedef struct QtBlock {
     double x1[QT_LANES], y1[QT_LANES], dx[QT_LANES], dy[QT_LANES];
     uint32_t id[QT_LANES];
