@@ -3,8 +3,8 @@
  *
  * For each map: IR-length (120 cm) and 0.8 m rays from random points in
  * random directions, cast through the tree and by testing every segment,
- * side by side in one run so the ratio does not depend on the machine's
- * load; and the tree's build time.  Maps: vansco.map, generated offices
+ * in turns (7 rounds, medians) so the ratio does not depend on the
+ * machine's load; and the tree's build time.  Maps: vansco.map, generated offices
  * (5 m rooms with 1 m doors and four pieces of furniture each, the kind of
  * map Box2D's cast benchmark uses) of about 2,000 and 8,000 segments, and a
  * generated floor of over 100,000 segments filling the 128 x 128 m world.
@@ -120,26 +120,54 @@ static Ray *make_rays(size_t n, const double *box4)
     return r;
 }
 
-/* Casts per second over rays[0..n), repeated to at least `min_s` seconds;
- * *check gets a digest of the answers so two methods can be compared. */
-static double rate(const Qt *qt, bool brute, const Ray *rays, size_t n, double len, double min_s, uint64_t *check)
+/* Casts per second of one pass over rays[0..n); *check gets a digest of
+ * the answers (segment and distance, bit for bit) so that two methods can
+ * be compared. */
+static double rate(const Qt *qt, bool brute, const Ray *rays, size_t n, double len, uint64_t *check)
 {
-    size_t done = 0;
     uint64_t sum = 0;
-    double t0 = now(), dt;
-    do {
-        sum = 0;
-        for (size_t i = 0; i < n; i++) {
-            QtHit h;
-            bool got = brute ? qt_ray_brute(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h)
-                             : qt_ray(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h);
-            sum = sum * 31 + (got ? h.seg + 1 : 0);
-        }
-        done += n;
-        dt = now() - t0;
-    } while (dt < min_s);
+    double t0 = now();
+    for (size_t i = 0; i < n; i++) {
+        QtHit h;
+        bool got = brute ? qt_ray_brute(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h)
+                         : qt_ray(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h);
+        uint64_t tb = 0;
+        if (got) memcpy(&tb, &h.t, sizeof tb);
+        sum = sum * 31 + (got ? h.seg + 1 + tb : 0);
+    }
     *check = sum;
-    return done / dt;
+    return n / (now() - t0);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+#define ROUNDS 7
+
+/* Tree and brute force take turns, ROUNDS times, so that both see the same
+ * machine load; the ratio is the median of the rounds' ratios. */
+static void bench_len(const Qt *qt, const Ray *rays, size_t nbrute, double len)
+{
+    double rt[ROUNDS], rb[ROUNDS], ratio[ROUNDS];
+    uint64_t ct, cb, cs;
+    rate(qt, false, rays, 100000, len, &ct); /* warm up */
+    for (int r = 0; r < ROUNDS; r++) {
+        rt[r] = rate(qt, false, rays, 100000, len, &ct);
+        rb[r] = rate(qt, true, rays, nbrute, len, &cb);
+        ratio[r] = rt[r] / rb[r];
+    }
+    rate(qt, false, rays, nbrute, len, &cs); /* the brute-force rays, through the tree */
+    printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s  ratio %6.0fx  (same answers: %s)\n", len,
+           median(rt, ROUNDS) / 1e6, median(rb, ROUNDS) / 1e6, median(ratio, ROUNDS), cs == cb ? "yes" : "NO");
 }
 
 static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth)
@@ -156,19 +184,9 @@ static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth)
     map_bounds(w, &b[0], &b[1], &b[2], &b[3]);
     printf("qt: %-26s %7zu segments, depth %d (%3.0f cm leaves), built in %.3f s\n", name, w->nseg, depth,
            MAP_WORLD_CM / (1 << depth), build);
-    const double lens[2] = { 120, 80 };
     Ray *rays = make_rays(100000, b);
-    for (int k = 0; k < 2; k++) {
-        uint64_t c1, c2;
-        double rt = rate(qt, false, rays, nbrute, lens[k], 0.05, &c1); /* the same rays as brute force */
-        double rb = rate(qt, true, rays, nbrute, lens[k], 0.3, &c2);
-        rt = rate(qt, false, rays, 100000, lens[k], 0.5, &c1);
-        printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s  ratio %6.0fx  (same answers: %s)\n", lens[k],
-               rt / 1e6, rb / 1e6, rt / rb, c2 == 0 ? "?" : "yes");
-        uint64_t cs;
-        rate(qt, false, rays, nbrute, lens[k], 0, &cs);
-        if (cs != c2) printf("qt:   WARNING: tree and brute force disagree\n");
-    }
+    bench_len(qt, rays, nbrute, 120);
+    bench_len(qt, rays, nbrute, 80);
     free(rays);
     qt_free(qt);
 }
