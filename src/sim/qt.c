@@ -495,6 +495,13 @@ void qt_stats(const Qt *qt, QtStats *st)
             if (nd->cnt > st->max_leaf) st->max_leaf = nd->cnt;
         }
     }
+    uint64_t blocks = 0;
+    for (uint32_t i = 0; i < qt->nnode; i++) {
+        if (qt->level[i] == qt->depth) blocks += blocks_of(qt->nodes[i].cnt);
+    }
+    st->bytes = (uint64_t)qt->nnode * (sizeof *qt->nodes + 1) + (uint64_t)qt->nindex * sizeof *qt->index +
+                (uint64_t)qt->nseg * (sizeof *qt->geo + sizeof *qt->all + sizeof *qt->stamp) +
+                (blocks + 1) * sizeof *qt->lgeo + (qt->dir ? sizeof *qt->dir << (2 * qt->depth) : 0);
 }
 
 /* ---- rays ------------------------------------------------------------------- */

@@ -45,6 +45,7 @@ typedef struct QtStats {
     uint32_t leaf_links;     /* links at the leaf level */
     uint32_t max_leaf;       /* most segments in one leaf */
     uint32_t per_level[QT_MAX_DEPTH + 1]; /* used quadrants per level */
+    uint64_t bytes;          /* heap memory of the tree and its ray data */
 } QtStats;
 
 /* Build the tree.  Fails (message "SOURCE:LINE: ...") if a segment lies

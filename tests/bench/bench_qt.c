@@ -182,8 +182,10 @@ static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth)
     }
     double b[4];
     map_bounds(w, &b[0], &b[1], &b[2], &b[3]);
-    printf("qt: %-26s %7zu segments, depth %d (%3.0f cm leaves), built in %.3f s\n", name, w->nseg, depth,
-           MAP_WORLD_CM / (1 << depth), build);
+    QtStats st;
+    qt_stats(qt, &st);
+    printf("qt: %-26s %7zu segments, depth %d (%3.0f cm leaves), built in %.3f s, %.1f MB\n", name, w->nseg,
+           depth, MAP_WORLD_CM / (1 << depth), build, (double)st.bytes / 1e6);
     Ray *rays = make_rays(100000, b);
     bench_len(qt, rays, nbrute, 120);
     bench_len(qt, rays, nbrute, 80);
