@@ -60,8 +60,7 @@ static const char usage[] =
 
 static int bad(const char *msg, const char *what)
 {
-    fprintf(stderr, "botsim: %s%s%s\n", msg, what ? ": " : "", what ? what : "");
-    fprintf(stderr, "botsim: run 'botsim --help' for the options\n");
+    fprintf(stderr, "botsim: %s%s%s (see botsim --help)\n", msg, what ? ": " : "", what ? what : "");
     return 2;
 }
 
@@ -105,6 +104,18 @@ static int num_opt(int argc, char **argv, int *i, double lo, double hi, double *
     return 0;
 }
 
+/* A whole-number option: as num_opt, and refusing a fraction. */
+static int int_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
+{
+    int rc = num_opt(argc, argv, i, lo, hi, out);
+    if (rc == 0 && *out != floor(*out)) {
+        char msg[128];
+        snprintf(msg, sizeof msg, "%s needs a whole number, not", argv[*i - 1]);
+        return bad(msg, argv[*i]);
+    }
+    return rc;
+}
+
 static int radio_opt(Args *a, const char *name, const char *value)
 {
     if (a->ses.nradio_opts >= 16) return bad("too many radio options", NULL);
@@ -144,17 +155,17 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--radio-log", ses.radio_log)
 #undef STR_OPT
         if (strcmp(o, "--seed") == 0) {
-            rc = num_opt(argc, argv, &i, 0, 1e15, &v);
+            rc = int_opt(argc, argv, &i, 0, 1e15, &v);
             a->sim.seed = (uint64_t)v;
         } else if (strcmp(o, "--noise") == 0) {
             rc = num_opt(argc, argv, &i, 0, 10, &a->sim.noise);
         } else if (strcmp(o, "--until") == 0) {
             rc = num_opt(argc, argv, &i, 0.001, 1e6, &a->ses.until_s);
         } else if (strcmp(o, "--every") == 0) {
-            rc = num_opt(argc, argv, &i, 1, 1e9, &v);
+            rc = int_opt(argc, argv, &i, 1, 1e9, &v);
             a->ses.frame_every_ms = (uint32_t)v;
         } else if (strcmp(o, "--ai-period") == 0) {
-            rc = num_opt(argc, argv, &i, 1, 10000, &v);
+            rc = int_opt(argc, argv, &i, 1, 10000, &v);
             a->ses.ai_period_ms = (uint32_t)v;
             a->have_period = true;
         } else if (strcmp(o, "--3d") == 0) {
@@ -167,7 +178,10 @@ static int parse(int argc, char **argv, Args *a)
                 i++;
             }
         } else if (strcmp(o, "--start") == 0) {
-            if (!has_next || sscanf(argv[i + 1], "%lf,%lf,%lf", &a->start.x, &a->start.y, &a->start.heading) != 3)
+            char tail;
+            if (!has_next ||
+                sscanf(argv[i + 1], "%lf,%lf,%lf%c", &a->start.x, &a->start.y, &a->start.heading, &tail) != 3 ||
+                !isfinite(a->start.x) || !isfinite(a->start.y) || !isfinite(a->start.heading))
                 return bad("--start needs X,Y,DEG", has_next ? argv[i + 1] : NULL);
             a->have_start = true;
             i++;

@@ -35,11 +35,15 @@ static int die(const char *msg)
     return 1;
 }
 
-static int bad_usage(const char *msg)
+/* A usage error: one line naming the problem (and the argument at fault),
+ * so that scripts can show it; the usage itself is behind --help. */
+static int bad_arg(const char *msg, const char *arg)
 {
-    fprintf(stderr, "mapedit: %s\n%s", msg, usage);
+    fprintf(stderr, "mapedit: %s%s%s (see mapedit --help)\n", msg, arg ? ": " : "", arg ? arg : "");
     return 2;
 }
+
+static int bad_usage(const char *msg) { return bad_arg(msg, NULL); }
 
 static bool number(const char *s, double *v)
 {
@@ -64,7 +68,7 @@ static int cmd_build(int argc, char **argv)
         } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
             in = argv[i];
         } else {
-            return bad_usage("build: unexpected argument");
+            return bad_arg("build: unexpected argument", argv[i]);
         }
     }
     if (in == NULL || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
@@ -133,7 +137,7 @@ static int cmd_flatten(int argc, char **argv)
     for (int i = 0; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) out = argv[++i];
         else if (in == NULL) in = argv[i];
-        else return bad_usage("flatten: unexpected argument");
+        else return bad_arg("flatten: unexpected argument", argv[i]);
     }
     if (in == NULL) return bad_usage("flatten needs IN");
     MapWorld w;
@@ -236,7 +240,9 @@ static int cmd_render(int argc, char **argv)
         } else if (strcmp(argv[i], "--scale") == 0 && i + 1 < argc) {
             if (!number(argv[++i], &scale) || scale <= 0) return bad_usage("--scale needs a positive number");
         } else if (strcmp(argv[i], "--view") == 0 && i + 1 < argc) {
-            if (sscanf(argv[++i], "%lf,%lf,%lf,%lf", &view.x0, &view.y0, &view.x1, &view.y1) != 4 ||
+            char tail;
+            if (sscanf(argv[++i], "%lf,%lf,%lf,%lf%c", &view.x0, &view.y0, &view.x1, &view.y1, &tail) != 4 ||
+                !isfinite(view.x0) || !isfinite(view.y0) || !isfinite(view.x1) || !isfinite(view.y1) ||
                 !(view.x1 > view.x0) || !(view.y1 > view.y0))
                 return bad_usage("--view needs X0,Y0,X1,Y1 with X1 > X0 and Y1 > Y0");
             have_view = true;
@@ -247,7 +253,7 @@ static int cmd_render(int argc, char **argv)
         } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
             in = argv[i];
         } else {
-            return bad_usage("render: unexpected argument");
+            return bad_arg("render: unexpected argument", argv[i]);
         }
     }
     if (in == NULL || out == NULL) return bad_usage("render needs IN and -o OUT");
@@ -294,5 +300,5 @@ int main(int argc, char **argv)
         fputs(usage, stdout);
         return 0;
     }
-    return bad_usage("unknown command");
+    return bad_arg("unknown command", c);
 }

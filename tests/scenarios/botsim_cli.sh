@@ -72,15 +72,14 @@ wallfree $T/r3.json > $T/r.c
 if cmp -s $T/r.a $T/r.c; then fail "another seed gives the same report"; fi
 
 # ---- bad input ----------------------------------------------------------------
-# expect_fail WANT OUTPUTS -- ARGS: botsim ARGS must fail with one error line
-# containing WANT (a hint line pointing at --help may follow) and leave none
-# of OUTPUTS behind.
+# expect_fail WANT OUTPUTS -- ARGS: botsim ARGS must fail with exactly one
+# error line containing WANT and leave none of OUTPUTS behind.
 expect_fail() {
     want=$1 outs=$2
     shift 2
     rm -f $T/bad.err
     if botsim "$@" > $T/bad.out 2> $T/bad.err; then fail "accepted: botsim $*"; fi
-    n=$(grep -v "^botsim: run 'botsim --help' for the options\$" $T/bad.err | wc -l)
+    n=$(wc -l < $T/bad.err)
     [ "$n" -eq 1 ] || fail "botsim $*: $n error lines: $(cat $T/bad.err)"
     head -1 $T/bad.err | grep -q "^botsim: " || fail "botsim $*: error does not start 'botsim: ': $(cat $T/bad.err)"
     grep -qF -- "$want" $T/bad.err || fail "botsim $*: error '$(head -1 $T/bad.err)' does not say '$want'"
@@ -115,6 +114,10 @@ for s in x -1 1e16 1.5x ''; do
     expect_fail "--seed needs a number in 0..1e+15, not: $s" "$OUTS" $M/loop.map --seed "$s" $REC
 done
 expect_fail "missing value for: --seed" "$OUTS" $M/loop.map $REC --seed
+expect_fail "--seed needs a whole number, not: 1.5" "$OUTS" $M/loop.map --seed 1.5 $REC
+expect_fail "--ai-period needs a whole number, not: 35.5" "$OUTS" $M/loop.map --ai-period 35.5 $REC
+expect_fail "--start needs X,Y,DEG: 100,100,0x" "$OUTS" $M/loop.map --start 100,100,0x $REC
+expect_fail "unknown option: --frobnicate (see botsim --help)" "$OUTS" $M/loop.map --frobnicate $REC
 expect_fail "--noise needs a number" "$OUTS" $M/loop.map --noise loud $REC
 expect_fail "--dark needs a number in 0..1" "$OUTS" $M/loop.map --dark 2 $REC
 # failures once the run has started: the event and radio logs must not be

@@ -70,7 +70,24 @@ head -c 300 $T/vansco.qt > $T/trunc.qt
 if mapedit info $T/trunc.qt 2> $T/err.txt; then fail "truncated .qt accepted"; fi
 grep -q "trunc.qt: length 300 does not match" $T/err.txt || fail "truncated error: $(cat $T/err.txt)"
 if mapedit ray $T/vansco.qt 1 2 x 2> $T/err.txt; then fail "bad number accepted"; fi
-if mapedit frobnicate 2> /dev/null; then fail "unknown command accepted"; fi
+# usage errors: one line naming the argument at fault, status 2
+usage_fail() {
+    want=$1
+    shift
+    rc=0
+    mapedit "$@" > $T/out.txt 2> $T/err.txt || rc=$?
+    [ "$rc" -eq 2 ] || fail "mapedit $*: status $rc, not 2"
+    [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "mapedit $*: error is not one line: $(cat $T/err.txt)"
+    grep -qF -- "$want" $T/err.txt || fail "mapedit $*: error '$(cat $T/err.txt)' does not say '$want'"
+    [ ! -s $T/out.txt ] || fail "mapedit $*: wrote to stdout"
+}
+usage_fail "unknown command: frobnicate" frobnicate
+usage_fail "missing command"
+usage_fail "build: unexpected argument: --fast" build $M/loop.map -o $T/u.qt --fast
+usage_fail "--depth needs a whole number 0..12" build $M/loop.map -o $T/u.qt --depth 7.5
+usage_fail "--view needs X0,Y0,X1,Y1" render $M/loop.map -o $T/u.png --view 0,0,100,100x
+usage_fail "ray: X Y DEG [MAX] must be numbers" ray $M/loop.map 1 2 x
+[ ! -e $T/u.qt ] && [ ! -e $T/u.png ] || fail "output written after a usage error"
 if mapedit render $M/loop.map -o $T/x.gif 2> $T/err.txt; then fail "unknown picture type accepted"; fi
 [ ! -e $T/x.gif ] || fail "gif written"
 if mapedit build /nonexistent.map -o $T/n.qt 2> $T/err.txt; then fail "missing file accepted"; fi
