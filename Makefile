@@ -246,8 +246,11 @@ test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
 	  sh tests/run.sh $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
-bench: all
+bench: all $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
+	@echo "== firmware sizes (make portcheck, make firmware-size)"
+	@sh tests/portcheck.sh $(PORT_OBJ)
+	@$(FW_SIZE)
 
 # `make sweep`: seeded botsim trials across fault conditions, in parallel on
 # the local cores (tests/sweep.plan; docs/faults.md).  Results, tables and
@@ -334,7 +337,9 @@ firmware:
 WRAP_test_os_sonar := -Wl,--wrap=pw_classify
 WRAP_test_os_e2e := -Wl,--wrap=pw_classify
 
-firmware-size: $(PORT_OBJ)
-	@avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
+FW_SIZE = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
 	  printf "firmware (avr-gcc proxy): flash %d B of %d (%.1f%%), RAM %d B of %d (%.1f%%)\n", \
 	    $$1 + $$2, flash, 100 * ($$1 + $$2) / flash, $$2 + $$3, ram, 100 * ($$2 + $$3) / ram }'
+
+firmware-size: $(PORT_OBJ)
+	@$(FW_SIZE)
