@@ -135,9 +135,15 @@ typedef struct MapWorld {
  * "NAME:LINE: message" in err and *out left empty. */
 int map_parse_file(FILE *f, const char *name, MapWorld *out, char *err, size_t errlen);
 int map_parse_string(const char *text, const char *name, MapWorld *out, char *err, size_t errlen);
+/* Parse several map texts in order as one map (a base and files of edits):
+ * each keeps its own name, line numbers and include directory. */
+int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorld *out, char *err, size_t errlen);
 
 /* Load a .map or a .qt file by its name ("-" is a map on stdin). */
 int map_load(const char *path, MapWorld *out, char *err, size_t errlen);
+/* Load n inputs as one map: one .map or .qt alone, or several text maps
+ * ("-" at most once) parsed in order, so that edits apply to the base. */
+int map_load_many(const char *const *paths, size_t n, MapWorld *out, char *err, size_t errlen);
 
 void map_world_free(MapWorld *w);
 

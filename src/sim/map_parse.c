@@ -50,6 +50,7 @@ static bool parse_num(const char *s, double *v)
 {
     char *end;
     errno = 0;
+    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only: strtod would take hex */
     double d = strtod(s, &end);
     if (end == s || *end != '\0' || errno == ERANGE || !isfinite(d)) return false;
     *v = d;
@@ -115,7 +116,7 @@ static int parse_opts(Parser *p, int first, const char *allow, Opts *o)
         } else if (strcmp(key, "segments") == 0) {
             if (!parse_num(val, &o->segments) || o->segments < 1 || o->segments > 10000 ||
                 o->segments != floor(o->segments))
-                return fail(p, "segments must be a whole number 1..10000");
+                return fail(p, "arc: segments must be a whole number 1..10000");
         }
     }
     return 0;
@@ -497,6 +498,8 @@ static int st_robot(Parser *p)
         return -1;
     if (p->ntok > 4) return fail(p, "robot: unexpected '%s'", p->tok[4]);
     if (p->sc.has_robot) return fail(p, "robot: the robot is already placed");
+    if (!(x >= 0 && x < MAP_WORLD_CM && y >= 0 && y < MAP_WORLD_CM))
+        return fail(p, "robot: %g %g lies outside the world [0, %g)", x, y, MAP_WORLD_CM);
     p->sc.has_robot = true;
     p->sc.robot_x = x;
     p->sc.robot_y = y;
@@ -801,22 +804,35 @@ static int parse_stream(Parser *p, FILE *f)
     return rc;
 }
 
-int map_parse_file(FILE *f, const char *name, MapWorld *out, char *err, size_t errlen)
+int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorld *out, char *err, size_t errlen)
 {
     Parser *p = malloc(sizeof *p);
     memset(out, 0, sizeof *out);
-    if (p == NULL) {
-        snprintf(err, errlen, "%s: out of memory", name);
+    if (p == NULL || n == 0) {
+        snprintf(err, errlen, "%s: %s", n ? names[0] : "map", n ? "out of memory" : "no input");
+        free(p);
         return -1;
     }
-    parser_init(p, name, err, errlen);
+    parser_init(p, names[0], err, errlen);
     int rc = sc_init(&p->sc);
-    if (rc != 0) snprintf(err, errlen, "%s: out of memory", name);
-    if (rc == 0) rc = parse_stream(p, f);
+    if (rc != 0) snprintf(err, errlen, "%s: out of memory", names[0]);
+    /* one scene for all the files: a later one edits what an earlier one drew */
+    for (size_t i = 0; rc == 0 && i < n; i++) {
+        p->name = names[i];
+        p->line = 0;
+        rc = parse_stream(p, fs[i]);
+    }
     if (rc == 0) rc = finish(p, out);
+    if (rc == 0 && n > 1)
+        snprintf(out->source, sizeof out->source, "%s + %u more", names[0], (unsigned)(n - 1));
     sc_free(&p->sc);
     free(p);
     return rc;
+}
+
+int map_parse_file(FILE *f, const char *name, MapWorld *out, char *err, size_t errlen)
+{
+    return map_parse_files(&f, &name, 1, out, err, errlen);
 }
 
 int map_parse_string(const char *text, const char *name, MapWorld *out, char *err, size_t errlen)

@@ -83,6 +83,17 @@ static int slurp(const char *path, uint8_t **buf, size_t *len, char *err, size_t
     return 0;
 }
 
+/* A .qt image, or what is left of one: its magic, a truncated magic, or a
+ * name ending in .qt (so an emptied .qt file is refused, not read as an
+ * empty text map). */
+static bool looks_like_qt(const char *path, const uint8_t *buf, size_t len)
+{
+    size_t pl = strlen(path);
+    if (pl > 3 && strcmp(path + pl - 3, ".qt") == 0) return true;
+    if (len >= 4) return memcmp(buf, QT_MAGIC, 4) == 0;
+    return len > 0 && memcmp(buf, QT_MAGIC, len) == 0;
+}
+
 int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
@@ -92,7 +103,7 @@ int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t 
     if (slurp(path, &buf, &len, err, errlen) != 0) return -1;
     const char *name = strcmp(path, "-") == 0 ? "-" : path;
     int rc;
-    if (len >= 4 && memcmp(buf, QT_MAGIC, 4) == 0) {
+    if (looks_like_qt(path, buf, len)) {
         rc = qt_file_parse(buf, len, name, out, tree, err, errlen);
     } else {
         FILE *f = fmemopen(buf, len ? len : 1, "r");
@@ -114,4 +125,42 @@ int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t 
 int map_load(const char *path, MapWorld *out, char *err, size_t errlen)
 {
     return map_load_tree(path, out, NULL, err, errlen);
+}
+
+int map_load_many(const char *const *paths, size_t n, MapWorld *out, char *err, size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 1) return map_load(paths[0], out, err, errlen);
+    if (n == 0 || n > 64) {
+        snprintf(err, errlen, "map: %s", n ? "more than 64 inputs" : "no input");
+        return -1;
+    }
+    uint8_t *bufs[64] = { 0 };
+    FILE *fs[64] = { 0 };
+    int rc = 0, stdin_uses = 0;
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        size_t len;
+        if (strcmp(paths[i], "-") == 0 && ++stdin_uses > 1) {
+            snprintf(err, errlen, "-: standard input given twice");
+            rc = -1;
+        } else if (slurp(paths[i], &bufs[i], &len, err, errlen) != 0) {
+            rc = -1;
+        } else if (looks_like_qt(paths[i], bufs[i], len)) {
+            snprintf(err, errlen, "%s: a .qt file cannot be combined with other inputs", paths[i]);
+            rc = -1;
+        } else {
+            if (len == 0) bufs[i][0] = '\n';
+            fs[i] = fmemopen(bufs[i], len ? len : 1, "r");
+            if (fs[i] == NULL) {
+                snprintf(err, errlen, "%s: cannot read", paths[i]);
+                rc = -1;
+            }
+        }
+    }
+    if (rc == 0) rc = map_parse_files(fs, paths, n, out, err, errlen);
+    for (size_t i = 0; i < n; i++) {
+        if (fs[i]) fclose(fs[i]);
+        free(bufs[i]);
+    }
+    return rc;
 }

@@ -31,6 +31,12 @@
 #include <string.h>
 
 #define LINK_EPS 1e-7 /* quadrants are widened this much when linking */
+/* A ray whose direction (a unit vector) crosses a segment at under this
+ * many radians runs along it and does not see it.  Rounding leaves a
+ * collinear ray a cross product of 1e-14 or so rather than 0, which would
+ * otherwise make a hit at distance 0 from a ray that starts on the
+ * segment's line beyond its end. */
+#define PARALLEL_EPS 1e-9
 
 /* ---- geometry ------------------------------------------------------------ */
 
@@ -75,7 +81,7 @@ static void ray_segs(double px, double py, double rx, double ry, double max, con
 {
     for (size_t k = 0; k < n; k++) {
         double d = rx * g[k].dy - ry * g[k].dx;
-        if (d == 0) continue; /* parallel: a grazing ray sees nothing */
+        if (!(fabs(d) > PARALLEL_EPS * (fabs(g[k].dx) + fabs(g[k].dy)))) continue; /* parallel */
         double wx = g[k].x1 - px, wy = g[k].y1 - py;
         double t = wx * g[k].dy - wy * g[k].dx;
         double u = wx * ry - wy * rx;
@@ -110,7 +116,7 @@ static inline void ray_block(double px, double py, double rx, double ry, double 
         double s = copysign(1.0, d);
         double ad = d * s, at = t * s, au = u * s;
         double qj = at / ad;
-        int ok = (ad > 0) & (at >= 0) & (au >= 0) & (au <= ad) & (qj <= lim);
+        int ok = (ad > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j]))) & (at >= 0) & (au >= 0) & (au <= ad) & (qj <= lim);
         q[j] = ok ? qj : -1.0;
     }
 }

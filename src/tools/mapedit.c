@@ -20,14 +20,15 @@
 #include "sim/qt.h"
 
 static const char usage[] =
-    "usage: mapedit build IN -o OUT.qt [--extent CM] [--depth N]\n"
+    "usage: mapedit build IN... -o OUT.qt [--extent CM] [--depth N]\n"
     "       mapedit info FILE\n"
-    "       mapedit flatten IN [-o OUT]\n"
+    "       mapedit flatten IN... [-o OUT]\n"
     "       mapedit query FILE X0 Y0 X1 Y1\n"
     "       mapedit ray FILE X Y DEG [MAX]\n"
-    "       mapedit render IN -o OUT.png|.svg|.pdf [--view X0,Y0,X1,Y1] [--scale PX_PER_M]\n"
+    "       mapedit render IN... -o OUT.png|.svg|.pdf [--view X0,Y0,X1,Y1] [--scale PX_PER_M]\n"
     "                      [--grid] [--robot ROBOT.map]\n"
-    "IN and FILE are .map or .qt files; '-' reads a map from stdin.\n";
+    "IN and FILE are .map or .qt files; '-' reads a map from stdin.  Several IN\n"
+    "are text maps read in order as one map: a base, then files of edits.\n";
 
 static int die(const char *msg)
 {
@@ -49,15 +50,45 @@ static bool number(const char *s, double *v)
 {
     char *end;
     errno = 0;
+    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only, as in maps */
     *v = strtod(s, &end);
     return end != s && *end == '\0' && errno == 0 && isfinite(*v);
 }
 
+/* The inputs of build, flatten and render: one .map or .qt, or several
+ * text maps read as one (a base map, then files of edits). */
+typedef struct Inputs {
+    const char *path[64];
+    size_t n;
+} Inputs;
+
+/* argv[i] as an input, if it is one; 1 if taken, 0 if not, -1 if too many. */
+static int take_input(Inputs *in, const char *arg)
+{
+    if (arg[0] == '-' && arg[1] != '\0') return 0;
+    if (in->n == sizeof in->path / sizeof *in->path) return -1;
+    in->path[in->n++] = arg;
+    return 1;
+}
+
+/* An option that needs a value but is the last argument. */
+static bool needs_value(int argc, char **argv, int i, const char *const *opts)
+{
+    if (i + 1 < argc) return false;
+    for (size_t k = 0; opts[k]; k++) {
+        if (strcmp(argv[i], opts[k]) == 0) return true;
+    }
+    return false;
+}
+
 static int cmd_build(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL;
+    static const char *const valued[] = { "-o", "--extent", "--depth", NULL };
+    Inputs in = { 0 };
+    const char *out = NULL;
     double extent = MAP_WORLD_CM, depth = QT_DEFAULT_DEPTH;
     for (int i = 0; i < argc; i++) {
+        if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--extent") == 0 && i + 1 < argc) {
@@ -65,16 +96,14 @@ static int cmd_build(int argc, char **argv)
         } else if (strcmp(argv[i], "--depth") == 0 && i + 1 < argc) {
             if (!number(argv[++i], &depth) || depth < 0 || depth > QT_MAX_DEPTH || depth != floor(depth))
                 return bad_usage("--depth needs a whole number 0..12");
-        } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
-            in = argv[i];
-        } else {
+        } else if (take_input(&in, argv[i]) <= 0) {
             return bad_arg("build: unexpected argument", argv[i]);
         }
     }
-    if (in == NULL || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
+    if (in.n == 0 || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
     Qt *qt = qt_build(&w, extent, (int)depth, err, sizeof err);
     int rc = 0;
     if (qt == NULL || qt_file_save(out, &w, qt, err, sizeof err) != 0) rc = die(err);
@@ -133,16 +162,18 @@ static int cmd_info(int argc, char **argv)
 
 static int cmd_flatten(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL;
+    static const char *const valued[] = { "-o", NULL };
+    Inputs in = { 0 };
+    const char *out = NULL;
     for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) out = argv[++i];
-        else if (in == NULL) in = argv[i];
-        else return bad_arg("flatten: unexpected argument", argv[i]);
+        if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
+        if (strcmp(argv[i], "-o") == 0) out = argv[++i];
+        else if (take_input(&in, argv[i]) <= 0) return bad_arg("flatten: unexpected argument", argv[i]);
     }
-    if (in == NULL) return bad_usage("flatten needs IN");
+    if (in.n == 0) return bad_usage("flatten needs IN");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
     int rc = 0;
     if (out == NULL) {
         if (map_write_flat(stdout, &w) != 0 || fflush(stdout) != 0) rc = die("cannot write to stdout");
@@ -153,7 +184,7 @@ static int cmd_flatten(int argc, char **argv)
         if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
         FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
         if (f == NULL) {
-            fprintf(stderr, "mapedit: %s: cannot create\n", out);
+            fprintf(stderr, "mapedit: %s: cannot create: %s\n", out, strerror(errno));
             rc = 1;
         } else {
             bool ok = map_write_flat(f, &w) == 0;
@@ -230,11 +261,14 @@ static int cmd_ray(int argc, char **argv)
 
 static int cmd_render(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL, *robot = NULL;
+    static const char *const valued[] = { "-o", "--scale", "--view", "--robot", NULL };
+    Inputs in = { 0 };
+    const char *out = NULL, *robot = NULL;
     double scale = 50;
     bool grid = false, have_view = false;
     DrawView view = { 0 };
     for (int i = 0; i < argc; i++) {
+        if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--scale") == 0 && i + 1 < argc) {
@@ -250,16 +284,14 @@ static int cmd_render(int argc, char **argv)
             grid = true;
         } else if (strcmp(argv[i], "--robot") == 0 && i + 1 < argc) {
             robot = argv[++i];
-        } else if (in == NULL && (argv[i][0] != '-' || argv[i][1] == '\0')) {
-            in = argv[i];
-        } else {
+        } else if (take_input(&in, argv[i]) <= 0) {
             return bad_arg("render: unexpected argument", argv[i]);
         }
     }
-    if (in == NULL || out == NULL) return bad_usage("render needs IN and -o OUT");
+    if (in.n == 0 || out == NULL) return bad_usage("render needs IN and -o OUT");
     MapWorld w, model = { 0 };
     char err[MAP_ERR_MAX];
-    if (map_load(in, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
     if (robot && map_load(robot, &model, err, sizeof err) != 0) {
         map_world_free(&w);
         return die(err);
@@ -290,12 +322,18 @@ int main(int argc, char **argv)
     const char *c = argv[1];
     int n = argc - 2;
     char **a = argv + 2;
-    if (strcmp(c, "build") == 0) return cmd_build(n, a);
-    if (strcmp(c, "info") == 0) return cmd_info(n, a);
-    if (strcmp(c, "flatten") == 0) return cmd_flatten(n, a);
-    if (strcmp(c, "query") == 0) return cmd_query(n, a);
-    if (strcmp(c, "ray") == 0) return cmd_ray(n, a);
-    if (strcmp(c, "render") == 0) return cmd_render(n, a);
+    int rc = -1;
+    if (strcmp(c, "build") == 0) rc = cmd_build(n, a);
+    else if (strcmp(c, "info") == 0) rc = cmd_info(n, a);
+    else if (strcmp(c, "flatten") == 0) rc = cmd_flatten(n, a);
+    else if (strcmp(c, "query") == 0) rc = cmd_query(n, a);
+    else if (strcmp(c, "ray") == 0) rc = cmd_ray(n, a);
+    else if (strcmp(c, "render") == 0) rc = cmd_render(n, a);
+    if (rc >= 0) {
+        /* a full disk or a closed pipe must not pass for success */
+        if (fflush(stdout) != 0 || ferror(stdout)) return rc ? rc : die("cannot write to standard output");
+        return rc;
+    }
     if (strcmp(c, "-h") == 0 || strcmp(c, "--help") == 0 || strcmp(c, "help") == 0) {
         fputs(usage, stdout);
         return 0;

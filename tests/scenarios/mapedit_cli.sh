@@ -43,13 +43,27 @@ sed 1d $T/flat.map | cmp -s - $T/flat2.map || fail "flatten of .map and .qt diff
 mapedit build $T/flat.map -o $T/flat.qt
 mapedit flatten $T/flat.qt | sed 1d | cmp -s - $T/flat2.map || fail "flatten round trip differs"
 
-# piped edits: base map + edits on stdin
+# edits: a base map, then a file of edits (as a second input, or piped on
+# stdin as '-'); the base's include still resolves beside the base
 printf 'move A 0 -30\ndelete D\n' > $T/edits.map
-cat $M/vansco.map $T/edits.map | sed 's|^include cubicles.map|include maps/cubicles.map|' |
-    mapedit build - -o $T/edited.qt
+mapedit build $M/vansco.map $T/edits.map -o $T/edited.qt
 mapedit info $T/edited.qt | grep -q '^segments: 716$' || fail "edited map: $(mapedit info $T/edited.qt | sed -n 2p)"
 r=$(mapedit ray $T/edited.qt 1532 1183 -90)
 [ "$r" = "78 partition" ] || fail "block A not moved: '$r'"
+printf 'move A 0 -30\ndelete D\n' | mapedit build $M/vansco.map - -o $T/edited2.qt
+cmp -s $T/edited.qt $T/edited2.qt || fail "edits from stdin differ from edits from a file"
+mapedit flatten $M/vansco.map $T/edits.map | sed 1d > $T/edflat.map
+mapedit build $T/edflat.map -o $T/edflat.qt
+mapedit query $T/edflat.qt 0 0 12799 12799 | sort > $T/q1.txt
+mapedit query $T/edited.qt 0 0 12799 12799 | sort | cmp -s - $T/q1.txt || fail "flattened edits differ"
+# and the whole text piped in, from the maps directory so the include resolves
+A=$(cd $T && pwd)
+(cd $M && cat vansco.map $A/edits.map | mapedit build - -o $A/edited3.qt)
+cmp -s $T/edited.qt $T/edited3.qt || fail "piped base and edits differ"
+printf 'move nothing 1 1\n' > $T/badedit.map
+if mapedit build $M/vansco.map $T/badedit.map -o $T/be.qt 2> $T/err.txt; then fail "bad edit accepted"; fi
+grep -q "badedit.map:1: move: no group or template called 'nothing'" $T/err.txt || fail "edit error: $(cat $T/err.txt)"
+[ ! -e $T/be.qt ] || fail "output written for a bad edit"
 
 # render: PNG, SVG and PDF
 mapedit render $M/vansco.map -o $T/v.png --grid --robot $M/robot.map
@@ -82,6 +96,7 @@ usage_fail() {
     [ ! -s $T/out.txt ] || fail "mapedit $*: wrote to stdout"
 }
 usage_fail "unknown command: frobnicate" frobnicate
+usage_fail "missing value for: --depth" build $M/loop.map -o $T/u.qt --depth
 usage_fail "missing command"
 usage_fail "build: unexpected argument: --fast" build $M/loop.map -o $T/u.qt --fast
 usage_fail "--depth needs a whole number 0..12" build $M/loop.map -o $T/u.qt --depth 7.5
@@ -92,4 +107,20 @@ if mapedit render $M/loop.map -o $T/x.gif 2> $T/err.txt; then fail "unknown pict
 [ ! -e $T/x.gif ] || fail "gif written"
 if mapedit build /nonexistent.map -o $T/n.qt 2> $T/err.txt; then fail "missing file accepted"; fi
 grep -q "/nonexistent.map: cannot open" $T/err.txt || fail "missing file error: $(cat $T/err.txt)"
+# an emptied or cut .qt is refused as one, not read as an empty text map
+: > $T/empty.qt
+if mapedit info $T/empty.qt 2> $T/err.txt; then fail "empty .qt accepted"; fi
+grep -q "empty.qt: too short to be a .qt file" $T/err.txt || fail "empty .qt error: $(cat $T/err.txt)"
+head -c 3 $T/vansco.qt > $T/cut3
+if mapedit info $T/cut3 2> $T/err.txt; then fail "3-byte .qt accepted"; fi
+grep -q "too short to be a .qt file" $T/err.txt || fail "3-byte .qt error: $(cat $T/err.txt)"
+# decimal numbers only
+printf 'line 0x10 0 1 1\n' > $T/hex.map
+if mapedit build $T/hex.map -o $T/hex.qt 2> $T/err.txt; then fail "hex number accepted"; fi
+grep -q "hex.map:1: line: X1 '0x10' is not a number" $T/err.txt || fail "hex error: $(cat $T/err.txt)"
+# a full disk is an error, not a success
+if [ -w /dev/full ]; then
+    if mapedit info $T/vansco.qt > /dev/full 2> $T/err.txt; then fail "write to a full disk passed"; fi
+    grep -q "cannot write to standard output" $T/err.txt || fail "full disk error: $(cat $T/err.txt)"
+fi
 echo "mapedit: all checks passed"

@@ -375,7 +375,58 @@ static void test_errors(void **state)
     parse_err("drive track=0\n", "track must be a number in");
     parse_err("drive wheels=4\n", "unknown option 'wheels=4'");
     parse_err("include /nonexistent/x.map\n", "cannot open");
+    parse_err("include a b\n", "include: expected 'include FILE'");
+    parse_err("group a=b { }\n", "bad name 'a=b'");
+    parse_err("group aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa { }\n", "name too long");
+    parse_err("line 1 2 3 4 surface=\n", "line: option 'surface' needs a value");
+    parse_err("poly 0 0 1 1 2 0 closed=yes\n", "poly: 'closed' takes no value");
+    parse_err("group a { }\nuse a as\n", "use: 'as' needs a NAME");
+    parse_err("define t {\n", "'t' is never closed");
+    parse_err("define t\n", "define: expected 'define NAME {'");
+    parse_err("group a { }\ndelete a x\n", "delete: unexpected 'x'");
+    parse_err("group a { delete a }\n", "delete: 'a' is still open");
+    parse_err("group a { depth a 5 }\n", "depth: 'a' is still open");
+    parse_err("group a { line 0 0 1 1 }\ndepth a 5 height=0\n", "depth: height must be positive");
+    parse_err("group a { }\nungroup a x\n", "ungroup: unexpected 'x'");
+    parse_err("group a { }\nmove a 1 1 x\n", "move: unexpected 'x'");
+    parse_err("group a at 1 2 sideways { }\n", "group: unexpected 'sideways'");
+    parse_err("snap grid -1\n", "snap: size must not be negative");
+    parse_err("snap\n", "snap: expected 'snap grid S', 'snap endpoint TOL' or 'snap off'");
+    parse_err("robot 1 2 3 4\n", "robot: unexpected '4'");
+    parse_err("robot 20000 -5 0\n", "robot: 20000 -5 lies outside the world");
+    parse_err("robot 100 12800 0\n", "lies outside the world");
+    parse_err("surface\n", "surface: missing NAME");
+    parse_err("surface a=b\n", "surface: bad name 'a=b'");
+    parse_err("surface s height=0\n", "surface: height must be positive");
+    parse_err("surface s shiny=1\n", "surface: unknown option 'shiny=1'");
+    parse_err("surface aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\n", "surface: name too long");
+    parse_err("ir\n", "ir: missing NAME");
+    parse_err("bump\n", "bump: missing NAME");
+    parse_err("bump frontleft 0 0 1 1\nbump frontleft 0 0 1 1\n", "bump: switch 'frontleft' is already defined");
+    parse_err("bump frontleft 0 0 1 1 x\n", "bump: unexpected 'x'");
+    parse_err("sonar 0 0 0\nsonar 0 0 0\n", "sonar: already defined");
+    parse_err("sonar 0 0 0 beam=\n", "sonar: bad beam file name");
+    parse_err("sonar 0 0 0 min=500 max=100\n", "sonar: min must be below max");
+    parse_err("mouse 0 0\nmouse 0 0\n", "mouse: already defined");
+    parse_err("mouse 0 0 maxspeed=0\n", "maxspeed must be a number in");
+    parse_err("arc 0 0 5 0 90 segments=2.5\n", "arc: segments must be a whole number");
+    parse_err("ungroup a\n", "ungroup: no group or template called 'a'");
+    parse_err("group a { }\nrotate a\n", "rotate: missing DEG");
+    /* nesting limits */
+    char deep[64 * 16 + 1] = "";
+    for (int i = 0; i < 64; i++) snprintf(deep + strlen(deep), sizeof deep - strlen(deep), "group g%d {\n", i);
+    parse_err(deep, "groups nested too deeply");
+    char path[] = "/tmp/navbot-selfXXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    char self[96];
+    int n = snprintf(self, sizeof self, "include %s\n", path);
+    assert_int_equal(write(fd, self, (size_t)n), n);
+    close(fd);
+    parse_err(self, "include: nested too deeply (a loop?)");
+    unlink(path);
 }
+
 
 /* A few lines of copies can double a scene again and again: the scene
  * stops at SC_MAX_ITEMS primitives with a message, not when memory ends

@@ -168,6 +168,41 @@ static void test_rays_grid_walls(void **state)
  * endpoints (shared and free), parallel to segments and offset from them
  * by a hair, with components too small to step (or NaN, or zero), and
  * with odd ranges.  Each must agree with brute force. */
+/* A ray on a segment's own line, beyond its end, pointing away or back at
+ * it: rounding leaves the cross product a hair off zero, and the ray must
+ * still see nothing (it once saw a hit at distance 0). */
+static void test_rays_collinear(void **state)
+{
+    (void)state;
+    const double deg[] = { 45, 30, 60, 10, 135, 200, 333.3 };
+    for (size_t i = 0; i < sizeof deg / sizeof *deg; i++) {
+        double a = deg[i] * M_PI / 180, c = cos(a), s = sin(a);
+        char text[128];
+        snprintf(text, sizeof text, "line 1000 1000 %.17g %.17g\n", 1000 + 400 * c, 1000 + 400 * s);
+        MapWorld w;
+        char err[MAP_ERR_MAX];
+        assert_int_equal(map_parse_string(text, "collinear.map", &w, err, sizeof err), 0);
+        Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+        assert_non_null(qt);
+        for (double off = 50; off <= 400; off += 50) {
+            double px = 1000 + (400 + off) * c, py = 1000 + (400 + off) * s;
+            for (int back = 0; back < 2; back++) {
+                double dx = back ? -c : c, dy = back ? -s : s;
+                QtHit h;
+                if (qt_ray(qt, px, py, dx, dy, 2000, &h) || qt_ray_brute(qt, px, py, dx, dy, 2000, &h))
+                    fail_msg("%g degrees, %g cm past the end, %s: a hit at %g", deg[i], off, back ? "back" : "away",
+                             h.t);
+            }
+            double qx = 1000 - off * c, qy = 1000 - off * s; /* before the start too */
+            QtHit h;
+            if (qt_ray(qt, qx, qy, c, s, 2000, &h) || qt_ray_brute(qt, qx, qy, c, s, 2000, &h))
+                fail_msg("%g degrees, %g cm before the start: a hit at %g", deg[i], off, h.t);
+        }
+        qt_free(qt);
+        map_world_free(&w);
+    }
+}
+
 static void test_rays_edge_cases(void **state)
 {
     (void)state;
@@ -558,6 +593,7 @@ int main(void)
         cmocka_unit_test(test_rays_random_maps),
         cmocka_unit_test(test_rays_grid_walls),
         cmocka_unit_test(test_rays_edge_cases),
+        cmocka_unit_test(test_rays_collinear),
         cmocka_unit_test(test_rect_queries_random),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
