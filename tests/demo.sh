@@ -10,7 +10,7 @@
 #      frames, the report, the event log and the radio log in out/;
 #   4. botmon decodes the radio log and rebuilds the robot's graph from
 #      the packets alone, which must equal the graph botsim saw.
-# Everything is deterministic (seed 1); it takes about a minute.
+# Everything is deterministic (seed 1); it takes a few seconds (about 4 s on the 2-core build machine).
 set -eu
 PATH="$NAVBOT_BIN:$PATH"
 O=out
