@@ -28,7 +28,8 @@ for noise in 0 1; do
     case $last in *'"status":0'*) ;; *) fail "loop.map noise $noise: did not stop: $last" ;; esac
 done
 
-# vansco: the four loops, then three goals on the fresh graph
+# vansco: the four loops (with the cluster of four decision nodes at the
+# central cross), then three goals on the fresh graph
 cp maps/vansco.commands $T/v.commands
 cat >>$T/v.commands <<'GOALS'
 goto near 921 -693
@@ -48,4 +49,14 @@ botsim maps/vansco.map --seed 1 --commands $T/v.commands --truth maps/vansco.tru
 [ "$(num $r navigations_ok)" = 3 ] || fail "vansco: $(num $r navigations_ok) of 3 goals reached"
 head -n 1 $T/vansco.graph | grep -q '^navbot-graph 1 nodes=[0-9]* origin=650.000,1183.000,0.000$' ||
     fail "vansco graph header: $(head -n 1 $T/vansco.graph)"
+# the central cross: the thesis's cluster of four decision nodes, one in
+# each quadrant around the junction, each made by a different loop
+cx=$(awk '$1 == "junction" && $2 == "c" { print $3 }' maps/vansco.truth)
+cy=$(awk '$1 == "junction" && $2 == "c" { print $4 }' maps/vansco.truth)
+quads=$(grep ' type=decision ' $T/vansco.graph |
+    sed 's/.* loop=\([0-9]*\) .*truth=\([-0-9.]*\),\([-0-9.]*\).*/\1 \2 \3/' |
+    awk -v cx="$cx" -v cy="$cy" '{ dx = $2 - cx; dy = $3 - cy
+        if (dx * dx + dy * dy < 80 * 80) { q[(dx > 0) + 2 * (dy > 0)] = 1; l[$1] = 1 } }
+        END { for (k in q) nq++; for (k in l) nl++; print nq + 0, nl + 0 }')
+[ "$quads" = "4 4" ] || fail "vansco: decision nodes at the central cross in $quads (quadrants, loops), not 4 4"
 echo "mapping scenarios passed"
