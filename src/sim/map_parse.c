@@ -42,7 +42,16 @@ static int fail(Parser *p, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    snprintf(p->err, p->errlen, "%s:%d: %s", p->name, p->line, msg);
+    /* the message quotes the file's words: a binary file given as a map
+     * must not put raw bytes on the user's terminal, so they become \xNN */
+    char safe[MAP_ERR_MAX];
+    size_t k = 0;
+    for (const unsigned char *c = (const unsigned char *)msg; *c && k + 5 < sizeof safe; c++) {
+        if (*c >= 0x20 && *c < 0x7f) safe[k++] = (char)*c;
+        else k += (size_t)snprintf(safe + k, sizeof safe - k, "\\x%02x", *c);
+    }
+    safe[k] = '\0';
+    snprintf(p->err, p->errlen, "%s:%d: %s", p->name, p->line, safe);
     return -1;
 }
 
