@@ -147,6 +147,11 @@ Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const Si
     platform_init(s);
     drive_init(s);
     collide_init(s);
+    if (sim_error(s)) {
+        snprintf(err, errlen, "%s", sim_error(s));
+        sim_free(s);
+        return NULL;
+    }
     ir_init(s);
     sonar_init(s);
     return s;
@@ -189,6 +194,7 @@ void sim_set_listener(Sim *s, SimListener fn, void *ctx)
     s->lctx = ctx;
 }
 const SimStats *sim_stats(const Sim *s) { return &s->stats; }
+const char *sim_error(const Sim *s) { return s->cc.oom ? "out of memory for the collision cache" : NULL; }
 bool sim_touching(const Sim *s) { return s->touching; }
 
 uint8_t sim_ir_value(const Sim *s, int which) { return api_ir((void *)s, which); }

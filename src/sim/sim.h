@@ -84,6 +84,9 @@ void sim_free(Sim *s);
 
 /* Advance one 1 ms tick. */
 void sim_step(Sim *s);
+/* What went wrong inside the simulator (no memory for the collision
+ * cache; the body then stands still), or NULL.  A run must stop on it. */
+const char *sim_error(const Sim *s);
 
 uint32_t sim_time_ms(const Sim *s);
 SimPose sim_pose(const Sim *s);

@@ -147,16 +147,23 @@ static bool ccd_hit(const CcdPoints *body, const MapSeg *seg)
 
 /* ---- the cache of nearby segments ------------------------------------------ */
 
-static void cache_gather(Sim *s)
+static int cache_gather(Sim *s)
 {
     CollideCache *c = &s->cc;
     c->cand.n = 0;
     c->cx = s->pose.x;
     c->cy = s->pose.y;
     c->reach = s->r->radius + CACHE_REACH;
-    if (qt_candidates(s->qt, c->cx - c->reach, c->cy - c->reach, c->cx + c->reach, c->cy + c->reach, &c->cand) != 0)
-        c->cand.n = 0; /* out of memory: GJK against nothing is wrong, but rare; regather next tick */
+    if (qt_candidates(s->qt, c->cx - c->reach, c->cy - c->reach, c->cx + c->reach, c->cy + c->reach, &c->cand) != 0) {
+        /* out of memory: an empty cache would let the body through walls,
+         * so the run fails instead (sim_error) */
+        c->cand.n = 0;
+        c->valid = false;
+        c->oom = true;
+        return -1;
+    }
     c->valid = true;
+    return 0;
 }
 
 /* Clearance of the bounding circle at (x, y): a lower bound on the body's. */
@@ -273,7 +280,7 @@ static void update_contact(Sim *s)
 void collide_init(Sim *s)
 {
     memset(&s->cc, 0, sizeof s->cc);
-    cache_gather(s);
+    if (cache_gather(s) != 0) return; /* sim_create fails */
     s->cc.clear = clearance(s, s->pose.x, s->pose.y);
     update_contact(s);
 }
@@ -286,7 +293,7 @@ void collide_move(Sim *s, double dx, double dy, double dth)
     double m = hypot(dx, dy) + fabs(dth) * M_PI / 180 * s->r->radius;
     if (m == 0 && !s->touching) return;
     if (!c->valid || fmax(fabs(s->pose.x - c->cx), fabs(s->pose.y - c->cy)) > CACHE_DRIFT) {
-        cache_gather(s);
+        if (cache_gather(s) != 0) return; /* stand still: the run fails (sim_error) */
         c->clear = clearance(s, s->pose.x, s->pose.y);
     }
     double margin = m + 4 * SIM_SKIN + BUMP_REACH + 1.0;
@@ -323,8 +330,6 @@ void collide_move(Sim *s, double dx, double dy, double dth)
         }
         break;
     }
-    double moved = hypot(a.x - s->pose.x, a.y - s->pose.y);
-    (void)moved;
     s->pose = a;
     c->clear = clearance(s, s->pose.x, s->pose.y);
     update_contact(s);

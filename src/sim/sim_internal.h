@@ -103,6 +103,7 @@ typedef struct CollideCache {
     double reach;      /* half size of the gathered box */
     double clear;      /* a lower bound on the body's clearance */
     bool valid;
+    bool oom;          /* a gathering ran out of memory: the run must fail */
 } CollideCache;
 
 /* ---- the simulator ------------------------------------------------------------ */
