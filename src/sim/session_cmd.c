@@ -82,8 +82,8 @@ static int robot_word(char **w, int n, SesCmd *c, char *err, size_t errlen)
         if (!ok) snprintf(err, errlen, "beep needs COUNT (1..100) and MS (1..10000)");
     } else if (strcmp(k, "wait") == 0) {
         c->kind = SES_WAIT;
-        ok = n == 2 && num(w[1], &c->seconds) && c->seconds >= 0;
-        if (!ok) snprintf(err, errlen, "wait needs SECONDS");
+        ok = n == 2 && num(w[1], &c->seconds) && c->seconds >= 0 && c->seconds <= SES_MAX_SECONDS;
+        if (!ok) snprintf(err, errlen, "wait needs SECONDS, 0..%g", SES_MAX_SECONDS);
     } else {
         return 0;
     }
@@ -105,8 +105,9 @@ int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
     memset(&c, 0, sizeof c);
     c.at = -1;
     if (w[0][0] == '@') {
-        if (!num(w[0] + 1, &c.at) || c.at < 0) {
-            snprintf(err, errlen, "'%s': the time must be @SECONDS", w[0]);
+        /* bounded, so that the time in milliseconds fits its uint32_t */
+        if (!num(w[0] + 1, &c.at) || c.at < 0 || c.at > SES_MAX_SECONDS) {
+            snprintf(err, errlen, "'%s': the time must be @SECONDS, 0..%g", w[0], SES_MAX_SECONDS);
             return -1;
         }
         memmove(w, w + 1, (size_t)(--n) * sizeof *w);
@@ -136,6 +137,14 @@ int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
         }
         char msg[256];
         int rc = cmd_parse(text, &c.ai, msg, sizeof msg);
+        if (rc < 0 && strncmp(msg, "unknown command", 15) == 0) {
+            /* cmd_parse knows only the AI's words; a script has both kinds */
+            snprintf(err, errlen,
+                     "unknown command '%.40s' (AI: map, explore, goto, at, stop, set; robot: go, forward, turn, halt, "
+                     "reset, sonar, beep, wait, idle, end)",
+                     w[0]);
+            return -1;
+        }
         if (rc <= 0) {
             snprintf(err, errlen, "%s", rc < 0 ? msg : "empty command");
             return -1;
