@@ -20,6 +20,7 @@
 #include "sim/sim_internal.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,9 +61,13 @@ struct Session {
     /* the firmware under the AI (--firmware), or NULL: the direct API */
     Hil *hil;
     OsAppHooks hooks;
+    const char *script_name;
     /* records */
     FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
     char log_tmp[4096];
+    /* the report, graph and picture: temporaries made by ses_create, filled
+     * and renamed into place at the end of the run */
+    struct { const char *path; char tmp[4096]; } out[3];
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -88,6 +93,9 @@ static double wall_now(void)
 
 static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen);
 static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
+static int reserve_outputs(Session *s, char *err, size_t errlen);
+static int finish_outputs(Session *s, char *err, size_t errlen);
+static void drop_outputs(Session *s);
 
 void ses_options_default(SesOptions *o)
 {
@@ -156,6 +164,22 @@ static void store_node(Session *s, const RobotNode *n, SimPose pose)
 
 /* ---- the log ---------------------------------------------------------------------- */
 
+/* A JSON string: quotes, backslashes and control characters escaped, so a
+ * path or text holding them still gives valid JSON (bytes from 0x80 pass
+ * through: UTF-8 stays readable). */
+static void json_string(FILE *f, const char *str)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)str; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", f);
+        else if (*p == '\t') fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7f) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
 static void log_head(Session *s, const SimEvent *ev, const char *what)
 {
     fprintf(s->log, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", ev->time_ms / 1000.0, what,
@@ -187,12 +211,8 @@ static void log_event(Session *s, const SimEvent *ev)
         break;
     case SIM_EV_TEXT: {
         log_head(s, ev, "text");
-        fputs(",\"text\":\"", s->log);
-        for (const char *p = ev->text; *p; p++) {
-            if (*p == '"' || *p == '\\') fputc('\\', s->log);
-            if ((unsigned char)*p >= 0x20) fputc(*p, s->log);
-        }
-        fputc('"', s->log);
+        fputs(",\"text\":", s->log);
+        json_string(s->log, ev->text);
         break;
     }
     case SIM_EV_SCAN: {
@@ -378,12 +398,7 @@ static void issue(Session *s, SesCmd *c)
 {
     switch (c->kind) {
     case SES_AI: {
-        if (s->opt.ai == NULL) {
-            char msg[128];
-            snprintf(msg, sizeof msg, "script line %d: an AI command, but botsim runs with --ai none", c->line);
-            set_err(s, msg);
-            return;
-        }
+        if (s->opt.ai == NULL) return; /* ses_create refuses such a script */
         RobotCommand cmd = c->ai;
         if (c->near) {
             int id = nearest_decision(s, c->x, c->y);
@@ -529,11 +544,13 @@ static int write_frame(Session *s)
         sc.pose = sim_pose(s->sim);
         sc.beam = s->robot->beam;
         sc.nbeam = s->robot->nbeam;
-        sc.camera = R3_FOLLOW;
-        /* a wall behind the robot would hide it: the camera comes in
-         * front of that wall */
-        double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
-        sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
+        sc.camera = s->opt.overview_3d ? R3_OVERVIEW : R3_FOLLOW;
+        if (!s->opt.overview_3d) {
+            /* a wall behind the robot would hide it: the camera comes in
+             * front of that wall */
+            double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
+            sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
+        }
         if (sim_sonar_last(s->sim, &sc.sonar_x, &sc.sonar_y, &sc.sonar_dir, &sc.sonar_range)) sc.have_sonar = true;
         for (int k = 0; k < RP_IR_COUNT; k++) {
             sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&
@@ -597,7 +614,18 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     s->index = malloc(65536 * sizeof *s->index);
     if (s->index == NULL) goto oom;
     for (int i = 0; i < 65536; i++) s->index[i] = -1;
-    if (script && read_script(s, script, script_name, err, errlen) != 0) goto fail;
+    s->script_name = script_name ? script_name : "";
+    if (script && read_script(s, script, s->script_name, err, errlen) != 0) goto fail;
+    if (s->opt.ai == NULL) {
+        /* the whole script is known: refuse it now, not when the line comes */
+        for (size_t i = 0; i < s->ncmd; i++) {
+            if (s->cmds[i].kind != SES_AI) continue;
+            snprintf(err, errlen, "%s:%d: an AI command, but the run has no AI (--ai none)", s->script_name,
+                     s->cmds[i].line);
+            goto fail;
+        }
+    }
+    if (reserve_outputs(s, err, errlen) != 0) goto fail;
     if (script == NULL && s->opt.ai) {
         s->cmds = calloc(1, sizeof *s->cmds);
         if (s->cmds == NULL) goto oom;
@@ -606,7 +634,10 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     }
     if (s->opt.log_path) {
         s->log = open_tmp(s->opt.log_path, s->log_tmp, sizeof s->log_tmp, err, errlen);
-        if (s->log == NULL) goto fail;
+        if (s->log == NULL) {
+            s->log_tmp[0] = '\0'; /* open_tmp removed it */
+            goto fail;
+        }
     }
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
@@ -649,11 +680,9 @@ fail:
 void ses_free(Session *s)
 {
     if (s == NULL) return;
-    if (s->log) {
-        /* the run failed or never ran: no half-written log is left */
-        fclose(s->log);
-        unlink(s->log_tmp);
-    }
+    /* the run failed or never ran: no output is left, whole or half-written */
+    if (s->log) fclose(s->log);
+    drop_outputs(s);
     if (s->radio) {
         char err[MAP_ERR_MAX];
         radio_log_abandon(s->radio); /* a radio log still open: the run failed */
@@ -702,6 +731,10 @@ static int one_ms(Session *s, bool ai_on)
     } else {
         sim_step(s->sim);
     }
+    if (sim_error(s->sim)) {
+        set_err(s, sim_error(s->sim));
+        return -1;
+    }
     uint32_t now = sim_time_ms(s->sim);
     if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
         s->opt.ai->step();
@@ -739,21 +772,22 @@ int ses_run(Session *s, char *err, size_t errlen)
         pace(s);
     }
     /* the AI, now idle, still sends the nodes it has changed a few a step,
-     * and the radio delivers what is on its way: give both time */
+     * and the radio delivers what is on its way: give both time (paced
+     * like the rest, since a live botmon is still listening) */
     uint32_t t_end = sim_time_ms(s->sim);
     uint32_t settle_end = t_end + SETTLE_MS, flush_end = t_end + (uint32_t)(FLUSH_S * 1000);
     while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
+        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
+        pace(s);
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
     s->res.wall_s = wall_now() - s->wall0;
     if (!s->failed) {
         char msg[MAP_ERR_MAX];
-        if (s->log && close_tmp(s->log, s->log_tmp, s->opt.log_path, msg, sizeof msg) != 0) set_err(s, msg);
-        s->log = NULL;
-        if (s->radio && radio_log_finish(s->radio, msg, sizeof msg) != 0) set_err(s, msg);
+        if (finish_outputs(s, msg, sizeof msg) != 0) set_err(s, msg);
     }
     if (s->failed) {
         snprintf(err, errlen, "%s", s->err);
@@ -908,16 +942,15 @@ static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size
     return 0;
 }
 
-int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
+static void report_to(Session *s, FILE *f)
 {
     const SesResult *r = ses_result(s);
     const SimStats *st = sim_stats(s->sim);
-    char tmp[4096];
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
-    if (f == NULL) return -1;
     SimPose end = sim_pose(s->sim);
     fprintf(f, "{\n");
-    fprintf(f, "  \"map\": \"%s\",\n", s->world->source);
+    fputs("  \"map\": ", f);
+    json_string(f, s->world->source);
+    fputs(",\n", f);
     fprintf(f, "  \"seed\": %llu,\n  \"noise\": %g,\n", (unsigned long long)s->sim->opt.seed, s->sim->opt.noise);
     const SimOptions *o = &s->sim->opt;
     SimPose sp = sim_start(s->sim);
@@ -925,7 +958,9 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
                "\"gap_cm\": %g, \"start_jitter\": [%g, %g]},\n",
             o->ir_noise, o->dark, o->slip, o->sonar_loss, o->gaps, o->gap_cm, o->jitter_cm, o->jitter_deg);
     fprintf(f, "  \"start_pose\": [%.1f, %.1f, %.1f],\n", sp.x, sp.y, sp.heading);
-    fprintf(f, "  \"ai\": \"%s\",\n", s->opt.ai ? s->opt.ai->name : "none");
+    fputs("  \"ai\": ", f);
+    json_string(f, s->opt.ai ? s->opt.ai->name : "none");
+    fputs(",\n", f);
     fprintf(f, "  \"body\": \"%s\",\n", s->hil ? "firmware" : "direct");
     if (s->hil) {
         HilStats hs;
@@ -968,7 +1003,22 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
         fprintf(f, "  \"radio\": null\n");
     }
     fprintf(f, "}\n");
+}
+
+int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
+{
+    char tmp[4096];
+    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
+    if (f == NULL) return -1;
+    report_to(s, f);
     return close_tmp(f, tmp, path, err, errlen);
+}
+
+static int graph_to(Session *s, FILE *f)
+{
+    SimPose st = frame_pose(s);
+    GraphTruth origin = { true, st.x, st.y, st.heading };
+    return graph_write(f, s->nodes, s->nnodes, s->truth, &origin);
 }
 
 int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
@@ -976,9 +1026,7 @@ int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
     char tmp[4096];
     FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
     if (f == NULL) return -1;
-    SimPose st = frame_pose(s);
-    GraphTruth origin = { true, st.x, st.y, st.heading };
-    if (graph_write(f, s->nodes, s->nnodes, s->truth, &origin) != 0) {
+    if (graph_to(s, f) != 0) {
         fclose(f);
         unlink(tmp);
         snprintf(err, errlen, "%s: cannot write", path);
@@ -987,14 +1035,126 @@ int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
     return close_tmp(f, tmp, path, err, errlen);
 }
 
+static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
+
 int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 {
-    DrawView v = draw_view_fit(s->world, 100, 80);
-    Draw *d = draw_begin(path, v, err, errlen);
+    Draw *d = draw_begin(path, graph_view(s), err, errlen);
     if (d == NULL) return -1;
     draw_grid(d, 100);
     draw_scene(s, d, true);
     return draw_end(d, err, errlen);
+}
+
+/* ---- ses_run's outputs: all or nothing ---------------------------------------------- */
+
+enum { OUT_REPORT, OUT_GRAPH, OUT_PNG };
+
+/* The extension of the file name in path ("" if none). */
+static const char *extension(const char *path)
+{
+    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
+    return dot && (slash == NULL || dot > slash) ? dot : "";
+}
+
+/* Create an empty temporary for each output beside it, so that a path that
+ * cannot be written fails now, before the run.  The picture's keeps its
+ * extension, since the drawing code picks the format by the name. */
+static int reserve_outputs(Session *s, char *err, size_t errlen)
+{
+    const char *paths[3] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path };
+    if (paths[OUT_PNG]) {
+        /* its type and size, checked by the drawing code itself */
+        Draw *d = draw_begin(paths[OUT_PNG], graph_view(s), err, errlen);
+        if (d == NULL) return -1;
+        draw_abort(d);
+    }
+    for (int k = 0; k < 3; k++) {
+        if (paths[k] == NULL) continue;
+        const char *ext = k == OUT_PNG ? extension(paths[k]) : "";
+        int fd = -1;
+        errno = EEXIST;
+        for (int tries = 0; fd < 0 && errno == EEXIST && tries < 100; tries++) {
+            int n = snprintf(s->out[k].tmp, sizeof s->out[k].tmp, "%s.tmp%ld-%d%s", paths[k], (long)getpid(), tries, ext);
+            if (n < 0 || (size_t)n >= sizeof s->out[k].tmp) {
+                s->out[k].tmp[0] = '\0';
+                snprintf(err, errlen, "%.60s...: path too long", paths[k]);
+                return -1;
+            }
+            fd = open(s->out[k].tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
+        }
+        if (fd < 0) {
+            s->out[k].tmp[0] = '\0';
+            snprintf(err, errlen, "%s: cannot create: %s", paths[k], strerror(errno));
+            return -1;
+        }
+        close(fd);
+        s->out[k].path = paths[k];
+    }
+    return 0;
+}
+
+static void drop_outputs(Session *s)
+{
+    if (s->log_tmp[0]) unlink(s->log_tmp);
+    s->log_tmp[0] = '\0';
+    for (int k = 0; k < 3; k++) {
+        if (s->out[k].tmp[0]) unlink(s->out[k].tmp);
+        s->out[k].tmp[0] = '\0';
+    }
+}
+
+/* Fill the temporaries, then rename them all into place.  The radio log
+ * (renamed by the radio when it is finished) goes first, so that what
+ * follows it is only renames of files already written. */
+static int finish_outputs(Session *s, char *err, size_t errlen)
+{
+    if (s->log) {
+        bool ok = !ferror(s->log);
+        ok = fclose(s->log) == 0 && ok;
+        s->log = NULL;
+        if (!ok) {
+            snprintf(err, errlen, "%s: cannot write", s->opt.log_path);
+            return -1;
+        }
+    }
+    for (int k = 0; k < 3; k++) {
+        if (s->out[k].path == NULL) continue;
+        int rc = 0;
+        if (k == OUT_PNG) {
+            char msg[MAP_ERR_MAX];
+            rc = ses_write_graph_png(s, s->out[k].tmp, msg, sizeof msg);
+        } else {
+            FILE *f = fopen(s->out[k].tmp, "w");
+            if (f == NULL) {
+                rc = -1;
+            } else {
+                if (k == OUT_REPORT) report_to(s, f);
+                else rc = graph_to(s, f);
+                rc = ferror(f) ? -1 : rc;
+                rc = fclose(f) != 0 ? -1 : rc;
+            }
+        }
+        if (rc != 0) {
+            snprintf(err, errlen, "%s: cannot write", s->out[k].path);
+            return -1;
+        }
+    }
+    if (s->radio && radio_log_finish(s->radio, err, errlen) != 0) return -1;
+    if (s->log_tmp[0] && rename(s->log_tmp, s->opt.log_path) != 0) {
+        snprintf(err, errlen, "%s: cannot rename into place: %s", s->opt.log_path, strerror(errno));
+        return -1;
+    }
+    s->log_tmp[0] = '\0';
+    for (int k = 0; k < 3; k++) {
+        if (s->out[k].path == NULL) continue;
+        if (rename(s->out[k].tmp, s->out[k].path) != 0) {
+            snprintf(err, errlen, "%s: cannot rename into place: %s", s->out[k].path, strerror(errno));
+            return -1;
+        }
+        s->out[k].tmp[0] = '\0';
+    }
+    return 0;
 }
 
 void ses_print_summary(Session *s, FILE *f)

@@ -58,6 +58,10 @@ typedef struct SesCmd {
     int line;
 } SesCmd;
 
+/* The largest time a script line may give (@SECONDS, wait SECONDS): the
+ * --until maximum. */
+#define SES_MAX_SECONDS 1e6
+
 /* Parse one script line.  Returns 1 with *out, 0 for blank/comment, -1
  * with a message (no file:line) in err. */
 int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen);
@@ -72,6 +76,7 @@ typedef struct SesOptions {
     const char *frames_dir;    /* PNG frames, or NULL */
     uint32_t frame_every_ms;
     bool frames_3d;
+    bool overview_3d;          /* 3D frames from the overview camera, not the follow camera */
     double realtime;           /* 0: as fast as possible; else pace at this factor */
     bool progress;             /* progress on stderr */
     const char *radio_log;     /* radio log path, or NULL */
@@ -81,6 +86,14 @@ typedef struct SesOptions {
     GraphTruth frame;          /* valid: the world pose of the robot's frame (a loaded
                                 * graph's origin); else the start pose */
     bool firmware;             /* run the AI on the C167 firmware (src/sim/hil.h) */
+    /* Outputs written at the end of ses_run (each may be NULL).  ses_create
+     * creates a temporary for each (and for the logs) in its directory, and
+     * checks the picture's type, so that a bad path fails before the run;
+     * they are renamed into place only once all have been written, and a
+     * failure removes every one. */
+    const char *report_path;   /* the report (as ses_write_report) */
+    const char *graph_path;    /* the graph (as ses_write_graph) */
+    const char *graph_png_path; /* the picture (as ses_write_graph_png) */
 } SesOptions;
 
 void ses_options_default(SesOptions *o);
@@ -95,11 +108,15 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
                     const GraphTruth *truth_in, char *err, size_t errlen);
 void ses_free(Session *s);
 
-/* Run to the end.  Returns 0, or -1 with a message (a failed write, a bad
- * script line, a radio fault). */
+/* Run to the end: the script (up to until_s), then the settling tail (3 s
+ * of AI steps, and up to 30 s for the radio to deliver), then the outputs.
+ * Returns 0, or -1 with a message (a failed write, a bad script line, a
+ * radio fault, no memory for the collision cache); a failed run leaves no
+ * output but the frames written before the failure. */
 int ses_run(Session *s, char *err, size_t errlen);
 
-/* Outputs, after the run. */
+/* Outputs, after the run, one at a time (each under a temporary name
+ * renamed into place; ses_run's outputs are all or nothing). */
 int ses_write_report(Session *s, const char *path, char *err, size_t errlen);
 int ses_write_graph(Session *s, const char *path, char *err, size_t errlen);
 int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen);

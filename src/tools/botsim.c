@@ -29,13 +29,16 @@ static const SesAi *const ais[] = { &topo, NULL };
 static const char usage[] =
     "usage: botsim MAP [options]\n"
     "  MAP                  a .map or .qt world with a robot placement\n"
-    "  --robot FILE         robot model (default: robot.map beside MAP, else maps/robot.map)\n"
+    "  --robot FILE         robot model (default: robot.map beside MAP, else the maps/robot.map\n"
+    "                       of botsim's source tree (../../maps from build/bin), else ./maps/robot.map)\n"
     "  --ai NAME            the AI to run: topo (default: the topological mapper and\n"
     "                       navigator of src/ai) or none (the script drives the robot)\n"
     "  --commands FILE|-    the script: AI commands and robot commands (docs/simulator.md)\n"
     "  --seed N             random seed (default 1)\n"
     "  --noise LEVEL        0 exact, 1 realistic (default), higher harsher\n"
-    "  --until SECONDS      stop after this much simulated time (default 3600)\n"
+    "  --until SECONDS      end the script after this much simulated time (default 3600, at most\n"
+    "                       1e6); the run then settles: 3 s more of AI steps, and up to 30 s for\n"
+    "                       the radio to deliver (sim_seconds includes them; 'end' skips them)\n"
     "  --report FILE.json   the run's report\n"
     "  --graph FILE         the robot's graph as it last sent it, with truth\n"
     "  --graph-png FILE     a picture of the graph over the map (.png, .svg, .pdf)\n"
@@ -43,9 +46,11 @@ static const char usage[] =
     "  --log FILE           events as JSON lines\n"
     "  --truth FILE         score the graph in the report against ground truth (maps/*.truth)\n"
     "  --frames DIR         2D frames, one every --every MS of simulated time (default 1000)\n"
-    "  --every MS\n"
-    "  --3d                 also 3D frames (OSMesa)\n"
-    "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1)\n"
+    "  --every MS           (needs --frames)\n"
+    "  --3d                 also 3D frames (OSMesa; needs --frames)\n"
+    "  --3d-camera follow|overview   the 3D frames' camera: behind the robot (default) or\n"
+    "                       over the whole floor (needs --3d)\n"
+    "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1), the settling too\n"
     "  --start X,Y,DEG      start here instead of the map's placement\n"
     "  --start-jitter CM,DEG  displace the start at random by up to CM and DEG (seeded)\n"
     "  --ai-period MS       AI step period (default 35)\n"
@@ -74,7 +79,7 @@ static bool number(const char *s, double *v)
 
 typedef struct Args {
     const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth;
-    bool quiet, have_start, have_period;
+    bool quiet, have_start, have_period, have_every, have_camera;
     SimPose start;
     SimOptions sim;
     SesOptions ses;
@@ -164,12 +169,19 @@ static int parse(int argc, char **argv, Args *a)
         } else if (strcmp(o, "--every") == 0) {
             rc = int_opt(argc, argv, &i, 1, 1e9, &v);
             a->ses.frame_every_ms = (uint32_t)v;
+            a->have_every = true;
         } else if (strcmp(o, "--ai-period") == 0) {
             rc = int_opt(argc, argv, &i, 1, 10000, &v);
             a->ses.ai_period_ms = (uint32_t)v;
             a->have_period = true;
         } else if (strcmp(o, "--3d") == 0) {
             a->ses.frames_3d = true;
+        } else if (strcmp(o, "--3d-camera") == 0) {
+            if (!has_next) return bad("missing value for", o);
+            if (strcmp(argv[i + 1], "follow") != 0 && strcmp(argv[i + 1], "overview") != 0)
+                return bad("--3d-camera needs follow or overview, not", argv[i + 1]);
+            a->ses.overview_3d = strcmp(argv[++i], "overview") == 0;
+            a->have_camera = true;
         } else if (strcmp(o, "--realtime") == 0) {
             a->ses.realtime = 1;
             if (has_next && number(argv[i + 1], &v)) {
@@ -234,18 +246,42 @@ static int parse(int argc, char **argv, Args *a)
         if (a->ses.ai == NULL) return bad("unknown AI (botsim knows: topo, none)", a->ai);
     }
     if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
+    /* options that would otherwise do nothing */
+    if (a->ses.frames_3d && a->ses.frames_dir == NULL) return bad("--3d needs --frames DIR", NULL);
+    if (a->have_every && a->ses.frames_dir == NULL) return bad("--every needs --frames DIR", NULL);
+    if (a->have_camera && !a->ses.frames_3d) return bad("--3d-camera needs --3d", NULL);
     if (a->ses.firmware && a->have_period)
         return bad("--ai-period does not apply with --firmware (the firmware steps the AI every 35 ms)", NULL);
-    a->ses.progress = isatty(2) && a->ses.realtime == 0;
+    a->ses.progress = isatty(2);
+    a->ses.report_path = a->report;
+    a->ses.graph_path = a->graph;
+    a->ses.graph_png_path = a->graph_png;
     return 0;
 }
 
+/* robot.map beside the MAP; else the source tree's, found from where this
+ * executable lies (build/bin/botsim: ../../maps/robot.map; the sanitizer
+ * build's build/san/bin/botsim: ../../../maps), so that botsim runs from
+ * any directory; else ./maps/robot.map. */
 static const char *default_robot(const char *map, char *buf, size_t n)
 {
     const char *slash = strrchr(map, '/');
     if (slash) {
         snprintf(buf, n, "%.*s/robot.map", (int)(slash - map), map);
         if (access(buf, R_OK) == 0) return buf;
+    }
+    char exe[4096];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len > 0) {
+        exe[len] = '\0';
+        char *end = strrchr(exe, '/');
+        if (end) {
+            *end = '\0';
+            for (int up = 2; up <= 3; up++) {
+                int w = snprintf(buf, n, "%s/%s/maps/robot.map", exe, up == 2 ? "../.." : "../../..");
+                if (w > 0 && (size_t)w < n && access(buf, R_OK) == 0) return buf;
+            }
+        }
     }
     return "maps/robot.map";
 }
@@ -318,10 +354,7 @@ int main(int argc, char **argv)
     ses = ses_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
     if (a.truth && ses_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
-    if (ses_run(ses, err, sizeof err) != 0) goto out;
-    if (a.report && ses_write_report(ses, a.report, err, sizeof err) != 0) goto out;
-    if (a.graph && ses_write_graph(ses, a.graph, err, sizeof err) != 0) goto out;
-    if (a.graph_png && ses_write_graph_png(ses, a.graph_png, err, sizeof err) != 0) goto out;
+    if (ses_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
     if (!a.quiet) ses_print_summary(ses, stdout);
     rc = 0;
 out:
