@@ -194,6 +194,8 @@ $(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS) $(SAN_OBJ)
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
 WRAP_bench_sim := -Wl,--wrap=drive_tick -Wl,--wrap=collide_move -Wl,--wrap=ir_tick -Wl,--wrap=sonar_tick
+# test_sim_session makes the collision cache's tree query fail.
+WRAP_test_sim_session := -Wl,--wrap=qt_candidates
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).

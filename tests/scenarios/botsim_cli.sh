@@ -17,10 +17,11 @@ if command -v python3 >/dev/null 2>&1 && python3 -c 'import json' 2>/dev/null; t
 # --help: every option, exit 0
 botsim --help > $T/help.txt || fail "--help exits non-zero"
 for o in --robot --ai --commands --seed --noise --until --report --graph --graph-png --graph-in --log \
-         --truth --frames --every --3d --realtime --start --ai-period --radio-log --radio-pty --loss \
+         --truth --frames --every --3d --3d-camera --realtime --start --ai-period --radio-log --radio-pty --loss \
          --corrupt --bandwidth --latency --turnaround --ir-noise --dark --slip --sonar-loss --quiet; do
     grep -q -- "$o" $T/help.txt || fail "--help does not mention $o"
 done
+grep -q 'settles: 3 s more' $T/help.txt || fail "--help does not say that --until is followed by the settling"
 
 # ---- a good run ----------------------------------------------------------
 botsim $M/loop.map --seed 3 --report $T/r.json --log $T/l.jsonl --graph $T/g.txt --graph-png $T/g.png \
@@ -122,12 +123,96 @@ expect_fail "--noise needs a number" "$OUTS" $M/loop.map --noise loud $REC
 expect_fail "--dark needs a number in 0..1" "$OUTS" $M/loop.map --dark 2 $REC
 # failures once the run has started: the event and radio logs must not be
 # left half-written
-printf 'beep 1 10\nwait 2\nmap right\n' > $T/cmd.txt
-expect_fail "script line 3: an AI command, but botsim runs with --ai none" "$OUTS" $M/loop.map --ai none \
-    --commands $T/cmd.txt $REC
 printf 'goto near 0 0\n' > $T/cmd.txt
 expect_fail "script line 1: no decision node near 0 0 yet" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
 expect_fail "$T/none.truth: cannot open" "$OUTS" $M/loop.map --truth $T/none.truth $REC
+
+# ---- checked before the run ---------------------------------------------------
+# Each of these would otherwise fail only after the run (or part way): the
+# frames directory shows that no tick was simulated (its first frame is
+# drawn at 1 ms).
+rm -rf $T/fr
+BEFORE="--frames $T/fr --every 100000"
+noframe() { [ ! -e $T/fr/frame00000.png ] || fail "$1: the run started before the error"; rm -rf $T/fr; }
+mkdir -p $T/hw
+expect_fail "$T/hw/nodir/g.txt: cannot create" "hw/r.json hw/l.jsonl hw/nodir/g.txt" $M/loop.map \
+    --report $T/hw/r.json --log $T/hw/l.jsonl --graph $T/hw/nodir/g.txt $BEFORE
+noframe "a graph in a missing directory"
+expect_fail "$T/hw/nodir/r.json: cannot create" "hw/l.jsonl hw/g.txt" $M/loop.map \
+    --report $T/hw/nodir/r.json --log $T/hw/l.jsonl --graph $T/hw/g.txt $BEFORE
+noframe "a report in a missing directory"
+if ls $T/hw | grep -q .; then fail "left in hw/: $(ls $T/hw)"; fi
+expect_fail "$T/x.bmp: unknown picture type (use .png, .svg or .pdf)" "$OUTS x.bmp" $M/loop.map \
+    $REC --graph-png $T/x.bmp $BEFORE
+noframe "--graph-png x.bmp"
+expect_fail "$T/nodir/x.svg: cannot create" "$OUTS" $M/loop.map --graph-png $T/nodir/x.svg \
+    --report $T/x.json --log $T/x.jsonl $BEFORE
+noframe "--graph-png in a missing directory"
+printf 'beep 1 10\nwait 2\nmap right\n' > $T/cmd.txt
+expect_fail "cmd.txt:3: an AI command, but the run has no AI (--ai none)" "$OUTS" $M/loop.map --ai none \
+    --commands $T/cmd.txt $REC $BEFORE
+noframe "an AI command with --ai none"
+# options that would do nothing without another
+expect_fail "--3d needs --frames DIR" "$OUTS" $M/loop.map --3d $REC
+expect_fail "--every needs --frames DIR" "$OUTS" $M/loop.map --every 500 $REC
+expect_fail "--3d-camera needs --3d" "$OUTS" $M/loop.map --frames $T/fr --3d-camera overview $REC
+expect_fail "--3d-camera needs follow or overview, not: above" "$OUTS" $M/loop.map --frames $T/fr --3d \
+    --3d-camera above $REC
+rm -rf $T/fr
+# script times: at most 10^6 s (they are counted in 32-bit milliseconds)
+printf 'map right\nwait 1e300\n' > $T/cmd.txt
+expect_fail "cmd.txt:2: wait needs SECONDS, 0..1e+06" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+printf '@1e300 end\n' > $T/cmd.txt
+expect_fail "cmd.txt:1: '@1e300': the time must be @SECONDS, 0..1e+06" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+printf '@1000000.001 end\n' > $T/cmd.txt
+expect_fail "cmd.txt:1: '@1000000.001': the time must be @SECONDS" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+# an unknown word: the hint names both kinds of command
+printf 'fly\n' > $T/cmd.txt
+expect_fail "cmd.txt:1: unknown command 'fly' (AI: map, explore, goto, at, stop, set; robot: go, forward, turn, halt, reset, sonar, beep, wait, idle, end)" \
+    "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
+# a binary file as a map: its bytes are shown as \xNN, never raw
+printf 'BKB|\001\377\376\033[2J junk\n' > $T/binary.map
+expect_fail 'binary.map:1: unknown statement' "$OUTS" $T/binary.map $REC
+grep -qF 'BKB|\x01\xff\xfe\x1b[2J' $T/bad.err || fail "binary bytes not shown as \\xNN: $(od -c $T/bad.err | head -3)"
+if LC_ALL=C grep -q '[^ -~]' $T/bad.err; then fail "raw bytes in the error: $(od -c $T/bad.err | head -3)"; fi
+
+# ---- the default robot, from any directory ------------------------------------
+# corridor.map has no robot.map beside it here: botsim finds the source
+# tree's from where its executable lies, whatever the current directory.
+mkdir -p $T/elsewhere
+cp $M/test/corridor.map $T/elsewhere/
+(cd $T/elsewhere && botsim corridor.map --until 2 --report r.json --quiet) 2> $T/elsewhere.err ||
+    fail "botsim run from another directory: $(cat $T/elsewhere.err)"
+[ -s $T/elsewhere/r.json ] || fail "no report from the run in another directory"
+
+# ---- the report's strings are JSON-escaped ----------------------------------------
+# a map whose path holds a quote and a backslash
+q="$T/q\"uo\\te.map"
+cp $M/test/corridor.map "$q"
+botsim "$q" --robot $M/robot.map --until 1 --report $T/q.json --quiet || fail "run of $q failed"
+grep -qF '"map": "'"$T"'/q\"uo\\te.map",' $T/q.json || fail "map not escaped: $(grep '"map"' $T/q.json)"
+if $have_python; then
+    python3 - $T/q.json "$q" <<'EOF' || fail "the report of $q is not valid JSON, or names another map"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["map"] == sys.argv[2], (r["map"], sys.argv[2])
+EOF
+fi
+rm -f "$q"
+
+# ---- the 3D cameras --------------------------------------------------------------
+# the same run from behind the robot and from over the floor: the frames differ
+for cam in follow overview; do
+    botsim $M/loop.map --ai none --commands /dev/null --until 0.5 --frames $T/cam-$cam --every 1000 --3d \
+        --3d-camera $cam --quiet || fail "--3d-camera $cam failed"
+    head -c 8 $T/cam-$cam/frame00000-3d.png | od -An -c | grep -q 'P   N   G' || fail "$cam: no 3D frame"
+done
+cmp -s $T/cam-follow/frame00000.png $T/cam-overview/frame00000.png || fail "the 2D frames should not depend on the camera"
+if cmp -s $T/cam-follow/frame00000-3d.png $T/cam-overview/frame00000-3d.png; then
+    fail "--3d-camera overview draws the same frame as follow"
+fi
+botsim $M/loop.map --ai none --commands /dev/null --until 0.5 --frames $T/cam-default --every 1000 --3d --quiet
+cmp -s $T/cam-follow/frame00000-3d.png $T/cam-default/frame00000-3d.png || fail "the default camera is not follow"
 
 # ---- progress: only on a terminal ----------------------------------------------
 # An idle robot for 3000 simulated seconds (about a second of wall time);

@@ -4,9 +4,12 @@
  * in the wall-clock fields; another seed differs; 2D and 3D frames are PNG
  * files cairo reads back at the expected sizes; a script of robot commands
  * (--ai none) moves the robot as the kinematics say, in order, with
- * @SECONDS, wait and idle; a failed run leaves no event or radio log
- * behind; and every word of the script language parses, or is refused
- * with its message. */
+ * @SECONDS, wait and idle; a failed run leaves none of its outputs
+ * behind (event and radio logs, report, graph, picture), and a path that
+ * cannot be written, a picture of unknown type or an AI command without
+ * an AI is refused before the run; --realtime paces the settling tail too;
+ * running out of memory for the collision cache fails the run; and every
+ * word of the script language parses, or is refused with its message. */
 #include "sim_test.h"
 
 #include <cairo.h>
@@ -301,58 +304,187 @@ static void test_robot_script(void **state)
     sim_free(sim);
 }
 
-/* A run that fails (an AI command with no AI) leaves no event log and no
- * radio log behind; one that succeeds writes both. */
-static void test_failed_run_leaves_no_log(void **state)
+/* No temporary of any kind in the fixture's directory. */
+static void assert_no_tmp(Fix *f)
 {
-    Fix *f = *state;
-    char log[512], rlog[512], err[MAP_ERR_MAX] = "";
-    snprintf(log, sizeof log, "%s/failed.log", f->dir);
-    snprintf(rlog, sizeof rlog, "%s/failed.rlog", f->dir);
-    Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
-    SesOptions o;
-    ses_options_default(&o);
-    o.log_path = log;
-    o.radio_log = rlog;
-    const char *script = "beep 1 10\nwait 1\nmap right\n";
-    FILE *sc = fmemopen((void *)script, strlen(script), "r");
-    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
-    fclose(sc);
-    assert_non_null(s);
-    assert_int_equal(ses_run(s, err, sizeof err), -1);
-    assert_non_null(strstr(err, "script line 3: an AI command, but botsim runs with --ai none"));
-    ses_free(s);
-    sim_free(sim);
-    assert_int_not_equal(access(log, F_OK), 0);
-    assert_int_not_equal(access(rlog, F_OK), 0);
     DIR *d = opendir(f->dir);
     struct dirent *e;
     while ((e = readdir(d))) {
         if (strstr(e->d_name, "tmp")) fail_msg("left behind: %s", e->d_name);
     }
     closedir(d);
-    /* a run that succeeds writes both */
-    sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
-    const char *fine = "beep 1 10\nwait 1\n";
-    sc = fmemopen((void *)fine, strlen(fine), "r");
-    s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+}
+
+/* A session over loop.map writing every output into the fixture's
+ * directory as NAME.log, .rlog, .json, .graph and PNG (a .png, unless
+ * png_name says otherwise).  Returns ses_create's session (NULL with err). */
+static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char *png_name, const SesAi *ai,
+                                const char *script, char paths[5][512], char *err, size_t errlen)
+{
+    snprintf(paths[0], 512, "%s/%s.log", f->dir, name);
+    snprintf(paths[1], 512, "%s/%s.rlog", f->dir, name);
+    snprintf(paths[2], 512, "%s/%s.json", f->dir, name);
+    snprintf(paths[3], 512, "%s/%s.graph", f->dir, name);
+    snprintf(paths[4], 512, "%s/%s", f->dir, png_name ? png_name : "g.png");
+    *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, errlen);
+    assert_non_null(*sim);
+    SesOptions o;
+    ses_options_default(&o);
+    o.ai = ai;
+    o.log_path = paths[0];
+    o.radio_log = paths[1];
+    o.report_path = paths[2];
+    o.graph_path = paths[3];
+    o.graph_png_path = paths[4];
+    FILE *sc = fmemopen((void *)script, strlen(script), "r");
+    Session *s = ses_create(*sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, errlen);
     fclose(sc);
-    assert_int_equal(ses_run(s, err, sizeof err), 0);
-    assert_int_equal(access(log, F_OK), 0);
-    assert_int_equal(access(rlog, F_OK), 0);
+    return s;
+}
+
+/* A run that fails part way (a node asked for before there is one) leaves
+ * none of its outputs behind, not even a temporary; one that succeeds
+ * writes them all. */
+static void test_failed_run_leaves_no_log(void **state)
+{
+    Fix *f = *state;
+    char paths[5][512], err[MAP_ERR_MAX] = "";
+    Sim *sim;
+    Session *s = outputs_session(f, &sim, "failed", NULL, &topo, "beep 1 10\nwait 1\ngoto near 0 0\n", paths, err,
+                                 sizeof err);
+    assert_non_null(s);
+    assert_int_equal(ses_run(s, err, sizeof err), -1);
+    assert_non_null(strstr(err, "script line 3: no decision node near 0 0 yet"));
     ses_free(s);
     sim_free(sim);
-    size_t rn;
-    char *rtext = slurp(rlog, &rn);
-    assert_true(rn > 16);
-    free(rtext);
+    for (int k = 0; k < 5; k++)
+        if (access(paths[k], F_OK) == 0) fail_msg("a failed run left %s", paths[k]);
+    assert_no_tmp(f);
+    /* a run that succeeds writes them all */
+    s = outputs_session(f, &sim, "fine", NULL, NULL, "beep 1 10\nwait 1\n", paths, err, sizeof err);
+    if (s == NULL) fail_msg("%s", err);
+    assert_int_equal(ses_run(s, err, sizeof err), 0);
+    ses_free(s);
+    sim_free(sim);
+    for (int k = 0; k < 5; k++) {
+        size_t n;
+        char *text = slurp(paths[k], &n);
+        if (n < 16) fail_msg("%s: only %zu bytes", paths[k], n);
+        free(text);
+    }
+    assert_no_tmp(f);
+    size_t n;
+    char *text = slurp(paths[2], &n);
+    assert_non_null(strstr(text, "\"ai\": \"none\""));
+    free(text);
     run_loop(f, 1, "ok", "beep 1 10\nend\n", false);
     char ok[512];
     snprintf(ok, sizeof ok, "%s/ok.log", f->dir);
-    size_t n;
-    char *text = slurp(ok, &n);
+    text = slurp(ok, &n);
     assert_non_null(strstr(text, "\"event\":\"beep\",\"true\":[650.00,1183.00,0.00],\"count\":1,\"ms\":10}"));
     free(text);
+}
+
+/* What cannot work is refused by ses_create, before the run, and leaves
+ * nothing: an output in a directory that does not exist, a picture of an
+ * unknown type, an AI command when there is no AI. */
+static void test_outputs_checked_first(void **state)
+{
+    Fix *f = *state;
+    char paths[5][512], err[MAP_ERR_MAX] = "";
+    Sim *sim;
+    Session *s = outputs_session(f, &sim, "early", "nodir/g.png", &topo, "map right\n", paths, err, sizeof err);
+    assert_null(s);
+    assert_non_null(strstr(err, "nodir/g.png: cannot create"));
+    sim_free(sim);
+    s = outputs_session(f, &sim, "early", "g.bmp", &topo, "map right\n", paths, err, sizeof err);
+    assert_null(s);
+    assert_non_null(strstr(err, "g.bmp: unknown picture type"));
+    sim_free(sim);
+    s = outputs_session(f, &sim, "early", "early.png", NULL, "beep 1 10\nwait 1\nmap right\n", paths, err, sizeof err);
+    assert_null(s);
+    assert_string_equal(err, "script:3: an AI command, but the run has no AI (--ai none)");
+    sim_free(sim);
+    for (int k = 0; k < 5; k++)
+        if (access(paths[k], F_OK) == 0) fail_msg("a refused run left %s", paths[k]);
+    assert_no_tmp(f);
+}
+
+/* --realtime paces the settling after the script as well: a run of 0.2 s
+ * of script and 3 s of settling, at 20 times real time, takes at least
+ * 3.2 / 20 s of wall clock (unpaced, the settling takes milliseconds). */
+static void test_realtime_paces_the_tail(void **state)
+{
+    Fix *f = *state;
+    char err[MAP_ERR_MAX] = "";
+    Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
+    SesOptions o;
+    ses_options_default(&o);
+    o.realtime = 20;
+    const char *script = "wait 0.2\n";
+    FILE *sc = fmemopen((void *)script, strlen(script), "r");
+    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    fclose(sc);
+    if (s == NULL) fail_msg("%s", err);
+    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    const SesResult *r = ses_result(s);
+    assert_true(r->sim_s >= 3.2);
+    if (r->wall_s < 0.97 * r->sim_s / 20) fail_msg("%.3f s simulated in %.3f s: the tail was not paced", r->sim_s, r->wall_s);
+    ses_free(s);
+    sim_free(sim);
+}
+
+/* Out of memory while gathering the walls near the robot fails the run
+ * (it used to leave the cache empty: the body could pass through walls).
+ * The tree's candidate query is wrapped (-Wl,--wrap=qt_candidates) to fail
+ * from a chosen call on. */
+static long qt_calls, qt_fail_from = -1;
+int __real_qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
+int __wrap_qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
+int __wrap_qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
+{
+    if (qt_fail_from >= 0 && ++qt_calls > qt_fail_from) return -1;
+    return __real_qt_candidates(qt, x0, y0, x1, y1, out);
+}
+
+static void test_collision_cache_out_of_memory(void **state)
+{
+    Fix *f = *state;
+    char err[MAP_ERR_MAX] = "";
+    /* at the start: sim_create fails (its last query is the cache's; the
+     * ones before check the start pose) */
+    qt_calls = 0;
+    qt_fail_from = 1L << 30;
+    sim_free(sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err));
+    assert_true(qt_calls >= 1);
+    qt_fail_from = qt_calls - 1;
+    qt_calls = 0;
+    Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
+    qt_fail_from = -1;
+    assert_null(sim);
+    assert_string_equal(err, "out of memory for the collision cache");
+    /* part way: the run fails with that message, the robot no further than
+     * where the cache was last gathered (30 cm on) */
+    sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
+    assert_non_null(sim);
+    SesOptions o;
+    ses_options_default(&o);
+    const char *script = "forward 5 100\nidle\n";
+    FILE *sc = fmemopen((void *)script, strlen(script), "r");
+    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    fclose(sc);
+    assert_non_null(s);
+    qt_calls = 0;
+    qt_fail_from = 0;
+    int rc = ses_run(s, err, sizeof err);
+    qt_fail_from = -1;
+    assert_int_equal(rc, -1);
+    assert_string_equal(err, "out of memory for the collision cache");
+    SimPose p = sim_pose(sim), st = sim_start(sim);
+    assert_true(hypot(p.x - st.x, p.y - st.y) <= 31);
+    assert_true(sim_time_ms(sim) < 5000);
+    ses_free(s);
+    sim_free(sim);
 }
 
 /* ---- the script language ------------------------------------------------------- */
@@ -441,12 +573,19 @@ static void test_script_words(void **state)
     parse_bad("beep 0 10", "beep needs COUNT (1..100) and MS (1..10000)");
     parse_bad("wait -1", "wait needs SECONDS");
     parse_bad("wait soon", "wait needs SECONDS");
+    /* times beyond 10^6 s would overflow the milliseconds' uint32_t */
+    parse_bad("wait 1e300", "wait needs SECONDS, 0..1e+06");
+    parse_bad("wait 1000000.5", "wait needs SECONDS, 0..1e+06");
+    parse_bad("@1e300 go 1", "'@1e300': the time must be @SECONDS, 0..1e+06");
+    assert_near(parse_ok("wait 1e6").seconds, 1e6, 0);
+    assert_near(parse_ok("@1e6 end").at, 1e6, 0);
     parse_bad("@x go 1", "the time must be @SECONDS");
     parse_bad("@-2 go 1", "the time must be @SECONDS");
     parse_bad("@5", "a time but no command");
     parse_bad("explore near 1 east right", "near needs X Y");
     parse_bad("set near 1 2 5", "near only stands for the node of explore, goto or at");
-    parse_bad("frobnicate", "frobnicate");
+    parse_bad("frobnicate", "unknown command 'frobnicate' (AI: map, explore, goto, at, stop, set; robot: go, forward, "
+                            "turn, halt, reset, sonar, beep, wait, idle, end)");
     char longline[700];
     memset(longline, 'x', sizeof longline - 1);
     longline[sizeof longline - 1] = '\0';
@@ -458,7 +597,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_determinism),  cmocka_unit_test(test_frames),
         cmocka_unit_test(test_robot_script), cmocka_unit_test(test_failed_run_leaves_no_log),
-        cmocka_unit_test(test_script_words),
+        cmocka_unit_test(test_script_words), cmocka_unit_test(test_outputs_checked_first),
+        cmocka_unit_test(test_realtime_paces_the_tail), cmocka_unit_test(test_collision_cache_out_of_memory),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
