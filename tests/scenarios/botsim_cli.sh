@@ -5,8 +5,11 @@
 # another seed not; bad input (missing or corrupt map, no placement,
 # unknown option or AI, malformed script line, bad --seed, a run that fails
 # part way) gets a one-line error naming the problem, a non-zero exit and
-# no output file, not even a temporary one; the progress line is written
-# only when stderr is a terminal.
+# no output file, not even a temporary one, and what can be checked before
+# the run is (output paths, picture type, the whole script); the default
+# robot is found from any directory; the report's strings are valid JSON;
+# the two 3D cameras draw different frames; the progress line is written
+# only when stderr is a terminal, with --realtime too.
 set -eu
 T=$NAVBOT_TMP
 M=maps
@@ -232,6 +235,11 @@ if command -v script >/dev/null 2>&1 && script -qc true /dev/null >/dev/null 2>&
     else
         echo "note: the run took only ${wall} s, too short for a progress line; checked its final newline only"
     fi
+    # paced by --realtime (3003 s at 2000x: 1.5 s), the progress line is still shown
+    script -qc "botsim $M/loop.map --ai none --commands $T/idle.txt --until 3000 --realtime 2000 --quiet" /dev/null \
+        > $T/tty2.txt 2>&1 || fail "botsim --realtime under script failed: $(cat $T/tty2.txt)"
+    grep -q 'botsim: *[0-9.]* s simulated, *[0-9]*x real time, 0 nodes' $T/tty2.txt ||
+        fail "no progress line under --realtime on a terminal: $(od -c $T/tty2.txt | head -3)"
 else
     echo "note: no working script(1): the terminal half of the progress check is skipped"
 fi
