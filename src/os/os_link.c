@@ -81,6 +81,15 @@ void os_link_send_node(const RobotNode *node)
 
 uint16_t os_link_backlog(void) { return lk.back_count; }
 
+void os_link_node_counts(uint32_t *sent, uint16_t *waiting)
+{
+    uint16_t irq;
+    OS_IRQ_SAVE(irq); /* a 32-bit count is two words on the C167 */
+    *sent = lk.robot.stats.nodes_sent;
+    *waiting = (uint16_t)(link_robot_nodes_pending(&lk.robot) + lk.back_count);
+    OS_IRQ_RESTORE(irq);
+}
+
 /* Main loop: waiting nodes into the slots acknowledgements have freed. */
 static void link_drain(void)
 {

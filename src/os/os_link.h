@@ -55,6 +55,9 @@ void os_link_process(void);
 void os_link_send_node(const RobotNode *node);
 /* Nodes waiting for a slot in the endpoint's table. */
 uint16_t os_link_backlog(void);
+/* Nodes sent so far (first sends) and nodes not yet acknowledged (in the
+ * endpoint's table or its backlog), read consistently with the kernel. */
+void os_link_node_counts(uint32_t *sent, uint16_t *waiting);
 void os_link_send_text(const char *text);
 
 /* The endpoint and the UART deframer, for tests and diagnostics. */

@@ -88,6 +88,15 @@ bool os_mon_watch_queue(OsQueue *q, uint16_t flag)
     return true;
 }
 
+void os_mon_ai_status(uint8_t *status, uint16_t *arg)
+{
+    uint16_t irq;
+    OS_IRQ_SAVE(irq);
+    *status = mon.ai_status;
+    *arg = mon.ai_arg;
+    OS_IRQ_RESTORE(irq);
+}
+
 void os_mon_set_ai_status(uint8_t status, uint16_t arg)
 {
     uint16_t irq;

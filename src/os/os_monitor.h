@@ -78,6 +78,8 @@ bool os_mon_watch_queue(OsQueue *q, uint16_t flag);
 
 /* The AI's status path (SendStatus). */
 void os_mon_set_ai_status(uint8_t status, uint16_t arg);
+/* The AI's last SendStatus, for the LCD. */
+void os_mon_ai_status(uint8_t *status, uint16_t *arg);
 
 /* Main loop: a status message is due; take it (clears the sticky flags
  * it carries). */

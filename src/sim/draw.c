@@ -448,3 +448,77 @@ void draw_graph(Draw *d, const RobotNode *nodes, size_t n, DrawFrame f, bool lab
     cairo_stroke(cr);
     for (size_t i = 0; i < n; i++) draw_node(d, &nodes[i], f, labels);
 }
+
+/* ---- the robot's LCD ---------------------------------------------------------------- */
+
+/* The framebuffer as a cairo image at one pixel per LCD pixel, written
+ * sample by sample, so nothing is smoothed; scaling is done by the caller
+ * with the nearest-pixel filter. */
+static cairo_surface_t *lcd_surface(const uint8_t *fb)
+{
+    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, DRAW_LCD_W, DRAW_LCD_H);
+    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) return img;
+    cairo_surface_flush(img);
+    unsigned char *data = cairo_image_surface_get_data(img);
+    int stride = cairo_image_surface_get_stride(img);
+    for (int y = 0; y < DRAW_LCD_H; y++) {
+        uint32_t *row = (uint32_t *)(void *)(data + (size_t)y * (size_t)stride);
+        for (int x = 0; x < DRAW_LCD_W; x++) {
+            bool on = (fb[(y / 8) * DRAW_LCD_W + x] >> (y % 8)) & 1u;
+            row[x] = on ? DRAW_LCD_DARK : DRAW_LCD_PANEL;
+        }
+    }
+    cairo_surface_mark_dirty(img);
+    return img;
+}
+
+static void lcd_paint(cairo_t *cr, cairo_surface_t *img, int px, int py, int scale)
+{
+    cairo_save(cr);
+    cairo_translate(cr, px, py);
+    cairo_scale(cr, scale, scale);
+    cairo_set_source_surface(cr, img, 0, 0);
+    cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+    cairo_rectangle(cr, 0, 0, DRAW_LCD_W, DRAW_LCD_H);
+    cairo_fill(cr);
+    cairo_restore(cr);
+}
+
+void draw_lcd(Draw *d, const uint8_t *fb, int px, int py, int scale)
+{
+    cairo_surface_t *img = lcd_surface(fb);
+    if (cairo_surface_status(img) == CAIRO_STATUS_SUCCESS) {
+        /* a dark bezel, so the panel reads as a display and not as map */
+        set_color(d->cr, 0x303830, 1);
+        cairo_rectangle(d->cr, px - 4, py - 4, DRAW_LCD_W * scale + 8, DRAW_LCD_H * scale + 8);
+        cairo_fill(d->cr);
+        lcd_paint(d->cr, img, px, py, scale);
+    }
+    cairo_surface_destroy(img);
+}
+
+int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen)
+{
+    if (scale < 1 || scale > 16) {
+        snprintf(err, errlen, "%s: LCD scale %d out of range (1-16)", path, scale);
+        return -1;
+    }
+    /* a view that is exactly the LCD's size in pixels (1 px = 1 cm at 100 px/m) */
+    DrawView v = { 0, 0, DRAW_LCD_W * scale, DRAW_LCD_H * scale, 100 };
+    if (!ends_with(path, ".png")) {
+        snprintf(err, errlen, "%s: the LCD picture must be a .png", path);
+        return -1;
+    }
+    Draw *d = draw_begin(path, v, err, errlen);
+    if (d == NULL) return -1;
+    cairo_surface_t *img = lcd_surface(fb);
+    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
+        snprintf(err, errlen, "%s: %s", path, cairo_status_to_string(cairo_surface_status(img)));
+        cairo_surface_destroy(img);
+        draw_abort(d);
+        return -1;
+    }
+    lcd_paint(d->cr, img, 0, 0, scale);
+    cairo_surface_destroy(img);
+    return draw_end(d, err, errlen);
+}

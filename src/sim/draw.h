@@ -68,4 +68,17 @@ void draw_text(Draw *d, double px, double py, double size, const char *text);
 /* Size in pixels (for frame layout). */
 void draw_size(const Draw *d, int *w, int *h);
 
+/* The robot's 128x64 LCD (os_lcd.h's layout: 8 pages of 128 bytes, bit 0
+ * of fb[page * 128 + x] is pixel (x, 8 * page)), drawn pixel-exact: each
+ * LCD pixel a `scale` x `scale` square, dark pixels on the green-grey
+ * panel.  draw_lcd puts it into a picture with its top left at pixel
+ * (px, py), framed; draw_lcd_png writes it alone as a PNG of exactly
+ * 128*scale x 64*scale pixels (atomically, like draw_end). */
+#define DRAW_LCD_W 128
+#define DRAW_LCD_H 64
+#define DRAW_LCD_PANEL 0x9aa58cu /* unlit pixels */
+#define DRAW_LCD_DARK 0x1c241cu  /* lit pixels */
+void draw_lcd(Draw *d, const uint8_t *fb, int px, int py, int scale);
+int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen);
+
 #endif

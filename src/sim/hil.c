@@ -24,6 +24,7 @@
 #include "os/os_move.h"
 #include "os/port/host/host_c167.h"
 #include "os/port/host/os_board.h"
+#include "sim/draw.h"
 #include "sim/sim_internal.h"
 
 #define US_PER_CM 58.3  /* round trip at 343 m/s, as os_sonar.c converts */
@@ -209,6 +210,17 @@ bool hil_idle(const Hil *h)
     const LinkRobot *lr = os_link_robot();
     (void)h;
     return link_robot_nodes_pending(lr) == 0 && lr->txq_count == 0 && os_link_backlog() == 0;
+}
+
+const uint8_t *hil_lcd(const Hil *h)
+{
+    (void)h;
+    return os_board_out()->lcd;
+}
+
+int hil_write_lcd_png(const Hil *h, const char *path, char *err, size_t errlen)
+{
+    return draw_lcd_png(path, hil_lcd(h), HIL_LCD_SCALE, err, errlen);
 }
 
 void hil_stats(const Hil *h, HilStats *st)

@@ -71,4 +71,12 @@ typedef struct HilStats {
 
 void hil_stats(const Hil *h, HilStats *st);
 
+/* What the robot's LCD shows now: the firmware's framebuffer as last
+ * flushed, 1024 bytes in os_lcd.h's layout (see draw_lcd). */
+const uint8_t *hil_lcd(const Hil *h);
+
+/* The LCD as a PNG, each pixel 2x2 (DRAW_LCD_W*2 x DRAW_LCD_H*2 pixels). */
+#define HIL_LCD_SCALE 2
+int hil_write_lcd_png(const Hil *h, const char *path, char *err, size_t errlen);
+
 #endif

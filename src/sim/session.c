@@ -501,6 +501,30 @@ static void draw_sensors(Session *s, Draw *d)
     draw_robot(d, sim_robot_map(s->robot), p.x, p.y, p.heading, 0xc02020);
 }
 
+/* Under --firmware, the robot's LCD at 2x (1x if the frame is too small
+ * for that), in whichever corner but the captioned top left is furthest
+ * from the robot, so it never hides the robot. */
+static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
+{
+    int w, h, k = HIL_LCD_SCALE;
+    draw_size(d, &w, &h);
+    if (w < DRAW_LCD_W * k + 40 || h < DRAW_LCD_H * k + 40) k = 1;
+    SimPose p = sim_pose(s->sim);
+    double rx = (p.x - v.x0) * v.scale / 100, ry = (v.y1 - p.y) * v.scale / 100;
+    int right = w - DRAW_LCD_W * k - 12, bottom = h - DRAW_LCD_H * k - 12;
+    int cx[3] = { right, right, 12 }, cy[3] = { 12, bottom, bottom };
+    int best = 0;
+    double far = -1;
+    for (int i = 0; i < 3; i++) {
+        double dx = cx[i] + DRAW_LCD_W * k / 2.0 - rx, dy = cy[i] + DRAW_LCD_H * k / 2.0 - ry;
+        if (dx * dx + dy * dy > far) {
+            far = dx * dx + dy * dy;
+            best = i;
+        }
+    }
+    draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
+}
+
 static int write_frame(Session *s)
 {
     char path[4096], err[MAP_ERR_MAX];
@@ -516,6 +540,7 @@ static int write_frame(Session *s)
     char text[128];
     snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
     draw_text(d, 10, 20, 14, text);
+    if (s->hil) draw_lcd_inset(s, d, v);
     if (draw_end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -995,6 +1020,15 @@ int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
     draw_grid(d, 100);
     draw_scene(s, d, true);
     return draw_end(d, err, errlen);
+}
+
+int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
+{
+    if (s->hil == NULL) {
+        snprintf(err, errlen, "%s: there is an LCD only with --firmware", path);
+        return -1;
+    }
+    return hil_write_lcd_png(s->hil, path, err, errlen);
 }
 
 void ses_print_summary(Session *s, FILE *f)

@@ -103,6 +103,8 @@ int ses_run(Session *s, char *err, size_t errlen);
 int ses_write_report(Session *s, const char *path, char *err, size_t errlen);
 int ses_write_graph(Session *s, const char *path, char *err, size_t errlen);
 int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen);
+/* Under --firmware: the robot's LCD as it ends the run (hil_write_lcd_png). */
+int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen);
 void ses_print_summary(Session *s, FILE *f);
 
 /* Ground truth to score the graph against (maps/NAME.truth): the

@@ -51,6 +51,7 @@ static const char usage[] =
     "  --ai-period MS       AI step period (default 35)\n"
     "  --firmware           hardware in the loop: run the AI on the C167 firmware (src/os)\n"
     "                       on its simulated chip, the world driving its pins (docs/firmware.md)\n"
+    "  --lcd FILE.png       with --firmware: the robot's LCD as the run ends (256x128)\n"
     "  --radio-log FILE     record the radio's packets both ways\n"
     "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
     "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
@@ -73,7 +74,7 @@ static bool number(const char *s, double *v)
 }
 
 typedef struct Args {
-    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth;
+    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd;
     bool quiet, have_start, have_period;
     SimPose start;
     SimOptions sim;
@@ -150,6 +151,7 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--graph-png", graph_png)
         STR_OPT("--graph-in", graph_in)
         STR_OPT("--truth", truth)
+        STR_OPT("--lcd", lcd)
         STR_OPT("--log", ses.log_path)
         STR_OPT("--frames", ses.frames_dir)
         STR_OPT("--radio-log", ses.radio_log)
@@ -236,6 +238,7 @@ static int parse(int argc, char **argv, Args *a)
     if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
     if (a->ses.firmware && a->have_period)
         return bad("--ai-period does not apply with --firmware (the firmware steps the AI every 35 ms)", NULL);
+    if (a->lcd && !a->ses.firmware) return bad("--lcd needs --firmware (the LCD is the firmware's)", NULL);
     a->ses.progress = isatty(2) && a->ses.realtime == 0;
     return 0;
 }
@@ -322,6 +325,7 @@ int main(int argc, char **argv)
     if (a.report && ses_write_report(ses, a.report, err, sizeof err) != 0) goto out;
     if (a.graph && ses_write_graph(ses, a.graph, err, sizeof err) != 0) goto out;
     if (a.graph_png && ses_write_graph_png(ses, a.graph_png, err, sizeof err) != 0) goto out;
+    if (a.lcd && ses_write_lcd_png(ses, a.lcd, err, sizeof err) != 0) goto out;
     if (!a.quiet) ses_print_summary(ses, stdout);
     rc = 0;
 out:

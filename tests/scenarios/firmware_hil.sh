@@ -7,7 +7,8 @@
 # links, the same wall contacts gained and lost, every wall step of the
 # direct run found again, the loop closed, and every paired node within
 # 30 cm of the direct run's (tests/scenarios/graph_match.awk).  The
-# firmware's radio log gives botmon the robot's own graph.
+# firmware's radio log gives botmon the robot's own graph.  The robot's
+# LCD comes out as a PNG (--lcd) and as an inset in the 2D frames.
 #
 # One difference is pinned, not hidden: at noise 1 the firmware run maps 4
 # wall steps more than the direct run (10 against 6).  The firmware averages
@@ -25,7 +26,8 @@ field() { sed -n "s/.*\"$1\": \([0-9.]*\).*/\1/p" "$2" | head -1; }
 for n in 0 1; do
     botsim $M --noise $n --quiet --graph "$T/d$n.graph" --report "$T/d$n.json" || fail "direct run, noise $n"
     botsim $M --noise $n --firmware --quiet --graph "$T/f$n.graph" --report "$T/f$n.json" \
-        --radio-log "$T/f$n.rlog" || fail "firmware run, noise $n"
+        --radio-log "$T/f$n.rlog" --lcd "$T/lcd$n.png" --frames "$T/frames$n" --every 200000 ||
+        fail "firmware run, noise $n"
     grep -q '"body": "firmware"' "$T/f$n.json" || fail "noise $n: the report does not say the firmware ran"
     for r in d f; do
         [ "$(field loops_closed "$T/$r$n.json")" -ge 1 ] || fail "noise $n: $r run did not close the loop"
@@ -45,6 +47,29 @@ for n in 0 1; do
     grep -q '^corrupted accepted 0$' "$T/stats$n.txt" || fail "noise $n: corrupted messages accepted"
     echo "noise $n: real-time factor $(field realtime_factor "$T/f$n.json") (firmware), $(field realtime_factor "$T/d$n.json") (direct)"
 done
+
+# the LCD: a PNG of 128x64 pixels at 2x, dark pixels in whole 2x2 blocks
+# (the status page's text), and the same panel in the frames
+[ "$(od -An -c -N4 "$T/lcd0.png" | tr -d ' ')" = '211PNG' ] || fail "--lcd did not write a PNG"
+size=$(od -An -tu1 -j16 -N8 "$T/lcd0.png" | tr -s ' ')
+[ "$size" = " 0 0 1 0 0 0 0 128" ] || fail "the LCD PNG is not 256x128: $size"
+if perl -MCompress::Zlib -e 1 2>/dev/null; then
+    set -- $(perl "$NAVBOT_ROOT/tests/scenarios/png_dark.pl" "$T/lcd0.png") || fail "cannot read the LCD PNG"
+    [ "$3" -gt 2000 ] && [ $(($3 % 4)) -eq 0 ] || fail "the LCD PNG has $3 dark pixels"
+    echo "LCD: $1x$2, $(($3 / 4)) LCD pixels lit"
+    set -- $(perl "$NAVBOT_ROOT/tests/scenarios/png_dark.pl" "$T/frames0/frame00001.png") || fail "cannot read a frame"
+    fdark=$3
+    botsim $M --noise 0 --quiet --until 210 --frames "$T/dframes" --every 200000 || fail "direct frames"
+    set -- $(perl "$NAVBOT_ROOT/tests/scenarios/png_dark.pl" "$T/dframes/frame00001.png") || fail "cannot read a frame"
+    [ "$fdark" -gt $(($3 + 2000)) ] || fail "no LCD inset in the firmware's frame ($fdark dark pixels, direct $3)"
+else
+    echo "note: no perl Compress::Zlib: the LCD PNG's pixels are not counted"
+fi
+botsim $M --lcd "$T/x.png" 2>"$T/err.txt"
+[ $? -eq 2 ] || fail "--lcd without --firmware accepted"
+grep -q 'lcd needs --firmware' "$T/err.txt" || fail "message: $(cat "$T/err.txt")"
+[ "$(wc -l <"$T/err.txt")" -eq 1 ] || fail "the usage error is not one line"
+[ ! -e "$T/x.png" ] || fail "--lcd without --firmware wrote a file"
 
 # an option that makes no sense with the firmware is refused
 botsim $M --firmware --ai-period 20 2>"$T/err.txt"

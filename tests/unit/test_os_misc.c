@@ -3,6 +3,9 @@
 #include "os_test.h"
 
 #include "robot_api.h"
+#include <string.h>
+
+#include "os/os.h"
 #include "os/os_lcd.h"
 
 static void test_bump_byte(void **state)
@@ -79,6 +82,10 @@ static void test_lcd_text(void **state)
     }
     assert_true(lit > 10);
     os_lcd_pixel(127, 63, true);
+    assert_true(os_lcd_framebuffer()[OS_LCD_BYTES - 1] & 0x80);
+    /* the panel shows it only once flushed */
+    assert_false(os_board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
+    os_lcd_flush();
     assert_true(os_board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
     os_lcd_pixel(128, 0, true); /* off the screen: ignored */
 }
@@ -97,6 +104,44 @@ static void test_status_page_is_flushed(void **state)
     }
 }
 
+/* The page's rows as os_lcd_text would draw them alone, so the test
+ * reads text, not pixel positions. */
+static void expect_row(const uint8_t *shown, uint8_t row, uint8_t col, const char *text)
+{
+    uint8_t saved[OS_LCD_BYTES];
+    uint8_t end;
+    uint16_t i;
+    memcpy(saved, os_lcd_framebuffer(), sizeof saved);
+    end = os_lcd_text(col, row, text);
+    for (i = (uint16_t)(row * OS_LCD_WIDTH + col * 6u); i < row * OS_LCD_WIDTH + end * 6u; i++) {
+        if (shown[i] != os_lcd_framebuffer()[i]) fail_msg("row %u: \"%s\" not shown at column %u", row, text, col);
+    }
+    memcpy((uint8_t *)os_lcd_framebuffer(), saved, sizeof saved);
+}
+
+static void test_status_page_content(void **state)
+{
+    RobotCommand cmd = {ROBOT_CMD_GOTO, 0, 0, 0, 17, 0};
+    RobotNode n;
+    (void)state;
+    os_test_boot(NULL);
+    robot_platform_set(os_board_platform());
+    SendStatus(ROBOT_STATUS_NAVIGATING, 17);
+    os_main_command(&cmd);
+    memset(&n, 0, sizeof n);
+    n.id = 3;
+    n.type = ROBOT_NODE_LANDMARK;
+    SendNode(&n);
+    os_board_in()->temp_mv = 315; /* 31.5 C, 31.2 after the 4.9 mV A/D steps */
+    os_board_run_ms(2000);
+    expect_row(os_board_out()->lcd, 1, 0, "AI GOING TO    17");
+    expect_row(os_board_out()->lcd, 2, 0, "CMD GOTO       17");
+    /* no master polls here: the node has not gone out, and waits */
+    expect_row(os_board_out()->lcd, 3, 0, "NODES     0 WAIT    1");
+    expect_row(os_board_out()->lcd, 5, 10, "TEMP   31C");
+    expect_row(os_board_out()->lcd, 4, 0, "I --- --- --- --- ---");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -104,6 +149,7 @@ int main(void)
         cmocka_unit_test(test_beeps),
         cmocka_unit_test(test_lcd_text),
         cmocka_unit_test(test_status_page_is_flushed),
+        cmocka_unit_test(test_status_page_content),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

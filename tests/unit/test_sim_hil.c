@@ -4,7 +4,9 @@
  * world playing its board (src/sim/hil.c): a small scripted AI on the
  * firmware's API drives down the test corridor, reads the IR and sonar
  * through the firmware, counts the mouse through PS/2, and its SendNode
- * reaches the simulated monitor over ASC0 and the radio. */
+ * reaches the simulated monitor over ASC0 and the radio.  The LCD picture
+ * (draw_lcd_png) is read back pixel by pixel against a known pattern and
+ * against the firmware's own display. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -12,12 +14,18 @@
 
 #include <cmocka.h>
 
+#include <cairo.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 #include <math.h>
 #include <string.h>
 
 #include "os/os_mouse.h"
 #include "os/port/host/os_board.h"
 #include "robot_api.h"
+#include "sim/draw.h"
 #include "sim/hil.h"
 #include "sim/map.h"
 #include "sim/radio.h"
@@ -199,6 +207,67 @@ static void on_monitor(void *user, int event, const LinkMsg *m, uint32_t t)
     if (event == LINK_EV_MESSAGE && m->type == LINK_MSG_NODE && m->u.node.node.id == 7) fake.nodes_delivered++;
 }
 
+/* Read `path` back and compare every pixel with `fb` at `scale`: exactly
+ * the dark colour where the bit is set, the panel where it is not.
+ * Returns the number of lit LCD pixels. */
+static int png_matches_lcd(const char *path, const uint8_t *fb, int scale)
+{
+    cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) fail_msg("%s: %s", path, cairo_status_to_string(cairo_surface_status(img)));
+    assert_int_equal(cairo_image_surface_get_width(img), DRAW_LCD_W * scale);
+    assert_int_equal(cairo_image_surface_get_height(img), DRAW_LCD_H * scale);
+    const unsigned char *data = cairo_image_surface_get_data(img);
+    int stride = cairo_image_surface_get_stride(img), lit = 0;
+    for (int y = 0; y < DRAW_LCD_H * scale; y++) {
+        const uint32_t *row = (const uint32_t *)(const void *)(data + (size_t)y * (size_t)stride);
+        for (int x = 0; x < DRAW_LCD_W * scale; x++) {
+            int lx = x / scale, ly = y / scale;
+            bool on = (fb[(ly / 8) * DRAW_LCD_W + lx] >> (ly % 8)) & 1;
+            uint32_t want = on ? DRAW_LCD_DARK : DRAW_LCD_PANEL;
+            if ((row[x] & 0xffffffu) != want)
+                fail_msg("%s: pixel (%d, %d) is %06x, LCD pixel (%d, %d) wants %06x", path, x, y,
+                         (unsigned)(row[x] & 0xffffffu), lx, ly, (unsigned)want);
+            if (on && x % scale == 0 && y % scale == 0) lit++;
+        }
+    }
+    cairo_surface_destroy(img);
+    return lit;
+}
+
+static void test_lcd_png(void **state)
+{
+    (void)state;
+    uint8_t fb[DRAW_LCD_W * DRAW_LCD_H / 8];
+    char dir[] = "/tmp/simtest-lcd.XXXXXX", path[64], err[512];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/lcd.png", dir);
+    /* a pattern no mistake in the layout survives: page 0 a checkerboard
+     * (bit order), a diagonal across all 8 pages (page order), the corners
+     * (edges and orientation), and one odd byte */
+    memset(fb, 0, sizeof fb);
+    for (int x = 0; x < DRAW_LCD_W; x++) fb[x] = (x & 1) ? 0xAA : 0x55;
+    for (int i = 0; i < DRAW_LCD_H; i++) fb[(i / 8) * DRAW_LCD_W + 32 + i] |= (uint8_t)(1u << (i % 8));
+    fb[7 * DRAW_LCD_W + 127] |= 0x80; /* bottom right */
+    fb[7 * DRAW_LCD_W + 0] |= 0x80;   /* bottom left */
+    fb[3 * DRAW_LCD_W + 100] = 0x81;
+    int expect = 0;
+    for (size_t i = 0; i < sizeof fb; i++) expect += __builtin_popcount(fb[i]);
+    for (int scale = 1; scale <= 3; scale++) {
+        assert_int_equal(draw_lcd_png(path, fb, scale, err, sizeof err), 0);
+        assert_int_equal(png_matches_lcd(path, fb, scale), expect);
+    }
+    /* a blank LCD is all panel; a bad name leaves nothing */
+    memset(fb, 0, sizeof fb);
+    assert_int_equal(draw_lcd_png(path, fb, 2, err, sizeof err), 0);
+    assert_int_equal(png_matches_lcd(path, fb, 2), 0);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/lcd.svg", dir);
+    assert_int_equal(draw_lcd_png(path, fb, 2, err, sizeof err), -1);
+    assert_non_null(strstr(err, "lcd.svg"));
+    assert_int_equal(access(path, F_OK), -1);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 static void test_firmware_in_the_loop(void **state)
 {
     (void)state;
@@ -249,6 +318,18 @@ static void test_firmware_in_the_loop(void **state)
     assert_true(fake.nodes_delivered >= 1);
     assert_int_equal(hs.chip_errors, 0);
     assert_int_equal(hs.nodes_refused, 0);
+    /* the LCD: the firmware's status page as a PNG, pixel for pixel; "N"
+     * of NAVBOT has its left column lit */
+    {
+        char dir[] = "/tmp/simtest-hil.XXXXXX", path[64];
+        assert_non_null(mkdtemp(dir));
+        snprintf(path, sizeof path, "%s/lcd.png", dir);
+        assert_int_equal(hil_write_lcd_png(h, path, err, sizeof err), 0);
+        for (int y = 0; y < 7; y++) assert_true((hil_lcd(h)[0] >> y) & 1);
+        assert_true(png_matches_lcd(path, hil_lcd(h), HIL_LCD_SCALE) > 200);
+        unlink(path);
+        rmdir(dir);
+    }
     hil_free(h);
     assert_int_equal(radio_close(radio, err, sizeof err), 0);
     world_close(&w);
@@ -259,6 +340,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_motor_model),
         cmocka_unit_test(test_external_body),
+        cmocka_unit_test(test_lcd_png),
         cmocka_unit_test(test_firmware_in_the_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

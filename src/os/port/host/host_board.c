@@ -27,6 +27,7 @@ static struct {
     bool bus_clk; /* PS/2 lines as last seen */
     bool bus_dat;
     uint32_t lcd_flushes;
+    uint8_t display[OS_LCD_BYTES]; /* the panel's own memory: what the last flush sent */
     bool init_seen; /* INIT as last seen, for the echo callback */
     OsBoardEchoFn echo_fn;
     void *echo_ctx;
@@ -40,7 +41,8 @@ void os_board_set_echo(OsBoardEchoFn fn, void *ctx)
 
 void c167_lcd_flush(const uint8_t *fb)
 {
-    (void)fb; /* the simulator reads the framebuffer itself */
+    /* the panel shows what was flushed, not a page half redrawn */
+    memcpy(board.display, fb, sizeof board.display);
     board.lcd_flushes++;
 }
 
@@ -153,7 +155,7 @@ static void board_outputs(void)
     board.out.fan = !pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_FAN, true);
     board.out.piezo = !pin_out(C167_ADDR_P8, C167_ADDR_DP8, OS_P8_PIEZO, true);
     board.out.backlight = pin_out(C167_ADDR_P8, C167_ADDR_DP8, OS_P8_BACKLIGHT, false);
-    board.out.lcd = os_lcd_framebuffer();
+    board.out.lcd = board.display;
     board.out.lcd_flushes = board.lcd_flushes;
 }
 

@@ -70,7 +70,7 @@ typedef struct OsBoardOut {
     bool piezo;
     bool fan;
     bool backlight;
-    const uint8_t *lcd;     /* 1024 bytes, see os_lcd.h for the layout */
+    const uint8_t *lcd;     /* 1024 bytes, what the panel shows: the framebuffer as last flushed (os_lcd.h's layout) */
     uint32_t lcd_flushes;
 } OsBoardOut;
 
