@@ -6,6 +6,10 @@
 #                   sanitizer build (build/san); ends "N passed, N failed"
 #   make bench      benchmarks (figures, never pass/fail)
 #   make portcheck  the AI and firmware through avr-gcc (16-bit int, no FPU)
+#   make firmware   the C167 image, with a C166 toolchain: FW_CC=<driver>
+#                   (TASKING cc166; see docs/firmware.md, "Building for the real part")
+#   make firmware-size  the image's flash and RAM against the evaluation board
+#                   (avr-gcc estimate)
 #   make sweep      seeded trials across fault conditions (docs/faults.md)
 #   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
 #   make deps       install missing Debian packages (run first by the above)
@@ -289,12 +293,18 @@ clean:
 # ---------------------------------------------------------------------------
 # Firmware (issue 5): the C167 build of the robot, and its size.
 #
-#   make firmware CROSS=prefix   build $(BUILD)/firmware/navbot.elf with a
-#                                GCC-style C166 cross compiler, e.g.
-#                                CROSS=xc16x-elf- (a GNU C16x port);
-#                                FW_CC / FW_CFLAGS / FW_LDFLAGS override the
-#                                driver and flags (Keil C166, TASKING: see
-#                                docs/firmware.md)
+#   make firmware FW_CC=driver   build $(BUILD)/firmware/navbot.elf with a
+#                                C166 compiler driver that takes sources,
+#                                -D/-I and -o in one command (TASKING's
+#                                cc166 control program); FW_CFLAGS and
+#                                FW_LDFLAGS are its flags.  Only compilers
+#                                c167_port.h has interrupt syntax for are
+#                                accepted (Keil C166, TASKING); any other
+#                                stops at an #error there, because its
+#                                image would take no interrupts.  Keil
+#                                compiles file by file (C166, L166): use
+#                                its project with these sources and
+#                                -DOS_PORT_C167 (docs/firmware.md)
 #   make firmware-size           code and RAM of the firmware image (the AI,
 #                                src/api and src/os) from the portcheck
 #                                objects, against the evaluation board
@@ -305,9 +315,9 @@ clean:
 # without one stops with a message instead of pretending.
 FW_SRC = $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c) $(PORT_API_SRC) $(AI_SRC)
 FW_DIR := $(BUILD)/firmware
-FW_CC ?= $(if $(CROSS),$(CROSS)gcc)
-FW_SIZE ?= $(if $(CROSS),$(CROSS)size)
-FW_CFLAGS ?= -std=c99 -Os -Wall -Wextra
+FW_CC ?=
+FW_SIZE ?=
+FW_CFLAGS ?=
 FW_LDFLAGS ?=
 FW_FLASH := 262144
 FW_RAM := 131072
@@ -316,7 +326,8 @@ FW_RAM := 131072
 firmware:
 	@if [ -z "$(FW_CC)" ]; then \
 	  echo "make firmware: no C166 toolchain given." >&2; \
-	  echo "  Use: make firmware CROSS=<prefix>   (e.g. CROSS=xc16x-elf-), or FW_CC=<compiler driver>;" >&2; \
+	  echo "  Use: make firmware FW_CC=<C166 compiler driver> [FW_CFLAGS=...] [FW_LDFLAGS=...]" >&2; \
+	  echo "  (Keil C166 or TASKING: c167_port.h has no interrupt syntax for others);" >&2; \
 	  echo "  docs/firmware.md lists what the build needs.  Nothing was built." >&2; \
 	  exit 2; \
 	fi

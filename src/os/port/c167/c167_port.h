@@ -6,6 +6,13 @@
  * portable code honest about 16-bit int, by avr-gcc in `make portcheck`.
  * avr-gcc knows no C166 interrupt keyword, so there C167_ISR makes an
  * ordinary function; the object code is only measured, never run.
+ *
+ * Any other compiler is refused.  The vectors are bound only by the
+ * interrupt keyword (c167_vector_set does nothing on the chip), so a
+ * compiler that fell through to plain functions would build an image in
+ * which no interrupt ever runs: no kernel, no sensors, no radio.  A new
+ * toolchain needs its own branch here, with its interrupt syntax or a
+ * vector table that c167_vector_set fills.
  */
 #ifndef C167_PORT_H
 #define C167_PORT_H
@@ -22,8 +29,10 @@
 #define C167_ISR(fn, trap) void fn(void) interrupt trap
 #elif defined(_C166)
 #define C167_ISR(fn, trap) interrupt (trap) void fn(void)
-#else
+#elif defined(NAVBOT_PORTCHECK)
 #define C167_ISR(fn, trap) void fn(void); void fn(void)
+#else
+#error "c167_port.h: unknown C166 compiler (Keil __C166__ and TASKING _C166 are supported); add its interrupt syntax here"
 #endif
 
 /* Vectors are bound by the interrupt keyword at link time. */
