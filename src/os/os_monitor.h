@@ -27,7 +27,7 @@
 #define OS_MON_F_MAIN_STALL  0x0004u /* the main loop stopped running */
 #define OS_MON_F_RXQ_FLUSHED 0x0008u /* serial receive queue flushed */
 #define OS_MON_F_TXQ_FLUSHED 0x0010u /* serial transmit queue flushed */
-#define OS_MON_F_AUXQ_FLUSHED 0x0020u /* a sensor queue (mouse) flushed */
+#define OS_MON_F_AUXQ_FLUSHED 0x0020u /* a sensor queue lost data (mouse flushed, sonar result dropped or scan timed out) */
 #define OS_MON_F_MV_TIMEOUT  0x0040u /* a blocking move timed out */
 #define OS_MON_F_HB_FAULT    0x0080u /* an H-bridge status flag was seen */
 #define OS_MON_F_MOUSE_FAIL  0x0100u /* the PS/2 start sequence failed */

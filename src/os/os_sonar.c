@@ -7,11 +7,18 @@
  * results, each tagged with the scan point it belongs to, so a forward
  * ping still in flight when a 3-point scan starts can never land in the
  * scan.
+ *
+ * The ring can fill if the main loop stalls.  A result that does not fit
+ * is counted and dropped, but the end of a 3-point scan is never lost
+ * with it: the sequencer also records which scan it has finished
+ * (`done_gen`), and the main loop ends that scan with the readings it
+ * has.  A scan timeout covers a sequencer that stops altogether.
  */
 #include "os/os_sonar.h"
 
 #include "robot_api.h"
 #include "api/pathway.h"
+#include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_pins.h"
 #include "os/os_port.h"
@@ -51,8 +58,14 @@ static struct {
     SnrResult ring[SNR_RING];
     volatile uint8_t head;
     volatile uint8_t tail;
+    volatile uint16_t dropped;
+    volatile uint8_t done_gen; /* the last 3-point scan the sequencer finished */
+    volatile bool done;        /* done_gen is valid */
     /* main loop */
     volatile bool blocking;
+    uint32_t scan_start;
+    uint16_t dropped_seen;
+    uint16_t scan_timeouts;
     bool fwd_valid;
     int16_t fwd_cm;
     int16_t readings[3][PW_STEPS];
@@ -130,7 +143,10 @@ static void snr_go(int16_t step)
 static void snr_push(uint16_t counts)
 {
     uint8_t next = (uint8_t)((snr.head + 1u) & (SNR_RING - 1u));
-    if (next == snr.tail) return; /* main loop far behind: drop the reading */
+    if (next == snr.tail) { /* main loop far behind: count the drop */
+        snr.dropped++;
+        return;
+    }
     snr.ring[snr.head].tag = snr.ping_tag;
     snr.ring[snr.head].gen = snr.ping_gen;
     snr.ring[snr.head].counts = counts;
@@ -153,6 +169,10 @@ static void snr_ping_done(uint16_t counts)
             return;
         }
         snr.scan3 = 0;
+        /* after its last result was queued (or dropped): the main loop
+         * ends this scan even if that result never reaches it */
+        snr.done_gen = snr.gen;
+        snr.done = true;
         snr_go(0); /* home, then the forward scan resumes */
         return;
     }
@@ -223,6 +243,12 @@ void os_snr_init(void)
     snr.gen = 0;
     snr.ping_gen = 0;
     snr.head = snr.tail = 0;
+    snr.dropped = 0;
+    snr.dropped_seen = 0;
+    snr.done = false;
+    snr.done_gen = 0;
+    snr.scan_start = 0;
+    snr.scan_timeouts = 0;
     snr.blocking = false;
     snr_clear_results();
 
@@ -267,12 +293,41 @@ static void snr_take(const SnrResult *r)
 
 void os_snr_process(void)
 {
+    uint16_t irq;
+    uint16_t dropped;
+    bool ended;
+    /* read the end mark before draining: the sequencer queues a scan's
+     * last result before it marks the scan done, so every result of a
+     * scan seen as done is already in the ring (or was dropped) */
+    OS_IRQ_SAVE(irq);
+    ended = snr.done && snr.done_gen == snr.gen;
+    dropped = snr.dropped;
+    OS_IRQ_RESTORE(irq);
     while (snr.tail != snr.head) {
         SnrResult r = snr.ring[snr.tail];
         snr.tail = (uint8_t)((snr.tail + 1u) & (SNR_RING - 1u));
         snr_take(&r);
     }
+    if (dropped != snr.dropped_seen) {
+        snr.dropped_seen = dropped;
+        os_mon_flag(OS_MON_F_AUXQ_FLUSHED);
+    }
+    if (!snr.blocking) return;
+    if (ended) {
+        /* the last point was dropped: classify with what arrived */
+        pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
+        snr.blocking = false;
+    } else if (os_krnl_ticks() - snr.scan_start >= OS_SNR_SCAN_TIMEOUT_MS) {
+        snr.scan_timeouts++;
+        os_mon_flag(OS_MON_F_AUXQ_FLUSHED);
+        os_snr_forward(); /* stop the sequencer's scan, go home */
+        pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
+        snr.blocking = false;
+    }
 }
+
+uint16_t os_snr_dropped(void) { return snr.dropped; }
+uint16_t os_snr_scan_timeouts(void) { return snr.scan_timeouts; }
 
 bool os_snr_blocking(void) { return snr.blocking; }
 
@@ -296,8 +351,10 @@ void os_snr_3point(void)
     for (d = 0; d < 3u; d++) {
         for (i = 0; i < PW_STEPS; i++) snr.readings[d][i] = PW_NO_ECHO;
     }
+    snr.scan_start = os_krnl_ticks();
     OS_IRQ_SAVE(irq);
     snr.gen++;
+    snr.done = false;
     snr.blocking = true;
     snr.scan3 = 1;
     snr.point = 0;

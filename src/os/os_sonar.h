@@ -30,6 +30,10 @@
 #define OS_SNR_BLANK_US 900u       /* BINH after this: echoes from 15 cm on */
 #define OS_SNR_SIDE_STEPS 25       /* 90 degrees */
 #define OS_SNR_POINTS 33           /* 3 directions x 11 readings */
+/* A 3-point scan takes at most about 4 s (33 x (30 ms settle + 60 ms
+ * listen) plus about 100 steps of 10 ms); one still blocking after this
+ * has lost its interrupt chain and ends with what it has. */
+#define OS_SNR_SCAN_TIMEOUT_MS 6000u
 
 /* T1 counts for a time in microseconds (T1 runs at 312.5 kHz). */
 #define OS_SNR_T1_HZ (C167_FCPU_HZ / 64u)
@@ -61,5 +65,13 @@ uint32_t os_snr_pings(void);
 
 /* The monitor's remedy when the sonar stops pinging. */
 void os_snr_restart(void);
+
+/* Results the ring could not hold (the main loop far behind), and 3-point
+ * scans ended by OS_SNR_SCAN_TIMEOUT_MS, since boot.  Either raises
+ * OS_MON_F_AUXQ_FLUSHED.  A scan whose results were dropped still ends:
+ * the interrupt side marks the end of each scan, and the main loop then
+ * classifies what it has (a dropped point reads as no echo). */
+uint16_t os_snr_dropped(void);
+uint16_t os_snr_scan_timeouts(void);
 
 #endif /* OS_SONAR_H */

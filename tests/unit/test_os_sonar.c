@@ -1,6 +1,7 @@
 /* The sonar: echo capture (CC12) to distance, timeout (CC13), the 10 Hz
  * forward scan, and the 3-point scan's stepper plan, timing and
- * classification. */
+ * classification; a scan whose results overflow the ring (the main loop
+ * stalled) still ends, and a scan whose sequencer stops times out. */
 #define OS_TEST_RECORD_PW
 #include "os_test.h"
 
@@ -248,6 +249,65 @@ static void test_monitor_restarts_a_stalled_sonar(void **state)
     assert_true(os_snr_pings() > p + 2);
 }
 
+static void test_scan_ends_when_its_results_are_dropped(void **state)
+{
+    int t;
+    int i;
+    (void)state;
+    boot();
+    scan_world();
+    os_board_run_ms(300);
+    SNRSet3PointScan();
+    pw_calls = 0;
+    /* the main loop is stuck (a long AI step) for the whole scan: the
+     * ring holds 7 results and the rest, the last point among them, are
+     * dropped */
+    for (t = 0; t < 4000; t++) {
+        scan_world();
+        os_board_tick_chip();
+    }
+    assert_true(os_snr_dropped() >= 33 - 7);
+    assert_int_equal(pw_calls, 0);
+    /* the main loop comes back: the scan ends at once with what it has */
+    os_board_tick();
+    assert_false(SNRIsBlocking());
+    assert_int_equal(pw_calls, 1);
+    assert_true(os_mon_history() & OS_MON_F_AUXQ_FLUSHED);
+    /* the forward sweep (51 cm) came after the ring was full: no echo */
+    for (i = 0; i < PW_STEPS; i++) assert_int_equal(pw_seen[PW_FORWARD][i], PW_NO_ECHO);
+    assert_int_equal(os_snr_scan_timeouts(), 0);
+    /* and the next scan, with the main loop running, is whole */
+    SNRSet3PointScan();
+    for (t = 0; t < 10000 && SNRIsBlocking(); t++) {
+        scan_world();
+        os_board_tick();
+    }
+    assert_false(SNRIsBlocking());
+    assert_int_equal(pw_calls, 2);
+    for (i = 0; i < PW_STEPS; i++) assert_int_equal(pw_seen[PW_FORWARD][i], 51);
+}
+
+static void test_scan_times_out(void **state)
+{
+    int t;
+    (void)state;
+    boot();
+    scan_world();
+    os_board_run_ms(300);
+    pw_calls = 0;
+    SNRSet3PointScan();
+    os_board_run_ms(50);
+    /* the stepper's compare interrupt is lost for good (the monitor's
+     * remedy re-arms the compare, not the interrupt enable) */
+    SFR(CC4IC) &= (uint16_t)~C167_IC_IE;
+    for (t = 0; t < 10000 && SNRIsBlocking(); t++) os_board_tick();
+    assert_false(SNRIsBlocking());
+    assert_in_range(t + 50, OS_SNR_SCAN_TIMEOUT_MS - 1, OS_SNR_SCAN_TIMEOUT_MS + 1);
+    assert_int_equal(os_snr_scan_timeouts(), 1);
+    assert_int_equal(pw_calls, 1);
+    assert_true(os_mon_history() & OS_MON_F_AUXQ_FLUSHED);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -258,6 +318,8 @@ int main(void)
         cmocka_unit_test(test_scan_restarted_mid_ping),
         cmocka_unit_test(test_reset_during_a_scan),
         cmocka_unit_test(test_monitor_restarts_a_stalled_sonar),
+        cmocka_unit_test(test_scan_ends_when_its_results_are_dropped),
+        cmocka_unit_test(test_scan_times_out),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

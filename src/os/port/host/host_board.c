@@ -172,7 +172,7 @@ void os_board_boot(const OsAppHooks *hooks)
     board_outputs();
 }
 
-void os_board_tick(void)
+static void board_chip_ms(void)
 {
     uint32_t k;
     uint8_t ch;
@@ -187,7 +187,19 @@ void os_board_tick(void)
         board_inputs();
         c167_host_step(C167_HOST_STEP_CLOCKS);
     }
+}
+
+void os_board_tick(void)
+{
+    board_chip_ms();
     os_main_loop_once();
+    board.ms++;
+    board_outputs();
+}
+
+void os_board_tick_chip(void)
+{
+    board_chip_ms();
     board.ms++;
     board_outputs();
 }

@@ -83,6 +83,9 @@ const OsBoardOut *os_board_out(void);
 
 /* One millisecond: 100 chip steps of 10 us, then one main-loop pass. */
 void os_board_tick(void);
+/* 1 ms of interrupt level only: the main loop does not run, as when it is
+ * stuck in a long AI step (for tests of what the ISRs do meanwhile). */
+void os_board_tick_chip(void);
 void os_board_run_ms(uint32_t ms);
 uint32_t os_board_ms(void);
 
