@@ -122,17 +122,40 @@ static void test_table_points_exact(void **state)
     }
 }
 
-static void test_interpolation_follows_the_curve(void **state)
+/* The GP2D12's output from sources other than the table's points
+ * (/work/shared/notes, sensors 2.1):
+ *  - the datasheet's typical figures: 0.4 V at 80 cm, and 2.0 V more at
+ *    10 cm;
+ *  - the inverse fit hobbyists use for the typical part on a 10-bit A/D
+ *    converter at 5 V, range_mm = 67870 / (adc - 3) - 40.
+ * Between the table's points the firmware interpolates straight lines;
+ * the true curve bends between them.  The readings must follow the fit
+ * within 5 % of the distance plus 1 cm (one A/D step is about 1.3 cm at
+ * 80 cm); the "28 cm" the source table has at 1140 mV would miss by 11 %.
+ * Past 80 cm the fit is not the datasheet's, so only the order is checked. */
+static uint16_t fit_mv(double cm)
+{
+    double adc = 6787.0 / (cm + 4.0) + 3.0; /* the fit solved for the counts, cm */
+    return (uint16_t)(adc * 5000.0 / 1024.0 + 0.5);
+}
+
+static void test_table_follows_the_datasheet_curve(void **state)
 {
     double cm;
     uint8_t last = 0;
     (void)state;
+    for (cm = 10.0; cm <= 80.0; cm += 0.5) {
+        uint8_t got = os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(fit_mv(cm)));
+        double tol = 0.05 * cm + 1.0;
+        if (got < cm - tol || got > cm + tol) fail_msg("%.1f cm (%u mV) reads %u cm", cm, fit_mv(cm), got);
+    }
+    /* the datasheet's typical output at its two ends, within 10 % */
+    assert_in_range(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(400)), 72, 88);
+    assert_in_range(os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(2400)), 9, 11);
+    /* further never reads nearer, to the end of the table */
     for (cm = 10.0; cm <= 120.0; cm += 0.5) {
         uint8_t got = os_ir_lookup(os_ir_typical, os_ir_typical_len, C167_ADC_COUNTS(curve_mv(cm)));
-        /* one A/D count is up to 2 cm at the far end of the curve */
-        int tol = cm < 40.0 ? 1 : (cm < 80.0 ? 2 : 3);
-        assert_in_range(got, (int)(cm + 0.5) - tol, (int)(cm + 0.5) + tol);
-        assert_true(got >= last); /* further never reads nearer */
+        assert_true(got >= last);
         last = got;
     }
 }
@@ -269,7 +292,7 @@ int main(void)
         cmocka_unit_test(test_conversions_chain_from_the_interrupt),
         cmocka_unit_test(test_restart_after_a_lost_interrupt),
         cmocka_unit_test(test_table_points_exact),
-        cmocka_unit_test(test_interpolation_follows_the_curve),
+        cmocka_unit_test(test_table_follows_the_datasheet_curve),
         cmocka_unit_test(test_out_of_range),
         cmocka_unit_test(test_readings_through_the_converter),
         cmocka_unit_test(test_ten_sample_average),
