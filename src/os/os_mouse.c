@@ -8,6 +8,13 @@
  * and on the 11th clock the mouse pulls data low to acknowledge.
  * Device-to-host frames are read on the falling edges.  Everything is
  * sampled from the CC2 interrupt; no code ever waits in a loop.
+ *
+ * In stream mode the SSC counts the mouse's clock edges itself, 11 to a
+ * word, across frames.  A clock edge lost to noise would leave every later
+ * word one bit out, so a frame error asks for a resynchronisation: at the
+ * next idle gap between packets (no word for PACKET_GAP_MS) a kernel
+ * block takes the SSC out of operation for a millisecond, which clears
+ * its bit count, and the next packet is received whole.
  */
 #include "os/os_mouse.h"
 
@@ -65,6 +72,10 @@ static struct {
     uint8_t npkt;
     uint8_t last_ms; /* arrival tick of the previous byte */
     bool skip;       /* after a bad frame: drop bytes until a gap */
+    volatile bool resync;          /* main loop -> kernel block: realign the SSC */
+    volatile uint8_t resync_phase; /* 0 idle, 1 SSC off for this tick */
+    volatile uint8_t last_word_ms; /* tick (low byte) of the last SSC word */
+    uint16_t resyncs;
     int32_t x, y, turn_y;
     volatile int16_t turn_deg10;
     uint16_t packets, overflows, frame_errors;
@@ -131,7 +142,30 @@ C167_ISR(os_mouse_ssc_isr, C167_TRAP_SSCR)
     rec[0] = (uint8_t)(w & 0xFFu);
     rec[1] = (uint8_t)(w >> 8);
     rec[2] = (uint8_t)(os_krnl_ticks() & 0xFFu);
+    ms.last_word_ms = rec[2];
     os_queue_write(&ms.q, rec, 3u); /* whole record or nothing */
+}
+
+/* Kernel block, every tick while streaming: realign the SSC in an idle
+ * gap once the main loop has seen a frame error.  The SSC stays disabled
+ * for one whole tick, so any edges counted into a broken word are gone;
+ * the gap between packets (about 7 ms) has room for it. */
+static void ps2_resync_tick(void)
+{
+    uint8_t now;
+    if (ms.state != OS_MOUSE_STREAMING) return;
+    if (ms.resync_phase == 1u) {
+        SFR(SSCCON) |= C167_SSCCON_EN;
+        ms.resync_phase = 0;
+        return;
+    }
+    if (!ms.resync) return;
+    now = (uint8_t)(os_krnl_ticks() & 0xFFu);
+    if ((uint8_t)(now - ms.last_word_ms) < PACKET_GAP_MS) return;
+    SFR(SSCCON) &= (uint16_t)~C167_SSCCON_EN;
+    ms.resync_phase = 1;
+    ms.resync = false;
+    ms.resyncs++;
 }
 
 /* Receive-only SSC slave, 11-bit LSB-first frames latched on the falling
@@ -264,6 +298,10 @@ void os_mouse_init(void)
     ms.npkt = 0;
     ms.last_ms = 0;
     ms.skip = false;
+    ms.resync = false;
+    ms.resync_phase = 0;
+    ms.last_word_ms = 0;
+    ms.resyncs = 0;
     ms.x = ms.y = ms.turn_y = 0;
     ms.turn_deg10 = 0;
     ms.packets = ms.overflows = ms.frame_errors = 0;
@@ -279,6 +317,7 @@ void os_mouse_init(void)
     c167_vector_set(C167_TRAP_CC2, os_mouse_cc2_isr);
     SFR(CC2IC) = C167_IC(11, 0);
     os_mon_watch_queue(&ms.q, OS_MON_F_AUXQ_FLUSHED);
+    os_krnl_add(ps2_resync_tick, 1, 1);
 }
 
 bool os_mouse_decode(const uint8_t p[3], OsMouseMotion *m)
@@ -348,6 +387,7 @@ void os_mouse_process(void)
             ms.frame_errors++;
             ms.npkt = 0;
             ms.skip = true;
+            ms.resync = true;
             continue;
         }
         if (!ms.skip) ps2_take_byte((uint8_t)b);
@@ -369,3 +409,4 @@ void os_mouse_turn_reset(void)
 uint16_t os_mouse_packets(void) { return ms.packets; }
 uint16_t os_mouse_overflows(void) { return ms.overflows; }
 uint16_t os_mouse_frame_errors(void) { return ms.frame_errors; }
+uint16_t os_mouse_resyncs(void) { return ms.resyncs; }

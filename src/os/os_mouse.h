@@ -70,6 +70,8 @@ void os_mouse_turn_reset(void);
 
 uint16_t os_mouse_packets(void);
 uint16_t os_mouse_overflows(void);
+/* SSC realignments after frame errors, since boot. */
+uint16_t os_mouse_resyncs(void);
 uint16_t os_mouse_frame_errors(void);
 
 #endif /* OS_MOUSE_H */

@@ -141,6 +141,35 @@ static void test_stream_bad_parity_is_rejected(void **state)
     assert_int_equal(os_mouse_x(), -70);
 }
 
+static void test_stream_resynchronises_after_a_lost_clock_edge(void **state)
+{
+    int i;
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    move_mouse(70, 0, 1);
+    assert_int_equal(os_mouse_x(), 70);
+    /* one falling clock edge is lost mid-packet: the SSC's word count is
+     * one bit out from there on, for every later frame unless realigned */
+    os_board_ps2_drop_edge(1);
+    move_mouse(70, 0, 1);
+    assert_true(os_mouse_frame_errors() >= 1);
+    assert_int_equal(os_mouse_x(), 70); /* that packet is lost */
+    assert_int_equal(os_mouse_resyncs(), 1);
+    /* realigned in the gap: the following packets arrive whole */
+    for (i = 0; i < 10; i++) move_mouse((int16_t)(i % 2 ? -33 : 51), 5, 1);
+    assert_int_equal(os_mouse_x(), 70 + 5 * 51 - 5 * 33);
+    assert_int_equal(os_mouse_y(), 50);
+    assert_int_equal(os_mouse_packets(), 12 - 1);
+    assert_int_equal(os_mouse_resyncs(), 1);
+    /* a parity error alone realigns too, harmlessly */
+    os_board_mouse_corrupt(1);
+    move_mouse(70, 0, 1);
+    move_mouse(1, 0, 1);
+    assert_int_equal(os_mouse_x(), 70 + 5 * 51 - 5 * 33 + 1);
+    assert_int_equal(os_mouse_resyncs(), 2);
+}
+
 static void test_mouse_ends_a_slipping_turn(void **state)
 {
     long t;
@@ -176,6 +205,7 @@ int main(void)
         cmocka_unit_test(test_stream_accumulates),
         cmocka_unit_test(test_stream_overflow_is_dropped),
         cmocka_unit_test(test_stream_bad_parity_is_rejected),
+        cmocka_unit_test(test_stream_resynchronises_after_a_lost_clock_edge),
         cmocka_unit_test(test_mouse_ends_a_slipping_turn),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

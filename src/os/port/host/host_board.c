@@ -28,6 +28,7 @@ static struct {
     bool bus_dat;
     uint32_t lcd_flushes;
     uint8_t display[OS_LCD_BYTES]; /* the panel's own memory: what the last flush sent */
+    uint8_t drop_edges; /* falling PS/2 clock edges still to lose */
     bool init_seen; /* INIT as last seen, for the echo callback */
     OsBoardEchoFn echo_fn;
     void *echo_ctx;
@@ -97,8 +98,15 @@ static void board_ps2(void)
     clk = !(host_clk || board_mouse_clk_low());
     dat = !(host_dat || board_mouse_dat_low());
     board.bus_dat = dat;
+    c167_host_ssc_poll();
     if (clk != board.bus_clk) {
         board.bus_clk = clk;
+        /* a falling edge lost on the way (os_board_ps2_drop_edge) never
+         * reaches the SSC; its rising edge then changes nothing there */
+        if (!clk && board.drop_edges > 0u && board_mouse_reporting()) {
+            board.drop_edges--;
+            return;
+        }
         c167_host_ssc_clock(clk, dat);
     }
 }
@@ -215,3 +223,4 @@ uint16_t os_board_radio_recv(uint8_t *dst, uint16_t max) { return c167_host_asc_
 uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max) { return board_mouse_commands(dst, max); }
 bool os_board_mouse_reporting(void) { return board_mouse_reporting(); }
 void os_board_mouse_corrupt(uint8_t n) { board_mouse_corrupt(n); }
+void os_board_ps2_drop_edge(uint8_t n) { board.drop_edges = n; }

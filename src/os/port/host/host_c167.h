@@ -67,6 +67,9 @@ uint32_t c167_host_asc_byte_clocks(void);
 void c167_host_ssc_reset(void);
 void c167_host_ssc_clock(bool clk, bool data);
 uint32_t c167_host_ssc_words(void);
+/* Called every chip step: an SSC out of operation (SSCEN clear) loses the
+ * bits of a word in progress, as the real one does when it is disabled. */
+void c167_host_ssc_poll(void);
 
 /* PWM: the duty (permille) seen on POUTn at its pin */
 uint16_t c167_host_pwm_permille(uint8_t ch);

@@ -8,7 +8,8 @@
  * the leading edge, SSCPH = 0 on the trailing edge.  Bits go in LSB first
  * unless SSCHB; after SSCBM + 1 bits the word lands in SSCRB and SSCRIR is
  * requested.  A word completed while the previous request is still
- * pending sets the receive error flag and requests SSCEIR.
+ * pending sets the receive error flag and requests SSCEIR.  Clearing
+ * SSCEN (programming mode) drops a word in progress [R].
  */
 #include "os/port/host/host_c167.h"
 
@@ -30,6 +31,14 @@ void c167_host_ssc_reset(void)
 }
 
 uint32_t c167_host_ssc_words(void) { return ssc.words; }
+
+void c167_host_ssc_poll(void)
+{
+    if ((SFR(SSCCON) & C167_SSCCON_EN) == 0u) {
+        ssc.bits = 0;
+        ssc.word = 0;
+    }
+}
 
 void c167_host_ssc_clock(bool clk, bool data)
 {

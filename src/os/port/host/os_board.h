@@ -114,5 +114,8 @@ uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max);
 bool os_board_mouse_reporting(void);
 /* Ask the mouse to corrupt the parity of its next `n` bytes (tests). */
 void os_board_mouse_corrupt(uint8_t n);
+/* Lose the next `n` falling PS/2 clock edges between the mouse and the
+ * SSC once the mouse is streaming (noise on the line; tests). */
+void os_board_ps2_drop_edge(uint8_t n);
 
 #endif /* OS_BOARD_H */
