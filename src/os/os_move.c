@@ -111,19 +111,33 @@ static void mv_ramp(void)
     }
 }
 
+/* A turn ends on the mouse's angle when the mouse is following it, and on
+ * each track's encoder count otherwise.  The mouse is taken as following
+ * once it has seen half the turn by the time a track has done its ticks;
+ * a mouse that is unplugged, failed its start, or cannot keep up (the
+ * thesis's carpet) has not, and the encoders end the turn as before.  A
+ * following mouse may carry a track past its count (the tracks slipped
+ * more than usual), but not past half as much again. */
 static void mv_check_turn(void)
 {
     uint8_t t;
+    int16_t a = 0;
+    bool mouse = mv.mouse_turns && os_mouse_streaming();
+    if (mouse) {
+        a = os_mouse_turn_deg10();
+        if (a < 0) a = (int16_t)-a;
+        if (a >= mv.goal_deg10) {
+            mv_finish();
+            return;
+        }
+    }
     for (t = 0; t < 2u; t++) {
-        if (!mv.turn_done[t] && os_enc_travel(t) >= mv.goal) {
+        uint16_t travel = os_enc_travel(t);
+        if (mv.turn_done[t] || travel < mv.goal) continue;
+        if (!mouse || a < mv.goal_deg10 / 2 || travel >= mv.goal + mv.goal / 2u) {
             mv.turn_done[t] = true;
             os_hb_set(t, OS_HB_BRAKE, 0);
         }
-    }
-    if (mv.mouse_turns && os_mouse_streaming()) {
-        int16_t a = os_mouse_turn_deg10();
-        if (a < 0) a = (int16_t)-a;
-        if (a >= mv.goal_deg10) mv.turn_done[0] = mv.turn_done[1] = true;
     }
     if (mv.turn_done[0] && mv.turn_done[1]) mv_finish();
 }
@@ -168,7 +182,7 @@ void os_mv_init(void)
     mv.turn_done[0] = mv.turn_done[1] = false;
     mv.deadline = 0;
     mv.ramp_count = 0;
-    mv.mouse_turns = false;
+    mv.mouse_turns = true; /* the robot has its mouse: see mv_check_turn */
     mv.timeouts = 0;
     os_krnl_add(mv_tick, 1, 1);
 }
@@ -237,10 +251,15 @@ void os_mv_all_stop(void)
  * the robot through: 2 n ticks of track difference over the track
  * separation, with pi as 355/113.  Ordered so that no product leaves 32
  * bits for any int16 tick count. */
+/* The body's turn for `n` ticks of each track: the tracks' arc over half
+ * their separation, less the skid-steer scrub (the tracks travel 1.3
+ * times the body's arc on carpet, robot.map's turnslip), so that the
+ * mouse ends a turn where the encoders would on the usual floor. */
 static int16_t mv_turn_deg10(uint16_t n)
 {
     uint32_t a = (uint32_t)n * (SE_TICK_MM * 3600u) / OS_MV_TRACK_MM;
     a = a * 113u / 355u;
+    a = a * 10u / OS_MV_TURN_SCRUB_TENTHS;
     return (int16_t)(a > 32767u ? 32767u : a);
 }
 

@@ -39,6 +39,9 @@
  * simulator's robot model (maps/robot.map), which turns and dead reckoning
  * here must agree with. */
 #define OS_MV_TRACK_MM 220u
+/* On the spot the tracks travel 1.3 times the body's arc (robot.map's
+ * turnslip, the same scrub as above). */
+#define OS_MV_TURN_SCRUB_TENTHS 13u
 
 /* Duty for a speed factor (sign ignored), permille. */
 uint16_t os_mv_duty_for(int8_t speed);
@@ -54,8 +57,9 @@ void os_mv_turn(int16_t ticks);
 bool os_mv_blocking(void);
 void os_mv_reset(void);
 
-/* End turns by the optical mouse's angle as well as by the encoders.  Off
- * by default: the thesis found the mouse could not keep up on carpet. */
+/* End turns by the optical mouse's angle when it follows the turn (see
+ * mv_check_turn), by the encoders otherwise.  On from boot; off, turns
+ * end on the encoders alone. */
 void os_mv_set_mouse_turns(bool on);
 
 /* Blocking moves that ended by timing out, since boot. */

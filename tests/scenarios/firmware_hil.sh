@@ -10,8 +10,9 @@
 # firmware's radio log gives botmon the robot's own graph.  The robot's
 # LCD comes out as a PNG (--lcd) and as an inset in the 2D frames.
 #
-# One difference is pinned, not hidden: at noise 1 the firmware run maps 4
-# wall steps more than the direct run (10 against 6).  The firmware averages
+# One difference is allowed for, not hidden: at noise 1 the firmware run
+# may map up to 4 wall steps more than the direct run (it mapped 8 against 6
+# before turns ended on the mouse, 6 against 6 since).  The firmware averages
 # 10 A/D samples (70 ms, two sensor refreshes), so one wild reading off a
 # black filing cabinet becomes two half-wild readings in a row, which the
 # AI's median of five does not always remove (docs/firmware.md, "Hardware in

@@ -2,6 +2,7 @@
  * then SSC reception and decoding of movement packets. */
 #include "os_test.h"
 
+#include "os/os_enc.h"
 #include "os/os_monitor.h"
 #include "os/os_mouse.h"
 #include "os/os_move.h"
@@ -177,8 +178,7 @@ static void test_mouse_ends_a_slipping_turn(void **state)
     (void)state;
     os_test_boot(NULL);
     assert_true(os_test_run_until(streaming, 2000) > 0);
-    os_mv_set_mouse_turns(true);
-    os_mv_turn(14); /* 14 ticks each way over 22 cm of track: 87.5 degrees */
+    os_mv_turn(19); /* 19 ticks each way over 22 cm of track, less 30 % scrub: 91.3 degrees */
     /* the tracks slip: no encoder edges at all; the mouse sees the turn,
      * 10 counts a ms */
     for (t = 0; t < 2000 && os_mv_blocking(); t++) {
@@ -187,12 +187,73 @@ static void test_mouse_ends_a_slipping_turn(void **state)
     }
     assert_false(os_mv_blocking());
     deg10 = os_mouse_turn_deg10();
-    /* 87.5 degrees at 140 mm is a 214 mm arc, 3357 counts at 157 a cm:
-     * 336 ms, plus up to one 10 ms report */
-    assert_in_range(t, 330, 360);
-    assert_in_range(deg10, 875, 900);
+    /* 91.3 degrees at 140 mm is a 223 mm arc, 3503 counts at 157 a cm:
+     * 350 ms, plus up to one 10 ms report */
+    assert_in_range(t, 345, 375);
+    assert_in_range(deg10, 913, 940);
     assert_int_equal(os_board_out()->motor_mode[0], OS_HB_BRAKE);
     assert_int_equal(os_mv_timeouts(), 0);
+}
+
+/* Encoder edges on both tracks this tick, as the turn drives them. */
+static void turn_tick(uint16_t edges, int16_t mouse_dy)
+{
+    os_board_in()->enc_edges[0] = edges;
+    os_board_in()->enc_edges[1] = edges;
+    os_board_in()->mouse_dy = mouse_dy;
+    os_board_tick();
+}
+
+static void test_mouse_carries_a_turn_past_the_encoders(void **state)
+{
+    long t;
+    (void)state;
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    os_mv_turn(19);
+    /* the tracks slip more than usual: the encoders reach 19 ticks when the
+     * body has turned only 3/4 of the way (an edge every 10 ms, and the
+     * mouse sees 14.5 counts a ms: 67 degrees at 180 ms) */
+    for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, (int16_t)(t % 2 ? 14 : 15));
+    assert_false(os_mv_blocking());
+    assert_true(os_enc_travel(0) > 19); /* past the count ... */
+    assert_true(os_enc_travel(0) < 19 + 19 / 2 + 1); /* ... but not half as much again */
+    /* on the mouse's 91.3 degrees, plus up to one report (145 counts, 3.8) */
+    assert_in_range(os_mouse_turn_deg10(), 913, 955);
+    assert_int_equal(os_mv_timeouts(), 0);
+}
+
+static void test_turn_falls_back_to_the_encoders(void **state)
+{
+    long t;
+    (void)state;
+    /* a mouse that streams but cannot keep up (the thesis's carpet): it
+     * reports nothing, and the encoders end the turn on their count */
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    os_mv_turn(19);
+    for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, 0);
+    assert_false(os_mv_blocking());
+    assert_int_equal(os_enc_travel(0), 19);
+    assert_in_range(t, 181, 192);
+    /* no mouse at all: the same */
+    os_test_boot(NULL);
+    os_board_in()->mouse_absent = true;
+    os_board_run_ms(2000);
+    assert_false(os_mouse_streaming());
+    os_mv_turn(19);
+    for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, 0);
+    assert_false(os_mv_blocking());
+    assert_int_equal(os_enc_travel(0), 19);
+    /* switched off, the encoders end a turn even when the mouse lags */
+    os_test_boot(NULL);
+    assert_true(os_test_run_until(streaming, 2000) > 0);
+    os_mv_set_mouse_turns(false);
+    os_mv_turn(19);
+    for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, 7);
+    assert_false(os_mv_blocking());
+    assert_int_equal(os_enc_travel(0), 19);
+    os_board_in()->mouse_absent = false;
 }
 
 int main(void)
@@ -207,6 +268,8 @@ int main(void)
         cmocka_unit_test(test_stream_bad_parity_is_rejected),
         cmocka_unit_test(test_stream_resynchronises_after_a_lost_clock_edge),
         cmocka_unit_test(test_mouse_ends_a_slipping_turn),
+        cmocka_unit_test(test_mouse_carries_a_turn_past_the_encoders),
+        cmocka_unit_test(test_turn_falls_back_to_the_encoders),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
