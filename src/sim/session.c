@@ -67,7 +67,7 @@ struct Session {
     char log_tmp[4096];
     /* the report, graph and picture: temporaries made by ses_create, filled
      * and renamed into place at the end of the run */
-    struct { const char *path; char tmp[4096]; } out[3];
+    struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -516,6 +516,30 @@ static void draw_sensors(Session *s, Draw *d)
     draw_robot(d, sim_robot_map(s->robot), p.x, p.y, p.heading, 0xc02020);
 }
 
+/* Under --firmware, the robot's LCD at 2x (1x if the frame is too small
+ * for that), in whichever corner but the captioned top left is furthest
+ * from the robot, so it never hides the robot. */
+static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
+{
+    int w, h, k = HIL_LCD_SCALE;
+    draw_size(d, &w, &h);
+    if (w < DRAW_LCD_W * k + 40 || h < DRAW_LCD_H * k + 40) k = 1;
+    SimPose p = sim_pose(s->sim);
+    double rx = (p.x - v.x0) * v.scale / 100, ry = (v.y1 - p.y) * v.scale / 100;
+    int right = w - DRAW_LCD_W * k - 12, bottom = h - DRAW_LCD_H * k - 12;
+    int cx[3] = { right, right, 12 }, cy[3] = { 12, bottom, bottom };
+    int best = 0;
+    double far = -1;
+    for (int i = 0; i < 3; i++) {
+        double dx = cx[i] + DRAW_LCD_W * k / 2.0 - rx, dy = cy[i] + DRAW_LCD_H * k / 2.0 - ry;
+        if (dx * dx + dy * dy > far) {
+            far = dx * dx + dy * dy;
+            best = i;
+        }
+    }
+    draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
+}
+
 static int write_frame(Session *s)
 {
     char path[4096], err[MAP_ERR_MAX];
@@ -531,6 +555,7 @@ static int write_frame(Session *s)
     char text[128];
     snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
     draw_text(d, 10, 20, 14, text);
+    if (s->hil) draw_lcd_inset(s, d, v);
     if (draw_end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -1048,7 +1073,7 @@ int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 
 /* ---- ses_run's outputs: all or nothing ---------------------------------------------- */
 
-enum { OUT_REPORT, OUT_GRAPH, OUT_PNG };
+enum { OUT_REPORT, OUT_GRAPH, OUT_PNG, OUT_LCD, OUT_N };
 
 /* The extension of the file name in path ("" if none). */
 static const char *extension(const char *path)
@@ -1062,16 +1087,20 @@ static const char *extension(const char *path)
  * extension, since the drawing code picks the format by the name. */
 static int reserve_outputs(Session *s, char *err, size_t errlen)
 {
-    const char *paths[3] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path };
+    const char *paths[OUT_N] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path, s->opt.lcd_path };
+    if (paths[OUT_LCD] && !s->opt.firmware) {
+        snprintf(err, errlen, "%s: there is an LCD only with --firmware", paths[OUT_LCD]);
+        return -1;
+    }
     if (paths[OUT_PNG]) {
         /* its type and size, checked by the drawing code itself */
         Draw *d = draw_begin(paths[OUT_PNG], graph_view(s), err, errlen);
         if (d == NULL) return -1;
         draw_abort(d);
     }
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < OUT_N; k++) {
         if (paths[k] == NULL) continue;
-        const char *ext = k == OUT_PNG ? extension(paths[k]) : "";
+        const char *ext = k == OUT_PNG || k == OUT_LCD ? extension(paths[k]) : "";
         int fd = -1;
         errno = EEXIST;
         for (int tries = 0; fd < 0 && errno == EEXIST && tries < 100; tries++) {
@@ -1098,7 +1127,7 @@ static void drop_outputs(Session *s)
 {
     if (s->log_tmp[0]) unlink(s->log_tmp);
     s->log_tmp[0] = '\0';
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < OUT_N; k++) {
         if (s->out[k].tmp[0]) unlink(s->out[k].tmp);
         s->out[k].tmp[0] = '\0';
     }
@@ -1118,12 +1147,13 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
             return -1;
         }
     }
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < OUT_N; k++) {
         if (s->out[k].path == NULL) continue;
         int rc = 0;
-        if (k == OUT_PNG) {
+        if (k == OUT_PNG || k == OUT_LCD) {
             char msg[MAP_ERR_MAX];
-            rc = ses_write_graph_png(s, s->out[k].tmp, msg, sizeof msg);
+            rc = k == OUT_PNG ? ses_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
+                              : ses_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
         } else {
             FILE *f = fopen(s->out[k].tmp, "w");
             if (f == NULL) {
@@ -1146,7 +1176,7 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
         return -1;
     }
     s->log_tmp[0] = '\0';
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < OUT_N; k++) {
         if (s->out[k].path == NULL) continue;
         if (rename(s->out[k].tmp, s->out[k].path) != 0) {
             snprintf(err, errlen, "%s: cannot rename into place: %s", s->out[k].path, strerror(errno));
@@ -1155,6 +1185,15 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
         s->out[k].tmp[0] = '\0';
     }
     return 0;
+}
+
+int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
+{
+    if (s->hil == NULL) {
+        snprintf(err, errlen, "%s: there is an LCD only with --firmware", path);
+        return -1;
+    }
+    return hil_write_lcd_png(s->hil, path, err, errlen);
 }
 
 void ses_print_summary(Session *s, FILE *f)

@@ -56,6 +56,7 @@ static const char usage[] =
     "  --ai-period MS       AI step period (default 35)\n"
     "  --firmware           hardware in the loop: run the AI on the C167 firmware (src/os)\n"
     "                       on its simulated chip, the world driving its pins (docs/firmware.md)\n"
+    "  --lcd FILE.png       with --firmware: the robot's LCD as the run ends (256x128)\n"
     "  --radio-log FILE     record the radio's packets both ways\n"
     "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
     "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
@@ -78,7 +79,7 @@ static bool number(const char *s, double *v)
 }
 
 typedef struct Args {
-    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth;
+    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd;
     bool quiet, have_start, have_period, have_every, have_camera;
     SimPose start;
     SimOptions sim;
@@ -155,6 +156,7 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--graph-png", graph_png)
         STR_OPT("--graph-in", graph_in)
         STR_OPT("--truth", truth)
+        STR_OPT("--lcd", lcd)
         STR_OPT("--log", ses.log_path)
         STR_OPT("--frames", ses.frames_dir)
         STR_OPT("--radio-log", ses.radio_log)
@@ -252,10 +254,12 @@ static int parse(int argc, char **argv, Args *a)
     if (a->have_camera && !a->ses.frames_3d) return bad("--3d-camera needs --3d", NULL);
     if (a->ses.firmware && a->have_period)
         return bad("--ai-period does not apply with --firmware (the firmware steps the AI every 35 ms)", NULL);
+    if (a->lcd && !a->ses.firmware) return bad("--lcd needs --firmware (the LCD is the firmware's)", NULL);
     a->ses.progress = isatty(2);
     a->ses.report_path = a->report;
     a->ses.graph_path = a->graph;
     a->ses.graph_png_path = a->graph_png;
+    a->ses.lcd_path = a->lcd;
     return 0;
 }
 

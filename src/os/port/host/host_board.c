@@ -27,6 +27,8 @@ static struct {
     bool bus_clk; /* PS/2 lines as last seen */
     bool bus_dat;
     uint32_t lcd_flushes;
+    uint8_t display[OS_LCD_BYTES]; /* the panel's own memory: what the last flush sent */
+    uint8_t drop_edges; /* falling PS/2 clock edges still to lose */
     bool init_seen; /* INIT as last seen, for the echo callback */
     OsBoardEchoFn echo_fn;
     void *echo_ctx;
@@ -40,7 +42,8 @@ void os_board_set_echo(OsBoardEchoFn fn, void *ctx)
 
 void c167_lcd_flush(const uint8_t *fb)
 {
-    (void)fb; /* the simulator reads the framebuffer itself */
+    /* the panel shows what was flushed, not a page half redrawn */
+    memcpy(board.display, fb, sizeof board.display);
     board.lcd_flushes++;
 }
 
@@ -95,8 +98,15 @@ static void board_ps2(void)
     clk = !(host_clk || board_mouse_clk_low());
     dat = !(host_dat || board_mouse_dat_low());
     board.bus_dat = dat;
+    c167_host_ssc_poll();
     if (clk != board.bus_clk) {
         board.bus_clk = clk;
+        /* a falling edge lost on the way (os_board_ps2_drop_edge) never
+         * reaches the SSC; its rising edge then changes nothing there */
+        if (!clk && board.drop_edges > 0u && board_mouse_reporting()) {
+            board.drop_edges--;
+            return;
+        }
         c167_host_ssc_clock(clk, dat);
     }
 }
@@ -153,7 +163,7 @@ static void board_outputs(void)
     board.out.fan = !pin_out(C167_ADDR_P2, C167_ADDR_DP2, OS_P2_FAN, true);
     board.out.piezo = !pin_out(C167_ADDR_P8, C167_ADDR_DP8, OS_P8_PIEZO, true);
     board.out.backlight = pin_out(C167_ADDR_P8, C167_ADDR_DP8, OS_P8_BACKLIGHT, false);
-    board.out.lcd = os_lcd_framebuffer();
+    board.out.lcd = board.display;
     board.out.lcd_flushes = board.lcd_flushes;
 }
 
@@ -170,7 +180,7 @@ void os_board_boot(const OsAppHooks *hooks)
     board_outputs();
 }
 
-void os_board_tick(void)
+static void board_chip_ms(void)
 {
     uint32_t k;
     uint8_t ch;
@@ -185,7 +195,19 @@ void os_board_tick(void)
         board_inputs();
         c167_host_step(C167_HOST_STEP_CLOCKS);
     }
+}
+
+void os_board_tick(void)
+{
+    board_chip_ms();
     os_main_loop_once();
+    board.ms++;
+    board_outputs();
+}
+
+void os_board_tick_chip(void)
+{
+    board_chip_ms();
     board.ms++;
     board_outputs();
 }
@@ -201,3 +223,4 @@ uint16_t os_board_radio_recv(uint8_t *dst, uint16_t max) { return c167_host_asc_
 uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max) { return board_mouse_commands(dst, max); }
 bool os_board_mouse_reporting(void) { return board_mouse_reporting(); }
 void os_board_mouse_corrupt(uint8_t n) { board_mouse_corrupt(n); }
+void os_board_ps2_drop_edge(uint8_t n) { board.drop_edges = n; }

@@ -70,7 +70,7 @@ typedef struct OsBoardOut {
     bool piezo;
     bool fan;
     bool backlight;
-    const uint8_t *lcd;     /* 1024 bytes, see os_lcd.h for the layout */
+    const uint8_t *lcd;     /* 1024 bytes, what the panel shows: the framebuffer as last flushed (os_lcd.h's layout) */
     uint32_t lcd_flushes;
 } OsBoardOut;
 
@@ -83,6 +83,9 @@ const OsBoardOut *os_board_out(void);
 
 /* One millisecond: 100 chip steps of 10 us, then one main-loop pass. */
 void os_board_tick(void);
+/* 1 ms of interrupt level only: the main loop does not run, as when it is
+ * stuck in a long AI step (for tests of what the ISRs do meanwhile). */
+void os_board_tick_chip(void);
 void os_board_run_ms(uint32_t ms);
 uint32_t os_board_ms(void);
 
@@ -111,5 +114,8 @@ uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max);
 bool os_board_mouse_reporting(void);
 /* Ask the mouse to corrupt the parity of its next `n` bytes (tests). */
 void os_board_mouse_corrupt(uint8_t n);
+/* Lose the next `n` falling PS/2 clock edges between the mouse and the
+ * SSC once the mouse is streaming (noise on the line; tests). */
+void os_board_ps2_drop_edge(uint8_t n);
 
 #endif /* OS_BOARD_H */
