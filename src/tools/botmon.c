@@ -66,6 +66,7 @@ typedef struct Options {
     long baud;
     long timeout_ms;
     long time_ms; /* live: stop after this long; 0 never */
+    long give_up_s; /* live --send: give up on unacknowledged commands after this long */
 } Options;
 
 typedef struct Monitor {
@@ -76,6 +77,9 @@ typedef struct Monitor {
     bool started;
     uint32_t t0;
     uint32_t cmds_done;
+    bool live;
+    LinkUartStats uart; /* live: the serial line's framing counters */
+    bool keep_partial;  /* failed, but what was received is still worth writing */
 } Monitor;
 
 static volatile sig_atomic_t stop_requested;
@@ -105,6 +109,8 @@ static void usage(FILE *f)
           "                  (without --send, commands are read from stdin, one a line)\n"
           "  --time MS       stop after MS milliseconds\n"
           "  --timeout MS    answer timeout before a retransmission (default 250)\n"
+          "  --give-up S     with --send: fail if the commands are not all acknowledged\n"
+          "                  after S seconds (default 60)\n"
           "  --baud N        serial speed (default 9600; ignored on a pty)\n"
           "  --record FILE   write the session as a radio log\n",
           f);
@@ -137,6 +143,7 @@ static int parse_args(int argc, char **argv, Options *o)
     memset(o, 0, sizeof *o);
     o->baud = 9600;
     o->timeout_ms = 250;
+    o->give_up_s = 60;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         double v;
@@ -155,9 +162,13 @@ static int parse_args(int argc, char **argv, Options *o)
             if (next && parse_number(next, 1e-3, 1e6, &v)) {
                 o->replay = v;
                 i++;
+            } else if (next && parse_number(next, -INFINITY, INFINITY, &v)) {
+                /* a number, but no factor: not an input file called "0" */
+                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", next);
             }
         } else if (strncmp(a, "--replay=", 9) == 0) {
-            if (!parse_number(a + 9, 1e-3, 1e6, &o->replay)) return fail_usage("--replay: bad factor '%s'", a + 9);
+            if (!parse_number(a + 9, 1e-3, 1e6, &o->replay))
+                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", a + 9);
         } else if (strcmp(a, "--graph-png") == 0 || strcmp(a, "--map") == 0 || strcmp(a, "--start") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
@@ -178,7 +189,8 @@ static int parse_args(int argc, char **argv, Options *o)
                 o->have_start = true;
             }
         } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
-                   strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0) {
+                   strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0 ||
+                   strcmp(a, "--give-up") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
             if (strcmp(a, "--graph") == 0) {
@@ -192,8 +204,10 @@ static int parse_args(int argc, char **argv, Options *o)
                 double lo = strcmp(a, "--baud") == 0 ? 50 : 1;
                 if (!parse_number(next, lo, 1e9, &v) || v != (double)(long)v)
                     return fail_usage("bad number '%s'", next);
-                *(strcmp(a, "--time") == 0 ? &o->time_ms : strcmp(a, "--timeout") == 0 ? &o->timeout_ms : &o->baud) =
-                    (long)v;
+                *(strcmp(a, "--time") == 0      ? &o->time_ms
+                  : strcmp(a, "--timeout") == 0 ? &o->timeout_ms
+                  : strcmp(a, "--give-up") == 0 ? &o->give_up_s
+                                                : &o->baud) = (long)v;
             }
         } else if (a[0] == '-' && a[1] != '\0') {
             return fail_usage("unknown option '%s'", a);
@@ -228,7 +242,9 @@ static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
     fflush(stdout);
 }
 
-static void print_stats(const Monitor *mon)
+/* `failed`: the run ended in an error, so these are the counts up to it,
+ * and the summary says so rather than look like a clean run's. */
+static void print_stats(const Monitor *mon, bool failed)
 {
     const TraceStats *s = trace_stats(mon->trace);
     double secs = s->records ? (s->last_t - s->first_t) / 1000.0 : 0.0;
@@ -246,13 +262,20 @@ static void print_stats(const Monitor *mon)
                "\"lost\":%u,\"corrupted_packets\":%u,\"messages_to_robot\":%u,\"messages_to_pc\":%u,"
                "\"crc_errors\":%u,\"resyncs\":%u,\"retransmissions\":%u,\"stale_answers\":%u,"
                "\"node_repeats\":%u,\"bad_messages\":%u,\"corrupted_accepted\":%s,"
-               "\"goodput_bytes\":%llu,\"goodput_bps\":%.1f}\n",
+               "\"goodput_bytes\":%llu,\"goodput_bps\":%.1f,",
                secs, dn->packets, up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted,
                dn->messages, up->messages, crc, resync, s->retransmissions, up->ignored,
                s->node_repeats, up->bad_messages + dn->bad_messages, s->truth ? corrupt : "null",
                (unsigned long long)s->goodput_bytes, goodput);
+        if (mon->live)
+            printf("\"uart_frames\":%u,\"uart_errors\":%u,\"uart_garbage\":%u,", mon->uart.packets,
+                   mon->uart.errors, mon->uart.garbage);
+        else
+            printf("\"uart_frames\":null,\"uart_errors\":null,\"uart_garbage\":null,");
+        printf("\"complete\":%s}\n", failed ? "false" : "true");
         return;
     }
+    if (failed) printf("INCOMPLETE       botmon failed (see the error); counts up to the failure\n");
     printf("duration         %.3f s\n", secs);
     printf("packets          %u to robot, %u to pc (%u lost, %u corrupted by the channel)\n", dn->packets,
            up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted);
@@ -268,6 +291,12 @@ static void print_stats(const Monitor *mon)
     printf("retransmissions  %u by the pc; %u node resends seen; %u stale answers ignored\n",
            s->retransmissions, s->node_repeats, up->ignored);
     printf("goodput          %llu bytes, %.1f B/s robot to pc\n", (unsigned long long)s->goodput_bytes, goodput);
+    /* a log holds packets, not the serial line they came over */
+    if (mon->live)
+        printf("uart             %u frames, %u framing errors, %u garbage bytes\n", mon->uart.packets,
+               mon->uart.errors, mon->uart.garbage);
+    else
+        printf("uart             not in a log\n");
 }
 
 /* Write the rebuilt graph through a temporary file. */
@@ -341,11 +370,14 @@ static int write_graph_png(const Monitor *mon, const char *path)
     return rc;
 }
 
+/* The outputs.  A failed run writes no graph, except one whose device
+ * vanished: what arrived before is true, and it is all there will be. */
 static int finish(Monitor *mon, int rc)
 {
-    if (rc == 0 && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
-    if (rc == 0 && mon->opt->graph_png && write_graph_png(mon, mon->opt->graph_png) != 0) rc = 1;
-    if (mon->opt->stats) print_stats(mon);
+    bool write = rc == 0 || mon->keep_partial;
+    if (write && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
+    if (write && mon->opt->graph_png && write_graph_png(mon, mon->opt->graph_png) != 0) rc = 1;
+    if (mon->opt->stats) print_stats(mon, rc != 0);
     if (fflush(stdout) != 0 && rc == 0) {
         fprintf(stderr, "botmon: write error on standard output\n");
         rc = 1;
@@ -543,31 +575,32 @@ static void read_stdin(Live *lv)
     }
 }
 
-/* Returns -1 when the device failed. */
-static int read_device(Live *lv, int fd, LinkUart *u, const char *path, bool quiet_line)
+static void take_packet(Live *lv, uint32_t t, const uint8_t *pkt, size_t k)
+{
+    note_packet(lv, t, RLOG_TO_PC, pkt, k);
+    link_master_packet(&lv->master, t, pkt, k);
+    lv->silent_retx = 0;
+}
+
+/* Read what the device has.  The line is set VMIN=0 VTIME=0, so a read
+ * of 0 bytes means only that nothing is waiting: a vanished device shows
+ * as POLLHUP/POLLERR (the caller's) or as EIO here.  Returns -1 (with the
+ * one line said) when the device is gone, else 0. */
+static int read_device(Live *lv, int fd, LinkUart *u, const char *path)
 {
     uint8_t buf[512], pkt[LINK_PACKET_MAX];
     ssize_t n = read(fd, buf, sizeof buf);
-    if (n < 0 && (errno == EAGAIN || errno == EINTR)) n = -2;
-    if (n == 0 || n == -1) {
-        fprintf(stderr, "botmon: %s: device went away (%s)\n", path, n == 0 ? "end of file" : strerror(errno));
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return 0;
+    if (n < 0) {
+        fprintf(stderr, "botmon: %s: device went away (%s)\n", path, strerror(errno));
         return -1;
     }
     uint32_t t = now_ms() - lv->t0;
     size_t k;
     for (ssize_t i = 0; i < n; i++) {
         link_uart_put(u, buf[i]);
-        while ((k = link_uart_pop(u, pkt)) > 0) {
-            note_packet(lv, t, RLOG_TO_PC, pkt, k);
-            link_master_packet(&lv->master, t, pkt, k);
-            lv->silent_retx = 0;
-        }
+        while ((k = link_uart_pop(u, pkt)) > 0) take_packet(lv, t, pkt, k);
     }
-    if (quiet_line)
-        while ((k = link_uart_idle(u, pkt)) > 0) {
-            note_packet(lv, t, RLOG_TO_PC, pkt, k);
-            link_master_packet(&lv->master, t, pkt, k);
-        }
     return 0;
 }
 
@@ -635,10 +668,19 @@ static int run_live(Monitor *mon, const char *path)
     int rc = 0;
     uint32_t last_retx = 0;
     bool warned = false;
+    mon->live = true;
     while (!stop_requested) {
         uint32_t t = now_ms() - lv.t0;
         if (o->time_ms > 0 && t >= (uint32_t)o->time_ms) break;
         if (o->nsends > 0 && o->time_ms == 0 && link_master_commands_pending(&lv.master) == 0) break;
+        if (o->nsends > 0 && o->time_ms == 0 && (uint64_t)t >= (uint64_t)o->give_up_s * 1000u) {
+            fprintf(stderr, "botmon: %s: giving up after %ld s: %u command(s) not acknowledged (%s)\n", path,
+                    o->give_up_s, (unsigned)link_master_commands_pending(&lv.master),
+                    lv.master.stats.answers ? "the robot answers but does not take them"
+                                                               : "no answer from the robot");
+            rc = 1;
+            break;
+        }
         uint8_t pkt[LINK_PACKET_MAX], frame[LINK_UART_FRAME_MAX];
         size_t n = link_master_poll(&lv.master, t, pkt);
         if (n > 0) {
@@ -663,17 +705,26 @@ static int run_live(Monitor *mon, const char *path)
             rc = 1;
             break;
         }
-        if (ready > 0 && (pf[0].revents & (POLLIN | POLLHUP | POLLERR))) {
-            if (read_device(&lv, fd, &u, path, false) != 0) {
-                rc = 1;
-                break;
-            }
-        } else if (ready == 0) {
-            read_device(&lv, fd, &u, path, true); /* the line is quiet: flush a false sync */
+        if (ready > 0 && (pf[0].revents & POLLIN) && read_device(&lv, fd, &u, path) != 0) {
+            rc = 1;
+            mon->keep_partial = true;
+            break;
+        }
+        if (ready > 0 && (pf[0].revents & (POLLHUP | POLLERR | POLLNVAL))) {
+            /* the other end closed (what it left was read above) */
+            fprintf(stderr, "botmon: %s: device went away (hang-up)\n", path);
+            rc = 1;
+            mon->keep_partial = true;
+            break;
+        }
+        if (ready == 0) { /* the line is quiet: release a frame a false sync held */
+            size_t k;
+            while ((k = link_uart_idle(&u, pkt)) > 0) take_packet(&lv, now_ms() - lv.t0, pkt, k);
         }
         if (np == 2 && (pf[1].revents & (POLLIN | POLLHUP))) read_stdin(&lv);
     }
     close(fd);
+    mon->uart = u.stats;
     if (lv.recording && rlog_close(&lv.rec, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
         rc = 1;

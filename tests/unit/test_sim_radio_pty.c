@@ -2,9 +2,11 @@
  * botmon binary (from $NAVBOT_BIN, else build/bin) is started on the pty's
  * slave, sends a command, acknowledges the robot's nodes and writes the
  * graph; the robot must get the command exactly once and see every node
- * acknowledged, and botmon's graph must be the robot's.  Then the radio
- * goes away under a running botmon, which must say so and exit 1.  Runs
- * in real time (a few seconds). */
+ * acknowledged, botmon's graph must be the robot's, and botmon must have
+ * said nothing on stderr (a quiet line is no error).  Then the radio goes
+ * away under a running botmon, which must keep running until then, say so
+ * in exactly one line, write the graph it had and exit 1.  Runs in real
+ * time (a few seconds). */
 #define _XOPEN_SOURCE 700
 
 #include <setjmp.h>
@@ -93,6 +95,18 @@ static RobotNode node(uint16_t id, int16_t x, uint16_t link0)
     return n;
 }
 
+/* The lines of a file (-1 if it cannot be read). */
+static int count_lines(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return -1;
+    int n = 0, c;
+    while ((c = fgetc(f)) != EOF)
+        if (c == '\n') n++;
+    fclose(f);
+    return n;
+}
+
 static void test_live_botmon(void **state)
 {
     (void)state;
@@ -136,6 +150,7 @@ static void test_live_botmon(void **state)
     assert_int_equal(c.op, ROBOT_CMD_GOTO);
     assert_int_equal(c.node, 11);
     assert_false(link_robot_command(robot, &c)); /* exactly once */
+    assert_int_equal(count_lines(errfile), 0);   /* 3.5 s of polling, not one complaint */
 
     FILE *g = fopen(graph, "r");
     assert_non_null(g);
@@ -162,11 +177,14 @@ static void test_live_botmon(void **state)
     fclose(e1);
     assert_non_null(strstr(l1, "botmon: stdin:2: unknown command 'fly'"));
 
-    /* The device vanishes under a running botmon. */
-    char *argv2[] = {bin, pty, "-q", "--time", "20000", NULL};
+    /* The device vanishes under a running botmon, which has a node by then. */
+    RobotNode late = node(20, 55, ROBOT_NODE_NONE);
+    assert_int_equal(link_robot_send_node(robot, &late), LINK_OK);
+    char *argv2[] = {bin, pty, "-q", "--time", "20000", "--graph", graph, NULL};
     pid = start_botmon(argv2, errfile, NULL);
-    run_until(radio, pid, 700, &exited);
-    assert_false(exited);
+    run_until(radio, pid, 1500, &exited);
+    assert_false(exited); /* alive while the device is */
+    assert_int_equal(link_robot_nodes_pending(robot), 0);
     assert_int_equal(radio_close(radio, err, sizeof err), 0);
     uint32_t t0 = now_ms();
     while (waitpid(pid, &status, WNOHANG) != pid) {
@@ -186,6 +204,14 @@ static void test_live_botmon(void **state)
     fclose(e);
     assert_non_null(strstr(line, "went away"));
     assert_non_null(strstr(line, pty));
+    assert_int_equal(count_lines(errfile), 1);
+    g = fopen(graph, "r");
+    assert_non_null(g); /* what was received before is still written */
+    if (graph_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
+    fclose(g);
+    assert_int_equal(n, 1);
+    assert_memory_equal(&got[0], &late, sizeof late);
+    remove(graph);
     remove(errfile);
 }
 
