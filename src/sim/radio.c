@@ -77,6 +77,7 @@ struct Radio {
     bool logging, log_failed;
     uint32_t now, last_log_t;
     RadioStats stats;
+    RadioTelemetry telemetry;
 };
 
 /* ------------------------------------------------------------------------ */
@@ -192,6 +193,7 @@ Radio *radio_new(const RadioConfig *cfg, char *err, size_t errlen)
     r->corrupt_th = threshold(cfg->corrupt);
     r->pty_fd = r->pty_slave = -1;
     link_robot_init(&r->robot, cfg->resend_ms);
+    radio_telemetry_init(&r->telemetry);
     LinkMasterConfig mc;
     link_master_default(&mc);
     mc.timeout_ms = radio_timeout_ms(cfg);
@@ -523,6 +525,8 @@ int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen)
     }
     return 0;
 }
+
+RadioTelemetry *radio_telemetry(Radio *r) { return &r->telemetry; }
 
 bool radio_idle(const Radio *r)
 {

@@ -146,4 +146,32 @@ const RadioStats *radio_stats(const Radio *r);
  * master polls for ever, so the air itself is never quiet for long.) */
 bool radio_idle(const Radio *r);
 
+/* ---- the internal robot's own telemetry (radio_telemetry.c) --------------- */
+
+/* The default botsim robot reports itself as the firmware does (os_link.c):
+ * a status each OS_MON_STATUS_MS and whenever the AI's status changes,
+ * pose and sensors each OS_LINK_TELEMETRY_MS; the pose dead-reckoned from
+ * the encoders, never the simulator's truth.  Each ms the session calls
+ * radio_telemetry_step() with the API body (sensors and SEGetTick as the
+ * AI reads them) and the tracks' cumulative encoder ticks (sim_encoders,
+ * which the AI's SEResetTick cannot touch, like the firmware's odometry
+ * counters). */
+struct RobotPlatform;
+typedef struct RadioTelemetry {
+    uint32_t next_status, next_pose;
+    uint8_t ai_status;  /* of the latest SendStatus */
+    uint16_t ai_arg;
+    int32_t last[2];    /* encoder ticks at the last step, left and right */
+    double x_mm, y_mm;  /* dead reckoning in the robot frame */
+    double heading;     /* rad, counter-clockwise, 0..2pi */
+} RadioTelemetry;
+
+void radio_telemetry_init(RadioTelemetry *t);
+/* SendStatus: remember it and send a status now. */
+void radio_telemetry_status(RadioTelemetry *t, LinkRobot *r, uint8_t status, uint16_t arg, uint32_t now_ms);
+void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const struct RobotPlatform *p, int32_t enc_left,
+                          int32_t enc_right, uint32_t now_ms);
+/* The internal robot's (initialised by radio_new). */
+RadioTelemetry *radio_telemetry(Radio *r);
+
 #endif

@@ -251,14 +251,17 @@ static void on_status(Session *s, const SimEvent *ev)
     }
     if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
     if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
-    if (s->radio && s->hil == NULL) { /* the firmware reports the AI's status itself */
-        LinkStatus ls;
-        memset(&ls, 0, sizeof ls);
-        ls.ai_status = st;
-        ls.ai_arg = (uint16_t)ev->arg2;
-        ls.ticks = ev->time_ms;
-        link_robot_send_status(radio_robot(s->radio), &ls);
-    }
+    if (s->radio && s->hil == NULL) /* the firmware reports the AI's status itself */
+        radio_telemetry_status(radio_telemetry(s->radio), radio_robot(s->radio), st, (uint16_t)ev->arg2, ev->time_ms);
+}
+
+/* The direct robot's status, pose and sensors on the firmware's timers
+ * (radio.h); with --firmware, the firmware sends its own. */
+static void radio_robot_telemetry(Session *s, uint32_t now)
+{
+    int32_t left, right;
+    sim_encoders(s->sim, &left, &right);
+    radio_telemetry_step(radio_telemetry(s->radio), radio_robot(s->radio), sim_platform(s->sim), left, right, now);
 }
 
 /* SendNode is reliable: a node the radio's table cannot take now waits
@@ -710,6 +713,7 @@ static int one_ms(Session *s, bool ai_on)
     char err[MAP_ERR_MAX];
     if (s->radio) {
         if (s->nbacklog) radio_drain(s);
+        if (s->hil == NULL) radio_robot_telemetry(s, now);
         if (radio_step(s->radio, now, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
