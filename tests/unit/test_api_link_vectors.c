@@ -2,7 +2,9 @@
  * which a second implementation (gen_vectors.py) wrote: every message
  * encodes to exactly its frame and decodes back to exactly its text, the
  * decoder's reaction to each damaged stream is the documented one, and the
- * packet headers and UART frames match.  The firmware runs the same files. */
+ * packet headers and UART frames match.  This is the codec as the PC's end
+ * (botmon, botsim's master) uses it; test_os_link_vectors puts the same
+ * files through the firmware's end on the simulated C167. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
