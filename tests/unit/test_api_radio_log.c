@@ -124,6 +124,47 @@ static void test_every_truncation_refused(void **state)
     assert_non_null(strstr(err, "data after the end record"));
 }
 
+/* The offset in an error is where the fault is, not how far the reader
+ * had read (a text file once got "offset 12" for its missing magic). */
+static void expect_offset(const uint8_t *buf, size_t n, const char *want)
+{
+    RlogRecord back[NREC];
+    int count;
+    char err[256] = "";
+    assert_int_equal(read_all(buf, n, back, &count, err, sizeof err), -1);
+    if (strstr(err, want) == NULL) fail_msg("'%s' does not say '%s'", err, want);
+}
+
+static void test_offsets_name_the_fault(void **state)
+{
+    (void)state;
+    static uint8_t buf[8192], bad[8192];
+    RlogRecord recs[NREC];
+    size_t n = make_log(buf, sizeof buf, recs);
+    size_t head = 12 + strlen("sim test note") + 2; /* the first record */
+    const char *text = "this is not a radio log\n";
+    expect_offset((const uint8_t *)text, strlen(text), "offset 0: not a radio log");
+    expect_offset((const uint8_t *)"NAV", 3, "offset 0: not a radio log");
+    memcpy(bad, buf, n);
+    bad[8] = 9; /* version */
+    expect_offset(bad, n, "offset 8: radio log version 9");
+    memcpy(bad, buf, n);
+    bad[13] ^= 1; /* in the note: the header's CRC fails */
+    char want[64];
+    snprintf(want, sizeof want, "offset %zu: header CRC error", head - 2);
+    expect_offset(bad, n, want);
+    memcpy(bad, buf, n);
+    bad[head + 9] ^= 1; /* a data byte of record 1 */
+    snprintf(want, sizeof want, "offset %zu: record 1: CRC error", head);
+    expect_offset(bad, n, want);
+    memcpy(bad, buf, n);
+    bad[n] = 0;
+    snprintf(want, sizeof want, "offset %zu: data after the end record", n);
+    expect_offset(bad, n + 1, want);
+    snprintf(want, sizeof want, "offset %zu: truncated", n - 3);
+    expect_offset(buf, n - 3, want);
+}
+
 static void test_every_bit_flip_refused(void **state)
 {
     (void)state;
@@ -162,6 +203,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_writer_refuses_bad_records),
         cmocka_unit_test(test_every_truncation_refused),
+        cmocka_unit_test(test_offsets_name_the_fault),
         cmocka_unit_test(test_every_bit_flip_refused),
         cmocka_unit_test(test_messages),
     };

@@ -150,18 +150,23 @@ void rlog_abandon(RlogWriter *w)
 /* ------------------------------------------------------------------------ */
 /* Reading                                                                   */
 
-static int rfail(RlogReader *r, char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-static int rfail(RlogReader *r, char *err, size_t errlen, const char *fmt, ...)
+/* The offset named is where the fault is: the field or record that is
+ * wrong, or for a truncation the end of what there was.  (Not merely how
+ * far the reader got: it reads a whole header before it checks the
+ * magic.) */
+static int rfail_at(RlogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+static int rfail_at(RlogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
 {
     char msg[200];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    snprintf(err, errlen, "%s: offset %llu: %s", r->name, (unsigned long long)r->offset, msg);
+    snprintf(err, errlen, "%s: offset %llu: %s", r->name, (unsigned long long)at, msg);
     return -1;
 }
+#define rfail(r, err, errlen, ...) rfail_at((r), (r)->offset, (err), (errlen), __VA_ARGS__)
 
 /* Read exactly n bytes; 1 if all came, 0 if none (clean end), -1 short. */
 static int take(RlogReader *r, uint8_t *buf, size_t n)
@@ -189,15 +194,16 @@ int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen
     uint8_t buf[12 + RLOG_NOTE_MAX + 2];
     int rc = take(r, buf, 12);
     if (rc == 0) return rfail(r, err, errlen, "empty file, not a radio log");
-    if (rc < 0 || memcmp(buf, MAGIC, 8) != 0)
-        return rfail(r, err, errlen, "not a radio log (no NAVBOTRL header)");
+    if (r->offset < 8 || memcmp(buf, MAGIC, 8) != 0)
+        return rfail_at(r, 0, err, errlen, "not a radio log (no NAVBOTRL header)");
+    if (rc < 0) return rfail(r, err, errlen, "truncated header");
     if (get16(buf + 8) != RLOG_VERSION)
-        return rfail(r, err, errlen, "radio log version %u, this reader knows %d", get16(buf + 8),
-                     RLOG_VERSION);
+        return rfail_at(r, 8, err, errlen, "radio log version %u, this reader knows %d", get16(buf + 8),
+                        RLOG_VERSION);
     size_t n = get16(buf + 10);
-    if (n > RLOG_NOTE_MAX) return rfail(r, err, errlen, "header note of %zu bytes is too long", n);
+    if (n > RLOG_NOTE_MAX) return rfail_at(r, 10, err, errlen, "header note of %zu bytes is too long", n);
     if (take(r, buf + 12, n + 2) != 1) return rfail(r, err, errlen, "truncated header");
-    if (!crc_ok(buf, 12 + n, buf + 12 + n)) return rfail(r, err, errlen, "header CRC error");
+    if (!crc_ok(buf, 12 + n, buf + 12 + n)) return rfail_at(r, 12 + n, err, errlen, "header CRC error");
     memcpy(r->note, buf + 12, n);
     r->note[n] = '\0';
     return 0;
@@ -212,21 +218,20 @@ static int read_packet(RlogReader *r, RlogRecord *rec, uint8_t *buf, char *err, 
     rec->flags = buf[6];
     rec->len = buf[7];
     if (rec->len < 1 || rec->len > LINK_PACKET_MAX)
-        return rfail(r, err, errlen, "record %u: packet length %u (1..%d)", r->count + 1, rec->len,
+        return rfail_at(r, at + 7, err, errlen, "record %u: packet length %u (1..%d)", r->count + 1, rec->len,
                      LINK_PACKET_MAX);
     size_t n = rec->len, body = (rec->flags & RLOG_CORRUPTED) ? 2 * n : n;
     if (take(r, buf + 8, body + 2) != 1) return rfail(r, err, errlen, "truncated record %u", r->count + 1);
-    if (!crc_ok(buf, 8 + body, buf + 8 + body)) {
-        r->offset = at;
-        return rfail(r, err, errlen, "record %u: CRC error (corrupt file)", r->count + 1);
-    }
-    if (rec->dir > RLOG_TO_PC) return rfail(r, err, errlen, "record %u: bad direction %u", r->count + 1, rec->dir);
+    if (!crc_ok(buf, 8 + body, buf + 8 + body))
+        return rfail_at(r, at, err, errlen, "record %u: CRC error (corrupt file)", r->count + 1);
+    if (rec->dir > RLOG_TO_PC)
+        return rfail_at(r, at + 5, err, errlen, "record %u: bad direction %u", r->count + 1, rec->dir);
     if ((rec->flags & ~(RLOG_LOST | RLOG_CORRUPTED)) ||
         rec->flags == (RLOG_LOST | RLOG_CORRUPTED))
-        return rfail(r, err, errlen, "record %u: bad flags 0x%02x", r->count + 1, rec->flags);
+        return rfail_at(r, at + 6, err, errlen, "record %u: bad flags 0x%02x", r->count + 1, rec->flags);
     if (r->count > 0 && rec->t_ms < r->last_t)
-        return rfail(r, err, errlen, "record %u: time goes backwards (%lu after %lu)", r->count + 1,
-                     (unsigned long)rec->t_ms, (unsigned long)r->last_t);
+        return rfail_at(r, at + 1, err, errlen, "record %u: time goes backwards (%lu after %lu)", r->count + 1,
+                        (unsigned long)rec->t_ms, (unsigned long)r->last_t);
     memcpy(rec->data, buf + 8, n);
     memcpy(rec->sent, (rec->flags & RLOG_CORRUPTED) ? buf + 8 + n : buf + 8, n);
     r->count++;
@@ -241,15 +246,16 @@ int rlog_read(RlogReader *r, RlogRecord *rec, char *err, size_t errlen)
     int rc = take(r, buf, 1);
     if (rc == 0)
         return rfail(r, err, errlen, "truncated: no end record after %u records", r->count);
+    uint64_t at = r->offset - 1;
     if (buf[0] == 'P') return read_packet(r, rec, buf, err, errlen);
-    if (buf[0] != 'E') return rfail(r, err, errlen, "bad record kind 0x%02x (corrupt file)", buf[0]);
+    if (buf[0] != 'E') return rfail_at(r, at, err, errlen, "bad record kind 0x%02x (corrupt file)", buf[0]);
     if (take(r, buf + 1, 6) != 1) return rfail(r, err, errlen, "truncated end record");
-    if (!crc_ok(buf, 5, buf + 5)) return rfail(r, err, errlen, "end record CRC error");
+    if (!crc_ok(buf, 5, buf + 5)) return rfail_at(r, at, err, errlen, "end record CRC error");
     if (get32(buf + 1) != r->count)
-        return rfail(r, err, errlen, "end record counts %lu records, file has %u",
-                     (unsigned long)get32(buf + 1), r->count);
+        return rfail_at(r, at + 1, err, errlen, "end record counts %lu records, file has %u",
+                        (unsigned long)get32(buf + 1), r->count);
     uint8_t extra;
-    if (take(r, &extra, 1) != 0) return rfail(r, err, errlen, "data after the end record");
+    if (take(r, &extra, 1) != 0) return rfail_at(r, at + 7, err, errlen, "data after the end record");
     if (ferror(r->f)) return rfail(r, err, errlen, "read error");
     r->ended = true;
     return 0;
