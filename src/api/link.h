@@ -37,7 +37,10 @@
  * within its timeout sends the same packet again; a robot that receives a
  * sequence number it has just answered sends its previous answer again
  * instead of reading the data twice.  So a lost packet in either direction
- * costs one timeout and no data.  Corruption is caught per message by the
+ * costs one timeout and no data, except when corruption turns a PC
+ * packet's header into another valid one: the robot then reads that data
+ * twice, and the master never reads the answer's bytes (docs/protocol.md;
+ * the resends below cover both).  Corruption is caught per message by the
  * CRC; the message is dropped.  Nodes are made reliable end to end on top:
  * the robot resends a node until the master acknowledges that node's
  * version, and commands are resent by the master until the robot

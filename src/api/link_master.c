@@ -8,7 +8,8 @@
  * loss in either direction costs a timeout and nothing else.  Answers with
  * another sequence number (late answers to a packet already answered) are
  * ignored, so every byte of the robot's stream is read at most once and in
- * order.
+ * order.  (Not always at least once: a PC header corrupted into another
+ * sequence number gets an answer this master ignores; docs/protocol.md.)
  *
  * The master rebuilds nothing: each decoded message goes to the caller's
  * function (botsim's simulated monitor, botmon), which keeps whatever
