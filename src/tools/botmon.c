@@ -710,6 +710,9 @@ static int run_live(Monitor *mon, const char *path)
             mon->keep_partial = true;
             break;
         }
+        /* --send's work done: a robot that then goes (botsim ending after
+         * `stop`) is no failure */
+        if (o->nsends > 0 && o->time_ms == 0 && link_master_commands_pending(&lv.master) == 0) break;
         if (ready > 0 && (pf[0].revents & (POLLHUP | POLLERR | POLLNVAL))) {
             /* the other end closed (what it left was read above) */
             fprintf(stderr, "botmon: %s: device went away (hang-up)\n", path);

@@ -66,4 +66,21 @@ botmon --send 'goto 3' "$V/mapping.rlog" 2>/dev/null; [ $? -eq 2 ] || fail "--se
 botmon --graph 2>/dev/null; [ $? -eq 2 ] || fail "--graph without argument accepted"
 botmon --graph /nonexistent/dir/g.txt -q "$V/mapping.rlog" 2>"$T/err.txt"; [ $? -eq 1 ] || fail "unwritable graph path"
 grep -q 'nonexistent' "$T/err.txt" || fail "unwritable graph path not named"
+# a garbage file's error names offset 0, where its magic should be
+botmon "$T/text.rlog" 2>"$T/err.txt"; [ $? -eq 1 ] || fail "text file accepted"
+grep -q "text.rlog: offset 0: not a radio log" "$T/err.txt" || fail "garbage offset: $(cat "$T/err.txt")"
+
+# --replay 0 is a usage error about the factor, not a file called 0
+botmon --replay 0 "$V/mapping.rlog" 2>"$T/err.txt" >/dev/null; [ $? -eq 2 ] || fail "--replay 0 accepted"
+[ "$(wc -l <"$T/err.txt")" -eq 1 ] && grep -q -- "--replay: the factor must be" "$T/err.txt" ||
+    fail "--replay 0: $(cat "$T/err.txt")"
+botmon --replay=-1 "$V/mapping.rlog" 2>"$T/err.txt" >/dev/null; [ $? -eq 2 ] || fail "--replay=-1 accepted"
+
+# stats after a failure say so; a good log's say it is complete, with no UART
+botmon -q --stats "$T/trunc.rlog" >"$T/s.txt" 2>/dev/null; [ $? -eq 1 ] || fail "truncated log accepted"
+grep -q '^INCOMPLETE ' "$T/s.txt" || fail "stats of a failed read look complete: $(cat "$T/s.txt")"
+botmon -q --stats --json "$T/trunc.rlog" 2>/dev/null | grep -q '"complete":false}$' || fail "JSON stats of a failed read"
+grep -q '^INCOMPLETE' "$T/stats.txt" && fail "a good log's stats say INCOMPLETE"
+grep -q '^uart *not in a log$' "$T/stats.txt" || fail "no uart line: $(cat "$T/stats.txt")"
+botmon -q --stats --json "$V/mapping.rlog" | grep -q '"uart_frames":null,.*"complete":true}$' || fail "JSON stats of a good log"
 echo "botmon log scenario passed"

@@ -40,6 +40,8 @@ static void botmon_path(char *buf, size_t len)
     snprintf(buf, len, "%s/botmon", bin ? bin : "build/bin");
 }
 
+static const char *outfile = "/dev/null"; /* botmon's standard output */
+
 /* Start botmon with `input` (may be NULL) on its standard input. */
 static pid_t start_botmon(char *const argv[], const char *errfile, const char *input)
 {
@@ -52,7 +54,7 @@ static pid_t start_botmon(char *const argv[], const char *errfile, const char *i
         dup2(fds[0], STDIN_FILENO);
         FILE *e = freopen(errfile, "w", stderr);
         (void)e;
-        if (freopen("/dev/null", "w", stdout) == NULL) _exit(126);
+        if (freopen(outfile, "w", stdout) == NULL) _exit(126);
         execv(argv[0], argv);
         _exit(127);
     }
@@ -163,9 +165,13 @@ static void test_live_botmon(void **state)
     remove(graph);
 
     /* Commands from standard input; a bad line is reported and skipped. */
-    char *argv3[] = {bin, pty, "-q", "--time", "1500", NULL};
+    char statsfile[512];
+    snprintf(statsfile, sizeof statsfile, "%s/live-%ld.stats", tmp, (long)getpid());
+    outfile = statsfile;
+    char *argv3[] = {bin, pty, "-q", "--time", "1500", "--stats", "--json", NULL};
     pid = start_botmon(argv3, errfile, "# operator\nfly to the moon\nstop\n");
     status = run_until(radio, pid, 6000, &exited);
+    outfile = "/dev/null";
     assert_true(exited && WIFEXITED(status));
     assert_int_equal(WEXITSTATUS(status), 0);
     assert_true(link_robot_command(robot, &c));
@@ -176,6 +182,20 @@ static void test_live_botmon(void **state)
     assert_non_null(fgets(l1, sizeof l1, e1));
     fclose(e1);
     assert_non_null(strstr(l1, "botmon: stdin:2: unknown command 'fly'"));
+    /* the serial line's own counters are in the stats of a live run */
+    FILE *sf = fopen(statsfile, "r");
+    char st[2048] = "";
+    assert_non_null(sf);
+    assert_non_null(fgets(st, sizeof st, sf));
+    fclose(sf);
+    remove(statsfile);
+    unsigned frames = 0;
+    const char *uf = strstr(st, "\"uart_frames\":");
+    assert_non_null(uf);
+    assert_int_equal(sscanf(uf, "\"uart_frames\":%u", &frames), 1);
+    assert_true(frames >= 5); /* 1.5 s of answers */
+    assert_non_null(strstr(st, "\"uart_errors\":0,"));
+    assert_non_null(strstr(st, "\"complete\":true"));
 
     /* The device vanishes under a running botmon, which has a node by then. */
     RobotNode late = node(20, 55, ROBOT_NODE_NONE);
@@ -215,9 +235,50 @@ static void test_live_botmon(void **state)
     remove(errfile);
 }
 
+/* --send to a radio nobody serves: botmon gives up after --give-up
+ * seconds with one line and exit 1, instead of trying for ever. */
+static void test_give_up(void **state)
+{
+    (void)state;
+    char err[256], pty[256], bin[512], errfile[512];
+    const char *tmp = getenv("NAVBOT_TMP") ? getenv("NAVBOT_TMP") : "/tmp";
+    snprintf(errfile, sizeof errfile, "%s/giveup-%ld.err", tmp, (long)getpid());
+    botmon_path(bin, sizeof bin);
+    RadioConfig rc;
+    radio_config_default(&rc);
+    Radio *radio = radio_new(&rc, err, sizeof err);
+    assert_int_equal(radio_open_pty(radio, pty, sizeof pty, err, sizeof err), 0);
+    char *argv[] = {bin, pty, "-q", "--send", "stop", "--give-up", "1", NULL};
+    uint32_t t0 = now_ms();
+    pid_t pid = start_botmon(argv, errfile, NULL);
+    int status;
+    while (waitpid(pid, &status, WNOHANG) != pid) { /* the radio is never stepped */
+        if (now_ms() - t0 > 5000) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            fail_msg("botmon did not give up");
+        }
+        struct timespec d = {0, 5000000};
+        nanosleep(&d, NULL);
+    }
+    assert_true(now_ms() - t0 >= 1000);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 1);
+    assert_int_equal(count_lines(errfile), 1);
+    FILE *e = fopen(errfile, "r");
+    char line[512] = "";
+    assert_non_null(fgets(line, sizeof line, e));
+    fclose(e);
+    assert_non_null(strstr(line, pty));
+    assert_non_null(strstr(line, "giving up after 1 s: 1 command(s) not acknowledged (no answer from the robot)"));
+    remove(errfile);
+    assert_int_equal(radio_close(radio, err, sizeof err), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_give_up),
         cmocka_unit_test(test_live_botmon),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
