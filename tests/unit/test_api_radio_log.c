@@ -163,6 +163,21 @@ static void test_offsets_name_the_fault(void **state)
     expect_offset(bad, n + 1, want);
     snprintf(want, sizeof want, "offset %zu: truncated", n - 3);
     expect_offset(buf, n - 3, want);
+    /* a note with a NUL inside, CRCs right (found by fuzz_rlog: it was
+     * accepted, and the note silently cut short) */
+    static const uint8_t head_nul[12] = {'N', 'A', 'V', 'B', 'O', 'T', 'R', 'L', 1, 0, 5, 0};
+    uint8_t nul[32];
+    memcpy(nul, head_nul, 12);
+    memcpy(nul + 12, "sim\0x", 5);
+    uint16_t c = link_crc16(nul, 17);
+    nul[17] = (uint8_t)(c >> 8);
+    nul[18] = (uint8_t)c;
+    nul[19] = 'E';
+    memset(nul + 20, 0, 4);
+    c = link_crc16(nul + 19, 5);
+    nul[24] = (uint8_t)(c >> 8);
+    nul[25] = (uint8_t)c;
+    expect_offset(nul, 26, "offset 15: header note has a NUL byte");
 }
 
 static void test_every_bit_flip_refused(void **state)

@@ -204,6 +204,10 @@ int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen
     if (n > RLOG_NOTE_MAX) return rfail_at(r, 10, err, errlen, "header note of %zu bytes is too long", n);
     if (take(r, buf + 12, n + 2) != 1) return rfail(r, err, errlen, "truncated header");
     if (!crc_ok(buf, 12 + n, buf + 12 + n)) return rfail_at(r, 12 + n, err, errlen, "header CRC error");
+    /* the note is text (the writer takes a C string): a NUL in it would
+     * cut it short unseen, and a "sim ..." note decides how it is read */
+    const uint8_t *nul = memchr(buf + 12, 0, n);
+    if (nul != NULL) return rfail_at(r, (uint64_t)(nul - buf), err, errlen, "header note has a NUL byte");
     memcpy(r->note, buf + 12, n);
     r->note[n] = '\0';
     return 0;
