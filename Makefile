@@ -204,11 +204,12 @@ $(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
+# (src/sim's hardware-in-the-loop needs the firmware's host port: OS_SRC.)
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) $(OS_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
-	  $< $(API_SRC) $(SIM_SRC) tests/san_hooks.c $(SIM_LIBS) -lm -o $@
+	  $< $(API_SRC) $(SIM_SRC) $(OS_SRC) tests/san_hooks.c $(SIM_LIBS) -lm -o $@
 
 -include $(ALL_OBJ:.o=.d)
 

@@ -676,8 +676,7 @@ static int run_live(Monitor *mon, const char *path)
         if (o->nsends > 0 && o->time_ms == 0 && (uint64_t)t >= (uint64_t)o->give_up_s * 1000u) {
             fprintf(stderr, "botmon: %s: giving up after %ld s: %u command(s) not acknowledged (%s)\n", path,
                     o->give_up_s, (unsigned)link_master_commands_pending(&lv.master),
-                    lv.master.stats.answers ? "the robot answers but does not take them"
-                                                               : "no answer from the robot");
+                    lv.master.stats.answers ? "the robot answers but does not take them" : "no answer from the robot");
             rc = 1;
             break;
         }
