@@ -78,8 +78,27 @@ void graph_link(uint16_t a, uint8_t dir, uint16_t b)
     if (na == 0 || nb == 0 || a == b) return;
     na->link[dir & 3] = b;
     nb->link[dir_add(dir, 2)] = a;
+    /* a link made here is a way travelled, unless clone_link marks it */
+    na->clone = (uint8_t)(na->clone & ~(1u << (dir & 3)));
+    nb->clone = (uint8_t)(nb->clone & ~(1u << dir_add(dir, 2)));
     mark(na);
     mark(nb);
+}
+
+void graph_unlink(uint16_t a, uint8_t dir)
+{
+    AiNode *na = graph_node(a);
+    if (na == 0) return;
+    AiNode *nb = graph_node(na->link[dir & 3]);
+    uint8_t back = dir_add(dir, 2);
+    if (nb && nb->link[back] == a) {
+        nb->link[back] = AI_NONE;
+        nb->clone = (uint8_t)(nb->clone & ~(1u << back));
+        mark(nb);
+    }
+    na->link[dir & 3] = AI_NONE;
+    na->clone = (uint8_t)(na->clone & ~(1u << (dir & 3)));
+    mark(na);
 }
 
 void graph_touch(uint16_t id)

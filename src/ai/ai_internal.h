@@ -178,6 +178,7 @@ typedef struct AiNode {
     int32_t meter;      /* odometer when made (loop closing) */
     uint16_t seq;       /* order made */
     bool dirty;         /* to be sent */
+    uint8_t clone;      /* bit d: link[d] is a clone link (a guess, revisable) */
 } AiNode;
 
 void graph_init(void);
@@ -185,6 +186,7 @@ uint16_t graph_new(uint8_t type); /* AI_NONE when the pool is full */
 AiNode *graph_node(uint16_t id);  /* NULL for free or bad ids */
 uint16_t graph_used(void);
 void graph_link(uint16_t a, uint8_t dir, uint16_t b);
+void graph_unlink(uint16_t a, uint8_t dir); /* both ends */
 void graph_touch(uint16_t id);    /* mark for sending */
 void graph_send_some(uint8_t max); /* SendNode up to max dirty nodes */
 void graph_to_robot(uint16_t id, RobotNode *out);

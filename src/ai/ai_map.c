@@ -138,11 +138,14 @@ static void link_clone(void)
     o->path[d] = ROBOT_PATH_EXPLORED;
 }
 
+static void revise_clones(uint16_t loop);
+
 static void close_loop(void)
 {
     AiNode *a = graph_node(mp.anchor);
     int16_t x = cm(odo_x()), y = cm(odo_y());
     loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, odo_meter());
+    revise_clones(mp.loop);
     uint8_t h = odo_dir();
     if (a->link[dir_add(h, 2)] == AI_NONE) {
         graph_link(mp.prev, h, mp.anchor);
@@ -278,6 +281,7 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
 #define CLONE_MIN 30    /* cm: another loop's decision node this far away... */
 #define CLONE_MAX 200   /* ... up to this far ... */
 #define CLONE_SKEW 30   /* ... and no further off the axis it lies along */
+#define CLONE_BETTER 10 /* cm of score by which a clone displaces another */
 
 /* A new decision node at a junction where another loop already has one -
  * across the hallway, or across the crossing: the two are the thesis's
@@ -286,6 +290,76 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
  * but the way the robot came and the way it goes on gets the such node
  * that lies most nearly straight along it, whose side facing this one is
  * open and free. */
+/* How well m lies as n's clone in direction d: the gap along d plus
+ * twice the skew across it (straight across counts most: of two nodes
+ * across a crossing the diagonal one can lie nearer in the graph), or -1
+ * outside the limits. */
+static int32_t clone_score(const AiNode *n, const AiNode *m, uint8_t d)
+{
+    int32_t dx = (int32_t)m->x - n->x, dy = (int32_t)m->y - n->y;
+    int32_t gap = d == ROBOT_DIR_E ? dx : d == ROBOT_DIR_N ? dy : d == ROBOT_DIR_W ? -dx : -dy;
+    int32_t skew = (d & 1) ? dx : dy;
+    if (skew < 0) skew = -skew;
+    if (gap < CLONE_MIN || gap > CLONE_MAX || skew > CLONE_SKEW) return -1;
+    return gap + 2 * skew;
+}
+
+/* The score of m's present clone link on side `back` (INT32_MAX when it
+ * has none), or -1 when that side is taken for good (a traversed link, or
+ * a wall). */
+static int32_t taken_score(uint16_t mid, uint8_t back)
+{
+    const AiNode *m = graph_node(mid);
+    if (m->path[back] == ROBOT_PATH_WALL) return -1;
+    if (m->link[back] == AI_NONE) return INT32_MAX;
+    if (!(m->clone & (1u << back))) return -1;
+    const AiNode *k = graph_node(m->link[back]);
+    int32_t s = k ? clone_score(k, m, dir_add(back, 2)) : -1;
+    return s < 0 ? INT32_MAX - 1 : s; /* a link now out of limits goes first */
+}
+
+/* The best clone for node id in direction d: another loop's decision node
+ * whose facing side is free, or holds a clone link that this one beats by
+ * CLONE_BETTER.  AI_NONE if none. */
+static uint16_t best_clone(uint16_t id, uint8_t d, int32_t *score)
+{
+    const AiNode *n = graph_node(id);
+    uint8_t back = dir_add(d, 2);
+    uint16_t best = AI_NONE;
+    int32_t best_score = INT32_MAX;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *m = graph_node(i);
+        if (m == 0 || i == id || m->type != ROBOT_NODE_DECISION || m->loop == n->loop) continue;
+        int32_t s = clone_score(n, m, d), held = s < 0 ? -1 : taken_score(i, back);
+        if (s < 0 || held < 0 || s >= best_score) continue;
+        if (held != INT32_MAX && m->link[back] != id && s + CLONE_BETTER > held) continue;
+        best = i;
+        best_score = s;
+    }
+    *score = best_score;
+    return best;
+}
+
+/* Link id and m as clones in direction d, taking the places of any clone
+ * links either held there; what a displaced partner loses becomes an
+ * unexplored hallway again. */
+static void clone_link(uint16_t id, uint8_t d, uint16_t mid)
+{
+    AiNode *n = graph_node(id), *m = graph_node(mid);
+    uint8_t back = dir_add(d, 2);
+    uint16_t old[2] = { n->link[d], m->link[back] };
+    if (old[0] != AI_NONE) graph_unlink(id, d);
+    if (old[1] != AI_NONE) graph_unlink(mid, back);
+    AiNode *o0 = graph_node(old[0]), *o1 = graph_node(old[1]);
+    if (o0) o0->path[back] = ROBOT_PATH_HALLWAY;
+    if (o1) o1->path[d] = ROBOT_PATH_HALLWAY;
+    graph_link(id, d, mid);
+    n->clone = (uint8_t)(n->clone | (1u << d));
+    m->clone = (uint8_t)(m->clone | (1u << back));
+    n->path[d] = ROBOT_PATH_EXPLORED;
+    m->path[back] = ROBOT_PATH_EXPLORED;
+}
+
 static void link_clones(uint16_t id, uint8_t going, uint8_t room)
 {
     AiNode *n = graph_node(id);
@@ -293,28 +367,30 @@ static void link_clones(uint16_t id, uint8_t going, uint8_t room)
         if (d == going || d == room || d == dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
             n->path[d] == ROBOT_PATH_WALL)
             continue;
-        uint8_t back = dir_add(d, 2);
-        uint16_t best = AI_NONE;
-        int32_t best_score = INT32_MAX;
-        for (uint16_t i = 0; i < AI_POOL; i++) {
-            AiNode *m = graph_node(i);
-            if (m == 0 || i == id || m->type != ROBOT_NODE_DECISION || m->loop == n->loop) continue;
-            if (m->link[back] != AI_NONE || m->path[back] == ROBOT_PATH_WALL) continue;
-            int32_t dx = (int32_t)m->x - n->x, dy = (int32_t)m->y - n->y;
-            int32_t gap = d == ROBOT_DIR_E ? dx : d == ROBOT_DIR_N ? dy : d == ROBOT_DIR_W ? -dx : -dy;
-            int32_t skew = (d & 1) ? dx : dy;
-            if (skew < 0) skew = -skew;
-            /* straight across counts most: of two nodes across a crossing
-             * the diagonal one can lie nearer in the graph */
-            int32_t score = gap + 2 * skew;
-            if (gap < CLONE_MIN || gap > CLONE_MAX || skew > CLONE_SKEW || score >= best_score) continue;
-            best = i;
-            best_score = score;
+        int32_t s;
+        uint16_t best = best_clone(id, d, &s);
+        if (best != AI_NONE) clone_link(id, d, best);
+    }
+}
+
+/* A loop just closed, so its nodes have moved to where they belong: the
+ * clone links its decision nodes made from where odometry had put them
+ * are guesses to check again.  A node whose present clone is beaten by
+ * another (by CLONE_BETTER) changes partner. */
+static void revise_clones(uint16_t loop)
+{
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        AiNode *n = graph_node(i);
+        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != loop) continue;
+        for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+            if (!(n->clone & (1u << d))) continue;
+            const AiNode *cur = graph_node(n->link[d]);
+            int32_t now = cur ? clone_score(n, cur, d) : -1, s;
+            uint16_t best = best_clone(i, d, &s);
+            if (best == AI_NONE || best == n->link[d]) continue;
+            if (now >= 0 && s + CLONE_BETTER > now) continue;
+            clone_link(i, d, best);
         }
-        if (best == AI_NONE) continue;
-        graph_link(id, d, best);
-        n->path[d] = ROBOT_PATH_EXPLORED;
-        graph_node(best)->path[back] = ROBOT_PATH_EXPLORED;
     }
 }
 

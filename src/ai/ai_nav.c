@@ -122,6 +122,14 @@ static void pass_node(uint16_t id)
         odo_set_along(d, want);
         nv.fixed_at = odo_meter();
     }
+    /* Across the way the robot is where the mapper was: it keeps the same
+     * lane along the same wall, give or take the lane's width.  Odometry
+     * would instead carry its drift across, where no event along the way
+     * can see it, until a turn makes it an error along the next hop. */
+    if (n->type != ROBOT_NODE_UNKNOWN) {
+        uint8_t across = (uint8_t)((d + 1) & 3);
+        odo_set_along(across, node_along(n, across));
+    }
     nv.current = id;
     nv.known = true;
     nv.hop_start = odo_meter();

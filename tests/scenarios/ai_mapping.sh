@@ -59,4 +59,18 @@ quads=$(grep ' type=decision ' $T/vansco.graph |
         if (dx * dx + dy * dy < 80 * 80) { q[(dx > 0) + 2 * (dy > 0)] = 1; l[$1] = 1 } }
         END { for (k in q) nq++; for (k in l) nl++; print nq + 0, nl + 0 }')
 [ "$quads" = "4 4" ] || fail "vansco: decision nodes at the central cross in $quads (quadrants, loops), not 4 4"
+# every link between two decision nodes points the way the world does:
+# the second node lies ahead along the link's direction, and less far off
+# its axis than the larger of 35 cm and half the gap (a clone linked across
+# the diagonal of a crossing would break this)
+bad=$(grep '^node ' $T/vansco.graph | awk '
+    { id = ""; for (i = 2; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
+      id = f["id"]; type[id] = f["type"]; links[id] = f["links"]; split(f["truth"], t, ","); tx[id] = t[1]; ty[id] = t[2] }
+    END { for (a in links) { if (type[a] != "decision") continue; n = split(links[a], l, ",")
+        for (d = 1; d <= n; d++) { b = l[d]; if (b == "-" || type[b] != "decision") continue
+            dx = tx[b] - tx[a]; dy = ty[b] - ty[a]
+            gap = d == 1 ? dx : d == 2 ? dy : d == 3 ? -dx : -dy; skew = (d % 2) ? dy : dx; if (skew < 0) skew = -skew
+            lim = gap / 2 > 35 ? gap / 2 : 35
+            if (gap <= 0 || skew > lim) printf "%s-%s ", a, b } } }')
+[ -z "$bad" ] || fail "vansco: links between decision nodes that point the wrong way: $bad"
 echo "mapping scenarios passed"

@@ -39,6 +39,30 @@ static void test_links_both_ways(void **state)
     assert_int_equal(graph_node(a)->link[ROBOT_DIR_W], AI_NONE);
 }
 
+/* Unlinking clears both ends and their clone marks; a link made over a
+ * clone link is a way travelled, no longer a clone. */
+static void test_unlink_and_clone_marks(void **state)
+{
+    (void)state;
+    uint16_t a = graph_new(ROBOT_NODE_DECISION), b = graph_new(ROBOT_NODE_DECISION);
+    uint16_t c = graph_new(ROBOT_NODE_DECISION);
+    graph_link(a, ROBOT_DIR_N, b);
+    graph_node(a)->clone = 1u << ROBOT_DIR_N;
+    graph_node(b)->clone = 1u << ROBOT_DIR_S;
+    graph_unlink(a, ROBOT_DIR_N);
+    assert_int_equal(graph_node(a)->link[ROBOT_DIR_N], AI_NONE);
+    assert_int_equal(graph_node(b)->link[ROBOT_DIR_S], AI_NONE);
+    assert_int_equal(graph_node(a)->clone, 0);
+    assert_int_equal(graph_node(b)->clone, 0);
+    assert_true(graph_node(a)->dirty && graph_node(b)->dirty);
+    graph_link(a, ROBOT_DIR_E, c);
+    graph_node(a)->clone = 1u << ROBOT_DIR_E;
+    graph_link(a, ROBOT_DIR_E, c); /* travelled after all */
+    assert_int_equal(graph_node(a)->clone, 0);
+    graph_unlink(a, ROBOT_DIR_W); /* nothing there: harmless */
+    assert_int_equal(graph_node(a)->link[ROBOT_DIR_E], c);
+}
+
 static void test_to_robot(void **state)
 {
     (void)state;
@@ -162,6 +186,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_pool_ids, setup),
         cmocka_unit_test_setup(test_links_both_ways, setup),
+        cmocka_unit_test_setup(test_unlink_and_clone_marks, setup),
         cmocka_unit_test_setup(test_to_robot, setup),
         cmocka_unit_test_setup(test_all_sent_eventually, setup),
         cmocka_unit_test_setup(test_send_some_sends_max_in_order, setup),
