@@ -5,20 +5,29 @@
  * once, as the real robot's 85% PWM kick does; MVAllStop stops dead).  The
  * encoders count track travel, 1.2 cm a tick by default; the body does not
  * move exactly as the tracks do:
- *   - straight, it loses a little to slip (the robot model's `slip`);
  *   - rotating, the tracks must travel (1 + turnslip) times the distance a
- *     rolling wheel would (skid steering scrubs the carpet);
- *   - both vary slowly and randomly (an Ornstein-Uhlenbeck process with a
- *     2 s memory), and the two tracks differ by a fixed fraction drawn per
- *     run, so going "straight" slowly curves.
- * So dead reckoning from the encoders drifts a few per cent, as the
- * thesis's robot did.  A body held by a wall does not stop its tracks: they
+ *     rolling wheel would: skid steering drags the treads' contact patches
+ *     sideways, so the effective track is wider than the treads' spacing.
+ *     That is the chassis' geometry on its floor, not chance, so it holds
+ *     at every noise level (and --slip, the fault knob, scales it);
+ *   - straight, it loses a little to slip (the robot model's `slip`), and
+ *     both slip and scrub vary slowly and randomly (an Ornstein-Uhlenbeck
+ *     process with a 2 s memory), and the two tracks differ by a fixed
+ *     fraction drawn per run, so going "straight" slowly curves.  These are
+ *     the noise model: all scale with --noise (and --slip), so at noise 0
+ *     the body goes exactly as far as the encoders count.
+ * So dead reckoning from the encoders drifts a few per cent at noise 1, as
+ * the thesis's robot did.  A body held by a wall does not stop its tracks: they
  * spin, and the encoders go on counting.
  *
  * The mouse sits between the treads in front; it sees the floor move under
  * it: a rotation alone moves the floor sideways under it (its Y), straight
  * motion along it (its X), and both together give both.  Faster than it
- * can track, it reports nothing.
+ * can track, it reports nothing.  Its counts are noisy as a real optical
+ * sensor's are (scaled by --noise, its own random stream): the resolution
+ * on each axis is off by a fixed fraction drawn per run (the floor's
+ * texture and the lens height set it), and each tick's count jitters
+ * around the true motion; at rest it counts nothing.
  *
  * Under botsim --firmware the tracks are driven from outside instead: the
  * firmware's H-bridge duties go through a motor model (sim_drive_motors:
@@ -38,6 +47,9 @@
 #define TURN_DEV 0.03      /* ... of the turning slip */
 #define ASYM_DEV 0.003     /* ... of the fixed track difference */
 #define TURN_RAMP 2000.0   /* cm/s^2: MVTurn is at speed within ~10 ms */
+#define MOUSE_STREAM 5     /* the mouse's random stream (sim.c's are 1-4 and 10+) */
+#define MOUSE_SCALE_DEV 0.005 /* per-run resolution error of each axis at noise 1 */
+#define MOUSE_JITTER 0.05  /* per-tick count jitter, a share of the tick's motion */
 
 static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
 
@@ -47,6 +59,12 @@ void drive_init(Sim *s)
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
     d->asym = rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
+    /* the mouse draws from its own stream, so its noise leaves the
+     * drive's draws alone */
+    MouseState *m = &s->mouse;
+    rng_seed(&m->rng, s->opt.seed, MOUSE_STREAM);
+    m->scale_x = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
+    m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
 }
 
 /* Effective track separation for rotation: the scrub of skid steering. */
@@ -234,8 +252,13 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
         s->stats.mouse_lost_ms++;
         return;
     }
-    s->mouse.fx += mx * m->counts_per_cm;
-    s->mouse.fy += my * m->counts_per_cm;
+    double kx = s->mouse.scale_x, ky = s->mouse.scale_y;
+    if (s->opt.noise > 0 && (mx != 0 || my != 0)) {
+        kx *= 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&s->mouse.rng);
+        ky *= 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&s->mouse.rng);
+    }
+    s->mouse.fx += mx * m->counts_per_cm * kx;
+    s->mouse.fy += my * m->counts_per_cm * ky;
     double wx = trunc(s->mouse.fx), wy = trunc(s->mouse.fy);
     s->stats.mouse_x += (int64_t)wx;
     s->stats.mouse_y += (int64_t)wy;
@@ -259,7 +282,7 @@ void drive_tick(Sim *s)
     d->ticks_r += count_ticks(&d->travel_r, md->tick);
     /* the body: slip going straight, scrub turning, the tracks' difference */
     double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
-    double slip = md->slip * s->opt.slip + d->slip_dev;
+    double slip = md->slip * s->opt.noise * s->opt.slip + d->slip_dev;
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) / track_eff(s); /* rad/s */

@@ -93,6 +93,8 @@ typedef struct SonarState {
 
 typedef struct MouseState {
     double fx, fy; /* counts not yet whole */
+    double scale_x, scale_y; /* this run's resolution error (1 at noise 0) */
+    SimRng rng;
 } MouseState;
 
 /* ---- collision cache ---------------------------------------------------------- */

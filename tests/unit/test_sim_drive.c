@@ -1,8 +1,10 @@
 /* Unit tests for the simulated tracks, encoders and mouse (src/sim/sim_drive.c)
  * through robot_api.h, at noise 0 against the kinematics of maps/robot.map
  * (track 22 cm, tick 1.2 cm, 5 cm/s a speed step, 10/9 deg/s a rotation
- * step, 60 cm/s^2 ramp, MVTurn at 15 cm/s a track, slip 1%, turnslip 30%,
- * 20 s timeout; mouse at (14, 0), 157 counts/cm, 25 cm/s): speeds after the
+ * step, 60 cm/s^2 ramp, MVTurn at 15 cm/s a track, turnslip 30%, 20 s
+ * timeout; mouse at (14, 0), 157 counts/cm, 25 cm/s; the 1% slip is part
+ * of the noise model, so at noise 0 the body goes exactly as far as the
+ * tracks): speeds after the
  * ramp, the ramp itself, blocking moves and their tick counts, turn angles,
  * steering rate, stopping, the timeout, the --slip knob, drift at noise 1,
  * and what the mouse counts for straight motion, rotation, arcs and speeds
@@ -60,7 +62,7 @@ static void test_model_figures(void **state)
     assert_near(sim_robot_radius(f->r), hypot(18, 13), 1e-12);
 }
 
-/* After the ramp the centre moves at speed x 5 cm/s less the 1% slip, for
+/* After the ramp the centre moves at exactly speed x 5 cm/s, for
  * every speed forwards and backwards; the encoders count the tracks'
  * travel in 1.2 cm ticks; nothing turns. */
 static void test_speed_after_ramp(void **state)
@@ -75,7 +77,7 @@ static void test_speed_after_ramp(void **state)
         run_ms(s, 2000);
         SimPose b = sim_pose(s);
         double v = speed * SPEED;
-        assert_near(b.x - a.x, 2 * v * (1 - SLIP), 1e-6);
+        assert_near(b.x - a.x, 2 * v, 1e-6);
         assert_near(b.y, home.y, 1e-9);
         assert_near(b.heading, 0, 1e-12);
         double want = 2 * v / TICK; /* ticks in 2 s */
@@ -96,16 +98,17 @@ static void test_ramp(void **state)
     /* v = 0.06 k cm/s in tick k: sum over 200 ticks */
     double d = 0;
     for (int k = 1; k <= 200; k++) d += ACCEL * k / 1000.0 / 1000.0;
-    assert_near(sim_pose(s).x - home.x, d * (1 - SLIP), 1e-6);
+    assert_near(sim_pose(s).x - home.x, d, 1e-6);
     run_ms(s, 134); /* 334 ticks: at speed */
     SimPose a = sim_pose(s);
     run_ms(s, 100);
-    assert_near(sim_pose(s).x - a.x, 0.1 * 20 * (1 - SLIP), 1e-6);
+    assert_near(sim_pose(s).x - a.x, 0.1 * 20, 1e-6);
     tsim_free(s);
 }
 
 /* MVGoFowardT blocks until both tracks have counted the ticks, then stops
- * dead; the travel is the ticks' worth of track less the slip. */
+ * dead; at noise 0 the travel is the ticks' worth of track exactly (within
+ * the last millisecond's motion): forward 5 100 is 120 cm. */
 static void test_go_ticks(void **state)
 {
     Fix *f = *state;
@@ -117,8 +120,8 @@ static void test_go_ticks(void **state)
     assert_int_equal(SEGetTick1(), 100);
     assert_int_equal(SEGetTick2(), 100);
     double d = sim_pose(s).x - home.x;
-    assert_true(d >= 100 * TICK * (1 - SLIP) - 1e-9);
-    assert_true(d < (100 * TICK + 25 * 0.001) * (1 - SLIP));
+    assert_true(d >= 100 * TICK - 1e-9);
+    assert_true(d < 100 * TICK + 25 * 0.001);
     /* ramp to 25 cm/s (5.21 cm in 0.417 s), then the rest at 25 cm/s */
     double ramp_s = 25 / ACCEL, want = ramp_s + (100 * TICK - 0.5 * 25 * ramp_s) / 25;
     assert_true(fabs(ms / 1000.0 - want) < 0.005);
@@ -132,7 +135,7 @@ static void test_go_ticks(void **state)
     run_while_moving(s, 30000);
     assert_int_equal(SEGetTick1(), -50);
     assert_int_equal(SEGetTick2(), -50);
-    assert_true(fabs(sim_pose(s).x - (p.x - 50 * TICK * (1 - SLIP))) < 0.05);
+    assert_true(fabs(sim_pose(s).x - (p.x - 50 * TICK)) < 0.03);
     /* zero ticks or zero speed: nothing to wait for */
     MVGoFowardT(5, 0);
     assert_false(MVIsBlocking());
@@ -192,8 +195,8 @@ static void test_steering_rate(void **state)
         SimPose b = sim_pose(s);
         double rate = angle * 10.0 / 9.0;
         assert_near(b.heading - a.heading, 2 * rate, 1e-6);
-        /* the chord of an arc at 19.8 cm/s */
-        double v = 20 * (1 - SLIP), chord = rate == 0 ? 2 * v : 2 * v / (rate * M_PI / 180) * sin(rate * M_PI / 180);
+        /* the chord of an arc at 20 cm/s */
+        double v = 20, chord = rate == 0 ? 2 * v : 2 * v / (rate * M_PI / 180) * sin(rate * M_PI / 180);
         assert_near(hypot(b.x - a.x, b.y - a.y), fabs(chord), 1e-6);
         tsim_free(s);
     }
@@ -277,7 +280,11 @@ static void test_timeout(void **state)
     tsim_free(s);
 }
 
-/* --slip K scales the straight slip: 0 is none, 3 is 3%. */
+/* --slip K is the fault knob: at noise 0 it scales the turning scrub
+ * (geometry, so it is there at noise 0) while the straight travel stays
+ * exact; at noise 1 it scales the straight slip: 0 makes the tracks exact
+ * (no slip, no wander, no track difference), 3 slips about three times as
+ * much as 1. */
 static void test_slip_knob(void **state)
 {
     Fix *f = *state;
@@ -291,13 +298,37 @@ static void test_slip_knob(void **state)
         run_ms(s, 1000);
         double x = sim_pose(s).x;
         run_ms(s, 1000);
-        assert_near(sim_pose(s).x - x, 20 * (1 - SLIP * k[i]), 1e-6);
+        assert_near(sim_pose(s).x - x, 20, 1e-6);
+        tsim_free(s);
+        s = tsim_opt(f->t, f->r, home, &o);
+        MVTurn(30);
+        run_while_moving(s, 30000);
+        double want = 2 * 30 * TICK / (TRACK * (1 + TURNSLIP * k[i])) * 180 / M_PI;
+        assert_true(fabs(sim_pose(s).heading - want) < 0.1);
         tsim_free(s);
     }
+    double over[3];
+    for (int i = 0; i < 3; i++) {
+        SimOptions o = sim_options_default();
+        o.slip = k[i];
+        o.seed = 7;
+        Sim *s = tsim_opt(f->t, f->r, home, &o);
+        MVGoFoward(4);
+        run_ms(s, 30000);
+        double enc = (SEGetTick1() + SEGetTick2()) / 2.0 * TICK, truth = sim_stats(s)->distance_cm;
+        over[i] = (enc - truth) / truth;
+        if (k[i] == 0) {
+            assert_true(fabs(enc - truth) <= TICK);
+            assert_near(sim_pose(s).heading, 0, 1e-9);
+        }
+        tsim_free(s);
+    }
+    assert_true(fabs(over[1] - SLIP) < 0.008);
+    assert_true(over[2] > 2 * over[1] && over[2] < 0.08);
 }
 
 /* At noise 1 dead reckoning drifts a little: the encoders over-count the
- * travel by about the slip, and "straight" bends by a few degrees - but
+ * travel by about the 1% slip, and "straight" bends by a few degrees - but
  * every seed differs and none is wild. */
 static void test_noise_drift(void **state)
 {
@@ -395,7 +426,7 @@ static void test_mouse_too_fast(void **state)
     int16_t x = MSGetX();
     uint32_t lost = sim_stats(s)->mouse_lost_ms;
     /* it tracked until the ramp passed 25 cm/s (0.42 s, 5.2 cm) */
-    assert_true(x > 0 && fabs(x - 25 * 25 / (2 * ACCEL) * (1 - SLIP) * CPCM) < 0.5 * CPCM);
+    assert_true(x > 0 && fabs(x - 25 * 25 / (2 * ACCEL) * CPCM) < 0.5 * CPCM);
     run_ms(s, 1000);
     assert_int_equal(MSGetX(), x);
     assert_int_equal(MSGetY(), 0);
@@ -413,6 +444,44 @@ static void test_mouse_too_fast(void **state)
     sim_robot_free(r);
 }
 
+/* At noise 1 the counts are noisy: a straight run counts within about a
+ * per cent of distance x 157 but not exactly, differently for each seed,
+ * still nothing sideways; standing still counts nothing; and the noise
+ * scales with --noise (noise 3 errs more on average than noise 1). */
+static void test_mouse_noise(void **state)
+{
+    Fix *f = *state;
+    double err_sum[2] = { 0, 0 };
+    const double level[2] = { 1, 3 };
+    for (int l = 0; l < 2; l++) {
+        int16_t first = 0;
+        bool differ = false;
+        for (int seed = 1; seed <= 8; seed++) {
+            SimOptions o = sim_options_default();
+            o.seed = (uint64_t)seed;
+            o.noise = level[l];
+            o.slip = 0; /* a straight, exact path: only the mouse errs */
+            Sim *s = tsim_opt(f->t, f->r, home, &o);
+            run_ms(s, 500);
+            assert_int_equal(MSGetX(), 0);
+            assert_int_equal(MSGetY(), 0);
+            MVGoFoward(4);
+            run_ms(s, 3000);
+            double want = (sim_pose(s).x - home.x) * CPCM;
+            double err = fabs(MSGetX() - want) / want;
+            assert_true(err < 0.015 * level[l] + 0.002);
+            assert_int_equal(MSGetY(), 0);
+            err_sum[l] += err;
+            if (seed == 1) first = MSGetX();
+            else differ |= MSGetX() != first;
+            tsim_free(s);
+        }
+        assert_true(differ);
+    }
+    assert_true(err_sum[0] > 8 * 0.0003);
+    assert_true(err_sum[1] > 1.5 * err_sum[0]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -423,6 +492,7 @@ int main(void)
         cmocka_unit_test(test_slip_knob),      cmocka_unit_test(test_noise_drift),
         cmocka_unit_test(test_mouse_straight), cmocka_unit_test(test_mouse_rotation),
         cmocka_unit_test(test_mouse_arc),      cmocka_unit_test(test_mouse_too_fast),
+        cmocka_unit_test(test_mouse_noise),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -277,8 +277,9 @@ static void test_robot_script(void **state)
     if (s == NULL) fail_msg("%s", err);
     if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
     SimPose p = sim_pose(sim), st = sim_start(sim);
-    /* 50 ticks of 1.2 cm less 1% slip east, then 144.2 degrees ccw */
-    assert_near(p.x - st.x, 50 * 1.2 * 0.99, 0.03);
+    /* exactly 50 ticks of 1.2 cm east (noise 0: no slip), then 144.2
+     * degrees ccw (the scrub is geometry) */
+    assert_near(p.x - st.x, 50 * 1.2, 0.03);
     assert_near(p.y, st.y, 1e-9);
     assert_near(p.heading, 2 * 30 * 1.2 / (22 * 1.3) * 180 / M_PI, 0.1);
     assert_int_equal(sim_time_ms(sim), 41000);
