@@ -32,6 +32,7 @@
 #define BISECTIONS 16 /* 1/65536 of a tick's motion: far below the skin */
 #define BUMP_REACH 0.1    /* cm: a switch this close to a wall is pressed */
 #define TOUCH BUMP_REACH  /* cm: the body is in contact (and a switch pressed) */
+#define BUMP_CONE_COS 0.5 /* cos 60 deg: how far off its normal a push still presses a switch */
 
 /* ---- small geometry -------------------------------------------------------- */
 
@@ -245,6 +246,33 @@ static bool contact_normal(const Sim *s, SimPose p, const MapSeg *g, double *nx,
     return true;
 }
 
+/* A switch (its stretch a-b of the outline, in the world) is pressed by
+ * wall g when the wall is within reach of it and pushes on it: the
+ * direction from the switch's nearest point to the wall's lies within
+ * BUMP_CONE of the switch's outward normal.  Along its stretch a flat wall
+ * always does; at a corner, where two switches' stretches meet, a wall
+ * square on one face pushes along that face's normal, across the other
+ * switch's, and presses only the first, while a wall met obliquely at the
+ * corner presses both. */
+static bool switch_pressed(const Sim *s, double ax, double ay, double bx, double by, const MapSeg *g)
+{
+    double p[2], q[2];
+    if (seg_seg_closest(ax, ay, bx, by, g->x1, g->y1, g->x2, g->y2, p, q) > BUMP_REACH) return false;
+    /* the outward normal: perpendicular to the stretch, away from the centre */
+    double ex = bx - ax, ey = by - ay, el = hypot(ex, ey);
+    if (el == 0) return true;
+    double nx = ey / el, ny = -ex / el;
+    if (nx * ((ax + bx) / 2 - s->pose.x) + ny * ((ay + by) / 2 - s->pose.y) < 0) nx = -nx, ny = -ny;
+    double wx = q[0] - p[0], wy = q[1] - p[1], wl = hypot(wx, wy);
+    if (wl < 1e-9) {
+        /* touching exactly: the wall's own normal, pointing away from the body */
+        wx = -(g->y2 - g->y1), wy = g->x2 - g->x1, wl = hypot(wx, wy);
+        if (wl == 0) return true;
+        if (wx * (p[0] - s->pose.x) + wy * (p[1] - s->pose.y) < 0) wx = -wx, wy = -wy;
+    }
+    return (wx * nx + wy * ny) / wl >= BUMP_CONE_COS;
+}
+
 static void update_contact(Sim *s)
 {
     s->touching = false;
@@ -265,7 +293,7 @@ static void update_contact(Sim *s)
             const MapBump *sw = &s->r->bump[b];
             double ax = s->pose.x + c * sw->x1 - sn * sw->y1, ay = s->pose.y + sn * sw->x1 + c * sw->y1;
             double bx = s->pose.x + c * sw->x2 - sn * sw->y2, by = s->pose.y + sn * sw->x2 + c * sw->y2;
-            if (seg_seg_dist(ax, ay, bx, by, g->x1, g->y1, g->x2, g->y2) <= BUMP_REACH) s->bumps |= sw->bit;
+            if (switch_pressed(s, ax, ay, bx, by, g)) s->bumps |= sw->bit;
         }
     }
 }

@@ -339,52 +339,70 @@ static uint8_t bump_bits(const char *text, SimPose start, int speed, int angle, 
     return first;
 }
 
-/* Each switch covers a stretch of the outline from a corner (robot.map),
- * so at a flat contact the two side switches that start at the touching
- * corners close with the face's own: ahead, frontleft | frontright and
- * leftfront | rightfront.  Nothing at the far end or on a side that does
- * not touch ever closes. */
+/* Each switch covers a stretch of the outline from a corner (robot.map)
+ * and closes when the wall pushes on it, within 60 degrees of its normal:
+ * so a flat contact closes the face's own two switches only (ahead,
+ * frontleft | frontright: the side switches that start at the touching
+ * corners are pushed across, not in), a corner met obliquely (45 degrees)
+ * closes the switches of both faces there, one met nearly square (20
+ * degrees) only the face's, and a corner swinging or steering into a wall
+ * alongside closes the side's.  Nothing at the far end or on a side that
+ * does not touch ever closes. */
 static void test_bumps_by_side(void **state)
 {
     (void)state;
     uint8_t later;
     Bumps ev = { 0 };
     uint8_t b = bump_bits("line 1100 500 1100 1500\n", (SimPose){ 1000, 1000, 0 }, 4, 0, 0, &later, &ev);
-    assert_int_equal(b, BMP_FRONTLEFT | BMP_FRONTRIGHT | BMP_LEFTFRONT | BMP_RIGHTFRONT);
+    assert_int_equal(b, BMP_FRONTLEFT | BMP_FRONTRIGHT);
     assert_int_equal(later, b);
     assert_int_equal(ev.n, 1);
     assert_int_equal(ev.bits, b);
     /* backwards into a wall behind */
     memset(&ev, 0, sizeof ev);
     b = bump_bits("line 900 500 900 1500\n", (SimPose){ 1000, 1000, 0 }, -4, 0, 0, &later, &ev);
-    assert_int_equal(b, BMP_REARLEFT | BMP_REARRIGHT | BMP_LEFTBACK | BMP_RIGHTBACK);
+    assert_int_equal(b, BMP_REARLEFT | BMP_REARRIGHT);
     assert_int_equal(ev.n, 1);
     /* the same with the robot turned: the bits are the robot's sides */
     b = bump_bits("line 500 1100 1500 1100\n", (SimPose){ 1000, 1000, 90 }, 4, 0, 0, &later, &ev);
-    assert_int_equal(b, BMP_FRONTLEFT | BMP_FRONTRIGHT | BMP_LEFTFRONT | BMP_RIGHTFRONT);
-    /* turning counter-clockwise beside a wall on the left: the front-left
-     * corner swings into it */
-    b = bump_bits("line 500 1015 1500 1015\n", (SimPose){ 1000, 1000, 0 }, 0, 0, 20, &later, &ev);
+    assert_int_equal(b, BMP_FRONTLEFT | BMP_FRONTRIGHT);
+    /* a wall at 45 degrees ahead and to the left: the front-left corner
+     * strikes it obliquely, front and side switch */
+    b = bump_bits("line 1100 945 945 1100\n", (SimPose){ 1000, 1000, 0 }, 4, 0, 0, &later, &ev);
     assert_int_equal(b, BMP_FRONTLEFT | BMP_LEFTFRONT);
+    /* the mirror image on the right, and at the back */
+    b = bump_bits("line 1100 1055 945 900\n", (SimPose){ 1000, 1000, 0 }, 4, 0, 0, &later, &ev);
+    assert_int_equal(b, BMP_FRONTRIGHT | BMP_RIGHTFRONT);
+    b = bump_bits("line 900 945 1055 1100\n", (SimPose){ 1000, 1000, 0 }, -4, 0, 0, &later, &ev);
+    assert_int_equal(b, BMP_REARLEFT | BMP_LEFTBACK);
+    /* 20 degrees off square: the front-left corner touches first, but the
+     * wall pushes it mostly backwards - the front switch only */
+    b = bump_bits("line 1271 530 929 1470\n", (SimPose){ 1000, 1000, 0 }, 4, 0, 0, &later, &ev);
+    assert_int_equal(b, BMP_FRONTLEFT);
+    /* turning counter-clockwise beside a wall on the left: the front-left
+     * corner swings into it, pushed sideways: the left side's front switch */
+    b = bump_bits("line 500 1015 1500 1015\n", (SimPose){ 1000, 1000, 0 }, 0, 0, 20, &later, &ev);
+    assert_int_equal(b, BMP_LEFTFRONT);
     /* clockwise: the rear-left corner */
     b = bump_bits("line 500 1015 1500 1015\n", (SimPose){ 1000, 1000, 0 }, 0, 0, -20, &later, &ev);
-    assert_int_equal(b, BMP_REARLEFT | BMP_LEFTBACK);
+    assert_int_equal(b, BMP_LEFTBACK);
     /* and on the right: clockwise the front-right corner, counter-clockwise
      * the rear-right */
     b = bump_bits("line 500 985 1500 985\n", (SimPose){ 1000, 1000, 0 }, 0, 0, -20, &later, &ev);
-    assert_int_equal(b, BMP_FRONTRIGHT | BMP_RIGHTFRONT);
+    assert_int_equal(b, BMP_RIGHTFRONT);
     b = bump_bits("line 500 985 1500 985\n", (SimPose){ 1000, 1000, 0 }, 0, 0, 20, &later, &ev);
-    assert_int_equal(b, BMP_REARRIGHT | BMP_RIGHTBACK);
-    /* steering into a side wall: the front corner on that side first */
+    assert_int_equal(b, BMP_RIGHTBACK);
+    /* steering gently into a side wall: the front corner on that side
+     * first, pushed sideways */
     b = bump_bits("line 500 1030 2000 1030\n", (SimPose){ 1000, 1000, 0 }, 3, 6, 0, &later, &ev);
-    assert_int_equal(b, BMP_FRONTLEFT | BMP_LEFTFRONT);
+    assert_int_equal(b, BMP_LEFTFRONT);
     b = bump_bits("line 500 970 2000 970\n", (SimPose){ 1000, 1000, 0 }, 3, -6, 0, &later, &ev);
-    assert_int_equal(b, BMP_FRONTRIGHT | BMP_RIGHTFRONT);
+    assert_int_equal(b, BMP_RIGHTFRONT);
 }
 
 /* A side flat against a wall (placed 0.05 cm from it) closes both of that
- * side's switches (and, by the shared corners, the ends' switches on that
- * side); backing away opens them all. */
+ * side's switches and nothing else (the ends' switches that share its
+ * corners are pushed across, not in); backing away opens them all. */
 static void test_bumps_flat_side(void **state)
 {
     (void)state;
@@ -394,7 +412,7 @@ static void test_bumps_flat_side(void **state)
     uint8_t b = BMPGetByte();
     assert_int_equal(b & (BMP_LEFTFRONT | BMP_LEFTBACK), BMP_LEFTFRONT | BMP_LEFTBACK);
     assert_int_equal(b & (BMP_RIGHTFRONT | BMP_RIGHTBACK | BMP_FRONTRIGHT | BMP_REARRIGHT), 0);
-    assert_int_equal(b, BMP_LEFTFRONT | BMP_LEFTBACK | BMP_FRONTLEFT | BMP_REARLEFT);
+    assert_int_equal(b, BMP_LEFTFRONT | BMP_LEFTBACK);
     MVTurn(-5); /* clockwise swings the rear-left corner into the wall: blocked */
     run_while_moving(s, 2000);
     assert_true(world_clearance(&t->w, sim_pose(s), NULL) >= 0);
