@@ -4,10 +4,12 @@
  * One direction's eleven readings cover +-18 degrees.
  *   - HALLWAY  four readings in a row hear nothing nearer than PW_HALL_CM
  *              (or nothing at all): somewhere in the arc the way goes on
- *              (down a hallway the side walls are parallel to the beam, act
- *              as mirrors and give no echo).  A run, not only the centre, so
- *              that a robot that stopped just past a corner, its arc half on
- *              the wall it left, still sees the hallway opening beside it.
+ *              (down a hallway the side walls answer only where the beam's
+ *              edge grazes them, from about 4.8 m in a 1.3 m hallway, and
+ *              a step off the axis they are mirrors and give no echo).  A
+ *              run, not only the centre, so that a robot that stopped just
+ *              past a corner, its arc half on the wall it left, still sees
+ *              the hallway opening beside it.
  *              Or the centre five's median is that far: down a hallway lined
  *              with open cubicles the arc's edges catch furniture inside
  *              them, which can break the run though the way goes on;

@@ -5,11 +5,14 @@
  * polygon widening to about 15 degrees) against every segment along it:
  * each segment is clipped to the beam, and the part left can echo in two
  * ways.  Where the perpendicular from the transducer meets it, the wall
- * faces the sonar square-on and returns a strong echo from that distance
- * (so down a hallway the beam reads where it meets the side walls only if
- * they face it - they rarely do).  Otherwise the wall is struck obliquely:
- * its nearest point echoes with a strength that falls off sharply beyond
- * the critical incidence, so a steep wall is a mirror and returns nothing.
+ * faces the sonar square-on and returns a strong echo from that distance.
+ * Otherwise the wall is struck obliquely: its nearest point echoes with a
+ * strength that falls off sharply beyond the critical incidence, so a
+ * steep wall is a mirror and returns nothing - unless the beam's edge
+ * grazes it (a wall running along the beam, met within GRAZE_DEG of
+ * parallel), when it scatters a weak diffuse echo from where the cone
+ * meets it: down a hallway the sonar reads where the widening beam meets
+ * the side walls, as the thesis says.
  * A face narrower than SIZE_REF in the beam returns proportionally less.
  * Segment ends inside the beam (edges, corners) scatter a weak echo; and a
  * mirror-like wall on the beam's axis may send the sound on to a second
@@ -43,6 +46,8 @@
 #define SIZE_REF 20.0     /* cm of face in the beam that return a full echo */
 #define SHADOW_EPS 0.5    /* cm short of an echo point a shadowing wall must be */
 #define SEAM 1.0          /* cm inside a face's end its sight is tested */
+#define GRAZE_DEG 10.0    /* a wall met this near parallel by the beam is grazed */
+#define GRAZE_GAIN 0.5    /* the diffuse echo of a grazed wall (before the beam's gain) */
 
 static double beam_gain(const Sim *s, double off)
 {
@@ -150,6 +155,14 @@ static void echo_segment(Ping *p, uint32_t id)
             inc = acos(cosi > 1 ? 1 : cosi);
         }
         double fall = exp(-pow(inc / crit, 4));
+        /* grazed: a wall running along the beam, met by its edge within
+         * GRAZE_DEG of parallel.  Its face is not a mirror to the whole
+         * beam there: the edge lies along it for metres, and the wall's
+         * small features in that long footprint (seams, frames, skirting)
+         * scatter a weak diffuse echo back from where the cone meets it -
+         * the reading down a hallway.  A wall struck more steeply crosses
+         * the beam in a short footprint and stays a mirror. */
+        if (M_PI / 2 - inc <= GRAZE_DEG * M_PI / 180 && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
         /* sight is tested a little inside the face: where two solids abut,
          * a face's end lies in the seam and only its inside is hidden */
         double in = fmin(SEAM, (t1 - t0) * sqrt(l2) / 2) / sqrt(l2);

@@ -7,7 +7,9 @@
  *   lost beyond ~47 cm and misread at noise 1; --dark darkens the world.
  *   Sonar (Polaroid 6500, beam.map): the range of a square-on wall; a
  *   target at the edge of the beam is heard and one just outside it is
- *   not; steep incidence loses the echo; an absorbing or steep nearer wall
+ *   not; steep incidence loses the echo; hallways read where the beam's
+ *   edge grazes their side walls (three widths, and off centre, against
+ *   the cone's geometry), fabric ones not; an absorbing or steep nearer wall
  *   hides the face behind it (line of sight), a gap in it does not; the
  *   specular late echo; blanking and the 10 m limit; the forward mode's
  *   rate; --sonar-loss. */
@@ -357,6 +359,58 @@ static void test_sonar_incidence(void **state)
     }
 }
 
+/* Down a hallway the side walls run along the beam, and its edge meets
+ * them at grazing incidence (7.5 degrees for a wall parallel to the axis):
+ * they echo weakly from where the cone meets them, so a 30 m hallway
+ * reads that distance, not nothing.  The beam's half-width is
+ * 2 + 0.1316 x cm (beam.map), so a hallway of width W, probed from its
+ * middle, reads hypot(x, W/2) with x = (W/2 - 2) / 0.1316: 368 cm for
+ * 1 m, 483 for 1.3 m (vansco's), 600 for 1.6 m; 35 cm from one wall of
+ * the 1.3 m one, the near wall's 253.  Fabric walls (sonar 0.5) are too
+ * weak to answer so; and a wall converging on the axis by 12 degrees, met
+ * by the edge at 19.5, is a mirror again, while one converging by 2
+ * degrees (9.5 at the edge) is heard. */
+static void test_sonar_hallway(void **state)
+{
+    SonarFix *f = *state;
+    const double widths[] = { 100, 130, 160 };
+    const double slope = (133.6 - 2) / 1000;
+    for (size_t i = 0; i < 3; i++) {
+        double h = widths[i] / 2, x = (h - 2) / slope, want = hypot(x, h);
+        char text[256];
+        snprintf(text, sizeof text, "line %g %g %g %g\nline %g %g %g %g\n", SX - 100, SY - h, SX + 3000, SY - h, SX - 100,
+                 SY + h, SX + 3000, SY + h);
+        double r = probe(f, text, 0);
+        if (fabs(r - want) > 1.5) fail_msg("%.0f cm hallway reads %.1f, want %.1f", widths[i], r, want);
+    }
+    char text[512];
+    /* off centre: 35 cm from the right wall, 95 from the left */
+    snprintf(text, sizeof text, "line %g %g %g %g\nline %g %g %g %g\n", SX - 100, SY - 35, SX + 3000, SY - 35, SX - 100,
+             SY + 95, SX + 3000, SY + 95);
+    double r = probe(f, text, 0), want = hypot(33 / slope, 35);
+    if (fabs(r - want) > 1.5) fail_msg("35 cm off the wall reads %.1f, want %.1f", r, want);
+    /* the same hallway lined with fabric: nothing */
+    snprintf(text, sizeof text, "surface fabric sonar=0.5\nline %g %g %g %g surface=fabric\nline %g %g %g %g surface=fabric\n",
+             SX - 100, SY - 65, SX + 3000, SY - 65, SX - 100, SY + 65, SX + 3000, SY + 65);
+    assert_near(probe(f, text, 0), 0, 0);
+    /* a single wall converging on the axis from 80 cm to the left */
+    const struct {
+        double deg;
+        bool heard;
+    } conv[] = { { 2, true }, { 12, false } };
+    for (size_t i = 0; i < 2; i++) {
+        double a = conv[i].deg * M_PI / 180;
+        snprintf(text, sizeof text, "line %g %g %g %g\n", SX, SY + 80, SX + 2000 * cos(a), SY + 80 - 2000 * sin(a));
+        r = probe(f, text, 0);
+        if (conv[i].heard != (r > 0)) fail_msg("wall converging by %.0f degrees reads %.1f", conv[i].deg, r);
+        if (conv[i].heard) {
+            /* where the edge ray at 7.5 degrees meets it */
+            double e = 7.5 * M_PI / 180, t = (80 - 2) / (sin(e) + cos(e) * tan(a));
+            if (fabs(r - t) > 15) fail_msg("wall converging by %.0f degrees reads %.1f, want about %.1f", conv[i].deg, r, t);
+        }
+    }
+}
+
 /* Line of sight: a face behind a nearer wall that returns nothing itself
  * (an absorbing curtain square-on, or a steep mirror) is hidden; a gap in
  * the curtain lets it be heard. */
@@ -454,7 +508,7 @@ int main(void)
         cmocka_unit_test(test_sonar_square_on),     cmocka_unit_test(test_sonar_beam_edge),
         cmocka_unit_test(test_sonar_incidence),     cmocka_unit_test(test_sonar_line_of_sight),
         cmocka_unit_test(test_sonar_late_echo),     cmocka_unit_test(test_sonar_limits),
-        cmocka_unit_test(test_sonar_forward_api),
+        cmocka_unit_test(test_sonar_forward_api),  cmocka_unit_test(test_sonar_hallway),
     };
     return cmocka_run_group_tests(tests, sonar_setup, sonar_teardown);
 }
