@@ -26,8 +26,9 @@
  * can track, it reports nothing.  Its counts are noisy as a real optical
  * sensor's are (scaled by --noise, its own random stream): the resolution
  * on each axis is off by a fixed fraction drawn per run (the floor's
- * texture and the lens height set it), and each tick's count jitters
- * around the true motion; at rest it counts nothing.
+ * texture and the lens height set it), and the count jitters around the
+ * true motion (a fresh factor every 10 ms: drawn every tick it would cost
+ * more than the rest of the mouse); at rest it counts nothing.
  *
  * Under botsim --firmware the tracks are driven from outside instead: the
  * firmware's H-bridge duties go through a motor model (sim_drive_motors:
@@ -49,7 +50,7 @@
 #define TURN_RAMP 2000.0   /* cm/s^2: MVTurn is at speed within ~10 ms */
 #define MOUSE_STREAM 5     /* the mouse's random stream (sim.c's are 1-4 and 10+) */
 #define MOUSE_SCALE_DEV 0.005 /* per-run resolution error of each axis at noise 1 */
-#define MOUSE_JITTER 0.05  /* per-tick count jitter, a share of the tick's motion */
+#define MOUSE_JITTER 0.02  /* count jitter, a share of the motion, drawn every DEV_EVERY ms */
 
 static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
 
@@ -65,6 +66,8 @@ void drive_init(Sim *s)
     rng_seed(&m->rng, s->opt.seed, MOUSE_STREAM);
     m->scale_x = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
     m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
+    m->jitter_x = m->jitter_y = 1;
+    m->next_jitter = 0;
 }
 
 /* Effective track separation for rotation: the scrub of skid steering. */
@@ -252,13 +255,14 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
         s->stats.mouse_lost_ms++;
         return;
     }
-    double kx = s->mouse.scale_x, ky = s->mouse.scale_y;
-    if (s->opt.noise > 0 && (mx != 0 || my != 0)) {
-        kx *= 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&s->mouse.rng);
-        ky *= 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&s->mouse.rng);
+    MouseState *ms = &s->mouse;
+    if (s->opt.noise > 0 && s->t >= ms->next_jitter) {
+        ms->jitter_x = 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&ms->rng);
+        ms->jitter_y = 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&ms->rng);
+        ms->next_jitter = s->t + DEV_EVERY;
     }
-    s->mouse.fx += mx * m->counts_per_cm * kx;
-    s->mouse.fy += my * m->counts_per_cm * ky;
+    ms->fx += mx * m->counts_per_cm * ms->scale_x * ms->jitter_x;
+    ms->fy += my * m->counts_per_cm * ms->scale_y * ms->jitter_y;
     double wx = trunc(s->mouse.fx), wy = trunc(s->mouse.fy);
     s->stats.mouse_x += (int64_t)wx;
     s->stats.mouse_y += (int64_t)wy;

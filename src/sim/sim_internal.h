@@ -94,6 +94,8 @@ typedef struct SonarState {
 typedef struct MouseState {
     double fx, fy; /* counts not yet whole */
     double scale_x, scale_y; /* this run's resolution error (1 at noise 0) */
+    double jitter_x, jitter_y; /* the count jitter of the current 10 ms */
+    uint32_t next_jitter;      /* when it is drawn again */
     SimRng rng;
 } MouseState;
 

@@ -3,8 +3,11 @@
  *
  * Each sensor takes a reading every `period` ms (35 by default, the
  * sensor's refresh; the five are staggered).  The beam is about 1 cm wide:
- * two parallel rays half a width either side of the axis, the nearer hit
- * counting, so a gap wider than the beam between two objects shows through.
+ * three parallel rays, on the axis and half a width either side of it, the
+ * nearest hit counting, so a gap wider than the beam between two objects
+ * shows through, and anything the beam covers is seen, however thin (the
+ * centre ray catches a post narrower than the beam standing on the axis,
+ * which two edge rays would pass either side of).
  * The distance becomes the sensor's output voltage on the GP2D12's curve,
  * noise is added to the voltage (so the reading's noise grows with distance
  * as the curve flattens, as the real sensor's does), and the voltage is
@@ -16,7 +19,13 @@
  * sees (150 cm at R = 1, as sqrt(R) below), raises the voltage noise as
  * 1/sqrt(R), and dark surfaces (R < 0.3) give a share of wrong readings
  * (anywhere in 10..80 cm), as the thesis's black filing cabinets did.
- * Readings beyond 120 cm, or with nothing seen, are IR_NONE.
+ * Reflectivity does not bias the mean reading: the GP2D12 triangulates
+ * (the returning spot's position on its position-sensing detector gives
+ * the angle, hence the distance), so a darker target weakens the signal -
+ * less reach, more noise, gross errors when too weak - but does not move
+ * the spot; the datasheet's curve is for a 90% white card and gives no
+ * reflectivity term.  Readings beyond 120 cm, or with nothing seen, are
+ * IR_NONE.
  *
  * The voltage of each reading is kept too (sim_ir_mv): under botsim
  * --firmware it is what the firmware's A/D converter samples, and the
@@ -83,10 +92,10 @@ static void reading(Sim *s, int k)
     double x, y, dx, dy;
     sensor_pose(s, k, &x, &y, &dx, &dy);
     st->ox = x, st->oy = y;
-    /* the beam's two edges */
+    /* the beam's two edges and its axis */
     double half = ir->width / 2, best = INFINITY, refl = 1;
     st->hit = false;
-    for (int e = -1; e <= 1; e += 2) {
+    for (int e = -1; e <= 1; e++) {
         QtHit h;
         double ex = x - dy * half * e, ey = y + dx * half * e;
         if (qt_ray(s->qt, ex, ey, dx, dy, SEE_WHITE, &h) && h.t < best) {

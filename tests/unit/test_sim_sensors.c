@@ -3,7 +3,8 @@
  *   IR (GP2D12): each of the five sensors reads its wall's distance at
  *   noise 0; the curve's noise grows with distance at noise 1 and with
  *   --ir-noise; nothing (0xFF) beyond 120 cm; the fold-back nearer than
- *   10 cm reads farther; the beam's width against a gap; a dark surface is
+ *   10 cm reads farther; the beam's width against a gap and a thin post
+ *   (the centre ray); a dark surface is
  *   lost beyond ~47 cm and misread at noise 1; --dark darkens the world.
  *   Sonar (Polaroid 6500, beam.map): the range of a square-on wall; a
  *   target at the edge of the beam is heard and one just outside it is
@@ -199,6 +200,31 @@ static void test_ir_beam_width(void **state)
         Sim *s = tsim(t, r, (SimPose){ RX, RY, 0 }, 0);
         settle(s);
         assert_int_equal(IRGetFrontD(), reads[i]);
+        tsim_free(s);
+        tworld_free(t);
+    }
+    sim_robot_free(r);
+}
+
+/* A post thinner than the beam (0.6 cm) 30 cm ahead, a wall at 80: on
+ * the axis (between the two edges) it is seen by the centre ray; 0.75 cm
+ * off the axis it still overlaps the beam's edge and is seen; 1.5 cm off
+ * it lies outside the beam and the wall behind is read. */
+static void test_ir_thin_post(void **state)
+{
+    (void)state;
+    SimRobot *r = trobot();
+    const double off[] = { 0, 0.75, -0.75, 1.5 };
+    const int reads[] = { 30, 30, 30, 80 };
+    for (int i = 0; i < 4; i++) {
+        char text[512];
+        double x = RX + 8 + 30, y = RY + off[i];
+        snprintf(text, sizeof text, "rect %g %g %g %g\nline %g %g %g %g\n", x, y - 0.3, 0.6, 0.6, RX + 88, RY - 100,
+                 RX + 88, RY + 100);
+        TWorld *t = tworld(text);
+        Sim *s = tsim(t, r, (SimPose){ RX, RY, 0 }, 0);
+        settle(s);
+        if (IRGetFrontD() != reads[i]) fail_msg("post %.2f cm off the axis: %u, want %d", off[i], IRGetFrontD(), reads[i]);
         tsim_free(s);
         tworld_free(t);
     }
@@ -503,7 +529,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ir_distance),         cmocka_unit_test(test_ir_five_sensors),
         cmocka_unit_test(test_ir_beyond_range),     cmocka_unit_test(test_ir_fold_back),
-        cmocka_unit_test(test_ir_noise),            cmocka_unit_test(test_ir_beam_width),
+        cmocka_unit_test(test_ir_noise),            cmocka_unit_test(test_ir_beam_width), cmocka_unit_test(test_ir_thin_post),
         cmocka_unit_test(test_ir_dark),             cmocka_unit_test(test_ir_period),
         cmocka_unit_test(test_sonar_square_on),     cmocka_unit_test(test_sonar_beam_edge),
         cmocka_unit_test(test_sonar_incidence),     cmocka_unit_test(test_sonar_line_of_sight),
