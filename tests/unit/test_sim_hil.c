@@ -103,7 +103,7 @@ static void test_external_body(void **state)
         sim_step(w.sim);
     }
     SimPose p1 = sim_pose(w.sim);
-    /* 2 s at 30 cm/s less robot.map's 1 % slip, and the motors' few ms */
+    /* 2 s at 30 cm/s (no slip at noise 0), less the motors' few ms */
     assert_true(p1.x - p0.x > 58.5 && p1.x - p0.x < 60.0);
     int32_t l, r;
     sim_encoders(w.sim, &l, &r);
@@ -122,11 +122,14 @@ static void test_external_body(void **state)
      * centre, the corridor's walls 82 cm to the left and 48 cm to the right */
     double left = sim_sonar_ping_at(w.sim, 90), right = sim_sonar_ping_at(w.sim, -90);
     assert_true(fabs(left - 82) <= 1 && fabs(right - 48) <= 1);
-    assert_true(sim_sonar_ping_at(w.sim, 0) == 0); /* 19 m ahead: beyond reach */
+    /* ahead, the corridor's end is 19 m off, beyond reach, but the beam's
+     * edge grazes the right wall: hypot((48 - 2) / 0.1316, 48) = 353 cm
+     * (beam.map's half-width is 2 + 0.1316 x) */
+    assert_true(fabs(sim_sonar_ping_at(w.sim, 0) - 353) <= 1);
     assert_int_equal(sim_stats(w.sim)->sonar_pings, 3);
     double x, y, dir, range;
     assert_true(sim_sonar_last(w.sim, &x, &y, &dir, &range));
-    assert_true(range == 0 && fabs(dir - p2.heading) < 1e-9);
+    assert_true(fabs(range - 353) <= 1 && fabs(dir - p2.heading) < 1e-9);
     /* the right IR sensor, 3 cm right of the centre: 45 cm, 680 mV */
     assert_true(fabs(sim_ir_mv(w.sim, RP_IR_RIGHT) - 680) < 1);
     assert_int_equal(sim_ir_value(w.sim, RP_IR_RIGHT), 45);
@@ -235,10 +238,14 @@ static void test_firmware_in_the_loop(void **state)
     assert_int_equal(fake.kinds[SNR_FORWARD], SNR_HALLWAY);
     HilStats hs;
     hil_stats(h, &hs);
-    /* the forward pings while driving, then 33 for the scan; only the
-     * side walls echo (the corridor's end is out of reach) */
+    /* the forward pings while driving, then 33 for the scan.  The
+     * corridor's end is out of reach, but its walls echo: the 22 of the
+     * side directions, every forward ping while driving (the beam's edge
+     * grazes the right wall 3.5 m ahead), and of the scan's forward
+     * eleven the two whose edge still meets a wall within 10 degrees of
+     * parallel near enough to be heard (0 and +3.6 degrees) */
     assert_true(hs.pings > 33 + 20);
-    assert_int_equal(hs.echoes, 22);
+    assert_int_equal(hs.echoes, 22 + (hs.pings - 33) + 2);
     /* the mouse through PS/2 packets: the firmware's count is the floor's */
     assert_true(hs.mouse_packets > 100);
     int64_t sim_x = sim_stats(w.sim)->mouse_x;
