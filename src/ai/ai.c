@@ -34,7 +34,7 @@ void ai_status(uint8_t status, uint16_t arg) { SendStatus(status, arg); }
 static char *put_num(char *p, int32_t v)
 {
     char tmp[12];
-    int n = 0;
+    uint8_t n = 0;
     uint32_t u = v < 0 ? (uint32_t)-v : (uint32_t)v;
     do {
         tmp[n++] = (char)('0' + u % 10);

@@ -98,6 +98,14 @@ uint8_t dir_side(uint8_t heading, uint8_t side); /* the direction of that side *
 /* ---- IR logging (ai_ir.c) -------------------------------------------------------- */
 
 #define IR_SIDES 2 /* indexed by ROBOT_SIDE_* */
+#define IR_LOG_N 16 /* change log entries kept per side */
+
+/* One entry of a side's change log: the filtered distance became d (cm,
+ * IR_NONE for contact lost) at time t (KRNLGetTicksL, ms). */
+typedef struct IrChange {
+    uint32_t t;
+    int16_t d;
+} IrChange;
 
 void irlog_init(void);
 void irlog_update(void);      /* sample all five sensors; once a step */
@@ -105,10 +113,14 @@ bool irlog_wall(uint8_t side); /* contact after the gap filter */
 int16_t irlog_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
 int16_t irlog_raw(uint8_t side);  /* last reading, cm, 255 = none */
 /* Drift towards (-) or away from (+) the wall, cm/s x 10, over the last
- * second of contact, and how far the readings scatter about that trend
- * (cm x 10); false until there is enough history. */
+ * second of contact (by the samples' time stamps), and how far the
+ * readings scatter about that trend (cm x 10); false until there is
+ * enough history. */
 bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10);
 void irlog_forget(uint8_t side);  /* drop the history (after a step change) */
+uint8_t irlog_changes(uint8_t side); /* change log entries held, up to IR_LOG_N */
+/* Change log entry `back` (0 = the newest); false past the oldest held. */
+bool irlog_change(uint8_t side, uint8_t back, IrChange *out);
 uint8_t irlog_front(void);        /* nearest of the three front IRs, cm */
 bool irlog_front_blocked(void);
 void irlog_front_clear(void);     /* forget readings taken before a turn */

@@ -9,9 +9,21 @@
  *     gained only after P_GAIN_N in a row see it, so a gap of a few
  *     centimetres between two objects, which the narrow beam looks
  *     through, is ignored (the thesis's fix after its first mapping run);
- *   - the filtered distances of the last second, with their steps, give
- *     the drift towards or away from the wall by a least-squares slope,
- *     which the follow-wall module steers on.
+ *   - the filtered distances of the last second, each stamped with
+ *     KRNLGetTicksL(), give the drift towards or away from the wall by a
+ *     least-squares slope against time, which the follow-wall module
+ *     steers on: a step that comes late is as far from the others as the
+ *     clock says, so it does not bend the rate;
+ *   - a change log: a small ring of (time, filtered distance) entries, one
+ *     each time the filtered value changes (contact lost counts as a
+ *     change to IR_NONE), so the history says when, not only what.
+ * Why a median and not a mean: the follower starts a transition on a jump
+ * of P_JUMP cm between two filtered readings; a median passes a step in
+ * the wall through whole (three readings after it), where even the mean
+ * of the middle three would spread it over three readings, a third each,
+ * and a 15 cm step would never jump P_JUMP (6) at once.  The median's
+ * 1 cm graininess is all the smoothing the slope needs: it is a fit over
+ * 28 readings.
  * The front sensors report the nearest thing ahead, with two readings in a
  * row needed before it counts as a blockage.
  */
@@ -22,6 +34,10 @@
 #define MEDIAN_N 5
 #define SERIES_N 28 /* about a second of steps */
 #define SLOPE_MIN 10 /* samples needed before a slope is trusted */
+/* The slope's window: 28 steps of 35 ms span 945 ms, so at the nominal
+ * rate every sample is in it; it also keeps the time sums inside 32 bits
+ * (28 * 28 * 1000^2 < 2^31). */
+#define SLOPE_SPAN_MS 1000u
 
 typedef struct Side {
     uint8_t raw;
@@ -31,13 +47,20 @@ typedef struct Side {
     bool wall;
     uint8_t none_run, seen_run;
     int16_t series[SERIES_N]; /* filtered distance per step, oldest first */
+    uint32_t stamp[SERIES_N]; /* ... and when it was read, ms */
     uint8_t nseries;
+    IrChange log[IR_LOG_N];   /* the change log, a ring */
+    uint8_t log_head, nlog;   /* the next slot; entries held */
+    int16_t logged;           /* the value last logged */
 } Side;
 
 typedef struct IrLog {
     Side side[IR_SIDES];
     uint8_t front;
     uint8_t blocked_run;
+    uint32_t now;   /* this sample's time stamp */
+    uint32_t clock; /* KRNLGetTicksL() at this sample */
+    bool stamped;   /* a sample has been taken */
 } IrLog;
 
 static IrLog ir;
@@ -45,7 +68,10 @@ static IrLog ir;
 void irlog_init(void)
 {
     memset(&ir, 0, sizeof ir);
-    for (int s = 0; s < IR_SIDES; s++) ir.side[s].raw = IR_NONE;
+    for (uint8_t s = 0; s < IR_SIDES; s++) {
+        ir.side[s].raw = IR_NONE;
+        ir.side[s].logged = IR_NONE; /* no contact yet: the first wall is a change */
+    }
     ir.front = IR_NONE;
 }
 
@@ -69,9 +95,25 @@ static void push_series(Side *s, int16_t d)
 {
     if (s->nseries == SERIES_N) {
         memmove(s->series, s->series + 1, (SERIES_N - 1) * sizeof s->series[0]);
+        memmove(s->stamp, s->stamp + 1, (SERIES_N - 1) * sizeof s->stamp[0]);
         s->nseries--;
     }
-    s->series[s->nseries++] = d;
+    s->series[s->nseries] = d;
+    s->stamp[s->nseries] = ir.now;
+    s->nseries++;
+}
+
+/* The filtered value is the distance while in contact, IR_NONE without;
+ * each change goes into the ring, the oldest entry giving way. */
+static void log_change(Side *s)
+{
+    int16_t v = s->wall ? s->dist : (int16_t)IR_NONE;
+    if (v == s->logged) return;
+    s->logged = v;
+    s->log[s->log_head].t = ir.now;
+    s->log[s->log_head].d = v;
+    s->log_head = (uint8_t)((s->log_head + 1) % IR_LOG_N);
+    if (s->nlog < IR_LOG_N) s->nlog++;
 }
 
 static void sample_side(Side *s, uint8_t raw)
@@ -86,6 +128,7 @@ static void sample_side(Side *s, uint8_t raw)
             s->nhist = 0; /* old readings say nothing about the next wall */
             s->hhist = 0;
         }
+        log_change(s);
         return;
     }
     if (s->seen_run < 255) s->seen_run++;
@@ -99,10 +142,25 @@ static void sample_side(Side *s, uint8_t raw)
         s->nseries = 0;
     }
     if (s->wall) push_series(s, s->dist);
+    log_change(s);
+}
+
+/* This sample's time: the clock's advance since the last sample.  A
+ * clock that has not moved (a body without KRNLGetTicksL, which returns
+ * 0, or a test stepping the AI without its world) counts the sample one
+ * nominal step later, so the slope still has a time axis. */
+static void stamp_now(void)
+{
+    uint32_t t = KRNLGetTicksL();
+    if (!ir.stamped) ir.now = t;
+    else ir.now += t != ir.clock ? t - ir.clock : (uint32_t)AI_STEP_MS_I;
+    ir.clock = t;
+    ir.stamped = true;
 }
 
 void irlog_update(void)
 {
+    stamp_now();
     sample_side(&ir.side[ROBOT_SIDE_RIGHT], IRGetRightD());
     sample_side(&ir.side[ROBOT_SIDE_LEFT], IRGetLeftD());
     uint8_t f = IRGetFrontD(), l = IRGetLFrontD(), r = IRGetRFrontD();
@@ -122,6 +180,16 @@ int16_t irlog_raw(uint8_t side) { return ir.side[side & 1].raw; }
 uint8_t irlog_front(void) { return ir.front; }
 bool irlog_front_blocked(void) { return ir.blocked_run >= 2; }
 void irlog_front_clear(void) { ir.blocked_run = 0; }
+
+uint8_t irlog_changes(uint8_t side) { return ir.side[side & 1].nlog; }
+
+bool irlog_change(uint8_t side, uint8_t back, IrChange *out)
+{
+    const Side *s = &ir.side[side & 1];
+    if (back >= s->nlog) return false;
+    *out = s->log[(uint8_t)((s->log_head + IR_LOG_N - 1u - back) % IR_LOG_N)];
+    return true;
+}
 
 void irlog_forget(uint8_t side)
 {
@@ -153,30 +221,57 @@ static uint32_t isqrt32(uint32_t v)
     return r;
 }
 
+/* q = a * f / den and its remainder, given q, r = a / den, a % den so far:
+ * one factor of a long multiplication that never holds a * f whole. */
+static void times(uint32_t *q, uint32_t *r, uint32_t f, uint32_t den)
+{
+    uint32_t rf = *r * f;
+    *q = *q * f + rf / den;
+    *r = rf % den;
+}
+
 bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
 {
     const Side *s = &ir.side[side & 1];
-    int32_t n = s->nseries;
+    uint8_t last = s->nseries, first = 0;
+    if (last == 0) return false;
+    uint32_t t_end = s->stamp[last - 1];
+    while (first < last && t_end - s->stamp[first] > SLOPE_SPAN_MS) first++;
+    int32_t n = (int32_t)(last - first);
     if (n < SLOPE_MIN) return false;
-    /* least squares over i = 0..n-1: slope = (n Sxy - Sx Sy) / (n Sxx - Sx^2) */
+    /* least squares over x = ms since the window's first sample:
+     * slope = (n Sxy - Sx Sy) / (n Sxx - Sx^2) */
+    uint32_t t0 = s->stamp[first];
     int32_t sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-    for (int32_t i = 0; i < n; i++) {
+    for (uint8_t i = first; i < last; i++) {
+        int32_t x = (int32_t)(s->stamp[i] - t0);
         int32_t y = s->series[i];
-        sx += i;
+        sx += x;
         sy += y;
-        sxx += i * i;
-        sxy += i * y;
+        sxx += x * x;
+        sxy += x * y;
         syy += y * y;
     }
     int32_t den = n * sxx - sx * sx;
-    int32_t num = n * sxy - sx * sy; /* cm per step, times den */
-    /* slope in hundredths of a cm per step, then cm/s x 10 (a step is
-     * 35 ms: x 1000 / 35 x 10 / 100 = x 20 / 7) */
-    int32_t per_step_x100 = num * 100 / den;
+    int32_t num = n * sxy - sx * sy; /* cm per ms, times den */
+    if (den <= 0) return false;
+    /* in hundredths of a cm per nominal 35 ms step: num * 3500 / den,
+     * truncated towards zero, by long multiplication (num * 3500 would
+     * not fit).  With steps exactly 35 ms apart this is, to the last
+     * digit, the fit over step numbers it replaced. */
+    uint32_t an = (uint32_t)(num < 0 ? -num : num), q = an / (uint32_t)den, r = an % (uint32_t)den;
+    times(&q, &r, 5u, (uint32_t)den); /* 3500 = 5 * 7 * 10 * 10, each r * f < 2^32 */
+    times(&q, &r, 7u, (uint32_t)den);
+    times(&q, &r, 10u, (uint32_t)den);
+    times(&q, &r, 10u, (uint32_t)den);
+    int32_t per_step_x100 = num < 0 ? -(int32_t)q : (int32_t)q;
+    /* then cm/s x 10: x 1000 / 35 x 10 / 100 = x 20 / 7 */
     *cm_s_x10 = (int16_t)(per_step_x100 * 20 / 7);
-    /* the scatter about the line: n SSE = (n Syy - Sy^2) - num^2 / den */
+    /* the scatter about the line: n SSE = (n Syy - Sy^2) - num^2 / den;
+     * num^2 / den is (num / 35) times the slope per step (num is a
+     * multiple of 35 when the steps are) */
     int32_t syy_n = n * syy - sy * sy;
-    int32_t sse_n2 = syy_n - num * per_step_x100 / 100; /* n^2 times the mean square residual */
+    int32_t sse_n2 = syy_n - num / AI_STEP_MS_I * per_step_x100 / 100; /* n^2 times the mean square residual */
     if (sse_n2 < 0) sse_n2 = 0;
     /* sqrt(sse_n2) / n, in tenths of a cm */
     *scatter_x10 = (int16_t)(isqrt32((uint32_t)sse_n2 * 100u) / (uint32_t)n);

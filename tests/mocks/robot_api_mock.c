@@ -134,7 +134,11 @@ MockStatus mock_last_status(void)
 /* ---- robot_api.h ------------------------------------------------------------ */
 
 uint16_t KRNLGetTicks(void) { return (uint16_t)(mock.now_ms % 1000u); }
-uint32_t KRNLGetTicksL(void) { return mock.now_ms; }
+uint32_t KRNLGetTicksL(void)
+{
+    if (mock.script & MOCK_SCRIPT_TICKS) return mock_type(uint32_t);
+    return mock.now_ms;
+}
 
 static void drive(int8_t speed, int8_t angle)
 {

@@ -16,6 +16,7 @@
  *   mock.check |= MOCK_CHECK_TURN; MVTurn check_expected(ticks)
  *   mock.check |= MOCK_CHECK_STATUS; SendStatus check_expected(status), (arg)
  *   mock.script |= MOCK_SCRIPT_IR(MOCK_IR_RIGHT); IRGetRightD() returns mock_type(uint8_t)
+ *   mock.script |= MOCK_SCRIPT_TICKS; KRNLGetTicksL() returns mock_type(uint32_t)
  * so a test writes expect_value(SendStatus, status, ROBOT_STATUS_POOL_FULL)
  * or will_return_count(IRGetRightD, IR_NONE, 5).  With a check on and
  * nothing queued, any such call fails the test (cmocka's "no more values"):
@@ -36,6 +37,7 @@ enum { MOCK_IR_FRONT, MOCK_IR_RFRONT, MOCK_IR_LFRONT, MOCK_IR_LEFT, MOCK_IR_RIGH
 #define MOCK_CHECK_TURN   0x02u
 #define MOCK_CHECK_STATUS 0x04u
 #define MOCK_SCRIPT_IR(which) (1u << (which))
+#define MOCK_SCRIPT_TICKS (1u << MOCK_IR_N)
 
 #define MOCK_NODES_MAX 4096 /* SendNode calls logged */
 #define MOCK_STATUS_MAX 512 /* SendStatus calls logged */
