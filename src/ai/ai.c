@@ -98,7 +98,7 @@ static void go_idle(void)
 {
     motor_stop();
     ai.mode = MODE_IDLE;
-    ai_status(ROBOT_STATUS_IDLE, nav_current() == AI_NONE ? 0 : nav_current());
+    ai_status(ROBOT_STATUS_IDLE, nav_current()); /* ROBOT_NODE_NONE: off the graph */
 }
 
 static void refuse(void) { ai_status(ROBOT_STATUS_BAD_COMMAND, ai.cmd.op); }
@@ -151,6 +151,10 @@ static void do_command(void)
     case ROBOT_CMD_STOP:
         SNRReset();
         SNRSetFowardScan();
+        /* stopped between nodes: the robot is off the graph until "at"
+         * says where it is (a goto from here would start from a node it
+         * left) */
+        if (ai.mode != MODE_IDLE) nav_set_current(AI_NONE);
         go_idle();
         return;
     case ROBOT_CMD_SET:
@@ -166,7 +170,7 @@ void ai_step(void)
 {
     if (!ai.started) {
         ai.started = true;
-        ai_status(ROBOT_STATUS_IDLE, 0);
+        ai_status(ROBOT_STATUS_IDLE, AI_NONE); /* nowhere on a graph yet */
     }
     odo_update();
     irlog_update();
@@ -185,8 +189,14 @@ void ai_step(void)
         break;
     case MODE_NAV:
         if (!nav_step()) {
-            if (nav_succeeded()) ai_status(ROBOT_STATUS_GOAL_REACHED, nav_current());
-            else ai_status(ROBOT_STATUS_LOST, nav_current() == AI_NONE ? 0 : nav_current());
+            if (nav_succeeded()) {
+                ai_status(ROBOT_STATUS_GOAL_REACHED, nav_current());
+            } else {
+                /* lost says the last node passed; the robot is past it,
+                 * off the graph */
+                ai_status(ROBOT_STATUS_LOST, nav_current() == AI_NONE ? 0 : nav_current());
+                nav_set_current(AI_NONE);
+            }
             go_idle();
         }
         break;

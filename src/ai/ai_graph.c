@@ -128,15 +128,56 @@ void graph_send_some(uint8_t max)
     }
 }
 
+uint16_t graph_max_loop(void)
+{
+    uint16_t top = 0;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        if (g.pool[i].type != 0 && g.pool[i].loop > top) top = g.pool[i].loop;
+    }
+    return top;
+}
+
+/* One loaded node on its own: a known type, heading, side, landmark
+ * event (or none) and pathway kinds, and a loop id no larger than the pool (each
+ * loop has a node; ids past AI_POOL cannot be the AI's). */
+static bool node_ok(const RobotNode *r)
+{
+    if (r->id >= AI_POOL || g.pool[r->id].type != 0) return false;
+    if (r->type < ROBOT_NODE_LANDMARK || r->type > ROBOT_NODE_UNKNOWN || r->heading > 3 || r->side > 1) return false;
+    if (r->event > ROBOT_LM_LOSS) return false;
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+        if (r->path[d] > ROBOT_PATH_EXPLORED) return false;
+    }
+    return r->loop <= AI_POOL;
+}
+
+/* Node i among the loaded: every link goes to a loaded node other than
+ * itself, which links back the opposite way; a parent only for a room,
+ * and then a loaded decision node. */
+static bool links_ok(uint16_t i)
+{
+    const AiNode *n = &g.pool[i];
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+        uint16_t l = n->link[d];
+        if (l == AI_NONE) continue;
+        const AiNode *m = graph_node(l);
+        if (m == 0 || l == i || m->link[dir_add(d, 2)] != i) return false;
+    }
+    if (n->parent == AI_NONE) return true;
+    const AiNode *p = graph_node(n->parent);
+    return n->type == ROBOT_NODE_UNKNOWN && p != 0 && p->type == ROBOT_NODE_DECISION;
+}
+
 /* A loaded graph: ids are kept (so the operator's node numbers still hold)
- * and must fit the pool; every link must point at a loaded node. */
+ * and must fit the pool; it must be a consistent graph (node_ok, links_ok),
+ * else nothing is loaded.  Every node is marked to be sent, so a monitor
+ * watching sees the graph the robot now navigates on. */
 bool graph_load(const RobotNode *nodes, uint16_t count)
 {
     graph_init();
     for (uint16_t k = 0; k < count; k++) {
         const RobotNode *r = &nodes[k];
-        if (r->id >= AI_POOL || g.pool[r->id].type != 0 || r->type < ROBOT_NODE_LANDMARK ||
-            r->type > ROBOT_NODE_UNKNOWN || r->heading > 3 || r->side > 1) {
+        if (!node_ok(r)) {
             graph_init();
             return false;
         }
@@ -156,15 +197,13 @@ bool graph_load(const RobotNode *nodes, uint16_t count)
             n->link[d] = r->link[d];
             n->path[d] = r->path[d];
         }
+        mark(n);
         g.used++;
     }
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        for (uint8_t d = 0; d < ROBOT_DIRS && g.pool[i].type; d++) {
-            uint16_t l = g.pool[i].link[d];
-            if (l != AI_NONE && graph_node(l) == 0) {
-                graph_init();
-                return false;
-            }
+        if (g.pool[i].type != 0 && !links_ok(i)) {
+            graph_init();
+            return false;
         }
     }
     /* rebuild the free list over what is left */

@@ -202,6 +202,7 @@ void graph_send_some(uint8_t max); /* SendNode up to max dirty nodes */
 void graph_to_robot(uint16_t id, RobotNode *out);
 bool graph_load(const RobotNode *nodes, uint16_t count);
 bool graph_dirty(void);
+uint16_t graph_max_loop(void);    /* the highest loop id in the graph (0: none) */
 
 /* ---- shortest paths (ai_path.c): a search spread over steps --------------------------- */
 
@@ -229,12 +230,12 @@ void map_init(void);
 void map_start(uint8_t side);                                 /* a first loop, here */
 void map_explore(uint16_t node, uint8_t dir, uint8_t side);   /* a new loop from a node */
 bool map_step(void);                                          /* false when mapping is over */
-uint16_t map_last_node(void);                                 /* where mapping left the robot */
+uint16_t map_last_node(void);                                 /* the node mapping left the robot at, or AI_NONE: off the graph */
 
 void nav_init(void);
 void nav_goto(uint16_t goal);
 void nav_at(uint16_t node, uint8_t dir);
-void nav_set_current(uint16_t node);                          /* the robot is at node (mapping says) */
+void nav_set_current(uint16_t node);                          /* the robot is at node (mapping says); AI_NONE: off the graph */
 bool nav_step(void);                                          /* false when navigation is over */
 bool nav_succeeded(void);
 uint16_t nav_current(void);

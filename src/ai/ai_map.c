@@ -69,7 +69,8 @@ typedef struct Mapper {
     int8_t quarters;      /* the turn chosen */
     int8_t peek_quarters;
     bool straight;        /* the way on from the last wall is straight ahead */
-    uint16_t loops;       /* loops mapped so far */
+    uint16_t loops;       /* loop ids handed out so far (closed or abandoned) */
+    bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
     bool running;
@@ -150,8 +151,8 @@ static void close_loop(void)
         link_clone();
     }
     odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
-    mp.loops++;
     mp.prev = mp.anchor;
+    mp.at_node = true;
     graph_touch(mp.anchor);
     stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
 }
@@ -189,7 +190,12 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t sid
         AiNode *p = graph_node(mp.prev);
         uint8_t h = odo_dir();
         if (p && p->link[h] == AI_NONE) graph_link(mp.prev, h, id);
-        if (p && p->type == ROBOT_NODE_DECISION) p->path[h] = ROBOT_PATH_EXPLORED;
+        /* the way out is travelled now; the link may be older (an
+         * explore from a node already linked that way), so mark it too */
+        if (p && p->type == ROBOT_NODE_DECISION && p->path[h] != ROBOT_PATH_EXPLORED) {
+            p->path[h] = ROBOT_PATH_EXPLORED;
+            graph_touch(mp.prev);
+        }
     }
     if (mp.anchor == AI_NONE) {
         mp.anchor = id;
@@ -245,11 +251,22 @@ static uint8_t popcount8(uint8_t v)
     return n;
 }
 
+/* Every loop begun takes a new id, whether it closes or not, above any
+ * the graph already has (a loaded one), so the nodes of an abandoned loop
+ * are never taken for the next loop's. */
+static uint16_t new_loop_id(void)
+{
+    uint16_t top = graph_max_loop();
+    if (mp.loops < top) mp.loops = top;
+    return ++mp.loops;
+}
+
 void map_start(uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
-    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.at_node = false;
+    mp.loop = new_loop_id();
     mp.prev = mp.anchor = mp.origin = AI_NONE;
     mp.anchor_meter = odo_meter();
     mp.recording = false; /* until the first loss of contact */
@@ -264,7 +281,8 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
-    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.at_node = false;
+    mp.loop = new_loop_id();
     mp.origin = node;
     mp.explore_dir = dir;
     mp.anchor = AI_NONE;
@@ -538,4 +556,7 @@ bool map_step(void)
     return mp.running;
 }
 
-uint16_t map_last_node(void) { return mp.prev; }
+/* Only a closed loop leaves the robot at a node (the anchor, where the
+ * closing put it); a loop given up (lost, the pool full, stopped) leaves
+ * it somewhere past the last node made, off the graph. */
+uint16_t map_last_node(void) { return mp.at_node ? mp.prev : AI_NONE; }

@@ -256,6 +256,156 @@ static void test_stop(void **state)
     assert_int_equal(mock.n_go, go);
 }
 
+
+static void tick_n(int n)
+{
+    for (int i = 0; i < n; i++) ai_test_tick();
+}
+
+/* Follow the right wall until it ends and the scan says `right`
+ * (forward open, wall left): the decision node made, or AI_NONE. */
+static uint16_t junction(int16_t right)
+{
+    mock.kinds[SNR_RIGHT] = right;
+    mock.kinds[SNR_FORWARD] = SNR_HALLWAY;
+    mock.kinds[SNR_LEFT] = SNR_WALL;
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    tick_n(40);
+    mock.ir[MOCK_IR_RIGHT] = IR_NONE;
+    uint32_t scans = mock.n_scan;
+    for (int i = 0; i < 300 && mock.n_scan == scans; i++) ai_test_tick();
+    tick_n(mock.scan_steps + 2);
+    uint16_t last = AI_NONE;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *n = graph_node(i);
+        if (n && n->type == ROBOT_NODE_DECISION && (last == AI_NONE || n->seq > graph_node(last)->seq)) last = i;
+    }
+    return last;
+}
+
+/* Stopped while navigating, between nodes: the robot is off the graph -
+ * idle with no node - and a goto is refused (it would start from a node
+ * the robot has left) until "at" says where it is. */
+static void test_stop_leaves_graph(void **state)
+{
+    (void)state;
+    small_graph();
+    send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    tick_n(20);
+    assert_true(mock.speed > 0);
+    assert_int_equal(nav_current(), 3);
+    send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
+    assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
+    assert_int_equal(nav_current(), AI_NONE);
+    uint32_t nav = mock_status_count(ROBOT_STATUS_NAVIGATING);
+    send_cmd(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), nav);
+    /* a stop while idle at a node leaves it there */
+    send_cmd(cmd(ROBOT_CMD_AT, 9, ROBOT_DIR_W, 0));
+    ai_test_tick();
+    send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_last_status().arg, 9);
+    send_cmd(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), nav + 1);
+}
+
+/* A loop stopped half way keeps its id: the next loop takes a new one;
+ * and a loop never closed leaves the robot off the graph. */
+static void test_abandoned_loop_id(void **state)
+{
+    (void)state;
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    uint16_t a = junction(SNR_HALLWAY);
+    assert_int_not_equal(a, AI_NONE);
+    assert_int_equal(graph_node(a)->loop, 1);
+    send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
+    ai_test_tick();
+    assert_int_equal(nav_current(), AI_NONE);
+    assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    uint16_t b = junction(SNR_HALLWAY);
+    assert_int_not_equal(b, a);
+    assert_int_equal(graph_node(b)->loop, 2);
+    assert_int_equal(graph_node(a)->loop, 1);
+}
+
+/* A graph loaded with loops up to 7: a new loop is 8, not 1. */
+static void test_loop_id_after_load(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0) };
+    n[0].loop = 7;
+    n[1].loop = 2;
+    assert_true(ai_graph_load(n, 2));
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    uint16_t a = junction(SNR_HALLWAY);
+    assert_int_not_equal(a, AI_NONE);
+    assert_int_equal(graph_node(a)->loop, 8);
+}
+
+/* Mapping that gives up (bumped once too often) leaves the robot off the
+ * graph: idle with no node, a goto refused. */
+static void test_lost_mapping_leaves_graph(void **state)
+{
+    (void)state;
+    small_graph();
+    send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    tick_n(6);
+    send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
+    tick_n(20);
+    for (int k = 0; k < 6 && mock_status_count(ROBOT_STATUS_LOST) == 0; k++) {
+        mock.bumps = BMP_FRONTRIGHT;
+        ai_test_tick();
+        mock.bumps = 0;
+        tick_n(60);
+    }
+    assert_int_equal(mock_status_count(ROBOT_STATUS_COLLISION), 6);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_LOST), 1);
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
+    assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
+    send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 0);
+}
+
+/* An explore from a node already linked the way it leaves, whose
+ * pathway there still says hallway: the way is marked explored once the
+ * new loop's first node is made, and the node is sent again with it. */
+static void test_explore_marks_way(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0) };
+    n[0].link[ROBOT_DIR_E] = 9;
+    n[1].link[ROBOT_DIR_W] = 3;
+    n[0].path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
+    assert_true(ai_graph_load(n, 2));
+    send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
+    tick_n(2);
+    ai_test_flush();
+    uint32_t sent = mock.n_nodes;
+    send_cmd(cmd(ROBOT_CMD_EXPLORE, 3, ROBOT_DIR_E, ROBOT_SIDE_RIGHT));
+    tick_n(10);
+    mock.ir[MOCK_IR_RIGHT] = 35; /* the wall is gained: a landmark */
+    tick_n(10);
+    assert_int_equal(graph_node(3)->path[ROBOT_DIR_E], ROBOT_PATH_EXPLORED);
+    assert_int_equal(graph_node(3)->link[ROBOT_DIR_E], 9);
+    ai_test_flush();
+    bool resent = false;
+    for (uint32_t i = sent; i < mock.n_nodes; i++) {
+        if (mock.nodes[i].id == 3 && mock.nodes[i].path[ROBOT_DIR_E] == ROBOT_PATH_EXPLORED) resent = true;
+    }
+    assert_true(resent);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -265,6 +415,11 @@ int main(void)
         cmocka_unit_test_setup(test_set_within_range, setup),
         cmocka_unit_test_setup(test_set_takes_effect, setup),
         cmocka_unit_test_setup(test_stop, setup),
+        cmocka_unit_test_setup(test_stop_leaves_graph, setup),
+        cmocka_unit_test_setup(test_abandoned_loop_id, setup),
+        cmocka_unit_test_setup(test_loop_id_after_load, setup),
+        cmocka_unit_test_setup(test_lost_mapping_leaves_graph, setup),
+        cmocka_unit_test_setup(test_explore_marks_way, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

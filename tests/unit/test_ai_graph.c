@@ -1,6 +1,7 @@
 /* The graph pool (src/ai/ai_graph.c): ids from the free list, links made
- * both ways, the record sent to the monitor, loading a graph, and sending
- * the nodes marked dirty a few at a time (graph_send_some). */
+ * both ways, the record sent to the monitor, loading a graph (refused
+ * unless consistent; sent to the monitor once loaded), and sending the
+ * nodes marked dirty a few at a time (graph_send_some). */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -157,6 +158,66 @@ static void test_load(void **state)
     assert_true(ai_graph_load(nodes, 3));
 }
 
+
+/* The consistency check: each fault on its own refuses the graph and
+ * leaves the pool empty; fixed, the same graph loads. */
+static void test_load_consistency(void **state)
+{
+    (void)state;
+    RobotNode ok[3] = { rnode(5, ROBOT_NODE_DECISION), rnode(40, ROBOT_NODE_LANDMARK), rnode(2, ROBOT_NODE_UNKNOWN) };
+    ok[0].link[ROBOT_DIR_E] = 40;
+    ok[1].link[ROBOT_DIR_W] = 5;
+    ok[0].link[ROBOT_DIR_S] = 2;
+    ok[2].link[ROBOT_DIR_N] = 5;
+    ok[2].parent = 5;
+    ok[0].loop = ok[1].loop = ok[2].loop = 2;
+    ok[1].event = ROBOT_LM_LOSS;
+    ok[0].path[ROBOT_DIR_N] = ROBOT_PATH_EXPLORED;
+    RobotNode n[3];
+    for (int fault = 0; fault < 10; fault++) {
+        memcpy(n, ok, sizeof n);
+        switch (fault) {
+        case 0: n[1].link[ROBOT_DIR_W] = ROBOT_NODE_NONE; break; /* one way only */
+        case 1: n[1].link[ROBOT_DIR_W] = 2; break;              /* back to another node */
+        case 2: n[1].link[ROBOT_DIR_N] = 40; break;             /* to itself */
+        case 3: n[0].path[ROBOT_DIR_W] = ROBOT_PATH_EXPLORED + 1; break;
+        case 4: n[1].event = ROBOT_LM_LOSS + 1; break;
+        case 5: n[2].parent = 40; break;                        /* a landmark for a parent */
+        case 6: n[2].parent = 41; break;                        /* a node not loaded */
+        case 7: n[1].parent = 5; break;                         /* a parent on a landmark */
+        case 8: n[2].loop = AI_POOL + 1; break;
+        case 9: n[0].side = 2; break;
+        }
+        assert_false(ai_graph_load(n, 3));
+        assert_int_equal(graph_used(), 0);
+        assert_null(graph_node(5));
+    }
+    assert_true(ai_graph_load(ok, 3));
+    assert_int_equal(graph_used(), 3);
+    assert_int_equal(graph_max_loop(), 2);
+}
+
+/* A loaded graph goes to the monitor: every node is sent, as loaded. */
+static void test_load_sends(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { rnode(5, ROBOT_NODE_DECISION), rnode(40, ROBOT_NODE_LANDMARK) };
+    n[0].link[ROBOT_DIR_E] = 40;
+    n[1].link[ROBOT_DIR_W] = 5;
+    n[1].x = -250;
+    n[1].loop = 3;
+    assert_true(ai_graph_load(n, 2));
+    assert_true(graph_dirty());
+    ai_test_flush();
+    assert_int_equal(mock.n_nodes, 2);
+    const RobotNode *a = mock_node(5), *b = mock_node(40);
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_int_equal(a->link[ROBOT_DIR_E], 40);
+    assert_int_equal(b->x, -250);
+    assert_int_equal(b->loop, 3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -166,6 +227,8 @@ int main(void)
         cmocka_unit_test_setup(test_all_sent_eventually, setup),
         cmocka_unit_test_setup(test_send_some_sends_max_in_order, setup),
         cmocka_unit_test_setup(test_load, setup),
+        cmocka_unit_test_setup(test_load_consistency, setup),
+        cmocka_unit_test_setup(test_load_sends, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -71,7 +71,7 @@ static void test_full_before_mapping(void **state)
     expect_value(SendStatus, status, ROBOT_STATUS_POOL_FULL);
     expect_value(SendStatus, arg, AI_POOL);
     expect_value(SendStatus, status, ROBOT_STATUS_IDLE);
-    expect_value(SendStatus, arg, 0);
+    expect_value(SendStatus, arg, ROBOT_NODE_NONE); /* stopped off the graph */
     uint32_t stops = mock.n_stop;
     for (int i = 0; i < mock.scan_steps + 3; i++) ai_test_tick();
     mock.check &= ~MOCK_CHECK_STATUS;
@@ -117,7 +117,7 @@ static void test_full_at_landmark(void **state)
     expect_value(SendStatus, status, ROBOT_STATUS_POOL_FULL);
     expect_value(SendStatus, arg, AI_POOL);
     expect_value(SendStatus, status, ROBOT_STATUS_IDLE);
-    expect_value(SendStatus, arg, AI_POOL - 1); /* the robot is at the last node made */
+    expect_value(SendStatus, arg, ROBOT_NODE_NONE); /* past the last node made: off the graph */
     mock.ir[MOCK_IR_RIGHT] = 60; /* a landmark: further by 20 */
     for (int i = 0; i < 20; i++) ai_test_tick();
     mock.check &= ~MOCK_CHECK_STATUS;
@@ -131,14 +131,21 @@ static void test_full_at_landmark(void **state)
     assert_int_equal(gain->event, ROBOT_LM_GAIN);
     assert_int_equal(dec->link[ROBOT_DIR_S], AI_POOL - 1);
     assert_int_equal(gain->link[ROBOT_DIR_N], AI_POOL - 2);
-    /* the full graph still routes: back to the junction */
+    /* off the graph, a goto is refused (it would start from a node the
+     * robot has left) */
+    command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 0);
+    /* told where it is, the full graph still routes: back to the junction */
+    command(ROBOT_CMD_AT, AI_POOL - 1, ROBOT_DIR_S, 0);
     command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
     int i;
     for (i = 0; i < 600 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == 0; i++) ai_test_tick();
     assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 1);
     assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 1);
     assert_int_equal(mock_last_status().arg, AI_POOL - 2);
-    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 0);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
 }
 
 /* One node to spare: the junction takes it; the room's node does not fit.
