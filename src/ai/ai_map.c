@@ -60,6 +60,7 @@ typedef struct Mapper {
     uint16_t loop;
     uint16_t prev;        /* the last node made */
     uint16_t anchor;      /* the loop's first node */
+    uint8_t anchor_kinds[3]; /* a decision anchor's scan: right, forward, left (ROBOT_PATH_*) */
     int32_t anchor_meter;
     bool recording;       /* nodes are being made */
     uint16_t origin;      /* explore: the node explored from */
@@ -102,13 +103,31 @@ static uint8_t path_kind(int16_t snr)
 
 /* ---- making nodes ---------------------------------------------------------------- */
 
+/* Two scans of one junction agree on a direction: the same kind, or one
+ * of them unknown - the classifier's middle class (a room, or a wall
+ * a few metres off), which range noise moves to either side of it. */
+static bool kinds_agree(uint8_t a, uint8_t b)
+{
+    return a == b || a == ROBOT_PATH_UNKNOWN || b == ROBOT_PATH_UNKNOWN;
+}
+
 /* Is a node about to be made the loop's anchor again?  Same kind, same
  * heading, near it, after a loop's worth of travel; for a decision node,
- * the same pathway kind on the followed side too. */
-static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, uint8_t side_kind)
+ * the same 3-point signature too (the thesis's "a similar decision node
+ * with a similar sonar signature"): the followed side exactly, since it
+ * chose the way on, the other two within kinds_agree.  The signature is
+ * the anchor's scan as taken, kept aside, since its pathway kinds become
+ * "explored" as the robot leaves it. */
+static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
     if (a->type != type || a->event != event || a->heading != odo_dir()) return false;
-    if (type == ROBOT_NODE_DECISION && a->path[dir_side(a->heading, mp.side)] != side_kind) return false;
+    if (type == ROBOT_NODE_DECISION) {
+        uint8_t side = mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT;
+        if (mp.anchor_kinds[side] != kinds[side]) return false;
+        for (uint8_t k = 0; k < 3; k++) {
+            if (!kinds_agree(mp.anchor_kinds[k], kinds[k])) return false;
+        }
+    }
     if (odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
     int32_t dx = (int32_t)a->x - cm(odo_x()), dy = (int32_t)a->y - cm(odo_y());
     if (dx < 0) dx = -dx;
@@ -157,14 +176,16 @@ static void close_loop(void)
     stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
 }
 
-/* Make a node where the robot is, linked from the last one.  Returns its
- * id; AI_NONE when the pool is full (mapping has then stopped) or when the
- * node closed the loop (mapping has then stopped too). */
-static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t side_kind)
+/* Make a node where the robot is, linked from the last one; `kinds` is a
+ * decision node's scan (right, forward, left as ROBOT_PATH_*), else NULL.
+ * Returns its id; AI_NONE when the pool is full (mapping has then
+ * stopped) or when the node closed the loop (mapping has then stopped
+ * too). */
+static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
     if (!mp.recording) return AI_NONE;
     AiNode *a = graph_node(mp.anchor);
-    if (a && like_anchor(a, type, event, side_kind)) {
+    if (a && like_anchor(a, type, event, kinds)) {
         close_loop();
         return AI_NONE;
     }
@@ -200,6 +221,7 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t sid
     if (mp.anchor == AI_NONE) {
         mp.anchor = id;
         mp.anchor_meter = odo_meter();
+        if (kinds) memcpy(mp.anchor_kinds, kinds, sizeof mp.anchor_kinds);
     }
     mp.prev = id;
     return id;
@@ -354,7 +376,8 @@ static void decide(void)
         return;
     }
     mp.recording = true;
-    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, path_kind(side_k));
+    uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, kinds);
     if (id == AI_NONE) return;
     AiNode *n = graph_node(id);
     n->path[dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
@@ -395,7 +418,7 @@ static void on_follow(MoveResult r)
     switch (r) {
     case MOVE_STEP:
         wall_last_step(&closer, &size);
-        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, 0);
+        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, NULL);
         if (mp.running) {
             wall_resume(mp.side);
             mp.state = MS_FOLLOW;
@@ -403,7 +426,7 @@ static void on_follow(MoveResult r)
         break;
     case MOVE_LOST:
         mp.wall_dist = wall_lane_distance();
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, NULL);
         if (!mp.running) break;
         move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
         mp.state = MS_APPROACH;
@@ -423,7 +446,7 @@ static void on_seek(MoveResult r)
 {
     switch (r) {
     case MOVE_DONE:
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, NULL);
         if (!mp.running) break;
         /* straight on past a gap the wall is the same; after a turn it is new */
         if (mp.straight) wall_regain(mp.side);

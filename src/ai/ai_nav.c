@@ -445,6 +445,15 @@ bool nav_step(void)
     case NS_SEEK:
         r = seek_step();
         if (r == MOVE_DONE) {
+            /* Not matched like the events along a wall, on purpose: this
+             * hop is decision node to the landmark the mapper made where
+             * its own seek from there first met a wall, so the first wall
+             * this seek meets is that landmark - there is no other node
+             * between to take it for, and nothing to do instead (seeking
+             * on would stop at once, beside the wall).  Where it is met
+             * early or late, odometry has drifted or the wall is seen
+             * from a little further over; pass_node() fixes the position
+             * only if the two agree, as for any other node. */
             arrive(nv.route[nv.at], nv.at);
         } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
             nv.seeking = true;

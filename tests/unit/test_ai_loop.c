@@ -174,6 +174,65 @@ static void test_nothing_to_do(void **state)
     }
 }
 
+
+/* ---- closing on the anchor's sonar signature (src/ai/ai_map.c) ---- */
+
+static void ticks(int n)
+{
+    for (int i = 0; i < n; i++) ai_test_tick();
+}
+
+/* Follow the right wall for `steps` steps, then it ends; the scan at the
+ * junction says hallway on the right (so the robot turns into it),
+ * `forward` and `left`.  Runs until the turn is over or mapping stops. */
+static void leg(int steps, int16_t forward, int16_t left)
+{
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    ticks(steps);
+    mock.ir[MOCK_IR_RIGHT] = IR_NONE;
+    mock.kinds[SNR_RIGHT] = SNR_HALLWAY;
+    mock.kinds[SNR_FORWARD] = forward;
+    mock.kinds[SNR_LEFT] = left;
+    uint32_t scans = mock.n_scan;
+    for (int i = 0; i < 400 && mock.n_scan == scans; i++) ai_test_tick();
+    assert_int_equal(mock.n_scan, scans + 1);
+    ticks(mock.scan_steps + 2 + MOCK_TICKS90 + 3);
+}
+
+/* A square loop of four right turns, 2.5 m a side, whose first junction
+ * (the anchor) scanned hallway right, wall ahead, wall left; back there,
+ * the last scan says right hallway and `forward`, `left`.  Returns
+ * whether the loop closed. */
+static bool square(int16_t forward, int16_t left)
+{
+    ai_test_reset();
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    ticks(6);
+    RobotCommand c = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&c);
+    leg(40, SNR_WALL, SNR_WALL); /* the anchor */
+    for (int k = 0; k < 3; k++) leg(300, SNR_WALL, SNR_WALL);
+    leg(300, forward, left);
+    return mock_status_count(ROBOT_STATUS_LOOP_CLOSED) == 1;
+}
+
+/* The loop closes at a junction with the anchor's whole 3-point
+ * signature: the followed side exactly, the other two alike or one of
+ * them unknown (a room, or a wall far off: the classifier's middle
+ * class); a hallway where the anchor had a wall is another junction. */
+static void test_close_on_signature(void **state)
+{
+    (void)state;
+    assert_true(square(SNR_WALL, SNR_WALL));
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
+    assert_int_equal(mock_last_status().arg, 0); /* at the anchor */
+    assert_true(square(SNR_UNKNOWN, SNR_WALL));
+    assert_true(square(SNR_WALL, SNR_UNKNOWN));
+    assert_false(square(SNR_HALLWAY, SNR_WALL)); /* the way ahead open: not the anchor */
+    assert_false(square(SNR_WALL, SNR_HALLWAY));
+    assert_int_equal(mock_status_count(ROBOT_STATUS_MAPPING), 1); /* still mapping */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -181,6 +240,7 @@ int main(void)
         cmocka_unit_test_setup(test_start_offset, setup),
         cmocka_unit_test_setup(test_long_loop, setup),
         cmocka_unit_test_setup(test_nothing_to_do, setup),
+        cmocka_unit_test_setup(test_close_on_signature, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
