@@ -13,7 +13,8 @@
  *     KRNLGetTicksL(), give the drift towards or away from the wall by a
  *     least-squares slope against time, which the follow-wall module
  *     steers on: a step that comes late is as far from the others as the
- *     clock says, so it does not bend the rate;
+ *     clock says, so it does not bend the rate (a reading the gap filter
+ *     passes over adds no time, as it adds no sample);
  *   - a change log: a small ring of (time, filtered distance) entries, one
  *     each time the filtered value changes (contact lost counts as a
  *     change to IR_NONE), so the history says when, not only what.
@@ -60,6 +61,7 @@ typedef struct IrLog {
     uint8_t blocked_run;
     uint32_t now;   /* this sample's time stamp */
     uint32_t clock; /* KRNLGetTicksL() at this sample */
+    uint32_t dt;    /* this step's duration, ms */
     bool stamped;   /* a sample has been taken */
 } IrLog;
 
@@ -98,8 +100,13 @@ static void push_series(Side *s, int16_t d)
         memmove(s->stamp, s->stamp + 1, (SERIES_N - 1) * sizeof s->stamp[0]);
         s->nseries--;
     }
+    /* each sample is its step's duration after the one before: a step
+     * that came late counts for the time it took; a step whose reading
+     * the gap filter let pass (nothing seen, contact kept) adds nothing,
+     * as it added no sample to the count-based fit this replaced, so at
+     * 35 ms a step the two agree to the last digit */
+    s->stamp[s->nseries] = s->nseries ? s->stamp[s->nseries - 1] + ir.dt : ir.now;
     s->series[s->nseries] = d;
-    s->stamp[s->nseries] = ir.now;
     s->nseries++;
 }
 
@@ -152,8 +159,8 @@ static void sample_side(Side *s, uint8_t raw)
 static void stamp_now(void)
 {
     uint32_t t = KRNLGetTicksL();
-    if (!ir.stamped) ir.now = t;
-    else ir.now += t != ir.clock ? t - ir.clock : (uint32_t)AI_STEP_MS_I;
+    ir.dt = ir.stamped && t != ir.clock ? t - ir.clock : (uint32_t)AI_STEP_MS_I;
+    ir.now = ir.stamped ? ir.now + ir.dt : t;
     ir.clock = t;
     ir.stamped = true;
 }

@@ -123,8 +123,10 @@ static void slope_by_count(const int16_t *y, int32_t n, int16_t *rate, int16_t *
 }
 
 /* With every step 35 ms, the rate and the scatter are those of the old
- * count-based fit, on random walls; and a body whose clock never moves
- * (KRNLGetTicksL 0) gets the same, each sample a nominal step on. */
+ * count-based fit, on random walls, with now and then a reading or two
+ * of nothing that the gap filter passes over (they add no sample and no
+ * time); and a body whose clock never moves (KRNLGetTicksL 0) gets the
+ * same, each sample a nominal step on. */
 static void test_slope_same_at_35ms(void **state)
 {
     (void)state;
@@ -139,8 +141,10 @@ static void test_slope_same_at_35ms(void **state)
         for (int i = 0; i < 40; i++) {
             d10 += v;
             uint8_t cm = (uint8_t)(d10 / 10 + (int32_t)(ai_test_rand(&seed) % 5) - 2);
-            sample_at(still ? 0 : (uint32_t)(5000 + 35 * i), cm);
-            if (irlog_wall(ROBOT_SIDE_RIGHT)) filt[nf++] = irlog_dist(ROBOT_SIDE_RIGHT);
+            bool dropped = i > 10 && ai_test_rand(&seed) % 8 == 0;
+            sample_at(still ? 0 : (uint32_t)(5000 + 35 * i), dropped ? IR_NONE : cm);
+            assert_true(i < 4 || irlog_wall(ROBOT_SIDE_RIGHT));
+            if (irlog_wall(ROBOT_SIDE_RIGHT) && !dropped) filt[nf++] = irlog_dist(ROBOT_SIDE_RIGHT);
         }
         int16_t rate, scatter, want_rate, want_scatter;
         assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
