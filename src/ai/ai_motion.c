@@ -132,6 +132,8 @@ MoveResult seek_step(void)
     return MOVE_RUNNING;
 }
 
+#define BACK_BUMPS (BMP_REARRIGHT | BMP_REARLEFT | BMP_RIGHTBACK | BMP_LEFTBACK)
+
 void move_start(int16_t cm)
 {
     m.speed = (int8_t)(cm < 0 ? -param(P_SPEED) : param(P_SPEED));
@@ -146,7 +148,11 @@ void move_start(int16_t cm)
 MoveResult move_step(void)
 {
     if (!m.active) return MOVE_DONE;
-    if (motion_bumped()) {
+    /* Backing off is what a bump calls for: the switch that fired is
+     * usually still pressed as the robot starts back, so going back only
+     * the switches behind stop it (else the back-off ends before it
+     * begins, and the robot stays wedged where it hit). */
+    if (m.speed < 0 ? (BMPGetByte() & BACK_BUMPS) != 0 && motion_bumped() : motion_bumped()) {
         m.active = false;
         return MOVE_BUMP;
     }

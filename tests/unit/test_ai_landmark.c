@@ -250,6 +250,38 @@ static void test_bump(void **state)
     assert_int_equal(mock.speed, 0);
 }
 
+
+/* Backing off from a bump while the switch that fired is still pressed
+ * (as it is, against the wall): the back-off runs and the robot goes
+ * back; only a switch behind stops a move backwards; going forward any
+ * switch stops it. */
+static void test_back_off_while_pressed(void **state)
+{
+    (void)state;
+    mock.bumps = BMP_RIGHTFRONT | BMP_FRONTRIGHT;
+    move_start(-10);
+    int k = 0;
+    MoveResult r = MOVE_RUNNING;
+    for (; k < 100 && r == MOVE_RUNNING; k++) {
+        odo_update();
+        irlog_update();
+        r = move_step();
+        if (r == MOVE_RUNNING) assert_true(mock.speed < 0);
+        mock_world_step(AI_STEP_MS);
+    }
+    assert_int_equal(r, MOVE_DONE);
+    assert_true(mock.x_mm < -80 && mock.x_mm > -120); /* 10 cm back */
+    mock.bumps = BMP_REARLEFT;
+    move_start(-10);
+    assert_int_equal(move_step(), MOVE_BUMP);
+    mock.bumps = BMP_RIGHTBACK;
+    move_start(-10);
+    assert_int_equal(move_step(), MOVE_BUMP);
+    mock.bumps = BMP_LEFTFRONT;
+    move_start(10);
+    assert_int_equal(move_step(), MOVE_BUMP);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -263,6 +295,7 @@ int main(void)
         cmocka_unit_test_setup(test_seek_limit, setup),
         cmocka_unit_test_setup(test_front_stop, setup),
         cmocka_unit_test_setup(test_bump, setup),
+        cmocka_unit_test_setup(test_back_off_while_pressed, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
