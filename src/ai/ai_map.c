@@ -60,6 +60,7 @@ typedef struct Mapper {
     uint16_t loop;
     uint16_t prev;        /* the last node made */
     uint16_t anchor;      /* the loop's first node */
+    uint8_t anchor_kinds[3]; /* a decision anchor's scan: right, forward, left (ROBOT_PATH_*) */
     int32_t anchor_meter;
     bool recording;       /* nodes are being made */
     uint16_t origin;      /* explore: the node explored from */
@@ -69,7 +70,8 @@ typedef struct Mapper {
     int8_t quarters;      /* the turn chosen */
     int8_t peek_quarters;
     bool straight;        /* the way on from the last wall is straight ahead */
-    uint16_t loops;       /* loops mapped so far */
+    uint16_t loops;       /* loop ids handed out so far (closed or abandoned) */
+    bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
     bool running;
@@ -101,13 +103,31 @@ static uint8_t path_kind(int16_t snr)
 
 /* ---- making nodes ---------------------------------------------------------------- */
 
+/* Two scans of one junction agree on a direction: the same kind, or one
+ * of them unknown - the classifier's middle class (a room, or a wall
+ * a few metres off), which range noise moves to either side of it. */
+static bool kinds_agree(uint8_t a, uint8_t b)
+{
+    return a == b || a == ROBOT_PATH_UNKNOWN || b == ROBOT_PATH_UNKNOWN;
+}
+
 /* Is a node about to be made the loop's anchor again?  Same kind, same
  * heading, near it, after a loop's worth of travel; for a decision node,
- * the same pathway kind on the followed side too. */
-static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, uint8_t side_kind)
+ * the same 3-point signature too (the thesis's "a similar decision node
+ * with a similar sonar signature"): the followed side exactly, since it
+ * chose the way on, the other two within kinds_agree.  The signature is
+ * the anchor's scan as taken, kept aside, since its pathway kinds become
+ * "explored" as the robot leaves it. */
+static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
     if (a->type != type || a->event != event || a->heading != odo_dir()) return false;
-    if (type == ROBOT_NODE_DECISION && a->path[dir_side(a->heading, mp.side)] != side_kind) return false;
+    if (type == ROBOT_NODE_DECISION) {
+        uint8_t side = mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT;
+        if (mp.anchor_kinds[side] != kinds[side]) return false;
+        for (uint8_t k = 0; k < 3; k++) {
+            if (!kinds_agree(mp.anchor_kinds[k], kinds[k])) return false;
+        }
+    }
     if (odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
     int32_t dx = (int32_t)a->x - cm(odo_x()), dy = (int32_t)a->y - cm(odo_y());
     if (dx < 0) dx = -dx;
@@ -153,20 +173,22 @@ static void close_loop(void)
         link_clone();
     }
     odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
-    mp.loops++;
     mp.prev = mp.anchor;
+    mp.at_node = true;
     graph_touch(mp.anchor);
     stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
 }
 
-/* Make a node where the robot is, linked from the last one.  Returns its
- * id; AI_NONE when the pool is full (mapping has then stopped) or when the
- * node closed the loop (mapping has then stopped too). */
-static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t side_kind)
+/* Make a node where the robot is, linked from the last one; `kinds` is a
+ * decision node's scan (right, forward, left as ROBOT_PATH_*), else NULL.
+ * Returns its id; AI_NONE when the pool is full (mapping has then
+ * stopped) or when the node closed the loop (mapping has then stopped
+ * too). */
+static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
     if (!mp.recording) return AI_NONE;
     AiNode *a = graph_node(mp.anchor);
-    if (a && like_anchor(a, type, event, side_kind)) {
+    if (a && like_anchor(a, type, event, kinds)) {
         close_loop();
         return AI_NONE;
     }
@@ -192,11 +214,17 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, uint8_t sid
         AiNode *p = graph_node(mp.prev);
         uint8_t h = odo_dir();
         if (p && p->link[h] == AI_NONE) graph_link(mp.prev, h, id);
-        if (p && p->type == ROBOT_NODE_DECISION) p->path[h] = ROBOT_PATH_EXPLORED;
+        /* the way out is travelled now; the link may be older (an
+         * explore from a node already linked that way), so mark it too */
+        if (p && p->type == ROBOT_NODE_DECISION && p->path[h] != ROBOT_PATH_EXPLORED) {
+            p->path[h] = ROBOT_PATH_EXPLORED;
+            graph_touch(mp.prev);
+        }
     }
     if (mp.anchor == AI_NONE) {
         mp.anchor = id;
         mp.anchor_meter = odo_meter();
+        if (kinds) memcpy(mp.anchor_kinds, kinds, sizeof mp.anchor_kinds);
     }
     mp.prev = id;
     return id;
@@ -248,11 +276,22 @@ static uint8_t popcount8(uint8_t v)
     return n;
 }
 
+/* Every loop begun takes a new id, whether it closes or not, above any
+ * the graph already has (a loaded one), so the nodes of an abandoned loop
+ * are never taken for the next loop's. */
+static uint16_t new_loop_id(void)
+{
+    uint16_t top = graph_max_loop();
+    if (mp.loops < top) mp.loops = top;
+    return ++mp.loops;
+}
+
 void map_start(uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
-    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.at_node = false;
+    mp.loop = new_loop_id();
     mp.prev = mp.anchor = mp.origin = AI_NONE;
     mp.anchor_meter = odo_meter();
     mp.recording = false; /* until the first loss of contact */
@@ -267,7 +306,8 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
-    mp.loop = (uint16_t)(mp.loops + 1);
+    mp.at_node = false;
+    mp.loop = new_loop_id();
     mp.origin = node;
     mp.explore_dir = dir;
     mp.anchor = AI_NONE;
@@ -412,7 +452,8 @@ static void decide(void)
         return;
     }
     mp.recording = true;
-    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, path_kind(side_k));
+    uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, kinds);
     if (id == AI_NONE) return;
     AiNode *n = graph_node(id);
     n->path[dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
@@ -453,7 +494,7 @@ static void on_follow(MoveResult r)
     switch (r) {
     case MOVE_STEP:
         wall_last_step(&closer, &size);
-        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, 0);
+        make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, NULL);
         if (mp.running) {
             wall_resume(mp.side);
             mp.state = MS_FOLLOW;
@@ -461,7 +502,7 @@ static void on_follow(MoveResult r)
         break;
     case MOVE_LOST:
         mp.wall_dist = wall_lane_distance();
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, NULL);
         if (!mp.running) break;
         move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
         mp.state = MS_APPROACH;
@@ -481,7 +522,7 @@ static void on_seek(MoveResult r)
 {
     switch (r) {
     case MOVE_DONE:
-        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, 0);
+        make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, NULL);
         if (!mp.running) break;
         /* straight on past a gap the wall is the same; after a turn it is new */
         if (mp.straight) wall_regain(mp.side);
@@ -614,4 +655,7 @@ bool map_step(void)
     return mp.running;
 }
 
-uint16_t map_last_node(void) { return mp.prev; }
+/* Only a closed loop leaves the robot at a node (the anchor, where the
+ * closing put it); a loop given up (lost, the pool full, stopped) leaves
+ * it somewhere past the last node made, off the graph. */
+uint16_t map_last_node(void) { return mp.at_node ? mp.prev : AI_NONE; }
