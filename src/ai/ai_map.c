@@ -361,15 +361,31 @@ static int32_t taken_score(uint16_t mid, uint8_t back)
 /* The best clone for node id in direction d: another loop's decision node
  * whose facing side is free, or holds a clone link that this one beats by
  * CLONE_BETTER.  AI_NONE if none. */
+/* The decision nodes in the pool, in id order: a clone search looks at
+ * these alone, gathered once for all the directions and nodes it weighs
+ * rather than scanning the whole pool for each. */
+static uint16_t decisions[AI_POOL];
+static uint16_t ndecisions;
+
+static void gather_decisions(void)
+{
+    ndecisions = 0;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *m = graph_node(i);
+        if (m != 0 && m->type == ROBOT_NODE_DECISION) decisions[ndecisions++] = i;
+    }
+}
+
 static uint16_t best_clone(uint16_t id, uint8_t d, int32_t *score)
 {
     const AiNode *n = graph_node(id);
     uint8_t back = dir_add(d, 2);
     uint16_t best = AI_NONE;
     int32_t best_score = INT32_MAX;
-    for (uint16_t i = 0; i < AI_POOL; i++) {
+    for (uint16_t k = 0; k < ndecisions; k++) {
+        uint16_t i = decisions[k];
         const AiNode *m = graph_node(i);
-        if (m == 0 || i == id || m->type != ROBOT_NODE_DECISION || m->loop == n->loop) continue;
+        if (i == id || m->loop == n->loop) continue;
         int32_t s = clone_score(n, m, d), held = s < 0 ? -1 : taken_score(i, back);
         if (s < 0 || held < 0 || s >= best_score) continue;
         if (held != INT32_MAX && m->link[back] != id && s + CLONE_BETTER > held) continue;
@@ -403,6 +419,7 @@ static void clone_link(uint16_t id, uint8_t d, uint16_t mid)
 static void link_clones(uint16_t id, uint8_t going, uint8_t room)
 {
     AiNode *n = graph_node(id);
+    gather_decisions();
     for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
         if (d == going || d == room || d == dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
             n->path[d] == ROBOT_PATH_WALL)
@@ -419,6 +436,7 @@ static void link_clones(uint16_t id, uint8_t going, uint8_t room)
  * another (by CLONE_BETTER) changes partner. */
 static void revise_clones(uint16_t loop)
 {
+    gather_decisions();
     for (uint16_t i = 0; i < AI_POOL; i++) {
         AiNode *n = graph_node(i);
         if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != loop) continue;
