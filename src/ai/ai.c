@@ -8,7 +8,7 @@
  * nothing the operator does ever runs inside another module's step.  Every
  * change of what the AI is doing goes out as a status (robot_api.h).
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

@@ -9,7 +9,7 @@
  * are new or have changed go to the monitor by SendNode a few at a time
  * (a loop closing moves dozens at once, and the radio is slow).
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

@@ -17,7 +17,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "ai/ai.h"
+#include "ai.h"
 #include "robot_api.h"
 
 #ifndef AI_POOL

@@ -28,7 +28,7 @@
  * The front sensors report the nearest thing ahead, with two readings in a
  * row needed before it counts as a blockage.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

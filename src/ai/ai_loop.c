@@ -8,7 +8,7 @@
  * nearly the whole gap.  The nodes moved are marked for sending, so the
  * monitor's copy of the graph is corrected too.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter)
 {

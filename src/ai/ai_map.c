@@ -28,7 +28,7 @@
  * of the node the loop was explored from: the two are linked (the thesis's
  * cloned decision nodes), so the graph holds both sides of a hallway.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

@@ -18,7 +18,7 @@
  * distance, measured by odometry.  Each is polled and stops on a bump;
  * moves forward stop when something is close ahead.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

@@ -38,7 +38,7 @@
  * drifted too near the wall, so it backs off, turns a little away and
  * carries on along the same wall - a few times a hop before it gives up.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

@@ -22,7 +22,7 @@
  * The encoder counters are never reset, so that other users of them are
  * undisturbed; their wrap-around is handled by 16-bit differences.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 typedef struct Odo {
     int16_t last1, last2;

@@ -6,7 +6,7 @@
  * lives here, with its default and allowed range, and can be changed at
  * run time with the "set PARAM VALUE" command.  docs/ai.md lists them.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 typedef struct Param {
     int16_t def, lo, hi;

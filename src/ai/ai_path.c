@@ -11,7 +11,7 @@
  * steps: path_step() settles at most PATH_PER_STEP nodes each call.  A
  * 400-node graph takes a few steps (a few tenths of a second) to plan.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #define PATH_PER_STEP 24
 #define HOP_COST 10

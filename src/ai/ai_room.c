@@ -7,7 +7,7 @@
  * edging away from anything close at either side.  Leaving: straight back
  * out by the distance entered, so the robot ends where it started.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #define ROOM_SPEED 2   /* 10 cm/s */
 #define ROOM_AHEAD 35  /* cm: stop when the front IRs see this close */

@@ -29,7 +29,7 @@
  * stops when contact is lost, when something blocks the way ahead, and on
  * a bump.
  */
-#include "ai/ai_internal.h"
+#include "ai_internal.h"
 
 #include <string.h>
 

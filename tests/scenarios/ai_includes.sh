@@ -1,16 +1,15 @@
 #!/bin/sh
 # The AI learns the world only through robot_api.h: every #include in
 # every file under src/ai/ (subdirectories too) must be robot_api.h, one
-# of the AI's own headers (ai/NAME.h, a file directly in src/ai, no ".."),
-# or a C standard header.  Anything else - and any file that is not C
-# source or header - fails `make test`.  Then src/ai is compiled with
-# only include/, the system's headers and a directory holding nothing but
-# the AI's headers on the include path (not src/), so that no include can
-# reach the simulator or the firmware however it is written.
+# of the AI's own headers (NAME.h, a file beside it in src/ai; no path at
+# all, so no ".." either), or one of the freestanding C headers below.
+# Anything else - and any file that is not C source or header - fails
+# `make test`.  Then src/ai is compiled as a copy of src/ai alone, with only include/ and the system's headers on
+# the include path (not src/), so that no include can reach the simulator
+# or the firmware however it is written.
 set -eu
-std=' assert.h complex.h ctype.h errno.h fenv.h float.h inttypes.h iso646.h limits.h locale.h math.h
-      setjmp.h signal.h stdalign.h stdarg.h stdatomic.h stdbool.h stddef.h stdint.h stdio.h stdlib.h
-      stdnoreturn.h string.h tgmath.h threads.h time.h uchar.h wchar.h wctype.h '
+# the headers a freestanding embedded build can count on and the AI uses
+std=' assert.h limits.h stdbool.h stddef.h stdint.h string.h '
 bad() { echo "$*"; echo bad >>"$NAVBOT_TMP/bad"; }
 rm -f "$NAVBOT_TMP/bad"
 find src/ai -type f | sort > "$NAVBOT_TMP/files"
@@ -28,21 +27,20 @@ while IFS= read -r f; do
         h=$(echo "$line" | sed -n 's/.*include[[:space:]]*[<"]\([^>"]*\)[>"].*/\1/p')
         case $h in
         robot_api.h) continue ;;
-        *..*|*//*) ;;
-        ai/*/*) ;;
-        ai/*.h) [ -f "src/$h" ] && continue ;;
-        *) case "$std" in *" $h "*) continue ;; esac ;;
+        */*) ;;
+        *.h) case "$std" in *" $h "*) continue ;; esac
+             [ -f "src/ai/$h" ] && continue ;;
         esac
-        bad "$f:${line%%:*}: src/ai may not include '${h:-?}' (only robot_api.h, ai/*.h, C standard headers)"
+        bad "$f:${line%%:*}: src/ai may not include '${h:-?}' (only robot_api.h, the AI's own NAME.h, freestanding C headers)"
     done
 done < "$NAVBOT_TMP/files"
 [ ! -e "$NAVBOT_TMP/bad" ] || exit 1
 # the same, by the compiler: the AI's headers alone beside include/
-mkdir -p "$NAVBOT_TMP/inc/ai"
-cp src/ai/*.h "$NAVBOT_TMP/inc/ai/"
+mkdir -p "$NAVBOT_TMP/ai"
+cp src/ai/*.c src/ai/*.h "$NAVBOT_TMP/ai/"
 for f in src/ai/*.c; do
-    ${CC:-cc} -std=c99 -fsyntax-only -Iinclude -I"$NAVBOT_TMP/inc" "$f" 2> "$NAVBOT_TMP/cc.err" ||
+    ${CC:-cc} -std=c99 -fsyntax-only -Iinclude "$NAVBOT_TMP/ai/${f##*/}" 2> "$NAVBOT_TMP/cc.err" ||
         { cat "$NAVBOT_TMP/cc.err"; bad "$f: does not compile with only robot_api.h and the AI's headers"; }
 done
 [ ! -e "$NAVBOT_TMP/bad" ] || exit 1
-echo "src/ai includes only robot_api.h, its own headers and the C standard headers"
+echo "src/ai includes only robot_api.h, its own headers and freestanding C headers"
