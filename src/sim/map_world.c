@@ -94,6 +94,14 @@ static bool looks_like_qt(const char *path, const uint8_t *buf, size_t len)
     return len > 0 && memcmp(buf, QT_MAGIC, len) == 0;
 }
 
+/* A slurped text as a stream; an empty one reads as one blank line
+ * (fmemopen refuses a size of 0; slurp's buffer always has room). */
+static FILE *text_stream(uint8_t *buf, size_t len)
+{
+    if (len == 0) buf[0] = '\n';
+    return fmemopen(buf, len ? len : 1, "r");
+}
+
 int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
@@ -106,8 +114,7 @@ int map_load_tree(const char *path, MapWorld *out, Qt **tree, char *err, size_t 
     if (looks_like_qt(path, buf, len)) {
         rc = qt_file_parse(buf, len, name, out, tree, err, errlen);
     } else {
-        FILE *f = fmemopen(buf, len ? len : 1, "r");
-        if (len == 0) buf[0] = '\n';
+        FILE *f = text_stream(buf, len);
         rc = f ? map_parse_file(f, name, out, err, errlen) : -1;
         if (f) fclose(f);
         if (rc == 0 && tree) {
@@ -149,8 +156,7 @@ int map_load_many(const char *const *paths, size_t n, MapWorld *out, char *err, 
             snprintf(err, errlen, "%s: a .qt file cannot be combined with other inputs", paths[i]);
             rc = -1;
         } else {
-            if (len == 0) bufs[i][0] = '\n';
-            fs[i] = fmemopen(bufs[i], len ? len : 1, "r");
+            fs[i] = text_stream(bufs[i], len);
             if (fs[i] == NULL) {
                 snprintf(err, errlen, "%s: cannot read", paths[i]);
                 rc = -1;

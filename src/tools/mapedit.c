@@ -89,11 +89,11 @@ static int cmd_build(int argc, char **argv)
     double extent = MAP_WORLD_CM, depth = QT_DEFAULT_DEPTH;
     for (int i = 0; i < argc; i++) {
         if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
-        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+        if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
-        } else if (strcmp(argv[i], "--extent") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--extent") == 0) {
             if (!number(argv[++i], &extent) || extent <= 0) return bad_usage("--extent needs a positive number");
-        } else if (strcmp(argv[i], "--depth") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--depth") == 0) {
             if (!number(argv[++i], &depth) || depth < 0 || depth > QT_MAX_DEPTH || depth != floor(depth))
                 return bad_usage("--depth needs a whole number 0..12");
         } else if (take_input(&in, argv[i]) <= 0) {
@@ -269,11 +269,11 @@ static int cmd_render(int argc, char **argv)
     DrawView view = { 0 };
     for (int i = 0; i < argc; i++) {
         if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
-        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+        if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
-        } else if (strcmp(argv[i], "--scale") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--scale") == 0) {
             if (!number(argv[++i], &scale) || scale <= 0) return bad_usage("--scale needs a positive number");
-        } else if (strcmp(argv[i], "--view") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--view") == 0) {
             char tail;
             if (sscanf(argv[++i], "%lf,%lf,%lf,%lf%c", &view.x0, &view.y0, &view.x1, &view.y1, &tail) != 4 ||
                 !isfinite(view.x0) || !isfinite(view.y0) || !isfinite(view.x1) || !isfinite(view.y1) ||
@@ -282,7 +282,7 @@ static int cmd_render(int argc, char **argv)
             have_view = true;
         } else if (strcmp(argv[i], "--grid") == 0) {
             grid = true;
-        } else if (strcmp(argv[i], "--robot") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--robot") == 0) {
             robot = argv[++i];
         } else if (take_input(&in, argv[i]) <= 0) {
             return bad_arg("render: unexpected argument", argv[i]);

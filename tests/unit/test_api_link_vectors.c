@@ -18,30 +18,7 @@
 
 #include "api/host/link_text.h"
 #include "api/link.h"
-
-static FILE *open_vector(const char *name)
-{
-    char path[512];
-    const char *root = getenv("NAVBOT_ROOT");
-    snprintf(path, sizeof path, "%s/tests/vectors/link/%s", root ? root : ".", name);
-    FILE *f = fopen(path, "r");
-    if (f == NULL) fail_msg("cannot open %s", path);
-    return f;
-}
-
-static size_t parse_hex(const char *s, uint8_t *out, size_t cap)
-{
-    size_t n = 0;
-    for (;;) {
-        while (*s == ' ') s++;
-        if (*s == '\0' || *s == '\n') return n;
-        unsigned v;
-        int used;
-        if (sscanf(s, "%2x%n", &v, &used) != 1 || n == cap) fail_msg("bad hex near '%s'", s);
-        out[n++] = (uint8_t)v;
-        s += used;
-    }
-}
+#include "link_vectors.h"
 
 static void format_msg(const LinkMsg *m, char *buf, size_t len)
 {
@@ -90,15 +67,6 @@ static void test_messages(void **state)
     }
     fclose(f);
     assert_true(vectors >= 20);
-}
-
-static void check_stats(const LinkDecStats *s, const char *want)
-{
-    char got[200];
-    snprintf(got, sizeof got, "frames=%u crc_errors=%u aborted=%u garbage=%u resyncs=%u",
-             (unsigned)s->frames, (unsigned)s->crc_errors, (unsigned)s->aborted,
-             (unsigned)s->garbage, (unsigned)s->resyncs);
-    assert_string_equal(got, want);
 }
 
 static void test_streams(void **state)

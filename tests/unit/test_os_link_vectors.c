@@ -23,31 +23,8 @@
 
 #include "api/host/link_text.h"
 #include "api/link.h"
+#include "link_vectors.h"
 #include "os/os_link.h"
-
-static FILE *open_vector(const char *name)
-{
-    char path[512];
-    const char *root = getenv("NAVBOT_ROOT");
-    snprintf(path, sizeof path, "%s/tests/vectors/link/%s", root ? root : ".", name);
-    FILE *f = fopen(path, "r");
-    if (f == NULL) fail_msg("cannot open %s", path);
-    return f;
-}
-
-static size_t parse_hex(const char *s, uint8_t *out, size_t cap)
-{
-    size_t n = 0;
-    for (;;) {
-        while (*s == ' ') s++;
-        if (*s == '\0' || *s == '\n') return n;
-        unsigned v;
-        int used;
-        if (sscanf(s, "%2x%n", &v, &used) != 1 || n == cap) fail_msg("bad hex near '%s'", s);
-        out[n++] = (uint8_t)v;
-        s += used;
-    }
-}
 
 static int commands_seen;
 static RobotCommand last_command;
@@ -289,15 +266,6 @@ static void test_messages(void **state)
     assert_int_equal(decoded, 8); /* 6 commands, 2 acks */
     assert_int_equal(encoded, 8); /* 3 nodes, 3 texts, 2 cmdacks */
     robot_platform_set(NULL);
-}
-
-static void check_stats(const LinkDecStats *s, const char *want)
-{
-    char got[200];
-    snprintf(got, sizeof got, "frames=%u crc_errors=%u aborted=%u garbage=%u resyncs=%u",
-             (unsigned)s->frames, (unsigned)s->crc_errors, (unsigned)s->aborted,
-             (unsigned)s->garbage, (unsigned)s->resyncs);
-    assert_string_equal(got, want);
 }
 
 static void test_streams(void **state)
