@@ -2,8 +2,10 @@
 #
 #   make            build the libraries and the programs into build/
 #   make demo       the main job (see README.md); output in out/
-#   make test       every cmocka suite, corpus replay and scenario, then again from the
-#                   sanitizer build (build/san); ends "N passed, N failed"
+#   make test       portcheck, every cmocka suite, corpus replay and scenario, then
+#                   again from the sanitizer build (build/san); ends "N passed, N failed"
+#   make unit       the cmocka suites alone (plain build): the quick loop, under 30 s
+#   make scenarios  the scenario scripts alone (plain build)
 #   make bench      benchmarks (figures, never pass/fail)
 #   make portcheck  the AI and firmware through avr-gcc (16-bit int, no FPU)
 #   make firmware   the C167 image, with a C166 toolchain: FW_CC=<driver>
@@ -12,18 +14,16 @@
 #                   (avr-gcc estimate)
 #   make sweep      seeded trials across fault conditions (docs/faults.md)
 #   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
-#   make deps       install missing Debian packages (run first by the above)
+#   make deps       install missing Debian packages (the only target that may
+#                   run the package manager; the others only check and say)
 #
 # Everything builds out of tree into $(BUILD); header dependencies come from
 # -MMD -MP; libraries are found with pkg-config.  Sources are picked up by
-# directory, so adding a .c file needs no edit here:
-#   src/api/*.c        -> libapi.a   code shared around robot_api.h (portable C99)
-#   src/api/host/*.c   -> libapi.a   shared host-only code (stdio, dispatch)
-#   src/ai/*.c         -> libai.a    the AI (C99, portable)
-#   src/sim/*.c        -> libsim.a   maps, quad tree, simulator, renderers
-#   src/os/*.c, src/os/port/host/*.c -> libos.a  firmware on the host port
-#   src/tools/NAME.c   -> bin/NAME   mapedit, botsim, botmon
-#   tests/unit/test_LIB_*.c -> a cmocka suite linked with libLIB
+# directory, so adding a .c file needs no edit here.  Each folder of src/ is
+# one static library (the table below, and docs/build.md); a library may use
+# only the libraries its LIB_USES names, and `make test` checks that
+# (tests/scenarios/lib_deps.sh):
+#   tests/unit/test_LIB_*.c -> a cmocka suite (AI suites link the mock of robot_api.h)
 #   tests/scenarios/*.sh    -> scenario tests run against bin/
 #   tests/bench/*.c         -> benchmark programs run by `make bench`
 #   tests/fuzz/fuzz_NAME.c  -> a libFuzzer target; `make test` replays
@@ -53,6 +53,9 @@ endif
 
 WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
         -Wpointer-arith -Wvla -Wformat=2 -Wundef -Wno-format-truncation
+# The portable C (the AI, the firmware, the shared protocol code) runs on a
+# 16-bit-int part where a silent narrowing is a wrong answer, not a warning.
+PORT_WARN := -Wconversion
 HOST_STD := -std=c11 -D_POSIX_C_SOURCE=200809L
 PORT_STD := -std=c99
 CPPFLAGS := -Iinclude -Isrc
@@ -70,15 +73,6 @@ ifeq ($(SAN),1)
   SAN_OBJ = $(B)/obj/tests/san_hooks.o
 endif
 
-# pkg-config, evaluated once and only when a recipe first needs it (so that
-# `make deps` has installed the packages by then).
-define lazy_pkg
-$(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
-endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
-$(eval $(call lazy_pkg,SIM_LIBS,--libs ccd cairo osmesa))
-$(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
-
 # ---------------------------------------------------------------------------
 # Debian packages, and why each is needed (docs/build.md says more):
 #   libccd-dev      convex collision of the robot body (simulator)
@@ -92,13 +86,16 @@ $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
         gcc-avr avr-libc clang libclang-rt-14-dev valgrind
 
-.PHONY: deps
-deps: $(BUILD)/.deps-ok
+# `make deps` installs what is missing (as root; otherwise it prints the
+# command).  Every build checks the same list first and stops with that
+# command when something is missing: a normal build never runs apt-get.
+deps_missing = missing=""; \
+	for p in $(DEBS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; done
 
-$(BUILD)/.deps-ok: Makefile
-	@mkdir -p $(@D)
-	@missing=""; \
-	for p in $(DEBS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; done; \
+.PHONY: deps
+deps:
+	@mkdir -p $(BUILD)
+	@$(deps_missing); \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ]; then \
 	    echo "deps: installing$$missing"; \
@@ -109,17 +106,96 @@ $(BUILD)/.deps-ok: Makefile
 	    echo "deps: missing packages; run: sudo apt-get install$$missing" >&2; exit 1; \
 	  fi; \
 	fi
+	@touch $(BUILD)/.deps-ok
+
+$(BUILD)/.deps-ok: Makefile
+	@mkdir -p $(@D)
+	@$(deps_missing); \
+	if [ -n "$$missing" ]; then \
+	  echo "build: missing Debian packages:$$missing" >&2; \
+	  echo "  run 'make deps' (as root) to install them (docs/build.md says why each is needed)" >&2; exit 1; \
+	fi
 	@touch $@
+
+# pkg-config, evaluated once and only when a recipe first needs it (after
+# the package check above has passed).
+define lazy_pkg
+$(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
+endef
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
+$(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
+
+# ---------------------------------------------------------------------------
+# The libraries: one a folder, and which each may use.  The order of LIBS is
+# the link order (a library before those it uses).  LIB_PKG_x are the
+# pkg-config packages x's own code calls.  docs/build.md has this table in
+# words; tests/scenarios/lib_deps.sh checks every include and every symbol
+# against it (`make print-libs` prints it for that check).
+
+LIBS := run board draw sim world apihost os c167 link api ai
+
+LIB_DIR_api     := src/api
+LIB_DIR_link    := src/api/link
+LIB_DIR_apihost := src/api/host
+LIB_DIR_ai      := src/ai
+LIB_DIR_world   := src/sim/world
+LIB_DIR_sim     := src/sim
+LIB_DIR_draw    := src/sim/draw
+LIB_DIR_run     := src/sim/run
+LIB_DIR_os      := src/os
+LIB_DIR_c167    := src/os/port/host/c167
+LIB_DIR_board   := src/os/port/host/board
+
+LIB_USES_api     :=
+LIB_USES_link    :=
+LIB_USES_apihost := link api
+LIB_USES_ai      :=
+LIB_USES_world   := apihost
+LIB_USES_sim     := world apihost api
+LIB_USES_draw    := sim world apihost api
+LIB_USES_os      := c167 link api
+LIB_USES_c167    :=
+LIB_USES_board   := os c167 apihost link api
+LIB_USES_run     := draw sim world board os c167 apihost link api
+
+LIB_PKG_sim  := ccd
+LIB_PKG_draw := cairo osmesa
+
+# Header-only folders any library may include: the API itself (include/)
+# and the firmware's port boundary, which every port implements.
+LIB_HEADERS := include src/os/port
+
+# Portable C99 (embedded compilers), with -Wconversion; the simulated chip
+# and board are C99 like the firmware they carry; the rest is C11 host code.
+PORT_LIBS := api link ai os
+C99_LIBS := c167 board
+
+# The programs, and the libraries each is linked with (with all they use).
+TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
+TOOL_USES_mapedit   := draw world apihost
+TOOL_USES_botsim    := run ai
+TOOL_USES_botmon    := draw world apihost link
+TOOL_USES_plotsweep := apihost
+TOOL_PKG_plotsweep  := cairo
+
+# uses_all L: every library L uses, directly or not; libs_for LIST: LIST
+# with all they use, in link order; pkgs_for LIST: their packages.
+uses_all = $(foreach u,$(LIB_USES_$(1)),$(u) $(call uses_all,$(u)))
+libs_for = $(filter $(1) $(foreach l,$(1),$(call uses_all,$(l))),$(LIBS))
+pkgs_for = $(sort $(foreach l,$(call libs_for,$(1)),$(LIB_PKG_$(l))))
+lib_file = $(B)/lib/lib$(1).a
+
+.PHONY: print-libs
+print-libs:
+	@$(foreach l,$(LIBS),echo "$(l) $(LIB_DIR_$(l)) uses: $(LIB_USES_$(l))";)
+	@echo "headers $(LIB_HEADERS)"
 
 # ---------------------------------------------------------------------------
 # Sources and objects
 
-API_SRC := $(wildcard src/api/*.c) $(wildcard src/api/host/*.c)
-PORT_API_SRC := $(wildcard src/api/*.c)
-AI_SRC  := $(wildcard src/ai/*.c)
-SIM_SRC := $(wildcard src/sim/*.c)
-OS_SRC  := $(wildcard src/os/*.c) $(wildcard src/os/port/host/*.c)
-TOOLS   := $(basename $(notdir $(wildcard src/tools/*.c)))
+lib_src = $(wildcard $(LIB_DIR_$(1))/*.c)
+LIB_SRC := $(foreach l,$(LIBS),$(call lib_src,$(l)))
+PORT_SRC_ALL := $(foreach l,$(PORT_LIBS),$(call lib_src,$(l)))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 MOCK_SRC := $(wildcard tests/mocks/*.c)
 BENCH_SRC := $(wildcard tests/bench/*.c)
@@ -128,30 +204,26 @@ FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 
 AVR_CC ?= avr-gcc
-AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
-PORT_SRC = $(AI_SRC) $(PORT_API_SRC) $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c)
-PORT_OBJ = $(patsubst %.c,$(BUILD)/avr/%.o,$(PORT_SRC))
+AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror $(PORT_WARN) -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
+# What goes on the robot: the AI, the portable shared code, the firmware
+# and its real-chip port.
+FW_SRC = $(call lib_src,ai) $(call lib_src,api) $(call lib_src,link) $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c)
+PORT_OBJ = $(patsubst %.c,$(BUILD)/avr/%.o,$(FW_SRC))
 
-LIBAPI := $(B)/lib/libapi.a
-LIBAI  := $(B)/lib/libai.a
-LIBSIM := $(B)/lib/libsim.a
-LIBOS  := $(B)/lib/libos.a
-ALL_LIBS := $(LIBSIM) $(LIBAI) $(LIBOS) $(LIBAPI)
+ALL_LIBS := $(foreach l,$(LIBS),$(call lib_file,$(l)))
+HOST_LIBS := $(call libs_for,run)
 
 BINS := $(addprefix $(B)/bin/,$(TOOLS))
 UNITS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
 BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
 REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
-ALL_OBJ := $(call obj,$(API_SRC) $(AI_SRC) $(SIM_SRC) $(OS_SRC) $(UNIT_SRC) $(MOCK_SRC) \
-             $(BENCH_SRC) $(FUZZ_SRC) tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+ALL_OBJ := $(call obj,$(LIB_SRC) $(UNIT_SRC) $(MOCK_SRC) $(BENCH_SRC) $(FUZZ_SRC) \
+             tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
-# The AI, the firmware and the shared API code are C99 for embedded
-# compilers; everything else is C11 host code.
-$(B)/obj/src/ai/%.o: STD := $(PORT_STD)
-$(B)/obj/src/os/%.o: STD := $(PORT_STD)
-$(B)/obj/src/api/%.o: STD := $(PORT_STD)
-$(B)/obj/src/api/host/%.o: STD := $(HOST_STD)
+# The portable libraries are C99 with -Wconversion; the host port C99.
+$(foreach l,$(PORT_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_STD) $(PORT_WARN)))
+$(foreach l,$(C99_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_STD)))
 STD := $(HOST_STD)
 
 $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
@@ -159,63 +231,78 @@ $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 	$(say) CC $<
 	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
-$(LIBAPI): $(call obj,$(API_SRC))
-$(LIBAI):  $(call obj,$(AI_SRC))
-$(LIBSIM): $(call obj,$(SIM_SRC))
-$(LIBOS):  $(call obj,$(OS_SRC))
-$(ALL_LIBS):
-	@mkdir -p $(@D)
-	@rm -f $@
-	$(say) AR $@
-	$(Q)$(AR) rcs $@ $^ $(if $^,,$(B)/obj/empty.o)
+# One archive a library, of its folder's objects.  An archive with no
+# members is still a valid library to link against.
+define lib_rule
+$(call lib_file,$(1)): $(call obj,$(call lib_src,$(1))) | $(B)/obj/empty.o
+	@mkdir -p $$(@D)
+	@rm -f $$@
+	$$(say) AR $$@
+	$$(Q)$$(AR) rcs $$@ $$(filter %.o,$$^) $$(if $$(filter %.o,$$^),,$(B)/obj/empty.o)
+endef
+$(foreach l,$(LIBS),$(eval $(call lib_rule,$(l))))
 
-# An archive with no members is still a valid library to link against.
 $(B)/obj/empty.o: | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(Q)echo 'typedef int navbot_empty_unit;' | $(CC) -x c -c - -o $@
-$(ALL_LIBS): | $(B)/obj/empty.o
 
-LDLIBS = $(SIM_LIBS) $(CMOCKA_LIBS) -lm
+# --as-needed: a program records only the shared libraries it calls.
+LDFLAGS_ALL := -Wl,--as-needed
+pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 
-$(B)/bin/%: $(B)/obj/src/tools/%.o $(ALL_LIBS) $(SAN_OBJ)
-	@mkdir -p $(@D)
-	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
+# A program links its own libraries (TOOL_USES) and their packages only:
+# botmon and mapedit neither link libccd nor OSMesa, and no program links
+# cmocka.
+define tool_rule
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ)
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+endef
+$(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
-# Unit suites: tests/unit/test_LIB_NAME.c links with libLIB (+ libapi);
-# AI suites link the cmocka mock of robot_api.h instead of any body.
+# Unit suites, benchmarks and fuzz replays link every host library (a test
+# may reach into any layer); AI suites link the cmocka mock of robot_api.h
+# and libai alone.
+HOST_LIB_FILES := $(foreach l,$(HOST_LIBS),$(call lib_file,$(l)))
+HOST_LDLIBS = $(call pkg_libs,$(call pkgs_for,run)) -lm
 unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
 MOCK_OBJ := $(call obj,$(MOCK_SRC))
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(ALL_LIBS) $(MOCK_OBJ) $(SAN_OBJ)
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(LIBAI),$(ALL_LIBS)) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) \
+	  $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(call lib_file,ai),$(call lib_file,ai) $(HOST_LIB_FILES)) \
+	  $(HOST_LDLIBS) $(CMOCKA_LIBS) -o $@
 
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(ALL_LIBS) $(SAN_OBJ)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(ALL_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
 WRAP_bench_sim := -Wl,--wrap=drive_tick -Wl,--wrap=collide_move -Wl,--wrap=ir_tick -Wl,--wrap=sonar_tick
-# test_sim_session makes the collision cache's tree query fail.
-WRAP_test_sim_session := -Wl,--wrap=qt_candidates
+# test_run_session makes the collision cache's tree query fail.
+WRAP_test_run_session := -Wl,--wrap=qt_candidates
+# The sonar suites see what the firmware passes the shared classifier.
+WRAP_test_os_sonar := -Wl,--wrap=pw_classify
+WRAP_test_os_e2e := -Wl,--wrap=pw_classify
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).
-$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(ALL_LIBS)
+$(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(HOST_LIB_FILES)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $^ $(LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $(filter %.o,$^) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-# (src/sim's hardware-in-the-loop needs the firmware's host port: OS_SRC.)
-$(BUILD)/fuzz/%: tests/fuzz/%.c $(API_SRC) $(SIM_SRC) $(OS_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
+FUZZ_LIB_SRC = $(foreach l,$(HOST_LIBS),$(call lib_src,$(l)))
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
-	  $< $(API_SRC) $(SIM_SRC) $(OS_SRC) tests/san_hooks.c $(SIM_LIBS) -lm -o $@
+	  $< $(FUZZ_LIB_SRC) tests/san_hooks.c $(HOST_LDLIBS) -o $@
 
 -include $(ALL_OBJ:.o=.d)
 
@@ -242,6 +329,7 @@ else
   SAN_PASS := --tag san: --bin $(abspath $(SAN_B)/bin) \
     $(call san_path,$(UNITS) $(REPLAYS)) $(SCENARIOS)
 endif
+RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh tests/run.sh
 
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
@@ -250,14 +338,19 @@ san-units: $(UNITS) $(REPLAYS) $(BINS)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@sh tests/portcheck.sh $(PORT_OBJ)
-	@NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) \
-	  sh tests/run.sh $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
+	@$(RUN_TESTS) $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
+
+unit: $(UNITS)
+	@$(RUN_TESTS) $(UNITS)
+
+scenarios: $(BINS) $(ALL_LIBS)
+	@$(RUN_TESTS) $(SCENARIOS)
 
 bench: all $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
 	@echo "== firmware sizes (make portcheck, make firmware-size)"
 	@sh tests/portcheck.sh $(PORT_OBJ)
-	@$(FW_SIZE)
+	@$(FW_SIZE_REPORT)
 
 # `make sweep`: seeded botsim trials across fault conditions, in parallel on
 # the local cores (tests/sweep.plan; docs/faults.md).  Results, tables and
@@ -280,10 +373,11 @@ fuzz: $(BUILD)/.deps-ok
 	    $(BUILD)/fuzz/$$n.corpus $$c || exit 1; done
 
 # ---------------------------------------------------------------------------
-# portcheck: the portable code (src/ai, src/api/*.c, src/os/*.c and the
-# C167 port) through avr-gcc, a compiler with 16-bit int and no FPU.  It
-# fails on any warning, on any floating-point helper call (__addsf3 and
-# friends), and on malloc/free or stdio, then reports code and data sizes.
+# portcheck: the code that goes on the robot (src/ai, src/api and
+# src/api/link, src/os and the C167 port) through avr-gcc, a compiler with
+# 16-bit int and no FPU.  It fails on any warning, on any floating-point
+# helper call (__addsf3 and friends), and on malloc/free or stdio, then
+# reports code and data sizes.
 $(BUILD)/avr/%.o: %.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) AVRCC $<
@@ -303,11 +397,12 @@ clean:
 #                                C166 compiler driver that takes sources,
 #                                -D/-I and -o in one command (TASKING's
 #                                cc166 control program); FW_CFLAGS and
-#                                FW_LDFLAGS are its flags.  Only compilers
-#                                c167_port.h has interrupt syntax for are
-#                                accepted (Keil C166, TASKING); any other
-#                                stops at an #error there, because its
-#                                image would take no interrupts.  Keil
+#                                FW_LDFLAGS are its flags, FW_SIZE_TOOL a
+#                                size program to run on the image.  Only
+#                                compilers c167_port.h has interrupt syntax
+#                                for are accepted (Keil C166, TASKING); any
+#                                other stops at an #error there, because
+#                                its image would take no interrupts.  Keil
 #                                compiles file by file (C166, L166): use
 #                                its project with these sources and
 #                                -DOS_PORT_C167 (docs/firmware.md)
@@ -315,14 +410,11 @@ clean:
 #                                src/api and src/os) from the portcheck
 #                                objects, against the evaluation board
 #
-# The image is src/os/*.c and src/os/port/c167/*.c (main() wires the AI),
-# src/api/*.c and src/ai/*.c, compiled with OS_PORT_C167 so os_port.h picks
-# the real-register port.  No C166 toolchain exists here, so `make firmware`
-# without one stops with a message instead of pretending.
-FW_SRC = $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c) $(PORT_API_SRC) $(AI_SRC)
+# No C166 toolchain exists here, so `make firmware` without one stops with
+# a message instead of pretending.
 FW_DIR := $(BUILD)/firmware
 FW_CC ?=
-FW_SIZE ?=
+FW_SIZE_TOOL ?=
 FW_CFLAGS ?=
 FW_LDFLAGS ?=
 FW_FLASH := 262144
@@ -341,19 +433,15 @@ firmware:
 	@mkdir -p $(FW_DIR)
 	$(say) FWCC navbot.elf
 	$(Q)$(FW_CC) $(FW_CFLAGS) -DOS_PORT_C167 -Iinclude -Isrc $(FW_SRC) $(FW_LDFLAGS) -o $(FW_DIR)/navbot.elf
-	$(Q)if [ -n "$(FW_SIZE)" ] && command -v $(FW_SIZE) >/dev/null 2>&1; then $(FW_SIZE) $(FW_DIR)/navbot.elf; fi
+	$(Q)if [ -n "$(FW_SIZE_TOOL)" ]; then $(FW_SIZE_TOOL) $(FW_DIR)/navbot.elf; fi
 
 # avr-gcc (16-bit int and pointers, like the C167 in its small and medium
 # memory models) stands in for the C166 compiler here; its code density is
 # not the C167's, so these are estimates.  Const tables count as flash, as
 # they are placed in ROM on the C167; the stack is not included.
-# The sonar suites see what the firmware passes the shared classifier.
-WRAP_test_os_sonar := -Wl,--wrap=pw_classify
-WRAP_test_os_e2e := -Wl,--wrap=pw_classify
-
-FW_SIZE = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
+FW_SIZE_REPORT = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_RAM) 'END { \
 	  printf "firmware (avr-gcc proxy): flash %d B of %d (%.1f%%), RAM %d B of %d (%.1f%%)\n", \
 	    $$1 + $$2, flash, 100 * ($$1 + $$2) / flash, $$2 + $$3, ram, 100 * ($$2 + $$3) / ram }'
 
 firmware-size: $(PORT_OBJ)
-	@$(FW_SIZE)
+	@$(FW_SIZE_REPORT)

@@ -9,7 +9,7 @@
  * Leaks hidden, and only these, all allocated inside system libraries:
  *   libOSMesa    Mesa 22's OSMesaDestroyContext does not free the
  *                framebuffer record OSMesaMakeCurrent made (about 180
- *                bytes a frame; botsim --3d, test_sim_render3d)
+ *                bytes a frame; botsim --3d, test_draw_render3d)
  *   libfontconfig  the font cache cairo's text drawing fills and never
  *                finishes (mapedit render, botsim frames, botmon pictures)
  */

@@ -202,7 +202,7 @@ summarize() {
     done >"$OUT/types.txt"
     awk -v out="$OUT" -f - "$OUT/types.txt" "$OUT/trials.tsv" <<'AWK'
 # The value after "KEY": on a report line (the keys are fixed, see
-# src/sim/session.c), or "" when the line has no such key.
+# src/sim/run/session.c), or "" when the line has no such key.
 function val(line, key,    i, s) {
     i = index(line, "\"" key "\": ")
     if (i == 0) return ""

@@ -194,7 +194,7 @@ bool irlog_change(uint8_t side, uint8_t back, IrChange *out)
 {
     const Side *s = &ir.side[side & 1];
     if (back >= s->nlog) return false;
-    *out = s->log[(uint8_t)((s->log_head + IR_LOG_N - 1u - back) % IR_LOG_N)];
+    *out = s->log[(uint8_t)(((unsigned)s->log_head + IR_LOG_N - 1u - back) % IR_LOG_N)];
     return true;
 }
 
@@ -205,7 +205,7 @@ void irlog_forget(uint8_t side)
     s->nhist = 0;
     s->hhist = 0;
     if (s->wall) {
-        s->hist[0] = s->raw != IR_NONE ? s->raw : (uint8_t)s->dist;
+        s->hist[0] = (uint8_t)(s->raw != IR_NONE ? s->raw : s->dist);
         s->nhist = 1;
         s->hhist = 1;
     }

@@ -472,7 +472,7 @@ bool nav_step(void)
         break;
     case NS_BACK:
         if (move_step() == MOVE_RUNNING) break;
-        nudge_start(nv.away);
+        nudge_start((int8_t)nv.away);
         nv.state = NS_NUDGE;
         break;
     case NS_NUDGE:

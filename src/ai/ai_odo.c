@@ -99,7 +99,7 @@ static int32_t mouse_turn(int16_t dy)
 static void mouse_check(int32_t enc_um, int16_t dx)
 {
     odo.win_enc += enc_um < 0 ? -enc_um : enc_um;
-    odo.win_mouse += (int32_t)(dx < 0 ? -dx : dx) * 10000L / param(P_MOUSE_CPCM);
+    odo.win_mouse += (int32_t)((int32_t)(dx < 0 ? -dx : dx) * 10000L / param(P_MOUSE_CPCM));
     if (odo.win_enc < TRUST_WINDOW_UM) return;
     odo.mouse_ok = param(P_MOUSE_UDEG) != 0 && odo.win_mouse / 100 * 1000 >= odo.win_enc / 100 * TRUST_PERMILLE;
     odo.win_enc = odo.win_mouse = 0;
@@ -123,7 +123,7 @@ void odo_turn_begin(int16_t ticks, int32_t axis)
  * half (a mouse that lost the floor mid-turn sees far less). */
 static void turn_end(void)
 {
-    int32_t enc = (int32_t)odo_turned() * 90000L / param(P_TICKS90);
+    int32_t enc = (int32_t)((int32_t)odo_turned() * 90000L / param(P_TICKS90));
     if (odo.turn_ticks < 0) enc = -enc;
     int32_t gap = odo.turn_rot - enc, half = (enc < 0 ? -enc : enc) / 2;
     bool agree = gap <= half && gap >= -half;

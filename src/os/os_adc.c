@@ -12,7 +12,7 @@
 
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 typedef struct AdcEntry {
     uint8_t channel;

@@ -4,7 +4,7 @@
 #include "os/os_bump.h"
 
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 void os_bump_init(void)
 {

@@ -8,7 +8,7 @@
 #include "os/os_enc.h"
 
 #include "os/os_hbridge.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static struct {
     uint16_t last[2];

@@ -10,7 +10,7 @@
 #include "os/os_hbridge.h"
 
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static struct {
     uint8_t mode[2];

@@ -14,7 +14,7 @@
 #include "api/gp2d12.h"
 #include "os/os_adc.h"
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 #define IR_PT(cm, mv) { C167_ADC_COUNTS(mv), (cm) },
 
@@ -95,7 +95,7 @@ static uint16_t ir_average(uint8_t s)
     for (i = 0; i < n; i++) sum += ir.ring[s][i];
     ir.fresh[s] = 0;
     OS_IRQ_RESTORE(irq);
-    return n ? (uint16_t)((sum + n / 2u) / n) : 0u;
+    return (uint16_t)(n ? (sum + n / 2u) / n : 0u);
 }
 
 void os_ir_process(void)

@@ -11,7 +11,7 @@
 #include <stddef.h>
 
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 typedef struct KrnlTask {
     OsTaskFn fn;

@@ -13,7 +13,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "os/c167_regs.h"
+#include "os/port/c167_regs.h"
 
 #define OS_KRNL_MAX_TASKS 16
 #define OS_KRNL_BLINK_MS 250 /* LED toggle: on and off twice a second */

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static struct {
     uint8_t fb[OS_LCD_BYTES];

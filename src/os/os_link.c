@@ -17,7 +17,7 @@
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_odo.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_serial.h"
 #include "os/os_sonar.h"
 

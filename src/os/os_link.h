@@ -1,6 +1,6 @@
 /*
  * os_link.h - the wireless link on the robot (thesis 3.4.2.3), the codec
- * of src/api/link.h over ASC0.
+ * of src/api/link/link.h over ASC0.
  *
  * The radio module hands the C167 whole packets in UART frames (A5 LEN
  * DATA CRC8).  A kernel block takes received bytes from the ASC0 queue,
@@ -26,7 +26,7 @@
 #include <stdint.h>
 
 #include "robot_api.h"
-#include "api/link.h"
+#include "api/link/link.h"
 
 #define OS_LINK_SF_MV_TIMEOUT 0x0400u /* a blocking move timed out */
 #define OS_LINK_SF_MOUSE      0x0800u /* the PS/2 start sequence failed */

@@ -23,7 +23,7 @@
 #include "os/os_mouse.h"
 #include "os/os_move.h"
 #include "os/os_piezo.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_serial.h"
 #include "os/os_sonar.h"
 #include "os/os_temp.h"
@@ -86,7 +86,7 @@ static void lcd_signed(uint8_t col, uint8_t row, int16_t v, uint8_t width)
         digits++;
     }
     /* the sign just left of the first digit */
-    if (v < 0 && digits < width) os_lcd_text((uint8_t)(col + width - digits - 1u), row, "-");
+    if (v < 0 && digits < width) os_lcd_text((uint8_t)((unsigned)col + width - digits - 1u), row, "-");
 }
 
 /* Names of at most 8 characters, so a name and its argument fit a row. */

@@ -13,7 +13,7 @@
 #include "os/os_hbridge.h"
 #include "os/os_krnl.h"
 #include "os/os_move.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_serial.h"
 #include "os/os_sonar.h"
 #include "os/os_temp.h"

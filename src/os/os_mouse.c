@@ -21,7 +21,7 @@
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_queue.h"
 
 #define POLLS_PER_MS (1000u / OS_MOUSE_POLL_US)
@@ -197,7 +197,7 @@ static void ps2_send_edge(bool dat)
 {
     uint8_t cmd = ps2_script[ms.step].cmd;
     if (ms.bit < 8u) {
-        ps2_data_bit(((cmd >> ms.bit) & 1u) != 0u);
+        ps2_data_bit((((unsigned)cmd >> ms.bit) & 1u) != 0u);
     } else if (ms.bit == 8u) {
         ps2_data_bit((ps2_ones(cmd) & 1u) == 0u); /* odd parity */
     } else if (ms.bit == 9u) {
@@ -336,7 +336,7 @@ static int16_t ps2_frame(uint16_t w)
     uint8_t b = (uint8_t)((w >> 1) & 0xFFu);
     uint8_t par = (uint8_t)((w >> 9) & 1u);
     if ((w & 1u) != 0u || (w & 0x0400u) == 0u) return -1;
-    if (((ps2_ones(b) + par) & 1u) == 0u) return -1;
+    if ((((unsigned)ps2_ones(b) + par) & 1u) == 0u) return -1;
     return (int16_t)b;
 }
 

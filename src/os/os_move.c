@@ -15,7 +15,7 @@
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_mouse.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 #define MV_IDLE 0u
 #define MV_GO 1u

@@ -73,7 +73,7 @@ void os_odo_update(void)
     odo.x_q14 += half_mm * os_odo_sin((int16_t)(deg + 90)) / 2;
     odo.y_q14 += half_mm * os_odo_sin(deg) / 2;
     odo.heading += (dr - dl) * ODO_MDEG_PER_TICK - (dr - dl) * ODO_MDEG_PER_TICK / 2;
-    odo.heading = ((odo.heading % ODO_FULL) + ODO_FULL) % ODO_FULL;
+    odo.heading = (int32_t)(((odo.heading % ODO_FULL) + ODO_FULL) % ODO_FULL);
 }
 
 int16_t os_odo_x_cm(void) { return (int16_t)(odo.x_q14 / 16384 / 10); }

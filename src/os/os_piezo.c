@@ -5,7 +5,7 @@
 
 #include "os/os_krnl.h"
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static struct {
     volatile uint16_t phases; /* on/off phases still to come, this one included */

@@ -10,7 +10,7 @@
 
 #include "os/os_monitor.h"
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static uint8_t ser_rxbuf[OS_SER_RXQ];
 static uint8_t ser_txbuf[OS_SER_TXQ];

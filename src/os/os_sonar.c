@@ -21,7 +21,7 @@
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
 #include "os/os_pins.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 #define SNR_NO_ECHO 0xFFFFu
 #define SNR_TAG_FORWARD 0xFFu
@@ -94,7 +94,7 @@ static int16_t snr_point_step(uint8_t i)
 
 static void snr_coils_out(void)
 {
-    uint16_t c = (uint16_t)snr_coils[(uint16_t)snr.pos & 3u] << OS_P2_STEP_SHIFT;
+    uint16_t c = (uint16_t)((unsigned)snr_coils[(uint16_t)snr.pos & 3u] << OS_P2_STEP_SHIFT);
     SFR(P2) = (uint16_t)((SFR(P2) & ~OS_P2_STEP_MASK) | c);
 }
 
@@ -253,7 +253,7 @@ void os_snr_init(void)
     snr_clear_results();
 
     SFR(P2) &= (uint16_t)~(OS_P2_INIT | OS_P2_BINH);
-    SFR(DP2) = (uint16_t)((SFR(DP2) | OS_P2_STEP_MASK | OS_P2_INIT | OS_P2_BINH) & ~OS_P2_ECHO);
+    SFR(DP2) = (uint16_t)((SFR(DP2) | OS_P2_STEP_MASK | OS_P2_INIT | OS_P2_BINH) & (uint16_t)~OS_P2_ECHO);
     snr_coils_out();
 
     /* T1: timer mode, fCPU/64, full range */

@@ -23,8 +23,8 @@
 #include <stdint.h>
 
 #include "api/host/robot_platform.h"
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 
 typedef struct Sim Sim;
 typedef struct SimRobot SimRobot;
@@ -154,7 +154,7 @@ bool sim_body_intersects(const Sim *s, SimPose pose);
 /* ---- hardware in the loop (botsim --firmware) -------------------------- */
 
 /* Hand the robot's body to an outside controller, a firmware on its board
- * (src/sim/hil.h): from now on the tracks follow sim_drive_motors() or
+ * (src/sim/run/hil.h): from now on the tracks follow sim_drive_motors() or
  * sim_drive_tracks(), and the sonar pings only when sim_sonar_ping_at()
  * asks, wherever the caller's stepper points.  The IR sensors, bumps,
  * encoders and mouse go on as before; read them with the queries below.

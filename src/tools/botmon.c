@@ -15,7 +15,7 @@
  * the rebuilt graph and the statistics are one code path for both.
  *
  * The rebuilt graph can also be drawn (--graph-png), with the simulator's
- * renderer (src/sim/draw.h) that botsim's --graph-png uses, over a map if
+ * renderer (src/sim/draw/draw.h) that botsim's --graph-png uses, over a map if
  * one is given.
  *
  * Output files are written under a temporary name and renamed when
@@ -44,10 +44,10 @@
 #include "api/host/link_text.h"
 #include "api/host/link_trace.h"
 #include "api/host/radio_log.h"
-#include "api/link.h"
-#include "sim/draw.h"
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "api/link/link.h"
+#include "sim/draw/draw.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 
 #define MAX_SENDS 64
 

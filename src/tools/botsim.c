@@ -2,7 +2,7 @@
  * botsim - the tick-stepped robot simulator's command line.
  *
  * botsim MAP [options]: load the world (.map or .qt) and the robot model,
- * make a simulator and a session (src/sim/session.h), run it, and write
+ * make a simulator and a session (src/sim/run/session.h), run it, and write
  * what was asked for.  This file is only option parsing and wiring; the
  * AIs botsim offers are the table below.  Options are checked before
  * anything runs, every error is one line naming what is wrong, and every
@@ -17,9 +17,9 @@
 
 #include "ai/ai.h"
 #include "api/host/graph_io.h"
-#include "sim/map.h"
-#include "sim/qt.h"
-#include "sim/session.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
+#include "sim/run/session.h"
 #include "sim/sim.h"
 
 /* The AIs botsim can run: the thesis's topological mapper and navigator. */

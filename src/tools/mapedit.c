@@ -2,7 +2,7 @@
  * mapedit - the map editor's command line: build, inspect, flatten, query,
  * cast rays through and render text line maps and .qt files.
  *
- * Each subcommand is a small function over the world library (src/sim/map.h,
+ * Each subcommand is a small function over the world library (src/sim/world/map.h,
  * qt.h, draw.h).  Output meant for shell tools (query, ray) is one record a
  * line with plain numbers; every error is one line on stderr and a non-zero
  * exit, and files are written atomically so a failure leaves nothing behind.
@@ -15,9 +15,9 @@
 #include <unistd.h>
 #include <sys/stat.h>
 
-#include "sim/draw.h"
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/draw/draw.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 
 static const char usage[] =
     "usage: mapedit build IN... -o OUT.qt [--extent CM] [--depth N]\n"

@@ -76,9 +76,9 @@
 #include "ai/ai.h"
 #include "ai/ai_internal.h"
 #include "api/host/robot_platform.h"
-#include "sim/map.h"
-#include "sim/qt.h"
-#include "sim/session.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
+#include "sim/run/session.h"
 #include "sim/sim.h"
 
 /* ---- the trace: every value the AI read, every command it gave ------------ */

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "api/link.h"
+#include "api/link/link.h"
 
 static double seconds(void)
 {

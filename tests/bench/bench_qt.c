@@ -19,8 +19,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 
 static uint64_t rs = 12345;
 static double urand(double lo, double hi)

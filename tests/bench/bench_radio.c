@@ -10,7 +10,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "sim/radio.h"
+#include "sim/run/radio.h"
 
 typedef struct Count {
     uint32_t nodes, bytes;

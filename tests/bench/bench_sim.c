@@ -38,9 +38,9 @@
 #include <time.h>
 
 #include "ai/ai.h"
-#include "sim/map.h"
-#include "sim/qt.h"
-#include "sim/session.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
+#include "sim/run/session.h"
 #include "sim/sim.h"
 
 static double cpu_now(void)

@@ -14,7 +14,7 @@
 #include <string.h>
 
 #include "api/host/command.h"
-#include "sim/session.h"
+#include "sim/run/session.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

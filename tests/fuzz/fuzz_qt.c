@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

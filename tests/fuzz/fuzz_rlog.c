@@ -26,7 +26,7 @@
 
 #include "api/host/link_trace.h"
 #include "api/host/radio_log.h"
-#include "api/link.h"
+#include "api/link/link.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

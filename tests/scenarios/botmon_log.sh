@@ -1,6 +1,6 @@
 #!/bin/sh
 # botmon on the committed radio log (tests/vectors/radio/mapping.rlog, made
-# by test_sim_radio with loss 0.2 and corruption 0.002): the graph it
+# by test_run_radio with loss 0.2 and corruption 0.002): the graph it
 # rebuilds is exactly the robot's, no corrupted message was accepted, the
 # text and JSON outputs agree, and every kind of bad input is refused with
 # one clear line and a non-zero exit, leaving no output file behind.

@@ -1,6 +1,6 @@
 #!/bin/sh
 # botmon_png.sh - botmon --graph-png draws the graph it rebuilds with the
-# simulator's renderer (src/sim/draw.h): alone, or over a map at the map's
+# simulator's renderer (src/sim/draw/draw.h): alone, or over a map at the map's
 # robot placement or at --start; PNG, SVG and PDF by the extension; and the
 # usual refusals - one line, a non-zero exit, no file left behind.
 set -u

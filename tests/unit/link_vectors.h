@@ -1,5 +1,5 @@
 /* Reading tests/vectors/link/ for the suites that put the shared vectors
- * through either end of the link (test_api_link_vectors for the PC's end,
+ * through either end of the link (test_link_vectors for the PC's end,
  * test_os_link_vectors for the firmware's): opening a vector file, its hex
  * byte lines, and the decoder's counters in the vectors' own words.  A
  * header of static helpers, included after cmocka.h by exactly those two. */
@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "api/link.h"
+#include "api/link/link.h"
 
 static FILE *open_vector(const char *name)
 {

@@ -22,8 +22,8 @@
 
 #include "api/pathway.h"
 #include "os/os.h"
-#include "os/port/host/host_c167.h"
-#include "os/port/host/os_board.h"
+#include "os/port/host/c167/c167_host.h"
+#include "os/port/host/board/board.h"
 
 #ifdef OS_TEST_RECORD_PW
 static int16_t pw_seen[3][PW_STEPS];

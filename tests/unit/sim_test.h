@@ -24,8 +24,8 @@
 
 #include "api/host/robot_platform.h"
 #include "robot_api.h"
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 #include "sim/sim.h"
 
 #ifndef NAVBOT_MAPS

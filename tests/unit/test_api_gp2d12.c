@@ -11,7 +11,7 @@
 #include <cmocka.h>
 
 #include "api/gp2d12.h"
-#include "os/c167_regs.h"
+#include "os/port/c167_regs.h"
 #include "os/os_ir.h"
 
 static void test_table_shape(void **state)

@@ -5,7 +5,7 @@
 
 #include "robot_api.h"
 #include "os/os_adc.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_hbridge.h"
 #include "os/os_ir.h"
 #include "os/os_move.h"

@@ -9,8 +9,8 @@
 
 #include <cmocka.h>
 
-#include "os/os_port.h"
-#include "os/port/host/host_c167.h"
+#include "os/port/os_port.h"
+#include "os/port/host/c167/c167_host.h"
 
 static int order[16];
 static int norder;

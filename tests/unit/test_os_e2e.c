@@ -1,6 +1,6 @@
 /* End to end: the firmware boots on the host board under a small scripted
  * "AI" that uses only robot_api.h (through the host dispatcher and the
- * os_platform table), while a toy world plays the robot's surroundings for
+ * board_api.c table), while a toy world plays the robot's surroundings for
  * a few simulated seconds: IR voltages from wall distances, encoder edges
  * from the PWM the firmware drives, sonar echoes from the stepper angle. */
 #define OS_TEST_RECORD_PW

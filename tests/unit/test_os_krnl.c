@@ -83,7 +83,7 @@ static void test_tick_counters(void **state)
     assert_int_equal(KRNLGetTicks(), 345);
     assert_int_equal(KRNLGetTicksL(), 3345);
     p = robot_platform_set(NULL);
-    assert_ptr_equal(p, &os_platform);
+    assert_ptr_equal(p, os_board_platform());
 }
 
 static void test_led_blinks_twice_a_second(void **state)

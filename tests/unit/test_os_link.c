@@ -5,7 +5,7 @@
  * and text arrive. */
 #include "os_test.h"
 
-#include "api/link.h"
+#include "api/link/link.h"
 #include "os/os_link.h"
 #include "os/os_monitor.h"
 

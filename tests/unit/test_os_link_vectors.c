@@ -1,6 +1,6 @@
 /* The firmware's end of the link against the shared vectors in
  * tests/vectors/link/ (written by gen_vectors.py, a second encoder), the
- * files test_api_link_vectors checks the PC's end with.  Everything goes
+ * files test_link_vectors checks the PC's end with.  Everything goes
  * through the firmware on the simulated C167: UART frames into ASC0, its
  * link layer (os_link.c), its API (SendNode, SendText), answers back out of
  * ASC0.  So:
@@ -22,7 +22,7 @@
 #include <stdlib.h>
 
 #include "api/host/link_text.h"
-#include "api/link.h"
+#include "api/link/link.h"
 #include "link_vectors.h"
 #include "os/os_link.h"
 

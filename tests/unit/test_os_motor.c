@@ -8,7 +8,7 @@
 #include "os/os_hbridge.h"
 #include "os/os_monitor.h"
 #include "os/os_move.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 static const OsBoardOut *out(void) { return os_board_out(); }
 

@@ -6,7 +6,7 @@
 #include "os/os_adc.h"
 #include "os/os_krnl.h"
 #include "os/os_monitor.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_queue.h"
 #include "os/os_link.h"
 #include "os/os_serial.h"

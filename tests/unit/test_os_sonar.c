@@ -7,7 +7,7 @@
 
 #include "robot_api.h"
 #include "os/os_monitor.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 #include "os/os_sonar.h"
 
 #define US_PER_CM 58.3

@@ -16,8 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/map.h"
-#include "sim/qt.h"
+#include "sim/world/map.h"
+#include "sim/world/qt.h"
 #include "sim/sim.h"
 
 #ifndef NAVBOT_MAPS

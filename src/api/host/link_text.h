@@ -22,7 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "api/link.h"
+#include "api/link/link.h"
 
 /* Write msg as text into buf.  Returns the length as snprintf does. */
 int link_msg_format(const LinkMsg *msg, char *buf, size_t len);

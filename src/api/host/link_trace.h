@@ -24,7 +24,7 @@
 #include <stdint.h>
 
 #include "api/host/radio_log.h"
-#include "api/link.h"
+#include "api/link/link.h"
 
 typedef struct TraceDirStats {
     uint32_t packets;       /* records */

@@ -2,7 +2,7 @@
  * radio_log.h - the radio log: every packet on the air, both directions,
  * with time stamps, in a small checked binary container.
  *
- * botsim --radio-log writes it (src/sim/radio.c), botmon reads it, a live
+ * botsim --radio-log writes it (src/sim/run/radio.c), botmon reads it, a live
  * botmon can record one.  Each record is one packet transmission:
  *
  *   a time in ms, stamped as the master experienced the packet: a PC
@@ -38,7 +38,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "api/link.h"
+#include "api/link/link.h"
 
 #define RLOG_VERSION 1
 #define RLOG_NOTE_MAX 1024

@@ -2,9 +2,9 @@
 """gen_vectors.py - write the link test vectors from a second, independent
 implementation of the wire format (docs/protocol.md), in Python.
 
-The C codec is checked against these files by tests/unit/test_api_link_vectors.c;
+The C codec is checked against these files by tests/unit/test_link_vectors.c;
 the firmware can run the same files.  Because the bytes here come from this
-script and not from src/api/link.c, a mistake in either shows up as a
+script and not from src/api/link/link.c, a mistake in either shows up as a
 mismatch.  Run from the repository root: python3 tests/vectors/link/gen_vectors.py
 """
 import struct

@@ -18,7 +18,7 @@
  * address only to be measured.
  */
 #include "os/os_lcd.h"
-#include "os/os_port.h"
+#include "os/port/os_port.h"
 
 #if defined(__C166__) || defined(_C166)
 #define C167_HUGE huge

@@ -1,0 +1,1223 @@
+/*
+ * session.c - one botsim run (see session.h).
+ *
+ * The loop is one simulated millisecond at a time: the simulator's tick,
+ * then the AI's step when its period has come round, then the script, the
+ * radio and the frames.  Everything the AI sends reaches the session as a
+ * simulator event carrying the true pose of that moment: the session keeps
+ * the graph as last sent and the truth of each node's first sending, which
+ * is all the report needs to compare the robot's map with the world.  The
+ * wall clock is read only for the report's wall-time fields, the progress
+ * line and --realtime pacing, so every other output repeats exactly.
+ */
+#include "sim/run/session.h"
+
+#include "api/host/command.h"
+#include "sim/draw/draw.h"
+#include "sim/run/hil.h"
+#include "sim/run/radio.h"
+#include "sim/draw/render3d.h"
+#include "sim/sim_internal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#define FLUSH_S 30.0       /* at most this long after the end for the radio to deliver */
+#define SETTLE_MS 3000     /* the AI keeps stepping this long after its last task */
+#define TRAIL_EVERY_MS 200 /* one trail point per */
+#define DEFAULT_UNTIL 3600.0
+
+struct Session {
+    Sim *sim;
+    const SimRobot *robot;
+    const MapWorld *world;
+    SesOptions opt;
+    /* the script */
+    SesCmd *cmds;
+    size_t ncmd, next;
+    bool waiting_ai;       /* the last AI command is not finished */
+    bool seen_busy;        /* ... and the AI has said it is working on it */
+    uint32_t wait_until;
+    bool waiting_idle;
+    bool ended;
+    /* the AI */
+    uint32_t next_ai;
+    /* the graph as sent, with truth */
+    RobotNode *nodes;
+    GraphTruth *truth;
+    size_t nnodes, capnodes;
+    int32_t *index;        /* node id -> position in nodes, or -1 */
+    uint32_t closing_ms;   /* a loop closed at this time: measure the gap */
+    bool closing;
+    double gap;
+    /* navigation */
+    uint32_t nav_start;
+    /* the firmware under the AI (--firmware), or NULL: the direct API */
+    Hil *hil;
+    OsAppHooks hooks;
+    const char *script_name;
+    /* records */
+    FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
+    char log_tmp[4096];
+    /* the report, graph and picture: temporaries made by ses_create, filled
+     * and renamed into place at the end of the run */
+    struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
+    Radio *radio;
+    RobotNode *backlog;    /* nodes the radio's node table could not take yet */
+    size_t nbacklog, capbacklog;
+    SesResult res;
+    double wall0;
+    double *trail;
+    size_t ntrail, captrail;
+    uint32_t next_frame;
+    unsigned frame_no;
+    /* ground truth to score against */
+    double (*junction)[2], (*opening)[2];
+    int njunction, nopening;
+    char err[MAP_ERR_MAX];
+    bool failed;
+};
+
+static double wall_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen);
+static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
+static int reserve_outputs(Session *s, char *err, size_t errlen);
+static int finish_outputs(Session *s, char *err, size_t errlen);
+static void drop_outputs(Session *s);
+
+void ses_options_default(SesOptions *o)
+{
+    memset(o, 0, sizeof *o);
+    o->ai_period_ms = 35;
+    o->frame_every_ms = 1000;
+}
+
+static void set_err(Session *s, const char *msg)
+{
+    if (!s->failed) snprintf(s->err, sizeof s->err, "%s", msg);
+    s->failed = true;
+}
+
+/* ---- the graph ---------------------------------------------------------------- */
+
+static const char *type_name(uint8_t t)
+{
+    return t == ROBOT_NODE_LANDMARK ? "landmark" : t == ROBOT_NODE_DECISION ? "decision" : t == ROBOT_NODE_UNKNOWN ? "unknown" : "?";
+}
+
+/* The world pose of the robot's frame: a loaded graph's origin, else
+ * where this run started. */
+static SimPose frame_pose(const Session *s)
+{
+    if (s->opt.frame.valid) return (SimPose){ s->opt.frame.x, s->opt.frame.y, s->opt.frame.heading };
+    return sim_start(s->sim);
+}
+
+/* The robot frame's point in the world. */
+static void to_world(const Session *s, double x, double y, double *wx, double *wy)
+{
+    SimPose st = frame_pose(s);
+    double c = cos(st.heading * M_PI / 180), sn = sin(st.heading * M_PI / 180);
+    *wx = st.x + c * x - sn * y;
+    *wy = st.y + sn * x + c * y;
+}
+
+static void store_node(Session *s, const RobotNode *n, SimPose pose)
+{
+    int32_t i = s->index[n->id];
+    if (i < 0) {
+        if (s->nnodes == s->capnodes) {
+            size_t cap = s->capnodes ? s->capnodes * 2 : 256;
+            RobotNode *nn = realloc(s->nodes, cap * sizeof *nn);
+            GraphTruth *nt = nn ? realloc(s->truth, cap * sizeof *nt) : NULL;
+            if (nn) s->nodes = nn;
+            if (nt == NULL) {
+                set_err(s, "out of memory");
+                return;
+            }
+            s->truth = nt;
+            s->capnodes = cap;
+        }
+        i = (int32_t)s->nnodes++;
+        s->index[n->id] = i;
+        s->truth[i] = (GraphTruth){ true, pose.x, pose.y, pose.heading };
+    } else if (s->closing && sim_time_ms(s->sim) - s->closing_ms < 10000) {
+        /* a node moved by the loop closing (the AI sends them over the next
+         * few steps): how far */
+        double d = hypot(n->x - s->nodes[i].x, n->y - s->nodes[i].y);
+        if (d > s->gap) s->gap = d;
+    }
+    s->nodes[i] = *n;
+}
+
+/* ---- the log ---------------------------------------------------------------------- */
+
+/* A JSON string: quotes, backslashes and control characters escaped, so a
+ * path or text holding them still gives valid JSON (bytes from 0x80 pass
+ * through: UTF-8 stays readable). */
+static void json_string(FILE *f, const char *str)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)str; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", f);
+        else if (*p == '\t') fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7f) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+static void log_head(Session *s, const SimEvent *ev, const char *what)
+{
+    fprintf(s->log, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", ev->time_ms / 1000.0, what,
+            ev->pose.x, ev->pose.y, ev->pose.heading);
+}
+
+static void log_event(Session *s, const SimEvent *ev)
+{
+    if (s->log == NULL) return;
+    switch (ev->kind) {
+    case SIM_EV_COLLISION:
+        log_head(s, ev, "collision");
+        fprintf(s->log, ",\"bumps\":%d", ev->arg);
+        break;
+    case SIM_EV_BEEP:
+        log_head(s, ev, "beep");
+        fprintf(s->log, ",\"count\":%d,\"ms\":%d", ev->arg, ev->arg2);
+        break;
+    case SIM_EV_NODE: {
+        const RobotNode *n = ev->node;
+        log_head(s, ev, "node");
+        fprintf(s->log, ",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u", n->id, type_name(n->type), n->x, n->y,
+                n->loop);
+        break;
+    }
+    case SIM_EV_STATUS:
+        log_head(s, ev, "status");
+        fprintf(s->log, ",\"status\":%d,\"arg\":%d", ev->arg, ev->arg2);
+        break;
+    case SIM_EV_TEXT: {
+        log_head(s, ev, "text");
+        fputs(",\"text\":", s->log);
+        json_string(s->log, ev->text);
+        break;
+    }
+    case SIM_EV_SCAN: {
+        log_head(s, ev, "scan");
+        fprintf(s->log, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
+        int16_t rd[3][11];
+        if (sim_sonar_scan(s->sim, rd)) {
+            fputs(",\"readings\":[", s->log);
+            for (int d = 0; d < 3; d++) {
+                fputs(d ? ",[" : "[", s->log);
+                for (int i = 0; i < 11; i++) fprintf(s->log, i ? ",%d" : "%d", rd[d][i]);
+                fputc(']', s->log);
+            }
+            fputc(']', s->log);
+        }
+        break;
+    }
+    case SIM_EV_TIMEOUT:
+        log_head(s, ev, "timeout");
+        fprintf(s->log, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
+        break;
+    }
+    fputs("}\n", s->log);
+}
+
+/* ---- status: what the AI says it is doing ----------------------------------------- */
+
+static bool finishing_status(uint8_t st)
+{
+    return st == ROBOT_STATUS_IDLE || st == ROBOT_STATUS_LOST || st == ROBOT_STATUS_BAD_COMMAND ||
+           st == ROBOT_STATUS_POOL_FULL;
+}
+
+static void on_status(Session *s, const SimEvent *ev)
+{
+    uint8_t st = (uint8_t)ev->arg;
+    s->res.last_status = st;
+    if (st == ROBOT_STATUS_LOOP_CLOSED) {
+        s->res.loops_closed++;
+        s->closing = true;
+        s->closing_ms = ev->time_ms;
+        s->gap = 0;
+    }
+    if (st == ROBOT_STATUS_NAVIGATING) {
+        s->res.goal = ev->arg2;
+        s->res.goal_reached = false;
+        s->nav_start = ev->time_ms;
+        s->res.navigations++;
+    }
+    if (st == ROBOT_STATUS_GOAL_REACHED) {
+        s->res.goal = ev->arg2;
+        s->res.goal_reached = true;
+        int32_t i = s->index[(uint16_t)ev->arg2];
+        s->res.goal_err_cm = i >= 0 ? hypot(ev->pose.x - s->truth[i].x, ev->pose.y - s->truth[i].y) : -1;
+        if (s->res.goal_err_cm >= 0 && s->res.goal_err_cm <= 50) s->res.navigations_ok++;
+    }
+    if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
+    if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
+    if (s->radio && s->hil == NULL) /* the firmware reports the AI's status itself */
+        radio_telemetry_status(radio_telemetry(s->radio), radio_robot(s->radio), st, (uint16_t)ev->arg2, ev->time_ms);
+}
+
+/* The direct robot's status, pose and sensors on the firmware's timers
+ * (radio.h); with --firmware, the firmware sends its own. */
+static void radio_robot_telemetry(Session *s, uint32_t now)
+{
+    int32_t left, right;
+    sim_encoders(s->sim, &left, &right);
+    radio_telemetry_step(radio_telemetry(s->radio), radio_robot(s->radio), sim_platform(s->sim), left, right, now);
+}
+
+/* SendNode is reliable: a node the radio's table cannot take now waits
+ * here (a newer version replacing an older one) until a slot frees. */
+static void radio_send_node(Session *s, const RobotNode *n)
+{
+    for (size_t i = 0; i < s->nbacklog; i++) {
+        if (s->backlog[i].id == n->id) {
+            s->backlog[i] = *n;
+            return;
+        }
+    }
+    if (s->nbacklog == 0 && link_robot_send_node(radio_robot(s->radio), n) == 0) return;
+    if (s->nbacklog == s->capbacklog) {
+        size_t cap = s->capbacklog ? s->capbacklog * 2 : 64;
+        RobotNode *nb = realloc(s->backlog, cap * sizeof *nb);
+        if (nb == NULL) {
+            set_err(s, "out of memory");
+            return;
+        }
+        s->backlog = nb;
+        s->capbacklog = cap;
+    }
+    s->backlog[s->nbacklog++] = *n;
+}
+
+static void radio_drain(Session *s)
+{
+    size_t k = 0;
+    while (k < s->nbacklog && link_robot_send_node(radio_robot(s->radio), &s->backlog[k]) == 0) k++;
+    if (k == 0) return;
+    memmove(s->backlog, s->backlog + k, (s->nbacklog - k) * sizeof *s->backlog);
+    s->nbacklog -= k;
+}
+
+static bool radio_quiet(const Session *s)
+{
+    return s->radio == NULL || (s->nbacklog == 0 && radio_idle(s->radio) && (s->hil == NULL || hil_idle(s->hil)));
+}
+
+static void listener(void *ctx, const SimEvent *ev)
+{
+    Session *s = ctx;
+    log_event(s, ev);
+    switch (ev->kind) {
+    case SIM_EV_NODE:
+        store_node(s, ev->node, ev->pose);
+        if (s->radio && s->hil == NULL) radio_send_node(s, ev->node);
+        break;
+    case SIM_EV_STATUS:
+        on_status(s, ev);
+        break;
+    case SIM_EV_TEXT:
+        if (s->radio && s->hil == NULL) link_robot_send_text(radio_robot(s->radio), ev->text);
+        break;
+    default:
+        break;
+    }
+}
+
+/* ---- the script ---------------------------------------------------------------------- */
+
+static int read_script(Session *s, FILE *f, const char *name, char *err, size_t errlen)
+{
+    char *line = NULL;
+    size_t cap = 0, capc = 0;
+    int no = 0;
+    while (getline(&line, &cap, f) >= 0) {
+        no++;
+        SesCmd c;
+        char msg[256];
+        int rc = ses_cmd_parse(line, &c, msg, sizeof msg);
+        if (rc < 0) {
+            snprintf(err, errlen, "%s:%d: %s", name, no, msg);
+            free(line);
+            return -1;
+        }
+        if (rc == 0) continue;
+        c.line = no;
+        if (s->ncmd == capc) {
+            capc = capc ? capc * 2 : 16;
+            SesCmd *nc = realloc(s->cmds, capc * sizeof *nc);
+            if (nc == NULL) {
+                free(line);
+                snprintf(err, errlen, "out of memory");
+                return -1;
+            }
+            s->cmds = nc;
+        }
+        s->cmds[s->ncmd++] = c;
+    }
+    free(line);
+    if (ferror(f)) {
+        snprintf(err, errlen, "%s: read error", name);
+        return -1;
+    }
+    return 0;
+}
+
+/* The decision node of the graph nearest to (x, y) in the robot frame. */
+static int nearest_decision(const Session *s, double x, double y)
+{
+    int best = -1;
+    double bd = INFINITY;
+    for (size_t i = 0; i < s->nnodes; i++) {
+        const RobotNode *n = &s->nodes[i];
+        double d = hypot(n->x - x, n->y - y);
+        if (n->type == ROBOT_NODE_DECISION && d < bd) bd = d, best = n->id;
+    }
+    return best;
+}
+
+/* Through the API, as the script's author thinks of it. */
+static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
+
+static void issue(Session *s, SesCmd *c)
+{
+    switch (c->kind) {
+    case SES_AI: {
+        if (s->opt.ai == NULL) return; /* ses_create refuses such a script */
+        RobotCommand cmd = c->ai;
+        if (c->near) {
+            int id = nearest_decision(s, c->x, c->y);
+            if (id < 0) {
+                char msg[128];
+                snprintf(msg, sizeof msg, "script line %d: no decision node near %g %g yet", c->line, c->x, c->y);
+                set_err(s, msg);
+                return;
+            }
+            cmd.node = (uint16_t)id;
+        }
+        if (s->hil) hil_command(s->hil, &cmd);
+        else s->opt.ai->command(&cmd);
+        s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
+        s->seen_busy = false;
+        break;
+    }
+    case SES_GO: MVGoFowardWA((int8_t)c->a, (int8_t)c->b); break;
+    case SES_FORWARD: MVGoFowardT((int8_t)c->a, (int16_t)c->b); break;
+    case SES_TURN: MVTurn((int16_t)c->a); break;
+    case SES_HALT: MVAllStop(); break;
+    case SES_RESET: MVReset(); break;
+    case SES_SONAR:
+        if (c->a == 0) SNRSetFowardScan();
+        else if (c->a == 1) SNRSet3PointScan();
+        else SNRReset();
+        break;
+    case SES_BEEP: Beep((int16_t)c->a, (int16_t)c->b); break;
+    case SES_WAIT: s->wait_until = sim_time_ms(s->sim) + (uint32_t)(c->seconds * 1000); break;
+    case SES_IDLE: s->waiting_idle = true; break;
+    case SES_END: s->ended = true; break;
+    }
+}
+
+/* Issue what is due: timed lines at their time, the others in turn once the
+ * previous one is done. */
+static void run_script(Session *s)
+{
+    uint32_t now = sim_time_ms(s->sim);
+    if (s->waiting_idle && robot_idle()) s->waiting_idle = false;
+    while (s->next < s->ncmd && !s->failed && !s->ended) {
+        SesCmd *c = &s->cmds[s->next];
+        if (c->at >= 0) {
+            if (now < (uint32_t)(c->at * 1000)) return;
+        } else if (s->waiting_ai || s->waiting_idle || now < s->wait_until) {
+            return;
+        }
+        s->next++;
+        issue(s, c);
+    }
+}
+
+static bool script_done(const Session *s)
+{
+    return s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
+           (s->opt.ai != NULL || robot_idle());
+}
+
+/* ---- frames ------------------------------------------------------------------------- */
+
+static void trail_add(Session *s)
+{
+    if (s->ntrail == s->captrail) {
+        size_t cap = s->captrail ? s->captrail * 2 : 1024;
+        double *nt = realloc(s->trail, cap * 2 * sizeof *nt);
+        if (nt == NULL) return;
+        s->trail = nt;
+        s->captrail = cap;
+    }
+    SimPose p = sim_pose(s->sim);
+    s->trail[2 * s->ntrail] = p.x;
+    s->trail[2 * s->ntrail + 1] = p.y;
+    s->ntrail++;
+}
+
+static void draw_scene(Session *s, Draw *d, bool labels)
+{
+    draw_world(d, s->world);
+    draw_polyline(d, s->trail, s->ntrail, 0x9fb8e0, 1.5);
+    SimPose st = frame_pose(s);
+    DrawFrame f = { st.x, st.y, st.heading };
+    draw_graph(d, s->nodes, s->nnodes, f, labels);
+}
+
+static void draw_sensors(Session *s, Draw *d)
+{
+    for (int k = 0; k < RP_IR_COUNT; k++) {
+        double x0, y0, x1, y1;
+        bool hit = sim_ir_ray(s->sim, k, &x0, &y0, &x1, &y1);
+        if (hit && sim_ir_value(s->sim, k) != IR_NONE) {
+            draw_segment(d, x0, y0, x1, y1, 0xe03030, 1);
+            draw_dot(d, x1, y1, 2, 0xe03030);
+        }
+    }
+    double x, y, dir, range;
+    if (sim_sonar_last(s->sim, &x, &y, &dir, &range)) {
+        /* the beam, cut where it echoed (or at its reach) */
+        double cut = range > 0 ? range : s->robot->beam_range;
+        double pts[2 * (SIM_BEAM_MAX + 2)];
+        size_t n = 0;
+        const double *b = s->robot->beam;
+        double c = cos(dir * M_PI / 180), sn = sin(dir * M_PI / 180);
+        for (size_t i = 0; i < s->robot->nbeam; i++) {
+            size_t j = (i + 1) % s->robot->nbeam;
+            double ax = b[2 * i], ay = b[2 * i + 1], bx = b[2 * j], by = b[2 * j + 1];
+            if (ax <= cut) pts[2 * n] = x + c * ax - sn * ay, pts[2 * n + 1] = y + sn * ax + c * ay, n++;
+            if ((ax - cut) * (bx - cut) < 0) {
+                double f = (cut - ax) / (bx - ax), py = ay + f * (by - ay);
+                pts[2 * n] = x + c * cut - sn * py, pts[2 * n + 1] = y + sn * cut + c * py, n++;
+            }
+        }
+        draw_polygon(d, pts, n, 0x30a030, 0.18);
+    }
+    SimPose p = sim_pose(s->sim);
+    draw_robot(d, sim_robot_map(s->robot), p.x, p.y, p.heading, 0xc02020);
+}
+
+/* Under --firmware, the robot's LCD at 2x (1x if the frame is too small
+ * for that), in whichever corner but the captioned top left is furthest
+ * from the robot, so it never hides the robot. */
+static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
+{
+    int w, h, k = HIL_LCD_SCALE;
+    draw_size(d, &w, &h);
+    if (w < DRAW_LCD_W * k + 40 || h < DRAW_LCD_H * k + 40) k = 1;
+    SimPose p = sim_pose(s->sim);
+    double rx = (p.x - v.x0) * v.scale / 100, ry = (v.y1 - p.y) * v.scale / 100;
+    int right = w - DRAW_LCD_W * k - 12, bottom = h - DRAW_LCD_H * k - 12;
+    int cx[3] = { right, right, 12 }, cy[3] = { 12, bottom, bottom };
+    int best = 0;
+    double far = -1;
+    for (int i = 0; i < 3; i++) {
+        double dx = cx[i] + DRAW_LCD_W * k / 2.0 - rx, dy = cy[i] + DRAW_LCD_H * k / 2.0 - ry;
+        if (dx * dx + dy * dy > far) {
+            far = dx * dx + dy * dy;
+            best = i;
+        }
+    }
+    draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
+}
+
+static int write_frame(Session *s)
+{
+    char path[4096], err[MAP_ERR_MAX];
+    DrawView v = draw_view_fit(s->world, 40, 50);
+    snprintf(path, sizeof path, "%s/frame%05u.png", s->opt.frames_dir, s->frame_no);
+    Draw *d = draw_begin(path, v, err, sizeof err);
+    if (d == NULL) {
+        set_err(s, err);
+        return -1;
+    }
+    draw_scene(s, d, false);
+    draw_sensors(s, d);
+    char text[128];
+    snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
+    draw_text(d, 10, 20, 14, text);
+    if (s->hil) draw_lcd_inset(s, d, v);
+    if (draw_end(d, err, sizeof err) != 0) {
+        set_err(s, err);
+        return -1;
+    }
+    if (s->opt.frames_3d) {
+        snprintf(path, sizeof path, "%s/frame%05u-3d.png", s->opt.frames_dir, s->frame_no);
+        R3Scene sc;
+        memset(&sc, 0, sizeof sc);
+        sc.world = s->world;
+        sc.robot = sim_robot_map(s->robot);
+        sc.pose = sim_pose(s->sim);
+        sc.beam = s->robot->beam;
+        sc.nbeam = s->robot->nbeam;
+        sc.camera = s->opt.overview_3d ? R3_OVERVIEW : R3_FOLLOW;
+        if (!s->opt.overview_3d) {
+            /* a wall behind the robot would hide it: the camera comes in
+             * front of that wall */
+            double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
+            sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
+        }
+        if (sim_sonar_last(s->sim, &sc.sonar_x, &sc.sonar_y, &sc.sonar_dir, &sc.sonar_range)) sc.have_sonar = true;
+        for (int k = 0; k < RP_IR_COUNT; k++) {
+            sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&
+                           sim_ir_value(s->sim, k) != IR_NONE;
+        }
+        if (r3_render_png(&sc, 800, 600, path, err, sizeof err) != 0) {
+            set_err(s, err);
+            return -1;
+        }
+    }
+    s->frame_no++;
+    return 0;
+}
+
+/* ---- life cycle ----------------------------------------------------------------------- */
+
+static int radio_setup(Session *s, char *err, size_t errlen)
+{
+    RadioConfig rc;
+    radio_config_default(&rc);
+    rc.seed = s->sim->opt.seed ^ 0x5ad10ull;
+    if (s->opt.firmware) rc.uart_baud = HIL_UART_BAUD; /* the C167's ASC0 sits between the module and the AI */
+    for (int i = 0; i < s->opt.nradio_opts; i++) {
+        char name[64];
+        const char *eq = strchr(s->opt.radio_opts[i], '=');
+        if (eq == NULL || (size_t)(eq - s->opt.radio_opts[i]) >= sizeof name) {
+            snprintf(err, errlen, "radio option '%s': expected NAME=VALUE", s->opt.radio_opts[i]);
+            return -1;
+        }
+        snprintf(name, sizeof name, "%.*s", (int)(eq - s->opt.radio_opts[i]), s->opt.radio_opts[i]);
+        if (radio_config_set(&rc, name, eq + 1, err, errlen) != 0) return -1;
+    }
+    s->radio = radio_new(&rc, err, errlen);
+    if (s->radio == NULL) return -1;
+    if (s->opt.radio_log && radio_log_open(s->radio, s->opt.radio_log, err, errlen) != 0) return -1;
+    if (s->opt.radio_pty) {
+        char path[256];
+        if (radio_open_pty(s->radio, path, sizeof path, err, errlen) != 0) return -1;
+        fprintf(stderr, "botsim: radio on %s (connect botmon there)\n", path);
+    }
+    return 0;
+}
+
+Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SesOptions *opt,
+                    FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
+                    const GraphTruth *truth_in, char *err, size_t errlen)
+{
+    Session *s = calloc(1, sizeof *s);
+    if (s == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    s->sim = sim;
+    s->robot = robot;
+    s->world = world;
+    s->opt = *opt;
+    if (s->opt.ai_period_ms == 0) s->opt.ai_period_ms = 35;
+    if (s->opt.until_s <= 0) s->opt.until_s = DEFAULT_UNTIL;
+    if (s->opt.frame_every_ms == 0) s->opt.frame_every_ms = 1000;
+    s->res.goal = -1;
+    s->index = malloc(65536 * sizeof *s->index);
+    if (s->index == NULL) goto oom;
+    for (int i = 0; i < 65536; i++) s->index[i] = -1;
+    s->script_name = script_name ? script_name : "";
+    if (script && read_script(s, script, s->script_name, err, errlen) != 0) goto fail;
+    if (s->opt.ai == NULL) {
+        /* the whole script is known: refuse it now, not when the line comes */
+        for (size_t i = 0; i < s->ncmd; i++) {
+            if (s->cmds[i].kind != SES_AI) continue;
+            snprintf(err, errlen, "%s:%d: an AI command, but the run has no AI (--ai none)", s->script_name,
+                     s->cmds[i].line);
+            goto fail;
+        }
+    }
+    if (reserve_outputs(s, err, errlen) != 0) goto fail;
+    if (script == NULL && s->opt.ai) {
+        s->cmds = calloc(1, sizeof *s->cmds);
+        if (s->cmds == NULL) goto oom;
+        s->cmds[0] = (SesCmd){ .kind = SES_AI, .at = -1, .ai = { ROBOT_CMD_MAP, 0, ROBOT_SIDE_RIGHT, 0, 0, 0 } };
+        s->ncmd = 1;
+    }
+    if (s->opt.log_path) {
+        s->log = open_tmp(s->opt.log_path, s->log_tmp, sizeof s->log_tmp, err, errlen);
+        if (s->log == NULL) {
+            s->log_tmp[0] = '\0'; /* open_tmp removed it */
+            goto fail;
+        }
+    }
+    if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
+        snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
+        goto fail;
+    }
+    if (radio_setup(s, err, errlen) != 0) goto fail;
+    sim_set_listener(sim, listener, s);
+    if (s->opt.firmware) {
+        /* the firmware boots, calls the AI's init and from then on steps it */
+        if (s->opt.ai) s->hooks = (OsAppHooks){ s->opt.ai->init, s->opt.ai->step, s->opt.ai->command };
+        s->hil = hil_new(sim, s->radio, s->opt.ai ? &s->hooks : NULL, err, errlen);
+        if (s->hil == NULL) goto fail;
+    } else {
+        robot_platform_set(sim_platform(sim));
+        if (s->opt.ai) s->opt.ai->init();
+    }
+    if (s->opt.ai) {
+        if (graph_in) {
+            if (!s->opt.ai->load(graph_in, (uint16_t)ngraph_in)) {
+                snprintf(err, errlen, "the graph does not fit the AI's pool or is inconsistent");
+                goto fail;
+            }
+            /* the loaded graph is the robot's from the start, with its truth if given */
+            for (size_t i = 0; i < ngraph_in; i++) {
+                SimPose p = { 0, 0, 0 };
+                store_node(s, &graph_in[i], p);
+                int32_t k = s->index[graph_in[i].id];
+                s->truth[k] = truth_in ? truth_in[i] : (GraphTruth){ false, 0, 0, 0 };
+            }
+        }
+    }
+    return s;
+oom:
+    snprintf(err, errlen, "out of memory");
+fail:
+    ses_free(s);
+    return NULL;
+}
+
+void ses_free(Session *s)
+{
+    if (s == NULL) return;
+    /* the run failed or never ran: no output is left, whole or half-written */
+    if (s->log) fclose(s->log);
+    drop_outputs(s);
+    if (s->radio) {
+        char err[MAP_ERR_MAX];
+        radio_log_abandon(s->radio); /* a radio log still open: the run failed */
+        radio_close(s->radio, err, sizeof err);
+    }
+    hil_free(s->hil);
+    robot_platform_set(NULL);
+    free(s->cmds);
+    free(s->backlog);
+    free(s->nodes);
+    free(s->truth);
+    free(s->index);
+    free(s->trail);
+    free(s->junction);
+    free(s->opening);
+    free(s);
+}
+
+static void progress(Session *s, double *last)
+{
+    double now = wall_now();
+    if (now - *last < 0.5) return;
+    *last = now;
+    double sim = sim_time_ms(s->sim) / 1000.0;
+    fprintf(stderr, "\rbotsim: %7.1f s simulated, %6.0fx real time, %zu nodes  ", sim, sim / (now - s->wall0), s->nnodes);
+}
+
+static void pace(Session *s)
+{
+    if (s->opt.realtime <= 0 || sim_time_ms(s->sim) % 10) return;
+    double want = sim_time_ms(s->sim) / 1000.0 / s->opt.realtime;
+    double ahead = want - (wall_now() - s->wall0);
+    if (ahead > 0) {
+        struct timespec t = { (time_t)ahead, (long)((ahead - floor(ahead)) * 1e9) };
+        nanosleep(&t, NULL);
+    }
+}
+
+static int one_ms(Session *s, bool ai_on)
+{
+    if (s->hil) {
+        /* a millisecond of firmware (the AI steps inside it) against the
+         * world as it stands, then the world's millisecond */
+        hil_tick(s->hil);
+        sim_step(s->sim);
+    } else {
+        sim_step(s->sim);
+    }
+    if (sim_error(s->sim)) {
+        set_err(s, sim_error(s->sim));
+        return -1;
+    }
+    uint32_t now = sim_time_ms(s->sim);
+    if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
+        s->opt.ai->step();
+        s->next_ai = now + s->opt.ai_period_ms;
+    }
+    char err[MAP_ERR_MAX];
+    if (s->radio) {
+        if (s->nbacklog) radio_drain(s);
+        if (s->hil == NULL) radio_robot_telemetry(s, now);
+        if (radio_step(s->radio, now, err, sizeof err) != 0) {
+            set_err(s, err);
+            return -1;
+        }
+        RobotCommand c;
+        while (s->hil == NULL && s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) s->opt.ai->command(&c);
+    }
+    if (now % TRAIL_EVERY_MS == 0) trail_add(s);
+    if (s->opt.frames_dir && now >= s->next_frame) {
+        if (write_frame(s) != 0) return -1;
+        s->next_frame = now + s->opt.frame_every_ms;
+    }
+    return s->failed ? -1 : 0;
+}
+
+int ses_run(Session *s, char *err, size_t errlen)
+{
+    s->wall0 = wall_now();
+    double last = s->wall0;
+    uint32_t until = (uint32_t)(s->opt.until_s * 1000);
+    int rc = 0;
+    while (sim_time_ms(s->sim) < until) {
+        run_script(s);
+        if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
+        if (one_ms(s, true) != 0) break;
+        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
+        pace(s);
+    }
+    /* the AI, now idle, still sends the nodes it has changed a few a step,
+     * and the radio delivers what is on its way: give both time (paced
+     * like the rest, since a live botmon is still listening) */
+    uint32_t t_end = sim_time_ms(s->sim);
+    uint32_t settle_end = t_end + SETTLE_MS, flush_end = t_end + (uint32_t)(FLUSH_S * 1000);
+    while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
+           (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
+        if (one_ms(s, true) != 0) break;
+        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
+        pace(s);
+    }
+    if (s->opt.progress) fputc('\n', stderr);
+    s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
+    s->res.wall_s = wall_now() - s->wall0;
+    if (!s->failed) {
+        char msg[MAP_ERR_MAX];
+        if (finish_outputs(s, msg, sizeof msg) != 0) set_err(s, msg);
+    }
+    if (s->failed) {
+        snprintf(err, errlen, "%s", s->err);
+        rc = -1;
+    }
+    return rc;
+}
+
+/* ---- results --------------------------------------------------------------------------- */
+
+#define JUNCTION_TOL 100.0
+#define OPENING_TOL 120.0
+
+/* How many of the points have a node of `type` (its map position, in the
+ * world) within tol. */
+static int covered(const Session *s, double (*pts)[2], int n, uint8_t type, double tol)
+{
+    int found = 0;
+    for (int k = 0; k < n; k++) {
+        for (size_t i = 0; i < s->nnodes; i++) {
+            double wx, wy;
+            if (s->nodes[i].type != type) continue;
+            to_world(s, s->nodes[i].x, s->nodes[i].y, &wx, &wy);
+            if (hypot(wx - pts[k][0], wy - pts[k][1]) <= tol) {
+                found++;
+                break;
+            }
+        }
+    }
+    return found;
+}
+
+static void compute_results(Session *s)
+{
+    SesResult *r = &s->res;
+    memset(r->nodes, 0, sizeof r->nodes);
+    double sum = 0, max = 0, dsum = 0, dmax = 0;
+    size_t n = 0, dn = 0;
+    for (size_t i = 0; i < s->nnodes; i++) {
+        const RobotNode *nd = &s->nodes[i];
+        if (nd->type < 4) r->nodes[nd->type]++;
+        if (!s->truth[i].valid) continue;
+        double wx, wy;
+        to_world(s, nd->x, nd->y, &wx, &wy);
+        double e = hypot(wx - s->truth[i].x, wy - s->truth[i].y);
+        sum += e;
+        if (e > max) max = e;
+        n++;
+        if (nd->type == ROBOT_NODE_DECISION) {
+            dsum += e;
+            if (e > dmax) dmax = e;
+            dn++;
+        }
+    }
+    r->node_err_mean = n ? sum / n : 0;
+    r->node_err_max = max;
+    r->decision_err_mean = dn ? dsum / dn : 0;
+    r->decision_err_max = dmax;
+    r->junctions = s->njunction;
+    r->openings = s->nopening;
+    r->junctions_found = covered(s, s->junction, s->njunction, ROBOT_NODE_DECISION, JUNCTION_TOL);
+    r->openings_found = covered(s, s->opening, s->nopening, ROBOT_NODE_UNKNOWN, OPENING_TOL);
+    r->loop_gap_cm = s->gap;
+    r->collisions = sim_stats(s->sim)->collisions;
+}
+
+static int add_point(double (**pts)[2], int *n, double x, double y)
+{
+    double(*np)[2] = realloc(*pts, (size_t)(*n + 1) * sizeof **pts);
+    if (np == NULL) return -1;
+    np[*n][0] = x;
+    np[*n][1] = y;
+    *pts = np;
+    (*n)++;
+    return 0;
+}
+
+int ses_load_truth(Session *s, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[512];
+    int no = 0, rc = 0;
+    while (rc == 0 && fgets(line, sizeof line, f)) {
+        no++;
+        char kind[32], a[64], b[64];
+        double x, y;
+        char *hash = strchr(line, '#');
+        if (hash) *hash = '\0';
+        if (sscanf(line, "%31s", kind) != 1) continue;
+        if (strcmp(kind, "junction") == 0) {
+            if (sscanf(line, "%*s %63s %lf %lf", a, &x, &y) != 3) goto bad;
+            rc = add_point(&s->junction, &s->njunction, x, y);
+        } else if (strcmp(kind, "opening") == 0) {
+            if (sscanf(line, "%*s %63s %63s %lf %lf", a, b, &x, &y) != 4) goto bad;
+            rc = add_point(&s->opening, &s->nopening, x, y);
+        } else if (strcmp(kind, "loop") != 0 && strcmp(kind, "start") != 0) {
+            goto bad;
+        }
+        continue;
+    bad:
+        snprintf(err, errlen, "%s:%d: expected junction NAME X Y, opening BLOCK FACE X Y, loop or start", path, no);
+        rc = -1;
+    }
+    if (rc == 0 && ferror(f)) {
+        snprintf(err, errlen, "%s: read error", path);
+        rc = -1;
+    }
+    fclose(f);
+    return rc;
+}
+
+const SesResult *ses_result(Session *s)
+{
+    compute_results(s);
+    return &s->res;
+}
+
+size_t ses_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth)
+{
+    *nodes = s->nodes;
+    *truth = s->truth;
+    return s->nnodes;
+}
+
+/* Open `path` for writing under a temporary name. */
+static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen)
+{
+    snprintf(tmp, n, "%s.tmpXXXXXX", path);
+    int fd = mkstemp(tmp);
+    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (f == NULL) {
+        if (fd >= 0) close(fd), unlink(tmp);
+        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+    }
+    return f;
+}
+
+static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen)
+{
+    bool ok = !ferror(f);
+    ok = fclose(f) == 0 && ok;
+    if (!ok || rename(tmp, path) != 0) {
+        unlink(tmp);
+        snprintf(err, errlen, "%s: cannot write", path);
+        return -1;
+    }
+    return 0;
+}
+
+static void report_to(Session *s, FILE *f)
+{
+    const SesResult *r = ses_result(s);
+    const SimStats *st = sim_stats(s->sim);
+    SimPose end = sim_pose(s->sim);
+    fprintf(f, "{\n");
+    fputs("  \"map\": ", f);
+    json_string(f, s->world->source);
+    fputs(",\n", f);
+    fprintf(f, "  \"seed\": %llu,\n  \"noise\": %g,\n", (unsigned long long)s->sim->opt.seed, s->sim->opt.noise);
+    const SimOptions *o = &s->sim->opt;
+    SimPose sp = sim_start(s->sim);
+    fprintf(f, "  \"faults\": {\"ir_noise\": %g, \"dark\": %g, \"slip\": %g, \"sonar_loss\": %g, \"gaps\": %g, "
+               "\"gap_cm\": %g, \"start_jitter\": [%g, %g]},\n",
+            o->ir_noise, o->dark, o->slip, o->sonar_loss, o->gaps, o->gap_cm, o->jitter_cm, o->jitter_deg);
+    fprintf(f, "  \"start_pose\": [%.1f, %.1f, %.1f],\n", sp.x, sp.y, sp.heading);
+    fputs("  \"ai\": ", f);
+    json_string(f, s->opt.ai ? s->opt.ai->name : "none");
+    fputs(",\n", f);
+    fprintf(f, "  \"body\": \"%s\",\n", s->hil ? "firmware" : "direct");
+    if (s->hil) {
+        HilStats hs;
+        hil_stats(s->hil, &hs);
+        fprintf(f, "  \"firmware\": {\"ai_steps\": %u, \"pings\": %u, \"echoes\": %u, \"mouse_packets\": %u, "
+                   "\"mouse_overflows\": %u, \"mouse_frame_errors\": %u, \"mouse_counts\": [%ld, %ld], \"move_timeouts\": %u, \"monitor_flags\": %u, "
+                   "\"nodes_sent\": %u, \"node_resends\": %u, \"nodes_refused\": %u, \"chip_errors\": %u},\n",
+                hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mouse_overflows, hs.mouse_frame_errors, (long)hs.mouse_x,
+                (long)hs.mouse_y, hs.mv_timeouts,
+                hs.monitor, hs.nodes_sent, hs.node_resends, hs.nodes_refused, hs.chip_errors);
+    }
+    fprintf(f, "  \"sim_seconds\": %.3f,\n  \"wall_seconds\": %.3f,\n  \"realtime_factor\": %.1f,\n", r->sim_s, r->wall_s,
+            r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0);
+    fprintf(f, "  \"ticks\": %u,\n  \"distance_cm\": %.1f,\n  \"collisions\": %u,\n  \"contact_ms\": %u,\n",
+            sim_time_ms(s->sim), st->distance_cm, st->collisions, st->contact_ms);
+    fprintf(f, "  \"nodes\": {\"total\": %zu, \"landmark\": %u, \"decision\": %u, \"unknown\": %u},\n", s->nnodes,
+            r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_UNKNOWN]);
+    fprintf(f, "  \"loops_closed\": %u,\n  \"loop_gap_cm\": %.1f,\n", r->loops_closed, r->loop_gap_cm);
+    fprintf(f, "  \"node_error_cm\": {\"mean\": %.1f, \"max\": %.1f},\n", r->node_err_mean, r->node_err_max);
+    fprintf(f, "  \"decision_error_cm\": {\"mean\": %.1f, \"max\": %.1f},\n", r->decision_err_mean,
+            r->decision_err_max);
+    if (s->njunction || s->nopening) {
+        fprintf(f, "  \"truth\": {\"junctions\": %d, \"junctions_found\": %d, \"openings\": %d, \"openings_found\": %d},\n",
+                r->junctions, r->junctions_found, r->openings, r->openings_found);
+    }
+    fprintf(f, "  \"navigations\": %u,\n  \"navigations_ok\": %u,\n", r->navigations, r->navigations_ok);
+    fprintf(f, "  \"goal\": %d,\n  \"goal_reached\": %s,\n  \"goal_error_cm\": %.1f,\n", r->goal,
+            r->goal_reached ? "true" : "false", r->goal_reached ? r->goal_err_cm : -1.0);
+    fprintf(f, "  \"last_status\": %u,\n", r->last_status);
+    fprintf(f, "  \"end_pose\": [%.1f, %.1f, %.1f],\n", end.x, end.y, end.heading);
+    fprintf(f, "  \"sensors\": {\"ir_readings\": %u, \"sonar_pings\": %u, \"mouse_counts\": [%lld, %lld], \"mouse_lost_ms\": %u},\n",
+            st->ir_readings, st->sonar_pings, (long long)st->mouse_x, (long long)st->mouse_y, st->mouse_lost_ms);
+    if (s->radio) {
+        const RadioStats *rs = radio_stats(s->radio);
+        fprintf(f, "  \"radio\": {\"to_pc\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, "
+                   "\"to_robot\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, \"delivered\": %s}\n",
+                rs->to_pc.packets, rs->to_pc.lost, rs->to_pc.corrupted, rs->to_robot.packets, rs->to_robot.lost,
+                rs->to_robot.corrupted, radio_quiet(s) ? "true" : "false");
+    } else {
+        fprintf(f, "  \"radio\": null\n");
+    }
+    fprintf(f, "}\n");
+}
+
+int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
+{
+    char tmp[4096];
+    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
+    if (f == NULL) return -1;
+    report_to(s, f);
+    return close_tmp(f, tmp, path, err, errlen);
+}
+
+static int graph_to(Session *s, FILE *f)
+{
+    SimPose st = frame_pose(s);
+    GraphTruth origin = { true, st.x, st.y, st.heading };
+    return graph_write(f, s->nodes, s->nnodes, s->truth, &origin);
+}
+
+int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
+{
+    char tmp[4096];
+    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
+    if (f == NULL) return -1;
+    if (graph_to(s, f) != 0) {
+        fclose(f);
+        unlink(tmp);
+        snprintf(err, errlen, "%s: cannot write", path);
+        return -1;
+    }
+    return close_tmp(f, tmp, path, err, errlen);
+}
+
+static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
+
+int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
+{
+    Draw *d = draw_begin(path, graph_view(s), err, errlen);
+    if (d == NULL) return -1;
+    draw_grid(d, 100);
+    draw_scene(s, d, true);
+    return draw_end(d, err, errlen);
+}
+
+/* ---- ses_run's outputs: all or nothing ---------------------------------------------- */
+
+enum { OUT_REPORT, OUT_GRAPH, OUT_PNG, OUT_LCD, OUT_N };
+
+/* The extension of the file name in path ("" if none). */
+static const char *extension(const char *path)
+{
+    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
+    return dot && (slash == NULL || dot > slash) ? dot : "";
+}
+
+/* Create an empty temporary for each output beside it, so that a path that
+ * cannot be written fails now, before the run.  The picture's keeps its
+ * extension, since the drawing code picks the format by the name. */
+static int reserve_outputs(Session *s, char *err, size_t errlen)
+{
+    const char *paths[OUT_N] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path, s->opt.lcd_path };
+    if (paths[OUT_LCD] && !s->opt.firmware) {
+        snprintf(err, errlen, "%s: there is an LCD only with --firmware", paths[OUT_LCD]);
+        return -1;
+    }
+    if (paths[OUT_PNG]) {
+        /* its type and size, checked by the drawing code itself */
+        Draw *d = draw_begin(paths[OUT_PNG], graph_view(s), err, errlen);
+        if (d == NULL) return -1;
+        draw_abort(d);
+    }
+    for (int k = 0; k < OUT_N; k++) {
+        if (paths[k] == NULL) continue;
+        const char *ext = k == OUT_PNG || k == OUT_LCD ? extension(paths[k]) : "";
+        int fd = -1;
+        errno = EEXIST;
+        for (int tries = 0; fd < 0 && errno == EEXIST && tries < 100; tries++) {
+            int n = snprintf(s->out[k].tmp, sizeof s->out[k].tmp, "%s.tmp%ld-%d%s", paths[k], (long)getpid(), tries, ext);
+            if (n < 0 || (size_t)n >= sizeof s->out[k].tmp) {
+                s->out[k].tmp[0] = '\0';
+                snprintf(err, errlen, "%.60s...: path too long", paths[k]);
+                return -1;
+            }
+            fd = open(s->out[k].tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
+        }
+        if (fd < 0) {
+            s->out[k].tmp[0] = '\0';
+            snprintf(err, errlen, "%s: cannot create: %s", paths[k], strerror(errno));
+            return -1;
+        }
+        close(fd);
+        s->out[k].path = paths[k];
+    }
+    return 0;
+}
+
+static void drop_outputs(Session *s)
+{
+    if (s->log_tmp[0]) unlink(s->log_tmp);
+    s->log_tmp[0] = '\0';
+    for (int k = 0; k < OUT_N; k++) {
+        if (s->out[k].tmp[0]) unlink(s->out[k].tmp);
+        s->out[k].tmp[0] = '\0';
+    }
+}
+
+/* Fill the temporaries, then rename them all into place.  The radio log
+ * (renamed by the radio when it is finished) goes first, so that what
+ * follows it is only renames of files already written. */
+static int finish_outputs(Session *s, char *err, size_t errlen)
+{
+    if (s->log) {
+        bool ok = !ferror(s->log);
+        ok = fclose(s->log) == 0 && ok;
+        s->log = NULL;
+        if (!ok) {
+            snprintf(err, errlen, "%s: cannot write", s->opt.log_path);
+            return -1;
+        }
+    }
+    for (int k = 0; k < OUT_N; k++) {
+        if (s->out[k].path == NULL) continue;
+        int rc = 0;
+        if (k == OUT_PNG || k == OUT_LCD) {
+            char msg[MAP_ERR_MAX];
+            rc = k == OUT_PNG ? ses_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
+                              : ses_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
+        } else {
+            FILE *f = fopen(s->out[k].tmp, "w");
+            if (f == NULL) {
+                rc = -1;
+            } else {
+                if (k == OUT_REPORT) report_to(s, f);
+                else rc = graph_to(s, f);
+                rc = ferror(f) ? -1 : rc;
+                rc = fclose(f) != 0 ? -1 : rc;
+            }
+        }
+        if (rc != 0) {
+            snprintf(err, errlen, "%s: cannot write", s->out[k].path);
+            return -1;
+        }
+    }
+    if (s->radio && radio_log_finish(s->radio, err, errlen) != 0) return -1;
+    if (s->log_tmp[0] && rename(s->log_tmp, s->opt.log_path) != 0) {
+        snprintf(err, errlen, "%s: cannot rename into place: %s", s->opt.log_path, strerror(errno));
+        return -1;
+    }
+    s->log_tmp[0] = '\0';
+    for (int k = 0; k < OUT_N; k++) {
+        if (s->out[k].path == NULL) continue;
+        if (rename(s->out[k].tmp, s->out[k].path) != 0) {
+            snprintf(err, errlen, "%s: cannot rename into place: %s", s->out[k].path, strerror(errno));
+            return -1;
+        }
+        s->out[k].tmp[0] = '\0';
+    }
+    return 0;
+}
+
+int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
+{
+    if (s->hil == NULL) {
+        snprintf(err, errlen, "%s: there is an LCD only with --firmware", path);
+        return -1;
+    }
+    return hil_write_lcd_png(s->hil, path, err, errlen);
+}
+
+void ses_print_summary(Session *s, FILE *f)
+{
+    const SesResult *r = ses_result(s);
+    fprintf(f, "botsim: %.1f s simulated in %.2f s (%.0fx real time), %.1f m travelled, %u collisions\n", r->sim_s,
+            r->wall_s, r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, sim_stats(s->sim)->distance_cm / 100, r->collisions);
+    fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed (last gap %.1f cm)\n",
+            s->nnodes, r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_UNKNOWN],
+            r->loops_closed, r->loop_gap_cm);
+    fprintf(f, "botsim: node error against the truth: mean %.1f cm, max %.1f cm\n", r->node_err_mean, r->node_err_max);
+    if (s->hil) {
+        HilStats hs;
+        hil_stats(s->hil, &hs);
+        fprintf(f, "botsim: firmware: %u AI steps, %u pings (%u echoes), %u mouse packets, %u move timeouts, %u nodes refused\n",
+                hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mv_timeouts, hs.nodes_refused);
+    }
+    if (r->navigations) {
+        fprintf(f, "botsim: %u navigations, %u reached within 50 cm; last goal %d %s (%.1f cm)\n", r->navigations,
+                r->navigations_ok, r->goal, r->goal_reached ? "reached" : "not reached",
+                r->goal_reached ? r->goal_err_cm : -1.0);
+    }
+}
