@@ -62,15 +62,15 @@ void ai_say(const char *what, int32_t a, int32_t b, int32_t c)
 void ai_init(void)
 {
     memset(&ai, 0, sizeof ai);
-    params_reset();
-    odo_init();
-    irlog_init();
-    motion_init();
-    wall_init();
-    room_init();
-    graph_init();
-    map_init();
-    nav_init();
+    ai_params_reset();
+    ai_odo_init();
+    ai_ir_init();
+    ai_motion_init();
+    ai_wall_init();
+    ai_room_init();
+    ai_graph_init();
+    ai_map_init();
+    ai_nav_init();
     SNRReset();
     SNRSetFowardScan();
 }
@@ -88,17 +88,17 @@ void ai_command(const RobotCommand *cmd)
     ai.count++;
 }
 
-bool ai_graph_load(const RobotNode *nodes, uint16_t count)
+bool ai_load(const RobotNode *nodes, uint16_t count)
 {
-    nav_init();
-    return graph_load(nodes, count);
+    ai_nav_init();
+    return ai_graph_load(nodes, count);
 }
 
 static void go_idle(void)
 {
-    motor_stop();
+    ai_motion_motor_stop();
     ai.mode = MODE_IDLE;
-    ai_status(ROBOT_STATUS_IDLE, nav_current()); /* ROBOT_NODE_NONE: off the graph */
+    ai_status(ROBOT_STATUS_IDLE, ai_nav_current()); /* ROBOT_NODE_NONE: off the graph */
 }
 
 static void refuse(void) { ai_status(ROBOT_STATUS_BAD_COMMAND, ai.cmd.op); }
@@ -115,37 +115,37 @@ static void do_command(void)
             refuse();
             return;
         }
-        odo_set_pos(0, 0);
-        odo_set_dir(ROBOT_DIR_E);
-        map_start(c->side);
+        ai_odo_set_pos(0, 0);
+        ai_odo_set_dir(ROBOT_DIR_E);
+        ai_map_start(c->side);
         ai.mode = MODE_MAP;
         return;
     case ROBOT_CMD_EXPLORE:
-        if (c->side > 1 || c->dir > 3 || graph_node(c->node) == 0 || graph_node(c->node)->type != ROBOT_NODE_DECISION ||
-            nav_current() == AI_NONE) {
+        if (c->side > 1 || c->dir > 3 || ai_graph_node(c->node) == 0 || ai_graph_node(c->node)->type != ROBOT_NODE_DECISION ||
+            ai_nav_current() == AI_NONE) {
             refuse();
             go_idle();
             return;
         }
-        map_explore(c->node, c->dir, c->side);
+        ai_map_explore(c->node, c->dir, c->side);
         ai.mode = MODE_MAP;
         return;
     case ROBOT_CMD_GOTO:
-        if (graph_node(c->node) == 0 || nav_current() == AI_NONE) {
+        if (ai_graph_node(c->node) == 0 || ai_nav_current() == AI_NONE) {
             refuse();
             go_idle();
             return;
         }
         ai_status(ROBOT_STATUS_NAVIGATING, c->node);
-        nav_goto(c->node);
+        ai_nav_goto(c->node);
         ai.mode = MODE_NAV;
         return;
     case ROBOT_CMD_AT:
-        if (graph_node(c->node) == 0 || c->dir > 3) {
+        if (ai_graph_node(c->node) == 0 || c->dir > 3) {
             refuse();
             return;
         }
-        nav_at(c->node, c->dir);
+        ai_nav_at(c->node, c->dir);
         go_idle();
         return;
     case ROBOT_CMD_STOP:
@@ -154,11 +154,11 @@ static void do_command(void)
         /* stopped between nodes: the robot is off the graph until "at"
          * says where it is (a goto from here would start from a node it
          * left) */
-        if (ai.mode != MODE_IDLE) nav_set_current(AI_NONE);
+        if (ai.mode != MODE_IDLE) ai_nav_set_current(AI_NONE);
         go_idle();
         return;
     case ROBOT_CMD_SET:
-        if (!params_set(c->param, c->value)) refuse();
+        if (!ai_params_set(c->param, c->value)) refuse();
         return;
     default:
         refuse();
@@ -172,30 +172,30 @@ void ai_step(void)
         ai.started = true;
         ai_status(ROBOT_STATUS_IDLE, AI_NONE); /* nowhere on a graph yet */
     }
-    odo_update();
-    irlog_update();
+    ai_odo_update();
+    ai_ir_update();
 #ifdef AI_DEBUG
     static uint16_t dbg_n;
-    if (++dbg_n % 20 == 0) AI_SAY3("yaw", odo_yaw(), odo_mouse_ok(), odo_dir());
+    if (++dbg_n % 20 == 0) AI_SAY3("yaw", ai_odo_yaw(), ai_odo_mouse_ok(), ai_odo_dir());
 #endif
-    graph_send_some(SENDS_PER_STEP);
+    ai_graph_send_some(SENDS_PER_STEP);
     if (ai.count) do_command();
     switch (ai.mode) {
     case MODE_MAP:
-        if (!map_step()) {
-            nav_set_current(map_last_node());
+        if (!ai_map_step()) {
+            ai_nav_set_current(ai_map_last_node());
             go_idle();
         }
         break;
     case MODE_NAV:
-        if (!nav_step()) {
-            if (nav_succeeded()) {
-                ai_status(ROBOT_STATUS_GOAL_REACHED, nav_current());
+        if (!ai_nav_step()) {
+            if (ai_nav_succeeded()) {
+                ai_status(ROBOT_STATUS_GOAL_REACHED, ai_nav_current());
             } else {
                 /* lost says the last node passed; the robot is past it,
                  * off the graph */
-                ai_status(ROBOT_STATUS_LOST, nav_current() == AI_NONE ? 0 : nav_current());
-                nav_set_current(AI_NONE);
+                ai_status(ROBOT_STATUS_LOST, ai_nav_current() == AI_NONE ? 0 : ai_nav_current());
+                ai_nav_set_current(AI_NONE);
             }
             go_idle();
         }

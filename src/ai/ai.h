@@ -5,7 +5,7 @@
  * milliseconds (the IR refresh period) from its main loop, never from an
  * interrupt, and each call returns quickly.  Everything the AI learns about
  * the world comes through robot_api.h.  Operator commands arrive through
- * ai_command(); a graph made earlier can be handed in with ai_graph_load()
+ * ai_command(); a graph made earlier can be handed in with ai_load()
  * (the thesis navigated the real robot on the simulator's graph).
  */
 #ifndef AI_H
@@ -32,6 +32,6 @@ void ai_command(const RobotCommand *cmd);
 /* Replace the AI's graph with `count` nodes (ids need not be dense).
  * Returns false, leaving the graph empty, if they do not fit the pool or
  * do not form a consistent graph.  Follow with ROBOT_CMD_AT. */
-bool ai_graph_load(const RobotNode *nodes, uint16_t count);
+bool ai_load(const RobotNode *nodes, uint16_t count);
 
 #endif

@@ -24,7 +24,7 @@ typedef struct Graph {
 
 static Graph g;
 
-void graph_init(void)
+void ai_graph_init(void)
 {
     memset(&g, 0, sizeof g);
     for (uint16_t i = 0; i < AI_POOL; i++) g.pool[i].next = i + 1 < AI_POOL ? (uint16_t)(i + 1) : (uint16_t)AI_NONE;
@@ -49,7 +49,7 @@ static void node_clear(AiNode *n)
     n->parent = AI_NONE;
 }
 
-uint16_t graph_new(uint8_t type)
+uint16_t ai_graph_new(uint8_t type)
 {
     if (g.free_head == AI_NONE) return AI_NONE;
     uint16_t id = g.free_head;
@@ -64,33 +64,33 @@ uint16_t graph_new(uint8_t type)
     return id;
 }
 
-AiNode *graph_node(uint16_t id)
+AiNode *ai_graph_node(uint16_t id)
 {
     if (id >= AI_POOL || g.pool[id].type == 0) return (AiNode *)0;
     return &g.pool[id];
 }
 
-uint16_t graph_used(void) { return g.used; }
+uint16_t ai_graph_used(void) { return g.used; }
 
-void graph_link(uint16_t a, uint8_t dir, uint16_t b)
+void ai_graph_link(uint16_t a, uint8_t dir, uint16_t b)
 {
-    AiNode *na = graph_node(a), *nb = graph_node(b);
+    AiNode *na = ai_graph_node(a), *nb = ai_graph_node(b);
     if (na == 0 || nb == 0 || a == b) return;
     na->link[dir & 3] = b;
-    nb->link[dir_add(dir, 2)] = a;
+    nb->link[ai_odo_dir_add(dir, 2)] = a;
     /* a link made here is a way travelled, unless clone_link marks it */
     na->clone = (uint8_t)(na->clone & ~(1u << (dir & 3)));
-    nb->clone = (uint8_t)(nb->clone & ~(1u << dir_add(dir, 2)));
+    nb->clone = (uint8_t)(nb->clone & ~(1u << ai_odo_dir_add(dir, 2)));
     mark(na);
     mark(nb);
 }
 
-void graph_unlink(uint16_t a, uint8_t dir)
+void ai_graph_unlink(uint16_t a, uint8_t dir)
 {
-    AiNode *na = graph_node(a);
+    AiNode *na = ai_graph_node(a);
     if (na == 0) return;
-    AiNode *nb = graph_node(na->link[dir & 3]);
-    uint8_t back = dir_add(dir, 2);
+    AiNode *nb = ai_graph_node(na->link[dir & 3]);
+    uint8_t back = ai_odo_dir_add(dir, 2);
     if (nb && nb->link[back] == a) {
         nb->link[back] = AI_NONE;
         nb->clone = (uint8_t)(nb->clone & ~(1u << back));
@@ -101,15 +101,15 @@ void graph_unlink(uint16_t a, uint8_t dir)
     mark(na);
 }
 
-void graph_touch(uint16_t id)
+void ai_graph_touch(uint16_t id)
 {
-    AiNode *n = graph_node(id);
+    AiNode *n = ai_graph_node(id);
     if (n) mark(n);
 }
 
-bool graph_dirty(void) { return g.pending > 0; }
+bool ai_graph_dirty(void) { return g.pending > 0; }
 
-void graph_to_robot(uint16_t id, RobotNode *out)
+void ai_graph_to_robot(uint16_t id, RobotNode *out)
 {
     const AiNode *n = &g.pool[id];
     out->id = id;
@@ -130,7 +130,7 @@ void graph_to_robot(uint16_t id, RobotNode *out)
 
 /* Up to `max` waiting nodes, in pool order from where the last call
  * stopped, so that every node gets its turn. */
-void graph_send_some(uint8_t max)
+void ai_graph_send_some(uint8_t max)
 {
     uint16_t start = g.send_from;
     for (uint16_t k = 0; k < AI_POOL && max > 0 && g.pending > 0; k++) {
@@ -138,7 +138,7 @@ void graph_send_some(uint8_t max)
         AiNode *n = &g.pool[i];
         if (n->type == 0 || !n->dirty) continue;
         RobotNode r;
-        graph_to_robot(i, &r);
+        ai_graph_to_robot(i, &r);
         n->dirty = false;
         g.pending--;
         SendNode(&r);
@@ -147,7 +147,7 @@ void graph_send_some(uint8_t max)
     }
 }
 
-uint16_t graph_max_loop(void)
+uint16_t ai_graph_max_loop(void)
 {
     uint16_t top = 0;
     for (uint16_t i = 0; i < AI_POOL; i++) {
@@ -179,11 +179,11 @@ static bool links_ok(uint16_t i)
     for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
         uint16_t l = n->link[d];
         if (l == AI_NONE) continue;
-        const AiNode *m = graph_node(l);
-        if (m == 0 || l == i || m->link[dir_add(d, 2)] != i) return false;
+        const AiNode *m = ai_graph_node(l);
+        if (m == 0 || l == i || m->link[ai_odo_dir_add(d, 2)] != i) return false;
     }
     if (n->parent == AI_NONE) return true;
-    const AiNode *p = graph_node(n->parent);
+    const AiNode *p = ai_graph_node(n->parent);
     return n->type == ROBOT_NODE_UNKNOWN && p != 0 && p->type == ROBOT_NODE_DECISION;
 }
 
@@ -191,13 +191,13 @@ static bool links_ok(uint16_t i)
  * and must fit the pool; it must be a consistent graph (node_ok, links_ok),
  * else nothing is loaded.  Every node is marked to be sent, so a monitor
  * watching sees the graph the robot now navigates on. */
-bool graph_load(const RobotNode *nodes, uint16_t count)
+bool ai_graph_load(const RobotNode *nodes, uint16_t count)
 {
-    graph_init();
+    ai_graph_init();
     for (uint16_t k = 0; k < count; k++) {
         const RobotNode *r = &nodes[k];
         if (!node_ok(r)) {
-            graph_init();
+            ai_graph_init();
             return false;
         }
         AiNode *n = &g.pool[r->id];
@@ -221,7 +221,7 @@ bool graph_load(const RobotNode *nodes, uint16_t count)
     }
     for (uint16_t i = 0; i < AI_POOL; i++) {
         if (g.pool[i].type != 0 && !links_ok(i)) {
-            graph_init();
+            ai_graph_init();
             return false;
         }
     }

@@ -62,38 +62,38 @@ enum {
     P_COUNT
 };
 
-void params_reset(void);
-int16_t param(uint8_t which);
-bool params_set(uint8_t which, int16_t value);
+void ai_params_reset(void);
+int16_t ai_param(uint8_t which);
+bool ai_params_set(uint8_t which, int16_t value);
 
 /* ---- odometry (ai_odo.c) ------------------------------------------------------ */
 
 /* Dead reckoning along the four axis directions, from the shaft encoders.
  * Position in mm; `dir` is the robot's axis heading (ROBOT_DIR_*), kept by
  * the turns the AI commands; the odometer counts distance travelled. */
-void odo_init(void);
-void odo_update(void);
-int32_t odo_x(void);
-int32_t odo_y(void);
-uint8_t odo_dir(void);
-void odo_set_dir(uint8_t dir);
-void odo_set_pos(int32_t x_mm, int32_t y_mm);
-int32_t odo_meter(void); /* mm travelled forward (or back) in total */
-int32_t odo_along(uint8_t dir);            /* position along an axis direction, mm */
-void odo_set_along(uint8_t dir, int32_t v);
-void odo_command(int8_t angle);  /* the rotation factor now commanded */
-int32_t odo_yaw(void);           /* heading off the axis, mdeg ccw */
-void odo_yaw_set(int32_t mdeg);
-void odo_yaw_add(int32_t mdeg);
+void ai_odo_init(void);
+void ai_odo_update(void);
+int32_t ai_odo_x(void);
+int32_t ai_odo_y(void);
+uint8_t ai_odo_dir(void);
+void ai_odo_set_dir(uint8_t dir);
+void ai_odo_set_pos(int32_t x_mm, int32_t y_mm);
+int32_t ai_odo_meter(void); /* mm travelled forward (or back) in total */
+int32_t ai_odo_along(uint8_t dir);            /* position along an axis direction, mm */
+void ai_odo_set_along(uint8_t dir, int32_t v);
+void ai_odo_command(int8_t angle);  /* the rotation factor now commanded */
+int32_t ai_odo_yaw(void);           /* heading off the axis, mdeg ccw */
+void ai_odo_yaw_set(int32_t mdeg);
+void ai_odo_yaw_add(int32_t mdeg);
 /* A rotation on the spot of `ticks` (MVTurn's argument) begins, and the
  * axis heading moved `axis` mdeg with it.  Odometry measures the real turn
  * (the mouse, else the encoders) and the yaw keeps the difference once the
  * turn has ended. */
-void odo_turn_begin(int16_t ticks, int32_t axis);
-bool odo_mouse_ok(void);          /* the mouse has been tracking the floor */
+void ai_odo_turn_begin(int16_t ticks, int32_t axis);
+bool ai_odo_mouse_ok(void);          /* the mouse has been tracking the floor */
 
-uint8_t dir_add(uint8_t dir, int8_t quarters);
-uint8_t dir_side(uint8_t heading, uint8_t side); /* the direction of that side */
+uint8_t ai_odo_dir_add(uint8_t dir, int8_t quarters);
+uint8_t ai_odo_dir_side(uint8_t heading, uint8_t side); /* the direction of that side */
 
 /* ---- IR logging (ai_ir.c) -------------------------------------------------------- */
 
@@ -107,23 +107,23 @@ typedef struct IrChange {
     int16_t d;
 } IrChange;
 
-void irlog_init(void);
-void irlog_update(void);      /* sample all five sensors; once a step */
-bool irlog_wall(uint8_t side); /* contact after the gap filter */
-int16_t irlog_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
-int16_t irlog_raw(uint8_t side);  /* last reading, cm, 255 = none */
+void ai_ir_init(void);
+void ai_ir_update(void);      /* sample all five sensors; once a step */
+bool ai_ir_wall(uint8_t side); /* contact after the gap filter */
+int16_t ai_ir_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
+int16_t ai_ir_raw(uint8_t side);  /* last reading, cm, 255 = none */
 /* Drift towards (-) or away from (+) the wall, cm/s x 10, over the last
  * second of contact (by the samples' time stamps), and how far the
  * readings scatter about that trend (cm x 10); false until there is
  * enough history. */
-bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10);
-void irlog_forget(uint8_t side);  /* drop the history (after a step change) */
-uint8_t irlog_changes(uint8_t side); /* change log entries held, up to IR_LOG_N */
+bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10);
+void ai_ir_forget(uint8_t side);  /* drop the history (after a step change) */
+uint8_t ai_ir_changes(uint8_t side); /* change log entries held, up to IR_LOG_N */
 /* Change log entry `back` (0 = the newest); false past the oldest held. */
-bool irlog_change(uint8_t side, uint8_t back, IrChange *out);
-uint8_t irlog_front(void);        /* nearest of the three front IRs, cm */
-bool irlog_front_blocked(void);
-void irlog_front_clear(void);     /* forget readings taken before a turn */
+bool ai_ir_change(uint8_t side, uint8_t back, IrChange *out);
+uint8_t ai_ir_front(void);        /* nearest of the three front IRs, cm */
+bool ai_ir_front_blocked(void);
+void ai_ir_front_clear(void);     /* forget readings taken before a turn */
 
 /* ---- movement ------------------------------------------------------------------------ */
 
@@ -138,40 +138,40 @@ typedef enum {
 } MoveResult;
 
 /* Follow wall (ai_wall.c). */
-void wall_init(void);
-void wall_start(uint8_t side);   /* a new wall: its lane is set from here */
-void wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
-void wall_regain(uint8_t side);  /* the same wall after a gap: keep the lane, re-place */
-MoveResult wall_step(void);
-void wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
+void ai_wall_init(void);
+void ai_wall_start(uint8_t side);   /* a new wall: its lane is set from here */
+void ai_wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
+void ai_wall_regain(uint8_t side);  /* the same wall after a gap: keep the lane, re-place */
+MoveResult ai_wall_step(void);
+void ai_wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
 /* How far the line of the wall's near face (the one the lane was set
  * from) is from the robot, cm: not thrown by a shelf set back. */
-int16_t wall_lane_distance(void);
+int16_t ai_wall_lane_distance(void);
 
 /* Motor commands, turns, seeking a wall, blind moves (ai_motion.c). */
-void motor_go(int8_t speed, int8_t angle);
-void motor_stop(void);
-int8_t heading_hold(int8_t limit); /* steering that turns the yaw back to 0 */
-int32_t heading_hold_x1000(void);  /* ... before rounding, thousandths of a step */
-int8_t steer_fine(int32_t u_x1000, int8_t limit); /* a fine command, dithered to steps */
-void turn_start(int8_t quarters); /* + counter-clockwise */
-MoveResult turn_step(void);
-void seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
-MoveResult seek_step(void);
-void move_start(int16_t cm);      /* straight on (back if negative) by cm */
-void nudge_start(int8_t away_side); /* a small turn away from a side (after a bump) */
-MoveResult move_step(void);
-void motion_init(void);
-void motion_stop(void);
-bool motion_bumped(void);
+void ai_motion_motor_go(int8_t speed, int8_t angle);
+void ai_motion_motor_stop(void);
+int8_t ai_motion_heading_hold(int8_t limit); /* steering that turns the yaw back to 0 */
+int32_t ai_motion_heading_hold_x1000(void);  /* ... before rounding, thousandths of a step */
+int8_t ai_motion_steer_fine(int32_t u_x1000, int8_t limit); /* a fine command, dithered to steps */
+void ai_motion_turn_start(int8_t quarters); /* + counter-clockwise */
+MoveResult ai_motion_turn_step(void);
+void ai_motion_seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
+MoveResult ai_motion_seek_step(void);
+void ai_motion_move_start(int16_t cm);      /* straight on (back if negative) by cm */
+void ai_motion_nudge_start(int8_t away_side); /* a small turn away from a side (after a bump) */
+MoveResult ai_motion_move_step(void);
+void ai_motion_init(void);
+void ai_motion_stop(void);
+bool ai_motion_bumped(void);
 
 /* Rooms (ai_room.c): in up to max_cm avoiding objects, and out again. */
-void room_init(void);
-void room_enter_start(int16_t max_cm);
-MoveResult room_enter_step(void);
-int16_t room_entered(void);       /* cm actually entered */
-void room_leave_start(int16_t cm);
-MoveResult room_leave_step(void);
+void ai_room_init(void);
+void ai_room_enter_start(int16_t max_cm);
+MoveResult ai_room_enter_step(void);
+int16_t ai_room_entered(void);       /* cm actually entered */
+void ai_room_leave_start(int16_t cm);
+MoveResult ai_room_leave_step(void);
 
 /* ---- the graph (ai_graph.c) ------------------------------------------------------------ */
 
@@ -193,29 +193,29 @@ typedef struct AiNode {
     uint8_t clone;      /* bit d: link[d] is a clone link (a guess, revisable) */
 } AiNode;
 
-void graph_init(void);
-uint16_t graph_new(uint8_t type); /* AI_NONE when the pool is full */
-AiNode *graph_node(uint16_t id);  /* NULL for free or bad ids */
-uint16_t graph_used(void);
-void graph_link(uint16_t a, uint8_t dir, uint16_t b);
-void graph_unlink(uint16_t a, uint8_t dir); /* both ends */
-void graph_touch(uint16_t id);    /* mark for sending */
-void graph_send_some(uint8_t max); /* SendNode up to max dirty nodes */
-void graph_to_robot(uint16_t id, RobotNode *out);
-bool graph_load(const RobotNode *nodes, uint16_t count);
-bool graph_dirty(void);
-uint16_t graph_max_loop(void);    /* the highest loop id in the graph (0: none) */
+void ai_graph_init(void);
+uint16_t ai_graph_new(uint8_t type); /* AI_NONE when the pool is full */
+AiNode *ai_graph_node(uint16_t id);  /* NULL for free or bad ids */
+uint16_t ai_graph_used(void);
+void ai_graph_link(uint16_t a, uint8_t dir, uint16_t b);
+void ai_graph_unlink(uint16_t a, uint8_t dir); /* both ends */
+void ai_graph_touch(uint16_t id);    /* mark for sending */
+void ai_graph_send_some(uint8_t max); /* SendNode up to max dirty nodes */
+void ai_graph_to_robot(uint16_t id, RobotNode *out);
+bool ai_graph_load(const RobotNode *nodes, uint16_t count);
+bool ai_graph_dirty(void);
+uint16_t ai_graph_max_loop(void);    /* the highest loop id in the graph (0: none) */
 
 /* ---- shortest paths (ai_path.c): a search spread over steps --------------------------- */
 
-void path_start(uint16_t from, uint16_t to);
+void ai_path_start(uint16_t from, uint16_t to);
 /* Expand some nodes; true when finished (found or not). */
-bool path_step(void);
-bool path_found(void);
+bool ai_path_step(void);
+bool ai_path_found(void);
 /* The route, from the first hop to the goal: route[0] is the node after
  * `from`.  Returns its length. */
-uint16_t path_route(uint16_t *route, uint16_t cap);
-uint32_t path_cost(void);
+uint16_t ai_path_route(uint16_t *route, uint16_t cap);
+uint32_t ai_path_cost(void);
 
 /* ---- loop closing (ai_loop.c) ------------------------------------------------------------ */
 
@@ -224,23 +224,23 @@ uint32_t path_cost(void);
  * is.  Spread the difference back over the loop's nodes in proportion to
  * the distance travelled to each, and mark them for sending.  Returns the
  * largest correction in cm. */
-int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter);
+int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter);
 
 /* ---- the decision level ------------------------------------------------------------------ */
 
-void map_init(void);
-void map_start(uint8_t side);                                 /* a first loop, here */
-void map_explore(uint16_t node, uint8_t dir, uint8_t side);   /* a new loop from a node */
-bool map_step(void);                                          /* false when mapping is over */
-uint16_t map_last_node(void);                                 /* the node mapping left the robot at, or AI_NONE: off the graph */
+void ai_map_init(void);
+void ai_map_start(uint8_t side);                                 /* a first loop, here */
+void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side);   /* a new loop from a node */
+bool ai_map_step(void);                                          /* false when mapping is over */
+uint16_t ai_map_last_node(void);                                 /* the node mapping left the robot at, or AI_NONE: off the graph */
 
-void nav_init(void);
-void nav_goto(uint16_t goal);
-void nav_at(uint16_t node, uint8_t dir);
-void nav_set_current(uint16_t node);                          /* the robot is at node (mapping says); AI_NONE: off the graph */
-bool nav_step(void);                                          /* false when navigation is over */
-bool nav_succeeded(void);
-uint16_t nav_current(void);
+void ai_nav_init(void);
+void ai_nav_goto(uint16_t goal);
+void ai_nav_at(uint16_t node, uint8_t dir);
+void ai_nav_set_current(uint16_t node);                          /* the robot is at node (mapping says); AI_NONE: off the graph */
+bool ai_nav_step(void);                                          /* false when navigation is over */
+bool ai_nav_succeeded(void);
+uint16_t ai_nav_current(void);
 
 /* Report a status once (the AI's status path). */
 void ai_status(uint8_t status, uint16_t arg);

@@ -67,7 +67,7 @@ typedef struct IrLog {
 
 static IrLog ir;
 
-void irlog_init(void)
+void ai_ir_init(void)
 {
     memset(&ir, 0, sizeof ir);
     for (uint8_t s = 0; s < IR_SIDES; s++) {
@@ -126,11 +126,11 @@ static void log_change(Side *s)
 static void sample_side(Side *s, uint8_t raw)
 {
     s->raw = raw;
-    bool seen = raw != IR_NONE && raw <= (uint8_t)param(P_CONTACT_MAX);
+    bool seen = raw != IR_NONE && raw <= (uint8_t)ai_param(P_CONTACT_MAX);
     if (!seen) {
         if (s->none_run < 255) s->none_run++;
         s->seen_run = 0;
-        if (s->none_run >= param(P_LOSS_N)) {
+        if (s->none_run >= ai_param(P_LOSS_N)) {
             s->wall = false;
             s->nhist = 0; /* old readings say nothing about the next wall */
             s->hhist = 0;
@@ -144,7 +144,7 @@ static void sample_side(Side *s, uint8_t raw)
     s->hhist = (uint8_t)((s->hhist + 1) % MEDIAN_N);
     if (s->nhist < MEDIAN_N) s->nhist++;
     s->dist = median(s);
-    if (!s->wall && s->seen_run >= param(P_GAIN_N)) {
+    if (!s->wall && s->seen_run >= ai_param(P_GAIN_N)) {
         s->wall = true;
         s->nseries = 0;
     }
@@ -165,7 +165,7 @@ static void stamp_now(void)
     ir.stamped = true;
 }
 
-void irlog_update(void)
+void ai_ir_update(void)
 {
     stamp_now();
     sample_side(&ir.side[ROBOT_SIDE_RIGHT], IRGetRightD());
@@ -174,23 +174,23 @@ void irlog_update(void)
     uint8_t m = f < l ? f : l;
     m = m < r ? m : r;
     ir.front = m;
-    if (m != IR_NONE && m < (uint8_t)param(P_FRONT_STOP)) {
+    if (m != IR_NONE && m < (uint8_t)ai_param(P_FRONT_STOP)) {
         if (ir.blocked_run < 255) ir.blocked_run++;
     } else {
         ir.blocked_run = 0;
     }
 }
 
-bool irlog_wall(uint8_t side) { return ir.side[side & 1].wall; }
-int16_t irlog_dist(uint8_t side) { return ir.side[side & 1].dist; }
-int16_t irlog_raw(uint8_t side) { return ir.side[side & 1].raw; }
-uint8_t irlog_front(void) { return ir.front; }
-bool irlog_front_blocked(void) { return ir.blocked_run >= 2; }
-void irlog_front_clear(void) { ir.blocked_run = 0; }
+bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].wall; }
+int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
+int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
+uint8_t ai_ir_front(void) { return ir.front; }
+bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
+void ai_ir_front_clear(void) { ir.blocked_run = 0; }
 
-uint8_t irlog_changes(uint8_t side) { return ir.side[side & 1].nlog; }
+uint8_t ai_ir_changes(uint8_t side) { return ir.side[side & 1].nlog; }
 
-bool irlog_change(uint8_t side, uint8_t back, IrChange *out)
+bool ai_ir_change(uint8_t side, uint8_t back, IrChange *out)
 {
     const Side *s = &ir.side[side & 1];
     if (back >= s->nlog) return false;
@@ -198,7 +198,7 @@ bool irlog_change(uint8_t side, uint8_t back, IrChange *out)
     return true;
 }
 
-void irlog_forget(uint8_t side)
+void ai_ir_forget(uint8_t side)
 {
     Side *s = &ir.side[side & 1];
     s->nseries = 0;
@@ -237,7 +237,7 @@ static void times(uint32_t *q, uint32_t *r, uint32_t f, uint32_t den)
     *r = rf % den;
 }
 
-bool irlog_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
+bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
 {
     const Side *s = &ir.side[side & 1];
     uint8_t last = s->nseries, first = 0;

@@ -10,16 +10,16 @@
  */
 #include "ai_internal.h"
 
-int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter)
+int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter)
 {
-    const AiNode *target = graph_node(at);
+    const AiNode *target = ai_graph_node(at);
     if (target == 0) return 0;
     int32_t ex = (int32_t)target->x - now_x, ey = (int32_t)target->y - now_y;
     int32_t span = end_meter - start_meter;
     if (span <= 0) return 0;
     int16_t largest = 0;
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        AiNode *n = graph_node(i);
+        AiNode *n = ai_graph_node(i);
         if (n == 0 || n->loop != loop || i == at) continue;
         int32_t f = n->meter - start_meter; /* how far round, in mm */
         if (f <= 0) continue;
@@ -30,7 +30,7 @@ int16_t loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int
         int32_t dx = ex * fs / ss, dy = ey * fs / ss;
         n->x = (int16_t)(n->x + dx);
         n->y = (int16_t)(n->y + dy);
-        graph_touch(i);
+        ai_graph_touch(i);
         int32_t mag = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
         if (mag > largest) largest = (int16_t)mag;
     }

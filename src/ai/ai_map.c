@@ -79,7 +79,7 @@ typedef struct Mapper {
 
 static Mapper mp;
 
-void map_init(void)
+void ai_map_init(void)
 {
     memset(&mp, 0, sizeof mp);
     mp.prev = mp.anchor = mp.origin = mp.decision = AI_NONE;
@@ -89,7 +89,7 @@ static int16_t cm(int32_t mm) { return (int16_t)(mm >= 0 ? (mm + 5) / 10 : (mm -
 
 static void stop_mapping(uint8_t status, uint16_t arg)
 {
-    motor_stop();
+    ai_motion_motor_stop();
     mp.running = false;
     mp.state = MS_IDLE;
     ai_status(status, arg);
@@ -120,7 +120,7 @@ static bool kinds_agree(uint8_t a, uint8_t b)
  * "explored" as the robot leaves it. */
 static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
-    if (a->type != type || a->event != event || a->heading != odo_dir()) return false;
+    if (a->type != type || a->event != event || a->heading != ai_odo_dir()) return false;
     if (type == ROBOT_NODE_DECISION) {
         uint8_t side = mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT;
         if (mp.anchor_kinds[side] != kinds[side]) return false;
@@ -128,11 +128,11 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
             if (!kinds_agree(mp.anchor_kinds[k], kinds[k])) return false;
         }
     }
-    if (odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
-    int32_t dx = (int32_t)a->x - cm(odo_x()), dy = (int32_t)a->y - cm(odo_y());
+    if (ai_odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
+    int32_t dx = (int32_t)a->x - cm(ai_odo_x()), dy = (int32_t)a->y - cm(ai_odo_y());
     if (dx < 0) dx = -dx;
     if (dy < 0) dy = -dy;
-    return dx + dy <= param(P_CLOSE_DIST);
+    return dx + dy <= ai_param(P_CLOSE_DIST);
 }
 
 /* A later loop closing on its anchor: link the node it was explored from
@@ -140,21 +140,21 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
  * explore link to the anchor. */
 static void link_clone(void)
 {
-    AiNode *o = graph_node(mp.origin), *p = graph_node(mp.prev), *a = graph_node(mp.anchor);
+    AiNode *o = ai_graph_node(mp.origin), *p = ai_graph_node(mp.prev), *a = ai_graph_node(mp.anchor);
     if (o == 0 || p == 0 || a == 0 || o->type != ROBOT_NODE_DECISION || p->type != ROBOT_NODE_DECISION) return;
     int32_t dx = (int32_t)p->x - o->x, dy = (int32_t)p->y - o->y;
     uint8_t d = (dx < 0 ? -dx : dx) >= (dy < 0 ? -dy : dy) ? (dx >= 0 ? ROBOT_DIR_E : ROBOT_DIR_W)
                                                           : (dy >= 0 ? ROBOT_DIR_N : ROBOT_DIR_S);
-    uint8_t h = odo_dir();
+    uint8_t h = ai_odo_dir();
     /* the clone lies the way the loop was explored (the hallway's far
      * side) or across it; either way the explore link gives way */
     bool free_o = o->link[d] == AI_NONE || (d == mp.explore_dir && o->link[d] == mp.anchor);
-    if (!free_o || p->link[dir_add(d, 2)] != AI_NONE || p->link[h] != AI_NONE) return;
+    if (!free_o || p->link[ai_odo_dir_add(d, 2)] != AI_NONE || p->link[h] != AI_NONE) return;
     /* the explore link o -> anchor gives way */
     o->link[mp.explore_dir] = AI_NONE;
-    a->link[dir_add(mp.explore_dir, 2)] = AI_NONE;
-    graph_link(mp.origin, d, mp.prev);
-    graph_link(mp.prev, h, mp.anchor);
+    a->link[ai_odo_dir_add(mp.explore_dir, 2)] = AI_NONE;
+    ai_graph_link(mp.origin, d, mp.prev);
+    ai_graph_link(mp.prev, h, mp.anchor);
     o->path[d] = ROBOT_PATH_EXPLORED;
 }
 
@@ -162,20 +162,20 @@ static void revise_clones(uint16_t loop);
 
 static void close_loop(void)
 {
-    AiNode *a = graph_node(mp.anchor);
-    int16_t x = cm(odo_x()), y = cm(odo_y());
-    loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, odo_meter());
+    AiNode *a = ai_graph_node(mp.anchor);
+    int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
+    ai_loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, ai_odo_meter());
     revise_clones(mp.loop);
-    uint8_t h = odo_dir();
-    if (a->link[dir_add(h, 2)] == AI_NONE) {
-        graph_link(mp.prev, h, mp.anchor);
+    uint8_t h = ai_odo_dir();
+    if (a->link[ai_odo_dir_add(h, 2)] == AI_NONE) {
+        ai_graph_link(mp.prev, h, mp.anchor);
     } else if (mp.origin != AI_NONE) {
         link_clone();
     }
-    odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
+    ai_odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
     mp.prev = mp.anchor;
     mp.at_node = true;
-    graph_touch(mp.anchor);
+    ai_graph_touch(mp.anchor);
     stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
 }
 
@@ -187,43 +187,43 @@ static void close_loop(void)
 static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
     if (!mp.recording) return AI_NONE;
-    AiNode *a = graph_node(mp.anchor);
+    AiNode *a = ai_graph_node(mp.anchor);
     if (a && like_anchor(a, type, event, kinds)) {
         close_loop();
         return AI_NONE;
     }
-    if (odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
+    if (ai_odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
         stop_mapping(ROBOT_STATUS_LOST, mp.anchor);
         return AI_NONE;
     }
-    uint16_t id = graph_new(type);
+    uint16_t id = ai_graph_new(type);
     if (id == AI_NONE) {
-        stop_mapping(ROBOT_STATUS_POOL_FULL, graph_used());
+        stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
         return AI_NONE;
     }
-    AiNode *n = graph_node(id);
-    n->heading = odo_dir();
+    AiNode *n = ai_graph_node(id);
+    n->heading = ai_odo_dir();
     n->side = mp.side;
     n->event = event;
     n->size = size;
-    n->x = cm(odo_x());
-    n->y = cm(odo_y());
+    n->x = cm(ai_odo_x());
+    n->y = cm(ai_odo_y());
     n->loop = mp.loop;
-    n->meter = odo_meter();
+    n->meter = ai_odo_meter();
     if (mp.prev != AI_NONE) {
-        AiNode *p = graph_node(mp.prev);
-        uint8_t h = odo_dir();
-        if (p && p->link[h] == AI_NONE) graph_link(mp.prev, h, id);
+        AiNode *p = ai_graph_node(mp.prev);
+        uint8_t h = ai_odo_dir();
+        if (p && p->link[h] == AI_NONE) ai_graph_link(mp.prev, h, id);
         /* the way out is travelled now; the link may be older (an
          * explore from a node already linked that way), so mark it too */
         if (p && p->type == ROBOT_NODE_DECISION && p->path[h] != ROBOT_PATH_EXPLORED) {
             p->path[h] = ROBOT_PATH_EXPLORED;
-            graph_touch(mp.prev);
+            ai_graph_touch(mp.prev);
         }
     }
     if (mp.anchor == AI_NONE) {
         mp.anchor = id;
-        mp.anchor_meter = odo_meter();
+        mp.anchor_meter = ai_odo_meter();
         if (kinds) memcpy(mp.anchor_kinds, kinds, sizeof mp.anchor_kinds);
     }
     mp.prev = id;
@@ -234,19 +234,19 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
 
 static void follow(void)
 {
-    wall_start(mp.side);
+    ai_wall_start(mp.side);
     mp.state = MS_FOLLOW;
 }
 
 static void seek(int16_t max_cm)
 {
-    seek_start(mp.side, max_cm);
+    ai_motion_seek_start(mp.side, max_cm);
     mp.state = MS_SEEK;
 }
 
 static void scan(void)
 {
-    motor_stop();
+    ai_motion_motor_stop();
     SNRSet3PointScan();
     mp.state = MS_SCAN;
 }
@@ -265,7 +265,7 @@ static void back_up(void)
         stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
         return;
     }
-    move_start(-BACK_UP_CM);
+    ai_motion_move_start(-BACK_UP_CM);
     mp.state = MS_BACK_UP;
 }
 
@@ -281,28 +281,28 @@ static uint8_t popcount8(uint8_t v)
  * are never taken for the next loop's. */
 static uint16_t new_loop_id(void)
 {
-    uint16_t top = graph_max_loop();
+    uint16_t top = ai_graph_max_loop();
     if (mp.loops < top) mp.loops = top;
     return ++mp.loops;
 }
 
-void map_start(uint8_t side)
+void ai_map_start(uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
     mp.prev = mp.anchor = mp.origin = AI_NONE;
-    mp.anchor_meter = odo_meter();
+    mp.anchor_meter = ai_odo_meter();
     mp.recording = false; /* until the first loss of contact */
     mp.running = true;
     ai_status(ROBOT_STATUS_MAPPING, 0);
     mp.straight = false;
-    if (irlog_wall(side)) follow();
-    else seek(param(P_SEEK_MAX));
+    if (ai_ir_wall(side)) follow();
+    else seek(ai_param(P_SEEK_MAX));
 }
 
-void map_explore(uint16_t node, uint8_t dir, uint8_t side)
+void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
     mp.bump_count = 0;
     mp.side = side;
@@ -314,7 +314,7 @@ void map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.recording = false;
     mp.running = true;
     ai_status(ROBOT_STATUS_MAPPING, node);
-    nav_goto(node);
+    ai_nav_goto(node);
     mp.state = MS_GOTO;
 }
 
@@ -349,12 +349,12 @@ static int32_t clone_score(const AiNode *n, const AiNode *m, uint8_t d)
  * a wall). */
 static int32_t taken_score(uint16_t mid, uint8_t back)
 {
-    const AiNode *m = graph_node(mid);
+    const AiNode *m = ai_graph_node(mid);
     if (m->path[back] == ROBOT_PATH_WALL) return -1;
     if (m->link[back] == AI_NONE) return INT32_MAX;
     if (!(m->clone & (1u << back))) return -1;
-    const AiNode *k = graph_node(m->link[back]);
-    int32_t s = k ? clone_score(k, m, dir_add(back, 2)) : -1;
+    const AiNode *k = ai_graph_node(m->link[back]);
+    int32_t s = k ? clone_score(k, m, ai_odo_dir_add(back, 2)) : -1;
     return s < 0 ? INT32_MAX - 1 : s; /* a link now out of limits goes first */
 }
 
@@ -371,20 +371,20 @@ static void gather_decisions(void)
 {
     ndecisions = 0;
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        const AiNode *m = graph_node(i);
+        const AiNode *m = ai_graph_node(i);
         if (m != 0 && m->type == ROBOT_NODE_DECISION) decisions[ndecisions++] = i;
     }
 }
 
 static uint16_t best_clone(uint16_t id, uint8_t d, int32_t *score)
 {
-    const AiNode *n = graph_node(id);
-    uint8_t back = dir_add(d, 2);
+    const AiNode *n = ai_graph_node(id);
+    uint8_t back = ai_odo_dir_add(d, 2);
     uint16_t best = AI_NONE;
     int32_t best_score = INT32_MAX;
     for (uint16_t k = 0; k < ndecisions; k++) {
         uint16_t i = decisions[k];
-        const AiNode *m = graph_node(i);
+        const AiNode *m = ai_graph_node(i);
         if (i == id || m->loop == n->loop) continue;
         int32_t s = clone_score(n, m, d), held = s < 0 ? -1 : taken_score(i, back);
         if (s < 0 || held < 0 || s >= best_score) continue;
@@ -401,15 +401,15 @@ static uint16_t best_clone(uint16_t id, uint8_t d, int32_t *score)
  * unexplored hallway again. */
 static void clone_link(uint16_t id, uint8_t d, uint16_t mid)
 {
-    AiNode *n = graph_node(id), *m = graph_node(mid);
-    uint8_t back = dir_add(d, 2);
+    AiNode *n = ai_graph_node(id), *m = ai_graph_node(mid);
+    uint8_t back = ai_odo_dir_add(d, 2);
     uint16_t old[2] = { n->link[d], m->link[back] };
-    if (old[0] != AI_NONE) graph_unlink(id, d);
-    if (old[1] != AI_NONE) graph_unlink(mid, back);
-    AiNode *o0 = graph_node(old[0]), *o1 = graph_node(old[1]);
+    if (old[0] != AI_NONE) ai_graph_unlink(id, d);
+    if (old[1] != AI_NONE) ai_graph_unlink(mid, back);
+    AiNode *o0 = ai_graph_node(old[0]), *o1 = ai_graph_node(old[1]);
     if (o0) o0->path[back] = ROBOT_PATH_HALLWAY;
     if (o1) o1->path[d] = ROBOT_PATH_HALLWAY;
-    graph_link(id, d, mid);
+    ai_graph_link(id, d, mid);
     n->clone = (uint8_t)(n->clone | (1u << d));
     m->clone = (uint8_t)(m->clone | (1u << back));
     n->path[d] = ROBOT_PATH_EXPLORED;
@@ -418,10 +418,10 @@ static void clone_link(uint16_t id, uint8_t d, uint16_t mid)
 
 static void link_clones(uint16_t id, uint8_t going, uint8_t room)
 {
-    AiNode *n = graph_node(id);
+    AiNode *n = ai_graph_node(id);
     gather_decisions();
     for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
-        if (d == going || d == room || d == dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
+        if (d == going || d == room || d == ai_odo_dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
             n->path[d] == ROBOT_PATH_WALL)
             continue;
         int32_t s;
@@ -438,11 +438,11 @@ static void revise_clones(uint16_t loop)
 {
     gather_decisions();
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        AiNode *n = graph_node(i);
+        AiNode *n = ai_graph_node(i);
         if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != loop) continue;
         for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
             if (!(n->clone & (1u << d))) continue;
-            const AiNode *cur = graph_node(n->link[d]);
+            const AiNode *cur = ai_graph_node(n->link[d]);
             int32_t now = cur ? clone_score(n, cur, d) : -1, s;
             uint16_t best = best_clone(i, d, &s);
             if (best == AI_NONE || best == n->link[d]) continue;
@@ -461,31 +461,31 @@ static void decide(void)
 {
     int16_t k[3];
     SNRGet3PointDistance(k);
-    uint8_t h = odo_dir();
+    uint8_t h = ai_odo_dir();
     int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
     int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
     if (side_k == SNR_WALL && k[SNR_FORWARD] != SNR_WALL) {
         mp.straight = true;
-        seek(param(P_SEEK_MAX));
+        seek(ai_param(P_SEEK_MAX));
         return;
     }
     mp.recording = true;
     uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
     uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, kinds);
     if (id == AI_NONE) return;
-    AiNode *n = graph_node(id);
-    n->path[dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
+    AiNode *n = ai_graph_node(id);
+    n->path[ai_odo_dir_side(h, ROBOT_SIDE_RIGHT)] = path_kind(k[SNR_RIGHT]);
     n->path[h] = path_kind(k[SNR_FORWARD]);
-    n->path[dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
-    n->path[dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
+    n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
+    n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
     int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
     if (side_k == SNR_HALLWAY) {
         mp.quarters = towards;
-    } else if (side_k == SNR_UNKNOWN && param(P_PEEK) > 0) {
+    } else if (side_k == SNR_UNKNOWN && ai_param(P_PEEK) > 0) {
         mp.peek_quarters = towards;
-        link_clones(id, h, dir_add(h, towards)); /* in and out of the room, then on */
-        turn_start(towards);
+        link_clones(id, h, ai_odo_dir_add(h, towards)); /* in and out of the room, then on */
+        ai_motion_turn_start(towards);
         mp.state = MS_PEEK_TURN;
         return;
     } else if (k[SNR_FORWARD] != SNR_WALL) {
@@ -496,12 +496,12 @@ static void decide(void)
         mp.quarters = 2;
     }
     mp.straight = mp.quarters == 0;
-    link_clones(id, dir_add(h, mp.quarters), 0xFF);
+    link_clones(id, ai_odo_dir_add(h, mp.quarters), 0xFF);
     if (mp.quarters == 0) {
-        seek(param(P_SEEK_MAX));
+        seek(ai_param(P_SEEK_MAX));
         return;
     }
-    turn_start(mp.quarters);
+    ai_motion_turn_start(mp.quarters);
     mp.state = MS_TURN;
 }
 
@@ -511,18 +511,18 @@ static void on_follow(MoveResult r)
     int16_t size;
     switch (r) {
     case MOVE_STEP:
-        wall_last_step(&closer, &size);
+        ai_wall_last_step(&closer, &size);
         make_node(ROBOT_NODE_LANDMARK, closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size, NULL);
         if (mp.running) {
-            wall_resume(mp.side);
+            ai_wall_resume(mp.side);
             mp.state = MS_FOLLOW;
         }
         break;
     case MOVE_LOST:
-        mp.wall_dist = wall_lane_distance();
+        mp.wall_dist = ai_wall_lane_distance();
         make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_LOSS, 0, NULL);
         if (!mp.running) break;
-        move_start((int16_t)(mp.wall_dist + param(P_APPROACH)));
+        ai_motion_move_start((int16_t)(mp.wall_dist + ai_param(P_APPROACH)));
         mp.state = MS_APPROACH;
         break;
     case MOVE_FRONT:
@@ -543,8 +543,8 @@ static void on_seek(MoveResult r)
         make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, NULL);
         if (!mp.running) break;
         /* straight on past a gap the wall is the same; after a turn it is new */
-        if (mp.straight) wall_regain(mp.side);
-        else wall_start(mp.side);
+        if (mp.straight) ai_wall_regain(mp.side);
+        else ai_wall_start(mp.side);
         mp.state = MS_FOLLOW;
         break;
     case MOVE_FRONT:
@@ -564,78 +564,78 @@ static void peek_step(void)
     MoveResult r;
     switch (mp.state) {
     case MS_PEEK_TURN:
-        if (turn_step() != MOVE_DONE) return;
-        room_enter_start(param(P_PEEK));
+        if (ai_motion_turn_step() != MOVE_DONE) return;
+        ai_room_enter_start(ai_param(P_PEEK));
         mp.state = MS_PEEK_IN;
         return;
     case MS_PEEK_IN: {
-        r = room_enter_step();
+        r = ai_room_enter_step();
         if (r == MOVE_RUNNING) return;
-        uint16_t u = graph_new(ROBOT_NODE_UNKNOWN);
+        uint16_t u = ai_graph_new(ROBOT_NODE_UNKNOWN);
         if (u == AI_NONE) {
-            stop_mapping(ROBOT_STATUS_POOL_FULL, graph_used());
+            stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
             return;
         }
-        AiNode *n = graph_node(u);
-        n->heading = odo_dir();
+        AiNode *n = ai_graph_node(u);
+        n->heading = ai_odo_dir();
         n->side = mp.side;
-        n->x = cm(odo_x());
-        n->y = cm(odo_y());
+        n->x = cm(ai_odo_x());
+        n->y = cm(ai_odo_y());
         n->loop = mp.loop;
-        n->meter = odo_meter();
+        n->meter = ai_odo_meter();
         n->parent = mp.decision;
-        graph_link(mp.decision, odo_dir(), u);
-        room_leave_start(room_entered());
+        ai_graph_link(mp.decision, ai_odo_dir(), u);
+        ai_room_leave_start(ai_room_entered());
         mp.state = MS_PEEK_OUT;
         return;
     }
     case MS_PEEK_OUT:
-        if (room_leave_step() == MOVE_RUNNING) return;
-        turn_start((int8_t)-mp.peek_quarters);
+        if (ai_room_leave_step() == MOVE_RUNNING) return;
+        ai_motion_turn_start((int8_t)-mp.peek_quarters);
         mp.state = MS_PEEK_BACK;
         return;
     default:
-        if (turn_step() != MOVE_DONE) return;
+        if (ai_motion_turn_step() != MOVE_DONE) return;
         mp.straight = true;
-        seek(param(P_SEEK_MAX));
+        seek(ai_param(P_SEEK_MAX));
         return;
     }
 }
 
-bool map_step(void)
+bool ai_map_step(void)
 {
     if (!mp.running) return false;
     switch (mp.state) {
     case MS_GOTO:
-        if (nav_step()) return true;
-        if (!nav_succeeded()) {
+        if (ai_nav_step()) return true;
+        if (!ai_nav_succeeded()) {
             stop_mapping(ROBOT_STATUS_LOST, mp.origin);
             return false;
         }
         ai_status(ROBOT_STATUS_MAPPING, mp.origin);
         mp.prev = mp.origin;
         {
-            int8_t q = (int8_t)((mp.explore_dir - odo_dir() + 4) % 4);
+            int8_t q = (int8_t)((mp.explore_dir - ai_odo_dir() + 4) % 4);
             if (q == 3) q = -1;
-            turn_start(q);
+            ai_motion_turn_start(q);
         }
         mp.state = MS_ORIENT;
         break;
     case MS_ORIENT:
-        if (turn_step() != MOVE_DONE) break;
+        if (ai_motion_turn_step() != MOVE_DONE) break;
         mp.recording = true;
-        mp.anchor_meter = odo_meter();
+        mp.anchor_meter = ai_odo_meter();
         mp.straight = false;
         seek(SEEK_EXPLORE_CM);
         break;
     case MS_SEEK:
-        on_seek(seek_step());
+        on_seek(ai_motion_seek_step());
         break;
     case MS_FOLLOW:
-        on_follow(wall_step());
+        on_follow(ai_wall_step());
         break;
     case MS_APPROACH: {
-        MoveResult r = move_step();
+        MoveResult r = ai_motion_move_step();
         if (r == MOVE_BUMP) back_up();
         else if (r != MOVE_RUNNING) scan();
         break;
@@ -644,9 +644,9 @@ bool map_step(void)
         if (!SNRIsBlocking()) decide();
         break;
     case MS_TURN:
-        if (turn_step() == MOVE_DONE) {
+        if (ai_motion_turn_step() == MOVE_DONE) {
             mp.straight = false;
-            seek(param(P_SEEK_MAX));
+            seek(ai_param(P_SEEK_MAX));
         }
         break;
     case MS_PEEK_TURN:
@@ -656,16 +656,16 @@ bool map_step(void)
         peek_step();
         break;
     case MS_BACK_UP: {
-        if (move_step() == MOVE_RUNNING) break;
+        if (ai_motion_move_step() == MOVE_RUNNING) break;
         uint8_t r = popcount8(mp.bumps & RIGHT_BUMPS), l = popcount8(mp.bumps & LEFT_BUMPS);
-        nudge_start(r >= l ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT);
+        ai_motion_nudge_start(r >= l ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT);
         mp.state = MS_NUDGE;
         break;
     }
     case MS_NUDGE:
-        if (turn_step() != MOVE_DONE) break;
-        if (irlog_wall(mp.side)) follow();
-        else seek(param(P_SEEK_MAX));
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        if (ai_ir_wall(mp.side)) follow();
+        else seek(ai_param(P_SEEK_MAX));
         break;
     default:
         break;
@@ -676,4 +676,4 @@ bool map_step(void)
 /* Only a closed loop leaves the robot at a node (the anchor, where the
  * closing put it); a loop given up (lost, the pool full, stopped) leaves
  * it somewhere past the last node made, off the graph. */
-uint16_t map_last_node(void) { return mp.at_node ? mp.prev : AI_NONE; }
+uint16_t ai_map_last_node(void) { return mp.at_node ? mp.prev : AI_NONE; }

@@ -84,14 +84,14 @@ typedef struct Nav {
 
 static Nav nv;
 
-void nav_init(void)
+void ai_nav_init(void)
 {
     memset(&nv, 0, sizeof nv);
     nv.current = AI_NONE;
 }
 
-uint16_t nav_current(void) { return nv.current; }
-bool nav_succeeded(void) { return nv.ok; }
+uint16_t ai_nav_current(void) { return nv.current; }
+bool ai_nav_succeeded(void) { return nv.ok; }
 
 /* A node's place along axis direction d, mm. */
 static int32_t node_along(const AiNode *n, uint8_t d)
@@ -102,25 +102,25 @@ static int32_t node_along(const AiNode *n, uint8_t d)
 
 static void place_at(uint16_t id)
 {
-    const AiNode *n = graph_node(id);
+    const AiNode *n = ai_graph_node(id);
     if (n == 0) return;
     nv.current = id;
     nv.known = true;
-    odo_set_pos((int32_t)n->x * 10, (int32_t)n->y * 10);
-    nv.hop_start = nv.fixed_at = odo_meter();
+    ai_odo_set_pos((int32_t)n->x * 10, (int32_t)n->y * 10);
+    nv.hop_start = nv.fixed_at = ai_odo_meter();
 }
 
 /* Passing node `id`: it is the current node; the position is fixed to
  * its place along the way if odometry agrees closely enough. */
 static void pass_node(uint16_t id)
 {
-    const AiNode *n = graph_node(id);
-    uint8_t d = odo_dir();
-    int32_t want = node_along(n, d), off = want - odo_along(d);
-    int32_t window = SNAP_MM + (odo_meter() - nv.fixed_at) / SNAP_SHARE;
+    const AiNode *n = ai_graph_node(id);
+    uint8_t d = ai_odo_dir();
+    int32_t want = node_along(n, d), off = want - ai_odo_along(d);
+    int32_t window = SNAP_MM + (ai_odo_meter() - nv.fixed_at) / SNAP_SHARE;
     if (off <= window && off >= -window) {
-        odo_set_along(d, want);
-        nv.fixed_at = odo_meter();
+        ai_odo_set_along(d, want);
+        nv.fixed_at = ai_odo_meter();
     }
     /* Across the way the robot is where the mapper was: it keeps the same
      * lane along the same wall, give or take the lane's width.  Odometry
@@ -128,31 +128,31 @@ static void pass_node(uint16_t id)
      * can see it, until a turn makes it an error along the next hop. */
     if (n->type != ROBOT_NODE_UNKNOWN) {
         uint8_t across = (uint8_t)((d + 1) & 3);
-        odo_set_along(across, node_along(n, across));
+        ai_odo_set_along(across, node_along(n, across));
     }
     nv.current = id;
     nv.known = true;
-    nv.hop_start = odo_meter();
+    nv.hop_start = ai_odo_meter();
 }
 
-void nav_at(uint16_t node, uint8_t dir)
+void ai_nav_at(uint16_t node, uint8_t dir)
 {
-    odo_set_dir(dir);
+    ai_odo_set_dir(dir);
     place_at(node);
 }
 
 /* The mapper stopped at `node`: a loop just closed there, which fixed
  * the position. */
-void nav_set_current(uint16_t node)
+void ai_nav_set_current(uint16_t node)
 {
     nv.current = node;
     nv.known = node != AI_NONE;
-    nv.hop_start = nv.fixed_at = odo_meter();
+    nv.hop_start = nv.fixed_at = ai_odo_meter();
 }
 
 static uint8_t link_dir(uint16_t from, uint16_t to)
 {
-    const AiNode *n = graph_node(from);
+    const AiNode *n = ai_graph_node(from);
     for (uint8_t d = 0; d < ROBOT_DIRS && n; d++) {
         if (n->link[d] == to) return d;
     }
@@ -161,7 +161,7 @@ static uint8_t link_dir(uint16_t from, uint16_t to)
 
 static int16_t dist_cm(uint16_t a, uint16_t b)
 {
-    const AiNode *na = graph_node(a), *nb = graph_node(b);
+    const AiNode *na = ai_graph_node(a), *nb = ai_graph_node(b);
     int32_t dx = (int32_t)na->x - nb->x, dy = (int32_t)na->y - nb->y;
     if (dx < 0) dx = -dx;
     if (dy < 0) dy = -dy;
@@ -171,23 +171,23 @@ static int16_t dist_cm(uint16_t a, uint16_t b)
 /* How far node `id` lies ahead of the robot along direction d, cm. */
 static int16_t ahead_cm(uint16_t id, uint8_t d)
 {
-    int32_t cm = (node_along(graph_node(id), d) - odo_along(d)) / 10;
+    int32_t cm = (node_along(ai_graph_node(id), d) - ai_odo_along(d)) / 10;
     return (int16_t)(cm < 0 ? 0 : cm > 30000 ? 30000 : cm);
 }
 
 static void finish(bool ok)
 {
     AI_SAY3("nav finish", ok, nv.current, nv.goal);
-    motor_stop();
+    ai_motion_motor_stop();
     nv.state = NS_IDLE;
     nv.ok = ok;
 }
 
-void nav_goto(uint16_t goal)
+void ai_nav_goto(uint16_t goal)
 {
     nv.goal = goal;
     nv.ok = false;
-    if (!nv.known || graph_node(goal) == 0 || graph_node(nv.current) == 0) {
+    if (!nv.known || ai_graph_node(goal) == 0 || ai_graph_node(nv.current) == 0) {
         nv.state = NS_IDLE;
         return;
     }
@@ -196,7 +196,7 @@ void nav_goto(uint16_t goal)
         nv.state = NS_IDLE;
         return;
     }
-    path_start(nv.current, goal);
+    ai_path_start(nv.current, goal);
     nv.state = NS_PLAN;
 }
 
@@ -224,8 +224,8 @@ static void begin_hop(void);
 
 static void arrive(uint16_t id, uint16_t index)
 {
-    nv.following = nv.state == NS_FOLLOW && irlog_wall(nv.side);
-    AI_SAY3("nav arrive", id, index, node_along(graph_node(id), odo_dir()) - odo_along(odo_dir()));
+    nv.following = nv.state == NS_FOLLOW && ai_ir_wall(nv.side);
+    AI_SAY3("nav arrive", id, index, node_along(ai_graph_node(id), ai_odo_dir()) - ai_odo_along(ai_odo_dir()));
     pass_node(id);
     nv.at = (uint16_t)(index + 1);
     if (id == nv.goal) {
@@ -238,19 +238,19 @@ static void arrive(uint16_t id, uint16_t index)
 /* The move a hop needs, once the robot faces its direction. */
 static void start_move(uint16_t from, uint16_t to, uint8_t d)
 {
-    const AiNode *a = graph_node(from), *b = graph_node(to);
+    const AiNode *a = ai_graph_node(from), *b = ai_graph_node(to);
     if (a->type == ROBOT_NODE_UNKNOWN) {
-        room_leave_start(dist_cm(from, to));
+        ai_room_leave_start(dist_cm(from, to));
         nv.state = NS_LEAVE;
     } else if (b->type == ROBOT_NODE_UNKNOWN) {
-        room_enter_start((int16_t)(dist_cm(from, to) + 10));
+        ai_room_enter_start((int16_t)(dist_cm(from, to) + 10));
         nv.state = NS_ENTER;
     } else if (b->type == ROBOT_NODE_DECISION) {
-        move_start(ahead_cm(to, d));
+        ai_motion_move_start(ahead_cm(to, d));
         nv.state = NS_MOVE;
     } else if (a->type == ROBOT_NODE_DECISION) {
         nv.side = hop_side(b, d);
-        seek_start(nv.side, (int16_t)(dist_cm(from, to) + 150));
+        ai_motion_seek_start(nv.side, (int16_t)(dist_cm(from, to) + 150));
         nv.state = NS_SEEK;
     } else {
         /* along the wall already followed (after a step), its lane is
@@ -258,8 +258,8 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         uint8_t side = hop_side(a, d);
         bool same = nv.following && side == nv.side;
         nv.side = side;
-        if (same) wall_resume(side);
-        else wall_start(side);
+        if (same) ai_wall_resume(side);
+        else ai_wall_start(side);
         nv.state = NS_FOLLOW;
     }
 }
@@ -276,18 +276,18 @@ static void begin_hop(void)
         finish(false);
         return;
     }
-    nv.hop_start = odo_meter();
-    nv.hop_along = odo_along(d);
+    nv.hop_start = ai_odo_meter();
+    nv.hop_along = ai_odo_along(d);
     nv.recoveries = 0;
     nv.seeking = false;
-    AI_SAY3("nav hop", nv.current, next, odo_yaw());
-    const AiNode *a = graph_node(nv.current);
+    AI_SAY3("nav hop", nv.current, next, ai_odo_yaw());
+    const AiNode *a = ai_graph_node(nv.current);
     /* out of a room backwards, without turning */
     if (a->type != ROBOT_NODE_UNKNOWN) {
-        int8_t q = (int8_t)((d - odo_dir() + 4) % 4);
+        int8_t q = (int8_t)((d - ai_odo_dir() + 4) % 4);
         if (q == 3) q = -1;
         if (q != 0) {
-            turn_start(q);
+            ai_motion_turn_start(q);
             nv.state = NS_TURN;
             return;
         }
@@ -303,9 +303,9 @@ static void begin_hop(void)
  * wall's end when the robot runs a little nearer to it. */
 static bool plausible(uint16_t id)
 {
-    uint8_t d = odo_dir();
-    int32_t at = node_along(graph_node(id), d);
-    int32_t want = at - nv.hop_along, ahead = at - odo_along(d);
+    uint8_t d = ai_odo_dir();
+    int32_t at = node_along(ai_graph_node(id), d);
+    int32_t want = at - nv.hop_along, ahead = at - ai_odo_along(d);
     if (want < 0) want = -want;
     return ahead <= want / 4 + 300 && -ahead <= want / 2 + 800;
 }
@@ -316,7 +316,7 @@ static int32_t match(uint8_t event, int16_t size)
 {
     for (uint16_t i = nv.at; i < nv.nroute; i++) {
         uint16_t id = nv.route[i];
-        const AiNode *n = graph_node(id);
+        const AiNode *n = ai_graph_node(id);
         if (n->type != ROBOT_NODE_LANDMARK) break;
         uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], id);
         uint8_t felt = felt_event(n, d);
@@ -348,7 +348,7 @@ static void recover(MoveResult r)
     nv.away = nv.side;
     if (r == MOVE_BUMP && (b & (RIGHT_BUMPS | LEFT_BUMPS)) != 0)
         nv.away = (b & RIGHT_BUMPS) ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT;
-    move_start(-BACK_OFF_CM);
+    ai_motion_move_start(-BACK_OFF_CM);
     nv.state = NS_BACK;
 }
 
@@ -357,7 +357,7 @@ static void recover(MoveResult r)
 static int32_t next_loss(void)
 {
     for (uint16_t i = nv.at; i < nv.nroute; i++) {
-        const AiNode *n = graph_node(nv.route[i]);
+        const AiNode *n = ai_graph_node(nv.route[i]);
         if (n->type != ROBOT_NODE_LANDMARK) break;
         uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], nv.route[i]);
         if (felt_event(n, d) == ROBOT_LM_LOSS) return i;
@@ -371,15 +371,15 @@ static void on_follow(MoveResult r)
     bool closer;
     int16_t size;
     int32_t i;
-    if (r != MOVE_RUNNING) AI_SAY3("nav event", r, nv.at < nv.nroute ? nv.route[nv.at] : -1, odo_meter() - nv.hop_start);
+    if (r != MOVE_RUNNING) AI_SAY3("nav event", r, nv.at < nv.nroute ? nv.route[nv.at] : -1, ai_odo_meter() - nv.hop_start);
     switch (r) {
     case MOVE_STEP:
-        wall_last_step(&closer, &size);
+        ai_wall_last_step(&closer, &size);
         i = match(closer ? ROBOT_LM_CLOSER : ROBOT_LM_FURTHER, size);
         if (i >= 0) {
             arrive(nv.route[i], (uint16_t)i);
         } else {
-            wall_resume(nv.side);
+            ai_wall_resume(nv.side);
         }
         break;
     case MOVE_LOST:
@@ -391,14 +391,14 @@ static void on_follow(MoveResult r)
         i = next_loss();
         nv.expect = i;
         if (i >= 0) {
-            int32_t left = node_along(graph_node(nv.route[i]), odo_dir()) - odo_along(odo_dir());
+            int32_t left = node_along(ai_graph_node(nv.route[i]), ai_odo_dir()) - ai_odo_along(ai_odo_dir());
             if (left <= 0) {
                 arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
                 break;
             }
-            seek_start(nv.side, (int16_t)(left / 10 + 1));
+            ai_motion_seek_start(nv.side, (int16_t)(left / 10 + 1));
         } else {
-            seek_start(nv.side, RESEEK_CM);
+            ai_motion_seek_start(nv.side, RESEEK_CM);
         }
         nv.state = NS_RESEEK;
         break;
@@ -414,33 +414,33 @@ static void on_follow(MoveResult r)
     }
 }
 
-bool nav_step(void)
+bool ai_nav_step(void)
 {
     MoveResult r;
     switch (nv.state) {
     case NS_IDLE:
         return false;
     case NS_PLAN:
-        if (!path_step()) break;
-        nv.nroute = path_route(nv.route, ROUTE_MAX);
+        if (!ai_path_step()) break;
+        nv.nroute = ai_path_route(nv.route, ROUTE_MAX);
         nv.at = 0;
-        if (!path_found() || nv.nroute == 0) {
+        if (!ai_path_found() || nv.nroute == 0) {
             finish(false);
             break;
         }
         begin_hop();
         break;
     case NS_TURN:
-        if (turn_step() != MOVE_DONE) break;
-        start_move(nv.current, nv.route[nv.at], odo_dir());
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        start_move(nv.current, nv.route[nv.at], ai_odo_dir());
         break;
     case NS_FOLLOW:
-        on_follow(wall_step());
+        on_follow(ai_wall_step());
         break;
     case NS_RESEEK:
-        r = seek_step();
+        r = ai_motion_seek_step();
         if (r == MOVE_DONE) {
-            wall_regain(nv.side);
+            ai_wall_regain(nv.side);
             nv.state = NS_FOLLOW;
         } else if (r == MOVE_LIMIT && nv.expect >= 0) {
             arrive(nv.route[nv.expect], (uint16_t)nv.expect); /* no wall: that loss it was */
@@ -451,7 +451,7 @@ bool nav_step(void)
         }
         break;
     case NS_SEEK:
-        r = seek_step();
+        r = ai_motion_seek_step();
         if (r == MOVE_DONE) {
             /* Not matched like the events along a wall, on purpose: this
              * hop is decision node to the landmark the mapper made where
@@ -471,41 +471,41 @@ bool nav_step(void)
         }
         break;
     case NS_BACK:
-        if (move_step() == MOVE_RUNNING) break;
-        nudge_start((int8_t)nv.away);
+        if (ai_motion_move_step() == MOVE_RUNNING) break;
+        ai_motion_nudge_start((int8_t)nv.away);
         nv.state = NS_NUDGE;
         break;
     case NS_NUDGE:
-        if (turn_step() != MOVE_DONE) break;
+        if (ai_motion_turn_step() != MOVE_DONE) break;
         if (nv.seeking) {
             /* still on the way to the wall the hop begins at */
             nv.seeking = false;
-            seek_start(nv.side, (int16_t)(dist_cm(nv.current, nv.route[nv.at]) + 150));
+            ai_motion_seek_start(nv.side, (int16_t)(dist_cm(nv.current, nv.route[nv.at]) + 150));
             nv.state = NS_SEEK;
             break;
         }
         /* the same wall as before the back-off */
-        if (irlog_wall(nv.side)) {
-            wall_regain(nv.side);
+        if (ai_ir_wall(nv.side)) {
+            ai_wall_regain(nv.side);
             nv.state = NS_FOLLOW;
         } else {
             nv.expect = -1;
-            seek_start(nv.side, RESEEK_CM);
+            ai_motion_seek_start(nv.side, RESEEK_CM);
             nv.state = NS_RESEEK;
         }
         break;
     case NS_MOVE:
-        r = move_step();
+        r = ai_motion_move_step();
         if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;
     case NS_ENTER:
-        r = room_enter_step();
+        r = ai_room_enter_step();
         if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;
     case NS_LEAVE:
-        r = room_leave_step();
+        r = ai_room_leave_step();
         if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;

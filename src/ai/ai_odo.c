@@ -18,7 +18,7 @@
  * IR sees.
  * Sideways, the wall follower keeps the position honest: while it follows
  * a wall, the robot's distance from that wall is its lateral position
- * (odo_set_along), so drifting towards or away from a wall is not lost.
+ * (ai_odo_set_along), so drifting towards or away from a wall is not lost.
  * The encoder counters are never reset, so that other users of them are
  * undisturbed; their wrap-around is handled by 16-bit differences.
  */
@@ -51,14 +51,14 @@ static Odo odo;
 static void odo_mark_turn(void);
 static int16_t odo_turned(void);
 
-uint8_t dir_add(uint8_t dir, int8_t quarters) { return (uint8_t)((dir + 4 + (quarters % 4)) % 4); }
+uint8_t ai_odo_dir_add(uint8_t dir, int8_t quarters) { return (uint8_t)((dir + 4 + (quarters % 4)) % 4); }
 
-uint8_t dir_side(uint8_t heading, uint8_t side)
+uint8_t ai_odo_dir_side(uint8_t heading, uint8_t side)
 {
-    return dir_add(heading, side == ROBOT_SIDE_LEFT ? 1 : -1);
+    return ai_odo_dir_add(heading, side == ROBOT_SIDE_LEFT ? 1 : -1);
 }
 
-void odo_init(void)
+void ai_odo_init(void)
 {
     odo.last1 = SEGetTick1();
     odo.last2 = SEGetTick2();
@@ -78,7 +78,7 @@ void odo_init(void)
     odo_mark_turn();
 }
 
-bool odo_mouse_ok(void) { return odo.mouse_ok; }
+bool ai_odo_mouse_ok(void) { return odo.mouse_ok; }
 
 static int16_t diff16(int16_t now, int16_t before)
 {
@@ -88,7 +88,7 @@ static int16_t diff16(int16_t now, int16_t before)
 /* The turn the mouse saw, mdeg, keeping the remainder. */
 static int32_t mouse_turn(int16_t dy)
 {
-    odo.mfrac += (int32_t)dy * param(P_MOUSE_UDEG);
+    odo.mfrac += (int32_t)dy * ai_param(P_MOUSE_UDEG);
     int32_t mdeg = odo.mfrac / 1000;
     odo.mfrac -= mdeg * 1000;
     return mdeg;
@@ -99,15 +99,15 @@ static int32_t mouse_turn(int16_t dy)
 static void mouse_check(int32_t enc_um, int16_t dx)
 {
     odo.win_enc += enc_um < 0 ? -enc_um : enc_um;
-    odo.win_mouse += (int32_t)((int32_t)(dx < 0 ? -dx : dx) * 10000L / param(P_MOUSE_CPCM));
+    odo.win_mouse += (int32_t)((int32_t)(dx < 0 ? -dx : dx) * 10000L / ai_param(P_MOUSE_CPCM));
     if (odo.win_enc < TRUST_WINDOW_UM) return;
-    odo.mouse_ok = param(P_MOUSE_UDEG) != 0 && odo.win_mouse / 100 * 1000 >= odo.win_enc / 100 * TRUST_PERMILLE;
+    odo.mouse_ok = ai_param(P_MOUSE_UDEG) != 0 && odo.win_mouse / 100 * 1000 >= odo.win_enc / 100 * TRUST_PERMILLE;
     odo.win_enc = odo.win_mouse = 0;
 }
 
 static void turn_end(void);
 
-void odo_turn_begin(int16_t ticks, int32_t axis)
+void ai_odo_turn_begin(int16_t ticks, int32_t axis)
 {
     if (odo.turning) turn_end();
     odo_mark_turn();
@@ -123,7 +123,7 @@ void odo_turn_begin(int16_t ticks, int32_t axis)
  * half (a mouse that lost the floor mid-turn sees far less). */
 static void turn_end(void)
 {
-    int32_t enc = (int32_t)((int32_t)odo_turned() * 90000L / param(P_TICKS90));
+    int32_t enc = (int32_t)((int32_t)odo_turned() * 90000L / ai_param(P_TICKS90));
     if (odo.turn_ticks < 0) enc = -enc;
     int32_t gap = odo.turn_rot - enc, half = (enc < 0 ? -enc : enc) / 2;
     bool agree = gap <= half && gap >= -half;
@@ -132,12 +132,12 @@ static void turn_end(void)
     odo.turning = false;
 }
 
-void odo_command(int8_t angle) { odo.angle = angle; }
-int32_t odo_yaw(void) { return odo.yaw; }
-void odo_yaw_set(int32_t mdeg) { odo.yaw = mdeg; }
-void odo_yaw_add(int32_t mdeg) { odo.yaw += mdeg; }
+void ai_odo_command(int8_t angle) { odo.angle = angle; }
+int32_t ai_odo_yaw(void) { return odo.yaw; }
+void ai_odo_yaw_set(int32_t mdeg) { odo.yaw = mdeg; }
+void ai_odo_yaw_add(int32_t mdeg) { odo.yaw += mdeg; }
 
-void odo_update(void)
+void ai_odo_update(void)
 {
     int16_t t1 = SEGetTick1(), t2 = SEGetTick2();
     int16_t d1 = (int16_t)(uint16_t)((uint16_t)t1 - (uint16_t)odo.last1);
@@ -168,7 +168,7 @@ void odo_update(void)
     /* mean of the two tracks, in mm: (d1 + d2) / 2 * SE_TICK_MM, less the
      * tracks' calibrated slip (P_SCALE per mille); the remainder is kept so
      * that no distance is lost to rounding */
-    odo.frac += ((int32_t)d1 + d2) * (SE_TICK_MM / 2) * (int32_t)param(P_SCALE);
+    odo.frac += ((int32_t)d1 + d2) * (SE_TICK_MM / 2) * (int32_t)ai_param(P_SCALE);
     int32_t mm = odo.frac / 1000;
     odo.frac -= mm * 1000;
     odo.meter += mm < 0 ? -mm : mm;
@@ -180,18 +180,18 @@ void odo_update(void)
     }
 }
 
-int32_t odo_x(void) { return odo.x; }
-int32_t odo_y(void) { return odo.y; }
-uint8_t odo_dir(void) { return odo.dir; }
-void odo_set_dir(uint8_t dir) { odo.dir = (uint8_t)(dir & 3); }
-void odo_set_pos(int32_t x_mm, int32_t y_mm)
+int32_t ai_odo_x(void) { return odo.x; }
+int32_t ai_odo_y(void) { return odo.y; }
+uint8_t ai_odo_dir(void) { return odo.dir; }
+void ai_odo_set_dir(uint8_t dir) { odo.dir = (uint8_t)(dir & 3); }
+void ai_odo_set_pos(int32_t x_mm, int32_t y_mm)
 {
     odo.x = x_mm;
     odo.y = y_mm;
 }
-int32_t odo_meter(void) { return odo.meter; }
+int32_t ai_odo_meter(void) { return odo.meter; }
 
-int32_t odo_along(uint8_t dir)
+int32_t ai_odo_along(uint8_t dir)
 {
     switch (dir & 3) {
     case ROBOT_DIR_E: return odo.x;
@@ -201,7 +201,7 @@ int32_t odo_along(uint8_t dir)
     }
 }
 
-void odo_set_along(uint8_t dir, int32_t v)
+void ai_odo_set_along(uint8_t dir, int32_t v)
 {
     switch (dir & 3) {
     case ROBOT_DIR_E: odo.x = v; break;

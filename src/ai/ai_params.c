@@ -23,14 +23,14 @@ static const Param table[P_COUNT] = {
 
 static int16_t values[P_COUNT];
 
-void params_reset(void)
+void ai_params_reset(void)
 {
     for (uint8_t i = 0; i < P_COUNT; i++) values[i] = table[i].def;
 }
 
-int16_t param(uint8_t which) { return which < P_COUNT ? values[which] : 0; }
+int16_t ai_param(uint8_t which) { return which < P_COUNT ? values[which] : 0; }
 
-bool params_set(uint8_t which, int16_t value)
+bool ai_params_set(uint8_t which, int16_t value)
 {
     if (which >= P_COUNT || value < table[which].lo || value > table[which].hi) return false;
     values[which] = value;

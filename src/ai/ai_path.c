@@ -8,7 +8,7 @@
  * plus a small cost per hop, so that hops of no length still count.
  *
  * So that no AI step runs long on the C167, the search is spread over
- * steps: path_step() settles at most PATH_PER_STEP nodes each call.  A
+ * steps: ai_path_step() settles at most PATH_PER_STEP nodes each call.  A
  * 400-node graph takes a few steps (a few tenths of a second) to plan.
  */
 #include "ai_internal.h"
@@ -71,7 +71,7 @@ static uint32_t link_cost(const AiNode *a, const AiNode *b)
     return (uint32_t)(dx + dy + HOP_COST);
 }
 
-void path_start(uint16_t from, uint16_t to)
+void ai_path_start(uint16_t from, uint16_t to)
 {
     for (uint16_t i = 0; i < AI_POOL; i++) {
         ps.dist[i] = FAR;
@@ -82,13 +82,13 @@ void path_start(uint16_t from, uint16_t to)
     ps.from = from;
     ps.to = to;
     ps.found = false;
-    ps.finished = graph_node(from) == 0 || graph_node(to) == 0;
+    ps.finished = ai_graph_node(from) == 0 || ai_graph_node(to) == 0;
     if (ps.finished) return;
     ps.dist[from] = 0;
     heap_push(from);
 }
 
-bool path_step(void)
+bool ai_path_step(void)
 {
     for (uint8_t k = 0; k < PATH_PER_STEP && !ps.finished; k++) {
         if (ps.nheap == 0) {
@@ -103,10 +103,10 @@ bool path_step(void)
             ps.finished = true;
             break;
         }
-        const AiNode *nu = graph_node(u);
+        const AiNode *nu = ai_graph_node(u);
         for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
             uint16_t v = nu->link[d];
-            const AiNode *nv = graph_node(v);
+            const AiNode *nv = ai_graph_node(v);
             if (nv == 0 || is_done(v)) continue;
             uint32_t c = ps.dist[u] + link_cost(nu, nv);
             if (c < ps.dist[v]) {
@@ -119,10 +119,10 @@ bool path_step(void)
     return ps.finished;
 }
 
-bool path_found(void) { return ps.found; }
-uint32_t path_cost(void) { return ps.found ? ps.dist[ps.to] : FAR; }
+bool ai_path_found(void) { return ps.found; }
+uint32_t ai_path_cost(void) { return ps.found ? ps.dist[ps.to] : FAR; }
 
-uint16_t path_route(uint16_t *route, uint16_t cap)
+uint16_t ai_path_route(uint16_t *route, uint16_t cap)
 {
     if (!ps.found) return 0;
     uint16_t n = 0;

@@ -21,35 +21,35 @@ typedef struct Room {
 
 static Room r;
 
-void room_init(void) { r.start = r.limit = 0, r.entered = 0; }
+void ai_room_init(void) { r.start = r.limit = 0, r.entered = 0; }
 
-void room_enter_start(int16_t max_cm)
+void ai_room_enter_start(int16_t max_cm)
 {
-    r.start = odo_meter();
+    r.start = ai_odo_meter();
     r.limit = (int32_t)max_cm * 10;
     r.entered = 0;
-    motor_go(ROOM_SPEED, heading_hold(2));
+    ai_motion_motor_go(ROOM_SPEED, ai_motion_heading_hold(2));
 }
 
-int16_t room_entered(void) { return r.entered; }
+int16_t ai_room_entered(void) { return r.entered; }
 
-MoveResult room_enter_step(void)
+MoveResult ai_room_enter_step(void)
 {
-    r.entered = (int16_t)((odo_meter() - r.start) / 10);
-    if (motion_bumped()) return MOVE_BUMP;
-    uint8_t front = irlog_front();
-    if ((front != IR_NONE && front <= ROOM_AHEAD) || odo_meter() - r.start >= r.limit) {
-        motor_stop();
+    r.entered = (int16_t)((ai_odo_meter() - r.start) / 10);
+    if (ai_motion_bumped()) return MOVE_BUMP;
+    uint8_t front = ai_ir_front();
+    if ((front != IR_NONE && front <= ROOM_AHEAD) || ai_odo_meter() - r.start >= r.limit) {
+        ai_motion_motor_stop();
         return MOVE_DONE;
     }
-    int16_t l = irlog_raw(ROBOT_SIDE_LEFT), rt = irlog_raw(ROBOT_SIDE_RIGHT);
-    int8_t angle = heading_hold(2);
+    int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
+    int8_t angle = ai_motion_heading_hold(2);
     if (l != IR_NONE && l < ROOM_SIDE) angle = -3;
     if (rt != IR_NONE && rt < ROOM_SIDE) angle = (int8_t)(angle + 3);
-    motor_go(ROOM_SPEED, angle);
+    ai_motion_motor_go(ROOM_SPEED, angle);
     return MOVE_RUNNING;
 }
 
-void room_leave_start(int16_t cm) { move_start((int16_t)-cm); }
+void ai_room_leave_start(int16_t cm) { ai_motion_move_start((int16_t)-cm); }
 
-MoveResult room_leave_step(void) { return move_step(); }
+MoveResult ai_room_leave_step(void) { return ai_motion_move_step(); }

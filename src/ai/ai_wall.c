@@ -25,7 +25,7 @@
  * straight on until the readings settle, then compares the distances
  * before and after.  Nearly equal: it was noise.  Different by P_LM_MIN
  * or more: a discontinuity in the wall - a landmark - and the module stops
- * for the decision level, which resumes it with wall_resume().  It also
+ * for the decision level, which resumes it with ai_wall_resume().  It also
  * stops when contact is lost, when something blocks the way ahead, and on
  * a bump.
  */
@@ -64,26 +64,26 @@ typedef struct Wall {
 
 static Wall w;
 
-void wall_init(void) { memset(&w, 0, sizeof w); }
+void ai_wall_init(void) { memset(&w, 0, sizeof w); }
 
 static void anchor(uint8_t side)
 {
     w.side = side;
     w.transit = false;
-    w.last = irlog_dist(side);
+    w.last = ai_ir_dist(side);
     w.settle = w.steps = 0;
-    w.towards = dir_side(odo_dir(), side);
-    w.wall_at = odo_along(w.towards) + (int32_t)w.last * 10;
-    irlog_front_clear();
+    w.towards = ai_odo_dir_side(ai_odo_dir(), side);
+    w.wall_at = ai_odo_along(w.towards) + (int32_t)w.last * 10;
+    ai_ir_front_clear();
 }
 
 /* A newly found wall: the first readings come off its edge at an angle,
  * so its lane is set only once they have settled (SETTLE_NEW steps). */
-void wall_start(uint8_t side)
+void ai_wall_start(uint8_t side)
 {
     anchor(side);
     w.near_at = w.wall_at;
-    w.lane = w.wall_at - (int32_t)param(P_TARGET) * 10;
+    w.lane = w.wall_at - (int32_t)ai_param(P_TARGET) * 10;
     w.lane_set = false;
     w.age = 0;
     w.out_run = 0;
@@ -94,7 +94,7 @@ void wall_start(uint8_t side)
 static void near_face(int32_t at)
 {
     if (at < w.near_at) w.near_at = at;
-    w.lane = w.near_at - (int32_t)param(P_TARGET) * 10;
+    w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
 }
 
 /* A new wall's face: the median of where it was seen while settling, so
@@ -114,7 +114,7 @@ static int32_t settled_face(void)
     return v[SETTLE_NEW / 2];
 }
 
-void wall_resume(uint8_t side)
+void ai_wall_resume(uint8_t side)
 {
     int32_t near = w.near_at;
     uint8_t towards = w.towards;
@@ -124,9 +124,9 @@ void wall_resume(uint8_t side)
     w.lane_set = true;
 }
 
-int16_t wall_lane_distance(void)
+int16_t ai_wall_lane_distance(void)
 {
-    return (int16_t)((w.lane + (int32_t)param(P_TARGET) * 10 - odo_along(w.towards)) / 10);
+    return (int16_t)((w.lane + (int32_t)ai_param(P_TARGET) * 10 - ai_odo_along(w.towards)) / 10);
 }
 
 /* The same wall again after a gap (a room's doorway, or a black cabinet
@@ -134,27 +134,27 @@ int16_t wall_lane_distance(void)
  * where its near face was, the robot's place across the hallway is taken
  * from it again (what it drifted while blind is corrected); a surface
  * set back or forward is just a different surface of the same wall. */
-void wall_regain(uint8_t side)
+void ai_wall_regain(uint8_t side)
 {
     int32_t near = w.near_at, lane = w.lane;
-    uint8_t towards = dir_side(odo_dir(), side);
+    uint8_t towards = ai_odo_dir_side(ai_odo_dir(), side);
     bool same = towards == w.towards && w.lane_set;
-    wall_start(side);
+    ai_wall_start(side);
     if (!same) return;
-    int32_t d = (int32_t)irlog_dist(side) * 10;
-    int32_t expected = near - odo_along(towards);
+    int32_t d = (int32_t)ai_ir_dist(side) * 10;
+    int32_t expected = near - ai_odo_along(towards);
     w.near_at = near;
     w.lane = lane;
     w.lane_set = true;
     if (d - expected <= REGAIN_MM && expected - d <= REGAIN_MM) {
-        odo_set_along(towards, near - d);
+        ai_odo_set_along(towards, near - d);
         w.wall_at = near;
     } else if (w.wall_at < w.near_at) {
         near_face(w.wall_at);
     }
 }
 
-void wall_last_step(bool *closer, int16_t *size)
+void ai_wall_last_step(bool *closer, int16_t *size)
 {
     *closer = w.closer;
     *size = w.size;
@@ -165,8 +165,8 @@ void wall_last_step(bool *closer, int16_t *size)
  * noisy and the robot is never exactly square to the wall. */
 static void track_lateral(int16_t d)
 {
-    int32_t want = w.wall_at - (int32_t)d * 10, now = odo_along(w.towards);
-    odo_set_along(w.towards, now + (want - now) / 4);
+    int32_t want = w.wall_at - (int32_t)d * 10, now = ai_odo_along(w.towards);
+    ai_odo_set_along(w.towards, now + (want - now) / 4);
 }
 
 /* The heading the IR sees: drifting away from a wall on the right at
@@ -177,59 +177,59 @@ static void track_lateral(int16_t d)
 static bool see_heading(int16_t *drift)
 {
     int16_t scatter = 0;
-    if (!irlog_slope(w.side, drift, &scatter) || scatter > SCATTER_MAX) return false;
-    int32_t v = (int32_t)param(P_SPEED) * MV_SPEED_CM_S;
+    if (!ai_ir_slope(w.side, drift, &scatter) || scatter > SCATTER_MAX) return false;
+    int32_t v = (int32_t)ai_param(P_SPEED) * MV_SPEED_CM_S;
     int32_t seen = (int32_t)*drift * 5730 / v; /* mdeg: x10 cm/s / v * 180/pi * 1000 / 10 */
     if (w.side == ROBOT_SIDE_LEFT) seen = -seen;
-    int32_t yaw = odo_yaw();
+    int32_t yaw = ai_odo_yaw();
     /* the mouse measures turns; the IR's view of a wall, which any
      * furniture along it bends, only takes out its slow drift */
-    odo_yaw_set(yaw + (seen - yaw) / (odo_mouse_ok() ? YAW_BLEND_MOUSE : YAW_BLEND));
+    ai_odo_yaw_set(yaw + (seen - yaw) / (ai_odo_mouse_ok() ? YAW_BLEND_MOUSE : YAW_BLEND));
     return true;
 }
 
 static void steer(int16_t d)
 {
     /* the wall has moved for good: the lane follows it into the band */
-    int16_t lo = (int16_t)(param(P_TARGET) - BAND_IN), hi = (int16_t)(param(P_TARGET) + BAND_OUT);
+    int16_t lo = (int16_t)(ai_param(P_TARGET) - BAND_IN), hi = (int16_t)(ai_param(P_TARGET) + BAND_OUT);
     bool out = w.lane_set && (d < lo || d > hi);
     w.out_run = out ? (uint8_t)(w.out_run + 1) : 0;
     if (w.out_run >= BAND_RUN) {
-        w.near_at = d < lo ? w.wall_at + (int32_t)(param(P_TARGET) - lo) * 10
-                           : w.wall_at - (int32_t)(hi - param(P_TARGET)) * 10;
-        w.lane = w.near_at - (int32_t)param(P_TARGET) * 10;
+        w.near_at = d < lo ? w.wall_at + (int32_t)(ai_param(P_TARGET) - lo) * 10
+                           : w.wall_at - (int32_t)(hi - ai_param(P_TARGET)) * 10;
+        w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
         w.out_run = 0;
     }
     /* how far the robot is from its lane, away from the wall positive (cm) */
-    int32_t off = w.lane_set ? (w.lane - odo_along(w.towards)) / 10 : 0;
+    int32_t off = w.lane_set ? (w.lane - ai_odo_along(w.towards)) / 10 : 0;
     int16_t drift = 0;
     AI_SAY3("wall", d, off, (int32_t)w.lane_set * 1000 + w.age);
     int32_t u; /* thousandths of a rotation step */
     if (see_heading(&drift)) {
         /* units of MVGoFowardWA: Krate/100 per cm/s, Kdist/100 per cm */
-        u = ((int32_t)param(P_KRATE) * drift / 10 + (int32_t)param(P_KDIST) * off) * 10;
+        u = ((int32_t)ai_param(P_KRATE) * drift / 10 + (int32_t)ai_param(P_KDIST) * off) * 10;
         if (w.side == ROBOT_SIDE_RIGHT) u = -u; /* towards a wall on the right is clockwise */
     } else {
         /* a wall too noisy to steer by: hold the heading odometry keeps */
-        u = (int32_t)param(P_KDIST) * off * 10;
+        u = (int32_t)ai_param(P_KDIST) * off * 10;
         if (w.side == ROBOT_SIDE_RIGHT) u = -u;
-        u += heading_hold_x1000();
+        u += ai_motion_heading_hold_x1000();
     }
-    motor_go((int8_t)param(P_SPEED), steer_fine(u, 9));
+    ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_steer_fine(u, 9));
 }
 
-MoveResult wall_step(void)
+MoveResult ai_wall_step(void)
 {
-    if (motion_bumped()) return MOVE_BUMP;
-    if (irlog_front_blocked()) {
-        motor_stop();
+    if (ai_motion_bumped()) return MOVE_BUMP;
+    if (ai_ir_front_blocked()) {
+        ai_motion_motor_stop();
         return MOVE_FRONT;
     }
-    if (!irlog_wall(w.side)) return MOVE_LOST;
-    int16_t d = irlog_dist(w.side);
+    if (!ai_ir_wall(w.side)) return MOVE_LOST;
+    int16_t d = ai_ir_dist(w.side);
     int16_t jump = (int16_t)(d - w.last);
     if (jump < 0) jump = (int16_t)-jump;
-    if (!w.transit && jump >= param(P_JUMP)) {
+    if (!w.transit && jump >= ai_param(P_JUMP)) {
         w.transit = true;
         w.before = w.last;
         w.settle = w.steps = 0;
@@ -237,10 +237,10 @@ MoveResult wall_step(void)
     if (!w.transit) {
         track_lateral(d);
         if (!w.lane_set) {
-            w.seen[w.age++] = odo_along(w.towards) + (int32_t)d * 10;
+            w.seen[w.age++] = ai_odo_along(w.towards) + (int32_t)d * 10;
             if (w.age >= SETTLE_NEW) {
                 w.near_at = settled_face();
-                w.lane = w.near_at - (int32_t)param(P_TARGET) * 10;
+                w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
                 w.lane_set = true;
             }
         }
@@ -249,7 +249,7 @@ MoveResult wall_step(void)
         return MOVE_RUNNING;
     }
     /* transitory: straight on, holding the heading, until the readings settle */
-    motor_go((int8_t)param(P_SPEED), heading_hold(4));
+    ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_heading_hold(4));
     w.steps++;
     w.settle = jump <= 1 ? (uint8_t)(w.settle + 1) : 0;
     w.last = d;
@@ -257,15 +257,15 @@ MoveResult wall_step(void)
     w.transit = false;
     int16_t delta = (int16_t)(d - w.before);
     int16_t mag = delta < 0 ? (int16_t)-delta : delta;
-    irlog_forget(w.side);
-    w.wall_at = odo_along(w.towards) + (int32_t)d * 10; /* the wall moved, the robot did not */
+    ai_ir_forget(w.side);
+    w.wall_at = ai_odo_along(w.towards) + (int32_t)d * 10; /* the wall moved, the robot did not */
     if (!w.lane_set) {
         /* a new wall still settling: no landmark; its lane waits for
          * steady readings again */
         w.age = 0;
         return MOVE_RUNNING;
     }
-    if (mag < param(P_LM_MIN)) return MOVE_RUNNING; /* noise */
+    if (mag < ai_param(P_LM_MIN)) return MOVE_RUNNING; /* noise */
     w.closer = delta < 0;
     w.size = mag;
     return MOVE_STEP;

@@ -23,7 +23,7 @@
 #include "sim/sim.h"
 
 /* The AIs botsim can run: the thesis's topological mapper and navigator. */
-static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_graph_load };
+static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_load };
 static const SesAi *const ais[] = { &topo, NULL };
 
 static const char usage[] =

@@ -27,7 +27,7 @@
  *      an empty measured region is subtracted.  Where the cost goes comes
  *      from one callgrind dump of all the steps.  Then a shortest-path
  *      search over a full pool - a 20 x 20 grid of 400 nodes, corner to
- *      corner, every node settled - with path_start and each path_step
+ *      corner, every node settled - with ai_path_start and each ai_path_step
  *      measured; and the same on the graph the run mapped.  Last, the
  *      dearest step the run's graph does not reach: a junction met with
  *      the pool all but full of other loops' junctions, every one a
@@ -36,7 +36,7 @@
  * The counts are host (x86-64, gcc -O2) instructions, a proxy for the
  * C167's: the C167 is a 16-bit machine, so the AI's 32-bit arithmetic
  * (odometry, the IR slope, path costs) takes it two or more instructions
- * where the host takes one, and gcc vectorises a few loops (path_start's
+ * where the host takes one, and gcc vectorises a few loops (ai_path_start's
  * initialisation) that the C167 runs an element at a time; read the
  * figures as the right order of magnitude, with a factor of two or three
  * as the margin to keep.  Figures only: nothing passes or fails.  Without
@@ -329,7 +329,7 @@ static bool rec_load(const RobotNode *nodes, uint16_t count)
 {
     loaded = true;
     bool ok;
-    AROUND(ok = ai_graph_load(nodes, count));
+    AROUND(ok = ai_load(nodes, count));
     return ok;
 }
 
@@ -486,18 +486,18 @@ static void mark(void)
     if (per_step) VALGRIND_MONITOR_COMMAND("status internal");
 }
 
-/* Shortest path from `from` to `to`: path_start, then each path_step. */
+/* Shortest path from `from` to `to`: ai_path_start, then each ai_path_step. */
 static void measure_search(uint16_t from, uint16_t to)
 {
     if (per_step) fprintf(stderr, "bench_ai: search\n");
     CALLGRIND_TOGGLE_COLLECT;
-    path_start(from, to);
+    ai_path_start(from, to);
     CALLGRIND_TOGGLE_COLLECT;
     mark();
     bool done = false;
     while (!done) {
         CALLGRIND_TOGGLE_COLLECT;
-        done = path_step();
+        done = ai_path_step();
         CALLGRIND_TOGGLE_COLLECT;
         mark();
     }
@@ -570,8 +570,8 @@ static void measure_full_pool_decision(void)
     robot_platform_set(&synth);
     ai_init();
     for (int i = 0; i < AI_POOL - 2; i++) {
-        uint16_t id = graph_new(ROBOT_NODE_DECISION);
-        AiNode *n = graph_node(id);
+        uint16_t id = ai_graph_new(ROBOT_NODE_DECISION);
+        AiNode *n = ai_graph_node(id);
         n->loop = 99;
         n->x = (int16_t)(100 + i % 40 * 5); /* ahead and to the left, all within reach */
         n->y = (int16_t)(i / 40 * 3);
@@ -592,7 +592,7 @@ static void measure_full_pool_decision(void)
         if (syn.scan_left > 0) syn.scan_left--;
     }
     /* it met the junction: the decision node took one of the last two */
-    if (per_step && graph_used() >= AI_POOL - 1) fprintf(stderr, "bench_ai: full decided\n");
+    if (per_step && ai_graph_used() >= AI_POOL - 1) fprintf(stderr, "bench_ai: full decided\n");
     robot_platform_set(NULL);
 }
 
@@ -641,19 +641,19 @@ static int replay(const char *path)
     /* the graph the run mapped: from its first node to its last */
     uint16_t last = 0;
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        if (graph_node(i)) last = i;
+        if (ai_graph_node(i)) last = i;
     }
     measure_search(0, last);
     /* a full pool: a 20 x 20 grid, 2 m apart, every link there, corner to corner */
     robot_platform_set(NULL);
     ai_init();
     for (int i = 0; i < AI_POOL; i++) {
-        uint16_t id = graph_new(ROBOT_NODE_DECISION);
-        AiNode *n = graph_node(id);
+        uint16_t id = ai_graph_new(ROBOT_NODE_DECISION);
+        AiNode *n = ai_graph_node(id);
         n->x = (int16_t)(i % 20 * 200);
         n->y = (int16_t)(i / 20 * 200);
-        if (i % 20) graph_link((uint16_t)(id - 1), ROBOT_DIR_E, id);
-        if (i >= 20) graph_link((uint16_t)(id - 20), ROBOT_DIR_N, id);
+        if (i % 20) ai_graph_link((uint16_t)(id - 1), ROBOT_DIR_E, id);
+        if (i >= 20) ai_graph_link((uint16_t)(id - 20), ROBOT_DIR_N, id);
     }
     measure_search(0, AI_POOL - 1);
     measure_full_pool_decision();
@@ -852,8 +852,8 @@ static void print_search(const char *what, const Counts *c, uint64_t overhead)
         total += v;
         if (i > 0 && v > worst) worst = v;
     }
-    printf("ai: shortest path, %s: %llu instructions in all (%.1f ms at 20 MIPS), spread over %zu path_step "
-           "calls: path_start %llu, path_step worst %llu, mean %.0f\n",
+    printf("ai: shortest path, %s: %llu instructions in all (%.1f ms at 20 MIPS), spread over %zu ai_path_step "
+           "calls: ai_path_start %llu, ai_path_step worst %llu, mean %.0f\n",
            what, (unsigned long long)total, total / 20e3, c->n - 1, (unsigned long long)start,
            (unsigned long long)worst, (double)(total - start) / (c->n - 1));
 }

@@ -89,7 +89,7 @@ void __wrap_ir_tick(Sim *s) { IN(T_IR, __real_ir_tick(s)); }
 void __wrap_sonar_tick(Sim *s) { IN(T_SONAR, __real_sonar_tick(s)); }
 static void step_ai(void) { IN(T_AI, ai_step()); }
 
-static const SesAi topo = { "topo", ai_init, step_ai, ai_command, ai_graph_load };
+static const SesAi topo = { "topo", ai_init, step_ai, ai_command, ai_load };
 
 /* ---- one run --------------------------------------------------------------- */
 

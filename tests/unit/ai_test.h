@@ -38,12 +38,12 @@ static inline void ai_test_tick(void)
     mock_world_step(AI_STEP_MS);
 }
 
-/* Send every node still marked to send.  (One graph_send_some() call
+/* Send every node still marked to send.  (One ai_graph_send_some() call
  * need not reach them all: see test_ai_graph.c.) */
 static inline void ai_test_flush(void)
 {
-    for (int i = 0; i < 1000 && graph_dirty(); i++) graph_send_some(255);
-    assert_false(graph_dirty());
+    for (int i = 0; i < 1000 && ai_graph_dirty(); i++) ai_graph_send_some(255);
+    assert_false(ai_graph_dirty());
 }
 
 /* The first SendNode of a node of `type` after log entry `from`: its

@@ -50,7 +50,7 @@ static void small_graph(void)
     n[1].link[ROBOT_DIR_W] = 3;
     n[0].link[ROBOT_DIR_N] = 5;
     n[2].link[ROBOT_DIR_S] = 3;
-    assert_true(ai_graph_load(n, 3));
+    assert_true(ai_load(n, 3));
 }
 
 static void test_two_commands_between_steps(void **state)
@@ -75,7 +75,7 @@ static void test_two_commands_between_steps(void **state)
     assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 1);
     assert_in_range((long)mock.x_mm, 1900, 2100);
     assert_int_equal(mock.n_turn, 0);
-    assert_int_equal(nav_current(), 9);
+    assert_int_equal(ai_nav_current(), 9);
 }
 
 static void test_queue_full(void **state)
@@ -91,13 +91,13 @@ static void test_queue_full(void **state)
     /* the four queued act one a step, in order */
     for (int i = 0; i < 4; i++) {
         ai_test_tick();
-        assert_int_equal(param(P_SPEED), 2 + i);
+        assert_int_equal(ai_param(P_SPEED), 2 + i);
     }
     assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
     /* room again */
     set(P_SPEED, 9);
     ai_test_tick();
-    assert_int_equal(param(P_SPEED), 9);
+    assert_int_equal(ai_param(P_SPEED), 9);
 }
 
 /* Refused: BAD_COMMAND with the op, once. */
@@ -135,7 +135,7 @@ static void test_bad_commands(void **state)
     refused(cmd(ROBOT_CMD_AT, AI_POOL, ROBOT_DIR_E, 0));
     send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
     ai_test_tick();
-    assert_int_equal(nav_current(), 3);
+    assert_int_equal(ai_nav_current(), 3);
     refused(cmd(ROBOT_CMD_GOTO, 4, 0, 0));
     refused(cmd(ROBOT_CMD_GOTO, ROBOT_NODE_NONE, 0, 0));
     refused(cmd(ROBOT_CMD_EXPLORE, 5, ROBOT_DIR_N, ROBOT_SIDE_RIGHT)); /* a landmark, not a junction */
@@ -174,49 +174,49 @@ static void test_set_within_range(void **state)
     ai_test_tick();
     for (size_t i = 0; i < sizeof ranges / sizeof ranges[0]; i++) {
         const Range *r = &ranges[i];
-        int16_t def = param(r->p);
+        int16_t def = ai_param(r->p);
         assert_true(def >= r->lo && def <= r->hi);
         uint32_t bad = mock_status_count(ROBOT_STATUS_BAD_COMMAND);
         set(r->p, r->lo);
         ai_test_tick();
-        assert_int_equal(param(r->p), r->lo);
+        assert_int_equal(ai_param(r->p), r->lo);
         set(r->p, r->hi);
         ai_test_tick();
-        assert_int_equal(param(r->p), r->hi);
+        assert_int_equal(ai_param(r->p), r->hi);
         assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), bad);
         set(r->p, def);
         ai_test_tick();
         if (r->lo > INT16_MIN) {
             set(r->p, (int16_t)(r->lo - 1));
             ai_test_tick();
-            assert_int_equal(param(r->p), def);
+            assert_int_equal(ai_param(r->p), def);
             assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), ++bad);
         }
         if (r->hi < INT16_MAX) {
             set(r->p, (int16_t)(r->hi + 1));
             ai_test_tick();
-            assert_int_equal(param(r->p), def);
+            assert_int_equal(ai_param(r->p), def);
             assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), ++bad);
         }
         assert_int_equal(mock.status[mock.n_status - 1].arg, ROBOT_CMD_SET);
     }
     /* every parameter: its own value is accepted; a refused value changes nothing */
     for (uint8_t p = 0; p < P_COUNT; p++) {
-        int16_t def = param(p);
+        int16_t def = ai_param(p);
         set(p, def);
         ai_test_tick();
-        assert_int_equal(param(p), def);
+        assert_int_equal(ai_param(p), def);
         set(p, INT16_MIN);
         ai_test_tick();
-        assert_int_equal(param(p), def);
+        assert_int_equal(ai_param(p), def);
     }
     assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 11 + P_COUNT);
     /* ai_init puts the defaults back */
     set(P_SPEED, 7);
     ai_test_tick();
-    assert_int_equal(param(P_SPEED), 7);
+    assert_int_equal(ai_param(P_SPEED), 7);
     ai_init();
-    assert_int_equal(param(P_SPEED), 4);
+    assert_int_equal(ai_param(P_SPEED), 4);
 }
 
 /* A new speed is the speed the robot then follows a wall at. */
@@ -277,8 +277,8 @@ static uint16_t junction(int16_t right)
     tick_n(mock.scan_steps + 2);
     uint16_t last = AI_NONE;
     for (uint16_t i = 0; i < AI_POOL; i++) {
-        const AiNode *n = graph_node(i);
-        if (n && n->type == ROBOT_NODE_DECISION && (last == AI_NONE || n->seq > graph_node(last)->seq)) last = i;
+        const AiNode *n = ai_graph_node(i);
+        if (n && n->type == ROBOT_NODE_DECISION && (last == AI_NONE || n->seq > ai_graph_node(last)->seq)) last = i;
     }
     return last;
 }
@@ -294,12 +294,12 @@ static void test_stop_leaves_graph(void **state)
     send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
     tick_n(20);
     assert_true(mock.speed > 0);
-    assert_int_equal(nav_current(), 3);
+    assert_int_equal(ai_nav_current(), 3);
     send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
     ai_test_tick();
     assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
     assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
-    assert_int_equal(nav_current(), AI_NONE);
+    assert_int_equal(ai_nav_current(), AI_NONE);
     uint32_t nav = mock_status_count(ROBOT_STATUS_NAVIGATING);
     send_cmd(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
     ai_test_tick();
@@ -324,16 +324,16 @@ static void test_abandoned_loop_id(void **state)
     send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
     uint16_t a = junction(SNR_HALLWAY);
     assert_int_not_equal(a, AI_NONE);
-    assert_int_equal(graph_node(a)->loop, 1);
+    assert_int_equal(ai_graph_node(a)->loop, 1);
     send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
     ai_test_tick();
-    assert_int_equal(nav_current(), AI_NONE);
+    assert_int_equal(ai_nav_current(), AI_NONE);
     assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
     send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
     uint16_t b = junction(SNR_HALLWAY);
     assert_int_not_equal(b, a);
-    assert_int_equal(graph_node(b)->loop, 2);
-    assert_int_equal(graph_node(a)->loop, 1);
+    assert_int_equal(ai_graph_node(b)->loop, 2);
+    assert_int_equal(ai_graph_node(a)->loop, 1);
 }
 
 /* A graph loaded with loops up to 7: a new loop is 8, not 1. */
@@ -343,11 +343,11 @@ static void test_loop_id_after_load(void **state)
     RobotNode n[2] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0) };
     n[0].loop = 7;
     n[1].loop = 2;
-    assert_true(ai_graph_load(n, 2));
+    assert_true(ai_load(n, 2));
     send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
     uint16_t a = junction(SNR_HALLWAY);
     assert_int_not_equal(a, AI_NONE);
-    assert_int_equal(graph_node(a)->loop, 8);
+    assert_int_equal(ai_graph_node(a)->loop, 8);
 }
 
 /* Mapping that gives up (bumped once too often) leaves the robot off the
@@ -387,7 +387,7 @@ static void test_explore_marks_way(void **state)
     n[0].link[ROBOT_DIR_E] = 9;
     n[1].link[ROBOT_DIR_W] = 3;
     n[0].path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
-    assert_true(ai_graph_load(n, 2));
+    assert_true(ai_load(n, 2));
     send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
     tick_n(2);
     ai_test_flush();
@@ -396,8 +396,8 @@ static void test_explore_marks_way(void **state)
     tick_n(10);
     mock.ir[MOCK_IR_RIGHT] = 35; /* the wall is gained: a landmark */
     tick_n(10);
-    assert_int_equal(graph_node(3)->path[ROBOT_DIR_E], ROBOT_PATH_EXPLORED);
-    assert_int_equal(graph_node(3)->link[ROBOT_DIR_E], 9);
+    assert_int_equal(ai_graph_node(3)->path[ROBOT_DIR_E], ROBOT_PATH_EXPLORED);
+    assert_int_equal(ai_graph_node(3)->link[ROBOT_DIR_E], 9);
     ai_test_flush();
     bool resent = false;
     for (uint32_t i = sent; i < mock.n_nodes; i++) {

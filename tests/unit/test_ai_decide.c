@@ -26,10 +26,10 @@ static uint8_t ir_of(uint8_t side) { return side == ROBOT_SIDE_RIGHT ? MOCK_IR_R
 /* One AI step as ai_step runs the mapper, then 35 ms of the world. */
 static void map_tick(void)
 {
-    odo_update();
-    irlog_update();
-    graph_send_some(4);
-    (void)map_step();
+    ai_odo_update();
+    ai_ir_update();
+    ai_graph_send_some(4);
+    (void)ai_map_step();
     mock_world_step(AI_STEP_MS);
 }
 
@@ -40,10 +40,10 @@ static void to_scan(uint8_t side)
     uint8_t s = ir_of(side);
     mock.ir[s] = 35;
     for (int i = 0; i < 6; i++) {
-        odo_update();
-        irlog_update();
+        ai_odo_update();
+        ai_ir_update();
     }
-    map_start(side);
+    ai_map_start(side);
     for (int i = 0; i < 40; i++) map_tick();
     assert_true(mock.speed > 0);
     mock.ir[s] = IR_NONE;
@@ -105,7 +105,7 @@ static void test_patterns(void **state)
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         const Case *t = &cases[c];
         setup(NULL);
-        assert_true(params_set(P_PEEK, t->peek));
+        assert_true(ai_params_set(P_PEEK, t->peek));
         to_scan(t->side);
         memcpy(mock.kinds, t->k, sizeof mock.kinds);
         uint32_t sent = mock.n_nodes;
@@ -145,7 +145,7 @@ static void test_nodes_after_turn(void **state)
     mock.kinds[SNR_LEFT] = W;
     for (int i = 0; i < 40 && !(mock.n_turn == 1 && !mock.mv_blocking); i++) map_tick();
     assert_int_equal(mock.last_turn, -19);
-    assert_int_equal(odo_dir(), ROBOT_DIR_S);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_S);
     assert_true(fabs(mock.heading_deg + 90) < 0.01);
     /* seeking: a wall appears on the right after a while */
     for (int i = 0; i < 30; i++) map_tick();
@@ -202,7 +202,7 @@ static void test_peek_room(void **state)
     assert_in_range((long)-y_in, 870, 930); /* P_PEEK, 90 cm, into the room */
     assert_true(fabs(mock.y_mm) < 30);     /* and out again */
     for (int k = 0; k < 25; k++) map_tick();
-    assert_int_equal(odo_dir(), ROBOT_DIR_E);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_E);
     assert_true(mock.speed > 0); /* straight on */
     ai_test_flush();
     const RobotNode *dec = mock_node(0), *room = mock_node(1);

@@ -1,7 +1,7 @@
 /* The graph pool (src/ai/ai_graph.c): ids from the free list, links made
  * both ways, the record sent to the monitor, loading a graph (refused
  * unless consistent; sent to the monitor once loaded), and sending the
- * nodes marked dirty a few at a time (graph_send_some). */
+ * nodes marked dirty a few at a time (ai_graph_send_some). */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -14,14 +14,14 @@ static int setup(void **state)
 static void test_pool_ids(void **state)
 {
     (void)state;
-    assert_null(graph_node(0));
-    for (uint16_t i = 0; i < 10; i++) assert_int_equal(graph_new(ROBOT_NODE_DECISION), i);
-    assert_int_equal(graph_used(), 10);
-    assert_non_null(graph_node(9));
-    assert_null(graph_node(10));
-    assert_null(graph_node(AI_POOL));
-    assert_null(graph_node(AI_NONE));
-    const AiNode *n = graph_node(3);
+    assert_null(ai_graph_node(0));
+    for (uint16_t i = 0; i < 10; i++) assert_int_equal(ai_graph_new(ROBOT_NODE_DECISION), i);
+    assert_int_equal(ai_graph_used(), 10);
+    assert_non_null(ai_graph_node(9));
+    assert_null(ai_graph_node(10));
+    assert_null(ai_graph_node(AI_POOL));
+    assert_null(ai_graph_node(AI_NONE));
+    const AiNode *n = ai_graph_node(3);
     assert_int_equal(n->type, ROBOT_NODE_DECISION);
     for (int d = 0; d < ROBOT_DIRS; d++) assert_int_equal(n->link[d], AI_NONE);
     assert_int_equal(n->parent, AI_NONE);
@@ -30,14 +30,14 @@ static void test_pool_ids(void **state)
 static void test_links_both_ways(void **state)
 {
     (void)state;
-    uint16_t a = graph_new(ROBOT_NODE_LANDMARK), b = graph_new(ROBOT_NODE_LANDMARK);
-    graph_link(a, ROBOT_DIR_N, b);
-    assert_int_equal(graph_node(a)->link[ROBOT_DIR_N], b);
-    assert_int_equal(graph_node(b)->link[ROBOT_DIR_S], a);
-    graph_link(a, ROBOT_DIR_E, a);   /* to itself: ignored */
-    graph_link(a, ROBOT_DIR_W, 300); /* to a free node: ignored */
-    assert_int_equal(graph_node(a)->link[ROBOT_DIR_E], AI_NONE);
-    assert_int_equal(graph_node(a)->link[ROBOT_DIR_W], AI_NONE);
+    uint16_t a = ai_graph_new(ROBOT_NODE_LANDMARK), b = ai_graph_new(ROBOT_NODE_LANDMARK);
+    ai_graph_link(a, ROBOT_DIR_N, b);
+    assert_int_equal(ai_graph_node(a)->link[ROBOT_DIR_N], b);
+    assert_int_equal(ai_graph_node(b)->link[ROBOT_DIR_S], a);
+    ai_graph_link(a, ROBOT_DIR_E, a);   /* to itself: ignored */
+    ai_graph_link(a, ROBOT_DIR_W, 300); /* to a free node: ignored */
+    assert_int_equal(ai_graph_node(a)->link[ROBOT_DIR_E], AI_NONE);
+    assert_int_equal(ai_graph_node(a)->link[ROBOT_DIR_W], AI_NONE);
 }
 
 /* Unlinking clears both ends and their clone marks; a link made over a
@@ -45,30 +45,30 @@ static void test_links_both_ways(void **state)
 static void test_unlink_and_clone_marks(void **state)
 {
     (void)state;
-    uint16_t a = graph_new(ROBOT_NODE_DECISION), b = graph_new(ROBOT_NODE_DECISION);
-    uint16_t c = graph_new(ROBOT_NODE_DECISION);
-    graph_link(a, ROBOT_DIR_N, b);
-    graph_node(a)->clone = 1u << ROBOT_DIR_N;
-    graph_node(b)->clone = 1u << ROBOT_DIR_S;
-    graph_unlink(a, ROBOT_DIR_N);
-    assert_int_equal(graph_node(a)->link[ROBOT_DIR_N], AI_NONE);
-    assert_int_equal(graph_node(b)->link[ROBOT_DIR_S], AI_NONE);
-    assert_int_equal(graph_node(a)->clone, 0);
-    assert_int_equal(graph_node(b)->clone, 0);
-    assert_true(graph_node(a)->dirty && graph_node(b)->dirty);
-    graph_link(a, ROBOT_DIR_E, c);
-    graph_node(a)->clone = 1u << ROBOT_DIR_E;
-    graph_link(a, ROBOT_DIR_E, c); /* travelled after all */
-    assert_int_equal(graph_node(a)->clone, 0);
-    graph_unlink(a, ROBOT_DIR_W); /* nothing there: harmless */
-    assert_int_equal(graph_node(a)->link[ROBOT_DIR_E], c);
+    uint16_t a = ai_graph_new(ROBOT_NODE_DECISION), b = ai_graph_new(ROBOT_NODE_DECISION);
+    uint16_t c = ai_graph_new(ROBOT_NODE_DECISION);
+    ai_graph_link(a, ROBOT_DIR_N, b);
+    ai_graph_node(a)->clone = 1u << ROBOT_DIR_N;
+    ai_graph_node(b)->clone = 1u << ROBOT_DIR_S;
+    ai_graph_unlink(a, ROBOT_DIR_N);
+    assert_int_equal(ai_graph_node(a)->link[ROBOT_DIR_N], AI_NONE);
+    assert_int_equal(ai_graph_node(b)->link[ROBOT_DIR_S], AI_NONE);
+    assert_int_equal(ai_graph_node(a)->clone, 0);
+    assert_int_equal(ai_graph_node(b)->clone, 0);
+    assert_true(ai_graph_node(a)->dirty && ai_graph_node(b)->dirty);
+    ai_graph_link(a, ROBOT_DIR_E, c);
+    ai_graph_node(a)->clone = 1u << ROBOT_DIR_E;
+    ai_graph_link(a, ROBOT_DIR_E, c); /* travelled after all */
+    assert_int_equal(ai_graph_node(a)->clone, 0);
+    ai_graph_unlink(a, ROBOT_DIR_W); /* nothing there: harmless */
+    assert_int_equal(ai_graph_node(a)->link[ROBOT_DIR_E], c);
 }
 
 static void test_to_robot(void **state)
 {
     (void)state;
-    uint16_t a = graph_new(ROBOT_NODE_LANDMARK), b = graph_new(ROBOT_NODE_DECISION);
-    AiNode *n = graph_node(a);
+    uint16_t a = ai_graph_new(ROBOT_NODE_LANDMARK), b = ai_graph_new(ROBOT_NODE_DECISION);
+    AiNode *n = ai_graph_node(a);
     n->heading = ROBOT_DIR_W;
     n->side = ROBOT_SIDE_LEFT;
     n->event = ROBOT_LM_CLOSER;
@@ -77,9 +77,9 @@ static void test_to_robot(void **state)
     n->y = 567;
     n->loop = 3;
     n->path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
-    graph_link(a, ROBOT_DIR_S, b);
+    ai_graph_link(a, ROBOT_DIR_S, b);
     RobotNode r;
-    graph_to_robot(a, &r);
+    ai_graph_to_robot(a, &r);
     assert_int_equal(r.id, a);
     assert_int_equal(r.type, ROBOT_NODE_LANDMARK);
     assert_int_equal(r.heading, ROBOT_DIR_W);
@@ -100,42 +100,42 @@ static void test_to_robot(void **state)
 static void test_all_sent_eventually(void **state)
 {
     (void)state;
-    for (int i = 0; i < 50; i++) graph_new(ROBOT_NODE_LANDMARK);
+    for (int i = 0; i < 50; i++) ai_graph_new(ROBOT_NODE_LANDMARK);
     int calls = 0;
-    while (graph_dirty() && calls < 100) {
-        graph_send_some(4);
+    while (ai_graph_dirty() && calls < 100) {
+        ai_graph_send_some(4);
         calls++;
     }
-    assert_false(graph_dirty());
+    assert_false(ai_graph_dirty());
     assert_int_equal(mock.n_nodes, 50);
     bool seen[50] = { false };
     for (uint32_t i = 0; i < mock.n_nodes; i++) {
         assert_false(seen[mock.nodes[i].id]);
         seen[mock.nodes[i].id] = true;
     }
-    graph_send_some(4);
+    ai_graph_send_some(4);
     assert_int_equal(mock.n_nodes, 50);
-    graph_touch(17);
-    graph_send_some(4);
+    ai_graph_touch(17);
+    ai_graph_send_some(4);
     assert_int_equal(mock.n_nodes, 51);
     assert_int_equal(mock.nodes[50].id, 17);
 }
 
-/* graph_send_some(max) sends up to max waiting nodes in pool order and
+/* ai_graph_send_some(max) sends up to max waiting nodes in pool order and
  * resumes where it stopped: ten waiting nodes go out 4, 4, 2, in order.
  * (It once moved its scan start inside the loop and skipped nodes.) */
 static void test_send_some_sends_max_in_order(void **state)
 {
     (void)state;
-    for (int i = 0; i < 10; i++) graph_new(ROBOT_NODE_LANDMARK);
-    graph_send_some(4);
+    for (int i = 0; i < 10; i++) ai_graph_new(ROBOT_NODE_LANDMARK);
+    ai_graph_send_some(4);
     assert_int_equal(mock.n_nodes, 4);
     for (uint32_t i = 0; i < 4; i++) assert_int_equal(mock.nodes[i].id, i);
-    graph_send_some(4);
-    graph_send_some(4);
+    ai_graph_send_some(4);
+    ai_graph_send_some(4);
     assert_int_equal(mock.n_nodes, 10);
     for (uint32_t i = 0; i < 10; i++) assert_int_equal(mock.nodes[i].id, i);
-    assert_false(graph_dirty());
+    assert_false(ai_graph_dirty());
 }
 
 static RobotNode rnode(uint16_t id, uint8_t type)
@@ -159,27 +159,27 @@ static void test_load(void **state)
     nodes[2].link[ROBOT_DIR_N] = 5;
     nodes[2].parent = 5;
     nodes[1].x = 300;
-    assert_true(ai_graph_load(nodes, 3));
-    assert_int_equal(graph_used(), 3);
-    assert_int_equal(graph_node(5)->link[ROBOT_DIR_E], 40);
-    assert_int_equal(graph_node(40)->x, 300);
-    assert_int_equal(graph_node(2)->parent, 5);
+    assert_true(ai_load(nodes, 3));
+    assert_int_equal(ai_graph_used(), 3);
+    assert_int_equal(ai_graph_node(5)->link[ROBOT_DIR_E], 40);
+    assert_int_equal(ai_graph_node(40)->x, 300);
+    assert_int_equal(ai_graph_node(2)->parent, 5);
     /* new nodes take the free ids around the loaded ones */
-    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 0);
-    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 1);
-    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 3);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), 0);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), 1);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), 3);
     /* a link to a node not loaded, a bad type, a bad heading: refused, empty */
     nodes[1].link[ROBOT_DIR_N] = 41;
-    assert_false(ai_graph_load(nodes, 3));
-    assert_int_equal(graph_used(), 0);
+    assert_false(ai_load(nodes, 3));
+    assert_int_equal(ai_graph_used(), 0);
     nodes[1].link[ROBOT_DIR_N] = ROBOT_NODE_NONE;
     nodes[2].type = 4;
-    assert_false(ai_graph_load(nodes, 3));
+    assert_false(ai_load(nodes, 3));
     nodes[2].type = ROBOT_NODE_UNKNOWN;
     nodes[0].heading = 4;
-    assert_false(ai_graph_load(nodes, 3));
+    assert_false(ai_load(nodes, 3));
     nodes[0].heading = 0;
-    assert_true(ai_graph_load(nodes, 3));
+    assert_true(ai_load(nodes, 3));
 }
 
 
@@ -212,13 +212,13 @@ static void test_load_consistency(void **state)
         case 8: n[2].loop = AI_POOL + 1; break;
         case 9: n[0].side = 2; break;
         }
-        assert_false(ai_graph_load(n, 3));
-        assert_int_equal(graph_used(), 0);
-        assert_null(graph_node(5));
+        assert_false(ai_load(n, 3));
+        assert_int_equal(ai_graph_used(), 0);
+        assert_null(ai_graph_node(5));
     }
-    assert_true(ai_graph_load(ok, 3));
-    assert_int_equal(graph_used(), 3);
-    assert_int_equal(graph_max_loop(), 2);
+    assert_true(ai_load(ok, 3));
+    assert_int_equal(ai_graph_used(), 3);
+    assert_int_equal(ai_graph_max_loop(), 2);
 }
 
 /* A loaded graph goes to the monitor: every node is sent, as loaded. */
@@ -230,8 +230,8 @@ static void test_load_sends(void **state)
     n[1].link[ROBOT_DIR_W] = 5;
     n[1].x = -250;
     n[1].loop = 3;
-    assert_true(ai_graph_load(n, 2));
-    assert_true(graph_dirty());
+    assert_true(ai_load(n, 2));
+    assert_true(ai_graph_dirty());
     ai_test_flush();
     assert_int_equal(mock.n_nodes, 2);
     const RobotNode *a = mock_node(5), *b = mock_node(40);

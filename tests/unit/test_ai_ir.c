@@ -20,13 +20,13 @@ static void sample_at(uint32_t t, uint8_t cm)
     mock.script |= MOCK_SCRIPT_TICKS;
     mock.ir[MOCK_IR_RIGHT] = cm;
     will_return(KRNLGetTicksL, t);
-    irlog_update();
+    ai_ir_update();
 }
 
 static IrChange change(uint8_t back)
 {
     IrChange e = { 0, 0 };
-    assert_true(irlog_change(ROBOT_SIDE_RIGHT, back, &e));
+    assert_true(ai_ir_change(ROBOT_SIDE_RIGHT, back, &e));
     return e;
 }
 
@@ -35,36 +35,36 @@ static IrChange change(uint8_t back)
 static void test_log_entries(void **state)
 {
     (void)state;
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), 0);
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), 0);
     uint32_t t = 1000;
     /* contact after P_GAIN_N readings: the first entry is at the 4th */
     for (int i = 0; i < 4; i++, t += 35) sample_at(t, 40);
-    assert_true(irlog_wall(ROBOT_SIDE_RIGHT));
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), 1);
+    assert_true(ai_ir_wall(ROBOT_SIDE_RIGHT));
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), 1);
     assert_int_equal(change(0).t, 1105);
     assert_int_equal(change(0).d, 40);
     /* steady: nothing new */
     for (int i = 0; i < 10; i++, t += 35) sample_at(t, 40);
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), 1);
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), 1);
     /* a step to 50: the median moves on the third new reading */
     uint32_t first = t;
     for (int i = 0; i < 5; i++, t += 35) sample_at(t, 50);
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), 2);
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), 2);
     assert_int_equal(change(0).t, first + 2 * 35);
     assert_int_equal(change(0).d, 50);
     assert_int_equal(change(1).d, 40);
     /* lost after P_LOSS_N readings of nothing: an entry of IR_NONE */
     uint32_t gap = t;
     for (int i = 0; i < 6; i++, t += 35) sample_at(t, IR_NONE);
-    assert_false(irlog_wall(ROBOT_SIDE_RIGHT));
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), 3);
+    assert_false(ai_ir_wall(ROBOT_SIDE_RIGHT));
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), 3);
     assert_int_equal(change(0).t, gap + 5 * 35);
     assert_int_equal(change(0).d, IR_NONE);
     /* the other side saw nothing, so logged nothing */
     IrChange e;
-    assert_int_equal(irlog_changes(ROBOT_SIDE_LEFT), 0);
-    assert_false(irlog_change(ROBOT_SIDE_LEFT, 0, &e));
-    assert_false(irlog_change(ROBOT_SIDE_RIGHT, 3, &e));
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_LEFT), 0);
+    assert_false(ai_ir_change(ROBOT_SIDE_LEFT, 0, &e));
+    assert_false(ai_ir_change(ROBOT_SIDE_RIGHT, 3, &e));
 }
 
 /* More changes than the ring holds: the newest IR_LOG_N are kept, newest
@@ -84,7 +84,7 @@ static void test_log_wraps(void **state)
         sample_at(t, cm);
         stamp[n++] = t;
     }
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), IR_LOG_N);
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), IR_LOG_N);
     /* the median of a ramp lags it by two readings: the sample at 70
      * cm filtered to 68 */
     for (uint8_t back = 0; back < IR_LOG_N; back++) {
@@ -93,11 +93,11 @@ static void test_log_wraps(void **state)
         assert_int_equal(e.d, 68 - back);
     }
     IrChange e;
-    assert_false(irlog_change(ROBOT_SIDE_RIGHT, IR_LOG_N, &e));
+    assert_false(ai_ir_change(ROBOT_SIDE_RIGHT, IR_LOG_N, &e));
     /* a new change pushes out the oldest: 53 goes, 69 arrives */
     t += 35;
     sample_at(t, 71);
-    assert_int_equal(irlog_changes(ROBOT_SIDE_RIGHT), IR_LOG_N);
+    assert_int_equal(ai_ir_changes(ROBOT_SIDE_RIGHT), IR_LOG_N);
     assert_int_equal(change(0).d, 69);
     assert_int_equal(change(0).t, t);
     assert_int_equal(change(IR_LOG_N - 1).d, 54);
@@ -143,11 +143,11 @@ static void test_slope_same_at_35ms(void **state)
             uint8_t cm = (uint8_t)(d10 / 10 + (int32_t)(ai_test_rand(&seed) % 5) - 2);
             bool dropped = i > 10 && ai_test_rand(&seed) % 8 == 0;
             sample_at(still ? 0 : (uint32_t)(5000 + 35 * i), dropped ? IR_NONE : cm);
-            assert_true(i < 4 || irlog_wall(ROBOT_SIDE_RIGHT));
-            if (irlog_wall(ROBOT_SIDE_RIGHT) && !dropped) filt[nf++] = irlog_dist(ROBOT_SIDE_RIGHT);
+            assert_true(i < 4 || ai_ir_wall(ROBOT_SIDE_RIGHT));
+            if (ai_ir_wall(ROBOT_SIDE_RIGHT) && !dropped) filt[nf++] = ai_ir_dist(ROBOT_SIDE_RIGHT);
         }
         int16_t rate, scatter, want_rate, want_scatter;
-        assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+        assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
         int32_t n = nf < 28 ? nf : 28;
         slope_by_count(filt + nf - n, n, &want_rate, &want_scatter);
         assert_int_equal(rate, want_rate);
@@ -167,7 +167,7 @@ static void test_slope_late_steps(void **state)
         sample_at(t, (uint8_t)(30 + (t - 2000) / 100));
     }
     int16_t rate = 0, scatter = 0;
-    assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+    assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
     assert_in_range(rate, 90, 110);
     /* and a wall standing still reads no drift however late the steps */
     ai_test_reset();
@@ -176,7 +176,7 @@ static void test_slope_late_steps(void **state)
         t += i % 3 == 0 ? 140 : 35;
         sample_at(t, 45);
     }
-    assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+    assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
     assert_int_equal(rate, 0);
     assert_int_equal(scatter, 0);
 }
@@ -189,12 +189,12 @@ static void test_slope_window(void **state)
     uint32_t t = 0;
     for (int i = 0; i < 30; i++, t += 35) sample_at(t, 40);
     int16_t rate, scatter;
-    assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+    assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
     t += 2000; /* the AI was not stepped for two seconds */
     for (int i = 0; i < 5; i++, t += 35) sample_at(t, 40);
-    assert_false(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+    assert_false(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
     for (int i = 0; i < 5; i++, t += 35) sample_at(t, 40);
-    assert_true(irlog_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
+    assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
 }
 
 int main(void)

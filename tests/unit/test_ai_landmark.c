@@ -18,9 +18,9 @@ static uint8_t ir_of(uint8_t side) { return side == ROBOT_SIDE_RIGHT ? MOCK_IR_R
 
 static MoveResult follow_step(void)
 {
-    odo_update();
-    irlog_update();
-    MoveResult r = wall_step();
+    ai_odo_update();
+    ai_ir_update();
+    MoveResult r = ai_wall_step();
     mock_world_step(AI_STEP_MS);
     return r;
 }
@@ -30,10 +30,10 @@ static void follow_at(uint8_t side, uint8_t cm)
 {
     mock.ir[ir_of(side)] = cm;
     for (int i = 0; i < 6; i++) {
-        odo_update();
-        irlog_update();
+        ai_odo_update();
+        ai_ir_update();
     }
-    wall_start(side);
+    ai_wall_start(side);
     for (int i = 0; i < 40; i++) assert_int_equal(follow_step(), MOVE_RUNNING);
 }
 
@@ -64,7 +64,7 @@ static void test_step_further(void **state)
     assert_int_equal(k, 7);
     bool closer = true;
     int16_t size = 0;
-    wall_last_step(&closer, &size);
+    ai_wall_last_step(&closer, &size);
     assert_false(closer);
     assert_int_equal(size, 20);
 }
@@ -78,7 +78,7 @@ static void test_step_closer(void **state)
     assert_int_equal(r, MOVE_STEP);
     bool closer = false;
     int16_t size = 0;
-    wall_last_step(&closer, &size);
+    ai_wall_last_step(&closer, &size);
     assert_true(closer);
     assert_int_equal(size, 15);
 }
@@ -91,7 +91,7 @@ static void test_step_sizes(void **state)
     for (int lm_min = 9; lm_min <= 15; lm_min += 6) {
         for (int delta = -22; delta <= 25; delta++) {
             setup(NULL);
-            assert_true(params_set(P_LM_MIN, (int16_t)lm_min));
+            assert_true(ai_params_set(P_LM_MIN, (int16_t)lm_min));
             follow_at(ROBOT_SIDE_RIGHT, 35);
             MoveResult r;
             int k = step_to(ROBOT_SIDE_RIGHT, (uint8_t)(35 + delta), &r);
@@ -100,7 +100,7 @@ static void test_step_sizes(void **state)
                 if (r != MOVE_STEP) fail_msg("a step of %d cm (P_LM_MIN %d) made no landmark", delta, lm_min);
                 bool closer;
                 int16_t size;
-                wall_last_step(&closer, &size);
+                ai_wall_last_step(&closer, &size);
                 assert_int_equal(closer, delta < 0);
                 assert_int_equal(size, mag);
             } else if (k != 0) {
@@ -142,12 +142,12 @@ static void gap(uint8_t nothing, int len, int loss_n)
         MoveResult r = follow_step();
         if (len < loss_n) {
             assert_int_equal(r, MOVE_RUNNING);
-            assert_true(irlog_wall(ROBOT_SIDE_RIGHT));
+            assert_true(ai_ir_wall(ROBOT_SIDE_RIGHT));
         } else if (k < loss_n) {
             assert_int_equal(r, MOVE_RUNNING);
         } else {
             assert_int_equal(r, MOVE_LOST); /* on the P_LOSS_N-th reading of nothing, and after */
-            assert_false(irlog_wall(ROBOT_SIDE_RIGHT));
+            assert_false(ai_ir_wall(ROBOT_SIDE_RIGHT));
             for (int rest = len + 20 - k; rest > 0; rest--) (void)IRGetRightD(); /* drain the queue */
             return;
         }
@@ -158,24 +158,24 @@ static void gap(uint8_t nothing, int len, int loss_n)
 static void test_short_gap_keeps_contact(void **state)
 {
     (void)state;
-    gap(IR_NONE, param(P_LOSS_N) - 1, param(P_LOSS_N));
+    gap(IR_NONE, ai_param(P_LOSS_N) - 1, ai_param(P_LOSS_N));
     setup(NULL);
-    gap(100, param(P_LOSS_N) - 1, param(P_LOSS_N));
+    gap(100, ai_param(P_LOSS_N) - 1, ai_param(P_LOSS_N));
     setup(NULL);
-    assert_true(params_set(P_LOSS_N, 12));
+    assert_true(ai_params_set(P_LOSS_N, 12));
     gap(IR_NONE, 11, 12);
 }
 
 static void test_long_gap_loses_contact(void **state)
 {
     (void)state;
-    gap(IR_NONE, param(P_LOSS_N), param(P_LOSS_N));
+    gap(IR_NONE, ai_param(P_LOSS_N), ai_param(P_LOSS_N));
     setup(NULL);
-    gap(IR_NONE, 30, param(P_LOSS_N));
+    gap(IR_NONE, 30, ai_param(P_LOSS_N));
     setup(NULL);
-    gap(90, param(P_LOSS_N), param(P_LOSS_N)); /* beyond P_CONTACT_MAX (80) */
+    gap(90, ai_param(P_LOSS_N), ai_param(P_LOSS_N)); /* beyond P_CONTACT_MAX (80) */
     setup(NULL);
-    assert_true(params_set(P_LOSS_N, 12));
+    assert_true(ai_params_set(P_LOSS_N, 12));
     gap(IR_NONE, 12, 12);
 }
 
@@ -183,31 +183,31 @@ static void test_long_gap_loses_contact(void **state)
 static void test_gain_filter(void **state)
 {
     (void)state;
-    seek_start(ROBOT_SIDE_RIGHT, 300);
+    ai_motion_seek_start(ROBOT_SIDE_RIGHT, 300);
     assert_true(mock.speed > 0);
     static const uint8_t seen[] = { IR_NONE, 40, 40, 40, IR_NONE, 40, 40, 40, 40 };
     for (size_t k = 0; k < sizeof seen; k++) {
         mock.ir[MOCK_IR_RIGHT] = seen[k];
-        odo_update();
-        irlog_update();
-        MoveResult r = seek_step();
+        ai_odo_update();
+        ai_ir_update();
+        MoveResult r = ai_motion_seek_step();
         mock_world_step(AI_STEP_MS);
         assert_int_equal(r, k == sizeof seen - 1 ? MOVE_DONE : MOVE_RUNNING);
     }
-    assert_int_equal(irlog_dist(ROBOT_SIDE_RIGHT), 40);
+    assert_int_equal(ai_ir_dist(ROBOT_SIDE_RIGHT), 40);
 }
 
 /* No wall within reach: MOVE_LIMIT after max_cm of travel (0.7 cm a step). */
 static void test_seek_limit(void **state)
 {
     (void)state;
-    seek_start(ROBOT_SIDE_LEFT, 50);
+    ai_motion_seek_start(ROBOT_SIDE_LEFT, 50);
     int k = 0;
     MoveResult r = MOVE_RUNNING;
     while (r == MOVE_RUNNING && k < 500) {
-        odo_update();
-        irlog_update();
-        r = seek_step();
+        ai_odo_update();
+        ai_ir_update();
+        r = ai_motion_seek_step();
         mock_world_step(AI_STEP_MS);
         k++;
     }
@@ -259,27 +259,27 @@ static void test_back_off_while_pressed(void **state)
 {
     (void)state;
     mock.bumps = BMP_RIGHTFRONT | BMP_FRONTRIGHT;
-    move_start(-10);
+    ai_motion_move_start(-10);
     int k = 0;
     MoveResult r = MOVE_RUNNING;
     for (; k < 100 && r == MOVE_RUNNING; k++) {
-        odo_update();
-        irlog_update();
-        r = move_step();
+        ai_odo_update();
+        ai_ir_update();
+        r = ai_motion_move_step();
         if (r == MOVE_RUNNING) assert_true(mock.speed < 0);
         mock_world_step(AI_STEP_MS);
     }
     assert_int_equal(r, MOVE_DONE);
     assert_true(mock.x_mm < -80 && mock.x_mm > -120); /* 10 cm back */
     mock.bumps = BMP_REARLEFT;
-    move_start(-10);
-    assert_int_equal(move_step(), MOVE_BUMP);
+    ai_motion_move_start(-10);
+    assert_int_equal(ai_motion_move_step(), MOVE_BUMP);
     mock.bumps = BMP_RIGHTBACK;
-    move_start(-10);
-    assert_int_equal(move_step(), MOVE_BUMP);
+    ai_motion_move_start(-10);
+    assert_int_equal(ai_motion_move_step(), MOVE_BUMP);
     mock.bumps = BMP_LEFTFRONT;
-    move_start(10);
-    assert_int_equal(move_step(), MOVE_BUMP);
+    ai_motion_move_start(10);
+    assert_int_equal(ai_motion_move_step(), MOVE_BUMP);
 }
 
 int main(void)

@@ -17,9 +17,9 @@ static int setup(void **state)
 
 static uint16_t node(uint16_t loop, int16_t x, int16_t y, int32_t meter)
 {
-    uint16_t id = graph_new(ROBOT_NODE_LANDMARK);
+    uint16_t id = ai_graph_new(ROBOT_NODE_LANDMARK);
     assert_int_not_equal(id, AI_NONE);
-    AiNode *n = graph_node(id);
+    AiNode *n = ai_graph_node(id);
     n->loop = loop;
     n->x = x;
     n->y = y;
@@ -66,7 +66,7 @@ static void rectangle(Loop *l, uint16_t loop, int16_t x0, int16_t y0, int16_t w,
 static void check_moved(const Loop *l, int32_t ex, int32_t ey, int32_t start, int32_t span)
 {
     for (int i = 1; i < l->n; i++) {
-        const AiNode *n = graph_node(l->ids[i]);
+        const AiNode *n = ai_graph_node(l->ids[i]);
         int32_t f = l->meter[i] - start;
         if (f < 0) f = 0;
         if (f > span) f = span;
@@ -89,39 +89,39 @@ static void test_error_spread(void **state)
     int32_t end = start + 2000 * 10;
     ai_test_flush();
     uint32_t sent = mock.n_nodes;
-    int16_t largest = loop_close(1, l.anchor, 37, -52, start, end);
+    int16_t largest = ai_loop_close(1, l.anchor, 37, -52, start, end);
     int32_t ex = -37, ey = 52;
     check_moved(&l, ex, ey, start, end - start);
     /* the anchor and a node made as the loop began not at all */
-    assert_int_equal(graph_node(l.anchor)->x, 0);
-    assert_int_equal(graph_node(l.anchor)->y, 0);
-    assert_int_equal(graph_node(at_start)->x, 5);
-    assert_int_equal(graph_node(at_start)->y, 5);
-    const AiNode *last = graph_node(l.last);
+    assert_int_equal(ai_graph_node(l.anchor)->x, 0);
+    assert_int_equal(ai_graph_node(l.anchor)->y, 0);
+    assert_int_equal(ai_graph_node(at_start)->x, 5);
+    assert_int_equal(ai_graph_node(at_start)->y, 5);
+    const AiNode *last = ai_graph_node(l.last);
     assert_int_equal(l.meter[l.n - 1], end - 500);
     assert_true(abs(last->x - l.x[l.n - 1] - ex) <= 2 && abs(last->y - l.y[l.n - 1] - ey) <= 2); /* nearly the gap */
     /* in order: the further round, the larger the move */
     int32_t prev = -1;
     for (int i = 1; i < l.n; i++) {
-        const AiNode *n = graph_node(l.ids[i]);
+        const AiNode *n = ai_graph_node(l.ids[i]);
         int32_t mv = abs(n->x - l.x[i]) + abs(n->y - l.y[i]);
         assert_true(mv >= prev);
         prev = mv;
     }
     assert_int_equal(largest, prev);
     for (int i = 0; i < other.n; i++) {
-        const AiNode *n = graph_node(other.ids[i]);
+        const AiNode *n = ai_graph_node(other.ids[i]);
         assert_int_equal(n->x, other.x[i]);
         assert_int_equal(n->y, other.y[i]);
     }
-    assert_int_equal(graph_node(before)->x, 999);
-    assert_int_equal(graph_node(before)->y, 999);
+    assert_int_equal(ai_graph_node(before)->x, 999);
+    assert_int_equal(ai_graph_node(before)->y, 999);
     /* sent again: the nodes that moved (not the anchor nor the others) */
     ai_test_flush();
     bool resent[AI_POOL] = { false };
     for (uint32_t i = sent; i < mock.n_nodes; i++) resent[mock.nodes[i].id] = true;
     for (int i = 1; i < l.n; i++) {
-        const AiNode *n = graph_node(l.ids[i]);
+        const AiNode *n = ai_graph_node(l.ids[i]);
         bool moved = n->x != l.x[i] || n->y != l.y[i];
         if (moved) {
             assert_true(resent[l.ids[i]]);
@@ -142,7 +142,7 @@ static void test_start_offset(void **state)
     (void)state;
     Loop l;
     rectangle(&l, 3, 100, 200, 300, 300, 30, 123456);
-    loop_close(3, l.anchor, 150, 180, 123456, 123456 + 12000);
+    ai_loop_close(3, l.anchor, 150, 180, 123456, 123456 + 12000);
     check_moved(&l, -50, 20, 123456, 12000);
 }
 
@@ -154,7 +154,7 @@ static void test_long_loop(void **state)
     rectangle(&l, 1, 0, 0, 9000, 6000, 600, 0);
     assert_true(l.n <= 64);
     int32_t span = 30000 * 10;
-    int16_t largest = loop_close(1, l.anchor, -180, 170, 0, span);
+    int16_t largest = ai_loop_close(1, l.anchor, -180, 170, 0, span);
     check_moved(&l, 180, -170, 0, span);
     assert_in_range(largest, 330, 350);
 }
@@ -164,13 +164,13 @@ static void test_nothing_to_do(void **state)
     (void)state;
     Loop l;
     rectangle(&l, 1, 0, 0, 200, 200, 50, 1000);
-    assert_int_equal(loop_close(1, l.anchor, 30, 30, 1000, 1000), 0); /* no length */
-    assert_int_equal(loop_close(1, l.anchor, 30, 30, 1000, 900), 0);
-    assert_int_equal(loop_close(1, 399, 30, 30, 1000, 9000), 0); /* no such anchor */
-    assert_int_equal(loop_close(1, l.anchor, 0, 0, 1000, 9000), 0); /* no gap */
+    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 1000, 1000), 0); /* no length */
+    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 1000, 900), 0);
+    assert_int_equal(ai_loop_close(1, 399, 30, 30, 1000, 9000), 0); /* no such anchor */
+    assert_int_equal(ai_loop_close(1, l.anchor, 0, 0, 1000, 9000), 0); /* no gap */
     for (int i = 0; i < l.n; i++) {
-        assert_int_equal(graph_node(l.ids[i])->x, l.x[i]);
-        assert_int_equal(graph_node(l.ids[i])->y, l.y[i]);
+        assert_int_equal(ai_graph_node(l.ids[i])->x, l.x[i]);
+        assert_int_equal(ai_graph_node(l.ids[i])->y, l.y[i]);
     }
 }
 

@@ -17,23 +17,23 @@ static void ticks(int16_t t1, int16_t t2)
 {
     mock.tick1 = (int16_t)(uint16_t)((uint16_t)mock.tick1 + (uint16_t)t1);
     mock.tick2 = (int16_t)(uint16_t)((uint16_t)mock.tick2 + (uint16_t)t2);
-    odo_update();
+    ai_odo_update();
 }
 
 static void test_ticks_to_mm(void **state)
 {
     (void)state;
     ticks(100, 100); /* 100 ticks of 12 mm, less 1% slip (P_SCALE 990) */
-    assert_int_equal(odo_x(), 1188);
-    assert_int_equal(odo_y(), 0);
-    assert_int_equal(odo_meter(), 1188);
-    assert_true(params_set(P_SCALE, 1000));
+    assert_int_equal(ai_odo_x(), 1188);
+    assert_int_equal(ai_odo_y(), 0);
+    assert_int_equal(ai_odo_meter(), 1188);
+    assert_true(ai_params_set(P_SCALE, 1000));
     ticks(100, 100);
-    assert_int_equal(odo_x(), 1188 + 1200);
-    assert_true(params_set(P_SCALE, 800));
+    assert_int_equal(ai_odo_x(), 1188 + 1200);
+    assert_true(ai_params_set(P_SCALE, 800));
     ticks(50, 150); /* the mean of the tracks: 100 */
-    assert_int_equal(odo_x(), 1188 + 1200 + 960);
-    assert_int_equal(odo_meter(), 1188 + 1200 + 960);
+    assert_int_equal(ai_odo_x(), 1188 + 1200 + 960);
+    assert_int_equal(ai_odo_meter(), 1188 + 1200 + 960);
 }
 
 static void test_axis_directions(void **state)
@@ -42,29 +42,29 @@ static void test_axis_directions(void **state)
     static const int sx[4] = { 1, 0, -1, 0 }, sy[4] = { 0, 1, 0, -1 };
     int32_t x = 0, y = 0, meter = 0;
     for (uint8_t d = 0; d < 4; d++) {
-        odo_set_dir(d);
-        assert_int_equal(odo_dir(), d);
-        int32_t along = odo_along(d);
+        ai_odo_set_dir(d);
+        assert_int_equal(ai_odo_dir(), d);
+        int32_t along = ai_odo_along(d);
         ticks(50, 50); /* 594 mm ahead */
         x += sx[d] * 594;
         y += sy[d] * 594;
         meter += 594;
-        assert_int_equal(odo_x(), x);
-        assert_int_equal(odo_y(), y);
-        assert_int_equal(odo_along(d), along + 594);
-        assert_int_equal(odo_along(dir_add(d, 2)), -(along + 594));
+        assert_int_equal(ai_odo_x(), x);
+        assert_int_equal(ai_odo_y(), y);
+        assert_int_equal(ai_odo_along(d), along + 594);
+        assert_int_equal(ai_odo_along(ai_odo_dir_add(d, 2)), -(along + 594));
         ticks(-25, -25); /* backing: the odometer still counts up */
         x -= sx[d] * 297;
         y -= sy[d] * 297;
         meter += 297;
-        assert_int_equal(odo_x(), x);
-        assert_int_equal(odo_y(), y);
-        assert_int_equal(odo_meter(), meter);
+        assert_int_equal(ai_odo_x(), x);
+        assert_int_equal(ai_odo_y(), y);
+        assert_int_equal(ai_odo_meter(), meter);
     }
-    odo_set_along(ROBOT_DIR_W, 500);
-    assert_int_equal(odo_x(), -500);
-    odo_set_along(ROBOT_DIR_S, 70);
-    assert_int_equal(odo_y(), -70);
+    ai_odo_set_along(ROBOT_DIR_W, 500);
+    assert_int_equal(ai_odo_x(), -500);
+    ai_odo_set_along(ROBOT_DIR_S, 70);
+    assert_int_equal(ai_odo_y(), -70);
 }
 
 /* One track a tick per update is 5.94 mm a time: the fractions add up. */
@@ -72,39 +72,39 @@ static void test_no_rounding_loss(void **state)
 {
     (void)state;
     for (int i = 0; i < 7; i++) ticks(1, 0);
-    assert_int_equal(odo_x(), 41); /* 41.58 */
+    assert_int_equal(ai_odo_x(), 41); /* 41.58 */
     for (int i = 7; i < 1000; i++) ticks(1, 0);
-    assert_int_equal(odo_x(), 5940);
+    assert_int_equal(ai_odo_x(), 5940);
     for (int i = 0; i < 1000; i++) ticks(0, -1);
-    assert_int_equal(odo_x(), 0);
-    assert_int_equal(odo_meter(), 11880);
+    assert_int_equal(ai_odo_x(), 0);
+    assert_int_equal(ai_odo_meter(), 11880);
 }
 
 static void test_counter_wrap(void **state)
 {
     (void)state;
-    assert_true(params_set(P_SCALE, 1000));
+    assert_true(ai_params_set(P_SCALE, 1000));
     mock.tick1 = 32700;
     mock.tick2 = 32760;
-    odo_init(); /* the counters are where they are: no jump */
-    odo_update();
-    assert_int_equal(odo_x(), 0);
+    ai_odo_init(); /* the counters are where they are: no jump */
+    ai_odo_update();
+    assert_int_equal(ai_odo_x(), 0);
     for (int i = 0; i < 10; i++) ticks(10, 10); /* both wrap past 32767 */
     assert_true(mock.tick1 < 0 && mock.tick2 < 0);
-    assert_int_equal(odo_x(), 1200);
+    assert_int_equal(ai_odo_x(), 1200);
     /* backwards across -32768 the other way */
     mock.tick1 = -32760;
     mock.tick2 = -32700;
-    odo_init();
+    ai_odo_init();
     for (int i = 0; i < 10; i++) ticks(-10, -10);
     assert_true(mock.tick1 > 0 && mock.tick2 > 0);
-    assert_int_equal(odo_x(), -1200);
-    assert_int_equal(odo_meter(), 1200);
+    assert_int_equal(ai_odo_x(), -1200);
+    assert_int_equal(ai_odo_meter(), 1200);
     /* one big update across the wrap */
     mock.tick1 = mock.tick2 = 30000;
-    odo_init();
+    ai_odo_init();
     ticks(5000, 5000);
-    assert_int_equal(odo_x(), 60000);
+    assert_int_equal(ai_odo_x(), 60000);
 }
 
 /* Drive 108 mm straight with the mouse counting `permille` of it. */
@@ -117,115 +117,115 @@ static void drive_mouse(int permille)
 static void test_mouse_yaw(void **state)
 {
     (void)state;
-    assert_false(odo_mouse_ok());
+    assert_false(ai_odo_mouse_ok());
     drive_mouse(1000);
-    assert_true(odo_mouse_ok());
-    odo_command(9); /* ignored while the mouse keeps the heading */
+    assert_true(ai_odo_mouse_ok());
+    ai_odo_command(9); /* ignored while the mouse keeps the heading */
     mock.mouse_y = (int16_t)(mock.mouse_y + 1000);
-    odo_update();
-    assert_int_equal(odo_yaw(), 26068); /* 1000 counts of 26068 udeg */
+    ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 26068); /* 1000 counts of 26068 udeg */
     mock.mouse_y = (int16_t)(mock.mouse_y - 3);
-    odo_update();
-    odo_update();
-    assert_int_equal(odo_yaw(), 26068 - 78); /* 3 counts: 78.2 mdeg, the rest kept */
+    ai_odo_update();
+    ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 26068 - 78); /* 3 counts: 78.2 mdeg, the rest kept */
     mock.mouse_y = (int16_t)(mock.mouse_y - 2);
-    odo_update();
-    assert_int_equal(odo_yaw(), 26068 - 130); /* 5 counts: 130.34 */
+    ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 26068 - 130); /* 5 counts: 130.34 */
     /* the mouse's Y counter wraps like the encoders' */
-    odo_yaw_set(0);
+    ai_odo_yaw_set(0);
     mock.mouse_y = 32760;
-    odo_init();
+    ai_odo_init();
     drive_mouse(1000);
-    assert_true(odo_mouse_ok());
+    assert_true(ai_odo_mouse_ok());
     mock.mouse_y = (int16_t)(uint16_t)(32760u + 20u);
-    odo_update();
-    assert_int_equal(odo_yaw(), 521); /* 20 counts */
+    ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 521); /* 20 counts */
 }
 
 static void test_mouse_fallback(void **state)
 {
     (void)state;
     drive_mouse(500); /* half the travel: not tracking */
-    assert_false(odo_mouse_ok());
-    odo_command(9); /* 10 deg/s for a 35 ms step: 350 mdeg */
+    assert_false(ai_odo_mouse_ok());
+    ai_odo_command(9); /* 10 deg/s for a 35 ms step: 350 mdeg */
     for (int i = 0; i < 10; i++) {
         mock.mouse_y = (int16_t)(mock.mouse_y + 500); /* not believed */
-        odo_update();
+        ai_odo_update();
     }
-    assert_int_equal(odo_yaw(), 3500);
-    odo_command(-9);
-    for (int i = 0; i < 4; i++) odo_update();
-    assert_int_equal(odo_yaw(), 3500 - 1400);
-    odo_command(0);
-    odo_update();
-    assert_int_equal(odo_yaw(), 2100);
+    assert_int_equal(ai_odo_yaw(), 3500);
+    ai_odo_command(-9);
+    for (int i = 0; i < 4; i++) ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 3500 - 1400);
+    ai_odo_command(0);
+    ai_odo_update();
+    assert_int_equal(ai_odo_yaw(), 2100);
 }
 
 static void test_mouse_trust_threshold(void **state)
 {
     (void)state;
     drive_mouse(700);
-    assert_true(odo_mouse_ok());
+    assert_true(ai_odo_mouse_ok());
     drive_mouse(550); /* under the 60% it must see */
-    assert_false(odo_mouse_ok());
+    assert_false(ai_odo_mouse_ok());
     drive_mouse(650);
-    assert_true(odo_mouse_ok());
+    assert_true(ai_odo_mouse_ok());
     drive_mouse(0); /* unplugged */
-    assert_false(odo_mouse_ok());
+    assert_false(ai_odo_mouse_ok());
     /* P_MOUSE_UDEG 0: the mouse is ignored however well it tracks */
-    assert_true(params_set(P_MOUSE_UDEG, 0));
+    assert_true(ai_params_set(P_MOUSE_UDEG, 0));
     drive_mouse(1000);
-    assert_false(odo_mouse_ok());
+    assert_false(ai_odo_mouse_ok());
 }
 
 /* A turn on the spot: `t1`, `t2` ticks counted, `mouse` counts of Y. */
 static void turn_quarter(int16_t t1, int16_t t2, int16_t mouse)
 {
-    uint8_t dir = odo_dir();
-    turn_start(1);
+    uint8_t dir = ai_odo_dir();
+    ai_motion_turn_start(1);
     assert_int_equal(mock.last_turn, MOCK_TICKS90);
-    assert_int_equal(odo_dir(), dir_add(dir, 1));
+    assert_int_equal(ai_odo_dir(), ai_odo_dir_add(dir, 1));
     /* half way: still turning */
     mock.tick1 = (int16_t)(mock.tick1 + t1 / 2);
     mock.tick2 = (int16_t)(mock.tick2 + t2 / 2);
     mock.mouse_y = (int16_t)(mock.mouse_y + mouse / 2);
-    odo_update();
+    ai_odo_update();
     mock.tick1 = (int16_t)(mock.tick1 + (t1 - t1 / 2));
     mock.tick2 = (int16_t)(mock.tick2 + (t2 - t2 / 2));
     mock.mouse_y = (int16_t)(mock.mouse_y + (mouse - mouse / 2));
     mock.mv_blocking = false;
-    odo_update();
+    ai_odo_update();
 }
 
 static void test_turn_by_encoders(void **state)
 {
     (void)state;
-    int32_t x = odo_x(), y = odo_y(), meter = odo_meter();
+    int32_t x = ai_odo_x(), y = ai_odo_y(), meter = ai_odo_meter();
     turn_quarter(-19, 23, 0); /* uneven tracks: a mean of 2 ticks forward, which is no travel */
-    assert_int_equal(odo_x(), x);
-    assert_int_equal(odo_y(), y);
-    assert_int_equal(odo_meter(), meter);
-    assert_int_equal(odo_yaw(), 21 * 90000 / 19 - 90000); /* 21 ticks counted for 19 */
-    odo_yaw_set(0);
+    assert_int_equal(ai_odo_x(), x);
+    assert_int_equal(ai_odo_y(), y);
+    assert_int_equal(ai_odo_meter(), meter);
+    assert_int_equal(ai_odo_yaw(), 21 * 90000 / 19 - 90000); /* 21 ticks counted for 19 */
+    ai_odo_yaw_set(0);
     turn_quarter(-19, 19, 0);
-    assert_int_equal(odo_yaw(), 0);
-    assert_int_equal(odo_dir(), ROBOT_DIR_W);
+    assert_int_equal(ai_odo_yaw(), 0);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_W);
     ticks(10, 10);
-    assert_int_equal(odo_x(), x - 118);
+    assert_int_equal(ai_odo_x(), x - 118);
 }
 
 static void test_turn_by_mouse(void **state)
 {
     (void)state;
     drive_mouse(1000);
-    assert_true(odo_mouse_ok());
+    assert_true(ai_odo_mouse_ok());
     /* the tracks slipped (21 ticks counted), the mouse saw 90 degrees */
     turn_quarter(-21, 21, 3453);
-    assert_true(labs((long)odo_yaw()) <= 30);
+    assert_true(labs((long)ai_odo_yaw()) <= 30);
     /* a mouse that lost the floor mid-turn (30 degrees seen): the encoders' figure */
-    odo_yaw_set(0);
+    ai_odo_yaw_set(0);
     turn_quarter(-21, 21, 1151);
-    assert_int_equal(odo_yaw(), 21 * 90000 / 19 - 90000);
+    assert_int_equal(ai_odo_yaw(), 21 * 90000 / 19 - 90000);
 }
 
 int main(void)

@@ -2,7 +2,7 @@
  * independent Floyd-Warshall in the test.  Random connected grid-like
  * graphs (a random spanning tree of a grid with uneven spacing, plus extra
  * links), their cells numbered in random order, some loaded with sparse
- * ids: for random pairs, path_start then path_step until done must find
+ * ids: for random pairs, ai_path_start then ai_path_step until done must find
  * the shortest cost (a link costs its axis length plus a hop cost), and a
  * route of real links from the start to the goal that costs exactly that;
  * goals cut off from the start, the start itself, and free ids give no
@@ -80,8 +80,8 @@ static void generate(int w, int h, int extra, int cut)
     }
 }
 
-/* Into the pool: cells numbered in a random order (graph_new hands out
- * ids in order), or loaded with sparse random ids (graph_load). */
+/* Into the pool: cells numbered in a random order (ai_graph_new hands out
+ * ids in order), or loaded with sparse random ids (ai_graph_load). */
 static void build(bool sparse)
 {
     int order[AI_POOL];
@@ -92,16 +92,16 @@ static void build(bool sparse)
         order[j] = t;
     }
     if (!sparse) {
-        graph_init();
-        for (int i = 0; i < g.n; i++) g.id[order[i]] = graph_new(ROBOT_NODE_DECISION);
+        ai_graph_init();
+        for (int i = 0; i < g.n; i++) g.id[order[i]] = ai_graph_new(ROBOT_NODE_DECISION);
         for (int c = 0; c < g.n; c++) {
-            AiNode *n = graph_node(g.id[c]);
+            AiNode *n = ai_graph_node(g.id[c]);
             n->x = g.x[c];
             n->y = g.y[c];
         }
         for (int c = 0; c < g.n; c++) {
-            if (g.right[c]) graph_link(g.id[c], ROBOT_DIR_E, g.id[c + 1]);
-            if (g.up[c]) graph_link(g.id[c], ROBOT_DIR_N, g.id[c + g.w]);
+            if (g.right[c]) ai_graph_link(g.id[c], ROBOT_DIR_E, g.id[c + 1]);
+            if (g.up[c]) ai_graph_link(g.id[c], ROBOT_DIR_N, g.id[c + g.w]);
         }
     } else {
         /* ids: a random subset of the pool */
@@ -128,9 +128,9 @@ static void build(bool sparse)
             r->link[ROBOT_DIR_N] = g.up[c] ? g.id[c + g.w] : ROBOT_NODE_NONE;
             r->link[ROBOT_DIR_S] = c >= g.w && g.up[c - g.w] ? g.id[c - g.w] : ROBOT_NODE_NONE;
         }
-        assert_true(graph_load(nodes, (uint16_t)g.n));
+        assert_true(ai_graph_load(nodes, (uint16_t)g.n));
     }
-    assert_int_equal(graph_used(), g.n);
+    assert_int_equal(ai_graph_used(), g.n);
 }
 
 static uint32_t cost(int a, int b)
@@ -170,9 +170,9 @@ static int cell_of(uint16_t id)
 /* Run a search to its end, counting the steps it takes. */
 static int search(uint16_t from, uint16_t to)
 {
-    path_start(from, to);
+    ai_path_start(from, to);
     int steps = 1;
-    while (!path_step()) {
+    while (!ai_path_step()) {
         steps++;
         if (steps > 4 * AI_POOL) fail_msg("the search from %u to %u does not end", from, to);
     }
@@ -188,17 +188,17 @@ static void check_pair(int a, int b)
     uint16_t from = g.id[a], to = g.id[b];
     search(from, to);
     if (dist[a][b] == INF) {
-        assert_false(path_found());
-        assert_int_equal(path_cost(), UINT32_MAX);
+        assert_false(ai_path_found());
+        assert_int_equal(ai_path_cost(), UINT32_MAX);
         uint16_t r[4];
-        assert_int_equal(path_route(r, 4), 0);
+        assert_int_equal(ai_path_route(r, 4), 0);
         return;
     }
-    if (!path_found()) fail_msg("no route from %u to %u; the shortest costs %u", from, to, dist[a][b]);
-    if (path_cost() != dist[a][b])
-        fail_msg("route %u -> %u costs %u, the shortest %u", from, to, path_cost(), dist[a][b]);
+    if (!ai_path_found()) fail_msg("no route from %u to %u; the shortest costs %u", from, to, dist[a][b]);
+    if (ai_path_cost() != dist[a][b])
+        fail_msg("route %u -> %u costs %u, the shortest %u", from, to, ai_path_cost(), dist[a][b]);
     static uint16_t route[AI_POOL];
-    uint16_t len = path_route(route, AI_POOL);
+    uint16_t len = ai_path_route(route, AI_POOL);
     if (a == b) {
         assert_int_equal(len, 0);
         return;
@@ -210,7 +210,7 @@ static void check_pair(int a, int b)
     for (uint16_t i = 0; i < len; i++) {
         int next = cell_of(route[i]);
         assert_true(next >= 0);
-        const AiNode *n = graph_node(g.id[at]);
+        const AiNode *n = ai_graph_node(g.id[at]);
         bool linked = false;
         for (int d = 0; d < ROBOT_DIRS; d++) linked |= n->link[d] == route[i];
         if (!linked) fail_msg("route %u -> %u: hop %u -> %u is not a link", from, to, g.id[at], route[i]);
@@ -218,7 +218,7 @@ static void check_pair(int a, int b)
         at = next;
     }
     assert_int_equal(sum, dist[a][b]);
-    if (len > 1) assert_int_equal(path_route(route, (uint16_t)(len - 1)), 0); /* does not fit: none */
+    if (len > 1) assert_int_equal(ai_path_route(route, (uint16_t)(len - 1)), 0); /* does not fit: none */
 }
 
 static void random_pairs(int pairs)
@@ -246,7 +246,7 @@ static void test_full_pool(void **state)
     for (int t = 0; t < 2; t++) {
         generate(20, 20, t == 0 ? 0 : 40, -1); /* a tree (one route each) and a meshed grid */
         build(false);
-        assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), AI_NONE);
+        assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), AI_NONE);
         floyd_warshall();
         random_pairs(20);
     }
@@ -263,7 +263,7 @@ static void test_unreachable(void **state)
         floyd_warshall();
         random_pairs(10);
         check_pair(0, g.w - 1); /* across the cut on the first row */
-        assert_false(path_found());
+        assert_false(ai_path_found());
     }
 }
 
@@ -274,17 +274,17 @@ static void test_degenerate(void **state)
     build(false);
     floyd_warshall();
     check_pair(7, 7); /* the start is the goal: found, no hops */
-    assert_true(path_found());
-    assert_int_equal(path_cost(), 0);
+    assert_true(ai_path_found());
+    assert_int_equal(ai_path_cost(), 0);
     /* free and bad ids: over at once, nothing found */
     uint16_t bad[] = { (uint16_t)g.n, AI_POOL - 1, AI_POOL, ROBOT_NODE_NONE };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        path_start(g.id[0], bad[i]);
-        assert_true(path_step());
-        assert_false(path_found());
-        path_start(bad[i], g.id[0]);
-        assert_true(path_step());
-        assert_false(path_found());
+        ai_path_start(g.id[0], bad[i]);
+        assert_true(ai_path_step());
+        assert_false(ai_path_found());
+        ai_path_start(bad[i], g.id[0]);
+        assert_true(ai_path_step());
+        assert_false(ai_path_found());
     }
     /* a search started again is a new search */
     check_pair(0, g.n - 1);

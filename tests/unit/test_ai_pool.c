@@ -17,8 +17,8 @@ static int setup(void **state)
 /* Use up all but `spare` nodes of the pool. */
 static void fill(uint16_t spare)
 {
-    for (uint16_t i = 0; i < AI_POOL - spare; i++) assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), i);
-    assert_int_equal(graph_used(), AI_POOL - spare);
+    for (uint16_t i = 0; i < AI_POOL - spare; i++) assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), i);
+    assert_int_equal(ai_graph_used(), AI_POOL - spare);
 }
 
 static void command(uint8_t op, uint16_t node, uint8_t dir, uint8_t side)
@@ -62,8 +62,8 @@ static void test_full_before_mapping(void **state)
 {
     (void)state;
     fill(0);
-    assert_int_equal(graph_new(ROBOT_NODE_DECISION), AI_NONE);
-    assert_int_equal(graph_used(), AI_POOL);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_DECISION), AI_NONE);
+    assert_int_equal(ai_graph_used(), AI_POOL);
     map_to_scan();
     scan_says(SNR_HALLWAY, SNR_WALL, SNR_WALL);
     /* the decision node does not fit: mapping stops, once, then idle */
@@ -79,7 +79,7 @@ static void test_full_before_mapping(void **state)
     assert_int_equal(mock.n_turn, 0);
     stays_idle(200);
     assert_int_equal(mock_status_count(ROBOT_STATUS_POOL_FULL), 1);
-    assert_int_equal(graph_used(), AI_POOL);
+    assert_int_equal(ai_graph_used(), AI_POOL);
     /* every node was sent, none of them changed */
     for (uint16_t i = 0; i < AI_POOL; i++) {
         const RobotNode *n = mock_node(i);
@@ -110,7 +110,7 @@ static void test_full_at_landmark(void **state)
     assert_int_equal(mock.last_turn, -19);
     mock.ir[MOCK_IR_RIGHT] = 40;
     for (int i = 0; i < 60; i++) ai_test_tick();
-    assert_int_equal(graph_used(), AI_POOL);
+    assert_int_equal(ai_graph_used(), AI_POOL);
     assert_int_equal(mock_status_count(ROBOT_STATUS_POOL_FULL), 0);
     assert_true(mock.speed > 0); /* following the new wall */
     mock.check |= MOCK_CHECK_STATUS;
@@ -182,15 +182,15 @@ static void test_load_too_big(void **state)
         for (int d = 0; d < ROBOT_DIRS; d++) n.link[d] = ROBOT_NODE_NONE;
         nodes[i] = n;
     }
-    assert_true(ai_graph_load(nodes, AI_POOL));
-    assert_int_equal(graph_used(), AI_POOL);
-    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), AI_NONE);
-    assert_false(ai_graph_load(nodes, AI_POOL + 1)); /* id AI_POOL does not fit */
-    assert_int_equal(graph_used(), 0);
+    assert_true(ai_load(nodes, AI_POOL));
+    assert_int_equal(ai_graph_used(), AI_POOL);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), AI_NONE);
+    assert_false(ai_load(nodes, AI_POOL + 1)); /* id AI_POOL does not fit */
+    assert_int_equal(ai_graph_used(), 0);
     nodes[AI_POOL].id = 7; /* a duplicate */
-    assert_false(ai_graph_load(nodes, AI_POOL + 1));
-    assert_int_equal(graph_used(), 0);
-    assert_int_equal(graph_new(ROBOT_NODE_LANDMARK), 0); /* and the pool is whole again */
+    assert_false(ai_load(nodes, AI_POOL + 1));
+    assert_int_equal(ai_graph_used(), 0);
+    assert_int_equal(ai_graph_new(ROBOT_NODE_LANDMARK), 0); /* and the pool is whole again */
 }
 
 int main(void)

@@ -21,9 +21,9 @@ static int setup(void **state)
 /* One AI step of following: read, steer; then the world moves 35 ms. */
 static MoveResult follow_step(void)
 {
-    odo_update();
-    irlog_update();
-    MoveResult r = wall_step();
+    ai_odo_update();
+    ai_ir_update();
+    MoveResult r = ai_wall_step();
     mock_world_step(AI_STEP_MS);
     return r;
 }
@@ -33,11 +33,11 @@ static void start_on(uint8_t side, uint8_t cm)
 {
     mock.ir[side == ROBOT_SIDE_RIGHT ? MOCK_IR_RIGHT : MOCK_IR_LEFT] = cm;
     for (int i = 0; i < 6; i++) {
-        odo_update();
-        irlog_update();
+        ai_odo_update();
+        ai_ir_update();
     }
-    assert_true(irlog_wall(side));
-    wall_start(side);
+    assert_true(ai_ir_wall(side));
+    ai_wall_start(side);
 }
 
 /* ---- open loop --------------------------------------------------------------- */
@@ -54,7 +54,7 @@ static double scripted_drift(uint8_t side, int dir, int every, int sign)
     for (int k = 0; k < 140; k++) {
         mock.ir[s] = (uint8_t)(35 + dir * (k / every));
         assert_int_equal(follow_step(), MOVE_RUNNING);
-        assert_int_equal(mock.speed, param(P_SPEED));
+        assert_int_equal(mock.speed, ai_param(P_SPEED));
         if (k >= 40) {
             if (sign > 0) assert_true(mock.angle > 0);
             else assert_true(mock.angle < 0);
@@ -88,12 +88,12 @@ static void test_drift_sign_left(void **state)
 static void test_drift_size(void **state)
 {
     (void)state;
-    assert_true(params_set(P_KDIST, 0));
+    assert_true(ai_params_set(P_KDIST, 0));
     double m = scripted_drift(ROBOT_SIDE_RIGHT, -1, 10, +1);
     assert_true(m > 3.9 && m < 5.0);
     setup(NULL);
-    assert_true(params_set(P_KDIST, 0));
-    assert_true(params_set(P_KRATE, 75));
+    assert_true(ai_params_set(P_KDIST, 0));
+    assert_true(ai_params_set(P_KRATE, 75));
     m = scripted_drift(ROBOT_SIDE_RIGHT, -1, 10, +1);
     assert_true(m > 1.85 && m < 2.45); /* half the gain, half the steering */
 }
@@ -106,7 +106,7 @@ static double steady_off(uint8_t side, uint8_t to)
     uint8_t s = side == ROBOT_SIDE_RIGHT ? MOCK_IR_RIGHT : MOCK_IR_LEFT;
     start_on(side, 35);
     for (int k = 0; k < 30; k++) assert_int_equal(follow_step(), MOVE_RUNNING);
-    assert_int_equal(wall_lane_distance(), 35);
+    assert_int_equal(ai_wall_lane_distance(), 35);
     mock.ir[s] = to;
     double sum = 0;
     for (int k = 0; k < 140; k++) {
@@ -128,11 +128,11 @@ static void test_lane_size(void **state)
     m = steady_off(ROBOT_SIDE_LEFT, 30);
     assert_true(m < -0.85 && m > -1.25);
     setup(NULL);
-    assert_true(params_set(P_KDIST, 46));
+    assert_true(ai_params_set(P_KDIST, 46));
     m = steady_off(ROBOT_SIDE_RIGHT, 30);
     assert_true(m > 1.7 && m < 2.5);
     setup(NULL);
-    assert_true(params_set(P_KDIST, 0));
+    assert_true(ai_params_set(P_KDIST, 0));
     m = steady_off(ROBOT_SIDE_RIGHT, 30);
     assert_true(m > -0.01 && m < 0.01);
 }
@@ -274,7 +274,7 @@ static void test_damped_with_slip(void **state)
         mock.mouse_permille = mouse ? 1000 : 0;
         Run r = { .wall_mm = 350, .side = ROBOT_SIDE_LEFT };
         closed_loop(&r, 8, 0);
-        assert_int_equal(odo_mouse_ok(), mouse);
+        assert_int_equal(ai_odo_mouse_ok(), mouse);
         assert_damped(&r, 8, 1.2, 0.6);
         assert_true(fabs(r.final_cm - 35) < 2.0);
     }

@@ -19,7 +19,7 @@
 #include "ai/ai.h"
 #include "sim/run/session.h"
 
-static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_graph_load };
+static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_load };
 
 typedef struct Fix {
     char dir[256];
