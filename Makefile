@@ -281,12 +281,12 @@ $(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(S
 	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
-WRAP_bench_sim := -Wl,--wrap=drive_tick -Wl,--wrap=collide_move -Wl,--wrap=ir_tick -Wl,--wrap=sonar_tick
+WRAP_bench_sim := -Wl,--wrap=sim_drive_tick -Wl,--wrap=sim_collide_move -Wl,--wrap=sim_ir_tick -Wl,--wrap=sim_sonar_tick
 # test_run_session makes the collision cache's tree query fail.
 WRAP_test_run_session := -Wl,--wrap=qt_candidates
 # The sonar suites see what the firmware passes the shared classifier.
-WRAP_test_os_sonar := -Wl,--wrap=pw_classify
-WRAP_test_os_e2e := -Wl,--wrap=pw_classify
+WRAP_test_os_sonar := -Wl,--wrap=pathway_classify
+WRAP_test_os_e2e := -Wl,--wrap=pathway_classify
 
 # Fuzz targets: the same source is linked with a small main that replays
 # files (gcc, for `make test`) or with libFuzzer (clang, for `make fuzz`).

@@ -39,6 +39,11 @@ uint16_t KRNLGetTicks(void);
 /* Milliseconds since the robot was switched on (wraps after ~49 days). */
 uint32_t KRNLGetTicksL(void);
 
+/* navbot: the AI's step period.  Every body calls the AI's step this often
+ * (the firmware's main loop, botsim by default), because a new IR reading
+ * arrives this often (below). */
+#define ROBOT_STEP_MS 35
+
 /* ------------------------------------------------------------------------ */
 /* Movement (thesis 2.4.3)                                                   */
 

@@ -1,7 +1,7 @@
 /*
  * ai.h - the AI's entry points, called by whichever body runs it.
  *
- * The AI is a step function: the body calls ai_step() every AI_STEP_MS
+ * The AI is a step function: the body calls ai_step() every ROBOT_STEP_MS
  * milliseconds (the IR refresh period) from its main loop, never from an
  * interrupt, and each call returns quickly.  Everything the AI learns about
  * the world comes through robot_api.h.  Operator commands arrive through
@@ -15,8 +15,6 @@
 #include <stdint.h>
 
 #include "robot_api.h"
-
-#define AI_STEP_MS 35
 
 /* Reset all AI state.  Mapping starts only when a command says so. */
 void ai_init(void);

@@ -25,7 +25,6 @@
 #endif
 
 #define AI_NONE ROBOT_NODE_NONE
-#define AI_STEP_MS_I 35
 
 /* Debug text to the monitor; compiled out unless AI_DEBUG is defined. */
 #ifdef AI_DEBUG

@@ -159,7 +159,7 @@ static void sample_side(Side *s, uint8_t raw)
 static void stamp_now(void)
 {
     uint32_t t = KRNLGetTicksL();
-    ir.dt = ir.stamped && t != ir.clock ? t - ir.clock : (uint32_t)AI_STEP_MS_I;
+    ir.dt = ir.stamped && t != ir.clock ? t - ir.clock : (uint32_t)ROBOT_STEP_MS;
     ir.now = ir.stamped ? ir.now + ir.dt : t;
     ir.clock = t;
     ir.stamped = true;
@@ -278,7 +278,7 @@ bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
      * num^2 / den is (num / 35) times the slope per step (num is a
      * multiple of 35 when the steps are) */
     int32_t syy_n = n * syy - sy * sy;
-    int32_t sse_n2 = syy_n - num / AI_STEP_MS_I * per_step_x100 / 100; /* n^2 times the mean square residual */
+    int32_t sse_n2 = syy_n - num / ROBOT_STEP_MS * per_step_x100 / 100; /* n^2 times the mean square residual */
     if (sse_n2 < 0) sse_n2 = 0;
     /* sqrt(sse_n2) / n, in tenths of a cm */
     *scatter_x10 = (int16_t)(isqrt32((uint32_t)sse_n2 * 100u) / (uint32_t)n);

@@ -163,7 +163,7 @@ MoveResult ai_motion_move_step(void)
     }
     /* stop a step short when the next step would overshoot by more than half */
     int32_t left = m.limit - (ai_odo_meter() - m.start);
-    int32_t per_step = (int32_t)(m.speed < 0 ? -m.speed : m.speed) * MV_SPEED_CM_S * AI_STEP_MS_I / 100;
+    int32_t per_step = (int32_t)(m.speed < 0 ? -m.speed : m.speed) * MV_SPEED_CM_S * ROBOT_STEP_MS / 100;
     if (left <= per_step / 2) {
         ai_motion_motor_stop();
         m.active = false;

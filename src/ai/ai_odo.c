@@ -159,7 +159,7 @@ void ai_odo_update(void)
     } else {
         /* the rotation asked for: 10/9 deg/s a step, for one AI step, in
          * ninths of a mdeg so that nothing is lost to rounding */
-        odo.cfrac += (int32_t)odo.angle * 10 * AI_STEP_MS_I;
+        odo.cfrac += (int32_t)odo.angle * 10 * ROBOT_STEP_MS;
         int32_t mdeg = odo.cfrac / 9;
         odo.cfrac -= mdeg * 9;
         odo.yaw += mdeg;

@@ -2,7 +2,7 @@
  * pathway.c - the 3-point sonar scan classifier (see pathway.h).
  *
  * One direction's eleven readings cover +-18 degrees.
- *   - HALLWAY  four readings in a row hear nothing nearer than PW_HALL_CM
+ *   - HALLWAY  four readings in a row hear nothing nearer than PATHWAY_HALL_CM
  *              (or nothing at all): somewhere in the arc the way goes on
  *              (down a hallway the side walls answer only where the beam's
  *              edge grazes them, from about 4.8 m in a 1.3 m hallway, and
@@ -26,29 +26,29 @@
 
 #include "robot_api.h"
 
-#define PW_FAR 10000        /* stands for "no echo" */
-#define PW_WALL_CM 140      /* median at or below: a wall */
-#define PW_HALL_CM 420      /* a reading this far or more hears the way go on */
-#define PW_CENTRE 2         /* readings either side of the centre that vote */
-#define PW_HALL_RUN 4       /* far readings in a row that make a hallway */
+#define PATHWAY_FAR 10000        /* stands for "no echo" */
+#define PATHWAY_WALL_CM 140      /* median at or below: a wall */
+#define PATHWAY_HALL_CM 420      /* a reading this far or more hears the way go on */
+#define PATHWAY_CENTRE 2         /* readings either side of the centre that vote */
+#define PATHWAY_HALL_RUN 4       /* far readings in a row that make a hallway */
 
-int16_t pw_classify_one(const int16_t readings[PW_STEPS])
+int16_t pathway_classify_one(const int16_t readings[PATHWAY_STEPS])
 {
     /* the longest run of readings that hear nothing near: a way out */
     int run = 0, best = 0, near = 0;
-    for (int i = 0; i < PW_STEPS; i++) {
+    for (int i = 0; i < PATHWAY_STEPS; i++) {
         int16_t r = readings[i];
-        bool far = r <= PW_NO_ECHO || r >= PW_HALL_CM;
+        bool far = r <= PATHWAY_NO_ECHO || r >= PATHWAY_HALL_CM;
         run = far ? run + 1 : 0;
         if (run > best) best = run;
-        if (!far && r <= PW_WALL_CM) near++;
+        if (!far && r <= PATHWAY_WALL_CM) near++;
     }
-    if (best >= PW_HALL_RUN) return SNR_HALLWAY;
+    if (best >= PATHWAY_HALL_RUN) return SNR_HALLWAY;
     /* the centre's median, "no echo" counting as farthest */
-    int16_t v[2 * PW_CENTRE + 1];
+    int16_t v[2 * PATHWAY_CENTRE + 1];
     int n = 0;
-    for (int i = PW_HALF_SPAN - PW_CENTRE; i <= PW_HALF_SPAN + PW_CENTRE; i++) {
-        int16_t r = readings[i] <= PW_NO_ECHO ? PW_FAR : readings[i];
+    for (int i = PATHWAY_HALF_SPAN - PATHWAY_CENTRE; i <= PATHWAY_HALF_SPAN + PATHWAY_CENTRE; i++) {
+        int16_t r = readings[i] <= PATHWAY_NO_ECHO ? PATHWAY_FAR : readings[i];
         int j = n++;
         while (j > 0 && v[j - 1] > r) {
             v[j] = v[j - 1];
@@ -56,12 +56,12 @@ int16_t pw_classify_one(const int16_t readings[PW_STEPS])
         }
         v[j] = r;
     }
-    if (v[PW_CENTRE] >= PW_HALL_CM) return SNR_HALLWAY;
-    if (v[PW_CENTRE] <= PW_WALL_CM || near > PW_STEPS / 2) return SNR_WALL;
+    if (v[PATHWAY_CENTRE] >= PATHWAY_HALL_CM) return SNR_HALLWAY;
+    if (v[PATHWAY_CENTRE] <= PATHWAY_WALL_CM || near > PATHWAY_STEPS / 2) return SNR_WALL;
     return SNR_UNKNOWN;
 }
 
-void pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3])
+void pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t kinds[3])
 {
-    for (int d = 0; d < 3; d++) kinds[d] = pw_classify_one(readings[d]);
+    for (int d = 0; d < 3; d++) kinds[d] = pathway_classify_one(readings[d]);
 }

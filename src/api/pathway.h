@@ -7,9 +7,9 @@
  * differed; navbot keeps one classifier here, used by the simulator and by
  * the firmware alike, so the AI sees the same judgement from both.
  *
- * Input: the raw ranges of one 3-point scan, PW_STEPS readings per
+ * Input: the raw ranges of one 3-point scan, PATHWAY_STEPS readings per
  * direction taken at -18, -14.4, ... +18 degrees around the direction's
- * centre (3.6 degree stepper steps), in cm; PW_NO_ECHO where no echo came
+ * centre (3.6 degree stepper steps), in cm; PATHWAY_NO_ECHO where no echo came
  * back.  Portable C99, integers only (the firmware runs it on the C167).
  */
 #ifndef PATHWAY_H
@@ -17,21 +17,21 @@
 
 #include <stdint.h>
 
-#define PW_STEPS 11        /* readings per direction */
-#define PW_STEP_DEG_X10 36 /* 3.6 degrees between readings */
-#define PW_HALF_SPAN 5     /* readings either side of the centre one */
-#define PW_NO_ECHO 0
+#define PATHWAY_STEPS 11        /* readings per direction */
+#define PATHWAY_STEP_DEG_X10 36 /* 3.6 degrees between readings */
+#define PATHWAY_HALF_SPAN 5     /* readings either side of the centre one */
+#define PATHWAY_NO_ECHO 0
 
 /* Directions in the order of SNRGet3PointDistance. */
-#define PW_RIGHT 0
-#define PW_FORWARD 1
-#define PW_LEFT 2
+#define PATHWAY_RIGHT 0
+#define PATHWAY_FORWARD 1
+#define PATHWAY_LEFT 2
 
 /* Classify one scan: kinds[d] becomes SNR_HALLWAY, SNR_WALL or SNR_UNKNOWN
- * for d = PW_RIGHT, PW_FORWARD, PW_LEFT. */
-void pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3]);
+ * for d = PATHWAY_RIGHT, PATHWAY_FORWARD, PATHWAY_LEFT. */
+void pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t kinds[3]);
 
 /* The same for one direction's readings. */
-int16_t pw_classify_one(const int16_t readings[PW_STEPS]);
+int16_t pathway_classify_one(const int16_t readings[PATHWAY_STEPS]);
 
 #endif

@@ -18,11 +18,9 @@
 
 typedef struct OsAppHooks {
     void (*init)(void);                       /* once, after boot */
-    void (*step)(void);                       /* every OS_APP_STEP_MS */
+    void (*step)(void);                       /* every ROBOT_STEP_MS */
     void (*command)(const RobotCommand *cmd); /* an operator command */
 } OsAppHooks;
-
-#define OS_APP_STEP_MS 35u /* AI_STEP_MS: the IR refresh period */
 
 /* Initialise every module, enable interrupts, call hooks->init.  `hooks`
  * (which may be NULL, as may any entry) must outlive the firmware. */

@@ -183,7 +183,7 @@ void os_main_loop_once(void)
     os_mouse_process();
     os_link_process();
     now = os_krnl_ticks();
-    if (now - app.last_step >= OS_APP_STEP_MS) {
+    if (now - app.last_step >= (uint32_t)ROBOT_STEP_MS) {
         app.last_step = now;
         if (app.hooks != NULL && app.hooks->step != NULL) {
             app.steps++;

@@ -68,7 +68,7 @@ static struct {
     uint16_t scan_timeouts;
     bool fwd_valid;
     int16_t fwd_cm;
-    int16_t readings[3][PW_STEPS];
+    int16_t readings[3][PATHWAY_STEPS];
     int16_t kinds[3];
 } snr;
 
@@ -87,8 +87,8 @@ int16_t os_snr_counts_to_cm(uint16_t counts)
 static int16_t snr_point_step(uint8_t i)
 {
     static const int8_t centre[3] = {-OS_SNR_SIDE_STEPS, 0, OS_SNR_SIDE_STEPS};
-    uint8_t d = (uint8_t)(i / PW_STEPS);
-    int8_t k = (int8_t)((int8_t)(i % PW_STEPS) - PW_HALF_SPAN);
+    uint8_t d = (uint8_t)(i / PATHWAY_STEPS);
+    int8_t k = (int8_t)((int8_t)(i % PATHWAY_STEPS) - PATHWAY_HALF_SPAN);
     return (int16_t)(centre[d] + k);
 }
 
@@ -228,7 +228,7 @@ static void snr_clear_results(void)
     snr.fwd_cm = 0;
     for (d = 0; d < 3u; d++) {
         snr.kinds[d] = SNR_NONE;
-        for (i = 0; i < PW_STEPS; i++) snr.readings[d][i] = PW_NO_ECHO;
+        for (i = 0; i < PATHWAY_STEPS; i++) snr.readings[d][i] = PATHWAY_NO_ECHO;
     }
 }
 
@@ -284,9 +284,9 @@ static void snr_take(const SnrResult *r)
         return;
     }
     if (r->tag >= OS_SNR_POINTS || !snr.blocking || r->gen != snr.gen) return;
-    snr.readings[r->tag / PW_STEPS][r->tag % PW_STEPS] = cm != 0 ? cm : PW_NO_ECHO;
+    snr.readings[r->tag / PATHWAY_STEPS][r->tag % PATHWAY_STEPS] = cm != 0 ? cm : PATHWAY_NO_ECHO;
     if (r->tag == OS_SNR_POINTS - 1) {
-        pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
+        pathway_classify((const int16_t(*)[PATHWAY_STEPS])snr.readings, snr.kinds);
         snr.blocking = false;
     }
 }
@@ -315,13 +315,13 @@ void os_snr_process(void)
     if (!snr.blocking) return;
     if (ended) {
         /* the last point was dropped: classify with what arrived */
-        pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
+        pathway_classify((const int16_t(*)[PATHWAY_STEPS])snr.readings, snr.kinds);
         snr.blocking = false;
     } else if (os_krnl_ticks() - snr.scan_start >= OS_SNR_SCAN_TIMEOUT_MS) {
         snr.scan_timeouts++;
         os_mon_flag(OS_MON_F_AUXQ_FLUSHED);
         os_snr_forward(); /* stop the sequencer's scan, go home */
-        pw_classify((const int16_t(*)[PW_STEPS])snr.readings, snr.kinds);
+        pathway_classify((const int16_t(*)[PATHWAY_STEPS])snr.readings, snr.kinds);
         snr.blocking = false;
     }
 }
@@ -349,7 +349,7 @@ void os_snr_3point(void)
     uint8_t d;
     uint8_t i;
     for (d = 0; d < 3u; d++) {
-        for (i = 0; i < PW_STEPS; i++) snr.readings[d][i] = PW_NO_ECHO;
+        for (i = 0; i < PATHWAY_STEPS; i++) snr.readings[d][i] = PATHWAY_NO_ECHO;
     }
     snr.scan_start = os_krnl_ticks();
     OS_IRQ_SAVE(irq);

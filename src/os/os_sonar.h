@@ -13,7 +13,7 @@
  * Forward scan: the transducer faces ahead and pings every 100 ms (10 Hz
  * at most, to save power).  3-point scan: 11 readings at -18..+18 degrees
  * in 3.6 degree steps around each of -90 (right), 0 and +90 (left), as
- * pathway.h expects them; then pw_classify() gives the three kinds and the
+ * pathway.h expects them; then pathway_classify() gives the three kinds and the
  * forward scan resumes.
  */
 #ifndef OS_SONAR_H

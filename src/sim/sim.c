@@ -19,36 +19,36 @@ enum { STREAM_DRIVE = 1, STREAM_SONAR = 2, STREAM_WORLD = 3, STREAM_START = 4, S
 
 SimOptions sim_options_default(void)
 {
-    SimOptions o = { 1, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 3.0 };
+    SimOptions o = { .seed = 1, .noise = 1.0, .ir_noise = 1.0, .slip = 1.0, .gap_cm = 3.0 };
     return o;
 }
 
 void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotNode *node, const char *text)
 {
     if (s->listener == NULL) return;
-    SimEvent ev = { kind, s->t, s->pose, arg, arg2, node, text };
+    SimEvent ev = { .kind = kind, .time_ms = s->t, .pose = s->pose, .arg = arg, .arg2 = arg2, .node = node, .text = text };
     s->listener(s->lctx, &ev);
 }
 
 /* ---- the API body ---------------------------------------------------------- */
 
 static uint32_t api_ticks(void *c) { return ((Sim *)c)->t; }
-static void api_go(void *c, int8_t speed, int8_t angle) { drive_go(c, speed, angle); }
-static void api_go_ticks(void *c, int8_t speed, int16_t ticks) { drive_go_ticks(c, speed, ticks); }
-static void api_all_stop(void *c) { drive_all_stop(c); }
-static void api_turn(void *c, int16_t ticks) { drive_turn(c, ticks); }
+static void api_go(void *c, int8_t speed, int8_t angle) { sim_drive_go(c, speed, angle); }
+static void api_go_ticks(void *c, int8_t speed, int16_t ticks) { sim_drive_go_ticks(c, speed, ticks); }
+static void api_all_stop(void *c) { sim_drive_all_stop(c); }
+static void api_turn(void *c, int16_t ticks) { sim_drive_turn(c, ticks); }
 static bool api_mv_blocking(void *c) { return ((Sim *)c)->drive.blocking; }
-static void api_mv_reset(void *c) { drive_stop(c); }
+static void api_mv_reset(void *c) { sim_drive_stop(c); }
 static uint8_t api_ir(void *c, int which)
 {
     return which >= 0 && which < RP_IR_COUNT ? ((Sim *)c)->ir[which].value : IR_NONE;
 }
 static uint8_t api_bumps(void *c) { return ((Sim *)c)->bumps; }
-static int16_t api_se_get(void *c, int counter) { return drive_counter(c, counter); }
-static void api_se_reset(void *c, int counter) { drive_reset_counter(c, counter); }
+static int16_t api_se_get(void *c, int counter) { return sim_drive_counter(c, counter); }
+static void api_se_reset(void *c, int counter) { sim_drive_reset_counter(c, counter); }
 static bool api_snr_blocking(void *c) { return ((Sim *)c)->sonar.mode == SONAR_SCAN; }
-static void api_snr_reset(void *c) { sonar_reset(c); }
-static void api_snr_forward(void *c) { sonar_set_forward(c); }
+static void api_snr_reset(void *c) { sim_sonar_reset(c); }
+static void api_snr_forward(void *c) { sim_sonar_set_forward(c); }
 static bool api_snr_distance(void *c, int16_t *d)
 {
     Sim *s = c;
@@ -56,7 +56,7 @@ static bool api_snr_distance(void *c, int16_t *d)
     *d = s->sonar.fwd;
     return true;
 }
-static void api_snr_3point(void *c) { sonar_start_scan(c); }
+static void api_snr_3point(void *c) { sim_sonar_start_scan(c); }
 static void api_snr_kinds(void *c, int16_t kinds[3])
 {
     Sim *s = c;
@@ -75,12 +75,31 @@ static void api_send_text(void *c, const char *t) { sim_emit(c, SIM_EV_TEXT, 0, 
 
 static void platform_init(Sim *s)
 {
-    RobotPlatform p = { s,           api_ticks,        api_go,           api_go_ticks,    api_all_stop,
-                        api_turn,    api_mv_blocking,  api_mv_reset,     api_ir,          api_bumps,
-                        api_se_get,  api_se_reset,     api_snr_blocking, api_snr_reset,   api_snr_forward,
-                        api_snr_distance, api_snr_3point, api_snr_kinds, api_beep,        api_send_node,
-                        api_send_status,  api_send_text,  api_mouse };
-    s->plat = p;
+    s->plat = (RobotPlatform){
+        .ctx = s,
+        .ticks = api_ticks,
+        .go = api_go,
+        .go_ticks = api_go_ticks,
+        .all_stop = api_all_stop,
+        .turn = api_turn,
+        .mv_blocking = api_mv_blocking,
+        .mv_reset = api_mv_reset,
+        .ir = api_ir,
+        .bumps = api_bumps,
+        .se_get = api_se_get,
+        .se_reset = api_se_reset,
+        .snr_blocking = api_snr_blocking,
+        .snr_reset = api_snr_reset,
+        .snr_forward = api_snr_forward,
+        .snr_distance = api_snr_distance,
+        .snr_3point = api_snr_3point,
+        .snr_kinds = api_snr_kinds,
+        .beep = api_beep,
+        .send_node = api_send_node,
+        .send_status = api_send_status,
+        .send_text = api_send_text,
+        .mouse = api_mouse,
+    };
 }
 
 /* ---- life cycle -------------------------------------------------------------- */
@@ -90,10 +109,10 @@ static int surfaces_ir(Sim *s)
     s->seg_ir = malloc((s->w->nseg + 1) * sizeof *s->seg_ir);
     if (s->seg_ir == NULL) return -1;
     SimRng rng;
-    rng_seed(&rng, s->opt.seed, STREAM_WORLD);
+    sim_rng_seed(&rng, s->opt.seed, STREAM_WORLD);
     for (size_t i = 0; i < s->w->nseg; i++) {
         s->seg_ir[i] = s->w->surfaces[s->w->segs[i].surface].ir;
-        if (s->opt.dark > 0 && rng_uniform(&rng) < s->opt.dark) s->seg_ir[i] = 0.1;
+        if (s->opt.dark > 0 && sim_rng_uniform(&rng) < s->opt.dark) s->seg_ir[i] = 0.1;
     }
     return 0;
 }
@@ -126,41 +145,41 @@ Sim *sim_create(const MapWorld *world, Qt *tree, const SimRobot *robot, const Si
     }
     if (s->opt.jitter_cm > 0 || s->opt.jitter_deg > 0) {
         SimRng rng;
-        rng_seed(&rng, s->opt.seed, STREAM_START);
+        sim_rng_seed(&rng, s->opt.seed, STREAM_START);
         SimPose base = s->pose;
         for (int tries = 0; tries < 100; tries++) {
-            double r = s->opt.jitter_cm * sqrt(rng_uniform(&rng)), a = 2 * M_PI * rng_uniform(&rng);
-            double dh = s->opt.jitter_deg * (2 * rng_uniform(&rng) - 1);
+            double r = s->opt.jitter_cm * sqrt(sim_rng_uniform(&rng)), a = 2 * M_PI * sim_rng_uniform(&rng);
+            double dh = s->opt.jitter_deg * (2 * sim_rng_uniform(&rng) - 1);
             s->pose = (SimPose){ base.x + r * cos(a), base.y + r * sin(a), base.heading + dh };
-            if (!collide_intersects(s, s->pose)) break;
+            if (!sim_collide_intersects(s, s->pose)) break;
         }
     }
     s->start = s->pose;
-    rng_seed(&s->rng_drive, s->opt.seed, STREAM_DRIVE);
-    rng_seed(&s->rng_sonar, s->opt.seed, STREAM_SONAR);
-    for (int k = 0; k < RP_IR_COUNT; k++) rng_seed(&s->rng_ir[k], s->opt.seed, STREAM_IR + (uint64_t)k);
-    if (collide_intersects(s, s->pose)) {
+    sim_rng_seed(&s->rng_drive, s->opt.seed, STREAM_DRIVE);
+    sim_rng_seed(&s->rng_sonar, s->opt.seed, STREAM_SONAR);
+    for (int k = 0; k < RP_IR_COUNT; k++) sim_rng_seed(&s->rng_ir[k], s->opt.seed, STREAM_IR + (uint64_t)k);
+    if (sim_collide_intersects(s, s->pose)) {
         snprintf(err, errlen, "the robot's start (%g %g heading %g) overlaps a wall", s->pose.x, s->pose.y, s->pose.heading);
         sim_free(s);
         return NULL;
     }
     platform_init(s);
-    drive_init(s);
-    collide_init(s);
+    sim_drive_init(s);
+    sim_collide_init(s);
     if (sim_error(s)) {
         snprintf(err, errlen, "%s", sim_error(s));
         sim_free(s);
         return NULL;
     }
-    ir_init(s);
-    sonar_init(s);
+    sim_ir_init(s);
+    sim_sonar_init(s);
     return s;
 }
 
 void sim_free(Sim *s)
 {
     if (s == NULL) return;
-    collide_free(s);
+    sim_collide_free(s);
     qt_list_free(&s->scratch);
     free(s->seg_ir);
     free(s);
@@ -169,7 +188,7 @@ void sim_free(Sim *s)
 void sim_step(Sim *s)
 {
     bool was = s->touching;
-    drive_tick(s);
+    sim_drive_tick(s);
     if (s->touching) {
         s->stats.contact_ms++;
         if (!was) {
@@ -177,8 +196,8 @@ void sim_step(Sim *s)
             sim_emit(s, SIM_EV_COLLISION, s->bumps, 0, NULL, NULL);
         }
     }
-    ir_tick(s);
-    sonar_tick(s);
+    sim_ir_tick(s);
+    sim_sonar_tick(s);
     s->t++;
 }
 
@@ -225,10 +244,10 @@ bool sim_sonar_scan(const Sim *s, int16_t readings[3][11])
 
 double sim_sonar_probe(const Sim *s, double x, double y, double dir_deg)
 {
-    return sonar_ping((Sim *)s, x, y, dir_deg, false);
+    return sim_sonar_ping((Sim *)s, x, y, dir_deg, false);
 }
 
-bool sim_body_intersects(const Sim *s, SimPose pose) { return collide_intersects(s, pose); }
+bool sim_body_intersects(const Sim *s, SimPose pose) { return sim_collide_intersects(s, pose); }
 
 double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, double max)
 {
@@ -242,8 +261,8 @@ double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, doub
 void sim_external(Sim *s)
 {
     s->external = true;
-    sonar_reset(s);
-    drive_tracks(s, 0, 0);
+    sim_sonar_reset(s);
+    sim_drive_targets(s, 0, 0);
 }
 
 bool sim_is_external(const Sim *s) { return s->external; }

@@ -45,7 +45,7 @@ static void closest_on_seg(double ax, double ay, double bx, double by, double px
     *qy = ay + t * dy;
 }
 
-double seg_point_dist(double ax, double ay, double bx, double by, double px, double py)
+double sim_collide_seg_point_dist(double ax, double ay, double bx, double by, double px, double py)
 {
     double qx, qy;
     closest_on_seg(ax, ay, bx, by, px, py, &qx, &qy);
@@ -85,7 +85,7 @@ static double seg_seg_closest(double ax, double ay, double bx, double by, double
     return best;
 }
 
-double seg_seg_dist(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)
+double sim_collide_seg_seg_dist(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)
 {
     double p[2], q[2];
     return seg_seg_closest(ax, ay, bx, by, cx, cy, dx, dy, p, q);
@@ -137,7 +137,7 @@ static void support_wall(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out
 
 static bool ccd_hit(const CcdPoints *body, const MapSeg *seg)
 {
-    CcdWall w = { seg->x1, seg->y1, seg->x2, seg->y2, SIM_SKIN };
+    CcdWall w = { .x1 = seg->x1, .y1 = seg->y1, .x2 = seg->x2, .y2 = seg->y2, .skin = SIM_SKIN };
     ccd_t ccd;
     CCD_INIT(&ccd);
     ccd.support1 = support_points;
@@ -174,7 +174,7 @@ static double clearance(const Sim *s, double x, double y)
     double best = c->reach - fmax(fabs(x - c->cx), fabs(y - c->cy));
     for (size_t i = 0; i < c->cand.n; i++) {
         const MapSeg *g = &s->w->segs[c->cand.ids[i]];
-        double d = seg_point_dist(g->x1, g->y1, g->x2, g->y2, x, y);
+        double d = sim_collide_seg_point_dist(g->x1, g->y1, g->x2, g->y2, x, y);
         if (d < best) best = d;
     }
     return best - s->r->radius;
@@ -191,11 +191,11 @@ static long swept_hit(const Sim *s, SimPose a, SimPose b)
     size_t n = s->r->nhull;
     body_points(s, a, pts);
     body_points(s, b, pts + 2 * n);
-    CcdPoints body = { pts, 2 * n };
+    CcdPoints body = { .xy = pts, .n = 2 * n };
     double reach = s->r->radius + hypot(b.x - a.x, b.y - a.y) + 2 * SIM_SKIN;
     for (size_t i = 0; i < s->cc.cand.n; i++) {
         const MapSeg *g = &s->w->segs[s->cc.cand.ids[i]];
-        if (seg_point_dist(g->x1, g->y1, g->x2, g->y2, a.x, a.y) > reach) continue;
+        if (sim_collide_seg_point_dist(g->x1, g->y1, g->x2, g->y2, a.x, a.y) > reach) continue;
         if (ccd_hit(&body, g)) return (long)i;
     }
     return -1;
@@ -291,10 +291,10 @@ static void update_contact(Sim *s)
     double c = cos(s->pose.heading * M_PI / 180), sn = sin(s->pose.heading * M_PI / 180);
     for (size_t i = 0; i < s->cc.cand.n; i++) {
         const MapSeg *g = &s->w->segs[s->cc.cand.ids[i]];
-        if (seg_point_dist(g->x1, g->y1, g->x2, g->y2, s->pose.x, s->pose.y) > s->r->radius + 1.0) continue;
+        if (sim_collide_seg_point_dist(g->x1, g->y1, g->x2, g->y2, s->pose.x, s->pose.y) > s->r->radius + 1.0) continue;
         for (size_t e = 0; e < n && !s->touching; e++) {
             size_t f = (e + 1) % n;
-            s->touching = seg_seg_dist(pts[2 * e], pts[2 * e + 1], pts[2 * f], pts[2 * f + 1], g->x1, g->y1, g->x2, g->y2) <= TOUCH;
+            s->touching = sim_collide_seg_seg_dist(pts[2 * e], pts[2 * e + 1], pts[2 * f], pts[2 * f + 1], g->x1, g->y1, g->x2, g->y2) <= TOUCH;
         }
         for (int b = 0; b < s->r->nbump; b++) {
             const MapBump *sw = &s->r->bump[b];
@@ -305,7 +305,7 @@ static void update_contact(Sim *s)
     }
 }
 
-void collide_init(Sim *s)
+void sim_collide_init(Sim *s)
 {
     memset(&s->cc, 0, sizeof s->cc);
     if (cache_gather(s) != 0) return; /* sim_create fails */
@@ -313,9 +313,9 @@ void collide_init(Sim *s)
     update_contact(s);
 }
 
-void collide_free(Sim *s) { qt_list_free(&s->cc.cand); }
+void sim_collide_free(Sim *s) { qt_list_free(&s->cc.cand); }
 
-void collide_move(Sim *s, double dx, double dy, double dth)
+void sim_collide_move(Sim *s, double dx, double dy, double dth)
 {
     CollideCache *c = &s->cc;
     double m = hypot(dx, dy) + fabs(dth) * M_PI / 180 * s->r->radius;
@@ -363,7 +363,7 @@ void collide_move(Sim *s, double dx, double dy, double dth)
     update_contact(s);
 }
 
-bool collide_intersects(const Sim *s, SimPose p)
+bool sim_collide_intersects(const Sim *s, SimPose p)
 {
     double pts[2 * SIM_HULL_MAX];
     size_t n = s->r->nhull;

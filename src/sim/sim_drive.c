@@ -54,18 +54,18 @@
 
 static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
 
-void drive_init(Sim *s)
+void sim_drive_init(Sim *s)
 {
     Drive *d = &s->drive;
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
-    d->asym = rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
+    d->asym = sim_rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
     /* the mouse draws from its own stream, so its noise leaves the
      * drive's draws alone */
     MouseState *m = &s->mouse;
-    rng_seed(&m->rng, s->opt.seed, MOUSE_STREAM);
-    m->scale_x = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
-    m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * rng_gauss(&m->rng);
+    sim_rng_seed(&m->rng, s->opt.seed, MOUSE_STREAM);
+    m->scale_x = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
+    m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
     m->jitter_x = m->jitter_y = 1;
     m->next_jitter = 0;
 }
@@ -94,7 +94,7 @@ static void end_blocking(Sim *s)
     s->drive.vl = s->drive.vr = 0;
 }
 
-void drive_go(Sim *s, int8_t speed, int8_t angle)
+void sim_drive_go(Sim *s, int8_t speed, int8_t angle)
 {
     Drive *d = &s->drive;
     d->blocking = false;
@@ -114,14 +114,14 @@ static void start_blocking(Sim *s, DriveMode mode, int16_t ticks)
     d->deadline = s->t + (uint32_t)(s->r->drive.timeout * 1000);
 }
 
-void drive_go_ticks(Sim *s, int8_t speed, int16_t ticks)
+void sim_drive_go_ticks(Sim *s, int8_t speed, int16_t ticks)
 {
-    drive_go(s, speed, 0);
+    sim_drive_go(s, speed, 0);
     start_blocking(s, DRIVE_TICKS, ticks);
     if (s->drive.goal == 0 || clamp9(speed) == 0) end_blocking(s);
 }
 
-void drive_turn(Sim *s, int16_t ticks)
+void sim_drive_turn(Sim *s, int16_t ticks)
 {
     Drive *d = &s->drive;
     start_blocking(s, DRIVE_TURN, ticks);
@@ -135,11 +135,11 @@ void drive_turn(Sim *s, int16_t ticks)
     d->ramp = TURN_RAMP;
 }
 
-void drive_stop(Sim *s) { end_blocking(s); }
+void sim_drive_stop(Sim *s) { end_blocking(s); }
 
 /* MVAllStop: a dead stop that clears nothing else, as on the robot: a
  * blocking move stays blocking until MVReset or its timeout. */
-void drive_all_stop(Sim *s)
+void sim_drive_all_stop(Sim *s)
 {
     bool blocking = s->drive.blocking;
     end_blocking(s);
@@ -148,7 +148,7 @@ void drive_all_stop(Sim *s)
 
 /* ---- driven from outside (hardware in the loop) -------------------------- */
 
-void drive_tracks(Sim *s, double vl, double vr)
+void sim_drive_targets(Sim *s, double vl, double vr)
 {
     Drive *d = &s->drive;
     d->mode = DRIVE_EXTERNAL;
@@ -158,7 +158,7 @@ void drive_tracks(Sim *s, double vl, double vr)
     d->ramp = TURN_RAMP; /* the motors follow their drive within a few ms */
 }
 
-void drive_brake(Sim *s, int track)
+void sim_drive_brake(Sim *s, int track)
 {
     Drive *d = &s->drive;
     if (track == 0) d->target_l = d->vl = 0;
@@ -167,7 +167,7 @@ void drive_brake(Sim *s, int track)
 
 SimMotorModel sim_motor_model_default(const Sim *s)
 {
-    SimMotorModel m = { 0.1, MV_SPEED_MAX * s->r->drive.speed_step, 0.85 };
+    SimMotorModel m = { .dead = 0.1, .full_cm_s = MV_SPEED_MAX * s->r->drive.speed_step, .spin_duty = 0.85 };
     return m;
 }
 
@@ -197,12 +197,12 @@ void sim_drive_motors(Sim *s, const SimMotorModel *m, const uint8_t mode[2], con
 {
     double v[2];
     sim_motor_speeds(s, m, mode, duty, v);
-    drive_tracks(s, v[0], v[1]);
+    sim_drive_targets(s, v[0], v[1]);
     for (int k = 0; k < 2; k++)
-        if (mode[k] == SIM_MOTOR_BRAKE) drive_brake(s, k);
+        if (mode[k] == SIM_MOTOR_BRAKE) sim_drive_brake(s, k);
 }
 
-void sim_drive_tracks(Sim *s, double left, double right) { drive_tracks(s, left, right); }
+void sim_drive_tracks(Sim *s, double left, double right) { sim_drive_targets(s, left, right); }
 
 void sim_encoders(const Sim *s, int32_t *left, int32_t *right)
 {
@@ -210,13 +210,13 @@ void sim_encoders(const Sim *s, int32_t *left, int32_t *right)
     *right = s->drive.ticks_r;
 }
 
-int16_t drive_counter(const Sim *s, int counter)
+int16_t sim_drive_counter(const Sim *s, int counter)
 {
     int32_t v = counter == 1 ? s->drive.ticks_l - s->drive.base1 : s->drive.ticks_r - s->drive.base2;
     return (int16_t)(uint16_t)(uint32_t)v; /* wraps as the firmware's counter does */
 }
 
-void drive_reset_counter(Sim *s, int counter)
+void sim_drive_reset_counter(Sim *s, int counter)
 {
     if (counter == 1) s->drive.base1 = s->drive.ticks_l;
     else s->drive.base2 = s->drive.ticks_r;
@@ -241,8 +241,8 @@ static void update_deviations(Sim *s)
 {
     Drive *d = &s->drive;
     double a = exp(-DEV_EVERY / DEV_TAU_MS), b = sqrt(1 - a * a), k = s->opt.noise * s->opt.slip;
-    d->slip_dev = a * d->slip_dev + b * SLIP_DEV * k * rng_gauss(&s->rng_drive);
-    d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * rng_gauss(&s->rng_drive);
+    d->slip_dev = a * d->slip_dev + b * SLIP_DEV * k * sim_rng_gauss(&s->rng_drive);
+    d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * sim_rng_gauss(&s->rng_drive);
 }
 
 static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
@@ -257,8 +257,8 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
     }
     MouseState *ms = &s->mouse;
     if (s->opt.noise > 0 && s->t >= ms->next_jitter) {
-        ms->jitter_x = 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&ms->rng);
-        ms->jitter_y = 1 + MOUSE_JITTER * s->opt.noise * rng_gauss(&ms->rng);
+        ms->jitter_x = 1 + MOUSE_JITTER * s->opt.noise * sim_rng_gauss(&ms->rng);
+        ms->jitter_y = 1 + MOUSE_JITTER * s->opt.noise * sim_rng_gauss(&ms->rng);
         ms->next_jitter = s->t + DEV_EVERY;
     }
     ms->fx += mx * m->counts_per_cm * ms->scale_x * ms->jitter_x;
@@ -270,7 +270,7 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
     s->mouse.fy -= wy;
 }
 
-void drive_tick(Sim *s)
+void sim_drive_tick(Sim *s)
 {
     Drive *d = &s->drive;
     const MapDrive *md = &s->r->drive;
@@ -293,7 +293,7 @@ void drive_tick(Sim *s)
     double dth = w * dt, th = s->pose.heading * M_PI / 180 + dth / 2;
     double dx = v * dt * cos(th), dy = v * dt * sin(th);
     SimPose before = s->pose;
-    collide_move(s, dx, dy, dth * 180 / M_PI);
+    sim_collide_move(s, dx, dy, dth * 180 / M_PI);
     double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
     double mth = (s->pose.heading - before.heading) * M_PI / 180;
     s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);

@@ -18,10 +18,10 @@ typedef struct SimRng {
     uint64_t s[4];
 } SimRng;
 
-void rng_seed(SimRng *r, uint64_t seed, uint64_t stream);
-uint64_t rng_u64(SimRng *r);
-double rng_uniform(SimRng *r); /* [0, 1) */
-double rng_gauss(SimRng *r);   /* standard normal */
+void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream);
+uint64_t sim_rng_u64(SimRng *r);
+double sim_rng_uniform(SimRng *r); /* [0, 1) */
+double sim_rng_gauss(SimRng *r);   /* standard normal */
 
 /* ---- the robot model ------------------------------------------------------ */
 
@@ -139,41 +139,41 @@ struct Sim {
 void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotNode *node, const char *text);
 
 /* sim_drive.c */
-void drive_init(Sim *s);
-void drive_go(Sim *s, int8_t speed, int8_t angle);
-void drive_go_ticks(Sim *s, int8_t speed, int16_t ticks);
-void drive_turn(Sim *s, int16_t ticks);
-void drive_stop(Sim *s);
-void drive_all_stop(Sim *s); /* MVAllStop: stop, a blocking move stays blocking */
-void drive_tick(Sim *s); /* tracks, encoders, body motion (through collide) */
-int16_t drive_counter(const Sim *s, int counter);
-void drive_tracks(Sim *s, double vl, double vr); /* external: track speed targets */
-void drive_brake(Sim *s, int track);             /* external: stop a track dead */
-void drive_reset_counter(Sim *s, int counter);
+void sim_drive_init(Sim *s);
+void sim_drive_go(Sim *s, int8_t speed, int8_t angle);
+void sim_drive_go_ticks(Sim *s, int8_t speed, int16_t ticks);
+void sim_drive_turn(Sim *s, int16_t ticks);
+void sim_drive_stop(Sim *s);
+void sim_drive_all_stop(Sim *s); /* MVAllStop: stop, a blocking move stays blocking */
+void sim_drive_tick(Sim *s); /* tracks, encoders, body motion (through collide) */
+int16_t sim_drive_counter(const Sim *s, int counter);
+void sim_drive_targets(Sim *s, double vl, double vr); /* external: track speed targets */
+void sim_drive_brake(Sim *s, int track);             /* external: stop a track dead */
+void sim_drive_reset_counter(Sim *s, int counter);
 
 /* sim_collide.c */
-void collide_init(Sim *s);
-void collide_free(Sim *s);
+void sim_collide_init(Sim *s);
+void sim_collide_free(Sim *s);
 /* Move the body from s->pose by (dx, dy, dth); stops at first contact and
  * slides along it.  Updates s->pose, s->touching, s->bumps. */
-void collide_move(Sim *s, double dx, double dy, double dth);
-bool collide_intersects(const Sim *s, SimPose p);
+void sim_collide_move(Sim *s, double dx, double dy, double dth);
+bool sim_collide_intersects(const Sim *s, SimPose p);
 
 /* sim_ir.c */
-void ir_init(Sim *s);
-void ir_tick(Sim *s);
+void sim_ir_init(Sim *s);
+void sim_ir_tick(Sim *s);
 
 /* sim_sonar.c */
-void sonar_init(Sim *s);
-void sonar_tick(Sim *s);
-void sonar_set_forward(Sim *s);
-void sonar_start_scan(Sim *s);
-void sonar_reset(Sim *s);
+void sim_sonar_init(Sim *s);
+void sim_sonar_tick(Sim *s);
+void sim_sonar_set_forward(Sim *s);
+void sim_sonar_start_scan(Sim *s);
+void sim_sonar_reset(Sim *s);
 /* Range of one ping from (x, y) along dir_deg: cm, or 0 for no echo. */
-double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy);
+double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy);
 
 /* small geometry shared by the modules */
-double seg_point_dist(double ax, double ay, double bx, double by, double px, double py);
-double seg_seg_dist(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy);
+double sim_collide_seg_point_dist(double ax, double ay, double bx, double by, double px, double py);
+double sim_collide_seg_seg_dist(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy);
 
 #endif

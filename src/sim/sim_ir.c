@@ -113,12 +113,12 @@ static void reading(Sim *s, int k)
         st->mv = volts_at(INFINITY);
         return;
     }
-    if (refl < DARK && level > 0 && rng_uniform(rng) < DARK_WRONG * level * (DARK - refl) / DARK) {
-        st->value = (uint8_t)(IR_MIN_CM + (int)(rng_uniform(rng) * 70));
+    if (refl < DARK && level > 0 && sim_rng_uniform(rng) < DARK_WRONG * level * (DARK - refl) / DARK) {
+        st->value = (uint8_t)(IR_MIN_CM + (int)(sim_rng_uniform(rng) * 70));
         st->mv = volts_at(st->value);
         return;
     }
-    double mv = volts_at(best) + rng_gauss(rng) * ir->noise * level / sqrt(fmin(fmax(refl, 0.05), 1.0));
+    double mv = volts_at(best) + sim_rng_gauss(rng) * ir->noise * level / sqrt(fmin(fmax(refl, 0.05), 1.0));
     st->mv = mv;
     double cm = cm_at(mv);
     if (!(cm <= ir->max)) {
@@ -129,7 +129,7 @@ static void reading(Sim *s, int k)
     }
 }
 
-void ir_init(Sim *s)
+void sim_ir_init(Sim *s)
 {
     for (int k = 0; k < RP_IR_COUNT; k++) {
         s->ir[k].value = IR_NONE;
@@ -139,7 +139,7 @@ void ir_init(Sim *s)
     }
 }
 
-void ir_tick(Sim *s)
+void sim_ir_tick(Sim *s)
 {
     for (int k = 0; k < RP_IR_COUNT; k++) {
         if (s->t < s->ir[k].next_ms) continue;

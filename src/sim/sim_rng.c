@@ -18,7 +18,7 @@ static uint64_t splitmix(uint64_t *x)
     return z ^ (z >> 31);
 }
 
-void rng_seed(SimRng *r, uint64_t seed, uint64_t stream)
+void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream)
 {
     uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull);
     for (int i = 0; i < 4; i++) r->s[i] = splitmix(&x);
@@ -26,7 +26,7 @@ void rng_seed(SimRng *r, uint64_t seed, uint64_t stream)
 
 static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
-uint64_t rng_u64(SimRng *r)
+uint64_t sim_rng_u64(SimRng *r)
 {
     uint64_t *s = r->s;
     uint64_t out = rotl(s[1] * 5, 7) * 9;
@@ -40,12 +40,12 @@ uint64_t rng_u64(SimRng *r)
     return out;
 }
 
-double rng_uniform(SimRng *r) { return (double)(rng_u64(r) >> 11) * (1.0 / 9007199254740992.0); }
+double sim_rng_uniform(SimRng *r) { return (double)(sim_rng_u64(r) >> 11) * (1.0 / 9007199254740992.0); }
 
 /* Box-Muller; one draw per call keeps each stream's use easy to follow. */
-double rng_gauss(SimRng *r)
+double sim_rng_gauss(SimRng *r)
 {
-    double u = rng_uniform(r), v = rng_uniform(r);
+    double u = sim_rng_uniform(r), v = sim_rng_uniform(r);
     if (u < 1e-300) u = 1e-300;
     return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
 }

@@ -228,7 +228,7 @@ static void band_box(const Ping *p, const Sim *s, double xe, double box[4])
     }
 }
 
-double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
+double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
 {
     Ping p = { 0 };
     p.s = s;
@@ -244,7 +244,7 @@ double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     p.min = s->r->sonar.min;
     p.threshold = s->r->sonar.threshold;
     s->stats.sonar_pings++;
-    if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * rng_gauss(&s->rng_sonar);
+    if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
     /* bands: once an echo lies within a band, nothing outside it can be
      * nearer; otherwise widen and look again */
     const double bands[3] = { 150, 400, s->r->beam_range };
@@ -259,9 +259,9 @@ double sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     }
     late_echo(&p);
     if (p.best == INFINITY || p.best > s->r->sonar.max) return 0;
-    if (noisy && s->opt.sonar_loss > 0 && rng_uniform(&s->rng_sonar) < s->opt.sonar_loss) return 0;
+    if (noisy && s->opt.sonar_loss > 0 && sim_rng_uniform(&s->rng_sonar) < s->opt.sonar_loss) return 0;
     double r = p.best;
-    if (noisy && s->opt.noise > 0) r *= 1 + s->r->sonar.noise / 100 * s->opt.noise * rng_gauss(&s->rng_sonar);
+    if (noisy && s->opt.noise > 0) r *= 1 + s->r->sonar.noise / 100 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
     r = round(r);
     return r < s->r->sonar.min ? s->r->sonar.min : r;
 }
@@ -273,9 +273,9 @@ static bool plan(int k, double *angle, int *dir, int *idx)
 {
     if (k < PLAN_PINGS) {
         static const double centre[3] = { -90, 0, 90 };
-        *dir = k / PW_STEPS;
-        *idx = k % PW_STEPS;
-        *angle = centre[*dir] + (*idx - PW_HALF_SPAN) * PW_STEP_DEG_X10 / 10.0;
+        *dir = k / PATHWAY_STEPS;
+        *idx = k % PATHWAY_STEPS;
+        *angle = centre[*dir] + (*idx - PATHWAY_HALF_SPAN) * PATHWAY_STEP_DEG_X10 / 10.0;
         return true;
     }
     *dir = -1;
@@ -307,7 +307,7 @@ static void ping_now(Sim *s, int dir, int idx)
     double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + so->angle;
-    double r = sonar_ping(s, x, y, a, true);
+    double r = sim_sonar_ping(s, x, y, a, true);
     so->pending = r;
     so->pending_dir = dir;
     so->pending_idx = idx;
@@ -329,18 +329,18 @@ static void ping_done(Sim *s)
     so->pending = -1;
 }
 
-void sonar_init(Sim *s)
+void sim_sonar_init(Sim *s)
 {
     memset(&s->sonar, 0, sizeof s->sonar);
     s->sonar.pending = -1;
 }
 
-void sonar_set_forward(Sim *s)
+void sim_sonar_set_forward(Sim *s)
 {
     if (s->sonar.mode == SONAR_SCAN) s->sonar.mode = SONAR_FORWARD;
 }
 
-void sonar_start_scan(Sim *s)
+void sim_sonar_start_scan(Sim *s)
 {
     SonarState *so = &s->sonar;
     so->mode = SONAR_SCAN;
@@ -348,7 +348,7 @@ void sonar_start_scan(Sim *s)
     memset(so->readings, 0, sizeof so->readings);
 }
 
-void sonar_reset(Sim *s)
+void sim_sonar_reset(Sim *s)
 {
     SonarState *so = &s->sonar;
     so->mode = SONAR_FORWARD;
@@ -365,14 +365,14 @@ double sim_sonar_ping_at(Sim *s, double angle_deg)
     double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + angle_deg;
-    double r = sonar_ping(s, x, y, a, true);
+    double r = sim_sonar_ping(s, x, y, a, true);
     so->angle = angle_deg;
     so->last_x = x, so->last_y = y, so->last_dir = a, so->last_range = r;
     so->have_last = true;
     return r;
 }
 
-void sonar_tick(Sim *s)
+void sim_sonar_tick(Sim *s)
 {
     SonarState *so = &s->sonar;
     if (s->external) return; /* the firmware steps and pings (sim_sonar_ping_at) */
@@ -382,7 +382,7 @@ void sonar_tick(Sim *s)
         double angle;
         int dir, idx;
         if (!plan(so->step, &angle, &dir, &idx)) {
-            pw_classify((const int16_t(*)[PW_STEPS])so->readings, so->kinds);
+            pathway_classify((const int16_t(*)[PATHWAY_STEPS])so->readings, so->kinds);
             so->have_scan = true;
             so->mode = SONAR_FORWARD;
             sim_emit(s, SIM_EV_SCAN, so->kinds[0] | so->kinds[1] << 4 | so->kinds[2] << 8, 0, NULL, NULL);

@@ -71,7 +71,7 @@ typedef struct Options {
 
 typedef struct Monitor {
     const Options *opt;
-    Trace *trace;
+    LinkTrace *trace;
     MapWorld world; /* --map */
     bool have_world;
     bool started;
@@ -230,13 +230,13 @@ static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
 {
     Monitor *mon = user;
     if (mon->opt->quiet) return;
-    const char *from = dir == RLOG_TO_PC ? "robot" : "pc";
+    const char *from = dir == RADIO_LOG_TO_PC ? "robot" : "pc";
     char buf[1024];
     if (mon->opt->json) {
-        link_msg_json(m, t_ms, from, buf, sizeof buf);
+        link_text_json(m, t_ms, from, buf, sizeof buf);
         printf("%s\n", buf);
     } else {
-        link_msg_format(m, buf, sizeof buf);
+        link_text_format(m, buf, sizeof buf);
         printf("%9.3f %-5s %s\n", t_ms / 1000.0, from, buf);
     }
     fflush(stdout);
@@ -246,10 +246,10 @@ static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
  * and the summary says so rather than look like a clean run's. */
 static void print_stats(const Monitor *mon, bool failed)
 {
-    const TraceStats *s = trace_stats(mon->trace);
+    const LinkTraceStats *s = link_trace_stats(mon->trace);
     double secs = s->records ? (s->last_t - s->first_t) / 1000.0 : 0.0;
     double goodput = secs > 0 ? s->goodput_bytes / secs : 0.0;
-    const TraceDirStats *up = &s->to_pc, *dn = &s->to_robot;
+    const LinkTraceDirStats *up = &s->to_pc, *dn = &s->to_robot;
     uint32_t crc = up->dec.crc_errors + dn->dec.crc_errors;
     uint32_t resync = up->dec.resyncs + dn->dec.resyncs;
     char corrupt[32];
@@ -302,13 +302,13 @@ static void print_stats(const Monitor *mon, bool failed)
 /* Write the rebuilt graph through a temporary file. */
 static int write_graph(const Monitor *mon, const char *path)
 {
-    size_t n = trace_graph(mon->trace, NULL, 0);
+    size_t n = link_trace_graph(mon->trace, NULL, 0);
     RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
     if (nodes == NULL) {
         fprintf(stderr, "botmon: out of memory\n");
         return -1;
     }
-    trace_graph(mon->trace, nodes, n);
+    link_trace_graph(mon->trace, nodes, n);
     char tmp[4200];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *f = fopen(tmp, "w");
@@ -316,7 +316,7 @@ static int write_graph(const Monitor *mon, const char *path)
     if (f == NULL) {
         fprintf(stderr, "botmon: %s: cannot create: %s\n", tmp, strerror(errno));
     } else {
-        rc = graph_write(f, nodes, n, NULL, NULL);
+        rc = graph_io_write(f, nodes, n, NULL, NULL);
         if (fclose(f) != 0) rc = -1;
         if (rc == 0 && rename(tmp, path) != 0) rc = -1;
         if (rc != 0) {
@@ -333,13 +333,13 @@ static int write_graph(const Monitor *mon, const char *path)
 static int write_graph_png(const Monitor *mon, const char *path)
 {
     const Options *o = mon->opt;
-    size_t n = trace_graph(mon->trace, NULL, 0);
+    size_t n = link_trace_graph(mon->trace, NULL, 0);
     RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
     if (nodes == NULL) {
         fprintf(stderr, "botmon: out of memory\n");
         return -1;
     }
-    trace_graph(mon->trace, nodes, n);
+    link_trace_graph(mon->trace, nodes, n);
     DrawFrame f = { 0, 0, 0 };
     if (o->have_start) {
         f = (DrawFrame){ o->start[0], o->start[1], o->start[2] };
@@ -348,7 +348,7 @@ static int write_graph_png(const Monitor *mon, const char *path)
     }
     /* the map's view, grown to hold every node (or the nodes' own, at
      * least 4 m across, when there is no map) */
-    DrawView v = { f.x - 200, f.y - 200, f.x + 200, f.y + 200, 100 };
+    DrawView v = { .x0 = f.x - 200, .y0 = f.y - 200, .x1 = f.x + 200, .y1 = f.y + 200, .scale = 100 };
     if (mon->have_world) v = draw_view_fit(&mon->world, 100, 80);
     double c = cos(f.heading * M_PI / 180), sn = sin(f.heading * M_PI / 180);
     for (size_t i = 0; i < n; i++) {
@@ -408,23 +408,23 @@ static void sleep_ms(uint32_t ms)
 static int run_log(Monitor *mon, FILE *f, const char *name)
 {
     char err[512];
-    RlogReader rd;
-    if (rlog_open(&rd, f, name, err, sizeof err) != 0) {
+    RadioLogReader rd;
+    if (radio_log_open(&rd, f, name, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
         return 1;
     }
     /* Only the simulated radio knows what was sent as well as received. */
     bool truth = strncmp(rd.note, "sim ", 4) == 0;
-    mon->trace = trace_new(truth, print_message, mon);
+    mon->trace = link_trace_new(truth, print_message, mon);
     if (mon->trace == NULL) {
         fprintf(stderr, "botmon: out of memory\n");
         return 1;
     }
-    RlogRecord rec;
+    RadioLogRecord rec;
     int rc;
     uint32_t wall0 = now_ms(), first = 0;
     bool any = false;
-    while ((rc = rlog_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
+    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
         if (mon->opt->replay > 0) {
             if (!any) first = rec.t_ms;
             uint32_t due = (uint32_t)((rec.t_ms - first) / mon->opt->replay);
@@ -432,7 +432,7 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
             if (due > elapsed) sleep_ms(due - elapsed);
         }
         any = true;
-        trace_record(mon->trace, &rec);
+        link_trace_record(mon->trace, &rec);
     }
     if (rc < 0) {
         fprintf(stderr, "botmon: %s\n", err);
@@ -497,7 +497,7 @@ static int open_device(const Options *o, const char *path)
 typedef struct Live {
     Monitor *mon;
     LinkMaster master;
-    RlogWriter rec;
+    RadioLogWriter rec;
     bool recording;
     uint32_t t0;
     unsigned stdin_line;
@@ -514,29 +514,29 @@ static void on_master(void *user, int event, const LinkMsg *m, uint32_t t)
     lv->mon->cmds_done++;
     if (!lv->mon->opt->quiet && !lv->mon->opt->json) {
         char words[96];
-        cmd_format(&m->u.command.cmd, words, sizeof words);
+        command_format(&m->u.command.cmd, words, sizeof words);
         printf("%9.3f pc    command done: %s\n", t / 1000.0, words);
     }
 }
 
 static void note_packet(Live *lv, uint32_t t, int dir, const uint8_t *p, size_t n)
 {
-    RlogRecord r;
+    RadioLogRecord r;
     r.t_ms = t;
     r.dir = (uint8_t)dir;
     r.flags = 0;
     r.len = (uint8_t)n;
     memcpy(r.data, p, n);
     memcpy(r.sent, p, n);
-    trace_record(lv->mon->trace, &r);
-    if (lv->recording) rlog_write(&lv->rec, &r);
+    link_trace_record(lv->mon->trace, &r);
+    if (lv->recording) radio_log_write(&lv->rec, &r);
 }
 
 static int queue_command(Live *lv, const char *text, const char *where, unsigned line)
 {
     RobotCommand c;
     char err[200];
-    int rc = cmd_parse(text, &c, err, sizeof err);
+    int rc = command_parse(text, &c, err, sizeof err);
     if (rc < 0) {
         fprintf(stderr, "botmon: %s:%u: %s\n", where, line, err);
         return -1;
@@ -577,7 +577,7 @@ static void read_stdin(Live *lv)
 
 static void take_packet(Live *lv, uint32_t t, const uint8_t *pkt, size_t k)
 {
-    note_packet(lv, t, RLOG_TO_PC, pkt, k);
+    note_packet(lv, t, RADIO_LOG_TO_PC, pkt, k);
     link_master_packet(&lv->master, t, pkt, k);
     lv->silent_retx = 0;
 }
@@ -614,7 +614,7 @@ static int write_device(int fd, const uint8_t *p, size_t n, const char *path)
                 fprintf(stderr, "botmon: %s: the device takes no data (2 s)\n", path);
                 return -1;
             }
-            struct pollfd pf = {fd, POLLOUT, 0};
+            struct pollfd pf = { .fd = fd, .events = POLLOUT };
             poll(&pf, 1, 10);
             continue;
         }
@@ -635,8 +635,7 @@ static int run_live(Monitor *mon, const char *path)
     memset(&lv, 0, sizeof lv);
     lv.mon = mon;
     char err[512];
-    LinkMasterConfig mc;
-    link_master_default(&mc);
+    LinkMasterConfig mc = link_master_default();
     mc.timeout_ms = (uint32_t)o->timeout_ms;
     mc.first_seq = (uint8_t)getpid();
     mc.first_cmd_seq = (uint8_t)(now_ms() ^ (uint32_t)getpid());
@@ -645,14 +644,14 @@ static int run_live(Monitor *mon, const char *path)
     link_master_init(&lv.master, &mc);
     for (int i = 0; i < o->nsends; i++)
         if (queue_command(&lv, o->sends[i], "--send", (unsigned)(i + 1)) != 0) return 2;
-    mon->trace = trace_new(false, print_message, mon);
+    mon->trace = link_trace_new(false, print_message, mon);
     if (mon->trace == NULL) return 1;
     int fd = open_device(o, path);
     if (fd < 0) return 1;
     if (o->record) {
         char note[300];
         snprintf(note, sizeof note, "botmon live %.200s", path);
-        if (rlog_create(&lv.rec, o->record, note, err, sizeof err) != 0) {
+        if (radio_log_create(&lv.rec, o->record, note, err, sizeof err) != 0) {
             fprintf(stderr, "botmon: %s\n", err);
             close(fd);
             return 1;
@@ -683,7 +682,7 @@ static int run_live(Monitor *mon, const char *path)
         uint8_t pkt[LINK_PACKET_MAX], frame[LINK_UART_FRAME_MAX];
         size_t n = link_master_poll(&lv.master, t, pkt);
         if (n > 0) {
-            note_packet(&lv, t, RLOG_TO_ROBOT, pkt, n);
+            note_packet(&lv, t, RADIO_LOG_TO_ROBOT, pkt, n);
             if (write_device(fd, frame, link_uart_encode(pkt, n, frame), path) != 0) {
                 rc = 1;
                 break;
@@ -727,7 +726,7 @@ static int run_live(Monitor *mon, const char *path)
     }
     close(fd);
     mon->uart = u.stats;
-    if (lv.recording && rlog_close(&lv.rec, err, sizeof err) != 0) {
+    if (lv.recording && radio_log_close(&lv.rec, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
         rc = 1;
     }
@@ -808,7 +807,7 @@ int main(int argc, char **argv)
     if (rc == 0) rc = run_input(&mon);
     if (mon.trace != NULL) {
         rc = finish(&mon, rc);
-        trace_free(mon.trace);
+        link_trace_free(mon.trace);
     } else if (rc == 0) {
         rc = 1;
     }

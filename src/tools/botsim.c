@@ -23,8 +23,8 @@
 #include "sim/sim.h"
 
 /* The AIs botsim can run: the thesis's topological mapper and navigator. */
-static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_load };
-static const SesAi *const ais[] = { &topo, NULL };
+static const SessionAi topo = { .name = "topo", .init = ai_init, .step = ai_step, .command = ai_command, .load = ai_load };
+static const SessionAi *const ais[] = { &topo, NULL };
 
 static const char usage[] =
     "usage: botsim MAP [options]\n"
@@ -83,11 +83,11 @@ typedef struct Args {
     bool quiet, have_start, have_period, have_every, have_camera;
     SimPose start;
     SimOptions sim;
-    SesOptions ses;
+    SessionOptions ses;
     char radio_buf[16][80];
 } Args;
 
-static const SesAi *find_ai(const char *name)
+static const SessionAi *find_ai(const char *name)
 {
     for (size_t i = 0; ais[i]; i++) {
         if (strcmp(ais[i]->name, name) == 0) return ais[i];
@@ -135,7 +135,7 @@ static int parse(int argc, char **argv, Args *a)
 {
     memset(a, 0, sizeof *a);
     a->sim = sim_options_default();
-    ses_options_default(&a->ses);
+    a->ses = session_options_default();
     a->ai = "topo";
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
@@ -301,7 +301,7 @@ static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, s
     size_t cap = 65536;
     *nodes = calloc(cap, sizeof **nodes);
     *truth = calloc(cap, sizeof **truth);
-    int rc = (*nodes && *truth) ? graph_read(f, path, *nodes, cap, n, *truth, origin, err, errlen) : -1;
+    int rc = (*nodes && *truth) ? graph_io_read(f, path, *nodes, cap, n, *truth, origin, err, errlen) : -1;
     fclose(f);
     return rc;
 }
@@ -355,16 +355,16 @@ int main(int argc, char **argv)
             goto out;
         }
     }
-    ses = ses_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
+    ses = session_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
-    if (a.truth && ses_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
-    if (ses_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
-    if (!a.quiet) ses_print_summary(ses, stdout);
+    if (a.truth && session_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
+    if (session_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
+    if (!a.quiet) session_print_summary(ses, stdout);
     rc = 0;
 out:
     if (rc != 0) fprintf(stderr, "botsim: %s\n", err);
     if (script && script != stdin) fclose(script);
-    ses_free(ses);
+    session_free(ses);
     sim_free(sim);
     sim_robot_free(robot);
     free(gin);

@@ -333,7 +333,7 @@ static bool rec_load(const RobotNode *nodes, uint16_t count)
     return ok;
 }
 
-static const SesAi recorded_ai = { "topo", rec_init, rec_step, rec_command, rec_load };
+static const SessionAi recorded_ai = { "topo", rec_init, rec_step, rec_command, rec_load };
 
 typedef struct Run {
     double sim_s, cpu_s;
@@ -363,23 +363,22 @@ static int record(Run *out)
         fprintf(stderr, "bench_ai: %s\n", sim == NULL ? err : "maps/vansco.commands: cannot open");
         return -1;
     }
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.ai = &recorded_ai;
     double c0 = cpu_now();
-    Session *s = ses_create(sim, r, &w, &o, script, "maps/vansco.commands", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, r, &w, &o, script, "maps/vansco.commands", NULL, 0, NULL, err, sizeof err);
     fclose(script);
-    int rc = s && ses_run(s, err, sizeof err) == 0 ? 0 : -1;
+    int rc = s && session_run(s, err, sizeof err) == 0 ? 0 : -1;
     out->cpu_s = cpu_now() - c0;
     if (rc != 0) {
         fprintf(stderr, "bench_ai: %s\n", err);
     } else {
-        const SesResult *res = ses_result(s);
+        const SessionResult *res = session_result(s);
         out->sim_s = res->sim_s;
         out->nodes = res->nodes[1] + res->nodes[2] + res->nodes[3];
         out->loops = res->loops_closed;
     }
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
     sim_robot_free(r);
     qt_free(qt);
@@ -586,7 +585,7 @@ static void measure_full_pool_decision(void)
         ai_step();
         CALLGRIND_TOGGLE_COLLECT;
         mark();
-        syn.um += (int32_t)syn.speed * MV_SPEED_CM_S * 10 * AI_STEP_MS; /* um a step */
+        syn.um += (int32_t)syn.speed * MV_SPEED_CM_S * 10 * ROBOT_STEP_MS; /* um a step */
         syn.ticks = (int16_t)(syn.ticks + syn.um / (SE_TICK_MM * 1000));
         syn.um %= SE_TICK_MM * 1000;
         if (syn.scan_left > 0) syn.scan_left--;

@@ -34,8 +34,7 @@ int main(void)
     printf("bench_radio:  loss corrupt  nodes/s  goodput B/s  retransmissions  crc_errors  node_resends\n");
     for (size_t i = 0; i < sizeof losses / sizeof losses[0]; i++) {
         for (size_t j = 0; j < sizeof corrupts / sizeof corrupts[0]; j++) {
-            RadioConfig rc;
-            radio_config_default(&rc);
+            RadioConfig rc = radio_config_default();
             rc.loss = losses[i];
             rc.corrupt = corrupts[j];
             char err[128];

@@ -11,8 +11,8 @@
  *
  * Then where the time goes, by sampling.  The linker's --wrap
  * (WRAP_bench_sim in the Makefile) routes the simulator's own calls of
- * drive_tick (tracks, encoders, mouse), collide_move (the swept collision,
- * called inside drive_tick), ir_tick and sonar_tick through wrappers here,
+ * sim_drive_tick (tracks, encoders, mouse), sim_collide_move (the swept collision,
+ * called inside sim_drive_tick), sim_ir_tick and sim_sonar_tick through wrappers here,
  * and the bench's AI hook wraps ai_step; each wrapper only notes which
  * subsystem is running (two stores a call).  A timer interrupts the
  * process every 100 us and counts a sample for the subsystem running at
@@ -65,14 +65,14 @@ static void on_sample(int sig)
     samples[running]++;
 }
 
-void __real_drive_tick(Sim *s);
-void __real_collide_move(Sim *s, double dx, double dy, double dth);
-void __real_ir_tick(Sim *s);
-void __real_sonar_tick(Sim *s);
-void __wrap_drive_tick(Sim *s);
-void __wrap_collide_move(Sim *s, double dx, double dy, double dth);
-void __wrap_ir_tick(Sim *s);
-void __wrap_sonar_tick(Sim *s);
+void __real_sim_drive_tick(Sim *s);
+void __real_sim_collide_move(Sim *s, double dx, double dy, double dth);
+void __real_sim_ir_tick(Sim *s);
+void __real_sim_sonar_tick(Sim *s);
+void __wrap_sim_drive_tick(Sim *s);
+void __wrap_sim_collide_move(Sim *s, double dx, double dy, double dth);
+void __wrap_sim_ir_tick(Sim *s);
+void __wrap_sim_sonar_tick(Sim *s);
 
 #define IN(k, call)                                                                                                    \
     do {                                                                                                               \
@@ -83,13 +83,13 @@ void __wrap_sonar_tick(Sim *s);
         calls[k]++;                                                                                                    \
     } while (0)
 
-void __wrap_drive_tick(Sim *s) { IN(T_DRIVE, __real_drive_tick(s)); }
-void __wrap_collide_move(Sim *s, double dx, double dy, double dth) { IN(T_COLLIDE, __real_collide_move(s, dx, dy, dth)); }
-void __wrap_ir_tick(Sim *s) { IN(T_IR, __real_ir_tick(s)); }
-void __wrap_sonar_tick(Sim *s) { IN(T_SONAR, __real_sonar_tick(s)); }
+void __wrap_sim_drive_tick(Sim *s) { IN(T_DRIVE, __real_sim_drive_tick(s)); }
+void __wrap_sim_collide_move(Sim *s, double dx, double dy, double dth) { IN(T_COLLIDE, __real_sim_collide_move(s, dx, dy, dth)); }
+void __wrap_sim_ir_tick(Sim *s) { IN(T_IR, __real_sim_ir_tick(s)); }
+void __wrap_sim_sonar_tick(Sim *s) { IN(T_SONAR, __real_sim_sonar_tick(s)); }
 static void step_ai(void) { IN(T_AI, ai_step()); }
 
-static const SesAi topo = { "topo", ai_init, step_ai, ai_command, ai_load };
+static const SessionAi topo = { .name = "topo", .init = ai_init, .step = step_ai, .command = ai_command, .load = ai_load };
 
 /* ---- one run --------------------------------------------------------------- */
 
@@ -113,18 +113,17 @@ static int run(const MapWorld *w, Qt *qt, const SimRobot *r, Result *out)
         sim_free(sim);
         return -1;
     }
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.ai = &topo;
-    Session *s = ses_create(sim, r, w, &o, script, "maps/vansco.commands", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, r, w, &o, script, "maps/vansco.commands", NULL, 0, NULL, err, sizeof err);
     fclose(script);
     double c0 = cpu_now();
-    int rc = s && ses_run(s, err, sizeof err) == 0 ? 0 : -1;
+    int rc = s && session_run(s, err, sizeof err) == 0 ? 0 : -1;
     out->cpu_s = cpu_now() - c0;
     if (rc != 0) {
         fprintf(stderr, "bench_sim: %s\n", err);
     } else {
-        const SesResult *res = ses_result(s);
+        const SessionResult *res = session_result(s);
         out->sim_s = res->sim_s;
         out->wall_s = res->wall_s;
         out->nodes = res->nodes[1] + res->nodes[2] + res->nodes[3];
@@ -132,7 +131,7 @@ static int run(const MapWorld *w, Qt *qt, const SimRobot *r, Result *out)
         out->ir_readings = sim_stats(sim)->ir_readings;
         out->sonar_pings = sim_stats(sim)->sonar_pings;
     }
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
     return rc;
 }

@@ -65,8 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static LinkMaster m;
     uint32_t sink = 0;
     link_robot_init(&r, 50);
-    LinkMasterConfig cfg;
-    link_master_default(&cfg);
+    LinkMasterConfig cfg = link_master_default();
     cfg.fn = on_master;
     cfg.user = &sink;
     link_master_init(&m, &cfg);

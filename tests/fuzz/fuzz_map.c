@@ -1,6 +1,6 @@
 /*
  * fuzz_map.c - libFuzzer target for the text map language (map_parse.c,
- * map_scene.c, map_depth.c, map_write.c).
+ * scene.c, depth.c, map_write.c).
  *
  * The input is a map file, NUL bytes and all.  Parsing must never
  * misbehave; a refusal must say why, as "NAME:LINE: message".  A map that

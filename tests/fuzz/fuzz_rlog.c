@@ -33,7 +33,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 static void on_msg(void *user, uint32_t t, int dir, const LinkMsg *m)
 {
     (void)t;
-    if (dir != RLOG_TO_ROBOT && dir != RLOG_TO_PC) abort();
+    if (dir != RADIO_LOG_TO_ROBOT && dir != RADIO_LOG_TO_PC) abort();
     uint8_t frame[LINK_FRAME_MAX];
     if (link_encode(m, frame, sizeof frame) <= 0) abort(); /* what was accepted must be valid */
     (*(unsigned *)user)++;
@@ -58,7 +58,7 @@ static void repair(uint8_t *d, size_t size)
     while (at < size) {
         size_t n;
         if (d[at] == 'P' && at + 8 <= size)
-            n = 8u + (size_t)d[at + 7] * ((d[at + 6] & RLOG_CORRUPTED) ? 2u : 1u);
+            n = 8u + (size_t)d[at + 7] * ((d[at + 6] & RADIO_LOG_CORRUPTED) ? 2u : 1u);
         else if (d[at] == 'E')
             n = 5;
         else
@@ -76,58 +76,58 @@ static void read_log(const uint8_t *data, size_t size)
     if (in == NULL) abort();
     if (size == 0) fgetc(in); /* an empty stream: fmemopen needs a byte */
     char err[512];
-    RlogReader rd;
-    if (rlog_open(&rd, in, "fuzz", err, sizeof err) != 0) {
+    RadioLogReader rd;
+    if (radio_log_open(&rd, in, "fuzz", err, sizeof err) != 0) {
         if (strncmp(err, "fuzz: offset ", 13) != 0) abort();
         fclose(in);
         return;
     }
     unsigned msgs = 0;
-    Trace *tr = trace_new(strncmp(rd.note, "sim ", 4) == 0, on_msg, &msgs);
+    LinkTrace *tr = link_trace_new(strncmp(rd.note, "sim ", 4) == 0, on_msg, &msgs);
     if (tr == NULL) abort();
     /* the records, kept for writing them again */
-    static RlogRecord recs[4096];
+    static RadioLogRecord recs[4096];
     size_t n = 0;
-    RlogRecord rec;
+    RadioLogRecord rec;
     int rc;
     uint32_t last = 0;
-    while ((rc = rlog_read(&rd, &rec, err, sizeof err)) == 1) {
-        if (rec.len < 1 || rec.len > LINK_PACKET_MAX || rec.dir > RLOG_TO_PC) abort();
-        if ((rec.flags & ~(RLOG_LOST | RLOG_CORRUPTED)) || rec.flags == (RLOG_LOST | RLOG_CORRUPTED)) abort();
+    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1) {
+        if (rec.len < 1 || rec.len > LINK_PACKET_MAX || rec.dir > RADIO_LOG_TO_PC) abort();
+        if ((rec.flags & ~(RADIO_LOG_LOST | RADIO_LOG_CORRUPTED)) || rec.flags == (RADIO_LOG_LOST | RADIO_LOG_CORRUPTED)) abort();
         if (n > 0 && rec.t_ms < last) abort();
-        if (!(rec.flags & RLOG_CORRUPTED) && memcmp(rec.data, rec.sent, rec.len) != 0) abort();
+        if (!(rec.flags & RADIO_LOG_CORRUPTED) && memcmp(rec.data, rec.sent, rec.len) != 0) abort();
         last = rec.t_ms;
-        trace_record(tr, &rec);
+        link_trace_record(tr, &rec);
         if (n < sizeof recs / sizeof recs[0]) recs[n] = rec;
         n++;
     }
     if (rc < 0 && strncmp(err, "fuzz: offset ", 13) != 0) abort();
-    if (rc == 0 && rlog_read(&rd, &rec, err, sizeof err) != 0) abort(); /* ended stays ended */
+    if (rc == 0 && radio_log_read(&rd, &rec, err, sizeof err) != 0) abort(); /* ended stays ended */
 
-    const TraceStats *s = trace_stats(tr);
+    const LinkTraceStats *s = link_trace_stats(tr);
     if (s->records != n) abort();
     if (s->to_pc.messages + s->to_robot.messages < msgs) abort();
-    size_t g = trace_graph(tr, NULL, 0);
+    size_t g = link_trace_graph(tr, NULL, 0);
     RobotNode *nodes = malloc((g ? g : 1) * sizeof *nodes);
     if (nodes == NULL) abort();
-    if (trace_graph(tr, nodes, g) != g) abort();
+    if (link_trace_graph(tr, nodes, g) != g) abort();
     for (size_t i = 0; i < g; i++) {
         if (!link_node_valid(&nodes[i])) abort();
         if (i > 0 && nodes[i].id <= nodes[i - 1].id) abort(); /* sorted, one per id */
     }
     free(nodes);
-    trace_free(tr);
+    link_trace_free(tr);
 
     if (rc == 0 && n <= sizeof recs / sizeof recs[0]) {
         char *buf = NULL;
         size_t len = 0;
         FILE *out = open_memstream(&buf, &len);
         if (out == NULL) abort();
-        RlogWriter w;
-        if (rlog_start(&w, out, rd.note) != 0) abort();
+        RadioLogWriter w;
+        if (radio_log_start(&w, out, rd.note) != 0) abort();
         for (size_t i = 0; i < n; i++)
-            if (rlog_write(&w, &recs[i]) != 0) abort();
-        if (rlog_finish(&w) != 0) abort();
+            if (radio_log_write(&w, &recs[i]) != 0) abort();
+        if (radio_log_finish(&w) != 0) abort();
         fclose(out);
         if (len != size || memcmp(buf, data, size) != 0) abort();
         free(buf);

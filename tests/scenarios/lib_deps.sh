@@ -13,7 +13,11 @@
 #      other library defines is defined by one it uses (nm on build/lib),
 #      unless an interface header declares it: robot_api.h's calls, which
 #      every body implements, and the port boundary's, which every port
-#      implements.
+#      implements;
+#   4. names: every name a library's object FILE.o exports begins with
+#      FILE's first word and an underscore (qt_file.o: qt_..., sim_drive.o:
+#      sim_...; the module prefix of its file), unless an interface header
+#      declares it.
 # Then it checks itself: the same checks against a rule with one real use
 # taken away, and with a cycle added, must fail and name the breach.
 #
@@ -42,6 +46,14 @@ if [ -z "$RULE" ]; then
     RULE=$TMP/rule
     make -s --no-print-directory print-libs >"$RULE" || { echo "lib_deps: make print-libs failed"; exit 1; }
 fi
+
+# off_prefix LIB: from nm's listing of LIB's archive on stdin, every
+# exported name not of its object file's prefix nor an interface's.
+off_prefix() {
+    awk -v l="$1" '/:$/ { f = $0; sub(/:$/, "", f); sub(/\.o$/, "", f); p = f; sub(/_.*/, "", p); next }
+         NF == 3 && index($3, p "_") != 1 { print $3, l, f ".o", p "_" }' |
+    awk 'NR == FNR { i[$1] = 1; next } !($1 in i) { print "lib" $2 ".a: " $3 " exports " $1 ", not of its prefix " $4 }' "$TMP/iface" -
+}
 
 # check RULEFILE: print every breach, one a line; status 1 if any.
 check() {
@@ -106,6 +118,11 @@ check() {
             [ $ok = 1 ] || echo "lib$lib.a calls $sym of lib$owner.a; $lib uses: ${uses:-nothing}" >>"$out"
         done
     done
+    # 4. names
+    awk '$1 != "headers" { print $1 }' "$rule" | while read -r lib; do
+        [ -f "$LIBDIR/lib$lib.a" ] || continue
+        nm -g --defined-only "$LIBDIR/lib$lib.a" 2>/dev/null | off_prefix "$lib"
+    done >>"$out"
     sort -u "$out"
     [ ! -s "$out" ]
 }
@@ -131,3 +148,7 @@ if check "$TMP/rule.cycle" >"$TMP/cycle.out"; then
 fi
 grep -q '^cycle in the table' "$TMP/cycle.out" || { echo "lib_deps: the cycle was not named:"; cat "$TMP/cycle.out"; exit 1; }
 echo "lib_deps: a table missing a use, and one with a cycle, both fail as they should"
+printf 'qt_file.o:\n0000 T qt_file_save\n0000 T rlog_open\n0000 T MVTurn\n' | off_prefix world >"$TMP/names.out"
+[ "$(cat "$TMP/names.out")" = "libworld.a: qt_file.o exports rlog_open, not of its prefix qt_" ] ||
+    { echo "lib_deps: a name off its file's prefix was not caught as it should:"; cat "$TMP/names.out"; exit 1; }
+echo "lib_deps: a name off its file's prefix is caught; interface names pass"

@@ -35,7 +35,7 @@ static inline void ai_test_reset(void)
 static inline void ai_test_tick(void)
 {
     ai_step();
-    mock_world_step(AI_STEP_MS);
+    mock_world_step(ROBOT_STEP_MS);
 }
 
 /* Send every node still marked to send.  (One ai_graph_send_some() call

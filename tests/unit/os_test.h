@@ -3,9 +3,9 @@
  * into a quiet world, and a recorder for the pathway classifier.
  *
  * A suite that defines OS_TEST_RECORD_PW before including this file, and
- * is linked with -Wl,--wrap=pw_classify (WRAP_test_os_NAME in the
+ * is linked with -Wl,--wrap=pathway_classify (WRAP_test_os_NAME in the
  * Makefile's firmware section), sees every call the sonar makes to
- * pw_classify(): the readings are copied into pw_seen, and the real
+ * pathway_classify(): the readings are copied into pw_seen, and the real
  * classifier (src/api/pathway.c) then decides.  Include this file from
  * exactly one .c file per suite.
  */
@@ -26,16 +26,16 @@
 #include "os/port/host/board/board.h"
 
 #ifdef OS_TEST_RECORD_PW
-static int16_t pw_seen[3][PW_STEPS];
+static int16_t pw_seen[3][PATHWAY_STEPS];
 static int pw_calls;
 
-void __real_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3]);
-void __wrap_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3]);
-void __wrap_pw_classify(const int16_t readings[3][PW_STEPS], int16_t kinds[3])
+void __real_pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t kinds[3]);
+void __wrap_pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t kinds[3]);
+void __wrap_pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t kinds[3])
 {
     pw_calls++;
     memcpy(pw_seen, readings, sizeof pw_seen);
-    __real_pw_classify(readings, kinds);
+    __real_pathway_classify(readings, kinds);
 }
 #endif
 
@@ -45,7 +45,7 @@ static inline void os_test_boot(const OsAppHooks *hooks)
 #ifdef OS_TEST_RECORD_PW
     pw_calls = 0;
 #endif
-    os_board_boot(hooks);
+    board_boot(hooks);
 }
 
 /* Run whole ticks until cond() holds or `max_ms` pass; ms taken or -1. */
@@ -54,7 +54,7 @@ static inline long os_test_run_until(int (*cond)(void), long max_ms)
     long t;
     for (t = 0; t < max_ms; t++) {
         if (cond()) return t;
-        os_board_tick();
+        board_tick();
     }
     return cond() ? t : -1;
 }

@@ -30,7 +30,7 @@ static void map_tick(void)
     ai_ir_update();
     ai_graph_send_some(4);
     (void)ai_map_step();
-    mock_world_step(AI_STEP_MS);
+    mock_world_step(ROBOT_STEP_MS);
 }
 
 /* Mapping starts beside a wall on `side`; the wall ends; the mapper

@@ -21,7 +21,7 @@ static MoveResult follow_step(void)
     ai_odo_update();
     ai_ir_update();
     MoveResult r = ai_wall_step();
-    mock_world_step(AI_STEP_MS);
+    mock_world_step(ROBOT_STEP_MS);
     return r;
 }
 
@@ -191,7 +191,7 @@ static void test_gain_filter(void **state)
         ai_odo_update();
         ai_ir_update();
         MoveResult r = ai_motion_seek_step();
-        mock_world_step(AI_STEP_MS);
+        mock_world_step(ROBOT_STEP_MS);
         assert_int_equal(r, k == sizeof seen - 1 ? MOVE_DONE : MOVE_RUNNING);
     }
     assert_int_equal(ai_ir_dist(ROBOT_SIDE_RIGHT), 40);
@@ -208,7 +208,7 @@ static void test_seek_limit(void **state)
         ai_odo_update();
         ai_ir_update();
         r = ai_motion_seek_step();
-        mock_world_step(AI_STEP_MS);
+        mock_world_step(ROBOT_STEP_MS);
         k++;
     }
     assert_int_equal(r, MOVE_LIMIT);
@@ -267,7 +267,7 @@ static void test_back_off_while_pressed(void **state)
         ai_ir_update();
         r = ai_motion_move_step();
         if (r == MOVE_RUNNING) assert_true(mock.speed < 0);
-        mock_world_step(AI_STEP_MS);
+        mock_world_step(ROBOT_STEP_MS);
     }
     assert_int_equal(r, MOVE_DONE);
     assert_true(mock.x_mm < -80 && mock.x_mm > -120); /* 10 cm back */

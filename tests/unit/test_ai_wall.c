@@ -9,7 +9,7 @@
  * and the mouse. */
 #include "ai_test.h"
 
-#define STEPS_S (1000 / AI_STEP_MS) /* steps a second (28) */
+#define STEPS_S (1000 / ROBOT_STEP_MS) /* steps a second (28) */
 
 static int setup(void **state)
 {
@@ -24,7 +24,7 @@ static MoveResult follow_step(void)
     ai_odo_update();
     ai_ir_update();
     MoveResult r = ai_wall_step();
-    mock_world_step(AI_STEP_MS);
+    mock_world_step(ROBOT_STEP_MS);
     return r;
 }
 

@@ -15,7 +15,7 @@ static RobotCommand parse_ok(const char *line)
 {
     RobotCommand c;
     char err[200] = "";
-    int rc = cmd_parse(line, &c, err, sizeof err);
+    int rc = command_parse(line, &c, err, sizeof err);
     if (rc != 1) fail_msg("'%s' not parsed: %d %s", line, rc, err);
     return c;
 }
@@ -56,9 +56,9 @@ static void test_blank_and_comment(void **state)
     (void)state;
     RobotCommand c;
     char err[100];
-    assert_int_equal(cmd_parse("", &c, err, sizeof err), 0);
-    assert_int_equal(cmd_parse("   \t\n", &c, err, sizeof err), 0);
-    assert_int_equal(cmd_parse("# goto 3", &c, err, sizeof err), 0);
+    assert_int_equal(command_parse("", &c, err, sizeof err), 0);
+    assert_int_equal(command_parse("   \t\n", &c, err, sizeof err), 0);
+    assert_int_equal(command_parse("# goto 3", &c, err, sizeof err), 0);
 }
 
 static void expect_error(const char *line, const char *want)
@@ -67,7 +67,7 @@ static void expect_error(const char *line, const char *want)
     memset(&c, 0x5A, sizeof c);
     RobotCommand before = c;
     char err[200] = "";
-    assert_int_equal(cmd_parse(line, &c, err, sizeof err), -1);
+    assert_int_equal(command_parse(line, &c, err, sizeof err), -1);
     if (strstr(err, want) == NULL) fail_msg("'%s': wanted '%s', got '%s'", line, want, err);
     assert_memory_equal(&c, &before, sizeof c); /* nothing half-filled */
 }
@@ -105,19 +105,19 @@ static void test_format_round_trip(void **state)
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         RobotCommand c = parse_ok(lines[i]);
         char buf[64];
-        int n = cmd_format(&c, buf, sizeof buf);
+        int n = command_format(&c, buf, sizeof buf);
         assert_int_equal(n, (int)strlen(lines[i]));
         assert_string_equal(buf, lines[i]);
     }
     RobotCommand bad = {99, 0, 0, 0, 0, 0};
     char buf[64], err[100];
-    cmd_format(&bad, buf, sizeof buf);
+    command_format(&bad, buf, sizeof buf);
     RobotCommand c;
-    assert_int_equal(cmd_parse(buf, &c, err, sizeof err), -1);
-    assert_string_equal(cmd_dir_name(1), "north");
-    assert_string_equal(cmd_dir_name(4), "?");
-    assert_string_equal(cmd_side_name(1), "left");
-    assert_string_equal(cmd_side_name(2), "?");
+    assert_int_equal(command_parse(buf, &c, err, sizeof err), -1);
+    assert_string_equal(command_dir_name(1), "north");
+    assert_string_equal(command_dir_name(4), "?");
+    assert_string_equal(command_side_name(1), "left");
+    assert_string_equal(command_side_name(2), "?");
 }
 
 int main(void)

@@ -29,7 +29,7 @@ static int read_text(const char *text, RobotNode *nodes, size_t cap, size_t *cou
 {
     FILE *f = fmemopen((void *)text, strlen(text), "r");
     assert_non_null(f);
-    int rc = graph_read(f, "g.txt", nodes, cap, count, truth, NULL, err, errlen);
+    int rc = graph_io_read(f, "g.txt", nodes, cap, count, truth, NULL, err, errlen);
     fclose(f);
     return rc;
 }
@@ -65,7 +65,7 @@ static void test_round_trip(void **state)
                            {false, 0, 0, 0}, {true, -0.001, 0.001, 0}};
     char buf[8192];
     FILE *f = fmemopen(buf, sizeof buf, "w");
-    assert_int_equal(graph_write(f, nodes, 5, truth, NULL), 0);
+    assert_int_equal(graph_io_write(f, nodes, 5, truth, NULL), 0);
     fclose(f);
     assert_non_null(strstr(buf, "navbot-graph 1 nodes=5\n"));
     assert_non_null(strstr(buf, "node id=0 type=decision heading=east x=0 y=0 links=1,7,-,- loop=0 side=right path=explored,unknown,wall,none truth=1.500,-2.250,90.000\n"));
@@ -85,7 +85,7 @@ static void test_round_trip(void **state)
     }
     /* without truth the same graph, no truth fields written */
     f = fmemopen(buf, sizeof buf, "w");
-    assert_int_equal(graph_write(f, nodes, 5, NULL, NULL), 0);
+    assert_int_equal(graph_io_write(f, nodes, 5, NULL, NULL), 0);
     fclose(f);
     assert_null(strstr(buf, "truth="));
     assert_int_equal(read_text(buf, back, 8, &n, NULL, err, sizeof err), 0);
@@ -169,13 +169,13 @@ static void test_node_format_parse(void **state)
     RobotNode n = base(12, ROBOT_NODE_UNKNOWN), back;
     n.parent = 3;
     char buf[512], err[128];
-    graph_node_format(&n, NULL, buf, sizeof buf);
+    graph_io_node_format(&n, NULL, buf, sizeof buf);
     assert_string_equal(buf, "id=12 type=unknown heading=east x=0 y=0 links=-,-,-,- loop=0 side=right parent=3");
-    assert_int_equal(graph_node_parse(buf, &back, NULL, err, sizeof err), 0);
+    assert_int_equal(graph_io_node_parse(buf, &back, NULL, err, sizeof err), 0);
     assert_memory_equal(&back, &n, sizeof n);
     /* a short buffer is never overrun, and the length says what it needed */
     char small[10];
-    int len = graph_node_format(&n, NULL, small, sizeof small);
+    int len = graph_io_node_format(&n, NULL, small, sizeof small);
     assert_int_equal(len, (int)strlen(buf));
     assert_int_equal(strlen(small), sizeof small - 1);
 }

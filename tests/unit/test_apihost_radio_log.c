@@ -16,40 +16,40 @@
 
 #define NREC 40
 
-static size_t make_log(uint8_t *buf, size_t cap, RlogRecord *recs)
+static size_t make_log(uint8_t *buf, size_t cap, RadioLogRecord *recs)
 {
     FILE *f = fmemopen(buf, cap, "wb");
     assert_non_null(f);
-    RlogWriter w;
-    assert_int_equal(rlog_start(&w, f, "sim test note"), 0);
+    RadioLogWriter w;
+    assert_int_equal(radio_log_start(&w, f, "sim test note"), 0);
     for (int i = 0; i < NREC; i++) {
-        RlogRecord *r = &recs[i];
+        RadioLogRecord *r = &recs[i];
         memset(r, 0, sizeof *r);
         r->t_ms = (uint32_t)(i * 37);
         r->dir = (uint8_t)(i & 1);
-        r->flags = i % 5 == 0 ? RLOG_LOST : i % 7 == 0 ? RLOG_CORRUPTED : 0;
+        r->flags = i % 5 == 0 ? RADIO_LOG_LOST : i % 7 == 0 ? RADIO_LOG_CORRUPTED : 0;
         r->len = (uint8_t)(1 + (i * 13) % LINK_PACKET_MAX);
         for (int j = 0; j < r->len; j++) r->data[j] = r->sent[j] = (uint8_t)(i * 31 + j);
-        if (r->flags & RLOG_CORRUPTED) r->data[0] ^= 0x55;
-        assert_int_equal(rlog_write(&w, r), 0);
+        if (r->flags & RADIO_LOG_CORRUPTED) r->data[0] ^= 0x55;
+        assert_int_equal(radio_log_write(&w, r), 0);
     }
-    assert_int_equal(rlog_finish(&w), 0);
+    assert_int_equal(radio_log_finish(&w), 0);
     long n = ftell(f);
     fclose(f);
     return (size_t)n;
 }
 
 /* Read a whole log: 0 if it was valid, -1 with err if refused. */
-static int read_all(const uint8_t *buf, size_t n, RlogRecord *out, int *count, char *err, size_t errlen)
+static int read_all(const uint8_t *buf, size_t n, RadioLogRecord *out, int *count, char *err, size_t errlen)
 {
     FILE *f = n ? fmemopen((void *)buf, n, "rb") : fopen("/dev/null", "rb");
     assert_non_null(f);
-    RlogReader r;
-    int rc = rlog_open(&r, f, "t.rlog", err, errlen);
+    RadioLogReader r;
+    int rc = radio_log_open(&r, f, "t.rlog", err, errlen);
     *count = 0;
     if (rc == 0) {
-        RlogRecord rec;
-        while ((rc = rlog_read(&r, &rec, err, errlen)) == 1)
+        RadioLogRecord rec;
+        while ((rc = radio_log_read(&r, &rec, err, errlen)) == 1)
             if (*count < NREC) out[(*count)++] = rec;
         if (rc == 0 && strcmp(r.note, "sim test note") != 0) rc = -2;
     }
@@ -61,7 +61,7 @@ static void test_round_trip(void **state)
 {
     (void)state;
     static uint8_t buf[8192];
-    RlogRecord recs[NREC], back[NREC];
+    RadioLogRecord recs[NREC], back[NREC];
     size_t n = make_log(buf, sizeof buf, recs);
     int count;
     char err[256];
@@ -82,25 +82,25 @@ static void test_writer_refuses_bad_records(void **state)
     (void)state;
     uint8_t buf[512];
     FILE *f = fmemopen(buf, sizeof buf, "wb");
-    RlogWriter w;
-    rlog_start(&w, f, NULL);
-    RlogRecord r;
+    RadioLogWriter w;
+    radio_log_start(&w, f, NULL);
+    RadioLogRecord r;
     memset(&r, 0, sizeof r);
     r.len = 0;
-    assert_int_equal(rlog_write(&w, &r), -1);
+    assert_int_equal(radio_log_write(&w, &r), -1);
     r.len = 33;
-    assert_int_equal(rlog_write(&w, &r), -1);
+    assert_int_equal(radio_log_write(&w, &r), -1);
     r.len = 1;
     r.dir = 2;
-    assert_int_equal(rlog_write(&w, &r), -1);
+    assert_int_equal(radio_log_write(&w, &r), -1);
     r.dir = 0;
-    r.flags = RLOG_LOST | RLOG_CORRUPTED;
-    assert_int_equal(rlog_write(&w, &r), -1);
+    r.flags = RADIO_LOG_LOST | RADIO_LOG_CORRUPTED;
+    assert_int_equal(radio_log_write(&w, &r), -1);
     r.flags = 0;
     r.t_ms = 100;
-    assert_int_equal(rlog_write(&w, &r), 0);
+    assert_int_equal(radio_log_write(&w, &r), 0);
     r.t_ms = 99;
-    assert_int_equal(rlog_write(&w, &r), -1); /* time never goes backwards */
+    assert_int_equal(radio_log_write(&w, &r), -1); /* time never goes backwards */
     fclose(f);
 }
 
@@ -108,7 +108,7 @@ static void test_every_truncation_refused(void **state)
 {
     (void)state;
     static uint8_t buf[8192];
-    RlogRecord recs[NREC], back[NREC];
+    RadioLogRecord recs[NREC], back[NREC];
     size_t n = make_log(buf, sizeof buf, recs);
     int count;
     char err[256];
@@ -128,7 +128,7 @@ static void test_every_truncation_refused(void **state)
  * had read (a text file once got "offset 12" for its missing magic). */
 static void expect_offset(const uint8_t *buf, size_t n, const char *want)
 {
-    RlogRecord back[NREC];
+    RadioLogRecord back[NREC];
     int count;
     char err[256] = "";
     assert_int_equal(read_all(buf, n, back, &count, err, sizeof err), -1);
@@ -139,7 +139,7 @@ static void test_offsets_name_the_fault(void **state)
 {
     (void)state;
     static uint8_t buf[8192], bad[8192];
-    RlogRecord recs[NREC];
+    RadioLogRecord recs[NREC];
     size_t n = make_log(buf, sizeof buf, recs);
     size_t head = 12 + strlen("sim test note") + 2; /* the first record */
     const char *text = "this is not a radio log\n";
@@ -184,7 +184,7 @@ static void test_every_bit_flip_refused(void **state)
 {
     (void)state;
     static uint8_t buf[8192], bad[8192];
-    RlogRecord recs[NREC], back[NREC];
+    RadioLogRecord recs[NREC], back[NREC];
     size_t n = make_log(buf, sizeof buf, recs);
     int count;
     char err[256];
@@ -201,7 +201,7 @@ static void test_messages(void **state)
     (void)state;
     char err[256];
     int count;
-    RlogRecord back[NREC];
+    RadioLogRecord back[NREC];
     const char *text = "hello, not a log";
     assert_int_equal(read_all((const uint8_t *)text, strlen(text), back, &count, err, sizeof err), -1);
     assert_non_null(strstr(err, "not a radio log"));

@@ -106,10 +106,10 @@ static size_t dir_entries(const char *dir)
     return n;
 }
 
-static R3Scene scene_at(const MapWorld *world, const MapWorld *robot, double x, double y, double heading,
-                        R3Camera cam)
+static Render3dScene scene_at(const MapWorld *world, const MapWorld *robot, double x, double y, double heading,
+                        Render3dCamera cam)
 {
-    R3Scene sc;
+    Render3dScene sc;
     memset(&sc, 0, sizeof sc);
     sc.world = world;
     sc.robot = robot;
@@ -118,10 +118,10 @@ static R3Scene scene_at(const MapWorld *world, const MapWorld *robot, double x, 
     return sc;
 }
 
-static void render_ok(const R3Scene *sc, int w, int h, const char *path)
+static void render_ok(const Render3dScene *sc, int w, int h, const char *path)
 {
     char err[256] = "";
-    if (r3_render_png(sc, w, h, path, err, sizeof err) != 0) fail_msg("render failed: %s", err);
+    if (render3d_png(sc, w, h, path, err, sizeof err) != 0) fail_msg("render failed: %s", err);
 }
 
 /* ---- pictures read back -------------------------------------------------- */
@@ -229,8 +229,8 @@ static void test_vansco_both_cameras(void **state)
     Fix *f = *state;
     assert_true(f->vansco.has_robot);
     assert_true(f->vansco.nseg > 900);
-    R3Scene sc = scene_at(&f->vansco, &f->robot, f->vansco.robot_x, f->vansco.robot_y, f->vansco.robot_heading,
-                          R3_FOLLOW);
+    Render3dScene sc = scene_at(&f->vansco, &f->robot, f->vansco.robot_x, f->vansco.robot_y, f->vansco.robot_heading,
+                          RENDER3D_FOLLOW);
     render_ok(&sc, 320, 200, tpath(f, "follow.png"));
     Img im = img_load(tpath(f, "follow.png"), 320, 200);
     assert_true(distinct_colors(&im) > 20);
@@ -239,7 +239,7 @@ static void test_vansco_both_cameras(void **state)
     assert_int_equal(count(&im, is_red, 0, 80), 0);
     img_free(&im);
 
-    sc.camera = R3_OVERVIEW;
+    sc.camera = RENDER3D_OVERVIEW;
     render_ok(&sc, 320, 240, tpath(f, "overview.png"));
     im = img_load(tpath(f, "overview.png"), 320, 240);
     assert_true(distinct_colors(&im) > 20);
@@ -272,7 +272,7 @@ static void test_wall_ahead(void **state)
         { 1200, 500, 0, false },  /* turned east: the wall is on the left */
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        R3Scene sc = scene_at(&w, &f->robot, cases[i].x, cases[i].y, cases[i].heading, R3_FOLLOW);
+        Render3dScene sc = scene_at(&w, &f->robot, cases[i].x, cases[i].y, cases[i].heading, RENDER3D_FOLLOW);
         render_ok(&sc, 200, 150, tpath(f, "ahead.png"));
         Img im = img_load(tpath(f, "ahead.png"), 200, 150);
         const uint32_t centre = px(&im, 100, 75);
@@ -295,7 +295,7 @@ static void test_overview_frames_room(void **state)
 {
     Fix *f = *state;
     MapWorld w = parse_ok("surface blue color=#2040c0 height=100\nrect 3000 3000 1000 600 surface=blue\n");
-    R3Scene sc = scene_at(&w, NULL, 3500, 3300, 0, R3_OVERVIEW);
+    Render3dScene sc = scene_at(&w, NULL, 3500, 3300, 0, RENDER3D_OVERVIEW);
     render_ok(&sc, 320, 240, tpath(f, "room.png"));
     Img im = img_load(tpath(f, "room.png"), 320, 240);
     int x0 = im.w, x1 = -1, y0 = im.h, y1 = -1;
@@ -323,7 +323,7 @@ static void test_sonar_wedge(void **state)
 {
     Fix *f = *state;
     MapWorld w = parse_ok(WALLS);
-    R3Scene sc = scene_at(&w, &f->robot, 100, 500, 0, R3_FOLLOW);
+    Render3dScene sc = scene_at(&w, &f->robot, 100, 500, 0, RENDER3D_FOLLOW);
     sc.beam = f->beam;
     sc.nbeam = f->nbeam;
     sc.sonar_x = 110, sc.sonar_y = 500, sc.sonar_dir = 0, sc.sonar_range = 0;
@@ -364,7 +364,7 @@ static void test_ir_rays(void **state)
 {
     Fix *f = *state;
     MapWorld w = parse_ok(WALLS);
-    R3Scene sc = scene_at(&w, NULL, 300, 500, 0, R3_FOLLOW);
+    Render3dScene sc = scene_at(&w, NULL, 300, 500, 0, RENDER3D_FOLLOW);
     render_ok(&sc, 200, 150, tpath(f, "noir.png"));
     for (int k = 0; k < 5; k++) {
         const double ray[4] = { 308, 500 + k - 2, 400, 500 + 20 * (k - 2) };
@@ -397,7 +397,7 @@ static void test_robot_pose(void **state)
 {
     Fix *f = *state;
     MapWorld w = parse_ok("");
-    R3Scene sc = scene_at(&w, &f->robot, 500, 500, 0, R3_OVERVIEW);
+    Render3dScene sc = scene_at(&w, &f->robot, 500, 500, 0, RENDER3D_OVERVIEW);
     render_ok(&sc, 200, 200, tpath(f, "bot0.png"));
     sc.pose.heading = 90;
     render_ok(&sc, 200, 200, tpath(f, "bot90.png"));
@@ -441,13 +441,13 @@ static void test_empty_world(void **state)
     MapWorld w = parse_ok("");
     assert_int_equal(w.nseg, 0);
     for (int cam = 0; cam < 2; cam++) {
-        R3Scene sc = scene_at(cam ? NULL : &w, NULL, 6400, 6400, 30, cam ? R3_OVERVIEW : R3_FOLLOW);
+        Render3dScene sc = scene_at(cam ? NULL : &w, NULL, 6400, 6400, 30, cam ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW);
         render_ok(&sc, 64, 48, tpath(f, "empty.png"));
         Img im = img_load(tpath(f, "empty.png"), 64, 48);
         assert_true(distinct_colors(&im) > 1);
         img_free(&im);
     }
-    R3Scene tiny = scene_at(&w, NULL, 10, 10, 0, R3_FOLLOW);
+    Render3dScene tiny = scene_at(&w, NULL, 10, 10, 0, RENDER3D_FOLLOW);
     render_ok(&tiny, 1, 1, tpath(f, "one.png"));
     Img im = img_load(tpath(f, "one.png"), 1, 1);
     img_free(&im);
@@ -458,7 +458,7 @@ static void test_empty_world(void **state)
 static void test_errors(void **state)
 {
     Fix *f = *state;
-    R3Scene sc = scene_at(&f->vansco, &f->robot, 650, 1183, 0, R3_FOLLOW);
+    Render3dScene sc = scene_at(&f->vansco, &f->robot, 650, 1183, 0, RENDER3D_FOLLOW);
     char err[256];
     const size_t before = dir_entries(f->dir);
     const struct {
@@ -469,7 +469,7 @@ static void test_errors(void **state)
     snprintf(bad, sizeof bad, "%s", p);
     for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
         err[0] = '\0';
-        assert_int_equal(r3_render_png(&sc, sizes[i].w, sizes[i].h, bad, err, sizeof err), -1);
+        assert_int_equal(render3d_png(&sc, sizes[i].w, sizes[i].h, bad, err, sizeof err), -1);
         assert_non_null(strstr(err, bad));
         assert_null(strchr(err, '\n'));
         assert_int_equal(access(bad, F_OK), -1);
@@ -477,7 +477,7 @@ static void test_errors(void **state)
     char missing[600];
     snprintf(missing, sizeof missing, "%s/no/such/dir/x.png", f->dir);
     err[0] = '\0';
-    assert_int_equal(r3_render_png(&sc, 64, 48, missing, err, sizeof err), -1);
+    assert_int_equal(render3d_png(&sc, 64, 48, missing, err, sizeof err), -1);
     assert_non_null(strstr(err, missing));
     assert_int_equal(access(missing, F_OK), -1);
 
@@ -487,15 +487,15 @@ static void test_errors(void **state)
     snprintf(sub, sizeof sub, "%s/taken.png", f->dir);
     assert_int_equal(mkdir(sub, 0755), 0);
     err[0] = '\0';
-    assert_int_equal(r3_render_png(&sc, 64, 48, sub, err, sizeof err), -1);
+    assert_int_equal(render3d_png(&sc, 64, 48, sub, err, sizeof err), -1);
     assert_non_null(strstr(err, sub));
     assert_int_equal(dir_entries(f->dir), before + 1);
     assert_int_equal(rmdir(sub), 0);
 
     err[0] = '\0';
-    assert_int_equal(r3_render_png(NULL, 64, 48, bad, err, sizeof err), -1);
+    assert_int_equal(render3d_png(NULL, 64, 48, bad, err, sizeof err), -1);
     assert_true(err[0] != '\0');
-    assert_int_equal(r3_render_png(&sc, 64, 48, NULL, err, sizeof err), -1);
+    assert_int_equal(render3d_png(&sc, 64, 48, NULL, err, sizeof err), -1);
     assert_int_equal(dir_entries(f->dir), before);
 }
 
@@ -508,7 +508,7 @@ static void test_replace(void **state)
     assert_int_equal(mkdir(dir, 0755), 0);
     char path[700];
     snprintf(path, sizeof path, "%s/frame00001-3d.png", dir);
-    R3Scene sc = scene_at(&f->vansco, &f->robot, 650, 1183, 0, R3_FOLLOW);
+    Render3dScene sc = scene_at(&f->vansco, &f->robot, 650, 1183, 0, RENDER3D_FOLLOW);
     render_ok(&sc, 80, 60, path);
     render_ok(&sc, 120, 90, path);
     Img im = img_load(path, 120, 90);

@@ -50,8 +50,7 @@ static void setup_pair(LinkRobot *r, LinkMaster *m, Seen *seen)
 {
     memset(seen, 0, sizeof *seen);
     link_robot_init(r, 500);
-    LinkMasterConfig cfg;
-    link_master_default(&cfg);
+    LinkMasterConfig cfg = link_master_default();
     cfg.timeout_ms = 100;
     cfg.first_seq = 3;
     cfg.fn = on_msg;
@@ -269,8 +268,7 @@ static void test_node_table_full(void **state)
     /* The next status says so, with the endpoint's own flags. */
     LinkMaster m;
     Seen seen;
-    LinkMasterConfig cfg;
-    link_master_default(&cfg);
+    LinkMasterConfig cfg = link_master_default();
     cfg.fn = on_msg;
     cfg.user = &seen;
     memset(&seen, 0, sizeof seen);
@@ -340,8 +338,7 @@ static void test_master_refuses_bad_commands(void **state)
 {
     (void)state;
     LinkMaster m;
-    LinkMasterConfig cfg;
-    link_master_default(&cfg);
+    LinkMasterConfig cfg = link_master_default();
     link_master_init(&m, &cfg);
     RobotCommand bad = {42, 0, 0, 0, 0, 0};
     assert_int_equal(link_master_command(&m, &bad), LINK_ERANGE);

@@ -22,7 +22,7 @@
 
 static void format_msg(const LinkMsg *m, char *buf, size_t len)
 {
-    link_msg_format(m, buf, len);
+    link_text_format(m, buf, len);
 }
 
 static void test_messages(void **state)
@@ -43,7 +43,7 @@ static void test_messages(void **state)
 
         LinkMsg m;
         char err[200];
-        if (link_msg_parse(text, &m, err, sizeof err) != 0) fail_msg("'%s': %s", text, err);
+        if (link_text_parse(text, &m, err, sizeof err) != 0) fail_msg("'%s': %s", text, err);
         int n = link_encode(&m, got, sizeof got);
         assert_int_equal(n, wn);
         assert_memory_equal(got, want, wn);

@@ -46,11 +46,11 @@ static void test_channel_rates(void **state)
     uint8_t ch;
     (void)state;
     os_test_boot(NULL);
-    os_board_run_ms(1000);
+    board_run_ms(1000);
     /* IR: ticks 1, 8, ..., 995; temperature: ticks 1 and 501 */
-    for (ch = 0; ch < 5; ch++) assert_int_equal(c167_host_adc_conversions(ch), 143);
-    assert_int_equal(c167_host_adc_conversions(8), 2);
-    assert_int_equal(c167_host_adc_conversions(5), 0);
+    for (ch = 0; ch < 5; ch++) assert_int_equal(c167_adc_conversions(ch), 143);
+    assert_int_equal(c167_adc_conversions(8), 2);
+    assert_int_equal(c167_adc_conversions(5), 0);
     assert_int_equal(os_adc_conversions(), 5 * 143 + 2);
 }
 
@@ -59,7 +59,7 @@ static void test_conversions_chain_from_the_interrupt(void **state)
     int i;
     (void)state;
     os_test_boot(&two_hooks);
-    os_board_run_ms(30);
+    board_run_ms(30);
     assert_int_equal(ndone[0], 10); /* ticks 1, 4, ..., 28 */
     assert_int_equal(ndone[1], 10);
     for (i = 0; i < 10; i++) {
@@ -75,14 +75,14 @@ static void test_restart_after_a_lost_interrupt(void **state)
     uint32_t before;
     (void)state;
     os_test_boot(NULL);
-    os_board_run_ms(10);
+    board_run_ms(10);
     SFR(ADCIC) &= (uint16_t)~C167_IC_IE; /* the chain breaks */
-    os_board_run_ms(50);
+    board_run_ms(50);
     before = os_adc_conversions();
     SFR(ADCIC) |= C167_IC_IE;
     SFR(ADCIC) &= (uint16_t)~C167_IC_IR;
     os_adc_restart();
-    os_board_run_ms(50);
+    board_run_ms(50);
     assert_true(os_adc_conversions() > before + 30);
 }
 
@@ -177,11 +177,11 @@ static void test_readings_through_the_converter(void **state)
     (void)state;
     os_test_boot(NULL);
     assert_int_equal(os_ir_cm(0), IR_NONE); /* nothing yet */
-    for (s = 0; s < 5; s++) os_board_in()->ir_mv[s] = curve_mv(want[s]);
-    os_board_run_ms(100);
+    for (s = 0; s < 5; s++) board_in()->ir_mv[s] = curve_mv(want[s]);
+    board_run_ms(100);
     for (s = 0; s < 5; s++) assert_int_equal(os_ir_cm(s), want[s]);
-    for (s = 0; s < 5; s++) os_board_in()->ir_mv[s] = 100; /* nothing there */
-    os_board_run_ms(100);
+    for (s = 0; s < 5; s++) board_in()->ir_mv[s] = 100; /* nothing there */
+    board_run_ms(100);
     for (s = 0; s < 5; s++) assert_int_equal(os_ir_cm(s), IR_NONE);
 }
 
@@ -195,13 +195,13 @@ static void test_ten_sample_average(void **state)
     uint8_t mid = 0;
     (void)state;
     os_test_boot(NULL);
-    os_board_in()->ir_mv[0] = curve_mv(80);
-    os_board_run_ms(200);
+    board_in()->ir_mv[0] = curve_mv(80);
+    board_run_ms(200);
     assert_int_equal(os_ir_cm(0), 80);
-    os_board_in()->ir_mv[0] = curve_mv(20);
+    board_in()->ir_mv[0] = curve_mv(20);
     prev = os_ir_cm(0);
     for (t = 1; t <= 120; t++) {
-        os_board_tick();
+        board_tick();
         if (os_ir_cm(0) != prev) {
             prev = os_ir_cm(0);
             if (changes < 8) at[changes] = t;
@@ -230,8 +230,8 @@ static void test_per_sensor_tables(void **state)
     (void)state;
     os_test_boot(NULL);
     os_ir_set_table(2, shifted, 3);
-    for (s = 0; s < 5; s++) os_board_in()->ir_mv[s] = 420;
-    os_board_run_ms(100);
+    for (s = 0; s < 5; s++) board_in()->ir_mv[s] = 420;
+    board_run_ms(100);
     assert_int_equal(os_ir_cm(1), 80);
     assert_int_equal(os_ir_cm(2), 85);
     assert_int_equal(os_ir_cm(3), 80);
@@ -241,8 +241,8 @@ static void test_per_sensor_tables(void **state)
 
 static void settle(uint16_t mv)
 {
-    os_board_in()->temp_mv = mv;
-    os_board_run_ms(700); /* a sample every 500 ms, checked every 100 ms */
+    board_in()->temp_mv = mv;
+    board_run_ms(700); /* a sample every 500 ms, checked every 100 ms */
 }
 
 static void test_fan_threshold(void **state)
@@ -250,14 +250,14 @@ static void test_fan_threshold(void **state)
     (void)state;
     os_test_boot(NULL);
     settle(395);
-    assert_false(os_board_out()->fan);
+    assert_false(board_out()->fan);
     assert_in_range(os_temp_dc(), 390, 400);
     settle(420);
-    assert_true(os_board_out()->fan);
+    assert_true(board_out()->fan);
     settle(385); /* inside the hysteresis */
-    assert_true(os_board_out()->fan);
+    assert_true(board_out()->fan);
     settle(370);
-    assert_false(os_board_out()->fan);
+    assert_false(board_out()->fan);
 }
 
 static void test_motors_off_when_hot(void **state)
@@ -266,23 +266,23 @@ static void test_motors_off_when_hot(void **state)
     os_test_boot(NULL);
     settle(300);
     os_mv_go(5, 0);
-    os_board_run_ms(500);
-    assert_int_equal(os_board_out()->motor_mode[0], OS_HB_FORWARD);
+    board_run_ms(500);
+    assert_int_equal(board_out()->motor_mode[0], OS_HB_FORWARD);
     settle(1020);
     assert_true(os_hb_inhibited());
-    assert_int_equal(os_board_out()->motor_mode[0], OS_HB_FREEWHEEL);
-    assert_int_equal(os_board_out()->motor_mode[1], OS_HB_FREEWHEEL);
-    assert_true(os_board_out()->fan);
+    assert_int_equal(board_out()->motor_mode[0], OS_HB_FREEWHEEL);
+    assert_int_equal(board_out()->motor_mode[1], OS_HB_FREEWHEEL);
+    assert_true(board_out()->fan);
     os_mv_go(9, 0); /* asked again: still off */
-    os_board_run_ms(500);
-    assert_int_equal(os_board_out()->motor_duty[0], 0);
+    board_run_ms(500);
+    assert_int_equal(board_out()->motor_duty[0], 0);
     settle(970);
     assert_true(os_hb_inhibited());
     settle(900);
     assert_false(os_hb_inhibited());
     os_mv_go(5, 0);
-    os_board_run_ms(500);
-    assert_int_equal(os_board_out()->motor_mode[1], OS_HB_FORWARD);
+    board_run_ms(500);
+    assert_int_equal(board_out()->motor_mode[1], OS_HB_FORWARD);
 }
 
 int main(void)

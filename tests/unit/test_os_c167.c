@@ -123,10 +123,10 @@ static void test_capture_is_exact(void **state)
     SFR(CCM3) = C167_CCM_FIELD(12, C167_CCMOD_CAP_RISE | C167_CCM_ACC);
     SFR(CC12IC) = C167_IC(10, 0);
     c167_host_step(64 * 10); /* T1 = 10 */
-    c167_host_capcom_edge(12, false, 0); /* wrong edge: ignored */
+    c167_capcom_edge(12, false, 0); /* wrong edge: ignored */
     c167_host_dispatch();
     assert_int_equal(norder, 0);
-    c167_host_capcom_edge(12, true, 64 * 2 + 5); /* 2 counts into the step */
+    c167_capcom_edge(12, true, 64 * 2 + 5); /* 2 counts into the step */
     c167_host_step(C167_HOST_STEP_CLOCKS);
     assert_int_equal(norder, 1);
     assert_int_equal(SFR(CC12), 12);
@@ -138,12 +138,12 @@ static void test_gpt_counts_edges(void **state)
     fresh();
     SFR(T5CON) = (uint16_t)(C167_TCON_TM(C167_TM_COUNTER) | C167_TCON_TI(C167_TI_EDGE_BOTH) | C167_TCON_TR);
     SFR(T6CON) = (uint16_t)(C167_TCON_TM(C167_TM_COUNTER) | C167_TCON_TI(C167_TI_EDGE_RISE) | C167_TCON_TR);
-    c167_host_gpt_edges(5, 37);
-    c167_host_gpt_edges(6, 37);
+    c167_gpt_edges(5, 37);
+    c167_gpt_edges(6, 37);
     assert_int_equal(SFR(T5), 37);
     assert_int_equal(SFR(T6), 19); /* rising edges only: 1st, 3rd, ... 37th */
     SFR(T5CON) &= (uint16_t)~C167_TCON_TR;
-    c167_host_gpt_edges(5, 10);
+    c167_gpt_edges(5, 10);
     assert_int_equal(SFR(T5), 37); /* stopped */
 }
 
@@ -154,7 +154,7 @@ static void test_adc_conversion(void **state)
     fresh();
     c167_vector_set(C167_TRAP_ADC, isr_a);
     SFR(ADCIC) = C167_IC(9, 0);
-    c167_host_adc_set_mv(3, 2500);
+    c167_adc_set_mv(3, 2500);
     SFR(ADCON) = (uint16_t)(3u | C167_ADCON_ADST);
     while (norder == 0 && steps < 10) {
         c167_host_step(20); /* 1 us */
@@ -176,16 +176,16 @@ static void test_asc0_timing_and_overrun(void **state)
     fresh();
     SFR(S0BG) = C167_S0BG_FOR(9600);
     SFR(S0CON) = (uint16_t)(C167_S0CON_S0M_8N1 | C167_S0CON_S0REN | C167_S0CON_S0R);
-    assert_int_equal(c167_host_asc_byte_clocks(), 10u * 32u * 65u); /* 9615 baud */
+    assert_int_equal(c167_asc_byte_clocks(), 10u * 32u * 65u); /* 9615 baud */
     SFR(S0TBUF) = 0x41;
     c167_host_step(C167_HOST_STEP_CLOCKS);
     assert_true(SFR(S0TIC) & C167_IC_IR); /* buffer free at once */
     assert_int_equal(SFR(S0TBUF), C167_HOST_TBUF_EMPTY);
     for (t = 0; t < 20800u; t += C167_HOST_STEP_CLOCKS) c167_host_step(C167_HOST_STEP_CLOCKS);
-    assert_int_equal(c167_host_asc_tx_pop(out, sizeof out), 1);
+    assert_int_equal(c167_asc_tx_pop(out, sizeof out), 1);
     assert_int_equal(out[0], 0x41);
     /* two bytes in with nobody taking the first: an overrun */
-    assert_int_equal(c167_host_asc_rx_push(in, 2), 2);
+    assert_int_equal(c167_asc_rx_push(in, 2), 2);
     for (t = 0; t < 2u * 20800u + 400u; t += C167_HOST_STEP_CLOCKS) c167_host_step(C167_HOST_STEP_CLOCKS);
     assert_true(SFR(S0CON) & C167_S0CON_S0OE);
     assert_true(SFR(S0EIC) & C167_IC_IR);
@@ -202,12 +202,12 @@ static void test_ssc_slave_frames(void **state)
     SFR(SSCCON) = (uint16_t)(C167_SSCCON_BM(11) | C167_SSCCON_PO | C167_SSCCON_PH | C167_SSCCON_EN);
     for (b = 0; b < 11; b++) {
         bool d = ((frame >> b) & 1u) != 0u;
-        c167_host_ssc_clock(false, d); /* falling: latched */
-        c167_host_ssc_clock(true, !d);  /* rising: ignored, data may change */
+        c167_ssc_clock(false, d); /* falling: latched */
+        c167_ssc_clock(true, !d);  /* rising: ignored, data may change */
     }
     assert_int_equal(SFR(SSCRB), frame);
     assert_true(SFR(SSCRIC) & C167_IC_IR);
-    assert_int_equal(c167_host_ssc_words(), 1);
+    assert_int_equal(c167_ssc_words(), 1);
 }
 
 static void test_pwm_duty(void **state)
@@ -216,17 +216,17 @@ static void test_pwm_duty(void **state)
     fresh();
     SFR_AT(C167_ADDR_PPN(2)) = 999;
     SFR_AT(C167_ADDR_PWN(2)) = 250; /* high from 250 to 999: 75 % */
-    assert_int_equal(c167_host_pwm_permille(2), 0); /* timer not running */
+    assert_int_equal(c167_pwm_permille(2), 0); /* timer not running */
     SFR(PWMCON0) = C167_PWMCON0_PTR(2);
     SFR(PWMCON1) = C167_PWMCON1_PEN(2);
-    assert_int_equal(c167_host_pwm_permille(2), 750);
+    assert_int_equal(c167_pwm_permille(2), 750);
     SFR(P7) = 0x4; /* the port latch inverts the output */
-    assert_int_equal(c167_host_pwm_permille(2), 250);
+    assert_int_equal(c167_pwm_permille(2), 250);
     SFR(P7) = 0;
     SFR_AT(C167_ADDR_PWN(2)) = 1000;
-    assert_int_equal(c167_host_pwm_permille(2), 0);
+    assert_int_equal(c167_pwm_permille(2), 0);
     SFR_AT(C167_ADDR_PWN(2)) = 0;
-    assert_int_equal(c167_host_pwm_permille(2), 1000);
+    assert_int_equal(c167_pwm_permille(2), 1000);
 }
 
 int main(void)

@@ -32,7 +32,7 @@ static uint16_t ir_mv_at(double cm)
 /* Track speed for a bridge output: a 10% dead band, 45 cm/s at full. */
 static double track_cm_s(int m)
 {
-    const OsBoardOut *o = os_board_out();
+    const OsBoardOut *o = board_out();
     double v;
     if (o->motor_mode[m] != OS_HB_FORWARD && o->motor_mode[m] != OS_HB_REVERSE) return 0.0;
     v = o->motor_duty[m] <= 100 ? 0.0 : 45.0 * (o->motor_duty[m] - 100) / 900.0;
@@ -41,8 +41,8 @@ static double track_cm_s(int m)
 
 static void world_tick(void)
 {
-    OsBoardIn *in = os_board_in();
-    int16_t steps = os_board_out()->stepper_steps;
+    OsBoardIn *in = board_in();
+    int16_t steps = board_out()->stepper_steps;
     double ahead = FRONT_WALL_CM - world.x_cm;
     int m;
     for (m = 0; m < 2; m++) {
@@ -67,7 +67,7 @@ static void world_tick(void)
     } else {
         in->echo_us = (uint32_t)(ahead * 58.3);
     }
-    os_board_tick();
+    board_tick();
 }
 
 /* ---- the scripted AI --------------------------------------------------- */
@@ -139,12 +139,12 @@ static void test_mission(void **state)
     (void)state;
     memset(&world, 0, sizeof world);
     os_test_boot(&ai_hooks);
-    assert_null(robot_platform_set(os_board_platform()));
+    assert_null(robot_platform_set(board_platform()));
     for (t = 0; t < 8000 && ai.phase != 3 && ai.phase != 99; t++) world_tick();
     assert_int_equal(ai.phase, 3);
 
     /* the AI ran every 35 ms */
-    assert_in_range(ai.steps, (uint32_t)t / 35u - 1u, (uint32_t)t / 35u + 1u);
+    assert_in_range(ai.steps, (uint32_t)t / ROBOT_STEP_MS - 1u, (uint32_t)t / ROBOT_STEP_MS + 1u);
 
     /* IR distances from the voltages: 300 cm ahead is out of range */
     assert_int_equal(ai.ir[0], IR_NONE);
@@ -163,7 +163,7 @@ static void test_mission(void **state)
     /* 80 ticks of 1.2 cm at up to 35 cm/s, after the ramp: at least 2.7 s */
     assert_true(ticks_traveled >= 2700);
     assert_in_range(world.x_cm, 95.0, 98.0);
-    assert_int_equal(os_board_out()->motor_mode[0], OS_HB_BRAKE);
+    assert_int_equal(board_out()->motor_mode[0], OS_HB_BRAKE);
 
     /* the 3-point scan took its real time and blocked all along */
     assert_true(ai.scan_blocking_seen);
@@ -173,8 +173,8 @@ static void test_mission(void **state)
     assert_int_equal(ai.kinds[SNR_RIGHT], SNR_WALL);      /* 55 cm */
     assert_int_equal(ai.kinds[SNR_FORWARD], SNR_UNKNOWN); /* ~200 cm: a room */
     assert_int_equal(ai.kinds[SNR_LEFT], SNR_WALL);
-    assert_int_equal(pw_seen[PW_LEFT][PW_HALF_SPAN], LEFT_WALL_CM);
-    assert_int_equal(pw_seen[PW_RIGHT][0], RIGHT_WALL_CM);
+    assert_int_equal(pw_seen[PATHWAY_LEFT][PATHWAY_HALF_SPAN], LEFT_WALL_CM);
+    assert_int_equal(pw_seen[PATHWAY_RIGHT][0], RIGHT_WALL_CM);
 
     assert_int_equal(c167_host_errors(), 0);
     robot_platform_set(NULL);

@@ -33,7 +33,7 @@ static void test_one_interrupt_per_ms(void **state)
 {
     (void)state;
     os_test_boot(NULL);
-    os_board_run_ms(1000);
+    board_run_ms(1000);
     /* T0 at fCPU/8 with CC1 stepping 2500 counts: exactly one a tick */
     assert_int_equal(os_krnl_isr_count(), 1000);
     assert_int_equal(os_krnl_ticks(), 1000);
@@ -46,7 +46,7 @@ static void test_blocks_run_at_their_periods(void **state)
     int k;
     (void)state;
     os_test_boot(&task_hooks);
-    os_board_run_ms(1000);
+    board_run_ms(1000);
     for (i = 0; i < NTASK; i++) {
         assert_int_equal(nruns[i], 1000 / periods[i]);
         assert_int_equal(runs[i][0], periods[i]);
@@ -73,17 +73,17 @@ static void test_tick_counters(void **state)
     const RobotPlatform *p;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
-    os_board_run_ms(999);
+    robot_platform_set(board_platform());
+    board_run_ms(999);
     assert_int_equal(KRNLGetTicks(), 999);
-    os_board_tick();
+    board_tick();
     assert_int_equal(KRNLGetTicks(), 0); /* wraps at 1000 */
     assert_int_equal(KRNLGetTicksL(), 1000);
-    os_board_run_ms(2345);
+    board_run_ms(2345);
     assert_int_equal(KRNLGetTicks(), 345);
     assert_int_equal(KRNLGetTicksL(), 3345);
     p = robot_platform_set(NULL);
-    assert_ptr_equal(p, os_board_platform());
+    assert_ptr_equal(p, board_platform());
 }
 
 static void test_led_blinks_twice_a_second(void **state)
@@ -94,11 +94,11 @@ static void test_led_blinks_twice_a_second(void **state)
     int first = -1;
     (void)state;
     os_test_boot(NULL);
-    last = os_board_out()->led;
+    last = board_out()->led;
     for (t = 1; t <= 2000; t++) {
-        os_board_tick();
-        if (os_board_out()->led != last) {
-            last = os_board_out()->led;
+        board_tick();
+        if (board_out()->led != last) {
+            last = board_out()->led;
             toggles++;
             if (first < 0) first = t;
             assert_int_equal(t % 250, 0);

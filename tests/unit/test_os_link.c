@@ -28,7 +28,7 @@ static void raw_take(const uint8_t *ans, size_t len)
         if (link_dec_push(&raw_dec, ans[i]) != LINK_DEC_FRAME) continue;
         assert_int_equal(link_body_decode(raw_dec.body, link_dec_body_len(&raw_dec), &m), LINK_OK);
         if (m.type == LINK_MSG_NODE) {
-            if (raw_nodes < 8) raw_node_at[raw_nodes] = os_board_ms();
+            if (raw_nodes < 8) raw_node_at[raw_nodes] = board_ms();
             raw_nodes++;
             raw_node_ver = m.u.node.ver;
             assert_int_equal(m.u.node.node.id, 5);
@@ -47,14 +47,14 @@ static size_t raw_exchange(const uint8_t *data, size_t n)
     int t;
     pkt[0] = LINK_HDR(raw_seq);
     if (n) memcpy(pkt + 1, data, n);
-    assert_int_equal(os_board_radio_send(frame, (uint16_t)link_uart_encode(pkt, n + 1, frame)),
+    assert_int_equal(board_radio_send(frame, (uint16_t)link_uart_encode(pkt, n + 1, frame)),
                      link_uart_encode(pkt, n + 1, frame));
     for (t = 0; t < 200; t++) {
         uint16_t k;
         uint16_t got;
         size_t len;
-        os_board_tick();
-        got = os_board_radio_recv(buf, sizeof buf);
+        board_tick();
+        got = board_radio_recv(buf, sizeof buf);
         for (k = 0; k < got; k++) link_uart_put(&raw_uart, buf[k]);
         len = link_uart_pop(&raw_uart, ans);
         if (len != 0) {
@@ -103,14 +103,14 @@ static void test_node_resent_until_acknowledged(void **state)
     int i;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     raw_reset();
     SendNode(&n);
     /* poll for 3.5 s and never acknowledge */
-    while (os_board_ms() < 3500) {
+    while (board_ms() < 3500) {
         packets++;
         if (raw_exchange(NULL, 0) != 0) answers++;
-        os_board_run_ms(20);
+        board_run_ms(20);
     }
     assert_int_equal(answers, packets); /* every packet answered */
     assert_true(raw_blanks > 0);        /* blank when nothing is due */
@@ -132,9 +132,9 @@ static void test_node_resent_until_acknowledged(void **state)
         assert_true(raw_exchange(frame, (size_t)len) != 0);
     }
     raw_nodes = 0;
-    while (os_board_ms() < 6500) {
+    while (board_ms() < 6500) {
         raw_exchange(NULL, 0);
-        os_board_run_ms(20);
+        board_run_ms(20);
     }
     assert_int_equal(raw_nodes, 0);
     assert_int_equal(link_robot_nodes_pending(os_link_robot()), 0);
@@ -149,9 +149,9 @@ static void test_corrupt_header_is_not_answered(void **state)
     uint8_t buf[64];
     (void)state;
     os_test_boot(NULL);
-    os_board_radio_send(frame, (uint16_t)link_uart_encode(pkt, 2, frame));
-    os_board_run_ms(100);
-    assert_int_equal(os_board_radio_recv(buf, sizeof buf), 0);
+    board_radio_send(frame, (uint16_t)link_uart_encode(pkt, 2, frame));
+    board_run_ms(100);
+    assert_int_equal(board_radio_recv(buf, sizeof buf), 0);
     assert_int_equal(os_link_robot()->stats.bad_headers, 1);
 }
 
@@ -215,23 +215,22 @@ static void master_ms(long ms)
         uint8_t buf[64];
         uint16_t got;
         uint16_t k;
-        size_t n = link_master_poll(&master, os_board_ms(), pkt);
-        if (n) os_board_radio_send(frame, (uint16_t)link_uart_encode(pkt, n, frame));
-        os_board_tick();
-        got = os_board_radio_recv(buf, sizeof buf);
+        size_t n = link_master_poll(&master, board_ms(), pkt);
+        if (n) board_radio_send(frame, (uint16_t)link_uart_encode(pkt, n, frame));
+        board_tick();
+        got = board_radio_recv(buf, sizeof buf);
         for (k = 0; k < got; k++) {
             size_t len;
             link_uart_put(&master_uart, buf[k]);
             while ((len = link_uart_pop(&master_uart, pkt)) != 0)
-                link_master_packet(&master, os_board_ms(), pkt, len);
+                link_master_packet(&master, board_ms(), pkt, len);
         }
     }
 }
 
 static void master_start(void)
 {
-    LinkMasterConfig cfg;
-    link_master_default(&cfg);
+    LinkMasterConfig cfg = link_master_default();
     cfg.fn = on_master;
     link_master_init(&master, &cfg);
     link_uart_init(&master_uart);
@@ -246,11 +245,11 @@ static void test_traffic_with_a_master(void **state)
     uint8_t s;
     (void)state;
     os_test_boot(&cmd_hooks);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     master_start();
-    for (s = 0; s < 5; s++) os_board_in()->ir_mv[s] = 975; /* 30 cm */
-    os_board_in()->temp_mv = 450;                          /* 45 C: fan on */
-    os_board_in()->hb_fault[0] = true;
+    for (s = 0; s < 5; s++) board_in()->ir_mv[s] = 975; /* 30 cm */
+    board_in()->temp_mv = 450;                          /* 45 C: fan on */
+    board_in()->hb_fault[0] = true;
     SendStatus(ROBOT_STATUS_NAVIGATING, 12);
     SendText("hello robot");
     SendNode(&n);
@@ -293,15 +292,15 @@ static void test_pose_follows_the_encoders(void **state)
     int t;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     master_start();
     MVGoFoward(5);
     for (t = 0; t < 1000; t++) {
-        os_board_in()->enc_edges[0] = (t % 10) == 0; /* 100 ticks = 120 cm */
-        os_board_in()->enc_edges[1] = (t % 10) == 0;
+        board_in()->enc_edges[0] = (t % 10) == 0; /* 100 ticks = 120 cm */
+        board_in()->enc_edges[1] = (t % 10) == 0;
         master_ms(1);
     }
-    os_board_in()->enc_edges[0] = os_board_in()->enc_edges[1] = 0;
+    board_in()->enc_edges[0] = board_in()->enc_edges[1] = 0;
     master_ms(600);
     assert_int_equal(seen.last_pose.enc1, 100);
     assert_int_equal(seen.last_pose.enc2, 100);
@@ -312,10 +311,10 @@ static void test_pose_follows_the_encoders(void **state)
      * difference over a 220 mm track width, 87.5 degrees */
     MVTurn(14);
     for (t = 0; t < 14; t++) {
-        os_board_in()->enc_edges[0] = os_board_in()->enc_edges[1] = 1;
+        board_in()->enc_edges[0] = board_in()->enc_edges[1] = 1;
         master_ms(1);
     }
-    os_board_in()->enc_edges[0] = os_board_in()->enc_edges[1] = 0;
+    board_in()->enc_edges[0] = board_in()->enc_edges[1] = 0;
     master_ms(600);
     assert_in_range(seen.last_pose.heading, 875 - 3, 875 + 3);
     robot_platform_set(NULL);
@@ -331,7 +330,7 @@ static void test_backlog_beyond_the_node_table(void **state)
     uint16_t id;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     master_start();
     for (id = 0; id < N; id++) {
         n.id = id;

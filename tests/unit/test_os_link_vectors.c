@@ -40,7 +40,7 @@ static uint8_t next_seq;
 static void boot(void)
 {
     os_test_boot(&hooks);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     commands_seen = 0;
     next_seq = 0;
 }
@@ -53,10 +53,10 @@ static size_t send_raw(const uint8_t *frame, size_t n, uint8_t *out, size_t cap)
     uint8_t pkt[LINK_PACKET_MAX], buf[64];
     size_t got = 0;
     link_uart_init(&u);
-    assert_int_equal(os_board_radio_send(frame, (uint16_t)n), n);
+    assert_int_equal(board_radio_send(frame, (uint16_t)n), n);
     for (int t = 0; t < 100; t++) {
-        os_board_tick();
-        uint16_t k = os_board_radio_recv(buf, sizeof buf);
+        board_tick();
+        uint16_t k = board_radio_recv(buf, sizeof buf);
         for (uint16_t i = 0; i < k; i++) {
             assert_true(got < cap);
             out[got++] = buf[i];
@@ -197,13 +197,13 @@ static void test_messages(void **state)
         size_t wn = parse_hex(line + 6, want, sizeof want), gn;
         LinkMsg m;
         char err[200];
-        if (link_msg_parse(text, &m, err, sizeof err) != 0) fail_msg("'%s': %s", text, err);
+        if (link_text_parse(text, &m, err, sizeof err) != 0) fail_msg("'%s': %s", text, err);
         boot();
         switch (m.type) {
         case LINK_MSG_COMMAND:
             /* decoded by the firmware and handed to the AI once, as written */
             gn = stream_to_robot(want, wn, got, sizeof got);
-            os_board_run_ms(5);
+            board_run_ms(5);
             assert_int_equal(commands_seen, 1);
             assert_int_equal(last_command.op, m.u.command.cmd.op);
             assert_int_equal(last_command.dir, m.u.command.cmd.dir);

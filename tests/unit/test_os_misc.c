@@ -13,15 +13,15 @@ static void test_bump_byte(void **state)
     unsigned bit;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     assert_int_equal(BMPGetByte(), 0);
     for (bit = 0; bit < 8; bit++) {
-        os_board_in()->bumps = (uint8_t)(1u << bit);
-        os_board_tick();
+        board_in()->bumps = (uint8_t)(1u << bit);
+        board_tick();
         assert_int_equal(BMPGetByte(), 1u << bit);
     }
-    os_board_in()->bumps = BMP_FRONTLEFT | BMP_REARRIGHT;
-    os_board_tick();
+    board_in()->bumps = BMP_FRONTLEFT | BMP_REARRIGHT;
+    board_tick();
     assert_int_equal(BMPGetByte(), BMP_FRONTLEFT | BMP_REARRIGHT);
 }
 
@@ -33,22 +33,22 @@ static void test_beeps(void **state)
     int t;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     Beep(3, 40);
     for (t = 0; t < 400; t++) {
-        os_board_tick();
-        if (os_board_out()->piezo) on_ms++;
-        if (os_board_out()->piezo && !was) edges++;
-        was = os_board_out()->piezo;
+        board_tick();
+        if (board_out()->piezo) on_ms++;
+        if (board_out()->piezo && !was) edges++;
+        was = board_out()->piezo;
     }
     assert_int_equal(edges, 3);
     assert_in_range(on_ms, 3 * 40 - 1, 3 * 40 + 1);
-    assert_false(os_board_out()->piezo);
+    assert_false(board_out()->piezo);
     Beep(100, 10); /* a new Beep replaces the old */
-    os_board_run_ms(15);
+    board_run_ms(15);
     Beep(0, 10);
-    os_board_tick();
-    assert_false(os_board_out()->piezo);
+    board_tick();
+    assert_false(board_out()->piezo);
 }
 
 static void test_lcd_text(void **state)
@@ -84,9 +84,9 @@ static void test_lcd_text(void **state)
     os_lcd_pixel(127, 63, true);
     assert_true(os_lcd_framebuffer()[OS_LCD_BYTES - 1] & 0x80);
     /* the panel shows it only once flushed */
-    assert_false(os_board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
+    assert_false(board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
     os_lcd_flush();
-    assert_true(os_board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
+    assert_true(board_out()->lcd[OS_LCD_BYTES - 1] & 0x80);
     os_lcd_pixel(128, 0, true); /* off the screen: ignored */
 }
 
@@ -94,9 +94,9 @@ static void test_status_page_is_flushed(void **state)
 {
     (void)state;
     os_test_boot(NULL);
-    os_board_run_ms(1000);
-    assert_int_equal(os_board_out()->lcd_flushes, 1000 / OS_LCD_REFRESH_MS);
-    assert_true(os_board_out()->backlight);
+    board_run_ms(1000);
+    assert_int_equal(board_out()->lcd_flushes, 1000 / OS_LCD_REFRESH_MS);
+    assert_true(board_out()->backlight);
     /* "NAVBOT" on the first row: 'N' has its left column full */
     {
         uint8_t y;
@@ -125,21 +125,21 @@ static void test_status_page_content(void **state)
     RobotNode n;
     (void)state;
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
     SendStatus(ROBOT_STATUS_NAVIGATING, 17);
     os_main_command(&cmd);
     memset(&n, 0, sizeof n);
     n.id = 3;
     n.type = ROBOT_NODE_LANDMARK;
     SendNode(&n);
-    os_board_in()->temp_mv = 315; /* 31.5 C, 31.2 after the 4.9 mV A/D steps */
-    os_board_run_ms(2000);
-    expect_row(os_board_out()->lcd, 1, 0, "AI GOING TO    17");
-    expect_row(os_board_out()->lcd, 2, 0, "CMD GOTO       17");
+    board_in()->temp_mv = 315; /* 31.5 C, 31.2 after the 4.9 mV A/D steps */
+    board_run_ms(2000);
+    expect_row(board_out()->lcd, 1, 0, "AI GOING TO    17");
+    expect_row(board_out()->lcd, 2, 0, "CMD GOTO       17");
     /* no master polls here: the node has not gone out, and waits */
-    expect_row(os_board_out()->lcd, 3, 0, "NODES     0 WAIT    1");
-    expect_row(os_board_out()->lcd, 5, 10, "TEMP   31C");
-    expect_row(os_board_out()->lcd, 4, 0, "I --- --- --- --- ---");
+    expect_row(board_out()->lcd, 3, 0, "NODES     0 WAIT    1");
+    expect_row(board_out()->lcd, 5, 10, "TEMP   31C");
+    expect_row(board_out()->lcd, 4, 0, "I --- --- --- --- ---");
 }
 
 int main(void)

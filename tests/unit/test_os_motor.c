@@ -10,12 +10,12 @@
 #include "os/os_move.h"
 #include "os/port/os_port.h"
 
-static const OsBoardOut *out(void) { return os_board_out(); }
+static const OsBoardOut *out(void) { return board_out(); }
 
 static void boot(void)
 {
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
 }
 
 static void test_truth_table(void **state)
@@ -38,7 +38,7 @@ static void test_truth_table(void **state)
     for (i = 0; i < sizeof rows / sizeof rows[0]; i++) {
         os_hb_set(OS_HB_LEFT, rows[i].mode, rows[i].duty);
         os_hb_set(OS_HB_RIGHT, rows[i].mode, rows[i].duty);
-        os_board_tick();
+        board_tick();
         assert_int_equal(SFR_AT(C167_ADDR_PWN(0)), rows[i].pw_fwd);
         assert_int_equal(SFR_AT(C167_ADDR_PWN(1)), rows[i].pw_rev);
         assert_int_equal(SFR_AT(C167_ADDR_PWN(2)), rows[i].pw_fwd);
@@ -61,7 +61,7 @@ static void test_forward_ramps_up(void **state)
     MVGoFoward(9);
     for (t = 1; t <= 1000; t++) {
         uint16_t d;
-        os_board_tick();
+        board_tick();
         d = out()->motor_duty[0];
         assert_int_equal(out()->motor_duty[1], d);
         assert_true(d >= last);
@@ -74,13 +74,13 @@ static void test_forward_ramps_up(void **state)
     /* from 100 to 1000 permille in steps of 24 every 20 ms: 38 steps */
     assert_in_range(reached, 37 * 20, 38 * 20 + 1);
     MVGoFoward(2); /* slowing down is immediate */
-    os_board_run_ms(OS_MV_RAMP_MS);
+    board_run_ms(OS_MV_RAMP_MS);
     assert_int_equal(out()->motor_duty[0], os_mv_duty_for(2));
     MVGoFoward(-4); /* reversing starts from standstill */
-    os_board_run_ms(OS_MV_RAMP_MS);
+    board_run_ms(OS_MV_RAMP_MS);
     assert_int_equal(out()->motor_mode[0], OS_HB_REVERSE);
     assert_int_equal(out()->motor_duty[0], OS_MV_RAMP_FLOOR + OS_MV_RAMP_STEP);
-    os_board_run_ms(400);
+    board_run_ms(400);
     assert_int_equal(out()->motor_duty[0], os_mv_duty_for(4));
 }
 
@@ -97,14 +97,14 @@ static void test_speed_table_and_correction(void **state)
     assert_int_equal(os_mv_wa_offset(-3), -17);
     assert_int_equal(os_mv_wa_offset(20), 50); /* clamped */
     MVGoFowardWA(5, 9); /* counter-clockwise: the right track faster */
-    os_board_run_ms(700);
+    board_run_ms(700);
     assert_int_equal(out()->motor_duty[0], 600 - 50);
     assert_int_equal(out()->motor_duty[1], 600 + 50);
     MVAllStop(); /* dead stop, no ramp down */
-    os_board_tick();
+    board_tick();
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
     assert_int_equal(out()->motor_mode[1], OS_HB_BRAKE);
-    os_board_run_ms(100);
+    board_run_ms(100);
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
 }
 
@@ -114,7 +114,7 @@ static void test_turn_starts_at_85_percent(void **state)
     (void)state;
     boot();
     MVTurn(20);
-    os_board_tick();
+    board_tick();
     assert_true(MVIsBlocking());
     assert_int_equal(out()->motor_mode[0], OS_HB_REVERSE); /* CCW: left back */
     assert_int_equal(out()->motor_mode[1], OS_HB_FORWARD);
@@ -122,17 +122,17 @@ static void test_turn_starts_at_85_percent(void **state)
     assert_int_equal(out()->motor_duty[1], 850);
     /* the right track turns twice as fast: it stops first */
     for (t = 0; t < 10; t++) {
-        os_board_in()->enc_edges[0] = 1;
-        os_board_in()->enc_edges[1] = 2;
-        os_board_tick();
+        board_in()->enc_edges[0] = 1;
+        board_in()->enc_edges[1] = 2;
+        board_tick();
     }
     assert_int_equal(out()->motor_mode[1], OS_HB_BRAKE);
     assert_int_equal(out()->motor_mode[0], OS_HB_REVERSE);
     assert_true(MVIsBlocking());
     for (t = 0; t < 10; t++) {
-        os_board_in()->enc_edges[0] = 1;
-        os_board_in()->enc_edges[1] = 0;
-        os_board_tick();
+        board_in()->enc_edges[0] = 1;
+        board_in()->enc_edges[1] = 0;
+        board_tick();
     }
     assert_false(MVIsBlocking());
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
@@ -140,7 +140,7 @@ static void test_turn_starts_at_85_percent(void **state)
     assert_int_equal(SEGetTick1(), -20);
     assert_int_equal(SEGetTick2(), 20);
     MVTurn(-5);
-    os_board_tick();
+    board_tick();
     assert_int_equal(out()->motor_mode[0], OS_HB_FORWARD);
     assert_int_equal(out()->motor_mode[1], OS_HB_REVERSE);
 }
@@ -156,10 +156,10 @@ static void world_tick(void)
         uint8_t mode = out()->motor_mode[m];
         uint16_t e = 0;
         if ((mode == OS_HB_FORWARD || mode == OS_HB_REVERSE) && d > 100) e = (uint16_t)((d - 100) / 250);
-        os_board_in()->enc_edges[m] = e;
+        board_in()->enc_edges[m] = e;
         if (m == 0) world_edges += e;
     }
-    os_board_tick();
+    board_tick();
 }
 
 static void test_go_ticks_stops_on_the_count(void **state)
@@ -177,7 +177,7 @@ static void test_go_ticks_stops_on_the_count(void **state)
     assert_in_range(world_edges, 100, 103);
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
     assert_int_equal(out()->motor_mode[1], OS_HB_BRAKE);
-    os_board_run_ms(100);
+    board_run_ms(100);
     assert_int_equal(SEGetTick1(), (int16_t)world_edges);
     assert_int_equal(os_mv_timeouts(), 0);
 }
@@ -188,7 +188,7 @@ static void test_blocking_move_times_out(void **state)
     (void)state;
     boot();
     MVGoFowardT(5, 50); /* expected 2.4 s; a stalled robot never gets there */
-    for (t = 0; t < 20000 && MVIsBlocking(); t++) os_board_tick();
+    for (t = 0; t < 20000 && MVIsBlocking(); t++) board_tick();
     /* twice the expected time plus three seconds */
     assert_in_range(t, 2 * 2400 + 3000 - 2, 2 * 2400 + 3000 + 2);
     assert_int_equal(os_mv_timeouts(), 1);
@@ -201,15 +201,15 @@ static void test_reset_clears_blocking(void **state)
     (void)state;
     boot();
     MVTurn(100);
-    os_board_run_ms(10);
+    board_run_ms(10);
     assert_true(MVIsBlocking());
     MVAllStop(); /* stops the motors, clears nothing else */
-    os_board_run_ms(10);
+    board_run_ms(10);
     assert_true(MVIsBlocking());
     assert_int_equal(out()->motor_mode[0], OS_HB_BRAKE);
     MVReset();
     assert_false(MVIsBlocking());
-    os_board_run_ms(10);
+    board_run_ms(10);
     assert_int_equal(os_mv_timeouts(), 0);
 }
 
@@ -219,43 +219,43 @@ static void test_encoder_counters(void **state)
     (void)state;
     boot();
     MVGoFoward(3);
-    os_board_in()->enc_edges[0] = 37;
-    os_board_in()->enc_edges[1] = 12;
-    os_board_tick();
-    os_board_in()->enc_edges[0] = 0;
-    os_board_in()->enc_edges[1] = 0;
-    os_board_tick();
+    board_in()->enc_edges[0] = 37;
+    board_in()->enc_edges[1] = 12;
+    board_tick();
+    board_in()->enc_edges[0] = 0;
+    board_in()->enc_edges[1] = 0;
+    board_tick();
     assert_int_equal(SEGetTick1(), 37);
     assert_int_equal(SEGetTick2(), 12);
     SEResetTick1(); /* the counters are independent */
     assert_int_equal(SEGetTick1(), 0);
     assert_int_equal(SEGetTick2(), 12);
     MVGoFoward(-3);
-    os_board_tick(); /* edges of that tick still belong to the old direction */
-    os_board_in()->enc_edges[0] = 5;
-    os_board_in()->enc_edges[1] = 20;
-    os_board_tick();
-    os_board_in()->enc_edges[0] = 0;
-    os_board_in()->enc_edges[1] = 0;
-    os_board_tick();
+    board_tick(); /* edges of that tick still belong to the old direction */
+    board_in()->enc_edges[0] = 5;
+    board_in()->enc_edges[1] = 20;
+    board_tick();
+    board_in()->enc_edges[0] = 0;
+    board_in()->enc_edges[1] = 0;
+    board_tick();
     assert_int_equal(SEGetTick1(), -5);
     assert_int_equal(SEGetTick2(), -8);
     MVAllStop(); /* a braked track keeps the sign it was driven with */
-    os_board_in()->enc_edges[1] = 2;
-    os_board_tick();
-    os_board_in()->enc_edges[1] = 0;
-    os_board_tick();
+    board_in()->enc_edges[1] = 2;
+    board_tick();
+    board_in()->enc_edges[1] = 0;
+    board_tick();
     assert_int_equal(SEGetTick2(), -10);
     /* 40000 edges: the GPT timer and the int16 counter both wrap */
     MVGoFoward(3);
-    os_board_tick();
+    board_tick();
     SEResetTick2();
     for (t = 0; t < 400; t++) {
-        os_board_in()->enc_edges[1] = 100;
-        os_board_tick();
+        board_in()->enc_edges[1] = 100;
+        board_tick();
     }
-    os_board_in()->enc_edges[1] = 0;
-    os_board_tick();
+    board_in()->enc_edges[1] = 0;
+    board_tick();
     assert_int_equal(SEGetTick2(), (int16_t)40000);
 }
 
@@ -263,11 +263,11 @@ static void test_bridge_status_flags(void **state)
 {
     (void)state;
     boot();
-    os_board_run_ms(200);
+    board_run_ms(200);
     assert_int_equal(os_hb_faults(), 0);
     assert_int_equal(os_mon_history() & OS_MON_F_HB_FAULT, 0);
-    os_board_in()->hb_fault[1] = true;
-    os_board_run_ms(200);
+    board_in()->hb_fault[1] = true;
+    board_run_ms(200);
     assert_int_equal(os_hb_faults(), 2);
     assert_true(os_mon_history() & OS_MON_F_HB_FAULT);
 }

@@ -21,12 +21,12 @@ static void test_start_sequence(void **state)
     assert_true(t > 0);
     /* 100 ms power-up wait + 50 ms self-test + frames: well under 300 ms */
     assert_in_range(t, 150, 300);
-    n = os_board_mouse_commands(cmds, sizeof cmds);
+    n = board_mouse_commands(cmds, sizeof cmds);
     assert_int_equal(n, 3);
     assert_int_equal(cmds[0], 0xFF); /* reset */
     assert_int_equal(cmds[1], 0xEA); /* stream mode */
     assert_int_equal(cmds[2], 0xF4); /* enable reporting */
-    assert_true(os_board_mouse_reporting());
+    assert_true(board_mouse_reporting());
     assert_int_equal(os_mon_history() & OS_MON_F_MOUSE_FAIL, 0);
     assert_int_equal(c167_host_errors(), 0);
 }
@@ -35,14 +35,14 @@ static void test_no_mouse_fails_and_flags(void **state)
 {
     (void)state;
     os_test_boot(NULL);
-    os_board_in()->mouse_absent = true;
-    os_board_run_ms(5000);
+    board_in()->mouse_absent = true;
+    board_run_ms(5000);
     assert_int_equal(os_mouse_state(), OS_MOUSE_FAILED);
     assert_true(os_mon_history() & OS_MON_F_MOUSE_FAIL);
     /* the polling timer is off again: no CC2 interrupts after failing */
     {
         uint32_t n = c167_host_isr_count(C167_TRAP_CC2);
-        os_board_run_ms(100);
+        board_run_ms(100);
         assert_int_equal(c167_host_isr_count(C167_TRAP_CC2), n);
     }
 }
@@ -53,9 +53,9 @@ static void test_retry_after_a_bad_reply(void **state)
     uint8_t n;
     (void)state;
     os_test_boot(NULL);
-    os_board_mouse_corrupt(1); /* the first ACK arrives with bad parity */
+    board_mouse_corrupt(1); /* the first ACK arrives with bad parity */
     assert_true(os_test_run_until(streaming, 3000) > 0);
-    n = os_board_mouse_commands(cmds, sizeof cmds);
+    n = board_mouse_commands(cmds, sizeof cmds);
     assert_int_equal(n, 4);
     assert_int_equal(cmds[0], 0xFF);
     assert_int_equal(cmds[1], 0xFF); /* sent again */
@@ -92,13 +92,13 @@ static void move_mouse(int16_t dx, int16_t dy, int ms)
 {
     int t;
     for (t = 0; t < ms; t++) {
-        os_board_in()->mouse_dx = dx;
-        os_board_in()->mouse_dy = dy;
-        os_board_tick();
+        board_in()->mouse_dx = dx;
+        board_in()->mouse_dy = dy;
+        board_tick();
     }
-    os_board_in()->mouse_dx = 0;
-    os_board_in()->mouse_dy = 0;
-    os_board_run_ms(30); /* the last report and its decoding */
+    board_in()->mouse_dx = 0;
+    board_in()->mouse_dy = 0;
+    board_run_ms(30); /* the last report and its decoding */
 }
 
 static void test_stream_accumulates(void **state)
@@ -134,7 +134,7 @@ static void test_stream_bad_parity_is_rejected(void **state)
     (void)state;
     os_test_boot(NULL);
     assert_true(os_test_run_until(streaming, 2000) > 0);
-    os_board_mouse_corrupt(1); /* first byte of the next packet */
+    board_mouse_corrupt(1); /* first byte of the next packet */
     move_mouse(70, 0, 1);
     assert_int_equal(os_mouse_frame_errors(), 1);
     assert_int_equal(os_mouse_x(), 0); /* the whole packet is dropped */
@@ -152,7 +152,7 @@ static void test_stream_resynchronises_after_a_lost_clock_edge(void **state)
     assert_int_equal(os_mouse_x(), 70);
     /* one falling clock edge is lost mid-packet: the SSC's word count is
      * one bit out from there on, for every later frame unless realigned */
-    os_board_ps2_drop_edge(1);
+    board_ps2_drop_edge(1);
     move_mouse(70, 0, 1);
     assert_true(os_mouse_frame_errors() >= 1);
     assert_int_equal(os_mouse_x(), 70); /* that packet is lost */
@@ -164,7 +164,7 @@ static void test_stream_resynchronises_after_a_lost_clock_edge(void **state)
     assert_int_equal(os_mouse_packets(), 12 - 1);
     assert_int_equal(os_mouse_resyncs(), 1);
     /* a parity error alone realigns too, harmlessly */
-    os_board_mouse_corrupt(1);
+    board_mouse_corrupt(1);
     move_mouse(70, 0, 1);
     move_mouse(1, 0, 1);
     assert_int_equal(os_mouse_x(), 70 + 5 * 51 - 5 * 33 + 1);
@@ -182,8 +182,8 @@ static void test_mouse_ends_a_slipping_turn(void **state)
     /* the tracks slip: no encoder edges at all; the mouse sees the turn,
      * 10 counts a ms */
     for (t = 0; t < 2000 && os_mv_blocking(); t++) {
-        os_board_in()->mouse_dy = 10;
-        os_board_tick();
+        board_in()->mouse_dy = 10;
+        board_tick();
     }
     assert_false(os_mv_blocking());
     deg10 = os_mouse_turn_deg10();
@@ -191,17 +191,17 @@ static void test_mouse_ends_a_slipping_turn(void **state)
      * 350 ms, plus up to one 10 ms report */
     assert_in_range(t, 345, 375);
     assert_in_range(deg10, 913, 940);
-    assert_int_equal(os_board_out()->motor_mode[0], OS_HB_BRAKE);
+    assert_int_equal(board_out()->motor_mode[0], OS_HB_BRAKE);
     assert_int_equal(os_mv_timeouts(), 0);
 }
 
 /* Encoder edges on both tracks this tick, as the turn drives them. */
 static void turn_tick(uint16_t edges, int16_t mouse_dy)
 {
-    os_board_in()->enc_edges[0] = edges;
-    os_board_in()->enc_edges[1] = edges;
-    os_board_in()->mouse_dy = mouse_dy;
-    os_board_tick();
+    board_in()->enc_edges[0] = edges;
+    board_in()->enc_edges[1] = edges;
+    board_in()->mouse_dy = mouse_dy;
+    board_tick();
 }
 
 static void test_mouse_carries_a_turn_past_the_encoders(void **state)
@@ -238,8 +238,8 @@ static void test_turn_falls_back_to_the_encoders(void **state)
     assert_in_range(t, 181, 192);
     /* no mouse at all: the same */
     os_test_boot(NULL);
-    os_board_in()->mouse_absent = true;
-    os_board_run_ms(2000);
+    board_in()->mouse_absent = true;
+    board_run_ms(2000);
     assert_false(os_mouse_streaming());
     os_mv_turn(19);
     for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, 0);
@@ -253,7 +253,7 @@ static void test_turn_falls_back_to_the_encoders(void **state)
     for (t = 0; t < 3000 && os_mv_blocking(); t++) turn_tick(t % 10 == 0 ? 1 : 0, 7);
     assert_false(os_mv_blocking());
     assert_int_equal(os_enc_travel(0), 19);
-    os_board_in()->mouse_absent = false;
+    board_in()->mouse_absent = false;
 }
 
 int main(void)

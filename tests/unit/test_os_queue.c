@@ -64,17 +64,17 @@ static void test_serial_both_ways(void **state)
     os_test_boot(NULL);
     /* in: ten bytes that are no radio frame reach the link's deframer,
      * which skips them */
-    assert_int_equal(os_board_radio_send(msg, 10), 10);
-    os_board_run_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
+    assert_int_equal(board_radio_send(msg, 10), 10);
+    board_run_ms(12); /* 10 bytes at 9600 baud: 10.4 ms */
     assert_int_equal(os_link_uart_stats()->garbage + os_link_uart_stats()->errors, 10);
     assert_int_equal(os_ser_rx_level(), 0);
     /* out: queued bytes leave at the line's pace */
     assert_true(os_ser_write(msg, 10));
-    os_board_run_ms(9);
-    n = os_board_radio_recv(got, 16);
+    board_run_ms(9);
+    n = board_radio_recv(got, 16);
     assert_in_range(n, 7, 9);
-    os_board_run_ms(3);
-    n += os_board_radio_recv(got + n, (uint16_t)(16 - n));
+    board_run_ms(3);
+    n += board_radio_recv(got + n, (uint16_t)(16 - n));
     assert_int_equal(n, 10);
     assert_memory_equal(got, msg, 10);
 }
@@ -125,10 +125,10 @@ static void test_monitor_flushes_a_full_tx_queue(void **state)
     (void)state;
     os_test_boot(NULL);
     memset(big, 0xA5, sizeof big);
-    os_board_run_ms(99);
+    board_run_ms(99);
     assert_true(os_ser_write(big, sizeof big));
-    os_board_run_ms(1000);
-    n = os_board_radio_recv(out, sizeof out);
+    board_run_ms(1000);
+    n = board_radio_recv(out, sizeof out);
     assert_true(os_mon_history() & OS_MON_F_TXQ_FLUSHED);
     assert_true(n < 20); /* the rest was dropped, not sent */
     assert_int_equal(os_ser_tx_level(), 0);
@@ -139,16 +139,16 @@ static void test_deadlines_and_remedies(void **state)
     uint32_t before;
     (void)state;
     os_test_boot(NULL);
-    os_board_run_ms(20);
+    board_run_ms(20);
     /* break the A/D chain: the completion interrupt is lost */
     SFR(ADCIC) &= (uint16_t)~C167_IC_IE;
-    os_board_run_ms(20);
+    board_run_ms(20);
     SFR(ADCIC) &= (uint16_t)~C167_IC_IR;
     SFR(ADCIC) |= C167_IC_IE;
     before = os_adc_conversions();
-    os_board_run_ms(50);
+    board_run_ms(50);
     assert_int_equal(os_adc_conversions(), before); /* stuck "busy" */
-    os_board_run_ms(200);
+    board_run_ms(200);
     assert_true(os_mon_history() & OS_MON_F_ADC_STALL);
     assert_true(os_adc_conversions() > before + 10); /* restarted */
     /* the main loop stops (the chip runs on, the loop is not called) */
@@ -162,7 +162,7 @@ static void test_status_record(void **state)
     OsMonStatus st;
     (void)state;
     os_test_boot(NULL);
-    c167_host_adc_set_mv(8, 450);
+    c167_adc_set_mv(8, 450);
     os_mon_set_ai_status(ROBOT_STATUS_MAPPING, 7);
     os_test_chip_ms(999); /* no main loop: nobody takes the record */
     assert_false(os_mon_status_due());

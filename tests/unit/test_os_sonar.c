@@ -15,7 +15,7 @@
 static void boot(void)
 {
     os_test_boot(NULL);
-    robot_platform_set(os_board_platform());
+    robot_platform_set(board_platform());
 }
 
 static void test_counts_to_cm(void **state)
@@ -40,22 +40,22 @@ static void test_forward_distance_from_capture(void **state)
     assert_false(SNRGetFowardDistance(&d)); /* no reading yet */
     assert_int_equal(d, -1);
     for (i = 0; i < sizeof cms / sizeof cms[0]; i++) {
-        os_board_in()->echo_us = (uint32_t)(cms[i] * US_PER_CM + 0.5);
-        os_board_run_ms(250);
+        board_in()->echo_us = (uint32_t)(cms[i] * US_PER_CM + 0.5);
+        board_run_ms(250);
         assert_true(SNRGetFowardDistance(&d));
         assert_int_equal(d, cms[i]);
     }
-    os_board_in()->echo_us = 0; /* nothing comes back: CC13 times out */
-    os_board_run_ms(250);
+    board_in()->echo_us = 0; /* nothing comes back: CC13 times out */
+    board_run_ms(250);
     assert_false(SNRGetFowardDistance(&d));
     assert_int_equal(d, 999);
-    os_board_in()->echo_us = 400; /* 7 cm: inside the blanking range */
-    os_board_run_ms(250);
+    board_in()->echo_us = 400; /* 7 cm: inside the blanking range */
+    board_run_ms(250);
     assert_false(SNRGetFowardDistance(&d));
     /* 17 cm: inside the module's own blanking, heard only because the
      * firmware raised BINH after 0.9 ms */
-    os_board_in()->echo_us = (uint32_t)(17 * US_PER_CM);
-    os_board_run_ms(250);
+    board_in()->echo_us = (uint32_t)(17 * US_PER_CM);
+    board_run_ms(250);
     assert_true(SNRGetFowardDistance(&d));
     assert_int_equal(d, 17);
 }
@@ -68,13 +68,13 @@ static void test_forward_scan_rate(void **state)
     bool was = false;
     (void)state;
     boot();
-    os_board_in()->echo_us = 5000;
-    os_board_run_ms(50);
-    p0 = os_board_out()->sonar_pings;
+    board_in()->echo_us = 5000;
+    board_run_ms(50);
+    p0 = board_out()->sonar_pings;
     for (t = 0; t < 2000; t++) {
         bool now;
-        os_board_tick();
-        now = os_board_out()->sonar_pinging;
+        board_tick();
+        now = board_out()->sonar_pinging;
         if (now && !was) {
             if (last >= 0) assert_int_equal(t - last, OS_SNR_PERIOD_MS);
             last = t;
@@ -82,16 +82,16 @@ static void test_forward_scan_rate(void **state)
         was = now;
     }
     /* 10 a second, and never faster */
-    assert_in_range(os_board_out()->sonar_pings - p0, 19, 20);
-    assert_int_equal(os_board_out()->stepper_steps, 0);
+    assert_in_range(board_out()->sonar_pings - p0, 19, 20);
+    assert_int_equal(board_out()->stepper_steps, 0);
 }
 
 /* The world for a 3-point scan: open to the right, a wall 51 cm ahead, an
  * enclosed area 206 cm to the left. */
 static void scan_world(void)
 {
-    int16_t s = os_board_out()->stepper_steps;
-    os_board_in()->echo_us = s < -12 ? 0u : (s > 12 ? 12000u : 3000u);
+    int16_t s = board_out()->stepper_steps;
+    board_in()->echo_us = s < -12 ? 0u : (s > 12 ? 12000u : 3000u);
 }
 
 static void test_three_point_scan(void **state)
@@ -105,7 +105,7 @@ static void test_three_point_scan(void **state)
     (void)state;
     boot();
     scan_world();
-    os_board_run_ms(300); /* forward scanning */
+    board_run_ms(300); /* forward scanning */
     SNRGet3PointDistance(kinds);
     assert_int_equal(kinds[0], SNR_NONE);
     SNRSet3PointScan();
@@ -113,9 +113,9 @@ static void test_three_point_scan(void **state)
     for (t = 0; t < 10000 && SNRIsBlocking(); t++) {
         bool now;
         scan_world();
-        os_board_tick();
-        now = os_board_out()->sonar_pinging;
-        if (now && !was && nping < 40) where[nping++] = os_board_out()->stepper_steps;
+        board_tick();
+        now = board_out()->sonar_pinging;
+        if (now && !was && nping < 40) where[nping++] = board_out()->stepper_steps;
         was = now;
     }
     assert_false(SNRIsBlocking());
@@ -137,10 +137,10 @@ static void test_three_point_scan(void **state)
         assert_in_range(t, min, min + 200);
     }
     assert_int_equal(pw_calls, 1);
-    for (i = 0; i < PW_STEPS; i++) {
-        assert_int_equal(pw_seen[PW_RIGHT][i], PW_NO_ECHO);
-        assert_int_equal(pw_seen[PW_FORWARD][i], 51);
-        assert_int_equal(pw_seen[PW_LEFT][i], 206);
+    for (i = 0; i < PATHWAY_STEPS; i++) {
+        assert_int_equal(pw_seen[PATHWAY_RIGHT][i], PATHWAY_NO_ECHO);
+        assert_int_equal(pw_seen[PATHWAY_FORWARD][i], 51);
+        assert_int_equal(pw_seen[PATHWAY_LEFT][i], 206);
     }
     SNRGet3PointDistance(kinds);
     assert_int_equal(kinds[SNR_RIGHT], SNR_HALLWAY);
@@ -149,9 +149,9 @@ static void test_three_point_scan(void **state)
     /* then home and forward scanning again */
     for (t = 0; t < 1000; t++) {
         scan_world();
-        os_board_tick();
+        board_tick();
     }
-    assert_int_equal(os_board_out()->stepper_steps, 0);
+    assert_int_equal(board_out()->stepper_steps, 0);
     {
         int16_t d;
         assert_true(SNRGetFowardDistance(&d));
@@ -173,21 +173,21 @@ static void test_scan_restarted_mid_ping(void **state)
     for (t = 0; t < 5000; t++) {
         bool now;
         scan_world();
-        os_board_tick();
-        now = os_board_out()->sonar_pinging;
+        board_tick();
+        now = board_out()->sonar_pinging;
         if (now && !was && ++nping == 6) break;
         was = now;
     }
-    assert_true(os_board_out()->sonar_pinging);
+    assert_true(board_out()->sonar_pinging);
     SNRSet3PointScan();
     nping = 0;
     was = true;
     for (t = 0; t < 10000 && SNRIsBlocking(); t++) {
         bool now;
         scan_world();
-        os_board_tick();
-        now = os_board_out()->sonar_pinging;
-        if (now && !was && nping < 40) where[nping++] = os_board_out()->stepper_steps;
+        board_tick();
+        now = board_out()->sonar_pinging;
+        if (now && !was && nping < 40) where[nping++] = board_out()->stepper_steps;
         was = now;
     }
     assert_false(SNRIsBlocking());
@@ -195,7 +195,7 @@ static void test_scan_restarted_mid_ping(void **state)
     assert_int_equal(where[0], -30);
     assert_int_equal(where[32], 30);
     assert_int_equal(pw_calls, 1);
-    for (t = 0; t < PW_STEPS; t++) assert_int_equal(pw_seen[PW_FORWARD][t], 51);
+    for (t = 0; t < PATHWAY_STEPS; t++) assert_int_equal(pw_seen[PATHWAY_FORWARD][t], 51);
 }
 
 static void test_reset_during_a_scan(void **state)
@@ -204,27 +204,27 @@ static void test_reset_during_a_scan(void **state)
     int16_t d;
     (void)state;
     boot();
-    os_board_in()->echo_us = 3000;
+    board_in()->echo_us = 3000;
     SNRSet3PointScan();
-    os_board_run_ms(700);
+    board_run_ms(700);
     assert_true(SNRIsBlocking());
-    assert_true(os_board_out()->stepper_steps < 0);
+    assert_true(board_out()->stepper_steps < 0);
     SNRReset();
     assert_false(SNRIsBlocking());
     assert_false(SNRGetFowardDistance(&d)); /* results cleared */
     SNRGet3PointDistance(kinds);
     assert_int_equal(kinds[1], SNR_NONE);
-    os_board_run_ms(800);
-    assert_int_equal(os_board_out()->stepper_steps, 0);
+    board_run_ms(800);
+    assert_int_equal(board_out()->stepper_steps, 0);
     assert_true(SNRGetFowardDistance(&d));
     assert_int_equal(pw_calls, 0);
     /* a scan can be abandoned for the forward scan too */
     SNRSet3PointScan();
-    os_board_run_ms(200);
+    board_run_ms(200);
     SNRSetFowardScan();
     assert_false(SNRIsBlocking());
-    os_board_run_ms(800);
-    assert_int_equal(os_board_out()->stepper_steps, 0);
+    board_run_ms(800);
+    assert_int_equal(board_out()->stepper_steps, 0);
 }
 
 static void test_monitor_restarts_a_stalled_sonar(void **state)
@@ -233,19 +233,19 @@ static void test_monitor_restarts_a_stalled_sonar(void **state)
     int t;
     (void)state;
     boot();
-    os_board_in()->echo_us = 0;
-    for (t = 0; t < 300 && !os_board_out()->sonar_pinging; t++) os_board_tick();
-    assert_true(os_board_out()->sonar_pinging);
+    board_in()->echo_us = 0;
+    for (t = 0; t < 300 && !board_out()->sonar_pinging; t++) board_tick();
+    assert_true(board_out()->sonar_pinging);
     /* the timeout compare is lost while listening for an echo that will
      * never come: nothing in the sequencer would ever move again */
     SFR(CCM3) &= (uint16_t)~C167_CCM_FIELD(13, 0xFu);
     p = os_snr_pings();
-    os_board_run_ms(400);
+    board_run_ms(400);
     assert_int_equal(os_snr_pings(), p);
     assert_int_equal(os_mon_history() & OS_MON_F_SONAR_STALL, 0);
-    os_board_run_ms(400);
+    board_run_ms(400);
     assert_true(os_mon_history() & OS_MON_F_SONAR_STALL);
-    os_board_run_ms(300);
+    board_run_ms(300);
     assert_true(os_snr_pings() > p + 2);
 }
 
@@ -256,7 +256,7 @@ static void test_scan_ends_when_its_results_are_dropped(void **state)
     (void)state;
     boot();
     scan_world();
-    os_board_run_ms(300);
+    board_run_ms(300);
     SNRSet3PointScan();
     pw_calls = 0;
     /* the main loop is stuck (a long AI step) for the whole scan: the
@@ -264,27 +264,27 @@ static void test_scan_ends_when_its_results_are_dropped(void **state)
      * dropped */
     for (t = 0; t < 4000; t++) {
         scan_world();
-        os_board_tick_chip();
+        board_tick_chip();
     }
     assert_true(os_snr_dropped() >= 33 - 7);
     assert_int_equal(pw_calls, 0);
     /* the main loop comes back: the scan ends at once with what it has */
-    os_board_tick();
+    board_tick();
     assert_false(SNRIsBlocking());
     assert_int_equal(pw_calls, 1);
     assert_true(os_mon_history() & OS_MON_F_AUXQ_FLUSHED);
     /* the forward sweep (51 cm) came after the ring was full: no echo */
-    for (i = 0; i < PW_STEPS; i++) assert_int_equal(pw_seen[PW_FORWARD][i], PW_NO_ECHO);
+    for (i = 0; i < PATHWAY_STEPS; i++) assert_int_equal(pw_seen[PATHWAY_FORWARD][i], PATHWAY_NO_ECHO);
     assert_int_equal(os_snr_scan_timeouts(), 0);
     /* and the next scan, with the main loop running, is whole */
     SNRSet3PointScan();
     for (t = 0; t < 10000 && SNRIsBlocking(); t++) {
         scan_world();
-        os_board_tick();
+        board_tick();
     }
     assert_false(SNRIsBlocking());
     assert_int_equal(pw_calls, 2);
-    for (i = 0; i < PW_STEPS; i++) assert_int_equal(pw_seen[PW_FORWARD][i], 51);
+    for (i = 0; i < PATHWAY_STEPS; i++) assert_int_equal(pw_seen[PATHWAY_FORWARD][i], 51);
 }
 
 static void test_scan_times_out(void **state)
@@ -293,14 +293,14 @@ static void test_scan_times_out(void **state)
     (void)state;
     boot();
     scan_world();
-    os_board_run_ms(300);
+    board_run_ms(300);
     pw_calls = 0;
     SNRSet3PointScan();
-    os_board_run_ms(50);
+    board_run_ms(50);
     /* the stepper's compare interrupt is lost for good (the monitor's
      * remedy re-arms the compare, not the interrupt enable) */
     SFR(CC4IC) &= (uint16_t)~C167_IC_IE;
-    for (t = 0; t < 10000 && SNRIsBlocking(); t++) os_board_tick();
+    for (t = 0; t < 10000 && SNRIsBlocking(); t++) board_tick();
     assert_false(SNRIsBlocking());
     assert_in_range(t + 50, OS_SNR_SCAN_TIMEOUT_MS - 1, OS_SNR_SCAN_TIMEOUT_MS + 1);
     assert_int_equal(os_snr_scan_timeouts(), 1);

@@ -279,8 +279,7 @@ static void test_firmware_in_the_loop(void **state)
     memset(&fake, 0, sizeof fake);
     world_open(&w, 0);
     sim_set_listener(w.sim, on_event, NULL);
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.uart_baud = HIL_UART_BAUD;
     Radio *radio = radio_new(&rc, err, sizeof err);
     assert_non_null(radio);

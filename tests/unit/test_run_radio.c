@@ -60,7 +60,7 @@ static void random_node(World *w, RobotNode *n, uint16_t id)
     n->y = (int16_t)(wrand(w) % 4000 - 2000);
     for (int d = 0; d < ROBOT_DIRS; d++) {
         /* links only to nodes already sent, so a dump of the graph is one
-         * that graph_read accepts */
+         * that graph_io_read accepts */
         uint16_t to = (uint16_t)(wrand(w) % IDS);
         n->link[d] = (wrand(w) % 3 == 0 && w->robot_has[to]) ? to : ROBOT_NODE_NONE;
         n->path[d] = (uint8_t)(wrand(w) % 5);
@@ -121,7 +121,7 @@ static bool run(World *w, const RadioConfig *rc, int versions, const char *log, 
     Radio *radio = radio_new(rc, err, sizeof err);
     assert_non_null(radio);
     radio_set_monitor(radio, monitor, w);
-    if (log) assert_int_equal(radio_log_open(radio, log, err, sizeof err), 0);
+    if (log) assert_int_equal(radio_record_open(radio, log, err, sizeof err), 0);
     LinkRobot *robot = radio_robot(radio);
     RobotCommand goto5 = {ROBOT_CMD_GOTO, 0, 0, 0, 5, 0};
     link_master_command(radio_master(radio), &goto5);
@@ -188,34 +188,33 @@ static char *tmp_path(const char *name)
 }
 
 /* Read a log through the trace: its graph must be the robot's. */
-static void check_log(const char *path, const World *w, TraceStats *out)
+static void check_log(const char *path, const World *w, LinkTraceStats *out)
 {
     char err[256];
     FILE *f = fopen(path, "rb");
     assert_non_null(f);
-    RlogReader rd;
-    assert_int_equal(rlog_open(&rd, f, path, err, sizeof err), 0);
-    Trace *t = trace_new(true, NULL, NULL);
-    RlogRecord rec;
+    RadioLogReader rd;
+    assert_int_equal(radio_log_open(&rd, f, path, err, sizeof err), 0);
+    LinkTrace *t = link_trace_new(true, NULL, NULL);
+    RadioLogRecord rec;
     int rc;
-    while ((rc = rlog_read(&rd, &rec, err, sizeof err)) == 1) trace_record(t, &rec);
+    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1) link_trace_record(t, &rec);
     if (rc != 0) fail_msg("%s", err);
     fclose(f);
     RobotNode g[IDS];
-    size_t n = trace_graph(t, g, IDS);
+    size_t n = link_trace_graph(t, g, IDS);
     size_t want = 0;
     for (int id = 0; id < IDS; id++) want += w->robot_has[id];
     assert_int_equal(n, want);
     for (size_t i = 0; i < n; i++) assert_memory_equal(&g[i], &w->robot_graph[g[i].id], sizeof(RobotNode));
-    *out = *trace_stats(t);
-    trace_free(t);
+    *out = *link_trace_stats(t);
+    link_trace_free(t);
 }
 
 static void lossy_case(double loss, double corrupt, int versions)
 {
     static World w;
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.loss = loss;
     rc.corrupt = corrupt;
     rc.seed = 42;
@@ -233,7 +232,7 @@ static void lossy_case(double loss, double corrupt, int versions)
     assert_true(res.master.retransmissions > 0);
     assert_true(res.master_dec.crc_errors > 0); /* corrupted messages caught */
     assert_true(res.robot.repeats > 0);
-    TraceStats ts;
+    LinkTraceStats ts;
     check_log(log, &w, &ts);
     assert_int_equal(ts.corrupt_accepted, 0);
     assert_int_equal(ts.to_pc.dec.crc_errors, res.master_dec.crc_errors);
@@ -264,8 +263,7 @@ static void test_clean_link_no_retransmission(void **state)
 {
     (void)state;
     static World w;
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     RunResult res;
     assert_true(run(&w, &rc, 100, NULL, 600u * 1000u, &res));
     assert_graphs_equal(&w);
@@ -278,8 +276,7 @@ static void test_repeatable_from_seed(void **state)
 {
     (void)state;
     static World w;
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.loss = 0.2;
     rc.corrupt = 0.005;
     rc.seed = 9;
@@ -298,7 +295,7 @@ static void test_config_options(void **state)
     (void)state;
     RadioConfig rc;
     char err[128];
-    radio_config_default(&rc);
+    rc = radio_config_default();
     assert_int_equal(radio_config_set(&rc, "loss", "0.25", err, sizeof err), 0);
     assert_true(rc.loss == 0.25);
     assert_int_equal(radio_config_set(&rc, "bandwidth", "2400", err, sizeof err), 0);
@@ -313,7 +310,7 @@ static void test_config_options(void **state)
     assert_int_equal(radio_config_set(&rc, "colour", "1", err, sizeof err), -1);
     assert_non_null(strstr(err, "unknown"));
     /* the derived timeout covers a full exchange of two full packets */
-    radio_config_default(&rc);
+    rc = radio_config_default();
     assert_true(radio_timeout_ms(&rc) > 2 * (36 * 1000 / 1200) + 10);
     char note[256];
     radio_config_format(&rc, note, sizeof note);
@@ -329,8 +326,7 @@ static void test_uart_robot_port(void **state)
     static World w;
     memset(&w, 0, sizeof w);
     w.rng = 77;
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.loss = 0.1;
     Radio *radio = radio_new(&rc, err, sizeof err);
     radio_robot_use_uart(radio);
@@ -373,8 +369,7 @@ static void test_committed_log(void **state)
 {
     (void)state;
     static World w;
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.loss = 0.2;
     rc.corrupt = 0.002;
     rc.seed = 7;
@@ -397,7 +392,7 @@ static void test_committed_log(void **state)
         size_t n = 0;
         for (int id = 0; id < IDS; id++)
             if (w.robot_has[id]) nodes[n++] = w.robot_graph[id];
-        assert_int_equal(graph_write(g, nodes, n, NULL, NULL), 0);
+        assert_int_equal(graph_io_write(g, nodes, n, NULL, NULL), 0);
         fclose(g);
     }
     FILE *a = fopen(logpath, "rb"), *b = fopen(want, "rb");

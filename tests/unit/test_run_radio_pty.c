@@ -119,8 +119,7 @@ static void test_live_botmon(void **state)
     botmon_path(bin, sizeof bin);
     if (access(bin, X_OK) != 0) fail_msg("%s not built", bin);
 
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.bandwidth = 4800;
     rc.loss = 0.1;
     rc.corrupt = 0.002;
@@ -158,7 +157,7 @@ static void test_live_botmon(void **state)
     assert_non_null(g);
     RobotNode got[32];
     size_t n;
-    if (graph_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
+    if (graph_io_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
     fclose(g);
     assert_int_equal(n, 12);
     for (size_t i = 0; i < n; i++) assert_memory_equal(&got[i], &sent[got[i].id], sizeof(RobotNode));
@@ -227,7 +226,7 @@ static void test_live_botmon(void **state)
     assert_int_equal(count_lines(errfile), 1);
     g = fopen(graph, "r");
     assert_non_null(g); /* what was received before is still written */
-    if (graph_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
+    if (graph_io_read(g, graph, got, 32, &n, NULL, NULL, err, sizeof err) != 0) fail_msg("%s", err);
     fclose(g);
     assert_int_equal(n, 1);
     assert_memory_equal(&got[0], &late, sizeof late);
@@ -244,8 +243,7 @@ static void test_give_up(void **state)
     const char *tmp = getenv("NAVBOT_TMP") ? getenv("NAVBOT_TMP") : "/tmp";
     snprintf(errfile, sizeof errfile, "%s/giveup-%ld.err", tmp, (long)getpid());
     botmon_path(bin, sizeof bin);
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     Radio *radio = radio_new(&rc, err, sizeof err);
     assert_int_equal(radio_open_pty(radio, pty, sizeof pty, err, sizeof err), 0);
     char *argv[] = {bin, pty, "-q", "--send", "stop", "--give-up", "1", NULL};

@@ -19,7 +19,7 @@
 #include "ai/ai.h"
 #include "sim/run/session.h"
 
-static const SesAi topo = { "topo", ai_init, ai_step, ai_command, ai_load };
+static const SessionAi topo = { .name = "topo", .init = ai_init, .step = ai_step, .command = ai_command, .load = ai_load };
 
 typedef struct Fix {
     char dir[256];
@@ -123,20 +123,19 @@ static Run run_loop(Fix *f, uint64_t seed, const char *tag, const char *script, 
     so.seed = seed;
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
     assert_non_null(sim);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.ai = use_ai ? &topo : NULL;
     o.log_path = log;
     FILE *sc = script ? fmemopen((void *)script, strlen(script), "r") : NULL;
-    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
     if (sc) fclose(sc);
     if (s == NULL) fail_msg("%s", err);
-    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
-    if (ses_write_report(s, report, err, sizeof err) != 0) fail_msg("%s", err);
-    if (ses_write_graph(s, graph, err, sizeof err) != 0) fail_msg("%s", err);
-    const SesResult *r = ses_result(s);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    if (session_write_report(s, report, err, sizeof err) != 0) fail_msg("%s", err);
+    if (session_write_graph(s, graph, err, sizeof err) != 0) fail_msg("%s", err);
+    const SessionResult *r = session_result(s);
     Run out = { r->sim_s, r->nodes[1] + r->nodes[2] + r->nodes[3], r->loops_closed };
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
     return out;
 }
@@ -194,18 +193,17 @@ static void test_frames(void **state)
     snprintf(frames, sizeof frames, "%s/frames", f->dir);
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
     assert_non_null(sim);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.ai = &topo;
     o.until_s = 6;
     o.frames_dir = frames;
     o.frame_every_ms = 4000;
     o.frames_3d = true;
-    Session *s = ses_create(sim, f->robot, &f->world, &o, NULL, "", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, f->robot, &f->world, &o, NULL, "", NULL, 0, NULL, err, sizeof err);
     assert_non_null(s);
-    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
     uint32_t end = sim_time_ms(sim);
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
     /* frames at t = 1, 4001, 8001 ... ms */
     unsigned want = (end - 1) / 4000 + 1;
@@ -272,13 +270,12 @@ static void test_robot_script(void **state)
                          "@40 beep 2 100\n"
                          "@41 end\n";
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     FILE *sc = fmemopen((void *)script, strlen(script), "r");
-    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
     fclose(sc);
     if (s == NULL) fail_msg("%s", err);
-    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
     SimPose p = sim_pose(sim), st = sim_start(sim);
     /* exactly 50 ticks of 1.2 cm east (noise 0: no slip), then 144.2
      * degrees ccw (the scrub is geometry) */
@@ -289,7 +286,7 @@ static void test_robot_script(void **state)
     int16_t k[3];
     SNRGet3PointDistance(k);
     assert_int_not_equal(k[1], SNR_NONE);
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
 
     /* without idle the next line follows at once: the turn replaces the
@@ -297,11 +294,11 @@ static void test_robot_script(void **state)
     sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
     const char *rushed = "forward 5 50\nturn 30\nidle\n";
     sc = fmemopen((void *)rushed, strlen(rushed), "r");
-    s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
     fclose(sc);
-    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
     assert_near(sim_pose(sim).x, st.x, 1e-9);
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
 }
 
@@ -318,8 +315,8 @@ static void assert_no_tmp(Fix *f)
 
 /* A session over loop.map writing every output into the fixture's
  * directory as NAME.log, .rlog, .json, .graph and PNG (a .png, unless
- * png_name says otherwise).  Returns ses_create's session (NULL with err). */
-static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char *png_name, const SesAi *ai,
+ * png_name says otherwise).  Returns session_create's session (NULL with err). */
+static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char *png_name, const SessionAi *ai,
                                 const char *script, char paths[5][512], char *err, size_t errlen)
 {
     snprintf(paths[0], 512, "%s/%s.log", f->dir, name);
@@ -329,8 +326,7 @@ static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char 
     snprintf(paths[4], 512, "%s/%s", f->dir, png_name ? png_name : "g.png");
     *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, errlen);
     assert_non_null(*sim);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.ai = ai;
     o.log_path = paths[0];
     o.radio_log = paths[1];
@@ -338,7 +334,7 @@ static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char 
     o.graph_path = paths[3];
     o.graph_png_path = paths[4];
     FILE *sc = fmemopen((void *)script, strlen(script), "r");
-    Session *s = ses_create(*sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, errlen);
+    Session *s = session_create(*sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, errlen);
     fclose(sc);
     return s;
 }
@@ -354,9 +350,9 @@ static void test_failed_run_leaves_no_log(void **state)
     Session *s = outputs_session(f, &sim, "failed", NULL, &topo, "beep 1 10\nwait 1\ngoto near 0 0\n", paths, err,
                                  sizeof err);
     assert_non_null(s);
-    assert_int_equal(ses_run(s, err, sizeof err), -1);
+    assert_int_equal(session_run(s, err, sizeof err), -1);
     assert_non_null(strstr(err, "script line 3: no decision node near 0 0 yet"));
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
     for (int k = 0; k < 5; k++)
         if (access(paths[k], F_OK) == 0) fail_msg("a failed run left %s", paths[k]);
@@ -364,8 +360,8 @@ static void test_failed_run_leaves_no_log(void **state)
     /* a run that succeeds writes them all */
     s = outputs_session(f, &sim, "fine", NULL, NULL, "beep 1 10\nwait 1\n", paths, err, sizeof err);
     if (s == NULL) fail_msg("%s", err);
-    assert_int_equal(ses_run(s, err, sizeof err), 0);
-    ses_free(s);
+    assert_int_equal(session_run(s, err, sizeof err), 0);
+    session_free(s);
     sim_free(sim);
     for (int k = 0; k < 5; k++) {
         size_t n;
@@ -386,7 +382,7 @@ static void test_failed_run_leaves_no_log(void **state)
     free(text);
 }
 
-/* What cannot work is refused by ses_create, before the run, and leaves
+/* What cannot work is refused by session_create, before the run, and leaves
  * nothing: an output in a directory that does not exist, a picture of an
  * unknown type, an AI command when there is no AI. */
 static void test_outputs_checked_first(void **state)
@@ -419,19 +415,18 @@ static void test_realtime_paces_the_tail(void **state)
     Fix *f = *state;
     char err[MAP_ERR_MAX] = "";
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     o.realtime = 20;
     const char *script = "wait 0.2\n";
     FILE *sc = fmemopen((void *)script, strlen(script), "r");
-    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
     fclose(sc);
     if (s == NULL) fail_msg("%s", err);
-    if (ses_run(s, err, sizeof err) != 0) fail_msg("%s", err);
-    const SesResult *r = ses_result(s);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    const SessionResult *r = session_result(s);
     assert_true(r->sim_s >= 3.2);
     if (r->wall_s < 0.97 * r->sim_s / 20) fail_msg("%.3f s simulated in %.3f s: the tail was not paced", r->sim_s, r->wall_s);
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
 }
 
@@ -468,81 +463,80 @@ static void test_collision_cache_out_of_memory(void **state)
      * where the cache was last gathered (30 cm on) */
     sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
     assert_non_null(sim);
-    SesOptions o;
-    ses_options_default(&o);
+    SessionOptions o = session_options_default();
     const char *script = "forward 5 100\nidle\n";
     FILE *sc = fmemopen((void *)script, strlen(script), "r");
-    Session *s = ses_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
     fclose(sc);
     assert_non_null(s);
     qt_calls = 0;
     qt_fail_from = 0;
-    int rc = ses_run(s, err, sizeof err);
+    int rc = session_run(s, err, sizeof err);
     qt_fail_from = -1;
     assert_int_equal(rc, -1);
     assert_string_equal(err, "out of memory for the collision cache");
     SimPose p = sim_pose(sim), st = sim_start(sim);
     assert_true(hypot(p.x - st.x, p.y - st.y) <= 31);
     assert_true(sim_time_ms(sim) < 5000);
-    ses_free(s);
+    session_free(s);
     sim_free(sim);
 }
 
 /* ---- the script language ------------------------------------------------------- */
 
-static SesCmd parse_ok(const char *line)
+static SessionCmd parse_ok(const char *line)
 {
-    SesCmd c;
+    SessionCmd c;
     char err[256] = "";
-    int rc = ses_cmd_parse(line, &c, err, sizeof err);
+    int rc = session_cmd_parse(line, &c, err, sizeof err);
     if (rc != 1) fail_msg("'%s': %d %s", line, rc, err);
     return c;
 }
 
 static void parse_bad(const char *line, const char *want)
 {
-    SesCmd c;
+    SessionCmd c;
     char err[256] = "";
-    if (ses_cmd_parse(line, &c, err, sizeof err) != -1) fail_msg("'%s' accepted", line);
+    if (session_cmd_parse(line, &c, err, sizeof err) != -1) fail_msg("'%s' accepted", line);
     if (strstr(err, want) == NULL) fail_msg("'%s': '%s' does not say '%s'", line, err, want);
 }
 
 static void test_script_words(void **state)
 {
     (void)state;
-    SesCmd c;
+    SessionCmd c;
     char err[256];
-    assert_int_equal(ses_cmd_parse("   # only a comment", &c, err, sizeof err), 0);
-    assert_int_equal(ses_cmd_parse("", &c, err, sizeof err), 0);
+    assert_int_equal(session_cmd_parse("   # only a comment", &c, err, sizeof err), 0);
+    assert_int_equal(session_cmd_parse("", &c, err, sizeof err), 0);
     c = parse_ok("go 4 -2");
-    assert_int_equal(c.kind, SES_GO);
+    assert_int_equal(c.kind, SESSION_GO);
     assert_int_equal(c.a, 4);
     assert_int_equal(c.b, -2);
     assert_true(c.at < 0);
     c = parse_ok("go -9");
     assert_int_equal(c.b, 0);
     c = parse_ok("forward -3 250");
-    assert_int_equal(c.kind, SES_FORWARD);
+    assert_int_equal(c.kind, SESSION_FORWARD);
     assert_int_equal(c.b, 250);
     c = parse_ok("turn -75 # clockwise");
-    assert_int_equal(c.kind, SES_TURN);
+    assert_int_equal(c.kind, SESSION_TURN);
     assert_int_equal(c.a, -75);
-    assert_int_equal(parse_ok("halt").kind, SES_HALT);
-    assert_int_equal(parse_ok("reset").kind, SES_RESET);
-    assert_int_equal(parse_ok("idle").kind, SES_IDLE);
-    assert_int_equal(parse_ok("end").kind, SES_END);
+    assert_int_equal(parse_ok("halt").kind, SESSION_HALT);
+    assert_int_equal(parse_ok("reset").kind, SESSION_RESET);
+    assert_int_equal(parse_ok("idle").kind, SESSION_IDLE);
+    assert_int_equal(parse_ok("end").kind, SESSION_END);
     assert_int_equal(parse_ok("sonar forward").a, 0);
     assert_int_equal(parse_ok("sonar scan").a, 1);
     assert_int_equal(parse_ok("sonar reset").a, 2);
     c = parse_ok("beep 3 250");
-    assert_int_equal(c.kind, SES_BEEP);
+    assert_int_equal(c.kind, SESSION_BEEP);
     c = parse_ok("wait 2.5");
     assert_near(c.seconds, 2.5, 0);
     c = parse_ok("@12.5 go 1");
     assert_near(c.at, 12.5, 0);
     /* AI commands, and "near X Y" for a node */
     c = parse_ok("map left");
-    assert_int_equal(c.kind, SES_AI);
+    assert_int_equal(c.kind, SESSION_AI);
     assert_int_equal(c.ai.op, ROBOT_CMD_MAP);
     assert_int_equal(c.ai.side, ROBOT_SIDE_LEFT);
     c = parse_ok("explore near 933 -4.5 east right");

@@ -4,7 +4,7 @@
  *   - a fast robot (robot.map with speed=100, 9 m/s flat out) driven at a
  *     1 cm thick wall and at a zero-thickness line, square-on and slanted,
  *     never ends a tick past or inside it; single sweeps longer than the
- *     body (collide_move) and fast rotations against a thin post stop at
+ *     body (sim_collide_move) and fast rotations against a thin post stop at
  *     the contact too;
  *   - long random drives (random MVGoFowardWA, MVTurn and MVGoFowardT
  *     commands) in a cluttered room, with the normal and the fast robot:
@@ -15,7 +15,7 @@
  *     and the tracks spinning (encoders counting) against a wall. */
 #include "sim_test.h"
 
-#include "sim/sim_internal.h" /* collide_move(), for sweeps longer than a tick's */
+#include "sim/sim_internal.h" /* sim_collide_move(), for sweeps longer than a tick's */
 
 /* ---- brute-force geometry ------------------------------------------------- */
 
@@ -154,7 +154,7 @@ static void test_long_sweep(void **state)
     for (int i = 0; i < 3; i++) {
         Sim *s = tsim(t, r, (SimPose){ 1000, 1000, dirs[i] }, 0);
         double a = dirs[i] * M_PI / 180;
-        collide_move(s, 45 * cos(a), 45 * sin(a), 0); /* a single 45 cm move, 1 cm wall 22 cm ahead */
+        sim_collide_move(s, 45 * cos(a), 45 * sin(a), 0); /* a single 45 cm move, 1 cm wall 22 cm ahead */
         SimPose p = sim_pose(s);
         double c[8];
         body(p, c);
@@ -172,7 +172,7 @@ static void test_long_sweep(void **state)
     snprintf(text, sizeof text, "rect %.4f %.4f 0.5 0.5\n", px - 0.25, py - 0.25);
     TWorld *post = tworld(text);
     Sim *s = tsim(post, r, (SimPose){ 1000, 1000, 0 }, 0);
-    collide_move(s, 0, 0, 30);
+    sim_collide_move(s, 0, 0, 30);
     SimPose p = sim_pose(s);
     assert_true(p.heading > 0 && p.heading < 30);
     assert_true(world_clearance(&post->w, p, NULL) >= 0);

@@ -98,12 +98,12 @@ static void scan_expect(const char *text, SimPose pose, uint64_t seed, double no
     /* 33 pings with their steps and echo times, then home */
     assert_true(ms > 800 && ms < 4000);
     SNRGet3PointDistance(k);
-    int16_t rd[3][PW_STEPS];
+    int16_t rd[3][PATHWAY_STEPS];
     assert_true(sim_sonar_scan(s, rd));
     if (k[SNR_RIGHT] != right || k[SNR_FORWARD] != forward || k[SNR_LEFT] != left) {
         for (int d = 0; d < 3; d++) {
             print_message("  %s:", d == 0 ? "right" : d == 1 ? "forward" : "left");
-            for (int i = 0; i < PW_STEPS; i++) print_message(" %d", rd[d][i]);
+            for (int i = 0; i < PATHWAY_STEPS; i++) print_message(" %d", rd[d][i]);
             print_message("\n");
         }
         fail_msg("seed %llu noise %g: right %s forward %s left %s, want %s %s %s", (unsigned long long)seed, noise,
@@ -112,7 +112,7 @@ static void scan_expect(const char *text, SimPose pose, uint64_t seed, double no
     /* the classifier applied to the raw readings agrees, and the event
      * carried the same kinds */
     int16_t again[3];
-    pw_classify((const int16_t(*)[PW_STEPS])rd, again);
+    pathway_classify((const int16_t(*)[PATHWAY_STEPS])rd, again);
     assert_memory_equal(again, k, sizeof k);
     assert_int_equal(sc.n, 1);
     assert_int_equal(sc.kinds, k[0] | k[1] << 4 | k[2] << 8);
@@ -181,11 +181,11 @@ static void test_readings(void **state)
     Sim *s = tsim(t, r, dead_pose, 0);
     SNRSet3PointScan();
     run_while_scanning(s, 10000);
-    int16_t rd[3][PW_STEPS];
+    int16_t rd[3][PATHWAY_STEPS];
     assert_true(sim_sonar_scan(s, rd));
     for (int d = 0; d < 3; d++) {
-        int16_t want = d == PW_FORWARD ? 50 : 65;
-        int16_t c = rd[d][PW_HALF_SPAN];
+        int16_t want = d == PATHWAY_FORWARD ? 50 : 65;
+        int16_t c = rd[d][PATHWAY_HALF_SPAN];
         if (abs(c - want) > 1) fail_msg("direction %d centre reading %d, want %d", d, c, want);
     }
     tsim_free(s);

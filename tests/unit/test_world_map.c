@@ -1,5 +1,5 @@
 /* Unit tests for the text line map language (src/sim/world/map_parse.c,
- * map_scene.c, map_depth.c, map_write.c): every statement, every error,
+ * scene.c, depth.c, map_write.c): every statement, every error,
  * frames and copies, arcs, add-depth, snapping and the flatten round trip. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -429,7 +429,7 @@ static void test_errors(void **state)
 
 
 /* A few lines of copies can double a scene again and again: the scene
- * stops at SC_MAX_ITEMS primitives with a message, not when memory ends
+ * stops at SCENE_MAX_ITEMS primitives with a message, not when memory ends
  * (tests/corpus/map/regress-doubling-copies.map is the same map). */
 static void test_too_large(void **state)
 {

@@ -5,8 +5,8 @@
  * words, look the first up, then check the argument count and each
  * argument's range before touching *out, so a refused line leaves nothing
  * half-filled.  Words are matched without regard to case, since people
- * type them; cmd_format always writes the canonical lower-case form, and
- * parsing what cmd_format wrote gives back the same command.
+ * type them; command_format always writes the canonical lower-case form, and
+ * parsing what command_format wrote gives back the same command.
  */
 
 #include "api/host/command.h"
@@ -24,8 +24,8 @@
 static const char *const dir_names[ROBOT_DIRS] = {"east", "north", "west", "south"};
 static const char *const side_names[2] = {"right", "left"};
 
-const char *cmd_dir_name(unsigned dir) { return dir < ROBOT_DIRS ? dir_names[dir] : "?"; }
-const char *cmd_side_name(unsigned side) { return side < 2 ? side_names[side] : "?"; }
+const char *command_dir_name(unsigned dir) { return dir < ROBOT_DIRS ? dir_names[dir] : "?"; }
+const char *command_side_name(unsigned side) { return side < 2 ? side_names[side] : "?"; }
 
 /* Split at blanks, stopping at '#'.  Returns the word count, or -1 when
  * there are too many words or one is too long. */
@@ -145,7 +145,7 @@ static int parse_arg(char kind, const char *word, RobotCommand *c, char *err, si
     return -1;
 }
 
-int cmd_parse(const char *line, RobotCommand *out, char *err, size_t errlen)
+int command_parse(const char *line, RobotCommand *out, char *err, size_t errlen)
 {
     char words[MAX_WORDS][WORD_MAX];
     int n = split(line, words);
@@ -172,18 +172,18 @@ int cmd_parse(const char *line, RobotCommand *out, char *err, size_t errlen)
     return 1;
 }
 
-int cmd_format(const RobotCommand *c, char *buf, size_t len)
+int command_format(const RobotCommand *c, char *buf, size_t len)
 {
     switch (c->op) {
-    case ROBOT_CMD_MAP: return snprintf(buf, len, "map %s", cmd_side_name(c->side));
+    case ROBOT_CMD_MAP: return snprintf(buf, len, "map %s", command_side_name(c->side));
     case ROBOT_CMD_EXPLORE:
-        return snprintf(buf, len, "explore %u %s %s", (unsigned)c->node, cmd_dir_name(c->dir),
-                        cmd_side_name(c->side));
+        return snprintf(buf, len, "explore %u %s %s", (unsigned)c->node, command_dir_name(c->dir),
+                        command_side_name(c->side));
     case ROBOT_CMD_GOTO: return snprintf(buf, len, "goto %u", (unsigned)c->node);
     case ROBOT_CMD_AT:
-        return snprintf(buf, len, "at %u %s", (unsigned)c->node, cmd_dir_name(c->dir));
+        return snprintf(buf, len, "at %u %s", (unsigned)c->node, command_dir_name(c->dir));
     case ROBOT_CMD_STOP: return snprintf(buf, len, "stop");
     case ROBOT_CMD_SET: return snprintf(buf, len, "set %u %d", (unsigned)c->param, (int)c->value);
-    default: return snprintf(buf, len, "?op%u", (unsigned)c->op); /* cmd_parse refuses it */
+    default: return snprintf(buf, len, "?op%u", (unsigned)c->op); /* command_parse refuses it */
     }
 }

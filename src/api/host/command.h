@@ -23,14 +23,14 @@
 
 /* Parse one line.  Returns 1 and fills *out for a command, 0 for a blank
  * or comment line, -1 with a message (no file/line prefix) in err. */
-int cmd_parse(const char *line, RobotCommand *out, char *err, size_t errlen);
+int command_parse(const char *line, RobotCommand *out, char *err, size_t errlen);
 
-/* Format a command as the text cmd_parse reads.  Returns the length (as
+/* Format a command as the text command_parse reads.  Returns the length (as
  * snprintf does). */
-int cmd_format(const RobotCommand *cmd, char *buf, size_t len);
+int command_format(const RobotCommand *cmd, char *buf, size_t len);
 
 /* Names used by both directions of the conversion. */
-const char *cmd_dir_name(unsigned dir);   /* "east"...; "?" if out of range */
-const char *cmd_side_name(unsigned side); /* "right"/"left"; "?" */
+const char *command_dir_name(unsigned dir);   /* "east"...; "?" if out of range */
+const char *command_side_name(unsigned side); /* "right"/"left"; "?" */
 
 #endif

@@ -65,7 +65,7 @@ static void add_id(char *buf, size_t len, size_t *at, const char *prefix, uint16
         add(buf, len, at, "%s%u", prefix, (unsigned)id);
 }
 
-int graph_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, size_t len)
+int graph_io_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
@@ -92,7 +92,7 @@ int graph_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, si
     return (int)at;
 }
 
-int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
+int graph_io_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
                 const GraphTruth *origin)
 {
     if (fprintf(f, "navbot-graph %d nodes=%zu", GRAPH_VERSION, count) < 0) return -1;
@@ -102,7 +102,7 @@ int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth 
     if (fputc('\n', f) == EOF) return -1;
     for (size_t i = 0; i < count; i++) {
         char line[LINE_MAX_LEN];
-        graph_node_format(&nodes[i], truth ? &truth[i] : NULL, line, sizeof line);
+        graph_io_node_format(&nodes[i], truth ? &truth[i] : NULL, line, sizeof line);
         if (fprintf(f, "node %s\n", line) < 0) return -1;
     }
     return fflush(f) == 0 && !ferror(f) ? 0 : -1;
@@ -248,7 +248,7 @@ static int parse_field(int k, char *val, RobotNode *n, GraphTruth *t, char *err,
     return bad_value(key_names[k], val, err, errlen);
 }
 
-int graph_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char *err,
+int graph_io_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char *err,
                      size_t errlen)
 {
     char line[LINE_MAX_LEN];
@@ -260,7 +260,7 @@ int graph_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char 
     RobotNode n;
     memset(&n, 0, sizeof n);
     n.parent = ROBOT_NODE_NONE;
-    GraphTruth t = {false, 0, 0, 0};
+    GraphTruth t = { .valid = false };
     bool seen[K_COUNT] = {false};
     char *save = NULL;
     for (char *w = strtok_r(line, " \t\r\n", &save); w != NULL; w = strtok_r(NULL, " \t\r\n", &save)) {
@@ -384,7 +384,7 @@ static int read_header(Reader *r, size_t *declared, GraphTruth *origin)
         (org != NULL && strncmp(org, "origin=", 7) != 0))
         return fail(r, "expected header 'navbot-graph %d nodes=N [origin=X,Y,HEADING]'", GRAPH_VERSION);
     if (!parse_int(nodes + 6, 0, 1000000, &n)) return fail(r, "bad node count '%.20s'", nodes + 6);
-    GraphTruth o = { false, 0, 0, 0 };
+    GraphTruth o = { .valid = false };
     if (org != NULL && !parse_pose(org + 7, &o)) return fail(r, "bad origin '%.40s' (X,Y,HEADING)", org + 7);
     if (origin) *origin = o;
     *declared = (size_t)n;
@@ -399,7 +399,7 @@ static int check_ref(Reader *r, const RobotNode *nodes, size_t count, uint16_t i
     return fail(r, "%s %u is not a node in the file", what, (unsigned)id);
 }
 
-int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
+int graph_io_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
                GraphTruth *truth, GraphTruth *origin, char *err, size_t errlen)
 {
     Reader r = {.f = f, .name = name, .line = 0, .err = err, .errlen = errlen};
@@ -425,7 +425,7 @@ int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *
         }
         char msg[200];
         GraphTruth t;
-        if (graph_node_parse(line + 5, &nodes[n], &t, msg, sizeof msg) != 0) {
+        if (graph_io_node_parse(line + 5, &nodes[n], &t, msg, sizeof msg) != 0) {
             rc = fail(&r, "%s", msg);
             break;
         }

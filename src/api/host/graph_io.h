@@ -28,7 +28,7 @@ typedef struct GraphTruth {
  * `origin` is NULL or the world pose of the robot's frame (where mapping
  * started), which the header then carries so that a later run can relate
  * the graph to the world again.  Returns 0, or -1 if the stream failed. */
-int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
+int graph_io_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth *truth,
                 const GraphTruth *origin);
 
 /* Read a dump from `f` (named `name` in messages) into `nodes` (room for
@@ -36,18 +36,18 @@ int graph_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTruth 
  * is NULL or receives the header's origin (valid false without one).
  * Every field is checked: node ids unique, links pointing at nodes in the
  * file, values in range.  Returns 0, or -1 with "NAME:LINE: message". */
-int graph_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
+int graph_io_read(FILE *f, const char *name, RobotNode *nodes, size_t cap, size_t *count,
                GraphTruth *truth, GraphTruth *origin, char *err, size_t errlen);
 
 /* One node as the text after "node " on a dump line (no newline), with
  * its truth when `truth` is non-NULL and valid.  Returns the length as
  * snprintf does.  botmon prints nodes in this form too. */
-int graph_node_format(const RobotNode *node, const GraphTruth *truth, char *buf, size_t len);
+int graph_io_node_format(const RobotNode *node, const GraphTruth *truth, char *buf, size_t len);
 
 /* Parse such a text into *node (and *truth if non-NULL; valid is false
  * when the line has none).  Checks the fields of this node only; links are
- * checked by graph_read.  Returns 0, or -1 with a message (no prefix). */
-int graph_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char *err,
+ * checked by graph_io_read.  Returns 0, or -1 with a message (no prefix). */
+int graph_io_node_parse(const char *text, RobotNode *node, GraphTruth *truth, char *err,
                      size_t errlen);
 
 #endif

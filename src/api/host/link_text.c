@@ -28,7 +28,7 @@ static const char *const kind_names[] = {"none", "hallway", "wall", "unknown"};
 
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))
 
-const char *link_ai_status_name(unsigned s) { return s < COUNT(ai_names) ? ai_names[s] : "?"; }
+const char *link_text_status_name(unsigned s) { return s < COUNT(ai_names) ? ai_names[s] : "?"; }
 
 static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -67,7 +67,7 @@ static void add_quoted(char *buf, size_t len, size_t *at, const char *s, size_t 
     add(buf, len, at, "\"");
 }
 
-int link_msg_format(const LinkMsg *m, char *buf, size_t len)
+int link_text_format(const LinkMsg *m, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
@@ -101,7 +101,7 @@ int link_msg_format(const LinkMsg *m, char *buf, size_t len)
     }
     case LINK_MSG_NODE: {
         char node[512];
-        graph_node_format(&m->u.node.node, NULL, node, sizeof node);
+        graph_io_node_format(&m->u.node.node, NULL, node, sizeof node);
         add(buf, len, &at, " ver=%u %s", m->u.node.ver, node);
         break;
     }
@@ -113,7 +113,7 @@ int link_msg_format(const LinkMsg *m, char *buf, size_t len)
     case LINK_MSG_ACK: add(buf, len, &at, " id=%u ver=%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];
-        cmd_format(&m->u.command.cmd, words, sizeof words);
+        command_format(&m->u.command.cmd, words, sizeof words);
         add(buf, len, &at, " seq=%u %s", m->u.command.seq, words);
         break;
     }
@@ -335,13 +335,13 @@ static int parse_body(const char *type, char *rest, LinkMsg *m, char *err, size_
         *end = '\0';
         if (!to_long(rest + 4, 0, 255, &v)) return perr(err, errlen, "bad ver '%.30s'", rest + 4);
         m->u.node.ver = (uint8_t)v;
-        return graph_node_parse(end + 1, &m->u.node.node, NULL, err, errlen);
+        return graph_io_node_parse(end + 1, &m->u.node.node, NULL, err, errlen);
     }
     if (strcmp(type, "command") == 0) {
         m->type = LINK_MSG_COMMAND;
         if (parse_seq_prefix(rest, &v, &rest, err, errlen)) return -1;
         m->u.command.seq = (uint8_t)v;
-        int rc = cmd_parse(rest, &m->u.command.cmd, err, errlen);
+        int rc = command_parse(rest, &m->u.command.cmd, err, errlen);
         return rc == 1 ? 0 : rc == 0 ? perr(err, errlen, "command words missing") : -1;
     }
     if (split_fields(rest, &f, err, errlen)) return -1;
@@ -370,7 +370,7 @@ static int parse_body(const char *type, char *rest, LinkMsg *m, char *err, size_
     return all_used(&f, err, errlen);
 }
 
-int link_msg_parse(const char *text, LinkMsg *msg, char *err, size_t errlen)
+int link_text_parse(const char *text, LinkMsg *msg, char *err, size_t errlen)
 {
     char line[1024];
     if (strlen(text) >= sizeof line) return perr(err, errlen, "line too long");
@@ -406,14 +406,14 @@ static void json_node(const LinkNodeMsg *nm, char *buf, size_t len, size_t *at)
     static const char *const paths[] = {"none", "hallway", "wall", "unknown", "explored"};
     const RobotNode *n = &nm->node;
     add(buf, len, at, ",\"ver\":%u,\"id\":%u,\"kind\":\"%s\",\"heading\":\"%s\",\"x\":%d,\"y\":%d,\"links\":[",
-        nm->ver, n->id, types[n->type & 3u], cmd_dir_name(n->heading), n->x, n->y);
+        nm->ver, n->id, types[n->type & 3u], command_dir_name(n->heading), n->x, n->y);
     for (int d = 0; d < ROBOT_DIRS; d++) {
         if (d) add(buf, len, at, ",");
         json_id(buf, len, at, n->link[d]);
     }
     add(buf, len, at, "],\"loop\":");
     json_id(buf, len, at, n->loop);
-    add(buf, len, at, ",\"side\":\"%s\",\"event\":\"%s\",\"size\":%d,\"path\":[", cmd_side_name(n->side),
+    add(buf, len, at, ",\"side\":\"%s\",\"event\":\"%s\",\"size\":%d,\"path\":[", command_side_name(n->side),
         n->event < 5 ? events[n->event] : "?", n->size);
     for (int d = 0; d < ROBOT_DIRS; d++)
         add(buf, len, at, "%s\"%s\"", d ? "," : "", n->path[d] < 5 ? paths[n->path[d]] : "?");
@@ -421,7 +421,7 @@ static void json_node(const LinkNodeMsg *nm, char *buf, size_t len, size_t *at)
     json_id(buf, len, at, n->parent);
 }
 
-int link_msg_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf, size_t len)
+int link_text_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
@@ -432,7 +432,7 @@ int link_msg_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf, 
         const LinkStatus *s = &m->u.status;
         add(buf, len, &at,
             ",\"flags\":%u,\"txq\":%u,\"rxq\":%u,\"hbridge\":%u,\"temp\":%d,\"ai\":\"%s\",\"arg\":%u,\"ticks\":%lu",
-            s->flags, s->txq, s->rxq, s->hbridge, s->temp, link_ai_status_name(s->ai_status), s->ai_arg,
+            s->flags, s->txq, s->rxq, s->hbridge, s->temp, link_text_status_name(s->ai_status), s->ai_arg,
             (unsigned long)s->ticks);
         break;
     }
@@ -478,7 +478,7 @@ int link_msg_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf, 
     case LINK_MSG_ACK: add(buf, len, &at, ",\"id\":%u,\"ver\":%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];
-        cmd_format(&m->u.command.cmd, words, sizeof words);
+        command_format(&m->u.command.cmd, words, sizeof words);
         add(buf, len, &at, ",\"seq\":%u,\"command\":\"%s\"", m->u.command.seq, words);
         break;
     }

@@ -25,16 +25,16 @@
 #include "api/link/link.h"
 
 /* Write msg as text into buf.  Returns the length as snprintf does. */
-int link_msg_format(const LinkMsg *msg, char *buf, size_t len);
+int link_text_format(const LinkMsg *msg, char *buf, size_t len);
 
 /* Parse the text form.  Returns 0, or -1 with a message in err. */
-int link_msg_parse(const char *text, LinkMsg *msg, char *err, size_t errlen);
+int link_text_parse(const char *text, LinkMsg *msg, char *err, size_t errlen);
 
 /* One JSON object (no newline) with "t" (ms) and "from" ("robot"/"pc")
  * first, then "type" and the message's fields. */
-int link_msg_json(const LinkMsg *msg, uint32_t t_ms, const char *from, char *buf, size_t len);
+int link_text_json(const LinkMsg *msg, uint32_t t_ms, const char *from, char *buf, size_t len);
 
 /* Names of ROBOT_STATUS_* codes ("mapping"...), "?" when out of range. */
-const char *link_ai_status_name(unsigned status);
+const char *link_text_status_name(unsigned status);
 
 #endif

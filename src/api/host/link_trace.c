@@ -29,9 +29,9 @@ typedef struct Side {
     HashSet sent;
 } Side;
 
-struct Trace {
+struct LinkTrace {
     bool truth;
-    TraceFn fn;
+    LinkTraceFn fn;
     void *user;
     Side side[2];
     /* the robot's and the master's packet rules */
@@ -41,7 +41,7 @@ struct Trace {
     RobotNode *nodes; /* by id */
     uint8_t *ver;
     bool *have;
-    TraceStats stats;
+    LinkTraceStats stats;
 };
 
 static uint64_t fnv(const uint8_t *p, size_t n)
@@ -83,15 +83,15 @@ static void set_add(HashSet *s, uint64_t h)
     s->count++;
 }
 
-Trace *trace_new(bool truth, TraceFn fn, void *user)
+LinkTrace *link_trace_new(bool truth, LinkTraceFn fn, void *user)
 {
-    Trace *t = calloc(1, sizeof *t);
+    LinkTrace *t = calloc(1, sizeof *t);
     if (t == NULL) return NULL;
     t->nodes = calloc(ROBOT_NODE_NONE, sizeof *t->nodes);
     t->ver = calloc(ROBOT_NODE_NONE, 1);
     t->have = calloc(ROBOT_NODE_NONE, sizeof *t->have);
     if (!t->nodes || !t->ver || !t->have) {
-        trace_free(t);
+        link_trace_free(t);
         return NULL;
     }
     t->truth = truth;
@@ -106,7 +106,7 @@ Trace *trace_new(bool truth, TraceFn fn, void *user)
     return t;
 }
 
-void trace_free(Trace *t)
+void link_trace_free(LinkTrace *t)
 {
     if (t == NULL) return;
     for (int d = 0; d < 2; d++) free(t->side[d].sent.slot);
@@ -116,15 +116,15 @@ void trace_free(Trace *t)
     free(t);
 }
 
-const TraceStats *trace_stats(const Trace *t) { return &t->stats; }
+const LinkTraceStats *link_trace_stats(const LinkTrace *t) { return &t->stats; }
 
-static void on_message(Trace *t, uint32_t time, int dir, const LinkMsg *m, size_t body_len)
+static void on_message(LinkTrace *t, uint32_t time, int dir, const LinkMsg *m, size_t body_len)
 {
-    TraceDirStats *ds = dir == RLOG_TO_ROBOT ? &t->stats.to_robot : &t->stats.to_pc;
+    LinkTraceDirStats *ds = dir == RADIO_LOG_TO_ROBOT ? &t->stats.to_robot : &t->stats.to_pc;
     ds->messages++;
     ds->by_type[m->type & 7u]++;
     bool repeat = false;
-    if (m->type == LINK_MSG_NODE && dir == RLOG_TO_PC) {
+    if (m->type == LINK_MSG_NODE && dir == RADIO_LOG_TO_PC) {
         const RobotNode *n = &m->u.node.node;
         repeat = t->have[n->id] && t->ver[n->id] == m->u.node.ver &&
                  memcmp(&t->nodes[n->id], n, sizeof *n) == 0;
@@ -133,14 +133,14 @@ static void on_message(Trace *t, uint32_t time, int dir, const LinkMsg *m, size_
         t->ver[n->id] = m->u.node.ver;
         t->have[n->id] = true;
     }
-    if (dir == RLOG_TO_PC && !repeat) t->stats.goodput_bytes += body_len;
+    if (dir == RADIO_LOG_TO_PC && !repeat) t->stats.goodput_bytes += body_len;
     if (t->fn) t->fn(t->user, time, dir, m);
 }
 
-static void feed(Trace *t, const RlogRecord *rec)
+static void feed(LinkTrace *t, const RadioLogRecord *rec)
 {
     Side *s = &t->side[rec->dir];
-    TraceDirStats *ds = rec->dir == RLOG_TO_ROBOT ? &t->stats.to_robot : &t->stats.to_pc;
+    LinkTraceDirStats *ds = rec->dir == RADIO_LOG_TO_ROBOT ? &t->stats.to_robot : &t->stats.to_pc;
     if (t->truth) {
         for (int i = 1; i < rec->len; i++) {
             if (link_dec_push(&s->truth_dec, rec->sent[i]) == LINK_DEC_FRAME)
@@ -161,23 +161,23 @@ static void feed(Trace *t, const RlogRecord *rec)
     ds->dec = s->dec.stats;
 }
 
-void trace_record(Trace *t, const RlogRecord *rec)
+void link_trace_record(LinkTrace *t, const RadioLogRecord *rec)
 {
-    TraceStats *st = &t->stats;
-    TraceDirStats *ds = rec->dir == RLOG_TO_ROBOT ? &st->to_robot : &st->to_pc;
+    LinkTraceStats *st = &t->stats;
+    LinkTraceDirStats *ds = rec->dir == RADIO_LOG_TO_ROBOT ? &st->to_robot : &st->to_pc;
     if (st->records++ == 0) st->first_t = rec->t_ms;
     st->last_t = rec->t_ms;
     ds->packets++;
-    if (rec->flags & RLOG_CORRUPTED) ds->corrupted++;
+    if (rec->flags & RADIO_LOG_CORRUPTED) ds->corrupted++;
     int seq = link_hdr_seq(rec->data[0]);
-    if (rec->dir == RLOG_TO_ROBOT) {
+    if (rec->dir == RADIO_LOG_TO_ROBOT) {
         /* The master's own record of what it sent: retransmission or new. */
         int sent_seq = link_hdr_seq(rec->sent[0]);
         if (sent_seq >= 0 && sent_seq == t->pc_last) st->retransmissions++;
         t->pc_last = sent_seq;
         t->waiting = true;
     }
-    if (rec->flags & RLOG_LOST) {
+    if (rec->flags & RADIO_LOG_LOST) {
         ds->lost++;
         return;
     }
@@ -187,7 +187,7 @@ void trace_record(Trace *t, const RlogRecord *rec)
         return;
     }
     bool read;
-    if (rec->dir == RLOG_TO_ROBOT) {
+    if (rec->dir == RADIO_LOG_TO_ROBOT) {
         read = seq != t->robot_last;
         t->robot_last = seq;
     } else {
@@ -202,7 +202,7 @@ void trace_record(Trace *t, const RlogRecord *rec)
     feed(t, rec);
 }
 
-size_t trace_graph(const Trace *t, RobotNode *out, size_t cap)
+size_t link_trace_graph(const LinkTrace *t, RobotNode *out, size_t cap)
 {
     size_t n = 0;
     for (uint32_t id = 0; id < ROBOT_NODE_NONE; id++) {

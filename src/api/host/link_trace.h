@@ -26,7 +26,7 @@
 #include "api/host/radio_log.h"
 #include "api/link/link.h"
 
-typedef struct TraceDirStats {
+typedef struct LinkTraceDirStats {
     uint32_t packets;       /* records */
     uint32_t bytes;         /* data bytes of packets not lost */
     uint32_t lost;
@@ -38,10 +38,10 @@ typedef struct TraceDirStats {
     uint32_t bad_messages;  /* good CRC, but bad type/length/range */
     uint32_t by_type[8];    /* messages per type, index LINK_MSG_* & 7 */
     LinkDecStats dec;       /* the decoder's counters (CRC errors, resyncs) */
-} TraceDirStats;
+} LinkTraceDirStats;
 
-typedef struct TraceStats {
-    TraceDirStats to_robot, to_pc;
+typedef struct LinkTraceStats {
+    LinkTraceDirStats to_robot, to_pc;
     uint32_t retransmissions;   /* PC packets repeating the previous sequence */
     uint32_t node_repeats;      /* node versions received again (robot resends) */
     uint32_t corrupt_accepted;  /* accepted messages never sent (needs truth) */
@@ -49,23 +49,23 @@ typedef struct TraceStats {
     uint64_t goodput_bytes;     /* message bytes robot->PC, node repeats excluded */
     uint32_t first_t, last_t;
     uint32_t records;
-} TraceStats;
+} LinkTraceStats;
 
-/* dir is RLOG_TO_ROBOT for messages the PC sent, RLOG_TO_PC for the robot's. */
-typedef void (*TraceFn)(void *user, uint32_t t_ms, int dir, const LinkMsg *msg);
+/* dir is RADIO_LOG_TO_ROBOT for messages the PC sent, RADIO_LOG_TO_PC for the robot's. */
+typedef void (*LinkTraceFn)(void *user, uint32_t t_ms, int dir, const LinkMsg *msg);
 
-typedef struct Trace Trace;
+typedef struct LinkTrace LinkTrace;
 
 /* `truth`: the records' sent bytes are the truth (simulated radio logs). */
-Trace *trace_new(bool truth, TraceFn fn, void *user);
-void trace_free(Trace *t);
+LinkTrace *link_trace_new(bool truth, LinkTraceFn fn, void *user);
+void link_trace_free(LinkTrace *t);
 
-void trace_record(Trace *t, const RlogRecord *rec);
+void link_trace_record(LinkTrace *t, const RadioLogRecord *rec);
 
-const TraceStats *trace_stats(const Trace *t);
+const LinkTraceStats *link_trace_stats(const LinkTrace *t);
 
 /* The rebuilt graph, sorted by id, into `out` (room for `cap`); returns
  * the number of nodes (which may exceed cap: then only cap are written). */
-size_t trace_graph(const Trace *t, RobotNode *out, size_t cap);
+size_t link_trace_graph(const LinkTrace *t, RobotNode *out, size_t cap);
 
 #endif

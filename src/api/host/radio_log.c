@@ -33,7 +33,7 @@ static void put32(uint8_t *p, uint32_t v)
 }
 
 /* Write buf and its CRC. */
-static int emit(RlogWriter *w, const uint8_t *buf, size_t n)
+static int emit(RadioLogWriter *w, const uint8_t *buf, size_t n)
 {
     uint16_t crc = link_crc16(buf, n);
     uint8_t c[2] = {(uint8_t)(crc >> 8), (uint8_t)crc};
@@ -44,23 +44,23 @@ static int emit(RlogWriter *w, const uint8_t *buf, size_t n)
     return 0;
 }
 
-int rlog_start(RlogWriter *w, FILE *f, const char *note)
+int radio_log_start(RadioLogWriter *w, FILE *f, const char *note)
 {
     memset(w, 0, sizeof *w);
     w->f = f;
     size_t n = note ? strlen(note) : 0;
-    if (n > RLOG_NOTE_MAX) n = RLOG_NOTE_MAX;
-    uint8_t buf[12 + RLOG_NOTE_MAX];
+    if (n > RADIO_LOG_NOTE_MAX) n = RADIO_LOG_NOTE_MAX;
+    uint8_t buf[12 + RADIO_LOG_NOTE_MAX];
     memcpy(buf, MAGIC, 8);
-    put16(buf + 8, RLOG_VERSION);
+    put16(buf + 8, RADIO_LOG_VERSION);
     put16(buf + 10, (uint16_t)n);
     if (n) memcpy(buf + 12, note, n);
     return emit(w, buf, 12 + n);
 }
 
-int rlog_create(RlogWriter *w, const char *path, const char *note, char *err, size_t errlen)
+int radio_log_create(RadioLogWriter *w, const char *path, const char *note, char *err, size_t errlen)
 {
-    if (strcmp(path, "-") == 0) return rlog_start(w, stdout, note);
+    if (strcmp(path, "-") == 0) return radio_log_start(w, stdout, note);
     char tmp[sizeof w->tmp];
     if (strlen(path) >= sizeof w->path) {
         snprintf(err, errlen, "%.60s...: path too long", path);
@@ -72,22 +72,22 @@ int rlog_create(RlogWriter *w, const char *path, const char *note, char *err, si
         snprintf(err, errlen, "%s: cannot create: %s", tmp, strerror(errno));
         return -1;
     }
-    int rc = rlog_start(w, f, note);
+    int rc = radio_log_start(w, f, note);
     w->own = true;
     snprintf(w->path, sizeof w->path, "%s", path);
     snprintf(w->tmp, sizeof w->tmp, "%s", tmp);
     if (rc != 0) {
         snprintf(err, errlen, "%s: write failed", tmp);
-        rlog_abandon(w);
+        radio_log_abandon(w);
     }
     return rc;
 }
 
-int rlog_write(RlogWriter *w, const RlogRecord *rec)
+int radio_log_write(RadioLogWriter *w, const RadioLogRecord *rec)
 {
-    if (rec->len < 1 || rec->len > LINK_PACKET_MAX || rec->dir > RLOG_TO_PC ||
-        (rec->flags & ~(RLOG_LOST | RLOG_CORRUPTED)) ||
-        (rec->flags & (RLOG_LOST | RLOG_CORRUPTED)) == (RLOG_LOST | RLOG_CORRUPTED) ||
+    if (rec->len < 1 || rec->len > LINK_PACKET_MAX || rec->dir > RADIO_LOG_TO_PC ||
+        (rec->flags & ~(RADIO_LOG_LOST | RADIO_LOG_CORRUPTED)) ||
+        (rec->flags & (RADIO_LOG_LOST | RADIO_LOG_CORRUPTED)) == (RADIO_LOG_LOST | RADIO_LOG_CORRUPTED) ||
         (w->count > 0 && rec->t_ms < w->last_t))
         return -1;
     uint8_t buf[8 + 2 * LINK_PACKET_MAX];
@@ -98,7 +98,7 @@ int rlog_write(RlogWriter *w, const RlogRecord *rec)
     buf[7] = rec->len;
     memcpy(buf + 8, rec->data, rec->len);
     size_t n = 8u + rec->len;
-    if (rec->flags & RLOG_CORRUPTED) {
+    if (rec->flags & RADIO_LOG_CORRUPTED) {
         memcpy(buf + n, rec->sent, rec->len);
         n += rec->len;
     }
@@ -108,7 +108,7 @@ int rlog_write(RlogWriter *w, const RlogRecord *rec)
     return 0;
 }
 
-int rlog_finish(RlogWriter *w)
+int radio_log_finish(RadioLogWriter *w)
 {
     uint8_t buf[5];
     buf[0] = 'E';
@@ -120,9 +120,9 @@ int rlog_finish(RlogWriter *w)
     return 0;
 }
 
-int rlog_close(RlogWriter *w, char *err, size_t errlen)
+int radio_log_close(RadioLogWriter *w, char *err, size_t errlen)
 {
-    int rc = rlog_finish(w);
+    int rc = radio_log_finish(w);
     if (!w->own) return rc;
     if (fclose(w->f) != 0) rc = -1;
     w->f = NULL;
@@ -138,7 +138,7 @@ int rlog_close(RlogWriter *w, char *err, size_t errlen)
     return rc;
 }
 
-void rlog_abandon(RlogWriter *w)
+void radio_log_abandon(RadioLogWriter *w)
 {
     if (w->own && w->f != NULL) {
         fclose(w->f);
@@ -154,9 +154,9 @@ void rlog_abandon(RlogWriter *w)
  * wrong, or for a truncation the end of what there was.  (Not merely how
  * far the reader got: it reads a whole header before it checks the
  * magic.) */
-static int rfail_at(RlogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
+static int rfail_at(RadioLogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
     __attribute__((format(printf, 5, 6)));
-static int rfail_at(RlogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
+static int rfail_at(RadioLogReader *r, uint64_t at, char *err, size_t errlen, const char *fmt, ...)
 {
     char msg[200];
     va_list ap;
@@ -169,7 +169,7 @@ static int rfail_at(RlogReader *r, uint64_t at, char *err, size_t errlen, const 
 #define rfail(r, err, errlen, ...) rfail_at((r), (r)->offset, (err), (errlen), __VA_ARGS__)
 
 /* Read exactly n bytes; 1 if all came, 0 if none (clean end), -1 short. */
-static int take(RlogReader *r, uint8_t *buf, size_t n)
+static int take(RadioLogReader *r, uint8_t *buf, size_t n)
 {
     size_t got = fread(buf, 1, n, r->f);
     r->offset += got;
@@ -186,22 +186,22 @@ static bool crc_ok(const uint8_t *buf, size_t n, const uint8_t *c)
     return c[0] == (uint8_t)(crc >> 8) && c[1] == (uint8_t)crc;
 }
 
-int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen)
+int radio_log_open(RadioLogReader *r, FILE *f, const char *name, char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
     r->f = f;
     snprintf(r->name, sizeof r->name, "%s", name);
-    uint8_t buf[12 + RLOG_NOTE_MAX + 2];
+    uint8_t buf[12 + RADIO_LOG_NOTE_MAX + 2];
     int rc = take(r, buf, 12);
     if (rc == 0) return rfail(r, err, errlen, "empty file, not a radio log");
     if (r->offset < 8 || memcmp(buf, MAGIC, 8) != 0)
         return rfail_at(r, 0, err, errlen, "not a radio log (no NAVBOTRL header)");
     if (rc < 0) return rfail(r, err, errlen, "truncated header");
-    if (get16(buf + 8) != RLOG_VERSION)
+    if (get16(buf + 8) != RADIO_LOG_VERSION)
         return rfail_at(r, 8, err, errlen, "radio log version %u, this reader knows %d", get16(buf + 8),
-                        RLOG_VERSION);
+                        RADIO_LOG_VERSION);
     size_t n = get16(buf + 10);
-    if (n > RLOG_NOTE_MAX) return rfail_at(r, 10, err, errlen, "header note of %zu bytes is too long", n);
+    if (n > RADIO_LOG_NOTE_MAX) return rfail_at(r, 10, err, errlen, "header note of %zu bytes is too long", n);
     if (take(r, buf + 12, n + 2) != 1) return rfail(r, err, errlen, "truncated header");
     if (!crc_ok(buf, 12 + n, buf + 12 + n)) return rfail_at(r, 12 + n, err, errlen, "header CRC error");
     /* the note is text (the writer takes a C string): a NUL in it would
@@ -213,7 +213,7 @@ int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen
     return 0;
 }
 
-static int read_packet(RlogReader *r, RlogRecord *rec, uint8_t *buf, char *err, size_t errlen)
+static int read_packet(RadioLogReader *r, RadioLogRecord *rec, uint8_t *buf, char *err, size_t errlen)
 {
     uint64_t at = r->offset - 1;
     if (take(r, buf + 1, 7) != 1) return rfail(r, err, errlen, "truncated record %u", r->count + 1);
@@ -224,26 +224,26 @@ static int read_packet(RlogReader *r, RlogRecord *rec, uint8_t *buf, char *err, 
     if (rec->len < 1 || rec->len > LINK_PACKET_MAX)
         return rfail_at(r, at + 7, err, errlen, "record %u: packet length %u (1..%d)", r->count + 1, rec->len,
                      LINK_PACKET_MAX);
-    size_t n = rec->len, body = (rec->flags & RLOG_CORRUPTED) ? 2 * n : n;
+    size_t n = rec->len, body = (rec->flags & RADIO_LOG_CORRUPTED) ? 2 * n : n;
     if (take(r, buf + 8, body + 2) != 1) return rfail(r, err, errlen, "truncated record %u", r->count + 1);
     if (!crc_ok(buf, 8 + body, buf + 8 + body))
         return rfail_at(r, at, err, errlen, "record %u: CRC error (corrupt file)", r->count + 1);
-    if (rec->dir > RLOG_TO_PC)
+    if (rec->dir > RADIO_LOG_TO_PC)
         return rfail_at(r, at + 5, err, errlen, "record %u: bad direction %u", r->count + 1, rec->dir);
-    if ((rec->flags & ~(RLOG_LOST | RLOG_CORRUPTED)) ||
-        rec->flags == (RLOG_LOST | RLOG_CORRUPTED))
+    if ((rec->flags & ~(RADIO_LOG_LOST | RADIO_LOG_CORRUPTED)) ||
+        rec->flags == (RADIO_LOG_LOST | RADIO_LOG_CORRUPTED))
         return rfail_at(r, at + 6, err, errlen, "record %u: bad flags 0x%02x", r->count + 1, rec->flags);
     if (r->count > 0 && rec->t_ms < r->last_t)
         return rfail_at(r, at + 1, err, errlen, "record %u: time goes backwards (%lu after %lu)", r->count + 1,
                         (unsigned long)rec->t_ms, (unsigned long)r->last_t);
     memcpy(rec->data, buf + 8, n);
-    memcpy(rec->sent, (rec->flags & RLOG_CORRUPTED) ? buf + 8 + n : buf + 8, n);
+    memcpy(rec->sent, (rec->flags & RADIO_LOG_CORRUPTED) ? buf + 8 + n : buf + 8, n);
     r->count++;
     r->last_t = rec->t_ms;
     return 1;
 }
 
-int rlog_read(RlogReader *r, RlogRecord *rec, char *err, size_t errlen)
+int radio_log_read(RadioLogReader *r, RadioLogRecord *rec, char *err, size_t errlen)
 {
     uint8_t buf[8 + 2 * LINK_PACKET_MAX + 2];
     if (r->ended) return 0;

@@ -40,25 +40,25 @@
 
 #include "api/link/link.h"
 
-#define RLOG_VERSION 1
-#define RLOG_NOTE_MAX 1024
+#define RADIO_LOG_VERSION 1
+#define RADIO_LOG_NOTE_MAX 1024
 
-#define RLOG_TO_ROBOT 0 /* sent by the PC's module */
-#define RLOG_TO_PC 1    /* sent by the robot's module */
+#define RADIO_LOG_TO_ROBOT 0 /* sent by the PC's module */
+#define RADIO_LOG_TO_PC 1    /* sent by the robot's module */
 
-#define RLOG_LOST 0x01u      /* nobody received it: data is as sent */
-#define RLOG_CORRUPTED 0x02u /* data as received, then the bytes as sent */
+#define RADIO_LOG_LOST 0x01u      /* nobody received it: data is as sent */
+#define RADIO_LOG_CORRUPTED 0x02u /* data as received, then the bytes as sent */
 
-typedef struct RlogRecord {
+typedef struct RadioLogRecord {
     uint32_t t_ms;
-    uint8_t dir;   /* RLOG_TO_* */
+    uint8_t dir;   /* RADIO_LOG_TO_* */
     uint8_t flags; /* RLOG_* */
     uint8_t len;   /* 1..LINK_PACKET_MAX */
     uint8_t data[LINK_PACKET_MAX];
-    uint8_t sent[LINK_PACKET_MAX]; /* valid when RLOG_CORRUPTED; else equal to data */
-} RlogRecord;
+    uint8_t sent[LINK_PACKET_MAX]; /* valid when RADIO_LOG_CORRUPTED; else equal to data */
+} RadioLogRecord;
 
-typedef struct RlogWriter {
+typedef struct RadioLogWriter {
     FILE *f;
     bool own;           /* we opened f (and rename tmp over path at close) */
     char path[4096];
@@ -66,44 +66,44 @@ typedef struct RlogWriter {
     uint32_t count;
     uint32_t last_t;
     bool failed;
-} RlogWriter;
+} RadioLogWriter;
 
-/* Start a log on an open stream (not closed by rlog_finish). */
-int rlog_start(RlogWriter *w, FILE *f, const char *note);
+/* Start a log on an open stream (not closed by radio_log_finish). */
+int radio_log_start(RadioLogWriter *w, FILE *f, const char *note);
 
 /* Start a log in file `path` ("-" is stdout).  The file is written as
- * PATH.tmp and renamed at rlog_close, so a reader never sees half a log
+ * PATH.tmp and renamed at radio_log_close, so a reader never sees half a log
  * under the real name. */
-int rlog_create(RlogWriter *w, const char *path, const char *note, char *err, size_t errlen);
+int radio_log_create(RadioLogWriter *w, const char *path, const char *note, char *err, size_t errlen);
 
 /* Append a record.  Time stamps must not go backwards. */
-int rlog_write(RlogWriter *w, const RlogRecord *rec);
+int radio_log_write(RadioLogWriter *w, const RadioLogRecord *rec);
 
-/* Write the end record and flush (rlog_start streams). */
-int rlog_finish(RlogWriter *w);
+/* Write the end record and flush (radio_log_start streams). */
+int radio_log_finish(RadioLogWriter *w);
 
-/* rlog_finish, close and rename (rlog_create files).  Returns 0, or -1
+/* radio_log_finish, close and rename (radio_log_create files).  Returns 0, or -1
  * with a message (the temporary file is then removed). */
-int rlog_close(RlogWriter *w, char *err, size_t errlen);
+int radio_log_close(RadioLogWriter *w, char *err, size_t errlen);
 
 /* Give up: close and remove the temporary file. */
-void rlog_abandon(RlogWriter *w);
+void radio_log_abandon(RadioLogWriter *w);
 
-typedef struct RlogReader {
+typedef struct RadioLogReader {
     FILE *f;
     char name[256];
     uint64_t offset;   /* bytes consumed so far */
     uint32_t count;    /* records read */
     uint32_t last_t;
     bool ended;
-    char note[RLOG_NOTE_MAX + 1];
-} RlogReader;
+    char note[RADIO_LOG_NOTE_MAX + 1];
+} RadioLogReader;
 
 /* Read and check the header.  Returns 0, or -1 with "NAME: message". */
-int rlog_open(RlogReader *r, FILE *f, const char *name, char *err, size_t errlen);
+int radio_log_open(RadioLogReader *r, FILE *f, const char *name, char *err, size_t errlen);
 
 /* The next record: 1, 0 after a valid end record (with nothing after it),
  * or -1 with "NAME: offset N: message". */
-int rlog_read(RlogReader *r, RlogRecord *rec, char *err, size_t errlen);
+int radio_log_read(RadioLogReader *r, RadioLogRecord *rec, char *err, size_t errlen);
 
 #endif

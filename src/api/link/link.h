@@ -469,7 +469,7 @@ typedef struct LinkMaster {
     LinkMasterStats stats;
 } LinkMaster;
 
-void link_master_default(LinkMasterConfig *cfg);
+LinkMasterConfig link_master_default(void);
 void link_master_init(LinkMaster *m, const LinkMasterConfig *cfg);
 
 /* Called often (every millisecond in botsim): returns the length of a

@@ -24,11 +24,9 @@
 
 #include "api/link/link_queue.h"
 
-void link_master_default(LinkMasterConfig *cfg)
+LinkMasterConfig link_master_default(void)
 {
-    memset(cfg, 0, sizeof *cfg);
-    cfg->timeout_ms = LINK_TIMEOUT_MS;
-    cfg->cmd_resend_ms = LINK_CMD_RESEND_MS;
+    return (LinkMasterConfig){ .timeout_ms = LINK_TIMEOUT_MS, .cmd_resend_ms = LINK_CMD_RESEND_MS };
 }
 
 void link_master_init(LinkMaster *m, const LinkMasterConfig *cfg)

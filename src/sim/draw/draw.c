@@ -47,7 +47,7 @@ static void set_color(cairo_t *cr, uint32_t c, double alpha)
 
 DrawView draw_view_fit(const MapWorld *w, double scale, double margin_cm)
 {
-    DrawView v = { 0, 0, 1000, 1000, scale };
+    DrawView v = { .x0 = 0, .y0 = 0, .x1 = 1000, .y1 = 1000, .scale = scale };
     double x0, y0, x1, y1;
     if (map_bounds(w, &x0, &y0, &x1, &y1)) {
         v = (DrawView){ x0 - margin_cm, y0 - margin_cm, x1 + margin_cm, y1 + margin_cm, scale };
@@ -504,7 +504,7 @@ int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size
         return -1;
     }
     /* a view that is exactly the LCD's size in pixels (1 px = 1 cm at 100 px/m) */
-    DrawView v = { 0, 0, DRAW_LCD_W * scale, DRAW_LCD_H * scale, 100 };
+    DrawView v = { .x0 = 0, .y0 = 0, .x1 = DRAW_LCD_W * scale, .y1 = DRAW_LCD_H * scale, .scale = 100 };
     if (!ends_with(path, ".png")) {
         snprintf(err, errlen, "%s: the LCD picture must be a .png", path);
         return -1;

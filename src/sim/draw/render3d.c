@@ -27,7 +27,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define R3_MAX_SIDE 4096
+#define RENDER3D_MAX_SIDE 4096
 
 /* Colours (0xRRGGBB). */
 #define SKY_COLOR 0xc8d8e8u
@@ -114,7 +114,7 @@ static void grow_bounds(Prep *p, double x, double y)
 
 /* The floor the overview must show: the world's walls and roofs, and the
  * robot with room around it. */
-static void scene_bounds(const R3Scene *sc, Prep *p)
+static void scene_bounds(const Render3dScene *sc, Prep *p)
 {
     const double room = 100.0;
     p->x0 = p->x1 = sc->pose.x;
@@ -140,7 +140,7 @@ static void scene_bounds(const R3Scene *sc, Prep *p)
 /* The beam outline (transducer frame) cut at the measured range, placed at
  * the transducer.  A convex polygon cut by one half-plane gains at most
  * one vertex. */
-static int prep_wedge(const R3Scene *sc, Prep *p)
+static int prep_wedge(const Render3dScene *sc, Prep *p)
 {
     if (!sc->have_sonar || sc->beam == NULL || sc->nbeam < 3) return 0;
     p->wedge = malloc(2 * (sc->nbeam + 1) * sizeof *p->wedge);
@@ -202,7 +202,7 @@ static size_t convex_hull(double *pts, size_t n, double *hull)
 
 /* The robot's top: the hull of its tallest surface's segments, in the
  * world, so the body reads as a solid rather than an open tray. */
-static int prep_lid(const R3Scene *sc, Prep *p)
+static int prep_lid(const Render3dScene *sc, Prep *p)
 {
     const MapWorld *m = sc->robot;
     if (m == NULL || m->nseg == 0) return 0;
@@ -238,7 +238,7 @@ static int prep_lid(const R3Scene *sc, Prep *p)
 
 /* ---- cameras ------------------------------------------------------------- */
 
-static View follow_view(const R3Scene *sc)
+static View follow_view(const Render3dScene *sc)
 {
     const double h = deg2rad(sc->pose.heading), fx = cos(h), fy = sin(h);
     View v;
@@ -403,7 +403,7 @@ static void draw_world(const MapWorld *w, V3 eye)
 
 /* The model's segments, robot frame to world, extruded; its lid; and an
  * arrow on top pointing along the heading. */
-static void draw_robot(const R3Scene *sc, const Prep *p, V3 eye)
+static void draw_robot(const Render3dScene *sc, const Prep *p, V3 eye)
 {
     const SimPose q = sc->pose;
     const double c = cos(deg2rad(q.heading)), s = sin(deg2rad(q.heading));
@@ -439,7 +439,7 @@ static void draw_robot(const R3Scene *sc, const Prep *p, V3 eye)
     glEnd();
 }
 
-static void draw_ir(const R3Scene *sc)
+static void draw_ir(const Render3dScene *sc)
 {
     color(IR_COLOR, 1, 1);
     glLineWidth(2);
@@ -487,7 +487,7 @@ static void draw_sonar(const Prep *p)
     glDisable(GL_BLEND);
 }
 
-static void draw_scene(const R3Scene *sc, const Prep *p, int width, int height)
+static void draw_scene(const Render3dScene *sc, const Prep *p, int width, int height)
 {
     const double aspect = (double)width / height;
     glViewport(0, 0, width, height);
@@ -574,7 +574,7 @@ static int write_png(cairo_surface_t *img, const char *path, char *err, size_t e
 }
 
 /* The GL part: a context over `rgba`, the scene, and the context gone. */
-static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, int height, const char *path,
+static int render(const Render3dScene *sc, const Prep *p, GLubyte *rgba, int width, int height, const char *path,
                   char *err, size_t errlen)
 {
     OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
@@ -603,16 +603,16 @@ static int render(const R3Scene *sc, const Prep *p, GLubyte *rgba, int width, in
  * sanitizer builds hide leaks allocated inside libOSMesa with the
  * LeakSanitizer hook in tests/san_hooks.c. */
 
-int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen)
+int render3d_png(const Render3dScene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {
     const char *name = path != NULL ? path : "(no path)";
     if (sc == NULL || path == NULL || path[0] == '\0') {
         snprintf(err, errlen, "%s: no scene or no file name", name);
         return -1;
     }
-    if (width < 1 || height < 1 || width > R3_MAX_SIDE || height > R3_MAX_SIDE) {
+    if (width < 1 || height < 1 || width > RENDER3D_MAX_SIDE || height > RENDER3D_MAX_SIDE) {
         snprintf(err, errlen, "%s: picture of %d x %d pixels (each side must be 1 to %d)", path, width, height,
-                 R3_MAX_SIDE);
+                 RENDER3D_MAX_SIDE);
         return -1;
     }
     Prep p = { 0 };
@@ -623,7 +623,7 @@ int r3_render_png(const R3Scene *sc, int width, int height, const char *path, ch
         snprintf(err, errlen, "%s: out of memory", path);
         goto done;
     }
-    p.view = sc->camera == R3_FOLLOW ? follow_view(sc) : overview_view(&p, (double)width / height);
+    p.view = sc->camera == RENDER3D_FOLLOW ? follow_view(sc) : overview_view(&p, (double)width / height);
     if (render(sc, &p, rgba, width, height, path, err, errlen) != 0) goto done;
     cairo_surface_t *img = to_cairo(rgba, width, height);
     if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {

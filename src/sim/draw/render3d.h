@@ -17,9 +17,9 @@
 #include "sim/world/map.h"
 #include "sim/sim.h"
 
-typedef enum { R3_FOLLOW, R3_OVERVIEW } R3Camera;
+typedef enum { RENDER3D_FOLLOW, RENDER3D_OVERVIEW } Render3dCamera;
 
-typedef struct R3Scene {
+typedef struct Render3dScene {
     const MapWorld *world;
     const MapWorld *robot;   /* the robot model's geometry (robot frame) */
     SimPose pose;            /* where the robot is */
@@ -29,12 +29,12 @@ typedef struct R3Scene {
     double sonar_x, sonar_y, sonar_dir, sonar_range;
     bool ir_hit[5];          /* each IR ray: origin and hit point (world) */
     double ir[5][4];
-    R3Camera camera;
-    double follow_back;      /* R3_FOLLOW: camera this far behind (cm); 0: the default 250 */
-} R3Scene;
+    Render3dCamera camera;
+    double follow_back;      /* RENDER3D_FOLLOW: camera this far behind (cm); 0: the default 250 */
+} Render3dScene;
 
 /* Render `sc` at width x height pixels and write it to `path` (PNG,
  * atomically).  Returns 0, or -1 with a message. */
-int r3_render_png(const R3Scene *sc, int width, int height, const char *path, char *err, size_t errlen);
+int render3d_png(const Render3dScene *sc, int width, int height, const char *path, char *err, size_t errlen);
 
 #endif

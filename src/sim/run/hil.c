@@ -28,7 +28,7 @@
 #include "sim/sim_internal.h"
 
 #define US_PER_CM 58.3  /* round trip at 343 m/s, as os_sonar.c converts */
-#define STEP_DEG 3.6    /* one stepper step (os_board.h: stepper_steps) */
+#define STEP_DEG 3.6    /* one stepper step (board.h: stepper_steps) */
 #define TEMP_MV 250     /* 25 C on the H-bridge's 10 mV/C sensor */
 #define RX_HOLD 2048
 
@@ -51,25 +51,25 @@ static Hil *the_hil; /* the firmware is one per process, and so is this */
 
 static void tap_beep(void *ctx, int16_t n, int16_t ms)
 {
-    os_board_platform()->beep(ctx, n, ms);
+    board_platform()->beep(ctx, n, ms);
     sim_emit(the_hil->sim, SIM_EV_BEEP, n, ms, NULL, NULL);
 }
 
 static void tap_send_node(void *ctx, const RobotNode *n)
 {
-    os_board_platform()->send_node(ctx, n);
+    board_platform()->send_node(ctx, n);
     sim_emit(the_hil->sim, SIM_EV_NODE, 0, 0, n, NULL);
 }
 
 static void tap_send_status(void *ctx, uint8_t st, uint16_t arg)
 {
-    os_board_platform()->send_status(ctx, st, arg);
+    board_platform()->send_status(ctx, st, arg);
     sim_emit(the_hil->sim, SIM_EV_STATUS, st, arg, NULL, NULL);
 }
 
 static void tap_send_text(void *ctx, const char *t)
 {
-    os_board_platform()->send_text(ctx, t);
+    board_platform()->send_text(ctx, t);
     sim_emit(the_hil->sim, SIM_EV_TEXT, 0, 0, NULL, t);
 }
 
@@ -106,21 +106,21 @@ Hil *hil_new(Sim *sim, Radio *radio, const OsAppHooks *hooks, char *err, size_t 
     h->mouse_x = sim_stats(sim)->mouse_x;
     h->mouse_y = sim_stats(sim)->mouse_y;
     if (radio) radio_robot_use_uart(radio);
-    h->tap = *os_board_platform();
+    h->tap = *board_platform();
     h->tap.beep = tap_beep;
     h->tap.send_node = tap_send_node;
     h->tap.send_status = tap_send_status;
     h->tap.send_text = tap_send_text;
     robot_platform_set(&h->tap); /* before the boot: the AI's init may use the API */
-    os_board_boot(hooks);
-    os_board_set_echo(echo, h);
+    board_boot(hooks);
+    board_set_echo(echo, h);
     return h;
 }
 
 void hil_free(Hil *h)
 {
     if (h == NULL) return;
-    os_board_set_echo(NULL, NULL);
+    board_set_echo(NULL, NULL);
     if (robot_platform_get() == &h->tap) robot_platform_set(NULL);
     the_hil = NULL;
     free(h);
@@ -137,7 +137,7 @@ static int16_t clamp_i16(int64_t v) { return (int16_t)(v < -32768 ? -32768 : v >
 
 static void world_in(Hil *h)
 {
-    OsBoardIn *in = os_board_in();
+    OsBoardIn *in = board_in();
     const Sim *s = h->sim;
     for (int k = 0; k < RP_IR_COUNT; k++) in->ir_mv[k] = clamp_u16(sim_ir_mv(s, k), 5000);
     in->temp_mv = TEMP_MV;
@@ -160,7 +160,7 @@ static void radio_in(Hil *h)
 {
     uint8_t b;
     while (h->nrx < RX_HOLD && radio_uart_to_robot(h->radio, &b)) h->rx[h->nrx++] = b;
-    uint16_t took = os_board_radio_send(h->rx, h->nrx);
+    uint16_t took = board_radio_send(h->rx, h->nrx);
     memmove(h->rx, h->rx + took, (size_t)(h->nrx - took));
     h->nrx = (uint16_t)(h->nrx - took);
 }
@@ -169,7 +169,7 @@ static void radio_out(Hil *h)
 {
     uint8_t buf[256];
     uint16_t n;
-    while ((n = os_board_radio_recv(buf, sizeof buf)) > 0)
+    while ((n = board_radio_recv(buf, sizeof buf)) > 0)
         for (uint16_t i = 0; i < n; i++) radio_uart_from_robot(h->radio, buf[i]);
 }
 
@@ -187,8 +187,8 @@ void hil_tick(Hil *h)
 {
     world_in(h);
     if (h->radio) radio_in(h);
-    os_board_tick();
-    const OsBoardOut *out = os_board_out();
+    board_tick();
+    const OsBoardOut *out = board_out();
     uint8_t mode[2] = { motor_mode(out->motor_mode[0]), motor_mode(out->motor_mode[1]) };
     sim_drive_motors(h->sim, &h->motors, mode, out->motor_duty);
     if (h->radio) radio_out(h);
@@ -215,7 +215,7 @@ bool hil_idle(const Hil *h)
 const uint8_t *hil_lcd(const Hil *h)
 {
     (void)h;
-    return os_board_out()->lcd;
+    return board_out()->lcd;
 }
 
 int hil_write_lcd_png(const Hil *h, const char *path, char *err, size_t errlen)
@@ -228,7 +228,7 @@ void hil_stats(const Hil *h, HilStats *st)
     const LinkRobot *lr = os_link_robot();
     memset(st, 0, sizeof *st);
     st->ai_steps = os_main_steps();
-    st->pings = os_board_out()->sonar_pings;
+    st->pings = board_out()->sonar_pings;
     st->echoes = h->echoes;
     st->mouse_packets = os_mouse_packets();
     st->mouse_overflows = os_mouse_overflows();

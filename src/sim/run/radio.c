@@ -31,7 +31,7 @@
 #include "api/host/radio_log.h"
 
 enum { PORT_ENDPOINT, PORT_UART };
-enum { MOD_PC, MOD_ROBOT }; /* the sender: MOD_PC sends RLOG_TO_ROBOT */
+enum { MOD_PC, MOD_ROBOT }; /* the sender: MOD_PC sends RADIO_LOG_TO_ROBOT */
 
 #define FLIGHTS 8
 #define RADIO_UART_IDLE_MS 3 /* as the firmware's own deframer (OS_LINK_IDLE_MS) */
@@ -39,7 +39,7 @@ enum { MOD_PC, MOD_ROBOT }; /* the sender: MOD_PC sends RLOG_TO_ROBOT */
 
 typedef struct Flight {
     uint32_t arrive;
-    uint8_t dir; /* RLOG_TO_* */
+    uint8_t dir; /* RADIO_LOG_TO_* */
     bool lost, corrupted;
     uint8_t len;
     uint8_t data[LINK_PACKET_MAX];
@@ -73,7 +73,7 @@ struct Radio {
     uint16_t robot_rx_head, robot_rx_count;
     int pty_fd, pty_slave;
     LinkUart pty_in;
-    RlogWriter log;
+    RadioLogWriter log;
     bool logging, log_failed;
     uint32_t now, last_log_t;
     RadioStats stats;
@@ -83,14 +83,9 @@ struct Radio {
 /* ------------------------------------------------------------------------ */
 /* Configuration                                                             */
 
-void radio_config_default(RadioConfig *c)
+RadioConfig radio_config_default(void)
 {
-    memset(c, 0, sizeof *c);
-    c->bandwidth = 1200;
-    c->latency_ms = 5;
-    c->turnaround_ms = 5;
-    c->overhead = 4;
-    c->seed = 1;
+    return (RadioConfig){ .bandwidth = 1200, .latency_ms = 5, .turnaround_ms = 5, .overhead = 4, .seed = 1 };
 }
 
 static uint32_t airtime(const RadioConfig *c, size_t len)
@@ -194,8 +189,7 @@ Radio *radio_new(const RadioConfig *cfg, char *err, size_t errlen)
     r->pty_fd = r->pty_slave = -1;
     link_robot_init(&r->robot, cfg->resend_ms);
     radio_telemetry_init(&r->telemetry);
-    LinkMasterConfig mc;
-    link_master_default(&mc);
+    LinkMasterConfig mc = link_master_default();
     mc.timeout_ms = radio_timeout_ms(cfg);
     mc.first_seq = (uint8_t)draw(r);
     mc.first_cmd_seq = (uint8_t)draw(r);
@@ -209,7 +203,7 @@ int radio_close(Radio *r, char *err, size_t errlen)
 {
     int rc = 0;
     if (r == NULL) return 0;
-    if (r->logging) rc = rlog_close(&r->log, err, errlen);
+    if (r->logging) rc = radio_log_close(&r->log, err, errlen);
     if (r->pty_fd >= 0) close(r->pty_fd);
     if (r->pty_slave >= 0) close(r->pty_slave);
     free(r);
@@ -229,28 +223,28 @@ void radio_set_monitor(Radio *r, LinkMasterFn fn, void *user)
     r->master.cfg.user = user;
 }
 
-int radio_log_open(Radio *r, const char *path, char *err, size_t errlen)
+int radio_record_open(Radio *r, const char *path, char *err, size_t errlen)
 {
     /* "sim " tells botmon the log holds what was sent as well as received. */
     char note[256] = "sim ";
     radio_config_format(&r->cfg, note + 4, sizeof note - 4);
-    if (rlog_create(&r->log, path, note, err, errlen) != 0) return -1;
+    if (radio_log_create(&r->log, path, note, err, errlen) != 0) return -1;
     r->logging = true;
     return 0;
 }
 
-int radio_log_finish(Radio *r, char *err, size_t errlen)
+int radio_record_finish(Radio *r, char *err, size_t errlen)
 {
     if (!r->logging) return 0;
     r->logging = false;
-    return rlog_close(&r->log, err, errlen);
+    return radio_log_close(&r->log, err, errlen);
 }
 
-void radio_log_abandon(Radio *r)
+void radio_record_abandon(Radio *r)
 {
     if (!r->logging) return;
     r->logging = false;
-    rlog_abandon(&r->log);
+    radio_log_abandon(&r->log);
 }
 
 static int set_raw(int fd)
@@ -302,14 +296,14 @@ int radio_open_pty(Radio *r, char *path, size_t len, char *err, size_t errlen)
 static int log_flight(Radio *r, const Flight *f)
 {
     if (!r->logging) return 0;
-    RlogRecord rec;
+    RadioLogRecord rec;
     rec.t_ms = r->now > r->last_log_t ? r->now : r->last_log_t;
     rec.dir = f->dir;
-    rec.flags = (uint8_t)((f->lost ? RLOG_LOST : 0) | (f->corrupted ? RLOG_CORRUPTED : 0));
+    rec.flags = (uint8_t)((f->lost ? RADIO_LOG_LOST : 0) | (f->corrupted ? RADIO_LOG_CORRUPTED : 0));
     rec.len = f->len;
     memcpy(rec.data, f->data, f->len);
     memcpy(rec.sent, f->sent, f->len);
-    if (rlog_write(&r->log, &rec) != 0) {
+    if (radio_log_write(&r->log, &rec) != 0) {
         r->log_failed = true;
         return -1;
     }
@@ -349,7 +343,7 @@ static void give(Radio *r, int mod, const uint8_t *pkt, size_t len)
     Module *m = &r->mod[mod];
     if (len < 1 || len > LINK_PACKET_MAX) return;
     Flight f;
-    f.dir = mod == MOD_PC ? RLOG_TO_ROBOT : RLOG_TO_PC;
+    f.dir = mod == MOD_PC ? RADIO_LOG_TO_ROBOT : RADIO_LOG_TO_PC;
     f.len = (uint8_t)len;
     f.arrive = 0;
     memcpy(f.sent, pkt, len);
@@ -421,7 +415,7 @@ static void deliver(Radio *r, const Flight *f)
 {
     if (f->lost) return;
     uint8_t out[LINK_UART_FRAME_MAX];
-    if (f->dir == RLOG_TO_ROBOT) {
+    if (f->dir == RADIO_LOG_TO_ROBOT) {
         r->stats.to_robot.delivered++;
         if (r->robot_port == PORT_ENDPOINT) {
             size_t n = link_robot_packet(&r->robot, r->now, f->data, f->len, out);
@@ -533,7 +527,7 @@ bool radio_idle(const Radio *r)
     /* The master polls for ever, so packets are nearly always in flight;
      * what matters is that nothing of value waits on the robot's side. */
     for (int i = 0; i < r->nflight; i++)
-        if (r->flight[i].dir == RLOG_TO_PC) return false;
+        if (r->flight[i].dir == RADIO_LOG_TO_PC) return false;
     return !r->mod[MOD_ROBOT].held && r->robot.txq_count == 0 &&
            link_robot_nodes_pending(&r->robot) == 0 && link_master_commands_pending(&r->master) == 0;
 }

@@ -38,10 +38,10 @@
  * non-blocking read() in pty mode), so calling it every ms is cheap.
  *
  * Integration in botsim, in short:
- *     RadioConfig rc; radio_config_default(&rc);
+ *     RadioConfig rc = radio_config_default();
  *     radio_config_set(&rc, "loss", "0.2", err, sizeof err);  // per option
  *     Radio *radio = radio_new(&rc, err, sizeof err);
- *     radio_log_open(radio, "run.rlog", err, sizeof err);    // --radio-log
+ *     radio_record_open(radio, "run.rlog", err, sizeof err);    // --radio-log
  *     radio_open_pty(radio, path, sizeof path, err, sizeof err); // --radio-pty
  *     body's send_node(ctx, n):  link_robot_send_node(radio_robot(radio), n);
  *     each ms:                   radio_step(radio, now_ms, err, sizeof err);
@@ -74,7 +74,7 @@ typedef struct RadioConfig {
     uint64_t seed;
 } RadioConfig;
 
-void radio_config_default(RadioConfig *cfg);
+RadioConfig radio_config_default(void);
 
 /* Set one option by name: bandwidth, latency, loss, corrupt, turnaround,
  * overhead, timeout, resend, seed (botsim's --loss P and friends).
@@ -112,12 +112,12 @@ void radio_set_monitor(Radio *r, LinkMasterFn fn, void *user);
 int radio_open_pty(Radio *r, char *path, size_t len, char *err, size_t errlen);
 
 /* Record every packet in a radio log (radio_log.h) at `path`. */
-int radio_log_open(Radio *r, const char *path, char *err, size_t errlen);
+int radio_record_open(Radio *r, const char *path, char *err, size_t errlen);
 /* End the log now: write its end record and rename it into place (0, or -1
  * with a message); or drop it, leaving no file.  Either is a no-op without
  * a log, and radio_close() finishes a log left open. */
-int radio_log_finish(Radio *r, char *err, size_t errlen);
-void radio_log_abandon(Radio *r);
+int radio_record_finish(Radio *r, char *err, size_t errlen);
+void radio_record_abandon(Radio *r);
 
 /* Advance to now_ms (never backwards).  Returns 0, or -1 with a message
  * when the log cannot be written or the pty fails. */

@@ -37,9 +37,9 @@ struct Session {
     Sim *sim;
     const SimRobot *robot;
     const MapWorld *world;
-    SesOptions opt;
+    SessionOptions opt;
     /* the script */
-    SesCmd *cmds;
+    SessionCmd *cmds;
     size_t ncmd, next;
     bool waiting_ai;       /* the last AI command is not finished */
     bool seen_busy;        /* ... and the AI has said it is working on it */
@@ -65,13 +65,13 @@ struct Session {
     /* records */
     FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
     char log_tmp[4096];
-    /* the report, graph and picture: temporaries made by ses_create, filled
+    /* the report, graph and picture: temporaries made by session_create, filled
      * and renamed into place at the end of the run */
     struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
-    SesResult res;
+    SessionResult res;
     double wall0;
     double *trail;
     size_t ntrail, captrail;
@@ -97,11 +97,9 @@ static int reserve_outputs(Session *s, char *err, size_t errlen);
 static int finish_outputs(Session *s, char *err, size_t errlen);
 static void drop_outputs(Session *s);
 
-void ses_options_default(SesOptions *o)
+SessionOptions session_options_default(void)
 {
-    memset(o, 0, sizeof *o);
-    o->ai_period_ms = 35;
-    o->frame_every_ms = 1000;
+    return (SessionOptions){ .ai_period_ms = ROBOT_STEP_MS, .frame_every_ms = 1000 };
 }
 
 static void set_err(Session *s, const char *msg)
@@ -351,9 +349,9 @@ static int read_script(Session *s, FILE *f, const char *name, char *err, size_t 
     int no = 0;
     while (getline(&line, &cap, f) >= 0) {
         no++;
-        SesCmd c;
+        SessionCmd c;
         char msg[256];
-        int rc = ses_cmd_parse(line, &c, msg, sizeof msg);
+        int rc = session_cmd_parse(line, &c, msg, sizeof msg);
         if (rc < 0) {
             snprintf(err, errlen, "%s:%d: %s", name, no, msg);
             free(line);
@@ -363,7 +361,7 @@ static int read_script(Session *s, FILE *f, const char *name, char *err, size_t 
         c.line = no;
         if (s->ncmd == capc) {
             capc = capc ? capc * 2 : 16;
-            SesCmd *nc = realloc(s->cmds, capc * sizeof *nc);
+            SessionCmd *nc = realloc(s->cmds, capc * sizeof *nc);
             if (nc == NULL) {
                 free(line);
                 snprintf(err, errlen, "out of memory");
@@ -397,11 +395,11 @@ static int nearest_decision(const Session *s, double x, double y)
 /* Through the API, as the script's author thinks of it. */
 static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
 
-static void issue(Session *s, SesCmd *c)
+static void issue(Session *s, SessionCmd *c)
 {
     switch (c->kind) {
-    case SES_AI: {
-        if (s->opt.ai == NULL) return; /* ses_create refuses such a script */
+    case SESSION_AI: {
+        if (s->opt.ai == NULL) return; /* session_create refuses such a script */
         RobotCommand cmd = c->ai;
         if (c->near) {
             int id = nearest_decision(s, c->x, c->y);
@@ -419,20 +417,20 @@ static void issue(Session *s, SesCmd *c)
         s->seen_busy = false;
         break;
     }
-    case SES_GO: MVGoFowardWA((int8_t)c->a, (int8_t)c->b); break;
-    case SES_FORWARD: MVGoFowardT((int8_t)c->a, (int16_t)c->b); break;
-    case SES_TURN: MVTurn((int16_t)c->a); break;
-    case SES_HALT: MVAllStop(); break;
-    case SES_RESET: MVReset(); break;
-    case SES_SONAR:
+    case SESSION_GO: MVGoFowardWA((int8_t)c->a, (int8_t)c->b); break;
+    case SESSION_FORWARD: MVGoFowardT((int8_t)c->a, (int16_t)c->b); break;
+    case SESSION_TURN: MVTurn((int16_t)c->a); break;
+    case SESSION_HALT: MVAllStop(); break;
+    case SESSION_RESET: MVReset(); break;
+    case SESSION_SONAR:
         if (c->a == 0) SNRSetFowardScan();
         else if (c->a == 1) SNRSet3PointScan();
         else SNRReset();
         break;
-    case SES_BEEP: Beep((int16_t)c->a, (int16_t)c->b); break;
-    case SES_WAIT: s->wait_until = sim_time_ms(s->sim) + (uint32_t)(c->seconds * 1000); break;
-    case SES_IDLE: s->waiting_idle = true; break;
-    case SES_END: s->ended = true; break;
+    case SESSION_BEEP: Beep((int16_t)c->a, (int16_t)c->b); break;
+    case SESSION_WAIT: s->wait_until = sim_time_ms(s->sim) + (uint32_t)(c->seconds * 1000); break;
+    case SESSION_IDLE: s->waiting_idle = true; break;
+    case SESSION_END: s->ended = true; break;
     }
 }
 
@@ -443,7 +441,7 @@ static void run_script(Session *s)
     uint32_t now = sim_time_ms(s->sim);
     if (s->waiting_idle && robot_idle()) s->waiting_idle = false;
     while (s->next < s->ncmd && !s->failed && !s->ended) {
-        SesCmd *c = &s->cmds[s->next];
+        SessionCmd *c = &s->cmds[s->next];
         if (c->at >= 0) {
             if (now < (uint32_t)(c->at * 1000)) return;
         } else if (s->waiting_ai || s->waiting_idle || now < s->wait_until) {
@@ -565,14 +563,14 @@ static int write_frame(Session *s)
     }
     if (s->opt.frames_3d) {
         snprintf(path, sizeof path, "%s/frame%05u-3d.png", s->opt.frames_dir, s->frame_no);
-        R3Scene sc;
+        Render3dScene sc;
         memset(&sc, 0, sizeof sc);
         sc.world = s->world;
         sc.robot = sim_robot_map(s->robot);
         sc.pose = sim_pose(s->sim);
         sc.beam = s->robot->beam;
         sc.nbeam = s->robot->nbeam;
-        sc.camera = s->opt.overview_3d ? R3_OVERVIEW : R3_FOLLOW;
+        sc.camera = s->opt.overview_3d ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW;
         if (!s->opt.overview_3d) {
             /* a wall behind the robot would hide it: the camera comes in
              * front of that wall */
@@ -584,7 +582,7 @@ static int write_frame(Session *s)
             sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&
                            sim_ir_value(s->sim, k) != IR_NONE;
         }
-        if (r3_render_png(&sc, 800, 600, path, err, sizeof err) != 0) {
+        if (render3d_png(&sc, 800, 600, path, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
         }
@@ -597,8 +595,7 @@ static int write_frame(Session *s)
 
 static int radio_setup(Session *s, char *err, size_t errlen)
 {
-    RadioConfig rc;
-    radio_config_default(&rc);
+    RadioConfig rc = radio_config_default();
     rc.seed = s->sim->opt.seed ^ 0x5ad10ull;
     if (s->opt.firmware) rc.uart_baud = HIL_UART_BAUD; /* the C167's ASC0 sits between the module and the AI */
     for (int i = 0; i < s->opt.nradio_opts; i++) {
@@ -613,7 +610,7 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     }
     s->radio = radio_new(&rc, err, errlen);
     if (s->radio == NULL) return -1;
-    if (s->opt.radio_log && radio_log_open(s->radio, s->opt.radio_log, err, errlen) != 0) return -1;
+    if (s->opt.radio_log && radio_record_open(s->radio, s->opt.radio_log, err, errlen) != 0) return -1;
     if (s->opt.radio_pty) {
         char path[256];
         if (radio_open_pty(s->radio, path, sizeof path, err, errlen) != 0) return -1;
@@ -622,7 +619,7 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     return 0;
 }
 
-Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SesOptions *opt,
+Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SessionOptions *opt,
                     FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
                     const GraphTruth *truth_in, char *err, size_t errlen)
 {
@@ -635,7 +632,7 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     s->robot = robot;
     s->world = world;
     s->opt = *opt;
-    if (s->opt.ai_period_ms == 0) s->opt.ai_period_ms = 35;
+    if (s->opt.ai_period_ms == 0) s->opt.ai_period_ms = ROBOT_STEP_MS;
     if (s->opt.until_s <= 0) s->opt.until_s = DEFAULT_UNTIL;
     if (s->opt.frame_every_ms == 0) s->opt.frame_every_ms = 1000;
     s->res.goal = -1;
@@ -647,7 +644,7 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     if (s->opt.ai == NULL) {
         /* the whole script is known: refuse it now, not when the line comes */
         for (size_t i = 0; i < s->ncmd; i++) {
-            if (s->cmds[i].kind != SES_AI) continue;
+            if (s->cmds[i].kind != SESSION_AI) continue;
             snprintf(err, errlen, "%s:%d: an AI command, but the run has no AI (--ai none)", s->script_name,
                      s->cmds[i].line);
             goto fail;
@@ -657,7 +654,7 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
     if (script == NULL && s->opt.ai) {
         s->cmds = calloc(1, sizeof *s->cmds);
         if (s->cmds == NULL) goto oom;
-        s->cmds[0] = (SesCmd){ .kind = SES_AI, .at = -1, .ai = { ROBOT_CMD_MAP, 0, ROBOT_SIDE_RIGHT, 0, 0, 0 } };
+        s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
         s->ncmd = 1;
     }
     if (s->opt.log_path) {
@@ -701,11 +698,11 @@ Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, cons
 oom:
     snprintf(err, errlen, "out of memory");
 fail:
-    ses_free(s);
+    session_free(s);
     return NULL;
 }
 
-void ses_free(Session *s)
+void session_free(Session *s)
 {
     if (s == NULL) return;
     /* the run failed or never ran: no output is left, whole or half-written */
@@ -713,7 +710,7 @@ void ses_free(Session *s)
     drop_outputs(s);
     if (s->radio) {
         char err[MAP_ERR_MAX];
-        radio_log_abandon(s->radio); /* a radio log still open: the run failed */
+        radio_record_abandon(s->radio); /* a radio log still open: the run failed */
         radio_close(s->radio, err, sizeof err);
     }
     hil_free(s->hil);
@@ -787,7 +784,7 @@ static int one_ms(Session *s, bool ai_on)
     return s->failed ? -1 : 0;
 }
 
-int ses_run(Session *s, char *err, size_t errlen)
+int session_run(Session *s, char *err, size_t errlen)
 {
     s->wall0 = wall_now();
     double last = s->wall0;
@@ -851,7 +848,7 @@ static int covered(const Session *s, double (*pts)[2], int n, uint8_t type, doub
 
 static void compute_results(Session *s)
 {
-    SesResult *r = &s->res;
+    SessionResult *r = &s->res;
     memset(r->nodes, 0, sizeof r->nodes);
     double sum = 0, max = 0, dsum = 0, dmax = 0;
     size_t n = 0, dn = 0;
@@ -894,7 +891,7 @@ static int add_point(double (**pts)[2], int *n, double x, double y)
     return 0;
 }
 
-int ses_load_truth(Session *s, const char *path, char *err, size_t errlen)
+int session_load_truth(Session *s, const char *path, char *err, size_t errlen)
 {
     FILE *f = fopen(path, "r");
     if (f == NULL) {
@@ -932,13 +929,13 @@ int ses_load_truth(Session *s, const char *path, char *err, size_t errlen)
     return rc;
 }
 
-const SesResult *ses_result(Session *s)
+const SessionResult *session_result(Session *s)
 {
     compute_results(s);
     return &s->res;
 }
 
-size_t ses_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth)
+size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth)
 {
     *nodes = s->nodes;
     *truth = s->truth;
@@ -973,7 +970,7 @@ static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size
 
 static void report_to(Session *s, FILE *f)
 {
-    const SesResult *r = ses_result(s);
+    const SessionResult *r = session_result(s);
     const SimStats *st = sim_stats(s->sim);
     SimPose end = sim_pose(s->sim);
     fprintf(f, "{\n");
@@ -1034,7 +1031,7 @@ static void report_to(Session *s, FILE *f)
     fprintf(f, "}\n");
 }
 
-int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
+int session_write_report(Session *s, const char *path, char *err, size_t errlen)
 {
     char tmp[4096];
     FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
@@ -1046,11 +1043,11 @@ int ses_write_report(Session *s, const char *path, char *err, size_t errlen)
 static int graph_to(Session *s, FILE *f)
 {
     SimPose st = frame_pose(s);
-    GraphTruth origin = { true, st.x, st.y, st.heading };
-    return graph_write(f, s->nodes, s->nnodes, s->truth, &origin);
+    GraphTruth origin = { .valid = true, .x = st.x, .y = st.y, .heading = st.heading };
+    return graph_io_write(f, s->nodes, s->nnodes, s->truth, &origin);
 }
 
-int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
+int session_write_graph(Session *s, const char *path, char *err, size_t errlen)
 {
     char tmp[4096];
     FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
@@ -1066,7 +1063,7 @@ int ses_write_graph(Session *s, const char *path, char *err, size_t errlen)
 
 static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
 
-int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
+int session_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 {
     Draw *d = draw_begin(path, graph_view(s), err, errlen);
     if (d == NULL) return -1;
@@ -1075,7 +1072,7 @@ int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
     return draw_end(d, err, errlen);
 }
 
-/* ---- ses_run's outputs: all or nothing ---------------------------------------------- */
+/* ---- session_run's outputs: all or nothing ---------------------------------------------- */
 
 enum { OUT_REPORT, OUT_GRAPH, OUT_PNG, OUT_LCD, OUT_N };
 
@@ -1156,8 +1153,8 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
         int rc = 0;
         if (k == OUT_PNG || k == OUT_LCD) {
             char msg[MAP_ERR_MAX];
-            rc = k == OUT_PNG ? ses_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
-                              : ses_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
+            rc = k == OUT_PNG ? session_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
+                              : session_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
         } else {
             FILE *f = fopen(s->out[k].tmp, "w");
             if (f == NULL) {
@@ -1174,7 +1171,7 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
             return -1;
         }
     }
-    if (s->radio && radio_log_finish(s->radio, err, errlen) != 0) return -1;
+    if (s->radio && radio_record_finish(s->radio, err, errlen) != 0) return -1;
     if (s->log_tmp[0] && rename(s->log_tmp, s->opt.log_path) != 0) {
         snprintf(err, errlen, "%s: cannot rename into place: %s", s->opt.log_path, strerror(errno));
         return -1;
@@ -1191,7 +1188,7 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
     return 0;
 }
 
-int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
+int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
 {
     if (s->hil == NULL) {
         snprintf(err, errlen, "%s: there is an LCD only with --firmware", path);
@@ -1200,9 +1197,9 @@ int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
     return hil_write_lcd_png(s->hil, path, err, errlen);
 }
 
-void ses_print_summary(Session *s, FILE *f)
+void session_print_summary(Session *s, FILE *f)
 {
-    const SesResult *r = ses_result(s);
+    const SessionResult *r = session_result(s);
     fprintf(f, "botsim: %.1f s simulated in %.2f s (%.0fx real time), %.1f m travelled, %u collisions\n", r->sim_s,
             r->wall_s, r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, sim_stats(s->sim)->distance_cm / 100, r->collisions);
     fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed (last gap %.1f cm)\n",

@@ -23,32 +23,32 @@
 #include "robot_api.h"
 #include "sim/sim.h"
 
-typedef struct SesAi {
+typedef struct SessionAi {
     const char *name;
     void (*init)(void);
     void (*step)(void);
     void (*command)(const RobotCommand *cmd);
     bool (*load)(const RobotNode *nodes, uint16_t count);
-} SesAi;
+} SessionAi;
 
 /* ---- the script (--commands) ------------------------------------------ */
 
 typedef enum {
-    SES_AI,      /* an AI command (robot_api.h RobotCommand) */
-    SES_GO,      /* MVGoFowardWA(speed, angle) */
-    SES_FORWARD, /* MVGoFowardT(speed, ticks) */
-    SES_TURN,    /* MVTurn(ticks) */
-    SES_HALT,    /* MVAllStop() */
-    SES_RESET,   /* MVReset() */
-    SES_SONAR,   /* a = 0 forward, 1 three-point scan, 2 reset */
-    SES_BEEP,    /* Beep(a, b) */
-    SES_WAIT,    /* wait `seconds` of simulated time */
-    SES_IDLE,    /* wait until the robot is idle (moves and scans done) */
-    SES_END,     /* end the run */
-} SesCmdKind;
+    SESSION_AI,      /* an AI command (robot_api.h RobotCommand) */
+    SESSION_GO,      /* MVGoFowardWA(speed, angle) */
+    SESSION_FORWARD, /* MVGoFowardT(speed, ticks) */
+    SESSION_TURN,    /* MVTurn(ticks) */
+    SESSION_HALT,    /* MVAllStop() */
+    SESSION_RESET,   /* MVReset() */
+    SESSION_SONAR,   /* a = 0 forward, 1 three-point scan, 2 reset */
+    SESSION_BEEP,    /* Beep(a, b) */
+    SESSION_WAIT,    /* wait `seconds` of simulated time */
+    SESSION_IDLE,    /* wait until the robot is idle (moves and scans done) */
+    SESSION_END,     /* end the run */
+} SessionCmdKind;
 
-typedef struct SesCmd {
-    SesCmdKind kind;
+typedef struct SessionCmd {
+    SessionCmdKind kind;
     double at;           /* >= 0: issue at this simulated time (s); < 0: in turn */
     int a, b;
     double seconds;
@@ -56,21 +56,21 @@ typedef struct SesCmd {
     bool near;           /* the node is "the decision node nearest to (x, y)" */
     double x, y;         /* robot frame, cm */
     int line;
-} SesCmd;
+} SessionCmd;
 
 /* The largest time a script line may give (@SECONDS, wait SECONDS): the
  * --until maximum. */
-#define SES_MAX_SECONDS 1e6
+#define SESSION_MAX_SECONDS 1e6
 
 /* Parse one script line.  Returns 1 with *out, 0 for blank/comment, -1
  * with a message (no file:line) in err. */
-int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen);
+int session_cmd_parse(const char *line, SessionCmd *out, char *err, size_t errlen);
 
 /* ---- the session ----------------------------------------------------------- */
 
-typedef struct SesOptions {
-    const SesAi *ai;           /* NULL: drive by script only */
-    uint32_t ai_period_ms;     /* default AI_STEP_MS (35) */
+typedef struct SessionOptions {
+    const SessionAi *ai;           /* NULL: drive by script only */
+    uint32_t ai_period_ms;     /* default ROBOT_STEP_MS (35) */
     double until_s;            /* stop after this much simulated time (0: 3600) */
     const char *log_path;      /* JSON lines, or NULL */
     const char *frames_dir;    /* PNG frames, or NULL */
@@ -86,53 +86,53 @@ typedef struct SesOptions {
     GraphTruth frame;          /* valid: the world pose of the robot's frame (a loaded
                                 * graph's origin); else the start pose */
     bool firmware;             /* run the AI on the C167 firmware (src/sim/run/hil.h) */
-    /* Outputs written at the end of ses_run (each may be NULL).  ses_create
+    /* Outputs written at the end of session_run (each may be NULL).  session_create
      * creates a temporary for each (and for the logs) in its directory, and
      * checks the picture's type, so that a bad path fails before the run;
      * they are renamed into place only once all have been written, and a
      * failure removes every one. */
-    const char *report_path;   /* the report (as ses_write_report) */
-    const char *graph_path;    /* the graph (as ses_write_graph) */
-    const char *graph_png_path; /* the picture (as ses_write_graph_png) */
-    const char *lcd_path;       /* under --firmware, the LCD (as ses_write_lcd_png) */
-} SesOptions;
+    const char *report_path;   /* the report (as session_write_report) */
+    const char *graph_path;    /* the graph (as session_write_graph) */
+    const char *graph_png_path; /* the picture (as session_write_graph_png) */
+    const char *lcd_path;       /* under --firmware, the LCD (as session_write_lcd_png) */
+} SessionOptions;
 
-void ses_options_default(SesOptions *o);
+SessionOptions session_options_default(void);
 
 typedef struct Session Session;
 
 /* A session over a simulator the caller made (and frees after).  The
  * script is read from `script` (NULL: none; the AI then gets "map right").
  * `graph_in`: nodes to load into the AI first (with truth, if known). */
-Session *ses_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SesOptions *opt,
+Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SessionOptions *opt,
                     FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
                     const GraphTruth *truth_in, char *err, size_t errlen);
-void ses_free(Session *s);
+void session_free(Session *s);
 
 /* Run to the end: the script (up to until_s), then the settling tail (3 s
  * of AI steps, and up to 30 s for the radio to deliver), then the outputs.
  * Returns 0, or -1 with a message (a failed write, a bad script line, a
  * radio fault, no memory for the collision cache); a failed run leaves no
  * output but the frames written before the failure. */
-int ses_run(Session *s, char *err, size_t errlen);
+int session_run(Session *s, char *err, size_t errlen);
 
 /* Outputs, after the run, one at a time (each under a temporary name
- * renamed into place; ses_run's outputs are all or nothing). */
-int ses_write_report(Session *s, const char *path, char *err, size_t errlen);
-int ses_write_graph(Session *s, const char *path, char *err, size_t errlen);
-int ses_write_graph_png(Session *s, const char *path, char *err, size_t errlen);
+ * renamed into place; session_run's outputs are all or nothing). */
+int session_write_report(Session *s, const char *path, char *err, size_t errlen);
+int session_write_graph(Session *s, const char *path, char *err, size_t errlen);
+int session_write_graph_png(Session *s, const char *path, char *err, size_t errlen);
 /* Under --firmware: the robot's LCD as it ends the run (hil_write_lcd_png). */
-int ses_write_lcd_png(Session *s, const char *path, char *err, size_t errlen);
-void ses_print_summary(Session *s, FILE *f);
+int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen);
+void session_print_summary(Session *s, FILE *f);
 
 /* Ground truth to score the graph against (maps/NAME.truth): the
  * junctions, each wanting a decision node within 100 cm, and the cubicle
  * openings, each wanting an unknown node within 120 cm.  Read by the
  * session only - never by the AI.  Returns 0, or -1 with "FILE:LINE: ...". */
-int ses_load_truth(Session *s, const char *path, char *err, size_t errlen);
+int session_load_truth(Session *s, const char *path, char *err, size_t errlen);
 
 /* What tests look at. */
-typedef struct SesResult {
+typedef struct SessionResult {
     double sim_s, wall_s;
     uint32_t nodes[4];     /* by ROBOT_NODE_* type */
     uint32_t loops_closed;
@@ -145,12 +145,12 @@ typedef struct SesResult {
     uint32_t collisions;
     uint8_t last_status;
     double decision_err_mean, decision_err_max; /* decision nodes against their truth */
-    int junctions, junctions_found;             /* with ses_load_truth */
+    int junctions, junctions_found;             /* with session_load_truth */
     int openings, openings_found;
-} SesResult;
-const SesResult *ses_result(Session *s);
+} SessionResult;
+const SessionResult *session_result(Session *s);
 
 /* The graph as last sent, and each node's truth (parallel arrays). */
-size_t ses_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth);
+size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth);
 
 #endif

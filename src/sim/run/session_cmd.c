@@ -48,28 +48,28 @@ static bool whole(const char *s, long lo, long hi, int *v)
 }
 
 /* Robot-level commands. */
-static int robot_word(char **w, int n, SesCmd *c, char *err, size_t errlen)
+static int robot_word(char **w, int n, SessionCmd *c, char *err, size_t errlen)
 {
     const char *k = w[0];
     bool ok = true;
     if (strcmp(k, "go") == 0) {
-        c->kind = SES_GO;
+        c->kind = SESSION_GO;
         ok = (n == 2 || n == 3) && whole(w[1], -9, 9, &c->a) && (n == 2 || whole(w[2], -9, 9, &c->b));
         if (!ok) snprintf(err, errlen, "go needs SPEED [ANGLE], each -9..9");
     } else if (strcmp(k, "forward") == 0) {
-        c->kind = SES_FORWARD;
+        c->kind = SESSION_FORWARD;
         ok = n == 3 && whole(w[1], -9, 9, &c->a) && whole(w[2], 1, 32767, &c->b);
         if (!ok) snprintf(err, errlen, "forward needs SPEED (-9..9) and TICKS (1..32767)");
     } else if (strcmp(k, "turn") == 0) {
-        c->kind = SES_TURN;
+        c->kind = SESSION_TURN;
         ok = n == 2 && whole(w[1], -32768, 32767, &c->a);
         if (!ok) snprintf(err, errlen, "turn needs TICKS (counter-clockwise positive)");
     } else if (strcmp(k, "halt") == 0 || strcmp(k, "reset") == 0 || strcmp(k, "idle") == 0 || strcmp(k, "end") == 0) {
-        c->kind = k[0] == 'h' ? SES_HALT : k[0] == 'r' ? SES_RESET : k[0] == 'i' ? SES_IDLE : SES_END;
+        c->kind = k[0] == 'h' ? SESSION_HALT : k[0] == 'r' ? SESSION_RESET : k[0] == 'i' ? SESSION_IDLE : SESSION_END;
         ok = n == 1;
         if (!ok) snprintf(err, errlen, "%s takes no arguments", k);
     } else if (strcmp(k, "sonar") == 0) {
-        c->kind = SES_SONAR;
+        c->kind = SESSION_SONAR;
         ok = n == 2;
         if (ok && strcmp(w[1], "forward") == 0) c->a = 0;
         else if (ok && strcmp(w[1], "scan") == 0) c->a = 1;
@@ -77,20 +77,20 @@ static int robot_word(char **w, int n, SesCmd *c, char *err, size_t errlen)
         else ok = false;
         if (!ok) snprintf(err, errlen, "sonar needs forward, scan or reset");
     } else if (strcmp(k, "beep") == 0) {
-        c->kind = SES_BEEP;
+        c->kind = SESSION_BEEP;
         ok = n == 3 && whole(w[1], 1, 100, &c->a) && whole(w[2], 1, 10000, &c->b);
         if (!ok) snprintf(err, errlen, "beep needs COUNT (1..100) and MS (1..10000)");
     } else if (strcmp(k, "wait") == 0) {
-        c->kind = SES_WAIT;
-        ok = n == 2 && num(w[1], &c->seconds) && c->seconds >= 0 && c->seconds <= SES_MAX_SECONDS;
-        if (!ok) snprintf(err, errlen, "wait needs SECONDS, 0..%g", SES_MAX_SECONDS);
+        c->kind = SESSION_WAIT;
+        ok = n == 2 && num(w[1], &c->seconds) && c->seconds >= 0 && c->seconds <= SESSION_MAX_SECONDS;
+        if (!ok) snprintf(err, errlen, "wait needs SECONDS, 0..%g", SESSION_MAX_SECONDS);
     } else {
         return 0;
     }
     return ok ? 1 : -1;
 }
 
-int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
+int session_cmd_parse(const char *line, SessionCmd *out, char *err, size_t errlen)
 {
     char buf[512];
     if (strlen(line) >= sizeof buf) {
@@ -101,13 +101,13 @@ int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
     char *w[WORDS];
     int n = split(buf, w);
     if (n == 0) return 0;
-    SesCmd c;
+    SessionCmd c;
     memset(&c, 0, sizeof c);
     c.at = -1;
     if (w[0][0] == '@') {
         /* bounded, so that the time in milliseconds fits its uint32_t */
-        if (!num(w[0] + 1, &c.at) || c.at < 0 || c.at > SES_MAX_SECONDS) {
-            snprintf(err, errlen, "'%s': the time must be @SECONDS, 0..%g", w[0], SES_MAX_SECONDS);
+        if (!num(w[0] + 1, &c.at) || c.at < 0 || c.at > SESSION_MAX_SECONDS) {
+            snprintf(err, errlen, "'%s': the time must be @SECONDS, 0..%g", w[0], SESSION_MAX_SECONDS);
             return -1;
         }
         memmove(w, w + 1, (size_t)(--n) * sizeof *w);
@@ -136,9 +136,9 @@ int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
             strcat(text, w[i]);
         }
         char msg[256];
-        int rc = cmd_parse(text, &c.ai, msg, sizeof msg);
+        int rc = command_parse(text, &c.ai, msg, sizeof msg);
         if (rc < 0 && strncmp(msg, "unknown command", 15) == 0) {
-            /* cmd_parse knows only the AI's words; a script has both kinds */
+            /* command_parse knows only the AI's words; a script has both kinds */
             snprintf(err, errlen,
                      "unknown command '%.40s' (AI: map, explore, goto, at, stop, set; robot: go, forward, turn, halt, "
                      "reset, sonar, beep, wait, idle, end)",
@@ -153,7 +153,7 @@ int ses_cmd_parse(const char *line, SesCmd *out, char *err, size_t errlen)
             snprintf(err, errlen, "near only stands for the node of explore, goto or at");
             return -1;
         }
-        c.kind = SES_AI;
+        c.kind = SESSION_AI;
     }
     *out = c;
     return 1;

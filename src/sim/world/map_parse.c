@@ -4,12 +4,12 @@
  * One statement a line; tokens are separated by blanks, and '#' at the
  * start of a token comments out the rest of the line (so color=#RRGGBB is
  * not a comment).  Each statement is a handler that checks its arguments
- * and calls into the scene (map_scene.c); the first problem stops the parse
+ * and calls into the scene (scene.c); the first problem stops the parse
  * with "FILE:LINE: message".  Blocks ({ ... }) are tracked on a stack whose
  * top is the group new geometry goes into.
  */
 #include "sim/world/map.h"
-#include "sim/world/map_scene.h"
+#include "sim/world/scene.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -118,7 +118,7 @@ static int parse_opts(Parser *p, int first, const char *allow, Opts *o)
         }
         if (val == NULL || *val == '\0') return fail(p, "%s: option '%s' needs a value", p->tok[0], key);
         if (strcmp(key, "surface") == 0) {
-            o->surface = sc_surface_find(&p->sc, val);
+            o->surface = scene_surface_find(&p->sc, val);
             if (o->surface < 0) return fail(p, "unknown surface '%s'", val);
         } else if (strcmp(key, "height") == 0) {
             if (!parse_num(val, &o->height) || o->height <= 0) return fail(p, "height must be a positive number");
@@ -140,7 +140,7 @@ static double opt_height(const Parser *p, const Opts *o)
 
 static int add_line(Parser *p, int g, double x1, double y1, double x2, double y2, const Opts *o)
 {
-    if (sc_line(&p->sc, g, x1, y1, x2, y2, opt_surface(o), opt_height(p, o), p->line) != 0)
+    if (scene_line(&p->sc, g, x1, y1, x2, y2, opt_surface(o), opt_height(p, o), p->line) != 0)
         return fail(p, "%s", p->sc.why);
     return 0;
 }
@@ -219,8 +219,8 @@ static int st_arc(Parser *p)
     cx = snap(p, cx);
     cy = snap(p, cy);
     char err[MAP_ERR_MAX];
-    ScFrame zero = { 0, 0, 0 };
-    int g = sc_group_new(&p->sc, "", SC_ARC, container(p), zero, p->line, err, sizeof err);
+    SceneFrame zero = { 0, 0, 0 };
+    int g = scene_group_new(&p->sc, "", SCENE_ARC, container(p), zero, p->line, err, sizeof err);
     if (g < 0) return fail(p, "%s", err);
     double px = cx + r * cos(a0 * M_PI / 180), py = cy + r * sin(a0 * M_PI / 180);
     for (int i = 1; i <= n; i++) {
@@ -242,7 +242,7 @@ static int st_tri(Parser *p)
     }
     Opts o;
     if (parse_opts(p, 7, "surface height", &o) != 0) return -1;
-    if (sc_tri(&p->sc, container(p), x, y, opt_surface(&o), opt_height(p, &o), p->line) != 0)
+    if (scene_tri(&p->sc, container(p), x, y, opt_surface(&o), opt_height(p, &o), p->line) != 0)
         return fail(p, "%s", p->sc.why);
     return 0;
 }
@@ -266,7 +266,7 @@ static int st_surface(Parser *p)
     if (p->ntok < 2) return fail(p, "surface: missing NAME");
     if (strlen(p->tok[1]) >= MAP_NAME_MAX) return fail(p, "surface: name too long");
     if (strchr(p->tok[1], '=') != NULL) return fail(p, "surface: bad name '%s'", p->tok[1]);
-    int old = sc_surface_find(&p->sc, p->tok[1]);
+    int old = scene_surface_find(&p->sc, p->tok[1]);
     MapSurface s = old >= 0 ? p->sc.surfaces[old] : p->sc.surfaces[0];
     snprintf(s.name, sizeof s.name, "%s", p->tok[1]);
     for (int i = 2; i < p->ntok; i++) {
@@ -283,7 +283,7 @@ static int st_surface(Parser *p)
             return fail(p, "surface: unknown option '%s'", t);
         }
     }
-    if (sc_surface_set(&p->sc, &s) < 0) return fail(p, "surface '%s' is already defined", s.name);
+    if (scene_surface_set(&p->sc, &s) < 0) return fail(p, "surface '%s' is already defined", s.name);
     return 0;
 }
 
@@ -291,7 +291,7 @@ static int st_surface(Parser *p)
 
 /* "at X Y" and "rotate DEG" words from index i on; returns the index after
  * them.  Other words are an error unless `stop` names them ("as", "{"). */
-static int parse_place(Parser *p, int i, ScFrame *f, bool *has_at, bool *has_rot, const char *stop)
+static int parse_place(Parser *p, int i, SceneFrame *f, bool *has_at, bool *has_rot, const char *stop)
 {
     *has_at = *has_rot = false;
     while (i < p->ntok) {
@@ -335,8 +335,8 @@ static int st_define(Parser *p)
     if (p->depth != 0) return fail(p, "define must be at the top level");
     if (check_name(p, p->tok[1]) != 0) return -1;
     char err[MAP_ERR_MAX];
-    ScFrame zero = { 0, 0, 0 };
-    int g = sc_group_new(&p->sc, p->tok[1], SC_TEMPLATE, -1, zero, p->line, err, sizeof err);
+    SceneFrame zero = { 0, 0, 0 };
+    int g = scene_group_new(&p->sc, p->tok[1], SCENE_TEMPLATE, -1, zero, p->line, err, sizeof err);
     if (g < 0) return fail(p, "%s", err);
     return open_block(p, g);
 }
@@ -346,13 +346,13 @@ static int st_group(Parser *p)
     if (p->ntok < 3 || strcmp(p->tok[p->ntok - 1], "{") != 0)
         return fail(p, "group: expected 'group NAME [at X Y] [rotate DEG] {'");
     if (check_name(p, p->tok[1]) != 0) return -1;
-    ScFrame f = { 0, 0, 0 };
+    SceneFrame f = { 0, 0, 0 };
     bool at, rot;
     int i = parse_place(p, 2, &f, &at, &rot, "{");
     if (i < 0) return -1;
     if (i != p->ntok - 1) return fail(p, "group: unexpected '%s'", p->tok[i]);
     char err[MAP_ERR_MAX];
-    int g = sc_group_new(&p->sc, p->tok[1], SC_GROUP, container(p), f, p->line, err, sizeof err);
+    int g = scene_group_new(&p->sc, p->tok[1], SCENE_GROUP, container(p), f, p->line, err, sizeof err);
     if (g < 0) return fail(p, "%s", err);
     return open_block(p, g);
 }
@@ -368,7 +368,7 @@ static int st_close(Parser *p)
 static int find_group(Parser *p, int i, int *g)
 {
     if (i >= p->ntok) return fail(p, "%s: missing NAME", p->tok[0]);
-    *g = sc_group_find(&p->sc, p->tok[i]);
+    *g = scene_group_find(&p->sc, p->tok[i]);
     if (*g < 0) return fail(p, "%s: no group or template called '%s'", p->tok[0], p->tok[i]);
     return 0;
 }
@@ -385,13 +385,13 @@ static int st_use(Parser *p)
         if (check_name(p, as) != 0) return -1;
         i += 2;
     }
-    const ScGroup *s = &p->sc.groups[src];
-    ScFrame f = s->kind == SC_TEMPLATE ? (ScFrame){ 0, 0, 0 } : s->frame;
+    const SceneGroup *s = &p->sc.groups[src];
+    SceneFrame f = s->kind == SCENE_TEMPLATE ? (SceneFrame){ 0, 0, 0 } : s->frame;
     bool at, rot;
     i = parse_place(p, i, &f, &at, &rot, NULL);
     if (i < 0) return -1;
     char err[MAP_ERR_MAX];
-    if (sc_copy(&p->sc, src, as, container(p), &f, p->line, err, sizeof err) != 0) return fail(p, "%s", err);
+    if (scene_copy(&p->sc, src, as, container(p), &f, p->line, err, sizeof err) != 0) return fail(p, "%s", err);
     return 0;
 }
 
@@ -402,7 +402,7 @@ static int st_move(Parser *p)
     if (find_group(p, 1, &g) || arg_num(p, 2, "DX", &dx) || arg_num(p, 3, "DY", &dy)) return -1;
     if (p->ntok > 4) return fail(p, "move: unexpected '%s'", p->tok[4]);
     char err[MAP_ERR_MAX];
-    return sc_move(&p->sc, g, dx, dy, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
+    return scene_move(&p->sc, g, dx, dy, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
 }
 
 static int st_rotate(Parser *p)
@@ -418,7 +418,7 @@ static int st_rotate(Parser *p)
         has_about = true;
     }
     char err[MAP_ERR_MAX];
-    if (sc_rotate(&p->sc, g, deg, has_about ? about : NULL, err, sizeof err) != 0) return fail(p, "%s", err);
+    if (scene_rotate(&p->sc, g, deg, has_about ? about : NULL, err, sizeof err) != 0) return fail(p, "%s", err);
     return 0;
 }
 
@@ -431,7 +431,7 @@ static int st_ungroup(Parser *p)
         if (p->stack[i] == g) return fail(p, "ungroup: '%s' is still open", p->tok[1]);
     }
     char err[MAP_ERR_MAX];
-    return sc_ungroup(&p->sc, g, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
+    return scene_ungroup(&p->sc, g, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
 }
 
 static int st_delete(Parser *p)
@@ -443,7 +443,7 @@ static int st_delete(Parser *p)
         if (p->stack[i] == g) return fail(p, "delete: '%s' is still open", p->tok[1]);
     }
     char err[MAP_ERR_MAX];
-    return sc_delete(&p->sc, g, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
+    return scene_delete(&p->sc, g, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
 }
 
 static int st_depth(Parser *p)
@@ -469,7 +469,7 @@ static int st_depth(Parser *p)
         if (p->stack[i] == g) return fail(p, "depth: '%s' is still open", p->tok[1]);
     }
     char err[MAP_ERR_MAX];
-    if (sc_depth(&p->sc, g, t, inward, height, p->line, err, sizeof err) != 0) return fail(p, "%s", err);
+    if (scene_depth(&p->sc, g, t, inward, height, p->line, err, sizeof err) != 0) return fail(p, "%s", err);
     return 0;
 }
 
@@ -572,7 +572,7 @@ static int st_ir(Parser *p)
         if (m->ir[i].kind == kind) return fail(p, "ir: sensor '%s' is already defined", p->tok[1]);
     }
     if (m->nir >= MAP_IR_MAX) return fail(p, "ir: too many sensors");
-    MapIr ir = { kind, 0, 0, 0, 10, 120, 35, 1, 10 };
+    MapIr ir = { .kind = kind, .min = 10, .max = 120, .period = 35, .width = 1, .noise = 10 };
     if (arg_num(p, 2, "X", &ir.x) || arg_num(p, 3, "Y", &ir.y) || arg_num(p, 4, "DEG", &ir.angle)) return -1;
     const NumOpt o[] = {
         { "min", &ir.min, 0, 1000 }, { "max", &ir.max, 1, 1000 }, { "period", &ir.period, 1, 10000 },
@@ -590,7 +590,7 @@ static int st_sonar(Parser *p)
     if (top_level_only(p) != 0) return -1;
     MapSonar *s = &p->sc.model.sonar;
     if (s->present) return fail(p, "sonar: already defined");
-    MapSonar n = { true, 0, 0, 0, 15, 1000, 10, 3.6, 1, 20, 0.2, "" };
+    MapSonar n = { .present = true, .min = 15, .max = 1000, .rate = 10, .step = 3.6, .noise = 1, .critical = 20, .threshold = 0.2 };
     if (arg_num(p, 1, "X", &n.x) || arg_num(p, 2, "Y", &n.y) || arg_num(p, 3, "DEG", &n.angle)) return -1;
     for (int i = 4; i < p->ntok; i++) {
         if (strncmp(p->tok[i], "beam=", 5) == 0) {
@@ -625,7 +625,7 @@ static int st_bump(Parser *p)
     };
     if (top_level_only(p) != 0) return -1;
     if (p->ntok < 2) return fail(p, "bump: missing NAME");
-    MapBump b = { 0, 0, 0, 0, 0 };
+    MapBump b = { .bit = 0 };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (strcmp(p->tok[1], names[i].name) == 0) b.bit = names[i].bit;
     }
@@ -648,7 +648,7 @@ static int st_mouse(Parser *p)
     if (top_level_only(p) != 0) return -1;
     MapMouse *m = &p->sc.model.mouse;
     if (m->present) return fail(p, "mouse: already defined");
-    MapMouse n = { true, 0, 0, 12, 157 };
+    MapMouse n = { .present = true, .max_speed = 12, .counts_per_cm = 157 };
     if (arg_num(p, 1, "X", &n.x) || arg_num(p, 2, "Y", &n.y)) return -1;
     const NumOpt o[] = { { "maxspeed", &n.max_speed, 0.1, 10000 }, { "cpcm", &n.counts_per_cm, 1, 100000 } };
     if (parse_numopts(p, 3, o, 2) != 0) return -1;
@@ -659,7 +659,17 @@ static int st_mouse(Parser *p)
 
 MapDrive map_drive_default(void)
 {
-    MapDrive d = { 20, 1.2, 5, 10.0 / 9.0, 60, 15, 0.01, 0.25, 20 };
+    MapDrive d = {
+        .track = 20,
+        .tick = 1.2,
+        .speed_step = 5,
+        .rate_step = 10.0 / 9.0,
+        .accel = 60,
+        .turn_speed = 15,
+        .slip = 0.01,
+        .turn_slip = 0.25,
+        .timeout = 20,
+    };
     return d;
 }
 
@@ -777,11 +787,11 @@ static int finish(Parser *p, MapWorld *out)
 {
     if (p->depth > 0) {
         p->line = p->open_line[p->depth];
-        const ScGroup *g = &p->sc.groups[p->stack[p->depth]];
+        const SceneGroup *g = &p->sc.groups[p->stack[p->depth]];
         return fail(p, "'%s' is never closed", g->name);
     }
     char err[MAP_ERR_MAX];
-    if (sc_flatten(&p->sc, out, err, sizeof err) != 0) return fail(p, "%s", err);
+    if (scene_flatten(&p->sc, out, err, sizeof err) != 0) return fail(p, "%s", err);
     snprintf(out->source, sizeof out->source, "%s", p->name);
     return 0;
 }
@@ -823,7 +833,7 @@ int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorl
         return -1;
     }
     parser_init(p, names[0], err, errlen);
-    int rc = sc_init(&p->sc);
+    int rc = scene_init(&p->sc);
     if (rc != 0) snprintf(err, errlen, "%s: out of memory", names[0]);
     /* one scene for all the files: a later one edits what an earlier one drew */
     for (size_t i = 0; rc == 0 && i < n; i++) {
@@ -834,7 +844,7 @@ int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorl
     if (rc == 0) rc = finish(p, out);
     if (rc == 0 && n > 1)
         snprintf(out->source, sizeof out->source, "%s + %u more", names[0], (unsigned)(n - 1));
-    sc_free(&p->sc);
+    scene_free(&p->sc);
     free(p);
     return rc;
 }

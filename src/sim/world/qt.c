@@ -231,7 +231,7 @@ static void dir_fill(Qt *qt, uint32_t node, int level, uint32_t cx, uint32_t cy)
     const QtNode *nd = &qt->nodes[node];
     if (level == qt->depth || nd->child == QT_NONE) {
         uint32_t cnt = level == qt->depth ? blocks_of(nd->cnt) : 0;
-        QtCell e = { nd->goff, cnt << DIR_LEVEL_BITS | (uint32_t)level };
+        QtCell e = { .off = nd->goff, .cnt_level = cnt << DIR_LEVEL_BITS | (uint32_t)level };
         for (uint32_t y = cy; y < cy + w; y++) {
             for (uint32_t x = cx; x < cx + w; x++) qt->dir[y << qt->depth | x] = e;
         }
@@ -350,7 +350,7 @@ Qt *qt_build(const MapWorld *w, double extent, int depth, char *err, size_t errl
 {
     if (check_args(w, extent, depth, err, errlen) != 0) return NULL;
     Qt *qt = qt_alloc(w, extent, depth);
-    Builder b = { NULL, 0, 0, NULL, depth, extent, false };
+    Builder b = { .depth = depth, .extent = extent };
     if (qt == NULL) goto oom;
     b.geo = qt->geo;
     /* the root is node 0; its block of four starts it off (1..3 unused

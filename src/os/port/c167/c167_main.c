@@ -8,11 +8,7 @@
 #include "ai/ai.h"
 #include "os/os.h"
 
-/* The main loop paces the application at OS_APP_STEP_MS; the AI was
- * written for AI_STEP_MS.  A mismatch fails to compile. */
-typedef char c167_step_period_matches[(OS_APP_STEP_MS == AI_STEP_MS) ? 1 : -1];
-
-static const OsAppHooks c167_ai_hooks = {ai_init, ai_step, ai_command};
+static const OsAppHooks c167_ai_hooks = { .init = ai_init, .step = ai_step, .command = ai_command };
 
 int main(void)
 {

@@ -1,5 +1,5 @@
 /*
- * host_board.c - the robot's board around the simulated C167 (os_board.h).
+ * board.c - the robot's board around the simulated C167 (board.h).
  *
  * Pins: each step the board writes the levels of every input pin into its
  * port register (leaving bits whose direction register makes them outputs
@@ -34,7 +34,7 @@ static struct {
     void *echo_ctx;
 } board;
 
-void os_board_set_echo(OsBoardEchoFn fn, void *ctx)
+void board_set_echo(OsBoardEchoFn fn, void *ctx)
 {
     board.echo_fn = fn;
     board.echo_ctx = ctx;
@@ -47,9 +47,9 @@ void c167_lcd_flush(const uint8_t *fb)
     board.lcd_flushes++;
 }
 
-OsBoardIn *os_board_in(void) { return &board.in; }
-const OsBoardOut *os_board_out(void) { return &board.out; }
-uint32_t os_board_ms(void) { return board.ms; }
+OsBoardIn *board_in(void) { return &board.in; }
+const OsBoardOut *board_out(void) { return &board.out; }
+uint32_t board_ms(void) { return board.ms; }
 
 static void port_in(uint16_t p, uint16_t dp, uint16_t mask, uint16_t levels)
 {
@@ -97,16 +97,16 @@ static void board_ps2(void)
     clk = !(host_clk || board_mouse_clk_low());
     dat = !(host_dat || board_mouse_dat_low());
     board.bus_dat = dat;
-    c167_host_ssc_poll();
+    c167_ssc_poll();
     if (clk != board.bus_clk) {
         board.bus_clk = clk;
-        /* a falling edge lost on the way (os_board_ps2_drop_edge) never
+        /* a falling edge lost on the way (board_ps2_drop_edge) never
          * reaches the SSC; its rising edge then changes nothing there */
         if (!clk && board.drop_edges > 0u && board_mouse_reporting()) {
             board.drop_edges--;
             return;
         }
-        c167_host_ssc_clock(clk, dat);
+        c167_ssc_clock(clk, dat);
     }
 }
 
@@ -121,7 +121,7 @@ static void board_sonar(void)
     if (init && !board.init_seen && board.echo_fn != NULL) echo = board.echo_fn(board.echo_ctx, board_sonar_steps());
     board.init_seen = init;
     if (board_sonar_step(init, binh, echo, &offset)) {
-        c167_host_capcom_edge(12, true, offset);
+        c167_capcom_edge(12, true, offset);
     }
 }
 
@@ -133,8 +133,8 @@ static uint16_t share(uint16_t total, uint32_t k)
 
 static void board_motor_out(uint8_t m, uint8_t fwd_ch, uint8_t rev_ch)
 {
-    uint16_t f = c167_host_pwm_permille(fwd_ch);
-    uint16_t r = c167_host_pwm_permille(rev_ch);
+    uint16_t f = c167_pwm_permille(fwd_ch);
+    uint16_t r = c167_pwm_permille(rev_ch);
     uint8_t mode = OS_HB_FREEWHEEL;
     uint16_t duty = 0;
     if (f > 0u && r > 0u) {
@@ -166,7 +166,7 @@ static void board_outputs(void)
     board.out.lcd_flushes = board.lcd_flushes;
 }
 
-void os_board_boot(const OsAppHooks *hooks)
+void board_boot(const OsAppHooks *hooks)
 {
     memset(&board, 0, sizeof board);
     board.bus_clk = true;
@@ -183,20 +183,20 @@ static void board_chip_ms(void)
 {
     uint32_t k;
     uint8_t ch;
-    for (ch = 0; ch < 5u; ch++) c167_host_adc_set_mv((uint8_t)(OS_ADC_IR0 + ch), board.in.ir_mv[ch]);
-    c167_host_adc_set_mv(OS_ADC_TEMP, board.in.temp_mv);
+    for (ch = 0; ch < 5u; ch++) c167_adc_set_mv((uint8_t)(OS_ADC_IR0 + ch), board.in.ir_mv[ch]);
+    c167_adc_set_mv(OS_ADC_TEMP, board.in.temp_mv);
     board_mouse_ms(board.in.mouse_dx, board.in.mouse_dy, board.in.mouse_buttons);
     for (k = 0; k < STEPS_PER_MS; k++) {
         board_sonar();
         board_ps2();
-        c167_host_gpt_edges(5, share(board.in.enc_edges[0], k));
-        c167_host_gpt_edges(6, share(board.in.enc_edges[1], k));
+        c167_gpt_edges(5, share(board.in.enc_edges[0], k));
+        c167_gpt_edges(6, share(board.in.enc_edges[1], k));
         board_inputs();
         c167_host_step(C167_HOST_STEP_CLOCKS);
     }
 }
 
-void os_board_tick(void)
+void board_tick(void)
 {
     board_chip_ms();
     os_main_loop_once();
@@ -204,22 +204,19 @@ void os_board_tick(void)
     board_outputs();
 }
 
-void os_board_tick_chip(void)
+void board_tick_chip(void)
 {
     board_chip_ms();
     board.ms++;
     board_outputs();
 }
 
-void os_board_run_ms(uint32_t ms)
+void board_run_ms(uint32_t ms)
 {
-    while (ms-- > 0u) os_board_tick();
+    while (ms-- > 0u) board_tick();
 }
 
-uint16_t os_board_radio_send(const uint8_t *src, uint16_t n) { return c167_host_asc_rx_push(src, n); }
-uint16_t os_board_radio_recv(uint8_t *dst, uint16_t max) { return c167_host_asc_tx_pop(dst, max); }
+uint16_t board_radio_send(const uint8_t *src, uint16_t n) { return c167_asc_rx_push(src, n); }
+uint16_t board_radio_recv(uint8_t *dst, uint16_t max) { return c167_asc_tx_pop(dst, max); }
 
-uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max) { return board_mouse_commands(dst, max); }
-bool os_board_mouse_reporting(void) { return board_mouse_reporting(); }
-void os_board_mouse_corrupt(uint8_t n) { board_mouse_corrupt(n); }
-void os_board_ps2_drop_edge(uint8_t n) { board.drop_edges = n; }
+void board_ps2_drop_edge(uint8_t n) { board.drop_edges = n; }

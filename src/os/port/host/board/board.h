@@ -1,9 +1,9 @@
 /*
- * os_board.h - the robot's board around the simulated C167: the boundary
+ * board.h - the robot's board around the simulated C167: the boundary
  * where a simulator (botsim --firmware) or a test plays the world.
  *
  * The firmware sees only its pins and registers.  Each simulated
- * millisecond the world sets OsBoardIn, calls os_board_tick() and reads
+ * millisecond the world sets OsBoardIn, calls board_tick() and reads
  * OsBoardOut.  The board turns the inputs into what the chip would see
  * (voltages into the A/D converter, edges into the GPT counters, switch
  * levels onto port pins, a PS/2 mouse on its two lines, an echo on the
@@ -17,20 +17,20 @@
  *
  * Per-tick sequence for the lead's botsim:
  *
- *     os_board_boot(&hooks);                 // hooks wired to ai_*
- *     robot_platform_set(os_board_platform()); // the API -> the firmware
+ *     board_boot(&hooks);                 // hooks wired to ai_*
+ *     robot_platform_set(board_platform()); // the API -> the firmware
  *     for (;;) {
- *         OsBoardIn *in = os_board_in();
+ *         OsBoardIn *in = board_in();
  *         in->ir_mv[...] = ...;   in->enc_edges[...] = ...;  (world -> board)
- *         os_board_radio_send(bytes_from_monitor, n);
- *         os_board_tick();                   // 1 ms of firmware time
- *         const OsBoardOut *out = os_board_out();
+ *         board_radio_send(bytes_from_monitor, n);
+ *         board_tick();                   // 1 ms of firmware time
+ *         const OsBoardOut *out = board_out();
  *         ... out->motor_duty / motor_mode -> track speeds ...
- *         n = os_board_radio_recv(buf, sizeof buf);
+ *         n = board_radio_recv(buf, sizeof buf);
  *     }
  */
-#ifndef OS_BOARD_H
-#define OS_BOARD_H
+#ifndef BOARD_H
+#define BOARD_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -76,44 +76,44 @@ typedef struct OsBoardOut {
 
 /* Power the board up with the firmware: reset the chip, zero the inputs,
  * run os_boot(hooks). */
-void os_board_boot(const OsAppHooks *hooks);
+void board_boot(const OsAppHooks *hooks);
 
-OsBoardIn *os_board_in(void);
-const OsBoardOut *os_board_out(void);
+OsBoardIn *board_in(void);
+const OsBoardOut *board_out(void);
 
 /* One millisecond: 100 chip steps of 10 us, then one main-loop pass. */
-void os_board_tick(void);
+void board_tick(void);
 /* 1 ms of interrupt level only: the main loop does not run, as when it is
  * stuck in a long AI step (for tests of what the ISRs do meanwhile). */
-void os_board_tick_chip(void);
-void os_board_run_ms(uint32_t ms);
-uint32_t os_board_ms(void);
+void board_tick_chip(void);
+void board_run_ms(uint32_t ms);
+uint32_t board_ms(void);
 
 /* The radio module's serial side: bytes it delivers to RXD0 (returns how
  * many were accepted), and bytes the firmware sent on TXD0. */
-uint16_t os_board_radio_send(const uint8_t *src, uint16_t n);
-uint16_t os_board_radio_recv(uint8_t *dst, uint16_t max);
+uint16_t board_radio_send(const uint8_t *src, uint16_t n);
+uint16_t board_radio_recv(uint8_t *dst, uint16_t max);
 
 /* The echo, answered by the world at the moment a ping leaves: when INIT
  * rises the board calls `fn` with the transducer's direction then (in
  * stepper steps, as out->stepper_steps) and uses the round trip it returns
  * (us, 0 for no echo) instead of in->echo_us.  So a simulator need not
  * work out an echo every millisecond in case a ping starts.  NULL goes
- * back to in->echo_us; os_board_boot() clears it, so set it after. */
+ * back to in->echo_us; board_boot() clears it, so set it after. */
 typedef uint32_t (*OsBoardEchoFn)(void *ctx, int16_t stepper_steps);
-void os_board_set_echo(OsBoardEchoFn fn, void *ctx);
+void board_set_echo(OsBoardEchoFn fn, void *ctx);
 
 /* The robot API as the firmware implements it (board_api.c). */
-const RobotPlatform *os_board_platform(void);
+const RobotPlatform *board_platform(void);
 
 /* The simulated PS/2 mouse: commands it has received (oldest first) and
  * whether data reporting is on. */
-uint8_t os_board_mouse_commands(uint8_t *dst, uint8_t max);
-bool os_board_mouse_reporting(void);
+uint8_t board_mouse_commands(uint8_t *dst, uint8_t max);
+bool board_mouse_reporting(void);
 /* Ask the mouse to corrupt the parity of its next `n` bytes (tests). */
-void os_board_mouse_corrupt(uint8_t n);
+void board_mouse_corrupt(uint8_t n);
 /* Lose the next `n` falling PS/2 clock edges between the mouse and the
  * SSC once the mouse is streaming (noise on the line; tests). */
-void os_board_ps2_drop_edge(uint8_t n);
+void board_ps2_drop_edge(uint8_t n);
 
-#endif /* OS_BOARD_H */
+#endif /* BOARD_H */

@@ -70,4 +70,4 @@ static const RobotPlatform platform = {
     .mouse = plat_mouse,
 };
 
-const RobotPlatform *os_board_platform(void) { return &platform; }
+const RobotPlatform *board_platform(void) { return &platform; }

@@ -1,11 +1,11 @@
 /*
- * host_devices.h - models of the devices on the robot's board that talk to
+ * board_devices.h - models of the devices on the robot's board that talk to
  * the chip in protocol rather than in levels: the PS/2 mouse and the
- * Polaroid ranging module with its stepper.  Used by host_board.c only.
+ * Polaroid ranging module with its stepper.  Used by board.c only.
  * Time is counted in board steps of C167_HOST_STEP_CLOCKS (10 us).
  */
-#ifndef HOST_DEVICES_H
-#define HOST_DEVICES_H
+#ifndef BOARD_DEVICES_H
+#define BOARD_DEVICES_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -19,9 +19,7 @@ bool board_mouse_clk_low(void);
 bool board_mouse_dat_low(void);
 /* Once per millisecond: motion from the world; reports every 10 ms. */
 void board_mouse_ms(int16_t dx, int16_t dy, uint8_t buttons);
-uint8_t board_mouse_commands(uint8_t *dst, uint8_t max);
-bool board_mouse_reporting(void);
-void board_mouse_corrupt(uint8_t n);
+/* (board_mouse_commands, _reporting and _corrupt: board.h) */
 
 /* Ranging module: INIT and BINH levels at the start of a step, the echo
  * delay the world offers; returns true when ECHO rose during the step,
@@ -34,4 +32,4 @@ uint32_t board_sonar_pings(void);
 void board_sonar_coils(uint8_t coils);
 int16_t board_sonar_steps(void);
 
-#endif /* HOST_DEVICES_H */
+#endif /* BOARD_DEVICES_H */

@@ -1,5 +1,5 @@
 /*
- * host_mouse.c - a PS/2 mouse at the level of its clock and data lines.
+ * board_mouse.c - a PS/2 mouse at the level of its clock and data lines.
  *
  * It does what the firmware needs a mouse to do and checks what a mouse
  * would check: it notices the host holding the clock low for 100 us with
@@ -14,6 +14,7 @@
  * fit.  A host that pulls the clock low during a frame aborts it; the byte
  * is sent again later.
  */
+#include "os/port/host/board/board.h"
 #include "os/port/host/board/board_devices.h"
 
 #define HALF 4u        /* steps per clock half cycle: 40 us */

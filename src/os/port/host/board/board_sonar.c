@@ -1,5 +1,5 @@
 /*
- * host_sonar.c - the Polaroid 6500 ranging module and the stepper, as the
+ * board_sonar.c - the Polaroid 6500 ranging module and the stepper, as the
  * chip's pins see them.
  *
  * Ranging: when INIT rises the module transmits; if the world reports an

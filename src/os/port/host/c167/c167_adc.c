@@ -1,5 +1,5 @@
 /*
- * host_adc.c - model of the 10-bit A/D converter in fixed-channel single
+ * c167_adc.c - model of the 10-bit A/D converter in fixed-channel single
  * conversion mode (ADM = 00), the mode the firmware uses.
  *
  * Setting ADST starts a conversion of channel ADCH: ADST clears, ADBSY
@@ -24,7 +24,7 @@ static struct {
     uint32_t left; /* clocks until the result */
 } adc;
 
-void c167_host_adc_reset(void)
+void c167_adc_reset(void)
 {
     uint8_t i;
     for (i = 0; i < ADC_CHANNELS; i++) {
@@ -36,12 +36,12 @@ void c167_host_adc_reset(void)
     adc.left = 0;
 }
 
-void c167_host_adc_set_mv(uint8_t ch, uint16_t mv)
+void c167_adc_set_mv(uint8_t ch, uint16_t mv)
 {
     if (ch < ADC_CHANNELS) adc.mv[ch] = mv;
 }
 
-uint32_t c167_host_adc_conversions(uint8_t ch) { return ch < ADC_CHANNELS ? adc.done[ch] : 0u; }
+uint32_t c167_adc_conversions(uint8_t ch) { return ch < ADC_CHANNELS ? adc.done[ch] : 0u; }
 
 static uint32_t adc_time(uint16_t adcon)
 {
@@ -50,7 +50,7 @@ static uint32_t adc_time(uint16_t adcon)
     return ADC_BASE_CLOCKS * (1u + ctc) + 16u * stc;
 }
 
-void c167_host_adc_step(uint32_t clocks)
+void c167_adc_step(uint32_t clocks)
 {
     uint16_t adcon = SFR(ADCON);
     if (adcon & C167_ADCON_ADST) { /* a (re)start, busy or not */

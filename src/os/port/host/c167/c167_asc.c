@@ -1,5 +1,5 @@
 /*
- * host_asc.c - model of ASC0 in 8-bit asynchronous mode.
+ * c167_asc.c - model of ASC0 in 8-bit asynchronous mode.
  *
  * A byte takes 10 bit times (start, 8 data, stop) at the rate set by
  * S0BG: fCPU / (32 * (S0BG + 1)) with S0BRS = 0, or / 48 with S0BRS = 1.
@@ -27,7 +27,7 @@ static struct {
     uint32_t rx_left;
 } asc;
 
-void c167_host_asc_reset(void)
+void c167_asc_reset(void)
 {
     asc.rx_head = asc.rx_tail = 0;
     asc.tx_head = asc.tx_tail = 0;
@@ -37,13 +37,13 @@ void c167_host_asc_reset(void)
     asc.rx_left = 0;
 }
 
-uint32_t c167_host_asc_byte_clocks(void)
+uint32_t c167_asc_byte_clocks(void)
 {
     uint32_t per_bit = (SFR(S0CON) & C167_S0CON_S0BRS) ? 48u : 32u;
     return 10u * per_bit * ((uint32_t)SFR(S0BG) + 1u);
 }
 
-uint16_t c167_host_asc_rx_push(const uint8_t *src, uint16_t n)
+uint16_t c167_asc_rx_push(const uint8_t *src, uint16_t n)
 {
     uint16_t i;
     for (i = 0; i < n; i++) {
@@ -55,7 +55,7 @@ uint16_t c167_host_asc_rx_push(const uint8_t *src, uint16_t n)
     return i;
 }
 
-uint16_t c167_host_asc_tx_pop(uint8_t *dst, uint16_t max)
+uint16_t c167_asc_tx_pop(uint8_t *dst, uint16_t max)
 {
     uint16_t i = 0;
     while (i < max && asc.tx_tail != asc.tx_head) {
@@ -71,7 +71,7 @@ static void asc_load(void)
     if (asc.shifting || tbuf == C167_HOST_TBUF_EMPTY) return;
     asc.shift = (uint8_t)(tbuf & 0xFFu);
     asc.shifting = true;
-    asc.tx_left = c167_host_asc_byte_clocks();
+    asc.tx_left = c167_asc_byte_clocks();
     SFR(S0TBUF) = C167_HOST_TBUF_EMPTY;
     SFR(S0TIC) |= C167_IC_IR;
 }
@@ -101,7 +101,7 @@ static void asc_rx(uint32_t clocks)
         asc.rx_left = 0;
         return;
     }
-    if (asc.rx_left == 0u) asc.rx_left = c167_host_asc_byte_clocks();
+    if (asc.rx_left == 0u) asc.rx_left = c167_asc_byte_clocks();
     if (asc.rx_left > clocks) {
         asc.rx_left -= clocks;
         return;
@@ -116,7 +116,7 @@ static void asc_rx(uint32_t clocks)
     SFR(S0RIC) |= C167_IC_IR;
 }
 
-void c167_host_asc_step(uint32_t clocks)
+void c167_asc_step(uint32_t clocks)
 {
     if ((SFR(S0CON) & C167_S0CON_S0R) == 0u) return;
     asc_tx(clocks);

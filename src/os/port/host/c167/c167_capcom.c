@@ -1,5 +1,5 @@
 /*
- * host_capcom.c - model of CAPCOM1: timers T0 and T1 and the sixteen
+ * c167_capcom.c - model of CAPCOM1: timers T0 and T1 and the sixteen
  * capture/compare registers CC0..CC15.
  *
  * A timer in timer mode counts at fCPU / 2^(3+TxI); on passing 0xFFFF it
@@ -18,7 +18,7 @@ static struct {
     uint32_t residue[2]; /* CPU clocks not yet worth a count */
 } cc;
 
-void c167_host_capcom_reset(void)
+void c167_capcom_reset(void)
 {
     cc.residue[0] = 0;
     cc.residue[1] = 0;
@@ -71,7 +71,7 @@ static void timer_advance(int t, uint32_t n)
     }
 }
 
-void c167_host_capcom_step(uint32_t clocks)
+void c167_capcom_step(uint32_t clocks)
 {
     int t;
     for (t = 0; t < 2; t++) {
@@ -98,7 +98,7 @@ static uint16_t timer_at(int t, uint32_t offset)
     return (uint16_t)(SFR_AT(reload_addr(t)) + (n - (0x10000ul - v)));
 }
 
-void c167_host_capcom_edge(uint8_t ch, bool rising, uint32_t offset)
+void c167_capcom_edge(uint8_t ch, bool rising, uint32_t offset)
 {
     uint8_t f;
     uint8_t mode;

@@ -1,5 +1,5 @@
 /*
- * host_gpt.c - model of the GPT1/GPT2 timers T2..T6 as edge counters.
+ * c167_gpt.c - model of the GPT1/GPT2 timers T2..T6 as edge counters.
  *
  * Only counter mode is modelled, which is all the firmware uses (T5 and
  * T6 count shaft-encoder edges).  TxI selects rising, falling or both
@@ -19,7 +19,7 @@ static uint16_t gpt_addr(uint8_t t) { return (uint16_t)(C167_ADDR_T2 + 2u * (t -
 static uint16_t gpt_con(uint8_t t) { return (uint16_t)(C167_ADDR_T2CON + 2u * (t - 2u)); }
 static uint16_t gpt_ic(uint8_t t) { return (uint16_t)(C167_ADDR_T2IC + 2u * (t - 2u)); }
 
-void c167_host_gpt_edges(uint8_t t, uint16_t edges)
+void c167_gpt_edges(uint8_t t, uint16_t edges)
 {
     uint16_t con;
     uint16_t sel;

@@ -1,5 +1,5 @@
 /*
- * host_c167.c - the simulated C167's register file and interrupt
+ * c167_host.c - the simulated C167's register file and interrupt
  * controller.
  *
  * The controller follows the C167's rules as far as the firmware can see
@@ -64,10 +64,10 @@ void c167_host_reset(void)
 {
     memset(&chip, 0, sizeof chip);
     SFR(S0TBUF) = C167_HOST_TBUF_EMPTY;
-    c167_host_capcom_reset();
-    c167_host_adc_reset();
-    c167_host_asc_reset();
-    c167_host_ssc_reset();
+    c167_capcom_reset();
+    c167_adc_reset();
+    c167_asc_reset();
+    c167_ssc_reset();
 }
 
 uint64_t c167_host_clocks(void) { return chip.clocks; }
@@ -146,9 +146,9 @@ void c167_host_dispatch(void)
 
 void c167_host_step(uint32_t clocks)
 {
-    c167_host_capcom_step(clocks);
-    c167_host_adc_step(clocks);
-    c167_host_asc_step(clocks);
+    c167_capcom_step(clocks);
+    c167_adc_step(clocks);
+    c167_asc_step(clocks);
     chip.clocks += clocks;
     c167_host_dispatch();
 }

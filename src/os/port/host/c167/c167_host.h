@@ -1,6 +1,6 @@
 /*
- * host_c167.h - the simulated C167's peripheral models, for the board
- * (host_board.c) and for tests.  Not part of the firmware.
+ * c167_host.h - the simulated C167's peripheral models, for the board
+ * (board.c) and for tests.  Not part of the firmware.
  *
  * Time advances in steps of CPU clocks (20 MHz).  c167_host_step() moves
  * every timer and peripheral on by one step, then lets the interrupt
@@ -14,8 +14,8 @@
  * C167_HOST_TBUF_EMPTY while the transmit buffer is empty, a value no
  * 8-bit write produces.
  */
-#ifndef HOST_C167_H
-#define HOST_C167_H
+#ifndef C167_HOST_H
+#define C167_HOST_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -42,36 +42,36 @@ uint32_t c167_host_isr_count(int trap);
 void c167_host_dispatch(void);
 
 /* CAPCOM1: T0/T1 and CC0..CC15 */
-void c167_host_capcom_reset(void);
-void c167_host_capcom_step(uint32_t clocks);
+void c167_capcom_reset(void);
+void c167_capcom_step(uint32_t clocks);
 /* An edge on CCnIO `offset` clocks into the coming step. */
-void c167_host_capcom_edge(uint8_t ch, bool rising, uint32_t offset);
+void c167_capcom_edge(uint8_t ch, bool rising, uint32_t offset);
 
 /* GPT1/GPT2: `edges` edges on TxIN of timer 2..6 (counter mode) */
-void c167_host_gpt_edges(uint8_t timer, uint16_t edges);
+void c167_gpt_edges(uint8_t timer, uint16_t edges);
 
 /* A/D converter */
-void c167_host_adc_reset(void);
-void c167_host_adc_step(uint32_t clocks);
-void c167_host_adc_set_mv(uint8_t channel, uint16_t mv);
-uint32_t c167_host_adc_conversions(uint8_t channel);
+void c167_adc_reset(void);
+void c167_adc_step(uint32_t clocks);
+void c167_adc_set_mv(uint8_t channel, uint16_t mv);
+uint32_t c167_adc_conversions(uint8_t channel);
 
 /* ASC0 */
-void c167_host_asc_reset(void);
-void c167_host_asc_step(uint32_t clocks);
-uint16_t c167_host_asc_rx_push(const uint8_t *src, uint16_t n); /* bytes accepted */
-uint16_t c167_host_asc_tx_pop(uint8_t *dst, uint16_t max);     /* bytes sent */
-uint32_t c167_host_asc_byte_clocks(void);
+void c167_asc_reset(void);
+void c167_asc_step(uint32_t clocks);
+uint16_t c167_asc_rx_push(const uint8_t *src, uint16_t n); /* bytes accepted */
+uint16_t c167_asc_tx_pop(uint8_t *dst, uint16_t max);     /* bytes sent */
+uint32_t c167_asc_byte_clocks(void);
 
 /* SSC: the level of the clock line and the data line after an edge */
-void c167_host_ssc_reset(void);
-void c167_host_ssc_clock(bool clk, bool data);
-uint32_t c167_host_ssc_words(void);
+void c167_ssc_reset(void);
+void c167_ssc_clock(bool clk, bool data);
+uint32_t c167_ssc_words(void);
 /* Called every chip step: an SSC out of operation (SSCEN clear) loses the
  * bits of a word in progress, as the real one does when it is disabled. */
-void c167_host_ssc_poll(void);
+void c167_ssc_poll(void);
 
 /* PWM: the duty (permille) seen on POUTn at its pin */
-uint16_t c167_host_pwm_permille(uint8_t ch);
+uint16_t c167_pwm_permille(uint8_t ch);
 
-#endif /* HOST_C167_H */
+#endif /* C167_HOST_H */

@@ -1,5 +1,5 @@
 /*
- * host_pwm.c - what the PWM module puts on P7.0..P7.3.
+ * c167_pwm.c - what the PWM module puts on P7.0..P7.3.
  *
  * No per-count simulation: the board only needs each output's duty.  In
  * standard and centre-aligned mode alike the output is high for
@@ -11,7 +11,7 @@
 
 #include "os/port/os_port.h"
 
-uint16_t c167_host_pwm_permille(uint8_t ch)
+uint16_t c167_pwm_permille(uint8_t ch)
 {
     uint16_t latch;
     uint32_t period;

@@ -1,5 +1,5 @@
 /*
- * host_ssc.c - model of the SSC as a receive-only slave.
+ * c167_ssc.c - model of the SSC as a receive-only slave.
  *
  * The external master (the PS/2 mouse) drives the clock; the model is told
  * every clock edge with the data line's level.  Clock polarity and phase
@@ -22,7 +22,7 @@ static struct {
     uint32_t words;
 } ssc;
 
-void c167_host_ssc_reset(void)
+void c167_ssc_reset(void)
 {
     ssc.clk = true;
     ssc.word = 0;
@@ -30,9 +30,9 @@ void c167_host_ssc_reset(void)
     ssc.words = 0;
 }
 
-uint32_t c167_host_ssc_words(void) { return ssc.words; }
+uint32_t c167_ssc_words(void) { return ssc.words; }
 
-void c167_host_ssc_poll(void)
+void c167_ssc_poll(void)
 {
     if ((SFR(SSCCON) & C167_SSCCON_EN) == 0u) {
         ssc.bits = 0;
@@ -40,7 +40,7 @@ void c167_host_ssc_poll(void)
     }
 }
 
-void c167_host_ssc_clock(bool clk, bool data)
+void c167_ssc_clock(bool clk, bool data)
 {
     uint16_t con = SFR(SSCCON);
     bool was = ssc.clk;

@@ -6,7 +6,7 @@
  * covering the ESFR and SFR areas) through c167_host_sfr(), so every
  * driver compiles unchanged.  Interrupt routines are plain functions that
  * the drivers bind with c167_vector_set(); the simulated interrupt
- * controller (host_c167.c) calls them by trap number, highest ILVL/GLVL
+ * controller (c167_host.c) calls them by trap number, highest ILVL/GLVL
  * first.
  */
 #ifndef HOST_PORT_H

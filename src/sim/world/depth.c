@@ -1,5 +1,5 @@
 /*
- * map_depth.c - the thesis's "add depth": thicken connected lines into walls.
+ * depth.c - the thesis's "add depth": thicken connected lines into walls.
  *
  * The lines are joined into chains at shared endpoints (within 1e-6 cm);
  * a vertex where more or fewer than two lines meet ends a chain, and what
@@ -11,7 +11,7 @@
  * bevel) for the 3D view.  Chains meeting at a junction are thickened
  * independently and may overlap there.
  */
-#include "sim/world/map_scene.h"
+#include "sim/world/scene.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -232,11 +232,11 @@ int depth_build(const DepthLine *in, size_t n, double thickness, bool inward, do
                 DepthOut *out)
 {
     memset(out, 0, sizeof *out);
-    Builder b = { in, out, 0, 0, thickness, height };
+    Builder b = { .in = in, .out = out, .thickness = thickness, .height = height };
     Pt *verts = malloc(2 * n * sizeof *verts);
     size_t *ends = malloc(2 * n * sizeof *ends), *deg = calloc(2 * n, sizeof *deg);
     bool *used = calloc(n, sizeof *used);
-    Chain c = { malloc(n * sizeof(size_t)), malloc(n * sizeof(bool)), 0, false };
+    Chain c = { .edge = malloc(n * sizeof(size_t)), .fwd = malloc(n * sizeof(bool)) };
     if (verts == NULL || ends == NULL || deg == NULL || used == NULL || c.edge == NULL || c.fwd == NULL) goto oom;
     size_t nv = 0;
     for (size_t i = 0; i < n; i++) {
