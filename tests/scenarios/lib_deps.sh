@@ -44,14 +44,15 @@ NOT_LIBS="src/tools src/os/port/c167"
 
 if [ -z "$RULE" ]; then
     RULE=$TMP/rule
-    make -s --no-print-directory print-libs >"$RULE" || { echo "lib_deps: make print-libs failed"; exit 1; }
+    MAKEFLAGS= MAKELEVEL= make -s --no-print-directory print-libs >"$RULE" || { echo "lib_deps: make print-libs failed"; exit 1; }
 fi
 
 # off_prefix LIB: from nm's listing of LIB's archive on stdin, every
 # exported name not of its object file's prefix nor an interface's.
+# (Names the compiler makes, __odr_asan.* and such, are not the code's.)
 off_prefix() {
     awk -v l="$1" '/:$/ { f = $0; sub(/:$/, "", f); sub(/\.o$/, "", f); p = f; sub(/_.*/, "", p); next }
-         NF == 3 && index($3, p "_") != 1 { print $3, l, f ".o", p "_" }' |
+         NF == 3 && index($3, p "_") != 1 && $3 !~ /^__/ { print $3, l, f ".o", p "_" }' |
     awk 'NR == FNR { i[$1] = 1; next } !($1 in i) { print "lib" $2 ".a: " $3 " exports " $1 ", not of its prefix " $4 }' "$TMP/iface" -
 }
 
