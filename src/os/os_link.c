@@ -205,7 +205,7 @@ static void link_telemetry(void)
     s.sonar = os_snr_distance(&d) ? (uint16_t)d : 0u;
     s.bumps = os_bump_byte();
     os_snr_kinds(kinds);
-    s.kinds = (uint8_t)((kinds[0] & 3) | ((kinds[1] & 3) << 2) | ((kinds[2] & 3) << 4));
+    s.kinds = link_kinds_pack(kinds);
     p.x = os_odo_x_cm();
     p.y = os_odo_y_cm();
     p.heading = os_odo_heading10();

@@ -24,6 +24,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "api/odo.h"
+
 #define OS_MV_RAMP_MS 20u
 #define OS_MV_RAMP_FLOOR 100u    /* permille: the ramp starts here */
 #define OS_MV_RAMP_STEP 24u      /* permille per ramp step: 1.2 cm/s per 20 ms */
@@ -38,7 +40,7 @@
 /* Track centres 22 cm apart: not given in the thesis; the figure of the
  * simulator's robot model (maps/robot.map), which turns and dead reckoning
  * here must agree with. */
-#define OS_MV_TRACK_MM 220u
+#define OS_MV_TRACK_MM ODO_TRACK_MM
 /* On the spot the tracks travel 1.3 times the body's arc (robot.map's
  * turnslip, the same scrub as above). */
 #define OS_MV_TURN_SCRUB_TENTHS 13u

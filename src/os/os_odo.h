@@ -2,9 +2,9 @@
  * os_odo.h - dead reckoning from the shaft encoders, for the pose message
  * the PC monitor shows (the thesis's "current location").
  *
- * Integer only: position in 1/16384 mm, heading in thousandths of a
- * degree.  The heading follows the difference of the two tracks' travel
- * over the distance between them (OS_MV_TRACK_MM); on a skid-steer robot
+ * The arithmetic is the shared src/api/odo.h (the simulator's direct robot
+ * reports with the same).  The heading follows the difference of the two
+ * tracks' travel over the distance between them; on a skid-steer robot
  * that scrubs in turns this drifts, which is why the AI does not rely on
  * it.
  */
@@ -13,7 +13,9 @@
 
 #include <stdint.h>
 
-#define OS_ODO_PERIOD_MS 50u
+#include "api/odo.h"
+
+#define OS_ODO_PERIOD_MS ODO_PERIOD_MS
 
 void os_odo_init(void);
 
@@ -25,8 +27,5 @@ void os_odo_update(void);
 int16_t os_odo_x_cm(void);
 int16_t os_odo_y_cm(void);
 int16_t os_odo_heading10(void);
-
-/* sin of `deg` degrees (any integer) in Q14 (exposed for tests). */
-int16_t os_odo_sin(int16_t deg);
 
 #endif /* OS_ODO_H */

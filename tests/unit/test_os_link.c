@@ -6,8 +6,11 @@
 #include "os_test.h"
 
 #include "api/link/link.h"
+#include "os/os_krnl.h"
+#include "os/os_enc.h"
 #include "os/os_link.h"
 #include "os/os_monitor.h"
+#include "sim/run/radio.h"
 
 /* ---- a bare master: packets by hand, so acks can be withheld ---------- */
 
@@ -320,6 +323,40 @@ static void test_pose_follows_the_encoders(void **state)
     robot_platform_set(NULL);
 }
 
+/* The firmware and botsim's direct robot (radio_telemetry.c) dead-reckon
+ * with one odometry: fed the firmware's own encoder counts, millisecond by
+ * millisecond, the simulator's telemetry arrives at the pose the firmware
+ * reports, to the last bit, after a drive on a curve with the two tracks'
+ * ticks coming at different rates.  (Folded in at another phase of the
+ * 50 ms period, the same ticks give another pose: the period is part of
+ * the agreement.) */
+static void test_pose_matches_the_simulators_telemetry(void **state)
+{
+    RadioTelemetry tel;
+    LinkRobot robot;
+    RobotPlatform none = { .ctx = NULL };
+    int t;
+    (void)state;
+    os_test_boot(NULL);
+    robot_platform_set(board_platform());
+    master_start();
+    radio_telemetry_init(&tel);
+    link_robot_init(&robot, 0);
+    MVGoFoward(5);
+    for (t = 0; t < 4000; t++) {
+        board_in()->enc_edges[0] = t < 3000 && (t % 7) == 0;
+        board_in()->enc_edges[1] = t < 3000 && (t % 5) == 0;
+        master_ms(1);
+        radio_telemetry_step(&tel, &robot, &none, os_enc_odo(0), os_enc_odo(1), os_krnl_ticks());
+    }
+    assert_true(seen.last_pose.heading > 300); /* it did turn: 600 ticks against 429 */
+    assert_true(seen.last_pose.x != 0 && seen.last_pose.y != 0);
+    assert_int_equal(seen.last_pose.x, odo_x_cm(&tel.odo));
+    assert_int_equal(seen.last_pose.y, odo_y_cm(&tel.odo));
+    assert_int_equal(seen.last_pose.heading, odo_heading10(&tel.odo));
+    robot_platform_set(NULL);
+}
+
 /* More nodes than the endpoint's table holds, sent at once (a loop
  * closing): the rest wait in the firmware's backlog, a newer version of a
  * waiting node replaces it there, and all arrive, none refused. */
@@ -366,6 +403,7 @@ int main(void)
         cmocka_unit_test(test_corrupt_header_is_not_answered),
         cmocka_unit_test(test_traffic_with_a_master),
         cmocka_unit_test(test_pose_follows_the_encoders),
+        cmocka_unit_test(test_pose_matches_the_simulators_telemetry),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -95,8 +95,8 @@ int link_text_format(const LinkMsg *m, char *buf, size_t len)
         add(buf, len, &at, " ir=");
         for (int i = 0; i < 5; i++) add_ir(buf, len, &at, s->ir[i], i == 0);
         add(buf, len, &at, " sonar=%u bumps=0x%02x kinds=%s,%s,%s", s->sonar, s->bumps,
-            kind_names[s->kinds & 3u], kind_names[(s->kinds >> 2) & 3u],
-            kind_names[(s->kinds >> 4) & 3u]);
+            kind_names[link_kinds_get(s->kinds, 0)], kind_names[link_kinds_get(s->kinds, 1)],
+            kind_names[link_kinds_get(s->kinds, 2)]);
         break;
     }
     case LINK_MSG_NODE: {
@@ -254,15 +254,16 @@ static int parse_sensors(Fields *f, LinkSensors *s, char *err, size_t errlen)
     if (n != 5) return perr(err, errlen, "ir wants 5 readings");
     snprintf(copy, sizeof copy, "%s", kinds);
     n = 0;
-    s->kinds = 0;
+    int16_t k3[3] = { 0, 0, 0 };
     for (char *w = strtok_r(copy, ",", &save); w; w = strtok_r(NULL, ",", &save), n++) {
         int k = -1;
         for (int i = 0; i < 4; i++)
             if (strcmp(w, kind_names[i]) == 0) k = i;
         if (k < 0 || n == 3) return perr(err, errlen, "bad kinds '%.30s'", kinds);
-        s->kinds = (uint8_t)(s->kinds | (k << (2 * n)));
+        k3[n] = (int16_t)k;
     }
     if (n != 3) return perr(err, errlen, "kinds wants 3 names");
+    s->kinds = link_kinds_pack(k3);
     s->sonar = (uint16_t)sonar;
     s->bumps = (uint8_t)bumps;
     return 0;

@@ -61,6 +61,16 @@ int link_hdr_seq(uint8_t hdr)
 /* ------------------------------------------------------------------------ */
 /* Names                                                                     */
 
+uint8_t link_kinds_pack(const int16_t kinds[3])
+{
+    return (uint8_t)(((unsigned)kinds[0] & 3u) | (((unsigned)kinds[1] & 3u) << 2) | (((unsigned)kinds[2] & 3u) << 4));
+}
+
+uint8_t link_kinds_get(uint8_t packed, int which)
+{
+    return (uint8_t)(((unsigned)packed >> (2u * (unsigned)which)) & 3u);
+}
+
 const char *link_strerror(int code)
 {
     switch (code) {

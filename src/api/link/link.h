@@ -150,7 +150,7 @@ typedef struct LinkSensors {  /* 9 bytes */
                                * right front, left front, left, right */
     uint16_t sonar;           /* forward sonar, cm; 0 = no echo */
     uint8_t bumps;            /* BMPGetByte() */
-    uint8_t kinds;            /* SNRGet3PointDistance: 2 bits each, right in
+    uint8_t kinds;            /* SNRGet3PointDistance: 2 bits each (link_kinds_pack), right in
                                * bits 0-1, forward 2-3, left 4-5 */
 } LinkSensors;
 
@@ -202,6 +202,12 @@ typedef struct LinkMsg {
 
 /* A short name for a result code or message type ("crc", "node"...). */
 const char *link_strerror(int code);
+
+/* The pathway kinds of a 3-point scan (SNR_* of robot_api.h, in its
+ * SNR_RIGHT, SNR_FORWARD, SNR_LEFT order) packed into LinkSensors.kinds,
+ * and one of them back; both ends use these, so they pack alike. */
+uint8_t link_kinds_pack(const int16_t kinds[3]);
+uint8_t link_kinds_get(uint8_t packed, int which);
 const char *link_type_name(uint8_t type);
 
 /* True if the node's enumerated fields are in range (type 1..3, heading

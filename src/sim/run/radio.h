@@ -58,6 +58,7 @@
 #include <stdint.h>
 
 #include "api/link/link.h"
+#include "api/odo.h"
 
 typedef struct RadioConfig {
     uint32_t bandwidth;     /* bytes per second on the air (default 1200) */
@@ -161,9 +162,8 @@ typedef struct RadioTelemetry {
     uint32_t next_status, next_pose;
     uint8_t ai_status;  /* of the latest SendStatus */
     uint16_t ai_arg;
-    int32_t last[2];    /* encoder ticks at the last step, left and right */
-    double x_mm, y_mm;  /* dead reckoning in the robot frame */
-    double heading;     /* rad, counter-clockwise, 0..2pi */
+    uint32_t next_odo;  /* the next odometry update, as the firmware's */
+    Odo odo;            /* dead reckoning, the firmware's own (api/odo.h) */
 } RadioTelemetry;
 
 void radio_telemetry_init(RadioTelemetry *t);

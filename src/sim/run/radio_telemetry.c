@@ -8,26 +8,20 @@
  * sensors each OS_LINK_TELEMETRY_MS.  Everything comes from what the robot
  * itself could know: the sensors as read through the API (robot_api.h's
  * body), the API's encoder counters, and a pose dead-reckoned from the
- * tracks' cumulative encoder ticks as os_odo.c does it (mid-step heading,
- * SE_TICK_MM of track a tick, OS_MV_TRACK_MM between the tracks).  Never
- * the simulator's true pose: the point is to watch the robot's own belief
- * drift from the world.  This is host code, so the odometry is in double
- * where the firmware uses a sine table; the two agree to the centimetre
- * over a run of a few metres.
+ * tracks' cumulative encoder ticks by the firmware's own odometry
+ * (src/api/odo.h), folded in every ODO_PERIOD_MS as the firmware does, so
+ * that the same ticks give the same pose bit for bit.  Never the
+ * simulator's true pose: the point is to watch the robot's own belief
+ * drift from the world.  The sonar's kinds are packed by the link's own
+ * link_kinds_pack, as the firmware packs them.
  */
 #include "sim/run/radio.h"
 
-#include <math.h>
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 #include <string.h>
 
 #include "api/host/robot_platform.h"
 #include "os/os_link.h"
 #include "os/os_monitor.h"
-#include "os/os_move.h"
 
 /* The simulated board reads its H-bridge sensor at this (hil.c's TEMP_MV,
  * 25 C); the direct robot has no thermometer of its own, so it reports the
@@ -39,6 +33,8 @@ void radio_telemetry_init(RadioTelemetry *t)
     memset(t, 0, sizeof *t);
     t->next_status = OS_MON_STATUS_MS;
     t->next_pose = OS_LINK_TELEMETRY_MS;
+    t->next_odo = ODO_PERIOD_MS;
+    t->odo = odo_start();
 }
 
 static void send_status(RadioTelemetry *t, LinkRobot *r, uint32_t now)
@@ -60,26 +56,13 @@ void radio_telemetry_status(RadioTelemetry *t, LinkRobot *r, uint8_t status, uin
     send_status(t, r, now);
 }
 
-/* os_odo_update in double: move along the heading at the middle of the
- * step. */
-static void odometry(RadioTelemetry *t, int32_t left, int32_t right)
-{
-    int32_t dl = left - t->last[0], dr = right - t->last[1];
-    t->last[0] = left;
-    t->last[1] = right;
-    if (dl == 0 && dr == 0) return;
-    double turn = (double)(dr - dl) * SE_TICK_MM / OS_MV_TRACK_MM; /* rad */
-    double mid = t->heading + turn / 2, d = (double)(dl + dr) * SE_TICK_MM / 2;
-    t->x_mm += d * cos(mid);
-    t->y_mm += d * sin(mid);
-    t->heading = fmod(t->heading + turn, 2 * M_PI);
-    if (t->heading < 0) t->heading += 2 * M_PI;
-}
-
 void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const RobotPlatform *p, int32_t enc_left,
                           int32_t enc_right, uint32_t now)
 {
-    odometry(t, enc_left, enc_right);
+    if ((int32_t)(now - t->next_odo) >= 0) {
+        odo_update(&t->odo, enc_left, enc_right);
+        t->next_odo = now + ODO_PERIOD_MS;
+    }
     if ((int32_t)(now - t->next_status) >= 0) send_status(t, r, now);
     if ((int32_t)(now - t->next_pose) < 0) return;
     t->next_pose = now + OS_LINK_TELEMETRY_MS;
@@ -91,14 +74,14 @@ void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const RobotPlatform *
     s.bumps = p->bumps ? p->bumps(p->ctx) : 0;
     int16_t kinds[3] = {SNR_NONE, SNR_NONE, SNR_NONE};
     if (p->snr_kinds) p->snr_kinds(p->ctx, kinds);
-    s.kinds = (uint8_t)((kinds[0] & 3) | ((kinds[1] & 3) << 2) | ((kinds[2] & 3) << 4));
-    LinkPose pose;
-    pose.x = (int16_t)(t->x_mm / 10);
-    pose.y = (int16_t)(t->y_mm / 10);
-    pose.heading = (int16_t)(t->heading * 1800 / M_PI);
-    if (pose.heading > 3599) pose.heading = 0;
-    pose.enc1 = p->se_get ? p->se_get(p->ctx, 1) : 0;
-    pose.enc2 = p->se_get ? p->se_get(p->ctx, 2) : 0;
+    s.kinds = link_kinds_pack(kinds);
+    LinkPose pose = {
+        .x = odo_x_cm(&t->odo),
+        .y = odo_y_cm(&t->odo),
+        .heading = odo_heading10(&t->odo),
+        .enc1 = p->se_get ? p->se_get(p->ctx, 1) : 0,
+        .enc2 = p->se_get ? p->se_get(p->ctx, 2) : 0,
+    };
     link_robot_send_sensors(r, &s);
     link_robot_send_pose(r, &pose);
 }
