@@ -222,6 +222,10 @@ cmp -s $T/cam-follow/frame00000-3d.png $T/cam-default/frame00000-3d.png || fail 
 # the progress line is written at most twice a second, and a newline ends
 # it, so on a terminal there is always at least the newline.
 printf 'wait 3000\n' > $T/idle.txt
+# a run that made no node prints no node error and no loop gap (there are none)
+botsim $M/loop.map --ai none --commands /dev/null --until 1 > $T/none.out 2>&1 || fail "botsim --ai none failed"
+grep -q ' 0 nodes .*0 loops closed$' $T/none.out || fail "no node count line: $(cat $T/none.out)"
+! grep -q 'node error\|last gap' $T/none.out || fail "a node error or loop gap without nodes: $(cat $T/none.out)"
 botsim $M/loop.map --ai none --commands $T/idle.txt --until 3000 --quiet --report $T/p.json 2> $T/p.err
 [ ! -s $T/p.err ] || fail "progress written to a file: $(od -c $T/p.err | head -2)"
 if command -v script >/dev/null 2>&1 && script -qc true /dev/null >/dev/null 2>&1; then

@@ -1202,10 +1202,13 @@ void session_print_summary(Session *s, FILE *f)
     const SessionResult *r = session_result(s);
     fprintf(f, "botsim: %.1f s simulated in %.2f s (%.0fx real time), %.1f m travelled, %u collisions\n", r->sim_s,
             r->wall_s, r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, sim_stats(s->sim)->distance_cm / 100, r->collisions);
-    fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed (last gap %.1f cm)\n",
-            s->nnodes, r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_UNKNOWN],
-            r->loops_closed, r->loop_gap_cm);
-    fprintf(f, "botsim: node error against the truth: mean %.1f cm, max %.1f cm\n", r->node_err_mean, r->node_err_max);
+    fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed", s->nnodes,
+            r->nodes[ROBOT_NODE_DECISION], r->nodes[ROBOT_NODE_LANDMARK], r->nodes[ROBOT_NODE_UNKNOWN], r->loops_closed);
+    if (r->loops_closed > 0) fprintf(f, " (last gap %.1f cm)", r->loop_gap_cm);
+    fputc('\n', f);
+    /* an error over no nodes would be a made-up 0 */
+    if (s->nnodes > 0)
+        fprintf(f, "botsim: node error against the truth: mean %.1f cm, max %.1f cm\n", r->node_err_mean, r->node_err_max);
     if (s->hil) {
         HilStats hs;
         hil_stats(s->hil, &hs);
