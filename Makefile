@@ -205,10 +205,24 @@ obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
 
 AVR_CC ?= avr-gcc
 AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror $(PORT_WARN) -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
-# What goes on the robot: the AI, the portable shared code, the firmware
-# and its real-chip port.
-FW_SRC = $(call lib_src,ai) $(call lib_src,api) $(call lib_src,link) $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c)
-PORT_OBJ = $(patsubst %.c,$(BUILD)/avr/%.o,$(FW_SRC))
+# What goes on the robot: an AI (src/ai unless AI=DIR names another: a
+# folder of .c files defining robot_ai, robot_ai.h), the portable shared
+# code, the firmware and its real-chip port.  An AI from outside src/ai is
+# compiled into its own object folder.
+AI ?= src/ai
+AI_DIR := $(patsubst %/,%,$(AI))
+AI_SRC_PORT := $(wildcard $(AI_DIR)/*.c)
+ifeq ($(abspath $(AI_DIR)),$(abspath src/ai))
+  AI_PORT_OBJ := $(patsubst %.c,$(BUILD)/avr/%.o,$(AI_SRC_PORT))
+else
+  AI_PORT_B := $(BUILD)/avr/ai-ext$(subst /,_,$(abspath $(AI_DIR)))
+  AI_PORT_OBJ := $(patsubst $(AI_DIR)/%.c,$(AI_PORT_B)/%.o,$(AI_SRC_PORT))
+endif
+FW_BODY_SRC = $(call lib_src,api) $(call lib_src,link) $(wildcard src/os/*.c) $(wildcard src/os/port/c167/*.c)
+FW_SRC = $(AI_SRC_PORT) $(FW_BODY_SRC)
+BODY_PORT_OBJ = $(patsubst %.c,$(BUILD)/avr/%.o,$(FW_BODY_SRC))
+PORT_OBJ = $(AI_PORT_OBJ) $(BODY_PORT_OBJ)
+PORTCHECK = sh tests/portcheck.sh --ai $(AI_DIR) $(AI_PORT_OBJ) --body $(BODY_PORT_OBJ)
 
 ALL_LIBS := $(foreach l,$(LIBS),$(call lib_file,$(l)))
 HOST_LIBS := $(call libs_for,run)
@@ -337,7 +351,7 @@ san-build: | $(BUILD)/.deps-ok
 san-units: $(UNITS) $(REPLAYS) $(BINS)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
-	@sh tests/portcheck.sh $(PORT_OBJ)
+	@$(PORTCHECK)
 	@$(RUN_TESTS) $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
 unit: $(UNITS)
@@ -349,7 +363,7 @@ scenarios: $(BINS) $(ALL_LIBS)
 bench: all $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
 	@echo "== firmware sizes (make portcheck, make firmware-size)"
-	@sh tests/portcheck.sh $(PORT_OBJ)
+	@$(PORTCHECK)
 	@$(FW_SIZE_REPORT)
 
 # `make sweep`: seeded botsim trials across fault conditions, in parallel on
@@ -382,10 +396,18 @@ $(BUILD)/avr/%.o: %.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) AVRCC $<
 	$(Q)$(AVR_CC) $(AVR_FLAGS) -MMD -MP -c $< -o $@
+ifdef AI_PORT_B
+$(AI_PORT_B)/%.o: $(AI_DIR)/%.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) AVRCC $<
+	$(Q)$(AVR_CC) $(AVR_FLAGS) -I$(AI_DIR) -MMD -MP -c $< -o $@
+-include $(wildcard $(AI_PORT_B)/*.d)
+endif
 -include $(wildcard $(BUILD)/avr/src/*/*.d $(BUILD)/avr/src/*/*/*.d $(BUILD)/avr/src/*/*/*/*.d)
 
+# `make portcheck AI=DIR`: the same for an AI of your own (docs/your-ai.md).
 portcheck: $(PORT_OBJ)
-	@sh tests/portcheck.sh $(PORT_OBJ)
+	@$(PORTCHECK)
 
 clean:
 	rm -rf $(BUILD) out
@@ -393,7 +415,8 @@ clean:
 # ---------------------------------------------------------------------------
 # Firmware (issue 5): the C167 build of the robot, and its size.
 #
-#   make firmware FW_CC=driver   build $(BUILD)/firmware/navbot.elf with a
+#   make firmware FW_CC=driver [AI=DIR]
+#                                build $(BUILD)/firmware/navbot.elf with a
 #                                C166 compiler driver that takes sources,
 #                                -D/-I and -o in one command (TASKING's
 #                                cc166 control program); FW_CFLAGS and
@@ -432,7 +455,7 @@ firmware:
 	@command -v $(FW_CC) >/dev/null 2>&1 || { echo "make firmware: $(FW_CC) not found on PATH" >&2; exit 2; }
 	@mkdir -p $(FW_DIR)
 	$(say) FWCC navbot.elf
-	$(Q)$(FW_CC) $(FW_CFLAGS) -DOS_PORT_C167 -Iinclude -Isrc $(FW_SRC) $(FW_LDFLAGS) -o $(FW_DIR)/navbot.elf
+	$(Q)$(FW_CC) $(FW_CFLAGS) -DOS_PORT_C167 -Iinclude -Isrc -I$(AI_DIR) $(FW_SRC) $(FW_LDFLAGS) -o $(FW_DIR)/navbot.elf
 	$(Q)if [ -n "$(FW_SIZE_TOOL)" ]; then $(FW_SIZE_TOOL) $(FW_DIR)/navbot.elf; fi
 
 # avr-gcc (16-bit int and pointers, like the C167 in its small and medium

@@ -9,6 +9,7 @@
  * change of what the AI is doing goes out as a status (robot_api.h).
  */
 #include "ai_internal.h"
+#include "robot_ai.h"
 
 #include <string.h>
 
@@ -204,3 +205,6 @@ void ai_step(void)
         break;
     }
 }
+
+/* The AI's table, as every body finds an AI (robot_ai.h). */
+ROBOT_AI("topo", ai_init, ai_step, ai_command, ai_load);

@@ -6,25 +6,23 @@
  * hardware and queue raw data (and sequence the sonar and the PS/2 start,
  * which need hardware timing).  Main loop: everything that processes -
  * IR averaging, sonar ranges and classification, mouse packets, the radio
- * link - and the application, called through a table of hooks.  The
- * target's main() wires the hooks to the AI (ai.h); tests wire fakes.
+ * link - and the application: the AI's table (robot_ai.h), as every body
+ * calls it.  The target's main() hands in the robot_ai the image was
+ * linked with; tests hand in fakes.
  */
 #ifndef OS_H
 #define OS_H
 
 #include <stdint.h>
 
+#include "robot_ai.h"
 #include "robot_api.h"
 
-typedef struct OsAppHooks {
-    void (*init)(void);                       /* once, after boot */
-    void (*step)(void);                       /* every ROBOT_STEP_MS */
-    void (*command)(const RobotCommand *cmd); /* an operator command */
-} OsAppHooks;
-
-/* Initialise every module, enable interrupts, call hooks->init.  `hooks`
- * (which may be NULL, as may any entry) must outlive the firmware. */
-void os_boot(const OsAppHooks *hooks);
+/* Initialise every module, enable interrupts, call ai->init.  `ai` (which
+ * may be NULL, as may any entry but for what it then cannot do) must
+ * outlive the firmware: init once, step every ROBOT_STEP_MS, command for
+ * each operator command (robot_ai.h). */
+void os_boot(const RobotAi *ai);
 
 /* One pass of the main loop; the target calls it forever, the host board
  * once per simulated millisecond. */

@@ -29,14 +29,14 @@
 #include "os/os_temp.h"
 
 static struct {
-    const OsAppHooks *hooks;
+    const RobotAi *hooks;
     uint32_t last_step;
     uint32_t last_lcd;
     uint32_t steps;
     RobotCommand last_cmd;
 } app;
 
-void os_boot(const OsAppHooks *hooks)
+void os_boot(const RobotAi *hooks)
 {
     SFR(PSW) &= (uint16_t)~C167_PSW_IEN;
     app.hooks = hooks;

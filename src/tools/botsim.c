@@ -23,8 +23,7 @@
 #include "sim/sim.h"
 
 /* The AIs botsim can run: the thesis's topological mapper and navigator. */
-static const SessionAi topo = { .name = "topo", .init = ai_init, .step = ai_step, .command = ai_command, .load = ai_load };
-static const SessionAi *const ais[] = { &topo, NULL };
+static const RobotAi *const ais[] = { &robot_ai, NULL };
 
 static const char usage[] =
     "usage: botsim MAP [options]\n"
@@ -87,7 +86,7 @@ typedef struct Args {
     char radio_buf[16][80];
 } Args;
 
-static const SessionAi *find_ai(const char *name)
+static const RobotAi *find_ai(const char *name)
 {
     for (size_t i = 0; ais[i]; i++) {
         if (strcmp(ais[i]->name, name) == 0) return ais[i];

@@ -333,7 +333,7 @@ static bool rec_load(const RobotNode *nodes, uint16_t count)
     return ok;
 }
 
-static const SessionAi recorded_ai = { "topo", rec_init, rec_step, rec_command, rec_load };
+static const RobotAi recorded_ai = { .abi = ROBOT_AI_ABI, .name = "topo", .init = rec_init, .step = rec_step, .command = rec_command, .load = rec_load };
 
 typedef struct Run {
     double sim_s, cpu_s;

@@ -89,7 +89,7 @@ void __wrap_sim_ir_tick(Sim *s) { IN(T_IR, __real_sim_ir_tick(s)); }
 void __wrap_sim_sonar_tick(Sim *s) { IN(T_SONAR, __real_sim_sonar_tick(s)); }
 static void step_ai(void) { IN(T_AI, ai_step()); }
 
-static const SessionAi topo = { .name = "topo", .init = ai_init, .step = step_ai, .command = ai_command, .load = ai_load };
+static const RobotAi topo = { .abi = ROBOT_AI_ABI, .name = "topo", .init = ai_init, .step = step_ai, .command = ai_command, .load = ai_load };
 
 /* ---- one run --------------------------------------------------------------- */
 

@@ -26,7 +26,7 @@ while IFS= read -r f; do
     grep -n '^[[:space:]]*#[[:space:]]*include' "$f" | while IFS= read -r line; do
         h=$(echo "$line" | sed -n 's/.*include[[:space:]]*[<"]\([^>"]*\)[>"].*/\1/p')
         case $h in
-        robot_api.h) continue ;;
+        robot_api.h|robot_ai.h) continue ;;
         */*) ;;
         *.h) case "$std" in *" $h "*) continue ;; esac
              [ -f "src/ai/$h" ] && continue ;;

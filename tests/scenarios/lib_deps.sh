@@ -12,8 +12,8 @@
 #   3. symbols: every name a library's objects leave undefined that some
 #      other library defines is defined by one it uses (nm on build/lib),
 #      unless an interface header declares it: robot_api.h's calls, which
-#      every body implements, and the port boundary's, which every port
-#      implements;
+#      every body implements, robot_ai.h's table, which every AI defines,
+#      and the port boundary's calls, which every port implements;
 #   4. names: every name a library's object FILE.o exports begins with
 #      FILE's first word and an underscore (qt_file.o: qt_..., sim_drive.o:
 #      sim_...; the module prefix of its file), unless an interface header
@@ -106,7 +106,9 @@ check() {
     # the interfaces' own calls may come from any body or port
     for hdr in $(awk '$1 == "headers" { for (i = 2; i <= NF; i++) print $i }' "$rule"); do
         cat "$hdr"/*.h
-    done | grep -oE '[A-Za-z_][A-Za-z0-9_]*[[:space:]]*\(' | tr -d '( \t' | sort -u >"$TMP/iface"
+    done >"$TMP/iface.h"
+    { grep -oE '[A-Za-z_][A-Za-z0-9_]*[[:space:]]*\(' "$TMP/iface.h" | tr -d '( \t'
+      sed -n 's/^extern [^;(]*[^A-Za-z0-9_]\([A-Za-z_][A-Za-z0-9_]*\);.*/\1/p' "$TMP/iface.h"; } | sort -u >"$TMP/iface"
     awk 'NR == FNR { i[$1] = 1; next } !($1 in i)' "$TMP/iface" "$TMP/defs.all" >"$TMP/defs"
     awk '$1 != "headers" { printf "%s", $1; for (i = 4; i <= NF; i++) printf " %s", $i; print "" }' "$rule" |
     while read -r lib uses; do

@@ -40,7 +40,7 @@ void __wrap_pathway_classify(const int16_t readings[3][PATHWAY_STEPS], int16_t k
 #endif
 
 /* Boot with no application and a world where nothing is in range. */
-static inline void os_test_boot(const OsAppHooks *hooks)
+static inline void os_test_boot(const RobotAi *hooks)
 {
 #ifdef OS_TEST_RECORD_PW
     pw_calls = 0;

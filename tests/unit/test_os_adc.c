@@ -39,7 +39,7 @@ static void add_two(void)
     assert_true(os_adc_add(10, 3, sink10));
 }
 
-static const OsAppHooks two_hooks = {add_two, NULL, NULL};
+static const RobotAi two_hooks = { .init = add_two };
 
 static void test_channel_rates(void **state)
 {

@@ -130,7 +130,7 @@ static void ai_fake_step(void)
     }
 }
 
-static const OsAppHooks ai_hooks = {ai_fake_init, ai_fake_step, NULL};
+static const RobotAi ai_hooks = { .init = ai_fake_init, .step = ai_fake_step };
 
 static void test_mission(void **state)
 {

@@ -27,7 +27,7 @@ static void add_tasks(void)
     for (i = 0; i < NTASK; i++) assert_true(os_krnl_add(fns[i], periods[i], periods[i]));
 }
 
-static const OsAppHooks task_hooks = {add_tasks, NULL, NULL};
+static const RobotAi task_hooks = { .init = add_tasks };
 
 static void test_one_interrupt_per_ms(void **state)
 {

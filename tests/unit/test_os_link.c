@@ -207,7 +207,7 @@ static void app_command(const RobotCommand *c)
     last_command = *c;
 }
 
-static const OsAppHooks cmd_hooks = {NULL, NULL, app_command};
+static const RobotAi cmd_hooks = { .command = app_command };
 
 static void master_ms(long ms)
 {

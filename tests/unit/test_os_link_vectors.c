@@ -33,7 +33,7 @@ static void app_command(const RobotCommand *c)
     commands_seen++;
     last_command = *c;
 }
-static const OsAppHooks hooks = {NULL, NULL, app_command};
+static const RobotAi hooks = { .command = app_command };
 
 static uint8_t next_seq;
 

@@ -88,7 +88,7 @@ static void watch_one(void)
     assert_true(os_mon_watch_queue(&watched, OS_MON_F_AUXQ_FLUSHED));
 }
 
-static const OsAppHooks watch_hooks = {watch_one, NULL, NULL};
+static const RobotAi watch_hooks = { .init = watch_one };
 
 static void test_monitor_flushes_a_full_queue(void **state)
 {

@@ -195,7 +195,7 @@ static void fake_step(void)
     }
 }
 
-static const OsAppHooks fake_hooks = { fake_init, fake_step, NULL };
+static const RobotAi fake_hooks = { .init = fake_init, .step = fake_step };
 
 static void on_event(void *ctx, const SimEvent *ev)
 {

@@ -19,7 +19,6 @@
 #include "ai/ai.h"
 #include "sim/run/session.h"
 
-static const SessionAi topo = { .name = "topo", .init = ai_init, .step = ai_step, .command = ai_command, .load = ai_load };
 
 typedef struct Fix {
     char dir[256];
@@ -124,7 +123,7 @@ static Run run_loop(Fix *f, uint64_t seed, const char *tag, const char *script, 
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
     assert_non_null(sim);
     SessionOptions o = session_options_default();
-    o.ai = use_ai ? &topo : NULL;
+    o.ai = use_ai ? &robot_ai : NULL;
     o.log_path = log;
     FILE *sc = script ? fmemopen((void *)script, strlen(script), "r") : NULL;
     Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
@@ -194,7 +193,7 @@ static void test_frames(void **state)
     Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
     assert_non_null(sim);
     SessionOptions o = session_options_default();
-    o.ai = &topo;
+    o.ai = &robot_ai;
     o.until_s = 6;
     o.frames_dir = frames;
     o.frame_every_ms = 4000;
@@ -316,7 +315,7 @@ static void assert_no_tmp(Fix *f)
 /* A session over loop.map writing every output into the fixture's
  * directory as NAME.log, .rlog, .json, .graph and PNG (a .png, unless
  * png_name says otherwise).  Returns session_create's session (NULL with err). */
-static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char *png_name, const SessionAi *ai,
+static Session *outputs_session(Fix *f, Sim **sim, const char *name, const char *png_name, const RobotAi *ai,
                                 const char *script, char paths[5][512], char *err, size_t errlen)
 {
     snprintf(paths[0], 512, "%s/%s.log", f->dir, name);
@@ -347,7 +346,7 @@ static void test_failed_run_leaves_no_log(void **state)
     Fix *f = *state;
     char paths[5][512], err[MAP_ERR_MAX] = "";
     Sim *sim;
-    Session *s = outputs_session(f, &sim, "failed", NULL, &topo, "beep 1 10\nwait 1\ngoto near 0 0\n", paths, err,
+    Session *s = outputs_session(f, &sim, "failed", NULL, &robot_ai, "beep 1 10\nwait 1\ngoto near 0 0\n", paths, err,
                                  sizeof err);
     assert_non_null(s);
     assert_int_equal(session_run(s, err, sizeof err), -1);
@@ -390,11 +389,11 @@ static void test_outputs_checked_first(void **state)
     Fix *f = *state;
     char paths[5][512], err[MAP_ERR_MAX] = "";
     Sim *sim;
-    Session *s = outputs_session(f, &sim, "early", "nodir/g.png", &topo, "map right\n", paths, err, sizeof err);
+    Session *s = outputs_session(f, &sim, "early", "nodir/g.png", &robot_ai, "map right\n", paths, err, sizeof err);
     assert_null(s);
     assert_non_null(strstr(err, "nodir/g.png: cannot create"));
     sim_free(sim);
-    s = outputs_session(f, &sim, "early", "g.bmp", &topo, "map right\n", paths, err, sizeof err);
+    s = outputs_session(f, &sim, "early", "g.bmp", &robot_ai, "map right\n", paths, err, sizeof err);
     assert_null(s);
     assert_non_null(strstr(err, "g.bmp: unknown picture type"));
     sim_free(sim);

@@ -86,7 +86,7 @@ static uint32_t echo(void *ctx, int16_t steps)
 
 /* ---- life cycle ----------------------------------------------------------------------- */
 
-Hil *hil_new(Sim *sim, Radio *radio, const OsAppHooks *hooks, char *err, size_t errlen)
+Hil *hil_new(Sim *sim, Radio *radio, const RobotAi *hooks, char *err, size_t errlen)
 {
     if (the_hil != NULL) {
         snprintf(err, errlen, "the firmware is already running in this process");

@@ -43,7 +43,7 @@ typedef struct Hil Hil;
  * firmware with `hooks` (which may be NULL: a script drives the API) and
  * switch `radio` (may be NULL) to the robot's UART.  Returns NULL with a
  * message if a Hil already exists. */
-Hil *hil_new(Sim *sim, Radio *radio, const OsAppHooks *hooks, char *err, size_t errlen);
+Hil *hil_new(Sim *sim, Radio *radio, const RobotAi *ai, char *err, size_t errlen);
 void hil_free(Hil *h);
 
 /* One millisecond of firmware against the world as it stands: inputs

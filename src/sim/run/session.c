@@ -60,7 +60,6 @@ struct Session {
     uint32_t nav_start;
     /* the firmware under the AI (--firmware), or NULL: the direct API */
     Hil *hil;
-    OsAppHooks hooks;
     const char *script_name;
     /* records */
     FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
@@ -399,7 +398,7 @@ static void issue(Session *s, SessionCmd *c)
 {
     switch (c->kind) {
     case SESSION_AI: {
-        if (s->opt.ai == NULL) return; /* session_create refuses such a script */
+        if (s->opt.ai == NULL || s->opt.ai->command == NULL) return; /* session_create refuses such a script */
         RobotCommand cmd = c->ai;
         if (c->near) {
             int id = nearest_decision(s, c->x, c->y);
@@ -641,17 +640,31 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
     for (int i = 0; i < 65536; i++) s->index[i] = -1;
     s->script_name = script_name ? script_name : "";
     if (script && read_script(s, script, s->script_name, err, errlen) != 0) goto fail;
-    if (s->opt.ai == NULL) {
+    if (s->opt.ai && s->opt.ai->abi != ROBOT_AI_ABI) {
+        snprintf(err, errlen, "the AI '%s' was built for robot_ai.h ABI %u, this botsim has ABI %u: rebuild it",
+                 s->opt.ai->name ? s->opt.ai->name : "?", s->opt.ai->abi, ROBOT_AI_ABI);
+        goto fail;
+    }
+    if (s->opt.ai && (s->opt.ai->init == NULL || s->opt.ai->step == NULL)) {
+        snprintf(err, errlen, "the AI '%s' has no %s entry", s->opt.ai->name ? s->opt.ai->name : "?",
+                 s->opt.ai->init == NULL ? "init" : "step");
+        goto fail;
+    }
+    if (s->opt.ai == NULL || s->opt.ai->command == NULL) {
         /* the whole script is known: refuse it now, not when the line comes */
         for (size_t i = 0; i < s->ncmd; i++) {
             if (s->cmds[i].kind != SESSION_AI) continue;
-            snprintf(err, errlen, "%s:%d: an AI command, but the run has no AI (--ai none)", s->script_name,
-                     s->cmds[i].line);
+            snprintf(err, errlen, "%s:%d: an AI command, but %s", s->script_name, s->cmds[i].line,
+                     s->opt.ai ? "the AI takes no commands (its command entry is NULL)" : "the run has no AI (--ai none)");
             goto fail;
         }
     }
+    if (graph_in && (s->opt.ai == NULL || s->opt.ai->load == NULL)) {
+        snprintf(err, errlen, "a graph to load, but %s", s->opt.ai ? "the AI takes no graph (its load entry is NULL)" : "the run has no AI");
+        goto fail;
+    }
     if (reserve_outputs(s, err, errlen) != 0) goto fail;
-    if (script == NULL && s->opt.ai) {
+    if (script == NULL && s->opt.ai && s->opt.ai->command) {
         s->cmds = calloc(1, sizeof *s->cmds);
         if (s->cmds == NULL) goto oom;
         s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
@@ -672,8 +685,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
     sim_set_listener(sim, listener, s);
     if (s->opt.firmware) {
         /* the firmware boots, calls the AI's init and from then on steps it */
-        if (s->opt.ai) s->hooks = (OsAppHooks){ s->opt.ai->init, s->opt.ai->step, s->opt.ai->command };
-        s->hil = hil_new(sim, s->radio, s->opt.ai ? &s->hooks : NULL, err, errlen);
+        s->hil = hil_new(sim, s->radio, s->opt.ai, err, errlen);
         if (s->hil == NULL) goto fail;
     } else {
         robot_platform_set(sim_platform(sim));
@@ -774,7 +786,8 @@ static int one_ms(Session *s, bool ai_on)
             return -1;
         }
         RobotCommand c;
-        while (s->hil == NULL && s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) s->opt.ai->command(&c);
+        while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c))
+            s->opt.ai->command(&c);
     }
     if (now % TRAIL_EVERY_MS == 0) trail_add(s);
     if (s->opt.frames_dir && now >= s->next_frame) {

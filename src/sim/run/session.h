@@ -9,8 +9,9 @@
  * JSON report, and frames.  botsim is option parsing around it; tests and
  * sweeps use it directly.
  *
- * The AI is reached through a hook table, so the simulator library does
- * not depend on any particular AI; botsim links the AIs it offers.
+ * The AI is reached through its table (robot_ai.h), so the simulator
+ * library does not depend on any particular AI; botsim loads the one asked
+ * for.
  */
 #ifndef SESSION_H
 #define SESSION_H
@@ -20,16 +21,9 @@
 #include <stdio.h>
 
 #include "api/host/graph_io.h"
+#include "robot_ai.h"
 #include "robot_api.h"
 #include "sim/sim.h"
-
-typedef struct SessionAi {
-    const char *name;
-    void (*init)(void);
-    void (*step)(void);
-    void (*command)(const RobotCommand *cmd);
-    bool (*load)(const RobotNode *nodes, uint16_t count);
-} SessionAi;
 
 /* ---- the script (--commands) ------------------------------------------ */
 
@@ -69,7 +63,7 @@ int session_cmd_parse(const char *line, SessionCmd *out, char *err, size_t errle
 /* ---- the session ----------------------------------------------------------- */
 
 typedef struct SessionOptions {
-    const SessionAi *ai;           /* NULL: drive by script only */
+    const RobotAi *ai;             /* NULL: drive by script only */
     uint32_t ai_period_ms;     /* default ROBOT_STEP_MS (35) */
     double until_s;            /* stop after this much simulated time (0: 3600) */
     const char *log_path;      /* JSON lines, or NULL */

@@ -2,17 +2,18 @@
  * c167_main.c - the robot's main(): the firmware under the AI.
  *
  * The C startup code of the toolchain (stack, SYSCON, clearing RAM) runs
- * before this; the kernel and drivers take it from there.  The hooks are
- * the AI's entry points (ai.h); the main loop never returns.
+ * before this; the kernel and drivers take it from there.  The AI is the
+ * robot_ai table (robot_ai.h) of whichever AI the image was linked with
+ * (`make firmware AI=DIR`; src/ai by default); the main loop never
+ * returns.
  */
-#include "ai/ai.h"
 #include "os/os.h"
+#include "robot_ai.h"
 
-static const OsAppHooks c167_ai_hooks = { .init = ai_init, .step = ai_step, .command = ai_command };
 
 int main(void)
 {
-    os_boot(&c167_ai_hooks);
+    os_boot(&robot_ai);
     for (;;) {
         os_main_loop_once();
     }

@@ -166,7 +166,7 @@ static void board_outputs(void)
     board.out.lcd_flushes = board.lcd_flushes;
 }
 
-void board_boot(const OsAppHooks *hooks)
+void board_boot(const RobotAi *hooks)
 {
     memset(&board, 0, sizeof board);
     board.bus_clk = true;

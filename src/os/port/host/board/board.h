@@ -76,7 +76,7 @@ typedef struct OsBoardOut {
 
 /* Power the board up with the firmware: reset the chip, zero the inputs,
  * run os_boot(hooks). */
-void board_boot(const OsAppHooks *hooks);
+void board_boot(const RobotAi *hooks);
 
 OsBoardIn *board_in(void);
 const OsBoardOut *board_out(void);
