@@ -916,6 +916,7 @@ int ses_load_truth(Session *s, const char *path, char *err, size_t errlen)
         } else if (strcmp(kind, "opening") == 0) {
             if (sscanf(line, "%*s %63s %63s %lf %lf", a, b, &x, &y) != 4) goto bad;
             rc = add_point(&s->opening, &s->nopening, x, y);
+        } else if (strcmp(kind, "class") == 0) { /* class rectilinear|angled: for tests/floors.sh; ignored here */
         } else if (strcmp(kind, "loop") != 0 && strcmp(kind, "start") != 0) {
             goto bad;
         }
