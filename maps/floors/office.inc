@@ -82,3 +82,42 @@ define cubeblock {
   use cuberow at 1005 605 rotate 180
   rect 0 300 1005 5 surface=partition
 }
+
+# A block of six offices, 912 x 612: three facing south (doors at x
+# 30..120, 330..420, 630..720), three facing north (doors at x 192..282,
+# 492..582, 792..882), a spine between.  Its hallway walls are the
+# subgroup `walls`, drawn counter-clockwise round the block; give them
+# their thickness after placing a copy: `depth COPY.walls 12 in`.
+define officeblock {
+  group walls {
+    poly 120 0 330 0 surface=drywall
+    poly 420 0 630 0 surface=drywall
+    poly 720 0 912 0 912 612 882 612 surface=drywall
+    poly 792 612 582 612 surface=drywall
+    poly 492 612 282 612 surface=drywall
+    poly 192 612 0 612 0 0 30 0 surface=drywall
+  }
+  rect 12 300 888 12 surface=drywall
+  rect 294 12 12 288 surface=drywall
+  rect 594 12 12 288 surface=drywall
+  rect 306 312 12 288 surface=drywall
+  rect 606 312 12 288 surface=drywall
+  rect 30 12 4 85 surface=door
+  rect 330 12 4 85 surface=door
+  rect 630 12 4 85 surface=door
+  rect 878 515 4 85 surface=door
+  rect 578 515 4 85 surface=door
+  rect 278 515 4 85 surface=door
+  use workstation at 130 213
+  use workstation at 430 213
+  use workstation at 730 213
+  use workstation at 892 399 rotate 180
+  use workstation at 592 399 rotate 180
+  use workstation at 292 399 rotate 180
+  rect 235 120 50 45 surface=cabinet
+  rect 535 120 50 45 surface=cabinet
+  rect 835 120 50 45 surface=cabinet
+  rect 622 430 50 45 surface=cabinet
+  rect 322 430 50 45 surface=cabinet
+  rect 22 430 50 45 surface=cabinet
+}
