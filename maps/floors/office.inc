@@ -86,10 +86,10 @@ define cubeblock {
 # A block of six offices, 912 x 612: three facing south (doors at x
 # 30..120, 330..420, 630..720), three facing north (doors at x 192..282,
 # 492..582, 792..882), a spine between.  Its hallway walls are the
-# subgroup `walls`, drawn counter-clockwise round the block; give them
-# their thickness after placing a copy: `depth COPY.walls 12 in`.
+# subgroup `shell`, drawn counter-clockwise round the block; give them
+# their thickness after placing a copy: `depth COPY.shell 12 in`.
 define officeblock {
-  group walls {
+  group shell {
     poly 120 0 330 0 surface=drywall
     poly 420 0 630 0 surface=drywall
     poly 720 0 912 0 912 612 882 612 surface=drywall
