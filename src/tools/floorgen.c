@@ -31,7 +31,7 @@
  *
  * The truth file lists what the AI should find: one junction at every
  * block corner (at min(half the hallway, 60 cm) from the corner's walls,
- * in front of a cut or a rounding; junctions closer than 40 cm merge), an
+ * in front of a cut or a rounding; junctions closer than 50 cm merge), an
  * opening at every open door and cubicle entrance, one loop per block,
  * the start and the class.  The commands file maps the start block with
  * "map right" and every other block with one explore from a corner of a
@@ -409,7 +409,7 @@ static void room_door(Face *f, int r0, int r1, double p_door)
     d->jamb = k < 50 ? J_PLAIN : k < 75 ? J_FRAMED : J_RECESSED;
     d->depth = d->jamb == J_RECESSED ? rnd_step(15, 30, 5) : 0;
     k = rnd(0, 99);
-    d->leaf = k < 10 ? 0 : k < 55 ? 90 : k < 85 ? rnd_step(45, 75, 5) : -1;
+    d->leaf = k < 10 ? 0 : k < 55 ? 90 : k < 85 ? rnd_step(60, 80, 5) : -1;
     d->hinge_end = chance(0.5);
     int pad = d->jamb == J_PLAIN ? 0 : 20;
     busy(f, s0 - pad - 30, s0 + w + pad + 30);
@@ -464,26 +464,32 @@ static void place_piece(Face *f, double s0, int len, int depth, const char *surf
     face_rect(f, s0, -depth, s0 + len, 0, surface);
 }
 
-/* One piece (or pair, or recess) of furniture somewhere in s0..s1 of a
- * face, where nothing else is.  Drawn at once: furniture is the last thing
- * placed on a face before its walls. */
-static void furnish_slot(Face *f, int s0, int s1)
+/* What one piece of hallway furniture is: a light shelf, a black cabinet
+ * or bookshelf, a black cabinet standing prouder than the light shelf
+ * beside it, or the wall set back (a recess). */
+typedef enum { P_SINGLE, P_PAIR, P_RECESS } PieceKind;
+
+static PieceKind pick_piece(int dmax)
 {
-    int dmax = furniture_depth_max(f), k = rnd(0, 99);
-    bool pair = k >= 55 && k < 80 && dmax >= 25, recess = k >= 80;
-    int len = recess ? rnd_step(100, 180, 10) : pair ? rnd_step(150, 180, 10) : rnd_step(50, 160, 10);
-    if (!recess && dmax < 10) return;
-    if (s1 - s0 < len + 60) return;
-    int at = rnd_step(s0 + 30, s1 - 30 - len, 5);
-    if (!is_free(f, at - 30, at + len + 30)) return;
-    for (int i = 0; recess && i < f->ninner; i++)
-        if (f->inner[i] > at - 30 && f->inner[i] < at + len + 30) return;
-    busy(f, at - 30, at + len + 30);
-    if (recess) {
+    int k = rnd(0, 99);
+    if (k >= 80) return P_RECESS;
+    return k >= 50 && dmax >= 25 ? P_PAIR : P_SINGLE;
+}
+
+static bool recess_fits(const Face *f, int at, int len)
+{
+    for (int i = 0; i < f->ninner; i++)
+        if (f->inner[i] > at - 30 && f->inner[i] < at + len + 30) return false;
+    return true;
+}
+
+static void draw_piece(Face *f, PieceKind kind, int at, int len, int dmax)
+{
+    if (kind == P_RECESS) {
         Feat *e = add_feat(f, F_RECESS, at, at + len);
         if (e) e->depth = rnd_step(10, 40, 5);
         fl.n_recess++;
-    } else if (pair) {
+    } else if (kind == P_PAIR) {
         /* a black cabinet standing 15-25 cm prouder than the light shelf beside it */
         int light = rnd_step(10, dmax - 15, 5), dark = light + rnd_step(15, 25, 5);
         if (dark > dmax) dark = dmax;
@@ -500,10 +506,34 @@ static void furnish_slot(Face *f, int s0, int s1)
     }
 }
 
-static void furnish_face(Face *f, double density, int slot)
+/* One piece of furniture somewhere along a face where nothing else is
+ * (30 cm clear each side), up to 20 tries.  Drawn at once: furniture is
+ * the last thing placed on a face before its walls. */
+static void furnish_one(Face *f)
 {
-    for (int s = 0; s + slot <= f->len; s += slot)
-        if (chance(density)) furnish_slot(f, s, s + slot);
+    int dmax = furniture_depth_max(f);
+    for (int tries = 0; tries < 20; tries++) {
+        PieceKind kind = pick_piece(dmax);
+        if (kind != P_RECESS && dmax < 10) continue;
+        int len = kind == P_RECESS ? rnd_step(100, 180, 10) : kind == P_PAIR ? rnd_step(150, 180, 10)
+                                                                              : rnd_step(50, 160, 10);
+        if (f->len < len + 60) return;
+        int at = rnd_step(30, f->len - 30 - len, 5);
+        if (!is_free(f, at - 30, at + len + 30)) continue;
+        if (kind == P_RECESS && !recess_fits(f, at, len)) continue;
+        busy(f, at - 30, at + len + 30);
+        draw_piece(f, kind, at, len, dmax);
+        return;
+    }
+}
+
+/* DENSITY pieces for every 2.5 m of face, on average. */
+static void furnish_face(Face *f, double density)
+{
+    double want = density * f->len / 250.0;
+    int n = (int)want;
+    if (chance(want - n)) n++;
+    for (int i = 0; i < n; i++) furnish_one(f);
 }
 
 /* ---- cubicle blocks ---------------------------------------------------------------------- */
@@ -728,8 +758,9 @@ static bool hall_free(const Face *f, const Face *o, int s0, int s1)
 /* One pillar on the stretch of hallway in front of a random face: in the
  * middle of a hallway 200 cm or wider (the robot passes it on either
  * side), or 15-25 cm off the face where the hallway leaves 110 cm beside
- * it (the robot must leave its lane to pass).  Nothing may stand across
- * the hallway from it, and no other pillar within 2 m. */
+ * it (the robot must leave its lane to pass).  Nothing may stand within
+ * 30 cm of it along the hallway, on either side, and no other pillar
+ * within 2 m. */
 static bool try_pillar(void)
 {
     Block *b = &fl.block[rnd(0, fl.nblocks - 1)];
@@ -742,13 +773,13 @@ static bool try_pillar(void)
     int lo = f->cut0 + 150, hi = f->len - f->cut1 - 150 - size;
     if (hi < lo) return false;
     int s = rnd_step(lo, hi, 5);
-    if (!hall_free(f, o, s - 60, s + size + 60)) return false;
+    if (!hall_free(f, o, s - 30, s + size + 30)) return false;
     double t = mid ? -f->hall / 2.0 : -(gap + size / 2.0), cx, cy;
     face_pt(f, s + size / 2.0, t, &cx, &cy);
     for (int i = 0; i < npillars; i++)
         if (hypot(pillar_at[i][0] - cx, pillar_at[i][1] - cy) < 200) return false;
-    busy(f, s - 60, s + size + 60);
-    if (o) busy(o, o->len - s - size - 60, o->len - s + 60);
+    busy(f, s - 30, s + size + 30);
+    if (o) busy(o, o->len - s - size - 30, o->len - s + 30);
     pillar_at[npillars][0] = cx;
     pillar_at[npillars][1] = cy;
     npillars++;
@@ -761,7 +792,7 @@ static bool try_pillar(void)
 static void place_pillars(int n)
 {
     for (int i = 0; i < n; i++)
-        for (int tries = 0; tries < 60 && !try_pillar(); tries++)
+        for (int tries = 0; tries < 500 && !try_pillar(); tries++)
             ;
 }
 
@@ -799,13 +830,13 @@ static void corner_junction(const Block *b, int k, double *jx, double *jy)
     }
 }
 
-/* Junctions nearer than 40 cm are one place (the middle of a narrow
+/* Junctions nearer than 50 cm are one place (the middle of a narrow
  * crossing, where four corners meet): keep their mean. */
 static void add_junction(double x, double y, const char *name)
 {
     for (int i = 0; i < fl.njunc; i++) {
         Junction *j = &fl.junc[i];
-        if (hypot(j->x - x, j->y - y) < 40) {
+        if (hypot(j->x - x, j->y - y) < 50) {
             j->x = (j->x * j->n + x) / (j->n + 1);
             j->y = (j->y * j->n + y) / (j->n + 1);
             j->n++;
@@ -909,7 +940,7 @@ static void draw_floor(const Opts *o)
     for (int i = 0; i < fl.nblocks; i++) {
         Block *b = &fl.block[i];
         if (b->cubicles) continue;
-        for (int f = 0; f < 4; f++) furnish_face(&b->face[f], o->furniture, 250);
+        for (int f = 0; f < 4; f++) furnish_face(&b->face[f], o->furniture);
     }
     fputs("\n# pillars\n", out);
     place_pillars(o->pillars);
@@ -1044,7 +1075,7 @@ static void help(void)
          "  --hall MIN:MAX    hallway widths in cm, 80 <= MIN <= MAX <= 400 (default 100:250)\n"
          "  --style S         corners: rect (square), angled (45 and 30/60 cuts), curved (rounded, bays),\n"
          "                    mixed (all of them, and cubicle blocks); default rect\n"
-         "  --furniture D     chance, 0 to 1, of furniture in each 2.5 m of block face (default 0.3)\n"
+         "  --furniture D     pieces of hallway furniture per 2.5 m of block face, 0 to 1 (default 0.3)\n"
          "  --pillars N       pillars in the hallways, 0 to 100 (default 0)\n"
          "  --doors P         chance, 0 to 1, that an office has a hallway door (default 0.85)\n"
          "  -o FILE           the map; --truth and --commands its ground truth and operator script");
