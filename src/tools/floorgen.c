@@ -868,9 +868,10 @@ static void collect_junctions(void)
 
 /* On the first block's north face, heading east with the block on the
  * right, 45 cm out, beside a plain stretch of wall: nothing from 60 cm
- * behind it to 150 cm ahead, so that the robot settles on the wall before
- * anything happens (the north face's s runs west, so ahead is smaller s).
- * That stretch is then kept free of furniture and pillars. */
+ * behind it, and as long a run as the face has ahead (ideally 150 cm),
+ * so that the robot settles on the wall before anything happens (the
+ * north face's s runs west, so ahead is smaller s).  That stretch is then
+ * kept free of furniture and pillars. */
 static bool feats_clear(const Face *f, int s0, int s1)
 {
     for (int i = 0; i < f->nfeat; i++)
@@ -878,15 +879,26 @@ static bool feats_clear(const Face *f, int s0, int s1)
     return true;
 }
 
+static int run_ahead(const Face *f, int s)
+{
+    int t = s;
+    while (t > f->cut0 + 60 && feats_clear(f, t - 10, t)) t -= 10;
+    return s - t;
+}
+
 static void choose_start(void)
 {
     Block *b = &fl.block[0];
     Face *n = &b->face[NORTH];
-    int s = n->len - n->cut1 - 80;
-    while (s > n->cut0 + 200 && !feats_clear(n, s - 150, s + 60)) s -= 10;
-    if (s <= n->cut0 + 200) s = n->len - n->cut1 - 80; /* a face full of doors: start by the corner */
-    busy(n, s - 150, s + 100);
-    fl.sx = b->x1 - s;
+    int best = n->len - n->cut1 - 80, best_run = -1;
+    for (int s = n->len - n->cut1 - 80; s > n->cut0 + 200; s -= 10) {
+        if (!feats_clear(n, s - 30, s + 60)) continue;
+        int run = run_ahead(n, s);
+        if (run > best_run) best = s, best_run = run;
+        if (run >= 150) break;
+    }
+    busy(n, best - 150, best + 100);
+    fl.sx = b->x1 - best;
     fl.sy = b->y1 + 45;
 }
 
