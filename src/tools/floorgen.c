@@ -1003,7 +1003,10 @@ static void write_header(FILE *f, const Opts *o, int argc, char **argv)
             fl.height / 100.0, lo, hi);
     fprintf(f, "# Corners: %d square, %d cut at 45 degrees, %d cut at 30/60 degrees, %d rounded;", fl.n_corner[0],
             fl.n_corner[1], fl.n_corner[2], fl.n_corner[3]);
-    fprintf(f, " %d curved bays;\n#   arcs of radius %d to %d cm.\n", fl.n_bays, fl.min_radius, fl.max_radius);
+    if (fl.max_radius > 0)
+        fprintf(f, " %d curved bays;\n#   arcs of radius %d to %d cm.\n", fl.n_bays, fl.min_radius, fl.max_radius);
+    else
+        fprintf(f, " %d curved bays;\n#   no arcs.\n", fl.n_bays);
     fprintf(f, "# Doors: %d with plain jambs, %d framed by 10 cm jambs, %d recessed; %d shut, %d leaves open.\n",
             fl.n_doors[0], fl.n_doors[1], fl.n_doors[2], fl.n_shut, fl.n_leaves);
     fprintf(f, "# In the hallways: %d light shelves, %d black cabinets/shelves, %d black-beside-light pairs,\n",
