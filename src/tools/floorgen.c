@@ -25,9 +25,10 @@
  * Everything is placed in a face's own frame (s along the face, t into
  * the block), so one routine draws all four faces of a block.  Coordinates
  * are whole centimetres where the geometry allows, so the output reads
- * well; the only arithmetic in floating point is for angled pieces, and it
- * is printed to 0.1 cm, so the same seed and options give byte-identical
- * files on any IEEE machine.
+ * well.  The same seed and options give byte-identical files: every draw
+ * comes from one splitmix64 stream in a fixed order, and the few values
+ * libm computes (cuts, leaves, bays) are printed to 0.1 cm, where a
+ * last-digit difference between libm versions would not show.
  *
  * The truth file lists what the AI should find: one junction at every
  * block corner (at min(half the hallway, 60 cm) from the corner's walls,
@@ -41,7 +42,6 @@
  * on the project's libraries, which are being restructured.
  */
 #include <errno.h>
-#include <limits.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -678,7 +678,8 @@ static void draw_round(const Block *b, int k)
     int r = b->corner[k].a;
     double cx, cy;
     face_pt(fb, r, r, &cx, &cy); /* r along the face after it, r into the block: the centre */
-    (void)fa;
+    /* from the outward normal of the face before it, a quarter turn on
+     * (faces run counter-clockwise, so the normal turns that way too) */
     double a0 = atan2(-fa->vy, -fa->vx) * 180 / PI;
     if (a0 < 0) a0 += 360;
     char b1[24], b2[24];
