@@ -177,7 +177,11 @@ void ai_step(void)
     ai_ir_update();
 #ifdef AI_DEBUG
     static uint16_t dbg_n;
-    if (++dbg_n % 20 == 0) AI_SAY3("yaw", ai_odo_yaw(), ai_odo_mouse_ok(), ai_odo_dir());
+    if (++dbg_n % 20 == 0) {
+        int32_t grid;
+        bool gs = ai_odo_grid(&grid);
+        AI_SAY3("yaw", ai_odo_yaw(), ai_odo_heading(), gs ? grid : -1);
+    }
 #endif
     ai_graph_send_some(SENDS_PER_STEP);
     if (ai.count) do_command();

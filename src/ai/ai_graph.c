@@ -17,7 +17,6 @@ typedef struct Graph {
     AiNode pool[AI_POOL];
     uint16_t free_head;
     uint16_t used;
-    uint16_t seq;
     uint16_t send_from; /* where the dirty scan resumes */
     uint16_t pending;   /* nodes marked dirty */
 } Graph;
@@ -58,7 +57,6 @@ uint16_t ai_graph_new(uint8_t type)
     node_clear(n);
     n->next = AI_NONE;
     n->type = type;
-    n->seq = g.seq++;
     mark(n);
     g.used++;
     return id;
@@ -211,7 +209,8 @@ bool ai_graph_load(const RobotNode *nodes, uint16_t count)
         n->size = r->size;
         n->loop = r->loop;
         n->parent = r->parent;
-        n->seq = k;
+        n->th = (int16_t)((r->heading & 3) * 9000); /* a loaded node's heading: its axis */
+        n->meter = (int32_t)k;
         for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
             n->link[d] = r->link[d];
             n->path[d] = r->path[d];
@@ -233,6 +232,5 @@ bool ai_graph_load(const RobotNode *nodes, uint16_t count)
             g.free_head = i;
         }
     }
-    g.seq = count;
     return true;
 }

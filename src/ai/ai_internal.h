@@ -65,31 +65,59 @@ void ai_params_reset(void);
 int16_t ai_param(uint8_t which);
 bool ai_params_set(uint8_t which, int16_t value);
 
+/* ---- integer trigonometry (ai_trig.c): mdeg, Q14 sines ----------------------- */
+
+int32_t ai_norm(int32_t mdeg);          /* into (-180000, 180000] */
+int16_t ai_sin(int32_t mdeg);           /* Q14 */
+int16_t ai_cos(int32_t mdeg);
+int32_t ai_atan2(int32_t y, int32_t x); /* mdeg, (-180000, 180000] */
+int32_t ai_mul_sin(int32_t v, int32_t mdeg); /* v sin, rounded, |v| < 2^30 */
+int32_t ai_mul_cos(int32_t v, int32_t mdeg);
+uint32_t ai_isqrt32(uint32_t v);
+
 /* ---- odometry (ai_odo.c) ------------------------------------------------------ */
 
-/* Dead reckoning along the four axis directions, from the shaft encoders.
- * Position in mm; `dir` is the robot's axis heading (ROBOT_DIR_*), kept by
- * the turns the AI commands; the odometer counts distance travelled. */
+/* Dead reckoning along the measured heading (the mouse, else the commanded
+ * rotation; the mouse's count, else the encoders, for distance).  Position
+ * in mm, heading in mdeg counter-clockwise from the frame's +x.  `ref` is
+ * the heading the robot means to hold (a wall's direction, or the old one
+ * plus a turn); the yaw is the measured heading less it, and `dir`, the
+ * robot's direction in the graph, the axis direction nearest to it. */
 void ai_odo_init(void);
 void ai_odo_update(void);
 int32_t ai_odo_x(void);
 int32_t ai_odo_y(void);
-uint8_t ai_odo_dir(void);
-void ai_odo_set_dir(uint8_t dir);
+uint8_t ai_odo_dir(void);                  /* the axis direction nearest the reference heading */
+uint8_t ai_odo_dir_of(int32_t mdeg);       /* the axis direction nearest a heading */
+void ai_odo_set_dir(uint8_t dir);          /* heading and reference both that axis direction */
 void ai_odo_set_pos(int32_t x_mm, int32_t y_mm);
 int32_t ai_odo_meter(void); /* mm travelled forward (or back) in total */
 int32_t ai_odo_along(uint8_t dir);            /* position along an axis direction, mm */
 void ai_odo_set_along(uint8_t dir, int32_t v);
 void ai_odo_command(int8_t angle);  /* the rotation factor now commanded */
-int32_t ai_odo_yaw(void);           /* heading off the axis, mdeg ccw */
-void ai_odo_yaw_set(int32_t mdeg);
+int32_t ai_odo_heading(void);       /* measured heading, mdeg */
+void ai_odo_set_heading(int32_t mdeg); /* ... corrected (the yaw kept) */
+int32_t ai_odo_ref(void);           /* reference heading, mdeg */
+void ai_odo_set_ref(int32_t mdeg);
+int32_t ai_odo_yaw(void);           /* measured heading less the reference, mdeg ccw */
+void ai_odo_yaw_set(int32_t mdeg);  /* moves the reference so that the yaw is mdeg */
 void ai_odo_yaw_add(int32_t mdeg);
+int32_t ai_odo_rot(void);           /* signed rotation measured since the mark, mdeg */
+/* A straight wall followed, running `wall` mdeg, for `mm` more: sets the
+ * building's grid, or corrects the heading towards it (ai_odo.c). */
+void ai_odo_grid_wall(int32_t wall, int32_t mm);
+bool ai_odo_grid(int32_t *grid);    /* the grid's direction, mdeg 0..90000, once set */
+void ai_odo_rot_mark(void);
 /* A rotation on the spot of `ticks` (MVTurn's argument) begins, and the
- * axis heading moved `axis` mdeg with it.  Odometry measures the real turn
- * (the mouse, else the encoders) and the yaw keeps the difference once the
- * turn has ended. */
+ * reference heading moves `axis` mdeg with it.  Odometry measures the
+ * real turn (the mouse, else the encoders) once it has ended. */
 void ai_odo_turn_begin(int16_t ticks, int32_t axis);
+int16_t ai_odo_ticks_for(int32_t mdeg); /* MVTurn ticks for a turn, by the learnt ticks a quarter */
 bool ai_odo_mouse_ok(void);          /* the mouse has been tracking the floor */
+int16_t ai_odo_enc_scale(void);      /* learnt encoder scale, per mille */
+int32_t ai_odo_t90(void);            /* learnt ticks of a quarter turn, x100 */
+int32_t ai_odo_udeg(void);           /* the mouse's udeg a Y count in use */
+void ai_odo_udeg_scale(int32_t num, int32_t den); /* correct it by num/den (a loop's heading error) */
 
 uint8_t ai_odo_dir_add(uint8_t dir, int8_t quarters);
 uint8_t ai_odo_dir_side(uint8_t heading, uint8_t side); /* the direction of that side */
@@ -116,12 +144,29 @@ int16_t ai_ir_raw(uint8_t side);  /* last reading, cm, 255 = none */
  * readings scatter about that trend (cm x 10); false until there is
  * enough history. */
 bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10);
+uint8_t ai_ir_slope_n(void);      /* how many samples the last slope was fitted to */
 void ai_ir_forget(uint8_t side);  /* drop the history (after a step change) */
 uint8_t ai_ir_changes(uint8_t side); /* change log entries held, up to IR_LOG_N */
 /* Change log entry `back` (0 = the newest); false past the oldest held. */
 bool ai_ir_change(uint8_t side, uint8_t back, IrChange *out);
 uint8_t ai_ir_front(void);        /* nearest of the three front IRs, cm */
-bool ai_ir_front_blocked(void);
+bool ai_ir_front_blocked(void);   /* something in the path, close, two readings in a row */
+/* Which front sensors saw the blockage: bit 0 front, 1 left front, 2 right front. */
+uint8_t ai_ir_blocked_who(void);
+#define AI_WHO_FRONT 1u
+#define AI_WHO_LFRONT 2u
+#define AI_WHO_RFRONT 4u
+/* cm ahead of the bumper of the nearest reading in the path (1000: none),
+ * and which sensors see something in the path, this step */
+int16_t ai_ir_ahead(uint8_t *who);
+
+/* The body and its front sensors (maps/robot.map), cm: the path kept
+ * clear is the body's half-width and a margin either side. */
+#define AI_HALF_W 13
+#define AI_NOSE 18
+#define AI_CORRIDOR 17
+#define IR_FRONT_X 8 /* the front sensors stand 8 cm ahead of the centre ... */
+#define IR_DIAG_Y 3  /* ... the diagonal ones 3 cm to either side */
 void ai_ir_front_clear(void);     /* forget readings taken before a turn */
 
 /* ---- movement ------------------------------------------------------------------------ */
@@ -134,6 +179,7 @@ typedef enum {
     MOVE_LOST,    /* follow wall: contact lost */
     MOVE_STEP,    /* follow wall: a landmark step */
     MOVE_LIMIT,   /* seek: no wall within reach */
+    MOVE_BEND,    /* follow wall: the wall has bent by a corner's worth (ai_wall_bends) */
 } MoveResult;
 
 /* Follow wall (ai_wall.c). */
@@ -146,6 +192,9 @@ void ai_wall_last_step(bool *closer, int16_t *size); /* the step it stopped for 
 /* How far the line of the wall's near face (the one the lane was set
  * from) is from the robot, cm: not thrown by a shelf set back. */
 int16_t ai_wall_lane_distance(void);
+void ai_wall_bends(bool on);  /* report bends: MOVE_BEND at 45 degrees, then every 90 */
+int32_t ai_wall_bend(void);   /* mdeg the wall has bent since it began, towards the followed side + */
+void ai_wall_bend_done(void); /* the bend reported is dealt with: the next at 90 degrees more */
 
 /* Motor commands, turns, seeking a wall, blind moves (ai_motion.c). */
 void ai_motion_motor_go(int8_t speed, int8_t angle);
@@ -154,6 +203,7 @@ int8_t ai_motion_heading_hold(int8_t limit); /* steering that turns the yaw back
 int32_t ai_motion_heading_hold_x1000(void);  /* ... before rounding, thousandths of a step */
 int8_t ai_motion_steer_fine(int32_t u_x1000, int8_t limit); /* a fine command, dithered to steps */
 void ai_motion_turn_start(int8_t quarters); /* + counter-clockwise */
+void ai_motion_turn_mdeg(int32_t mdeg);     /* a turn of any angle, + counter-clockwise */
 MoveResult ai_motion_turn_step(void);
 void ai_motion_seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
 MoveResult ai_motion_seek_step(void);
@@ -186,8 +236,8 @@ typedef struct AiNode {
     uint8_t path[ROBOT_DIRS];
     uint16_t parent;
     uint16_t next;      /* free list */
-    int32_t meter;      /* odometer when made (loop closing) */
-    uint16_t seq;       /* order made */
+    int32_t meter;      /* odometer when made (loop closing; the order made) */
+    int16_t th;         /* the measured heading when made, cdeg (the axis `heading` is its nearest) */
     bool dirty;         /* to be sent */
     uint8_t clone;      /* bit d: link[d] is a clone link (a guess, revisable) */
 } AiNode;

@@ -25,8 +25,11 @@
  * and a 15 cm step would never jump P_JUMP (6) at once.  The median's
  * 1 cm graininess is all the smoothing the slope needs: it is a fit over
  * 28 readings.
- * The front sensors report the nearest thing ahead, with two readings in a
- * row needed before it counts as a blockage.
+ * The front sensors' readings are points ahead of the robot; the nearest
+ * one in its path (its width and a margin: a diagonal reading beside the
+ * path is no obstacle) counts as a blockage when it is within
+ * P_FRONT_STOP - 10 cm of the bumper (P_FRONT_STOP of the sensor) two
+ * readings in a row.
  */
 #include "ai_internal.h"
 
@@ -59,10 +62,14 @@ typedef struct IrLog {
     Side side[IR_SIDES];
     uint8_t front;
     uint8_t blocked_run;
+    uint8_t blocked_who; /* the sensors that saw the blockage (ai_ir_blocked_who) */
+    int16_t ahead;       /* cm ahead of the bumper of the nearest thing in the path */
+    uint8_t ahead_who;
     uint32_t now;   /* this sample's time stamp */
     uint32_t clock; /* KRNLGetTicksL() at this sample */
     uint32_t dt;    /* this step's duration, ms */
     bool stamped;   /* a sample has been taken */
+    uint8_t slope_n; /* samples in the last slope */
 } IrLog;
 
 static IrLog ir;
@@ -174,8 +181,24 @@ void ai_ir_update(void)
     uint8_t m = f < l ? f : l;
     m = m < r ? m : r;
     ir.front = m;
-    if (m != IR_NONE && m < (uint8_t)ai_param(P_FRONT_STOP)) {
+    /* each reading as a point ahead of the robot: only one in its path
+     * (the body's width and a margin) can block it */
+    uint8_t rd[3] = { f, l, r };
+    ir.ahead = 1000;
+    ir.ahead_who = 0;
+    for (uint8_t k = 0; k < 3; k++) {
+        if (rd[k] == IR_NONE) continue;
+        int16_t x = k == 0 ? (int16_t)(IR_FRONT_X + rd[k]) : (int16_t)(IR_FRONT_X + (int32_t)rd[k] * 15826 / 16384);
+        int16_t y = k == 0 ? 0 : (int16_t)(IR_DIAG_Y + (int32_t)rd[k] * 4240 / 16384); /* sin, cos 15 deg, Q14 */
+        if (y >= AI_CORRIDOR) continue;
+        int16_t a = (int16_t)(x - AI_NOSE);
+        if (a < ir.ahead) ir.ahead = a;
+        ir.ahead_who = (uint8_t)(ir.ahead_who | (1u << k));
+    }
+    if (ir.ahead < ai_param(P_FRONT_STOP) - 10) {
+        if (ir.blocked_run == 0) ir.blocked_who = 0;
         if (ir.blocked_run < 255) ir.blocked_run++;
+        ir.blocked_who = (uint8_t)(ir.blocked_who | ir.ahead_who);
     } else {
         ir.blocked_run = 0;
     }
@@ -186,7 +209,15 @@ int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
 uint8_t ai_ir_front(void) { return ir.front; }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
+uint8_t ai_ir_blocked_who(void) { return ir.blocked_who; }
+int16_t ai_ir_ahead(uint8_t *who)
+{
+    if (who) *who = ir.ahead_who;
+    return ir.ahead;
+}
 void ai_ir_front_clear(void) { ir.blocked_run = 0; }
+
+uint8_t ai_ir_slope_n(void) { return ir.slope_n; }
 
 uint8_t ai_ir_changes(uint8_t side) { return ir.side[side & 1].nlog; }
 
@@ -211,23 +242,6 @@ void ai_ir_forget(uint8_t side)
     }
 }
 
-/* Integer square root, bit by bit. */
-static uint32_t isqrt32(uint32_t v)
-{
-    uint32_t r = 0, bit = 1ul << 30;
-    while (bit > v) bit >>= 2;
-    while (bit) {
-        if (v >= r + bit) {
-            v -= r + bit;
-            r = (r >> 1) + bit;
-        } else {
-            r >>= 1;
-        }
-        bit >>= 2;
-    }
-    return r;
-}
-
 /* q = a * f / den and its remainder, given q, r = a / den, a % den so far:
  * one factor of a long multiplication that never holds a * f whole. */
 static void times(uint32_t *q, uint32_t *r, uint32_t f, uint32_t den)
@@ -245,6 +259,7 @@ bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
     uint32_t t_end = s->stamp[last - 1];
     while (first < last && t_end - s->stamp[first] > SLOPE_SPAN_MS) first++;
     int32_t n = (int32_t)(last - first);
+    ir.slope_n = (uint8_t)n;
     if (n < SLOPE_MIN) return false;
     /* least squares over x = ms since the window's first sample:
      * slope = (n Sxy - Sx Sy) / (n Sxx - Sx^2) */
@@ -281,6 +296,6 @@ bool ai_ir_slope(uint8_t side, int16_t *cm_s_x10, int16_t *scatter_x10)
     int32_t sse_n2 = syy_n - num / ROBOT_STEP_MS * per_step_x100 / 100; /* n^2 times the mean square residual */
     if (sse_n2 < 0) sse_n2 = 0;
     /* sqrt(sse_n2) / n, in tenths of a cm */
-    *scatter_x10 = (int16_t)(isqrt32((uint32_t)sse_n2 * 100u) / (uint32_t)n);
+    *scatter_x10 = (int16_t)(ai_isqrt32((uint32_t)sse_n2 * 100u) / (uint32_t)n);
     return true;
 }

@@ -52,6 +52,9 @@ typedef enum {
     MS_PEEK_BACK,
     MS_BACK_UP,
     MS_NUDGE,
+    MS_BEND_TURN,  /* a bend: turning back to the way the wall came */
+    MS_BEND_SCAN,
+    MS_BEND_BACK,  /* ... and on along it again */
 } MapState;
 
 typedef struct Mapper {
@@ -74,6 +77,7 @@ typedef struct Mapper {
     bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
+    int32_t bend_turn;    /* mdeg turned back to scan at a bend */
     bool running;
 } Mapper;
 
@@ -90,6 +94,7 @@ static int16_t cm(int32_t mm) { return (int16_t)(mm >= 0 ? (mm + 5) / 10 : (mm -
 static void stop_mapping(uint8_t status, uint16_t arg)
 {
     ai_motion_motor_stop();
+    ai_wall_bends(false);
     mp.running = false;
     mp.state = MS_IDLE;
     ai_status(status, arg);
@@ -203,6 +208,7 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     }
     AiNode *n = ai_graph_node(id);
     n->heading = ai_odo_dir();
+    n->th = (int16_t)(ai_odo_heading() / 10);
     n->side = mp.side;
     n->event = event;
     n->size = size;
@@ -298,6 +304,7 @@ void ai_map_start(uint8_t side)
     mp.running = true;
     ai_status(ROBOT_STATUS_MAPPING, 0);
     mp.straight = false;
+    ai_wall_bends(true);
     if (ai_ir_wall(side)) follow();
     else seek(ai_param(P_SEEK_MAX));
 }
@@ -314,6 +321,7 @@ void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.recording = false;
     mp.running = true;
     ai_status(ROBOT_STATUS_MAPPING, node);
+    ai_wall_bends(false);
     ai_nav_goto(node);
     mp.state = MS_GOTO;
 }
@@ -505,6 +513,48 @@ static void decide(void)
     mp.state = MS_TURN;
 }
 
+/* A bend: the wall followed has turned by a corner's worth without a
+ * break (a corner cut at 45 degrees, or rounded): a junction as much as a
+ * square corner is.  The robot turns back by the 45 degrees it has come
+ * round since the corner's middle, to face the way the wall came, scans,
+ * makes the decision node with the pathway kinds in those four
+ * directions, and turns on along the wall again. */
+static void bend_start(void)
+{
+    int32_t b = ai_wall_bend();
+    int32_t away = mp.side == ROBOT_SIDE_RIGHT ? 1 : -1; /* counter-clockwise is away from the wall */
+    mp.bend_turn = b > 0 ? away * 45000 : -away * 45000;
+    ai_wall_bend_done();
+    ai_motion_motor_stop();
+    ai_motion_turn_mdeg(mp.bend_turn);
+    mp.state = MS_BEND_TURN;
+}
+
+static void bend_decide(void)
+{
+    int16_t k[3];
+    SNRGet3PointDistance(k);
+    uint8_t h = ai_odo_dir();
+    uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
+    mp.recording = true;
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, (int16_t)(-mp.bend_turn / 500), kinds);
+    if (id == AI_NONE) return;
+    AiNode *n = ai_graph_node(id);
+    /* its heading is the wall's at the bend's middle, the way it goes on */
+    n->th = (int16_t)(ai_norm(ai_odo_heading() - mp.bend_turn) / 10);
+    n->path[ai_odo_dir_side(h, ROBOT_SIDE_RIGHT)] = kinds[0];
+    n->path[h] = kinds[1];
+    n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = kinds[2];
+    n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
+    mp.decision = id;
+    /* on round the bend: the way on is the side it bends to */
+    uint8_t on = mp.bend_turn * (mp.side == ROBOT_SIDE_RIGHT ? 1 : -1) > 0 ? ai_odo_dir_side(h, mp.side)
+                                                                           : ai_odo_dir_side(h, (uint8_t)(1 - mp.side));
+    link_clones(id, on, 0xFF);
+    ai_motion_turn_mdeg(-mp.bend_turn);
+    mp.state = MS_BEND_BACK;
+}
+
 static void on_follow(MoveResult r)
 {
     bool closer;
@@ -530,6 +580,9 @@ static void on_follow(MoveResult r)
         break;
     case MOVE_BUMP:
         back_up();
+        break;
+    case MOVE_BEND:
+        bend_start();
         break;
     default:
         break;
@@ -578,6 +631,7 @@ static void peek_step(void)
         }
         AiNode *n = ai_graph_node(u);
         n->heading = ai_odo_dir();
+        n->th = (int16_t)(ai_odo_heading() / 10);
         n->side = mp.side;
         n->x = cm(ai_odo_x());
         n->y = cm(ai_odo_y());
@@ -615,14 +669,18 @@ bool ai_map_step(void)
         ai_status(ROBOT_STATUS_MAPPING, mp.origin);
         mp.prev = mp.origin;
         {
-            int8_t q = (int8_t)((mp.explore_dir - ai_odo_dir() + 4) % 4);
-            if (q == 3) q = -1;
-            ai_motion_turn_start(q);
+            /* the way DIR from the node, in the node's own frame: its
+             * heading when it was made, turned by the quarters from its
+             * axis direction to DIR */
+            const AiNode *o = ai_graph_node(mp.origin);
+            int32_t want = (int32_t)o->th * 10 + (int32_t)(((mp.explore_dir - o->heading + 4) % 4)) * 90000;
+            ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
         }
         mp.state = MS_ORIENT;
         break;
     case MS_ORIENT:
         if (ai_motion_turn_step() != MOVE_DONE) break;
+        ai_wall_bends(true);
         mp.recording = true;
         mp.anchor_meter = ai_odo_meter();
         mp.straight = false;
@@ -662,6 +720,19 @@ bool ai_map_step(void)
         mp.state = MS_NUDGE;
         break;
     }
+    case MS_BEND_TURN:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        SNRSet3PointScan();
+        mp.state = MS_BEND_SCAN;
+        break;
+    case MS_BEND_SCAN:
+        if (!SNRIsBlocking()) bend_decide();
+        break;
+    case MS_BEND_BACK:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        ai_wall_resume(mp.side);
+        mp.state = MS_FOLLOW;
+        break;
     case MS_NUDGE:
         if (ai_motion_turn_step() != MOVE_DONE) break;
         if (ai_ir_wall(mp.side)) follow();

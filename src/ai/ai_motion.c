@@ -91,14 +91,18 @@ bool ai_motion_bumped(void)
     return true;
 }
 
-void ai_motion_turn_start(int8_t quarters)
+void ai_motion_turn_start(int8_t quarters) { ai_motion_turn_mdeg((int32_t)quarters * 90000L); }
+
+/* A turn on the spot by mdeg (counter-clockwise positive): the reference
+ * heading turns by as much, and MVTurn by the ticks odometry has learnt
+ * such a turn takes; the heading hold after it takes out what is left. */
+void ai_motion_turn_mdeg(int32_t mdeg)
 {
     ai_odo_command(0);
-    if (quarters == 0) return;
-    int16_t ticks = (int16_t)(quarters * ai_param(P_TICKS90));
-    MVTurn(ticks);
-    ai_odo_set_dir(ai_odo_dir_add(ai_odo_dir(), quarters));
-    ai_odo_turn_begin(ticks, (int32_t)quarters * 90000L);
+    if (mdeg == 0) return;
+    int16_t ticks = ai_odo_ticks_for(mdeg);
+    if (ticks != 0) MVTurn(ticks);
+    ai_odo_turn_begin(ticks, mdeg);
 }
 
 MoveResult ai_motion_turn_step(void)

@@ -7,36 +7,35 @@
  *   - landmark to landmark (or to the loss that ends a wall): follow the
  *     wall, on the side it was mapped from, or the other side when going
  *     the other way;
- *   - a landmark to the decision node after it: a blind move of the
- *     stored distance (the mapper's approach);
- *   - a decision node to the landmark where a wall begins: face the hop's
- *     direction and seek the wall;
- *   - decision node to decision node (a clone across a hallway): face it
- *     and move blind by the stored distance;
+ *   - to a decision node: a blind move to its place from where the robot
+ *     is (the mapper's approach, or a clone across a hallway);
+ *   - a decision node to the landmark where a wall begins: face the way
+ *     the mapper went and seek the wall;
  *   - into an unknown node: face the room and enter it; out of one: back
  *     out by the distance in.
+ * Directions are headings, not axes: every node keeps the heading the
+ * robot measured when it was made, so a hop along a wall at 30 degrees
+ * faces 30 degrees, and a blind move turns to the bearing of the node's
+ * place from where odometry says the robot is.
+ *
  * Localisation: every event the follower reports is compared with the
  * nodes ahead on the route, up to the next decision node.  A step in the
  * wall or a loss of contact that matches one (its kind, size and the
- * distance travelled) puts the robot at that node - skipping any it
- * missed.  Where the robot is comes from odometry; a node passed puts it
- * at the node's place along the way only when the two agree to within
- * SNAP_MM and a share of the distance since the last such fix, which
- * takes out odometry's drift - an event seen much earlier or later than
- * mapped (contact kept with furniture past a wall's end, or a wall found
- * early across a cubicle) says less about where the robot is than the
- * encoders over the last few metres do.  Blind moves go to the next
- * node's place from where the robot is.  An event that
- * matches nothing is a gap the mapper did not see, or the mapped loss
- * come early: the robot carries on blind towards where the next loss is
+ * distance travelled since the last node) puts the robot at that node -
+ * skipping any it missed.  Where the robot is comes from odometry; a node
+ * passed puts it at the node's place along the way only when the two
+ * agree to within SNAP_MM and a share of the distance since the last such
+ * fix, which takes out odometry's drift, and across the way always (the
+ * robot keeps the mapper's lane along the same wall).  An event that
+ * matches nothing is a gap the mapper did not see, or the mapped loss come
+ * early: the robot carries on blind towards where the next loss is
  * expected, seeking the wall on the way - a wall found again is followed
- * on; none by then, and the robot is at that loss.  A loss later than
- * expected is that loss too.  Going the other way, a mapped loss is felt
- * as a gain and the reverse; steps count alike whichever way they face.
- * Something close ahead or a bump while following or seeking a wall is
- * not on the map (the mapper would have made a node of it): the robot has
- * drifted too near the wall, so it backs off, turns a little away and
- * carries on along the same wall - a few times a hop before it gives up.
+ * on; none by then, and the robot is at that loss.  Going the other way,
+ * a mapped loss is felt as a gain and the reverse; steps count alike
+ * whichever way they face.  Something close ahead or a bump while
+ * following or seeking a wall is not on the map: the robot backs off,
+ * turns a little away and carries on along the same wall - a few times a
+ * hop before it gives up.
  */
 #include "ai_internal.h"
 
@@ -48,6 +47,7 @@
 #define SNAP_MM 150     /* odometry and a node agreeing this well: fix the position */
 #define SNAP_SHARE 25   /* ... or to 1/25 of the way since the last fix */
 #define BACK_OFF_CM 10
+#define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 
 typedef enum {
     NS_IDLE,
@@ -76,8 +76,8 @@ typedef struct Nav {
     bool seeking;       /* recovering on the way to a hop's first wall */
     uint8_t away;       /* the side to turn away from */
     int32_t hop_start;  /* odometer at the current node */
-    int32_t hop_along;  /* position along the hop's direction at its start, mm */
     int32_t fixed_at;   /* odometer at the last position fix */
+    int32_t hop_th;     /* the heading the hop is travelled at, mdeg */
     bool ok;
     bool known;         /* the robot's node is known */
 } Nav;
@@ -93,11 +93,47 @@ void ai_nav_init(void)
 uint16_t ai_nav_current(void) { return nv.current; }
 bool ai_nav_succeeded(void) { return nv.ok; }
 
-/* A node's place along axis direction d, mm. */
-static int32_t node_along(const AiNode *n, uint8_t d)
+static int32_t node_th(const AiNode *n) { return (int32_t)n->th * 10; }
+
+/* A decision node the mapper made where the wall it followed bends (a
+ * corner cut or rounded): it stands beside that wall, so it is reached
+ * and left by following it, like a landmark. */
+static bool bend(const AiNode *n) { return n->type == ROBOT_NODE_DECISION && n->size != 0; }
+static bool along_wall(const AiNode *n) { return n->type == ROBOT_NODE_LANDMARK || bend(n); }
+
+/* mm between two nodes, and from the robot to a node */
+static int32_t dist_mm(int32_t dx_cm, int32_t dy_cm)
 {
-    int32_t v = (d & 1) ? n->y : n->x;
-    return ((d & 3) >= ROBOT_DIR_W ? -v : v) * 10;
+    if (dx_cm < 0) dx_cm = -dx_cm;
+    if (dy_cm < 0) dy_cm = -dy_cm;
+    if (dx_cm > 30000) dx_cm = 30000;
+    if (dy_cm > 30000) dy_cm = 30000;
+    return (int32_t)ai_isqrt32((uint32_t)(dx_cm * dx_cm) + (uint32_t)(dy_cm * dy_cm)) * 10;
+}
+
+static int32_t node_dist(uint16_t a, uint16_t b)
+{
+    const AiNode *na = ai_graph_node(a), *nb = ai_graph_node(b);
+    return dist_mm((int32_t)nb->x - na->x, (int32_t)nb->y - na->y);
+}
+
+/* The bearing from node a to node b, and from the robot to node b, mdeg. */
+static int32_t bearing(uint16_t a, uint16_t b)
+{
+    const AiNode *na = ai_graph_node(a), *nb = ai_graph_node(b);
+    return ai_atan2((int32_t)nb->y - na->y, (int32_t)nb->x - na->x);
+}
+
+static int32_t bearing_from_here(uint16_t b)
+{
+    const AiNode *nb = ai_graph_node(b);
+    return ai_atan2((int32_t)nb->y * 10 - ai_odo_y(), (int32_t)nb->x * 10 - ai_odo_x());
+}
+
+static int32_t dist_from_here(uint16_t b)
+{
+    const AiNode *nb = ai_graph_node(b);
+    return dist_mm(((int32_t)nb->x * 10 - ai_odo_x()) / 10, ((int32_t)nb->y * 10 - ai_odo_y()) / 10);
 }
 
 static void place_at(uint16_t id)
@@ -111,25 +147,31 @@ static void place_at(uint16_t id)
 }
 
 /* Passing node `id`: it is the current node; the position is fixed to
- * its place along the way if odometry agrees closely enough. */
+ * its place along the way the robot goes if odometry agrees closely
+ * enough, and across the way always. */
 static void pass_node(uint16_t id)
 {
     const AiNode *n = ai_graph_node(id);
-    uint8_t d = ai_odo_dir();
-    int32_t want = node_along(n, d), off = want - ai_odo_along(d);
+    int32_t th = ai_odo_heading();
+    int32_t dx = (int32_t)n->x * 10 - ai_odo_x(), dy = (int32_t)n->y * 10 - ai_odo_y();
+    int32_t along = ai_mul_cos(dx, th) + ai_mul_sin(dy, th);
+    int32_t across = -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
     int32_t window = SNAP_MM + (ai_odo_meter() - nv.fixed_at) / SNAP_SHARE;
-    if (off <= window && off >= -window) {
-        ai_odo_set_along(d, want);
+    int32_t fx = 0, fy = 0;
+    if (along <= window && along >= -window) {
+        fx += ai_mul_cos(along, th);
+        fy += ai_mul_sin(along, th);
         nv.fixed_at = ai_odo_meter();
     }
     /* Across the way the robot is where the mapper was: it keeps the same
      * lane along the same wall, give or take the lane's width.  Odometry
      * would instead carry its drift across, where no event along the way
      * can see it, until a turn makes it an error along the next hop. */
-    if (n->type != ROBOT_NODE_UNKNOWN) {
-        uint8_t across = (uint8_t)((d + 1) & 3);
-        ai_odo_set_along(across, node_along(n, across));
+    if (n->type != ROBOT_NODE_UNKNOWN && across < 1000 && across > -1000) {
+        fx -= ai_mul_sin(across, th);
+        fy += ai_mul_cos(across, th);
     }
+    ai_odo_set_pos(ai_odo_x() + fx, ai_odo_y() + fy);
     nv.current = id;
     nv.known = true;
     nv.hop_start = ai_odo_meter();
@@ -159,22 +201,6 @@ static uint8_t link_dir(uint16_t from, uint16_t to)
     return 0xFF;
 }
 
-static int16_t dist_cm(uint16_t a, uint16_t b)
-{
-    const AiNode *na = ai_graph_node(a), *nb = ai_graph_node(b);
-    int32_t dx = (int32_t)na->x - nb->x, dy = (int32_t)na->y - nb->y;
-    if (dx < 0) dx = -dx;
-    if (dy < 0) dy = -dy;
-    return (int16_t)(dx + dy);
-}
-
-/* How far node `id` lies ahead of the robot along direction d, cm. */
-static int16_t ahead_cm(uint16_t id, uint8_t d)
-{
-    int32_t cm = (node_along(ai_graph_node(id), d) - ai_odo_along(d)) / 10;
-    return (int16_t)(cm < 0 ? 0 : cm > 30000 ? 30000 : cm);
-}
-
 static void finish(bool ok)
 {
     AI_SAY3("nav finish", ok, nv.current, nv.goal);
@@ -200,11 +226,14 @@ void ai_nav_goto(uint16_t goal)
     nv.state = NS_PLAN;
 }
 
+/* Is node n, reached going in direction d, passed the other way from how
+ * it was mapped? */
+static bool reversed(const AiNode *n, uint8_t d) { return n->heading != d; }
+
 /* The event a node is felt as when it is reached going in direction d. */
 static uint8_t felt_event(const AiNode *n, uint8_t d)
 {
-    bool reversed = n->heading != d;
-    if (!reversed) return n->event;
+    if (!reversed(n, d)) return n->event;
     switch (n->event) {
     case ROBOT_LM_LOSS: return ROBOT_LM_GAIN;
     case ROBOT_LM_GAIN: return ROBOT_LM_LOSS;
@@ -216,7 +245,7 @@ static uint8_t felt_event(const AiNode *n, uint8_t d)
 
 static uint8_t hop_side(const AiNode *mapped, uint8_t d)
 {
-    if (mapped->heading == d) return mapped->side;
+    if (!reversed(mapped, d)) return mapped->side;
     return mapped->side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT;
 }
 
@@ -225,7 +254,7 @@ static void begin_hop(void);
 static void arrive(uint16_t id, uint16_t index)
 {
     nv.following = nv.state == NS_FOLLOW && ai_ir_wall(nv.side);
-    AI_SAY3("nav arrive", id, index, node_along(ai_graph_node(id), ai_odo_dir()) - ai_odo_along(ai_odo_dir()));
+    AI_SAY3("nav arrive", id, index, ai_odo_meter() - nv.hop_start);
     pass_node(id);
     nv.at = (uint16_t)(index + 1);
     if (id == nv.goal) {
@@ -235,32 +264,55 @@ static void arrive(uint16_t id, uint16_t index)
     begin_hop();
 }
 
-/* The move a hop needs, once the robot faces its direction. */
+/* The heading a hop from `from` to `to` (link direction d) is travelled
+ * at: the way the mapper went between them (the later node's heading),
+ * turned round when going the other way; a blind move, the bearing of
+ * the node's place. */
+static int32_t hop_heading(uint16_t from, uint16_t to, uint8_t d)
+{
+    const AiNode *a = ai_graph_node(from), *b = ai_graph_node(to);
+    if (b->type == ROBOT_NODE_UNKNOWN || a->type == ROBOT_NODE_UNKNOWN) return bearing(from, to);
+    if (along_wall(a) && along_wall(b)) return reversed(b, d) ? ai_norm(node_th(a) + 180000) : node_th(b);
+    if (b->type == ROBOT_NODE_DECISION) return bearing_from_here(to);
+    if (a->type == ROBOT_NODE_DECISION) return reversed(b, d) ? bearing(from, to) : node_th(b);
+    /* along a wall */
+    return reversed(b, d) ? ai_norm(node_th(a) + 180000) : node_th(b);
+}
+
+/* The move a hop needs, once the robot faces its way. */
 static void start_move(uint16_t from, uint16_t to, uint8_t d)
 {
     const AiNode *a = ai_graph_node(from), *b = ai_graph_node(to);
+    /* a blind move or a seek holds the hop's heading; along a wall the
+     * follower steers by the wall */
+    if (!(along_wall(a) && along_wall(b))) ai_odo_set_ref(nv.hop_th);
     if (a->type == ROBOT_NODE_UNKNOWN) {
-        ai_room_leave_start(dist_cm(from, to));
+        ai_room_leave_start((int16_t)(node_dist(from, to) / 10));
         nv.state = NS_LEAVE;
     } else if (b->type == ROBOT_NODE_UNKNOWN) {
-        ai_room_enter_start((int16_t)(dist_cm(from, to) + 10));
+        ai_room_enter_start((int16_t)(node_dist(from, to) / 10 + 10));
         nv.state = NS_ENTER;
-    } else if (b->type == ROBOT_NODE_DECISION) {
-        ai_motion_move_start(ahead_cm(to, d));
-        nv.state = NS_MOVE;
-    } else if (a->type == ROBOT_NODE_DECISION) {
-        nv.side = hop_side(b, d);
-        ai_motion_seek_start(nv.side, (int16_t)(dist_cm(from, to) + 150));
-        nv.state = NS_SEEK;
-    } else {
+    } else if (along_wall(a) && along_wall(b)) {
         /* along the wall already followed (after a step), its lane is
-         * kept, as the mapper kept it; else a new wall */
-        uint8_t side = hop_side(a, d);
+         * kept, as the mapper kept it; else a new wall.  The side is the
+         * landmark's: a bend node's own is the way it was left */
+        const AiNode *m = a->type == ROBOT_NODE_LANDMARK ? a : b;
+        uint8_t side = m == a ? hop_side(a, d) : hop_side(b, d);
         bool same = nv.following && side == nv.side;
         nv.side = side;
         if (same) ai_wall_resume(side);
         else ai_wall_start(side);
         nv.state = NS_FOLLOW;
+    } else if (b->type == ROBOT_NODE_DECISION) {
+        ai_odo_set_ref(bearing_from_here(to));
+        ai_motion_move_start((int16_t)(dist_from_here(to) / 10));
+        nv.state = NS_MOVE;
+    } else if (a->type == ROBOT_NODE_DECISION) {
+        nv.side = hop_side(b, d);
+        ai_motion_seek_start(nv.side, (int16_t)(node_dist(from, to) / 10 + 150));
+        nv.state = NS_SEEK;
+    } else {
+        finish(false);
     }
 }
 
@@ -277,17 +329,19 @@ static void begin_hop(void)
         return;
     }
     nv.hop_start = ai_odo_meter();
-    nv.hop_along = ai_odo_along(d);
     nv.recoveries = 0;
     nv.seeking = false;
-    AI_SAY3("nav hop", nv.current, next, ai_odo_yaw());
-    const AiNode *a = ai_graph_node(nv.current);
-    /* out of a room backwards, without turning */
+    nv.hop_th = hop_heading(nv.current, next, d);
+    AI_SAY3("nav hop", nv.current, next, nv.hop_th);
+    const AiNode *a = ai_graph_node(nv.current), *b = ai_graph_node(next);
+    /* out of a room backwards, without turning; along a wall the
+     * follower turns to it, unless the way is the other way round */
     if (a->type != ROBOT_NODE_UNKNOWN) {
-        int8_t q = (int8_t)((d - ai_odo_dir() + 4) % 4);
-        if (q == 3) q = -1;
-        if (q != 0) {
-            ai_motion_turn_start(q);
+        int32_t turn = ai_norm(nv.hop_th - ai_odo_heading());
+        bool along = along_wall(a) && along_wall(b);
+        int32_t need = along ? (int32_t)60000 : FACE_MIN;
+        if (turn > need || turn < -need) {
+            ai_motion_turn_mdeg(turn);
             nv.state = NS_TURN;
             return;
         }
@@ -295,18 +349,29 @@ static void begin_hop(void)
     start_move(nv.current, next, d);
 }
 
-/* Is the robot's place a plausible one for an event of node `id`?  The
- * graph's distances came from odometry too, so early by a quarter of the
- * way and 30 cm is generous: any earlier, and a gap in a wall a metre
- * short passes for the loss mapped at its end.  Late is allowed more:
- * furniture inside a cubicle can keep the side sensor in contact past a
- * wall's end when the robot runs a little nearer to it. */
-static bool plausible(uint16_t id)
+/* The way along the route from the current node to route index i, mm:
+ * the straight lines between the nodes on it. */
+static int32_t way_to(uint16_t i)
 {
-    uint8_t d = ai_odo_dir();
-    int32_t at = node_along(ai_graph_node(id), d);
-    int32_t want = at - nv.hop_along, ahead = at - ai_odo_along(d);
-    if (want < 0) want = -want;
+    int32_t sum = 0;
+    uint16_t prev = nv.current;
+    for (uint16_t k = nv.at; k <= i && k < nv.nroute; k++) {
+        sum += node_dist(prev, nv.route[k]);
+        prev = nv.route[k];
+    }
+    return sum;
+}
+
+/* Is the robot's place a plausible one for an event of the node at
+ * route index i?  The graph's distances came from odometry too, so early
+ * by a quarter of the way and 30 cm is generous: any earlier, and a gap
+ * in a wall a metre short passes for the loss mapped at its end.  Late
+ * is allowed more: furniture inside a cubicle can keep the side sensor
+ * in contact past a wall's end when the robot runs a little nearer to it. */
+static bool plausible(uint16_t i)
+{
+    int32_t want = way_to(i), gone = ai_odo_meter() - nv.hop_start;
+    int32_t ahead = want - gone;
     return ahead <= want / 4 + 300 && -ahead <= want / 2 + 800;
 }
 
@@ -328,7 +393,7 @@ static int32_t match(uint8_t event, int16_t size)
             int16_t tol = n->size / 2 > 6 ? (int16_t)(n->size / 2) : 6;
             kind = diff <= tol;
         }
-        if (kind && plausible(id)) return i;
+        if (kind && plausible(i)) return i;
     }
     return -1;
 }
@@ -365,6 +430,26 @@ static int32_t next_loss(void)
     return -1;
 }
 
+/* A step or a gain the mapper saw that this pass does not (a double
+ * step of a few cm, a reading at the edge of the threshold): once the
+ * robot is well past where it should have been, it counts as passed, with
+ * no fix, and the way to the nodes after it counts from it.  A loss is
+ * never passed over like that: the wall must end for it. */
+static void skip_missed(void)
+{
+    while (nv.at + 1 < nv.nroute) {
+        const AiNode *n = ai_graph_node(nv.route[nv.at]), *next = ai_graph_node(nv.route[nv.at + 1]);
+        if (n->type != ROBOT_NODE_LANDMARK || !along_wall(next)) return;
+        uint8_t d = link_dir(nv.current, nv.route[nv.at]);
+        if (felt_event(n, d) == ROBOT_LM_LOSS) return;
+        int32_t want = way_to(nv.at), gone = ai_odo_meter() - nv.hop_start;
+        if (gone <= want + want / 2 + 800) return;
+        AI_SAY3("nav skip", nv.route[nv.at], want, gone);
+        nv.hop_start += node_dist(nv.current, nv.route[nv.at]);
+        nv.current = nv.route[nv.at];
+        nv.at++;
+    }
+}
 
 static void on_follow(MoveResult r)
 {
@@ -391,7 +476,7 @@ static void on_follow(MoveResult r)
         i = next_loss();
         nv.expect = i;
         if (i >= 0) {
-            int32_t left = node_along(ai_graph_node(nv.route[i]), ai_odo_dir()) - ai_odo_along(ai_odo_dir());
+            int32_t left = way_to((uint16_t)i) - (ai_odo_meter() - nv.hop_start);
             if (left <= 0) {
                 arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
                 break;
@@ -432,12 +517,25 @@ bool ai_nav_step(void)
         break;
     case NS_TURN:
         if (ai_motion_turn_step() != MOVE_DONE) break;
-        start_move(nv.current, nv.route[nv.at], ai_odo_dir());
+        start_move(nv.current, nv.route[nv.at], link_dir(nv.current, nv.route[nv.at]));
         break;
     case NS_FOLLOW:
+        if (nv.at < nv.nroute && bend(ai_graph_node(nv.route[nv.at])) &&
+            ai_odo_meter() - nv.hop_start >= way_to(nv.at)) {
+            /* a bend node has no event of its own: it is where the way to it ends */
+            arrive(nv.route[nv.at], nv.at);
+            break;
+        }
+        skip_missed();
         on_follow(ai_wall_step());
         break;
     case NS_RESEEK:
+        if (nv.at < nv.nroute && bend(ai_graph_node(nv.route[nv.at])) &&
+            ai_odo_meter() - nv.hop_start >= way_to(nv.at)) {
+            ai_motion_motor_stop();
+            arrive(nv.route[nv.at], nv.at);
+            break;
+        }
         r = ai_motion_seek_step();
         if (r == MOVE_DONE) {
             ai_wall_regain(nv.side);
@@ -480,7 +578,7 @@ bool ai_nav_step(void)
         if (nv.seeking) {
             /* still on the way to the wall the hop begins at */
             nv.seeking = false;
-            ai_motion_seek_start(nv.side, (int16_t)(dist_cm(nv.current, nv.route[nv.at]) + 150));
+            ai_motion_seek_start(nv.side, (int16_t)(node_dist(nv.current, nv.route[nv.at]) / 10 + 150));
             nv.state = NS_SEEK;
             break;
         }

@@ -1,24 +1,45 @@
 /*
  * ai_wall.c - the follow-wall module (thesis chapter 4.3.4).
  *
- * Keeps the robot parallel to the wall on one side, in a lane P_TARGET cm
- * from it.  The steering command is a damped law
- *     rotation = -(Kyaw * heading_error + Kdist * lane_error)
- * where the heading error is odometry's estimate of the angle to the wall:
- * the rotation the AI has asked for, blended with what the IR sees (the
- * rate the side distance changes, from the IR log's least-squares slope,
- * over the robot's speed).  The blend keeps the estimate smooth where the
- * readings are noisy (a black cabinet) and honest over time; steering on
- * it turns the robot back to parallel before an error grows, so the
- * weaving the thesis fought dies out in a few seconds.  The lane error is
- * where the robot is across the hallway against where it should be.  Lateral position comes from the
- * side distance (odometry's sideways half, kept here), but the lane is set
- * when the wall is first found, not after every step in it: passing a
- * shelf set back or a cabinet standing forward, the robot keeps its line
- * instead of weaving in and out (the thesis's reason for a range rather
- * than a fixed distance).  Only when the wall really runs somewhere else -
- * the side distance leaves the band around the target - does the lane
- * move with it.
+ * Keeps the robot beside the wall on one side, P_TARGET cm from it (plus
+ * the lane's offset, below), steering by what the side IR measures and
+ * nothing else: its distance and the rate it changes (the IR log's
+ * least-squares slope), the damped law of the thesis
+ *     rotation = -(Krate * drift + Kdist * distance error)
+ * so a wall at any angle, and a curved one, is followed as it runs.
+ * Where the steering runs out (MVGoFowardWA turns at most 10 deg/s, and a
+ * curve needs the robot to turn all the time) the robot slows down, so it
+ * can follow a corner cut at 45 degrees or rounded at 1 m without losing
+ * it.  A wall that falls away faster than that (a door frame, a square
+ * corner) is a transition, below, not a curve.
+ *
+ * The wall's direction.  Every 2 cm the place where the side IR met the
+ * wall goes into a ring, in odometry's frame; a least-squares line through
+ * the last 56 cm of them is the wall's direction whatever the robot's own
+ * heading did meanwhile.  It is odometry's reference heading
+ * (ai_odo_set_ref): every blind move after the wall steers by it, how far
+ * it has turned since the wall began (the bend) tells the mapper where a
+ * corner is cut or rounded, and a straight one tells the building's grid
+ * (ai_odo_grid_wall).  Where the readings scatter too much to steer by (a
+ * black cabinet) the robot holds that heading instead.
+ *
+ * The lane.  A wall that steps back (a shelf set back, a recessed door)
+ * is passed on the line the nearer face set, not weaved into: the lane's
+ * offset grows by the step, and only after LANE_HOLD_MM does it ease back
+ * to the wall.  A step closer moves the lane out with the new face.
+ *
+ * Something ahead.  Every step the three front IRs are read as points in
+ * front of the robot.  One in the robot's path (its width and a margin)
+ * and close is a blockage.  Seen by the front sensor too, it is a wall
+ * across the way: the module stops for the decision level (MOVE_FRONT).
+ * Seen on the followed side only, it is something standing out of the
+ * wall - a cabinet, a bookshelf, a column - and the module passes it: it
+ * turns away on the spot until the way ahead is clear, drives out until
+ * the robot will clear the furthest point of it seen by MARGIN_PASS, turns
+ * back to the wall's direction and follows on, its lane moved out by as
+ * much; the side IR then meets the obstacle's face as a step closer (a
+ * landmark).  A light object is seen coming (the diagonal IR reaches 120
+ * cm), and the robot slows down for it.
  *
  * A rapid change of the side distance (P_JUMP cm or more between two
  * filtered readings) puts the module in a transitory state: it drives
@@ -26,8 +47,8 @@
  * before and after.  Nearly equal: it was noise.  Different by P_LM_MIN
  * or more: a discontinuity in the wall - a landmark - and the module stops
  * for the decision level, which resumes it with ai_wall_resume().  It also
- * stops when contact is lost, when something blocks the way ahead, and on
- * a bump.
+ * stops when contact is lost, when the wall has bent by a corner's worth
+ * (when asked to report bends), and on a bump.
  */
 #include "ai_internal.h"
 
@@ -35,124 +56,134 @@
 
 #define SETTLE_STEPS 4   /* readings within 1 cm of each other that end a transition */
 #define TRANSIT_MAX 60   /* steps a transition may last */
-#define BAND_IN 10       /* cm nearer than the target before the lane moves */
-#define BAND_OUT 25      /* ... farther */
-#define SETTLE_NEW 12    /* steps after a new wall is found before its lane is set */
-#define BAND_RUN 8       /* steps outside the band before the lane moves */
-#define REGAIN_MM 100    /* a wall regained this near its old face is that face */
-#define YAW_BLEND 16     /* the IR's heading corrects the estimate by 1/16 a step */
-#define YAW_BLEND_MOUSE 256 /* ... by 1/256 while the mouse keeps the heading */
-#define SCATTER_MAX 16   /* readings scattering more (cm x 10) do not correct it */
+#define SETTLE_NEW 12    /* steps after a new wall is found before its steps count */
+#define YAW_BLEND 16     /* the IR's view of the wall moves the reference heading by 1/16 a step */
+#define SCATTER_MAX 16   /* readings scattering more (cm x 10) are too noisy to steer by */
+#define LANE_HOLD_MM 1000L /* a lane pushed out by a step back is held this far */
+#define LANE_EASE 3      /* ... then eased in 1 cm every 3 cm */
+#define E_MAX 15         /* cm of distance error steered by, at most */
+#define STEEP_N 6        /* readings over which the wall's recession is taken ... */
+#define STEEP_RATIO 17   /* ... and it falling away by more than 1.7 cm a cm travelled is a corner */
+#define TH_N 28          /* steps of measured heading kept (the slope's second) */
+#define WP_N 28          /* wall points kept ... */
+#define WP_MM 20         /* ... one every 2 cm: the last 56 cm of wall */
+#define FIT_MIN 12       /* points a line is fitted to, at least */
+#define FIT_SPAN 20      /* cm they span, at least */
+#define FIT_RMS 30       /* mm: points scattering more about the line are no straight wall */
+#define GRID_RMS 15      /* mm: ... and less than this tells the building's grid */
+#define BEND_FIRST ((int32_t)45000) /* mdeg: the first corner node of a bend */
+#define BEND_NEXT ((int32_t)90000) /* ... then one a quarter turn further */
+
+#define MARGIN_PASS 8    /* cm the side passes an obstacle by */
+#define AHEAD_SLOW 45    /* cm ahead of the bumper: something in the path slows the robot */
+#define CLEAR_AHEAD 40   /* cm ahead of the bumper that must be clear to drive out */
+#define AVOID_STEP ((int32_t)15000) /* mdeg a turn-away step */
+#define AVOID_MAX ((int32_t)75000) /* ... and at most this far: past it, a wall across */
+#define AVOID_SETTLE 2    /* steps for fresh readings after a turn step */
+
+typedef enum { AV_NONE, AV_TURN, AV_SETTLE, AV_OUT, AV_BACK } Avoid;
 
 typedef struct Wall {
     uint8_t side;
-    uint8_t towards;    /* axis direction from the robot to the wall */
-    int32_t wall_at;    /* where the wall is along `towards`, mm */
-    int32_t near_at;    /* the nearest face of it seen since it was found */
-    int32_t lane;       /* where the robot should be along `towards`, mm */
     bool transit;
-    bool lane_set;      /* a new wall's lane waits for its readings to settle */
-    uint8_t age;        /* steps since the wall was found */
-    int32_t seen[SETTLE_NEW]; /* where the settling wall was seen, mm */
-    uint8_t out_run;    /* steps in a row outside the band */
+    uint8_t age;        /* steps since the wall was found (up to SETTLE_NEW) */
     int16_t before;
-    int16_t last;
+    int16_t last;       /* the last filtered distance followed */
     uint8_t settle, steps;
     bool closer;
     int16_t size;
+    int16_t off;        /* cm the lane stands out from P_TARGET off the present face */
+    int32_t hold_from;  /* odometer when the lane was last pushed out */
+    int32_t ease_at;    /* odometer at the last cm eased in */
+    int32_t d_avg;      /* the distance followed, smoothed, cm x 16 */
+    int16_t ths[TH_N];  /* the measured heading over the last TH_N steps, cdeg, a ring */
+    uint8_t nth, hth;
+    int16_t wpx[WP_N], wpy[WP_N]; /* where the side IR met the wall, cm, odometry frame: a ring */
+    uint8_t nwp, hwp;
+    int16_t dbg_rms;
+    int32_t wp_at;      /* odometer at the last wall point */
+    int16_t sd[STEEP_N];  /* the last readings followed ... */
+    int32_t sm[STEEP_N];  /* ... and the odometer then, a ring */
+    uint8_t nsd, hsd;
+    int8_t speed;
+    uint8_t ramp;       /* steps towards speeding up again */
+    bool bends;         /* report bends (MOVE_BEND) */
+    int32_t bend;       /* mdeg the wall's direction has turned since it began, counter-clockwise */
+    int32_t bend_ref;   /* the wall's direction when the bend was last added to */
+    int32_t bend_next;  /* mdeg of bend at which to report next */
+    /* passing something ahead */
+    Avoid avoid;
+    uint8_t wait;
+    int32_t av_wall;    /* the wall's direction when it began */
+    int32_t av_turned;  /* mdeg turned away */
+    int32_t av_x, av_y; /* where it began, mm */
+    int32_t av_far;     /* the furthest point out seen, mm from there across the wall */
+    int32_t av_start, av_len; /* driving out: odometer at the start, mm to go */
 } Wall;
 
 static Wall w;
 
 void ai_wall_init(void) { memset(&w, 0, sizeof w); }
 
+/* +1 when the wall is on the left (counter-clockwise is towards it). */
+static int32_t towards(void) { return w.side == ROBOT_SIDE_LEFT ? 1 : -1; }
+
 static void anchor(uint8_t side)
 {
     w.side = side;
     w.transit = false;
     w.last = ai_ir_dist(side);
+    w.d_avg = (int32_t)w.last * 16;
     w.settle = w.steps = 0;
-    w.towards = ai_odo_dir_side(ai_odo_dir(), side);
-    w.wall_at = ai_odo_along(w.towards) + (int32_t)w.last * 10;
+    w.avoid = AV_NONE;
+    w.nth = w.hth = 0;
+    w.nwp = w.hwp = 0;
+    w.nsd = w.hsd = 0;
+    if (w.speed <= 0) w.speed = (int8_t)ai_param(P_SPEED);
     ai_ir_front_clear();
 }
 
-/* A newly found wall: the first readings come off its edge at an angle,
- * so its lane is set only once they have settled (SETTLE_NEW steps). */
+/* A newly found wall: its first readings come off an edge at an angle,
+ * so for SETTLE_NEW steps a jump in them is no landmark. */
 void ai_wall_start(uint8_t side)
 {
+    w.speed = (int8_t)ai_param(P_SPEED);
     anchor(side);
-    w.near_at = w.wall_at;
-    w.lane = w.wall_at - (int32_t)ai_param(P_TARGET) * 10;
-    w.lane_set = false;
     w.age = 0;
-    w.out_run = 0;
+    w.off = 0;
+    w.bend = 0;
+    w.bend_ref = ai_odo_ref();
+    w.bend_next = BEND_FIRST;
 }
 
-/* The lane keeps P_TARGET from the nearest face of the wall, so a shelf
- * set back is passed on the line the cabinets beside it set. */
-static void near_face(int32_t at)
-{
-    if (at < w.near_at) w.near_at = at;
-    w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
-}
-
-/* A new wall's face: the median of where it was seen while settling, so
- * neither an edge seen at an angle nor a wild reading sets the lane. */
-static int32_t settled_face(void)
-{
-    int32_t v[SETTLE_NEW];
-    for (uint8_t i = 0; i < SETTLE_NEW; i++) {
-        int32_t x = w.seen[i];
-        uint8_t j = i;
-        while (j > 0 && v[j - 1] > x) {
-            v[j] = v[j - 1];
-            j--;
-        }
-        v[j] = x;
-    }
-    return v[SETTLE_NEW / 2];
-}
-
+/* The same wall after a step: the lane and the bend are kept. */
 void ai_wall_resume(uint8_t side)
 {
-    int32_t near = w.near_at;
-    uint8_t towards = w.towards;
+    bool same = side == w.side;
     anchor(side);
-    w.near_at = towards == w.towards ? near : w.wall_at;
-    near_face(w.wall_at);
-    w.lane_set = true;
-}
-
-int16_t ai_wall_lane_distance(void)
-{
-    return (int16_t)((w.lane + (int32_t)ai_param(P_TARGET) * 10 - ai_odo_along(w.towards)) / 10);
+    if (!same) {
+        w.off = 0;
+        w.bend = 0;
+        w.bend_ref = ai_odo_ref();
+        w.bend_next = BEND_FIRST;
+    }
 }
 
 /* The same wall again after a gap (a room's doorway, or a black cabinet
- * the IR could not see): the lane is kept.  If the wall now seen stands
- * where its near face was, the robot's place across the hallway is taken
- * from it again (what it drifted while blind is corrected); a surface
- * set back or forward is just a different surface of the same wall. */
+ * the IR could not see): the bend is kept; the lane is P_TARGET from
+ * whatever face is there now. */
 void ai_wall_regain(uint8_t side)
 {
-    int32_t near = w.near_at, lane = w.lane;
-    uint8_t towards = ai_odo_dir_side(ai_odo_dir(), side);
-    bool same = towards == w.towards && w.lane_set;
-    ai_wall_start(side);
-    if (!same) return;
-    int32_t d = (int32_t)ai_ir_dist(side) * 10;
-    int32_t expected = near - ai_odo_along(towards);
-    w.near_at = near;
-    w.lane = lane;
-    w.lane_set = true;
-    if (d - expected <= REGAIN_MM && expected - d <= REGAIN_MM) {
-        ai_odo_set_along(towards, near - d);
-        w.wall_at = near;
-    } else if (w.wall_at < w.near_at) {
-        near_face(w.wall_at);
-    }
+    ai_wall_resume(side);
+    w.age = 0;
+    w.off = 0;
 }
+
+void ai_wall_bends(bool on) { w.bends = on; }
+
+int32_t ai_wall_bend(void) { return w.bend * -towards(); }
+
+void ai_wall_bend_done(void) { w.bend_next += BEND_NEXT; }
 
 void ai_wall_last_step(bool *closer, int16_t *size)
 {
@@ -160,68 +191,294 @@ void ai_wall_last_step(bool *closer, int16_t *size)
     *size = w.size;
 }
 
-/* Lateral dead reckoning: the wall stays put, so the side distance tells
- * where the robot is across the hallway.  Smoothed, since a reading is
- * noisy and the robot is never exactly square to the wall. */
-static void track_lateral(int16_t d)
-{
-    int32_t want = w.wall_at - (int32_t)d * 10, now = ai_odo_along(w.towards);
-    ai_odo_set_along(w.towards, now + (want - now) / 4);
-}
+int16_t ai_wall_lane_distance(void) { return (int16_t)(w.d_avg / 16); }
 
 /* The heading the IR sees: drifting away from a wall on the right at
- * v cm/s means the robot points v/speed radians to the left of it.  It
- * corrects odometry's estimate, which the blind moves steer by.  Returns
- * the drift (cm/s x 10), or false when the wall reads too noisily (a black
- * cabinet) to say anything. */
+ * v cm/s means the robot points asin(v / speed) to the left of it.  The
+ * wall's direction, the measured heading less that, moves the reference
+ * heading.  Returns the drift (cm/s x 10), or false when the wall reads
+ * too noisily (a black cabinet) to say anything. */
 static bool see_heading(int16_t *drift)
 {
     int16_t scatter = 0;
     if (!ai_ir_slope(w.side, drift, &scatter) || scatter > SCATTER_MAX) return false;
-    int32_t v = (int32_t)ai_param(P_SPEED) * MV_SPEED_CM_S;
+    int32_t v = (int32_t)w.speed * MV_SPEED_CM_S;
+    if (v <= 0) return true;
     int32_t seen = (int32_t)*drift * 5730 / v; /* mdeg: x10 cm/s / v * 180/pi * 1000 / 10 */
+    if (seen > 60000L) seen = 60000L;
+    if (seen < -60000L) seen = -60000L;
     if (w.side == ROBOT_SIDE_LEFT) seen = -seen;
-    int32_t yaw = ai_odo_yaw();
-    /* the mouse measures turns; the IR's view of a wall, which any
-     * furniture along it bends, only takes out its slow drift */
-    ai_odo_yaw_set(yaw + (seen - yaw) / (ai_odo_mouse_ok() ? YAW_BLEND_MOUSE : YAW_BLEND));
+    /* the slope is a fit over the last second: it says how the robot
+     * pointed in the middle of that second, so it is set against the
+     * heading measured then, not now (else the robot's own turning would
+     * pass for the wall's) */
+    uint8_t back = (uint8_t)(ai_ir_slope_n() / 2);
+    if (back >= w.nth) back = w.nth ? (uint8_t)(w.nth - 1) : 0;
+    int32_t then = w.nth ? (int32_t)w.ths[(uint8_t)((w.hth + TH_N - 1 - back) % TH_N)] * 10 : ai_odo_heading();
+    int32_t wall = ai_norm(then - seen);
+    int32_t ref = ai_odo_ref();
+    ai_odo_set_ref(ref + ai_norm(wall - ref) / YAW_BLEND);
     return true;
 }
 
+/* ---- something ahead ------------------------------------------------------------- */
+
+typedef struct Pt {
+    int16_t x, y; /* cm, robot frame: ahead, left */
+} Pt;
+
+/* A front IR's reading as a point ahead of the robot; false if none. */
+static bool front_point(uint8_t which, Pt *p)
+{
+    uint8_t r = which == 0 ? IRGetFrontD() : which == 1 ? IRGetLFrontD() : IRGetRFrontD();
+    if (r == IR_NONE) return false;
+    if (which == 0) {
+        p->x = (int16_t)(8 + r);
+        p->y = 0;
+    } else {
+        p->x = (int16_t)(8 + (int32_t)r * 15826 / 16384);
+        int16_t lat = (int16_t)(3 + (int32_t)r * 4240 / 16384);
+        p->y = which == 1 ? lat : (int16_t)-lat;
+    }
+    return true;
+}
+
+static int16_t path_ahead(uint8_t *who) { return ai_ir_ahead(who); }
+
+/* The furthest out (away from the wall) any front reading in the path
+ * reaches, as mm across the wall's direction from where passing began. */
+static void note_points(void)
+{
+    int32_t across = w.av_wall + towards() * (int32_t)-90000; /* away from the wall */
+    for (uint8_t k = 0; k < 3; k++) {
+        Pt p;
+        if (!front_point(k, &p)) continue;
+        if (p.x - AI_NOSE > CLEAR_AHEAD + 30) continue; /* far: not the obstacle */
+        /* the point in the odometry frame, mm */
+        int32_t th = ai_odo_heading();
+        int32_t px = ai_odo_x() + ai_mul_cos((int32_t)p.x * 10, th) - ai_mul_sin((int32_t)p.y * 10, th);
+        int32_t py = ai_odo_y() + ai_mul_sin((int32_t)p.x * 10, th) + ai_mul_cos((int32_t)p.y * 10, th);
+        int32_t out = ai_mul_cos(px - w.av_x, across) + ai_mul_sin(py - w.av_y, across);
+        if (out > w.av_far) w.av_far = out;
+    }
+}
+
+static void avoid_begin(void)
+{
+    w.avoid = AV_TURN;
+    w.av_wall = ai_odo_ref();
+    w.av_turned = 0;
+    w.av_x = ai_odo_x();
+    w.av_y = ai_odo_y();
+    w.av_far = -100000L;
+    ai_motion_motor_stop();
+    note_points();
+    w.av_turned += AVOID_STEP;
+    ai_motion_turn_mdeg(-towards() * AVOID_STEP);
+}
+
+/* Passing: turning away a step at a time until the way is clear, then
+ * out, then back to the wall's direction. */
+static MoveResult avoid_step(void)
+{
+    uint8_t who;
+    switch (w.avoid) {
+    case AV_TURN:
+        if (ai_motion_turn_step() != MOVE_DONE) return MOVE_RUNNING;
+        w.avoid = AV_SETTLE;
+        w.wait = AVOID_SETTLE;
+        return MOVE_RUNNING;
+    case AV_SETTLE:
+        if (w.wait > 0) {
+            w.wait--;
+            return MOVE_RUNNING;
+        }
+        note_points();
+        if (path_ahead(&who) > CLEAR_AHEAD) {
+            /* drive out until the body clears the furthest point seen */
+            int32_t need = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
+            int32_t s = ai_sin(w.av_turned);
+            w.av_len = need <= 0 ? 0 : need * 16384 / (s > 1000 ? s : 1000);
+            if (w.av_len > 1500) w.av_len = 1500;
+            w.av_start = ai_odo_meter();
+            w.avoid = AV_OUT;
+            ai_motion_move_start((int16_t)(w.av_len / 10));
+            return MOVE_RUNNING;
+        }
+        if (w.av_turned >= AVOID_MAX) {
+            /* a wall across after all: face the wall's way again and say so */
+            ai_motion_turn_mdeg(towards() * w.av_turned);
+            w.av_turned = 0;
+            w.avoid = AV_BACK;
+            w.av_len = -1;
+            return MOVE_RUNNING;
+        }
+        w.av_turned += AVOID_STEP;
+        ai_motion_turn_mdeg(-towards() * AVOID_STEP);
+        w.avoid = AV_TURN;
+        return MOVE_RUNNING;
+    case AV_OUT: {
+        MoveResult r = ai_motion_move_step();
+        if (r == MOVE_RUNNING) return MOVE_RUNNING;
+        if (r == MOVE_BUMP) {
+            w.avoid = AV_NONE;
+            return MOVE_BUMP;
+        }
+        /* out (or blocked again on the way: turn back and look again) */
+        int32_t gone = ai_odo_meter() - w.av_start;
+        int32_t lateral = (int32_t)((int32_t)gone * ai_sin(w.av_turned) / 16384);
+        w.off = (int16_t)(w.off + lateral / 10);
+        w.hold_from = ai_odo_meter();
+        ai_motion_turn_mdeg(towards() * w.av_turned);
+        w.avoid = AV_BACK;
+        w.av_len = r == MOVE_DONE ? 0 : -2;
+        return MOVE_RUNNING;
+    }
+    default: /* AV_BACK */
+        if (ai_motion_turn_step() != MOVE_DONE) return MOVE_RUNNING;
+        w.avoid = AV_NONE;
+        ai_ir_forget(w.side);
+        ai_ir_front_clear();
+        w.last = ai_ir_dist(w.side);
+        w.transit = false;
+            w.nwp = 0;
+        w.age = 0; /* the side sensor swept: its next jumps are no landmark */
+        if (w.av_len == -1) return MOVE_FRONT;
+        return MOVE_RUNNING;
+    }
+}
+
+/* ---- the wall as a line -------------------------------------------------------- */
+
+/* Where the side IR meets the wall, in odometry's frame: the robot's
+ * place, and the reading (from the sensor, IR_DIAG_Y off the centre line)
+ * out to the side. */
+static void wall_point(int16_t d)
+{
+    if (w.nwp > 0 && ai_odo_meter() - w.wp_at < WP_MM) return;
+    w.wp_at = ai_odo_meter();
+    int32_t side = ai_odo_heading() + towards() * 90000;
+    int32_t r = ((int32_t)d + IR_DIAG_Y) * 10;
+    int32_t x = (ai_odo_x() + ai_mul_cos(r, side)) / 10, y = (ai_odo_y() + ai_mul_sin(r, side)) / 10;
+    w.wpx[w.hwp] = (int16_t)x;
+    w.wpy[w.hwp] = (int16_t)y;
+    w.hwp = (uint8_t)((w.hwp + 1) % WP_N);
+    if (w.nwp < WP_N) w.nwp++;
+}
+
+/* The wall's direction from the points (a least-squares line: the
+ * principal axis of their scatter), oriented the way the robot goes, and
+ * how far they scatter about it (mm, rms).  The points are where the wall
+ * is, whatever the robot's heading did meanwhile, so the line lags
+ * nothing but the half-second it spans.  False when too few or too close
+ * together. */
+static bool wall_fit(int32_t *dir, int16_t *rms_mm)
+{
+    if (w.nwp < FIT_MIN) return false;
+    uint8_t newest = (uint8_t)((w.hwp + WP_N - 1) % WP_N), oldest = (uint8_t)((w.hwp + WP_N - w.nwp) % WP_N);
+    int32_t x0 = w.wpx[newest], y0 = w.wpy[newest];
+    int32_t span = w.wpx[oldest] - x0, spy = w.wpy[oldest] - y0;
+    if ((span < 0 ? -span : span) + (spy < 0 ? -spy : spy) < FIT_SPAN) return false;
+    int32_t sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, n = w.nwp;
+    for (uint8_t k = 0; k < w.nwp; k++) {
+        uint8_t i = (uint8_t)((oldest + k) % WP_N);
+        int32_t x = w.wpx[i] - x0, y = w.wpy[i] - y0;
+        if (x > 100 || x < -100 || y > 100 || y < -100) return false; /* not one face */
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+    }
+    /* n times the covariances, cm^2 */
+    int32_t cxx = sxx - sx * sx / n, cyy = syy - sy * sy / n, cxy = sxy - sx * sy / n;
+    int32_t a = ai_atan2(2 * cxy, cxx - cyy) / 2;
+    if (ai_norm(a - ai_odo_heading()) > 90000 || ai_norm(a - ai_odo_heading()) < -90000) a = ai_norm(a + 180000);
+    *dir = a;
+    /* the smaller eigenvalue: n times the variance across the line */
+    int32_t dd = cxx - cyy;
+    uint32_t root = ai_isqrt32((uint32_t)(dd < 0 ? -dd : dd) * (uint32_t)(dd < 0 ? -dd : dd) + 4u * (uint32_t)(cxy < 0 ? -cxy : cxy) * (uint32_t)(cxy < 0 ? -cxy : cxy));
+    int32_t minor = (cxx + cyy - (int32_t)root) / 2;
+    if (minor < 0) minor = 0;
+    *rms_mm = (int16_t)ai_isqrt32((uint32_t)(minor * 100 / n));
+    return true;
+}
+
+/* ---- steering ---------------------------------------------------------------------- */
+
 static void steer(int16_t d)
 {
-    /* the wall has moved for good: the lane follows it into the band */
-    int16_t lo = (int16_t)(ai_param(P_TARGET) - BAND_IN), hi = (int16_t)(ai_param(P_TARGET) + BAND_OUT);
-    bool out = w.lane_set && (d < lo || d > hi);
-    w.out_run = out ? (uint8_t)(w.out_run + 1) : 0;
-    if (w.out_run >= BAND_RUN) {
-        w.near_at = d < lo ? w.wall_at + (int32_t)(ai_param(P_TARGET) - lo) * 10
-                           : w.wall_at - (int32_t)(hi - ai_param(P_TARGET)) * 10;
-        w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
-        w.out_run = 0;
+    w.ths[w.hth] = (int16_t)(ai_odo_heading() / 10);
+    w.hth = (uint8_t)((w.hth + 1) % TH_N);
+    if (w.nth < TH_N) w.nth++;
+    /* a lane pushed out by a step back eases in again past LANE_HOLD_MM */
+    if (w.off > 0 && ai_odo_meter() - w.hold_from > LANE_HOLD_MM &&
+        ai_odo_meter() - w.ease_at >= (int32_t)LANE_EASE * 10) {
+        w.off--;
+        w.ease_at = ai_odo_meter();
     }
-    /* how far the robot is from its lane, away from the wall positive (cm) */
-    int32_t off = w.lane_set ? (w.lane - ai_odo_along(w.towards)) / 10 : 0;
+    int32_t e = (int32_t)d - (ai_param(P_TARGET) + w.off); /* cm, away from the wall positive */
+    /* far off the lane the robot closes in at a steady angle, not at
+     * full steering (a wall found 70 cm off would have it turn square
+     * to it before the drift could say it is coming) */
+    if (e > E_MAX) e = E_MAX;
+    if (e < -E_MAX) e = -E_MAX;
+    w.d_avg = w.d_avg + ((int32_t)d * 16 - w.d_avg) / 8; /* x16 */
     int16_t drift = 0;
-    AI_SAY3("wall", d, off, (int32_t)w.lane_set * 1000 + w.age);
-    int32_t u; /* thousandths of a rotation step */
-    if (see_heading(&drift)) {
-        /* units of MVGoFowardWA: Krate/100 per cm/s, Kdist/100 per cm */
-        u = ((int32_t)ai_param(P_KRATE) * drift / 10 + (int32_t)ai_param(P_KDIST) * off) * 10;
-        if (w.side == ROBOT_SIDE_RIGHT) u = -u; /* towards a wall on the right is clockwise */
-    } else {
-        /* a wall too noisy to steer by: hold the heading odometry keeps */
-        u = (int32_t)ai_param(P_KDIST) * off * 10;
-        if (w.side == ROBOT_SIDE_RIGHT) u = -u;
-        u += ai_motion_heading_hold_x1000();
+    int32_t u; /* thousandths of a rotation step, towards the wall positive */
+    int32_t dir;
+    int16_t rms;
+    wall_point(d);
+    bool seen;
+    seen = see_heading(&drift);
+    w.dbg_rms = 999;
+    if (wall_fit(&dir, &rms) && rms <= FIT_RMS) {
+        /* the wall as a line through where the IR met it: its direction is
+         * the reference heading, and a straight one tells the grid */
+        ai_odo_set_ref(dir);
+        w.dbg_rms = rms;
+        if (rms <= GRID_RMS) ai_odo_grid_wall(dir, (int32_t)w.speed * MV_SPEED_CM_S * ROBOT_STEP_MS / 100);
     }
-    ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_steer_fine(u, 9));
+    if (seen) {
+        u = ((int32_t)ai_param(P_KRATE) * drift / 10 + (int32_t)ai_param(P_KDIST) * e) * 10;
+    } else {
+        /* a wall too noisy to steer by: hold the heading the wall had */
+        u = (int32_t)ai_param(P_KDIST) * e * 10 - towards() * ai_motion_heading_hold_x1000();
+    }
+    int32_t total = u;
+    /* the bend: the wall's turning, step by step (a whole block's worth
+     * of rounded corners goes past 180 degrees) */
+    w.bend += ai_norm(ai_odo_ref() - w.bend_ref);
+    w.bend_ref = ai_odo_ref();
+    AI_SAY3("wall", d * 1000 + e, ai_wall_bend(), (int32_t)w.dbg_rms * 1000000 + ai_odo_ref());
+    /* out of steering, or the wall running off fast: slow down */
+    int8_t want = (int8_t)ai_param(P_SPEED);
+    int16_t ad = drift < 0 ? (int16_t)-drift : drift;
+    if (total > 8500 || total < -8500 || ad > 80 || e > 15 || e < -15) want = 2;
+    if (ad > 150) want = 1;
+    uint8_t who;
+    if (path_ahead(&who) < AHEAD_SLOW && want > 2) want = 2;
+    if (want < w.speed) w.speed = want;
+    else if (want > w.speed && (++w.ramp & 7) == 0) w.speed++;
+    ai_motion_motor_go(w.speed, ai_motion_steer_fine(towards() * total, 9));
 }
 
 MoveResult ai_wall_step(void)
 {
-    if (ai_motion_bumped()) return MOVE_BUMP;
+    if (ai_motion_bumped()) {
+        w.avoid = AV_NONE;
+        return MOVE_BUMP;
+    }
+    if (w.avoid != AV_NONE) return avoid_step();
     if (ai_ir_front_blocked()) {
+        /* in the path and close: a wall across (the front sensor sees it,
+         * or the far side too), or something standing out of the wall */
+        uint8_t who = ai_ir_blocked_who();
+        uint8_t mine = w.side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT;
+        if ((who & ~mine) == 0 && who != 0) {
+            avoid_begin();
+            return MOVE_RUNNING;
+        }
         ai_motion_motor_stop();
         return MOVE_FRONT;
     }
@@ -229,27 +486,44 @@ MoveResult ai_wall_step(void)
     int16_t d = ai_ir_dist(w.side);
     int16_t jump = (int16_t)(d - w.last);
     if (jump < 0) jump = (int16_t)-jump;
-    if (!w.transit && jump >= ai_param(P_JUMP)) {
+    if (w.age < SETTLE_NEW) w.age++;
+    /* the wall falling away steeply, faster than the robot could follow
+     * it round (a door frame, a leaf ajar, a square corner seen through
+     * the median's lag): a transition too, straight on */
+    bool steep = false;
+    if (!w.transit) {
+        if (w.nsd == STEEP_N) {
+            int16_t d0 = w.sd[w.hsd];
+            int32_t mm = ai_odo_meter() - w.sm[w.hsd];
+            steep = mm >= 30 && ((int32_t)d - d0) * 100 > STEEP_RATIO * mm;
+        }
+        w.sd[w.hsd] = d;
+        w.sm[w.hsd] = ai_odo_meter();
+        w.hsd = (uint8_t)((w.hsd + 1) % STEEP_N);
+        if (w.nsd < STEEP_N) w.nsd++;
+    }
+    if (!w.transit && (jump >= ai_param(P_JUMP) || steep)) {
+        if (steep && jump < ai_param(P_JUMP)) {
+            jump = 0;
+            w.last = w.sd[w.hsd]; /* the reading before it began to fall away */
+        }
+        w.nsd = 0;
         w.transit = true;
+        w.nwp = 0; /* a new face: its points start again */
         w.before = w.last;
         w.settle = w.steps = 0;
     }
     if (!w.transit) {
-        track_lateral(d);
-        if (!w.lane_set) {
-            w.seen[w.age++] = ai_odo_along(w.towards) + (int32_t)d * 10;
-            if (w.age >= SETTLE_NEW) {
-                w.near_at = settled_face();
-                w.lane = w.near_at - (int32_t)ai_param(P_TARGET) * 10;
-                w.lane_set = true;
-            }
-        }
         steer(d);
         w.last = d;
+        if (w.bends) {
+            int32_t b = ai_wall_bend();
+            if (b >= w.bend_next || -b >= w.bend_next) return MOVE_BEND;
+        }
         return MOVE_RUNNING;
     }
     /* transitory: straight on, holding the heading, until the readings settle */
-    ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_heading_hold(4));
+    ai_motion_motor_go(w.speed, ai_motion_heading_hold(4));
     w.steps++;
     w.settle = jump <= 1 ? (uint8_t)(w.settle + 1) : 0;
     w.last = d;
@@ -258,15 +532,19 @@ MoveResult ai_wall_step(void)
     int16_t delta = (int16_t)(d - w.before);
     int16_t mag = delta < 0 ? (int16_t)-delta : delta;
     ai_ir_forget(w.side);
-    w.wall_at = ai_odo_along(w.towards) + (int32_t)d * 10; /* the wall moved, the robot did not */
-    if (!w.lane_set) {
-        /* a new wall still settling: no landmark; its lane waits for
-         * steady readings again */
-        w.age = 0;
-        return MOVE_RUNNING;
-    }
+    if (w.age < SETTLE_NEW) return MOVE_RUNNING; /* a new wall still settling: no landmark */
     if (mag < ai_param(P_LM_MIN)) return MOVE_RUNNING; /* noise */
     w.closer = delta < 0;
     w.size = mag;
+    /* the lane keeps to the nearer face: out with a step closer, held
+     * where it was past a step back */
+    if (w.closer) {
+        w.off = (int16_t)(w.off - mag);
+        if (w.off < 0) w.off = 0;
+    } else {
+        w.off = (int16_t)(w.off + mag);
+        if (w.off > 60) w.off = 60;
+        w.hold_from = ai_odo_meter();
+    }
     return MOVE_STEP;
 }

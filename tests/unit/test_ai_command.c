@@ -278,7 +278,7 @@ static uint16_t junction(int16_t right)
     uint16_t last = AI_NONE;
     for (uint16_t i = 0; i < AI_POOL; i++) {
         const AiNode *n = ai_graph_node(i);
-        if (n && n->type == ROBOT_NODE_DECISION && (last == AI_NONE || n->seq > ai_graph_node(last)->seq)) last = i;
+        if (n && n->type == ROBOT_NODE_DECISION && (last == AI_NONE || n->meter > ai_graph_node(last)->meter)) last = i;
     }
     return last;
 }

@@ -1,8 +1,10 @@
 /* Odometry (src/ai/ai_odo.c) against the mock's counters: encoder ticks
- * to mm along the axis heading with P_SCALE and no rounding loss, the
- * 16-bit counters wrapping, the mouse's yaw when it tracks the floor, the
- * fallback to the commanded rotation when it does not, and turns on the
- * spot measured by the encoders or the mouse. */
+ * to mm along the measured heading (any heading, not only the axes) with
+ * P_SCALE and no rounding loss, the 16-bit counters wrapping, the mouse's
+ * heading when it tracks the floor and its count as the distance, the
+ * fallback to the commanded rotation when it does not, the encoder scale
+ * and the ticks of a quarter turn learnt from the mouse, turns on the spot
+ * measured by the encoders or the mouse, and the building's grid. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -34,6 +36,29 @@ static void test_ticks_to_mm(void **state)
     ticks(50, 150); /* the mean of the tracks: 100 */
     assert_int_equal(ai_odo_x(), 1188 + 1200 + 960);
     assert_int_equal(ai_odo_meter(), 1188 + 1200 + 960);
+    assert_int_equal(ai_odo_enc_scale(), 800); /* setting the parameter restarts what is learnt */
+}
+
+/* Travel goes along the measured heading, whatever it is. */
+static void test_any_heading(void **state)
+{
+    (void)state;
+    assert_true(ai_params_set(P_SCALE, 1000));
+    ai_odo_set_heading(30000);
+    ticks(100, 100); /* 1200 mm at 30 degrees */
+    assert_int_equal(ai_odo_x(), 1039); /* 1200 cos 30 = 1039.2 */
+    assert_int_equal(ai_odo_y(), 600);
+    ai_odo_set_heading(-135000);
+    ticks(100, 100);
+    assert_int_equal(ai_odo_x(), 1039 - 849); /* 1200 / sqrt 2 = 848.5 */
+    assert_int_equal(ai_odo_y(), 600 - 848); /* -248.5: whole mm, towards zero */
+    assert_int_equal(ai_odo_meter(), 2400);
+    /* the axis direction is the one nearest the reference heading */
+    assert_int_equal(ai_odo_dir_of(44000), ROBOT_DIR_E);
+    assert_int_equal(ai_odo_dir_of(46000), ROBOT_DIR_N);
+    assert_int_equal(ai_odo_dir_of(-170000), ROBOT_DIR_W);
+    assert_int_equal(ai_odo_dir_of(-100000), ROBOT_DIR_S);
+    assert_int_equal(ai_odo_dir_of(179999 + 360000), ROBOT_DIR_W);
 }
 
 static void test_axis_directions(void **state)
@@ -78,6 +103,11 @@ static void test_no_rounding_loss(void **state)
     for (int i = 0; i < 1000; i++) ticks(0, -1);
     assert_int_equal(ai_odo_x(), 0);
     assert_int_equal(ai_odo_meter(), 11880);
+    /* at an angle the same: 1000 steps of 5.94 mm at 60 degrees */
+    ai_odo_set_heading(60000);
+    for (int i = 0; i < 1000; i++) ticks(1, 0);
+    assert_int_equal(ai_odo_x(), 2970);
+    assert_int_equal(ai_odo_y(), 5144); /* 5940 sin 60 = 5144.2 */
 }
 
 static void test_counter_wrap(void **state)
@@ -140,6 +170,39 @@ static void test_mouse_yaw(void **state)
     mock.mouse_y = (int16_t)(uint16_t)(32760u + 20u);
     ai_odo_update();
     assert_int_equal(ai_odo_yaw(), 521); /* 20 counts */
+}
+
+/* While the mouse tracks, its count is the distance: the tracks may slip. */
+static void test_mouse_distance(void **state)
+{
+    (void)state;
+    drive_mouse(1000);
+    assert_true(ai_odo_mouse_ok());
+    int32_t x = ai_odo_x();
+    /* the encoders count 108 mm, the floor moved 100 */
+    mock.mouse_x = (int16_t)(mock.mouse_x + 100 * MOCK_MOUSE_CPCM / 10);
+    ticks(9, 9);
+    assert_int_equal(ai_odo_x(), x + 100);
+    /* over 2 m of that the encoders' scale is learnt: 100/108 of what they count, a quarter at a time */
+    for (int i = 0; i < 21; i++) {
+        mock.mouse_x = (int16_t)(mock.mouse_x + 100 * MOCK_MOUSE_CPCM / 10);
+        ticks(9, 9);
+    }
+    int16_t s = ai_odo_enc_scale();
+    assert_true(s < 990 && s > 926 + (990 - 926) * 3 / 4 - 3);
+    for (int k = 0; k < 30; k++) {
+        for (int i = 0; i < 20; i++) {
+            mock.mouse_x = (int16_t)(mock.mouse_x + 100 * MOCK_MOUSE_CPCM / 10);
+            ticks(9, 9);
+        }
+    }
+    assert_true(ai_odo_enc_scale() >= 922 && ai_odo_enc_scale() <= 930);
+    /* now the mouse stops tracking: the encoders at the learnt scale */
+    drive_mouse(0);
+    assert_false(ai_odo_mouse_ok());
+    x = ai_odo_x();
+    ticks(90, 90);
+    assert_true(labs((long)(ai_odo_x() - x - 1080 * ai_odo_enc_scale() / 1000)) <= 1);
 }
 
 static void test_mouse_fallback(void **state)
@@ -210,8 +273,13 @@ static void test_turn_by_encoders(void **state)
     turn_quarter(-19, 19, 0);
     assert_int_equal(ai_odo_yaw(), 0);
     assert_int_equal(ai_odo_dir(), ROBOT_DIR_W);
+    /* the heading is 190 degrees (the first turn went 100): 118.8 mm that way */
+    assert_int_equal(ai_odo_heading(), 21 * 90000 / 19 + 90000 - 360000);
     ticks(10, 10);
-    assert_int_equal(ai_odo_x(), x - 118);
+    assert_int_equal(ai_odo_x(), x - 117); /* 118.8 cos 189.5 = -117.2 */
+    assert_int_equal(ai_odo_y(), y - 19);  /* 118.8 sin 189.5 = -19.6 */
+    /* without a mouse nothing is learnt about the turns */
+    assert_int_equal(ai_odo_t90(), 1900);
 }
 
 static void test_turn_by_mouse(void **state)
@@ -222,10 +290,41 @@ static void test_turn_by_mouse(void **state)
     /* the tracks slipped (21 ticks counted), the mouse saw 90 degrees */
     turn_quarter(-21, 21, 3453);
     assert_true(labs((long)ai_odo_yaw()) <= 30);
-    /* a mouse that lost the floor mid-turn (30 degrees seen): the encoders' figure */
+    /* and it teaches the ticks a quarter turn takes, a quarter of the way
+     * from 19 to the 21 seen */
+    assert_int_equal(ai_odo_t90(), 1900 + (21 * 9000000 / 90012 - 1900) / 4);
+    int32_t t90 = ai_odo_t90();
+    /* a mouse that lost the floor mid-turn (30 degrees seen): the encoders' figure,
+     * at the ticks learnt */
     ai_odo_yaw_set(0);
     turn_quarter(-21, 21, 1151);
-    assert_int_equal(ai_odo_yaw(), 21 * 90000 / 19 - 90000);
+    assert_int_equal(ai_odo_yaw(), 21 * 9000000 / t90 - 90000);
+    assert_int_equal(ai_odo_t90(), t90); /* ... and nothing learnt from it */
+    /* a turn asked for takes the ticks learnt */
+    ai_motion_turn_start(1);
+    assert_int_equal(mock.last_turn, (9000 * t90 + 450000) / 900000);
+}
+
+/* Straight walls along the building's grid correct the heading. */
+static void test_grid(void **state)
+{
+    (void)state;
+    int32_t g;
+    assert_false(ai_odo_grid(&g));
+    /* 3 m of wall at 1 degree before any turn: the grid */
+    for (int i = 0; i < 300; i++) ai_odo_grid_wall(1000, 10);
+    assert_true(ai_odo_grid(&g));
+    assert_int_equal(g, 1000);
+    /* a wall 2 degrees off a grid direction pulls the heading towards it, the yaw kept */
+    ai_odo_set_heading(93000);
+    ai_odo_yaw_set(500);
+    for (int i = 0; i < 50; i++) ai_odo_grid_wall(ai_odo_heading(), 7);
+    assert_true(ai_odo_heading() < 92000 && ai_odo_heading() > 91000);
+    assert_int_equal(ai_odo_yaw(), 500);
+    /* one 20 degrees off (a slanted wall) corrects nothing */
+    ai_odo_set_heading(111000);
+    for (int i = 0; i < 50; i++) ai_odo_grid_wall(111000, 7);
+    assert_int_equal(ai_odo_heading(), 111000);
 }
 
 int main(void)
@@ -233,13 +332,16 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_ticks_to_mm, setup),
         cmocka_unit_test_setup(test_axis_directions, setup),
+        cmocka_unit_test_setup(test_any_heading, setup),
         cmocka_unit_test_setup(test_no_rounding_loss, setup),
         cmocka_unit_test_setup(test_counter_wrap, setup),
         cmocka_unit_test_setup(test_mouse_yaw, setup),
+        cmocka_unit_test_setup(test_mouse_distance, setup),
         cmocka_unit_test_setup(test_mouse_fallback, setup),
         cmocka_unit_test_setup(test_mouse_trust_threshold, setup),
         cmocka_unit_test_setup(test_turn_by_encoders, setup),
         cmocka_unit_test_setup(test_turn_by_mouse, setup),
+        cmocka_unit_test_setup(test_grid, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
