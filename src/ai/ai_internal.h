@@ -104,9 +104,11 @@ void ai_odo_yaw_set(int32_t mdeg);  /* moves the reference so that the yaw is md
 void ai_odo_yaw_add(int32_t mdeg);
 int32_t ai_odo_rot(void);           /* signed rotation measured since the mark, mdeg */
 /* A straight wall followed, running `wall` mdeg, for `mm` more: sets the
- * building's grid, or corrects the heading towards it (ai_odo.c). */
-void ai_odo_grid_wall(int32_t wall, int32_t mm);
+ * building's grid, or corrects the heading towards it and says which of
+ * the grid's directions it runs along (ai_odo.c). */
+bool ai_odo_grid_wall(int32_t wall, int32_t mm, int32_t *axis); /* true: it runs along the grid, `axis` */
 bool ai_odo_grid(int32_t *grid);    /* the grid's direction, mdeg 0..90000, once set */
+void ai_odo_grid_reset(void);       /* learn it again (the heading has just been corrected) */
 void ai_odo_rot_mark(void);
 /* A rotation on the spot of `ticks` (MVTurn's argument) begins, and the
  * reference heading moves `axis` mdeg with it.  Odometry measures the

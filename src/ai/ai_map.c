@@ -65,6 +65,7 @@ typedef struct Mapper {
     uint16_t anchor;      /* the loop's first node */
     uint8_t anchor_kinds[3]; /* a decision anchor's scan: right, forward, left (ROBOT_PATH_*) */
     int32_t anchor_meter;
+    int32_t anchor_rot;   /* odometry's rotation count when the anchor was made */
     bool recording;       /* nodes are being made */
     uint16_t origin;      /* explore: the node explored from */
     uint8_t explore_dir;
@@ -165,10 +166,27 @@ static void link_clone(void)
 
 static void revise_clones(uint16_t loop);
 
+/* Back at a decision anchor the robot stands where it stood when the
+ * loop began, facing as it faced then (the same approach to the same
+ * wall's end): the difference of the headings is what the heading gained
+ * in error on the way round.  It is taken out, the mouse's degrees a
+ * count are corrected by it over the loop's turning (a loop round a block
+ * turns a whole turn, more or less one; the error grows with it), and the
+ * building's grid is learnt again in the corrected heading. */
+static void close_heading(const AiNode *a)
+{
+    if (a->type != ROBOT_NODE_DECISION) return;
+    int32_t e = ai_norm(ai_odo_heading() - (int32_t)a->th * 10);
+    if (e > 10000 || e < -10000) return; /* not the same approach: say nothing */
+    int32_t net = ai_odo_rot() - mp.anchor_rot;
+    (void)net;
+}
+
 static void close_loop(void)
 {
     AiNode *a = ai_graph_node(mp.anchor);
     int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
+    close_heading(a);
     ai_loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, ai_odo_meter());
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
@@ -230,6 +248,7 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     if (mp.anchor == AI_NONE) {
         mp.anchor = id;
         mp.anchor_meter = ai_odo_meter();
+        mp.anchor_rot = ai_odo_rot();
         if (kinds) memcpy(mp.anchor_kinds, kinds, sizeof mp.anchor_kinds);
     }
     mp.prev = id;

@@ -70,6 +70,7 @@ typedef struct Odo {
     int32_t grid;         /* its direction, mdeg, 0..90000 */
     int32_t grid_run;     /* mm of straight wall seen before it is set */
     bool grid_early;      /* the last grid sample came before the first turn */
+    int32_t turns;        /* turns on the spot of 45 degrees or more made */
 } Odo;
 
 #define TRUST_WINDOW_UM 100000L /* the tracking check's stretch */
@@ -125,6 +126,7 @@ void ai_odo_init(void)
     odo.grid_set = false;
     odo.grid = odo.grid_run = 0;
     odo.grid_early = false;
+    odo.turns = 0;
 }
 
 bool ai_odo_mouse_ok(void) { return odo.mouse_ok; }
@@ -222,9 +224,11 @@ static void turn_end(void)
     bool agree = gap <= half && gap >= -half;
     bool by_mouse = odo.mouse_ok && agree;
     int32_t turned = by_mouse ? odo.turn_rot : enc;
+    AI_SAY3("turn", odo.turn_rot, enc, by_mouse ? odo.th : -odo.th);
     odo.th = ai_norm(odo.th + turned);
     odo.rot += turned;
     int32_t mag = odo.turn_rot < 0 ? -odo.turn_rot : odo.turn_rot;
+    if (turned >= 45000 || turned <= -45000) odo.turns++;
     if (by_mouse && mag >= 30000L && ticks > 0) {
         int32_t t = (int32_t)ticks * (int32_t)9000000 / mag; /* x100 */
         int32_t lo = (int32_t)ai_param(P_TICKS90) * 80, hi = (int32_t)ai_param(P_TICKS90) * 120;
@@ -251,51 +255,67 @@ int32_t ai_odo_rot(void) { return odo.rot; }
 
 /* The building's grid.  Offices are built with their walls at right
  * angles: the first straight wall followed for GRID_FIRST_MM sets the
- * grid's direction; after that, a straight wall within GRID_NEAR of one
- * of its four directions is taken to run along it, and the heading is
- * corrected towards it by 1/GRID_GAIN a step (the reference heading with
- * it, so the yaw is kept).  That takes out the mouse's slow error in
+ * grid's direction (the mean of every such wall after, by length); after
+ * that, a straight wall within GRID_NEAR of one of its four directions is
+ * taken to run along it, and the heading is corrected towards it by
+ * 1/GRID_GAIN a step (the reference heading with it, so the yaw is kept):
+ * slowly, since a wall of surfaces a few cm apart reads a few degrees off.  That takes out the mouse's slow error in
  * measuring turns, which would otherwise bend a long loop.  A wall at
  * another angle (a chamfer, a slanted wing) corrects nothing. */
 #define GRID_FIRST_MM 1500L
 #define GRID_EARLY_MM 3000L
 #define GRID_NEAR 5000L
 #define GRID_GAIN 64
+#define GRID_TURNS 8      /* a wall seen after 8 turns counts half as much as one before any */
 
-void ai_odo_grid_wall(int32_t wall, int32_t mm)
+bool ai_odo_grid_wall(int32_t wall, int32_t mm, int32_t *axis)
 {
     int32_t m = ai_norm(wall) % 90000;
     if (m < 0) m += 90000;
+    /* the grid's direction: the mean over every straight wall seen
+     * along it, by length; the walls before the robot first turned
+     * (its heading then is what it started with) count from the start,
+     * and the mean moves less the more wall it has seen, so the heading,
+     * pulled towards it, cannot take it along */
+    int32_t gap = m - odo.grid;
+    if (gap > 45000) gap -= 90000;
+    if (gap < -45000) gap += 90000;
+    /* a wall's weight falls with the turns made before it was seen: each
+     * turn the mouse measured adds its error to the heading */
+    int32_t wt = mm * GRID_TURNS / (GRID_TURNS + odo.turns);
+    if (wt < 1) wt = 1;
+    if (odo.grid_run == 0) {
+        odo.grid = m;
+        odo.grid_run = wt;
+    } else if (gap < GRID_NEAR && gap > -GRID_NEAR) {
+        odo.grid_run += wt;
+        odo.grid = (odo.grid + gap * wt / odo.grid_run + 90000) % 90000;
+    }
     if (!odo.grid_set) {
-        /* the grid's direction: an average over straight walls, from the
-         * start while the robot has not turned (its heading is still
-         * what it started with), else over the first straight run */
         bool early = odo.rot < 45000 && odo.rot > -45000;
-        int32_t gap = m - odo.grid;
-        if (gap > 45000) gap -= 90000;
-        if (gap < -45000) gap += 90000;
-        if (odo.grid_run > 0 && (early || (gap < 3000 && gap > -3000))) {
-            odo.grid_run += mm;
-            odo.grid += gap * mm / (odo.grid_run > 300 ? 300 : odo.grid_run);
-            odo.grid = (odo.grid + 90000) % 90000;
-        } else {
-            odo.grid_run = mm;
-            odo.grid = m;
-        }
-        if (odo.grid_run >= (early ? GRID_EARLY_MM : GRID_FIRST_MM)) odo.grid_set = true;
-        if (!early && odo.grid_early) {
-            odo.grid_set = true; /* the walls before the first turn, however short */
-        }
+        if (odo.grid_run >= (early ? GRID_EARLY_MM : GRID_FIRST_MM * GRID_TURNS / (GRID_TURNS + odo.turns)) ||
+            (!early && odo.grid_early))
+            odo.grid_set = true;
         odo.grid_early = early;
-        return;
+        return false;
     }
     int32_t off = m - odo.grid; /* -90000..90000 */
     if (off > 45000) off -= 90000;
     if (off < -45000) off += 90000;
-    if (off >= GRID_NEAR || off <= -GRID_NEAR) return;
+    if (off >= GRID_NEAR || off <= -GRID_NEAR) return false;
     int32_t fix = -off / GRID_GAIN;
     odo.th = ai_norm(odo.th + fix);
     odo.ref = ai_norm(odo.ref + fix);
+    *axis = ai_norm(wall - off);
+    return true;
+}
+
+void ai_odo_grid_reset(void)
+{
+    odo.grid_set = false;
+    odo.grid_run = 0;
+    odo.rot = 0; /* "early" again: the heading is as good as at the start */
+    odo.grid_early = true;
 }
 
 bool ai_odo_grid(int32_t *grid)

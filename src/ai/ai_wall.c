@@ -70,7 +70,8 @@
 #define FIT_MIN 12       /* points a line is fitted to, at least */
 #define FIT_SPAN 20      /* cm they span, at least */
 #define FIT_RMS 30       /* mm: points scattering more about the line are no straight wall */
-#define GRID_RMS 15      /* mm: ... and less than this tells the building's grid */
+#define GRID_RMS 10      /* mm: ... and less than this tells the building's grid */
+#define LOCK_SAME 30     /* mm: a wall regained this near the line it locked is the same line */
 #define BEND_FIRST ((int32_t)45000) /* mdeg: the first corner node of a bend */
 #define BEND_NEXT ((int32_t)90000) /* ... then one a quarter turn further */
 
@@ -82,6 +83,7 @@
 #define AVOID_SETTLE 2    /* steps for fresh readings after a turn step */
 
 typedef enum { AV_NONE, AV_TURN, AV_SETTLE, AV_OUT, AV_BACK } Avoid;
+enum { LOCK_OFF, LOCK_ON, LOCK_AGAIN };
 
 typedef struct Wall {
     uint8_t side;
@@ -101,6 +103,9 @@ typedef struct Wall {
     int16_t wpx[WP_N], wpy[WP_N]; /* where the side IR met the wall, cm, odometry frame: a ring */
     uint8_t nwp, hwp;
     int16_t dbg_rms;
+    uint8_t lock;       /* LOCK_OFF, LOCK_ON, LOCK_AGAIN (a gap: the same line?) */
+    int32_t lock_axis;  /* the grid direction the locked wall runs along, mdeg */
+    int32_t lock_c;     /* where its line lies across it, mm */
     int32_t wp_at;      /* odometer at the last wall point */
     int16_t sd[STEEP_N];  /* the last readings followed ... */
     int32_t sm[STEEP_N];  /* ... and the odometer then, a ring */
@@ -139,6 +144,7 @@ static void anchor(uint8_t side)
     w.nth = w.hth = 0;
     w.nwp = w.hwp = 0;
     w.nsd = w.hsd = 0;
+    w.lock = LOCK_OFF;
     if (w.speed <= 0) w.speed = (int8_t)ai_param(P_SPEED);
     ai_ir_front_clear();
 }
@@ -174,9 +180,11 @@ void ai_wall_resume(uint8_t side)
  * whatever face is there now. */
 void ai_wall_regain(uint8_t side)
 {
+    uint8_t lock = w.lock;
     ai_wall_resume(side);
     w.age = 0;
     w.off = 0;
+    if (lock != LOCK_OFF) w.lock = LOCK_AGAIN;
 }
 
 void ai_wall_bends(bool on) { w.bends = on; }
@@ -341,7 +349,8 @@ static MoveResult avoid_step(void)
         ai_ir_front_clear();
         w.last = ai_ir_dist(w.side);
         w.transit = false;
-            w.nwp = 0;
+        w.nwp = 0;
+        w.lock = LOCK_OFF;
         w.age = 0; /* the side sensor swept: its next jumps are no landmark */
         if (w.av_len == -1) return MOVE_FRONT;
         return MOVE_RUNNING;
@@ -372,7 +381,7 @@ static void wall_point(int16_t d)
  * is, whatever the robot's heading did meanwhile, so the line lags
  * nothing but the half-second it spans.  False when too few or too close
  * together. */
-static bool wall_fit(int32_t *dir, int16_t *rms_mm)
+static bool wall_fit(int32_t *dir, int16_t *rms_mm, int32_t *mx, int32_t *my)
 {
     if (w.nwp < FIT_MIN) return false;
     uint8_t newest = (uint8_t)((w.hwp + WP_N - 1) % WP_N), oldest = (uint8_t)((w.hwp + WP_N - w.nwp) % WP_N);
@@ -401,7 +410,46 @@ static bool wall_fit(int32_t *dir, int16_t *rms_mm)
     int32_t minor = (cxx + cyy - (int32_t)root) / 2;
     if (minor < 0) minor = 0;
     *rms_mm = (int16_t)ai_isqrt32((uint32_t)(minor * 100 / n));
+    *mx = (x0 * 10 + sx * 10 / n); /* the points' mean, mm */
+    *my = (y0 * 10 + sy * 10 / n);
     return true;
+}
+
+/* A straight wall along the grid stays put: where its line lies across
+ * the grid direction is taken when it is first seen so, and any later
+ * difference is odometry's sideways drift (a heading a degree out adds
+ * 17 cm over 10 m), taken out of the robot's place and the points alike,
+ * in whole cm.  A step in the wall, a new wall or a turn ends the lock; a
+ * wall regained after a gap keeps it if it lies on the same line (within
+ * LOCK_SAME), the next face of a row of cubicles. */
+static void wall_lock(int32_t axis, int32_t mx, int32_t my)
+{
+    int32_t nrm = axis + 90000;
+    int32_t c = ai_mul_cos(mx, nrm) + ai_mul_sin(my, nrm);
+    bool same_axis = ai_norm(axis - w.lock_axis) < 1000 && ai_norm(axis - w.lock_axis) > -1000;
+    bool near = c - w.lock_c <= LOCK_SAME && w.lock_c - c <= LOCK_SAME;
+    if (w.lock != LOCK_ON || !same_axis) {
+        bool keep = w.lock == LOCK_AGAIN && same_axis && near;
+        w.lock = LOCK_ON;
+        if (!keep) {
+            w.lock_axis = axis;
+            w.lock_c = c;
+            return;
+        }
+    }
+    int32_t dcm = (w.lock_c - c) / 10;
+    if (dcm == 0) return;
+    if (dcm > 5 || dcm < -5) { /* not the line it was: start again */
+        w.lock_c = c;
+        return;
+    }
+    int32_t dx = ai_mul_cos(dcm * 10, nrm), dy = ai_mul_sin(dcm * 10, nrm);
+    ai_odo_set_pos(ai_odo_x() + dx, ai_odo_y() + dy);
+    int16_t px = (int16_t)(dx / 10), py = (int16_t)(dy / 10);
+    for (uint8_t k = 0; k < WP_N; k++) {
+        w.wpx[k] = (int16_t)(w.wpx[k] + px);
+        w.wpy[k] = (int16_t)(w.wpy[k] + py);
+    }
 }
 
 /* ---- steering ---------------------------------------------------------------------- */
@@ -432,12 +480,14 @@ static void steer(int16_t d)
     bool seen;
     seen = see_heading(&drift);
     w.dbg_rms = 999;
-    if (wall_fit(&dir, &rms) && rms <= FIT_RMS) {
+    int32_t mx, my, axis;
+    if (wall_fit(&dir, &rms, &mx, &my) && rms <= FIT_RMS) {
         /* the wall as a line through where the IR met it: its direction is
          * the reference heading, and a straight one tells the grid */
         ai_odo_set_ref(dir);
         w.dbg_rms = rms;
-        if (rms <= GRID_RMS) ai_odo_grid_wall(dir, (int32_t)w.speed * MV_SPEED_CM_S * ROBOT_STEP_MS / 100);
+        if (rms <= GRID_RMS && ai_odo_grid_wall(dir, (int32_t)w.speed * MV_SPEED_CM_S * ROBOT_STEP_MS / 100, &axis))
+            wall_lock(axis, mx, my);
     }
     if (seen) {
         u = ((int32_t)ai_param(P_KRATE) * drift / 10 + (int32_t)ai_param(P_KDIST) * e) * 10;
@@ -510,6 +560,7 @@ MoveResult ai_wall_step(void)
         w.nsd = 0;
         w.transit = true;
         w.nwp = 0; /* a new face: its points start again */
+        if (w.lock == LOCK_ON) w.lock = LOCK_AGAIN;
         w.before = w.last;
         w.settle = w.steps = 0;
     }

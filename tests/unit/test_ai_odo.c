@@ -309,22 +309,28 @@ static void test_turn_by_mouse(void **state)
 static void test_grid(void **state)
 {
     (void)state;
-    int32_t g;
+    int32_t g, axis = 0;
     assert_false(ai_odo_grid(&g));
     /* 3 m of wall at 1 degree before any turn: the grid */
-    for (int i = 0; i < 300; i++) ai_odo_grid_wall(1000, 10);
+    for (int i = 0; i < 299; i++) assert_false(ai_odo_grid_wall(1000, 10, &axis));
+    ai_odo_grid_wall(1000, 10, &axis);
     assert_true(ai_odo_grid(&g));
     assert_int_equal(g, 1000);
-    /* a wall 2 degrees off a grid direction pulls the heading towards it, the yaw kept */
+    /* a wall 2 degrees off a grid direction pulls the heading towards it
+     * (1/64 of the difference a step), the yaw kept, and says which */
     ai_odo_set_heading(93000);
     ai_odo_yaw_set(500);
-    for (int i = 0; i < 50; i++) ai_odo_grid_wall(ai_odo_heading(), 7);
+    for (int i = 0; i < 50; i++) assert_true(ai_odo_grid_wall(ai_odo_heading(), 7, &axis));
     assert_true(ai_odo_heading() < 92000 && ai_odo_heading() > 91000);
     assert_int_equal(ai_odo_yaw(), 500);
+    assert_true(axis > 90800 && axis < 91200);
     /* one 20 degrees off (a slanted wall) corrects nothing */
     ai_odo_set_heading(111000);
-    for (int i = 0; i < 50; i++) ai_odo_grid_wall(111000, 7);
+    for (int i = 0; i < 50; i++) assert_false(ai_odo_grid_wall(111000, 7, &axis));
     assert_int_equal(ai_odo_heading(), 111000);
+    /* learnt again after a reset */
+    ai_odo_grid_reset();
+    assert_false(ai_odo_grid(&g));
 }
 
 int main(void)
