@@ -237,8 +237,9 @@ typedef struct RobotNode {
     uint8_t side;           /* ROBOT_SIDE_* wall followed */
     uint8_t event;          /* landmark: ROBOT_LM_* */
     int16_t size;           /* landmark: size of the change in cm; decision: 0, or where the wall
-                             * followed bends (a corner cut or rounded) the degrees it turns there,
-                             * counter-clockwise positive */
+                             * followed bends (a corner cut or rounded) how far the node stands
+                             * to the left (+) or right of the lane along the wall before the
+                             * bend, cm (never 0: the sign is the bend's) */
     uint8_t path[ROBOT_DIRS]; /* decision: ROBOT_PATH_* per direction */
     uint16_t parent;        /* unknown: its decision node; else NONE */
 } RobotNode;

@@ -194,9 +194,10 @@ void ai_wall_last_step(bool *closer, int16_t *size); /* the step it stopped for 
 /* How far the line of the wall's near face (the one the lane was set
  * from) is from the robot, cm: not thrown by a shelf set back. */
 int16_t ai_wall_lane_distance(void);
-void ai_wall_bends(bool on);  /* report bends: MOVE_BEND at 45 degrees, then every 90 */
+void ai_wall_bends(bool on);  /* report bends: MOVE_BEND at 35 degrees, then every 90 */
 int32_t ai_wall_bend(void);   /* mdeg the wall has bent since it began, towards the followed side + */
 void ai_wall_bend_done(void); /* the bend reported is dealt with: the next at 90 degrees more */
+int16_t ai_wall_bend_offset(void); /* cm the robot stands left (+) of its line before the bend began */
 
 /* Motor commands, turns, seeking a wall, blind moves (ai_motion.c). */
 void ai_motion_motor_go(int8_t speed, int8_t angle);

@@ -52,6 +52,9 @@ typedef enum {
     MS_PEEK_BACK,
     MS_BACK_UP,
     MS_NUDGE,
+    MS_SHIFT_OUT,  /* explore from a bend node straight on: turning to its lane's side */
+    MS_SHIFT_MOVE,
+    MS_SHIFT_IN,
     MS_BEND_TURN,  /* a bend: turning back to the way the wall came */
     MS_BEND_SCAN,
     MS_BEND_BACK,  /* ... and on along it again */
@@ -79,6 +82,8 @@ typedef struct Mapper {
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
     int32_t bend_turn;    /* mdeg turned back to scan at a bend */
+    int16_t bend_off;     /* cm the bend node stands left (+) of the straight wall's lane */
+    int16_t shift;        /* cm to move left (+) before exploring from a bend node */
     bool running;
 } Mapper;
 
@@ -537,10 +542,15 @@ static void decide(void)
  * square corner is.  The robot turns back by the 45 degrees it has come
  * round since the corner's middle, to face the way the wall came, scans,
  * makes the decision node with the pathway kinds in those four
- * directions, and turns on along the wall again. */
+ * directions, and turns on along the wall again.  The node's size is how
+ * far it stands to the side of the lane along the wall before the bend
+ * (negative: to the right, the wall bending clockwise), so that a loop
+ * explored from it straight on starts on that lane. */
 static void bend_start(void)
 {
     int32_t b = ai_wall_bend();
+    mp.bend_off = ai_wall_bend_offset();
+    if (mp.bend_off == 0) mp.bend_off = (int16_t)(b > 0 ? -1 : 1);
     int32_t away = mp.side == ROBOT_SIDE_RIGHT ? 1 : -1; /* counter-clockwise is away from the wall */
     mp.bend_turn = b > 0 ? away * 45000 : -away * 45000;
     ai_wall_bend_done();
@@ -556,11 +566,9 @@ static void bend_decide(void)
     uint8_t h = ai_odo_dir();
     uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
     mp.recording = true;
-    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, (int16_t)(-mp.bend_turn / 500), kinds);
+    uint16_t id = make_node(ROBOT_NODE_DECISION, 0, mp.bend_off, kinds);
     if (id == AI_NONE) return;
     AiNode *n = ai_graph_node(id);
-    /* its heading is the wall's at the bend's middle, the way it goes on */
-    n->th = (int16_t)(ai_norm(ai_odo_heading() - mp.bend_turn) / 10);
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_RIGHT)] = kinds[0];
     n->path[h] = kinds[1];
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = kinds[2];
@@ -694,16 +702,36 @@ bool ai_map_step(void)
             const AiNode *o = ai_graph_node(mp.origin);
             int32_t want = (int32_t)o->th * 10 + (int32_t)(((mp.explore_dir - o->heading + 4) % 4)) * 90000;
             ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
+            /* straight on from a bend node: back to the lane it came along */
+            mp.shift = o->size != 0 && mp.explore_dir == o->heading ? (int16_t)-o->size : 0;
         }
         mp.state = MS_ORIENT;
         break;
     case MS_ORIENT:
         if (ai_motion_turn_step() != MOVE_DONE) break;
+        if (mp.shift > 2 || mp.shift < -2) {
+            ai_motion_turn_start(mp.shift > 0 ? 1 : -1);
+            mp.state = MS_SHIFT_OUT;
+            break;
+        }
+        /* fall through */
+    case MS_SHIFT_IN:
+        if (mp.state == MS_SHIFT_IN && ai_motion_turn_step() != MOVE_DONE) break;
         ai_wall_bends(true);
         mp.recording = true;
         mp.anchor_meter = ai_odo_meter();
         mp.straight = false;
         seek(SEEK_EXPLORE_CM);
+        break;
+    case MS_SHIFT_OUT:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        ai_motion_move_start((int16_t)(mp.shift > 0 ? mp.shift : -mp.shift));
+        mp.state = MS_SHIFT_MOVE;
+        break;
+    case MS_SHIFT_MOVE:
+        if (ai_motion_move_step() == MOVE_RUNNING) break;
+        ai_motion_turn_start(mp.shift > 0 ? -1 : 1);
+        mp.state = MS_SHIFT_IN;
         break;
     case MS_SEEK:
         on_seek(ai_motion_seek_step());

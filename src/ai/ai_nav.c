@@ -299,6 +299,7 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         const AiNode *m = a->type == ROBOT_NODE_LANDMARK ? a : b;
         uint8_t side = m == a ? hop_side(a, d) : hop_side(b, d);
         bool same = nv.following && side == nv.side;
+        AI_SAY3("nav follow", side, ai_ir_wall(side), same);
         nv.side = side;
         if (same) ai_wall_resume(side);
         else ai_wall_start(side);

@@ -72,7 +72,8 @@
 #define FIT_RMS 30       /* mm: points scattering more about the line are no straight wall */
 #define GRID_RMS 10      /* mm: ... and less than this tells the building's grid */
 #define LOCK_SAME 30     /* mm: a wall regained this near the line it locked is the same line */
-#define BEND_FIRST ((int32_t)45000) /* mdeg: the first corner node of a bend */
+#define BEND_FIRST ((int32_t)35000) /* mdeg: the first corner node of a bend */
+#define BEND_STRAIGHT ((int32_t)5000) /* mdeg: bent less than this since the last corner node, it is still straight */
 #define BEND_NEXT ((int32_t)90000) /* ... then one a quarter turn further */
 
 #define MARGIN_PASS 8    /* cm the side passes an obstacle by */
@@ -116,6 +117,8 @@ typedef struct Wall {
     int32_t bend;       /* mdeg the wall's direction has turned since it began, counter-clockwise */
     int32_t bend_ref;   /* the wall's direction when the bend was last added to */
     int32_t bend_next;  /* mdeg of bend at which to report next */
+    int32_t bend_mark;  /* the bend at the last report (or the start) */
+    int32_t line_x, line_y, line_dir; /* where the robot last was on the straight before a bend, mm, mdeg */
     /* passing something ahead */
     Avoid avoid;
     uint8_t wait;
@@ -160,6 +163,10 @@ void ai_wall_start(uint8_t side)
     w.bend = 0;
     w.bend_ref = ai_odo_ref();
     w.bend_next = BEND_FIRST;
+    w.bend_mark = 0;
+    w.line_x = ai_odo_x();
+    w.line_y = ai_odo_y();
+    w.line_dir = ai_odo_ref();
 }
 
 /* The same wall after a step: the lane and the bend are kept. */
@@ -172,6 +179,10 @@ void ai_wall_resume(uint8_t side)
         w.bend = 0;
         w.bend_ref = ai_odo_ref();
         w.bend_next = BEND_FIRST;
+        w.bend_mark = 0;
+        w.line_x = ai_odo_x();
+        w.line_y = ai_odo_y();
+        w.line_dir = ai_odo_ref();
     }
 }
 
@@ -189,9 +200,19 @@ void ai_wall_regain(uint8_t side)
 
 void ai_wall_bends(bool on) { w.bends = on; }
 
-int32_t ai_wall_bend(void) { return w.bend * -towards(); }
+int32_t ai_wall_bend(void) { return w.bend * towards(); }
 
-void ai_wall_bend_done(void) { w.bend_next += BEND_NEXT; }
+void ai_wall_bend_done(void)
+{
+    w.bend_next += BEND_NEXT;
+    w.bend_mark = w.bend;
+}
+
+int16_t ai_wall_bend_offset(void)
+{
+    int32_t dx = ai_odo_x() - w.line_x, dy = ai_odo_y() - w.line_y;
+    return (int16_t)((-ai_mul_sin(dx, w.line_dir) + ai_mul_cos(dy, w.line_dir)) / 10);
+}
 
 void ai_wall_last_step(bool *closer, int16_t *size)
 {
@@ -500,6 +521,11 @@ static void steer(int16_t d)
      * of rounded corners goes past 180 degrees) */
     w.bend += ai_norm(ai_odo_ref() - w.bend_ref);
     w.bend_ref = ai_odo_ref();
+    if (w.bend - w.bend_mark < BEND_STRAIGHT && w.bend_mark - w.bend < BEND_STRAIGHT) {
+        w.line_x = ai_odo_x();
+        w.line_y = ai_odo_y();
+        w.line_dir = ai_odo_ref();
+    }
     AI_SAY3("wall", d * 1000 + e, ai_wall_bend(), (int32_t)w.dbg_rms * 1000000 + ai_odo_ref());
     /* out of steering, or the wall running off fast: slow down */
     int8_t want = (int8_t)ai_param(P_SPEED);
