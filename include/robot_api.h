@@ -262,6 +262,13 @@ void SendNode(const RobotNode *node);
 #define ROBOT_STATUS_LOST         6 /* gave up: could not follow the route */
 #define ROBOT_STATUS_BAD_COMMAND  7 /* arg: the command's op */
 #define ROBOT_STATUS_COLLISION    8 /* a bump switch fired */
+#define ROBOT_STATUS_GAVE_UP      9 /* a loop given up: run past any plausible length (the AI's
+                                     * bound, docs/ai.md) without coming back to where it began;
+                                     * arg: the loop's first node (0 if none) */
+#define ROBOT_STATUS_STUCK       10 /* mapping given up: no progress (scanned again and again at
+                                     * one place); arg: the last node made (0 if none) */
+#define ROBOT_STATUS_EXPLORED    11 /* explore all: no unexplored hallway is left; arg: the node
+                                     * the robot then returns to (its start) */
 void SendStatus(uint8_t status, uint16_t arg);
 
 /* navbot: a short debug text for the monitor (at most 60 characters are

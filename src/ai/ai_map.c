@@ -33,7 +33,11 @@
 #include <string.h>
 
 #define LOOP_MIN_MM 8000L    /* a loop must be at least this long */
-#define LOOP_MAX_MM 400000L  /* give up: no loop closes in 400 m */
+#define LOOP_MAX_MM 300000L  /* give up: a loop round the largest floor is some 200 m, none runs 300 */
+#define NODE_MIN_MM 50       /* no landmark this near the last node: no two nodes without travel */
+#define DEC_MIN_MM 350       /* a junction this near the last decision node is the same one, scanned again */
+#define RESCANS_ESCAPE 2     /* scanned again this often at one place: out into the hallway ... */
+#define RESCANS_MAX 5        /* ... and this often: mapping gives up, stuck */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
 
@@ -85,6 +89,10 @@ typedef struct Mapper {
     int16_t bend_off;     /* cm the bend node stands left (+) of the straight wall's lane */
     int16_t shift;        /* cm to move left (+) before exploring from a bend node */
     bool running;
+    int32_t node_x, node_y; /* where the last node was made, mm */
+    int32_t dec_x, dec_y;   /* ... and the last decision node */
+    bool have_dec;
+    uint8_t rescans;        /* junctions scanned again at the last decision node's place */
 } Mapper;
 
 static Mapper mp;
@@ -207,6 +215,13 @@ static void close_loop(void)
     stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
 }
 
+/* How far the robot is from a place, mm (Manhattan: a bound, cheaply). */
+static int32_t dist_mm(int32_t x, int32_t y)
+{
+    int32_t dx = ai_odo_x() - x, dy = ai_odo_y() - y;
+    return (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+}
+
 /* Make a node where the robot is, linked from the last one; `kinds` is a
  * decision node's scan (right, forward, left as ROBOT_PATH_*), else NULL.
  * Returns its id; AI_NONE when the pool is full (mapping has then
@@ -221,9 +236,11 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
         return AI_NONE;
     }
     if (ai_odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
-        stop_mapping(ROBOT_STATUS_LOST, mp.anchor);
+        stop_mapping(ROBOT_STATUS_GAVE_UP, mp.anchor);
         return AI_NONE;
     }
+    /* the watchdog of progress: a landmark needs travel since the last node */
+    if (type == ROBOT_NODE_LANDMARK && mp.prev != AI_NONE && dist_mm(mp.node_x, mp.node_y) < NODE_MIN_MM) return AI_NONE;
     uint16_t id = ai_graph_new(type);
     if (id == AI_NONE) {
         stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
@@ -257,6 +274,13 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
         if (kinds) memcpy(mp.anchor_kinds, kinds, sizeof mp.anchor_kinds);
     }
     mp.prev = id;
+    mp.node_x = ai_odo_x();
+    mp.node_y = ai_odo_y();
+    if (type == ROBOT_NODE_DECISION) {
+        mp.dec_x = mp.node_x;
+        mp.dec_y = mp.node_y;
+        mp.have_dec = true;
+    }
     return id;
 }
 
@@ -319,6 +343,8 @@ static uint16_t new_loop_id(void)
 void ai_map_start(uint8_t side)
 {
     mp.bump_count = 0;
+    mp.have_dec = false;
+    mp.rescans = 0;
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
@@ -336,6 +362,8 @@ void ai_map_start(uint8_t side)
 void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
     mp.bump_count = 0;
+    mp.have_dec = false;
+    mp.rescans = 0;
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
@@ -502,6 +530,30 @@ static void decide(void)
         return;
     }
     mp.recording = true;
+    int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
+    if (mp.have_dec && dist_mm(mp.dec_x, mp.dec_y) < DEC_MIN_MM) {
+        /* the same junction again (the robot came back out of a room and
+         * lost the wall at once, or crept up to a corner): no second node,
+         * no second look into the room; again and again, out into the
+         * hallway; and in the end, stuck */
+        if (++mp.rescans > RESCANS_MAX) {
+            stop_mapping(ROBOT_STATUS_STUCK, mp.prev == AI_NONE ? 0 : mp.prev);
+            return;
+        }
+        if (mp.rescans >= RESCANS_ESCAPE) mp.quarters = (int8_t)-towards;
+        else if (k[SNR_FORWARD] != SNR_WALL) mp.quarters = 0;
+        else if (other_k != SNR_WALL) mp.quarters = (int8_t)-towards;
+        else mp.quarters = 2;
+        mp.straight = mp.quarters == 0;
+        if (mp.quarters == 0) {
+            seek(ai_param(P_SEEK_MAX));
+            return;
+        }
+        ai_motion_turn_start(mp.quarters);
+        mp.state = MS_TURN;
+        return;
+    }
+    mp.rescans = 0;
     uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
     uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, kinds);
     if (id == AI_NONE) return;
@@ -511,7 +563,6 @@ static void decide(void)
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
     n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
-    int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
     if (side_k == SNR_HALLWAY) {
         mp.quarters = towards;
     } else if (side_k == SNR_UNKNOWN && ai_param(P_PEEK) > 0) {
@@ -566,6 +617,11 @@ static void bend_decide(void)
     uint8_t h = ai_odo_dir();
     uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
     mp.recording = true;
+    if (mp.have_dec && dist_mm(mp.dec_x, mp.dec_y) < DEC_MIN_MM) {
+        ai_motion_turn_mdeg(-mp.bend_turn); /* a bend just after a junction: that junction it is */
+        mp.state = MS_BEND_BACK;
+        return;
+    }
     uint16_t id = make_node(ROBOT_NODE_DECISION, 0, mp.bend_off, kinds);
     if (id == AI_NONE) return;
     AiNode *n = ai_graph_node(id);

@@ -92,8 +92,8 @@ static void lcd_signed(uint8_t col, uint8_t row, int16_t v, uint8_t width)
 /* Names of at most 8 characters, so a name and its argument fit a row. */
 static const char *lcd_status_name(uint8_t st)
 {
-    static const char *const names[] = {"IDLE", "MAPPING", "LOOP AT", "GOING TO", "AT GOAL",
-                                        "POOLFULL", "LOST", "BAD CMD", "BUMPED"};
+    static const char *const names[] = {"IDLE", "MAPPING", "LOOP AT", "GOING TO", "AT GOAL", "POOLFULL",
+                                        "LOST", "BAD CMD", "BUMPED", "GAVE UP", "STUCK", "EXPLORED"};
     return st < sizeof names / sizeof names[0] ? names[st] : "?";
 }
 

@@ -23,7 +23,8 @@
 
 static const char *const ai_names[] = {"idle",         "mapping",   "loop_closed",
                                        "navigating",   "goal_reached", "pool_full",
-                                       "lost",         "bad_command", "collision"};
+                                       "lost",         "bad_command", "collision",
+                                       "gave_up",      "stuck",       "explored"};
 static const char *const kind_names[] = {"none", "hallway", "wall", "unknown"};
 
 #define COUNT(a) (sizeof(a) / sizeof((a)[0]))
