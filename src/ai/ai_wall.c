@@ -73,7 +73,9 @@
 #define GRID_RMS 10      /* mm: ... and less than this tells the building's grid */
 #define LOCK_SAME 30     /* mm: a wall regained this near the line it locked is the same line */
 #define BEND_FIRST ((int32_t)35000) /* mdeg: the first corner node of a bend */
-#define BEND_STRAIGHT ((int32_t)5000) /* mdeg: bent less than this since the last corner node, it is still straight */
+#define BEND_STRAIGHT ((int32_t)5000) /* mdeg: a wall this near the straight's direction is still straight */
+#define STEADY_DEG ((int32_t)2000)    /* mdeg: fits this near each other ... */
+#define STEADY_MM 400                  /* ... this far: a straight wall (a curve of 3 m turns 8 degrees in that) */
 #define BEND_NEXT ((int32_t)90000) /* ... then one a quarter turn further */
 
 #define MARGIN_PASS 8    /* cm the side passes an obstacle by */
@@ -114,10 +116,12 @@ typedef struct Wall {
     int8_t speed;
     uint8_t ramp;       /* steps towards speeding up again */
     bool bends;         /* report bends (MOVE_BEND) */
-    int32_t bend;       /* mdeg the wall's direction has turned since it began, counter-clockwise */
-    int32_t bend_ref;   /* the wall's direction when the bend was last added to */
-    int32_t bend_next;  /* mdeg of bend at which to report next */
-    int32_t bend_mark;  /* the bend at the last report (or the start) */
+    int32_t bend;       /* mdeg the wall's direction has turned from bend_base, counter-clockwise */
+    int32_t bend_base;  /* the direction of the straight wall before the bend (advanced by each report) */
+    int8_t bend_sign;   /* the way the reported bend turns (0: none reported yet) */
+    int32_t steady_dir; /* the wall's direction while it stays steady ... */
+    int32_t steady_mm;  /* ... and for how far, mm */
+    int32_t steady_at;  /* odometer at the last steadiness check */
     int32_t line_x, line_y, line_dir; /* where the robot last was on the straight before a bend, mm, mdeg */
     /* passing something ahead */
     Avoid avoid;
@@ -152,6 +156,19 @@ static void anchor(uint8_t side)
     ai_ir_front_clear();
 }
 
+/* The bend starts from the wall as it is now. */
+static void bend_reset(void)
+{
+    w.bend = 0;
+    w.bend_base = w.steady_dir = ai_odo_ref();
+    w.bend_sign = 0;
+    w.steady_mm = 0;
+    w.steady_at = ai_odo_meter();
+    w.line_x = ai_odo_x();
+    w.line_y = ai_odo_y();
+    w.line_dir = ai_odo_ref();
+}
+
 /* A newly found wall: its first readings come off an edge at an angle,
  * so for SETTLE_NEW steps a jump in them is no landmark. */
 void ai_wall_start(uint8_t side)
@@ -160,13 +177,7 @@ void ai_wall_start(uint8_t side)
     anchor(side);
     w.age = 0;
     w.off = 0;
-    w.bend = 0;
-    w.bend_ref = ai_odo_ref();
-    w.bend_next = BEND_FIRST;
-    w.bend_mark = 0;
-    w.line_x = ai_odo_x();
-    w.line_y = ai_odo_y();
-    w.line_dir = ai_odo_ref();
+    bend_reset();
 }
 
 /* The same wall after a step: the lane and the bend are kept. */
@@ -176,13 +187,7 @@ void ai_wall_resume(uint8_t side)
     anchor(side);
     if (!same) {
         w.off = 0;
-        w.bend = 0;
-        w.bend_ref = ai_odo_ref();
-        w.bend_next = BEND_FIRST;
-        w.bend_mark = 0;
-        w.line_x = ai_odo_x();
-        w.line_y = ai_odo_y();
-        w.line_dir = ai_odo_ref();
+        bend_reset();
     }
 }
 
@@ -204,8 +209,9 @@ int32_t ai_wall_bend(void) { return w.bend * towards(); }
 
 void ai_wall_bend_done(void)
 {
-    w.bend_next += BEND_NEXT;
-    w.bend_mark = w.bend;
+    w.bend_sign = (int8_t)(w.bend > 0 ? 1 : -1);
+    w.bend_base = ai_norm(w.bend_base + w.bend_sign * BEND_NEXT);
+    w.bend = ai_norm(w.bend - w.bend_sign * BEND_NEXT);
 }
 
 int16_t ai_wall_bend_offset(void)
@@ -473,6 +479,36 @@ static void wall_lock(int32_t axis, int32_t mx, int32_t my)
     }
 }
 
+/* The bend, from the lines fitted to the wall alone: how far the wall's
+ * direction has turned from the straight wall before it.  A wall that
+ * keeps its direction within STEADY_DEG for STEADY_MM is straight: the
+ * bend is measured from it, and where the robot is on it is the lane a
+ * bend node is measured against; one that stays steady so at a
+ * direction is straight, and the bend counts from it: along a wall, or
+ * after a corner rounded, or along a slanted stretch.  So the scatter of the fits, a few degrees from face
+ * to face of a row of cabinets, never adds up to a corner. */
+static void bend_update(int32_t dir)
+{
+    int32_t gone = ai_odo_meter() - w.steady_at;
+    w.steady_at = ai_odo_meter();
+    if (ai_norm(dir - w.steady_dir) < STEADY_DEG && ai_norm(dir - w.steady_dir) > -STEADY_DEG) {
+        w.steady_mm += gone;
+    } else {
+        w.steady_dir = dir;
+        w.steady_mm = 0;
+    }
+    w.bend = ai_norm(dir - w.bend_base);
+    AI_SAY3("bend", dir, w.bend_base, w.steady_mm);
+    if (w.steady_mm >= STEADY_MM) {
+        if (w.bend >= BEND_STRAIGHT || w.bend <= -BEND_STRAIGHT) w.bend_sign = 0; /* a new straight */
+        w.bend_base = w.steady_dir;
+        w.bend = 0;
+        w.line_x = ai_odo_x();
+        w.line_y = ai_odo_y();
+        w.line_dir = dir;
+    }
+}
+
 /* ---- steering ---------------------------------------------------------------------- */
 
 static void steer(int16_t d)
@@ -502,7 +538,9 @@ static void steer(int16_t d)
     seen = see_heading(&drift);
     w.dbg_rms = 999;
     int32_t mx, my, axis;
+    bool fitted = false;
     if (wall_fit(&dir, &rms, &mx, &my) && rms <= FIT_RMS) {
+        fitted = true;
         /* the wall as a line through where the IR met it: its direction is
          * the reference heading, and a straight one tells the grid */
         ai_odo_set_ref(dir);
@@ -517,15 +555,7 @@ static void steer(int16_t d)
         u = (int32_t)ai_param(P_KDIST) * e * 10 - towards() * ai_motion_heading_hold_x1000();
     }
     int32_t total = u;
-    /* the bend: the wall's turning, step by step (a whole block's worth
-     * of rounded corners goes past 180 degrees) */
-    w.bend += ai_norm(ai_odo_ref() - w.bend_ref);
-    w.bend_ref = ai_odo_ref();
-    if (w.bend - w.bend_mark < BEND_STRAIGHT && w.bend_mark - w.bend < BEND_STRAIGHT) {
-        w.line_x = ai_odo_x();
-        w.line_y = ai_odo_y();
-        w.line_dir = ai_odo_ref();
-    }
+    if (fitted) bend_update(dir);
     AI_SAY3("wall", d * 1000 + e, ai_wall_bend(), (int32_t)w.dbg_rms * 1000000 + ai_odo_ref());
     /* out of steering, or the wall running off fast: slow down */
     int8_t want = (int8_t)ai_param(P_SPEED);
@@ -593,10 +623,9 @@ MoveResult ai_wall_step(void)
     if (!w.transit) {
         steer(d);
         w.last = d;
-        if (w.bends) {
-            int32_t b = ai_wall_bend();
-            if (b >= w.bend_next || -b >= w.bend_next) return MOVE_BEND;
-        }
+        if (w.bends && (w.bend >= BEND_FIRST || w.bend <= -BEND_FIRST) &&
+            (w.bend_sign == 0 || (w.bend > 0) == (w.bend_sign > 0)))
+            return MOVE_BEND;
         return MOVE_RUNNING;
     }
     /* transitory: straight on, holding the heading, until the readings settle */
