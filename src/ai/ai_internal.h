@@ -198,6 +198,7 @@ void ai_wall_bends(bool on);  /* report bends: MOVE_BEND at 35 degrees, then eve
 int32_t ai_wall_bend(void);   /* mdeg the wall has bent since it began, towards the followed side + */
 void ai_wall_bend_done(void); /* the bend reported is dealt with: the next at 90 degrees more */
 int16_t ai_wall_bend_offset(void); /* cm the robot stands left (+) of its line before the bend began */
+int32_t ai_wall_bend_line(void);   /* the direction the bend is measured from (the straight's, then a quarter on each time), mdeg */
 
 /* Motor commands, turns, seeking a wall, blind moves (ai_motion.c). */
 void ai_motion_motor_go(int8_t speed, int8_t angle);

@@ -40,6 +40,7 @@
 #define RESCANS_MAX 5        /* ... and this often: mapping gives up, stuck */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
+#define EXPLORE_CLEAR_CM 60
 
 typedef enum {
     MS_IDLE,
@@ -59,6 +60,7 @@ typedef enum {
     MS_SHIFT_OUT,  /* explore from a bend node straight on: turning to its lane's side */
     MS_SHIFT_MOVE,
     MS_SHIFT_IN,
+    MS_CLEAR,      /* explore: straight on clear of the junction's own walls, then seek */
     MS_BEND_TURN,  /* a bend: turning back to the way the wall came */
     MS_BEND_SCAN,
     MS_BEND_BACK,  /* ... and on along it again */
@@ -590,8 +592,8 @@ static void decide(void)
 
 /* A bend: the wall followed has turned by a corner's worth without a
  * break (a corner cut at 45 degrees, or rounded): a junction as much as a
- * square corner is.  The robot turns back by the 45 degrees it has come
- * round since the corner's middle, to face the way the wall came, scans,
+ * square corner is.  The robot turns back to face the way the straight
+ * wall before the bend ran, scans,
  * makes the decision node with the pathway kinds in those four
  * directions, and turns on along the wall again.  The node's size is how
  * far it stands to the side of the lane along the wall before the bend
@@ -601,9 +603,10 @@ static void bend_start(void)
 {
     int32_t b = ai_wall_bend();
     mp.bend_off = ai_wall_bend_offset();
-    if (mp.bend_off == 0) mp.bend_off = (int16_t)(b > 0 ? -1 : 1);
     int32_t away = mp.side == ROBOT_SIDE_RIGHT ? 1 : -1; /* counter-clockwise is away from the wall */
-    mp.bend_turn = b > 0 ? away * 45000 : -away * 45000;
+    if (mp.bend_off == 0) mp.bend_off = (int16_t)(b > 0 ? -away : away);
+    /* back to face the way the straight wall before the bend ran */
+    mp.bend_turn = ai_norm(ai_wall_bend_line() - ai_odo_heading());
     ai_wall_bend_done();
     ai_motion_motor_stop();
     ai_motion_turn_mdeg(mp.bend_turn);
@@ -777,8 +780,18 @@ bool ai_map_step(void)
         mp.recording = true;
         mp.anchor_meter = ai_odo_meter();
         mp.straight = false;
-        seek(SEEK_EXPLORE_CM);
+        /* a junction's own walls (a cut or rounded corner, falling away)
+         * are beside it: the new loop's wall lies further on */
+        ai_motion_move_start(EXPLORE_CLEAR_CM);
+        mp.state = MS_CLEAR;
         break;
+    case MS_CLEAR: {
+        MoveResult r = ai_motion_move_step();
+        if (r == MOVE_RUNNING) break;
+        if (r == MOVE_BUMP) back_up();
+        else seek(SEEK_EXPLORE_CM - EXPLORE_CLEAR_CM);
+        break;
+    }
     case MS_SHIFT_OUT:
         if (ai_motion_turn_step() != MOVE_DONE) break;
         ai_motion_move_start((int16_t)(mp.shift > 0 ? mp.shift : -mp.shift));

@@ -214,6 +214,8 @@ void ai_wall_bend_done(void)
     w.bend = ai_norm(w.bend - w.bend_sign * BEND_NEXT);
 }
 
+int32_t ai_wall_bend_line(void) { return w.bend_base; }
+
 int16_t ai_wall_bend_offset(void)
 {
     int32_t dx = ai_odo_x() - w.line_x, dy = ai_odo_y() - w.line_y;
@@ -498,7 +500,6 @@ static void bend_update(int32_t dir)
         w.steady_mm = 0;
     }
     w.bend = ai_norm(dir - w.bend_base);
-    AI_SAY3("bend", dir, w.bend_base, w.steady_mm);
     if (w.steady_mm >= STEADY_MM) {
         if (w.bend >= BEND_STRAIGHT || w.bend <= -BEND_STRAIGHT) w.bend_sign = 0; /* a new straight */
         w.bend_base = w.steady_dir;
