@@ -16,7 +16,7 @@
 #define SENDS_PER_STEP 4
 #define CMD_QUEUE 4 /* commands that may arrive between two steps */
 
-typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV } Mode;
+typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV, MODE_EXPLORE } Mode;
 
 typedef struct Ai {
     Mode mode;
@@ -72,6 +72,7 @@ void ai_init(void)
     ai_graph_init();
     ai_map_init();
     ai_nav_init();
+    ai_explore_init();
     SNRReset();
     SNRSetFowardScan();
 }
@@ -122,6 +123,12 @@ static void do_command(void)
         ai.mode = MODE_MAP;
         return;
     case ROBOT_CMD_EXPLORE:
+        if (c->node == AI_NONE) {
+            /* explore all: from where the robot stands, on a graph or not */
+            ai_explore_start();
+            ai.mode = MODE_EXPLORE;
+            return;
+        }
         if (c->side > 1 || c->dir > 3 || ai_graph_node(c->node) == 0 || ai_graph_node(c->node)->type != ROBOT_NODE_DECISION ||
             ai_nav_current() == AI_NONE) {
             refuse();
@@ -189,6 +196,12 @@ void ai_step(void)
     case MODE_MAP:
         if (!ai_map_step()) {
             ai_nav_set_current(ai_map_last_node());
+            go_idle();
+        }
+        break;
+    case MODE_EXPLORE:
+        if (!ai_explore_step()) {
+            if (ai_explore_succeeded()) ai_status(ROBOT_STATUS_GOAL_REACHED, ai_nav_current());
             go_idle();
         }
         break;

@@ -261,7 +261,7 @@ uint16_t ai_graph_max_loop(void);    /* the highest loop id in the graph (0: non
 
 /* ---- shortest paths (ai_path.c): a search spread over steps --------------------------- */
 
-void ai_path_start(uint16_t from, uint16_t to);
+void ai_path_start(uint16_t from, uint16_t to); /* to AI_NONE: every node's distance (ai_path_dist) */
 /* Expand some nodes; true when finished (found or not). */
 bool ai_path_step(void);
 bool ai_path_found(void);
@@ -269,6 +269,7 @@ bool ai_path_found(void);
  * `from`.  Returns its length. */
 uint16_t ai_path_route(uint16_t *route, uint16_t cap);
 uint32_t ai_path_cost(void);
+uint32_t ai_path_dist(uint16_t id); /* a settled node's distance from `from`; 0xFFFFFFFF: none */
 
 /* ---- loop closing (ai_loop.c) ------------------------------------------------------------ */
 
@@ -294,6 +295,12 @@ void ai_nav_set_current(uint16_t node);                          /* the robot is
 bool ai_nav_step(void);                                          /* false when navigation is over */
 bool ai_nav_succeeded(void);
 uint16_t ai_nav_current(void);
+
+/* explore all (ai_explore.c): frontier exploration over the graph */
+void ai_explore_init(void);
+void ai_explore_start(void);
+bool ai_explore_step(void); /* false when it is over */
+bool ai_explore_succeeded(void);
 
 /* Report a status once (the AI's status path). */
 void ai_status(uint8_t status, uint16_t arg);

@@ -82,7 +82,7 @@ void ai_path_start(uint16_t from, uint16_t to)
     ps.from = from;
     ps.to = to;
     ps.found = false;
-    ps.finished = ai_graph_node(from) == 0 || ai_graph_node(to) == 0;
+    ps.finished = ai_graph_node(from) == 0 || (to != AI_NONE && ai_graph_node(to) == 0);
     if (ps.finished) return;
     ps.dist[from] = 0;
     heap_push(from);
@@ -120,6 +120,7 @@ bool ai_path_step(void)
 }
 
 bool ai_path_found(void) { return ps.found; }
+uint32_t ai_path_dist(uint16_t id) { return id < AI_POOL && is_done(id) ? ps.dist[id] : FAR; }
 uint32_t ai_path_cost(void) { return ps.found ? ps.dist[ps.to] : FAR; }
 
 uint16_t ai_path_route(uint16_t *route, uint16_t cap)

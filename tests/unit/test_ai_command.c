@@ -394,8 +394,10 @@ static void test_explore_marks_way(void **state)
     uint32_t sent = mock.n_nodes;
     send_cmd(cmd(ROBOT_CMD_EXPLORE, 3, ROBOT_DIR_E, ROBOT_SIDE_RIGHT));
     tick_n(10);
-    mock.ir[MOCK_IR_RIGHT] = 35; /* the wall is gained: a landmark */
-    tick_n(10);
+    mock.ir[MOCK_IR_RIGHT] = 35; /* the wall is gained, past the 60 cm clear of the junction: a landmark */
+    tick_n(60);
+    assert_int_equal(ai_graph_node(3)->path[ROBOT_DIR_E], ROBOT_PATH_HALLWAY); /* not yet */
+    tick_n(60);
     assert_int_equal(ai_graph_node(3)->path[ROBOT_DIR_E], ROBOT_PATH_EXPLORED);
     assert_int_equal(ai_graph_node(3)->link[ROBOT_DIR_E], 9);
     ai_test_flush();

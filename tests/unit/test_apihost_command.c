@@ -49,6 +49,10 @@ static void test_every_word(void **state)
     assert_int_equal(c.value, 32767);
     c = parse_ok("explore 0 e left");
     assert_int_equal(c.dir, ROBOT_DIR_E);
+    c = parse_ok("explore ALL");
+    assert_int_equal(c.op, ROBOT_CMD_EXPLORE);
+    assert_int_equal(c.node, ROBOT_NODE_NONE);
+    assert_int_equal(c.side, ROBOT_SIDE_RIGHT);
 }
 
 static void test_blank_and_comment(void **state)
@@ -101,7 +105,7 @@ static void test_errors(void **state)
 static void test_format_round_trip(void **state)
 {
     (void)state;
-    const char *lines[] = {"map right", "explore 3 north left", "goto 12", "at 7 west", "stop", "set 4 -20"};
+    const char *lines[] = {"map right", "explore 3 north left", "explore all", "goto 12", "at 7 west", "stop", "set 4 -20"};
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         RobotCommand c = parse_ok(lines[i]);
         char buf[64];

@@ -161,11 +161,16 @@ int command_parse(const char *line, RobotCommand *out, char *err, size_t errlen)
         snprintf(err, errlen, "unknown command '%s' (map, explore, goto, at, stop, set)", words[0]);
         return -1;
     }
-    if ((size_t)(n - 1) != strlen(v->args)) return usage(v, err, errlen);
     RobotCommand c;
     memset(&c, 0, sizeof c);
     c.op = v->op;
     c.node = ROBOT_NODE_NONE;
+    /* "explore all": every loop reachable, the AI choosing (node NONE) */
+    if (v->op == ROBOT_CMD_EXPLORE && n == 2 && strcasecmp(words[1], "all") == 0) {
+        *out = c;
+        return 1;
+    }
+    if ((size_t)(n - 1) != strlen(v->args)) return usage(v, err, errlen);
     for (int i = 1; i < n; i++)
         if (parse_arg(v->args[i - 1], words[i], &c, err, errlen) != 0) return -1;
     *out = c;
@@ -177,6 +182,7 @@ int command_format(const RobotCommand *c, char *buf, size_t len)
     switch (c->op) {
     case ROBOT_CMD_MAP: return snprintf(buf, len, "map %s", command_side_name(c->side));
     case ROBOT_CMD_EXPLORE:
+        if (c->node == ROBOT_NODE_NONE) return snprintf(buf, len, "explore all");
         return snprintf(buf, len, "explore %u %s %s", (unsigned)c->node, command_dir_name(c->dir),
                         command_side_name(c->side));
     case ROBOT_CMD_GOTO: return snprintf(buf, len, "goto %u", (unsigned)c->node);

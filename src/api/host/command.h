@@ -6,6 +6,7 @@
  *
  *   map SIDE                   start mapping here following SIDE
  *   explore NODE DIR SIDE      map a new loop from NODE heading DIR
+ *   explore all                map every loop reachable, the AI choosing (node NONE)
  *   goto NODE                  navigate to NODE
  *   at NODE DIR                the robot stands at NODE heading DIR
  *   stop                       stop and wait
