@@ -19,7 +19,7 @@ enum { STREAM_DRIVE = 1, STREAM_SONAR = 2, STREAM_WORLD = 3, STREAM_START = 4, S
 
 SimOptions sim_options_default(void)
 {
-    SimOptions o = { .seed = 1, .noise = 1.0, .ir_noise = 1.0, .slip = 1.0, .gap_cm = 3.0 };
+    SimOptions o = { .seed = 1, .noise = 1.0, .ir_noise = 1.0, .slip = 1.0, .robot_scale = 1.0, .gap_cm = 3.0 };
     return o;
 }
 

@@ -43,6 +43,7 @@ typedef struct SimOptions {
     double ir_noise;      /* scales the IR output noise (default 1) */
     double dark;          /* share of surfaces made dark (ir=0.1) at random, 0..1 */
     double slip;          /* scales the encoder slip (default 1) */
+    double robot_scale;   /* track travel a tick, against the model's (default 1): a robot that differs from its model */
     double sonar_loss;    /* extra probability a sonar echo is lost, 0..1 */
     double jitter_cm;     /* start displaced by up to this far, at random (default 0) */
     double jitter_deg;    /* and turned by up to this much either way (default 0) */

@@ -282,8 +282,10 @@ void sim_drive_tick(Sim *s)
     /* encoders count the tracks */
     d->travel_l += d->vl * dt;
     d->travel_r += d->vr * dt;
-    d->ticks_l += count_ticks(&d->travel_l, md->tick);
-    d->ticks_r += count_ticks(&d->travel_r, md->tick);
+    /* --robot-scale: the tracks go further (or less far) a tick than the model says */
+    double tick = md->tick * (s->opt.robot_scale > 0 ? s->opt.robot_scale : 1.0);
+    d->ticks_l += count_ticks(&d->travel_l, tick);
+    d->ticks_r += count_ticks(&d->travel_r, tick);
     /* the body: slip going straight, scrub turning, the tracks' difference */
     double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
     double slip = md->slip * s->opt.noise * s->opt.slip + d->slip_dev;

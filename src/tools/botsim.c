@@ -60,6 +60,7 @@ static const char usage[] =
     "  --radio-pty          let a live botmon be the master on a pseudo-terminal\n"
     "  --loss P --corrupt P --bandwidth B --latency MS --turnaround MS   radio channel\n"
     "  --ir-noise K --dark P --slip K --sonar-loss P   fault knobs (docs/faults.md)\n"
+    "  --robot-scale F   the robot's tracks go F times the model's cm an encoder tick (0.5..2, default 1)\n"
     "  --gaps P [--gap-width CM]   cut CM-wide gaps (default 3) into the walls, P per metre\n"
     "  --quiet              no summary on stdout\n";
 
@@ -225,6 +226,8 @@ static int parse(int argc, char **argv, Args *a)
             rc = num_opt(argc, argv, &i, 0, 1, &a->sim.dark);
         } else if (strcmp(o, "--slip") == 0) {
             rc = num_opt(argc, argv, &i, 0, 100, &a->sim.slip);
+        } else if (strcmp(o, "--robot-scale") == 0) {
+            rc = num_opt(argc, argv, &i, 0.5, 2, &a->sim.robot_scale);
         } else if (strcmp(o, "--sonar-loss") == 0) {
             rc = num_opt(argc, argv, &i, 0, 1, &a->sim.sonar_loss);
         } else if (strcmp(o, "--quiet") == 0) {

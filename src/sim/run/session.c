@@ -995,8 +995,10 @@ static void report_to(Session *s, FILE *f)
     const SimOptions *o = &s->sim->opt;
     SimPose sp = sim_start(s->sim);
     fprintf(f, "  \"faults\": {\"ir_noise\": %g, \"dark\": %g, \"slip\": %g, \"sonar_loss\": %g, \"gaps\": %g, "
-               "\"gap_cm\": %g, \"start_jitter\": [%g, %g]},\n",
+               "\"gap_cm\": %g, \"start_jitter\": [%g, %g]",
             o->ir_noise, o->dark, o->slip, o->sonar_loss, o->gaps, o->gap_cm, o->jitter_cm, o->jitter_deg);
+    if (o->robot_scale != 1.0) fprintf(f, ", \"robot_scale\": %g", o->robot_scale); /* only when set: --robot-scale */
+    fputs("},\n", f);
     fprintf(f, "  \"start_pose\": [%.1f, %.1f, %.1f],\n", sp.x, sp.y, sp.heading);
     fputs("  \"ai\": ", f);
     json_string(f, s->opt.ai ? s->opt.ai->name : "none");
