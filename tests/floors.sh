@@ -32,6 +32,8 @@ set -u
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PROG=$0
+LARGE_LOOPS=10   # floors of more loops than this: the large-pool build
+LARGE_POOL=1600
 BIN=$ROOT/build/bin
 OUT=out/floors
 SEEDS=1-5
@@ -50,7 +52,9 @@ if [ "${1:-}" = "--one" ]; then
     base=${map%.map}
     loops=$(grep -c '^loop ' "$base.truth")
     until=${FLOORS_UNTIL:-$((1500 * loops + 1000))}
-    set -- "$FLOORS_BIN/botsim" "$map" --truth "$base.truth"
+    bin=$FLOORS_BIN
+    [ "$loops" -gt "$LARGE_LOOPS" ] && bin=$FLOORS_LARGE
+    set -- "$bin/botsim" "$map" --truth "$base.truth"
     [ -r "$base.commands" ] && set -- "$@" --commands "$base.commands"
     set -- "$@" --seed "$seed" --until "$until" --quiet --report "$FLOORS_OUT/reports/$name+$seed.json"
     if "$@" 2>"$FLOORS_OUT/logs/$name+$seed.err"; then
@@ -150,7 +154,15 @@ fi
 
 [ -x "$BIN/botsim" ] || die "no $BIN/botsim (build first: make -s build, or give --bin)"
 mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
-export FLOORS_OUT="$OUT" FLOORS_BIN="$BIN"
+# A floor of more than LARGE_LOOPS loops runs on a build with a graph pool
+# of LARGE_POOL nodes (the default 400 fits the firmware's RAM, not a
+# 20-loop floor: docs/ai.md), made in build/large when missing.
+LARGE=$ROOT/build/large/bin
+if echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
+    [ -x "$LARGE/botsim" ] || make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
+        die "cannot build the large-pool botsim ($LARGE)"
+fi
+export FLOORS_OUT="$OUT" FLOORS_BIN="$BIN" FLOORS_LARGE="$LARGE"
 [ -n "$UNTIL" ] && export FLOORS_UNTIL="$UNTIL"
 rm -f "$OUT"/reports/*.json "$OUT"/logs/*.err
 echo "$floors" | while read -r name map; do

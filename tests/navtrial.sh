@@ -26,7 +26,7 @@
 #                     command given after --, and if it closed LOOPS loops,
 #                     the trials on the graph it made, with its fault options
 #                     (--noise --ir-noise --dark --slip --sonar-loss --gaps
-#                     --gap-width) and map; REPORT is the mapping run's report
+#                     --gap-width --robot-scale) and map; REPORT is the mapping run's report
 #                     with navigations and navigations_ok set to the trials'
 # Prints one line per trial (from, to, ok, error cm, collisions, seconds) and a
 # summary "navigation: K of N reached within 50 cm (P%)".  Exit 0 when all trials
@@ -59,7 +59,7 @@ if [ "$after" = 1 ]; then
     # the mapping run: botsim MAP options..., with a graph and a report of ours
     [ $# -ge 2 ] || die "--after-map needs the mapping command after --"
     botsim=$1 map=$2
-    faults=$(echo "$@" | awk '{ for (i = 3; i < NF; i++) if ($i ~ /^--(ir-noise|dark|slip|sonar-loss|gaps|gap-width)$/) printf " %s %s", $i, $(i + 1) }')
+    faults=$(echo "$@" | awk '{ for (i = 3; i < NF; i++) if ($i ~ /^--(ir-noise|dark|slip|sonar-loss|gaps|gap-width|robot-scale)$/) printf " %s %s", $i, $(i + 1) }')
     case " $* " in *" --noise "*) noise=$(echo "$@" | awk '{ for (i = 1; i < NF; i++) if ($i == "--noise") print $(i + 1) }') ;; esac
     work=$(mktemp -d "${TMPDIR:-/tmp}/navtrial.XXXXXX")
     trap 'rm -rf "$work"' EXIT

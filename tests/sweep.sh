@@ -23,6 +23,19 @@
 #            (tests/navtrial.sh: a fresh robot put at a decision node with
 #            the graph loaded, sent to another node; for vansconav every
 #            other goal is a cubicle), under the same faults
+#   floor-NAME     the floor maps/floors/NAME.map with its truth and its
+#            operator script (docs/floors.md): its truth's loops expected,
+#            and its worst decision node within its class's bound (30 cm
+#            rectilinear, 50 angled); `floors` in a plan is every floor
+#   floornav-NAME  the same, then NAV_PAIRS navigations between decision
+#            nodes; floornavu-NAME every other goal an unknown node
+#            (`floorsnav`, `floorsnavu`: every floor)
+#   explore-NAME   the floor (or vansco) with `explore all` and no other
+#            command (maps/floors/explore-all.commands); `explores`: every
+#            floor of more than one loop, and vansco
+#   A floor of more than LARGE_LOOPS (10) loops runs on the build with a
+#   larger graph pool (build/large, AI_POOL=LARGE_POOL: docs/ai.md), made
+#   when missing.
 # A mapping trial succeeds when the AI closed every expected loop
 # (loops_closed >= expected), found every ground-truth junction
 # (truth.junctions_found == truth.junctions) and never touched a wall
@@ -60,11 +73,33 @@ usage() {
 
 # ---- trial types ------------------------------------------------------------
 
-# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV for a trial type.
+# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV BOUND TBIN for a trial type.
+LARGE_LOOPS=10
+LARGE_POOL=1600
 type_info() {
     CMDS=""
     NAV=0
+    BOUND=0
+    TBIN=$BIN
     case $1 in
+    floor-*|floornav-*|floornavu-*|explore-*)
+        name=${1#*-}
+        MAP=$ROOT/maps/floors/$name.map
+        [ "$name" = vansco ] && MAP=$ROOT/maps/vansco.map
+        TRUTH=${MAP%.map}.truth
+        [ -r "$MAP" ] && [ -r "$TRUTH" ] || die "no floor '$name' ($MAP and its .truth)"
+        [ -r "${MAP%.map}.commands" ] && CMDS=${MAP%.map}.commands
+        case $1 in
+        floornav-*) NAV=1 ;;
+        floornavu-*) NAV=2 ;;
+        explore-*) CMDS=$ROOT/maps/floors/explore-all.commands ;;
+        esac
+        LOOPS=$(grep -c '^loop ' "$TRUTH")
+        UNTIL=$((1500 * LOOPS + 1000))
+        BOUND=30
+        grep -q '^class angled' "$TRUTH" && BOUND=50
+        [ "$LOOPS" -gt "$LARGE_LOOPS" ] && TBIN=$ROOT/build/large/bin
+        return ;;
     loop)    MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 ;;
     vansco)  MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 ;;
     loopnav) MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 NAV=1 ;;
@@ -74,13 +109,27 @@ type_info() {
     LOOPS=$(grep -c '^loop ' "$TRUTH")
 }
 
+# The floors a plan's `floors`, `floorsnav`, `floorsnavu` and `explores` stand for.
+floor_names() {
+    for m in "$ROOT"/maps/floors/*.map; do
+        [ -r "${m%.map}.truth" ] || continue
+        n=$(basename "${m%.map}")
+        if [ "$1" = explores ]; then
+            [ "$(grep -c '^loop ' "${m%.map}.truth")" -gt 1 ] && echo "$n"
+        else
+            echo "$n"
+        fi
+    done
+    [ "$1" = explores ] && echo vansco
+}
+
 # fault_args FAULT LEVEL: botsim's options for a condition.
 fault_args() {
     case $1 in
     default) echo "" ;;
-    ir-noise|dark|slip|sonar-loss|gaps|start-jitter|noise) echo "--$1 $2" ;;
+    ir-noise|dark|slip|sonar-loss|gaps|start-jitter|noise|robot-scale) echo "--$1 $2" ;;
     gap-width) echo "--gaps 1 --gap-width $2" ;;
-    *) die "unknown fault '$1' (ir-noise dark slip sonar-loss gaps gap-width start-jitter noise)" ;;
+    *) die "unknown fault '$1' (ir-noise dark slip sonar-loss gaps gap-width start-jitter noise robot-scale)" ;;
     esac
 }
 
@@ -88,7 +137,7 @@ fault_args() {
 # tests/navtrial.sh running botsim's mapping and then its navigations.
 trial_cmd() {
     type_info "$1"
-    c="$BIN/botsim $MAP --truth $TRUTH"
+    c="$TBIN/botsim $MAP --truth $TRUTH"
     [ -n "$CMDS" ] && c="$c --commands $CMDS"
     c="$c --seed $4 --until $UNTIL --quiet"
     f=$(fault_args "$2" "$3")
@@ -173,6 +222,15 @@ plan_lines() {
 expand() {
     while read -r t seeds f levels extra; do
         [ -n "$levels" ] && [ -z "${extra:-}" ] || die "bad plan line: $t $seeds $f $levels ${extra:-}"
+        case $t in
+        floors|floorsnav|floorsnavu|explores)
+            p=floor
+            [ "$t" = floorsnav ] && p=floornav
+            [ "$t" = floorsnavu ] && p=floornavu
+            [ "$t" = explores ] && p=explore
+            for n in $(floor_names "$t"); do echo "$p-$n $seeds $f $levels"; done | expand
+            continue ;;
+        esac
         type_info "$t"
         fault_args "$f" x >/dev/null
         case $seeds in
@@ -198,7 +256,7 @@ summarize() {
     [ -r "$OUT/trials.tsv" ] || die "no $OUT/trials.tsv: nothing was planned there"
     for t in $(cut -f1 "$OUT/trials.tsv" | sort -u); do
         type_info "$t"
-        echo "$t $LOOPS $NAV"
+        echo "$t $LOOPS $NAV $BOUND"
     done >"$OUT/types.txt"
     awk -v out="$OUT" -f - "$OUT/types.txt" "$OUT/trials.tsv" <<'AWK'
 # The value after "KEY": on a report line (the keys are fixed, see
@@ -210,7 +268,7 @@ function val(line, key,    i, s) {
     sub(/[],}].*/, "", s)
     return s
 }
-function dflt(f) { return f == "ir-noise" || f == "slip" || f == "noise" ? 1 : f == "start-jitter" ? "0,0" : 0 }
+function dflt(f) { return f == "ir-noise" || f == "slip" || f == "noise" || f == "robot-scale" ? 1 : f == "start-jitter" ? "0,0" : 0 }
 # Where the line from level a (rate ra) to level b (rate rb) crosses 50%,
 # component by component for levels like "CM,DEG".
 function cross(a, b, ra, rb,    na, nb, pa, pb, i, r) {
@@ -224,20 +282,22 @@ function cross(a, b, ra, rb,    na, nb, pa, pb, i, r) {
 }
 function pct(a, b) { return b > 0 ? sprintf("%.0f%%", 100 * a / b) : "-" }
 BEGIN { resf = out "/results.tsv"; sumf = out "/summary.tsv"; plotf = out "/plot.tsv"; fiftyf = out "/fifty.tsv" }
-FNR == NR { loops[$1] = $2; navtype[$1] = $3; next }
+FNR == NR { loops[$1] = $2; navtype[$1] = $3; bound[$1] = $4; next }
 {
     t = $1; f = $2; l = $3; s = $4
     key = t SUBSEP f SUBSEP l
     if (!(key in n)) { order[++nkeys] = key; kt[key] = t; kf[key] = f; kl[key] = l }
     n[key]++
     path = out "/reports/" t "+" f "+" l "+" s ".json"
-    have = 0; lc = jf = jn = col = navs = navok = -1; gap = err = ""
+    have = 0; lc = jf = jn = col = navs = navok = -1; gap = err = ""; dmax = -1; sim = -1
     while ((getline line < path) > 0) {
         have = 1
         if ((v = val(line, "collisions")) != "") col = v + 0
         if ((v = val(line, "loops_closed")) != "") lc = v + 0
         if ((v = val(line, "loop_gap_cm")) != "") gap = v + 0
         if (line ~ /"node_error_cm":/) err = val(line, "mean") + 0
+        if (line ~ /"decision_error_cm":/) dmax = val(line, "max") + 0
+        if ((v = val(line, "sim_seconds")) != "") sim = v + 0
         if (line ~ /"truth":/) { jn = val(line, "junctions") + 0; jf = val(line, "junctions_found") + 0 }
         if ((v = val(line, "navigations")) != "") navs = v + 0
         if ((v = val(line, "navigations_ok")) != "") navok = v + 0
@@ -247,31 +307,36 @@ FNR == NR { loops[$1] = $2; navtype[$1] = $3; next }
         status = "error"; nerr[key]++
     } else {
         okl = lc >= loops[t]; okj = jn >= 0 && jf == jn; okc = col == 0
-        nl[key] += okl; nj[key] += okj; nc[key] += okc
+        okd = bound[t] == 0 || (dmax >= 0 && dmax <= bound[t])
+        nl[key] += okl; nj[key] += okj; nc[key] += okc; nd[key] += okd
+        if (dmax > dworst[key]) dworst[key] = dmax
+        if (okl) { simsum[key] += sim; simn[key]++ }
         if (navtype[t] && navs > 0) { nnav[key] += navok; navn[key] += navs }
-        status = okl && okj && okc ? "ok" : "fail"
+        status = okl && okj && okc && okd ? "ok" : "fail"
         if (status == "ok") nok[key]++
         if (lc > 0) { gsum[key] += gap; gn[key]++ }
         esum[key] += err; en[key]++
     }
-    printf "%s\t%s\t%s\t%s\t%s\t%d\t%d\t%d\t%d\t%d\t%s\t%s\t%d\t%d\n", t, f, l, s, status, lc, loops[t], jf, jn, col,
-        gap == "" ? "-" : gap, err == "" ? "-" : err, navs, navok > resf
+    printf "%s\t%s\t%s\t%s\t%s\t%d\t%d\t%d\t%d\t%d\t%s\t%s\t%d\t%d\t%s\t%s\n", t, f, l, s, status, lc, loops[t], jf, jn, col,
+        gap == "" ? "-" : gap, err == "" ? "-" : err, navs, navok, dmax < 0 ? "-" : dmax, sim < 0 ? "-" : sim > resf
 }
 END {
-    hdr = "type\tfault\tlevel\ttrials\tsuccess\tloop_closed\tall_junctions\tno_collision\tmean_loop_gap_cm\tmean_node_error_cm\tnav\terrors"
+    hdr = "type\tfault\tlevel\ttrials\tsuccess\tloop_closed\tall_junctions\tno_collision\tmean_loop_gap_cm\tmean_node_error_cm\tnav\terrors\tdecision_in_bound\tworst_decision_cm\tmean_sim_s"
     print hdr > sumf
-    printf "%-8s %-13s %-7s %6s %8s %7s %9s %8s %8s %9s %6s %6s\n", "type", "fault", "level", "trials", "success",
-        "loops", "junctions", "no-coll", "gap cm", "node cm", "nav", "errors"
+    printf "%-18s %-12s %-6s %6s %8s %7s %9s %8s %8s %9s %6s %6s %7s %8s %7s\n", "type", "fault", "level", "trials", "success",
+        "loops", "junctions", "no-coll", "gap cm", "node cm", "nav", "errors", "dec-ok", "dec max", "sim s"
     for (i = 1; i <= nkeys; i++) {
         k = order[i]
         sr = pct(nok[k], n[k])
         gm = gn[k] ? sprintf("%.1f", gsum[k] / gn[k]) : "-"
         em = en[k] ? sprintf("%.1f", esum[k] / en[k]) : "-"
         nv = navtype[kt[k]] ? pct(nnav[k], navn[k]) : "n/a"
-        printf "%s\t%s\t%s\t%d\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%d\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
-            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0 > sumf
-        printf "%-8s %-13s %-7s %6d %8s %7s %9s %8s %8s %9s %6s %6d\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
-            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0
+        dw = k in dworst ? sprintf("%.1f", dworst[k]) : "-"
+        sm = simn[k] ? sprintf("%.0f", simsum[k] / simn[k]) : "-"
+        printf "%s\t%s\t%s\t%d\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%d\t%s\t%s\t%s\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
+            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0, pct(nd[k], n[k]), dw, sm > sumf
+        printf "%-18s %-12s %-6s %6d %8s %7s %9s %8s %8s %9s %6s %6d %7s %8s %7s\n", kt[k], kf[k], kl[k], n[k], sr, pct(nl[k], n[k]),
+            pct(nj[k], n[k]), pct(nc[k], n[k]), gm, em, nv, nerr[k] + 0, pct(nd[k], n[k]), dw, sm
         rate[k] = 100 * nok[k] / n[k]
         if (kf[k] == "default") base[kt[k]] = k
     }
@@ -332,11 +397,18 @@ fi
 [ -x "$BIN/botsim" ] || die "no $BIN/botsim (build first: make, or give --bin)"
 plan=$(plan_lines) || exit 2
 for t in $(echo "$plan" | awk '{ print $1 }' | sort -u); do
+    case $t in floors|floorsnav|floorsnavu|explores) continue ;; esac
     type_info "$t"
     [ -z "$CMDS" ] || [ -r "$CMDS" ] || die "trial type '$t' needs $CMDS, which does not exist yet"
 done
 mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 echo "$plan" | expand >"$OUT/trials.tsv.new" || exit 2
+# floors too large for the default graph pool run on a build with a larger one
+if cut -f1 "$OUT/trials.tsv.new" | sort -u | while read -r t; do type_info "$t"; [ "$TBIN" != "$BIN" ] && echo x; done | grep -q x; then
+    [ -x "$ROOT/build/large/bin/botsim" ] ||
+        make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
+        die "cannot build the large-pool botsim (build/large)"
+fi
 mv "$OUT/trials.tsv.new" "$OUT/trials.tsv"
 total=$(wc -l <"$OUT/trials.tsv")
 

@@ -41,7 +41,7 @@
 
 #include <string.h>
 
-#define ROUTE_MAX 400
+#define ROUTE_MAX AI_POOL
 #define RESEEK_CM 80
 #define RECOVER_MAX 4   /* back-offs a hop may take */
 #define SNAP_MM 150     /* odometry and a node agreeing this well: fix the position */
