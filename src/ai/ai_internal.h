@@ -155,6 +155,10 @@ uint8_t ai_ir_front(void);        /* nearest of the three front IRs, cm */
 bool ai_ir_front_blocked(void);   /* something in the path, close, two readings in a row */
 /* Which front sensors saw the blockage: bit 0 front, 1 left front, 2 right front. */
 uint8_t ai_ir_blocked_who(void);
+/* The diagonal sensor on that side sees something in the path within
+ * 45 cm of the bumper, two readings in a row: something standing out of
+ * the wall ahead, seen while its edge is still in the beam. */
+bool ai_ir_diag_blocked(uint8_t side);
 #define AI_WHO_FRONT 1u
 #define AI_WHO_LFRONT 2u
 #define AI_WHO_RFRONT 4u

@@ -36,6 +36,7 @@
 #include <string.h>
 
 #define MEDIAN_N 5
+#define DIAG_AHEAD 45 /* cm ahead of the bumper a diagonal sensor's point in the path counts */
 #define SERIES_N 28 /* about a second of steps */
 #define SLOPE_MIN 10 /* samples needed before a slope is trusted */
 /* The slope's window: 28 steps of 35 ms span 945 ms, so at the nominal
@@ -65,6 +66,7 @@ typedef struct IrLog {
     uint8_t blocked_who; /* the sensors that saw the blockage (ai_ir_blocked_who) */
     int16_t ahead;       /* cm ahead of the bumper of the nearest thing in the path */
     uint8_t ahead_who;
+    uint8_t diag_run[2]; /* readings in a row a diagonal sensor saw something in the path within DIAG_AHEAD */
     uint32_t now;   /* this sample's time stamp */
     uint32_t clock; /* KRNLGetTicksL() at this sample */
     uint32_t dt;    /* this step's duration, ms */
@@ -195,6 +197,19 @@ void ai_ir_update(void)
         if (a < ir.ahead) ir.ahead = a;
         ir.ahead_who = (uint8_t)(ir.ahead_who | (1u << k));
     }
+    /* a diagonal sensor sees what stands out of the wall on its side
+     * early: while its point is still in the path, further off than a
+     * blockage (past that its beam has gone by the thing's edge) */
+    for (uint8_t k = 1; k < 3; k++) {
+        uint8_t *run = &ir.diag_run[k == 1 ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT];
+        bool in = false;
+        if (rd[k] != IR_NONE) {
+            int16_t x = (int16_t)(IR_FRONT_X + (int32_t)rd[k] * 15826 / 16384);
+            int16_t y = (int16_t)(IR_DIAG_Y + (int32_t)rd[k] * 4240 / 16384);
+            in = y < AI_CORRIDOR && x - AI_NOSE < DIAG_AHEAD;
+        }
+        *run = in ? (uint8_t)(*run < 255 ? *run + 1 : 255) : 0;
+    }
     if (ir.ahead < ai_param(P_FRONT_STOP) - 10) {
         if (ir.blocked_run == 0) ir.blocked_who = 0;
         if (ir.blocked_run < 255) ir.blocked_run++;
@@ -209,13 +224,18 @@ int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
 uint8_t ai_ir_front(void) { return ir.front; }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
+bool ai_ir_diag_blocked(uint8_t side) { return ir.diag_run[side & 1] >= 2; }
 uint8_t ai_ir_blocked_who(void) { return ir.blocked_who; }
 int16_t ai_ir_ahead(uint8_t *who)
 {
     if (who) *who = ir.ahead_who;
     return ir.ahead;
 }
-void ai_ir_front_clear(void) { ir.blocked_run = 0; }
+void ai_ir_front_clear(void)
+{
+    ir.blocked_run = 0;
+    ir.diag_run[0] = ir.diag_run[1] = 0;
+}
 
 uint8_t ai_ir_slope_n(void) { return ir.slope_n; }
 

@@ -197,24 +197,65 @@ static void close_heading(const AiNode *a)
     (void)net;
 }
 
-static void close_loop(void)
+/* The loop closes at node `at` of its own (its anchor, or a later one:
+ * the loop came back to where it really began, whether on purpose or
+ * not - a robot that left its first wall for another and went round
+ * that one): the gap is shared out over the nodes made since `at`. */
+static void close_loop(uint16_t at)
 {
-    AiNode *a = ai_graph_node(mp.anchor);
+    AiNode *a = ai_graph_node(at);
     int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
     close_heading(a);
-    ai_loop_close(mp.loop, mp.anchor, x, y, mp.anchor_meter, ai_odo_meter());
+    ai_loop_close(mp.loop, at, x, y, at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
     if (a->link[ai_odo_dir_add(h, 2)] == AI_NONE) {
-        ai_graph_link(mp.prev, h, mp.anchor);
-    } else if (mp.origin != AI_NONE) {
+        ai_graph_link(mp.prev, h, at);
+    } else if (mp.origin != AI_NONE && at == mp.anchor) {
         link_clone();
     }
     ai_odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
-    mp.prev = mp.anchor;
+    mp.prev = at;
     mp.at_node = true;
-    ai_graph_touch(mp.anchor);
-    stop_mapping(ROBOT_STATUS_LOOP_CLOSED, mp.anchor);
+    ai_graph_touch(at);
+    stop_mapping(ROBOT_STATUS_LOOP_CLOSED, at);
+}
+
+/* A junction scanned now against one of this loop's decision nodes made
+ * at least a loop's length ago: the same axis heading and kind of node
+ * (a bend or not), the pathway kinds alike wherever the older one still
+ * holds its scan's (the way it was left turns "explored"), and near
+ * enough for the way travelled since (30 cm and 3% of it, at most
+ * P_CLOSE_DIST).  The nearest such node, or AI_NONE. */
+static uint16_t like_earlier(int16_t size, const uint8_t *kinds)
+{
+    uint16_t best = AI_NONE;
+    int32_t best_d = INT32_MAX;
+    uint8_t h = ai_odo_dir();
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *n = ai_graph_node(i);
+        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != mp.loop || n->heading != h || i == mp.anchor) continue;
+        if ((n->size != 0) != (size != 0)) continue;
+        int32_t gone = ai_odo_meter() - n->meter;
+        if (gone < LOOP_MIN_MM) continue;
+        uint8_t dirs[3] = { ai_odo_dir_side(h, ROBOT_SIDE_RIGHT), h, ai_odo_dir_side(h, ROBOT_SIDE_LEFT) };
+        bool alike = true;
+        for (uint8_t k = 0; k < 3 && alike; k++) {
+            uint8_t was = n->path[dirs[k]];
+            if (was == ROBOT_PATH_EXPLORED || was == ROBOT_PATH_NONE) continue;
+            alike = kinds_agree(was, kinds[k]);
+        }
+        if (!alike) continue;
+        int32_t dx = (int32_t)n->x - cm(ai_odo_x()), dy = (int32_t)n->y - cm(ai_odo_y());
+        int32_t d = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+        int32_t window = 30 + gone / 10 * 3 / 100;
+        if (window > ai_param(P_CLOSE_DIST)) window = ai_param(P_CLOSE_DIST);
+        if (d <= window && d < best_d) {
+            best = i;
+            best_d = d;
+        }
+    }
+    return best;
 }
 
 /* How far the robot is from a place, mm (Manhattan: a bound, cheaply). */
@@ -234,8 +275,15 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     if (!mp.recording) return AI_NONE;
     AiNode *a = ai_graph_node(mp.anchor);
     if (a && like_anchor(a, type, event, kinds)) {
-        close_loop();
+        close_loop(mp.anchor);
         return AI_NONE;
+    }
+    if (type == ROBOT_NODE_DECISION && kinds) {
+        uint16_t e = like_earlier(size, kinds);
+        if (e != AI_NONE) {
+            close_loop(e);
+            return AI_NONE;
+        }
     }
     if (ai_odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
         stop_mapping(ROBOT_STATUS_GAVE_UP, mp.anchor);

@@ -14,8 +14,10 @@
  * while the robot steers.  Whether it tracks is checked against the
  * encoders: over every 10 cm its forward count must see at least 60% of
  * what they counted.  When it does not (too fast, a shiny floor,
- * unplugged), the heading follows the rotation the AI commands, and a
- * turn on the spot what the encoders counted.  A turn on the spot is
+ * unplugged), and while a bump switch is pressed (the body slides along
+ * what it touches, sideways under the mouse), the heading follows the
+ * rotation the AI commands, and a turn on the spot what the encoders
+ * counted.  A turn on the spot is
  * measured whole: the mouse's figure stands if it agrees with the
  * encoders' to within half (a mouse that lost the floor mid-turn sees far
  * less).
@@ -343,7 +345,10 @@ void ai_odo_update(void)
         return; /* a turn on the spot goes nowhere */
     }
     int32_t dth;
-    if (odo.mouse_ok) {
+    /* pressed against something, the body slides sideways under the
+     * mouse, which counts that as turning: then the rotation asked for */
+    bool pressed = BMPGetByte() != 0;
+    if (odo.mouse_ok && !pressed) {
         dth = seen;
     } else {
         /* the rotation asked for: 10/9 deg/s a step, for one AI step, in

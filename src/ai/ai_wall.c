@@ -57,7 +57,7 @@
 #define SETTLE_STEPS 4   /* readings within 1 cm of each other that end a transition */
 #define TRANSIT_MAX 60   /* steps a transition may last */
 #define SETTLE_NEW 12    /* steps after a new wall is found before its steps count */
-#define YAW_BLEND 16     /* the IR's view of the wall moves the reference heading by 1/16 a step */
+#define YAW_BLEND 256    /* where no line fits, the IR's slope moves the reference heading by 1/256 a step */
 #define SCATTER_MAX 16   /* readings scattering more (cm x 10) are too noisy to steer by */
 #define LANE_HOLD_MM 1000L /* a lane pushed out by a step back is held this far */
 #define LANE_EASE 3      /* ... then eased in 1 cm every 3 cm */
@@ -84,8 +84,9 @@
 #define AVOID_STEP ((int32_t)15000) /* mdeg a turn-away step */
 #define AVOID_MAX ((int32_t)75000) /* ... and at most this far: past it, a wall across */
 #define AVOID_SETTLE 2    /* steps for fresh readings after a turn step */
+#define AVOID_MORE_MM 100 /* driving out again when turning back finds the thing ahead */
 
-typedef enum { AV_NONE, AV_TURN, AV_SETTLE, AV_OUT, AV_BACK } Avoid;
+typedef enum { AV_NONE, AV_TURN, AV_SETTLE, AV_OUT, AV_BACK, AV_LOOK, AV_UNDO } Avoid;
 enum { LOCK_OFF, LOCK_ON, LOCK_AGAIN };
 
 typedef struct Wall {
@@ -130,7 +131,7 @@ typedef struct Wall {
     int32_t av_turned;  /* mdeg turned away */
     int32_t av_x, av_y; /* where it began, mm */
     int32_t av_far;     /* the furthest point out seen, mm from there across the wall */
-    int32_t av_start, av_len; /* driving out: odometer at the start, mm to go */
+    int32_t av_start;   /* driving out: odometer at the start */
 } Wall;
 
 static Wall w;
@@ -316,6 +317,42 @@ static void avoid_begin(void)
 
 /* Passing: turning away a step at a time until the way is clear, then
  * out, then back to the wall's direction. */
+static void avoid_end(void)
+{
+    w.avoid = AV_NONE;
+    ai_ir_forget(w.side);
+    ai_ir_front_clear();
+    w.last = ai_ir_dist(w.side);
+    w.transit = false;
+    w.nwp = 0;
+    w.lock = LOCK_OFF;
+    w.age = 0; /* the side sensor swept: its next jumps are no landmark */
+}
+
+/* Back towards the wall's direction, a step at a time. */
+static void avoid_back_step(void)
+{
+    int32_t step = w.av_turned < AVOID_STEP ? w.av_turned : AVOID_STEP;
+    w.av_turned -= step;
+    ai_motion_turn_mdeg(towards() * step);
+    w.avoid = AV_BACK;
+}
+
+/* Driving out at the angle turned, by mm, counting the way across the
+ * wall's direction into the lane's offset. */
+static void avoid_out(int32_t mm)
+{
+    if (mm > 1500) mm = 1500;
+    if (mm < 50) mm = 50;
+    w.av_start = ai_odo_meter();
+    w.avoid = AV_OUT;
+    ai_motion_move_start((int16_t)(mm / 10));
+}
+
+/* Passing: turning away a step at a time until the way is clear, then
+ * out until the body will clear the furthest point seen, then back to
+ * the wall's direction a step at a time, driving out a little more
+ * whenever a step brings the thing back into the robot's path. */
 static MoveResult avoid_step(void)
 {
     uint8_t who;
@@ -332,22 +369,16 @@ static MoveResult avoid_step(void)
         }
         note_points();
         if (path_ahead(&who) > CLEAR_AHEAD) {
-            /* drive out until the body clears the furthest point seen */
             int32_t need = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
             int32_t s = ai_sin(w.av_turned);
-            w.av_len = need <= 0 ? 0 : need * 16384 / (s > 1000 ? s : 1000);
-            if (w.av_len > 1500) w.av_len = 1500;
-            w.av_start = ai_odo_meter();
-            w.avoid = AV_OUT;
-            ai_motion_move_start((int16_t)(w.av_len / 10));
+            avoid_out(need <= 0 ? 0 : need * 16384 / (s > 1000 ? s : 1000));
             return MOVE_RUNNING;
         }
         if (w.av_turned >= AVOID_MAX) {
             /* a wall across after all: face the wall's way again and say so */
             ai_motion_turn_mdeg(towards() * w.av_turned);
             w.av_turned = 0;
-            w.avoid = AV_BACK;
-            w.av_len = -1;
+            w.avoid = AV_UNDO;
             return MOVE_RUNNING;
         }
         w.av_turned += AVOID_STEP;
@@ -361,28 +392,50 @@ static MoveResult avoid_step(void)
             w.avoid = AV_NONE;
             return MOVE_BUMP;
         }
-        /* out (or blocked again on the way: turn back and look again) */
         int32_t gone = ai_odo_meter() - w.av_start;
         int32_t lateral = (int32_t)((int32_t)gone * ai_sin(w.av_turned) / 16384);
         w.off = (int16_t)(w.off + lateral / 10);
+        if (w.off > 80) w.off = 80;
         w.hold_from = ai_odo_meter();
-        ai_motion_turn_mdeg(towards() * w.av_turned);
-        w.avoid = AV_BACK;
-        w.av_len = r == MOVE_DONE ? 0 : -2;
+        if (w.av_turned <= 0) {
+            avoid_end();
+            return MOVE_RUNNING;
+        }
+        avoid_back_step();
         return MOVE_RUNNING;
     }
-    default: /* AV_BACK */
+    case AV_BACK:
         if (ai_motion_turn_step() != MOVE_DONE) return MOVE_RUNNING;
-        w.avoid = AV_NONE;
-        ai_ir_forget(w.side);
-        ai_ir_front_clear();
-        w.last = ai_ir_dist(w.side);
-        w.transit = false;
-        w.nwp = 0;
-        w.lock = LOCK_OFF;
-        w.age = 0; /* the side sensor swept: its next jumps are no landmark */
-        if (w.av_len == -1) return MOVE_FRONT;
+        w.avoid = AV_LOOK;
+        w.wait = AVOID_SETTLE;
         return MOVE_RUNNING;
+    case AV_LOOK:
+        if (w.wait > 0) {
+            w.wait--;
+            return MOVE_RUNNING;
+        }
+        /* the thing in the path again this near: out a little more first */
+        if (path_ahead(&who) < CLEAR_AHEAD && (who & (w.side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT))) {
+            if (w.av_turned > 0) {
+                avoid_out(AVOID_MORE_MM);
+                return MOVE_RUNNING;
+            }
+            /* square to the wall again and still blocked: turn away again */
+            w.av_turned += AVOID_STEP;
+            ai_motion_turn_mdeg(-towards() * AVOID_STEP);
+            w.avoid = AV_TURN;
+            return MOVE_RUNNING;
+        }
+        if (w.av_turned > 0) {
+            avoid_back_step();
+            return MOVE_RUNNING;
+        }
+        avoid_end();
+        return MOVE_RUNNING;
+    default: /* AV_UNDO */
+        if (ai_motion_turn_step() != MOVE_DONE) return MOVE_RUNNING;
+        avoid_end();
+        return MOVE_FRONT;
     }
 }
 
@@ -577,6 +630,11 @@ MoveResult ai_wall_step(void)
         return MOVE_BUMP;
     }
     if (w.avoid != AV_NONE) return avoid_step();
+    if (ai_ir_diag_blocked(w.side) && !ai_ir_front_blocked()) {
+        /* standing out of the wall ahead, seen early: pass it */
+        avoid_begin();
+        return MOVE_RUNNING;
+    }
     if (ai_ir_front_blocked()) {
         /* in the path and close: a wall across (the front sensor sees it,
          * or the far side too), or something standing out of the wall */
