@@ -53,6 +53,7 @@ typedef enum {
     MS_TURN,
     MS_PEEK_TURN,
     MS_PEEK_IN,
+    MS_PEEK_LOOK,  /* a scan from inside: a room, or a narrow hallway */
     MS_PEEK_OUT,
     MS_PEEK_BACK,
     MS_BACK_UP,
@@ -746,6 +747,30 @@ static void on_seek(MoveResult r)
     }
 }
 
+/* In a room: its unknown node, where the robot stands, then out again. */
+static void peek_room(void)
+{
+    uint16_t u = ai_graph_new(ROBOT_NODE_UNKNOWN);
+    if (u == AI_NONE) {
+        stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
+        return;
+    }
+    AiNode *n = ai_graph_node(u);
+    n->heading = ai_odo_dir();
+    n->th = (int16_t)(ai_odo_heading() / 10);
+    n->side = mp.side;
+    n->x = cm(ai_odo_x());
+    n->y = cm(ai_odo_y());
+    n->loop = mp.loop;
+    n->meter = ai_odo_meter();
+    n->parent = mp.decision;
+    ai_graph_link(mp.decision, ai_odo_dir(), u);
+    ai_room_leave_start(ai_room_entered());
+    mp.state = MS_PEEK_OUT;
+}
+
+#define CORRIDOR_IN 80 /* cm: in this far, the robot looks round */
+
 static void peek_step(void)
 {
     MoveResult r;
@@ -755,28 +780,43 @@ static void peek_step(void)
         ai_room_enter_start(ai_param(P_PEEK));
         mp.state = MS_PEEK_IN;
         return;
-    case MS_PEEK_IN: {
+    case MS_PEEK_IN:
         r = ai_room_enter_step();
         if (r == MOVE_RUNNING) return;
-        uint16_t u = ai_graph_new(ROBOT_NODE_UNKNOWN);
-        if (u == AI_NONE) {
-            stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
+        /* a look round from in there: a room, or a narrow hallway whose
+         * far end the scan at its mouth heard as a room's back? */
+        if (ai_room_entered() >= CORRIDOR_IN) {
+            SNRSet3PointScan();
+            mp.state = MS_PEEK_LOOK;
             return;
         }
-        AiNode *n = ai_graph_node(u);
-        n->heading = ai_odo_dir();
-        n->th = (int16_t)(ai_odo_heading() / 10);
-        n->side = mp.side;
-        n->x = cm(ai_odo_x());
-        n->y = cm(ai_odo_y());
-        n->loop = mp.loop;
-        n->meter = ai_odo_meter();
-        n->parent = mp.decision;
-        ai_graph_link(mp.decision, ai_odo_dir(), u);
-        ai_room_leave_start(ai_room_entered());
-        mp.state = MS_PEEK_OUT;
+        peek_room();
+        return;
+    case MS_PEEK_LOOK: {
+        if (SNRIsBlocking()) return;
+        int16_t k[3];
+        SNRGet3PointDistance(k);
+        /* walls close both sides (the scan's, and both side sensors in
+         * reach: no office is that narrow) and the way on open */
+        if (k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
+            ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT)) {
+            /* walls close on both sides: no room but a narrow hallway,
+             * whose far end the scan heard as a room's back - the loop's
+             * way on, along the wall followed */
+            AiNode *d = ai_graph_node(mp.decision);
+            if (d) {
+                d->path[ai_odo_dir()] = ROBOT_PATH_HALLWAY;
+                ai_graph_touch(mp.decision);
+            }
+            mp.straight = false;
+            if (ai_ir_wall(mp.side)) follow();
+            else seek(ai_param(P_SEEK_MAX));
+            return;
+        }
+        peek_room();
         return;
     }
+
     case MS_PEEK_OUT:
         if (ai_room_leave_step() == MOVE_RUNNING) return;
         ai_motion_turn_start((int8_t)-mp.peek_quarters);
@@ -873,6 +913,7 @@ bool ai_map_step(void)
         break;
     case MS_PEEK_TURN:
     case MS_PEEK_IN:
+    case MS_PEEK_LOOK:
     case MS_PEEK_OUT:
     case MS_PEEK_BACK:
         peek_step();

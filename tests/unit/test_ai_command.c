@@ -365,7 +365,14 @@ static void test_lost_mapping_leaves_graph(void **state)
         mock.bumps = BMP_FRONTRIGHT;
         ai_test_tick();
         mock.bumps = 0;
-        tick_n(60);
+        /* the wall stays put: the side reading from the pose (the nudges
+         * turn the robot; a reading that turned with it would be a bend) */
+        for (int i = 0; i < 60; i++) {
+            double h = mock.heading_deg * 3.14159265358979 / 180;
+            double t = (mock.y_mm + 380) / cos(h) / 10 - 3;
+            mock.ir[MOCK_IR_RIGHT] = t > 10 && t < 80 ? (uint8_t)lround(t) : IR_NONE;
+            ai_test_tick();
+        }
     }
     assert_int_equal(mock_status_count(ROBOT_STATUS_COLLISION), 6);
     assert_int_equal(mock_status_count(ROBOT_STATUS_LOST), 1);
