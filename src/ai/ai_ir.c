@@ -224,7 +224,14 @@ int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
 uint8_t ai_ir_front(void) { return ir.front; }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
-bool ai_ir_diag_blocked(uint8_t side) { return ir.diag_run[side & 1] >= 2; }
+bool ai_ir_diag_blocked(uint8_t side)
+{
+    /* not if the front sensor sees a wall across not far beyond: that is
+     * a wall ahead (a corner), not something standing out of the wall */
+    uint8_t f = IRGetFrontD();
+    if (f != IR_NONE && IR_FRONT_X + f - AI_NOSE < DIAG_AHEAD + 40) return false;
+    return ir.diag_run[side & 1] >= 2;
+}
 uint8_t ai_ir_blocked_who(void) { return ir.blocked_who; }
 int16_t ai_ir_ahead(uint8_t *who)
 {
