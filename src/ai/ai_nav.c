@@ -47,6 +47,7 @@
 #define SNAP_MM 150     /* odometry and a node agreeing this well: fix the position */
 #define SNAP_SHARE 25   /* ... or to 1/25 of the way since the last fix */
 #define BACK_OFF_CM 10
+#define PAST_LOSS_MM 400 /* followed this far (and an eighth of the way) past an expected loss: there */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 
 typedef enum {
@@ -100,6 +101,15 @@ static int32_t node_th(const AiNode *n) { return (int32_t)n->th * 10; }
  * and left by following it, like a landmark. */
 static bool bend(const AiNode *n) { return n->type == ROBOT_NODE_DECISION && n->size != 0; }
 static bool along_wall(const AiNode *n) { return n->type == ROBOT_NODE_LANDMARK || bend(n); }
+
+/* A hop along a wall: between two landmarks, or a landmark and a bend
+ * node of the same loop (a link from a bend node to another loop is the
+ * seek that began that loop, not a wall). */
+static bool along_pair(const AiNode *a, const AiNode *b)
+{
+    if (!along_wall(a) || !along_wall(b)) return false;
+    return (a->type == ROBOT_NODE_LANDMARK && b->type == ROBOT_NODE_LANDMARK) || a->loop == b->loop;
+}
 
 /* mm between two nodes, and from the robot to a node */
 static int32_t dist_mm(int32_t dx_cm, int32_t dy_cm)
@@ -272,7 +282,7 @@ static int32_t hop_heading(uint16_t from, uint16_t to, uint8_t d)
 {
     const AiNode *a = ai_graph_node(from), *b = ai_graph_node(to);
     if (b->type == ROBOT_NODE_UNKNOWN || a->type == ROBOT_NODE_UNKNOWN) return bearing(from, to);
-    if (along_wall(a) && along_wall(b)) return reversed(b, d) ? ai_norm(node_th(a) + 180000) : node_th(b);
+    if (along_pair(a, b)) return reversed(b, d) ? ai_norm(node_th(a) + 180000) : node_th(b);
     if (b->type == ROBOT_NODE_DECISION) return bearing_from_here(to);
     if (a->type == ROBOT_NODE_DECISION) return reversed(b, d) ? bearing(from, to) : node_th(b);
     /* along a wall */
@@ -285,14 +295,14 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
     const AiNode *a = ai_graph_node(from), *b = ai_graph_node(to);
     /* a blind move or a seek holds the hop's heading; along a wall the
      * follower steers by the wall */
-    if (!(along_wall(a) && along_wall(b))) ai_odo_set_ref(nv.hop_th);
+    if (!along_pair(a, b)) ai_odo_set_ref(nv.hop_th);
     if (a->type == ROBOT_NODE_UNKNOWN) {
         ai_room_leave_start((int16_t)(node_dist(from, to) / 10));
         nv.state = NS_LEAVE;
     } else if (b->type == ROBOT_NODE_UNKNOWN) {
         ai_room_enter_start((int16_t)(node_dist(from, to) / 10 + 10));
         nv.state = NS_ENTER;
-    } else if (along_wall(a) && along_wall(b)) {
+    } else if (along_pair(a, b)) {
         /* along the wall already followed (after a step), its lane is
          * kept, as the mapper kept it; else a new wall.  The side is the
          * landmark's: a bend node's own is the way it was left */
@@ -339,7 +349,7 @@ static void begin_hop(void)
      * follower turns to it, unless the way is the other way round */
     if (a->type != ROBOT_NODE_UNKNOWN) {
         int32_t turn = ai_norm(nv.hop_th - ai_odo_heading());
-        bool along = along_wall(a) && along_wall(b);
+        bool along = along_pair(a, b);
         int32_t need = along ? (int32_t)60000 : FACE_MIN;
         if (turn > need || turn < -need) {
             ai_motion_turn_mdeg(turn);
@@ -452,6 +462,24 @@ static void skip_missed(void)
     }
 }
 
+/* A loss expected next that never comes: the wall the mapper saw end goes
+ * on round a corner this way (a rounded corner felt from its other side,
+ * a wall the mapper met at the end of a seek).  Well past where the loss
+ * was mapped, the robot stops following and takes itself to be there. */
+static bool past_loss(void)
+{
+    if (nv.at >= nv.nroute) return false;
+    const AiNode *n = ai_graph_node(nv.route[nv.at]);
+    if (n->type != ROBOT_NODE_LANDMARK || felt_event(n, link_dir(nv.current, nv.route[nv.at])) != ROBOT_LM_LOSS)
+        return false;
+    int32_t want = way_to(nv.at), gone = ai_odo_meter() - nv.hop_start;
+    if (gone <= want + want / 8 + PAST_LOSS_MM) return false;
+    AI_SAY3("nav past loss", nv.route[nv.at], want, gone);
+    ai_motion_motor_stop();
+    arrive(nv.route[nv.at], nv.at);
+    return true;
+}
+
 static void on_follow(MoveResult r)
 {
     bool closer;
@@ -522,12 +550,14 @@ bool ai_nav_step(void)
         break;
     case NS_FOLLOW:
         if (nv.at < nv.nroute && bend(ai_graph_node(nv.route[nv.at])) &&
+            along_pair(ai_graph_node(nv.current), ai_graph_node(nv.route[nv.at])) &&
             ai_odo_meter() - nv.hop_start >= way_to(nv.at)) {
             /* a bend node has no event of its own: it is where the way to it ends */
             arrive(nv.route[nv.at], nv.at);
             break;
         }
         skip_missed();
+        if (past_loss()) break;
         on_follow(ai_wall_step());
         break;
     case NS_RESEEK:
