@@ -770,6 +770,7 @@ static void peek_room(void)
 }
 
 #define CORRIDOR_IN 80 /* cm: in this far, the robot looks round */
+#define CORRIDOR_W 130 /* cm: walls both sides this near each other are a corridor's, no room's */
 
 static void peek_step(void)
 {
@@ -796,10 +797,13 @@ static void peek_step(void)
         if (SNRIsBlocking()) return;
         int16_t k[3];
         SNRGet3PointDistance(k);
-        /* walls close both sides (the scan's, and both side sensors in
-         * reach: no office is that narrow) and the way on open */
+        /* walls close both sides (the scan's, and the side sensors'
+         * under CORRIDOR_W apart: no office is that narrow) and the way
+         * on open */
+        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
         if (k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
-            ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT)) {
+            ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) && l != IR_NONE && rt != IR_NONE &&
+            l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W) {
             /* walls close on both sides: no room but a narrow hallway,
              * whose far end the scan heard as a room's back - the loop's
              * way on, along the wall followed */

@@ -70,6 +70,7 @@
 #define FIT_MIN 12       /* points a line is fitted to, at least */
 #define FIT_SPAN 20      /* cm they span, at least */
 #define FIT_RMS 30       /* mm: points scattering more about the line are no straight wall */
+#define REF_TURN ((int32_t)1200) /* mdeg a cm: the fastest a followed wall turns */
 #define GRID_RMS 10      /* mm: ... and less than this tells the building's grid */
 #define LOCK_SAME 30     /* mm: a wall regained this near the line it locked is the same line */
 #define BEND_FIRST ((int32_t)35000) /* mdeg: the first corner node of a bend */
@@ -111,6 +112,7 @@ typedef struct Wall {
     int32_t lock_axis;  /* the grid direction the locked wall runs along, mdeg */
     int32_t lock_c;     /* where its line lies across it, mm */
     int32_t wp_at;      /* odometer at the last wall point */
+    int32_t ref_at;     /* odometer when the reference heading was last set from a line */
     int16_t sd[STEEP_N];  /* the last readings followed ... */
     int32_t sm[STEEP_N];  /* ... and the odometer then, a ring */
     uint8_t nsd, hsd;
@@ -588,6 +590,7 @@ static void steer(int16_t d)
     int32_t dir;
     int16_t rms;
     wall_point(d);
+    if (w.nwp <= 1) w.ref_at = ai_odo_meter();
     bool seen;
     seen = see_heading(&drift);
     w.dbg_rms = 999;
@@ -596,7 +599,16 @@ static void steer(int16_t d)
     if (wall_fit(&dir, &rms, &mx, &my) && rms <= FIT_RMS) {
         fitted = true;
         /* the wall as a line through where the IR met it: its direction is
-         * the reference heading, and a straight one tells the grid */
+         * the reference heading, and a straight one tells the grid.  No
+         * wall the robot can follow turns faster than REF_TURN a cm (a
+         * curve of half a metre): a faster change is a line through
+         * something else - a door leaf ajar, a jamb's end - and the
+         * reference turns only as fast as a wall could */
+        int32_t step = ai_odo_meter() - w.ref_at, lim = REF_TURN * (step / 10 + 1);
+        int32_t turn = ai_norm(dir - ai_odo_ref());
+        if (turn > lim) turn = lim;
+        if (turn < -lim) turn = -lim;
+        dir = ai_norm(ai_odo_ref() + turn);
         ai_odo_set_ref(dir);
         w.dbg_rms = rms;
         if (rms <= GRID_RMS && ai_odo_grid_wall(dir, (int32_t)w.speed * MV_SPEED_CM_S * ROBOT_STEP_MS / 100, &axis))
@@ -610,6 +622,7 @@ static void steer(int16_t d)
     }
     int32_t total = u;
     if (fitted) bend_update(dir);
+    w.ref_at = ai_odo_meter();
     AI_SAY3("wall", d * 1000 + e, ai_wall_bend(), (int32_t)w.dbg_rms * 1000000 + ai_odo_ref());
     /* out of steering, or the wall running off fast: slow down */
     int8_t want = (int8_t)ai_param(P_SPEED);
