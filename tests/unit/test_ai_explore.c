@@ -1,0 +1,158 @@
+/* explore all (src/ai/ai_explore.c): frontier exploration over a loaded
+ * graph.  The frontier taken is the nearest by the graph's routes of the
+ * best rank - a hallway not travelled before the way straight on at a
+ * corner that scanned something a few metres off, and never a room - it
+ * is marked travelled at once, the loop is begun from it (the mapping
+ * status names the node), and with no frontier left the AI says so
+ * (explored) and goes back to where it started.  Off any graph, explore
+ * all maps the loop where the robot stands first. */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+static RobotNode dnode(uint16_t id, int16_t x, int16_t y, uint8_t heading)
+{
+    RobotNode r;
+    memset(&r, 0, sizeof r);
+    r.id = id;
+    r.type = ROBOT_NODE_DECISION;
+    r.x = x;
+    r.y = y;
+    r.heading = heading;
+    r.loop = 1;
+    r.parent = ROBOT_NODE_NONE;
+    for (int d = 0; d < ROBOT_DIRS; d++) {
+        r.link[d] = ROBOT_NODE_NONE;
+        r.path[d] = ROBOT_PATH_WALL;
+    }
+    return r;
+}
+
+static void link(RobotNode *a, uint8_t d, RobotNode *b)
+{
+    a->link[d] = b->id;
+    b->link[(d + 2) % 4] = a->id;
+    a->path[d] = b->path[(d + 2) % 4] = ROBOT_PATH_EXPLORED;
+}
+
+static void send(uint8_t op, uint16_t node, uint8_t dir)
+{
+    RobotCommand c = { .op = op, .node = node, .dir = dir, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&c);
+}
+
+static void tick_n(int n)
+{
+    for (int i = 0; i < n; i++) ai_test_tick();
+}
+
+/* The arg of the first status `st` after log entry `from`, or -1. */
+static int32_t status_arg(uint8_t st, uint32_t from)
+{
+    uint32_t n = mock.n_status < MOCK_STATUS_MAX ? mock.n_status : MOCK_STATUS_MAX;
+    for (uint32_t i = from; i < n; i++)
+        if (mock.status[i].status == st) return mock.status[i].arg;
+    return -1;
+}
+
+/* A chain 1 - 2 - 3 - 4 along x, 2 m apart, all heading east; node 4
+ * has a hallway north (far), node 2 a hallway south (near), node 3 a
+ * room north (beside the way followed: never a frontier). */
+static void chain(RobotNode *n)
+{
+    for (uint16_t i = 0; i < 4; i++) n[i] = dnode((uint16_t)(i + 1), (int16_t)(i * 200), 0, ROBOT_DIR_E);
+    for (int i = 0; i < 3; i++) link(&n[i], ROBOT_DIR_E, &n[i + 1]);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_HALLWAY;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    n[2].path[ROBOT_DIR_N] = ROBOT_PATH_UNKNOWN;
+}
+
+static void test_nearest_hallway(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    assert_true(ai_load(n, 4));
+    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
+    tick_n(2);
+    uint32_t from = mock.n_status;
+    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
+    tick_n(5);
+    /* node 2's hallway south is nearer than node 4's north: a loop from 2 */
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 2);
+    assert_int_equal(ai_graph_node(2)->path[ROBOT_DIR_S], ROBOT_PATH_EXPLORED);
+    assert_int_equal(ai_graph_node(4)->path[ROBOT_DIR_N], ROBOT_PATH_HALLWAY);
+    assert_int_equal(ai_graph_node(3)->path[ROBOT_DIR_N], ROBOT_PATH_UNKNOWN); /* a room: no frontier */
+    assert_int_equal(status_arg(ROBOT_STATUS_EXPLORED, from), -1);
+}
+
+static void test_rank_straight_on(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
+    /* node 4 heads north and was left west (a corner): straight on, north,
+     * something a few metres off - a frontier, but only of the second
+     * rank; node 3's room north is beside the way it went (east, its
+     * heading): none, though it is nearer */
+    n[3].heading = ROBOT_DIR_N;
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_UNKNOWN;
+    assert_true(ai_load(n, 4));
+    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
+    tick_n(2);
+    uint32_t from = mock.n_status;
+    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
+    tick_n(5);
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 4);
+}
+
+static void test_none_left(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
+    assert_true(ai_load(n, 4));
+    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
+    tick_n(2);
+    uint32_t from = mock.n_status;
+    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
+    tick_n(5);
+    /* nothing to explore: explored, and the robot is where it started */
+    assert_int_equal(status_arg(ROBOT_STATUS_EXPLORED, from), 1);
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), -1);
+    assert_int_equal(status_arg(ROBOT_STATUS_GOAL_REACHED, from), 1);
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
+    assert_int_equal(mock_last_status().arg, 1);
+}
+
+static void test_off_graph_maps_first(void **state)
+{
+    (void)state;
+    /* an empty graph: explore all begins as "map right" does */
+    uint32_t from = mock.n_status;
+    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
+    tick_n(3);
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 0);
+    assert_int_equal(status_arg(ROBOT_STATUS_BAD_COMMAND, from), -1);
+    assert_true(mock.speed > 0); /* seeking its first wall */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_nearest_hallway, setup),
+        cmocka_unit_test_setup(test_rank_straight_on, setup),
+        cmocka_unit_test_setup(test_none_left, setup),
+        cmocka_unit_test_setup(test_off_graph_maps_first, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
