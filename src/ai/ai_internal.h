@@ -193,6 +193,7 @@ void ai_wall_init(void);
 void ai_wall_start(uint8_t side);   /* a new wall: its lane is set from here */
 void ai_wall_resume(uint8_t side);  /* the same wall after a step: keep the lane */
 void ai_wall_regain(uint8_t side);  /* the same wall after a gap: keep the lane, re-place */
+void ai_wall_pass(uint8_t side);    /* ... past something standing out of it, in the way now */
 MoveResult ai_wall_step(void);
 void ai_wall_last_step(bool *closer, int16_t *size); /* the step it stopped for */
 /* How far the line of the wall's near face (the one the lane was set

@@ -38,6 +38,10 @@
 #define DEC_MIN_MM 350       /* a junction this near the last decision node is the same one, scanned again */
 #define RESCANS_ESCAPE 2     /* scanned again this often at one place: out into the hallway ... */
 #define RESCANS_MAX 5        /* ... and this often: mapping gives up, stuck */
+#define SCAN_SAME_MM 100     /* a scan this near the last one is taken at the same place ... */
+#define SCANS_ESCAPE 2       /* ... again this often: turn away from the wall, whatever it said */
+#define SCANS_MAX 6          /* ... and this often: stuck */
+#define RETREATS_MAX 3       /* small cycles retreated from on one loop, at most */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
 #define EXPLORE_CLEAR_CM 60
@@ -54,6 +58,9 @@ typedef enum {
     MS_PEEK_TURN,
     MS_PEEK_IN,
     MS_PEEK_LOOK,  /* a scan from inside: a room, or a narrow hallway */
+    MS_PEEK_PROBE, /* on between walls close both sides: a hallway if they last */
+    MS_RETREAT,    /* back to where a small cycle was entered (a room taken for a hallway) */
+    MS_RETREAT_TURN,
     MS_PEEK_OUT,
     MS_PEEK_BACK,
     MS_BACK_UP,
@@ -96,6 +103,12 @@ typedef struct Mapper {
     int32_t dec_x, dec_y;   /* ... and the last decision node */
     bool have_dec;
     uint8_t rescans;        /* junctions scanned again at the last decision node's place */
+    int16_t peek_in;        /* cm gone into a room before probing on */
+    bool probe_both;        /* ... between walls both sides (else along the wall followed) */
+    uint16_t entry;         /* retreating: the decision node a small cycle was entered from */
+    uint8_t retreats;       /* retreats on this loop */
+    int32_t scan_x, scan_y; /* where the last scan was taken, mm */
+    uint8_t scan_rep;       /* scans in a row at that place */
 } Mapper;
 
 static Mapper mp;
@@ -181,6 +194,7 @@ static void link_clone(void)
 }
 
 static void revise_clones(uint16_t loop);
+static void abandon(int32_t after, uint8_t kind);
 
 /* Back at a decision anchor the robot stands where it stood when the
  * loop began, facing as it faced then (the same approach to the same
@@ -202,6 +216,46 @@ static void close_heading(const AiNode *a)
  * the loop came back to where it really began, whether on purpose or
  * not - a robot that left its first wall for another and went round
  * that one): the gap is shared out over the nodes made since `at`. */
+/* How far the robot is from a place, mm (Manhattan: a bound, cheaply). */
+static int32_t dist_mm(int32_t x, int32_t y)
+{
+    int32_t dx = ai_odo_x() - x, dy = ai_odo_y() - y;
+    return (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+}
+
+/* A loop closing at a later node of its own whose way in is taken: the
+ * robot came along the loop's first stretch again, having passed its
+ * anchor without making a node like it (another lane past the same
+ * doorway).  It closes at the anchor after all: this pass's last node
+ * before the anchor (on the anchor's line, up to 1.5 m short of it) is
+ * linked to it, and the nodes made since - the first stretch twice - are
+ * abandoned. */
+#define RETRO_ALONG 150 /* cm */
+#define RETRO_ACROSS 40 /* cm */
+static void close_retro(uint8_t h)
+{
+    AiNode *a = ai_graph_node(mp.anchor);
+    if (a == 0 || a->heading != h || a->link[ai_odo_dir_add(h, 2)] != AI_NONE) return;
+    uint16_t p = AI_NONE;
+    int32_t pm = INT32_MIN;
+    int32_t ux = h == ROBOT_DIR_E ? 1 : h == ROBOT_DIR_W ? -1 : 0, uy = h == ROBOT_DIR_N ? 1 : h == ROBOT_DIR_S ? -1 : 0;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *n = ai_graph_node(i);
+        if (n == 0 || n->loop != mp.loop || i == mp.anchor || n->heading != h || n->meter - mp.anchor_meter < LOOP_MIN_MM / 2) continue;
+        int32_t dx = (int32_t)a->x - n->x, dy = (int32_t)a->y - n->y;
+        int32_t along = dx * ux + dy * uy, across = dx * uy - dy * ux;
+        if (along < 0 || along > RETRO_ALONG || across > RETRO_ACROSS || across < -RETRO_ACROSS) continue;
+        if (n->meter > pm) {
+            pm = n->meter;
+            p = i;
+        }
+    }
+    if (p == AI_NONE) return;
+    AI_SAY3("retro", p, mp.anchor, 0);
+    abandon(pm, ROBOT_PATH_NONE);
+    ai_graph_link(p, h, mp.anchor);
+}
+
 static void close_loop(uint16_t at)
 {
     AiNode *a = ai_graph_node(at);
@@ -214,6 +268,8 @@ static void close_loop(uint16_t at)
         ai_graph_link(mp.prev, h, at);
     } else if (mp.origin != AI_NONE && at == mp.anchor) {
         link_clone();
+    } else if (at != mp.anchor) {
+        close_retro(h);
     }
     ai_odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
     mp.prev = at;
@@ -228,17 +284,25 @@ static void close_loop(uint16_t at)
  * holds its scan's (the way it was left turns "explored"), and near
  * enough for the way travelled since (30 cm and 3% of it, at most
  * P_CLOSE_DIST).  The nearest such node, or AI_NONE. */
-static uint16_t like_earlier(int16_t size, const uint8_t *kinds)
+static uint16_t like_earlier(int16_t size, const uint8_t *kinds, uint16_t *cycle)
 {
     uint16_t best = AI_NONE;
     int32_t best_d = INT32_MAX;
     uint8_t h = ai_odo_dir();
+    *cycle = AI_NONE;
     for (uint16_t i = 0; i < AI_POOL; i++) {
         const AiNode *n = ai_graph_node(i);
-        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != mp.loop || n->heading != h || i == mp.anchor) continue;
-        if ((n->size != 0) != (size != 0)) continue;
+        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != mp.loop) continue;
         int32_t gone = ai_odo_meter() - n->meter;
-        if (gone < LOOP_MIN_MM) continue;
+        if (gone < LOOP_MIN_MM) {
+            /* back at a junction of this loop well short of any loop's
+             * length: going round inside something (a room whose door
+             * the scan took for a hallway) */
+            if (i != mp.decision && dist_mm((int32_t)n->x * 10, (int32_t)n->y * 10) < DEC_MIN_MM) *cycle = i;
+            continue;
+        }
+        if (n->heading != h || i == mp.anchor) continue;
+        if ((n->size != 0) != (size != 0)) continue;
         uint8_t dirs[3] = { ai_odo_dir_side(h, ROBOT_SIDE_RIGHT), h, ai_odo_dir_side(h, ROBOT_SIDE_LEFT) };
         bool alike = true;
         for (uint8_t k = 0; k < 3 && alike; k++) {
@@ -259,11 +323,86 @@ static uint16_t like_earlier(int16_t size, const uint8_t *kinds)
     return best;
 }
 
-/* How far the robot is from a place, mm (Manhattan: a bound, cheaply). */
-static int32_t dist_mm(int32_t x, int32_t y)
+/* Back at decision node d of this loop a few metres after making it: a
+ * small cycle, not a loop of hallways.  The way into it was the last
+ * junction before d: the robot goes back there along the graph (MS_RETREAT),
+ * gives the nodes made since to an abandoned loop, and carries on
+ * straight past as past a room.  False when there is no such junction, or
+ * after RETREATS_MAX retreats on this loop. */
+static bool retreat(uint16_t d)
 {
-    int32_t dx = ai_odo_x() - x, dy = ai_odo_y() - y;
-    return (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+    const AiNode *dn = ai_graph_node(d);
+    uint16_t e = AI_NONE;
+    int32_t em = INT32_MIN;
+    if (dn == 0 || mp.retreats >= RETREATS_MAX) return false;
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        const AiNode *n = ai_graph_node(i);
+        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != mp.loop || n->meter >= dn->meter) continue;
+        if (n->meter > em) {
+            em = n->meter;
+            e = i;
+        }
+    }
+    if (e == AI_NONE) return false;
+    AI_SAY3("retreat", d, e, mp.retreats);
+    mp.retreats++;
+    mp.entry = e;
+    ai_motion_motor_stop();
+    ai_odo_set_pos((int32_t)dn->x * 10, (int32_t)dn->y * 10);
+    ai_nav_set_current(d);
+    ai_nav_goto(e);
+    mp.state = MS_RETREAT;
+    return true;
+}
+
+static uint16_t new_loop_id(void);
+
+/* The nodes of this loop made after odometer `after` are abandoned: they
+ * go to a loop of their own and become bare landmarks, linked to nothing
+ * (the pool keeps them; the graph no longer does).  A decision node left
+ * that led into them says `kind` that way. */
+static void abandon(int32_t after, uint8_t kind)
+{
+    uint16_t junk = new_loop_id();
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        AiNode *n = ai_graph_node(i);
+        if (n == 0 || n->loop != mp.loop || n->meter <= after) continue;
+        n->loop = junk;
+    }
+    for (uint16_t i = 0; i < AI_POOL; i++) {
+        AiNode *n = ai_graph_node(i);
+        if (n == 0 || n->loop != junk) continue;
+        for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
+            AiNode *m = ai_graph_node(n->link[d]);
+            if (m == 0) continue;
+            if (m->loop != junk && m->type == ROBOT_NODE_DECISION) m->path[ai_odo_dir_add(d, 2)] = kind;
+            ai_graph_unlink(i, d);
+        }
+        n->type = ROBOT_NODE_LANDMARK;
+        n->event = 0;
+        n->size = 0;
+        n->parent = AI_NONE;
+        memset(n->path, 0, sizeof n->path);
+        ai_graph_touch(i);
+    }
+}
+
+/* Arrived back at the entry of a small cycle: what was made since is no
+ * part of this loop, the way in was a room's; on straight past it. */
+static void retreat_done(void)
+{
+    AiNode *en = ai_graph_node(mp.entry);
+    if (en == 0) {
+        stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
+        return;
+    }
+    abandon(en->meter, ROBOT_PATH_UNKNOWN);
+    mp.prev = mp.decision = mp.entry;
+    mp.have_dec = true;
+    mp.dec_x = mp.node_x = (int32_t)en->x * 10;
+    mp.dec_y = mp.node_y = (int32_t)en->y * 10;
+    ai_motion_turn_mdeg(ai_norm((int32_t)en->th * 10 - ai_odo_heading()));
+    mp.state = MS_RETREAT_TURN;
 }
 
 /* Make a node where the robot is, linked from the last one; `kinds` is a
@@ -280,11 +419,13 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
         return AI_NONE;
     }
     if (type == ROBOT_NODE_DECISION && kinds) {
-        uint16_t e = like_earlier(size, kinds);
+        uint16_t cycle;
+        uint16_t e = like_earlier(size, kinds, &cycle);
         if (e != AI_NONE) {
             close_loop(e);
             return AI_NONE;
         }
+        if (cycle != AI_NONE && retreat(cycle)) return AI_NONE;
     }
     if (ai_odo_meter() - mp.anchor_meter > LOOP_MAX_MM && mp.anchor != AI_NONE) {
         stop_mapping(ROBOT_STATUS_GAVE_UP, mp.anchor);
@@ -351,6 +492,14 @@ static void seek(int16_t max_cm)
 
 static void scan(void)
 {
+    /* the watchdog of progress: scans in a row with no travel between */
+    if (dist_mm(mp.scan_x, mp.scan_y) < SCAN_SAME_MM) {
+        if (mp.scan_rep < 255) mp.scan_rep++;
+    } else {
+        mp.scan_rep = 0;
+    }
+    mp.scan_x = ai_odo_x();
+    mp.scan_y = ai_odo_y();
     ai_motion_motor_stop();
     SNRSet3PointScan();
     mp.state = MS_SCAN;
@@ -396,6 +545,10 @@ void ai_map_start(uint8_t side)
     mp.bump_count = 0;
     mp.have_dec = false;
     mp.rescans = 0;
+    mp.scan_rep = 0;
+    mp.retreats = 0;
+    mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
+    mp.scan_y = ai_odo_y();
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
@@ -415,6 +568,10 @@ void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.bump_count = 0;
     mp.have_dec = false;
     mp.rescans = 0;
+    mp.scan_rep = 0;
+    mp.retreats = 0;
+    mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
+    mp.scan_y = ai_odo_y();
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
@@ -575,13 +732,45 @@ static void decide(void)
     uint8_t h = ai_odo_dir();
     int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
     int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
+    int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
+    /* what the IRs see close in the path stands there, whatever the sonar
+     * made of it (its echo glanced off an acute corner, or it passed a
+     * post): the way straight on is no way */
+    uint8_t who;
+    bool in_way = ai_ir_ahead(&who) < ai_param(P_FRONT_STOP);
+    if (!in_way && ai_ir_front_blocked()) {
+        in_way = true;
+        who = ai_ir_blocked_who();
+    }
+    if (in_way && k[SNR_FORWARD] != SNR_WALL) {
+        uint8_t mine = mp.side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT;
+        if (side_k == SNR_WALL && who != 0 && (who & ~mine) == 0 && mp.scan_rep < SCANS_ESCAPE) {
+            /* seen on the wall's side only, with the wall there and the
+             * way on open: something standing out of the wall - pass it */
+            mp.straight = true;
+            ai_wall_pass(mp.side);
+            mp.state = MS_FOLLOW;
+            return;
+        }
+        k[SNR_FORWARD] = SNR_WALL;
+    }
+    if (mp.scan_rep >= SCANS_MAX) {
+        stop_mapping(ROBOT_STATUS_STUCK, mp.prev == AI_NONE ? 0 : mp.prev);
+        return;
+    }
+    if (mp.scan_rep >= SCANS_ESCAPE) {
+        /* scanning again and again where it stands: away from the wall */
+        mp.straight = false;
+        ai_motion_turn_start((int8_t)-towards);
+        mp.state = MS_TURN;
+        return;
+    }
     if (side_k == SNR_WALL && k[SNR_FORWARD] != SNR_WALL) {
         mp.straight = true;
         seek(ai_param(P_SEEK_MAX));
         return;
     }
     mp.recording = true;
-    int8_t towards = mp.side == ROBOT_SIDE_RIGHT ? -1 : 1;
     if (mp.have_dec && dist_mm(mp.dec_x, mp.dec_y) < DEC_MIN_MM) {
         /* the same junction again (the robot came back out of a room and
          * lost the wall at once, or crept up to a corner): no second node,
@@ -747,8 +936,9 @@ static void on_seek(MoveResult r)
     }
 }
 
-/* In a room: its unknown node, where the robot stands, then out again. */
-static void peek_room(void)
+/* In a room: its unknown node, where the robot stands, then out again
+ * by the `in` cm it went in. */
+static void peek_room(int16_t in)
 {
     uint16_t u = ai_graph_new(ROBOT_NODE_UNKNOWN);
     if (u == AI_NONE) {
@@ -765,12 +955,13 @@ static void peek_room(void)
     n->meter = ai_odo_meter();
     n->parent = mp.decision;
     ai_graph_link(mp.decision, ai_odo_dir(), u);
-    ai_room_leave_start(ai_room_entered());
+    ai_room_leave_start(in);
     mp.state = MS_PEEK_OUT;
 }
 
 #define CORRIDOR_IN 80 /* cm: in this far, the robot looks round */
-#define CORRIDOR_W 130 /* cm: walls both sides this near each other are a corridor's, no room's */
+#define CORRIDOR_W 130 /* cm: walls both sides this near each other are a corridor's, no room's ... */
+#define CORRIDOR_PROBE 90 /* ... when they last this much further (a door leaf swung into a room does not) */
 
 static void peek_step(void)
 {
@@ -791,7 +982,7 @@ static void peek_step(void)
             mp.state = MS_PEEK_LOOK;
             return;
         }
-        peek_room();
+        peek_room(ai_room_entered());
         return;
     case MS_PEEK_LOOK: {
         if (SNRIsBlocking()) return;
@@ -801,23 +992,50 @@ static void peek_step(void)
          * under CORRIDOR_W apart: no office is that narrow) and the way
          * on open */
         int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
-        if (k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
-            ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) && l != IR_NONE && rt != IR_NONE &&
-            l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W) {
-            /* walls close on both sides: no room but a narrow hallway,
-             * whose far end the scan heard as a room's back - the loop's
-             * way on, along the wall followed */
-            AiNode *d = ai_graph_node(mp.decision);
-            if (d) {
-                d->path[ai_odo_dir()] = ROBOT_PATH_HALLWAY;
-                ai_graph_touch(mp.decision);
-            }
-            mp.straight = false;
-            if (ai_ir_wall(mp.side)) follow();
-            else seek(ai_param(P_SEEK_MAX));
+        bool narrow = k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
+                      ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) && l != IR_NONE && rt != IR_NONE &&
+                      l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W;
+        /* or the wall followed goes on beside the robot and the way on is
+         * a hallway's, open far ahead (round a block's corner, its next
+         * face: the doorways across it made the scan at the corner hear
+         * rooms) */
+        bool along = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT] == SNR_WALL && ai_ir_wall(mp.side) &&
+                     k[SNR_FORWARD] == SNR_HALLWAY;
+        if (narrow || along) {
+            /* a hallway if the walls go on */
+            mp.peek_in = ai_room_entered();
+            mp.probe_both = narrow;
+            ai_room_enter_start(CORRIDOR_PROBE);
+            mp.state = MS_PEEK_PROBE;
             return;
         }
-        peek_room();
+        peek_room(ai_room_entered());
+        return;
+    }
+    case MS_PEEK_PROBE: {
+        r = ai_room_enter_step();
+        int16_t in = (int16_t)(mp.peek_in + ai_room_entered());
+        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
+        bool both = mp.probe_both ? ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) &&
+                                        (l == IR_NONE || rt == IR_NONE || l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W)
+                                  : ai_ir_wall(mp.side);
+        if (r == MOVE_BUMP || (r == MOVE_DONE && ai_room_entered() < CORRIDOR_PROBE - 5) || !both) {
+            /* the walls parted, or something stood ahead: a room after all */
+            ai_motion_motor_stop();
+            peek_room(in);
+            return;
+        }
+        if (r == MOVE_RUNNING) return;
+        /* the walls went on: no room but a narrow hallway - the loop's
+         * way on, along the wall followed */
+        AiNode *d = ai_graph_node(mp.decision);
+        if (d) {
+            d->path[ai_odo_dir()] = ROBOT_PATH_HALLWAY;
+            ai_graph_touch(mp.decision);
+        }
+        mp.straight = false;
+        if (ai_ir_wall(mp.side)) follow();
+        else seek(ai_param(P_SEEK_MAX));
         return;
     }
 
@@ -838,6 +1056,19 @@ bool ai_map_step(void)
 {
     if (!mp.running) return false;
     switch (mp.state) {
+    case MS_RETREAT:
+        if (ai_nav_step()) return true;
+        if (!ai_nav_succeeded()) {
+            stop_mapping(ROBOT_STATUS_LOST, mp.entry);
+            return false;
+        }
+        retreat_done();
+        break;
+    case MS_RETREAT_TURN:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        mp.straight = true;
+        seek(ai_param(P_SEEK_MAX));
+        break;
     case MS_GOTO:
         if (ai_nav_step()) return true;
         if (!ai_nav_succeeded()) {
@@ -918,6 +1149,7 @@ bool ai_map_step(void)
     case MS_PEEK_TURN:
     case MS_PEEK_IN:
     case MS_PEEK_LOOK:
+    case MS_PEEK_PROBE:
     case MS_PEEK_OUT:
     case MS_PEEK_BACK:
         peek_step();

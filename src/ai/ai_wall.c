@@ -206,6 +206,17 @@ void ai_wall_regain(uint8_t side)
     if (lock != LOCK_OFF) w.lock = LOCK_AGAIN;
 }
 
+static void avoid_begin(void);
+
+/* The same wall past something standing out of it in the robot's path,
+ * which the decision level stopped for (the side IR lost the wall at a
+ * black cabinet, then the front ones saw its corner): pass it now. */
+void ai_wall_pass(uint8_t side)
+{
+    ai_wall_regain(side);
+    avoid_begin();
+}
+
 void ai_wall_bends(bool on) { w.bends = on; }
 
 int32_t ai_wall_bend(void) { return w.bend * towards(); }
