@@ -159,7 +159,7 @@ mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 # 20-loop floor: docs/ai.md), made in build/large when missing.
 LARGE=$ROOT/build/large/bin
 if echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
-    [ -x "$LARGE/botsim" ] || make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
         die "cannot build the large-pool botsim ($LARGE)"
 fi
 export FLOORS_OUT="$OUT" FLOORS_BIN="$BIN" FLOORS_LARGE="$LARGE"

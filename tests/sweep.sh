@@ -35,7 +35,7 @@
 #            floor of more than one loop, and vansco
 #   A floor of more than LARGE_LOOPS (10) loops runs on the build with a
 #   larger graph pool (build/large, AI_POOL=LARGE_POOL: docs/ai.md), made
-#   when missing.
+#   (or brought up to date) first.
 # A mapping trial succeeds when the AI closed every expected loop
 # (loops_closed >= expected), found every ground-truth junction
 # (truth.junctions_found == truth.junctions) and never touched a wall
@@ -405,8 +405,7 @@ mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 echo "$plan" | expand >"$OUT/trials.tsv.new" || exit 2
 # floors too large for the default graph pool run on a build with a larger one
 if cut -f1 "$OUT/trials.tsv.new" | sort -u | while read -r t; do type_info "$t"; [ "$TBIN" != "$BIN" ] && echo x; done | grep -q x; then
-    [ -x "$ROOT/build/large/bin/botsim" ] ||
-        make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
         die "cannot build the large-pool botsim (build/large)"
 fi
 mv "$OUT/trials.tsv.new" "$OUT/trials.tsv"

@@ -111,6 +111,18 @@ MoveResult ai_motion_turn_step(void)
     return MOVE_DONE;
 }
 
+/* A move straight on edges away from anything its side sensors see this
+ * close, so a turn on the spot where it stops has room to swing the body's
+ * corners round (22 cm from the centre; the side sensors stand 3 cm out). */
+#define SIDE_CLEAR 24
+static int8_t keep_clear(int8_t angle)
+{
+    int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), r = ai_ir_raw(ROBOT_SIDE_RIGHT);
+    if (l != IR_NONE && l < SIDE_CLEAR) angle = -3;
+    if (r != IR_NONE && r < SIDE_CLEAR) angle = (int8_t)(angle + 3);
+    return angle;
+}
+
 void ai_motion_seek_start(uint8_t side, int16_t max_cm)
 {
     m.side = side;
@@ -132,7 +144,7 @@ MoveResult ai_motion_seek_step(void)
         ai_motion_motor_stop();
         return MOVE_LIMIT;
     }
-    ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_heading_hold(HOLD_MAX));
+    ai_motion_motor_go((int8_t)ai_param(P_SPEED), keep_clear(ai_motion_heading_hold(HOLD_MAX)));
     return MOVE_RUNNING;
 }
 
@@ -175,7 +187,7 @@ MoveResult ai_motion_move_step(void)
     }
     /* backing out holds the heading too; the rotation factor turns the
      * robot counter-clockwise whichever way it drives */
-    ai_motion_motor_go(m.speed, ai_motion_heading_hold(HOLD_MAX));
+    ai_motion_motor_go(m.speed, m.speed > 0 ? keep_clear(ai_motion_heading_hold(HOLD_MAX)) : ai_motion_heading_hold(HOLD_MAX));
     return MOVE_RUNNING;
 }
 
