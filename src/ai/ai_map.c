@@ -41,6 +41,7 @@
 #define SCAN_SAME_MM 100     /* a scan this near the last one is taken at the same place ... */
 #define SCANS_ESCAPE 2       /* ... again this often: turn away from the wall, whatever it said */
 #define SCANS_MAX 6          /* ... and this often: stuck */
+#define TURN_BACK_MDEG 40000L /* seeking a wall out of reach, this far towards it */
 #define RETREATS_MAX 3       /* small cycles retreated from on one loop, at most */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
@@ -55,6 +56,8 @@ typedef enum {
     MS_APPROACH,
     MS_SCAN,
     MS_TURN,
+    MS_TURN_BACK,  /* turning towards a wall gone out of reach, to seek it */
+    MS_UNTURN,     /* ... and square again before a scan */
     MS_PEEK_TURN,
     MS_PEEK_IN,
     MS_PEEK_LOOK,  /* a scan from inside: a room, or a narrow hallway */
@@ -105,6 +108,8 @@ typedef struct Mapper {
     uint8_t rescans;        /* junctions scanned again at the last decision node's place */
     int16_t peek_in;        /* cm gone into a room before probing on */
     bool probe_both;        /* ... between walls both sides (else along the wall followed) */
+    uint8_t blind;          /* seeks straight on in a row past a wall the scan heard but the IR lost */
+    int32_t back_mdeg;      /* turned towards that wall to seek it, mdeg */
     uint16_t entry;         /* retreating: the decision node a small cycle was entered from */
     uint8_t retreats;       /* retreats on this loop */
     int32_t scan_x, scan_y; /* where the last scan was taken, mm */
@@ -547,6 +552,8 @@ void ai_map_start(uint8_t side)
     mp.rescans = 0;
     mp.scan_rep = 0;
     mp.retreats = 0;
+    mp.blind = 0;
+    mp.back_mdeg = 0;
     mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
     mp.scan_y = ai_odo_y();
     mp.side = side;
@@ -570,6 +577,8 @@ void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.rescans = 0;
     mp.scan_rep = 0;
     mp.retreats = 0;
+    mp.blind = 0;
+    mp.back_mdeg = 0;
     mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
     mp.scan_y = ai_odo_y();
     mp.side = side;
@@ -767,6 +776,17 @@ static void decide(void)
     }
     if (side_k == SNR_WALL && k[SNR_FORWARD] != SNR_WALL) {
         mp.straight = true;
+        if (mp.blind > 0) {
+            /* a whole seek straight on and the wall still out of the side
+             * sensor's reach (the lane went out round something, and
+             * stayed out): back towards it at an angle */
+            mp.blind = 0;
+            mp.back_mdeg = (int32_t)towards * TURN_BACK_MDEG;
+            ai_motion_turn_mdeg(mp.back_mdeg);
+            mp.state = MS_TURN_BACK;
+            return;
+        }
+        mp.blind++;
         seek(ai_param(P_SEEK_MAX));
         return;
     }
@@ -794,6 +814,7 @@ static void decide(void)
         return;
     }
     mp.rescans = 0;
+    mp.blind = 0;
     uint8_t kinds[3] = { path_kind(k[SNR_RIGHT]), path_kind(k[SNR_FORWARD]), path_kind(k[SNR_LEFT]) };
     uint16_t id = make_node(ROBOT_NODE_DECISION, 0, 0, kinds);
     if (id == AI_NONE) return;
@@ -917,6 +938,12 @@ static void on_seek(MoveResult r)
 {
     switch (r) {
     case MOVE_DONE:
+        mp.blind = 0;
+        if (mp.back_mdeg != 0) {
+            /* found at an angle: the wall's direction is as it was */
+            ai_odo_set_ref(ai_norm(ai_odo_ref() - mp.back_mdeg));
+            mp.back_mdeg = 0;
+        }
         make_node(ROBOT_NODE_LANDMARK, ROBOT_LM_GAIN, 0, NULL);
         if (!mp.running) break;
         /* straight on past a gap the wall is the same; after a turn it is new */
@@ -926,9 +953,16 @@ static void on_seek(MoveResult r)
         break;
     case MOVE_FRONT:
     case MOVE_LIMIT:
+        if (mp.back_mdeg != 0) {
+            ai_motion_turn_mdeg(-mp.back_mdeg);
+            mp.back_mdeg = 0;
+            mp.state = MS_UNTURN;
+            break;
+        }
         scan();
         break;
     case MOVE_BUMP:
+        mp.back_mdeg = 0;
         back_up();
         break;
     default:
@@ -1139,6 +1173,12 @@ bool ai_map_step(void)
     }
     case MS_SCAN:
         if (!SNRIsBlocking()) decide();
+        break;
+    case MS_TURN_BACK:
+        if (ai_motion_turn_step() == MOVE_DONE) seek(ai_param(P_SEEK_MAX));
+        break;
+    case MS_UNTURN:
+        if (ai_motion_turn_step() == MOVE_DONE) scan();
         break;
     case MS_TURN:
         if (ai_motion_turn_step() == MOVE_DONE) {

@@ -647,6 +647,19 @@ static void steer(int16_t d)
     ai_motion_motor_go(w.speed, ai_motion_steer_fine(towards() * total, 9));
 }
 
+/* Is what blocks the way a wall across it (a corner, a dead end), or
+ * something in it that ends short of the far side (a column, a
+ * protrusion's corner)?  A wall across, even at a slant, meets the far
+ * diagonal sensor not much further off than the front one (a square one
+ * 1/cos 15 as far); a thing that ends is gone from its beam, or far
+ * beyond. */
+static bool across(void)
+{
+    uint8_t f = IRGetFrontD(), o = w.side == ROBOT_SIDE_RIGHT ? IRGetLFrontD() : IRGetRFrontD();
+    if (f == IR_NONE) return true; /* the diagonals alone: leave it to them */
+    return o != IR_NONE && (int16_t)o <= (int16_t)f + f / 28 + 12;
+}
+
 MoveResult ai_wall_step(void)
 {
     if (ai_motion_bumped()) {
@@ -664,7 +677,7 @@ MoveResult ai_wall_step(void)
          * or the far side too), or something standing out of the wall */
         uint8_t who = ai_ir_blocked_who();
         uint8_t mine = w.side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT;
-        if ((who & ~mine) == 0 && who != 0) {
+        if (((who & ~mine) == 0 && who != 0) || !across()) {
             avoid_begin();
             return MOVE_RUNNING;
         }
