@@ -301,9 +301,11 @@ static uint16_t like_earlier(int16_t size, const uint8_t *kinds, uint16_t *cycle
         int32_t gone = ai_odo_meter() - n->meter;
         if (gone < LOOP_MIN_MM) {
             /* back at a junction of this loop well short of any loop's
-             * length: going round inside something (a room whose door
-             * the scan took for a hallway) */
-            if (i != mp.decision && dist_mm((int32_t)n->x * 10, (int32_t)n->y * 10) < DEC_MIN_MM) *cycle = i;
+             * length, coming the way it came then: going round inside
+             * something (a room whose door the scan took for a hallway;
+             * out of a dead end the robot comes back the other way) */
+            if (i != mp.decision && n->heading == h && dist_mm((int32_t)n->x * 10, (int32_t)n->y * 10) < DEC_MIN_MM)
+                *cycle = i;
             continue;
         }
         if (n->heading != h || i == mp.anchor) continue;
