@@ -42,6 +42,7 @@
 #define SCANS_ESCAPE 2       /* ... again this often: turn away from the wall, whatever it said */
 #define SCANS_MAX 6          /* ... and this often: stuck */
 #define TURN_BACK_MDEG 40000L /* seeking a wall out of reach, this far towards it */
+#define GRID_SNAP 12000L /* mdeg: an explored way this near the grid is along it */
 #define RETREATS_MAX 3       /* small cycles retreated from on one loop, at most */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
@@ -1119,6 +1120,17 @@ bool ai_map_step(void)
              * axis direction to DIR */
             const AiNode *o = ai_graph_node(mp.origin);
             int32_t want = (int32_t)o->th * 10 + (int32_t)(((mp.explore_dir - o->heading + 4) % 4)) * 90000;
+            /* a way near the building's grid is along it: the heading the
+             * node was made with was the robot's, off the grid by its
+             * steering then (a turn into a cut corner, a wall followed at
+             * a slant), and across a hallway that is a wall hit */
+            int32_t grid;
+            if (ai_odo_grid(&grid)) {
+                int32_t d = ai_norm(want - grid);
+                int32_t q = d >= 0 ? (d + 45000) / 90000 : -((45000 - d) / 90000);
+                int32_t off = d - q * 90000;
+                if (off >= -GRID_SNAP && off <= GRID_SNAP) want = ai_norm(grid + q * 90000);
+            }
             ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
             /* straight on from a bend node: back to the lane it came along */
             mp.shift = o->size != 0 && mp.explore_dir == o->heading ? (int16_t)-o->size : 0;
