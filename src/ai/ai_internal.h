@@ -218,6 +218,8 @@ void ai_motion_seek_start(uint8_t side, int16_t max_cm); /* straight on until a 
 MoveResult ai_motion_seek_step(void);
 void ai_motion_move_start(int16_t cm);      /* straight on (back if negative) by cm */
 void ai_motion_nudge_start(int8_t away_side); /* a small turn away from a side (after a bump) */
+void ai_motion_nudge_rot(int8_t rot);          /* ... counter-clockwise for rot > 0 */
+void ai_motion_escape(uint8_t bumps, int16_t back_cm, int16_t *move_cm, int8_t *rot); /* after a bump: move, then nudge */
 MoveResult ai_motion_move_step(void);
 void ai_motion_init(void);
 void ai_motion_stop(void);

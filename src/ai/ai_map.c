@@ -99,6 +99,7 @@ typedef struct Mapper {
     bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
+    int8_t nudge_rot;     /* the turn after backing off a bump, + counter-clockwise */
     int32_t bend_turn;    /* mdeg turned back to scan at a bend */
     int16_t bend_off;     /* cm the bend node stands left (+) of the straight wall's lane */
     int16_t shift;        /* cm to move left (+) before exploring from a bend node */
@@ -514,8 +515,6 @@ static void scan(void)
 }
 
 #define BUMPS_MAX 5
-#define RIGHT_BUMPS (BMP_RIGHTFRONT | BMP_RIGHTBACK | BMP_FRONTRIGHT | BMP_REARRIGHT)
-#define LEFT_BUMPS (BMP_LEFTFRONT | BMP_LEFTBACK | BMP_FRONTLEFT | BMP_REARLEFT)
 
 /* A bump: back off, turn a little away from it, carry on; too many on one
  * loop and mapping gives up rather than grind along a wall. */
@@ -527,15 +526,10 @@ static void back_up(void)
         stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
         return;
     }
-    ai_motion_move_start(-BACK_UP_CM);
+    int16_t move;
+    ai_motion_escape(mp.bumps, BACK_UP_CM, &move, &mp.nudge_rot);
+    ai_motion_move_start(move);
     mp.state = MS_BACK_UP;
-}
-
-static uint8_t popcount8(uint8_t v)
-{
-    uint8_t n = 0;
-    for (; v; v &= (uint8_t)(v - 1)) n++;
-    return n;
 }
 
 /* Every loop begun takes a new id, whether it closes or not, above any
@@ -1210,8 +1204,7 @@ bool ai_map_step(void)
         break;
     case MS_BACK_UP: {
         if (ai_motion_move_step() == MOVE_RUNNING) break;
-        uint8_t r = popcount8(mp.bumps & RIGHT_BUMPS), l = popcount8(mp.bumps & LEFT_BUMPS);
-        ai_motion_nudge_start(r >= l ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT);
+        ai_motion_nudge_rot(mp.nudge_rot);
         mp.state = MS_NUDGE;
         break;
     }

@@ -191,12 +191,35 @@ MoveResult ai_motion_move_step(void)
     return MOVE_RUNNING;
 }
 
-/* About 20 degrees away from the side that bumped. */
-void ai_motion_nudge_start(int8_t away_side)
+/* About 20 degrees on the spot, counter-clockwise for rot > 0. */
+void ai_motion_nudge_rot(int8_t rot)
 {
     int16_t t = (int16_t)(ai_param(P_TICKS90) / 4);
     ai_odo_command(0);
-    if (away_side != ROBOT_SIDE_RIGHT) t = (int16_t)-t;
+    if (rot < 0) t = (int16_t)-t;
     MVTurn(t);
     ai_odo_turn_begin(t, 0);
+}
+
+/* About 20 degrees away from the side that bumped. */
+void ai_motion_nudge_start(int8_t away_side) { ai_motion_nudge_rot(away_side == ROBOT_SIDE_RIGHT ? 1 : -1); }
+
+#define FRONT_END (BMP_FRONTLEFT | BMP_FRONTRIGHT | BMP_LEFTFRONT | BMP_RIGHTFRONT)
+#define BACK_END (BMP_REARLEFT | BMP_REARRIGHT | BMP_LEFTBACK | BMP_RIGHTBACK)
+#define RIGHT_HALF (BMP_RIGHTFRONT | BMP_RIGHTBACK | BMP_FRONTRIGHT | BMP_REARRIGHT)
+
+/* After a bump, the way out: touched at the front end, back off and turn
+ * the nose away; touched at the back end only (the tail swung into
+ * something on a turn), forwards a little instead (a back-off would end
+ * at once on the switch still pressed), then the same small turn. */
+void ai_motion_escape(uint8_t bumps, int16_t back_cm, int16_t *move_cm, int8_t *rot)
+{
+    bool right = (bumps & RIGHT_HALF) != 0;
+    if ((bumps & FRONT_END) != 0 || (bumps & BACK_END) == 0) {
+        *move_cm = (int16_t)-back_cm;
+        *rot = right ? 1 : -1;
+    } else {
+        *move_cm = back_cm;
+        *rot = right ? 1 : -1;
+    }
 }

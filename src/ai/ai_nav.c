@@ -75,7 +75,7 @@ typedef struct Nav {
     bool following;     /* the hop just ended was along a wall, still in contact */
     int32_t expect;     /* reseeking: the route index of the loss expected, or -1 */
     bool seeking;       /* recovering on the way to a hop's first wall */
-    uint8_t away;       /* the side to turn away from */
+    int8_t away;        /* the nudge after backing off: + counter-clockwise */
     int32_t hop_start;  /* odometer at the current node */
     int32_t fixed_at;   /* odometer at the last position fix */
     int32_t hop_th;     /* the heading the hop is travelled at, mdeg */
@@ -421,10 +421,10 @@ static void recover(MoveResult r)
         return;
     }
     uint8_t b = BMPGetByte();
-    nv.away = nv.side;
-    if (r == MOVE_BUMP && (b & (RIGHT_BUMPS | LEFT_BUMPS)) != 0)
-        nv.away = (b & RIGHT_BUMPS) ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT;
-    ai_motion_move_start(-BACK_OFF_CM);
+    int16_t move = -BACK_OFF_CM;
+    nv.away = nv.side == ROBOT_SIDE_RIGHT ? 1 : -1;
+    if (r == MOVE_BUMP && (b & (RIGHT_BUMPS | LEFT_BUMPS)) != 0) ai_motion_escape(b, BACK_OFF_CM, &move, &nv.away);
+    ai_motion_move_start(move);
     nv.state = NS_BACK;
 }
 
@@ -601,7 +601,7 @@ bool ai_nav_step(void)
         break;
     case NS_BACK:
         if (ai_motion_move_step() == MOVE_RUNNING) break;
-        ai_motion_nudge_start((int8_t)nv.away);
+        ai_motion_nudge_rot(nv.away);
         nv.state = NS_NUDGE;
         break;
     case NS_NUDGE:
