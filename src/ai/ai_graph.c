@@ -62,6 +62,8 @@ uint16_t ai_graph_new(uint8_t type)
     return id;
 }
 
+AiNode *ai_graph_pool(void) { return g.pool; }
+
 AiNode *ai_graph_node(uint16_t id)
 {
     if (id >= AI_POOL || g.pool[id].type == 0) return (AiNode *)0;

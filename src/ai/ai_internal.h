@@ -256,6 +256,7 @@ typedef struct AiNode {
 void ai_graph_init(void);
 uint16_t ai_graph_new(uint8_t type); /* AI_NONE when the pool is full */
 AiNode *ai_graph_node(uint16_t id);  /* NULL for free or bad ids */
+AiNode *ai_graph_pool(void);          /* the pool itself, AI_POOL nodes, type 0 free: for whole-pool scans */
 uint16_t ai_graph_used(void);
 void ai_graph_link(uint16_t a, uint8_t dir, uint16_t b);
 void ai_graph_unlink(uint16_t a, uint8_t dir); /* both ends */

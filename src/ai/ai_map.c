@@ -297,9 +297,9 @@ static uint16_t like_earlier(int16_t size, const uint8_t *kinds, uint16_t *cycle
     int32_t best_d = INT32_MAX;
     uint8_t h = ai_odo_dir();
     *cycle = AI_NONE;
-    for (uint16_t i = 0; i < AI_POOL; i++) {
-        const AiNode *n = ai_graph_node(i);
-        if (n == 0 || n->type != ROBOT_NODE_DECISION || n->loop != mp.loop) continue;
+    const AiNode *n = ai_graph_pool();
+    for (uint16_t i = 0; i < AI_POOL; i++, n++) {
+        if (n->type != ROBOT_NODE_DECISION || n->loop != mp.loop) continue;
         int32_t gone = ai_odo_meter() - n->meter;
         if (gone < LOOP_MIN_MM) {
             /* back at a junction of this loop well short of any loop's
@@ -693,15 +693,41 @@ static void clone_link(uint16_t id, uint8_t d, uint16_t mid)
 static void link_clones(uint16_t id, uint8_t going, uint8_t room)
 {
     AiNode *n = ai_graph_node(id);
-    gather_decisions();
+    uint8_t want = 0;
     for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
         if (d == going || d == room || d == ai_odo_dir_add(n->heading, 2) || n->link[d] != AI_NONE ||
             n->path[d] == ROBOT_PATH_WALL)
             continue;
-        int32_t s;
-        uint16_t best = best_clone(id, d, &s);
-        if (best != AI_NONE) clone_link(id, d, best);
+        want = (uint8_t)(want | (1u << d));
     }
+    if (want == 0) return;
+    /* one pass over the pool for every direction wanted: a node can be a
+     * clone only the way it lies along an axis, east or west of this one
+     * by its x, north or south by its y */
+    uint16_t best[ROBOT_DIRS] = { AI_NONE, AI_NONE, AI_NONE, AI_NONE };
+    int32_t best_s[ROBOT_DIRS] = { INT32_MAX, INT32_MAX, INT32_MAX, INT32_MAX };
+    const AiNode *m = ai_graph_pool();
+    for (uint16_t i = 0; i < AI_POOL; i++, m++) {
+        if (m->type != ROBOT_NODE_DECISION || m->loop == n->loop || i == id) continue;
+        int16_t dx = (int16_t)(m->x - n->x), dy = (int16_t)(m->y - n->y);
+        int16_t ax = dx < 0 ? (int16_t)-dx : dx, ay = dy < 0 ? (int16_t)-dy : dy;
+        if ((ax > CLONE_MAX || ay > CLONE_SKEW) && (ay > CLONE_MAX || ax > CLONE_SKEW)) continue;
+        uint8_t ds[2] = { dx >= 0 ? ROBOT_DIR_E : ROBOT_DIR_W, dy >= 0 ? ROBOT_DIR_N : ROBOT_DIR_S };
+        for (uint8_t k = 0; k < 2; k++) {
+            uint8_t d = ds[k], back = ai_odo_dir_add(d, 2);
+            if (!(want & (1u << d))) continue;
+            int32_t gap = k == 0 ? ax : ay, skew = k == 0 ? ay : ax;
+            if (gap < CLONE_MIN || gap > CLONE_MAX || skew > CLONE_SKEW) continue;
+            int32_t sc = gap + 2 * skew;
+            if (sc >= best_s[d]) continue;
+            int32_t held = taken_score(i, back);
+            if (held < 0 || (held != INT32_MAX && m->link[back] != id && sc + CLONE_BETTER > held)) continue;
+            best[d] = i;
+            best_s[d] = sc;
+        }
+    }
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++)
+        if (best[d] != AI_NONE) clone_link(id, d, best[d]);
 }
 
 /* A loop just closed, so its nodes have moved to where they belong: the
