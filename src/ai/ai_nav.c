@@ -48,6 +48,7 @@
 #define SNAP_SHARE 25   /* ... or to 1/25 of the way since the last fix */
 #define BACK_OFF_CM 10
 #define PAST_LOSS_MM 400 /* followed this far (and an eighth of the way) past an expected loss: there */
+#define MOVE_SHORT_MM 300 /* a move to a decision node stopped by a wall this short of its end: there */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 
 typedef enum {
@@ -77,6 +78,7 @@ typedef struct Nav {
     bool seeking;       /* recovering on the way to a hop's first wall */
     int8_t away;        /* the nudge after backing off: + counter-clockwise */
     int32_t hop_start;  /* odometer at the current node */
+    int32_t move_mm;    /* a blind move's length */
     int32_t fixed_at;   /* odometer at the last position fix */
     int32_t hop_th;     /* the heading the hop is travelled at, mdeg */
     bool ok;
@@ -315,8 +317,10 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         else ai_wall_start(side);
         nv.state = NS_FOLLOW;
     } else if (b->type == ROBOT_NODE_DECISION) {
+        int32_t mm = dist_from_here(to);
         ai_odo_set_ref(bearing_from_here(to));
-        ai_motion_move_start((int16_t)(dist_from_here(to) / 10));
+        nv.move_mm = mm;
+        ai_motion_move_start((int16_t)(mm / 10));
         nv.state = NS_MOVE;
     } else if (a->type == ROBOT_NODE_DECISION) {
         nv.side = hop_side(b, d);
@@ -397,7 +401,9 @@ static int32_t match(uint8_t event, int16_t size)
         uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], id);
         uint8_t felt = felt_event(n, d);
         bool step = event == ROBOT_LM_CLOSER || event == ROBOT_LM_FURTHER;
-        bool kind = felt == event;
+        /* a step back the robot's lane now loses the wall at (a recess
+         * beyond it, or a few centimetres further out) is that step */
+        bool kind = felt == event || (event == ROBOT_LM_LOSS && felt == ROBOT_LM_FURTHER);
         if (kind && step) {
             int16_t diff = (int16_t)(size - n->size);
             if (diff < 0) diff = (int16_t)-diff;
@@ -485,7 +491,7 @@ static void on_follow(MoveResult r)
     bool closer;
     int16_t size;
     int32_t i;
-    if (r != MOVE_RUNNING) AI_SAY3("nav event", r, nv.at < nv.nroute ? nv.route[nv.at] : -1, ai_odo_meter() - nv.hop_start);
+    if (r != MOVE_RUNNING) AI_SAY3("nav event", (int32_t)r * 1000 + (int32_t)BMPGetByte(), nv.at < nv.nroute ? nv.route[nv.at] : -1, ai_odo_meter() - nv.hop_start);
     switch (r) {
     case MOVE_STEP:
         ai_wall_last_step(&closer, &size);
@@ -625,7 +631,9 @@ bool ai_nav_step(void)
         break;
     case NS_MOVE:
         r = ai_motion_move_step();
-        if (r == MOVE_DONE) arrive(nv.route[nv.at], nv.at);
+        /* stopped by what stands ahead near the end of the move: there */
+        if (r == MOVE_DONE || (r == MOVE_FRONT && ai_odo_meter() - nv.hop_start >= nv.move_mm - MOVE_SHORT_MM))
+            arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;
     case NS_ENTER:
