@@ -190,8 +190,9 @@ void ai_ir_update(void)
     ir.ahead_who = 0;
     for (uint8_t k = 0; k < 3; k++) {
         if (rd[k] == IR_NONE) continue;
-        int16_t x = k == 0 ? (int16_t)(IR_FRONT_X + rd[k]) : (int16_t)(IR_FRONT_X + (int32_t)rd[k] * 15826 / 16384);
-        int16_t y = k == 0 ? 0 : (int16_t)(IR_DIAG_Y + (int32_t)rd[k] * 4240 / 16384); /* sin, cos 15 deg, Q14 */
+        int32_t xw = k == 0 ? IR_FRONT_X + (int32_t)rd[k] : IR_FRONT_X + (int32_t)rd[k] * 15826 / 16384;
+        int32_t yw = k == 0 ? 0 : IR_DIAG_Y + (int32_t)rd[k] * 4240 / 16384; /* sin, cos 15 deg, Q14 */
+        int16_t x = (int16_t)xw, y = (int16_t)yw;
         if (y >= AI_CORRIDOR) continue;
         int16_t a = (int16_t)(x - AI_NOSE);
         if (a < ir.ahead) ir.ahead = a;
