@@ -87,6 +87,28 @@ static int8_t rank(const AiNode *n, uint8_t d)
     return -1;
 }
 
+/* Is the way d from node n already mapped across?  Another loop's node
+ * (its far side's) lies ahead that way, within a hallway's width and a
+ * little, and not far off the line: what lies there is known, and a loop
+ * begun into it would map what the graph holds again (or, past the last
+ * block, the building's outer wall).  One pass over the pool, for the
+ * frontier chosen only. */
+#define COVER_AHEAD 400 /* cm */
+#define COVER_SKEW 120  /* cm */
+static bool covered(const AiNode *n, uint8_t d)
+{
+    const AiNode *m = ai_graph_pool();
+    for (uint16_t i = 0; i < AI_POOL; i++, m++) {
+        if (m->type == 0 || m->loop == n->loop) continue;
+        int32_t dx = (int32_t)m->x - n->x, dy = (int32_t)m->y - n->y;
+        int32_t gap = d == ROBOT_DIR_E ? dx : d == ROBOT_DIR_N ? dy : d == ROBOT_DIR_W ? -dx : -dy;
+        int32_t skew = (d & 1) ? dx : dy;
+        if (skew < 0) skew = -skew;
+        if (gap > 20 && gap <= COVER_AHEAD && skew <= COVER_SKEW) return true;
+    }
+    return false;
+}
+
 /* The nearest frontier of the best rank: its node and direction; false
  * if none is reached. */
 static bool frontier(uint16_t *node, uint8_t *dir)
@@ -130,8 +152,8 @@ bool ai_explore_step(void)
         return true;
     case EX_PLAN: {
         if (!ai_path_step()) return true;
-        uint16_t node;
-        uint8_t dir;
+        uint16_t node = AI_NONE;
+        uint8_t dir = 0;
         if (!frontier(&node, &dir)) {
             ai_status(ROBOT_STATUS_EXPLORED, ex.start);
             ai_nav_goto(ex.start);
@@ -141,7 +163,10 @@ bool ai_explore_step(void)
         AiNode *n = ai_graph_node(node);
         n->path[dir] = ROBOT_PATH_EXPLORED; /* taken: never again, whatever comes of it */
         ai_graph_touch(node);
+        AI_SAY3("frontier", node, dir, covered(n, dir));
+        if (covered(n, dir)) return true; /* known across: the next frontier, next step */
         ai_map_explore(node, dir, ROBOT_SIDE_RIGHT);
+        ai_map_blocks_only(true);
         ex.state = EX_MAP;
         return true;
     }

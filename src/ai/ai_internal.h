@@ -293,6 +293,7 @@ int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, 
 void ai_map_init(void);
 void ai_map_start(uint8_t side);                                 /* a first loop, here */
 void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side);   /* a new loop from a node */
+void ai_map_blocks_only(bool on); /* explore all: give up a loop that goes round the outside */
 bool ai_map_step(void);                                          /* false when mapping is over */
 uint16_t ai_map_last_node(void);                                 /* the node mapping left the robot at, or AI_NONE: off the graph */
 

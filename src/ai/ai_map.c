@@ -43,6 +43,7 @@
 #define SCANS_MAX 6          /* ... and this often: stuck */
 #define TURN_BACK_MDEG 40000L /* seeking a wall out of reach, this far towards it */
 #define GRID_SNAP 12000L /* mdeg: an explored way this near the grid is along it */
+#define OUTSIDE_TURN 150000L /* mdeg turned away from the wall: round the outside (blocks_only) */
 #define RETREATS_MAX 3       /* small cycles retreated from on one loop, at most */
 #define BACK_UP_CM 10
 #define SEEK_EXPLORE_CM 300
@@ -100,6 +101,7 @@ typedef struct Mapper {
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
     int8_t nudge_rot;     /* the turn after backing off a bump, + counter-clockwise */
+    bool blocks_only;     /* explore all: an explored loop turning away from its wall is given up */
     int32_t bend_turn;    /* mdeg turned back to scan at a bend */
     int16_t bend_off;     /* cm the bend node stands left (+) of the straight wall's lane */
     int16_t shift;        /* cm to move left (+) before exploring from a bend node */
@@ -482,8 +484,22 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
         mp.dec_y = mp.node_y;
         mp.have_dec = true;
     }
+    if (mp.blocks_only && mp.origin != AI_NONE) {
+        /* round a block the robot turns towards the wall it follows, a
+         * whole turn; turning the other way by more than 150 degrees it is
+         * going round the outside of everything (the building's outer
+         * wall, reached across the last hallway): no block's loop - given
+         * up here, at this node */
+        int32_t net = ai_odo_rot() - mp.anchor_rot;
+        if ((mp.side == ROBOT_SIDE_RIGHT ? net : -net) > OUTSIDE_TURN) {
+            mp.at_node = true;
+            stop_mapping(ROBOT_STATUS_GAVE_UP, id);
+        }
+    }
     return id;
 }
+
+void ai_map_blocks_only(bool on) { mp.blocks_only = on; }
 
 /* ---- the states ---------------------------------------------------------------------- */
 
@@ -551,6 +567,7 @@ void ai_map_start(uint8_t side)
     mp.retreats = 0;
     mp.blind = 0;
     mp.back_mdeg = 0;
+    mp.blocks_only = false;
     mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
     mp.scan_y = ai_odo_y();
     mp.side = side;
@@ -576,6 +593,7 @@ void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
     mp.retreats = 0;
     mp.blind = 0;
     mp.back_mdeg = 0;
+    mp.blocks_only = false;
     mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
     mp.scan_y = ai_odo_y();
     mp.side = side;

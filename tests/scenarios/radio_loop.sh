@@ -13,9 +13,10 @@ field() { sed -n "s/.*\"$1\": *\([0-9.a-z]*\).*/\1/p" "$2" | head -1; }
 
 # A node resent for a lost acknowledgement is a chance event: over loop.map
 # at this loss it happens 0 to 4 times a run (none for seeds 1, 2 and 5 of
-# the sensor models of December 2026, 1 to 4 for 3, 4 and 6), so the run
-# is pinned to a seed that exercises it; a change to any model can move it.
-botsim maps/loop.map --seed 3 --loss 0.2 --corrupt 0.001 --quiet --radio-log "$T/run.rlog" \
+# the sensor models of December 2026, 1 to 4 for 3, 4 and 6; with the AI of
+# issue 13, none for 3 and 7, 1 or 2 for 4, 6 and 8 to 12), so the run is
+# pinned to a seed that exercises it; a change to any model can move it.
+botsim maps/loop.map --seed 4 --loss 0.2 --corrupt 0.001 --quiet --radio-log "$T/run.rlog" \
     --graph "$T/robot.graph" --report "$T/run.json" || fail "botsim exit $?"
 botmon -q --stats --graph "$T/monitor.graph" "$T/run.rlog" >"$T/stats.txt" || fail "botmon exit $?"
 botmon -q --stats --json "$T/run.rlog" >"$T/stats.json" || fail "botmon --json exit $?"

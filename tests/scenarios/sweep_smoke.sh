@@ -35,6 +35,6 @@ if sh tests/sweep.sh --fault warp=1 --out $T/x 2>/dev/null; then fail "unknown f
 # a navigation type: one mapping run, then three navigations on its graph
 NAV_PAIRS=3 sh tests/sweep.sh --types loopnav --seeds 1 --jobs 2 --quiet --out $T/nav >$T/nav.txt 2>&1 ||
     fail "loopnav sweep: $(tail -n 3 $T/nav.txt)"
-grep -q '^loopnav  *default  *-  *1  *100% .* 100%  *0$' $T/nav.txt || fail "loopnav row: $(grep loopnav $T/nav.txt)"
+grep -q '^loopnav  *default  *-  *1  *100% .* 100%  *0  *100%  *[0-9.]*  *[0-9]*$' $T/nav.txt || fail "loopnav row: $(grep loopnav $T/nav.txt)"
 grep -q '"navigations": 3,' $T/nav/reports/loopnav+default+-+1.json || fail "loopnav: not 3 navigations"
 echo ok
