@@ -34,6 +34,7 @@
 
 #define LOOP_MIN_MM 8000L    /* a loop must be at least this long */
 #define LOOP_MAX_MM 300000L  /* give up: a loop round the largest floor is some 200 m, none runs 300 */
+#define STEP_SAME_MM 200    /* a step the same way as the last node, this near it, is that one */
 #define NODE_MIN_MM 50       /* no landmark this near the last node: no two nodes without travel */
 #define DEC_MIN_MM 350       /* a junction this near the last decision node is the same one, scanned again */
 #define RESCANS_ESCAPE 2     /* scanned again this often at one place: out into the hallway ... */
@@ -444,6 +445,13 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     }
     /* the watchdog of progress: a landmark needs travel since the last node */
     if (type == ROBOT_NODE_LANDMARK && mp.prev != AI_NONE && dist_mm(mp.node_x, mp.node_y) < NODE_MIN_MM) return AI_NONE;
+    /* ... and a step the same way as the landmark just made, a few
+     * centimetres on, is the same step (its transition settled twice) */
+    if (type == ROBOT_NODE_LANDMARK && (event == ROBOT_LM_CLOSER || event == ROBOT_LM_FURTHER) && mp.prev != AI_NONE) {
+        const AiNode *p = ai_graph_node(mp.prev);
+        if (p && p->type == ROBOT_NODE_LANDMARK && p->event == event && dist_mm(mp.node_x, mp.node_y) < STEP_SAME_MM)
+            return AI_NONE;
+    }
     uint16_t id = ai_graph_new(type);
     if (id == AI_NONE) {
         stop_mapping(ROBOT_STATUS_POOL_FULL, ai_graph_used());
