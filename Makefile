@@ -83,8 +83,9 @@ endif
 #   gcc-avr avr-libc  a 16-bit-int compiler for `make portcheck`
 #   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
 #   valgrind        callgrind's instruction counts for `make bench` (bench_ai)
+#   libmicrohttpd-dev  the live view's embedded HTTP server (botsim, botmon, mapedit --serve)
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
-        gcc-avr avr-libc clang libclang-rt-14-dev valgrind
+        gcc-avr avr-libc clang libclang-rt-14-dev valgrind libmicrohttpd-dev
 
 # `make deps` installs what is missing (as root; otherwise it prints the
 # command).  Every build checks the same list first and stops with that
@@ -122,7 +123,7 @@ $(BUILD)/.deps-ok: Makefile
 define lazy_pkg
 $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka libmicrohttpd))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 
 # ---------------------------------------------------------------------------
@@ -132,7 +133,7 @@ $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 # words; tests/scenarios/lib_deps.sh checks every include and every symbol
 # against it (`make print-libs` prints it for that check).
 
-LIBS := run board draw sim world apihost os c167 link api ai
+LIBS := run board draw sim world view apihost os c167 link api ai
 
 LIB_DIR_api     := src/api
 LIB_DIR_link    := src/api/link
@@ -145,6 +146,7 @@ LIB_DIR_run     := src/sim/run
 LIB_DIR_os      := src/os
 LIB_DIR_c167    := src/os/port/host/c167
 LIB_DIR_board   := src/os/port/host/board
+LIB_DIR_view    := src/tools/view
 
 LIB_USES_api     :=
 LIB_USES_link    :=
@@ -156,10 +158,16 @@ LIB_USES_draw    := sim world apihost api
 LIB_USES_os      := c167 link api
 LIB_USES_c167    :=
 LIB_USES_board   := os c167 apihost link api
-LIB_USES_run     := draw sim world board os c167 apihost link api
+LIB_USES_run     := draw sim world board view os c167 apihost link api
+LIB_USES_view    :=
 
 LIB_PKG_sim  := ccd
 LIB_PKG_draw := cairo osmesa
+LIB_PKG_view := libmicrohttpd
+
+# Sources a build makes: the live view's page, embedded into libview as a
+# C array (the page stays a real file, src/tools/view/view.html).
+LIB_GEN_view := $(B)/gen/view_page.c
 
 # Header-only folders any library may include: the API itself (include/)
 # and the firmware's port boundary, which every port implements.
@@ -172,9 +180,9 @@ C99_LIBS := c167 board
 
 # The programs, and the libraries each is linked with (with all they use).
 TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
-TOOL_USES_mapedit   := draw world apihost
+TOOL_USES_mapedit   := draw world view apihost
 TOOL_USES_botsim    := run ai
-TOOL_USES_botmon    := draw world apihost link
+TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
 
@@ -202,6 +210,8 @@ BENCH_SRC := $(wildcard tests/bench/*.c)
 FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+# A generated source's object: $(B)/gen/NAME.c -> $(B)/obj/gen/NAME.o.
+gen_obj = $(patsubst $(B)/gen/%.c,$(B)/obj/gen/%.o,$(1))
 
 AVR_CC ?= avr-gcc
 AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror $(PORT_WARN) -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
@@ -232,7 +242,7 @@ UNITS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
 BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
 REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
-ALL_OBJ := $(call obj,$(LIB_SRC) $(UNIT_SRC) $(MOCK_SRC) $(BENCH_SRC) $(FUZZ_SRC) \
+ALL_OBJ := $(call gen_obj,$(foreach l,$(LIBS),$(LIB_GEN_$(l)))) $(call obj,$(LIB_SRC) $(UNIT_SRC) $(MOCK_SRC) $(BENCH_SRC) $(FUZZ_SRC) \
              tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
 # The portable libraries are C99 with -Wconversion; the host port C99.
@@ -248,13 +258,28 @@ $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 # One archive a library, of its folder's objects.  An archive with no
 # members is still a valid library to link against.
 define lib_rule
-$(call lib_file,$(1)): $(call obj,$(call lib_src,$(1))) | $(B)/obj/empty.o
+$(call lib_file,$(1)): $(call obj,$(call lib_src,$(1))) $(call gen_obj,$(LIB_GEN_$(1))) | $(B)/obj/empty.o
 	@mkdir -p $$(@D)
 	@rm -f $$@
 	$$(say) AR $$@
 	$$(Q)$$(AR) rcs $$@ $$(filter %.o,$$^) $$(if $$(filter %.o,$$^),,$(B)/obj/empty.o)
 endef
 $(foreach l,$(LIBS),$(eval $(call lib_rule,$(l))))
+
+$(B)/obj/gen/%.o: $(B)/gen/%.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(HOST_STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) -c $< -o $@
+
+# The page as bytes, with tools every machine has (od and awk): one
+# array, its length beside it.
+$(B)/gen/view_page.c: src/tools/view/view.html
+	@mkdir -p $(@D)
+	$(say) EMBED $<
+	$(Q)od -An -v -tx1 $< | awk 'BEGIN { print "/* generated from src/tools/view/view.html by the Makefile: do not edit */"; \
+	    print "#include \"tools/view/view.h\""; print "const unsigned char view_page_html[] = {" } \
+	  { line = ""; for (i = 1; i <= NF; i++) { line = line "0x" $$i ","; n++ } print line } \
+	  END { print "0x00 };"; print "const size_t view_page_html_len = " n ";" }' >$@.tmp && mv $@.tmp $@
 
 $(B)/obj/empty.o: | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
@@ -311,7 +336,7 @@ $(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-FUZZ_LIB_SRC = $(foreach l,$(HOST_LIBS),$(call lib_src,$(l)))
+FUZZ_LIB_SRC = $(foreach l,$(HOST_LIBS),$(call lib_src,$(l)) $(LIB_GEN_$(l)))
 $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
