@@ -54,7 +54,7 @@ with open(sys.argv[2]) as f:
         e = json.loads(line)
         assert {"t", "event", "true"} <= set(e), (n, e)
         events.add(e["event"])
-assert events <= {"collision", "beep", "node", "status", "text", "scan", "timeout"}, events
+assert events <= {"collision", "beep", "node", "status", "text", "scan", "timeout", "command"}, events
 assert {"node", "status", "scan"} <= events, events
 EOF
 else

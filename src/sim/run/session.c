@@ -64,6 +64,17 @@ struct Session {
     /* records */
     FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
     char log_tmp[4096];
+    /* with a watch (opt.watch): each event is formatted once into evf, a
+     * memory stream, then copied to the log and handed to the watch */
+    FILE *evf;
+    char *evmem;
+    size_t evsize;
+    /* --realtime's anchor: this wall time was this simulated time */
+    double pace_wall;
+    uint32_t pace_ms;
+    /* the pose the internal monitor last received (robot frame) */
+    bool have_reported;
+    double reported[3];
     /* the report, graph and picture: temporaries made by session_create, filled
      * and renamed into place at the end of the run */
     struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
@@ -177,62 +188,117 @@ static void json_string(FILE *f, const char *str)
     fputc('"', f);
 }
 
-static void log_head(Session *s, const SimEvent *ev, const char *what)
+/* Where the next event goes: the log itself, or (with a watch) the memory
+ * stream it is formatted in once for both; NULL if nobody wants events. */
+static FILE *ev_begin(Session *s)
 {
-    fprintf(s->log, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", ev->time_ms / 1000.0, what,
-            ev->pose.x, ev->pose.y, ev->pose.heading);
+    if (s->opt.watch == NULL) return s->log;
+    fseeko(s->evf, 0, SEEK_SET);
+    return s->evf;
+}
+
+/* Close the event's object and deliver it. */
+static void ev_end(Session *s)
+{
+    if (s->opt.watch == NULL) {
+        fputs("}\n", s->log);
+        return;
+    }
+    fputc('}', s->evf);
+    long n = ftell(s->evf);
+    if (fflush(s->evf) != 0 || n <= 0) {
+        set_err(s, "out of memory");
+        return;
+    }
+    if (s->log) {
+        fwrite(s->evmem, 1, (size_t)n, s->log);
+        fputc('\n', s->log);
+    }
+    s->opt.watch->event(s->opt.watch->ctx, s->evmem, (size_t)n);
+}
+
+static void log_head(FILE *f, uint32_t time_ms, SimPose pose, const char *what)
+{
+    fprintf(f, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", time_ms / 1000.0, what, pose.x, pose.y,
+            pose.heading);
+}
+
+/* A node's links and paths, so that the graph can be drawn from the log. */
+static void log_node(FILE *f, const RobotNode *n)
+{
+    fprintf(f, ",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u,\"heading\":%u,\"side\":%u,\"lm\":%u,\"size\":%d",
+            n->id, type_name(n->type), n->x, n->y, n->loop, n->heading, n->side, n->event, n->size);
+    fputs(",\"links\":[", f);
+    for (int d = 0; d < ROBOT_DIRS; d++) {
+        if (n->link[d] == ROBOT_NODE_NONE) fprintf(f, d ? ",null" : "null");
+        else fprintf(f, d ? ",%u" : "%u", n->link[d]);
+    }
+    fputs("],\"path\":[", f);
+    for (int d = 0; d < ROBOT_DIRS; d++) fprintf(f, d ? ",%u" : "%u", n->path[d]);
+    fputc(']', f);
 }
 
 static void log_event(Session *s, const SimEvent *ev)
 {
-    if (s->log == NULL) return;
+    FILE *f = ev_begin(s);
+    if (f == NULL) return;
     switch (ev->kind) {
     case SIM_EV_COLLISION:
-        log_head(s, ev, "collision");
-        fprintf(s->log, ",\"bumps\":%d", ev->arg);
+        log_head(f, ev->time_ms, ev->pose, "collision");
+        fprintf(f, ",\"bumps\":%d", ev->arg);
         break;
     case SIM_EV_BEEP:
-        log_head(s, ev, "beep");
-        fprintf(s->log, ",\"count\":%d,\"ms\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "beep");
+        fprintf(f, ",\"count\":%d,\"ms\":%d", ev->arg, ev->arg2);
         break;
     case SIM_EV_NODE: {
-        const RobotNode *n = ev->node;
-        log_head(s, ev, "node");
-        fprintf(s->log, ",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u", n->id, type_name(n->type), n->x, n->y,
-                n->loop);
+        log_head(f, ev->time_ms, ev->pose, "node");
+        log_node(f, ev->node);
         break;
     }
     case SIM_EV_STATUS:
-        log_head(s, ev, "status");
-        fprintf(s->log, ",\"status\":%d,\"arg\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "status");
+        fprintf(f, ",\"status\":%d,\"arg\":%d", ev->arg, ev->arg2);
         break;
     case SIM_EV_TEXT: {
-        log_head(s, ev, "text");
-        fputs(",\"text\":", s->log);
-        json_string(s->log, ev->text);
+        log_head(f, ev->time_ms, ev->pose, "text");
+        fputs(",\"text\":", f);
+        json_string(f, ev->text);
         break;
     }
     case SIM_EV_SCAN: {
-        log_head(s, ev, "scan");
-        fprintf(s->log, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
+        log_head(f, ev->time_ms, ev->pose, "scan");
+        fprintf(f, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
         int16_t rd[3][11];
         if (sim_sonar_scan(s->sim, rd)) {
-            fputs(",\"readings\":[", s->log);
+            fputs(",\"readings\":[", f);
             for (int d = 0; d < 3; d++) {
-                fputs(d ? ",[" : "[", s->log);
-                for (int i = 0; i < 11; i++) fprintf(s->log, i ? ",%d" : "%d", rd[d][i]);
-                fputc(']', s->log);
+                fputs(d ? ",[" : "[", f);
+                for (int i = 0; i < 11; i++) fprintf(f, i ? ",%d" : "%d", rd[d][i]);
+                fputc(']', f);
             }
-            fputc(']', s->log);
+            fputc(']', f);
         }
         break;
     }
     case SIM_EV_TIMEOUT:
-        log_head(s, ev, "timeout");
-        fprintf(s->log, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "timeout");
+        fprintf(f, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
         break;
     }
-    fputs("}\n", s->log);
+    ev_end(s);
+}
+
+/* A command the run issued: the script's or a live one (`from`). */
+static void log_command(Session *s, const char *text, const char *from)
+{
+    FILE *f = ev_begin(s);
+    if (f == NULL) return;
+    log_head(f, sim_time_ms(s->sim), sim_pose(s->sim), "command");
+    fputs(",\"text\":", f);
+    json_string(f, text);
+    fprintf(f, ",\"from\":\"%s\"", from);
+    ev_end(s);
 }
 
 /* ---- status: what the AI says it is doing ----------------------------------------- */
@@ -394,7 +460,7 @@ static int nearest_decision(const Session *s, double x, double y)
 /* Through the API, as the script's author thinks of it. */
 static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
 
-static void issue(Session *s, SessionCmd *c)
+static void issue(Session *s, SessionCmd *c, const char *from)
 {
     switch (c->kind) {
     case SESSION_AI: {
@@ -410,6 +476,9 @@ static void issue(Session *s, SessionCmd *c)
             }
             cmd.node = (uint16_t)id;
         }
+        char words[96];
+        command_format(&cmd, words, sizeof words);
+        log_command(s, words, from);
         if (s->hil) hil_command(s->hil, &cmd);
         else s->opt.ai->command(&cmd);
         s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
@@ -447,13 +516,13 @@ static void run_script(Session *s)
             return;
         }
         s->next++;
-        issue(s, c);
+        issue(s, c, "script");
     }
 }
 
 static bool script_done(const Session *s)
 {
-    return s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
+    return !s->opt.hold && s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
            (s->opt.ai != NULL || robot_idle());
 }
 
@@ -592,6 +661,19 @@ static int write_frame(Session *s)
 
 /* ---- life cycle ----------------------------------------------------------------------- */
 
+/* What the internal monitor receives: the robot's reported pose, which is
+ * what it believes (dead reckoning), to show apart from the truth. */
+static void on_monitor(void *user, int event, const LinkMsg *m, uint32_t now_ms)
+{
+    (void)now_ms;
+    Session *s = user;
+    if (event != LINK_EV_MESSAGE || m->type != LINK_MSG_POSE) return;
+    s->have_reported = true;
+    s->reported[0] = m->u.pose.x;
+    s->reported[1] = m->u.pose.y;
+    s->reported[2] = m->u.pose.heading / 10.0;
+}
+
 static int radio_setup(Session *s, char *err, size_t errlen)
 {
     RadioConfig rc = radio_config_default();
@@ -609,6 +691,7 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     }
     s->radio = radio_new(&rc, err, errlen);
     if (s->radio == NULL) return -1;
+    radio_set_monitor(s->radio, on_monitor, s);
     if (s->opt.radio_log && radio_record_open(s->radio, s->opt.radio_log, err, errlen) != 0) return -1;
     if (s->opt.radio_pty) {
         char path[256];
@@ -677,6 +760,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
             goto fail;
         }
     }
+    if (s->opt.watch && (s->evf = open_memstream(&s->evmem, &s->evsize)) == NULL) goto oom;
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
         goto fail;
@@ -727,6 +811,8 @@ void session_free(Session *s)
     }
     hil_free(s->hil);
     robot_platform_set(NULL);
+    if (s->evf) fclose(s->evf);
+    free(s->evmem);
     free(s->cmds);
     free(s->backlog);
     free(s->nodes);
@@ -750,8 +836,8 @@ static void progress(Session *s, double *last)
 static void pace(Session *s)
 {
     if (s->opt.realtime <= 0 || sim_time_ms(s->sim) % 10) return;
-    double want = sim_time_ms(s->sim) / 1000.0 / s->opt.realtime;
-    double ahead = want - (wall_now() - s->wall0);
+    double want = (sim_time_ms(s->sim) - s->pace_ms) / 1000.0 / s->opt.realtime;
+    double ahead = want - (wall_now() - s->pace_wall);
     if (ahead > 0) {
         struct timespec t = { (time_t)ahead, (long)((ahead - floor(ahead)) * 1e9) };
         nanosleep(&t, NULL);
@@ -797,9 +883,28 @@ static int one_ms(Session *s, bool ai_on)
     return s->failed ? -1 : 0;
 }
 
+void session_set_realtime(Session *s, double factor)
+{
+    s->opt.realtime = factor > 0 ? factor : 0;
+    s->pace_wall = wall_now();
+    s->pace_ms = sim_time_ms(s->sim);
+}
+
+double session_realtime(const Session *s) { return s->opt.realtime; }
+
+/* After each simulated millisecond: the watch's turn, then the pace. */
+static void after_ms(Session *s, double *last)
+{
+    if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, last);
+    if (s->opt.watch) s->opt.watch->tick(s->opt.watch->ctx, s);
+    pace(s);
+}
+
 int session_run(Session *s, char *err, size_t errlen)
 {
     s->wall0 = wall_now();
+    s->pace_wall = s->wall0;
+    s->pace_ms = sim_time_ms(s->sim);
     double last = s->wall0;
     uint32_t until = (uint32_t)(s->opt.until_s * 1000);
     int rc = 0;
@@ -807,8 +912,7 @@ int session_run(Session *s, char *err, size_t errlen)
         run_script(s);
         if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
-        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
-        pace(s);
+        after_ms(s, &last);
     }
     /* the AI, now idle, still sends the nodes it has changed a few a step,
      * and the radio delivers what is on its way: give both time (paced
@@ -818,8 +922,7 @@ int session_run(Session *s, char *err, size_t errlen)
     while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
-        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
-        pace(s);
+        after_ms(s, &last);
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
@@ -947,6 +1050,47 @@ const SessionResult *session_result(Session *s)
 {
     compute_results(s);
     return &s->res;
+}
+
+int session_command(Session *s, const char *line, const char *from, char *err, size_t errlen)
+{
+    SessionCmd c;
+    char msg[256];
+    int rc = session_cmd_parse(line, &c, msg, sizeof msg);
+    const char *why = rc < 0 ? msg : rc == 0 ? "nothing to do (a blank line or a comment)" : NULL;
+    if (why == NULL && c.at >= 0) why = "a live command is issued when it comes: no @SECONDS";
+    if (why == NULL && (c.kind == SESSION_WAIT || c.kind == SESSION_IDLE))
+        why = "wait and idle order the lines of a script; live, pause instead";
+    if (why == NULL && c.kind == SESSION_AI && (s->opt.ai == NULL || s->opt.ai->command == NULL))
+        why = s->opt.ai ? "the AI takes no commands" : "an AI command, but the run has no AI (--ai none)";
+    if (why == NULL && c.kind == SESSION_AI && c.near && nearest_decision(s, c.x, c.y) < 0) {
+        snprintf(msg, sizeof msg, "no decision node near %g %g yet", c.x, c.y);
+        why = msg;
+    }
+    if (why) {
+        snprintf(err, errlen, "%s", why);
+        return -1;
+    }
+    if (c.kind != SESSION_AI) {
+        char text[128];
+        size_t n = strcspn(line, "#\r\n");
+        snprintf(text, sizeof text, "%.*s", (int)(n < 120 ? n : 120), line);
+        log_command(s, text, from);
+    }
+    c.line = 0;
+    issue(s, &c, from);
+    return 0;
+}
+
+Sim *session_sim(Session *s) { return s->sim; }
+SimPose session_frame(const Session *s) { return frame_pose(s); }
+uint32_t session_loops(const Session *s) { return s->res.loops_closed; }
+
+bool session_reported_pose(const Session *s, double pose[3])
+{
+    if (!s->have_reported) return false;
+    memcpy(pose, s->reported, sizeof s->reported);
+    return true;
 }
 
 size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth)

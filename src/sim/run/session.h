@@ -62,6 +62,20 @@ int session_cmd_parse(const char *line, SessionCmd *out, char *err, size_t errle
 
 /* ---- the session ----------------------------------------------------------- */
 
+typedef struct Session Session;
+
+/* Someone watching the run as it goes (the live view, src/sim/run/live.h).
+ * `event` gets every event of the log, formatted once: the JSON object
+ * --log writes as a line (without its newline), even when there is no
+ * log.  `tick` is called after every simulated millisecond, from the run
+ * loop itself: it may issue commands (session_command), change the pace
+ * (session_set_realtime), or hold the run (a pause) by not returning. */
+typedef struct SessionWatch {
+    void *ctx;
+    void (*event)(void *ctx, const char *json, size_t len);
+    void (*tick)(void *ctx, Session *s);
+} SessionWatch;
+
 typedef struct SessionOptions {
     const RobotAi *ai;             /* NULL: drive by script only */
     uint32_t ai_period_ms;     /* default ROBOT_STEP_MS (35) */
@@ -80,6 +94,9 @@ typedef struct SessionOptions {
     GraphTruth frame;          /* valid: the world pose of the robot's frame (a loaded
                                 * graph's origin); else the start pose */
     bool firmware;             /* run the AI on the C167 firmware (src/sim/run/hil.h) */
+    const SessionWatch *watch; /* or NULL */
+    bool hold;                 /* the end of the script does not end the run (live commands may follow):
+                                * only `end`, --until or a failure do */
     /* Outputs written at the end of session_run (each may be NULL).  session_create
      * creates a temporary for each (and for the logs) in its directory, and
      * checks the picture's type, so that a bad path fails before the run;
@@ -92,8 +109,6 @@ typedef struct SessionOptions {
 } SessionOptions;
 
 SessionOptions session_options_default(void);
-
-typedef struct Session Session;
 
 /* A session over a simulator the caller made (and frees after).  The
  * script is read from `script` (NULL: none; the AI then gets "map right").
@@ -146,5 +161,25 @@ const SessionResult *session_result(Session *s);
 
 /* The graph as last sent, and each node's truth (parallel arrays). */
 size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth);
+
+/* ---- while it runs (from a SessionWatch's tick) --------------------------------- */
+
+/* One line of a commands file, issued now (logged as a "command" event
+ * from `from`).  A time (@SECONDS) is refused: a live line is issued when
+ * it comes.  Returns 0, or -1 with a message. */
+int session_command(Session *s, const char *line, const char *from, char *err, size_t errlen);
+/* Pace the run at `factor` times real time from now on (0: as fast as
+ * possible); also what a watch calls after holding the run, so that the
+ * pause is not made up for. */
+void session_set_realtime(Session *s, double factor);
+double session_realtime(const Session *s);
+Sim *session_sim(Session *s);
+/* The world pose of the robot's frame (where the graph is drawn). */
+SimPose session_frame(const Session *s);
+uint32_t session_loops(const Session *s);
+/* The pose the robot last reported over the radio (robot frame: x, y cm,
+ * heading degrees), as the internal monitor received it; false if none
+ * yet (or a live botmon is the monitor). */
+bool session_reported_pose(const Session *s, double pose[3]);
 
 #endif

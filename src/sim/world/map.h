@@ -167,6 +167,14 @@ long map_cut_gaps(MapWorld *w, double per_m, double gap_cm, uint64_t seed);
  * model statements.  Reading the output back gives the same world. */
 int map_write_flat(FILE *f, const MapWorld *w);
 
+/* The world as the members of a JSON object (map_json.c: source, bounds,
+ * surfaces with their colours, groups, segments, roofs, placement), for
+ * the live view's /world; the caller writes the braces and may add
+ * members.  map_json_model: a robot model's segments as [[x1,y1,x2,y2]].
+ * Return 0, or -1 if the stream failed. */
+int map_json_world(FILE *f, const MapWorld *w);
+int map_json_model(FILE *f, const MapWorld *model);
+
 /* The shortest decimal form of v that reads back as exactly v. */
 const char *map_format_num(char *buf, size_t n, double v);
 
