@@ -18,6 +18,13 @@
  * renderer (src/sim/draw/draw.h) that botsim's --graph-png uses, over a map if
  * one is given.
  *
+ * --serve shows the same in the live view (src/tools/view): each message
+ * the trace hands out becomes the event botsim's log would hold (nodes,
+ * the AI's status when it changes, the reported pose, texts) or a value
+ * to plot (the sensors, the tx queue); a replay can be paused, stepped
+ * (a second of the recording) and sped up from the page, a live robot
+ * commanded.
+ *
  * Output files are written under a temporary name and renamed when
  * complete, so a reader never finds half a graph or half a log.  Any bad
  * input ends with one line naming the place and a non-zero exit; garbage
@@ -48,6 +55,7 @@
 #include "sim/draw/draw.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "tools/view/view.h"
 
 #define MAX_SENDS 64
 
@@ -67,6 +75,7 @@ typedef struct Options {
     long timeout_ms;
     long time_ms; /* live: stop after this long; 0 never */
     long give_up_s; /* live --send: give up on unacknowledged commands after this long */
+    const char *serve; /* the live view's [ADDR:]PORT, or NULL */
 } Options;
 
 typedef struct Monitor {
@@ -80,6 +89,14 @@ typedef struct Monitor {
     bool live;
     LinkUartStats uart; /* live: the serial line's framing counters */
     bool keep_partial;  /* failed, but what was received is still worth writing */
+    View *view;         /* --serve */
+    bool have_status;   /* the last AI status published, to publish changes only */
+    uint8_t status;
+    uint16_t status_arg;
+    uint32_t t_ms;      /* the time of the last message */
+    bool paused, stepping;
+    bool paused_shown;  /* the page has been told it is paused */
+    uint32_t step_end;
 } Monitor;
 
 static volatile sig_atomic_t stop_requested;
@@ -104,6 +121,9 @@ static void usage(FILE *f)
           "  --map FILE      draw it over this map (.map or .qt), placed at the map's robot\n"
           "  --start X,Y,DEG   ... or here: where the robot started mapping, in the map\n"
           "  --replay [F]    replay a log in real time, or F times faster\n"
+          "  --serve [ADDR:]PORT  the live view in a browser (127.0.0.1 unless ADDR names\n"
+          "                  another; PORT 0: any free one); a log is replayed at --replay's\n"
+          "                  pace (default 1)\n"
           "live options:\n"
           "  --send 'CMD'    send a command (repeatable); without --time, exit when all are done\n"
           "                  (without --send, commands are read from stdin, one a line)\n"
@@ -190,11 +210,17 @@ static int parse_args(int argc, char **argv, Options *o)
             }
         } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
                    strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0 ||
-                   strcmp(a, "--give-up") == 0) {
+                   strcmp(a, "--give-up") == 0 || strcmp(a, "--serve") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
             if (strcmp(a, "--graph") == 0) {
                 o->graph = next;
+            } else if (strcmp(a, "--serve") == 0) {
+                uint32_t addr;
+                uint16_t port;
+                char why[200];
+                if (view_parse_listen(next, &addr, &port, why, sizeof why) != 0) return fail_usage("--serve: %s", why);
+                o->serve = next;
             } else if (strcmp(a, "--record") == 0) {
                 o->record = next;
             } else if (strcmp(a, "--send") == 0) {
@@ -226,9 +252,98 @@ static int parse_args(int argc, char **argv, Options *o)
 /* ------------------------------------------------------------------------ */
 /* Output                                                                    */
 
+/* ---- the live view ------------------------------------------------------------- */
+
+static const char *node_type(uint8_t t)
+{
+    return t == ROBOT_NODE_LANDMARK ? "landmark" : t == ROBOT_NODE_DECISION ? "decision" : t == ROBOT_NODE_UNKNOWN ? "unknown" : "?";
+}
+
+/* A node as botsim's log writes it (without the true pose botmon never knows). */
+static int node_event(char *b, size_t cap, double t, const RobotNode *n)
+{
+    int k = snprintf(b, cap, "{\"t\":%.3f,\"event\":\"node\",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u,"
+                             "\"heading\":%u,\"side\":%u,\"lm\":%u,\"size\":%d,\"links\":[",
+                     t, n->id, node_type(n->type), n->x, n->y, n->loop, n->heading, n->side, n->event, n->size);
+    for (int d = 0; d < ROBOT_DIRS; d++) {
+        if (n->link[d] == ROBOT_NODE_NONE) k += snprintf(b + k, cap - (size_t)k, d ? ",null" : "null");
+        else k += snprintf(b + k, cap - (size_t)k, d ? ",%u" : "%u", n->link[d]);
+    }
+    k += snprintf(b + k, cap - (size_t)k, "],\"path\":[%u,%u,%u,%u]}", n->path[0], n->path[1], n->path[2], n->path[3]);
+    return k;
+}
+
+static void value_event(Monitor *mon, double t, const char *key, double v)
+{
+    char b[160];
+    int k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"value\",\"key\":\"%s\",\"value\":%g}", t, key, v);
+    view_event(mon->view, NULL, b, (size_t)k);
+}
+
+/* A text as a JSON string (its bytes from the robot: escape what JSON
+ * cannot hold as it is). */
+static int json_text(char *b, size_t cap, const char *s)
+{
+    size_t k = 0;
+    b[k++] = '"';
+    for (const unsigned char *p = (const unsigned char *)s; *p && k + 8 < cap; p++) {
+        if (*p == '"' || *p == '\\') k += (size_t)snprintf(b + k, cap - k, "\\%c", *p);
+        else if (*p < 0x20 || *p >= 0x7f) k += (size_t)snprintf(b + k, cap - k, "\\u%04x", *p);
+        else b[k++] = (char)*p;
+    }
+    b[k++] = '"';
+    b[k] = '\0';
+    return (int)k;
+}
+
+static void publish_message(Monitor *mon, uint32_t t_ms, const LinkMsg *m)
+{
+    char b[1024], key[24];
+    double t = t_ms / 1000.0;
+    int k = 0;
+    static const char *const ir[5] = { "ir.front", "ir.rfront", "ir.lfront", "ir.left", "ir.right" };
+    switch (m->type) {
+    case LINK_MSG_NODE:
+        k = node_event(b, sizeof b, t, &m->u.node.node);
+        snprintf(key, sizeof key, "node:%u", m->u.node.node.id);
+        view_event(mon->view, key, b, (size_t)k);
+        break;
+    case LINK_MSG_STATUS:
+        value_event(mon, t, "txq", m->u.status.txq);
+        if (mon->have_status && m->u.status.ai_status == mon->status && m->u.status.ai_arg == mon->status_arg) break;
+        mon->have_status = true;
+        mon->status = m->u.status.ai_status;
+        mon->status_arg = m->u.status.ai_arg;
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"status\",\"status\":%u,\"arg\":%u}", t, mon->status, mon->status_arg);
+        view_event(mon->view, "status", b, (size_t)k);
+        break;
+    case LINK_MSG_POSE:
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"pose\",\"x\":%d,\"y\":%d,\"heading\":%.1f}", t, m->u.pose.x,
+                     m->u.pose.y, m->u.pose.heading / 10.0);
+        view_event(mon->view, "pose", b, (size_t)k);
+        break;
+    case LINK_MSG_SENSORS:
+        for (int i = 0; i < 5; i++) {
+            if (m->u.sensors.ir[i] != IR_NONE) value_event(mon, t, ir[i], m->u.sensors.ir[i]);
+        }
+        value_event(mon, t, "sonar", m->u.sensors.sonar);
+        break;
+    case LINK_MSG_TEXT:
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"text\",\"text\":", t);
+        k += json_text(b + k, sizeof b - (size_t)k - 2, m->u.text.text);
+        b[k++] = '}';
+        view_event(mon->view, NULL, b, (size_t)k);
+        break;
+    default:
+        break;
+    }
+}
+
 static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
 {
     Monitor *mon = user;
+    mon->t_ms = t_ms;
+    if (mon->view && dir == RADIO_LOG_TO_PC) publish_message(mon, t_ms, m);
     if (mon->opt->quiet) return;
     const char *from = dir == RADIO_LOG_TO_PC ? "robot" : "pc";
     char buf[1024];
@@ -403,6 +518,71 @@ static void sleep_ms(uint32_t ms)
 }
 
 /* ------------------------------------------------------------------------ */
+/* The live view's controls                                                  */
+
+#define STEP_MS 1000 /* a step of a replay: a second of the recording */
+
+/* A replay's pace: this wall time was this recorded time. */
+typedef struct Pace {
+    double replay; /* 0: as fast as possible */
+    bool anchored;
+    uint32_t wall, rec;
+} Pace;
+
+static void publish_run(Monitor *mon, const Pace *p)
+{
+    char b[160];
+    int k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"run\",\"paused\":%s,\"speed\":%g,\"rt\":%g}",
+                     mon->t_ms / 1000.0, mon->paused ? "true" : "false", p->replay, mon->paused ? 0.0 : p->replay);
+    view_event(mon->view, "run", b, (size_t)k);
+    mon->paused_shown = mon->paused;
+}
+
+static bool replay_control(Monitor *mon, Pace *p, const char *text, char *msg, size_t msglen)
+{
+    char word[16] = "", arg[64] = "";
+    int n = sscanf(text, "%15s %63s", word, arg);
+    double v = 0;
+    if (strcmp(word, "pause") == 0 && n == 1) {
+        mon->paused = true;
+        mon->stepping = false;
+        snprintf(msg, msglen, "paused at %.3f s of the recording", mon->t_ms / 1000.0);
+    } else if (strcmp(word, "resume") == 0 && n == 1) {
+        mon->paused = mon->stepping = false;
+        snprintf(msg, msglen, "replaying");
+    } else if (strcmp(word, "step") == 0 && (n == 1 || parse_number(arg, 1, 3.6e6, &v))) {
+        mon->paused = false;
+        mon->stepping = true;
+        mon->step_end = mon->t_ms + (n == 1 ? STEP_MS : (uint32_t)v);
+        snprintf(msg, msglen, "stepping to %.3f s of the recording", mon->step_end / 1000.0);
+    } else if (strcmp(word, "speed") == 0 && n == 2 && (strcmp(arg, "max") == 0 || parse_number(arg, 1e-3, 1e6, &v))) {
+        p->replay = v;
+        snprintf(msg, msglen, v > 0 ? "replay at %gx" : "replay as fast as possible", v);
+    } else {
+        snprintf(msg, msglen, "unknown control '%.60s' (pause, resume, step [MS], speed FACTOR|max)", text);
+        return false;
+    }
+    p->anchored = false; /* the pace starts again from here */
+    publish_run(mon, p);
+    return true;
+}
+
+/* The page's requests on a replay; a paused replay waits here. */
+static void replay_serve(Monitor *mon, Pace *p)
+{
+    do {
+        if (mon->paused && !mon->paused_shown) publish_run(mon, p);
+        ViewRequest q;
+        while (view_take(mon->view, &q)) {
+            char msg[VIEW_TEXT_MAX];
+            bool ok = q.kind == VIEW_CONTROL && replay_control(mon, p, q.text, msg, sizeof msg);
+            if (q.kind == VIEW_COMMAND) snprintf(msg, sizeof msg, "a recording takes no commands");
+            view_reply(mon->view, q.id, ok, msg);
+        }
+    } while (mon->paused && !stop_requested && (view_wait(mon->view, 250), true));
+}
+
+/* ------------------------------------------------------------------------ */
 /* Recorded logs                                                             */
 
 static int run_log(Monitor *mon, FILE *f, const char *name)
@@ -422,16 +602,21 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     }
     RadioLogRecord rec;
     int rc;
-    uint32_t wall0 = now_ms(), first = 0;
-    bool any = false;
+    /* a recording to watch plays at its own pace unless --replay says otherwise */
+    Pace p = { .replay = mon->opt->replay > 0 ? mon->opt->replay : mon->view ? 1 : 0 };
+    if (mon->view) publish_run(mon, &p);
     while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
-        if (mon->opt->replay > 0) {
-            if (!any) first = rec.t_ms;
-            uint32_t due = (uint32_t)((rec.t_ms - first) / mon->opt->replay);
-            uint32_t elapsed = now_ms() - wall0;
-            if (due > elapsed) sleep_ms(due - elapsed);
+        if (mon->stepping && rec.t_ms >= mon->step_end) mon->paused = true, mon->stepping = false;
+        if (mon->view && (mon->paused || view_pending(mon->view))) replay_serve(mon, &p);
+        if (!p.anchored) p = (Pace){ p.replay, true, now_ms(), rec.t_ms };
+        while (p.replay > 0 && !stop_requested) {
+            uint32_t due = (uint32_t)((rec.t_ms - p.rec) / p.replay), elapsed = now_ms() - p.wall;
+            if (due <= elapsed) break;
+            uint32_t ms = due - elapsed > 100 ? 100 : due - elapsed; /* the page's requests meanwhile */
+            if (mon->view == NULL) sleep_ms(due - elapsed);
+            else if (view_wait(mon->view, (int)ms)) replay_serve(mon, &p);
+            if (!p.anchored) p = (Pace){ p.replay, true, now_ms(), rec.t_ms };
         }
-        any = true;
         link_trace_record(mon->trace, &rec);
     }
     if (rc < 0) {
@@ -572,6 +757,29 @@ static void read_stdin(Live *lv)
             if (buf[i] == '\n') continue;
         }
         lv->linebuf[lv->linelen++] = buf[i];
+    }
+}
+
+/* The page's requests on a live robot: commands go to it; a robot on the
+ * radio cannot be paused. */
+static void live_serve(Live *lv)
+{
+    ViewRequest q;
+    while (view_take(lv->mon->view, &q)) {
+        char msg[VIEW_TEXT_MAX] = "";
+        RobotCommand c;
+        bool ok = false;
+        if (q.kind == VIEW_CONTROL) {
+            snprintf(msg, sizeof msg, "a live robot cannot be paused, stepped or sped up");
+        } else if (command_parse(q.text, &c, msg, sizeof msg) != 1) {
+            if (msg[0] == '\0') snprintf(msg, sizeof msg, "nothing to send");
+        } else if (link_master_command(&lv->master, &c) != LINK_OK) {
+            snprintf(msg, sizeof msg, "the command queue is full; try again");
+        } else {
+            ok = true;
+            snprintf(msg, sizeof msg, "sent: %.200s", q.text);
+        }
+        view_reply(lv->mon->view, q.id, ok, msg);
     }
 }
 
@@ -723,6 +931,7 @@ static int run_live(Monitor *mon, const char *path)
             while ((k = link_uart_idle(&u, pkt)) > 0) take_packet(&lv, now_ms() - lv.t0, pkt, k);
         }
         if (np == 2 && (pf[1].revents & (POLLIN | POLLHUP))) read_stdin(&lv);
+        if (mon->view && view_pending(mon->view)) live_serve(&lv);
     }
     close(fd);
     mon->uart = u.stats;
@@ -789,6 +998,39 @@ static int load_map(Monitor *mon)
     return 0;
 }
 
+/* The live view: the floor (the --map, or none), where the graph sits in
+ * it, and what kind of input this is. */
+static int start_view(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    char err[512], *json = NULL;
+    size_t len = 0;
+    ViewConfig cfg = { .listen = o->serve, .program = "botmon" };
+    mon->view = view_start(&cfg, err, sizeof err);
+    if (mon->view == NULL) {
+        fprintf(stderr, "botmon: --serve: %s\n", err);
+        return 1;
+    }
+    struct stat st;
+    bool replay = strcmp(o->input, "-") == 0 || stat(o->input, &st) != 0 || !S_ISCHR(st.st_mode);
+    char b[128];
+    int k = snprintf(b, sizeof b, "{\"event\":\"hello\",\"program\":\"botmon\",\"replay\":%s}", replay ? "true" : "false");
+    view_event(mon->view, "hello", b, (size_t)k);
+    double f[3] = { 0, 0, 0 };
+    if (o->have_start) memcpy(f, o->start, sizeof f);
+    else if (mon->have_world) f[0] = mon->world.robot_x, f[1] = mon->world.robot_y, f[2] = mon->world.robot_heading;
+    FILE *j = open_memstream(&json, &len);
+    if (j == NULL) return 1;
+    fputc('{', j);
+    if (mon->have_world) map_json_world(j, &mon->world);
+    else fputs("\"source\":\"\",\"bounds\":null,\"surfaces\":[],\"groups\":[],\"segments\":[],\"tris\":[],\"placement\":null", j);
+    fprintf(j, ",\"model\":[],\"beam\":[],\"frame\":[%g,%g,%g],\"program\":\"botmon\"}", f[0], f[1], f[2]);
+    if (fclose(j) == 0) view_set_world(mon->view, json, len);
+    free(json);
+    fprintf(stderr, "botmon: view: %s\n", view_url(mon->view));
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     Options o;
@@ -804,6 +1046,7 @@ int main(int argc, char **argv)
     memset(&mon, 0, sizeof mon);
     mon.opt = &o;
     rc = o.map ? load_map(&mon) : 0;
+    if (rc == 0 && o.serve) rc = start_view(&mon);
     if (rc == 0) rc = run_input(&mon);
     if (mon.trace != NULL) {
         rc = finish(&mon, rc);
@@ -811,6 +1054,7 @@ int main(int argc, char **argv)
     } else if (rc == 0) {
         rc = 1;
     }
+    view_stop(mon.view);
     if (mon.have_world) map_world_free(&mon.world);
     return rc;
 }

@@ -19,6 +19,8 @@
 #include "api/host/graph_io.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "sim/run/live.h"
+#include "tools/view/view.h"
 #include "sim/run/session.h"
 #include "sim/sim.h"
 
@@ -49,7 +51,13 @@ static const char usage[] =
     "  --3d                 also 3D frames (OSMesa; needs --frames)\n"
     "  --3d-camera follow|overview   the 3D frames' camera: behind the robot (default) or\n"
     "                       over the whole floor (needs --3d)\n"
-    "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1), the settling too\n"
+    "  --realtime [FACTOR]  pace the run at FACTOR x real time (default 1), the settling too;\n"
+    "                       max: as fast as possible (the default without --serve)\n"
+    "  --serve [ADDR:]PORT  the live view: serve a page to watch and steer the run in a browser\n"
+    "                       (127.0.0.1 unless ADDR names another; PORT 0: any free one); runs at\n"
+    "                       real time unless --realtime says otherwise; without --commands the\n"
+    "                       run goes on after its 'map right' until 'end', --until or Ctrl-C\n"
+    "  --serve-paused       with --serve: start paused (resume from the page)\n"
     "  --start X,Y,DEG      start here instead of the map's placement\n"
     "  --start-jitter CM,DEG  displace the start at random by up to CM and DEG (seeded)\n"
     "  --ai-period MS       AI step period (default 35)\n"
@@ -78,8 +86,8 @@ static bool number(const char *s, double *v)
 }
 
 typedef struct Args {
-    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd;
-    bool quiet, have_start, have_period, have_every, have_camera;
+    const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd, *serve;
+    bool quiet, have_start, have_period, have_every, have_camera, have_realtime, serve_paused;
     SimPose start;
     SimOptions sim;
     SessionOptions ses;
@@ -159,6 +167,7 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--log", ses.log_path)
         STR_OPT("--frames", ses.frames_dir)
         STR_OPT("--radio-log", ses.radio_log)
+        STR_OPT("--serve", serve)
 #undef STR_OPT
         if (strcmp(o, "--seed") == 0) {
             rc = int_opt(argc, argv, &i, 0, 1e15, &v);
@@ -183,9 +192,15 @@ static int parse(int argc, char **argv, Args *a)
                 return bad("--3d-camera needs follow or overview, not", argv[i + 1]);
             a->ses.overview_3d = strcmp(argv[++i], "overview") == 0;
             a->have_camera = true;
+        } else if (strcmp(o, "--serve-paused") == 0) {
+            a->serve_paused = true;
         } else if (strcmp(o, "--realtime") == 0) {
             a->ses.realtime = 1;
-            if (has_next && number(argv[i + 1], &v)) {
+            a->have_realtime = true;
+            if (has_next && strcmp(argv[i + 1], "max") == 0) {
+                a->ses.realtime = 0;
+                i++;
+            } else if (has_next && number(argv[i + 1], &v)) {
                 if (v <= 0) return bad("--realtime needs a positive factor", argv[i + 1]);
                 a->ses.realtime = v;
                 i++;
@@ -254,6 +269,15 @@ static int parse(int argc, char **argv, Args *a)
     if (a->ses.firmware && a->have_period)
         return bad("--ai-period does not apply with --firmware (the firmware steps the AI every 35 ms)", NULL);
     if (a->lcd && !a->ses.firmware) return bad("--lcd needs --firmware (the LCD is the firmware's)", NULL);
+    if (a->serve_paused && a->serve == NULL) return bad("--serve-paused needs --serve", NULL);
+    if (a->serve) {
+        uint32_t addr;
+        uint16_t port;
+        char why[200];
+        if (view_parse_listen(a->serve, &addr, &port, why, sizeof why) != 0) return bad("--serve", why);
+        if (!a->have_realtime) a->ses.realtime = 1; /* a run to watch goes at the pace of the watcher */
+        a->ses.hold = a->commands == NULL;          /* no script: the page is the operator */
+    }
     a->ses.progress = isatty(2);
     a->ses.report_path = a->report;
     a->ses.graph_path = a->graph;
@@ -341,6 +365,7 @@ int main(int argc, char **argv)
     size_t ngin = 0;
     Sim *sim = NULL;
     Session *ses = NULL;
+    Live *live = NULL;
     FILE *script = NULL;
     rc = 1;
     if (robot == NULL) goto out;
@@ -354,6 +379,13 @@ int main(int argc, char **argv)
             goto out;
         }
     }
+    if (a.serve) {
+        LiveOptions lo = { .listen = a.serve, .step_ms = a.ses.ai_period_ms, .paused = a.serve_paused };
+        live = live_new(&lo, &world, robot, err, sizeof err);
+        if (live == NULL) goto out;
+        a.ses.watch = live_watch(live);
+        fprintf(stderr, "botsim: view: %s\n", live_url(live));
+    }
     ses = session_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
     if (a.truth && session_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
@@ -363,6 +395,7 @@ int main(int argc, char **argv)
 out:
     if (rc != 0) fprintf(stderr, "botsim: %s\n", err);
     if (script && script != stdin) fclose(script);
+    live_free(live); /* the pages see the run's end before its outputs are freed */
     session_free(ses);
     sim_free(sim);
     sim_robot_free(robot);
