@@ -6,18 +6,31 @@
  * qt.h, draw.h).  Output meant for shell tools (query, ray) is one record a
  * line with plain numbers; every error is one line on stderr and a non-zero
  * exit, and files are written atomically so a failure leaves nothing behind.
+ *
+ * mapedit view FILE.map --serve [ADDR:]PORT is the thesis's map editor
+ * for any text editor: the live view (src/tools/view) draws the map and
+ * draws it again each time FILE or a file it includes is saved (their
+ * modification times, sizes and inodes looked at every 250 ms, which also
+ * sees an editor that saves by renaming a new file over the old); a parse
+ * error is shown on the page with its FILE:LINE over the map as last
+ * loaded.  The includes to watch are found by reading the `include` lines
+ * of each file, the same relative-to-the-including-file rule the parser
+ * follows.
  */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <time.h>
 #include <unistd.h>
 #include <sys/stat.h>
 
 #include "sim/draw/draw.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "tools/view/view.h"
 
 static const char usage[] =
     "usage: mapedit build IN... -o OUT.qt [--extent CM] [--depth N]\n"
@@ -27,6 +40,9 @@ static const char usage[] =
     "       mapedit ray FILE X Y DEG [MAX]\n"
     "       mapedit render IN... -o OUT.png|.svg|.pdf [--view X0,Y0,X1,Y1] [--scale PX_PER_M]\n"
     "                      [--grid] [--robot ROBOT.map]\n"
+    "       mapedit view FILE.map --serve [ADDR:]PORT [--robot ROBOT.map]\n"
+    "                      the live view: the map in a browser, drawn again whenever FILE or\n"
+    "                      a file it includes is saved; a parse error shown with its line\n"
     "IN and FILE are .map or .qt files; '-' reads a map from stdin.  Several IN\n"
     "are text maps read in order as one map: a base, then files of edits.\n";
 
@@ -316,6 +332,195 @@ static int cmd_render(int argc, char **argv)
     return rc;
 }
 
+/* ---- view: the map in the live view, reloaded when saved ---------------------------- */
+
+#define WATCH_MAX 64
+#define WATCH_MS 250
+
+typedef struct Watched {
+    char path[4096];
+    bool exists;
+    struct timespec mtime;
+    off_t size;
+    ino_t ino;
+} Watched;
+
+typedef struct Watch {
+    Watched f[WATCH_MAX];
+    size_t n;
+} Watch;
+
+static volatile sig_atomic_t view_stop_asked;
+static void on_stop(int sig)
+{
+    (void)sig;
+    view_stop_asked = 1;
+}
+
+static void watch_add(Watch *w, const char *path);
+
+/* The files a map includes: its `include FILE` statements, FILE relative
+ * to the including file's directory (as map_parse.c resolves it). */
+static void watch_includes(Watch *w, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return;
+    const char *slash = strrchr(path, '/');
+    int dirlen = slash ? (int)(slash - path + 1) : 0;
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        char *save = NULL, *prev = NULL;
+        for (char *t = strtok_r(line, " \t\r\n{}", &save); t; prev = t, t = strtok_r(NULL, " \t\r\n{}", &save)) {
+            if (t[0] == '#') break;
+            if (prev && strcmp(prev, "include") == 0) {
+                char inc[4096];
+                if (t[0] == '/') snprintf(inc, sizeof inc, "%s", t);
+                else snprintf(inc, sizeof inc, "%.*s%s", dirlen, path, t);
+                watch_add(w, inc);
+            }
+        }
+    }
+    fclose(f);
+}
+
+static void look_at(Watched *f)
+{
+    struct stat st;
+    f->exists = stat(f->path, &st) == 0;
+    f->mtime = f->exists ? st.st_mtim : (struct timespec){ 0, 0 };
+    f->size = f->exists ? st.st_size : 0;
+    f->ino = f->exists ? st.st_ino : 0;
+}
+
+static void watch_add(Watch *w, const char *path)
+{
+    for (size_t i = 0; i < w->n; i++) {
+        if (strcmp(w->f[i].path, path) == 0) return; /* seen (an include loop stops here too) */
+    }
+    if (w->n == WATCH_MAX) return;
+    Watched *f = &w->f[w->n++];
+    snprintf(f->path, sizeof f->path, "%s", path);
+    look_at(f);
+    watch_includes(w, path);
+}
+
+/* True if any watched file is not as it was. */
+static bool watch_changed(Watch *w)
+{
+    for (size_t i = 0; i < w->n; i++) {
+        Watched now = w->f[i];
+        look_at(&now);
+        if (now.exists != w->f[i].exists || now.size != w->f[i].size || now.ino != w->f[i].ino ||
+            now.mtime.tv_sec != w->f[i].mtime.tv_sec || now.mtime.tv_nsec != w->f[i].mtime.tv_nsec)
+            return true;
+    }
+    return false;
+}
+
+/* "FILE:LINE: message" as an error event (the page shows it over the map). */
+static void publish_error(View *v, const char *err)
+{
+    char file[1024] = "", b[2048];
+    long line = 0;
+    const char *msg = err, *c1 = strstr(err, ":");
+    if (c1 && (size_t)(c1 - err) < sizeof file) {
+        char *end;
+        line = strtol(c1 + 1, &end, 10);
+        if (end > c1 + 1 && *end == ':') {
+            snprintf(file, sizeof file, "%.*s", (int)(c1 - err), err);
+            msg = end + 1 + (end[1] == ' ');
+        } else {
+            line = 0;
+        }
+    }
+    FILE *f = fmemopen(b, sizeof b, "w");
+    if (f == NULL) return;
+    fputs("{\"event\":\"error\",\"file\":\"", f);
+    for (const char *p = file; *p; p++) fprintf(f, *p == '"' || *p == '\\' ? "\\%c" : (unsigned char)*p < 0x20 ? "?" : "%c", *p);
+    fprintf(f, "\",\"line\":%ld,\"message\":\"", line);
+    for (const char *p = msg; *p; p++) fprintf(f, *p == '"' || *p == '\\' ? "\\%c" : (unsigned char)*p < 0x20 ? "?" : "%c", *p);
+    fputs("\"}", f);
+    long n = ftell(f);
+    fclose(f);
+    if (n > 0 && (size_t)n < sizeof b) view_event(v, "error", b, (size_t)n);
+}
+
+static void publish_map(View *v, const char *path, const MapWorld *model)
+{
+    MapWorld w;
+    char err[MAP_ERR_MAX];
+    if (map_load(path, &w, err, sizeof err) != 0) {
+        publish_error(v, err);
+        return;
+    }
+    char *json = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&json, &len);
+    if (f != NULL) {
+        fputc('{', f);
+        map_json_world(f, &w);
+        fputs(",\"model\":", f);
+        map_json_model(f, model);
+        fputs(",\"beam\":[],\"frame\":null,\"program\":\"mapedit\"}", f);
+        if (fclose(f) == 0) view_set_world(v, json, len);
+        free(json);
+    }
+    static const char ok[] = "{\"event\":\"error\",\"message\":null}";
+    view_event(v, "error", ok, sizeof ok - 1);
+    map_world_free(&w);
+}
+
+static int cmd_view(int argc, char **argv)
+{
+    static const char *const valued[] = { "--serve", "--robot", NULL };
+    const char *file = NULL, *serve = NULL, *robot = NULL;
+    for (int i = 0; i < argc; i++) {
+        if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
+        if (strcmp(argv[i], "--serve") == 0) serve = argv[++i];
+        else if (strcmp(argv[i], "--robot") == 0) robot = argv[++i];
+        else if (argv[i][0] != '-' && file == NULL) file = argv[i];
+        else return bad_arg("view: unexpected argument", argv[i]);
+    }
+    if (file == NULL || serve == NULL) return bad_usage("view needs FILE.map and --serve [ADDR:]PORT");
+    char err[MAP_ERR_MAX];
+    uint32_t addr;
+    uint16_t port;
+    if (view_parse_listen(serve, &addr, &port, err, sizeof err) != 0) return bad_arg("--serve", err);
+    MapWorld model = { 0 };
+    if (robot && map_load(robot, &model, err, sizeof err) != 0) return die(err);
+    ViewConfig cfg = { .listen = serve, .program = "mapedit" };
+    View *v = view_start(&cfg, err, sizeof err);
+    if (v == NULL) {
+        map_world_free(&model);
+        return die(err);
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    static const char hello[] = "{\"event\":\"hello\",\"program\":\"mapedit\",\"replay\":false}";
+    view_event(v, "hello", hello, sizeof hello - 1);
+    fprintf(stderr, "mapedit: view: %s (watching %s; Ctrl-C ends)\n", view_url(v), file);
+    static Watch w;
+    w.n = 0;
+    watch_add(&w, file);
+    publish_map(v, file, &model);
+    while (!view_stop_asked) {
+        struct timespec t = { 0, WATCH_MS * 1000000L };
+        nanosleep(&t, NULL);
+        ViewRequest q;
+        while (view_take(v, &q)) view_reply(v, q.id, false, "mapedit takes no commands: edit the file");
+        if (!watch_changed(&w)) continue;
+        w.n = 0; /* the includes may have changed too */
+        watch_add(&w, file);
+        publish_map(v, file, &model);
+    }
+    view_stop(v);
+    map_world_free(&model);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) return bad_usage("missing command");
@@ -329,6 +534,7 @@ int main(int argc, char **argv)
     else if (strcmp(c, "query") == 0) rc = cmd_query(n, a);
     else if (strcmp(c, "ray") == 0) rc = cmd_ray(n, a);
     else if (strcmp(c, "render") == 0) rc = cmd_render(n, a);
+    else if (strcmp(c, "view") == 0) rc = cmd_view(n, a);
     if (rc >= 0) {
         /* a full disk or a closed pipe must not pass for success */
         if (fflush(stdout) != 0 || ferror(stdout)) return rc ? rc : die("cannot write to standard output");

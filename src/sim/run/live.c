@@ -236,7 +236,7 @@ static void hold(Live *lv, Session *s)
     lv->rt = 0;
     publish_run(lv, s);
     publish_tick(lv, s);
-    while (lv->paused) {
+    while (lv->paused && !session_ending(s)) {
         if (view_wait(lv->view, PAUSED_WAIT_MS)) serve(lv, s);
     }
     session_set_realtime(s, session_realtime(s)); /* the pause is not made up for */

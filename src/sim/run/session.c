@@ -1085,6 +1085,7 @@ int session_command(Session *s, const char *line, const char *from, char *err, s
 Sim *session_sim(Session *s) { return s->sim; }
 SimPose session_frame(const Session *s) { return frame_pose(s); }
 uint32_t session_loops(const Session *s) { return s->res.loops_closed; }
+bool session_ending(const Session *s) { return s->ended || s->failed; }
 
 bool session_reported_pose(const Session *s, double pose[3])
 {

@@ -177,6 +177,8 @@ Sim *session_sim(Session *s);
 /* The world pose of the robot's frame (where the graph is drawn). */
 SimPose session_frame(const Session *s);
 uint32_t session_loops(const Session *s);
+/* True once the run is ending: `end` was issued, or it failed. */
+bool session_ending(const Session *s);
 /* The pose the robot last reported over the radio (robot frame: x, y cm,
  * heading degrees), as the internal monitor received it; false if none
  * yet (or a live botmon is the monitor). */

@@ -30,6 +30,7 @@
 #include <string.h>
 #include <sys/random.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #define STREAM_WAIT_MS 2000 /* an idle stream sends a comment this often */
@@ -45,6 +46,7 @@ struct View {
     bool need_token;
     uint16_t port;
     int max_streams;
+    atomic_int in_flight;     /* requests begun and not yet answered in full */
 };
 
 /* One request's state between libmicrohttpd's calls: its body so far. */
@@ -295,6 +297,7 @@ static enum MHD_Result handler(void *cls, struct MHD_Connection *c, const char *
         q = calloc(1, sizeof *q);
         if (q == NULL) return MHD_NO;
         *req_cls = q;
+        atomic_fetch_add(&v->in_flight, 1);
         return MHD_YES;
     }
     if (*size > 0) {
@@ -307,7 +310,9 @@ static enum MHD_Result handler(void *cls, struct MHD_Connection *c, const char *
 
 static void completed(void *cls, struct MHD_Connection *c, void **req_cls, enum MHD_RequestTerminationCode why)
 {
-    (void)cls, (void)c, (void)why;
+    (void)c, (void)why;
+    View *v = cls;
+    if (*req_cls) atomic_fetch_sub(&v->in_flight, 1);
     free(*req_cls);
     *req_cls = NULL;
 }
@@ -385,6 +390,12 @@ void view_stop(View *v)
     view_hub_event(&v->hub, "end", end, sizeof end - 1);
     view_hub_drain(&v->hub, 1000);
     view_hub_close(&v->hub);
+    /* the streams end now; an answer on its way (the `end` that ended
+     * the run, say) is let out before the connections go */
+    for (int waited = 0; atomic_load(&v->in_flight) > 0 && waited < 1000; waited += 10) {
+        struct timespec t = { 0, 10000000L };
+        nanosleep(&t, NULL);
+    }
     MHD_stop_daemon(v->mhd);
     view_hub_destroy(&v->hub);
     free(v);

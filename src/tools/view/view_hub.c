@@ -365,7 +365,8 @@ int view_hub_await(ViewHub *h, uint32_t id, int wait_ms, bool *ok, char *msg, si
     struct timespec until = deadline(wait_ms);
     int found = 0, rc = 0;
     pthread_mutex_lock(&h->mu);
-    while (!found && rc != ETIMEDOUT && !h->closing) {
+    for (;;) {
+        /* an answer given before the hub closed still counts */
         for (size_t i = 0; i < VIEW_REPLIES && !found; i++) {
             ViewReply *r = &h->replies[i];
             if (r->id != id) continue;
@@ -374,7 +375,8 @@ int view_hub_await(ViewHub *h, uint32_t id, int wait_ms, bool *ok, char *msg, si
             snprintf(msg, msglen, "%s", r->msg);
             r->id = 0;
         }
-        if (!found) rc = pthread_cond_timedwait(&h->replied, &h->mu, &until);
+        if (found || rc == ETIMEDOUT || h->closing) break;
+        rc = pthread_cond_timedwait(&h->replied, &h->mu, &until);
     }
     pthread_mutex_unlock(&h->mu);
     return found;
