@@ -615,7 +615,12 @@ static void draw_door(Block *b, Face *f, const Feat *d, char face_name)
     if (fl.nopen == MAX_OPEN) return;
     Opening *op = &fl.open[fl.nopen++];
     face_pt(f, (d->s0 + d->s1) / 2.0, 0, &op->x, &op->y);
-    snprintf(op->block, sizeof op->block, "%s", b->label);
+    /* (b->label and op->block both live in fl, which snprintf's restrict
+     * check cannot tell apart) */
+    size_t len = strlen(b->label);
+    if (len >= sizeof op->block) len = sizeof op->block - 1;
+    memcpy(op->block, b->label, len);
+    op->block[len] = '\0';
     op->face = face_name;
 }
 
