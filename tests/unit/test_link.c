@@ -25,7 +25,7 @@ static uint32_t rnd(void)
 static void random_node(RobotNode *n)
 {
     memset(n, 0, sizeof *n);
-    n->id = (uint16_t)rnd();
+    n->id = (uint16_t)(rnd() % ROBOT_NODE_NONE); /* NONE is no node's id */
     n->type = (uint8_t)(1 + rnd() % 3);
     n->heading = (uint8_t)(rnd() % 4);
     n->x = (int16_t)rnd();
@@ -72,7 +72,7 @@ static void random_msg(LinkMsg *m)
         for (int i = 0; i < m->u.text.len; i++) m->u.text.text[i] = (char)(1 + rnd() % 255);
         break;
     case LINK_MSG_CMDACK: m->u.cmdack = (uint8_t)rnd(); break;
-    case LINK_MSG_ACK: m->u.ack = (LinkAck){(uint16_t)rnd(), (uint8_t)rnd()}; break;
+    case LINK_MSG_ACK: m->u.ack = (LinkAck){(uint16_t)(rnd() % ROBOT_NODE_NONE), (uint8_t)rnd()}; break;
     case LINK_MSG_COMMAND:
         m->u.command.seq = (uint8_t)rnd();
         m->u.command.cmd = (RobotCommand){(uint8_t)(1 + rnd() % 6), (uint8_t)(rnd() % 4), (uint8_t)(rnd() % 2),
@@ -177,6 +177,48 @@ static void test_worst_case_stuffing(void **state)
     nm.type = LINK_MSG_NODE;
     nm.u.node.node.type = 4;
     assert_int_equal(link_encode(&nm, frame, sizeof frame), LINK_ERANGE);
+}
+
+/* ROBOT_NODE_NONE ("no node") is never a node: a well-formed node or ack
+ * message carrying it, with a good CRC, is refused by the decoder on either
+ * end, and never encoded (botmon's trace tables have NONE entries). */
+static void test_node_none_refused(void **state)
+{
+    (void)state;
+    LinkMsg m;
+    memset(&m, 0, sizeof m);
+    m.type = LINK_MSG_NODE;
+    m.u.node.node = (RobotNode){ .id = 7, .type = ROBOT_NODE_DECISION, .parent = ROBOT_NODE_NONE };
+    for (int d = 0; d < ROBOT_DIRS; d++) m.u.node.node.link[d] = ROBOT_NODE_NONE;
+    uint8_t body[LINK_BODY_MAX];
+    int n = link_body_encode(&m, body, sizeof body);
+    assert_int_equal(n, 1 + LINK_LEN_NODE);
+    LinkMsg out;
+    assert_int_equal(link_body_decode(body, (size_t)n, &out), LINK_OK);
+    body[2] = 0xFF, body[3] = 0xFF; /* the id, little-endian after TYPE and ver */
+    assert_int_equal(link_body_decode(body, (size_t)n, &out), LINK_ERANGE);
+    /* the same through a whole frame with its CRC made good */
+    uint8_t frame[LINK_FRAME_MAX];
+    size_t fl = link_frame(body, (size_t)n, frame, sizeof frame);
+    assert_true(fl > 0);
+    LinkDecoder dec;
+    link_dec_init(&dec);
+    int last = 0;
+    for (size_t i = 0; i < fl; i++) last = link_dec_push(&dec, frame[i]);
+    assert_int_equal(last, LINK_DEC_FRAME);
+    assert_int_equal(link_body_decode(dec.body, link_dec_body_len(&dec), &out), LINK_ERANGE);
+    m.u.node.node.id = ROBOT_NODE_NONE;
+    assert_false(link_node_valid(&m.u.node.node));
+    assert_int_equal(link_encode(&m, frame, sizeof frame), LINK_ERANGE);
+    /* an ack of node NONE */
+    memset(&m, 0, sizeof m);
+    m.type = LINK_MSG_ACK;
+    m.u.ack.id = ROBOT_NODE_NONE;
+    assert_int_equal(link_encode(&m, frame, sizeof frame), LINK_ERANGE);
+    uint8_t ack[1 + LINK_LEN_ACK] = { LINK_MSG_ACK, 0xFF, 0xFF, 1 };
+    assert_int_equal(link_body_decode(ack, sizeof ack, &out), LINK_ERANGE);
+    ack[1] = 0xFE;
+    assert_int_equal(link_body_decode(ack, sizeof ack, &out), LINK_OK);
 }
 
 /* Many messages in one stream, cut into packets of random size: every
@@ -320,7 +362,7 @@ int main(void)
         cmocka_unit_test(test_checksums),        cmocka_unit_test(test_headers),
         cmocka_unit_test(test_round_trip),       cmocka_unit_test(test_worst_case_stuffing),
         cmocka_unit_test(test_split_and_packed), cmocka_unit_test(test_crc_rejects_bit_errors),
-        cmocka_unit_test(test_resync_after_garbage), cmocka_unit_test(test_uart),
+        cmocka_unit_test(test_resync_after_garbage), cmocka_unit_test(test_uart), cmocka_unit_test(test_node_none_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -104,6 +104,39 @@ static void test_blank_answers_echo_sequence(void **state)
     assert_int_equal(m.stats.retransmissions, 0);
 }
 
+/* A robot answer carrying a well-formed node message (good CRC) whose id
+ * is ROBOT_NODE_NONE, as botmon's live path gets it over a pty: the
+ * master counts a bad message, hands nothing up and acknowledges nothing;
+ * the robot end refuses to send such a node at all. */
+static void test_node_none_is_refused_live(void **state)
+{
+    (void)state;
+    LinkRobot r;
+    LinkMaster m;
+    Seen seen;
+    setup_pair(&r, &m, &seen);
+    RobotNode bad = make_node(ROBOT_NODE_NONE, 5);
+    assert_int_equal(link_robot_send_node(&r, &bad), LINK_ERANGE);
+    LinkMsg msg;
+    memset(&msg, 0, sizeof msg);
+    msg.type = LINK_MSG_NODE;
+    msg.u.node.ver = 1;
+    msg.u.node.node = make_node(9, 5);
+    uint8_t body[LINK_BODY_MAX], p[LINK_PACKET_MAX], a[LINK_PACKET_MAX];
+    int blen = link_body_encode(&msg, body, sizeof body);
+    assert_true(blen > 3);
+    body[2] = 0xFF, body[3] = 0xFF; /* the id */
+    size_t n = link_master_poll(&m, 0, p);
+    assert_int_equal(n, 1);
+    a[0] = p[0]; /* the answer echoes the sequence */
+    size_t fl = link_frame(body, (size_t)blen, a + 1, sizeof a - 1);
+    assert_true(fl > 0 && fl + 1 <= LINK_PACKET_MAX);
+    link_master_packet(&m, 0, a, fl + 1);
+    assert_int_equal(m.stats.bad_messages, 1);
+    assert_int_equal(seen.messages, 0);
+    assert_int_equal(m.stats.acks_sent, 0);
+}
+
 static void test_corrupt_header_is_not_answered(void **state)
 {
     (void)state;
@@ -353,6 +386,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_blank_answers_echo_sequence),
         cmocka_unit_test(test_corrupt_header_is_not_answered),
+        cmocka_unit_test(test_node_none_is_refused_live),
         cmocka_unit_test(test_master_timeout_and_retransmission),
         cmocka_unit_test(test_command_repeat_after_lost_cmdack),
         cmocka_unit_test(test_node_reliable_and_replaced),

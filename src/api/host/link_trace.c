@@ -11,13 +11,17 @@
  * bodies in an open-addressing table; a false "was sent" needs a 64-bit
  * collision, so a nonzero corrupt_accepted is never a table artefact.
  *
- * Nodes are kept in a table indexed by id (65535 ids, host memory is
- * cheap), each with the version last received.
+ * Nodes are kept in a table indexed by id, each with the version last
+ * received.  The codec refuses id ROBOT_NODE_NONE, so ROBOT_NODE_NONE
+ * entries would do; the tables have one more (every uint16_t), so that no
+ * id can ever index past them whatever the codec lets through.
  */
 #include "api/host/link_trace.h"
 
 #include <stdlib.h>
 #include <string.h>
+
+#define TRACE_IDS 65536u /* every uint16_t id */
 
 typedef struct HashSet {
     uint64_t *slot;
@@ -87,9 +91,9 @@ LinkTrace *link_trace_new(bool truth, LinkTraceFn fn, void *user)
 {
     LinkTrace *t = calloc(1, sizeof *t);
     if (t == NULL) return NULL;
-    t->nodes = calloc(ROBOT_NODE_NONE, sizeof *t->nodes);
-    t->ver = calloc(ROBOT_NODE_NONE, 1);
-    t->have = calloc(ROBOT_NODE_NONE, sizeof *t->have);
+    t->nodes = calloc(TRACE_IDS, sizeof *t->nodes);
+    t->ver = calloc(TRACE_IDS, 1);
+    t->have = calloc(TRACE_IDS, sizeof *t->have);
     if (!t->nodes || !t->ver || !t->have) {
         link_trace_free(t);
         return NULL;

@@ -122,8 +122,13 @@ static uint32_t get32(const uint8_t *p) { return (uint32_t)get16(p) | ((uint32_t
 /* ------------------------------------------------------------------------ */
 /* Message bodies                                                            */
 
+/* Every field a receiver may use to index a table is checked here, once,
+ * for both ends: the id (ROBOT_NODE_NONE is "no node", never a node's own
+ * id, so tables of ROBOT_NODE_NONE entries are enough) and the small
+ * enumerations. */
 bool link_node_valid(const RobotNode *n)
 {
+    if (n->id == ROBOT_NODE_NONE) return false;
     if (n->type < ROBOT_NODE_LANDMARK || n->type > ROBOT_NODE_UNKNOWN) return false;
     if (n->heading >= ROBOT_DIRS || n->side > ROBOT_SIDE_LEFT || n->event > ROBOT_LM_LOSS) return false;
     for (int d = 0; d < ROBOT_DIRS; d++)
@@ -242,6 +247,7 @@ int link_body_encode(const LinkMsg *m, uint8_t *body, size_t cap)
         break;
     case LINK_MSG_CMDACK: p[0] = m->u.cmdack; break;
     case LINK_MSG_ACK:
+        if (m->u.ack.id == ROBOT_NODE_NONE) return LINK_ERANGE; /* acknowledges a node */
         put16(p, m->u.ack.id);
         p[2] = m->u.ack.ver;
         break;
@@ -324,6 +330,7 @@ int link_body_decode(const uint8_t *body, size_t len, LinkMsg *m)
     case LINK_MSG_ACK:
         m->u.ack.id = get16(p);
         m->u.ack.ver = p[2];
+        if (m->u.ack.id == ROBOT_NODE_NONE) return LINK_ERANGE;
         break;
     case LINK_MSG_COMMAND: {
         RobotCommand *c = &m->u.command.cmd;

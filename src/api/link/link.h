@@ -210,9 +210,12 @@ uint8_t link_kinds_pack(const int16_t kinds[3]);
 uint8_t link_kinds_get(uint8_t packed, int which);
 const char *link_type_name(uint8_t type);
 
-/* True if the node's enumerated fields are in range (type 1..3, heading
- * and directions 0..3, side 0..1, event 0..4, path 0..4), i.e. it can be
- * encoded and will decode to the same struct. */
+/* True if the node's id is a node's (not ROBOT_NODE_NONE) and its
+ * enumerated fields are in range (type 1..3, heading and directions 0..3,
+ * side 0..1, event 0..4, path 0..4), i.e. it can be encoded and will
+ * decode to the same struct.  The decoders refuse (LINK_ERANGE) a node or
+ * an ack whose id is NONE, so a receiver's table of NONE entries indexed
+ * by id is always in bounds. */
 bool link_node_valid(const RobotNode *node);
 
 /* Encode a message's TYPE and payload (no CRC, no stuffing) into `body`.
