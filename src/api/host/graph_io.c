@@ -18,6 +18,7 @@
  */
 
 #include "api/host/graph_io.h"
+#include "api/host/strbuf.h"
 
 #include <errno.h>
 #include <math.h>
@@ -44,51 +45,38 @@ static const char *name_of(const char *const *names, size_t n, unsigned v)
 /* ------------------------------------------------------------------------ */
 /* Writing                                                                   */
 
-/* snprintf into buf at *at, never past len, tracking the would-be length. */
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(*at < len ? buf + *at : NULL, *at < len ? len - *at : 0, fmt, ap);
-    va_end(ap);
-    if (n > 0) *at += (size_t)n;
-}
-
 static void add_id(char *buf, size_t len, size_t *at, const char *prefix, uint16_t id)
 {
     if (id == ROBOT_NODE_NONE)
-        add(buf, len, at, "%s-", prefix);
+        strbuf_add(buf, len, at, "%s-", prefix);
     else
-        add(buf, len, at, "%s%u", prefix, (unsigned)id);
+        strbuf_add(buf, len, at, "%s%u", prefix, (unsigned)id);
 }
 
 int graph_io_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
-    add(buf, len, &at, "id=%u type=%s heading=%s x=%d y=%d", (unsigned)n->id,
+    strbuf_add(buf, len, &at, "id=%u type=%s heading=%s x=%d y=%d", (unsigned)n->id,
         name_of(type_names, COUNT(type_names), n->type),
         name_of(dir_names, COUNT(dir_names), n->heading), (int)n->x, (int)n->y);
     for (int d = 0; d < ROBOT_DIRS; d++) add_id(buf, len, &at, d == 0 ? " links=" : ",", n->link[d]);
     add_id(buf, len, &at, " loop=", n->loop);
-    add(buf, len, &at, " side=%s", name_of(side_names, COUNT(side_names), n->side));
+    strbuf_add(buf, len, &at, " side=%s", name_of(side_names, COUNT(side_names), n->side));
     if (n->type == ROBOT_NODE_LANDMARK || n->event != 0 || n->size != 0)
-        add(buf, len, &at, " event=%s size=%d", name_of(event_names, COUNT(event_names), n->event),
+        strbuf_add(buf, len, &at, " event=%s size=%d", name_of(event_names, COUNT(event_names), n->event),
             (int)n->size);
     bool any_path = false;
     for (int d = 0; d < ROBOT_DIRS; d++) any_path |= n->path[d] != 0;
     if (n->type == ROBOT_NODE_DECISION || any_path) {
         for (int d = 0; d < ROBOT_DIRS; d++)
-            add(buf, len, &at, "%s%s", d == 0 ? " path=" : ",",
+            strbuf_add(buf, len, &at, "%s%s", d == 0 ? " path=" : ",",
                 name_of(path_names, COUNT(path_names), n->path[d]));
     }
     if (n->type == ROBOT_NODE_UNKNOWN || n->parent != ROBOT_NODE_NONE)
         add_id(buf, len, &at, " parent=", n->parent);
     if (truth != NULL && truth->valid)
-        add(buf, len, &at, " truth=%.3f,%.3f,%.3f", truth->x, truth->y, truth->heading);
+        strbuf_add(buf, len, &at, " truth=%.3f,%.3f,%.3f", truth->x, truth->y, truth->heading);
     return (int)at;
 }
 

@@ -20,6 +20,7 @@
 
 #include "api/host/command.h"
 #include "api/host/graph_io.h"
+#include "api/host/strbuf.h"
 
 static const char *const ai_names[] = {"idle",         "mapping",   "loop_closed",
                                        "navigating",   "goal_reached", "pool_full",
@@ -30,71 +31,60 @@ static const char *const kind_names[] = {"none", "hallway", "wall", "unknown"};
 
 const char *link_text_status_name(unsigned s) { return s < COUNT(ai_names) ? ai_names[s] : "?"; }
 
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(*at < len ? buf + *at : NULL, *at < len ? len - *at : 0, fmt, ap);
-    va_end(ap);
-    if (n > 0) *at += (size_t)n;
-}
-
 static void add_ir(char *buf, size_t len, size_t *at, uint8_t v, bool first)
 {
     const char *sep = first ? "" : ",";
     if (v == IR_NONE)
-        add(buf, len, at, "%snone", sep);
+        strbuf_add(buf, len, at, "%snone", sep);
     else
-        add(buf, len, at, "%s%u", sep, (unsigned)v);
+        strbuf_add(buf, len, at, "%s%u", sep, (unsigned)v);
 }
 
 /* Text escaped for both forms: printable ASCII as is, '"' and '\' with a
  * backslash, everything else as \xHH. */
 static void add_quoted(char *buf, size_t len, size_t *at, const char *s, size_t n)
 {
-    add(buf, len, at, "\"");
+    strbuf_add(buf, len, at, "\"");
     for (size_t i = 0; i < n; i++) {
         unsigned char c = (unsigned char)s[i];
         if (c == '"' || c == '\\')
-            add(buf, len, at, "\\%c", c);
+            strbuf_add(buf, len, at, "\\%c", c);
         else if (c >= 0x20 && c < 0x7F)
-            add(buf, len, at, "%c", c);
+            strbuf_add(buf, len, at, "%c", c);
         else
-            add(buf, len, at, "\\x%02x", c);
+            strbuf_add(buf, len, at, "\\x%02x", c);
     }
-    add(buf, len, at, "\"");
+    strbuf_add(buf, len, at, "\"");
 }
 
 int link_text_format(const LinkMsg *m, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
-    add(buf, len, &at, "%s", link_type_name(m->type));
+    strbuf_add(buf, len, &at, "%s", link_type_name(m->type));
     switch (m->type) {
     case LINK_MSG_STATUS: {
         const LinkStatus *s = &m->u.status;
-        add(buf, len, &at, " flags=0x%04x txq=%u rxq=%u hbridge=0x%02x temp=%d", s->flags, s->txq,
+        strbuf_add(buf, len, &at, " flags=0x%04x txq=%u rxq=%u hbridge=0x%02x temp=%d", s->flags, s->txq,
             s->rxq, s->hbridge, s->temp);
         if (s->ai_status < COUNT(ai_names))
-            add(buf, len, &at, " ai=%s", ai_names[s->ai_status]);
+            strbuf_add(buf, len, &at, " ai=%s", ai_names[s->ai_status]);
         else
-            add(buf, len, &at, " ai=%u", s->ai_status);
-        add(buf, len, &at, " arg=%u ticks=%lu", s->ai_arg, (unsigned long)s->ticks);
+            strbuf_add(buf, len, &at, " ai=%u", s->ai_status);
+        strbuf_add(buf, len, &at, " arg=%u ticks=%lu", s->ai_arg, (unsigned long)s->ticks);
         break;
     }
     case LINK_MSG_POSE: {
         const LinkPose *p = &m->u.pose;
-        add(buf, len, &at, " x=%d y=%d heading=%d enc1=%d enc2=%d", p->x, p->y, p->heading, p->enc1,
+        strbuf_add(buf, len, &at, " x=%d y=%d heading=%d enc1=%d enc2=%d", p->x, p->y, p->heading, p->enc1,
             p->enc2);
         break;
     }
     case LINK_MSG_SENSORS: {
         const LinkSensors *s = &m->u.sensors;
-        add(buf, len, &at, " ir=");
+        strbuf_add(buf, len, &at, " ir=");
         for (int i = 0; i < 5; i++) add_ir(buf, len, &at, s->ir[i], i == 0);
-        add(buf, len, &at, " sonar=%u bumps=0x%02x kinds=%s,%s,%s", s->sonar, s->bumps,
+        strbuf_add(buf, len, &at, " sonar=%u bumps=0x%02x kinds=%s,%s,%s", s->sonar, s->bumps,
             kind_names[link_kinds_get(s->kinds, 0)], kind_names[link_kinds_get(s->kinds, 1)],
             kind_names[link_kinds_get(s->kinds, 2)]);
         break;
@@ -102,22 +92,22 @@ int link_text_format(const LinkMsg *m, char *buf, size_t len)
     case LINK_MSG_NODE: {
         char node[512];
         graph_io_node_format(&m->u.node.node, NULL, node, sizeof node);
-        add(buf, len, &at, " ver=%u %s", m->u.node.ver, node);
+        strbuf_add(buf, len, &at, " ver=%u %s", m->u.node.ver, node);
         break;
     }
     case LINK_MSG_TEXT:
-        add(buf, len, &at, " ");
+        strbuf_add(buf, len, &at, " ");
         add_quoted(buf, len, &at, m->u.text.text, m->u.text.len);
         break;
-    case LINK_MSG_CMDACK: add(buf, len, &at, " seq=%u", m->u.cmdack); break;
-    case LINK_MSG_ACK: add(buf, len, &at, " id=%u ver=%u", m->u.ack.id, m->u.ack.ver); break;
+    case LINK_MSG_CMDACK: strbuf_add(buf, len, &at, " seq=%u", m->u.cmdack); break;
+    case LINK_MSG_ACK: strbuf_add(buf, len, &at, " id=%u ver=%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];
         command_format(&m->u.command.cmd, words, sizeof words);
-        add(buf, len, &at, " seq=%u %s", m->u.command.seq, words);
+        strbuf_add(buf, len, &at, " seq=%u %s", m->u.command.seq, words);
         break;
     }
-    default: add(buf, len, &at, " type=0x%02x", m->type); break;
+    default: strbuf_add(buf, len, &at, " type=0x%02x", m->type); break;
     }
     return (int)at;
 }
@@ -395,9 +385,9 @@ int link_text_parse(const char *text, LinkMsg *msg, char *err, size_t errlen)
 static void json_id(char *buf, size_t len, size_t *at, uint16_t id)
 {
     if (id == ROBOT_NODE_NONE)
-        add(buf, len, at, "null");
+        strbuf_add(buf, len, at, "null");
     else
-        add(buf, len, at, "%u", id);
+        strbuf_add(buf, len, at, "%u", id);
 }
 
 static void json_node(const LinkNodeMsg *nm, char *buf, size_t len, size_t *at)
@@ -406,19 +396,19 @@ static void json_node(const LinkNodeMsg *nm, char *buf, size_t len, size_t *at)
     static const char *const events[] = {"none", "closer", "further", "gain", "loss"};
     static const char *const paths[] = {"none", "hallway", "wall", "unknown", "explored"};
     const RobotNode *n = &nm->node;
-    add(buf, len, at, ",\"ver\":%u,\"id\":%u,\"kind\":\"%s\",\"heading\":\"%s\",\"x\":%d,\"y\":%d,\"links\":[",
+    strbuf_add(buf, len, at, ",\"ver\":%u,\"id\":%u,\"kind\":\"%s\",\"heading\":\"%s\",\"x\":%d,\"y\":%d,\"links\":[",
         nm->ver, n->id, types[n->type & 3u], command_dir_name(n->heading), n->x, n->y);
     for (int d = 0; d < ROBOT_DIRS; d++) {
-        if (d) add(buf, len, at, ",");
+        if (d) strbuf_add(buf, len, at, ",");
         json_id(buf, len, at, n->link[d]);
     }
-    add(buf, len, at, "],\"loop\":");
+    strbuf_add(buf, len, at, "],\"loop\":");
     json_id(buf, len, at, n->loop);
-    add(buf, len, at, ",\"side\":\"%s\",\"event\":\"%s\",\"size\":%d,\"path\":[", command_side_name(n->side),
+    strbuf_add(buf, len, at, ",\"side\":\"%s\",\"event\":\"%s\",\"size\":%d,\"path\":[", command_side_name(n->side),
         n->event < 5 ? events[n->event] : "?", n->size);
     for (int d = 0; d < ROBOT_DIRS; d++)
-        add(buf, len, at, "%s\"%s\"", d ? "," : "", n->path[d] < 5 ? paths[n->path[d]] : "?");
-    add(buf, len, at, "],\"parent\":");
+        strbuf_add(buf, len, at, "%s\"%s\"", d ? "," : "", n->path[d] < 5 ? paths[n->path[d]] : "?");
+    strbuf_add(buf, len, at, "],\"parent\":");
     json_id(buf, len, at, n->parent);
 }
 
@@ -426,12 +416,12 @@ int link_text_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf,
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
-    add(buf, len, &at, "{\"t\":%lu,\"from\":\"%s\",\"type\":\"%s\"", (unsigned long)t_ms, from,
+    strbuf_add(buf, len, &at, "{\"t\":%lu,\"from\":\"%s\",\"type\":\"%s\"", (unsigned long)t_ms, from,
         link_type_name(m->type));
     switch (m->type) {
     case LINK_MSG_STATUS: {
         const LinkStatus *s = &m->u.status;
-        add(buf, len, &at,
+        strbuf_add(buf, len, &at,
             ",\"flags\":%u,\"txq\":%u,\"rxq\":%u,\"hbridge\":%u,\"temp\":%d,\"ai\":\"%s\",\"arg\":%u,\"ticks\":%lu",
             s->flags, s->txq, s->rxq, s->hbridge, s->temp, link_text_status_name(s->ai_status), s->ai_arg,
             (unsigned long)s->ticks);
@@ -439,21 +429,21 @@ int link_text_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf,
     }
     case LINK_MSG_POSE: {
         const LinkPose *p = &m->u.pose;
-        add(buf, len, &at, ",\"x\":%d,\"y\":%d,\"heading\":%d,\"enc1\":%d,\"enc2\":%d", p->x, p->y,
+        strbuf_add(buf, len, &at, ",\"x\":%d,\"y\":%d,\"heading\":%d,\"enc1\":%d,\"enc2\":%d", p->x, p->y,
             p->heading, p->enc1, p->enc2);
         break;
     }
     case LINK_MSG_SENSORS: {
         const LinkSensors *s = &m->u.sensors;
-        add(buf, len, &at, ",\"ir\":[");
+        strbuf_add(buf, len, &at, ",\"ir\":[");
         for (int i = 0; i < 5; i++) {
-            if (i) add(buf, len, &at, ",");
+            if (i) strbuf_add(buf, len, &at, ",");
             if (s->ir[i] == IR_NONE)
-                add(buf, len, &at, "null");
+                strbuf_add(buf, len, &at, "null");
             else
-                add(buf, len, &at, "%u", s->ir[i]);
+                strbuf_add(buf, len, &at, "%u", s->ir[i]);
         }
-        add(buf, len, &at, "],\"sonar\":%u,\"bumps\":%u,\"kinds\":[\"%s\",\"%s\",\"%s\"]", s->sonar,
+        strbuf_add(buf, len, &at, "],\"sonar\":%u,\"bumps\":%u,\"kinds\":[\"%s\",\"%s\",\"%s\"]", s->sonar,
             s->bumps, kind_names[s->kinds & 3u], kind_names[(s->kinds >> 2) & 3u],
             kind_names[(s->kinds >> 4) & 3u]);
         break;
@@ -462,29 +452,29 @@ int link_text_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf,
     case LINK_MSG_TEXT: {
         /* JSON has no \x escape: use \u00HH for control bytes, and keep
          * bytes >= 0x80 out of the string the same way. */
-        add(buf, len, &at, ",\"text\":\"");
+        strbuf_add(buf, len, &at, ",\"text\":\"");
         for (size_t i = 0; i < m->u.text.len; i++) {
             unsigned char c = (unsigned char)m->u.text.text[i];
             if (c == '"' || c == '\\')
-                add(buf, len, &at, "\\%c", c);
+                strbuf_add(buf, len, &at, "\\%c", c);
             else if (c >= 0x20 && c < 0x7F)
-                add(buf, len, &at, "%c", c);
+                strbuf_add(buf, len, &at, "%c", c);
             else
-                add(buf, len, &at, "\\u%04x", c);
+                strbuf_add(buf, len, &at, "\\u%04x", c);
         }
-        add(buf, len, &at, "\"");
+        strbuf_add(buf, len, &at, "\"");
         break;
     }
-    case LINK_MSG_CMDACK: add(buf, len, &at, ",\"seq\":%u", m->u.cmdack); break;
-    case LINK_MSG_ACK: add(buf, len, &at, ",\"id\":%u,\"ver\":%u", m->u.ack.id, m->u.ack.ver); break;
+    case LINK_MSG_CMDACK: strbuf_add(buf, len, &at, ",\"seq\":%u", m->u.cmdack); break;
+    case LINK_MSG_ACK: strbuf_add(buf, len, &at, ",\"id\":%u,\"ver\":%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];
         command_format(&m->u.command.cmd, words, sizeof words);
-        add(buf, len, &at, ",\"seq\":%u,\"command\":\"%s\"", m->u.command.seq, words);
+        strbuf_add(buf, len, &at, ",\"seq\":%u,\"command\":\"%s\"", m->u.command.seq, words);
         break;
     }
     default: break;
     }
-    add(buf, len, &at, "}");
+    strbuf_add(buf, len, &at, "}");
     return (int)at;
 }

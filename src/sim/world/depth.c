@@ -13,6 +13,8 @@
  */
 #include "sim/world/scene.h"
 
+#include "api/host/grow.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,21 +41,9 @@ typedef struct Builder {
     double height;
 } Builder;
 
-static int grow(void **buf, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    size_t ncap = *cap ? *cap : 16;
-    while (ncap < need) ncap *= 2;
-    void *nb = realloc(*buf, ncap * elem);
-    if (nb == NULL) return -1;
-    *buf = nb;
-    *cap = ncap;
-    return 0;
-}
-
 static int add_line(Builder *b, Pt p, Pt q, const DepthLine *src)
 {
-    if (grow((void **)&b->out->lines, &b->capline, b->out->nline + 1, sizeof *b->out->lines) != 0) return -1;
+    if (grow_to((void **)&b->out->lines, &b->capline, b->out->nline + 1, sizeof *b->out->lines) != 0) return -1;
     DepthLine *l = &b->out->lines[b->out->nline++];
     l->x1 = p.x;
     l->y1 = p.y;
@@ -66,7 +56,7 @@ static int add_line(Builder *b, Pt p, Pt q, const DepthLine *src)
 
 static int add_tri(Builder *b, Pt p, Pt q, Pt r, const DepthLine *src)
 {
-    if (grow((void **)&b->out->tris, &b->captri, b->out->ntri + 1, sizeof *b->out->tris) != 0) return -1;
+    if (grow_to((void **)&b->out->tris, &b->captri, b->out->ntri + 1, sizeof *b->out->tris) != 0) return -1;
     MapTri *t = &b->out->tris[b->out->ntri++];
     t->x[0] = p.x, t->y[0] = p.y;
     t->x[1] = q.x, t->y[1] = q.y;

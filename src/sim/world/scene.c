@@ -11,23 +11,13 @@
  */
 #include "sim/world/scene.h"
 
+#include "api/host/grow.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define DEG (M_PI / 180.0)
-
-static int grow(void **buf, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return 0;
-    size_t ncap = *cap ? *cap : 16;
-    while (ncap < need) ncap *= 2;
-    void *nb = realloc(*buf, ncap * elem);
-    if (nb == NULL) return -1;
-    *buf = nb;
-    *cap = ncap;
-    return 0;
-}
 
 SceneFrame scene_compose(SceneFrame outer, SceneFrame inner)
 {
@@ -66,7 +56,7 @@ int scene_init(Scene *s)
 {
     memset(s, 0, sizeof *s);
     MapSurface d = default_surface();
-    if (grow((void **)&s->surfaces, &s->capsurf, 1, sizeof *s->surfaces) != 0) return -1;
+    if (grow_to((void **)&s->surfaces, &s->capsurf, 1, sizeof *s->surfaces) != 0) return -1;
     s->surfaces[s->nsurf++] = d;
     s->model.drive = map_drive_default();
     SceneFrame zero = { 0, 0, 0 };
@@ -99,7 +89,7 @@ int scene_surface_set(Scene *s, const MapSurface *surf)
     }
     if (i >= 0) return -1;
     if (s->nsurf >= UINT16_MAX) return -1;
-    if (grow((void **)&s->surfaces, &s->capsurf, s->nsurf + 1, sizeof *s->surfaces) != 0) return -1;
+    if (grow_to((void **)&s->surfaces, &s->capsurf, s->nsurf + 1, sizeof *s->surfaces) != 0) return -1;
     s->surfaces[s->nsurf] = *surf;
     return (int)s->nsurf++;
 }
@@ -125,7 +115,7 @@ int scene_group_new(Scene *s, const char *name, SceneKind kind, int parent, Scen
         return -1;
     }
     if (s->ngroup >= UINT16_MAX ||
-        grow((void **)&s->groups, &s->capgroup, s->ngroup + 1, sizeof *s->groups) != 0) {
+        grow_to((void **)&s->groups, &s->capgroup, s->ngroup + 1, sizeof *s->groups) != 0) {
         snprintf(err, errlen, "too many groups");
         return -1;
     }
@@ -147,7 +137,7 @@ static int push_item(Scene *s, const SceneItem *it)
         return -1;
     }
     s->why = "out of memory";
-    if (grow((void **)&s->items, &s->capitem, s->nitem + 1, sizeof *s->items) != 0) return -1;
+    if (grow_to((void **)&s->items, &s->capitem, s->nitem + 1, sizeof *s->items) != 0) return -1;
     SceneItem *n = &s->items[s->nitem];
     *n = *it;
     n->prev = s->groups[it->group].last;
@@ -402,7 +392,7 @@ int scene_depth(Scene *s, int g, double thickness, bool inward, double height, i
         const SceneGroup *owner = &s->groups[it->group];
         if (owner->dead && it->group != g) continue;
         SceneFrame to_g = scene_compose(inv, scene_world_frame(s, it->group));
-        if (grow((void **)&in, &cap, n + 1, sizeof *in) != 0) goto oom;
+        if (grow_to((void **)&in, &cap, n + 1, sizeof *in) != 0) goto oom;
         DepthLine *d = &in[n++];
         scene_apply(to_g, it->x[0], it->y[0], &d->x1, &d->y1);
         scene_apply(to_g, it->x[1], it->y[1], &d->x2, &d->y2);
@@ -469,12 +459,12 @@ int scene_flatten(const Scene *s, MapWorld *out, char *err, size_t errlen)
     }
     /* group names: index 0 is the top level */
     size_t capg = 0;
-    if (grow((void **)&out->groups, &capg, 1, sizeof *out->groups) != 0) goto oom;
+    if (grow_to((void **)&out->groups, &capg, 1, sizeof *out->groups) != 0) goto oom;
     out->groups[out->ngroup++][0] = '\0';
     gindex[0] = 0;
     for (size_t i = 1; i < ng; i++) {
         if (!placed[i] || s->groups[i].kind == SCENE_ARC || s->groups[i].name[0] == '\0') continue;
-        if (grow((void **)&out->groups, &capg, out->ngroup + 1, sizeof *out->groups) != 0) goto oom;
+        if (grow_to((void **)&out->groups, &capg, out->ngroup + 1, sizeof *out->groups) != 0) goto oom;
         snprintf(out->groups[out->ngroup], MAP_NAME_MAX, "%s", s->groups[i].name);
         gindex[i] = (int)out->ngroup++;
     }
@@ -484,13 +474,13 @@ int scene_flatten(const Scene *s, MapWorld *out, char *err, size_t errlen)
         if (it->dead || !placed[it->group]) continue;
         SceneFrame f = wf[it->group];
         if (it->tri) {
-            if (grow((void **)&out->tris, &captri, out->ntri + 1, sizeof *out->tris) != 0) goto oom;
+            if (grow_to((void **)&out->tris, &captri, out->ntri + 1, sizeof *out->tris) != 0) goto oom;
             MapTri *t = &out->tris[out->ntri++];
             for (int k = 0; k < 3; k++) scene_apply(f, it->x[k], it->y[k], &t->x[k], &t->y[k]);
             t->height = it->height;
             t->surface = it->surface;
         } else {
-            if (grow((void **)&out->segs, &capseg, out->nseg + 1, sizeof *out->segs) != 0) goto oom;
+            if (grow_to((void **)&out->segs, &capseg, out->nseg + 1, sizeof *out->segs) != 0) goto oom;
             MapSeg *sg = &out->segs[out->nseg++];
             scene_apply(f, it->x[0], it->y[0], &sg->x1, &sg->y1);
             scene_apply(f, it->x[1], it->y[1], &sg->x2, &sg->y2);
