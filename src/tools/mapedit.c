@@ -5,16 +5,19 @@
  * Each subcommand is a small function over the world library (src/sim/world/map.h,
  * qt.h, draw.h).  Output meant for shell tools (query, ray) is one record a
  * line with plain numbers; every error is one line on stderr and a non-zero
- * exit, and files are written atomically so a failure leaves nothing behind.
+ * exit (2 for usage, docs/files.md).  Inputs go through the bounded reader
+ * and outputs through the one output writer (src/api/host/infile.h,
+ * outfile.h): an output that is an input is refused, a file is replaced
+ * whole or not at all, and any of SIGINT, SIGTERM or SIGHUP abandons the
+ * run leaving no temporary (mapedit has nothing half done worth keeping).
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
-#include <sys/stat.h>
 
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "sim/draw/draw.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
@@ -30,10 +33,12 @@ static const char usage[] =
     "IN and FILE are .map or .qt files; '-' reads a map from stdin.  Several IN\n"
     "are text maps read in order as one map: a base, then files of edits.\n";
 
+/* A failure: one line; 2 if it was a refusal (an output that is an
+ * input, stdin twice), else 1. */
 static int die(const char *msg)
 {
     fprintf(stderr, "mapedit: %s\n", msg);
-    return 1;
+    return outfile_refused() ? 2 : 1;
 }
 
 /* A usage error: one line naming the problem (and the argument at fault),
@@ -46,14 +51,23 @@ static int bad_arg(const char *msg, const char *arg)
 
 static int bad_usage(const char *msg) { return bad_arg(msg, NULL); }
 
-static bool number(const char *s, double *v)
+/* "WHAT: why the number is refused", as a usage error. */
+static int bad_num(const char *what, const char *msg)
 {
-    char *end;
-    errno = 0;
-    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only, as in maps */
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+    char line[300];
+    snprintf(line, sizeof line, "%s: %s", what, msg);
+    return bad_usage(line);
 }
+
+/* An option's or argument's number by the one rule (num.h): 0, or the
+ * usage error naming it. */
+static int number(const char *what, const char *s, NumRange r, double *v)
+{
+    char msg[200];
+    return num_parse(s, r, v, msg, sizeof msg) == 0 ? 0 : bad_num(what, msg);
+}
+
+#define WORLD_COORD ((NumRange){ -MAP_WORLD_CM, 2 * MAP_WORLD_CM, false, false })
 
 /* The inputs of build, flatten and render: one .map or .qt, or several
  * text maps read as one (a base map, then files of edits). */
@@ -92,10 +106,9 @@ static int cmd_build(int argc, char **argv)
         if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--extent") == 0) {
-            if (!number(argv[++i], &extent) || extent <= 0) return bad_usage("--extent needs a positive number");
+            if (number("--extent", argv[++i], (NumRange){ 1, 1e7, false, false }, &extent) != 0) return 2;
         } else if (strcmp(argv[i], "--depth") == 0) {
-            if (!number(argv[++i], &depth) || depth < 0 || depth > QT_MAX_DEPTH || depth != floor(depth))
-                return bad_usage("--depth needs a whole number 0..12");
+            if (number("--depth", argv[++i], (NumRange){ 0, QT_MAX_DEPTH, false, true }, &depth) != 0) return 2;
         } else if (take_input(&in, argv[i]) <= 0) {
             return bad_arg("build: unexpected argument", argv[i]);
         }
@@ -178,22 +191,15 @@ static int cmd_flatten(int argc, char **argv)
     if (out == NULL) {
         if (map_write_flat(stdout, &w) != 0 || fflush(stdout) != 0) rc = die("cannot write to stdout");
     } else {
-        char tmp[4096];
-        snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", out);
-        int fd = mkstemp(tmp);
-        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-        FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-        if (f == NULL) {
-            fprintf(stderr, "mapedit: %s: cannot create: %s\n", out, strerror(errno));
+        OutFile *o = outfile_open(out, err, sizeof err);
+        if (o == NULL) {
+            rc = die(err);
+        } else if (map_write_flat(outfile_stream(o), &w) != 0) {
+            outfile_discard(o);
+            fprintf(stderr, "mapedit: %s: cannot write\n", out);
             rc = 1;
-        } else {
-            bool ok = map_write_flat(f, &w) == 0;
-            ok = fclose(f) == 0 && ok;
-            if (!ok || rename(tmp, out) != 0) {
-                unlink(tmp);
-                fprintf(stderr, "mapedit: %s: cannot write\n", out);
-                rc = 1;
-            }
+        } else if (outfile_close(o, err, sizeof err) != 0) {
+            rc = die(err);
         }
     }
     map_world_free(&w);
@@ -211,13 +217,14 @@ static int cmd_query(int argc, char **argv)
 {
     double r[4];
     if (argc != 5) return bad_usage("query needs FILE X0 Y0 X1 Y1");
+    static const char *const names[] = { "X0", "Y0", "X1", "Y1" };
     for (int i = 0; i < 4; i++) {
-        if (!number(argv[i + 1], &r[i])) return bad_usage("query: X0 Y0 X1 Y1 must be numbers");
+        if (number(names[i], argv[i + 1], WORLD_COORD, &r[i]) != 0) return 2;
     }
     double x0 = fmin(r[0], r[2]), x1 = fmax(r[0], r[2]), y0 = fmin(r[1], r[3]), y1 = fmax(r[1], r[3]);
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return outfile_refused() ? 2 : 1;
     QtList l = { 0 };
     int rc = 0;
     if (qt_query(qt, x0, y0, x1, y1, &l) != 0) {
@@ -240,12 +247,13 @@ static int cmd_ray(int argc, char **argv)
 {
     if (argc != 4 && argc != 5) return bad_usage("ray needs FILE X Y DEG [MAX]");
     double x, y, deg, max = 2 * MAP_WORLD_CM;
-    if (!number(argv[1], &x) || !number(argv[2], &y) || !number(argv[3], &deg) ||
-        (argc == 5 && (!number(argv[4], &max) || max < 0)))
-        return bad_usage("ray: X Y DEG [MAX] must be numbers (MAX not negative)");
+    if (number("X", argv[1], WORLD_COORD, &x) != 0 || number("Y", argv[2], WORLD_COORD, &y) != 0 ||
+        number("DEG", argv[3], (NumRange){ -3600, 3600, false, false }, &deg) != 0 ||
+        (argc == 5 && number("MAX", argv[4], (NumRange){ 0, 4 * MAP_WORLD_CM, false, false }, &max) != 0))
+        return 2;
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return outfile_refused() ? 2 : 1;
     QtHit h;
     double a = deg * M_PI / 180;
     if (qt_ray(qt, x, y, cos(a), sin(a), max, &h)) {
@@ -272,12 +280,14 @@ static int cmd_render(int argc, char **argv)
         if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--scale") == 0) {
-            if (!number(argv[++i], &scale) || scale <= 0) return bad_usage("--scale needs a positive number");
+            if (number("--scale", argv[++i], (NumRange){ 0.001, 100000, false, false }, &scale) != 0) return 2;
         } else if (strcmp(argv[i], "--view") == 0) {
-            char tail;
-            if (sscanf(argv[++i], "%lf,%lf,%lf,%lf%c", &view.x0, &view.y0, &view.x1, &view.y1, &tail) != 4 ||
-                !isfinite(view.x0) || !isfinite(view.y0) || !isfinite(view.x1) || !isfinite(view.y1) ||
-                !(view.x1 > view.x0) || !(view.y1 > view.y0))
+            const NumRange r[4] = { WORLD_COORD, WORLD_COORD, WORLD_COORD, WORLD_COORD };
+            double v[4];
+            char msg[200];
+            if (num_list(argv[++i], 4, r, v, msg, sizeof msg) != 0) return bad_num("--view", msg);
+            view = (DrawView){ v[0], v[1], v[2], v[3], 0 };
+            if (!(view.x1 > view.x0) || !(view.y1 > view.y0))
                 return bad_usage("--view needs X0,Y0,X1,Y1 with X1 > X0 and Y1 > Y0");
             have_view = true;
         } else if (strcmp(argv[i], "--grid") == 0) {
@@ -318,6 +328,7 @@ static int cmd_render(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    outfile_signals("mapedit", OUTFILE_SIGINT_ABANDONS);
     if (argc < 2) return bad_usage("missing command");
     const char *c = argv[1];
     int n = argc - 2;

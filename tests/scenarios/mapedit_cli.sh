@@ -79,7 +79,7 @@ if mapedit build $T/bad.map -o $T/bad.qt 2> $T/err.txt; then fail "bad map accep
 [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "error is not one line"
 grep -q "bad.map:2: rect: width and height must not be zero" $T/err.txt || fail "error text: $(cat $T/err.txt)"
 [ ! -e $T/bad.qt ] || fail "output written for a bad map"
-ls $T | grep -q tmp && fail "temporary file left behind"
+ls -A $T | grep -q "tmp\|^\." && fail "temporary file left behind"
 head -c 300 $T/vansco.qt > $T/trunc.qt
 if mapedit info $T/trunc.qt 2> $T/err.txt; then fail "truncated .qt accepted"; fi
 grep -q "trunc.qt: length 300 does not match" $T/err.txt || fail "truncated error: $(cat $T/err.txt)"
@@ -99,9 +99,9 @@ usage_fail "unknown command: frobnicate" frobnicate
 usage_fail "missing value for: --depth" build $M/loop.map -o $T/u.qt --depth
 usage_fail "missing command"
 usage_fail "build: unexpected argument: --fast" build $M/loop.map -o $T/u.qt --fast
-usage_fail "--depth needs a whole number 0..12" build $M/loop.map -o $T/u.qt --depth 7.5
-usage_fail "--view needs X0,Y0,X1,Y1" render $M/loop.map -o $T/u.png --view 0,0,100,100x
-usage_fail "ray: X Y DEG [MAX] must be numbers" ray $M/loop.map 1 2 x
+usage_fail "--depth: '7.5' is not a whole number" build $M/loop.map -o $T/u.qt --depth 7.5
+usage_fail "--view: '100x' is not a decimal number" render $M/loop.map -o $T/u.png --view 0,0,100,100x
+usage_fail "DEG: 'x' is not a decimal number" ray $M/loop.map 1 2 x
 [ ! -e $T/u.qt ] && [ ! -e $T/u.png ] || fail "output written after a usage error"
 if mapedit render $M/loop.map -o $T/x.gif 2> $T/err.txt; then fail "unknown picture type accepted"; fi
 [ ! -e $T/x.gif ] || fail "gif written"

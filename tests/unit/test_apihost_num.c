@@ -102,11 +102,29 @@ static void test_token(void **state)
     assert_int_equal(num_parse_n(line, 5, any, &v, msg, sizeof msg), -1);
 }
 
+static void test_list(void **state)
+{
+    (void)state;
+    NumRange world = { 0, 12800, true, false };
+    NumRange r[3] = { world, world, any };
+    double v[3];
+    char msg[200];
+    assert_int_equal(num_list("650,1183,90", 3, r, v, msg, sizeof msg), 0);
+    assert_true(v[0] == 650 && v[1] == 1183 && v[2] == 90);
+    assert_int_equal(num_list("650,1183", 3, r, v, msg, sizeof msg), -1);
+    assert_string_equal(msg, "'650,1183' is not 3 comma-separated numbers");
+    assert_int_equal(num_list("1,2,3,4", 3, r, v, msg, sizeof msg), -1);
+    assert_int_equal(num_list("1e308,1,0", 3, r, v, msg, sizeof msg), -1);
+    assert_string_equal(msg, "'1e308' out of range [0, 12800)");
+    assert_int_equal(num_list("1,,0", 3, r, v, msg, sizeof msg), -1);
+    assert_string_equal(msg, "'' is not a decimal number");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_syntax), cmocka_unit_test(test_ranges), cmocka_unit_test(test_whole),
-        cmocka_unit_test(test_extremes), cmocka_unit_test(test_token),
+        cmocka_unit_test(test_extremes), cmocka_unit_test(test_token), cmocka_unit_test(test_list),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -81,3 +81,19 @@ int num_parse_n(const char *s, size_t len, NumRange r, double *out, char *msg, s
     buf[len] = '\0';
     return num_parse(buf, r, out, msg, msglen);
 }
+
+int num_list(const char *s, size_t n, const NumRange *r, double *out, char *msg, size_t msglen)
+{
+    const char *p = s;
+    for (size_t k = 0; k < n; k++) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        if ((k + 1 < n) != (comma != NULL)) {
+            snprintf(msg, msglen, "'%.60s' is not %zu comma-separated numbers", s, n);
+            return -1;
+        }
+        if (num_parse_n(p, len, r[k], &out[k], msg, msglen) != 0) return -1;
+        p += len + 1;
+    }
+    return 0;
+}

@@ -43,4 +43,9 @@ int num_parse(const char *s, NumRange r, double *out, char *msg, size_t msglen);
  * line, not NUL-terminated). */
 int num_parse_n(const char *s, size_t len, NumRange r, double *out, char *msg, size_t msglen);
 
+/* Exactly n comma-separated numbers ("X,Y,DEG"), number k within r[k].
+ * Returns 0, or -1 with "expected N comma-separated numbers" or the
+ * refused number's message. */
+int num_list(const char *s, size_t n, const NumRange *r, double *out, char *msg, size_t msglen);
+
 #endif

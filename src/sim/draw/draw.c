@@ -4,10 +4,15 @@
  * The canvas keeps cairo's default pixel space (origin top left, y down)
  * and maps world centimetres into it by hand (px = (x - x0) * s, py =
  * (y1 - y) * s), so line widths and symbol sizes stay in pixels whatever
- * the zoom.  The file is written under a temporary name and renamed into
- * place only when cairo reports success.
+ * the zoom.  Every picture goes to its file through the one output writer
+ * (src/api/host/outfile.h): cairo writes into the output's stream (PNG at
+ * the end, SVG and PDF as they go), so a temporary is renamed into place
+ * only when cairo reports success, and a FIFO or "-" is written straight
+ * through like any other output.
  */
 #include "sim/draw/draw.h"
+
+#include "api/host/outfile.h"
 
 #include <cairo.h>
 #include <cairo-pdf.h>
@@ -30,8 +35,8 @@ struct Draw {
     DrawView view;
     double s; /* pixels per cm */
     int w, h;
-    char path[4096];
-    char tmp[4096];
+    OutFile *out;
+    bool own; /* draw_begin opened out: draw_end commits it */
 };
 
 static void px(const Draw *d, double x, double y, double *ox, double *oy)
@@ -68,30 +73,52 @@ static bool ends_with(const char *s, const char *suffix)
     return a >= b && strcmp(s + a - b, suffix) == 0;
 }
 
-Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
+static cairo_status_t to_stream(void *closure, const unsigned char *data, unsigned int length)
 {
-    Format fmt;
+    return fwrite(data, 1, length, closure) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
+/* The format by the name's extension, and the picture's size in pixels. */
+static int check(const char *path, DrawView view, Format *fmt, int *w, int *h, char *err, size_t errlen)
+{
     if (ends_with(path, ".png")) {
-        fmt = FMT_PNG;
+        *fmt = FMT_PNG;
     } else if (ends_with(path, ".svg")) {
-        fmt = FMT_SVG;
+        *fmt = FMT_SVG;
     } else if (ends_with(path, ".pdf")) {
-        fmt = FMT_PDF;
+        *fmt = FMT_PDF;
     } else {
         snprintf(err, errlen, "%s: unknown picture type (use .png, .svg or .pdf)", path);
-        return NULL;
+        return -1;
     }
     if (!(view.scale > 0) || !(view.x1 > view.x0) || !(view.y1 > view.y0)) {
         snprintf(err, errlen, "%s: empty view", path);
-        return NULL;
+        return -1;
     }
     double s = view.scale / 100.0;
     double wf = ceil((view.x1 - view.x0) * s), hf = ceil((view.y1 - view.y0) * s);
-    if (wf > MAX_PIXELS || hf > MAX_PIXELS || wf < 1 || hf < 1) {
+    if (!(wf <= MAX_PIXELS && hf <= MAX_PIXELS && wf >= 1 && hf >= 1)) {
         snprintf(err, errlen, "%s: picture of %.0f x %.0f pixels is too large (at most %d a side): lower --scale",
                  path, wf, hf, MAX_PIXELS);
-        return NULL;
+        return -1;
     }
+    *w = (int)wf;
+    *h = (int)hf;
+    return 0;
+}
+
+int draw_check(const char *path, DrawView view, char *err, size_t errlen)
+{
+    Format fmt;
+    int w, h;
+    return check(path, view, &fmt, &w, &h, err, errlen);
+}
+
+Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, size_t errlen)
+{
+    Format fmt;
+    int w, h;
+    if (check(name, view, &fmt, &w, &h, err, errlen) != 0) return NULL;
     Draw *d = calloc(1, sizeof *d);
     if (d == NULL) {
         snprintf(err, errlen, "out of memory");
@@ -99,27 +126,16 @@ Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
     }
     d->fmt = fmt;
     d->view = view;
-    d->s = s;
-    d->w = (int)wf;
-    d->h = (int)hf;
-    snprintf(d->path, sizeof d->path, "%s", path);
-    if (fmt == FMT_PNG) {
-        d->surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, d->w, d->h);
-    } else {
-        snprintf(d->tmp, sizeof d->tmp, "%s.tmpXXXXXX", path);
-        int fd = mkstemp(d->tmp);
-        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-        if (fd < 0) {
-            snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-            free(d);
-            return NULL;
-        }
-        close(fd);
-        d->surface = fmt == FMT_SVG ? cairo_svg_surface_create(d->tmp, d->w, d->h)
-                                    : cairo_pdf_surface_create(d->tmp, d->w, d->h);
-    }
+    d->s = view.scale / 100.0;
+    d->w = w;
+    d->h = h;
+    d->out = out;
+    FILE *f = outfile_stream(out);
+    if (fmt == FMT_PNG) d->surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, d->w, d->h);
+    else if (fmt == FMT_SVG) d->surface = cairo_svg_surface_create_for_stream(to_stream, f, d->w, d->h);
+    else d->surface = cairo_pdf_surface_create_for_stream(to_stream, f, d->w, d->h);
     if (cairo_surface_status(d->surface) != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: %s", path, cairo_status_to_string(cairo_surface_status(d->surface)));
+        snprintf(err, errlen, "%s: %s", name, cairo_status_to_string(cairo_surface_status(d->surface)));
         draw_abort(d);
         return NULL;
     }
@@ -131,47 +147,53 @@ Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
     return d;
 }
 
+Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
+{
+    if (draw_check(path, view, err, errlen) != 0) return NULL;
+    OutFile *out = outfile_open(path, err, errlen);
+    if (out == NULL) return NULL;
+    Draw *d = draw_begin_into(out, path, view, err, errlen);
+    if (d == NULL) {
+        outfile_discard(out);
+        return NULL;
+    }
+    d->own = true;
+    return d;
+}
+
+static void release(Draw *d)
+{
+    if (d->cr) cairo_destroy(d->cr);
+    if (d->surface) cairo_surface_destroy(d->surface);
+    free(d);
+}
+
 void draw_abort(Draw *d)
 {
     if (d == NULL) return;
-    if (d->cr) cairo_destroy(d->cr);
-    if (d->surface) cairo_surface_destroy(d->surface);
-    if (d->tmp[0]) unlink(d->tmp);
-    free(d);
+    OutFile *out = d->own ? d->out : NULL;
+    release(d);
+    outfile_discard(out); /* after cairo, which may still write into it */
 }
 
 int draw_end(Draw *d, char *err, size_t errlen)
 {
     cairo_status_t st;
+    const char *name = outfile_name(d->out);
     if (d->fmt == FMT_PNG) {
-        snprintf(d->tmp, sizeof d->tmp, "%s.tmpXXXXXX", d->path);
-        int fd = mkstemp(d->tmp);
-        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-        if (fd < 0) {
-            snprintf(err, errlen, "%s: cannot create: %s", d->path, strerror(errno));
-            d->tmp[0] = '\0';
-            draw_abort(d);
-            return -1;
-        }
-        close(fd);
-        st = cairo_surface_write_to_png(d->surface, d->tmp);
+        st = cairo_surface_write_to_png_stream(d->surface, to_stream, outfile_stream(d->out));
     } else {
         cairo_surface_finish(d->surface);
         st = cairo_surface_status(d->surface);
     }
     if (st != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: %s", d->path, cairo_status_to_string(st));
+        snprintf(err, errlen, "%s: %s", name, cairo_status_to_string(st));
         draw_abort(d);
         return -1;
     }
-    if (rename(d->tmp, d->path) != 0) {
-        snprintf(err, errlen, "%s: cannot rename into place: %s", d->path, strerror(errno));
-        draw_abort(d);
-        return -1;
-    }
-    d->tmp[0] = '\0';
-    draw_abort(d);
-    return 0;
+    OutFile *out = d->own ? d->out : NULL;
+    release(d);
+    return out ? outfile_close(out, err, errlen) : 0;
 }
 
 void draw_size(const Draw *d, int *w, int *h)
@@ -497,23 +519,11 @@ void draw_lcd(Draw *d, const uint8_t *fb, int px, int py, int scale)
     cairo_surface_destroy(img);
 }
 
-int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen)
+static int lcd_into(Draw *d, const char *name, const uint8_t *fb, int scale, char *err, size_t errlen)
 {
-    if (scale < 1 || scale > 16) {
-        snprintf(err, errlen, "%s: LCD scale %d out of range (1-16)", path, scale);
-        return -1;
-    }
-    /* a view that is exactly the LCD's size in pixels (1 px = 1 cm at 100 px/m) */
-    DrawView v = { .x0 = 0, .y0 = 0, .x1 = DRAW_LCD_W * scale, .y1 = DRAW_LCD_H * scale, .scale = 100 };
-    if (!ends_with(path, ".png")) {
-        snprintf(err, errlen, "%s: the LCD picture must be a .png", path);
-        return -1;
-    }
-    Draw *d = draw_begin(path, v, err, errlen);
-    if (d == NULL) return -1;
     cairo_surface_t *img = lcd_surface(fb);
     if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: %s", path, cairo_status_to_string(cairo_surface_status(img)));
+        snprintf(err, errlen, "%s: %s", name, cairo_status_to_string(cairo_surface_status(img)));
         cairo_surface_destroy(img);
         draw_abort(d);
         return -1;
@@ -521,4 +531,36 @@ int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size
     lcd_paint(d->cr, img, 0, 0, scale);
     cairo_surface_destroy(img);
     return draw_end(d, err, errlen);
+}
+
+/* A view that is exactly the LCD's size in pixels (1 px = 1 cm at 100 px/m). */
+static int lcd_view(const char *name, int scale, DrawView *v, char *err, size_t errlen)
+{
+    if (scale < 1 || scale > 16) {
+        snprintf(err, errlen, "%s: LCD scale %d out of range (1-16)", name, scale);
+        return -1;
+    }
+    if (!ends_with(name, ".png")) {
+        snprintf(err, errlen, "%s: the LCD picture must be a .png", name);
+        return -1;
+    }
+    *v = (DrawView){ .x0 = 0, .y0 = 0, .x1 = DRAW_LCD_W * scale, .y1 = DRAW_LCD_H * scale, .scale = 100 };
+    return 0;
+}
+
+int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen)
+{
+    DrawView v;
+    if (lcd_view(path, scale, &v, err, errlen) != 0) return -1;
+    Draw *d = draw_begin(path, v, err, errlen);
+    return d ? lcd_into(d, path, fb, scale, err, errlen) : -1;
+}
+
+int draw_lcd_png_into(OutFile *out, const uint8_t *fb, int scale, char *err, size_t errlen)
+{
+    DrawView v;
+    const char *name = outfile_name(out);
+    if (lcd_view(name, scale, &v, err, errlen) != 0) return -1;
+    Draw *d = draw_begin_into(out, name, v, err, errlen);
+    return d ? lcd_into(d, name, fb, scale, err, errlen) : -1;
 }

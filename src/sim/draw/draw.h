@@ -5,7 +5,9 @@
  * the robot's placement), botsim's frames (plus rays, beam, trail and the
  * AI's graph) and the graph figures of botsim and botmon.  A Draw is a
  * canvas with a world-to-pixel view (y up, like the maps); PNG, SVG and PDF
- * are chosen by the output file's extension and written atomically.
+ * are chosen by the output file's extension and written through the one
+ * output writer (src/api/host/outfile.h): atomically for a file, straight
+ * through for "-", a FIFO or a device.
  */
 #ifndef DRAW_H
 #define DRAW_H
@@ -14,6 +16,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "api/host/outfile.h"
 #include "robot_api.h"
 #include "sim/world/map.h"
 
@@ -36,8 +39,19 @@ DrawView draw_view_fit(const MapWorld *w, double scale, double margin_cm);
  * with a message if the extension is unknown or the image too large. */
 Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen);
 
-/* Finish: write the file (temp file + rename) and free the canvas.
- * Returns 0, or -1 with a message; nothing is left behind on failure. */
+/* The checks of draw_begin alone (type and size), nothing created: an
+ * output can be refused before a run, and drawn after it. */
+int draw_check(const char *path, DrawView view, char *err, size_t errlen);
+
+/* Draw into an output the caller opened and commits (with others, in one
+ * outfile_commit); `name` gives the type.  draw_end then writes the
+ * picture into it but does not commit it; on a failure the caller
+ * discards it. */
+Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, size_t errlen);
+
+/* Finish: write the picture (and, after draw_begin, commit the file) and
+ * free the canvas.  Returns 0, or -1 with a message; after draw_begin
+ * nothing is left behind on failure. */
 int draw_end(Draw *d, char *err, size_t errlen);
 
 /* Free without writing. */
@@ -80,5 +94,7 @@ void draw_size(const Draw *d, int *w, int *h);
 #define DRAW_LCD_DARK 0x1c241cu  /* lit pixels */
 void draw_lcd(Draw *d, const uint8_t *fb, int px, int py, int scale);
 int draw_lcd_png(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen);
+/* The same into an output the caller commits (as draw_begin_into). */
+int draw_lcd_png_into(OutFile *out, const uint8_t *fb, int scale, char *err, size_t errlen);
 
 #endif

@@ -12,9 +12,11 @@
  * deterministic.  The camera matrices are built by hand (no GLU).  Opaque
  * geometry goes first, then the translucent sonar wedge with depth writes
  * off.  The bottom-up RGBA buffer is copied into a top-down cairo image and
- * written under a temporary name that is renamed into place.
+ * written through the one output writer (src/api/host/outfile.h).
  */
 #include "sim/draw/render3d.h"
+
+#include "api/host/outfile.h"
 
 #include <GL/osmesa.h>
 #include <cairo.h>
@@ -536,41 +538,19 @@ static cairo_surface_t *to_cairo(const GLubyte *rgba, int width, int height)
     return img;
 }
 
-/* PNG under PATH.tmpXXXXXX, then renamed; nothing is left on failure. */
+/* The PNG through the one output writer (a temporary renamed into place,
+ * or straight through to a FIFO or "-"); nothing is left on failure. */
 static int write_png(cairo_surface_t *img, const char *path, char *err, size_t errlen)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", path) >= (int)sizeof tmp) {
-        snprintf(err, errlen, "%s: path too long", path);
+    OutFile *out = outfile_open(path, err, errlen);
+    if (out == NULL) return -1;
+    const cairo_status_t st = cairo_surface_write_to_png_stream(img, write_fd, outfile_stream(out));
+    if (st != CAIRO_STATUS_SUCCESS) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, cairo_status_to_string(st));
+        outfile_discard(out);
         return -1;
     }
-    const int fd = mkstemp(tmp);
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-        return -1;
-    }
-    (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for a picture */
-    FILE *f = fdopen(fd, "wb");
-    if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-        close(fd);
-        unlink(tmp);
-        return -1;
-    }
-    const cairo_status_t st = cairo_surface_write_to_png_stream(img, write_fd, f);
-    const bool closed = fclose(f) == 0;
-    if (st != CAIRO_STATUS_SUCCESS || !closed) {
-        snprintf(err, errlen, "%s: cannot write: %s", path,
-                 st != CAIRO_STATUS_SUCCESS ? cairo_status_to_string(st) : strerror(errno));
-        unlink(tmp);
-        return -1;
-    }
-    if (rename(tmp, path) != 0) {
-        snprintf(err, errlen, "%s: cannot rename into place: %s", path, strerror(errno));
-        unlink(tmp);
-        return -1;
-    }
-    return 0;
+    return outfile_close(out, err, errlen);
 }
 
 /* The GL part: a context over `rgba`, the scene, and the context gone. */

@@ -11,6 +11,9 @@
 #include "sim/world/map.h"
 #include "sim/world/scene.h"
 
+#include "api/host/infile.h"
+#include "api/host/num.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -26,6 +29,7 @@ typedef struct Parser {
     const char *name;
     int line;
     int includes;         /* nesting depth of include */
+    size_t text_used;     /* bytes of map text read so far, includes too (one limit for all) */
     char *err;
     size_t errlen;
     int stack[MAX_DEPTH]; /* open blocks; stack[0] is the top level */
@@ -55,15 +59,12 @@ static int fail(Parser *p, const char *fmt, ...)
     return -1;
 }
 
+/* A number by the one rule (src/api/host/num.h); ranges are the
+ * statements' own. */
 static bool parse_num(const char *s, double *v)
 {
-    char *end;
-    errno = 0;
-    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only: strtod would take hex */
-    double d = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(d)) return false;
-    *v = d;
-    return true;
+    char msg[160];
+    return num_parse(s, NUM_ANY, v, msg, sizeof msg) == 0;
 }
 
 /* Positional numeric argument i (1-based after the keyword). */
@@ -691,8 +692,16 @@ static int st_include(Parser *p)
     } else {
         snprintf(path, sizeof path, "%s", p->tok[1]);
     }
-    FILE *f = fopen(path, "r");
-    if (f == NULL) return fail(p, "include: cannot open '%s'", path);
+    char *text, msg[MAP_ERR_MAX];
+    size_t len;
+    if (infile_read(path, "include", INFILE_MAP, p->text_used, &text, &len, msg, sizeof msg) != 0)
+        return fail(p, "include: %s", msg);
+    p->text_used += len;
+    FILE *f = len ? fmemopen(text, len, "r") : fmemopen((char[]){ '\n' }, 1, "r");
+    if (f == NULL) {
+        free(text);
+        return fail(p, "include: cannot read '%s'", path);
+    }
     const char *name = p->name;
     int line = p->line;
     p->name = path;
@@ -701,6 +710,7 @@ static int st_include(Parser *p)
     int rc = parse_stream(p, f);
     p->includes--;
     fclose(f);
+    free(text);
     if (rc != 0) return -1; /* the message names the included file */
     p->name = name;
     p->line = line;
@@ -823,6 +833,16 @@ static int parse_stream(Parser *p, FILE *f)
     return rc;
 }
 
+/* The bytes a seekable stream holds (0 if it cannot tell). */
+static size_t stream_size(FILE *f)
+{
+    long at = ftell(f);
+    if (at < 0 || fseek(f, 0, SEEK_END) != 0) return 0;
+    long end = ftell(f);
+    fseek(f, at, SEEK_SET);
+    return end > at ? (size_t)(end - at) : 0;
+}
+
 int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorld *out, char *err, size_t errlen)
 {
     Parser *p = malloc(sizeof *p);
@@ -835,7 +855,9 @@ int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorl
     parser_init(p, names[0], err, errlen);
     int rc = scene_init(&p->sc);
     if (rc != 0) snprintf(err, errlen, "%s: out of memory", names[0]);
-    /* one scene for all the files: a later one edits what an earlier one drew */
+    /* one scene for all the files: a later one edits what an earlier one
+     * drew; their text and every include's share one limit */
+    for (size_t i = 0; i < n; i++) p->text_used += stream_size(fs[i]);
     for (size_t i = 0; rc == 0 && i < n; i++) {
         p->name = names[i];
         p->line = 0;

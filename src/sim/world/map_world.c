@@ -2,11 +2,15 @@
  * map_world.c - the flat world: loading by file type, lookups, teardown.
  *
  * map_load() is what every program calls with a user's MAP argument: it
+ * reads the file whole through the bounded reader (src/api/host/infile.h:
+ * a limit, stdin once, the input recorded so no output may replace it),
  * sniffs the first bytes, so a .qt file (binary, see qt_file.c) and a text
  * map are accepted wherever a map is, whatever their names.
  */
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+
+#include "api/host/infile.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -47,39 +51,12 @@ bool map_bounds(const MapWorld *w, double *x0, double *y0, double *x1, double *y
     return true;
 }
 
-/* Read a whole file (or stdin) into memory. */
+/* Read a whole file (or stdin), bounded (src/api/host/infile.h). */
 static int slurp(const char *path, uint8_t **buf, size_t *len, char *err, size_t errlen)
 {
-    bool std_in = strcmp(path, "-") == 0;
-    FILE *f = std_in ? stdin : fopen(path, "rb");
-    if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        return -1;
-    }
-    size_t cap = 1 << 16, n = 0;
-    uint8_t *b = malloc(cap);
-    while (b != NULL) {
-        size_t got = fread(b + n, 1, cap - n, f);
-        n += got;
-        if (n < cap) break;
-        uint8_t *nb = realloc(b, cap * 2);
-        if (nb == NULL) {
-            free(b);
-            b = NULL;
-            break;
-        }
-        b = nb;
-        cap *= 2;
-    }
-    bool bad = b == NULL || ferror(f);
-    if (!std_in) fclose(f);
-    if (bad) {
-        free(b);
-        snprintf(err, errlen, "%s: cannot read", path);
-        return -1;
-    }
-    *buf = b;
-    *len = n;
+    char *data;
+    if (infile_read(path, "a map", INFILE_MAP, 0, &data, len, err, errlen) != 0) return -1;
+    *buf = (uint8_t *)data;
     return 0;
 }
 
@@ -144,13 +121,10 @@ int map_load_many(const char *const *paths, size_t n, MapWorld *out, char *err, 
     }
     uint8_t *bufs[64] = { 0 };
     FILE *fs[64] = { 0 };
-    int rc = 0, stdin_uses = 0;
+    int rc = 0;
     for (size_t i = 0; i < n && rc == 0; i++) {
         size_t len;
-        if (strcmp(paths[i], "-") == 0 && ++stdin_uses > 1) {
-            snprintf(err, errlen, "-: standard input given twice");
-            rc = -1;
-        } else if (slurp(paths[i], &bufs[i], &len, err, errlen) != 0) {
+        if (slurp(paths[i], &bufs[i], &len, err, errlen) != 0) {
             rc = -1;
         } else if (looks_like_qt(paths[i], bufs[i], len)) {
             snprintf(err, errlen, "%s: a .qt file cannot be combined with other inputs", paths[i]);

@@ -14,6 +14,8 @@
 #include "sim/world/qt.h"
 #include "sim/world/qt_internal.h"
 
+#include "api/host/outfile.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -197,39 +199,15 @@ int qt_file_write(FILE *f, const MapWorld *w, const Qt *qt, char *err, size_t er
 
 int qt_file_save(const char *path, const MapWorld *w, const Qt *qt, char *err, size_t errlen)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", path) >= (int)sizeof tmp) {
-        snprintf(err, errlen, "%s: path too long", path);
-        return -1;
-    }
-    int fd = mkstemp(tmp);
-    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-    if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-        return -1;
-    }
-    FILE *f = fdopen(fd, "wb");
-    if (f == NULL) {
-        close(fd);
-        unlink(tmp);
-        snprintf(err, errlen, "%s: cannot write", path);
-        return -1;
-    }
+    OutFile *out = outfile_open(path, err, errlen);
+    if (out == NULL) return -1;
     char msg[MAP_ERR_MAX];
-    int rc = qt_file_write(f, w, qt, msg, sizeof msg);
-    if (fclose(f) != 0 && rc == 0) {
-        snprintf(msg, sizeof msg, "write failed: %s", strerror(errno));
-        rc = -1;
-    }
-    if (rc == 0 && rename(tmp, path) != 0) {
-        snprintf(msg, sizeof msg, "cannot rename into place: %s", strerror(errno));
-        rc = -1;
-    }
-    if (rc != 0) {
-        unlink(tmp);
+    if (qt_file_write(outfile_stream(out), w, qt, msg, sizeof msg) != 0) {
         snprintf(err, errlen, "%s: %s", path, msg);
+        outfile_discard(out);
+        return -1;
     }
-    return rc;
+    return outfile_close(out, err, errlen);
 }
 
 /* ---- reading ------------------------------------------------------------------ */
@@ -290,6 +268,11 @@ static int read_header(const uint8_t *b, size_t len, Header *h, char *err, size_
         h->nsurf == 0 || h->nsurf > UINT16_MAX || h->ngroup == 0 || h->ngroup > UINT16_MAX ||
         !isfinite(h->rx) || !isfinite(h->ry) || !isfinite(h->rh)) {
         snprintf(err, errlen, "header values out of range");
+        return -1;
+    }
+    /* the robot's placement obeys the map's own rule (mapformat.md) */
+    if ((h->flags & FLAG_ROBOT) && !(h->rx >= 0 && h->rx < MAP_WORLD_CM && h->ry >= 0 && h->ry < MAP_WORLD_CM)) {
+        snprintf(err, errlen, "robot %g %g lies outside the world [0, %g)", h->rx, h->ry, MAP_WORLD_CM);
         return -1;
     }
     return 0;
