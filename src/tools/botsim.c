@@ -6,7 +6,14 @@
  * what was asked for.  This file is only option parsing and wiring; the
  * AIs botsim offers are the table below.  Options are checked before
  * anything runs, every error is one line naming what is wrong, and every
- * output is written under a temporary name and renamed into place.
+ * number goes through the one number rule (src/api/host/num.h).  Inputs
+ * are read through the bounded reader and outputs written through the one
+ * output writer (infile.h, outfile.h; docs/files.md): an output that is an
+ * input is refused, every output is replaced whole or not at all.  SIGINT
+ * ends the run at its next millisecond with complete outputs that say so
+ * (exit 1); SIGTERM and SIGHUP abandon it, leaving the old files.  Exit
+ * status: 0 a finished run, 1 a failure while running (an interrupted run,
+ * a command the AI refused), 2 a usage error.
  */
 #include <errno.h>
 #include <math.h>
@@ -17,6 +24,10 @@
 
 #include "ai/ai.h"
 #include "api/host/graph_io.h"
+#include "api/host/infile.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
+#include "sim/run/radio.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
 #include "sim/run/session.h"
@@ -70,13 +81,14 @@ static int bad(const char *msg, const char *what)
     return 2;
 }
 
-static bool number(const char *s, double *v)
+/* "OPTION: why", as a usage error. */
+static int bad_num(const char *opt, const char *msg)
 {
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+    fprintf(stderr, "botsim: %s: %s (see botsim --help)\n", opt, msg);
+    return 2;
 }
+
+#define WORLD_CM ((NumRange){ 0, MAP_WORLD_CM, true, false })
 
 typedef struct Args {
     const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd;
@@ -84,7 +96,7 @@ typedef struct Args {
     SimPose start;
     SimOptions sim;
     SessionOptions ses;
-    char radio_buf[16][80];
+    char radio_buf[16][128];
 } Args;
 
 static const SessionAi *find_ai(const char *name)
@@ -95,38 +107,38 @@ static const SessionAi *find_ai(const char *name)
     return NULL;
 }
 
-/* A numeric option: the next argument within [lo, hi]. */
-static int num_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
+/* A numeric option: the next argument within r. */
+static int range_opt(int argc, char **argv, int *i, NumRange r, double *out)
 {
     if (*i + 1 >= argc) return bad("missing value for", argv[*i]);
-    double v;
-    if (!number(argv[*i + 1], &v) || v < lo || v > hi) {
-        char msg[128];
-        snprintf(msg, sizeof msg, "%s needs a number in %g..%g, not", argv[*i], lo, hi);
-        return bad(msg, argv[*i + 1]);
-    }
-    *out = v;
+    char msg[200];
+    if (num_parse(argv[*i + 1], r, out, msg, sizeof msg) != 0) return bad_num(argv[*i], msg);
     (*i)++;
     return 0;
+}
+
+static int num_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
+{
+    return range_opt(argc, argv, i, (NumRange){ lo, hi, false, false }, out);
 }
 
 /* A whole-number option: as num_opt, and refusing a fraction. */
 static int int_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
 {
-    int rc = num_opt(argc, argv, i, lo, hi, out);
-    if (rc == 0 && *out != floor(*out)) {
-        char msg[128];
-        snprintf(msg, sizeof msg, "%s needs a whole number, not", argv[*i - 1]);
-        return bad(msg, argv[*i]);
-    }
-    return rc;
+    return range_opt(argc, argv, i, (NumRange){ lo, hi, false, true }, out);
 }
 
+/* A radio option, checked now by the radio's own rules (a usage error),
+ * kept whole (never cut to fit). */
 static int radio_opt(Args *a, const char *name, const char *value)
 {
     if (a->ses.nradio_opts >= 16) return bad("too many radio options", NULL);
+    RadioConfig scratch = radio_config_default();
+    char msg[200];
+    if (radio_config_set(&scratch, name, value, msg, sizeof msg) != 0) return bad(msg, NULL);
     int k = a->ses.nradio_opts++;
-    snprintf(a->radio_buf[k], sizeof a->radio_buf[k], "%s=%s", name, value);
+    int n = snprintf(a->radio_buf[k], sizeof a->radio_buf[k], "%s=%s", name, value);
+    if (n < 0 || (size_t)n >= sizeof a->radio_buf[k]) return bad("radio option value too long", value);
     a->ses.radio_opts[k] = a->radio_buf[k];
     return 0;
 }
@@ -186,29 +198,27 @@ static int parse(int argc, char **argv, Args *a)
             a->have_camera = true;
         } else if (strcmp(o, "--realtime") == 0) {
             a->ses.realtime = 1;
-            if (has_next && number(argv[i + 1], &v)) {
-                if (v <= 0) return bad("--realtime needs a positive factor", argv[i + 1]);
-                a->ses.realtime = v;
-                i++;
-            }
+            if (has_next && num_is_decimal(argv[i + 1])) rc = num_opt(argc, argv, &i, 1e-6, 1e6, &a->ses.realtime);
         } else if (strcmp(o, "--start") == 0) {
-            char tail;
-            if (!has_next ||
-                sscanf(argv[i + 1], "%lf,%lf,%lf%c", &a->start.x, &a->start.y, &a->start.heading, &tail) != 3 ||
-                !isfinite(a->start.x) || !isfinite(a->start.y) || !isfinite(a->start.heading))
-                return bad("--start needs X,Y,DEG", has_next ? argv[i + 1] : NULL);
+            /* a world pose: inside the world, any finite heading */
+            const NumRange r[3] = { WORLD_CM, WORLD_CM, { -36000, 36000, false, false } };
+            double p[3];
+            char msg[200];
+            if (!has_next) return bad("missing value for", o);
+            if (num_list(argv[i + 1], 3, r, p, msg, sizeof msg) != 0) return bad_num("--start X,Y,DEG", msg);
+            a->start = (SimPose){ p[0], p[1], p[2] };
             a->have_start = true;
             i++;
         } else if (strcmp(o, "--firmware") == 0) {
             a->ses.firmware = true;
         } else if (strcmp(o, "--start-jitter") == 0) {
-            char tail;
-            double cm, deg;
-            if (!has_next || sscanf(argv[i + 1], "%lf,%lf%c", &cm, &deg, &tail) != 2 || !(cm >= 0 && cm <= 1000) ||
-                !(deg >= 0 && deg <= 180))
-                return bad("--start-jitter needs CM,DEG (0..1000 cm, 0..180 degrees)", has_next ? argv[i + 1] : NULL);
-            a->sim.jitter_cm = cm;
-            a->sim.jitter_deg = deg;
+            const NumRange r[2] = { { 0, 1000, false, false }, { 0, 180, false, false } };
+            double p[2];
+            char msg[200];
+            if (!has_next) return bad("missing value for", o);
+            if (num_list(argv[i + 1], 2, r, p, msg, sizeof msg) != 0) return bad_num("--start-jitter CM,DEG", msg);
+            a->sim.jitter_cm = p[0];
+            a->sim.jitter_deg = p[1];
             i++;
         } else if (strcmp(o, "--gaps") == 0) {
             rc = num_opt(argc, argv, &i, 0, 1, &a->sim.gaps);
@@ -290,12 +300,25 @@ static const char *default_robot(const char *map, char *buf, size_t n)
     return "maps/robot.map";
 }
 
+/* A text input read whole and bounded (infile.h), as a stream for the
+ * parsers that read lines. */
+static FILE *text_input(const char *path, const char *role, InfileKind kind, char **text, char *err, size_t errlen)
+{
+    size_t len;
+    if (infile_read(path, role, kind, 0, text, &len, err, errlen) != 0) return NULL;
+    static char empty[] = "\n"; /* an empty input reads as one blank line (fmemopen wants a byte) */
+    FILE *f = len ? fmemopen(*text, len, "r") : fmemopen(empty, 1, "r");
+    if (f == NULL) snprintf(err, errlen, "%s: cannot read", path);
+    return f;
+}
+
 static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, size_t *n, GraphTruth *origin,
                       char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "r");
+    char *text = NULL;
+    FILE *f = text_input(path, "--graph-in", INFILE_GRAPH, &text, err, errlen);
     if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        free(text);
         return -1;
     }
     size_t cap = 65536;
@@ -303,11 +326,30 @@ static int load_graph(const char *path, RobotNode **nodes, GraphTruth **truth, s
     *truth = calloc(cap, sizeof **truth);
     int rc = (*nodes && *truth) ? graph_io_read(f, path, *nodes, cap, n, *truth, origin, err, errlen) : -1;
     fclose(f);
+    free(text);
     return rc;
+}
+
+/* After the run: 0, or 1 with one line for a run that was interrupted or
+ * in which the AI refused a command (the summary and report say more). */
+static int run_status(Session *ses)
+{
+    const SessionResult *r = session_result(ses);
+    if (r->interrupted) {
+        fprintf(stderr, "botsim: interrupted by %s at %.3f s simulated (outputs written, marked interrupted)\n",
+                outfile_signal_name(r->interrupted), r->interrupted_s);
+        return 1;
+    }
+    if (r->refused) {
+        fprintf(stderr, "botsim: the AI refused %u command(s) (the summary and report name the first)\n", r->refused);
+        return 1;
+    }
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
+    outfile_signals("botsim", OUTFILE_SIGINT_STOPS);
     Args a;
     int rc = parse(argc, argv, &a);
     if (rc != 0) return rc;
@@ -316,7 +358,7 @@ int main(int argc, char **argv)
     Qt *tree = NULL;
     if (map_load_tree(a.map, &world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botsim: %s\n", err);
-        return 1;
+        return outfile_refused() ? 2 : 1;
     }
     if (a.sim.gaps > 0) {
         /* the gaps are geometry: cut them, then build the tree again */
@@ -343,27 +385,29 @@ int main(int argc, char **argv)
     Sim *sim = NULL;
     Session *ses = NULL;
     FILE *script = NULL;
+    char *script_text = NULL;
     rc = 1;
     if (robot == NULL) goto out;
     if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, &a.ses.frame, err, sizeof err) != 0) goto out;
     sim = sim_create(&world, tree, robot, a.have_start ? &a.start : NULL, &a.sim, err, sizeof err);
     if (sim == NULL) goto out;
     if (a.commands) {
-        script = strcmp(a.commands, "-") == 0 ? stdin : fopen(a.commands, "r");
-        if (script == NULL) {
-            snprintf(err, sizeof err, "%s: cannot open: %s", a.commands, strerror(errno));
-            goto out;
-        }
+        script = text_input(a.commands, "--commands", INFILE_SCRIPT, &script_text, err, sizeof err);
+        if (script == NULL) goto out;
     }
     ses = session_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
     if (a.truth && session_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
     if (session_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
     if (!a.quiet) session_print_summary(ses, stdout);
-    rc = 0;
+    rc = run_status(ses);
+    goto done;
 out:
-    if (rc != 0) fprintf(stderr, "botsim: %s\n", err);
-    if (script && script != stdin) fclose(script);
+    fprintf(stderr, "botsim: %s\n", err);
+    if (outfile_refused()) rc = 2;
+done:
+    if (script) fclose(script);
+    free(script_text);
     session_free(ses);
     sim_free(sim);
     sim_robot_free(robot);

@@ -89,7 +89,7 @@ expect_fail() {
     grep -qF -- "$want" $T/bad.err || fail "botsim $*: error '$(head -1 $T/bad.err)' does not say '$want'"
     [ ! -s $T/bad.out ] || fail "botsim $*: wrote to stdout: $(cat $T/bad.out)"
     for o in $outs; do [ ! -e $T/$o ] || fail "botsim $*: left $o behind"; done
-    if ls $T | grep -q 'tmp'; then fail "botsim $*: left a temporary file: $(ls $T | grep tmp)"; fi
+    if ls -A $T | grep -q 'tmp\|^\.'; then fail "botsim $*: left a temporary file: $(ls -A $T | grep 'tmp\|^\.')"; fi
 }
 OUTS="x.json x.jsonl x.txt x.png x.rlog"
 REC="--report $T/x.json --log $T/x.jsonl --graph $T/x.txt --graph-png $T/x.png --radio-log $T/x.rlog"
@@ -115,15 +115,15 @@ expect_fail "cmd.txt:1: '@soon': the time must be @SECONDS" "$OUTS" $M/loop.map 
 printf 'explore near 10 east right\n' > $T/cmd.txt
 expect_fail "cmd.txt:1: near needs X Y" "$OUTS" $M/loop.map --commands $T/cmd.txt $REC
 for s in x -1 1e16 1.5x ''; do
-    expect_fail "--seed needs a number in 0..1e+15, not: $s" "$OUTS" $M/loop.map --seed "$s" $REC
+    expect_fail "--seed: '$s'" "$OUTS" $M/loop.map --seed "$s" $REC
 done
 expect_fail "missing value for: --seed" "$OUTS" $M/loop.map $REC --seed
-expect_fail "--seed needs a whole number, not: 1.5" "$OUTS" $M/loop.map --seed 1.5 $REC
-expect_fail "--ai-period needs a whole number, not: 35.5" "$OUTS" $M/loop.map --ai-period 35.5 $REC
-expect_fail "--start needs X,Y,DEG: 100,100,0x" "$OUTS" $M/loop.map --start 100,100,0x $REC
+expect_fail "--seed: '1.5' is not a whole number" "$OUTS" $M/loop.map --seed 1.5 $REC
+expect_fail "--ai-period: '35.5' is not a whole number" "$OUTS" $M/loop.map --ai-period 35.5 $REC
+expect_fail "--start X,Y,DEG: '0x' is not a decimal number" "$OUTS" $M/loop.map --start 100,100,0x $REC
 expect_fail "unknown option: --frobnicate (see botsim --help)" "$OUTS" $M/loop.map --frobnicate $REC
-expect_fail "--noise needs a number" "$OUTS" $M/loop.map --noise loud $REC
-expect_fail "--dark needs a number in 0..1" "$OUTS" $M/loop.map --dark 2 $REC
+expect_fail "--noise: 'loud' is not a decimal number" "$OUTS" $M/loop.map --noise loud $REC
+expect_fail "--dark: '2' out of range [0, 1]" "$OUTS" $M/loop.map --dark 2 $REC
 # failures once the run has started: the event and radio logs must not be
 # left half-written
 printf 'goto near 0 0\n' > $T/cmd.txt

@@ -300,8 +300,10 @@ static void test_config_options(void **state)
     assert_true(rc.loss == 0.25);
     assert_int_equal(radio_config_set(&rc, "bandwidth", "2400", err, sizeof err), 0);
     assert_int_equal(rc.bandwidth, 2400);
-    assert_int_equal(radio_config_set(&rc, "seed", "0x10", err, sizeof err), 0);
+    assert_int_equal(radio_config_set(&rc, "seed", "16", err, sizeof err), 0);
     assert_int_equal(rc.seed, 16);
+    assert_int_equal(radio_config_set(&rc, "seed", "0x10", err, sizeof err), -1); /* decimal only */
+    assert_string_equal(err, "--seed: '0x10' is not a decimal number");
     assert_int_equal(radio_config_set(&rc, "loss", "1.5", err, sizeof err), -1);
     assert_non_null(strstr(err, "loss"));
     assert_int_equal(radio_config_set(&rc, "corrupt", "x", err, sizeof err), -1);

@@ -10,6 +10,7 @@
  */
 
 #include "api/host/command.h"
+#include "api/host/num.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -47,14 +48,13 @@ static int split(const char *line, char words[MAX_WORDS][WORD_MAX])
     }
 }
 
+/* A whole number by the one rule (num.h). */
 static bool parse_long(const char *s, long lo, long hi, long *out)
 {
-    if (*s == '\0') return false;
-    errno = 0;
-    char *end;
-    long v = strtol(s, &end, 10);
-    if (*end != '\0' || errno != 0 || v < lo || v > hi) return false;
-    *out = v;
+    double v;
+    char msg[160];
+    if (num_parse(s, (NumRange){ (double)lo, (double)hi, false, true }, &v, msg, sizeof msg) != 0) return false;
+    *out = (long)v;
     return true;
 }
 

@@ -18,6 +18,7 @@
  */
 
 #include "api/host/graph_io.h"
+#include "api/host/num.h"
 #include "api/host/strbuf.h"
 
 #include <errno.h>
@@ -99,14 +100,14 @@ int graph_io_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTru
 /* ------------------------------------------------------------------------ */
 /* Parsing one node line                                                     */
 
+/* Numbers by the one rule (num.h). */
 static bool parse_int(const char *s, long lo, long hi, long *out)
 {
-    if (*s == '\0' || *s == ' ' || *s == '+') return false;
-    errno = 0;
-    char *end;
-    long v = strtol(s, &end, 10);
-    if (*end != '\0' || errno != 0 || v < lo || v > hi) return false;
-    *out = v;
+    double v;
+    char msg[160];
+    if (*s == '+' || num_parse(s, (NumRange){ (double)lo, (double)hi, false, true }, &v, msg, sizeof msg) != 0)
+        return false;
+    *out = (long)v;
     return true;
 }
 
@@ -145,13 +146,8 @@ static bool split_list(char *s, char **parts, int want)
 
 static bool parse_double(const char *s, double *out)
 {
-    if (*s == '\0' || *s == ' ') return false;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*end != '\0' || errno != 0 || !isfinite(v)) return false;
-    *out = v;
-    return true;
+    char msg[160];
+    return num_parse(s, NUM_ANY, out, msg, sizeof msg) == 0;
 }
 
 enum {
@@ -332,19 +328,14 @@ static int next_line(Reader *r, char **out)
     }
 }
 
-/* "x,y,heading" of finite numbers. */
+/* "x,y,heading": a world pose, x and y inside the world [0, 12800). */
 static bool parse_pose(const char *s, GraphTruth *out)
 {
+    const NumRange w = { 0, GRAPH_IO_WORLD_CM, true, false };
+    const NumRange r[3] = { w, w, NUM_ANY };
     double v[3];
-    const char *p = s;
-    for (int k = 0; k < 3; k++) {
-        char *end;
-        errno = 0;
-        v[k] = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(v[k])) return false;
-        if (*end != (k < 2 ? ',' : '\0')) return false;
-        p = end + 1;
-    }
+    char msg[160];
+    if (num_list(s, 3, r, v, msg, sizeof msg) != 0) return false;
     out->valid = true;
     out->x = v[0], out->y = v[1], out->heading = v[2];
     return true;

@@ -11,6 +11,10 @@
 #ifndef GRAPH_IO_H
 #define GRAPH_IO_H
 
+/* The world's extent, cm (sim/world/map.h's MAP_WORLD_CM): a truth or
+ * origin pose outside [0, GRAPH_IO_WORLD_CM) is refused. */
+#define GRAPH_IO_WORLD_CM 12800.0
+
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>

@@ -60,24 +60,12 @@ int radio_log_start(RadioLogWriter *w, FILE *f, const char *note)
 
 int radio_log_create(RadioLogWriter *w, const char *path, const char *note, char *err, size_t errlen)
 {
-    if (strcmp(path, "-") == 0) return radio_log_start(w, stdout, note);
-    char tmp[sizeof w->tmp];
-    if (strlen(path) >= sizeof w->path) {
-        snprintf(err, errlen, "%.60s...: path too long", path);
-        return -1;
-    }
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "wb");
-    if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot create: %s", tmp, strerror(errno));
-        return -1;
-    }
-    int rc = radio_log_start(w, f, note);
-    w->own = true;
-    snprintf(w->path, sizeof w->path, "%s", path);
-    snprintf(w->tmp, sizeof w->tmp, "%s", tmp);
+    OutFile *out = outfile_open(path, err, errlen);
+    if (out == NULL) return -1;
+    int rc = radio_log_start(w, outfile_stream(out), note);
+    w->out = out;
     if (rc != 0) {
-        snprintf(err, errlen, "%s: write failed", tmp);
+        snprintf(err, errlen, "%s: write failed", path);
         radio_log_abandon(w);
     }
     return rc;
@@ -120,31 +108,32 @@ int radio_log_finish(RadioLogWriter *w)
     return 0;
 }
 
+OutFile *radio_log_end(RadioLogWriter *w, char *err, size_t errlen)
+{
+    OutFile *out = w->out;
+    w->out = NULL;
+    int rc = out ? radio_log_finish(w) : 0;
+    w->f = NULL;
+    if (rc != 0) {
+        snprintf(err, errlen, "%s: write failed", outfile_name(out));
+        outfile_discard(out);
+        return NULL;
+    }
+    return out;
+}
+
 int radio_log_close(RadioLogWriter *w, char *err, size_t errlen)
 {
-    int rc = radio_log_finish(w);
-    if (!w->own) return rc;
-    if (fclose(w->f) != 0) rc = -1;
-    w->f = NULL;
-    if (rc == 0 && rename(w->tmp, w->path) != 0) {
-        snprintf(err, errlen, "%s: cannot rename to %s: %s", w->tmp, w->path, strerror(errno));
-        remove(w->tmp);
-        return -1;
-    }
-    if (rc != 0) {
-        snprintf(err, errlen, "%s: write failed", w->tmp);
-        remove(w->tmp);
-    }
-    return rc;
+    if (w->out == NULL) return radio_log_finish(w);
+    OutFile *out = radio_log_end(w, err, errlen);
+    return out ? outfile_close(out, err, errlen) : -1;
 }
 
 void radio_log_abandon(RadioLogWriter *w)
 {
-    if (w->own && w->f != NULL) {
-        fclose(w->f);
-        w->f = NULL;
-        remove(w->tmp);
-    }
+    outfile_discard(w->out);
+    w->out = NULL;
+    w->f = NULL;
 }
 
 /* ------------------------------------------------------------------------ */

@@ -38,6 +38,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "api/host/outfile.h"
 #include "api/link/link.h"
 
 #define RADIO_LOG_VERSION 1
@@ -60,9 +61,7 @@ typedef struct RadioLogRecord {
 
 typedef struct RadioLogWriter {
     FILE *f;
-    bool own;           /* we opened f (and rename tmp over path at close) */
-    char path[4096];
-    char tmp[4096 + 16];
+    OutFile *out;       /* radio_log_create's output (outfile.h), or NULL */
     uint32_t count;
     uint32_t last_t;
     bool failed;
@@ -71,9 +70,9 @@ typedef struct RadioLogWriter {
 /* Start a log on an open stream (not closed by radio_log_finish). */
 int radio_log_start(RadioLogWriter *w, FILE *f, const char *note);
 
-/* Start a log in file `path` ("-" is stdout).  The file is written as
- * PATH.tmp and renamed at radio_log_close, so a reader never sees half a log
- * under the real name. */
+/* Start a log in file `path` through the one output writer (outfile.h:
+ * "-" is stdout; a file is written into a unique temporary renamed at
+ * radio_log_close, so a reader never sees half a log under the real name). */
 int radio_log_create(RadioLogWriter *w, const char *path, const char *note, char *err, size_t errlen);
 
 /* Append a record.  Time stamps must not go backwards. */
@@ -88,6 +87,11 @@ int radio_log_close(RadioLogWriter *w, char *err, size_t errlen);
 
 /* Give up: close and remove the temporary file. */
 void radio_log_abandon(RadioLogWriter *w);
+
+/* radio_log_finish, then hand over the output uncommitted (NULL if it
+ * failed: then it is discarded, with a message), for the caller to commit
+ * with its other outputs (outfile_commit). */
+OutFile *radio_log_end(RadioLogWriter *w, char *err, size_t errlen);
 
 typedef struct RadioLogReader {
     FILE *f;

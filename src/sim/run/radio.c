@@ -28,6 +28,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include "api/host/num.h"
 #include "api/host/radio_log.h"
 
 enum { PORT_ENDPOINT, PORT_UART };
@@ -102,26 +103,27 @@ uint32_t radio_timeout_ms(const RadioConfig *c)
     return 2 * airtime(c, LINK_PACKET_MAX) + 2 * c->latency_ms + 2 * c->turnaround_ms + 2 * uart + 10;
 }
 
+/* value as a number in r, by the one rule (num.h); the message names the
+ * option. */
+static int option_num(const char *name, const char *value, NumRange r, double *v, char *err, size_t errlen)
+{
+    char msg[160];
+    if (num_parse(value, r, v, msg, sizeof msg) == 0) return 0;
+    snprintf(err, errlen, "--%s: %s", name, msg);
+    return -1;
+}
+
 int radio_config_set(RadioConfig *c, const char *name, const char *value, char *err, size_t errlen)
 {
-    char *end;
-    errno = 0;
+    double v;
     if (strcmp(name, "loss") == 0 || strcmp(name, "corrupt") == 0) {
-        double p = strtod(value, &end);
-        if (*value == '\0' || *end != '\0' || errno || !(p >= 0.0 && p <= 1.0)) {
-            snprintf(err, errlen, "%s: '%s' is not a probability 0..1", name, value);
-            return -1;
-        }
-        *(name[0] == 'l' ? &c->loss : &c->corrupt) = p;
+        if (option_num(name, value, (NumRange){ 0, 1, false, false }, &v, err, errlen) != 0) return -1;
+        *(name[0] == 'l' ? &c->loss : &c->corrupt) = v;
         return 0;
     }
     if (strcmp(name, "seed") == 0) {
-        unsigned long long v = strtoull(value, &end, 0);
-        if (*value == '\0' || *value == '-' || *end != '\0' || errno) {
-            snprintf(err, errlen, "seed: '%s' is not an unsigned integer", value);
-            return -1;
-        }
-        c->seed = v;
+        if (option_num(name, value, (NumRange){ 0, 9007199254740992.0, false, true }, &v, err, errlen) != 0) return -1;
+        c->seed = (uint64_t)v;
         return 0;
     }
     static const char *const names[] = {"bandwidth", "latency", "turnaround", "overhead",
@@ -130,12 +132,8 @@ int radio_config_set(RadioConfig *c, const char *name, const char *value, char *
                           &c->timeout_ms, &c->resend_ms};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (strcmp(name, names[i]) != 0) continue;
-        long v = strtol(value, &end, 10);
-        long lo = i == 0 ? 1 : 0;
-        if (*value == '\0' || *end != '\0' || errno || v < lo || v > 10000000L) {
-            snprintf(err, errlen, "%s: '%s' is not an integer %ld..10000000", name, value, lo);
-            return -1;
-        }
+        NumRange r = { i == 0 ? 1 : 0, 10000000, false, true };
+        if (option_num(name, value, r, &v, err, errlen) != 0) return -1;
         *fields[i] = (uint32_t)v;
         return 0;
     }
@@ -231,6 +229,15 @@ int radio_record_open(Radio *r, const char *path, char *err, size_t errlen)
     if (radio_log_create(&r->log, path, note, err, errlen) != 0) return -1;
     r->logging = true;
     return 0;
+}
+
+int radio_record_end(Radio *r, OutFile **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (!r->logging) return 0;
+    r->logging = false;
+    *out = radio_log_end(&r->log, err, errlen);
+    return *out ? 0 : -1;
 }
 
 int radio_record_finish(Radio *r, char *err, size_t errlen)

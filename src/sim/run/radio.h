@@ -57,6 +57,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "api/host/outfile.h"
 #include "api/link/link.h"
 #include "api/odo.h"
 
@@ -118,6 +119,10 @@ int radio_record_open(Radio *r, const char *path, char *err, size_t errlen);
  * with a message); or drop it, leaving no file.  Either is a no-op without
  * a log, and radio_close() finishes a log left open. */
 int radio_record_finish(Radio *r, char *err, size_t errlen);
+/* The log's end record written, its output handed over uncommitted
+ * (*out NULL when not recording) for the session to commit with its
+ * other outputs.  Returns 0, or -1 with a message. */
+int radio_record_end(Radio *r, OutFile **out, char *err, size_t errlen);
 void radio_record_abandon(Radio *r);
 
 /* Advance to now_ms (never backwards).  Returns 0, or -1 with a message

@@ -13,6 +13,9 @@
 #include "sim/run/session.h"
 
 #include "api/host/command.h"
+#include "api/host/infile.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "sim/draw/draw.h"
 #include "sim/run/hil.h"
 #include "sim/run/radio.h"
@@ -27,6 +30,8 @@
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
+
+_Static_assert(GRAPH_IO_WORLD_CM == MAP_WORLD_CM, "the graph reader's world is the map's");
 
 #define FLUSH_S 30.0       /* at most this long after the end for the radio to deliver */
 #define SETTLE_MS 3000     /* the AI keeps stepping this long after its last task */
@@ -63,11 +68,20 @@ struct Session {
     OsAppHooks hooks;
     const char *script_name;
     /* records */
-    FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
-    char log_tmp[4096];
-    /* the report, graph and picture: temporaries made by session_create, filled
-     * and renamed into place at the end of the run */
-    struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
+    /* every output through the one writer (src/api/host/outfile.h): reserved
+     * by session_create, filled, and committed together at the end of the run */
+    OutFile *log_out;
+    FILE *log;             /* log_out's stream */
+    OutFile *out[4];       /* OUT_N: the report, graph, picture and LCD */
+    /* the AI's refusals (ROBOT_STATUS_BAD_COMMAND) */
+    int cmd_line;          /* script line of the last AI command issued (0: none or the radio) */
+    RobotCommand cmd_last;
+    uint32_t refused;
+    int refused_line;
+    RobotCommand refused_cmd;
+    /* an interrupted run (SIGINT): the signal and the simulated time */
+    int interrupted;
+    uint32_t interrupted_ms;
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -91,8 +105,6 @@ static double wall_now(void)
     return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
-static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen);
-static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
 static int reserve_outputs(Session *s, char *err, size_t errlen);
 static int finish_outputs(Session *s, char *err, size_t errlen);
 static void drop_outputs(Session *s);
@@ -162,17 +174,37 @@ static void store_node(Session *s, const RobotNode *n, SimPose pose)
 
 /* ---- the log ---------------------------------------------------------------------- */
 
-/* A JSON string: quotes, backslashes and control characters escaped, so a
- * path or text holding them still gives valid JSON (bytes from 0x80 pass
- * through: UTF-8 stays readable). */
+/* The length of the valid UTF-8 sequence at p (1..4), or 0 if it is not
+ * one (a stray continuation, a truncated or overlong sequence, a
+ * surrogate, or past U+10FFFF). */
+static int utf8_len(const unsigned char *p)
+{
+    int n = p[0] >= 0xF0 && p[0] <= 0xF4 ? 4 : p[0] >= 0xE0 ? 3 : p[0] >= 0xC2 && p[0] < 0xE0 ? 2 : 0;
+    if (n == 0 || (n == 3 && p[0] >= 0xF0)) return 0;
+    for (int i = 1; i < n; i++) {
+        if ((p[i] & 0xC0) != 0x80) return 0;
+    }
+    unsigned cp = n == 2 ? (p[0] & 0x1Fu) : n == 3 ? (p[0] & 0x0Fu) : (p[0] & 0x07u);
+    for (int i = 1; i < n; i++) cp = cp << 6 | (p[i] & 0x3Fu);
+    static const unsigned least[5] = { 0, 0, 0x80, 0x800, 0x10000 };
+    if (cp < least[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+    return n;
+}
+
+/* A JSON string, always valid UTF-8: quotes, backslashes and control
+ * characters escaped; valid UTF-8 kept as it is; a byte that is not part
+ * of a valid sequence (a path in Latin-1, a binary file's name) written
+ * as \u00XX, the byte's value, so no byte is lost (docs/files.md). */
 static void json_string(FILE *f, const char *str)
 {
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)str; *p; p++) {
+        int n = *p >= 0x80 ? utf8_len(p) : 1;
         if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
         else if (*p == '\n') fputs("\\n", f);
         else if (*p == '\t') fputs("\\t", f);
-        else if (*p < 0x20 || *p == 0x7f) fprintf(f, "\\u%04x", *p);
+        else if (*p < 0x20 || *p == 0x7f || n == 0) fprintf(f, "\\u%04x", *p);
+        else if (n > 1) fwrite(p, 1, (size_t)n, f), p += n - 1;
         else fputc(*p, f);
     }
     fputc('"', f);
@@ -266,6 +298,10 @@ static void on_status(Session *s, const SimEvent *ev)
         int32_t i = s->index[(uint16_t)ev->arg2];
         s->res.goal_err_cm = i >= 0 ? hypot(ev->pose.x - s->truth[i].x, ev->pose.y - s->truth[i].y) : -1;
         if (s->res.goal_err_cm >= 0 && s->res.goal_err_cm <= 50) s->res.navigations_ok++;
+    }
+    if (st == ROBOT_STATUS_BAD_COMMAND) {
+        /* the first refusal is the one the summary names */
+        if (s->refused++ == 0) s->refused_line = s->cmd_line, s->refused_cmd = s->cmd_last;
     }
     if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
     if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
@@ -411,6 +447,8 @@ static void issue(Session *s, SessionCmd *c)
             }
             cmd.node = (uint16_t)id;
         }
+        s->cmd_line = c->line;
+        s->cmd_last = cmd;
         if (s->hil) hil_command(s->hil, &cmd);
         else s->opt.ai->command(&cmd);
         s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
@@ -658,11 +696,9 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
         s->ncmd = 1;
     }
     if (s->opt.log_path) {
-        s->log = open_tmp(s->opt.log_path, s->log_tmp, sizeof s->log_tmp, err, errlen);
-        if (s->log == NULL) {
-            s->log_tmp[0] = '\0'; /* open_tmp removed it */
-            goto fail;
-        }
+        s->log_out = outfile_open(s->opt.log_path, err, errlen);
+        if (s->log_out == NULL) goto fail;
+        s->log = outfile_stream(s->log_out);
     }
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
@@ -706,7 +742,6 @@ void session_free(Session *s)
 {
     if (s == NULL) return;
     /* the run failed or never ran: no output is left, whole or half-written */
-    if (s->log) fclose(s->log);
     drop_outputs(s);
     if (s->radio) {
         char err[MAP_ERR_MAX];
@@ -774,7 +809,11 @@ static int one_ms(Session *s, bool ai_on)
             return -1;
         }
         RobotCommand c;
-        while (s->hil == NULL && s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) s->opt.ai->command(&c);
+        while (s->hil == NULL && s->opt.ai && link_robot_command(radio_robot(s->radio), &c)) {
+            s->cmd_line = 0; /* from the radio */
+            s->cmd_last = c;
+            s->opt.ai->command(&c);
+        }
     }
     if (now % TRAIL_EVERY_MS == 0) trail_add(s);
     if (s->opt.frames_dir && now >= s->next_frame) {
@@ -784,13 +823,24 @@ static int one_ms(Session *s, bool ai_on)
     return s->failed ? -1 : 0;
 }
 
+/* A SIGINT (outfile.h) ends the run at this step, a safe point: the
+ * outputs are still written, whole, and say so. */
+static bool stop_asked(Session *s)
+{
+    if (s->interrupted == 0 && outfile_interrupted() != 0) {
+        s->interrupted = outfile_interrupted();
+        s->interrupted_ms = sim_time_ms(s->sim);
+    }
+    return s->interrupted != 0;
+}
+
 int session_run(Session *s, char *err, size_t errlen)
 {
     s->wall0 = wall_now();
     double last = s->wall0;
     uint32_t until = (uint32_t)(s->opt.until_s * 1000);
     int rc = 0;
-    while (sim_time_ms(s->sim) < until) {
+    while (sim_time_ms(s->sim) < until && !stop_asked(s)) {
         run_script(s);
         if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
@@ -802,7 +852,7 @@ int session_run(Session *s, char *err, size_t errlen)
      * like the rest, since a live botmon is still listening) */
     uint32_t t_end = sim_time_ms(s->sim);
     uint32_t settle_end = t_end + SETTLE_MS, flush_end = t_end + (uint32_t)(FLUSH_S * 1000);
-    while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
+    while (!s->failed && !s->ended && !stop_asked(s) && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
         if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
@@ -878,6 +928,10 @@ static void compute_results(Session *s)
     r->openings_found = covered(s, s->opening, s->nopening, ROBOT_NODE_UNKNOWN, OPENING_TOL);
     r->loop_gap_cm = s->gap;
     r->collisions = sim_stats(s->sim)->collisions;
+    r->refused = s->refused;
+    r->refused_line = s->refused_line;
+    r->interrupted = s->interrupted;
+    r->interrupted_s = s->interrupted_ms / 1000.0;
 }
 
 static int add_point(double (**pts)[2], int *n, double x, double y)
@@ -891,41 +945,59 @@ static int add_point(double (**pts)[2], int *n, double x, double y)
     return 0;
 }
 
-int session_load_truth(Session *s, const char *path, char *err, size_t errlen)
+/* The words of one truth line (comment cut, at most n). */
+static int truth_words(char *line, char **w, int n)
 {
-    FILE *f = fopen(path, "r");
-    if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    int k = 0;
+    for (char *save = NULL, *t = strtok_r(line, " \t\r", &save); t && k < n; t = strtok_r(NULL, " \t\r", &save))
+        w[k++] = t;
+    return k;
+}
+
+/* One truth line: 0, or -1 with the message (no FILE:LINE). */
+static int truth_line(Session *s, char *line, char *msg, size_t msglen)
+{
+    char *w[6];
+    int n = truth_words(line, w, 6);
+    if (n == 0 || strcmp(w[0], "loop") == 0 || strcmp(w[0], "start") == 0) return 0;
+    bool junction = strcmp(w[0], "junction") == 0, opening = strcmp(w[0], "opening") == 0;
+    int first = junction ? 2 : 3; /* junction NAME X Y; opening BLOCK FACE X Y */
+    if ((!junction && !opening) || n != first + 2) {
+        snprintf(msg, msglen, "expected junction NAME X Y, opening BLOCK FACE X Y, loop or start");
         return -1;
     }
-    char line[512];
+    const NumRange world = { 0, MAP_WORLD_CM, true, false };
+    double x, y;
+    char why[160];
+    if (num_parse(w[first], world, &x, why, sizeof why) != 0 || num_parse(w[first + 1], world, &y, why, sizeof why) != 0) {
+        snprintf(msg, msglen, "%s: %s", w[0], why);
+        return -1;
+    }
+    int rc = junction ? add_point(&s->junction, &s->njunction, x, y) : add_point(&s->opening, &s->nopening, x, y);
+    if (rc != 0) snprintf(msg, msglen, "out of memory");
+    return rc;
+}
+
+int session_load_truth(Session *s, const char *path, char *err, size_t errlen)
+{
+    char *text;
+    size_t len;
+    if (infile_read(path, "--truth", INFILE_TRUTH, 0, &text, &len, err, errlen) != 0) return -1;
     int no = 0, rc = 0;
-    while (rc == 0 && fgets(line, sizeof line, f)) {
+    for (char *save = NULL, *line = text; rc == 0 && line && *line; line = save) {
+        char *nl = strchr(line, '\n');
+        save = nl ? nl + 1 : NULL;
+        if (nl) *nl = '\0';
         no++;
-        char kind[32], a[64], b[64];
-        double x, y;
-        char *hash = strchr(line, '#');
-        if (hash) *hash = '\0';
-        if (sscanf(line, "%31s", kind) != 1) continue;
-        if (strcmp(kind, "junction") == 0) {
-            if (sscanf(line, "%*s %63s %lf %lf", a, &x, &y) != 3) goto bad;
-            rc = add_point(&s->junction, &s->njunction, x, y);
-        } else if (strcmp(kind, "opening") == 0) {
-            if (sscanf(line, "%*s %63s %63s %lf %lf", a, b, &x, &y) != 4) goto bad;
-            rc = add_point(&s->opening, &s->nopening, x, y);
-        } else if (strcmp(kind, "loop") != 0 && strcmp(kind, "start") != 0) {
-            goto bad;
+        char msg[300];
+        if (truth_line(s, line, msg, sizeof msg) != 0) {
+            snprintf(err, errlen, "%s:%d: %s", path, no, msg);
+            rc = -1;
         }
-        continue;
-    bad:
-        snprintf(err, errlen, "%s:%d: expected junction NAME X Y, opening BLOCK FACE X Y, loop or start", path, no);
-        rc = -1;
     }
-    if (rc == 0 && ferror(f)) {
-        snprintf(err, errlen, "%s: read error", path);
-        rc = -1;
-    }
-    fclose(f);
+    free(text);
     return rc;
 }
 
@@ -940,32 +1012,6 @@ size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth
     *nodes = s->nodes;
     *truth = s->truth;
     return s->nnodes;
-}
-
-/* Open `path` for writing under a temporary name. */
-static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen)
-{
-    snprintf(tmp, n, "%s.tmpXXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (f == NULL) {
-        if (fd >= 0) close(fd), unlink(tmp);
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-    }
-    return f;
-}
-
-static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen)
-{
-    bool ok = !ferror(f);
-    ok = fclose(f) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        unlink(tmp);
-        snprintf(err, errlen, "%s: cannot write", path);
-        return -1;
-    }
-    return 0;
 }
 
 static void report_to(Session *s, FILE *f)
@@ -1019,6 +1065,17 @@ static void report_to(Session *s, FILE *f)
     fprintf(f, "  \"end_pose\": [%.1f, %.1f, %.1f],\n", end.x, end.y, end.heading);
     fprintf(f, "  \"sensors\": {\"ir_readings\": %u, \"sonar_pings\": %u, \"mouse_counts\": [%lld, %lld], \"mouse_lost_ms\": %u},\n",
             st->ir_readings, st->sonar_pings, (long long)st->mouse_x, (long long)st->mouse_y, st->mouse_lost_ms);
+    if (s->refused) {
+        char words[96];
+        command_format(&s->refused_cmd, words, sizeof words);
+        fprintf(f, "  \"refused\": {\"count\": %u, \"line\": %d, \"command\": ", s->refused, s->refused_line);
+        json_string(f, words);
+        fputs("},\n", f);
+    }
+    if (s->interrupted) {
+        fprintf(f, "  \"interrupted\": {\"signal\": \"%s\", \"sim_seconds\": %.3f},\n",
+                outfile_signal_name(s->interrupted), s->interrupted_ms / 1000.0);
+    }
     if (s->radio) {
         const RadioStats *rs = radio_stats(s->radio);
         fprintf(f, "  \"radio\": {\"to_pc\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, "
@@ -1031,13 +1088,23 @@ static void report_to(Session *s, FILE *f)
     fprintf(f, "}\n");
 }
 
-int session_write_report(Session *s, const char *path, char *err, size_t errlen)
+/* One output alone: opened, filled by fill(), committed (or discarded). */
+static int write_one(Session *s, const char *path, int (*fill)(Session *, FILE *), char *err, size_t errlen)
 {
-    char tmp[4096];
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
-    if (f == NULL) return -1;
+    OutFile *o = outfile_open(path, err, errlen);
+    if (o == NULL) return -1;
+    if (fill(s, outfile_stream(o)) != 0) {
+        snprintf(err, errlen, "%s: cannot write", path);
+        outfile_discard(o);
+        return -1;
+    }
+    return outfile_close(o, err, errlen);
+}
+
+static int report_fill(Session *s, FILE *f)
+{
     report_to(s, f);
-    return close_tmp(f, tmp, path, err, errlen);
+    return 0;
 }
 
 static int graph_to(Session *s, FILE *f)
@@ -1047,28 +1114,29 @@ static int graph_to(Session *s, FILE *f)
     return graph_io_write(f, s->nodes, s->nnodes, s->truth, &origin);
 }
 
+int session_write_report(Session *s, const char *path, char *err, size_t errlen)
+{
+    return write_one(s, path, report_fill, err, errlen);
+}
+
 int session_write_graph(Session *s, const char *path, char *err, size_t errlen)
 {
-    char tmp[4096];
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
-    if (f == NULL) return -1;
-    if (graph_to(s, f) != 0) {
-        fclose(f);
-        unlink(tmp);
-        snprintf(err, errlen, "%s: cannot write", path);
-        return -1;
-    }
-    return close_tmp(f, tmp, path, err, errlen);
+    return write_one(s, path, graph_to, err, errlen);
 }
 
 static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
+
+static void graph_picture(Session *s, Draw *d)
+{
+    draw_grid(d, 100);
+    draw_scene(s, d, true);
+}
 
 int session_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 {
     Draw *d = draw_begin(path, graph_view(s), err, errlen);
     if (d == NULL) return -1;
-    draw_grid(d, 100);
-    draw_scene(s, d, true);
+    graph_picture(s, d);
     return draw_end(d, err, errlen);
 }
 
@@ -1076,16 +1144,10 @@ int session_write_graph_png(Session *s, const char *path, char *err, size_t errl
 
 enum { OUT_REPORT, OUT_GRAPH, OUT_PNG, OUT_LCD, OUT_N };
 
-/* The extension of the file name in path ("" if none). */
-static const char *extension(const char *path)
-{
-    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
-    return dot && (slash == NULL || dot > slash) ? dot : "";
-}
-
-/* Create an empty temporary for each output beside it, so that a path that
- * cannot be written fails now, before the run.  The picture's keeps its
- * extension, since the drawing code picks the format by the name. */
+/* Reserve every output now, so that a path that cannot be written, one
+ * that is an input or another output, or a --graph-png x.bmp fails before
+ * the run, not after it (the picture's type and size checked by the
+ * drawing code itself). */
 static int reserve_outputs(Session *s, char *err, size_t errlen)
 {
     const char *paths[OUT_N] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path, s->opt.lcd_path };
@@ -1093,99 +1155,56 @@ static int reserve_outputs(Session *s, char *err, size_t errlen)
         snprintf(err, errlen, "%s: there is an LCD only with --firmware", paths[OUT_LCD]);
         return -1;
     }
-    if (paths[OUT_PNG]) {
-        /* its type and size, checked by the drawing code itself */
-        Draw *d = draw_begin(paths[OUT_PNG], graph_view(s), err, errlen);
-        if (d == NULL) return -1;
-        draw_abort(d);
-    }
+    if (paths[OUT_PNG] && draw_check(paths[OUT_PNG], graph_view(s), err, errlen) != 0) return -1;
     for (int k = 0; k < OUT_N; k++) {
         if (paths[k] == NULL) continue;
-        const char *ext = k == OUT_PNG || k == OUT_LCD ? extension(paths[k]) : "";
-        int fd = -1;
-        errno = EEXIST;
-        for (int tries = 0; fd < 0 && errno == EEXIST && tries < 100; tries++) {
-            int n = snprintf(s->out[k].tmp, sizeof s->out[k].tmp, "%s.tmp%ld-%d%s", paths[k], (long)getpid(), tries, ext);
-            if (n < 0 || (size_t)n >= sizeof s->out[k].tmp) {
-                s->out[k].tmp[0] = '\0';
-                snprintf(err, errlen, "%.60s...: path too long", paths[k]);
-                return -1;
-            }
-            fd = open(s->out[k].tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-        }
-        if (fd < 0) {
-            s->out[k].tmp[0] = '\0';
-            snprintf(err, errlen, "%s: cannot create: %s", paths[k], strerror(errno));
-            return -1;
-        }
-        close(fd);
-        s->out[k].path = paths[k];
+        s->out[k] = outfile_open(paths[k], err, errlen);
+        if (s->out[k] == NULL) return -1;
     }
     return 0;
 }
 
 static void drop_outputs(Session *s)
 {
-    if (s->log_tmp[0]) unlink(s->log_tmp);
-    s->log_tmp[0] = '\0';
+    outfile_discard(s->log_out);
+    s->log_out = NULL;
+    s->log = NULL;
     for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].tmp[0]) unlink(s->out[k].tmp);
-        s->out[k].tmp[0] = '\0';
+        outfile_discard(s->out[k]);
+        s->out[k] = NULL;
     }
 }
 
-/* Fill the temporaries, then rename them all into place.  The radio log
- * (renamed by the radio when it is finished) goes first, so that what
- * follows it is only renames of files already written. */
+/* Write output k into its reserved file. */
+static int fill_output(Session *s, int k, char *err, size_t errlen)
+{
+    OutFile *o = s->out[k];
+    if (k == OUT_PNG) {
+        Draw *d = draw_begin_into(o, outfile_name(o), graph_view(s), err, errlen);
+        if (d == NULL) return -1;
+        graph_picture(s, d);
+        return draw_end(d, err, errlen);
+    }
+    if (k == OUT_LCD) return draw_lcd_png_into(o, hil_lcd(s->hil), HIL_LCD_SCALE, err, errlen);
+    int rc = k == OUT_REPORT ? report_fill(s, outfile_stream(o)) : graph_to(s, outfile_stream(o));
+    if (rc != 0) snprintf(err, errlen, "%s: cannot write", outfile_name(o));
+    return rc;
+}
+
+/* Fill the outputs, then commit them all together with the logs
+ * (outfile_commit: all renamed with the signals blocked, or none). */
 static int finish_outputs(Session *s, char *err, size_t errlen)
 {
-    if (s->log) {
-        bool ok = !ferror(s->log);
-        ok = fclose(s->log) == 0 && ok;
-        s->log = NULL;
-        if (!ok) {
-            snprintf(err, errlen, "%s: cannot write", s->opt.log_path);
-            return -1;
-        }
-    }
     for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].path == NULL) continue;
-        int rc = 0;
-        if (k == OUT_PNG || k == OUT_LCD) {
-            char msg[MAP_ERR_MAX];
-            rc = k == OUT_PNG ? session_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
-                              : session_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
-        } else {
-            FILE *f = fopen(s->out[k].tmp, "w");
-            if (f == NULL) {
-                rc = -1;
-            } else {
-                if (k == OUT_REPORT) report_to(s, f);
-                else rc = graph_to(s, f);
-                rc = ferror(f) ? -1 : rc;
-                rc = fclose(f) != 0 ? -1 : rc;
-            }
-        }
-        if (rc != 0) {
-            snprintf(err, errlen, "%s: cannot write", s->out[k].path);
-            return -1;
-        }
+        if (s->out[k] && fill_output(s, k, err, errlen) != 0) return -1;
     }
-    if (s->radio && radio_record_finish(s->radio, err, errlen) != 0) return -1;
-    if (s->log_tmp[0] && rename(s->log_tmp, s->opt.log_path) != 0) {
-        snprintf(err, errlen, "%s: cannot rename into place: %s", s->opt.log_path, strerror(errno));
-        return -1;
-    }
-    s->log_tmp[0] = '\0';
-    for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].path == NULL) continue;
-        if (rename(s->out[k].tmp, s->out[k].path) != 0) {
-            snprintf(err, errlen, "%s: cannot rename into place: %s", s->out[k].path, strerror(errno));
-            return -1;
-        }
-        s->out[k].tmp[0] = '\0';
-    }
-    return 0;
+    OutFile *all[OUT_N + 2] = { s->log_out };
+    if (s->radio && radio_record_end(s->radio, &all[1], err, errlen) != 0) return -1;
+    for (int k = 0; k < OUT_N; k++) all[2 + k] = s->out[k];
+    s->log_out = NULL;
+    s->log = NULL;
+    memset(s->out, 0, sizeof s->out);
+    return outfile_commit(all, OUT_N + 2, err, errlen);
 }
 
 int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
@@ -1211,6 +1230,18 @@ void session_print_summary(Session *s, FILE *f)
         hil_stats(s->hil, &hs);
         fprintf(f, "botsim: firmware: %u AI steps, %u pings (%u echoes), %u mouse packets, %u move timeouts, %u nodes refused\n",
                 hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mv_timeouts, hs.nodes_refused);
+    }
+    if (r->refused) {
+        char words[96], where[300] = "its default command";
+        command_format(&s->refused_cmd, words, sizeof words);
+        if (r->refused_line > 0) snprintf(where, sizeof where, "%s:%d", s->script_name, r->refused_line);
+        else if (s->opt.radio_pty) snprintf(where, sizeof where, "the radio or its default command");
+        fprintf(f, "botsim: the AI refused %u command%s, first '%s' (%s)\n", r->refused, r->refused == 1 ? "" : "s",
+                words, where);
+    }
+    if (r->interrupted) {
+        fprintf(f, "botsim: interrupted by %s at %.3f s simulated: the outputs hold the run up to then\n",
+                outfile_signal_name(r->interrupted), r->interrupted_s);
     }
     if (r->navigations) {
         fprintf(f, "botsim: %u navigations, %u reached within 50 cm; last goal %d %s (%.1f cm)\n", r->navigations,

@@ -111,6 +111,9 @@ void session_free(Session *s);
 
 /* Run to the end: the script (up to until_s), then the settling tail (3 s
  * of AI steps, and up to 30 s for the radio to deliver), then the outputs.
+ * A SIGINT (src/api/host/outfile.h, OUTFILE_SIGINT_STOPS) ends the run at
+ * the next millisecond instead; the outputs are still written, whole, and
+ * the report and result say the run was interrupted and when.
  * Returns 0, or -1 with a message (a failed write, a bad script line, a
  * radio fault, no memory for the collision cache); a failed run leaves no
  * output but the frames written before the failure. */
@@ -147,6 +150,10 @@ typedef struct SessionResult {
     double decision_err_mean, decision_err_max; /* decision nodes against their truth */
     int junctions, junctions_found;             /* with session_load_truth */
     int openings, openings_found;
+    uint32_t refused;      /* AI commands the AI refused (ROBOT_STATUS_BAD_COMMAND) */
+    int refused_line;      /* the first one's script line (0: the default command or the radio) */
+    int interrupted;       /* the signal that ended the run early (SIGINT), or 0 */
+    double interrupted_s;  /* ... at this simulated time */
 } SessionResult;
 const SessionResult *session_result(Session *s);
 

@@ -12,6 +12,8 @@
  */
 #include "sim/run/session.h"
 
+#include "api/host/num.h"
+
 #include "api/host/command.h"
 
 #include <errno.h>
@@ -31,18 +33,18 @@ static int split(char *buf, char **w)
     return n;
 }
 
+/* Numbers by the one rule (src/api/host/num.h). */
 static bool num(const char *s, double *v)
 {
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+    char msg[160];
+    return num_parse(s, NUM_ANY, v, msg, sizeof msg) == 0;
 }
 
 static bool whole(const char *s, long lo, long hi, int *v)
 {
     double d;
-    if (!num(s, &d) || d != floor(d) || d < lo || d > hi) return false;
+    char msg[160];
+    if (num_parse(s, (NumRange){ (double)lo, (double)hi, false, true }, &d, msg, sizeof msg) != 0) return false;
     *v = (int)d;
     return true;
 }
