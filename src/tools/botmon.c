@@ -18,10 +18,16 @@
  * renderer (src/sim/draw/draw.h) that botsim's --graph-png uses, over a map if
  * one is given.
  *
- * Output files are written under a temporary name and renamed when
- * complete, so a reader never finds half a graph or half a log.  Any bad
- * input ends with one line naming the place and a non-zero exit; garbage
- * inside a stream is not bad input but noise, and the decoders skip it.
+ * Inputs and outputs go through the one reader and writer
+ * (src/api/host/infile.h, outfile.h; docs/files.md): the outputs are
+ * reserved before anything is read, so one that is the input or another
+ * output is refused at once (exit 2), and each is replaced whole when
+ * complete, so a reader never finds half a graph or half a log.  SIGINT
+ * stops at the next record or poll: botmon writes what it received, says
+ * it was interrupted, and exits 1; SIGTERM and SIGHUP abandon, leaving no
+ * temporary and the old files.  Any bad input ends with one line naming
+ * the place and a non-zero exit; garbage inside a stream is not bad input
+ * but noise, and the decoders skip it.
  */
 #define _XOPEN_SOURCE 700
 
@@ -41,8 +47,11 @@
 
 #include "api/host/command.h"
 #include "api/host/graph_io.h"
+#include "api/host/infile.h"
 #include "api/host/link_text.h"
 #include "api/host/link_trace.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "api/host/radio_log.h"
 #include "api/link/link.h"
 #include "sim/draw/draw.h"
@@ -80,15 +89,11 @@ typedef struct Monitor {
     bool live;
     LinkUartStats uart; /* live: the serial line's framing counters */
     bool keep_partial;  /* failed, but what was received is still worth writing */
+    OutFile *graph_out, *png_out; /* reserved before the run (outfile.h) */
 } Monitor;
 
-static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
+/* SIGINT asked to stop (outfile.h), at a record or a poll. */
+static bool stop_requested(void) { return outfile_interrupted() != 0; }
 
 static void usage(FILE *f)
 {
@@ -128,15 +133,13 @@ static int fail_usage(const char *fmt, ...)
     return 2;
 }
 
-static bool parse_number(const char *s, double lo, double hi, double *out)
+/* A number by the one rule (num.h); msg says why not. */
+static bool parse_number(const char *s, NumRange r, double *out, char *msg, size_t msglen)
 {
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*s == '\0' || *end != '\0' || errno != 0 || !(v >= lo && v <= hi)) return false;
-    *out = v;
-    return true;
+    return num_parse(s, r, out, msg, msglen) == 0;
 }
+
+#define REPLAY_RANGE ((NumRange){ 1e-3, 1e6, false, false })
 
 static int parse_args(int argc, char **argv, Options *o)
 {
@@ -147,6 +150,7 @@ static int parse_args(int argc, char **argv, Options *o)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         double v;
+        char msg[200];
         const char *next = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             usage(stdout);
@@ -159,16 +163,15 @@ static int parse_args(int argc, char **argv, Options *o)
             o->stats = true;
         } else if (strcmp(a, "--replay") == 0) {
             o->replay = 1.0;
-            if (next && parse_number(next, 1e-3, 1e6, &v)) {
-                o->replay = v;
+            if (next && num_is_decimal(next)) {
+                /* a number is the factor (not an input file called "0") */
+                if (!parse_number(next, REPLAY_RANGE, &o->replay, msg, sizeof msg))
+                    return fail_usage("--replay: the factor must be 0.001..1000000: %s", msg);
                 i++;
-            } else if (next && parse_number(next, -INFINITY, INFINITY, &v)) {
-                /* a number, but no factor: not an input file called "0" */
-                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", next);
             }
         } else if (strncmp(a, "--replay=", 9) == 0) {
-            if (!parse_number(a + 9, 1e-3, 1e6, &o->replay))
-                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", a + 9);
+            if (!parse_number(a + 9, REPLAY_RANGE, &o->replay, msg, sizeof msg))
+                return fail_usage("--replay: the factor must be 0.001..1000000: %s", msg);
         } else if (strcmp(a, "--graph-png") == 0 || strcmp(a, "--map") == 0 || strcmp(a, "--start") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
@@ -177,15 +180,10 @@ static int parse_args(int argc, char **argv, Options *o)
             } else if (strcmp(a, "--map") == 0) {
                 o->map = next;
             } else {
-                char *end;
-                const char *p = next;
-                for (int k = 0; k < 3; k++) {
-                    errno = 0;
-                    o->start[k] = strtod(p, &end);
-                    if (end == p || errno != 0 || !isfinite(o->start[k]) || *end != (k < 2 ? ',' : '\0'))
-                        return fail_usage("--start needs X,Y,DEG, not '%s'", next);
-                    p = end + 1;
-                }
+                const NumRange w = { 0, GRAPH_IO_WORLD_CM, true, false };
+                const NumRange r[3] = { w, w, { -36000, 36000, false, false } };
+                if (num_list(next, 3, r, o->start, msg, sizeof msg) != 0)
+                    return fail_usage("--start X,Y,DEG: %s", msg);
                 o->have_start = true;
             }
         } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
@@ -201,9 +199,8 @@ static int parse_args(int argc, char **argv, Options *o)
                 if (o->nsends == MAX_SENDS) return fail_usage("too many --send (at most %d)", MAX_SENDS);
                 o->sends[o->nsends++] = next;
             } else {
-                double lo = strcmp(a, "--baud") == 0 ? 50 : 1;
-                if (!parse_number(next, lo, 1e9, &v) || v != (double)(long)v)
-                    return fail_usage("bad number '%s'", next);
+                NumRange r = { strcmp(a, "--baud") == 0 ? 50 : 1, 1e9, false, true };
+                if (!parse_number(next, r, &v, msg, sizeof msg)) return fail_usage("%s: %s", a, msg);
                 *(strcmp(a, "--time") == 0      ? &o->time_ms
                   : strcmp(a, "--timeout") == 0 ? &o->timeout_ms
                   : strcmp(a, "--give-up") == 0 ? &o->give_up_s
@@ -299,8 +296,8 @@ static void print_stats(const Monitor *mon, bool failed)
         printf("uart             not in a log\n");
 }
 
-/* Write the rebuilt graph through a temporary file. */
-static int write_graph(const Monitor *mon, const char *path)
+/* Write the rebuilt graph into its reserved output. */
+static int write_graph(const Monitor *mon, OutFile *out)
 {
     size_t n = link_trace_graph(mon->trace, NULL, 0);
     RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
@@ -309,28 +306,15 @@ static int write_graph(const Monitor *mon, const char *path)
         return -1;
     }
     link_trace_graph(mon->trace, nodes, n);
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    int rc = -1;
-    if (f == NULL) {
-        fprintf(stderr, "botmon: %s: cannot create: %s\n", tmp, strerror(errno));
-    } else {
-        rc = graph_io_write(f, nodes, n, NULL, NULL);
-        if (fclose(f) != 0) rc = -1;
-        if (rc == 0 && rename(tmp, path) != 0) rc = -1;
-        if (rc != 0) {
-            fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", path, strerror(errno));
-            remove(tmp);
-        }
-    }
+    int rc = graph_io_write(outfile_stream(out), nodes, n, NULL, NULL);
+    if (rc != 0) fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", outfile_name(out), strerror(errno));
     free(nodes);
     return rc;
 }
 
 /* Draw the rebuilt graph, over the map if there is one, as botsim draws
  * its own (--graph-png). */
-static int write_graph_png(const Monitor *mon, const char *path)
+static int write_graph_png(const Monitor *mon, OutFile *out)
 {
     const Options *o = mon->opt;
     size_t n = link_trace_graph(mon->trace, NULL, 0);
@@ -357,7 +341,7 @@ static int write_graph_png(const Monitor *mon, const char *path)
         v.x1 = fmax(v.x1, wx + 80), v.y1 = fmax(v.y1, wy + 80);
     }
     char err[512];
-    Draw *d = draw_begin(path, v, err, sizeof err);
+    Draw *d = draw_begin_into(out, outfile_name(out), v, err, sizeof err);
     int rc = -1;
     if (d != NULL) {
         draw_grid(d, 100);
@@ -375,8 +359,18 @@ static int write_graph_png(const Monitor *mon, const char *path)
 static int finish(Monitor *mon, int rc)
 {
     bool write = rc == 0 || mon->keep_partial;
-    if (write && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
-    if (write && mon->opt->graph_png && write_graph_png(mon, mon->opt->graph_png) != 0) rc = 1;
+    bool ok = write && (mon->graph_out == NULL || write_graph(mon, mon->graph_out) == 0) &&
+              (mon->png_out == NULL || write_graph_png(mon, mon->png_out) == 0);
+    OutFile *outs[2] = { mon->graph_out, mon->png_out };
+    mon->graph_out = mon->png_out = NULL;
+    char err[512];
+    if (ok && outfile_commit(outs, 2, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        rc = 1;
+    } else if (!ok) {
+        for (int k = 0; k < 2; k++) outfile_discard(outs[k]);
+        if (write) rc = 1;
+    }
     if (mon->opt->stats) print_stats(mon, rc != 0);
     if (fflush(stdout) != 0 && rc == 0) {
         fprintf(stderr, "botmon: write error on standard output\n");
@@ -398,7 +392,7 @@ static uint32_t now_ms(void)
 static void sleep_ms(uint32_t ms)
 {
     struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
-    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !stop_requested) {
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !stop_requested()) {
     }
 }
 
@@ -424,7 +418,7 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     int rc;
     uint32_t wall0 = now_ms(), first = 0;
     bool any = false;
-    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
+    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested()) {
         if (mon->opt->replay > 0) {
             if (!any) first = rec.t_ms;
             uint32_t due = (uint32_t)((rec.t_ms - first) / mon->opt->replay);
@@ -668,7 +662,7 @@ static int run_live(Monitor *mon, const char *path)
     uint32_t last_retx = 0;
     bool warned = false;
     mon->live = true;
-    while (!stop_requested) {
+    while (!stop_requested()) {
         uint32_t t = now_ms() - lv.t0;
         if (o->time_ms > 0 && t >= (uint32_t)o->time_ms) break;
         if (o->nsends > 0 && o->time_ms == 0 && link_master_commands_pending(&lv.master) == 0) break;
@@ -743,9 +737,15 @@ static int run_input(Monitor *mon)
     const Options *o = mon->opt;
     struct stat st;
     int rc;
+    char err[512];
     if (strcmp(o->input, "-") == 0) {
         if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
-        return run_log(mon, stdin, "stdin");
+        FILE *in = infile_open("-", "the input", err, sizeof err);
+        if (in == NULL) {
+            fprintf(stderr, "botmon: %s\n", err);
+            return outfile_refused() ? 2 : 1;
+        }
+        return run_log(mon, in, "stdin");
     }
     if (stat(o->input, &st) != 0) {
         fprintf(stderr, "botmon: %s: %s\n", o->input, strerror(errno));
@@ -760,14 +760,34 @@ static int run_input(Monitor *mon)
         return 1;
     }
     if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
-    FILE *f = fopen(o->input, "rb");
+    FILE *f = infile_open(o->input, "the input", err, sizeof err);
     if (f == NULL) {
-        fprintf(stderr, "botmon: %s: cannot open: %s\n", o->input, strerror(errno));
-        return 1;
+        fprintf(stderr, "botmon: %s\n", err);
+        return outfile_refused() ? 2 : 1;
     }
     rc = run_log(mon, f, o->input);
-    fclose(f);
+    infile_close(f);
     return rc;
+}
+
+/* The outputs, reserved before any input is read: a path that cannot be
+ * written, a picture type not known, or an output that is another output
+ * or (once read) the input fails at once. */
+static int reserve_outputs(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    char err[512];
+    DrawView any = { 0, 0, 100, 100, 100 };
+    if (o->graph_png && draw_check(o->graph_png, any, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        return 1;
+    }
+    if (o->graph && (mon->graph_out = outfile_open(o->graph, err, sizeof err)) == NULL) goto fail;
+    if (o->graph_png && (mon->png_out = outfile_open(o->graph_png, err, sizeof err)) == NULL) goto fail;
+    return 0;
+fail:
+    fprintf(stderr, "botmon: %s\n", err);
+    return outfile_refused() ? 2 : 1;
 }
 
 /* --map: read before any work, so that a bad map is found at once. */
@@ -778,7 +798,7 @@ static int load_map(Monitor *mon)
     Qt *tree = NULL;
     if (map_load_tree(o->map, &mon->world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return outfile_refused() ? 2 : 1;
     }
     qt_free(tree);
     mon->have_world = true;
@@ -794,23 +814,29 @@ int main(int argc, char **argv)
     Options o;
     int rc = parse_args(argc, argv, &o);
     if (rc != 0) return rc;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    outfile_signals("botmon", OUTFILE_SIGINT_STOPS);
     signal(SIGPIPE, SIG_IGN);
     Monitor mon;
     memset(&mon, 0, sizeof mon);
     mon.opt = &o;
-    rc = o.map ? load_map(&mon) : 0;
+    rc = reserve_outputs(&mon);
+    if (rc == 0 && o.map) rc = load_map(&mon);
     if (rc == 0) rc = run_input(&mon);
+    if (outfile_interrupted()) {
+        /* what arrived is true, and all there will be: written, and said */
+        fprintf(stderr, "botmon: interrupted by %s: the outputs hold what was received until then\n",
+                outfile_signal_name(outfile_interrupted()));
+        mon.keep_partial = mon.trace != NULL;
+        rc = 1;
+    }
     if (mon.trace != NULL) {
         rc = finish(&mon, rc);
         link_trace_free(mon.trace);
     } else if (rc == 0) {
         rc = 1;
     }
+    outfile_discard(mon.graph_out);
+    outfile_discard(mon.png_out);
     if (mon.have_world) map_world_free(&mon.world);
     return rc;
 }
