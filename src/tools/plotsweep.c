@@ -10,17 +10,23 @@
  * placed evenly along the x axis and labelled as written (a sweep's levels
  * are usually a geometric series), a level whose label says "(default)" is
  * drawn hollow.  Each point carries its 95% Wilson interval for TRIALS
- * trials; a dashed line marks 50%.  The PNG is written under a temporary
- * name and renamed into place.  Errors are one line on stderr.
+ * trials; a dashed line marks 50%.  The table is read whole and bounded
+ * (src/api/host/infile.h; lines of any length, a NUL refused), its numbers
+ * by the one rule (num.h); the PNG goes through the one output writer
+ * (outfile.h: refused if it is the table, replaced whole or not at all)
+ * and must be named .png.  Any signal abandons.  Errors are one line on
+ * stderr: exit 2 for usage, 1 for a table that does not plot.
  */
 #include <cairo.h>
-#include <errno.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
+
+#include "api/host/infile.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -55,7 +61,7 @@ static int die(const char *what, const char *detail)
 static int split_tabs(char *s, char **f, int n)
 {
     int k = 0;
-    s[strcspn(s, "\r\n")] = '\0';
+    s[strcspn(s, "\r")] = '\0';
     while (k < n) {
         f[k++] = s;
         char *t = strchr(s, '\t');
@@ -66,56 +72,65 @@ static int split_tabs(char *s, char **f, int n)
     return k;
 }
 
+/* The panel of TYPE and FAULT, made if new; NULL when there are too many. */
+static Panel *panel_for(Panel *p, int *np, const char *type, const char *fault)
+{
+    for (int k = 0; k < *np; k++) {
+        if (strcmp(p[k].type, type) == 0 && strcmp(p[k].fault, fault) == 0) return &p[k];
+    }
+    if (*np == MAX_PANELS) return NULL;
+    Panel *q = &p[(*np)++];
+    memset(q, 0, sizeof *q);
+    snprintf(q->type, FIELD, "%s", type);
+    snprintf(q->fault, FIELD, "%s", fault);
+    return q;
+}
+
+/* One data line into its panel: 0, or 1 with the message said. */
+static int add_point(char *line, const char *where, Panel *p, int *np)
+{
+    char *fl[6], msg[200];
+    if (split_tabs(line, fl, 6) != 5) return die(where, "expected TYPE FAULT LEVEL SUCCESS_PCT TRIALS, tab-separated");
+    double pct, n;
+    if (num_parse(fl[3], (NumRange){ 0, 100, false, false }, &pct, msg, sizeof msg) != 0 ||
+        num_parse(fl[4], (NumRange){ 0, 100000000, false, true }, &n, msg, sizeof msg) != 0)
+        return die(where, msg);
+    if (strlen(fl[0]) >= FIELD || strlen(fl[1]) >= FIELD || strlen(fl[2]) >= FIELD)
+        return die(where, "a field longer than 63 bytes");
+    Panel *k = panel_for(p, np, fl[0], fl[1]);
+    if (k == NULL) return die(where, "too many panels (at most 64)");
+    if (k->npt == MAX_POINTS) return die(where, "too many levels in one panel (at most 32)");
+    Point *q = &k->pt[k->npt++];
+    snprintf(q->level, FIELD, "%s", fl[2]);
+    q->pct = pct;
+    q->n = (int)n;
+    char *d = strstr(q->level, " (default)");
+    q->dflt = d != NULL;
+    if (d) *d = '\0';
+    return 0;
+}
+
 static int read_plot(const char *path, Panel *p, int *np)
 {
-    FILE *f = fopen(path, "r");
-    if (f == NULL) return die(path, strerror(errno));
-    char line[512];
-    int no = 0, rc = 0;
+    char *text, err[600];
+    size_t len;
     *np = 0;
-    while (rc == 0 && fgets(line, sizeof line, f)) {
+    if (infile_read(path, "PLOT.tsv", INFILE_TABLE, 0, &text, &len, err, sizeof err) != 0) {
+        die(err, NULL);
+        return outfile_refused() ? 2 : 1;
+    }
+    int no = 0, rc = 0;
+    for (char *line = text, *next; rc == 0 && line != NULL && *line; line = next) {
+        char *nl = strchr(line, '\n');
+        next = nl ? nl + 1 : NULL;
+        if (nl) *nl = '\0';
         no++;
-        if (line[0] == '#' || line[strspn(line, " \t\r\n")] == '\0') continue;
-        char *fl[6], *end1, *end2;
+        if (line[0] == '#' || line[strspn(line, " \t\r")] == '\0') continue; /* a comment, however long */
         char where[600];
         snprintf(where, sizeof where, "%s:%d", path, no);
-        if (split_tabs(line, fl, 6) != 5) {
-            rc = die(where, "expected TYPE FAULT LEVEL SUCCESS_PCT TRIALS, tab-separated");
-            break;
-        }
-        double pct = strtod(fl[3], &end1);
-        long n = strtol(fl[4], &end2, 10);
-        if (*end1 || *end2 || !(pct >= 0 && pct <= 100) || n < 0 || n > 100000000 ||
-            strlen(fl[0]) >= FIELD || strlen(fl[1]) >= FIELD || strlen(fl[2]) >= FIELD) {
-            rc = die(where, "bad value");
-            break;
-        }
-        int k = 0;
-        while (k < *np && !(strcmp(p[k].type, fl[0]) == 0 && strcmp(p[k].fault, fl[1]) == 0)) k++;
-        if (k == *np) {
-            if (*np == MAX_PANELS) {
-                rc = die(where, "too many panels (at most 64)");
-                break;
-            }
-            memset(&p[k], 0, sizeof p[k]);
-            snprintf(p[k].type, FIELD, "%s", fl[0]);
-            snprintf(p[k].fault, FIELD, "%s", fl[1]);
-            (*np)++;
-        }
-        if (p[k].npt == MAX_POINTS) {
-            rc = die(where, "too many levels in one panel (at most 32)");
-            break;
-        }
-        Point *q = &p[k].pt[p[k].npt++];
-        snprintf(q->level, FIELD, "%s", fl[2]);
-        q->pct = pct;
-        q->n = (int)n;
-        char *d = strstr(q->level, " (default)");
-        q->dflt = d != NULL;
-        if (d) *d = '\0';
+        rc = add_point(line, where, p, np);
     }
-    if (rc == 0 && ferror(f)) rc = die(path, "read error");
-    fclose(f);
+    free(text);
     if (rc == 0 && *np == 0) rc = die(path, "no points to plot");
     return rc;
 }
@@ -231,8 +246,14 @@ static void draw_panel(cairo_t *cr, const Panel *p, double ox, double oy)
     }
 }
 
+static cairo_status_t to_stream(void *closure, const unsigned char *data, unsigned int length)
+{
+    return fwrite(data, 1, length, closure) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
 int main(int argc, char **argv)
 {
+    outfile_signals("plotsweep", OUTFILE_SIGINT_ABANDONS);
     const char *in = NULL, *out = NULL, *title = "mapping success against fault level (95% intervals)";
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
@@ -253,9 +274,20 @@ int main(int argc, char **argv)
         fputs(usage, stderr);
         return 2;
     }
+    size_t ol = strlen(out);
+    if (ol < 4 || strcmp(out + ol - 4, ".png") != 0) {
+        fprintf(stderr, "plotsweep: %s: the picture is a PNG: name it .png\n", out);
+        return 2;
+    }
     static Panel panels[MAX_PANELS];
-    int np;
-    if (read_plot(in, panels, &np) != 0) return 1;
+    int np, rc = read_plot(in, panels, &np);
+    if (rc != 0) return rc;
+    char err[600];
+    OutFile *of = outfile_open(out, err, sizeof err);
+    if (of == NULL) {
+        fprintf(stderr, "plotsweep: %s\n", err);
+        return outfile_refused() ? 2 : 1;
+    }
     int cols = np < 3 ? np : 3, rows = (np + cols - 1) / cols;
     cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, cols * PW, rows * PH + TITLE_H);
     cairo_t *cr = cairo_create(sf);
@@ -267,13 +299,12 @@ int main(int argc, char **argv)
     text_at(cr, cols * PW / 2.0, 12, title, 0.5, 0);
     for (int k = 0; k < np; k++) draw_panel(cr, &panels[k], (k % cols) * PW, TITLE_H + (k / cols) * PH);
     cairo_destroy(cr);
-    char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
-    cairo_status_t st = cairo_surface_write_to_png(sf, tmp);
+    cairo_status_t st = cairo_surface_write_to_png_stream(sf, to_stream, outfile_stream(of));
     cairo_surface_destroy(sf);
-    if (st != CAIRO_STATUS_SUCCESS || rename(tmp, out) != 0) {
-        unlink(tmp);
-        return die(out, st != CAIRO_STATUS_SUCCESS ? cairo_status_to_string(st) : strerror(errno));
+    if (st != CAIRO_STATUS_SUCCESS) {
+        outfile_discard(of);
+        return die(out, cairo_status_to_string(st));
     }
+    if (outfile_close(of, err, sizeof err) != 0) return die(err, NULL);
     return 0;
 }
