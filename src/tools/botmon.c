@@ -296,16 +296,22 @@ static void print_stats(const Monitor *mon, bool failed)
         printf("uart             not in a log\n");
 }
 
+/* The rebuilt graph's nodes (the caller frees), or NULL having said so. */
+static RobotNode *graph_nodes(const Monitor *mon, size_t *n)
+{
+    *n = link_trace_graph(mon->trace, NULL, 0);
+    RobotNode *nodes = malloc((*n ? *n : 1) * sizeof *nodes);
+    if (nodes == NULL) fprintf(stderr, "botmon: out of memory\n");
+    else link_trace_graph(mon->trace, nodes, *n);
+    return nodes;
+}
+
 /* Write the rebuilt graph into its reserved output. */
 static int write_graph(const Monitor *mon, OutFile *out)
 {
-    size_t n = link_trace_graph(mon->trace, NULL, 0);
-    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
-    if (nodes == NULL) {
-        fprintf(stderr, "botmon: out of memory\n");
-        return -1;
-    }
-    link_trace_graph(mon->trace, nodes, n);
+    size_t n;
+    RobotNode *nodes = graph_nodes(mon, &n);
+    if (nodes == NULL) return -1;
     int rc = graph_io_write(outfile_stream(out), nodes, n, NULL, NULL);
     if (rc != 0) fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", outfile_name(out), strerror(errno));
     free(nodes);
@@ -317,13 +323,9 @@ static int write_graph(const Monitor *mon, OutFile *out)
 static int write_graph_png(const Monitor *mon, OutFile *out)
 {
     const Options *o = mon->opt;
-    size_t n = link_trace_graph(mon->trace, NULL, 0);
-    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
-    if (nodes == NULL) {
-        fprintf(stderr, "botmon: out of memory\n");
-        return -1;
-    }
-    link_trace_graph(mon->trace, nodes, n);
+    size_t n;
+    RobotNode *nodes = graph_nodes(mon, &n);
+    if (nodes == NULL) return -1;
     DrawFrame f = { 0, 0, 0 };
     if (o->have_start) {
         f = (DrawFrame){ o->start[0], o->start[1], o->start[2] };

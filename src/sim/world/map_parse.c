@@ -67,6 +67,20 @@ static bool parse_num(const char *s, double *v)
     return num_parse(s, NUM_ANY, v, msg, sizeof msg) == 0;
 }
 
+/* Positional numeric argument i within r (a move's offset, a centre: a
+ * number so far out that adding and taking it away again loses the
+ * geometry is refused, not rounded to 0). */
+static int arg_range(Parser *p, int i, const char *what, NumRange r, double *v)
+{
+    char msg[200];
+    if (i >= p->ntok) return fail(p, "%s: missing %s", p->tok[0], what);
+    if (num_parse(p->tok[i], r, v, msg, sizeof msg) != 0) return fail(p, "%s: %s %s", p->tok[0], what, msg);
+    return 0;
+}
+
+#define MOVE_RANGE ((NumRange){ -MAP_WORLD_CM, MAP_WORLD_CM, false, false })
+#define POINT_RANGE ((NumRange){ -MAP_WORLD_CM, 2 * MAP_WORLD_CM, false, false })
+
 /* Positional numeric argument i (1-based after the keyword). */
 static int arg_num(Parser *p, int i, const char *what, double *v)
 {
@@ -400,7 +414,8 @@ static int st_move(Parser *p)
 {
     int g;
     double dx, dy;
-    if (find_group(p, 1, &g) || arg_num(p, 2, "DX", &dx) || arg_num(p, 3, "DY", &dy)) return -1;
+    if (find_group(p, 1, &g) || arg_range(p, 2, "DX", MOVE_RANGE, &dx) || arg_range(p, 3, "DY", MOVE_RANGE, &dy))
+        return -1;
     if (p->ntok > 4) return fail(p, "move: unexpected '%s'", p->tok[4]);
     char err[MAP_ERR_MAX];
     return scene_move(&p->sc, g, dx, dy, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
@@ -414,7 +429,7 @@ static int st_rotate(Parser *p)
     bool has_about = false;
     if (p->ntok > 3) {
         if (strcmp(p->tok[3], "about") != 0) return fail(p, "rotate: unexpected '%s'", p->tok[3]);
-        if (arg_num(p, 4, "X", &about[0]) || arg_num(p, 5, "Y", &about[1])) return -1;
+        if (arg_range(p, 4, "X", POINT_RANGE, &about[0]) || arg_range(p, 5, "Y", POINT_RANGE, &about[1])) return -1;
         if (p->ntok > 6) return fail(p, "rotate: unexpected '%s'", p->tok[6]);
         has_about = true;
     }
