@@ -61,14 +61,14 @@ static void test_round_trip(void **state)
     nodes[3].path[3] = ROBOT_PATH_HALLWAY;
     nodes[3].parent = 7;
     nodes[4] = base(65534, ROBOT_NODE_DECISION);
-    GraphTruth truth[5] = {{true, 1.5, -2.25, 90}, {false, 0, 0, 0}, {true, 1234.567, 0, 359.5},
-                           {false, 0, 0, 0}, {true, -0.001, 0.001, 0}};
+    GraphTruth truth[5] = {{true, 1.5, 2.25, 90}, {false, 0, 0, 0}, {true, 1234.567, 0, 359.5},
+                           {false, 0, 0, 0}, {true, 0.001, 0.001, 0}};
     char buf[8192];
     FILE *f = fmemopen(buf, sizeof buf, "w");
     assert_int_equal(graph_io_write(f, nodes, 5, truth, NULL), 0);
     fclose(f);
     assert_non_null(strstr(buf, "navbot-graph 1 nodes=5\n"));
-    assert_non_null(strstr(buf, "node id=0 type=decision heading=east x=0 y=0 links=1,7,-,- loop=0 side=right path=explored,unknown,wall,none truth=1.500,-2.250,90.000\n"));
+    assert_non_null(strstr(buf, "node id=0 type=decision heading=east x=0 y=0 links=1,7,-,- loop=0 side=right path=explored,unknown,wall,none truth=1.500,2.250,90.000\n"));
     RobotNode back[8];
     GraphTruth tb[8];
     size_t n;
@@ -151,7 +151,10 @@ static void test_errors(void **state)
     expect_error(H N " event=jump\n", "bad event 'jump'");
     expect_error(H N " path=none,none,door,none\n", "bad path 'door'");
     expect_error(H N " truth=1,2\n", "bad truth");
-    expect_error(H N " truth=1,2,nan\n", "bad truth 'nan'");
+    expect_error(H N " truth=1,2,nan\n", "bad truth '1,2,nan'");
+    /* a truth is a world pose: inside the world [0, 12800) */
+    expect_error(H N " truth=-1,2,0\n", "bad truth '-1,2,0'");
+    expect_error(H N " truth=1e308,2,0\n", "bad truth '1e308,2,0'");
     expect_error(H "node id=1 type=landmark heading=east x=0 y=0 links=2,-,-,- loop=0 side=right\n",
                  "g.txt:2: link 2 is not a node in the file");
     expect_error(H N " parent=5\n", "g.txt:2: parent 5 is not a node in the file");

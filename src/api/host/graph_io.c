@@ -144,11 +144,7 @@ static bool split_list(char *s, char **parts, int want)
     return n == want;
 }
 
-static bool parse_double(const char *s, double *out)
-{
-    char msg[160];
-    return num_parse(s, NUM_ANY, out, msg, sizeof msg) == 0;
-}
+static bool parse_pose(const char *s, GraphTruth *out);
 
 enum {
     K_ID, K_TYPE, K_HEADING, K_X, K_Y, K_LINKS, K_LOOP, K_SIDE, K_EVENT, K_SIZE, K_PATH,
@@ -219,13 +215,9 @@ static int parse_field(int k, char *val, RobotNode *n, GraphTruth *t, char *err,
         return 0;
     }
     case K_TRUTH: {
-        char copy[LINE_MAX_LEN];
-        snprintf(copy, sizeof copy, "%s", val);
-        if (!split_list(copy, parts, 3)) break;
-        double xyz[3];
-        for (int j = 0; j < 3; j++)
-            if (!parse_double(parts[j], &xyz[j])) return bad_value("truth", parts[j], err, errlen);
-        if (t != NULL) *t = (GraphTruth){true, xyz[0], xyz[1], xyz[2]};
+        GraphTruth pose;
+        if (!parse_pose(val, &pose)) return bad_value("truth", val, err, errlen);
+        if (t != NULL) *t = pose;
         return 0;
     }
     }
