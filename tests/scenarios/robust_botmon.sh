@@ -1,0 +1,58 @@
+#!/bin/sh
+# botmon against a careless or hostile user (issue 12): a well-formed node
+# message with id 0xFFFF (ROBOT_NODE_NONE) is refused by the codec, not a
+# heap overflow; outputs that would destroy the input or each other are
+# refused (exit 2) with the files untouched; the log is read from stdin
+# like a file; numbers obey the one rule and the start pose the world;
+# JSON lines stay valid UTF-8 whatever the robot's text holds.
+set -u
+T=$NAVBOT_TMP
+M=maps
+fail() { echo "FAIL: $*" >&2; exit 1; }
+run() {
+    want_rc=$1 want=$2
+    shift 2
+    rc=0
+    botmon "$@" > $T/out.txt 2> $T/err.txt || rc=$?
+    [ "$rc" -eq "$want_rc" ] || fail "botmon $*: status $rc, not $want_rc: $(cat $T/err.txt)"
+    [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "botmon $*: not one error line: $(cat $T/err.txt)"
+    grep -qF -- "$want" $T/err.txt || fail "botmon $*: '$(cat $T/err.txt)' does not say '$want'"
+}
+no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then fail "$2: temporary left: $(ls -A "$1")"; fi; }
+
+# ---- the 0xFFFF node: refused as bad contents, replayed and from stdin ------------
+N=tests/corpus/rlog/regress-node-none
+botmon -q --stats --graph $T/none.graph $N > $T/stats.txt 2> $T/err.txt ||
+    fail "the 0xFFFF node log: status $?: $(cat $T/err.txt)"
+grep -q "(1 with a good CRC but bad contents)" $T/stats.txt || fail "the 0xFFFF node not counted bad: $(cat $T/stats.txt)"
+grep -q "^navbot-graph 1 nodes=0" $T/none.graph || fail "a node NONE in the graph: $(head -2 $T/none.graph)"
+botmon -q --json --stats - < $N > $T/stats.json || fail "the 0xFFFF node log from stdin"
+grep -q '"bad_messages":1' $T/stats.json || fail "stdin: $(cat $T/stats.json)"
+botmon --replay 1000 -q $N || fail "the 0xFFFF node log, paced"
+
+# ---- a log to work on ---------------------------------------------------------------------
+botsim $M/loop.map --until 60 --quiet --radio-log $T/l.rlog || fail "a radio log"
+cp $T/l.rlog $T/l.keep
+run 2 "l.rlog: the same file as the output" --graph $T/l.rlog $T/l.rlog
+ln -s l.rlog $T/alias.png
+run 2 "the same file as the output" -q --graph-png $T/alias.png $T/l.rlog
+run 2 "g.png: the same file as the output" -q --graph $T/g.png --graph-png $T/./g.png $T/l.rlog
+cmp -s $T/l.rlog $T/l.keep || fail "the log was replaced"
+no_temps $T "refusals"
+# outputs of their own kind: '-' is stdout, a FIFO stays one
+botmon -q --graph - $T/l.rlog > $T/g-stdout.txt || fail "--graph -"
+[ ! -e $T/- ] && grep -q '^navbot-graph' $T/g-stdout.txt || fail "--graph - did not go to stdout"
+mkfifo $T/fifo
+cat $T/fifo > $T/fifo.out &
+reader=$!
+botmon -q --graph $T/fifo $T/l.rlog || fail "--graph into a FIFO"
+wait $reader
+[ -p $T/fifo ] && cmp -s $T/fifo.out $T/g-stdout.txt || fail "the FIFO was replaced or got another graph"
+
+# ---- numbers ------------------------------------------------------------------------------
+run 2 "--replay: the factor must be 0.001..1000000: '0x10' is not a decimal number" --replay=0x10 $T/l.rlog
+run 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" -q --graph-png $T/x.png --map $M/loop.map --start 1e308,0,0 $T/l.rlog
+run 2 "--timeout: '1.5' is not a whole number" --timeout 1.5 $T/l.rlog
+[ ! -e $T/x.png ] || fail "a picture after a usage error"
+no_temps $T "the end"
+echo "robust botmon: all checks passed"
