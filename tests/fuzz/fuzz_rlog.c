@@ -15,8 +15,16 @@
  * Every CRC guards the fields behind it, so a mutation almost never gets
  * past one; each input is therefore read twice, as it is and with every
  * CRC it has recomputed (walking the layout as far as it goes), so that
- * the checks behind the CRCs and the trace see mutated contents too.  Built with
- * libFuzzer by `make fuzz`, replayed over tests/corpus/rlog/ by `make test`.
+ * the checks behind the CRCs and the trace see mutated contents too.  The
+ * record CRCs are not enough: the packets inside carry frames with their
+ * own CRC-16, so the input is read a third way, as a recipe for a log
+ * built from scratch: message bodies (hostile contents) framed with good
+ * CRCs (link_frame), cut into packets with valid headers, in records with
+ * good CRCs, written by the writer; that log is then read like any other,
+ * so the trace and the codec's checks behind every CRC see hostile
+ * values (a node with id 0xFFFF overflowed botmon's tables this way).
+ * Built with libFuzzer by `make fuzz`, replayed over tests/corpus/rlog/ by
+ * `make test`.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -135,9 +143,50 @@ static void read_log(const uint8_t *data, size_t size)
     fclose(in);
 }
 
+/* A log built from the input: each chunk is a direction byte, a length
+ * byte and a message body, framed and packetised correctly. */
+static void built_log(const uint8_t *data, size_t size)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&buf, &len);
+    if (out == NULL) abort();
+    RadioLogWriter w;
+    if (radio_log_start(&w, out, "sim fuzz") != 0) abort();
+    RadioLogRecord rec;
+    memset(&rec, 0, sizeof rec);
+    uint8_t stream[LINK_FRAME_MAX];
+    unsigned seq = 0;
+    for (size_t i = 0; i + 2 <= size;) {
+        uint8_t dir = data[i] & 1u;
+        size_t n = data[i + 1] % (LINK_BODY_MAX - 1) + 1;
+        i += 2;
+        if (n > size - i) n = size - i;
+        if (n == 0) break;
+        size_t fl = link_frame(data + i, n, stream, sizeof stream);
+        i += n;
+        for (size_t at = 0; at < fl; at += LINK_PACKET_DATA) {
+            size_t part = fl - at < LINK_PACKET_DATA ? fl - at : LINK_PACKET_DATA;
+            rec.dir = dir;
+            rec.len = (uint8_t)(part + 1);
+            rec.data[0] = LINK_HDR(seq);
+            seq++;
+            memcpy(rec.data + 1, stream + at, part);
+            memcpy(rec.sent, rec.data, rec.len);
+            rec.t_ms += 5;
+            if (radio_log_write(&w, &rec) != 0) abort();
+        }
+    }
+    if (radio_log_finish(&w) != 0) abort();
+    fclose(out);
+    read_log((const uint8_t *)buf, len);
+    free(buf);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     read_log(data, size);
+    built_log(data, size);
     uint8_t *copy = malloc(size ? size : 1);
     if (copy == NULL) abort();
     memcpy(copy, data, size);
