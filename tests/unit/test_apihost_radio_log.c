@@ -196,6 +196,48 @@ static void test_every_bit_flip_refused(void **state)
     }
 }
 
+/* radio_log_create writes through the one output writer: two logs open
+ * at once on one path never share a temporary (no fixed NAME.tmp), an
+ * existing file is kept until the log is closed, and an abandoned log
+ * leaves the old file and no temporary. */
+static void test_create_unique_and_atomic(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/navbot-rlogXXXXXX", path[300], tmp[300], err[300];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/x.rlog", dir);
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    fputs("someone's file\n", f);
+    fclose(f);
+    f = fopen(path, "w");
+    fputs("old\n", f);
+    fclose(f);
+    RadioLogWriter a, b;
+    assert_int_equal(radio_log_create(&a, path, "a", err, sizeof err), 0);
+    assert_int_equal(radio_log_create(&b, path, "b", err, sizeof err), -1); /* the same output twice */
+    char buf[64] = "";
+    f = fopen(path, "r");
+    assert_non_null(fgets(buf, sizeof buf, f));
+    fclose(f);
+    assert_string_equal(buf, "old\n");
+    assert_int_equal(radio_log_close(&a, err, sizeof err), 0);
+    f = fopen(tmp, "r");
+    assert_non_null(fgets(buf, sizeof buf, f));
+    fclose(f);
+    assert_string_equal(buf, "someone's file\n"); /* a file named NAME.tmp is not touched */
+    f = fopen(path, "rb");
+    RadioLogReader rd;
+    assert_int_equal(radio_log_open(&rd, f, "x", err, sizeof err), 0);
+    assert_string_equal(rd.note, "a");
+    fclose(f);
+    assert_int_equal(radio_log_create(&b, path, "b", err, sizeof err), 0);
+    radio_log_abandon(&b);
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "test $(ls -A %s | wc -l) -eq 2 && rm -r %s", dir, dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static void test_messages(void **state)
 {
     (void)state;
@@ -220,6 +262,7 @@ int main(void)
         cmocka_unit_test(test_every_truncation_refused),
         cmocka_unit_test(test_offsets_name_the_fault),
         cmocka_unit_test(test_every_bit_flip_refused),
+        cmocka_unit_test(test_create_unique_and_atomic),
         cmocka_unit_test(test_messages),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

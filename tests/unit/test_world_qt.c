@@ -560,6 +560,29 @@ static void test_file_lies(void **state)
     map_world_free(&w);
 }
 
+/* A .qt file whose robot stands outside the world is refused as the same
+ * robot statement in a map is (x = -1, 1e308). */
+static void test_file_robot_outside_world(void **state)
+{
+    (void)state;
+    static const double xs[] = { -1, 1e308, 12800 };
+    for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+        MapWorld w = small_world();
+        char err[MAP_ERR_MAX];
+        Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+        w.robot_x = xs[i];
+        size_t len;
+        uint8_t *img = image(&w, qt, &len);
+        MapWorld r;
+        Qt *rt;
+        assert_int_equal(qt_file_parse(img, len, "far.qt", &r, &rt, err, sizeof err), -1);
+        assert_non_null(strstr(err, "lies outside the world [0, 12800)"));
+        free(img);
+        qt_free(qt);
+        map_world_free(&w);
+    }
+}
+
 static void test_file_save_atomic(void **state)
 {
     (void)state;
@@ -598,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
         cmocka_unit_test(test_file_round_trip),
+        cmocka_unit_test(test_file_robot_outside_world),
         cmocka_unit_test(test_file_truncations_and_flips),
         cmocka_unit_test(test_file_lies),
         cmocka_unit_test(test_file_save_atomic),

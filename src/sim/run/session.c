@@ -31,7 +31,7 @@
 #include <time.h>
 #include <unistd.h>
 
-_Static_assert(GRAPH_IO_WORLD_CM == MAP_WORLD_CM, "the graph reader's world is the map's");
+_Static_assert((long)GRAPH_IO_WORLD_CM == (long)MAP_WORLD_CM, "the graph reader's world is the map's");
 
 #define FLUSH_S 30.0       /* at most this long after the end for the radio to deliver */
 #define SETTLE_MS 3000     /* the AI keeps stepping this long after its last task */
