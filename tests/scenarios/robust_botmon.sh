@@ -21,7 +21,10 @@ run() {
 no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then fail "$2: temporary left: $(ls -A "$1")"; fi; }
 
 # ---- the 0xFFFF node: refused as bad contents, replayed and from stdin ------------
-N=tests/corpus/rlog/regress-node-none
+# (the log is made here, every CRC right: rlog_nodes.pl; the corpus keeps one too)
+N=$T/none.rlog
+perl tests/scenarios/rlog_nodes.pl $N 65535,10,20 || fail "rlog_nodes.pl"
+botmon -q tests/corpus/rlog/regress-node-none || fail "the corpus's 0xFFFF node log"
 botmon -q --stats --graph $T/none.graph $N > $T/stats.txt 2> $T/err.txt ||
     fail "the 0xFFFF node log: status $?: $(cat $T/err.txt)"
 grep -q "(1 with a good CRC but bad contents)" $T/stats.txt || fail "the 0xFFFF node not counted bad: $(cat $T/stats.txt)"
@@ -29,6 +32,17 @@ grep -q "^navbot-graph 1 nodes=0" $T/none.graph || fail "a node NONE in the grap
 botmon -q --json --stats - < $N > $T/stats.json || fail "the 0xFFFF node log from stdin"
 grep -q '"bad_messages":1' $T/stats.json || fail "stdin: $(cat $T/stats.json)"
 botmon --replay 1000 -q $N || fail "the 0xFFFF node log, paced"
+
+# ---- a node at the int16 edge: the picture cannot be drawn, so neither output
+# is written (they go together), and the old files stay
+perl tests/scenarios/rlog_nodes.pl $T/edge.rlog 3,10,20 4,32767,0 || fail "rlog_nodes.pl"
+printf 'previous\n' > $T/edge.graph
+rc=0
+botmon -q --graph $T/edge.graph --graph-png $T/edge.png $T/edge.rlog 2> $T/err.txt || rc=$?
+[ "$rc" -eq 1 ] && grep -q "edge.png: picture of .* is too large" $T/err.txt || fail "edge: rc $rc: $(cat $T/err.txt)"
+[ "$(cat $T/edge.graph)" = previous ] && [ ! -e $T/edge.png ] || fail "edge: one output written without the other"
+botmon -q --graph $T/edge.graph $T/edge.rlog || fail "edge: the graph alone"
+grep -q "^node id=4 .* x=32767 " $T/edge.graph || fail "edge: the node at 32767 is not in the graph"
 
 # ---- a log to work on ---------------------------------------------------------------------
 botsim $M/loop.map --until 60 --quiet --radio-log $T/l.rlog || fail "a radio log"
