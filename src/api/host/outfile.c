@@ -361,12 +361,19 @@ OutFile *outfile_open(const char *path, char *err, size_t errlen)
     o->slot = slot;
     snprintf(o->name, sizeof o->name, "%s", path);
     struct stat sb;
+    memset(&sb, 0, sizeof sb);
     int rc;
     errno = 0;
-    if (strcmp(path, "-") == 0) rc = place_stdout(o, err, errlen);
-    else if (stat(path, &sb) == 0) rc = place_existing(o, &sb, err, errlen);
-    else if (errno == ENOENT) rc = place_new(o, err, errlen);
-    else rc = -1, snprintf(err, errlen, "%s: %s", path, strerror(errno));
+    if (strcmp(path, "-") == 0) {
+        rc = place_stdout(o, err, errlen);
+    } else if (stat(path, &sb) == 0) {
+        rc = place_existing(o, &sb, err, errlen);
+    } else if (errno == ENOENT) {
+        rc = place_new(o, err, errlen);
+    } else {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        rc = -1;
+    }
     if (rc == 0 && o->checked) rc = check_clash(o, err, errlen);
     if (rc == 0) st.open[slot] = o; /* reserved: a later output or input is checked against it */
     if (rc == 0) {
@@ -404,8 +411,9 @@ static int finish(OutFile *o, char *err, size_t errlen)
 int outfile_commit(OutFile *const *v, size_t n, char *err, size_t errlen)
 {
     int rc = 0;
+    char later[200]; /* a second failure's message: the first one is said */
     for (size_t i = 0; i < n; i++) {
-        if (v[i] && finish(v[i], rc == 0 ? err : (char[200]){ 0 }, rc == 0 ? errlen : 200) != 0) rc = -1;
+        if (v[i] && finish(v[i], rc == 0 ? err : later, rc == 0 ? errlen : sizeof later) != 0) rc = -1;
     }
     if (rc != 0) {
         for (size_t i = 0; i < n; i++) {
