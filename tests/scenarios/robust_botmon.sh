@@ -63,6 +63,10 @@ botmon -q --graph $T/fifo $T/l.rlog || fail "--graph into a FIFO"
 wait $reader
 [ -p $T/fifo ] && cmp -s $T/fifo.out $T/g-stdout.txt || fail "the FIFO was replaced or got another graph"
 
+# ---- unbounded inputs -----------------------------------------------------------------------
+run 1 "/dev/zero: larger than 16 MiB, the limit for map text" -q --graph-png $T/z.png --map /dev/zero $T/l.rlog
+[ ! -e $T/z.png ] || fail "a picture over a map past its limit"
+
 # ---- numbers ------------------------------------------------------------------------------
 run 2 "--replay: the factor must be 0.001..1000000: '0x10' is not a decimal number" --replay=0x10 $T/l.rlog
 run 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" -q --graph-png $T/x.png --map $M/loop.map --start 1e308,0,0 $T/l.rlog
