@@ -49,6 +49,16 @@ static void on_master(void *user, int event, const LinkMsg *m, uint32_t now)
     (*(uint32_t *)user) += m->type;
 }
 
+/* Both endpoints fresh, the master's messages summed into *sink. */
+static void endpoints(LinkRobot *r, LinkMaster *m, uint32_t *sink)
+{
+    link_robot_init(r, 50);
+    LinkMasterConfig cfg = link_master_default();
+    cfg.fn = on_master;
+    cfg.user = sink;
+    link_master_init(m, &cfg);
+}
+
 /* The input as bodies with good CRCs, in packets with good headers, to
  * the stream decoder and both endpoints. */
 static void framed(const uint8_t *data, size_t size)
@@ -57,11 +67,7 @@ static void framed(const uint8_t *data, size_t size)
     static LinkMaster m;
     static LinkDecoder d;
     uint32_t sink = 0;
-    link_robot_init(&r, 50);
-    LinkMasterConfig cfg = link_master_default();
-    cfg.fn = on_master;
-    cfg.user = &sink;
-    link_master_init(&m, &cfg);
+    endpoints(&r, &m, &sink);
     link_dec_init(&d);
     uint8_t stream[LINK_FRAME_MAX], pkt[LINK_PACKET_MAX], out[LINK_PACKET_MAX];
     uint32_t now = 0;
@@ -114,11 +120,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static LinkRobot r;
     static LinkMaster m;
     uint32_t sink = 0;
-    link_robot_init(&r, 50);
-    LinkMasterConfig cfg = link_master_default();
-    cfg.fn = on_master;
-    cfg.user = &sink;
-    link_master_init(&m, &cfg);
+    endpoints(&r, &m, &sink);
     RobotNode node;
     memset(&node, 0, sizeof node);
     node.type = ROBOT_NODE_LANDMARK;

@@ -6,19 +6,9 @@
 # like a file; numbers obey the one rule and the start pose the world;
 # JSON lines stay valid UTF-8 whatever the robot's text holds.
 set -u
+. tests/scenarios/robust.inc
 T=$NAVBOT_TMP
 M=maps
-fail() { echo "FAIL: $*" >&2; exit 1; }
-run() {
-    want_rc=$1 want=$2
-    shift 2
-    rc=0
-    botmon "$@" > $T/out.txt 2> $T/err.txt || rc=$?
-    [ "$rc" -eq "$want_rc" ] || fail "botmon $*: status $rc, not $want_rc: $(cat $T/err.txt)"
-    [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "botmon $*: not one error line: $(cat $T/err.txt)"
-    grep -qF -- "$want" $T/err.txt || fail "botmon $*: '$(cat $T/err.txt)' does not say '$want'"
-}
-no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then fail "$2: temporary left: $(ls -A "$1")"; fi; }
 
 # ---- the 0xFFFF node: refused as bad contents, replayed and from stdin ------------
 # (the log is made here, every CRC right: rlog_nodes.pl; the corpus keeps one too)
@@ -47,10 +37,10 @@ grep -q "^node id=4 .* x=32767 " $T/edge.graph || fail "edge: the node at 32767 
 # ---- a log to work on ---------------------------------------------------------------------
 botsim $M/loop.map --until 60 --quiet --radio-log $T/l.rlog || fail "a radio log"
 cp $T/l.rlog $T/l.keep
-run 2 "l.rlog: the same file as the output" --graph $T/l.rlog $T/l.rlog
+run botmon 2 "l.rlog: the same file as the output" --graph $T/l.rlog $T/l.rlog
 ln -s l.rlog $T/alias.png
-run 2 "the same file as the output" -q --graph-png $T/alias.png $T/l.rlog
-run 2 "g.png: the same file as the output" -q --graph $T/g.png --graph-png $T/./g.png $T/l.rlog
+run botmon 2 "the same file as the output" -q --graph-png $T/alias.png $T/l.rlog
+run botmon 2 "g.png: the same file as the output" -q --graph $T/g.png --graph-png $T/./g.png $T/l.rlog
 cmp -s $T/l.rlog $T/l.keep || fail "the log was replaced"
 no_temps $T "refusals"
 # outputs of their own kind: '-' is stdout, a FIFO stays one
@@ -64,13 +54,13 @@ wait $reader
 [ -p $T/fifo ] && cmp -s $T/fifo.out $T/g-stdout.txt || fail "the FIFO was replaced or got another graph"
 
 # ---- unbounded inputs -----------------------------------------------------------------------
-run 1 "/dev/zero: larger than 16 MiB, the limit for map text" -q --graph-png $T/z.png --map /dev/zero $T/l.rlog
+run botmon 1 "/dev/zero: larger than 16 MiB, the limit for map text" -q --graph-png $T/z.png --map /dev/zero $T/l.rlog
 [ ! -e $T/z.png ] || fail "a picture over a map past its limit"
 
 # ---- numbers ------------------------------------------------------------------------------
-run 2 "--replay: the factor must be 0.001..1000000: '0x10' is not a decimal number" --replay=0x10 $T/l.rlog
-run 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" -q --graph-png $T/x.png --map $M/loop.map --start 1e308,0,0 $T/l.rlog
-run 2 "--timeout: '1.5' is not a whole number" --timeout 1.5 $T/l.rlog
+run botmon 2 "--replay: the factor must be 0.001..1000000: '0x10' is not a decimal number" --replay=0x10 $T/l.rlog
+run botmon 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" -q --graph-png $T/x.png --map $M/loop.map --start 1e308,0,0 $T/l.rlog
+run botmon 2 "--timeout: '1.5' is not a whole number" --timeout 1.5 $T/l.rlog
 [ ! -e $T/x.png ] || fail "a picture after a usage error"
 no_temps $T "the end"
 echo "robust botmon: all checks passed"

@@ -7,34 +7,24 @@
 # radio option errors are usage errors, a command the AI refuses fails the
 # run, and the JSON report is valid UTF-8.  Hostile inputs are made here.
 set -u
+. tests/scenarios/robust.inc
 T=$NAVBOT_TMP
 M=maps
-fail() { echo "FAIL: $*" >&2; exit 1; }
-run() {
-    want_rc=$1 want=$2
-    shift 2
-    rc=0
-    botsim "$@" > $T/out.txt 2> $T/err.txt || rc=$?
-    [ "$rc" -eq "$want_rc" ] || fail "botsim $*: status $rc, not $want_rc: $(cat $T/err.txt)"
-    [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "botsim $*: not one error line: $(cat $T/err.txt)"
-    grep -qF -- "$want" $T/err.txt || fail "botsim $*: '$(cat $T/err.txt)' does not say '$want'"
-}
-no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then fail "$2: temporary left: $(ls -A "$1")"; fi; }
 Q="--until 5 --quiet"
 
 # ---- unbounded inputs -------------------------------------------------------------
 start=$(date +%s)
-run 1 "/dev/zero: larger than 16 MiB, the limit for map text" /dev/zero $Q
-run 1 "/dev/zero: larger than 1 MiB, the limit for a truth file" $M/loop.map --truth /dev/zero $Q
-run 1 "/dev/zero: larger than 1 MiB, the limit for a command script" $M/loop.map --commands /dev/zero $Q
-run 1 "/dev/zero: larger than 16 MiB, the limit for a graph" $M/loop.map --graph-in /dev/zero $Q
-run 1 "/dev/zero: larger than 16 MiB, the limit for map text" $M/loop.map --robot /dev/zero $Q
+run botsim 1 "/dev/zero: larger than 16 MiB, the limit for map text" /dev/zero $Q
+run botsim 1 "/dev/zero: larger than 1 MiB, the limit for a truth file" $M/loop.map --truth /dev/zero $Q
+run botsim 1 "/dev/zero: larger than 1 MiB, the limit for a command script" $M/loop.map --commands /dev/zero $Q
+run botsim 1 "/dev/zero: larger than 16 MiB, the limit for a graph" $M/loop.map --graph-in /dev/zero $Q
+run botsim 1 "/dev/zero: larger than 16 MiB, the limit for map text" $M/loop.map --robot /dev/zero $Q
 [ $(( $(date +%s) - start )) -lt 30 ] || fail "the limits took more than 30 s"
 # NUL bytes in text: named by line, not silently cut
 printf 'map right\nend\0garbage\n' > $T/nul.txt
-run 1 "nul.txt:2: a NUL byte" $M/loop.map --commands $T/nul.txt $Q
+run botsim 1 "nul.txt:2: a NUL byte" $M/loop.map --commands $T/nul.txt $Q
 printf 'junction A 100 100\0\n' > $T/nul.truth
-run 1 "nul.truth:1: a NUL byte" $M/loop.map --truth $T/nul.truth $Q
+run botsim 1 "nul.truth:1: a NUL byte" $M/loop.map --truth $T/nul.truth $Q
 
 # ---- outputs that would destroy -------------------------------------------------------
 cp $M/test/corridor.map $T/m.map
@@ -42,17 +32,17 @@ cp $T/m.map $T/m.keep
 printf 'map right\n' > $T/s.txt
 cp $T/s.txt $T/s.keep
 cp $M/loop.truth $T/t.truth
-run 2 "m.map: the same file as the input" $T/m.map --robot $M/robot.map --report $T/m.map $Q
-run 2 "s.txt: the same file as the input" $M/loop.map --commands $T/s.txt --log $T/s.txt $Q
-run 2 "the same file as the output" $M/loop.map --report $T/t.truth --truth $T/t.truth $Q
+run botsim 2 "m.map: the same file as the input" $T/m.map --robot $M/robot.map --report $T/m.map $Q
+run botsim 2 "s.txt: the same file as the input" $M/loop.map --commands $T/s.txt --log $T/s.txt $Q
+run botsim 2 "the same file as the output" $M/loop.map --report $T/t.truth --truth $T/t.truth $Q
 cmp -s $T/t.truth $M/loop.truth || fail "the truth file was replaced"
 ln -s m.map $T/alias.json
-run 2 "the same file as the input" $T/m.map --robot $M/robot.map --graph $T/alias.json $Q
-run 2 "r.json: the same file as the output" $M/loop.map --report $T/r.json --graph $T/r.json $Q
-run 2 "the same file as the output" $M/loop.map --report $T/r.json --log $T/./r.json $Q
+run botsim 2 "the same file as the input" $T/m.map --robot $M/robot.map --graph $T/alias.json $Q
+run botsim 2 "r.json: the same file as the output" $M/loop.map --report $T/r.json --graph $T/r.json $Q
+run botsim 2 "the same file as the output" $M/loop.map --report $T/r.json --log $T/./r.json $Q
 cmp -s $T/m.map $T/m.keep && cmp -s $T/s.txt $T/s.keep || fail "an input was replaced"
 [ ! -e $T/r.json ] || fail "an output was written after a refusal"
-run 2 "standard input is read once, and both a map and --commands ask for it" - --commands - $Q < $T/m.map
+run botsim 2 "standard input is read once, and both a map and --commands ask for it" - --commands - $Q < $T/m.map
 no_temps $T "refusals"
 
 # ---- where outputs go ------------------------------------------------------------------
@@ -78,16 +68,16 @@ botsim $M/loop.map $Q --report $T/link.json || fail "--report through a symlink"
 no_temps $T "outputs"
 
 # ---- numbers and poses --------------------------------------------------------------------
-run 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" $M/loop.map --start 1e308,1,0 $Q
-run 2 "--start X,Y,DEG: '-1' out of range [0, 12800)" $M/loop.map --start -1,100,0 $Q
-run 2 "--until: '0x10' is not a decimal number" $M/loop.map --until 0x10 --quiet
-run 2 "--until: '1e-320' out of range [0.001, 1000000]" $M/loop.map --until 1e-320 --quiet
-run 2 "--seed: 'nan' is not a decimal number" $M/loop.map --seed nan $Q
+run botsim 2 "--start X,Y,DEG: '1e308' out of range [0, 12800)" $M/loop.map --start 1e308,1,0 $Q
+run botsim 2 "--start X,Y,DEG: '-1' out of range [0, 12800)" $M/loop.map --start -1,100,0 $Q
+run botsim 2 "--until: '0x10' is not a decimal number" $M/loop.map --until 0x10 --quiet
+run botsim 2 "--until: '1e-320' out of range [0.001, 1000000]" $M/loop.map --until 1e-320 --quiet
+run botsim 2 "--seed: 'nan' is not a decimal number" $M/loop.map --seed nan $Q
 # radio option errors are usage errors, and a long value is never cut to fit
-run 2 "--loss: '2' out of range [0, 1]" $M/loop.map --loss 2 $Q
-run 2 "--bandwidth: '0x10' is not a decimal number" $M/loop.map --bandwidth 0x10 $Q
+run botsim 2 "--loss: '2' out of range [0, 1]" $M/loop.map --loss 2 $Q
+run botsim 2 "--bandwidth: '0x10' is not a decimal number" $M/loop.map --bandwidth 0x10 $Q
 long=0.$(printf '%0150d' 0)1
-run 2 "radio option value too long" $M/loop.map --loss "$long" $Q
+run botsim 2 "radio option value too long" $M/loop.map --loss "$long" $Q
 # a .qt whose robot stands outside the world is refused like the map's
 printf 'robot 100 100 0\n' > $T/r.map
 mapedit build $M/loop.map -o $T/loop.qt || fail "build loop.qt"

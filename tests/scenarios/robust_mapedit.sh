@@ -6,46 +6,35 @@
 # read once, far-off moves are refused, and nothing leaves a temporary.
 # Every hostile input is made here.
 set -u
+. tests/scenarios/robust.inc
 T=$NAVBOT_TMP
 M=maps
-fail() { echo "FAIL: $*" >&2; exit 1; }
-# run WANT_RC WANT_TEXT ARGS...: the exit status, one error line holding WANT_TEXT
-run() {
-    want_rc=$1 want=$2
-    shift 2
-    rc=0
-    mapedit "$@" > $T/out.txt 2> $T/err.txt || rc=$?
-    [ "$rc" -eq "$want_rc" ] || fail "mapedit $*: status $rc, not $want_rc: $(cat $T/err.txt)"
-    [ "$(wc -l < $T/err.txt)" -eq 1 ] || fail "mapedit $*: not one error line: $(cat $T/err.txt)"
-    grep -qF -- "$want" $T/err.txt || fail "mapedit $*: '$(cat $T/err.txt)' does not say '$want'"
-}
-no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then fail "$2: temporary left: $(ls -A "$1")"; fi; }
 
 # ---- unbounded inputs hit their limit, at once ---------------------------------
 start=$(date +%s)
-run 1 "/dev/zero: larger than 16 MiB, the limit for map text" build /dev/zero -o $T/z.qt
+run mapedit 1 "/dev/zero: larger than 16 MiB, the limit for map text" build /dev/zero -o $T/z.qt
 printf 'include /dev/zero\n' > $T/inc.map
-run 1 "include: /dev/zero: larger than 16 MiB" build $T/inc.map -o $T/z.qt
+run mapedit 1 "include: /dev/zero: larger than 16 MiB" build $T/inc.map -o $T/z.qt
 head -c 20000000 /dev/zero | tr '\0' '\n' > $T/big.map
-run 1 "big.map: larger than 16 MiB" info $T/big.map
+run mapedit 1 "big.map: larger than 16 MiB" info $T/big.map
 # includes share the one limit: two 9 MiB halves are too much together
 head -c 9000000 /dev/zero | tr '\0' '\n' > $T/half.map
 printf 'include half.map\ninclude half.map\n' > $T/halves.map
-run 1 "include: $T/half.map: larger than 16 MiB" build $T/halves.map -o $T/z.qt
+run mapedit 1 "include: $T/half.map: larger than 16 MiB" build $T/halves.map -o $T/z.qt
 [ $(( $(date +%s) - start )) -lt 30 ] || fail "the limits took more than 30 s"
 [ ! -e $T/z.qt ] || fail "output written for an input over the limit"
 
 # ---- outputs that would destroy an input ----------------------------------------
 cp $M/test/corridor.map $T/a.map
 cp $T/a.map $T/a.keep
-run 2 "a.map: the same file as the input" build $T/a.map -o $T/a.map
-run 2 "the same file as the input" flatten $T/a.map -o $T/a.map
+run mapedit 2 "a.map: the same file as the input" build $T/a.map -o $T/a.map
+run mapedit 2 "the same file as the input" flatten $T/a.map -o $T/a.map
 ln -s a.map $T/alias.map
-run 2 "the same file as the input" flatten $T/a.map -o $T/alias.map
+run mapedit 2 "the same file as the input" flatten $T/a.map -o $T/alias.map
 ln $T/a.map $T/hard.map
-run 2 "the same file as the input" flatten $T/hard.map -o $T/a.map
+run mapedit 2 "the same file as the input" flatten $T/hard.map -o $T/a.map
 cmp -s $T/a.map $T/a.keep || fail "an input was replaced"
-run 2 "standard input is read once" build - - -o $T/s.qt < $T/a.map
+run mapedit 2 "standard input is read once" build - - -o $T/s.qt < $T/a.map
 no_temps $T "refusals"
 
 # ---- where an output goes ----------------------------------------------------------
@@ -71,13 +60,13 @@ cmp -s $T/fifo.out $T/loopflat.txt || fail "the FIFO's reader did not get the ma
 no_temps $T "outputs"
 
 # ---- numbers and poses -----------------------------------------------------------------
-run 2 "--extent: '0x100' is not a decimal number" build $M/loop.map -o $T/x.qt --extent 0x100
-run 2 "X: 'inf' is not a decimal number" ray $M/loop.map inf 2 0
-run 2 "--view: '1e308' out of range" render $M/loop.map -o $T/x.png --view 0,0,1e308,10
+run mapedit 2 "--extent: '0x100' is not a decimal number" build $M/loop.map -o $T/x.qt --extent 0x100
+run mapedit 2 "X: 'inf' is not a decimal number" ray $M/loop.map inf 2 0
+run mapedit 2 "--view: '1e308' out of range" render $M/loop.map -o $T/x.png --view 0,0,1e308,10
 printf 'group g {\nrect 100 100 50 50\n}\nmove g 1e308 1e308\nmove g -1e308 -1e308\nrobot 500 500 0\n' > $T/far.map
-run 1 "far.map:4: move: DX '1e308' out of range [-12800, 12800]" build $T/far.map -o $T/x.qt
+run mapedit 1 "far.map:4: move: DX '1e308' out of range [-12800, 12800]" build $T/far.map -o $T/x.qt
 printf 'robot -1 5 0\n' > $T/out.map
-run 1 "out.map:1: robot: -1 5 lies outside the world" build $T/out.map -o $T/x.qt
+run mapedit 1 "out.map:1: robot: -1 5 lies outside the world" build $T/out.map -o $T/x.qt
 # a NUL byte in a map is refused with its line
 printf 'line 0 0 10 10\nline 0 0\0 1 1\n' > $T/nul.map
 rc=0

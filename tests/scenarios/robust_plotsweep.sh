@@ -4,16 +4,8 @@
 # the one rule, a NUL is named, the picture must be a .png, and an output
 # that is the table is refused with the table untouched.
 set -u
+. tests/scenarios/robust.inc
 T=$NAVBOT_TMP
-fail() { echo "FAIL: $*" >&2; exit 1; }
-run() {
-    want_rc=$1 want=$2
-    shift 2
-    rc=0
-    plotsweep "$@" > $T/out.txt 2> $T/err.txt || rc=$?
-    [ "$rc" -eq "$want_rc" ] || fail "plotsweep $*: status $rc, not $want_rc: $(cat $T/err.txt)"
-    grep -qF -- "$want" $T/err.txt || fail "plotsweep $*: '$(cat $T/err.txt)' does not say '$want'"
-}
 tab=$(printf '\t')
 row() { printf '%s\t%s\t%s\t%s\t%s\n' "$@"; }
 { echo "# a sweep"; row loop noise 0 100 10; row loop noise "1 (default)" 90 10; row loop noise 2 40 10; } > $T/p.tsv
@@ -25,18 +17,18 @@ long=$(printf '%0700d' 0)
 { printf '# %s%sloop%snoise%s5%s0%s10\n' "$long" "$tab" "$tab" "$tab" "$tab" "$tab"; cat $T/p.tsv; } > $T/long.tsv
 plotsweep $T/long.tsv -o $T/long.png || fail "a long comment: $(cat $T/err.txt 2>/dev/null)"
 cmp -s $T/long.png $T/p.png || fail "a long comment changed the plot"
-run 1 "/dev/zero: larger than 16 MiB, the limit for a sweep table" /dev/zero -o $T/z.png
+run plotsweep 1 "/dev/zero: larger than 16 MiB, the limit for a sweep table" /dev/zero -o $T/z.png
 { cat $T/p.tsv; printf 'loop\tnoise\t3\t0x10\t10\n'; } > $T/hex.tsv
-run 1 "hex.tsv:5: '0x10' is not a decimal number" $T/hex.tsv -o $T/z.png
+run plotsweep 1 "hex.tsv:5: '0x10' is not a decimal number" $T/hex.tsv -o $T/z.png
 { cat $T/p.tsv; printf 'loop\tnoise\t3\t50\t1.5\n'; } > $T/frac.tsv
-run 1 "frac.tsv:5: '1.5' is not a whole number" $T/frac.tsv -o $T/z.png
+run plotsweep 1 "frac.tsv:5: '1.5' is not a whole number" $T/frac.tsv -o $T/z.png
 printf 'loop\tnoise\t0\t10\0\t10\n' > $T/nul.tsv
-run 1 "nul.tsv:1: a NUL byte" $T/nul.tsv -o $T/z.png
-run 2 "x.bmp: the picture is a PNG" $T/p.tsv -o $T/x.bmp
+run plotsweep 1 "nul.tsv:1: a NUL byte" $T/nul.tsv -o $T/z.png
+run plotsweep 2 "x.bmp: the picture is a PNG" $T/p.tsv -o $T/x.bmp
 [ ! -e $T/x.bmp ] && [ ! -e $T/z.png ] || fail "a picture after a refusal"
 cp $T/p.tsv $T/t.png
 cp $T/p.tsv $T/keep.tsv
-run 2 "t.png: the same file as the input" $T/t.png -o $T/t.png
+run plotsweep 2 "t.png: the same file as the input" $T/t.png -o $T/t.png
 cmp -s $T/t.png $T/keep.tsv || fail "the table was replaced"
-if ls -A $T | grep -q '^\.\|tmp'; then fail "temporary left: $(ls -A $T)"; fi
+no_temps $T "the end"
 echo "robust plotsweep: all checks passed"

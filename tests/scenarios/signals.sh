@@ -19,6 +19,18 @@ pause() { awk -v k="$1" -v lo="$2" -v hi="$3" 'BEGIN { srand(k * 7919 + 17); pri
 no_temps() { if ls -A "$1" | grep -q '^\.\|tmp'; then echo "temporary left in $1: $(ls -A "$1")"; return 1; fi; }
 prev() { for f in "$@"; do printf 'previous %s\n' "$f" > "$f"; done; }
 is_prev() { [ "$(cat "$1")" = "previous $1" ]; }
+# signalled K SIG LO HI CMD...: CMD in the background (output to out.txt,
+# err.txt), SIG after trial K's pause in [LO, HI); its status in rc
+signalled() {
+    k=$1 sig=$2 lo=$3 hi=$4
+    shift 4
+    "$@" > out.txt 2> err.txt &
+    pid=$!
+    sleep $(pause $k $lo $hi)
+    kill -$sig $pid 2>/dev/null
+    wait $pid
+    rc=$?
+}
 png_ok() { [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]; }
 graph_ok() { # the header's count of nodes is the number of node lines
     n=$(sed -n '1s/.*nodes=\([0-9]*\).*/\1/p' "$1")
@@ -30,13 +42,8 @@ botsim_trial() {
     sig=$1 k=$2 d=$T/botsim.$sig.$k
     mkdir -p $d && cd $d || return
     prev r.json g.txt l.jsonl x.rlog
-    botsim $OLDPWD/$M/loop.map --until 40 --realtime 60 --quiet --report r.json --graph g.txt --log l.jsonl \
-        --radio-log x.rlog --frames fr --every 4000 > out.txt 2> err.txt &
-    pid=$!
-    sleep $(pause $k 0.05 0.9)
-    kill -$sig $pid 2>/dev/null
-    wait $pid
-    rc=$?
+    signalled $k $sig 0.05 0.9 botsim $OLDPWD/$M/loop.map --until 40 --realtime 60 --quiet --report r.json \
+        --graph g.txt --log l.jsonl --radio-log x.rlog --frames fr --every 4000
     no_temps . || return
     if [ -d fr ]; then
         no_temps fr || return
@@ -64,12 +71,7 @@ mapedit_trial() {
     sig=$1 k=$2 d=$T/mapedit.$sig.$k
     mkdir -p $d && cd $d || return
     prev v.png
-    mapedit render $OLDPWD/$M/vansco.map -o v.png --scale 100 --grid > out.txt 2> err.txt &
-    pid=$!
-    sleep $(pause $k 0.02 0.5)
-    kill -$sig $pid 2>/dev/null
-    wait $pid
-    rc=$?
+    signalled $k $sig 0.02 0.5 mapedit render $OLDPWD/$M/vansco.map -o v.png --scale 100 --grid
     no_temps . || return
     if [ $rc -eq 0 ]; then
         cmp -s v.png $T/ref.png || { echo "FAIL: mapedit $sig $k: exit 0 but not the whole picture"; return; }
@@ -85,12 +87,7 @@ botmon_trial() {
     sig=$1 k=$2 d=$T/botmon.$sig.$k
     mkdir -p $d && cd $d || return
     prev g.txt g.png
-    botmon $T/l.rlog --replay 60 -q --graph g.txt --graph-png g.png > out.txt 2> err.txt &
-    pid=$!
-    sleep $(pause $k 0.05 0.9)
-    kill -$sig $pid 2>/dev/null
-    wait $pid
-    rc=$?
+    signalled $k $sig 0.05 0.9 botmon $T/l.rlog --replay 60 -q --graph g.txt --graph-png g.png
     no_temps . || return
     if is_prev g.txt && is_prev g.png && [ $rc -ne 0 ] && [ $sig = TERM ]; then echo cut; return; fi
     graph_ok g.txt && png_ok g.png || { echo "FAIL: botmon $sig $k: outputs neither old nor complete, rc $rc"; return; }
