@@ -159,7 +159,7 @@ LIB_USES_os      := c167 link api
 LIB_USES_c167    :=
 LIB_USES_board   := os c167 apihost link api
 LIB_USES_run     := draw sim world board view os c167 apihost link api
-LIB_USES_view    :=
+LIB_USES_view    := apihost link api
 
 LIB_PKG_sim  := ccd
 LIB_PKG_draw := cairo osmesa

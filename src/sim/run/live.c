@@ -10,13 +10,12 @@
  */
 #include "sim/run/live.h"
 
-#include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "api/host/num.h"
 #include "sim/sim_internal.h"
 #include "tools/view/view.h"
 
@@ -176,14 +175,6 @@ static void look(Live *lv, Session *s, uint32_t now)
 
 /* ---- what the page asks ------------------------------------------------------------- */
 
-static bool number(const char *s, double lo, double hi, double *v)
-{
-    char *end;
-    errno = 0;
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && isfinite(*v) && *v >= lo && *v <= hi;
-}
-
 static bool control(Live *lv, Session *s, const char *text, char *msg, size_t msglen)
 {
     char word[16] = "", arg[64] = "";
@@ -197,13 +188,13 @@ static bool control(Live *lv, Session *s, const char *text, char *msg, size_t ms
     } else if (strcmp(word, "resume") == 0 && n == 1) {
         lv->paused = lv->stepping = false;
         snprintf(msg, msglen, "running");
-    } else if (strcmp(word, "step") == 0 && (n == 1 || number(arg, 1, 3600000, &v))) {
+    } else if (strcmp(word, "step") == 0 && (n == 1 || num_parse(arg, (NumRange){ 1, 3.6e6, false, true }, &v, msg, msglen) == 0)) {
         uint32_t ms = n == 1 ? lv->step_ms : (uint32_t)v;
         lv->paused = false;
         lv->stepping = true;
         lv->step_end = now + ms;
         snprintf(msg, msglen, "stepping %u ms, to %.3f s", ms, lv->step_end / 1000.0);
-    } else if (strcmp(word, "speed") == 0 && n == 2 && (strcmp(arg, "max") == 0 || number(arg, 0.001, 1e6, &v))) {
+    } else if (strcmp(word, "speed") == 0 && n == 2 && (strcmp(arg, "max") == 0 || num_parse(arg, (NumRange){ 1e-3, 1e6, false, false }, &v, msg, msglen) == 0)) {
         session_set_realtime(s, v);
         snprintf(msg, msglen, v > 0 ? "speed %gx real time" : "as fast as possible", v);
     } else {

@@ -11,6 +11,9 @@
 #include "sim/world/map.h"
 #include "sim/world/scene.h"
 
+#include "api/host/infile.h"
+#include "api/host/num.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -26,6 +29,7 @@ typedef struct Parser {
     const char *name;
     int line;
     int includes;         /* nesting depth of include */
+    size_t text_used;     /* bytes of map text read so far, includes too (one limit for all) */
     char *err;
     size_t errlen;
     int stack[MAX_DEPTH]; /* open blocks; stack[0] is the top level */
@@ -55,16 +59,27 @@ static int fail(Parser *p, const char *fmt, ...)
     return -1;
 }
 
+/* A number by the one rule (src/api/host/num.h); ranges are the
+ * statements' own. */
 static bool parse_num(const char *s, double *v)
 {
-    char *end;
-    errno = 0;
-    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only: strtod would take hex */
-    double d = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(d)) return false;
-    *v = d;
-    return true;
+    char msg[160];
+    return num_parse(s, NUM_ANY, v, msg, sizeof msg) == 0;
 }
+
+/* Positional numeric argument i within r (a move's offset, a centre: a
+ * number so far out that adding and taking it away again loses the
+ * geometry is refused, not rounded to 0). */
+static int arg_range(Parser *p, int i, const char *what, NumRange r, double *v)
+{
+    char msg[200];
+    if (i >= p->ntok) return fail(p, "%s: missing %s", p->tok[0], what);
+    if (num_parse(p->tok[i], r, v, msg, sizeof msg) != 0) return fail(p, "%s: %s %s", p->tok[0], what, msg);
+    return 0;
+}
+
+#define MOVE_RANGE ((NumRange){ -MAP_WORLD_CM, MAP_WORLD_CM, false, false })
+#define POINT_RANGE ((NumRange){ -MAP_WORLD_CM, 2 * MAP_WORLD_CM, false, false })
 
 /* Positional numeric argument i (1-based after the keyword). */
 static int arg_num(Parser *p, int i, const char *what, double *v)
@@ -399,7 +414,8 @@ static int st_move(Parser *p)
 {
     int g;
     double dx, dy;
-    if (find_group(p, 1, &g) || arg_num(p, 2, "DX", &dx) || arg_num(p, 3, "DY", &dy)) return -1;
+    if (find_group(p, 1, &g) || arg_range(p, 2, "DX", MOVE_RANGE, &dx) || arg_range(p, 3, "DY", MOVE_RANGE, &dy))
+        return -1;
     if (p->ntok > 4) return fail(p, "move: unexpected '%s'", p->tok[4]);
     char err[MAP_ERR_MAX];
     return scene_move(&p->sc, g, dx, dy, err, sizeof err) == 0 ? 0 : fail(p, "%s", err);
@@ -413,7 +429,7 @@ static int st_rotate(Parser *p)
     bool has_about = false;
     if (p->ntok > 3) {
         if (strcmp(p->tok[3], "about") != 0) return fail(p, "rotate: unexpected '%s'", p->tok[3]);
-        if (arg_num(p, 4, "X", &about[0]) || arg_num(p, 5, "Y", &about[1])) return -1;
+        if (arg_range(p, 4, "X", POINT_RANGE, &about[0]) || arg_range(p, 5, "Y", POINT_RANGE, &about[1])) return -1;
         if (p->ntok > 6) return fail(p, "rotate: unexpected '%s'", p->tok[6]);
         has_about = true;
     }
@@ -691,8 +707,16 @@ static int st_include(Parser *p)
     } else {
         snprintf(path, sizeof path, "%s", p->tok[1]);
     }
-    FILE *f = fopen(path, "r");
-    if (f == NULL) return fail(p, "include: cannot open '%s'", path);
+    char *text, msg[MAP_ERR_MAX];
+    size_t len;
+    if (infile_read(path, "include", INFILE_MAP, p->text_used, &text, &len, msg, sizeof msg) != 0)
+        return fail(p, "include: %s", msg);
+    p->text_used += len;
+    FILE *f = len ? fmemopen(text, len, "r") : fmemopen((char[]){ '\n' }, 1, "r");
+    if (f == NULL) {
+        free(text);
+        return fail(p, "include: cannot read '%s'", path);
+    }
     const char *name = p->name;
     int line = p->line;
     p->name = path;
@@ -701,6 +725,7 @@ static int st_include(Parser *p)
     int rc = parse_stream(p, f);
     p->includes--;
     fclose(f);
+    free(text);
     if (rc != 0) return -1; /* the message names the included file */
     p->name = name;
     p->line = line;
@@ -823,6 +848,16 @@ static int parse_stream(Parser *p, FILE *f)
     return rc;
 }
 
+/* The bytes a seekable stream holds (0 if it cannot tell). */
+static size_t stream_size(FILE *f)
+{
+    long at = ftell(f);
+    if (at < 0 || fseek(f, 0, SEEK_END) != 0) return 0;
+    long end = ftell(f);
+    fseek(f, at, SEEK_SET);
+    return end > at ? (size_t)(end - at) : 0;
+}
+
 int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorld *out, char *err, size_t errlen)
 {
     Parser *p = malloc(sizeof *p);
@@ -835,7 +870,9 @@ int map_parse_files(FILE *const *fs, const char *const *names, size_t n, MapWorl
     parser_init(p, names[0], err, errlen);
     int rc = scene_init(&p->sc);
     if (rc != 0) snprintf(err, errlen, "%s: out of memory", names[0]);
-    /* one scene for all the files: a later one edits what an earlier one drew */
+    /* one scene for all the files: a later one edits what an earlier one
+     * drew; their text and every include's share one limit */
+    for (size_t i = 0; i < n; i++) p->text_used += stream_size(fs[i]);
     for (size_t i = 0; rc == 0 && i < n; i++) {
         p->name = names[i];
         p->line = 0;

@@ -19,6 +19,8 @@
  */
 #include "tools/view/view_hub.h"
 
+#include "api/host/num.h"
+
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -75,11 +77,10 @@ int view_parse_listen(const char *s, uint32_t *addr_be, uint16_t *port, char *er
         snprintf(host, sizeof host, "%.*s", (int)(colon - s), s);
         ps = colon + 1;
     }
-    char *end;
-    errno = 0;
-    long p = strtol(ps, &end, 10);
-    if (*ps < '0' || *ps > '9' || *end != '\0' || errno != 0 || p < 0 || p > 65535) {
-        snprintf(err, errlen, "'%.80s': the port must be 0..65535 (0: any free port)", s);
+    double p;
+    char why[120];
+    if (num_parse(ps, (NumRange){ 0, 65535, false, true }, &p, why, sizeof why) != 0) {
+        snprintf(err, errlen, "'%.80s': the port must be 0..65535 (0: any free port): %s", s, why);
         return -1;
     }
     struct in_addr a;
