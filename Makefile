@@ -84,8 +84,14 @@ endif
 #   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
 #   valgrind        callgrind's instruction counts for `make bench` (bench_ai)
 #   libmicrohttpd-dev  the live view's embedded HTTP server (botsim, botmon, mapedit --serve)
+#   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+#                   FFmpeg's libraries: botsim --video encodes, muxes and converts its frames
+#   ffmpeg          ffprobe, which the video test reads a written video back with
+#   chromium chromium-driver  headless Chromium and its WebDriver, the live view's browser test
+#   python3         the browser test's WebDriver client and the view scenarios (standard library only)
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
-        gcc-avr avr-libc clang libclang-rt-14-dev valgrind libmicrohttpd-dev
+        gcc-avr avr-libc clang libclang-rt-14-dev valgrind libmicrohttpd-dev \
+        libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg chromium chromium-driver python3
 
 # `make deps` installs what is missing (as root; otherwise it prints the
 # command).  Every build checks the same list first and stops with that
@@ -123,7 +129,7 @@ $(BUILD)/.deps-ok: Makefile
 define lazy_pkg
 $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka libmicrohttpd))
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 
 # ---------------------------------------------------------------------------
@@ -164,6 +170,7 @@ LIB_USES_view    := apihost link api
 LIB_PKG_sim  := ccd
 LIB_PKG_draw := cairo osmesa
 LIB_PKG_view := libmicrohttpd
+LIB_PKG_run  := libavformat libavcodec libswscale libavutil
 
 # Sources a build makes: the live view's page, embedded into libview as a
 # C array (the page stays a real file, src/tools/view/view.html).

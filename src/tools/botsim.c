@@ -33,6 +33,7 @@
 #include "sim/run/live.h"
 #include "tools/view/view.h"
 #include "sim/run/session.h"
+#include "sim/run/video.h"
 #include "sim/sim.h"
 
 /* The AIs botsim can run: the thesis's topological mapper and navigator. */
@@ -69,6 +70,10 @@ static const char usage[] =
     "                       real time unless --realtime says otherwise; without --commands the\n"
     "                       run goes on after its 'map right' until 'end', --until or Ctrl-C\n"
     "  --serve-paused       with --serve: start paused (resume from the page)\n"
+    "  --video FILE         the 2D view (with --3d the 3D view beside it) as a video, .mp4\n"
+    "                       (H.264) or .webm (VP9), 25 frames a second\n"
+    "  --video-rate S       simulated seconds a second of video (default 10)\n"
+    "  --video-size WxH     the video's size (default the 2D frames', twice as wide with --3d)\n"
     "  --start X,Y,DEG      start here instead of the map's placement\n"
     "  --start-jitter CM,DEG  displace the start at random by up to CM and DEG (seeded)\n"
     "  --ai-period MS       AI step period (default 35)\n"
@@ -99,7 +104,7 @@ static int bad_num(const char *opt, const char *msg)
 
 typedef struct Args {
     const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd, *serve;
-    bool quiet, have_start, have_period, have_every, have_camera, have_realtime, serve_paused;
+    bool quiet, have_start, have_period, have_every, have_camera, have_realtime, serve_paused, have_video_opt;
     SimPose start;
     SimOptions sim;
     SessionOptions ses;
@@ -180,6 +185,7 @@ static int parse(int argc, char **argv, Args *a)
         STR_OPT("--frames", ses.frames_dir)
         STR_OPT("--radio-log", ses.radio_log)
         STR_OPT("--serve", serve)
+        STR_OPT("--video", ses.video_path)
 #undef STR_OPT
         if (strcmp(o, "--seed") == 0) {
             rc = int_opt(argc, argv, &i, 0, 1e15, &v);
@@ -204,6 +210,24 @@ static int parse(int argc, char **argv, Args *a)
                 return bad("--3d-camera needs follow or overview, not", argv[i + 1]);
             a->ses.overview_3d = strcmp(argv[++i], "overview") == 0;
             a->have_camera = true;
+        } else if (strcmp(o, "--video-rate") == 0) {
+            rc = num_opt(argc, argv, &i, 0.04, 1e5, &a->ses.video_rate);
+            a->have_video_opt = true;
+        } else if (strcmp(o, "--video-size") == 0) {
+            /* WxH, even sides: what the encoders take */
+            const NumRange r[2] = { { 16, 8192, false, true }, { 16, 8192, false, true } };
+            double p[2];
+            char msg[200], list[64];
+            if (!has_next) return bad("missing value for", o);
+            snprintf(list, sizeof list, "%.60s", argv[i + 1]);
+            char *x = strchr(list, 'x');
+            if (x) *x = ',';
+            if (x == NULL || num_list(list, 2, r, p, msg, sizeof msg) != 0) return bad("--video-size needs WxH (16..8192 each)", argv[i + 1]);
+            if ((int)p[0] % 2 || (int)p[1] % 2) return bad("--video-size needs even sides", argv[i + 1]);
+            a->ses.video_width = (int)p[0];
+            a->ses.video_height = (int)p[1];
+            a->have_video_opt = true;
+            i++;
         } else if (strcmp(o, "--serve-paused") == 0) {
             a->serve_paused = true;
         } else if (strcmp(o, "--realtime") == 0) {
@@ -275,7 +299,11 @@ static int parse(int argc, char **argv, Args *a)
     }
     if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
     /* options that would otherwise do nothing */
-    if (a->ses.frames_3d && a->ses.frames_dir == NULL) return bad("--3d needs --frames DIR", NULL);
+    if (a->ses.frames_3d && a->ses.frames_dir == NULL && a->ses.video_path == NULL)
+        return bad("--3d needs --frames DIR or --video FILE", NULL);
+    if (a->have_video_opt && a->ses.video_path == NULL) return bad("--video-rate and --video-size need --video FILE", NULL);
+    if (a->ses.video_path && video_codec_for(a->ses.video_path) == NULL)
+        return bad("--video needs a .mp4 or .webm file name", a->ses.video_path);
     if (a->have_every && a->ses.frames_dir == NULL) return bad("--every needs --frames DIR", NULL);
     if (a->have_camera && !a->ses.frames_3d) return bad("--3d-camera needs --3d", NULL);
     if (a->ses.firmware && a->have_period)

@@ -147,6 +147,38 @@ Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, 
     return d;
 }
 
+Draw *draw_begin_image(DrawView view, char *err, size_t errlen)
+{
+    Format fmt;
+    int w, h;
+    if (check("(memory).png", view, &fmt, &w, &h, err, errlen) != 0) return NULL;
+    Draw *d = calloc(1, sizeof *d);
+    if (d == NULL) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    *d = (Draw){ .fmt = FMT_PNG, .view = view, .s = view.scale / 100.0, .w = w, .h = h };
+    d->surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+    if (cairo_surface_status(d->surface) != CAIRO_STATUS_SUCCESS) {
+        snprintf(err, errlen, "a picture of %d x %d: %s", w, h, cairo_status_to_string(cairo_surface_status(d->surface)));
+        draw_abort(d);
+        return NULL;
+    }
+    d->cr = cairo_create(d->surface);
+    cairo_set_source_rgb(d->cr, 1, 1, 1);
+    cairo_paint(d->cr);
+    cairo_set_line_cap(d->cr, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_join(d->cr, CAIRO_LINE_JOIN_ROUND);
+    return d;
+}
+
+const uint8_t *draw_pixels(Draw *d, int *stride)
+{
+    cairo_surface_flush(d->surface);
+    *stride = cairo_image_surface_get_stride(d->surface);
+    return cairo_image_surface_get_data(d->surface);
+}
+
 Draw *draw_begin(const char *path, DrawView view, char *err, size_t errlen)
 {
     if (draw_check(path, view, err, errlen) != 0) return NULL;

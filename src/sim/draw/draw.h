@@ -49,6 +49,14 @@ int draw_check(const char *path, DrawView view, char *err, size_t errlen);
  * discards it. */
 Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, size_t errlen);
 
+/* A picture in memory only (the frames of a video): draw into it, read
+ * its pixels with draw_pixels, free it with draw_abort. */
+Draw *draw_begin_image(DrawView view, char *err, size_t errlen);
+/* The pixels of a picture from draw_begin_image: 32-bit words in cairo's
+ * native ARGB order (B, G, R, A bytes on a little-endian machine), `stride`
+ * bytes a row, draw_size's width and height. */
+const uint8_t *draw_pixels(Draw *d, int *stride);
+
 /* Finish: write the picture (and, after draw_begin, commit the file) and
  * free the canvas.  Returns 0, or -1 with a message; after draw_begin
  * nothing is left behind on failure. */

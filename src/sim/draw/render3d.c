@@ -583,6 +583,26 @@ static int render(const Render3dScene *sc, const Prep *p, GLubyte *rgba, int wid
  * sanitizer builds hide leaks allocated inside libOSMesa with the
  * LeakSanitizer hook in tests/san_hooks.c. */
 
+int render3d_rgba(const Render3dScene *sc, int width, int height, uint8_t *rgba, char *err, size_t errlen)
+{
+    if (sc == NULL || width < 1 || height < 1 || width > RENDER3D_MAX_SIDE || height > RENDER3D_MAX_SIDE) {
+        snprintf(err, errlen, "3D frame of %d x %d pixels (each side must be 1 to %d)", width, height, RENDER3D_MAX_SIDE);
+        return -1;
+    }
+    Prep p = { 0 };
+    scene_bounds(sc, &p);
+    int rc = -1;
+    if (prep_wedge(sc, &p) != 0 || prep_lid(sc, &p) != 0) {
+        snprintf(err, errlen, "3D frame: out of memory");
+    } else {
+        p.view = sc->camera == RENDER3D_FOLLOW ? follow_view(sc) : overview_view(&p, (double)width / height);
+        rc = render(sc, &p, rgba, width, height, "3D frame", err, errlen);
+    }
+    free(p.wedge);
+    free(p.lid);
+    return rc;
+}
+
 int render3d_png(const Render3dScene *sc, int width, int height, const char *path, char *err, size_t errlen)
 {
     const char *name = path != NULL ? path : "(no path)";

@@ -13,6 +13,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "sim/world/map.h"
 #include "sim/sim.h"
@@ -36,5 +37,9 @@ typedef struct Render3dScene {
 /* Render `sc` at width x height pixels and write it to `path` (PNG,
  * atomically).  Returns 0, or -1 with a message. */
 int render3d_png(const Render3dScene *sc, int width, int height, const char *path, char *err, size_t errlen);
+
+/* Render into memory (a video's frames): width x height pixels of R, G,
+ * B, A bytes, rows bottom-up as GL gives them.  Returns 0, or -1. */
+int render3d_rgba(const Render3dScene *sc, int width, int height, uint8_t *rgba, char *err, size_t errlen);
 
 #endif

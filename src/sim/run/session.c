@@ -19,6 +19,7 @@
 #include "sim/draw/draw.h"
 #include "sim/run/hil.h"
 #include "sim/run/radio.h"
+#include "sim/run/video.h"
 #include "sim/draw/render3d.h"
 #include "sim/sim_internal.h"
 
@@ -92,6 +93,13 @@ struct Session {
     /* the pose the internal monitor last received (robot frame) */
     bool have_reported;
     double reported[3];
+    /* --video: the encoder, a frame every video_every ms, drawn into vbuf
+     * (width vw; the 2D view vpart wide at the left, the 3D view beside it) */
+    Video *video;
+    uint32_t next_video, video_every;
+    DrawView vview;
+    int vw, vh, vpart;
+    uint8_t *vbuf, *v3d;
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -647,6 +655,40 @@ static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
     draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
 }
 
+/* The 3D scene as it is now, for a frame or the video. */
+static void scene3d(Session *s, Render3dScene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->world = s->world;
+    sc->robot = sim_robot_map(s->robot);
+    sc->pose = sim_pose(s->sim);
+    sc->beam = s->robot->beam;
+    sc->nbeam = s->robot->nbeam;
+    sc->camera = s->opt.overview_3d ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW;
+    if (!s->opt.overview_3d) {
+        /* a wall behind the robot would hide it: the camera comes in
+         * front of that wall */
+        double clear = sim_clear_distance(s->sim, sc->pose.x, sc->pose.y, sc->pose.heading + 180, 250);
+        sc->follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
+    }
+    if (sim_sonar_last(s->sim, &sc->sonar_x, &sc->sonar_y, &sc->sonar_dir, &sc->sonar_range)) sc->have_sonar = true;
+    for (int k = 0; k < RP_IR_COUNT; k++) {
+        sc->ir_hit[k] = sim_ir_ray(s->sim, k, &sc->ir[k][0], &sc->ir[k][1], &sc->ir[k][2], &sc->ir[k][3]) &&
+                        sim_ir_value(s->sim, k) != IR_NONE;
+    }
+}
+
+/* What a 2D frame shows: the scene, the sensors, the time, the LCD. */
+static void frame2d(Session *s, Draw *d, DrawView v)
+{
+    draw_scene(s, d, false);
+    draw_sensors(s, d);
+    char text[128];
+    snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
+    draw_text(d, 10, 20, 14, text);
+    if (s->hil) draw_lcd_inset(s, d, v);
+}
+
 static int write_frame(Session *s)
 {
     char path[4096], err[MAP_ERR_MAX];
@@ -657,12 +699,7 @@ static int write_frame(Session *s)
         set_err(s, err);
         return -1;
     }
-    draw_scene(s, d, false);
-    draw_sensors(s, d);
-    char text[128];
-    snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
-    draw_text(d, 10, 20, 14, text);
-    if (s->hil) draw_lcd_inset(s, d, v);
+    frame2d(s, d, v);
     if (draw_end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -670,30 +707,101 @@ static int write_frame(Session *s)
     if (s->opt.frames_3d) {
         snprintf(path, sizeof path, "%s/frame%05u-3d.png", s->opt.frames_dir, s->frame_no);
         Render3dScene sc;
-        memset(&sc, 0, sizeof sc);
-        sc.world = s->world;
-        sc.robot = sim_robot_map(s->robot);
-        sc.pose = sim_pose(s->sim);
-        sc.beam = s->robot->beam;
-        sc.nbeam = s->robot->nbeam;
-        sc.camera = s->opt.overview_3d ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW;
-        if (!s->opt.overview_3d) {
-            /* a wall behind the robot would hide it: the camera comes in
-             * front of that wall */
-            double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
-            sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
-        }
-        if (sim_sonar_last(s->sim, &sc.sonar_x, &sc.sonar_y, &sc.sonar_dir, &sc.sonar_range)) sc.have_sonar = true;
-        for (int k = 0; k < RP_IR_COUNT; k++) {
-            sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&
-                           sim_ir_value(s->sim, k) != IR_NONE;
-        }
+        scene3d(s, &sc);
         if (render3d_png(&sc, 800, 600, path, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
         }
     }
     s->frame_no++;
+    return 0;
+}
+
+/* ---- the video ---------------------------------------------------------------------- */
+
+#define VIDEO_FPS 25
+
+/* The 2D view for a box of w x h pixels: the frames' view (the map's
+ * bounds and 50 cm) scaled to fit and centred, exactly that size. */
+static DrawView video_view(const Session *s, int w, int h)
+{
+    DrawView v = draw_view_fit(s->world, 40, 50);
+    double sc = fmin(w / (v.x1 - v.x0), h / (v.y1 - v.y0)); /* px per cm */
+    double cx = (v.x0 + v.x1) / 2, cy = (v.y0 + v.y1) / 2;
+    /* a hair inside, so that rounding up never makes it a pixel larger */
+    double hw = (w - 0.01) / sc / 2, hh = (h - 0.01) / sc / 2;
+    return (DrawView){ cx - hw, cy - hh, cx + hw, cy + hh, sc * 100 };
+}
+
+static int video_setup(Session *s, char *err, size_t errlen)
+{
+    const SessionOptions *o = &s->opt;
+    int parts = o->frames_3d ? 2 : 1;
+    if (o->video_width > 0) {
+        s->vw = o->video_width;
+        s->vh = o->video_height;
+        s->vpart = s->vw / parts;
+    } else {
+        DrawView v = draw_view_fit(s->world, 40, 50);
+        s->vpart = ((int)ceil((v.x1 - v.x0) * 0.4) + 1) & ~1;
+        s->vh = ((int)ceil((v.y1 - v.y0) * 0.4) + 1) & ~1;
+        s->vw = s->vpart * parts;
+    }
+    if (s->vpart < 8 || s->vh < 8) {
+        snprintf(err, errlen, "%s: a video of %d x %d is too small", o->video_path, s->vw, s->vh);
+        return -1;
+    }
+    s->vview = video_view(s, s->vpart, s->vh);
+    s->vbuf = calloc((size_t)s->vw * (size_t)s->vh, 4);
+    s->v3d = o->frames_3d ? malloc((size_t)s->vpart * (size_t)s->vh * 4) : NULL;
+    if (s->vbuf == NULL || (o->frames_3d && s->v3d == NULL)) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    double rate = o->video_rate > 0 ? o->video_rate : 10;
+    s->video_every = (uint32_t)fmax(1, round(rate * 1000 / VIDEO_FPS));
+    s->video = video_open(o->video_path, s->vw, s->vh, VIDEO_FPS, err, errlen);
+    return s->video ? 0 : -1;
+}
+
+/* GL's bottom-up R, G, B, A rows into the frame's native words, at x0. */
+static void paste_3d(Session *s, int x0)
+{
+    for (int y = 0; y < s->vh; y++) {
+        const uint8_t *src = s->v3d + (size_t)(s->vh - 1 - y) * (size_t)s->vpart * 4;
+        uint32_t *dst = (uint32_t *)(void *)(s->vbuf + ((size_t)y * (size_t)s->vw + (size_t)x0) * 4);
+        for (int x = 0; x < s->vpart; x++, src += 4) dst[x] = 0xff000000u | (uint32_t)src[0] << 16 | (uint32_t)src[1] << 8 | src[2];
+    }
+}
+
+static int video_add(Session *s)
+{
+    char err[MAP_ERR_MAX];
+    Draw *d = draw_begin_image(s->vview, err, sizeof err);
+    if (d == NULL) {
+        set_err(s, err);
+        return -1;
+    }
+    frame2d(s, d, s->vview);
+    int stride, w, h;
+    const uint8_t *px = draw_pixels(d, &stride);
+    draw_size(d, &w, &h);
+    for (int y = 0; y < s->vh && y < h; y++)
+        memcpy(s->vbuf + (size_t)y * (size_t)s->vw * 4, px + (size_t)y * (size_t)stride, (size_t)(w < s->vpart ? w : s->vpart) * 4);
+    draw_abort(d);
+    if (s->v3d) {
+        Render3dScene sc;
+        scene3d(s, &sc);
+        if (render3d_rgba(&sc, s->vpart, s->vh, s->v3d, err, sizeof err) != 0) {
+            set_err(s, err);
+            return -1;
+        }
+        paste_3d(s, s->vw - s->vpart);
+    }
+    if (video_frame(s->video, s->vbuf, s->vw * 4, err, sizeof err) != 0) {
+        set_err(s, err);
+        return -1;
+    }
     return 0;
 }
 
@@ -797,6 +905,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
         s->log = outfile_stream(s->log_out);
     }
     if (s->opt.watch && (s->evf = open_memstream(&s->evmem, &s->evsize)) == NULL) goto oom;
+    if (s->opt.video_path && video_setup(s, err, errlen) != 0) goto fail;
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
         goto fail;
@@ -848,6 +957,9 @@ void session_free(Session *s)
     robot_platform_set(NULL);
     if (s->evf) fclose(s->evf);
     free(s->evmem);
+    video_free(s->video); /* not finished: its temporary goes */
+    free(s->vbuf);
+    free(s->v3d);
     free(s->cmds);
     free(s->backlog);
     free(s->nodes);
@@ -914,6 +1026,10 @@ static int one_ms(Session *s, bool ai_on)
         }
     }
     if (now % TRAIL_EVERY_MS == 0) trail_add(s);
+    if (s->video && now >= s->next_video) {
+        if (video_add(s) != 0) return -1;
+        s->next_video = now + s->video_every;
+    }
     if (s->opt.frames_dir && now >= s->next_frame) {
         if (write_frame(s) != 0) return -1;
         s->next_frame = now + s->opt.frame_every_ms;
@@ -1357,13 +1473,18 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
     for (int k = 0; k < OUT_N; k++) {
         if (s->out[k] && fill_output(s, k, err, errlen) != 0) return -1;
     }
-    OutFile *all[OUT_N + 2] = { s->log_out };
+    OutFile *all[OUT_N + 3] = { s->log_out };
     if (s->radio && radio_record_end(s->radio, &all[1], err, errlen) != 0) return -1;
+    if (s->video && video_finish(s->video, err, errlen) != 0) {
+        outfile_discard(all[1]); /* the radio log, ended: nobody else holds it now */
+        return -1;
+    }
     for (int k = 0; k < OUT_N; k++) all[2 + k] = s->out[k];
+    all[OUT_N + 2] = s->video ? video_output(s->video) : NULL; /* finished: video_free leaves it alone */
     s->log_out = NULL;
     s->log = NULL;
     memset(s->out, 0, sizeof s->out);
-    return outfile_commit(all, OUT_N + 2, err, errlen);
+    return outfile_commit(all, OUT_N + 3, err, errlen);
 }
 
 int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
