@@ -394,6 +394,8 @@ scenarios: $(BINS) $(ALL_LIBS)
 
 bench: all $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
+	@echo "== bench_view (botsim with the live view: tests/bench_view.sh)"
+	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench_view.sh
 	@echo "== firmware sizes (make portcheck, make firmware-size)"
 	@$(PORTCHECK)
 	@$(FW_SIZE_REPORT)

@@ -3,10 +3,11 @@
  *
  * Everything here runs on the run thread, inside the session's loop; the
  * view's HTTP threads only ever meet it through the view's exchange.  The
- * per-millisecond path (tick) is a relaxed atomic load for requests and a
- * comparison of simulated times; the wall clock is read, and events made,
- * only while a page watches, every 10 simulated ms, and a tick event goes
- * out at most every 33 ms of wall time, however fast the run.
+ * session calls tick every 10 simulated ms (and at a step's end to the
+ * millisecond), a comparison in its loop the other nine: tick looks at
+ * the request queue (a relaxed atomic load) and, only while a page
+ * watches, reads the wall clock and makes events; a tick event goes out
+ * at most every 33 ms of wall time, however fast the run.
  */
 #include "sim/run/live.h"
 
@@ -19,7 +20,7 @@
 #include "sim/sim_internal.h"
 #include "tools/view/view.h"
 
-#define LOOK_EVERY_MS 10      /* simulated ms between looks while watched */
+#define LOOK_EVERY_MS 10      /* simulated ms between ticks: requests and, while watched, looks */
 #define TICK_WALL_S (1.0 / 30) /* at most this many tick events a wall second */
 #define RT_WINDOW_S 0.5       /* the real-time factor over at least this long */
 #define PAUSED_WAIT_MS 250    /* a paused run looks at its queue this often */
@@ -34,7 +35,6 @@ struct Live {
     bool paused;
     bool stepping;
     uint32_t step_end;
-    uint32_t next_look;
     double last_tick_wall;
     double rt, rt_wall;       /* the measured factor, and when it was measured */
     uint32_t rt_ms;
@@ -244,7 +244,9 @@ static void start(Live *lv, Session *s)
     publish_run(lv, s);
 }
 
-static void tick(void *ctx, Session *s)
+/* Every LOOK_EVERY_MS (and at a step's end, to the millisecond): the
+ * page's requests, a pause, and while watched a look. */
+static uint32_t tick(void *ctx, Session *s)
 {
     Live *lv = ctx;
     uint32_t now = sim_time_ms(session_sim(s));
@@ -252,10 +254,10 @@ static void tick(void *ctx, Session *s)
     if (lv->stepping && now >= lv->step_end) lv->stepping = false, lv->paused = true;
     if (view_pending(lv->view)) serve(lv, s);
     if (lv->paused) hold(lv, s);
-    if (now >= lv->next_look && view_watched(lv->view)) {
-        lv->next_look = now + LOOK_EVERY_MS;
-        look(lv, s, now);
-    }
+    now = sim_time_ms(session_sim(s));
+    if (view_watched(lv->view)) look(lv, s, now);
+    uint32_t next = now + LOOK_EVERY_MS;
+    return lv->stepping && lv->step_end < next ? lv->step_end : next;
 }
 
 /* ---- life cycle ------------------------------------------------------------------- */

@@ -13,8 +13,10 @@
  * waits inside the tick, on the view's request queue, so a paused run
  * costs nothing), resume, step (run MS more, then pause: by default one
  * AI period), speed (a real-time factor, or max), and commands-file lines
- * (session_command).  With nobody watching a tick costs a call and two
- * comparisons: nothing is sampled and nothing formatted.
+ * (session_command), looked for every 10 simulated ms.  With nobody
+ * watching, the run loop pays one comparison a millisecond and a call
+ * every ten: nothing is sampled and nothing formatted but the log's own
+ * events (kept for a page that comes).
  */
 #ifndef LIVE_H
 #define LIVE_H

@@ -90,6 +90,7 @@ struct Session {
     /* --realtime's anchor: this wall time was this simulated time */
     double pace_wall;
     uint32_t pace_ms;
+    uint32_t watch_next;   /* the simulated ms the watch wants its next tick at */
     /* the pose the internal monitor last received (robot frame) */
     bool have_reported;
     double reported[3];
@@ -1050,7 +1051,7 @@ double session_realtime(const Session *s) { return s->opt.realtime; }
 static void after_ms(Session *s, double *last)
 {
     if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, last);
-    if (s->opt.watch) s->opt.watch->tick(s->opt.watch->ctx, s);
+    if (s->opt.watch && sim_time_ms(s->sim) >= s->watch_next) s->watch_next = s->opt.watch->tick(s->opt.watch->ctx, s);
     pace(s);
 }
 

@@ -67,13 +67,15 @@ typedef struct Session Session;
 /* Someone watching the run as it goes (the live view, src/sim/run/live.h).
  * `event` gets every event of the log, formatted once: the JSON object
  * --log writes as a line (without its newline), even when there is no
- * log.  `tick` is called after every simulated millisecond, from the run
- * loop itself: it may issue commands (session_command), change the pace
+ * log.  `tick` is called from the run loop after a simulated millisecond,
+ * the first one and then whenever the simulated time reaches what its
+ * last call returned (so that a watch costs the loop one comparison a
+ * millisecond): it may issue commands (session_command), change the pace
  * (session_set_realtime), or hold the run (a pause) by not returning. */
 typedef struct SessionWatch {
     void *ctx;
     void (*event)(void *ctx, const char *json, size_t len);
-    void (*tick)(void *ctx, Session *s);
+    uint32_t (*tick)(void *ctx, Session *s); /* returns the simulated ms to be called again at */
 } SessionWatch;
 
 typedef struct SessionOptions {
