@@ -9,8 +9,13 @@
 #      counterpart of the thesis's figure 5-2), a handful of 2D and 3D
 #      frames, the report, the event log and the radio log in out/;
 #   4. botmon decodes the radio log and rebuilds the robot's graph from
-#      the packets alone, which must equal the graph botsim saw.
-# Everything is deterministic (seed 1); it takes a few seconds (about 4 s on the 2-core build machine).
+#      the packets alone, which must equal the graph botsim saw;
+#   5. the run as a video (vansco.mp4, 2D and 3D side by side, 200
+#      simulated seconds a second), and a screenshot of the live view
+#      (vansco-view.png) taken by headless Chromium while botsim --serve
+#      runs the same job (skipped, saying so, without chromium).
+# Everything is deterministic (seed 1) but the screenshot; it takes about half a
+# minute on the 2-core build machine (the video a third of it, the page the rest).
 set -eu
 PATH="$NAVBOT_BIN:$PATH"
 O=out
@@ -37,8 +42,8 @@ say "mapping maps/vansco.map, then 4 routes (botsim, seed 1)"
 botsim maps/vansco.map --seed 1 --commands $O/demo.commands --until 6000 \
     --truth maps/vansco.truth --report $O/vansco-report.json --graph $O/vansco.graph \
     --graph-png $O/vansco-graph.png --log $O/vansco-log.jsonl --radio-log $O/vansco.radio \
-    --frames $O/frames --every 240000 --3d
-say "graph figure: $O/vansco-graph.png; frames: $O/frames/ ($(ls $O/frames | wc -l) files)"
+    --frames $O/frames --every 240000 --3d --video $O/vansco.mp4 --video-rate 200
+say "graph figure: $O/vansco-graph.png; frames: $O/frames/ ($(ls $O/frames | wc -l) files); video: $O/vansco.mp4"
 
 # the monitor's side: the same graph from the radio packets alone
 botmon --quiet --stats --graph $O/botmon.graph $O/vansco.radio | sed 's/^/demo: botmon: /'
@@ -54,3 +59,26 @@ else
 fi
 rm -f $O/sim.tmp $O/mon.tmp
 say "report: $O/vansco-report.json, log: $O/vansco-log.jsonl, radio: $O/vansco.radio"
+
+# the live view: the same job served, a screenshot of the page part way
+if command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1; then
+    botsim maps/vansco.map --seed 1 --commands $O/demo.commands --serve 0 --realtime 200 --quiet 2>$O/serve.err &
+    pid=$!
+    url=""
+    i=0
+    while [ -z "$url" ] && [ $i -lt 300 ]; do
+        sleep 0.1
+        url=$(sed -n 's/^botsim: view: //p' $O/serve.err)
+        i=$((i + 1))
+    done
+    if [ -n "$url" ] && python3 tests/browser/view_check.py shot "$url" $O/vansco-view.png 6 >/dev/null; then
+        say "the live view (botsim --serve, as a browser shows it): $O/vansco-view.png"
+    else
+        say "no screenshot of the live view: $(cat $O/serve.err)"
+    fi
+    kill $pid 2>/dev/null
+    wait $pid 2>/dev/null || true
+    rm -f $O/serve.err
+else
+    say "no screenshot of the live view: chromium or chromedriver missing (make deps installs them)"
+fi
