@@ -15,7 +15,7 @@
 #      (vansco-view.png) taken by headless Chromium while botsim --serve
 #      runs the same job (skipped, saying so, without chromium).
 # Everything is deterministic (seed 1) but the screenshot; it takes about half a
-# minute on the 2-core build machine (the video a third of it, the page the rest).
+# minute on the 2-core build machine, most of it the video and the screenshot.
 set -eu
 PATH="$NAVBOT_BIN:$PATH"
 O=out
