@@ -173,7 +173,11 @@ C99_LIBS := c167 board
 # The programs, and the libraries each is linked with (with all they use).
 TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
 TOOL_USES_mapedit   := draw world apihost
-TOOL_USES_botsim    := run ai
+TOOL_USES_botsim    := run
+# botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
+# robot_api.h calls, and only those, for the AI's shared object to call.
+TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist
+TOOL_DEPS_botsim    := $(B)/robot_api.dynlist
 TOOL_USES_botmon    := draw world apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
@@ -268,12 +272,40 @@ pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 # botmon and mapedit neither link libccd nor OSMesa, and no program links
 # cmocka.
 define tool_rule
-$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ)
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
+
+# The names robot_api.h declares, as a linker dynamic list.
+$(B)/robot_api.dynlist: include/robot_api.h | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(Q){ echo '{'; sed -n 's/^[a-z_0-9 ]*[ *]\([A-Z][A-Za-z0-9]*\)(.*;.*/  \1;/p' $<; echo '};'; } > $@
+
+# The AIs botsim offers by name: the topological AI (src/ai) and each
+# example (src/ai/examples/NAME/), built as shared objects into
+# $(B)/lib/navbot/ai/NAME.so (installed as PREFIX/lib/navbot/ai/) and
+# loaded by the same path as a user's AI.  Their objects are compiled
+# again position-independent, with the portable code's flags.
+AI_EXAMPLES := $(notdir $(patsubst %/,%,$(wildcard src/ai/examples/*/)))
+BUILTIN_AIS := topo $(AI_EXAMPLES)
+AI_SO := $(foreach a,$(BUILTIN_AIS),$(B)/lib/navbot/ai/$(a).so)
+ai_so_src = $(if $(filter topo,$(1)),$(call lib_src,ai),$(wildcard src/ai/examples/$(1)/*.c))
+pic = $(patsubst %.c,$(B)/pic/%.o,$(1))
+$(B)/pic/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(PORT_STD) $(PORT_WARN) -fPIC $(OPT) $(WARN) $(SANFLAGS) -Iinclude -I$(<D) $(DEPFLAGS) -c $< -o $@
+define ai_so_rule
+$(B)/lib/navbot/ai/$(1).so: $(call pic,$(call ai_so_src,$(1)))
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)$$(CC) -shared $$(OPT) $$^ -o $$@
+endef
+$(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
+-include $(patsubst %.o,%.d,$(call pic,$(foreach a,$(BUILTIN_AIS),$(call ai_so_src,$(a)))))
 
 # Unit suites, benchmarks and fuzz replays link every host library (a test
 # may reach into any layer); AI suites link the cmocka mock of robot_api.h
@@ -326,7 +358,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 .PHONY: all build demo test unit scenarios bench portcheck fuzz clean
 all: build
 
-build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
+build: $(ALL_LIBS) $(BINS) $(AI_SO) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
@@ -348,7 +380,7 @@ RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
 	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
-san-units: $(UNITS) $(REPLAYS) $(BINS)
+san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@$(PORTCHECK)

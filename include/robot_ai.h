@@ -30,6 +30,7 @@
 #define ROBOT_AI_H
 
 #include <stdbool.h>
+#include <stddef.h> /* NULL, for an entry an AI has not */
 #include <stdint.h>
 
 #include "robot_api.h"

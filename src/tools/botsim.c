@@ -4,7 +4,8 @@
  * botsim MAP [options]: load the world (.map or .qt) and the robot model,
  * make a simulator and a session (src/sim/run/session.h), run it, and write
  * what was asked for.  This file is only option parsing and wiring; the
- * AIs botsim offers are the table below.  Options are checked before
+ * AI is found and loaded by src/sim/run/aiload.h, the built-in one as a
+ * user's own.  Options are checked before
  * anything runs, every error is one line naming what is wrong, and every
  * output is written under a temporary name and renamed into place.
  */
@@ -15,23 +16,26 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "ai/ai.h"
 #include "api/host/graph_io.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
 #include "sim/run/session.h"
 #include "sim/sim.h"
 
-/* The AIs botsim can run: the thesis's topological mapper and navigator. */
-static const RobotAi *const ais[] = { &robot_ai, NULL };
-
 static const char usage[] =
     "usage: botsim MAP [options]\n"
     "  MAP                  a .map or .qt world with a robot placement\n"
     "  --robot FILE         robot model (default: robot.map beside MAP, else the maps/robot.map\n"
     "                       of botsim's source tree (../../maps from build/bin), else ./maps/robot.map)\n"
-    "  --ai NAME            the AI to run: topo (default: the topological mapper and\n"
-    "                       navigator of src/ai) or none (the script drives the robot)\n"
+    "  --ai AI              the AI to run (docs/your-ai.md): topo (default: the topological\n"
+    "                       mapper and navigator of src/ai), another built-in by name (the\n"
+    "                       examples: wallfollow, bounce), FILE.so, FILE.c or DIR (your own,\n"
+    "                       compiled with the system's cc and cached), or none (the script\n"
+    "                       drives the robot)\n"
+    "  --ai-hang SECONDS    stop an AI step that has not returned after this long (default 10)\n"
+    "  --ai-count           count each AI step's instructions, where the host allows it\n"
+    "  --ai-strict          an AI step longer than the robot's 35 ms step ends the run (without\n"
+    "                       it, overruns are counted in the report and warned of)\n"
     "  --commands FILE|-    the script: AI commands and robot commands (docs/simulator.md)\n"
     "  --seed N             random seed (default 1)\n"
     "  --noise LEVEL        0 exact, 1 realistic (default), higher harsher\n"
@@ -80,19 +84,12 @@ static bool number(const char *s, double *v)
 typedef struct Args {
     const char *map, *robot, *ai, *commands, *report, *graph, *graph_png, *graph_in, *truth, *lcd;
     bool quiet, have_start, have_period, have_every, have_camera;
+    AiloadOptions ai_opt;
     SimPose start;
     SimOptions sim;
     SessionOptions ses;
     char radio_buf[16][80];
 } Args;
-
-static const RobotAi *find_ai(const char *name)
-{
-    for (size_t i = 0; ais[i]; i++) {
-        if (strcmp(ais[i]->name, name) == 0) return ais[i];
-    }
-    return NULL;
-}
 
 /* A numeric option: the next argument within [lo, hi]. */
 static int num_opt(int argc, char **argv, int *i, double lo, double hi, double *out)
@@ -136,6 +133,7 @@ static int parse(int argc, char **argv, Args *a)
     a->sim = sim_options_default();
     a->ses = session_options_default();
     a->ai = "topo";
+    a->ai_opt = aiload_options_default();
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
         double v;
@@ -171,6 +169,12 @@ static int parse(int argc, char **argv, Args *a)
             rc = int_opt(argc, argv, &i, 1, 1e9, &v);
             a->ses.frame_every_ms = (uint32_t)v;
             a->have_every = true;
+        } else if (strcmp(o, "--ai-hang") == 0) {
+            rc = num_opt(argc, argv, &i, 0.01, 3600, &a->ai_opt.hang_s);
+        } else if (strcmp(o, "--ai-count") == 0) {
+            a->ai_opt.count_instr = true;
+        } else if (strcmp(o, "--ai-strict") == 0) {
+            a->ai_opt.strict = true;
         } else if (strcmp(o, "--ai-period") == 0) {
             rc = int_opt(argc, argv, &i, 1, 10000, &v);
             a->ses.ai_period_ms = (uint32_t)v;
@@ -242,11 +246,7 @@ static int parse(int argc, char **argv, Args *a)
         if (rc != 0) return rc;
     }
     if (a->map == NULL) return bad("missing MAP", NULL);
-    if (strcmp(a->ai, "none") != 0) {
-        a->ses.ai = find_ai(a->ai);
-        if (a->ses.ai == NULL) return bad("unknown AI (botsim knows: topo, none)", a->ai);
-    }
-    if (a->graph_in && a->ses.ai == NULL) return bad("--graph-in needs an AI", NULL);
+    if (a->graph_in && strcmp(a->ai, "none") == 0) return bad("--graph-in needs an AI", NULL);
     /* options that would otherwise do nothing */
     if (a->ses.frames_3d && a->ses.frames_dir == NULL) return bad("--3d needs --frames DIR", NULL);
     if (a->have_every && a->ses.frames_dir == NULL) return bad("--every needs --frames DIR", NULL);
@@ -342,8 +342,16 @@ int main(int argc, char **argv)
     Sim *sim = NULL;
     Session *ses = NULL;
     FILE *script = NULL;
+    AiloadInfo ai_info;
     rc = 1;
     if (robot == NULL) goto out;
+    a.ai_opt.quiet = a.quiet;
+    if (aiload_open(a.ai, &a.ai_opt, &ai_info, err, sizeof err) != 0) {
+        rc = 2; /* a bad --ai is a usage error, caught before anything runs */
+        goto out;
+    }
+    a.ses.ai = aiload_table();
+    a.ses.ai_info = &ai_info;
     if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, &a.ses.frame, err, sizeof err) != 0) goto out;
     sim = sim_create(&world, tree, robot, a.have_start ? &a.start : NULL, &a.sim, err, sizeof err);
     if (sim == NULL) goto out;
@@ -359,6 +367,15 @@ int main(int argc, char **argv)
     if (a.truth && session_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
     if (session_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
     if (!a.quiet) session_print_summary(ses, stdout);
+    AiloadStats st = aiload_stats();
+    if (st.overruns && !session_result(ses)->ai_fault[0])
+        fprintf(stderr, "botsim: warning: %llu of the AI's %llu steps took longer than the robot's %d ms step (the worst %.1f ms)\n",
+                (unsigned long long)st.overruns, (unsigned long long)st.steps, ROBOT_STEP_MS, st.max_us / 1000.0);
+    if (session_result(ses)->ai_fault[0]) {
+        snprintf(err, sizeof err, "%s at %.3f s simulated (the outputs are written, up to there)",
+                 session_result(ses)->ai_fault, session_result(ses)->ai_fault_s);
+        goto out;
+    }
     rc = 0;
 out:
     if (rc != 0) fprintf(stderr, "botsim: %s\n", err);
@@ -370,5 +387,6 @@ out:
     free(tin);
     qt_free(tree);
     map_world_free(&world);
+    aiload_close();
     return rc;
 }

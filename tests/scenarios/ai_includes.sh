@@ -1,8 +1,10 @@
 #!/bin/sh
-# The AI learns the world only through robot_api.h: every #include in
-# every file under src/ai/ (subdirectories too) must be robot_api.h, one
-# of the AI's own headers (NAME.h, a file beside it in src/ai; no path at
-# all, so no ".." either), or one of the freestanding C headers below.
+# An AI learns the world only through robot_api.h: every #include in
+# every file under src/ai/ (subdirectories too) must be robot_api.h or
+# robot_ai.h, one of the AI's own headers (NAME.h, a file beside it in its
+# folder; no path at all, so no ".." either), or one of the freestanding
+# C headers below.  The AIs are src/ai itself and each example in
+# src/ai/examples/NAME/ (a folder of its own, no deeper).
 # Anything else - and any file that is not C source or header - fails
 # `make test`.  Then src/ai is compiled as a copy of src/ai alone, with only include/ and the system's headers on
 # the include path (not src/), so that no include can reach the simulator
@@ -15,7 +17,9 @@ rm -f "$NAVBOT_TMP/bad"
 find src/ai -type f | sort > "$NAVBOT_TMP/files"
 while IFS= read -r f; do
     case $f in
-    src/ai/*/*) bad "$f: src/ai has no subdirectories (the checks and portcheck see src/ai/*.c only)" ;;
+    src/ai/examples/*/*/*) bad "$f: an example AI is one folder, src/ai/examples/NAME/, with no subfolders" ;;
+    src/ai/examples/*/*) ;;
+    src/ai/*/*) bad "$f: src/ai has no subdirectories but examples/NAME/ (the checks and portcheck see src/ai/*.c only)" ;;
     *.c|*.h) ;;
     *) bad "$f: not a C source or header" ;;
     esac
@@ -29,18 +33,23 @@ while IFS= read -r f; do
         robot_api.h|robot_ai.h) continue ;;
         */*) ;;
         *.h) case "$std" in *" $h "*) continue ;; esac
-             [ -f "src/ai/$h" ] && continue ;;
+             [ -f "$(dirname "$f")/$h" ] && continue ;;
         esac
-        bad "$f:${line%%:*}: src/ai may not include '${h:-?}' (only robot_api.h, the AI's own NAME.h, freestanding C headers)"
+        bad "$f:${line%%:*}: an AI may not include '${h:-?}' (only robot_api.h, robot_ai.h, the AI's own NAME.h, freestanding C headers)"
     done
 done < "$NAVBOT_TMP/files"
 [ ! -e "$NAVBOT_TMP/bad" ] || exit 1
-# the same, by the compiler: the AI's headers alone beside include/
-mkdir -p "$NAVBOT_TMP/ai"
-cp src/ai/*.c src/ai/*.h "$NAVBOT_TMP/ai/"
-for f in src/ai/*.c; do
-    ${CC:-cc} -std=c99 -fsyntax-only -Iinclude "$NAVBOT_TMP/ai/${f##*/}" 2> "$NAVBOT_TMP/cc.err" ||
-        { cat "$NAVBOT_TMP/cc.err"; bad "$f: does not compile with only robot_api.h and the AI's headers"; }
+# the same, by the compiler: each AI's files alone beside include/
+for dir in src/ai src/ai/examples/*; do
+    [ -d "$dir" ] || continue
+    copy="$NAVBOT_TMP/ai/$(echo "$dir" | tr / _)"
+    mkdir -p "$copy"
+    cp "$dir"/*.c "$copy/"
+    for h in "$dir"/*.h; do [ -f "$h" ] && cp "$h" "$copy/"; done
+    for f in "$dir"/*.c; do
+        ${CC:-cc} -std=c99 -fsyntax-only -Iinclude "$copy/${f##*/}" 2> "$NAVBOT_TMP/cc.err" ||
+            { cat "$NAVBOT_TMP/cc.err"; bad "$f: does not compile with only navbot's headers and the AI's own"; }
+    done
 done
 [ ! -e "$NAVBOT_TMP/bad" ] || exit 1
-echo "src/ai includes only robot_api.h, its own headers and freestanding C headers"
+echo "src/ai and its examples include only robot_api.h, robot_ai.h, their own headers and freestanding C headers"

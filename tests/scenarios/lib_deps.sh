@@ -38,9 +38,10 @@ while [ $# -gt 0 ]; do
     esac
     shift
 done
-# folders with C sources that are not libraries: the programs, and the
-# C167 image's own port (built only by `make firmware` and portcheck)
-NOT_LIBS="src/tools src/os/port/c167"
+# folders with C sources that are not libraries: the programs, the C167
+# image's own port (built only by `make firmware` and portcheck), and the
+# example AIs (each built alone into a shared object)
+NOT_LIBS="src/tools src/os/port/c167 $(ls -d src/ai/examples/*/ 2>/dev/null | sed 's#/$##' | tr '\n' ' ')"
 
 if [ -z "$RULE" ]; then
     RULE=$TMP/rule

@@ -664,10 +664,15 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
         goto fail;
     }
     if (reserve_outputs(s, err, errlen) != 0) goto fail;
-    if (script == NULL && s->opt.ai && s->opt.ai->command) {
+    if (script == NULL && s->opt.ai) {
+        /* no script: an AI that takes commands is told to map, as the
+         * thesis's robot was; one that takes none runs to --until */
         s->cmds = calloc(1, sizeof *s->cmds);
         if (s->cmds == NULL) goto oom;
-        s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
+        if (s->opt.ai->command)
+            s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
+        else
+            s->cmds[0] = (SessionCmd){ .kind = SESSION_WAIT, .at = -1, .seconds = s->opt.until_s };
         s->ncmd = 1;
     }
     if (s->opt.log_path) {
@@ -758,6 +763,20 @@ static void pace(Session *s)
     }
 }
 
+/* The loaded AI crashed or hung (aiload's guard caught it): the run ends
+ * here, but as a run, with its outputs. */
+static bool ai_faulted(Session *s)
+{
+    const char *f = s->opt.ai_info ? aiload_fault() : NULL;
+    if (f == NULL) return false;
+    if (s->res.ai_fault[0] == '\0') {
+        snprintf(s->res.ai_fault, sizeof s->res.ai_fault, "%s", f);
+        s->res.ai_fault_s = sim_time_ms(s->sim) / 1000.0;
+    }
+    s->ended = true;
+    return true;
+}
+
 static int one_ms(Session *s, bool ai_on)
 {
     if (s->hil) {
@@ -777,6 +796,7 @@ static int one_ms(Session *s, bool ai_on)
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
     }
+    if (ai_faulted(s)) return -1;
     char err[MAP_ERR_MAX];
     if (s->radio) {
         if (s->nbacklog) radio_drain(s);
@@ -810,6 +830,7 @@ int session_run(Session *s, char *err, size_t errlen)
         if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
         pace(s);
     }
+    ai_faulted(s); /* a fault in the AI's init or a command ends the run too */
     /* the AI, now idle, still sends the nodes it has changed a few a step,
      * and the radio delivers what is on its way: give both time (paced
      * like the rest, since a live botmon is still listening) */
@@ -982,6 +1003,34 @@ static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size
     return 0;
 }
 
+
+/* Where the AI came from and what its steps cost (aiload.h), for the
+ * report: the kind, the shared object and the content hash that name it
+ * exactly, host time a step against ROBOT_STEP_MS, and its fault. */
+static void report_ai(const Session *s, FILE *f)
+{
+    static const char *const kinds[] = { "none", "builtin", "object", "source" };
+    const AiloadInfo *in = s->opt.ai_info;
+    if (in && in->kind != AILOAD_NONE) {
+        fprintf(f, "  \"ai_source\": {\"kind\": \"%s\", \"path\": ", kinds[in->kind]);
+        json_string(f, in->kind == AILOAD_SOURCE ? in->source : in->path);
+        fputs(", \"object\": ", f);
+        json_string(f, in->path);
+        fprintf(f, ", \"hash\": \"%s\"},\n", in->hash);
+        AiloadStats st = aiload_stats();
+        fprintf(f, "  \"ai_cost\": {\"steps\": %llu, \"step_us_mean\": %.1f, \"step_us_max\": %.1f, "
+                   "\"budget_us\": %d, \"overruns\": %llu",
+                (unsigned long long)st.steps, st.mean_us, st.max_us, ROBOT_STEP_MS * 1000, (unsigned long long)st.overruns);
+        if (st.instr_counted) fprintf(f, ", \"instructions_mean\": %.0f, \"instructions_max\": %.0f", st.mean_instr, st.max_instr);
+        fputs("},\n", f);
+    }
+    if (s->res.ai_fault[0]) {
+        fputs("  \"ai_fault\": {\"message\": ", f);
+        json_string(f, s->res.ai_fault);
+        fprintf(f, ", \"sim_seconds\": %.3f},\n", s->res.ai_fault_s);
+    }
+}
+
 static void report_to(Session *s, FILE *f)
 {
     const SessionResult *r = session_result(s);
@@ -1001,6 +1050,7 @@ static void report_to(Session *s, FILE *f)
     fputs("  \"ai\": ", f);
     json_string(f, s->opt.ai ? s->opt.ai->name : "none");
     fputs(",\n", f);
+    report_ai(s, f);
     fprintf(f, "  \"body\": \"%s\",\n", s->hil ? "firmware" : "direct");
     if (s->hil) {
         HilStats hs;
@@ -1214,6 +1264,7 @@ int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen
 void session_print_summary(Session *s, FILE *f)
 {
     const SessionResult *r = session_result(s);
+    if (r->ai_fault[0]) fprintf(f, "botsim: %s at %.3f s simulated; the run ended there\n", r->ai_fault, r->ai_fault_s);
     fprintf(f, "botsim: %.1f s simulated in %.2f s (%.0fx real time), %.1f m travelled, %u collisions\n", r->sim_s,
             r->wall_s, r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, sim_stats(s->sim)->distance_cm / 100, r->collisions);
     fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed", s->nnodes,

@@ -23,6 +23,7 @@
 #include "api/host/graph_io.h"
 #include "robot_ai.h"
 #include "robot_api.h"
+#include "sim/run/aiload.h"
 #include "sim/sim.h"
 
 /* ---- the script (--commands) ------------------------------------------ */
@@ -64,6 +65,9 @@ int session_cmd_parse(const char *line, SessionCmd *out, char *err, size_t errle
 
 typedef struct SessionOptions {
     const RobotAi *ai;             /* NULL: drive by script only */
+    const AiloadInfo *ai_info;     /* how aiload found it (the report names it, gives its
+                                    * step cost, and a fault ends the run); NULL for an AI
+                                    * linked in */
     uint32_t ai_period_ms;     /* default ROBOT_STEP_MS (35) */
     double until_s;            /* stop after this much simulated time (0: 3600) */
     const char *log_path;      /* JSON lines, or NULL */
@@ -107,7 +111,10 @@ void session_free(Session *s);
  * of AI steps, and up to 30 s for the radio to deliver), then the outputs.
  * Returns 0, or -1 with a message (a failed write, a bad script line, a
  * radio fault, no memory for the collision cache); a failed run leaves no
- * output but the frames written before the failure. */
+ * output but the frames written before the failure.  An AI that crashes
+ * or hangs (aiload's guard) ends the run where it did, with every output
+ * written and saying so: session_run returns 0 and the result's ai_fault
+ * says what happened. */
 int session_run(Session *s, char *err, size_t errlen);
 
 /* Outputs, after the run, one at a time (each under a temporary name
@@ -141,6 +148,8 @@ typedef struct SessionResult {
     double decision_err_mean, decision_err_max; /* decision nodes against their truth */
     int junctions, junctions_found;             /* with session_load_truth */
     int openings, openings_found;
+    char ai_fault[256];                         /* what the AI did wrong, ending the run ("": nothing) */
+    double ai_fault_s;                          /* ... at this simulated time */
 } SessionResult;
 const SessionResult *session_result(Session *s);
 
