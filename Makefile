@@ -14,6 +14,8 @@
 #                   (avr-gcc estimate)
 #   make sweep      seeded trials across fault conditions (docs/faults.md)
 #   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
+#   make install    the tools, headers, AIs, models, maps and navbot.pc under
+#                   PREFIX (default /usr/local), DESTDIR staged; make uninstall
 #   make deps       install missing Debian packages (the only target that may
 #                   run the package manager; the others only check and say)
 #
@@ -34,6 +36,7 @@
 .SECONDARY:
 .DEFAULT_GOAL := all
 
+NAVBOT_VERSION := 0.3
 BUILD ?= build
 B := $(BUILD)
 PKG_CONFIG ?= pkg-config
@@ -500,3 +503,58 @@ FW_SIZE_REPORT = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_
 
 firmware-size: $(PORT_OBJ)
 	@$(FW_SIZE_REPORT)
+
+# ---------------------------------------------------------------------------
+# Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
+# headers (what an AI of one's own is written against), the built-in AIs,
+# the robot and beam models with the maps (found by the installed botsim
+# without --robot), the example AIs' sources to copy, and navbot.pc for
+# `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.
+PREFIX ?= /usr/local
+DESTDIR ?=
+I_BIN := $(DESTDIR)$(PREFIX)/bin
+I_INC := $(DESTDIR)$(PREFIX)/include/navbot
+I_AI := $(DESTDIR)$(PREFIX)/lib/navbot/ai
+I_PC := $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_SHARE := $(DESTDIR)$(PREFIX)/share/navbot
+INSTALL_MAPS := $(wildcard maps/*.map maps/*.truth maps/*.commands maps/floors/*)
+INSTALL_EXAMPLES := $(wildcard src/ai/examples/*/*)
+INSTALL_FILES = $(addprefix $(I_BIN)/,$(TOOLS)) $(I_INC)/robot_api.h $(I_INC)/robot_ai.h \
+  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(I_PC)/navbot.pc \
+  $(patsubst maps/%,$(I_SHARE)/maps/%,$(INSTALL_MAPS)) \
+  $(patsubst src/ai/examples/%,$(I_SHARE)/examples/%,$(INSTALL_EXAMPLES))
+
+# navbot.pc: an AI links nothing (the body that loads or links it provides
+# robot_api.h), so it gives only the headers' folder:
+#   cc -std=c99 -shared -fPIC $(pkg-config --cflags navbot) myai.c -o myai.so
+define NAVBOT_PC
+prefix=$(PREFIX)
+includedir=$${prefix}/include/navbot
+aidir=$${prefix}/lib/navbot/ai
+datadir=$${prefix}/share/navbot
+
+Name: navbot
+Description: robot_api.h and robot_ai.h, to write an AI for the navbot robot, its simulator and its firmware
+Version: $(NAVBOT_VERSION)
+Cflags: -I$${includedir}
+endef
+export NAVBOT_PC
+
+.PHONY: install uninstall
+install: $(BINS) $(AI_SO)
+	@mkdir -p $(I_BIN) $(I_INC) $(I_AI) $(I_PC) $(I_SHARE)/maps/floors
+	$(Q)for t in $(TOOLS); do install -m 755 $(B)/bin/$$t $(I_BIN)/$$t; done
+	$(Q)install -m 644 include/robot_api.h include/robot_ai.h $(I_INC)/
+	$(Q)for a in $(BUILTIN_AIS); do install -m 644 $(B)/lib/navbot/ai/$$a.so $(I_AI)/$$a.so; done
+	$(Q)for f in $(INSTALL_MAPS); do install -m 644 $$f $(I_SHARE)/$$f; done
+	$(Q)for f in $(INSTALL_EXAMPLES); do d=$(I_SHARE)/examples/$${f#src/ai/examples/}; \
+	  mkdir -p $$(dirname $$d); install -m 644 $$f $$d; done
+	$(Q)printf '%s\n' "$$NAVBOT_PC" > $(I_PC)/navbot.pc
+	@echo "install: navbot under $(DESTDIR)$(PREFIX) (pkg-config --cflags navbot; botsim --ai FILE.c)"
+
+uninstall:
+	$(Q)rm -f $(INSTALL_FILES)
+	$(Q)for d in $(I_SHARE)/examples/* $(I_SHARE)/examples $(I_SHARE)/maps/floors $(I_SHARE)/maps $(I_SHARE) \
+	  $(I_AI) $(DESTDIR)$(PREFIX)/lib/navbot $(I_INC); do [ -d $$d ] && rmdir $$d 2>/dev/null; done; true
+	@echo "uninstall: navbot removed from $(DESTDIR)$(PREFIX)"
+

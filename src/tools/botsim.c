@@ -262,10 +262,11 @@ static int parse(int argc, char **argv, Args *a)
     return 0;
 }
 
-/* robot.map beside the MAP; else the source tree's, found from where this
- * executable lies (build/bin/botsim: ../../maps/robot.map; the sanitizer
- * build's build/san/bin/botsim: ../../../maps), so that botsim runs from
- * any directory; else ./maps/robot.map. */
+/* robot.map beside the MAP; else the installed one (PREFIX/bin/botsim:
+ * ../share/navbot/maps/robot.map) or the source tree's, found from where
+ * this executable lies (build/bin/botsim: ../../maps/robot.map; the
+ * sanitizer build's build/san/bin/botsim: ../../../maps), so that botsim
+ * runs from any directory; else ./maps/robot.map. */
 static const char *default_robot(const char *map, char *buf, size_t n)
 {
     const char *slash = strrchr(map, '/');
@@ -280,8 +281,9 @@ static const char *default_robot(const char *map, char *buf, size_t n)
         char *end = strrchr(exe, '/');
         if (end) {
             *end = '\0';
-            for (int up = 2; up <= 3; up++) {
-                int w = snprintf(buf, n, "%s/%s/maps/robot.map", exe, up == 2 ? "../.." : "../../..");
+            static const char *const rel[] = { "../share/navbot", "../..", "../../.." };
+            for (size_t k = 0; k < sizeof rel / sizeof rel[0]; k++) {
+                int w = snprintf(buf, n, "%s/%s/maps/robot.map", exe, rel[k]);
                 if (w > 0 && (size_t)w < n && access(buf, R_OK) == 0) return buf;
             }
         }

@@ -66,7 +66,7 @@ fi
 botsim $M/loop.map --seed 3 --report $T/r2.json --log $T/l2.jsonl --graph $T/g2.txt --quiet
 cmp -s $T/l.jsonl $T/l2.jsonl || fail "same seed, different logs"
 cmp -s $T/g.txt $T/g2.txt || fail "same seed, different graphs"
-wallfree() { grep -v -e '"wall_seconds"' -e '"realtime_factor"' -e '"truth"' "$1"; }
+wallfree() { grep -v -e '"wall_seconds"' -e '"realtime_factor"' -e '"truth"' -e '"ai_cost"' "$1"; } # host time, not the run's
 wallfree $T/r.json > $T/r.a
 wallfree $T/r2.json > $T/r.b
 cmp -s $T/r.a $T/r.b || fail "same seed, reports differ beyond the wall clock: $(diff $T/r.a $T/r.b | head -5)"
