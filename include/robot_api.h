@@ -265,6 +265,15 @@ void SendStatus(uint8_t status, uint16_t arg);
  * carried).  The AI's debug macro uses it; it never blocks. */
 void SendText(const char *text);
 
+/* navbot: a named number for the monitor, to watch any AI without writing
+ * protocol code: botmon prints each as a JSON line and the live view plots
+ * them over time.  `key` is 1 to ROBOT_VALUE_KEY_MAX printable ASCII
+ * characters (no blank; longer keys are cut); a key with anything else is
+ * dropped.  Best effort, like SendText: it never blocks, and a full queue
+ * drops it (the status flags say so). */
+#define ROBOT_VALUE_KEY_MAX 8
+void SendValue(const char *key, int32_t value);
+
 /* navbot: commands from the operator to the AI (the monitor's commands),
  * delivered through the AI's command entry point. */
 #define ROBOT_CMD_NONE    0

@@ -60,3 +60,4 @@ int16_t MSGetY(void) { return (int16_t)(uint16_t)(uint32_t)os_mouse_y(); }
 void SendNode(const RobotNode *node) { os_link_send_node(node); }
 void SendStatus(uint8_t status, uint16_t arg) { os_mon_set_ai_status(status, arg); }
 void SendText(const char *text) { os_link_send_text(text); }
+void SendValue(const char *key, int32_t value) { os_link_send_value(key, value); }

@@ -44,6 +44,7 @@
 #define SendNode os_SendNode
 #define SendStatus os_SendStatus
 #define SendText os_SendText
+#define SendValue os_SendValue
 #define MSGetX os_MSGetX
 #define MSGetY os_MSGetY
 #endif

@@ -115,6 +115,14 @@ void os_link_send_text(const char *text)
     OS_IRQ_RESTORE(irq);
 }
 
+void os_link_send_value(const char *key, int32_t value)
+{
+    uint16_t irq;
+    OS_IRQ_SAVE(irq);
+    (void)link_robot_send_value(&lk.robot, key, value);
+    OS_IRQ_RESTORE(irq);
+}
+
 /* One packet from the master: answer it, in one UART frame. */
 static void link_answer(const uint8_t *pkt, size_t len, uint32_t now)
 {

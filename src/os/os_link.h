@@ -59,6 +59,7 @@ uint16_t os_link_backlog(void);
  * endpoint's table or its backlog), read consistently with the kernel. */
 void os_link_node_counts(uint32_t *sent, uint16_t *waiting);
 void os_link_send_text(const char *text);
+void os_link_send_value(const char *key, int32_t value); /* SendValue: best effort, as a text */
 
 /* The endpoint and the UART deframer, for tests and diagnostics. */
 const LinkRobot *os_link_robot(void);

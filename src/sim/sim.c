@@ -72,6 +72,7 @@ static void api_beep(void *c, int16_t n, int16_t ms) { sim_emit(c, SIM_EV_BEEP, 
 static void api_send_node(void *c, const RobotNode *n) { sim_emit(c, SIM_EV_NODE, 0, 0, n, NULL); }
 static void api_send_status(void *c, uint8_t st, uint16_t arg) { sim_emit(c, SIM_EV_STATUS, st, arg, NULL, NULL); }
 static void api_send_text(void *c, const char *t) { sim_emit(c, SIM_EV_TEXT, 0, 0, NULL, t); }
+static void api_send_value(void *c, const char *k, int32_t v) { sim_emit(c, SIM_EV_VALUE, v, 0, NULL, k); }
 
 static void platform_init(Sim *s)
 {
@@ -98,6 +99,7 @@ static void platform_init(Sim *s)
         .send_node = api_send_node,
         .send_status = api_send_status,
         .send_text = api_send_text,
+        .send_value = api_send_value,
         .mouse = api_mouse,
     };
 }

@@ -100,6 +100,7 @@ typedef enum {
     SIM_EV_NODE,      /* node = the record */
     SIM_EV_STATUS,    /* arg = status, arg2 = argument */
     SIM_EV_TEXT,      /* text */
+    SIM_EV_VALUE,     /* text = the key, arg = the value (SendValue) */
     SIM_EV_SCAN,      /* a 3-point scan finished; kinds in arg (r | f<<4 | l<<8) */
     SIM_EV_TIMEOUT,   /* a blocking move gave up */
 } SimEventKind;

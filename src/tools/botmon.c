@@ -278,9 +278,10 @@ static void print_stats(const Monitor *mon, bool failed)
            up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted);
     printf("messages         %u to robot, %u to pc (%u with a good CRC but bad contents)\n", dn->messages,
            up->messages, up->bad_messages + dn->bad_messages);
-    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u\n",
+    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u, value %u\n",
            up->by_type[LINK_MSG_STATUS & 7], up->by_type[LINK_MSG_POSE & 7], up->by_type[LINK_MSG_SENSORS & 7],
-           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7]);
+           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7],
+           up->by_type[LINK_MSG_VALUE & 7]);
     printf("  to robot       ack %u, command %u\n", dn->by_type[LINK_MSG_ACK & 7], dn->by_type[LINK_MSG_COMMAND & 7]);
     printf("crc errors       %u (corrupted messages caught)\n", crc);
     printf("corrupted accepted %s\n", corrupt);

@@ -293,3 +293,10 @@ void SendText(const char *text)
     (void)text;
     mock.n_text++;
 }
+
+void SendValue(const char *key, int32_t value)
+{
+    (void)key;
+    (void)value;
+    mock.n_value++;
+}

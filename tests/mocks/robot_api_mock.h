@@ -74,7 +74,7 @@ typedef struct Mock {
     int16_t last_turn;        /* MVTurn's argument, last call */
     int16_t go_ticks;         /* MVGoFowardT's argument, last call */
     uint32_t n_scan;          /* SNRSet3PointScan */
-    uint32_t n_snr_reset, n_snr_forward, n_beep, n_text;
+    uint32_t n_snr_reset, n_snr_forward, n_beep, n_text, n_value;
     uint32_t n_nodes;         /* SendNode calls; the first MOCK_NODES_MAX are in nodes[] */
     RobotNode nodes[MOCK_NODES_MAX];
     uint32_t n_status;        /* SendStatus calls; the first MOCK_STATUS_MAX in status[] */

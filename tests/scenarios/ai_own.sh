@@ -9,6 +9,8 @@
 #     the system's compiler, cached: the second run does not compile) and
 #     as --ai FILE.so built by hand, and the report names it (kind, path,
 #     content hash) with its step cost;
+#   - SendValue reaches the event log and, over the radio, botmon's JSON
+#     lines, from both bodies;
 #   - what goes wrong gets one line and a non-zero exit before anything
 #     runs: a missing file, a compile error (with the compiler's own
 #     messages), a source without the robot_ai table, an unknown name;
@@ -76,6 +78,27 @@ ${CC:-cc} -std=c99 -shared -fPIC -Iinclude $T/mine/wallfollow.c -o $T/mine/wf.so
 botsim $MAP --ai $T/mine/wf.so --until 30 --quiet --report $T/so.json || fail "--ai FILE.so"
 grep -q '"kind": "object"' $T/so.json || fail "the report does not say the AI came as an object"
 botsim $MAP --ai $T/mine/wf.so --firmware --until 30 --quiet --report $T/sofw.json || fail "--ai FILE.so --firmware"
+
+# ---- telemetry for any AI: SendValue, in the log and over the radio -------
+cat > $T/values.c <<'EOF'
+#include "robot_ai.h"
+static int32_t n;
+static void i(void) { n = 0; }
+static void s(void)
+{
+    if (++n % 28 == 0) SendValue("steps", n); /* once a simulated second */
+    MVGoFoward(2);
+}
+ROBOT_AI("values", i, s, NULL, NULL);
+EOF
+for fw in "" --firmware; do
+    botsim $MAP --ai $T/values.c $fw --until 10 --quiet --log $T/v.jsonl --radio-log $T/v.rlog || fail "values AI $fw"
+    grep -q '"event":"value",.*"key":"steps","value":280}' $T/v.jsonl || fail "no value event in the log $fw"
+    botmon --json $T/v.rlog > $T/v.mon || fail "botmon on the values run $fw"
+    n=$(grep -c '"type":"value","key":"steps"' $T/v.mon)
+    [ "$n" -ge 9 ] || fail "botmon saw $n values over the radio $fw, not 9 or more"
+    grep -q '"value":280}' $T/v.mon || fail "botmon did not get the 10th second's value $fw"
+done
 
 # ---- refused before anything runs ----------------------------------------
 expect_usage() { # WHAT MESSAGE ARGS...

@@ -224,6 +224,45 @@ static void test_node_none_refused(void **state)
 /* Many messages in one stream, cut into packets of random size: every
  * message comes out once, in order, whether a packet holds several or a
  * message spans several. */
+/* SendValue's keys: 1..8 printable characters round trip; an empty key,
+ * a blank, a control or non-ASCII byte, or bytes after the padding are
+ * refused both ways; the robot's endpoint cuts a long key to 8. */
+static void test_value_keys(void **state)
+{
+    (void)state;
+    static const char *const good[] = { "x", "speed", "a.b:c[7]", "~!\"\\#$%&" };
+    static const char *const bad[] = { "", "a b", "tab\there", "\x7f", "caf\xc3\xa9" };
+    LinkMsg m, back;
+    uint8_t body[LINK_BODY_MAX];
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+        memset(&m, 0, sizeof m);
+        m.type = LINK_MSG_VALUE;
+        strcpy(m.u.value.key, good[i]);
+        m.u.value.value = -123456 * (int32_t)i;
+        int n = link_body_encode(&m, body, sizeof body);
+        assert_int_equal(n, 1 + LINK_LEN_VALUE);
+        assert_int_equal(link_body_decode(body, (size_t)n, &back), LINK_OK);
+        assert_string_equal(back.u.value.key, good[i]);
+        assert_int_equal(back.u.value.value, m.u.value.value);
+    }
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        memset(&m, 0, sizeof m);
+        m.type = LINK_MSG_VALUE;
+        strcpy(m.u.value.key, bad[i]);
+        assert_int_equal(link_body_encode(&m, body, sizeof body), LINK_ERANGE);
+    }
+    /* on the wire: a character after the padding, or a key of padding only */
+    uint8_t wire[1 + LINK_LEN_VALUE] = { LINK_MSG_VALUE, 'a', 0, 'b', 0, 0, 0, 0, 0, 1, 0, 0, 0 };
+    assert_int_equal(link_body_decode(wire, sizeof wire, &back), LINK_ERANGE);
+    wire[1] = 0;
+    wire[3] = 0;
+    assert_int_equal(link_body_decode(wire, sizeof wire, &back), LINK_ERANGE);
+    LinkRobot r;
+    link_robot_init(&r, 0);
+    assert_int_equal(link_robot_send_value(&r, "longer_than_eight", 5), LINK_OK);
+    assert_int_equal(link_robot_send_value(&r, "no good", 5), LINK_ERANGE);
+}
+
 static void test_split_and_packed(void **state)
 {
     (void)state;
@@ -363,6 +402,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),       cmocka_unit_test(test_worst_case_stuffing),
         cmocka_unit_test(test_split_and_packed), cmocka_unit_test(test_crc_rejects_bit_errors),
         cmocka_unit_test(test_resync_after_garbage), cmocka_unit_test(test_uart), cmocka_unit_test(test_node_none_refused),
+        cmocka_unit_test(test_value_keys),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

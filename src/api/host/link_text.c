@@ -100,6 +100,7 @@ int link_text_format(const LinkMsg *m, char *buf, size_t len)
         add_quoted(buf, len, &at, m->u.text.text, m->u.text.len);
         break;
     case LINK_MSG_CMDACK: strbuf_add(buf, len, &at, " seq=%u", m->u.cmdack); break;
+    case LINK_MSG_VALUE: strbuf_add(buf, len, &at, " key=%s value=%ld", m->u.value.key, (long)m->u.value.value); break;
     case LINK_MSG_ACK: strbuf_add(buf, len, &at, " id=%u ver=%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];
@@ -349,6 +350,14 @@ static int parse_body(const char *type, char *rest, LinkMsg *m, char *err, size_
         m->type = LINK_MSG_CMDACK;
         if (get_num(&f, "seq", 0, 255, &v, err, errlen)) return -1;
         m->u.cmdack = (uint8_t)v;
+    } else if (strcmp(type, "value") == 0) {
+        m->type = LINK_MSG_VALUE;
+        const char *key = field(&f, "key");
+        if (key == NULL || strlen(key) > ROBOT_VALUE_KEY_MAX || !link_value_key_valid(key))
+            return perr(err, errlen, "value wants key=K, 1 to %d printable characters", ROBOT_VALUE_KEY_MAX);
+        snprintf(m->u.value.key, sizeof m->u.value.key, "%s", key);
+        if (get_num(&f, "value", INT32_MIN, INT32_MAX, &v, err, errlen)) return -1;
+        m->u.value.value = (int32_t)v;
     } else if (strcmp(type, "ack") == 0) {
         m->type = LINK_MSG_ACK;
         if (get_num(&f, "id", 0, 0xFFFF, &v, err, errlen) || get_num(&f, "ver", 0, 255, &w, err, errlen))
@@ -466,6 +475,11 @@ int link_text_json(const LinkMsg *m, uint32_t t_ms, const char *from, char *buf,
         break;
     }
     case LINK_MSG_CMDACK: strbuf_add(buf, len, &at, ",\"seq\":%u", m->u.cmdack); break;
+    case LINK_MSG_VALUE: /* the key is printable ASCII, but may hold a quote or a backslash */
+        strbuf_add(buf, len, &at, ",\"key\":\"");
+        for (const char *k = m->u.value.key; *k; k++) strbuf_add(buf, len, &at, *k == '"' || *k == '\\' ? "\\%c" : "%c", *k);
+        strbuf_add(buf, len, &at, "\",\"value\":%ld", (long)m->u.value.value);
+        break;
     case LINK_MSG_ACK: strbuf_add(buf, len, &at, ",\"id\":%u,\"ver\":%u", m->u.ack.id, m->u.ack.ver); break;
     case LINK_MSG_COMMAND: {
         char words[96];

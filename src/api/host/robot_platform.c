@@ -76,3 +76,4 @@ void Beep(int16_t numofbeeps, int16_t duration)
 void SendNode(const RobotNode *node) { if (HAS(send_node)) current->send_node(CTX, node); }
 void SendStatus(uint8_t status, uint16_t arg) { if (HAS(send_status)) current->send_status(CTX, status, arg); }
 void SendText(const char *text) { if (HAS(send_text)) current->send_text(CTX, text); }
+void SendValue(const char *key, int32_t value) { if (HAS(send_value)) current->send_value(CTX, key, value); }

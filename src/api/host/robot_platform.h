@@ -45,6 +45,7 @@ typedef struct RobotPlatform {
     void (*send_node)(void *ctx, const RobotNode *node);
     void (*send_status)(void *ctx, uint8_t status, uint16_t arg);
     void (*send_text)(void *ctx, const char *text);
+    void (*send_value)(void *ctx, const char *key, int32_t value);
     int16_t (*mouse)(void *ctx, int axis); /* 0 X, 1 Y */
 } RobotPlatform;
 

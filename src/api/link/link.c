@@ -93,6 +93,7 @@ const char *link_type_name(uint8_t type)
     case LINK_MSG_SENSORS: return "sensors";
     case LINK_MSG_NODE: return "node";
     case LINK_MSG_TEXT: return "text";
+    case LINK_MSG_VALUE: return "value";
     case LINK_MSG_CMDACK: return "cmdack";
     case LINK_MSG_ACK: return "ack";
     case LINK_MSG_COMMAND: return "command";
@@ -184,8 +185,19 @@ static size_t payload_len(uint8_t type)
     case LINK_MSG_CMDACK: return LINK_LEN_CMDACK;
     case LINK_MSG_ACK: return LINK_LEN_ACK;
     case LINK_MSG_COMMAND: return LINK_LEN_COMMAND;
+    case LINK_MSG_VALUE: return LINK_LEN_VALUE;
     default: return 0;
     }
+}
+
+bool link_value_key_valid(const char *key)
+{
+    size_t n = 0;
+    while (key[n] != '\0') {
+        if (n == ROBOT_VALUE_KEY_MAX || (uint8_t)key[n] <= 0x20u || (uint8_t)key[n] >= 0x7Fu) return false;
+        n++;
+    }
+    return n > 0;
 }
 
 static int text_encode(const LinkText *t, uint8_t *body, size_t cap)
@@ -251,6 +263,14 @@ int link_body_encode(const LinkMsg *m, uint8_t *body, size_t cap)
         put16(p, m->u.ack.id);
         p[2] = m->u.ack.ver;
         break;
+    case LINK_MSG_VALUE: {
+        const LinkValue *v = &m->u.value;
+        if (!link_value_key_valid(v->key)) return LINK_ERANGE;
+        memset(p, 0, ROBOT_VALUE_KEY_MAX);
+        memcpy(p, v->key, strlen(v->key));
+        put32(p + ROBOT_VALUE_KEY_MAX, (uint32_t)v->value);
+        break;
+    }
     case LINK_MSG_COMMAND: {
         const RobotCommand *c = &m->u.command.cmd;
         if (!command_valid(c)) return LINK_ERANGE;
@@ -332,6 +352,18 @@ int link_body_decode(const uint8_t *body, size_t len, LinkMsg *m)
         m->u.ack.ver = p[2];
         if (m->u.ack.id == ROBOT_NODE_NONE) return LINK_ERANGE;
         break;
+    case LINK_MSG_VALUE: {
+        /* the key: printable characters, then only padding */
+        size_t k, klen = 0;
+        while (klen < ROBOT_VALUE_KEY_MAX && p[klen] != 0u) klen++;
+        for (k = klen; k < ROBOT_VALUE_KEY_MAX; k++)
+            if (p[k] != 0u) return LINK_ERANGE;
+        memcpy(m->u.value.key, p, klen);
+        m->u.value.key[klen] = '\0';
+        m->u.value.value = (int32_t)get32(p + ROBOT_VALUE_KEY_MAX);
+        if (!link_value_key_valid(m->u.value.key)) return LINK_ERANGE;
+        break;
+    }
     case LINK_MSG_COMMAND: {
         RobotCommand *c = &m->u.command.cmd;
         m->u.command.seq = p[0];

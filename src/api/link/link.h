@@ -97,6 +97,7 @@ uint8_t link_crc8(const uint8_t *data, size_t len);   /* CRC-8/SMBUS */
 #define LINK_MSG_NODE    0x04u
 #define LINK_MSG_TEXT    0x05u
 #define LINK_MSG_CMDACK  0x06u
+#define LINK_MSG_VALUE   0x07u  /* SendValue: a named number */
 /* PC to robot */
 #define LINK_MSG_ACK     0x81u  /* acknowledges one node version */
 #define LINK_MSG_COMMAND 0x82u
@@ -110,6 +111,7 @@ uint8_t link_crc8(const uint8_t *data, size_t len);   /* CRC-8/SMBUS */
 #define LINK_LEN_CMDACK  1
 #define LINK_LEN_ACK     3
 #define LINK_LEN_COMMAND 9
+#define LINK_LEN_VALUE   12     /* key (8, NUL-padded) value (4) */
 /* TEXT: 0..LINK_TEXT_MAX bytes, no terminator on the wire. */
 
 /* System monitor flags (thesis 3.4.2.4), LinkStatus.flags.  Flags report
@@ -178,9 +180,15 @@ typedef struct LinkText {
     char text[LINK_TEXT_MAX + 1]; /* NUL-terminated after decode */
 } LinkText;
 
+typedef struct LinkValue {    /* 12 bytes: key[8], NUL-padded, then value */
+    char key[ROBOT_VALUE_KEY_MAX + 1]; /* NUL-terminated after decode */
+    int32_t value;
+} LinkValue;
+
 typedef struct LinkMsg {
     uint8_t type;             /* LINK_MSG_* */
     union {
+        LinkValue value;
         LinkStatus status;
         LinkPose pose;
         LinkSensors sensors;
@@ -400,6 +408,16 @@ void link_robot_send_sensors(LinkRobot *r, const LinkSensors *s);
 /* Queue a debug text (SendText; longer texts are cut to LINK_TEXT_MAX).
  * Returns LINK_OK or LINK_ESPACE (dropped, LINK_SF_TXQ_OVERFLOW raised). */
 int link_robot_send_text(LinkRobot *r, const char *text);
+
+/* Queue a named number (SendValue; a key longer than ROBOT_VALUE_KEY_MAX is
+ * cut).  Returns LINK_OK, LINK_ERANGE for a key that is empty or holds a
+ * character outside printable ASCII (dropped), or LINK_ESPACE (dropped,
+ * LINK_SF_TXQ_OVERFLOW raised). */
+int link_robot_send_value(LinkRobot *r, const char *key, int32_t value);
+
+/* True when `key` (NUL-terminated) is a key SendValue carries: 1 to
+ * ROBOT_VALUE_KEY_MAX characters, each printable ASCII, no blank. */
+bool link_value_key_valid(const char *key);
 
 /* The next received command for the AI; false when none is waiting. */
 bool link_robot_command(LinkRobot *r, RobotCommand *cmd);

@@ -111,6 +111,24 @@ int link_robot_send_text(LinkRobot *r, const char *text)
     return rc;
 }
 
+int link_robot_send_value(LinkRobot *r, const char *key, int32_t value)
+{
+    LinkMsg m;
+    size_t n = 0;
+    m.type = LINK_MSG_VALUE;
+    while (n < ROBOT_VALUE_KEY_MAX && key[n] != '\0') n++;
+    memcpy(m.u.value.key, key, n);
+    m.u.value.key[n] = '\0';
+    m.u.value.value = value;
+    if (!link_value_key_valid(m.u.value.key)) return LINK_ERANGE;
+    int rc = queue_msg(r, &m);
+    if (rc == LINK_ESPACE) {
+        r->stats.dropped++;
+        r->flags |= LINK_SF_TXQ_OVERFLOW;
+    }
+    return rc;
+}
+
 uint8_t link_robot_txq_level(const LinkRobot *r)
 {
     return (uint8_t)(((uint32_t)r->txq_count * 100u) / LINK_TXQ_SIZE);

@@ -73,6 +73,12 @@ static void tap_send_text(void *ctx, const char *t)
     sim_emit(the_hil->sim, SIM_EV_TEXT, 0, 0, NULL, t);
 }
 
+static void tap_send_value(void *ctx, const char *k, int32_t v)
+{
+    board_platform()->send_value(ctx, k, v);
+    sim_emit(the_hil->sim, SIM_EV_VALUE, v, 0, NULL, k);
+}
+
 /* ---- the sonar: a ping answered as it leaves -------------------------------------- */
 
 static uint32_t echo(void *ctx, int16_t steps)
@@ -111,6 +117,7 @@ Hil *hil_new(Sim *sim, Radio *radio, const RobotAi *hooks, char *err, size_t err
     h->tap.send_node = tap_send_node;
     h->tap.send_status = tap_send_status;
     h->tap.send_text = tap_send_text;
+    h->tap.send_value = tap_send_value;
     robot_platform_set(&h->tap); /* before the boot: the AI's init may use the API */
     board_boot(hooks);
     board_set_echo(echo, h);

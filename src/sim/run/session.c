@@ -244,6 +244,13 @@ static void log_event(Session *s, const SimEvent *ev)
         json_string(s->log, ev->text);
         break;
     }
+    case SIM_EV_VALUE: {
+        log_head(s, ev, "value");
+        fputs(",\"key\":", s->log);
+        json_string(s->log, ev->text);
+        fprintf(s->log, ",\"value\":%ld", (long)ev->arg);
+        break;
+    }
     case SIM_EV_SCAN: {
         log_head(s, ev, "scan");
         fprintf(s->log, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
@@ -369,6 +376,9 @@ static void listener(void *ctx, const SimEvent *ev)
         break;
     case SIM_EV_TEXT:
         if (s->radio && s->hil == NULL) link_robot_send_text(radio_robot(s->radio), ev->text);
+        break;
+    case SIM_EV_VALUE:
+        if (s->radio && s->hil == NULL) link_robot_send_value(radio_robot(s->radio), ev->text, ev->arg);
         break;
     default:
         break;

@@ -42,6 +42,7 @@ static void plat_beep(void *ctx, int16_t n, int16_t d) { (void)ctx; os_Beep(n, d
 static void plat_send_node(void *ctx, const RobotNode *n) { (void)ctx; os_SendNode(n); }
 static void plat_send_status(void *ctx, uint8_t s, uint16_t a) { (void)ctx; os_SendStatus(s, a); }
 static void plat_send_text(void *ctx, const char *t) { (void)ctx; os_SendText(t); }
+static void plat_send_value(void *ctx, const char *k, int32_t v) { (void)ctx; os_SendValue(k, v); }
 static int16_t plat_mouse(void *ctx, int axis) { (void)ctx; return axis == 0 ? os_MSGetX() : os_MSGetY(); }
 
 static const RobotPlatform platform = {
@@ -67,6 +68,7 @@ static const RobotPlatform platform = {
     .send_node = plat_send_node,
     .send_status = plat_send_status,
     .send_text = plat_send_text,
+    .send_value = plat_send_value,
     .mouse = plat_mouse,
 };
 
