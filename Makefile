@@ -14,6 +14,8 @@
 #                   (avr-gcc estimate)
 #   make sweep      seeded trials across fault conditions (docs/faults.md)
 #   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
+#   make install    the tools, headers, AIs, models, maps and navbot.pc under
+#                   PREFIX (default /usr/local), DESTDIR staged; make uninstall
 #   make deps       install missing Debian packages (the only target that may
 #                   run the package manager; the others only check and say)
 #
@@ -34,6 +36,7 @@
 .SECONDARY:
 .DEFAULT_GOAL := all
 
+NAVBOT_VERSION := 0.3
 BUILD ?= build
 B := $(BUILD)
 PKG_CONFIG ?= pkg-config
@@ -188,7 +191,11 @@ C99_LIBS := c167 board
 # The programs, and the libraries each is linked with (with all they use).
 TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
 TOOL_USES_mapedit   := draw world view apihost
-TOOL_USES_botsim    := run ai
+TOOL_USES_botsim    := run
+# botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
+# robot_api.h calls, and only those, for the AI's shared object to call.
+TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist
+TOOL_DEPS_botsim    := $(B)/robot_api.dynlist
 TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
@@ -300,12 +307,40 @@ pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 # botmon and mapedit neither link libccd nor OSMesa, and no program links
 # cmocka.
 define tool_rule
-$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ)
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
+
+# The names robot_api.h declares, as a linker dynamic list.
+$(B)/robot_api.dynlist: include/robot_api.h | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(Q){ echo '{'; sed -n 's/^[a-z_0-9 ]*[ *]\([A-Z][A-Za-z0-9]*\)(.*;.*/  \1;/p' $<; echo '};'; } > $@
+
+# The AIs botsim offers by name: the topological AI (src/ai) and each
+# example (src/ai/examples/NAME/), built as shared objects into
+# $(B)/lib/navbot/ai/NAME.so (installed as PREFIX/lib/navbot/ai/) and
+# loaded by the same path as a user's AI.  Their objects are compiled
+# again position-independent, with the portable code's flags.
+AI_EXAMPLES := $(notdir $(patsubst %/,%,$(wildcard src/ai/examples/*/)))
+BUILTIN_AIS := topo $(AI_EXAMPLES)
+AI_SO := $(foreach a,$(BUILTIN_AIS),$(B)/lib/navbot/ai/$(a).so)
+ai_so_src = $(if $(filter topo,$(1)),$(call lib_src,ai),$(wildcard src/ai/examples/$(1)/*.c))
+pic = $(patsubst %.c,$(B)/pic/%.o,$(1))
+$(B)/pic/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(PORT_STD) $(PORT_WARN) -fPIC $(OPT) $(WARN) $(SANFLAGS) -Iinclude -I$(<D) $(DEPFLAGS) -c $< -o $@
+define ai_so_rule
+$(B)/lib/navbot/ai/$(1).so: $(call pic,$(call ai_so_src,$(1)))
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)$$(CC) -shared $$(OPT) $$^ -o $$@
+endef
+$(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
+-include $(patsubst %.o,%.d,$(call pic,$(foreach a,$(BUILTIN_AIS),$(call ai_so_src,$(a)))))
 
 # Unit suites, benchmarks and fuzz replays link every host library (a test
 # may reach into any layer); AI suites link the cmocka mock of robot_api.h
@@ -358,7 +393,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 .PHONY: all build demo test unit scenarios bench portcheck fuzz clean
 all: build
 
-build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
+build: $(ALL_LIBS) $(BINS) $(AI_SO) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
@@ -380,7 +415,7 @@ RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
 	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
-san-units: $(UNITS) $(REPLAYS) $(BINS)
+san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@$(PORTCHECK)
@@ -502,3 +537,58 @@ FW_SIZE_REPORT = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_
 
 firmware-size: $(PORT_OBJ)
 	@$(FW_SIZE_REPORT)
+
+# ---------------------------------------------------------------------------
+# Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
+# headers (what an AI of one's own is written against), the built-in AIs,
+# the robot and beam models with the maps (found by the installed botsim
+# without --robot), the example AIs' sources to copy, and navbot.pc for
+# `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.
+PREFIX ?= /usr/local
+DESTDIR ?=
+I_BIN := $(DESTDIR)$(PREFIX)/bin
+I_INC := $(DESTDIR)$(PREFIX)/include/navbot
+I_AI := $(DESTDIR)$(PREFIX)/lib/navbot/ai
+I_PC := $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_SHARE := $(DESTDIR)$(PREFIX)/share/navbot
+INSTALL_MAPS := $(wildcard maps/*.map maps/*.truth maps/*.commands maps/floors/*)
+INSTALL_EXAMPLES := $(wildcard src/ai/examples/*/*)
+INSTALL_FILES = $(addprefix $(I_BIN)/,$(TOOLS)) $(I_INC)/robot_api.h $(I_INC)/robot_ai.h \
+  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(I_PC)/navbot.pc \
+  $(patsubst maps/%,$(I_SHARE)/maps/%,$(INSTALL_MAPS)) \
+  $(patsubst src/ai/examples/%,$(I_SHARE)/examples/%,$(INSTALL_EXAMPLES))
+
+# navbot.pc: an AI links nothing (the body that loads or links it provides
+# robot_api.h), so it gives only the headers' folder:
+#   cc -std=c99 -shared -fPIC $(pkg-config --cflags navbot) myai.c -o myai.so
+define NAVBOT_PC
+prefix=$(PREFIX)
+includedir=$${prefix}/include/navbot
+aidir=$${prefix}/lib/navbot/ai
+datadir=$${prefix}/share/navbot
+
+Name: navbot
+Description: robot_api.h and robot_ai.h, to write an AI for the navbot robot, its simulator and its firmware
+Version: $(NAVBOT_VERSION)
+Cflags: -I$${includedir}
+endef
+export NAVBOT_PC
+
+.PHONY: install uninstall
+install: $(BINS) $(AI_SO)
+	@mkdir -p $(I_BIN) $(I_INC) $(I_AI) $(I_PC) $(I_SHARE)/maps/floors
+	$(Q)for t in $(TOOLS); do install -m 755 $(B)/bin/$$t $(I_BIN)/$$t; done
+	$(Q)install -m 644 include/robot_api.h include/robot_ai.h $(I_INC)/
+	$(Q)for a in $(BUILTIN_AIS); do install -m 644 $(B)/lib/navbot/ai/$$a.so $(I_AI)/$$a.so; done
+	$(Q)for f in $(INSTALL_MAPS); do install -m 644 $$f $(I_SHARE)/$$f; done
+	$(Q)for f in $(INSTALL_EXAMPLES); do d=$(I_SHARE)/examples/$${f#src/ai/examples/}; \
+	  mkdir -p $$(dirname $$d); install -m 644 $$f $$d; done
+	$(Q)printf '%s\n' "$$NAVBOT_PC" > $(I_PC)/navbot.pc
+	@echo "install: navbot under $(DESTDIR)$(PREFIX) (pkg-config --cflags navbot; botsim --ai FILE.c)"
+
+uninstall:
+	$(Q)rm -f $(INSTALL_FILES)
+	$(Q)for d in $(I_SHARE)/examples/* $(I_SHARE)/examples $(I_SHARE)/maps/floors $(I_SHARE)/maps $(I_SHARE) \
+	  $(I_AI) $(DESTDIR)$(PREFIX)/lib/navbot $(I_INC); do [ -d $$d ] && rmdir $$d 2>/dev/null; done; true
+	@echo "uninstall: navbot removed from $(DESTDIR)$(PREFIX)"
+

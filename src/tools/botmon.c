@@ -325,6 +325,15 @@ static void publish_message(Monitor *mon, uint32_t t_ms, const LinkMsg *m)
         }
         value_event(mon, t, "sonar", m->u.sensors.sonar);
         break;
+    case LINK_MSG_VALUE: {
+        /* the AI's own series (SendValue), as botsim's log writes them */
+        char name[8 * ROBOT_VALUE_KEY_MAX + 8];
+        json_text(name, sizeof name, m->u.value.key);
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"value\",\"key\":%s,\"value\":%ld}", t, name,
+                     (long)m->u.value.value);
+        view_event(mon->view, NULL, b, (size_t)k);
+        break;
+    }
     case LINK_MSG_TEXT:
         k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"text\",\"text\":", t);
         k += json_text(b + k, sizeof b - (size_t)k - 2, m->u.text.text);
@@ -393,9 +402,10 @@ static void print_stats(const Monitor *mon, bool failed)
            up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted);
     printf("messages         %u to robot, %u to pc (%u with a good CRC but bad contents)\n", dn->messages,
            up->messages, up->bad_messages + dn->bad_messages);
-    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u\n",
+    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u, value %u\n",
            up->by_type[LINK_MSG_STATUS & 7], up->by_type[LINK_MSG_POSE & 7], up->by_type[LINK_MSG_SENSORS & 7],
-           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7]);
+           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7],
+           up->by_type[LINK_MSG_VALUE & 7]);
     printf("  to robot       ack %u, command %u\n", dn->by_type[LINK_MSG_ACK & 7], dn->by_type[LINK_MSG_COMMAND & 7]);
     printf("crc errors       %u (corrupted messages caught)\n", crc);
     printf("corrupted accepted %s\n", corrupt);

@@ -116,8 +116,8 @@ def check_botmon(url, shot):
         wait_for(b, "return window.navbot && navbot.program === 'botmon'", "botmon's page")
         moves(b)
         nodes(b)
-        wait_for(b, "return Object.keys(navbot.series).length > 0 &&"
-                    " Object.values(navbot.series).every(s => s.points.length > 2 && s.drawnPoints > 2)", "plotted values")
+        wait_for(b, "return Object.values(navbot.series).filter(s => s.points.length > 2 && s.drawnPoints > 2).length >= 3",
+                 "three plotted value series")
         print("view_check: values plotted: %s" % state(b)["series"])
         pause_and_step(b)
         if shot:
