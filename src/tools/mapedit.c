@@ -430,21 +430,21 @@ static bool watch_changed(Watch *w)
     return false;
 }
 
-/* "FILE:LINE: message" as an error event (the page shows it over the map). */
+/* "FILE:LINE: message" as an error event (the page shows it over the map).
+ * FILE is what comes before the first ":DIGITS:" (a path may hold colons). */
 static void publish_error(View *v, const char *err)
 {
     char file[1024] = "", b[2048];
     long line = 0;
-    const char *msg = err, *c1 = strstr(err, ":");
-    if (c1 && (size_t)(c1 - err) < sizeof file) {
+    const char *msg = err;
+    for (const char *c = strchr(err, ':'); c; c = strchr(c + 1, ':')) {
         char *end;
-        line = strtol(c1 + 1, &end, 10);
-        if (end > c1 + 1 && *end == ':') {
-            snprintf(file, sizeof file, "%.*s", (int)(c1 - err), err);
-            msg = end + 1 + (end[1] == ' ');
-        } else {
-            line = 0;
-        }
+        long n = strtol(c + 1, &end, 10);
+        if (end == c + 1 || *end != ':' || c[1] < '0' || c[1] > '9' || (size_t)(c - err) >= sizeof file) continue;
+        snprintf(file, sizeof file, "%.*s", (int)(c - err), err);
+        line = n;
+        msg = end + 1 + (end[1] == ' ');
+        break;
     }
     FILE *f = fmemopen(b, sizeof b, "w");
     if (f == NULL) return;

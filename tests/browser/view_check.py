@@ -12,6 +12,10 @@ itself in headless Chromium (tests/scenarios/view_browser.sh runs them).
       the page of `botmon --serve` replaying a recording: the reported
       pose moves, nodes appear, the plotted values grow, pause freezes
       the time and step advances it
+  python3 view_check.py botmon-live URL NODE
+      the page of a live `botmon --serve` on botsim's radio pty: once the
+      robot has mapped and waits, a `goto NODE` from the command box is
+      sent (answered 200) and the robot reports NAVIGATING
   python3 view_check.py shot URL SHOT.png [SECONDS]
       only a screenshot, after the page has drawn for SECONDS (make demo)
 
@@ -128,6 +132,26 @@ def check_botmon(url, shot):
         b.close()
 
 
+def check_botmon_live(url, node):
+    """botmon live on botsim's radio pty: a goto from its page reaches the AI."""
+    b = Browser()
+    try:
+        b.open(url)
+        wait_for(b, "return window.navbot && navbot.program === 'botmon' && navbot.replay === false", "botmon's live page")
+        assert b.js("return getComputedStyle(document.getElementById('cmdctl')).display") != "none", "no command box"
+        # the robot has mapped its loop and waits
+        wait_for(b, "return navbot.nodeCount > 20 && navbot.status === 0", "the mapped loop and the AI idle", 300)
+        b.js("navbot.statuses.length = 0; document.getElementById('cmd').value = 'goto %d';"
+             " document.getElementById('send').click()" % node)
+        wait_for(b, "return navbot.lastReply && navbot.lastReply.text === 'goto %d'" % node, "the command's answer")
+        reply = state(b)["reply"]
+        assert reply["status"] == 200, reply
+        wait_for(b, "return navbot.statuses.includes(3)", "NAVIGATING reported by the robot")
+        print("view_check: botmon's page sent 'goto %d' (%s); the robot reports navigating" % (node, reply["answer"]))
+    finally:
+        b.close()
+
+
 def shot_only(url, shot, seconds):
     b = Browser()
     try:
@@ -144,6 +168,8 @@ def main(argv):
         check_botsim(argv[2], argv[3], argv[4] if len(argv) > 4 else None)
     elif argv[1] == "botmon":
         check_botmon(argv[2], argv[3] if len(argv) > 3 else None)
+    elif argv[1] == "botmon-live":
+        check_botmon_live(argv[2], int(argv[3]))
     else:
         shot_only(argv[2], argv[3], float(argv[4]) if len(argv) > 4 else 3)
     print("view_check: %s: all checks passed" % argv[1])

@@ -1053,6 +1053,9 @@ static int one_ms(Session *s, bool ai_on)
         while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c)) {
             s->cmd_line = 0; /* from the radio */
             s->cmd_last = c;
+            char words[96];
+            command_format(&c, words, sizeof words);
+            log_command(s, words, "radio"); /* a live botmon's, say: the log says where it came from */
             s->opt.ai->command(&c);
         }
     }
