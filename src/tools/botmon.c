@@ -408,7 +408,7 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     RadioLogReader rd;
     if (radio_log_open(&rd, f, name, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2; /* not a radio log: an input error */
     }
     /* Only the simulated radio knows what was sent as well as received. */
     bool truth = strncmp(rd.note, "sim ", 4) == 0;
@@ -433,7 +433,7 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     }
     if (rc < 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2; /* a log cut or corrupt: an input error (what came before it was shown) */
     }
     return 0;
 }
@@ -746,13 +746,13 @@ static int run_input(Monitor *mon)
         FILE *in = infile_open("-", "the input", err, sizeof err);
         if (in == NULL) {
             fprintf(stderr, "botmon: %s\n", err);
-            return outfile_refused() ? 2 : 1;
+            return 2; /* an input that cannot be read */
         }
         return run_log(mon, in, "stdin");
     }
     if (stat(o->input, &st) != 0) {
         fprintf(stderr, "botmon: %s: %s\n", o->input, strerror(errno));
-        return 1;
+        return 2;
     }
     if (S_ISCHR(st.st_mode)) {
         if (o->replay > 0) return fail_usage("%s", "--replay needs a log, not a device");
@@ -760,13 +760,13 @@ static int run_input(Monitor *mon)
     }
     if (S_ISDIR(st.st_mode)) {
         fprintf(stderr, "botmon: %s: is a directory\n", o->input);
-        return 1;
+        return 2;
     }
     if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
     FILE *f = infile_open(o->input, "the input", err, sizeof err);
     if (f == NULL) {
         fprintf(stderr, "botmon: %s\n", err);
-        return outfile_refused() ? 2 : 1;
+        return 2;
     }
     rc = run_log(mon, f, o->input);
     infile_close(f);
@@ -783,14 +783,16 @@ static int reserve_outputs(Monitor *mon)
     DrawView any = { 0, 0, 100, 100, 100 };
     if (o->graph_png && draw_check(o->graph_png, any, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2;
     }
     if (o->graph && (mon->graph_out = outfile_open(o->graph, err, sizeof err)) == NULL) goto fail;
     if (o->graph_png && (mon->png_out = outfile_open(o->graph_png, err, sizeof err)) == NULL) goto fail;
     return 0;
 fail:
+    /* an output that is an input, or that cannot be made where the
+     * command line names it: found before any work, a usage error */
     fprintf(stderr, "botmon: %s\n", err);
-    return outfile_refused() ? 2 : 1;
+    return 2;
 }
 
 /* --map: read before any work, so that a bad map is found at once. */
@@ -801,13 +803,13 @@ static int load_map(Monitor *mon)
     Qt *tree = NULL;
     if (map_load_tree(o->map, &mon->world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return outfile_refused() ? 2 : 1;
+        return 2; /* an input error */
     }
     qt_free(tree);
     mon->have_world = true;
     if (!mon->world.has_robot && !o->have_start) {
         fprintf(stderr, "botmon: %s: the map places no robot; give --start X,Y,DEG\n", o->map);
-        return 1;
+        return 2;
     }
     return 0;
 }

@@ -364,7 +364,7 @@ int main(int argc, char **argv)
     Qt *tree = NULL;
     if (map_load_tree(a.map, &world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botsim: %s\n", err);
-        return outfile_refused() ? 2 : 1;
+        return 2; /* an input error: nothing ran */
     }
     if (a.sim.gaps > 0) {
         /* the gaps are geometry: cut them, then build the tree again */
@@ -393,13 +393,10 @@ int main(int argc, char **argv)
     FILE *script = NULL;
     AiloadInfo ai_info;
     char *script_text = NULL;
-    rc = 1;
+    rc = 2; /* until the run starts, what fails is the command line or a file it names */
     if (robot == NULL) goto out;
     a.ai_opt.quiet = a.quiet;
-    if (aiload_open(a.ai, &a.ai_opt, &ai_info, err, sizeof err) != 0) {
-        rc = 2; /* a bad --ai is a usage error, caught before anything runs */
-        goto out;
-    }
+    if (aiload_open(a.ai, &a.ai_opt, &ai_info, err, sizeof err) != 0) goto out;
     a.ses.ai = aiload_table();
     a.ses.ai_info = &ai_info;
     if (a.graph_in && load_graph(a.graph_in, &gin, &tin, &ngin, &a.ses.frame, err, sizeof err) != 0) goto out;
@@ -412,6 +409,7 @@ int main(int argc, char **argv)
     ses = session_create(sim, robot, &world, &a.ses, script, a.commands ? a.commands : "", gin, ngin, tin, err, sizeof err);
     if (ses == NULL) goto out;
     if (a.truth && session_load_truth(ses, a.truth, err, sizeof err) != 0) goto out;
+    rc = 1; /* from here on, a failure while running */
     if (session_run(ses, err, sizeof err) != 0) goto out; /* it writes the report, graph and picture */
     if (!a.quiet) session_print_summary(ses, stdout);
     AiloadStats st = aiload_stats();

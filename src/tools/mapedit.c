@@ -41,6 +41,14 @@ static int die(const char *msg)
     return outfile_refused() ? 2 : 1;
 }
 
+/* An input that does not load (it does not parse, is over its limit, or
+ * cannot be read): an input error, exit 2. */
+static int bad_input(const char *msg)
+{
+    fprintf(stderr, "mapedit: %s\n", msg);
+    return 2;
+}
+
 /* A usage error: one line naming the problem (and the argument at fault),
  * so that scripts can show it; the usage itself is behind --help. */
 static int bad_arg(const char *msg, const char *arg)
@@ -116,7 +124,7 @@ static int cmd_build(int argc, char **argv)
     if (in.n == 0 || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     Qt *qt = qt_build(&w, extent, (int)depth, err, sizeof err);
     int rc = 0;
     if (qt == NULL || qt_file_save(out, &w, qt, err, sizeof err) != 0) rc = die(err);
@@ -134,7 +142,7 @@ static int cmd_info(int argc, char **argv)
     if (map_load_tree(argv[0], &w, &qt, why, sizeof why) != 0) {
         /* a robot or beam map lives in its own frame, outside the world:
          * describe it without a tree */
-        if (strcmp(argv[0], "-") == 0 || map_load(argv[0], &w, err, sizeof err) != 0) return die(why);
+        if (strcmp(argv[0], "-") == 0 || map_load(argv[0], &w, err, sizeof err) != 0) return bad_input(why);
     }
     printf("file: %s\n", argv[0]);
     printf("segments: %zu\n", w.nseg);
@@ -186,7 +194,7 @@ static int cmd_flatten(int argc, char **argv)
     if (in.n == 0) return bad_usage("flatten needs IN");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     int rc = 0;
     if (out == NULL) {
         if (map_write_flat(stdout, &w) != 0 || fflush(stdout) != 0) rc = die("cannot write to stdout");
@@ -209,7 +217,7 @@ static int cmd_flatten(int argc, char **argv)
 static int load_tree(const char *path, MapWorld *w, Qt **qt)
 {
     char err[MAP_ERR_MAX];
-    if (map_load_tree(path, w, qt, err, sizeof err) != 0) return die(err);
+    if (map_load_tree(path, w, qt, err, sizeof err) != 0) return bad_input(err);
     return 0;
 }
 
@@ -224,7 +232,7 @@ static int cmd_query(int argc, char **argv)
     double x0 = fmin(r[0], r[2]), x1 = fmax(r[0], r[2]), y0 = fmin(r[1], r[3]), y1 = fmax(r[1], r[3]);
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return outfile_refused() ? 2 : 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return 2;
     QtList l = { 0 };
     int rc = 0;
     if (qt_query(qt, x0, y0, x1, y1, &l) != 0) {
@@ -253,7 +261,7 @@ static int cmd_ray(int argc, char **argv)
         return 2;
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return outfile_refused() ? 2 : 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return 2;
     QtHit h;
     double a = deg * M_PI / 180;
     if (qt_ray(qt, x, y, cos(a), sin(a), max, &h)) {
@@ -301,10 +309,10 @@ static int cmd_render(int argc, char **argv)
     if (in.n == 0 || out == NULL) return bad_usage("render needs IN and -o OUT");
     MapWorld w, model = { 0 };
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     if (robot && map_load(robot, &model, err, sizeof err) != 0) {
         map_world_free(&w);
-        return die(err);
+        return bad_input(err);
     }
     if (!have_view) view = draw_view_fit(&w, scale, 50);
     view.scale = scale;

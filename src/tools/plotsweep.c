@@ -86,7 +86,8 @@ static Panel *panel_for(Panel *p, int *np, const char *type, const char *fault)
     return q;
 }
 
-/* One data line into its panel: 0, or 1 with the message said. */
+/* One data line into its panel: 0, or 1 with the message said (the
+ * caller makes it an input error). */
 static int add_point(char *line, const char *where, Panel *p, int *np)
 {
     char *fl[6], msg[200];
@@ -117,7 +118,7 @@ static int read_plot(const char *path, Panel *p, int *np)
     *np = 0;
     if (infile_read(path, "PLOT.tsv", INFILE_TABLE, 0, &text, &len, err, sizeof err) != 0) {
         die(err, NULL);
-        return outfile_refused() ? 2 : 1;
+        return 2; /* an input error */
     }
     int no = 0, rc = 0;
     for (char *line = text, *next; rc == 0 && line != NULL && *line; line = next) {
@@ -132,7 +133,7 @@ static int read_plot(const char *path, Panel *p, int *np)
     }
     free(text);
     if (rc == 0 && *np == 0) rc = die(path, "no points to plot");
-    return rc;
+    return rc ? 2 : 0; /* a table that does not parse: an input error */
 }
 
 /* The 95% Wilson score interval of k successes in n, in percent. */

@@ -57,17 +57,17 @@ for bad in trunc half flip text empty; do
     [ ! -e "$T/out.txt" ] && [ ! -e "$T/out.txt.tmp" ] || fail "$bad.rlog: output file written"
     echo "refused $bad.rlog: $(cat "$T/err.txt")"
 done
-botmon "$T/missing.rlog" 2>"$T/err.txt"; [ $? -eq 1 ] || fail "missing file"
+botmon "$T/missing.rlog" 2>"$T/err.txt"; [ $? -eq 2 ] || fail "missing file: not exit 2"
 grep -q 'missing.rlog' "$T/err.txt" || fail "missing file not named"
 botmon --frobnicate "$V/mapping.rlog" 2>"$T/err.txt"; [ $? -eq 2 ] || fail "bad option accepted"
 grep -q "unknown option '--frobnicate'" "$T/err.txt" || fail "bad option message"
 botmon 2>/dev/null; [ $? -eq 2 ] || fail "no input accepted"
 botmon --send 'goto 3' "$V/mapping.rlog" 2>/dev/null; [ $? -eq 2 ] || fail "--send on a log accepted"
 botmon --graph 2>/dev/null; [ $? -eq 2 ] || fail "--graph without argument accepted"
-botmon --graph /nonexistent/dir/g.txt -q "$V/mapping.rlog" 2>"$T/err.txt"; [ $? -eq 1 ] || fail "unwritable graph path"
+botmon --graph /nonexistent/dir/g.txt -q "$V/mapping.rlog" 2>"$T/err.txt"; [ $? -eq 2 ] || fail "unwritable graph path: not exit 2"
 grep -q 'nonexistent' "$T/err.txt" || fail "unwritable graph path not named"
 # a garbage file's error names offset 0, where its magic should be
-botmon "$T/text.rlog" 2>"$T/err.txt"; [ $? -eq 1 ] || fail "text file accepted"
+botmon "$T/text.rlog" 2>"$T/err.txt"; [ $? -eq 2 ] || fail "a text file: not exit 2 (an input error)"
 grep -q "text.rlog: offset 0: not a radio log" "$T/err.txt" || fail "garbage offset: $(cat "$T/err.txt")"
 
 # --replay 0 is a usage error about the factor, not a file called 0
@@ -77,7 +77,7 @@ botmon --replay 0 "$V/mapping.rlog" 2>"$T/err.txt" >/dev/null; [ $? -eq 2 ] || f
 botmon --replay=-1 "$V/mapping.rlog" 2>"$T/err.txt" >/dev/null; [ $? -eq 2 ] || fail "--replay=-1 accepted"
 
 # stats after a failure say so; a good log's say it is complete, with no UART
-botmon -q --stats "$T/trunc.rlog" >"$T/s.txt" 2>/dev/null; [ $? -eq 1 ] || fail "truncated log accepted"
+botmon -q --stats "$T/trunc.rlog" >"$T/s.txt" 2>/dev/null; [ $? -eq 2 ] || fail "truncated log: not exit 2 (an input error)"
 grep -q '^INCOMPLETE ' "$T/s.txt" || fail "stats of a failed read look complete: $(cat "$T/s.txt")"
 botmon -q --stats --json "$T/trunc.rlog" 2>/dev/null | grep -q '"complete":false}$' || fail "JSON stats of a failed read"
 grep -q '^INCOMPLETE' "$T/stats.txt" && fail "a good log's stats say INCOMPLETE"

@@ -54,7 +54,7 @@ wait $reader
 [ -p $T/fifo ] && cmp -s $T/fifo.out $T/g-stdout.txt || fail "the FIFO was replaced or got another graph"
 
 # ---- unbounded inputs -----------------------------------------------------------------------
-run botmon 1 "/dev/zero: larger than 16 MiB, the limit for map text" -q --graph-png $T/z.png --map /dev/zero $T/l.rlog
+run botmon 2 "/dev/zero: larger than 16 MiB, the limit for map text" -q --graph-png $T/z.png --map /dev/zero $T/l.rlog
 [ ! -e $T/z.png ] || fail "a picture over a map past its limit"
 
 # ---- numbers ------------------------------------------------------------------------------

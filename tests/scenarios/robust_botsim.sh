@@ -14,17 +14,17 @@ Q="--until 5 --quiet"
 
 # ---- unbounded inputs -------------------------------------------------------------
 start=$(date +%s)
-run botsim 1 "/dev/zero: larger than 16 MiB, the limit for map text" /dev/zero $Q
-run botsim 1 "/dev/zero: larger than 1 MiB, the limit for a truth file" $M/loop.map --truth /dev/zero $Q
-run botsim 1 "/dev/zero: larger than 1 MiB, the limit for a command script" $M/loop.map --commands /dev/zero $Q
-run botsim 1 "/dev/zero: larger than 16 MiB, the limit for a graph" $M/loop.map --graph-in /dev/zero $Q
-run botsim 1 "/dev/zero: larger than 16 MiB, the limit for map text" $M/loop.map --robot /dev/zero $Q
+run botsim 2 "/dev/zero: larger than 16 MiB, the limit for map text" /dev/zero $Q
+run botsim 2 "/dev/zero: larger than 1 MiB, the limit for a truth file" $M/loop.map --truth /dev/zero $Q
+run botsim 2 "/dev/zero: larger than 1 MiB, the limit for a command script" $M/loop.map --commands /dev/zero $Q
+run botsim 2 "/dev/zero: larger than 16 MiB, the limit for a graph" $M/loop.map --graph-in /dev/zero $Q
+run botsim 2 "/dev/zero: larger than 16 MiB, the limit for map text" $M/loop.map --robot /dev/zero $Q
 [ $(( $(date +%s) - start )) -lt 30 ] || fail "the limits took more than 30 s"
 # NUL bytes in text: named by line, not silently cut
 printf 'map right\nend\0garbage\n' > $T/nul.txt
-run botsim 1 "nul.txt:2: a NUL byte" $M/loop.map --commands $T/nul.txt $Q
+run botsim 2 "nul.txt:2: a NUL byte" $M/loop.map --commands $T/nul.txt $Q
 printf 'junction A 100 100\0\n' > $T/nul.truth
-run botsim 1 "nul.truth:1: a NUL byte" $M/loop.map --truth $T/nul.truth $Q
+run botsim 2 "nul.truth:1: a NUL byte" $M/loop.map --truth $T/nul.truth $Q
 
 # ---- outputs that would destroy -------------------------------------------------------
 cp $M/test/corridor.map $T/m.map

@@ -12,15 +12,15 @@ M=maps
 
 # ---- unbounded inputs hit their limit, at once ---------------------------------
 start=$(date +%s)
-run mapedit 1 "/dev/zero: larger than 16 MiB, the limit for map text" build /dev/zero -o $T/z.qt
+run mapedit 2 "/dev/zero: larger than 16 MiB, the limit for map text" build /dev/zero -o $T/z.qt
 printf 'include /dev/zero\n' > $T/inc.map
-run mapedit 1 "include: /dev/zero: larger than 16 MiB" build $T/inc.map -o $T/z.qt
+run mapedit 2 "include: /dev/zero: larger than 16 MiB" build $T/inc.map -o $T/z.qt
 head -c 20000000 /dev/zero | tr '\0' '\n' > $T/big.map
-run mapedit 1 "big.map: larger than 16 MiB" info $T/big.map
+run mapedit 2 "big.map: larger than 16 MiB" info $T/big.map
 # includes share the one limit: two 9 MiB halves are too much together
 head -c 9000000 /dev/zero | tr '\0' '\n' > $T/half.map
 printf 'include half.map\ninclude half.map\n' > $T/halves.map
-run mapedit 1 "include: $T/half.map: larger than 16 MiB" build $T/halves.map -o $T/z.qt
+run mapedit 2 "include: $T/half.map: larger than 16 MiB" build $T/halves.map -o $T/z.qt
 [ $(( $(date +%s) - start )) -lt 30 ] || fail "the limits took more than 30 s"
 [ ! -e $T/z.qt ] || fail "output written for an input over the limit"
 
@@ -64,9 +64,9 @@ run mapedit 2 "--extent: '0x100' is not a decimal number" build $M/loop.map -o $
 run mapedit 2 "X: 'inf' is not a decimal number" ray $M/loop.map inf 2 0
 run mapedit 2 "--view: '1e308' out of range" render $M/loop.map -o $T/x.png --view 0,0,1e308,10
 printf 'group g {\nrect 100 100 50 50\n}\nmove g 1e308 1e308\nmove g -1e308 -1e308\nrobot 500 500 0\n' > $T/far.map
-run mapedit 1 "far.map:4: move: DX '1e308' out of range [-12800, 12800]" build $T/far.map -o $T/x.qt
+run mapedit 2 "far.map:4: move: DX '1e308' out of range [-12800, 12800]" build $T/far.map -o $T/x.qt
 printf 'robot -1 5 0\n' > $T/out.map
-run mapedit 1 "out.map:1: robot: -1 5 lies outside the world" build $T/out.map -o $T/x.qt
+run mapedit 2 "out.map:1: robot: -1 5 lies outside the world" build $T/out.map -o $T/x.qt
 # a NUL byte in a map is refused with its line
 printf 'line 0 0 10 10\nline 0 0\0 1 1\n' > $T/nul.map
 rc=0

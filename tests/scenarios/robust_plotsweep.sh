@@ -17,13 +17,13 @@ long=$(printf '%0700d' 0)
 { printf '# %s%sloop%snoise%s5%s0%s10\n' "$long" "$tab" "$tab" "$tab" "$tab" "$tab"; cat $T/p.tsv; } > $T/long.tsv
 plotsweep $T/long.tsv -o $T/long.png || fail "a long comment: $(cat $T/err.txt 2>/dev/null)"
 cmp -s $T/long.png $T/p.png || fail "a long comment changed the plot"
-run plotsweep 1 "/dev/zero: larger than 16 MiB, the limit for a sweep table" /dev/zero -o $T/z.png
+run plotsweep 2 "/dev/zero: larger than 16 MiB, the limit for a sweep table" /dev/zero -o $T/z.png
 { cat $T/p.tsv; printf 'loop\tnoise\t3\t0x10\t10\n'; } > $T/hex.tsv
-run plotsweep 1 "hex.tsv:5: '0x10' is not a decimal number" $T/hex.tsv -o $T/z.png
+run plotsweep 2 "hex.tsv:5: '0x10' is not a decimal number" $T/hex.tsv -o $T/z.png
 { cat $T/p.tsv; printf 'loop\tnoise\t3\t50\t1.5\n'; } > $T/frac.tsv
-run plotsweep 1 "frac.tsv:5: '1.5' is not a whole number" $T/frac.tsv -o $T/z.png
+run plotsweep 2 "frac.tsv:5: '1.5' is not a whole number" $T/frac.tsv -o $T/z.png
 printf 'loop\tnoise\t0\t10\0\t10\n' > $T/nul.tsv
-run plotsweep 1 "nul.tsv:1: a NUL byte" $T/nul.tsv -o $T/z.png
+run plotsweep 2 "nul.tsv:1: a NUL byte" $T/nul.tsv -o $T/z.png
 run plotsweep 2 "x.bmp: the picture is a PNG" $T/p.tsv -o $T/x.bmp
 [ ! -e $T/x.bmp ] && [ ! -e $T/z.png ] || fail "a picture after a refusal"
 cp $T/p.tsv $T/t.png
