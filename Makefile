@@ -26,6 +26,7 @@
 #   tests/unit/test_LIB_*.c -> a cmocka suite (AI suites link the mock of robot_api.h)
 #   tests/scenarios/*.sh    -> scenario tests run against bin/
 #   tests/bench/*.c         -> benchmark programs run by `make bench`
+#   tests/bench/*.cc        -> a benchmark's C++ peer (PEER_bench_NAME below)
 #   tests/fuzz/fuzz_NAME.c  -> a libFuzzer target; `make test` replays
 #                              tests/corpus/NAME/* through it, `make fuzz` fuzzes
 
@@ -83,8 +84,9 @@ endif
 #   gcc-avr avr-libc  a 16-bit-int compiler for `make portcheck`
 #   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
 #   valgrind        callgrind's instruction counts for `make bench` (bench_ai)
+#   libbox2d-dev g++  Box2D (C++), bench_qt's peer: the same rays cast by it
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
-        gcc-avr avr-libc clang libclang-rt-14-dev valgrind
+        gcc-avr avr-libc clang libclang-rt-14-dev valgrind libbox2d-dev g++
 
 # `make deps` installs what is missing (as root; otherwise it prints the
 # command).  Every build checks the same list first and stops with that
@@ -124,6 +126,8 @@ $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
 $(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
+$(eval $(call lazy_pkg,BOX2D_CFLAGS,--cflags box2d))
+$(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
 
 # ---------------------------------------------------------------------------
 # The libraries: one a folder, and which each may use.  The order of LIBS is
@@ -199,6 +203,7 @@ PORT_SRC_ALL := $(foreach l,$(PORT_LIBS),$(call lib_src,$(l)))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 MOCK_SRC := $(wildcard tests/mocks/*.c)
 BENCH_SRC := $(wildcard tests/bench/*.c)
+BENCH_CXX_SRC := $(wildcard tests/bench/*.cc)
 FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
@@ -230,6 +235,13 @@ $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) CC $<
 	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+# C++ only where a benchmark's peer is a C++ library (tests/bench/*.cc).
+CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wformat=2 -Wundef
+$(B)/obj/%.o: %.cc | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CXX $<
+	$(Q)$(CXX) -std=c++17 $(OPT) $(CXX_WARN) $(SANFLAGS) $(CPPFLAGS) $(BOX2D_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 # One archive a library, of its folder's objects.  An archive with no
 # members is still a valid library to link against.
@@ -278,7 +290,13 @@ $(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MO
 $(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
+	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
+	  $(PEER_LIBS_$*) $(HOST_LDLIBS) -o $@
+
+# bench_qt casts its rays through Box2D too, in C++ (linked by g++).
+PEER_bench_qt := $(B)/obj/tests/bench/bench_qt_box2d.o
+PEER_LIBS_bench_qt = $(BOX2D_LIBS)
+$(B)/bench/bench_qt: $(PEER_bench_qt)
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
 WRAP_bench_sim := -Wl,--wrap=sim_drive_tick -Wl,--wrap=sim_collide_move -Wl,--wrap=sim_ir_tick -Wl,--wrap=sim_sonar_tick
@@ -304,7 +322,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
 	  $< $(FUZZ_LIB_SRC) tests/san_hooks.c $(HOST_LDLIBS) -o $@
 
--include $(ALL_OBJ:.o=.d)
+-include $(ALL_OBJ:.o=.d) $(BENCH_CXX_SRC:%.cc=$(B)/obj/%.d)
 
 # ---------------------------------------------------------------------------
 # Top-level targets

@@ -1,12 +1,20 @@
 /*
- * bench_qt - ray casts through the quad tree against brute force.
+ * bench_qt - ray casts through the quad tree against brute force and
+ * against Box2D.
  *
  * For each map: IR-length (120 cm) and 0.8 m rays from random points in
- * random directions, cast through the tree and by testing every segment,
- * in turns (7 rounds, medians) so the ratio does not depend on the
- * machine's load; and the tree's build time.  Maps: vansco.map, generated offices
- * (5 m rooms with 1 m doors and four pieces of furniture each, the kind of
- * map Box2D's cast benchmark uses) of about 2,000 and 8,000 segments, and a
+ * random directions, cast through the tree, by testing every segment, and
+ * (at the default depth) through Box2D 2.4.1's world ray cast over the same
+ * segments (bench_qt_box2d.cc, the peer built on this machine), in turns
+ * (7 rounds, medians) so that the ratios do not depend on the machine's
+ * load; and the tree's build time.  Everything is timed by the process's
+ * CPU time: on a shared machine the wall clock also counts the time spent
+ * waiting for a core.  The answers are checked: brute force must give the
+ * tree's answer bit for bit on every ray it casts, and Box2D (which works
+ * in float) the same distance within BOX2D_TOL or the same miss; the
+ * counts are printed.  Maps: vansco.map, generated offices (5 m rooms
+ * with 1 m doors and four pieces of furniture each, the kind of map
+ * Box2D's cast benchmark uses) of about 2,000 and 8,000 segments, and a
  * generated floor of over 100,000 segments filling the 128 x 128 m world.
  *
  *   bench_qt [--write-office FILE]   (also writes the 2,000-segment office)
@@ -19,8 +27,13 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_qt_box2d.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+
+/* cm: Box2D's float distances against the tree's doubles (a float's step
+ * at 128 m is 0.0015 cm, and its intersection arithmetic rounds more) */
+#define BOX2D_TOL 0.01
 
 static uint64_t rs = 12345;
 static double urand(double lo, double hi)
@@ -34,7 +47,7 @@ static double urand(double lo, double hi)
 static double now(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
@@ -120,23 +133,98 @@ static Ray *make_rays(size_t n, const double *box4)
     return r;
 }
 
-/* Casts per second of one pass over rays[0..n); *check gets a digest of
- * the answers (segment and distance, bit for bit) so that two methods can
- * be compared. */
-static double rate(const Qt *qt, bool brute, const Ray *rays, size_t n, double len, uint64_t *check)
+/* The ways of casting, each timed on the same rays. */
+typedef enum { M_TREE, M_BRUTE, M_BOX2D, M_N } Method;
+
+typedef struct Caster {
+    const Qt *qt;
+    BenchQtBox2d *box; /* NULL: no peer at this depth */
+} Caster;
+
+static bool cast(const Caster *c, Method m, const Ray *r, double len, double *t, uint32_t *seg)
+{
+    QtHit h;
+    bool got;
+    switch (m) {
+    case M_BOX2D: return bench_qt_box2d_ray(c->box, r->x, r->y, r->dx, r->dy, len, t, seg);
+    case M_BRUTE: got = qt_ray_brute(c->qt, r->x, r->y, r->dx, r->dy, len, &h); break;
+    default: got = qt_ray(c->qt, r->x, r->y, r->dx, r->dy, len, &h); break;
+    }
+    *t = h.t;
+    *seg = h.seg;
+    return got;
+}
+
+/* Casts per CPU second of one pass over rays[0..n); *check gets a digest
+ * of the answers (segment and distance, bit for bit) so that two methods
+ * can be compared. */
+static double rate(const Caster *c, Method m, const Ray *rays, size_t n, double len, uint64_t *check)
 {
     uint64_t sum = 0;
     double t0 = now();
     for (size_t i = 0; i < n; i++) {
-        QtHit h;
-        bool got = brute ? qt_ray_brute(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h)
-                         : qt_ray(qt, rays[i].x, rays[i].y, rays[i].dx, rays[i].dy, len, &h);
+        double t;
+        uint32_t seg;
+        bool got = cast(c, m, &rays[i], len, &t, &seg);
         uint64_t tb = 0;
-        if (got) memcpy(&tb, &h.t, sizeof tb);
-        sum = sum * 31 + (got ? h.seg + 1 + tb : 0);
+        if (got) memcpy(&tb, &t, sizeof tb);
+        sum = sum * 31 + (got ? seg + 1 + tb : 0);
     }
     *check = sum;
     return n / (now() - t0);
+}
+
+#define GRAZE 0.0872 /* sin 5 deg */
+#define END_TOL 0.05 /* cm */
+
+/* The sine of the angle between the ray and segment i. */
+static double sin_to(const Qt *qt, const Ray *r, uint32_t i)
+{
+    const MapSeg *g = &qt_world(qt)->segs[i];
+    double sx = g->x2 - g->x1, sy = g->y2 - g->y1;
+    return fabs(r->dx * sy - r->dy * sx) / hypot(sx, sy);
+}
+
+/* Does the ray pass within END_TOL of an end of segment i? */
+static bool near_seg_end(const Qt *qt, const Ray *r, uint32_t i)
+{
+    const MapSeg *g = &qt_world(qt)->segs[i];
+    double ex[2] = { g->x1, g->x2 }, ey[2] = { g->y1, g->y2 };
+    for (int e = 0; e < 2; e++) {
+        if (fabs((ex[e] - r->x) * r->dy - (ey[e] - r->y) * r->dx) < END_TOL) return true;
+    }
+    return false;
+}
+
+/* How Box2D's answers compare with the tree's on rays[0..n): the same
+ * distance within BOX2D_TOL (or the same miss), else why not, both float
+ * rounding: where the ray grazes a segment (within GRAZE of parallel, so
+ * that a small error across the ray is a large one along it), or where
+ * the ray starts or ends on a segment or passes the end of one, within
+ * END_TOL; anything else is counted apart (none expected). */
+typedef struct Agree {
+    size_t same, grazing, at_end, other;
+} Agree;
+
+static bool near_end(const Caster *c, const Ray *r, double len, bool got, double t, uint32_t seg)
+{
+    return got && (t < END_TOL || t > len - END_TOL || near_seg_end(c->qt, r, seg));
+}
+
+static Agree box2d_agree(const Caster *c, const Ray *rays, size_t n, double len)
+{
+    Agree a = { 0 };
+    for (size_t i = 0; i < n; i++) {
+        const Ray *r = &rays[i];
+        double tt, tb;
+        uint32_t st, sb;
+        bool gt = cast(c, M_TREE, r, len, &tt, &st), gb = cast(c, M_BOX2D, r, len, &tb, &sb);
+        if (gt == gb && (!gt || fabs(tt - tb) <= BOX2D_TOL)) a.same++;
+        else if ((gt && sin_to(c->qt, r, st) < GRAZE) || (gb && sin_to(c->qt, r, sb) < GRAZE)) a.grazing++;
+        else if (near_end(c, r, len, gt, tt, st) || near_end(c, r, len, gb, tb, sb)) a.at_end++;
+        else a.other++;
+    }
+    return a;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -152,25 +240,53 @@ static double median(double *v, int n)
 }
 
 #define ROUNDS 7
+#define NRAYS 100000
 
-/* Tree and brute force take turns, ROUNDS times, so that both see the same
- * machine load; the ratio is the median of the rounds' ratios. */
-static void bench_len(const Qt *qt, const Ray *rays, size_t nbrute, double len)
+/* The methods take turns, ROUNDS times, so that all see the same machine
+ * load; a ratio is the median of the rounds' ratios. */
+static void bench_len(const Caster *c, const Ray *rays, size_t nbrute, double len)
 {
-    double rt[ROUNDS], rb[ROUNDS], ratio[ROUNDS];
+    double rt[ROUNDS], rb[ROUNDS], rx[ROUNDS], ratio_b[ROUNDS], ratio_x[ROUNDS];
     uint64_t ct, cb, cs;
-    rate(qt, false, rays, 100000, len, &ct); /* warm up */
+    rate(c, M_TREE, rays, NRAYS, len, &ct); /* warm up */
     for (int r = 0; r < ROUNDS; r++) {
-        rt[r] = rate(qt, false, rays, 100000, len, &ct);
-        rb[r] = rate(qt, true, rays, nbrute, len, &cb);
-        ratio[r] = rt[r] / rb[r];
+        rt[r] = rate(c, M_TREE, rays, NRAYS, len, &ct);
+        rb[r] = rate(c, M_BRUTE, rays, nbrute, len, &cb);
+        rx[r] = c->box ? rate(c, M_BOX2D, rays, NRAYS, len, &cs) : 0;
+        ratio_b[r] = rt[r] / rb[r];
+        ratio_x[r] = c->box ? rt[r] / rx[r] : 0;
     }
-    rate(qt, false, rays, nbrute, len, &cs); /* the brute-force rays, through the tree */
-    printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s  ratio %6.0fx  (same answers: %s)\n", len,
-           median(rt, ROUNDS) / 1e6, median(rb, ROUNDS) / 1e6, median(ratio, ROUNDS), cs == cb ? "yes" : "NO");
+    rate(c, M_TREE, rays, nbrute, len, &cs); /* the brute-force rays, through the tree */
+    printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s (%5.0fx)", len, median(rt, ROUNDS) / 1e6,
+           median(rb, ROUNDS) / 1e6, median(ratio_b, ROUNDS));
+    if (c->box) printf("  Box2D %5.2f M/s (%4.1fx)", median(rx, ROUNDS) / 1e6, median(ratio_x, ROUNDS));
+    printf("\n");
+    printf("qt:                same answers: brute force %s on %zu rays", cs == cb ? "yes" : "NO", nbrute);
+    if (c->box) {
+        Agree a = box2d_agree(c, rays, NRAYS, len);
+        printf(", Box2D on %zu of %d (within %.2f cm); the other %zu: %zu grazing, %zu at an end, %zu else",
+               a.same, NRAYS, BOX2D_TOL, a.grazing + a.at_end + a.other, a.grazing, a.at_end, a.other);
+    }
+    printf("\n");
 }
 
-static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth)
+/* Box2D's world of w's segments; *secs: the CPU time it took. */
+static BenchQtBox2d *box2d_of(const MapWorld *w, double *secs)
+{
+    double *xy = malloc(4 * w->nseg * sizeof *xy);
+    if (xy == NULL) return NULL;
+    for (size_t i = 0; i < w->nseg; i++) {
+        const MapSeg *g = &w->segs[i];
+        xy[4 * i] = g->x1, xy[4 * i + 1] = g->y1, xy[4 * i + 2] = g->x2, xy[4 * i + 3] = g->y2;
+    }
+    double t0 = now();
+    BenchQtBox2d *b = bench_qt_box2d_build(xy, w->nseg);
+    *secs = now() - t0;
+    free(xy);
+    return b;
+}
+
+static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth, BenchQtBox2d *box)
 {
     char err[MAP_ERR_MAX];
     double t0 = now();
@@ -186,17 +302,28 @@ static void bench_depth(const char *name, MapWorld *w, size_t nbrute, int depth)
     qt_stats(qt, &st);
     printf("qt: %-26s %7zu segments, depth %d (%3.0f cm leaves), built in %.3f s, %.1f MB\n", name, w->nseg,
            depth, MAP_WORLD_CM / (1 << depth), build, (double)st.bytes / 1e6);
-    Ray *rays = make_rays(100000, b);
-    bench_len(qt, rays, nbrute, 120);
-    bench_len(qt, rays, nbrute, 80);
+    Ray *rays = make_rays(NRAYS, b);
+    Caster c = { qt, box };
+    bench_len(&c, rays, nbrute, 120);
+    bench_len(&c, rays, nbrute, 80);
     free(rays);
     qt_free(qt);
 }
 
-/* The thesis's depth (7: 100 cm leaves) and one finer. */
+/* The thesis's depth (7: 100 cm leaves) with Box2D beside it, and one
+ * finer (Box2D's own tree does not depend on it). */
 static void bench_map(const char *name, MapWorld *w, size_t nbrute)
 {
-    for (int d = QT_DEFAULT_DEPTH; d <= QT_DEFAULT_DEPTH + 1; d++) bench_depth(name, w, nbrute, d);
+    double secs;
+    BenchQtBox2d *box = box2d_of(w, &secs);
+    if (box == NULL) {
+        fprintf(stderr, "bench_qt: out of memory for Box2D's world\n");
+        exit(1);
+    }
+    printf("qt: %-26s Box2D 2.4.1 world (one static body, an edge fixture a segment) built in %.3f s\n", name, secs);
+    bench_depth(name, w, nbrute, QT_DEFAULT_DEPTH, box);
+    bench_qt_box2d_free(box);
+    bench_depth(name, w, nbrute, QT_DEFAULT_DEPTH + 1, NULL);
 }
 
 int main(int argc, char **argv)
@@ -242,7 +369,5 @@ int main(int argc, char **argv)
     bench_map("floor of 52x52 rooms, 128 m", &w, 500);
     map_world_free(&w);
     free(g.s);
-    printf("qt: reference: Box2D v3's dynamic tree casts ~2.1 M/s 0.8 m rays on a 2,000-segment office and\n"
-           "qt:            ~1.3 M/s on 8,000 segments on these machines (shared/notes/simulator-anchors.md)\n");
     return 0;
 }
