@@ -163,6 +163,35 @@ static void test_rays_grid_walls(void **state)
     map_world_free(&w);
 }
 
+/* The tree's kernel decides "within range" by multiplying, t <= max * d,
+ * where brute force divides, t / d <= max: ranges right at a hit's
+ * distance (the quotient itself, the doubles either side of it, and the
+ * quotient's rounding scaled by a few steps) must still give brute
+ * force's answer, on every ray of a random map that hits something. */
+static void test_rays_at_their_range(void **state)
+{
+    (void)state;
+    rng_state = 4242;
+    MapWorld w;
+    random_world(&w, 2000, 12800);
+    char err[MAP_ERR_MAX];
+    Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+    assert_non_null(qt);
+    int hits = 0;
+    for (int i = 0; i < 20000; i++) {
+        double x = urand(0, 12800), y = urand(0, 12800), a = urand(0, 2 * M_PI), dx = cos(a), dy = sin(a);
+        QtHit h;
+        if (!qt_ray_brute(qt, x, y, dx, dy, 300, &h)) continue;
+        hits++;
+        const double ranges[] = { h.t, nextafter(h.t, 0), nextafter(h.t, INFINITY), nextafter(nextafter(h.t, 0), 0),
+                                  h.t * (1 - 1e-16), h.t * (1 + 1e-16), h.t * (1 - 3e-16), h.t * (1 + 3e-16) };
+        for (size_t k = 0; k < sizeof ranges / sizeof *ranges; k++) check_dir(qt, x, y, dx, dy, ranges[k]);
+    }
+    assert_true(hits > 5000); /* the map is dense enough for the test to test something */
+    qt_free(qt);
+    map_world_free(&w);
+}
+
 /* Rays that meet the walk's and the kernel's edge cases: along cell
  * edges and walls lying on them, through cell corners, through segment
  * endpoints (shared and free), parallel to segments and offset from them
@@ -594,6 +623,7 @@ int main(void)
         cmocka_unit_test(test_rays_grid_walls),
         cmocka_unit_test(test_rays_edge_cases),
         cmocka_unit_test(test_rays_collinear),
+        cmocka_unit_test(test_rays_at_their_range),
         cmocka_unit_test(test_rect_queries_random),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),

@@ -29,6 +29,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #define LINK_EPS 1e-7 /* quadrants are widened this much when linking */
 /* A ray whose direction (a unit vector) crosses a segment at under this
@@ -98,47 +101,113 @@ static void ray_segs(double px, double py, double rx, double ry, double max, con
     }
 }
 
-/* The tree's kernel: the same arithmetic as ray_segs, so the same
- * answers, but without a branch per segment (the tests' outcomes are
- * unpredictable, and mispredicted branches cost more than the tests) and
- * QT_LANES segments at a time, in a loop the compiler vectorises.
- * Multiplying d, t and u by the sign of d is exact and turns the two sign
- * cases into one.  Each lane's q is t / d if the ray hits it within lim,
- * else -1 (a hit is never negative). */
-static inline void ray_block(double px, double py, double rx, double ry, double lim, const QtBlock *b,
-                             double q[QT_LANES])
+/* The tree's kernel decides with multiplications only and leaves the
+ * division to the few candidates that may win.  The test of a lane is
+ * ray_segs's, with the same products and differences, but without a
+ * branch per segment (the tests' outcomes are unpredictable, and
+ * mispredicted branches cost more than the tests) and QT_LANES segments
+ * at a time: in SSE2 registers on x86-64 (written out in its intrinsics,
+ * since compilers turn the masks of a portable vector loop into far more
+ * instructions), else in a plain loop.  Taking d's sign off d, t and u is
+ * exact and turns the two sign cases into one.  Instead of t / d <= lim
+ * it asks t <= lim * d, with lim widened by WIDEN (a few rounding steps:
+ * more than the product and the quotient can round) or t <= TINY (where
+ * a product could lose its precision), so that it lets through every lane
+ * whose quotient is within lim, and a few more: the lanes that may hit.
+ * Only those (about one a ray) pay for the division, and the exact
+ * comparisons of ray_segs, which the tree's answers therefore share. */
+#define WIDEN (1 + 1e-15)
+#define TINY 1e-300
+
+/* The ray as the kernel takes it. */
+typedef struct RayK {
+#ifdef __SSE2__
+    __m128d px, py, rx, ry;
+#else
+    double px, py, rx, ry;
+#endif
+} RayK;
+
+static inline RayK ray_k(double px, double py, double rx, double ry)
 {
-    for (int j = 0; j < QT_LANES; j++) {
-        double d = rx * b->dy[j] - ry * b->dx[j];
-        double wx = b->x1[j] - px, wy = b->y1[j] - py;
-        double t = wx * b->dy[j] - wy * b->dx[j];
-        double u = wx * ry - wy * rx;
-        double s = copysign(1.0, d);
-        double ad = d * s, at = t * s, au = u * s;
-        double qj = at / ad;
-        int ok = (ad > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j]))) & (at >= 0) & (au >= 0) & (au <= ad) & (qj <= lim);
-        q[j] = ok ? qj : -1.0;
-    }
+#ifdef __SSE2__
+    return (RayK){ _mm_set1_pd(px), _mm_set1_pd(py), _mm_set1_pd(rx), _mm_set1_pd(ry) };
+#else
+    return (RayK){ px, py, rx, ry };
+#endif
 }
 
-/* Blocks b[0..n) against the ray, as ray_segs: a block is looked at lane
- * by lane only when one of its lanes hits before min(max, best) (NaN if
- * max is, as then ray_segs accepts nothing). */
-static inline void ray_blocks(double px, double py, double rx, double ry, double max, const QtBlock *b, size_t n,
-                              double *bt, uint32_t *bid)
+#ifdef __SSE2__
+/* Block b's lanes that may hit within lim (limw = lim * WIDEN), as a
+ * mask; their t and d, signs removed, in *at and *ad. */
+static inline __m128d ray_block(const RayK *r, __m128d limw, const QtBlock *b, __m128d *at, __m128d *ad)
 {
+    const __m128d sign_bit = _mm_set1_pd(-0.0), zero = _mm_setzero_pd();
+    __m128d x1 = _mm_load_pd(b->x1), y1 = _mm_load_pd(b->y1), dx = _mm_load_pd(b->dx), dy = _mm_load_pd(b->dy);
+    __m128d d = _mm_sub_pd(_mm_mul_pd(r->rx, dy), _mm_mul_pd(r->ry, dx));
+    __m128d wx = _mm_sub_pd(x1, r->px), wy = _mm_sub_pd(y1, r->py);
+    __m128d t = _mm_sub_pd(_mm_mul_pd(wx, dy), _mm_mul_pd(wy, dx));
+    __m128d u = _mm_sub_pd(_mm_mul_pd(wx, r->ry), _mm_mul_pd(wy, r->rx));
+    __m128d sign = _mm_and_pd(d, sign_bit);
+    __m128d sd = _mm_xor_pd(d, sign), st = _mm_xor_pd(t, sign), su = _mm_xor_pd(u, sign);
+    __m128d eps = _mm_mul_pd(_mm_set1_pd(PARALLEL_EPS), _mm_add_pd(_mm_andnot_pd(sign_bit, dx), _mm_andnot_pd(sign_bit, dy)));
+    __m128d ok = _mm_and_pd(_mm_cmpgt_pd(sd, eps), _mm_cmpge_pd(st, zero));
+    ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmpge_pd(su, zero), _mm_cmple_pd(su, sd)));
+    __m128d within = _mm_or_pd(_mm_cmple_pd(st, _mm_mul_pd(limw, sd)), _mm_cmple_pd(st, _mm_set1_pd(TINY)));
+    *at = st;
+    *ad = sd;
+    return _mm_and_pd(ok, within);
+}
+
+/* The lanes of block b that may hit within lim, as bits; at[], ad[]. */
+static inline int block_lanes(const RayK *r, double lim, const QtBlock *b, double at[QT_LANES], double ad[QT_LANES])
+{
+    __m128d vt, vd;
+    int m = _mm_movemask_pd(ray_block(r, _mm_set1_pd(lim * WIDEN), b, &vt, &vd));
+    _mm_storeu_pd(at, vt);
+    _mm_storeu_pd(ad, vd);
+    return m;
+}
+#else
+static inline int block_lanes(const RayK *r, double lim, const QtBlock *b, double at[QT_LANES], double ad[QT_LANES])
+{
+    int mask = 0;
+    double limw = lim * WIDEN;
+    for (int j = 0; j < QT_LANES; j++) {
+        double d = r->rx * b->dy[j] - r->ry * b->dx[j];
+        double wx = b->x1[j] - r->px, wy = b->y1[j] - r->py;
+        double t = wx * b->dy[j] - wy * b->dx[j];
+        double u = wx * r->ry - wy * r->rx;
+        double s = copysign(1.0, d), sd = d * s, st = t * s, su = u * s;
+        int ok = (sd > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j]))) & (st >= 0) & (su >= 0) & (su <= sd) &
+                 ((st <= limw * sd) | (st <= TINY));
+        at[j] = st;
+        ad[j] = sd;
+        mask |= ok << j;
+    }
+    return mask;
+}
+#endif
+
+/* Blocks b[0..n) against the ray, as ray_segs: the lanes the kernel lets
+ * through get ray_segs's exact quotient and comparisons against lim =
+ * min(max, best) (NaN if max is, as then ray_segs accepts nothing). */
+static inline void ray_blocks(const RayK *r, double max, const QtBlock *b, size_t n, double *bt, uint32_t *bid)
+{
+    double lim = max >= *bt ? *bt : max;
     for (size_t k = 0; k < n; k++) {
-        double q[QT_LANES];
-        ray_block(px, py, rx, ry, max >= *bt ? *bt : max, &b[k], q);
-        double m = q[0];
-        for (int j = 1; j < QT_LANES; j++) m = q[j] > m ? q[j] : m;
-        if (m < 0) continue;
+        double at[QT_LANES], ad[QT_LANES];
+        int ok = block_lanes(r, lim, &b[k], at, ad);
+        if (!ok) continue;
         for (int j = 0; j < QT_LANES; j++) {
-            if (q[j] >= 0 && (q[j] < *bt || (q[j] == *bt && b[k].id[j] < *bid))) {
-                *bt = q[j];
+            if (!(ok >> j & 1)) continue;
+            double q = at[j] / ad[j];
+            if (q <= lim && (q < *bt || (q == *bt && b[k].id[j] < *bid))) {
+                *bt = q;
                 *bid = b[k].id[j];
             }
         }
+        lim = max >= *bt ? *bt : max; /* for the next block: the best may have moved */
     }
 }
 
@@ -286,7 +355,7 @@ static int finish_tree(Qt *qt)
     free(qt->lgeo);
     free(qt->all);
     free(qt->stamp);
-    qt->lgeo = malloc(((size_t)nblocks + 1) * sizeof *qt->lgeo);
+    qt->lgeo = aligned_alloc(_Alignof(QtBlock), ((size_t)nblocks + 1) * sizeof *qt->lgeo); /* its vectors */
     qt->all = malloc(((size_t)qt->nseg + 1) * sizeof *qt->all);
     qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
     if (qt->lgeo == NULL || qt->all == NULL || qt->stamp == NULL) return -1;
@@ -299,6 +368,7 @@ static int finish_tree(Qt *qt)
         leaf_blocks(qt, nd, qt->lgeo + k);
         k += blocks_of(nd->cnt);
     }
+
     return build_dir(qt);
 }
 
@@ -658,11 +728,12 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     const int depth = qt->depth;
     const int32_t cells = (int32_t)qt->cells;
     Walk k = { .ix = cell_of(qt, x + dx * t), .iy = cell_of(qt, y + dy * t) };
+    const RayK rk = ray_k(x, y, dx, dy);
     walk_axis(x, dx, qt->leaf, &k.sx, &k.ox, &k.kx, &k.cx);
     walk_axis(y, dy, qt->leaf, &k.sy, &k.oy, &k.ky, &k.cy);
     for (;;) {
         CellView c = cell_view(qt, k.ix, k.iy);
-        if (c.cnt) ray_blocks(x, y, dx, dy, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
+        if (c.cnt) ray_blocks(&rk, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
         /* where the ray leaves the cell's quadrant (w x w cells) */
         int32_t w = (int32_t)1 << (depth - c.level);
         int32_t ex = (k.ix & ~(w - 1)) + (k.ox ? w : 0), ey = (k.iy & ~(w - 1)) + (k.oy ? w : 0);

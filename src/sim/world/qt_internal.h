@@ -30,14 +30,14 @@ typedef struct QtLeafSeg {
 } QtLeafSeg;
 
 /* A leaf's segments as the tree's ray kernel reads them: QT_LANES at a
- * time, each field a small array, so that the compiler can test them in
- * vector registers (two doubles fill an SSE2 register; blocks of four were
- * slower, the padding costing more than the wider loop saved).  The last
- * block of a leaf is padded with segments of length 0 (id QT_NONE), which
- * no ray hits. */
+ * time, each field a small array aligned for a vector register (two
+ * doubles fill an SSE2 register; blocks of four were slower, the padding
+ * costing more than the wider loop saved).  The last block of a leaf is
+ * padded with segments of length 0 (id QT_NONE), which no ray hits. */
 #define QT_LANES 2
 typedef struct QtBlock {
-    double x1[QT_LANES], y1[QT_LANES], dx[QT_LANES], dy[QT_LANES];
+    _Alignas(16) double x1[QT_LANES];
+    double y1[QT_LANES], dx[QT_LANES], dy[QT_LANES];
     uint32_t id[QT_LANES];
 } QtBlock;
 
