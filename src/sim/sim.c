@@ -107,7 +107,8 @@ static void platform_init(Sim *s)
 static int surfaces_ir(Sim *s)
 {
     s->seg_ir = malloc((s->w->nseg + 1) * sizeof *s->seg_ir);
-    if (s->seg_ir == NULL) return -1;
+    s->sonar_seen = calloc(s->w->nseg + 1, sizeof *s->sonar_seen);
+    if (s->seg_ir == NULL || s->sonar_seen == NULL) return -1;
     SimRng rng;
     sim_rng_seed(&rng, s->opt.seed, STREAM_WORLD);
     for (size_t i = 0; i < s->w->nseg; i++) {
@@ -182,6 +183,7 @@ void sim_free(Sim *s)
     sim_collide_free(s);
     qt_list_free(&s->scratch);
     free(s->seg_ir);
+    free(s->sonar_seen);
     free(s);
 }
 

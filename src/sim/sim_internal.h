@@ -134,6 +134,8 @@ struct Sim {
     double *seg_ir;    /* IR reflectivity per segment (surfaces, dark faults) */
     SimRng rng_drive, rng_ir[RP_IR_COUNT], rng_sonar;
     QtList scratch;    /* sonar candidates */
+    uint32_t *sonar_seen; /* per segment: the last sonar band search that met it */
+    uint32_t sonar_search;
 };
 
 void sim_emit(Sim *s, SimEventKind kind, int32_t arg, int32_t arg2, const RobotNode *node, const char *text);

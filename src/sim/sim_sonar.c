@@ -24,6 +24,14 @@
  * 4 m, then the rest) through the quad tree, stopping at the first band
  * holding an echo, since no farther segment can echo nearer.
  *
+ * Cost: the reading is the nearest echo that is strong enough and in
+ * sight, whatever order the echoes are met in.  So each segment first
+ * gives only its echoes' ranges and points (cheap: clipping and a few
+ * products); they are sorted by range, and only from the nearest on are
+ * their strengths worked out (the trigonometry of incidence and beam
+ * gain) and their sight tested (a ray each), until one passes.  Most
+ * segments of a band never get that far.
+ *
  * The stepper moves 3.6 degrees a step; the forward scan pings straight
  * ahead at most `rate` times a second; the 3-point scan pings 11 times over
  * +-18 degrees around -90, 0 and +90, taking the time its steps and echoes
@@ -62,6 +70,21 @@ static double range_gain(const Sim *s, double r)
     return r <= half ? 1 : 1 - 0.4 * (r - half) / half;
 }
 
+/* An echo waiting for its turn: a face's (square-on, or the clipped end
+ * nearest to square-on: slant) or a segment end's, from segment seg at
+ * range r; (qx, qy) is the echo point, (sx, sy) where its sight is
+ * tested, size the face's share of SIZE_REF. */
+typedef enum { ECHO_SQUARE, ECHO_SLANT, ECHO_END } EchoKind;
+typedef struct Echo {
+    double r, qx, qy, sx, sy, size;
+    uint32_t seg;
+    EchoKind kind;
+} Echo;
+
+/* Echoes are decided ECHO_CHUNK at a time (a band rarely holds more):
+ * the nearest of all is the nearest of the chunks' nearest. */
+#define ECHO_CHUNK 128
+
 typedef struct Ping {
     double ox, oy, c, sn;  /* transducer, axis */
     double poly[2 * SIM_BEAM_MAX];
@@ -70,6 +93,8 @@ typedef struct Ping {
     double min;            /* blanking */
     double threshold;
     Sim *s;
+    Echo wait[ECHO_CHUNK]; /* echoes not yet decided */
+    size_t nwait;
 } Ping;
 
 /* An echo point counts only if the sound reaches it: a nearer wall on the
@@ -84,16 +109,79 @@ static bool in_sight(const Ping *p, double x, double y, uint32_t self)
     return h.seg == self;
 }
 
-/* An echo at range r; (x, y) is where its sight is tested. */
-static void consider(Ping *p, double x, double y, double r, double strength, uint32_t self)
-{
-    if (r >= p->min && r < p->best && strength >= p->threshold && in_sight(p, x, y, self)) p->best = r;
-}
-
 static double off_axis(const Ping *p, double x, double y)
 {
     double dx = x - p->ox, dy = y - p->oy;
     return atan2(-p->sn * dx + p->c * dy, p->c * dx + p->sn * dy);
+}
+
+/* How strong an echo is. */
+static double echo_strength(const Ping *p, const Echo *e)
+{
+    const Sim *s = p->s;
+    const MapSeg *g = &s->w->segs[e->seg];
+    double S = s->w->surfaces[g->surface].sonar;
+    if (e->kind == ECHO_END) return S * EDGE_GAIN * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
+    double crit = s->r->sonar.critical * M_PI / 180;
+    double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
+    double inc = 0;
+    if (e->kind == ECHO_SLANT) {
+        double nl = sqrt(l2), cosi = fabs(((e->qx - p->ox) * -dy + (e->qy - p->oy) * dx) / nl) / e->r;
+        inc = acos(cosi > 1 ? 1 : cosi);
+    }
+    double fall = exp(-pow(inc / crit, 4));
+    /* grazed: a wall running along the beam, met by its edge within
+     * GRAZE_DEG of parallel.  Its face is not a mirror to the whole
+     * beam there: the edge lies along it for metres, and the wall's
+     * small features in that long footprint (seams, frames, skirting)
+     * scatter a weak diffuse echo back from where the cone meets it -
+     * the reading down a hallway.  A wall struck more steeply crosses
+     * the beam in a short footprint and stays a mirror. */
+    if (M_PI / 2 - inc <= GRAZE_DEG * M_PI / 180 && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
+    return S * fall * e->size * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
+}
+
+/* Is the echo strong enough?  The incidence's fall and the beam's gain
+ * are at most 1, so with them left out the product (rounded the same way,
+ * and rounding is monotonic) is an upper bound on the strength: an echo
+ * under the threshold even so needs no trigonometry. */
+static bool echo_strong(const Ping *p, const Echo *e)
+{
+    const Sim *s = p->s;
+    double S = s->w->surfaces[s->w->segs[e->seg].surface].sonar;
+    double bound = e->kind == ECHO_END ? S * EDGE_GAIN * range_gain(s, e->r) : S * e->size * range_gain(s, e->r);
+    return bound >= p->threshold && echo_strength(p, e) >= p->threshold;
+}
+
+static int echo_cmp(const Echo *a, const Echo *b) { return a->r < b->r ? -1 : a->r > b->r; }
+
+/* Decide the waiting echoes: nearest first, the first strong enough and
+ * in sight is the nearest echo among them.  The nearest is picked out
+ * one at a time (usually the first or second is the one). */
+static void decide(Ping *p)
+{
+    Echo *w = p->wait;
+    size_t n = p->nwait;
+    while (n > 0) {
+        size_t k = 0;
+        for (size_t i = 1; i < n; i++) k = echo_cmp(&w[i], &w[k]) < 0 ? i : k;
+        if (!(w[k].r < p->best)) break;
+        if (echo_strong(p, &w[k]) && in_sight(p, w[k].sx, w[k].sy, w[k].seg)) {
+            p->best = w[k].r;
+            break;
+        }
+        w[k] = w[--n];
+    }
+    p->nwait = 0;
+}
+
+/* An echo at range r, to be decided; blanked ones and ones no nearer
+ * than an echo already found are dropped at once. */
+static void consider(Ping *p, Echo e)
+{
+    if (!(e.r >= p->min && e.r < p->best)) return;
+    if (p->nwait == ECHO_CHUNK) decide(p);
+    p->wait[p->nwait++] = e;
 }
 
 static bool inside_beam(const Ping *p, double x, double y)
@@ -130,12 +218,10 @@ static bool clip(const Ping *p, double ax, double ay, double dx, double dy, doub
     return true;
 }
 
+/* Segment id's echoes: its face's and its ends' inside the beam. */
 static void echo_segment(Ping *p, uint32_t id)
 {
-    Sim *s = p->s;
-    const MapSeg *g = &s->w->segs[id];
-    double S = s->w->surfaces[g->surface].sonar;
-    double crit = s->r->sonar.critical * M_PI / 180;
+    const MapSeg *g = &p->s->w->segs[id];
     double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
     double t0, t1;
     if (l2 == 0 || !clip(p, g->x1, g->y1, dx, dy, &t0, &t1)) return;
@@ -149,32 +235,18 @@ static void echo_segment(Ping *p, uint32_t id)
     double size = (t1 - t0) * sqrt(l2) / SIZE_REF;
     if (size > 1) size = 1;
     if (r > 0) {
-        double inc = 0;
-        if (u != uf) {
-            double nl = sqrt(l2), cosi = fabs(((qx - p->ox) * -dy + (qy - p->oy) * dx) / nl) / r;
-            inc = acos(cosi > 1 ? 1 : cosi);
-        }
-        double fall = exp(-pow(inc / crit, 4));
-        /* grazed: a wall running along the beam, met by its edge within
-         * GRAZE_DEG of parallel.  Its face is not a mirror to the whole
-         * beam there: the edge lies along it for metres, and the wall's
-         * small features in that long footprint (seams, frames, skirting)
-         * scatter a weak diffuse echo back from where the cone meets it -
-         * the reading down a hallway.  A wall struck more steeply crosses
-         * the beam in a short footprint and stays a mirror. */
-        if (M_PI / 2 - inc <= GRAZE_DEG * M_PI / 180 && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
         /* sight is tested a little inside the face: where two solids abut,
          * a face's end lies in the seam and only its inside is hidden */
         double in = fmin(SEAM, (t1 - t0) * sqrt(l2) / 2) / sqrt(l2);
         double us = u == t0 ? u + in : u == t1 ? u - in : u;
-        consider(p, g->x1 + us * dx, g->y1 + us * dy, r, S * fall * size * beam_gain(s, off_axis(p, qx, qy)) * range_gain(s, r), id);
+        consider(p, (Echo){ r, qx, qy, g->x1 + us * dx, g->y1 + us * dy, size, id, u != uf ? ECHO_SLANT : ECHO_SQUARE });
     }
     /* segment ends inside the beam scatter weakly */
     for (int e = 0; e < 2; e++) {
         double ex = e ? g->x2 : g->x1, ey = e ? g->y2 : g->y1;
         if (!inside_beam(p, ex, ey)) continue;
         double re = hypot(ex - p->ox, ey - p->oy);
-        if (re > 0) consider(p, ex, ey, re, S * EDGE_GAIN * beam_gain(s, off_axis(p, ex, ey)) * range_gain(s, re), id);
+        if (re > 0) consider(p, (Echo){ re, ex, ey, ex, ey, 0, id, ECHO_END });
     }
 }
 
@@ -228,9 +300,20 @@ static void band_box(const Ping *p, const Sim *s, double xe, double box[4])
     }
 }
 
+/* A new mark for the segments one ping's band search meets. */
+static uint32_t sonar_search(Sim *s)
+{
+    if (++s->sonar_search == 0) {
+        memset(s->sonar_seen, 0, (s->w->nseg + 1) * sizeof *s->sonar_seen);
+        s->sonar_search = 1;
+    }
+    return s->sonar_search;
+}
+
 double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
 {
-    Ping p = { 0 };
+    Ping p;
+    p.nwait = 0;
     p.s = s;
     p.ox = x, p.oy = y;
     p.c = cos(dir_deg * M_PI / 180), p.sn = sin(dir_deg * M_PI / 180);
@@ -246,15 +329,24 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     s->stats.sonar_pings++;
     if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
     /* bands: once an echo lies within a band, nothing outside it can be
-     * nearer; otherwise widen and look again */
+     * nearer; otherwise widen and look again.  A wider band's candidates
+     * hold the narrower's (a quadrant's list holds its children's), whose
+     * echoes are decided already: only the new ones are looked at, and
+     * only for an echo nearer than the one found. */
     const double bands[3] = { 150, 400, s->r->beam_range };
+    uint32_t search = sonar_search(s);
     for (int k = 0; k < 3; k++) {
         double box[4];
         band_box(&p, s, bands[k], box);
         s->scratch.n = 0;
         if (qt_candidates(s->qt, box[0], box[1], box[2], box[3], &s->scratch) != 0) break;
-        p.best = INFINITY;
-        for (size_t i = 0; i < s->scratch.n; i++) echo_segment(&p, s->scratch.ids[i]);
+        for (size_t i = 0; i < s->scratch.n; i++) {
+            uint32_t id = s->scratch.ids[i];
+            if (s->sonar_seen[id] == search) continue;
+            s->sonar_seen[id] = search;
+            echo_segment(&p, id);
+        }
+        decide(&p);
         if (p.best <= bands[k]) break;
     }
     late_echo(&p);
