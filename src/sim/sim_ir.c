@@ -36,6 +36,7 @@
 #include "api/gp2d12.h"
 
 #include <math.h>
+#include <stdbool.h>
 
 #define SEE_WHITE 150.0 /* cm a white wall is detected out to */
 #define DARK 0.3        /* reflectivity below which readings go wrong */
@@ -46,16 +47,30 @@
 static double curve_cm(size_t i) { return gp2d12_curve[i].cm; }
 static double curve_mv(size_t i) { return gp2d12_curve[i].mv; }
 
+/* The first point of the curve's [lo, hi) at or beyond `v` on the way
+ * `past` says (hi if none): a binary search, the same point as a scan
+ * from lo would stop at, since the curve rises in cm and, on its
+ * monotonic part, falls in mV. */
+static size_t first_point(size_t lo, size_t hi, bool (*past)(size_t, double), double v)
+{
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (past(mid, v)) hi = mid;
+        else lo = mid + 1;
+    }
+    return lo;
+}
+
+static bool cm_reached(size_t i, double cm) { return cm <= curve_cm(i); }
+static bool mv_reached(size_t i, double mv) { return mv >= curve_mv(i); }
+
 static double volts_at(double cm)
 {
     if (cm <= curve_cm(0)) return curve_mv(0);
-    for (size_t i = 1; i < gp2d12_curve_len; i++) {
-        if (cm <= curve_cm(i)) {
-            double f = (cm - curve_cm(i - 1)) / (curve_cm(i) - curve_cm(i - 1));
-            return curve_mv(i - 1) + f * (curve_mv(i) - curve_mv(i - 1));
-        }
-    }
-    return curve_mv(gp2d12_curve_len - 1u);
+    size_t i = first_point(1, gp2d12_curve_len, cm_reached, cm);
+    if (i == gp2d12_curve_len) return curve_mv(gp2d12_curve_len - 1u);
+    double f = (cm - curve_cm(i - 1)) / (curve_cm(i) - curve_cm(i - 1));
+    return curve_mv(i - 1) + f * (curve_mv(i) - curve_mv(i - 1));
 }
 
 /* The firmware's conversion: mV back to cm on the monotonic part (from
@@ -65,13 +80,10 @@ static double cm_at(double mv)
 {
     size_t first = gp2d12_range_first;
     if (mv >= curve_mv(first)) return curve_cm(first);
-    for (size_t i = first + 1; i < gp2d12_curve_len; i++) {
-        if (mv >= curve_mv(i)) {
-            double f = (curve_mv(i - 1) - mv) / (curve_mv(i - 1) - curve_mv(i));
-            return curve_cm(i - 1) + f * (curve_cm(i) - curve_cm(i - 1));
-        }
-    }
-    return INFINITY;
+    size_t i = first_point(first + 1, gp2d12_curve_len, mv_reached, mv);
+    if (i == gp2d12_curve_len) return INFINITY;
+    double f = (curve_mv(i - 1) - mv) / (curve_mv(i - 1) - curve_mv(i));
+    return curve_cm(i - 1) + f * (curve_cm(i) - curve_cm(i - 1));
 }
 
 static void sensor_pose(const Sim *s, int k, double *x, double *y, double *dx, double *dy)
@@ -92,13 +104,14 @@ static void reading(Sim *s, int k)
     double x, y, dx, dy;
     sensor_pose(s, k, &x, &y, &dx, &dy);
     st->ox = x, st->oy = y;
-    /* the beam's two edges and its axis */
+    /* the beam's two edges and its axis; once one has hit, the next need
+     * look no farther than that hit (only a nearer one counts) */
     double half = ir->width / 2, best = INFINITY, refl = 1;
     st->hit = false;
     for (int e = -1; e <= 1; e++) {
         QtHit h;
         double ex = x - dy * half * e, ey = y + dx * half * e;
-        if (qt_ray(s->qt, ex, ey, dx, dy, SEE_WHITE, &h) && h.t < best) {
+        if (qt_ray(s->qt, ex, ey, dx, dy, st->hit ? best : SEE_WHITE, &h) && h.t < best) {
             best = h.t;
             refl = s->seg_ir[h.seg];
             st->hit = true;
