@@ -478,6 +478,26 @@ static void test_sonar_late_echo(void **state)
     assert_near(probe(f, text, 0), 0, 0);
 }
 
+/* More echoes than the sonar decides at once (its chunk of 128): 60 silent
+ * posts beside the axis give 180 (a face and two ends each), and the
+ * wall behind them on the axis must still be the reading, whether its
+ * echoes come before the posts' or after them. */
+static void test_sonar_many_echoes(void **state)
+{
+    SonarFix *f = *state;
+    char posts[4096] = "", wall[128], text[4096];
+    size_t n = 0;
+    for (int i = 0; i < 60; i++) {
+        double x = SX + 160 + 3 * i, y = SY + 20 + (i % 3);
+        n += (size_t)snprintf(posts + n, sizeof posts - n, "line %g %g %g %g surface=curtain\n", x, y, x, y + 1.5);
+    }
+    snprintf(wall, sizeof wall, "line %g %g %g %g\n", SX + 400, SY - 50, SX + 400, SY + 10);
+    snprintf(text, sizeof text, "%s%s", posts, wall);
+    assert_near(probe(f, text, 0), 400, 1e-9);
+    snprintf(text, sizeof text, "%s%s", wall, posts);
+    assert_near(probe(f, text, 0), 400, 1e-9);
+}
+
 /* Blanking (nothing nearer than 15 cm is heard) and the 10 m limit. */
 static void test_sonar_limits(void **state)
 {
@@ -534,6 +554,7 @@ int main(void)
         cmocka_unit_test(test_sonar_square_on),     cmocka_unit_test(test_sonar_beam_edge),
         cmocka_unit_test(test_sonar_incidence),     cmocka_unit_test(test_sonar_line_of_sight),
         cmocka_unit_test(test_sonar_late_echo),     cmocka_unit_test(test_sonar_limits),
+        cmocka_unit_test(test_sonar_many_echoes),
         cmocka_unit_test(test_sonar_forward_api),  cmocka_unit_test(test_sonar_hallway),
     };
     return cmocka_run_group_tests(tests, sonar_setup, sonar_teardown);
