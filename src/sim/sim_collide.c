@@ -318,9 +318,14 @@ void sim_collide_free(Sim *s) { qt_list_free(&s->cc.cand); }
 void sim_collide_move(Sim *s, double dx, double dy, double dth)
 {
     CollideCache *c = &s->cc;
-    double m = hypot(dx, dy) + fabs(dth) * M_PI / 180 * s->r->radius;
+    /* how far any point of the body may move: a bound that decides only
+     * when the clearance is measured again and whether the move is swept
+     * (which, with nothing in reach, ends where the plain move does), so
+     * plain sqrt will do; hypot's care for huge and tiny components cost
+     * a tenth of a tick */
+    double m = sqrt(dx * dx + dy * dy) + fabs(dth) * M_PI / 180 * s->r->radius;
     if (m == 0 && !s->touching) return;
-    if (!c->valid || fmax(fabs(s->pose.x - c->cx), fabs(s->pose.y - c->cy)) > CACHE_DRIFT) {
+    if (!c->valid || fabs(s->pose.x - c->cx) > CACHE_DRIFT || fabs(s->pose.y - c->cy) > CACHE_DRIFT) {
         if (cache_gather(s) != 0) return; /* stand still: the run fails (sim_error) */
         c->clear = clearance(s, s->pose.x, s->pose.y);
     }
