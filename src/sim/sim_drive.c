@@ -59,6 +59,7 @@ void sim_drive_init(Sim *s)
     Drive *d = &s->drive;
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
+    d->trig_th = NAN; /* no tick's heading yet */
     d->asym = sim_rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
     /* the mouse draws from its own stream, so its noise leaves the
      * drive's draws alone */
@@ -245,6 +246,11 @@ static void update_deviations(Sim *s)
     d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * sim_rng_gauss(&s->rng_drive);
 }
 
+/* trunc(v), the common case (a count's fraction and a tick's motion) by
+ * a conversion instead of the library's general one; only the sign of a
+ * zero may differ, which nothing downstream can see. */
+static double whole(double v) { return fabs(v) < 1e15 ? (double)(int64_t)v : trunc(v); }
+
 static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
 {
     const MapMouse *m = &s->r->mouse;
@@ -263,7 +269,7 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
     }
     ms->fx += mx * m->counts_per_cm * ms->scale_x * ms->jitter_x;
     ms->fy += my * m->counts_per_cm * ms->scale_y * ms->jitter_y;
-    double wx = trunc(s->mouse.fx), wy = trunc(s->mouse.fy);
+    double wx = whole(s->mouse.fx), wy = whole(s->mouse.fy);
     s->stats.mouse_x += (int64_t)wx;
     s->stats.mouse_y += (int64_t)wy;
     s->mouse.fx -= wx;
@@ -291,13 +297,18 @@ void sim_drive_tick(Sim *s)
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) / track_eff(s); /* rad/s */
     double dth = w * dt, th = s->pose.heading * M_PI / 180 + dth / 2;
-    double dx = v * dt * cos(th), dy = v * dt * sin(th);
+    if (th != d->trig_th) { /* the same heading as the last tick's (no noise, no turn): the same trigonometry */
+        d->trig_th = th;
+        d->cos_th = cos(th);
+        d->sin_th = sin(th);
+    }
+    double c = d->cos_th, sn = d->sin_th;
+    double dx = v * dt * c, dy = v * dt * sn;
     SimPose before = s->pose;
     sim_collide_move(s, dx, dy, dth * 180 / M_PI);
     double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
     double mth = (s->pose.heading - before.heading) * M_PI / 180;
     s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);
-    double c = cos(th), sn = sin(th);
     mouse_tick(s, mdx * c + mdy * sn, -mdx * sn + mdy * c, mth);
 blocking:
     if (!d->blocking) return;

@@ -60,6 +60,7 @@ typedef struct Drive {
     int32_t base1, base2;      /* where SEReset put the API counters */
     double slip_dev, turn_dev; /* slowly varying slip deviations */
     double asym;               /* fixed left/right track difference */
+    double trig_th, cos_th, sin_th; /* the last tick's mid-tick heading (rad) and its cos, sin */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */
@@ -128,6 +129,7 @@ struct Sim {
     bool touching;
     uint8_t bumps;
     IrState ir[RP_IR_COUNT];
+    uint32_t ir_due;   /* the first tick a sensor is due (the least next_ms) */
     SonarState sonar;
     MouseState mouse;
     SimStats stats;

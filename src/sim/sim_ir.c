@@ -142,6 +142,14 @@ static void reading(Sim *s, int k)
     }
 }
 
+/* The first tick at which some sensor is due. */
+static uint32_t first_due(const Sim *s)
+{
+    uint32_t t = s->ir[0].next_ms;
+    for (int k = 1; k < RP_IR_COUNT; k++) t = s->ir[k].next_ms < t ? s->ir[k].next_ms : t;
+    return t;
+}
+
 void sim_ir_init(Sim *s)
 {
     for (int k = 0; k < RP_IR_COUNT; k++) {
@@ -150,13 +158,17 @@ void sim_ir_init(Sim *s)
         /* staggered like free-running sensors, the same for every seed */
         s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
     }
+    s->ir_due = first_due(s);
 }
 
+/* Most ticks no sensor is due: that costs one comparison. */
 void sim_ir_tick(Sim *s)
 {
+    if (s->t < s->ir_due) return;
     for (int k = 0; k < RP_IR_COUNT; k++) {
         if (s->t < s->ir[k].next_ms) continue;
         reading(s, k);
         s->ir[k].next_ms = s->t + (uint32_t)s->r->ir[k].period;
     }
+    s->ir_due = first_due(s);
 }
