@@ -329,17 +329,20 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     s->stats.sonar_pings++;
     if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
     /* bands: once an echo lies within a band, nothing outside it can be
-     * nearer; otherwise widen and look again.  A wider band's candidates
-     * hold the narrower's (a quadrant's list holds its children's), whose
-     * echoes are decided already: only the new ones are looked at, and
-     * only for an echo nearer than the one found. */
+     * nearer; otherwise widen and look again.  The candidates are the
+     * segments of the leaves under the band's box: any superset of those
+     * touching the box gives the same reading (a segment outside it can
+     * only echo from beyond the band, and the last band holds all).  A
+     * wider band's hold the narrower's, whose echoes are decided already:
+     * only the new ones are looked at, and only for an echo nearer than
+     * the one found. */
     const double bands[3] = { 150, 400, s->r->beam_range };
     uint32_t search = sonar_search(s);
     for (int k = 0; k < 3; k++) {
         double box[4];
         band_box(&p, s, bands[k], box);
         s->scratch.n = 0;
-        if (qt_candidates(s->qt, box[0], box[1], box[2], box[3], &s->scratch) != 0) break;
+        if (qt_leaf_segments(s->qt, box[0], box[1], box[2], box[3], &s->scratch) != 0) break;
         for (size_t i = 0; i < s->scratch.n; i++) {
             uint32_t id = s->scratch.ids[i];
             if (s->sonar_seen[id] == search) continue;

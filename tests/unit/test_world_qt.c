@@ -336,6 +336,51 @@ static void test_rect_queries_random(void **state)
     map_world_free(&w);
 }
 
+/* qt_leaf_segments: every segment touching the rectangle, in any order
+ * and with repeats, at the leaf index's depth and at one too deep for it
+ * (where it falls back on the descent); rectangles on cell edges, thin
+ * and empty ones. */
+static void leaf_segments_superset(int depth)
+{
+    rng_state = 11 + (uint64_t)depth;
+    MapWorld w;
+    random_world(&w, 2000, 12800);
+    char err[MAP_ERR_MAX];
+    Qt *qt = qt_build(&w, 12800, depth, err, sizeof err);
+    assert_non_null(qt);
+    double leaf = 12800.0 / (1 << depth);
+    uint8_t *seen = calloc(w.nseg, 1);
+    for (int i = 0; i < 2000; i++) {
+        double x0 = urand(-100, 12800), y0 = urand(-100, 12800);
+        double wd = rnd() % 2 ? urand(0, 300) : urand(0, 3000), ht = rnd() % 2 ? urand(0, 300) : urand(0, 3000);
+        if (rnd() % 4 == 0) x0 = floor(x0 / leaf) * leaf, wd = leaf * (double)(rnd() % 4); /* on cell edges */
+        if (rnd() % 8 == 0) ht = 0;                                                    /* a line */
+        QtList a = { 0 }, b = { 0 };
+        assert_int_equal(qt_leaf_segments(qt, x0, y0, x0 + wd, y0 + ht, &a), 0);
+        assert_int_equal(qt_query_brute(qt, x0, y0, x0 + wd, y0 + ht, &b), 0);
+        memset(seen, 0, w.nseg);
+        for (size_t k = 0; k < a.n; k++) seen[a.ids[k]] = 1;
+        for (size_t k = 0; k < b.n; k++) {
+            if (!seen[b.ids[k]]) fail_msg("depth %d, rectangle (%g %g)-(%g %g): segment %u missing", depth, x0, y0, x0 + wd, y0 + ht, b.ids[k]);
+        }
+        qt_list_free(&a);
+        qt_list_free(&b);
+    }
+    QtList e = { 0 };
+    assert_int_equal(qt_leaf_segments(qt, 500, 500, 400, 400, &e), 0); /* inverted: nothing */
+    assert_int_equal(e.n, 0);
+    free(seen);
+    qt_free(qt);
+    map_world_free(&w);
+}
+
+static void test_leaf_segments(void **state)
+{
+    (void)state;
+    leaf_segments_superset(7);
+    leaf_segments_superset(10);
+}
+
 static void test_descent_stops_at_inside_quadrant(void **state)
 {
     (void)state;
@@ -625,6 +670,7 @@ int main(void)
         cmocka_unit_test(test_rays_collinear),
         cmocka_unit_test(test_rays_at_their_range),
         cmocka_unit_test(test_rect_queries_random),
+        cmocka_unit_test(test_leaf_segments),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
         cmocka_unit_test(test_file_round_trip),

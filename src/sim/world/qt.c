@@ -809,6 +809,28 @@ int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *ou
     return descend(qt, 0, 0, 0, 0, qt->extent, x0, y0, x1, y1, out);
 }
 
+/* From the leaf index: the cells the rectangle covers (cell_of may put an
+ * edge a cell off, which the links' widening absorbs, as for rays), each
+ * leaf's segments from its blocks. */
+int qt_leaf_segments(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
+{
+    if (qt->dir == NULL) return qt_candidates(qt, x0, y0, x1, y1, out);
+    if (!(x0 <= x1 && y0 <= y1)) return 0;
+    int32_t cx0 = cell_of(qt, x0), cx1 = cell_of(qt, x1), cy0 = cell_of(qt, y0), cy1 = cell_of(qt, y1);
+    for (int32_t cy = cy0; cy <= cy1; cy++) {
+        for (int32_t cx = cx0; cx <= cx1; cx++) {
+            CellView c = cell_view(qt, cx, cy);
+            for (uint32_t k = 0; k < c.cnt; k++) {
+                const QtBlock *b = &qt->lgeo[c.off + k];
+                for (int j = 0; j < QT_LANES; j++) {
+                    if (b->id[j] != QT_NONE && list_push(out, b->id[j]) != 0) return -1;
+                }
+            }
+        }
+    }
+    return 0;
+}
+
 bool qt_seg_touches_rect(const Qt *qt, uint32_t i, double x0, double y0, double x1, double y1)
 {
     const QtSeg *g = &qt->geo[i];

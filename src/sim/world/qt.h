@@ -68,6 +68,12 @@ bool qt_ray_brute(const Qt *qt, double x, double y, double dx, double dy, double
  * segments touching the rectangle.  Returns 0, or -1 out of memory. */
 int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
 
+/* Cheaper than qt_candidates where order and repeats do not matter: the
+ * segments of every leaf that meets the closed rectangle, leaf by leaf (a
+ * segment in several such leaves comes several times).  A superset of the
+ * segments touching it.  Returns 0, or -1 out of memory. */
+int qt_leaf_segments(Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
+
 /* The segments that touch the closed rectangle, in index order. */
 int qt_query(Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
 int qt_query_brute(const Qt *qt, double x0, double y0, double x1, double y1, QtList *out);
