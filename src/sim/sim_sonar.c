@@ -141,16 +141,17 @@ static double echo_strength(const Ping *p, const Echo *e)
     return S * fall * e->size * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
 }
 
-/* Is the echo strong enough?  The incidence's fall and the beam's gain
- * are at most 1, so with them left out the product (rounded the same way,
- * and rounding is monotonic) is an upper bound on the strength: an echo
- * under the threshold even so needs no trigonometry. */
-static bool echo_strong(const Ping *p, const Echo *e)
+/* The incidence's fall and the beam's gain are at most 1 (and the range
+ * gain positive within the beam), so with them left out the strength's
+ * product, rounded the same way (rounding is monotonic), is an upper
+ * bound on it: an echo under the threshold even so is too weak, with no
+ * trigonometry. */
+static bool may_be_strong(const Ping *p, const Echo *e)
 {
     const Sim *s = p->s;
     double S = s->w->surfaces[s->w->segs[e->seg].surface].sonar;
     double bound = e->kind == ECHO_END ? S * EDGE_GAIN * range_gain(s, e->r) : S * e->size * range_gain(s, e->r);
-    return bound >= p->threshold && echo_strength(p, e) >= p->threshold;
+    return bound >= p->threshold;
 }
 
 static int echo_cmp(const Echo *a, const Echo *b) { return a->r < b->r ? -1 : a->r > b->r; }
@@ -166,7 +167,7 @@ static void decide(Ping *p)
         size_t k = 0;
         for (size_t i = 1; i < n; i++) k = echo_cmp(&w[i], &w[k]) < 0 ? i : k;
         if (!(w[k].r < p->best)) break;
-        if (echo_strong(p, &w[k]) && in_sight(p, w[k].sx, w[k].sy, w[k].seg)) {
+        if (echo_strength(p, &w[k]) >= p->threshold && in_sight(p, w[k].sx, w[k].sy, w[k].seg)) {
             p->best = w[k].r;
             break;
         }
@@ -175,11 +176,12 @@ static void decide(Ping *p)
     p->nwait = 0;
 }
 
-/* An echo at range r, to be decided; blanked ones and ones no nearer
- * than an echo already found are dropped at once. */
+/* An echo at range r, to be decided; blanked ones, ones no nearer than
+ * an echo already found and ones too weak whatever their angles are
+ * dropped at once. */
 static void consider(Ping *p, Echo e)
 {
-    if (!(e.r >= p->min && e.r < p->best)) return;
+    if (!(e.r >= p->min && e.r < p->best) || !may_be_strong(p, &e)) return;
     if (p->nwait == ECHO_CHUNK) decide(p);
     p->wait[p->nwait++] = e;
 }

@@ -478,8 +478,9 @@ static void test_sonar_late_echo(void **state)
     assert_near(probe(f, text, 0), 0, 0);
 }
 
-/* More echoes than the sonar decides at once (its chunk of 128): 60 silent
- * posts beside the axis give 180 (a face and two ends each), and the
+/* More echoes than the sonar decides at once (its chunk of 128): 70 short
+ * posts near the beam's edge give 140 that might be strong enough (their
+ * ends; their faces are too small) but are not, so far off the axis; the
  * wall behind them on the axis must still be the reading, whether its
  * echoes come before the posts' or after them. */
 static void test_sonar_many_echoes(void **state)
@@ -487,15 +488,17 @@ static void test_sonar_many_echoes(void **state)
     SonarFix *f = *state;
     char posts[4096] = "", wall[128], text[4096];
     size_t n = 0;
-    for (int i = 0; i < 60; i++) {
-        double x = SX + 160 + 3 * i, y = SY + 20 + (i % 3);
-        n += (size_t)snprintf(posts + n, sizeof posts - n, "line %g %g %g %g surface=curtain\n", x, y, x, y + 1.5);
+    for (int i = 0; i < 70; i++) {
+        double x = 200 + 2 * i, y = (i % 2 ? 0.8 : -0.8) * beam_half_width(x);
+        n += (size_t)snprintf(posts + n, sizeof posts - n, "line %g %g %g %g\n", SX + x, SY + y, SX + x, SY + y + (y > 0 ? 1.5 : -1.5));
     }
     snprintf(wall, sizeof wall, "line %g %g %g %g\n", SX + 400, SY - 50, SX + 400, SY + 10);
     snprintf(text, sizeof text, "%s%s", posts, wall);
     assert_near(probe(f, text, 0), 400, 1e-9);
     snprintf(text, sizeof text, "%s%s", wall, posts);
     assert_near(probe(f, text, 0), 400, 1e-9);
+    /* the posts alone are silent */
+    assert_near(probe(f, posts, 0), 0, 0);
 }
 
 /* Blanking (nothing nearer than 15 cm is heard) and the 10 m limit. */
