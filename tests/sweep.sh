@@ -35,6 +35,8 @@
 # of failed runs), results.tsv (one line a trial), summary.tsv (one line a
 # condition, also printed), fifty.tsv (where success falls under 50%),
 # plot.tsv and sweep.png (success against fault level, by tools plotsweep).
+# The last line gives the run's wall time and the CPU time (user and
+# system) of all its trials, the figure to compare on a shared machine.
 # Paths must not contain blanks.
 set -u
 
@@ -324,6 +326,17 @@ AWK
 
 # ---- run ---------------------------------------------------------------------------
 
+# Seconds now (to the ms where date knows %N), and the CPU seconds, user
+# plus system, of every process this shell has waited for: the second line
+# of the shell's own `times` (its children's, which hold theirs), so it is
+# run here and not in a command substitution's subshell.
+now_s() { date +%s.%N 2>/dev/null | awk '{ printf "%.3f", ($0 ~ /N/ ? int($0) : $0) }'; }
+children_cpu() {
+    times >"$OUT/times.txt"
+    awk 'NR == 2 { n = 0; for (i = 1; i <= 2; i++) { split($i, p, "m"); sub(/s$/, "", p[2]); n += p[1] * 60 + p[2] } printf "%.3f", n }' "$OUT/times.txt"
+    rm -f "$OUT/times.txt"
+}
+
 if [ "$MODE" = summarize ]; then
     summarize
     exit 0
@@ -356,6 +369,8 @@ done <"$OUT/trials.tsv" >"$todo"
 ntodo=$(wc -l <"$todo")
 [ "$QUIET" -eq 1 ] || echo "sweep: $ntodo of $total trials to run, $JOBS at a time, into $OUT"
 start=$(date +%s)
+start_wall=$(now_s)
+children_cpu >"$OUT/cpu0.txt"
 # progress on a terminal, from the trials' lines in done.log
 progress() {
     while :; do
@@ -381,5 +396,9 @@ if [ -n "$ppid_" ]; then
     printf '\rsweep: %d/%d trials done%40s\n' "$(wc -l <"$OUT/done.log")" "$ntodo" "" >&2
 fi
 rm -f "$todo"
-[ "$QUIET" -eq 1 ] || echo "sweep: $ntodo trials in $(( $(date +%s) - start )) s"
+wall=$(awk -v a="$start_wall" -v b="$(now_s)" 'BEGIN { printf "%.1f", b - a }')
+children_cpu >"$OUT/cpu1.txt"
+cpu=$(awk 'NR == FNR { a = $1; next } { printf "%.1f", $1 - a }' "$OUT/cpu0.txt" "$OUT/cpu1.txt")
+rm -f "$OUT/cpu0.txt" "$OUT/cpu1.txt"
 summarize
+echo "sweep: $ntodo trials in $wall s wall, $cpu s CPU ($JOBS at a time)"

@@ -10,6 +10,7 @@ sh tests/sweep.sh --bin "$NAVBOT_BIN" --types loop --seeds 2 --fault default=- -
     --out $T/sw --jobs 2 --quiet > $T/out.txt
 cat $T/out.txt
 [ "$(wc -l < $T/sw/trials.tsv)" -eq 4 ] || fail "trials.tsv"
+grep -Eq '^sweep: 4 trials in [0-9]+\.[0-9] s wall, [0-9]+\.[0-9] s CPU \(2 at a time\)$' $T/out.txt || fail "no time line: $(tail -n 1 $T/out.txt)"
 [ "$(ls $T/sw/reports | wc -l)" -eq 4 ] || fail "reports: $(ls $T/sw/reports)"
 grep -q '^loop	default	-	2	' $T/sw/summary.tsv || fail "summary default row"
 grep -q '^loop	sonar-loss	0.9	2	' $T/sw/summary.tsv || fail "summary fault row"
