@@ -24,8 +24,13 @@
  * only while the process runs, so a busy machine does not skew the shares.
  * The interrupts themselves slow the sampled runs down (signals are dear in
  * a virtual machine), so the shares are turned into nanoseconds with the
- * plain runs' CPU time.  The library is neither changed nor slowed.  Figures only; nothing here
- * passes or fails on time.
+ * plain runs' CPU time.  The library is neither changed nor slowed.
+ *
+ * Last, how the cost grows with the floor: vansco.map tiled 5 x 7 (the
+ * floor and 34 copies of it, 33,320 segments, the robot in the first) is
+ * parsed and built, and the same job run on it; only the parse and the
+ * build should grow, since a tick looks at the walls near the robot only.
+ * Figures only; nothing here passes or fails on time.
  *
  *   bench_sim [--untimed]   (--untimed: the plain runs only, for a profiler)
  */
@@ -142,6 +147,78 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* ---- scale: the floor tiled -------------------------------------------------- */
+
+#define TILE_X 2450
+#define TILE_Y 1700
+
+/* vansco.map and 34 copies of its floor, 5 x 7 (12,230 x 11,830 cm). */
+static char *tiled_text(void)
+{
+    size_t cap = 4096, n = 0;
+    char *t = malloc(cap);
+    if (t == NULL) return NULL;
+    n += (size_t)snprintf(t + n, cap - n, "include vansco.map\n");
+    for (int i = 0; i < 5; i++) {
+        for (int j = 0; j < 7; j++) {
+            if (i == 0 && j == 0) continue;
+            n += (size_t)snprintf(t + n, cap - n, "use floor as tile%d%d at %d %d\n", i, j, 400 + TILE_X * i, 400 + TILE_Y * j);
+        }
+    }
+    return t;
+}
+
+/* Parse and build a world (text NULL: maps/vansco.map); its CPU time. */
+static double load_world(const char *text, MapWorld *w, Qt **qt)
+{
+    char err[MAP_ERR_MAX];
+    double c0 = cpu_now();
+    int rc = text ? map_parse_string(text, "maps/vansco-tiled.map", w, err, sizeof err)
+                  : map_load("maps/vansco.map", w, err, sizeof err);
+    *qt = rc == 0 ? qt_build(w, MAP_WORLD_CM, QT_DEFAULT_DEPTH, err, sizeof err) : NULL;
+    if (*qt == NULL) {
+        fprintf(stderr, "bench_sim: %s\n", err);
+        exit(1);
+    }
+    return cpu_now() - c0;
+}
+
+static int scale(const SimRobot *r, const Result *ref, double ref_cpu)
+{
+    enum { TIMES = 5, TILED_RUNS = 3 };
+    char *text = tiled_text();
+    if (text == NULL) return -1;
+    double load[2][TIMES], cpu[TILED_RUNS];
+    MapWorld w;
+    Qt *qt;
+    size_t nseg[2] = { 0, 0 };
+    for (int k = 0; k < 2; k++) {
+        for (int i = 0; i < TIMES; i++) {
+            load[k][i] = load_world(k ? text : NULL, &w, &qt);
+            nseg[k] = w.nseg;
+            qt_free(qt);
+            map_world_free(&w);
+        }
+        qsort(load[k], TIMES, sizeof *load[k], cmp_double);
+    }
+    load_world(text, &w, &qt);
+    Result res = { 0 };
+    for (int i = 0; i < TILED_RUNS; i++) {
+        if (run(&w, qt, r, &res) != 0) return -1;
+        cpu[i] = res.cpu_s;
+    }
+    qsort(cpu, TILED_RUNS, sizeof *cpu, cmp_double);
+    printf("sim: scale: vansco.map %zu segments parsed and built in %.1f ms; tiled 5 x 7, %zu segments, in %.1f ms (CPU, median of %d)\n",
+           nseg[0], load[0][TIMES / 2] * 1e3, nseg[1], load[1][TIMES / 2] * 1e3, TIMES);
+    printf("sim: scale: the job on the tiled floor: real-time factor by CPU time %.0fx (median of %d; %.0fx on vansco.map above), %u nodes, %u loops closed (%s)\n",
+           res.sim_s / cpu[TILED_RUNS / 2], TILED_RUNS, ref->sim_s / ref_cpu, res.nodes, res.loops,
+           res.nodes == ref->nodes && res.loops == ref->loops && res.sim_s == ref->sim_s ? "the same run" : "NOT the same run");
+    qt_free(qt);
+    map_world_free(&w);
+    free(text);
+    return 0;
+}
+
 /* Sample every `us` microseconds (0: stop). */
 static int sampling(timer_t t, long us)
 {
@@ -183,6 +260,7 @@ int main(int argc, char **argv)
     printf("sim: (target: 2000x on one core)  %.0f ns of CPU a simulated millisecond, everything included\n",
            cpu[RUNS / 2] / (res.sim_s * 1000) * 1e9);
     if (untimed) return 0;
+    if (scale(r, &res, cpu[RUNS / 2]) != 0) return 1;
 
     /* the sampled runs */
     struct sigaction sa;
