@@ -28,8 +28,9 @@
  *
  * Last, how the cost grows with the floor: vansco.map tiled 5 x 7 (the
  * floor and 34 copies of it, 33,320 segments, the robot in the first) is
- * parsed and built, and the same job run on it; only the parse and the
- * build should grow, since a tick looks at the walls near the robot only.
+ * parsed and built, and the same job run on it and on vansco.map in turns;
+ * mostly the parse and the build should grow, since a tick looks at the
+ * walls near the robot.
  * Figures only; nothing here passes or fails on time.
  *
  *   bench_sim [--untimed]   (--untimed: the plain runs only, for a profiler)
@@ -183,38 +184,44 @@ static double load_world(const char *text, MapWorld *w, Qt **qt)
     return cpu_now() - c0;
 }
 
-static int scale(const SimRobot *r, const Result *ref, double ref_cpu)
+/* The job on vansco.map and on it tiled, in turns (so that both see the
+ * same machine load), after their parse and build. */
+static int scale(const SimRobot *r)
 {
-    enum { TIMES = 5, TILED_RUNS = 3 };
+    enum { TIMES = 5, TURNS = 3 };
     char *text = tiled_text();
     if (text == NULL) return -1;
-    double load[2][TIMES], cpu[TILED_RUNS];
-    MapWorld w;
-    Qt *qt;
-    size_t nseg[2] = { 0, 0 };
+    double load[2][TIMES], cpu[2][TURNS];
+    MapWorld w[2];
+    Qt *qt[2];
+    Result res[2];
+    memset(res, 0, sizeof res);
     for (int k = 0; k < 2; k++) {
         for (int i = 0; i < TIMES; i++) {
-            load[k][i] = load_world(k ? text : NULL, &w, &qt);
-            nseg[k] = w.nseg;
-            qt_free(qt);
-            map_world_free(&w);
+            load[k][i] = load_world(k ? text : NULL, &w[k], &qt[k]);
+            if (i + 1 == TIMES) break; /* the last one is kept for the runs */
+            qt_free(qt[k]);
+            map_world_free(&w[k]);
         }
         qsort(load[k], TIMES, sizeof *load[k], cmp_double);
     }
-    load_world(text, &w, &qt);
-    Result res = { 0 };
-    for (int i = 0; i < TILED_RUNS; i++) {
-        if (run(&w, qt, r, &res) != 0) return -1;
-        cpu[i] = res.cpu_s;
+    for (int i = 0; i < TURNS; i++) {
+        for (int k = 0; k < 2; k++) {
+            if (run(&w[k], qt[k], r, &res[k]) != 0) return -1;
+            cpu[k][i] = res[k].cpu_s;
+        }
     }
-    qsort(cpu, TILED_RUNS, sizeof *cpu, cmp_double);
+    for (int k = 0; k < 2; k++) qsort(cpu[k], TURNS, sizeof *cpu[k], cmp_double);
     printf("sim: scale: vansco.map %zu segments parsed and built in %.1f ms; tiled 5 x 7, %zu segments, in %.1f ms (CPU, median of %d)\n",
-           nseg[0], load[0][TIMES / 2] * 1e3, nseg[1], load[1][TIMES / 2] * 1e3, TIMES);
-    printf("sim: scale: the job on the tiled floor: real-time factor by CPU time %.0fx (median of %d; %.0fx on vansco.map above), %u nodes, %u loops closed (%s)\n",
-           res.sim_s / cpu[TILED_RUNS / 2], TILED_RUNS, ref->sim_s / ref_cpu, res.nodes, res.loops,
-           res.nodes == ref->nodes && res.loops == ref->loops && res.sim_s == ref->sim_s ? "the same run" : "NOT the same run");
-    qt_free(qt);
-    map_world_free(&w);
+           w[0].nseg, load[0][TIMES / 2] * 1e3, w[1].nseg, load[1][TIMES / 2] * 1e3, TIMES);
+    printf("sim: scale: the job, in turns: real-time factor by CPU time %.0fx on the tiled floor, %.0fx on vansco.map (medians of %d); %s\n",
+           res[1].sim_s / cpu[1][TURNS / 2], res[0].sim_s / cpu[0][TURNS / 2], TURNS,
+           res[1].nodes == res[0].nodes && res[1].loops == res[0].loops && res[1].sim_s == res[0].sim_s ? "the same run"
+                                                                                                      : "NOT the same run");
+    for (int k = 0; k < 2; k++) {
+        qt_free(qt[k]);
+        map_world_free(&w[k]);
+    }
     free(text);
     return 0;
 }
@@ -260,7 +267,7 @@ int main(int argc, char **argv)
     printf("sim: (target: 2000x on one core)  %.0f ns of CPU a simulated millisecond, everything included\n",
            cpu[RUNS / 2] / (res.sim_s * 1000) * 1e9);
     if (untimed) return 0;
-    if (scale(r, &res, cpu[RUNS / 2]) != 0) return 1;
+    if (scale(r) != 0) return 1;
 
     /* the sampled runs */
     struct sigaction sa;
