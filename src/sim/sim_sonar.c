@@ -27,10 +27,10 @@
  * Cost: the reading is the nearest echo that is strong enough and in
  * sight, whatever order the echoes are met in.  So each segment first
  * gives only its echoes' ranges and points (cheap: clipping and a few
- * products); they are sorted by range, and only from the nearest on are
- * their strengths worked out (the trigonometry of incidence and beam
- * gain) and their sight tested (a ray each), until one passes.  Most
- * segments of a band never get that far.
+ * products) and is dropped if too weak whatever its angles; the rest are
+ * taken nearest first, and only then are their strengths worked out (the
+ * trigonometry of incidence and beam gain) and their sight tested (a ray
+ * each), until one passes.  Most echoes of a band never get that far.
  *
  * The stepper moves 3.6 degrees a step; the forward scan pings straight
  * ahead at most `rate` times a second; the 3-point scan pings 11 times over

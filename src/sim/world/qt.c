@@ -10,6 +10,9 @@
  * the copies are stored field by field in blocks of QT_LANES segments,
  * which the tree's ray kernel tests without branches in vector registers.
  *
+ * The leaf copies serve the sonar's rectangles too (qt_leaf_segments: the
+ * segments of the leaves under a rectangle, with the leaf index).
+ *
  * Rays walk the leaf grid in the order the ray crosses it (Amanatides and
  * Woo).  Each cell's quadrant - where the descent from the root would stop
  * - comes from a leaf index in one load (deep trees descend); when that is
@@ -19,9 +22,11 @@
  * any nearer hit would lie in a cell already visited and every segment is
  * linked in every leaf it touches (rounding in the walk moves a cell edge
  * by far less than the links' widening, LINK_EPS).  The brute-force
- * functions keep the plain scalar kernel; the tree's kernel performs the
- * very same floating-point operations, so both give identical answers,
- * ties broken by the lower segment index.
+ * functions keep the plain scalar kernel; the tree's kernel rules most
+ * segments out by multiplying where it divides (with a margin that rules
+ * out no hit), and performs the very same floating-point operations on
+ * the rest, so both give identical answers, ties broken by the lower
+ * segment index.
  */
 #include "sim/world/qt.h"
 #include "sim/world/qt_internal.h"
@@ -809,9 +814,21 @@ int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *ou
     return descend(qt, 0, 0, 0, 0, qt->extent, x0, y0, x1, y1, out);
 }
 
+/* The segments of one cell's leaf (none for an empty quadrant). */
+static int push_leaf(const Qt *qt, int32_t cx, int32_t cy, QtList *out)
+{
+    CellView c = cell_view(qt, cx, cy);
+    for (uint32_t k = 0; k < c.cnt; k++) {
+        const QtBlock *b = &qt->lgeo[c.off + k];
+        for (int j = 0; j < QT_LANES; j++) {
+            if (b->id[j] != QT_NONE && list_push(out, b->id[j]) != 0) return -1;
+        }
+    }
+    return 0;
+}
+
 /* From the leaf index: the cells the rectangle covers (cell_of may put an
- * edge a cell off, which the links' widening absorbs, as for rays), each
- * leaf's segments from its blocks. */
+ * edge a cell off, which the links' widening absorbs, as for rays). */
 int qt_leaf_segments(Qt *qt, double x0, double y0, double x1, double y1, QtList *out)
 {
     if (qt->dir == NULL) return qt_candidates(qt, x0, y0, x1, y1, out);
@@ -819,13 +836,7 @@ int qt_leaf_segments(Qt *qt, double x0, double y0, double x1, double y1, QtList 
     int32_t cx0 = cell_of(qt, x0), cx1 = cell_of(qt, x1), cy0 = cell_of(qt, y0), cy1 = cell_of(qt, y1);
     for (int32_t cy = cy0; cy <= cy1; cy++) {
         for (int32_t cx = cx0; cx <= cx1; cx++) {
-            CellView c = cell_view(qt, cx, cy);
-            for (uint32_t k = 0; k < c.cnt; k++) {
-                const QtBlock *b = &qt->lgeo[c.off + k];
-                for (int j = 0; j < QT_LANES; j++) {
-                    if (b->id[j] != QT_NONE && list_push(out, b->id[j]) != 0) return -1;
-                }
-            }
+            if (push_leaf(qt, cx, cy, out) != 0) return -1;
         }
     }
     return 0;
