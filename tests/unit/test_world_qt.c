@@ -163,6 +163,35 @@ static void test_rays_grid_walls(void **state)
     map_world_free(&w);
 }
 
+/* The tree's kernel decides "within range" by multiplying, t <= max * d,
+ * where brute force divides, t / d <= max: ranges right at a hit's
+ * distance (the quotient itself, the doubles either side of it, and the
+ * quotient's rounding scaled by a few steps) must still give brute
+ * force's answer, on every ray of a random map that hits something. */
+static void test_rays_at_their_range(void **state)
+{
+    (void)state;
+    rng_state = 4242;
+    MapWorld w;
+    random_world(&w, 2000, 12800);
+    char err[MAP_ERR_MAX];
+    Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+    assert_non_null(qt);
+    int hits = 0;
+    for (int i = 0; i < 20000; i++) {
+        double x = urand(0, 12800), y = urand(0, 12800), a = urand(0, 2 * M_PI), dx = cos(a), dy = sin(a);
+        QtHit h;
+        if (!qt_ray_brute(qt, x, y, dx, dy, 300, &h)) continue;
+        hits++;
+        const double ranges[] = { h.t, nextafter(h.t, 0), nextafter(h.t, INFINITY), nextafter(nextafter(h.t, 0), 0),
+                                  h.t * (1 - 1e-16), h.t * (1 + 1e-16), h.t * (1 - 3e-16), h.t * (1 + 3e-16) };
+        for (size_t k = 0; k < sizeof ranges / sizeof *ranges; k++) check_dir(qt, x, y, dx, dy, ranges[k]);
+    }
+    assert_true(hits > 5000); /* the map is dense enough for the test to test something */
+    qt_free(qt);
+    map_world_free(&w);
+}
+
 /* Rays that meet the walk's and the kernel's edge cases: along cell
  * edges and walls lying on them, through cell corners, through segment
  * endpoints (shared and free), parallel to segments and offset from them
@@ -305,6 +334,51 @@ static void test_rect_queries_random(void **state)
     }
     qt_free(qt);
     map_world_free(&w);
+}
+
+/* qt_leaf_segments: every segment touching the rectangle, in any order
+ * and with repeats, at the leaf index's depth and at one too deep for it
+ * (where it falls back on the descent); rectangles on cell edges, thin
+ * and empty ones. */
+static void leaf_segments_superset(int depth)
+{
+    rng_state = 11 + (uint64_t)depth;
+    MapWorld w;
+    random_world(&w, 2000, 12800);
+    char err[MAP_ERR_MAX];
+    Qt *qt = qt_build(&w, 12800, depth, err, sizeof err);
+    assert_non_null(qt);
+    double leaf = 12800.0 / (1 << depth);
+    uint8_t *seen = calloc(w.nseg, 1);
+    for (int i = 0; i < 2000; i++) {
+        double x0 = urand(-100, 12800), y0 = urand(-100, 12800);
+        double wd = rnd() % 2 ? urand(0, 300) : urand(0, 3000), ht = rnd() % 2 ? urand(0, 300) : urand(0, 3000);
+        if (rnd() % 4 == 0) x0 = floor(x0 / leaf) * leaf, wd = leaf * (double)(rnd() % 4); /* on cell edges */
+        if (rnd() % 8 == 0) ht = 0;                                                    /* a line */
+        QtList a = { 0 }, b = { 0 };
+        assert_int_equal(qt_leaf_segments(qt, x0, y0, x0 + wd, y0 + ht, &a), 0);
+        assert_int_equal(qt_query_brute(qt, x0, y0, x0 + wd, y0 + ht, &b), 0);
+        memset(seen, 0, w.nseg);
+        for (size_t k = 0; k < a.n; k++) seen[a.ids[k]] = 1;
+        for (size_t k = 0; k < b.n; k++) {
+            if (!seen[b.ids[k]]) fail_msg("depth %d, rectangle (%g %g)-(%g %g): segment %u missing", depth, x0, y0, x0 + wd, y0 + ht, b.ids[k]);
+        }
+        qt_list_free(&a);
+        qt_list_free(&b);
+    }
+    QtList e = { 0 };
+    assert_int_equal(qt_leaf_segments(qt, 500, 500, 400, 400, &e), 0); /* inverted: nothing */
+    assert_int_equal(e.n, 0);
+    free(seen);
+    qt_free(qt);
+    map_world_free(&w);
+}
+
+static void test_leaf_segments(void **state)
+{
+    (void)state;
+    leaf_segments_superset(7);
+    leaf_segments_superset(10);
 }
 
 static void test_descent_stops_at_inside_quadrant(void **state)
@@ -617,7 +691,9 @@ int main(void)
         cmocka_unit_test(test_rays_grid_walls),
         cmocka_unit_test(test_rays_edge_cases),
         cmocka_unit_test(test_rays_collinear),
+        cmocka_unit_test(test_rays_at_their_range),
         cmocka_unit_test(test_rect_queries_random),
+        cmocka_unit_test(test_leaf_segments),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
         cmocka_unit_test(test_file_round_trip),
