@@ -14,6 +14,8 @@
 #                   (avr-gcc estimate)
 #   make sweep      seeded trials across fault conditions (docs/faults.md)
 #   make fuzz       the libFuzzer targets, SECONDS=N each (default 60)
+#   make install    the tools, headers, AIs, models, maps and navbot.pc under
+#                   PREFIX (default /usr/local), DESTDIR staged; make uninstall
 #   make deps       install missing Debian packages (the only target that may
 #                   run the package manager; the others only check and say)
 #
@@ -26,6 +28,7 @@
 #   tests/unit/test_LIB_*.c -> a cmocka suite (AI suites link the mock of robot_api.h)
 #   tests/scenarios/*.sh    -> scenario tests run against bin/
 #   tests/bench/*.c         -> benchmark programs run by `make bench`
+#   tests/bench/*.cc        -> a benchmark's C++ peer (PEER_bench_NAME below)
 #   tests/fuzz/fuzz_NAME.c  -> a libFuzzer target; `make test` replays
 #                              tests/corpus/NAME/* through it, `make fuzz` fuzzes
 
@@ -34,6 +37,7 @@
 .SECONDARY:
 .DEFAULT_GOAL := all
 
+NAVBOT_VERSION := 0.3
 BUILD ?= build
 B := $(BUILD)
 PKG_CONFIG ?= pkg-config
@@ -83,8 +87,16 @@ endif
 #   gcc-avr avr-libc  a 16-bit-int compiler for `make portcheck`
 #   clang libclang-rt-14-dev  libFuzzer and sanitizer runtimes
 #   valgrind        callgrind's instruction counts for `make bench` (bench_ai)
+#   libbox2d-dev g++  Box2D (C++), bench_qt's peer: the same rays cast by it
+#   libmicrohttpd-dev  the live view's embedded HTTP server (botsim, botmon, mapedit --serve)
+#   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+#                   FFmpeg's libraries: botsim --video encodes, muxes and converts its frames
+#   ffmpeg          ffprobe, which the video test reads a written video back with
+#   chromium chromium-driver  headless Chromium and its WebDriver, the live view's browser test
+#   python3         the browser test's WebDriver client and the view scenarios (standard library only)
 DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
-        gcc-avr avr-libc clang libclang-rt-14-dev valgrind
+        gcc-avr avr-libc clang libclang-rt-14-dev valgrind libbox2d-dev g++ libmicrohttpd-dev \
+        libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg chromium chromium-driver python3
 
 # `make deps` installs what is missing (as root; otherwise it prints the
 # command).  Every build checks the same list first and stops with that
@@ -122,8 +134,10 @@ $(BUILD)/.deps-ok: Makefile
 define lazy_pkg
 $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka))
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
+$(eval $(call lazy_pkg,BOX2D_CFLAGS,--cflags box2d))
+$(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
 
 # ---------------------------------------------------------------------------
 # The libraries: one a folder, and which each may use.  The order of LIBS is
@@ -132,7 +146,7 @@ $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 # words; tests/scenarios/lib_deps.sh checks every include and every symbol
 # against it (`make print-libs` prints it for that check).
 
-LIBS := run board draw sim world apihost os c167 link api ai
+LIBS := run board draw sim world view apihost os c167 link api ai
 
 LIB_DIR_api     := src/api
 LIB_DIR_link    := src/api/link
@@ -145,6 +159,7 @@ LIB_DIR_run     := src/sim/run
 LIB_DIR_os      := src/os
 LIB_DIR_c167    := src/os/port/host/c167
 LIB_DIR_board   := src/os/port/host/board
+LIB_DIR_view    := src/tools/view
 
 LIB_USES_api     :=
 LIB_USES_link    :=
@@ -156,10 +171,17 @@ LIB_USES_draw    := sim world apihost api
 LIB_USES_os      := c167 link api
 LIB_USES_c167    :=
 LIB_USES_board   := os c167 apihost link api
-LIB_USES_run     := draw sim world board os c167 apihost link api
+LIB_USES_run     := draw sim world board view os c167 apihost link api
+LIB_USES_view    := apihost link api
 
 LIB_PKG_sim  := ccd
 LIB_PKG_draw := cairo osmesa
+LIB_PKG_view := libmicrohttpd
+LIB_PKG_run  := libavformat libavcodec libswscale libavutil
+
+# Sources a build makes: the live view's page, embedded into libview as a
+# C array (the page stays a real file, src/tools/view/view.html).
+LIB_GEN_view := $(B)/gen/view_page.c
 
 # Header-only folders any library may include: the API itself (include/)
 # and the firmware's port boundary, which every port implements.
@@ -172,9 +194,13 @@ C99_LIBS := c167 board
 
 # The programs, and the libraries each is linked with (with all they use).
 TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
-TOOL_USES_mapedit   := draw world apihost
-TOOL_USES_botsim    := run ai
-TOOL_USES_botmon    := draw world apihost link
+TOOL_USES_mapedit   := draw world view apihost
+TOOL_USES_botsim    := run
+# botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
+# robot_api.h calls, and only those, for the AI's shared object to call.
+TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist
+TOOL_DEPS_botsim    := $(B)/robot_api.dynlist
+TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
 
@@ -199,9 +225,12 @@ PORT_SRC_ALL := $(foreach l,$(PORT_LIBS),$(call lib_src,$(l)))
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 MOCK_SRC := $(wildcard tests/mocks/*.c)
 BENCH_SRC := $(wildcard tests/bench/*.c)
+BENCH_CXX_SRC := $(wildcard tests/bench/*.cc)
 FUZZ_SRC := $(wildcard tests/fuzz/fuzz_*.c)
 
 obj = $(patsubst %.c,$(B)/obj/%.o,$(1))
+# A generated source's object: $(B)/gen/NAME.c -> $(B)/obj/gen/NAME.o.
+gen_obj = $(patsubst $(B)/gen/%.c,$(B)/obj/gen/%.o,$(1))
 
 AVR_CC ?= avr-gcc
 AVR_FLAGS := -mmcu=atmega2560 -std=c99 -Wall -Wextra -Werror $(PORT_WARN) -Os -Iinclude -Isrc -DNAVBOT_PORTCHECK
@@ -232,7 +261,7 @@ UNITS := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
 BENCHES := $(patsubst tests/bench/%.c,$(B)/bench/%,$(BENCH_SRC))
 REPLAYS := $(patsubst tests/fuzz/%.c,$(B)/fuzz-replay/%,$(FUZZ_SRC))
 
-ALL_OBJ := $(call obj,$(LIB_SRC) $(UNIT_SRC) $(MOCK_SRC) $(BENCH_SRC) $(FUZZ_SRC) \
+ALL_OBJ := $(call gen_obj,$(foreach l,$(LIBS),$(LIB_GEN_$(l)))) $(call obj,$(LIB_SRC) $(UNIT_SRC) $(MOCK_SRC) $(BENCH_SRC) $(FUZZ_SRC) \
              tests/fuzz/replay_main.c tests/san_hooks.c $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
 
 # The portable libraries are C99 with -Wconversion; the host port C99.
@@ -245,16 +274,38 @@ $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 	$(say) CC $<
 	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
+# C++ only where a benchmark's peer is a C++ library (tests/bench/*.cc).
+CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wformat=2 -Wundef
+$(B)/obj/%.o: %.cc | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CXX $<
+	$(Q)$(CXX) -std=c++17 $(OPT) $(CXX_WARN) $(SANFLAGS) $(CPPFLAGS) $(BOX2D_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
 # One archive a library, of its folder's objects.  An archive with no
 # members is still a valid library to link against.
 define lib_rule
-$(call lib_file,$(1)): $(call obj,$(call lib_src,$(1))) | $(B)/obj/empty.o
+$(call lib_file,$(1)): $(call obj,$(call lib_src,$(1))) $(call gen_obj,$(LIB_GEN_$(1))) | $(B)/obj/empty.o
 	@mkdir -p $$(@D)
 	@rm -f $$@
 	$$(say) AR $$@
 	$$(Q)$$(AR) rcs $$@ $$(filter %.o,$$^) $$(if $$(filter %.o,$$^),,$(B)/obj/empty.o)
 endef
 $(foreach l,$(LIBS),$(eval $(call lib_rule,$(l))))
+
+$(B)/obj/gen/%.o: $(B)/gen/%.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(HOST_STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) -c $< -o $@
+
+# The page as bytes, with tools every machine has (od and awk): one
+# array, its length beside it.
+$(B)/gen/view_page.c: src/tools/view/view.html
+	@mkdir -p $(@D)
+	$(say) EMBED $<
+	$(Q)od -An -v -tx1 $< | awk 'BEGIN { print "/* generated from src/tools/view/view.html by the Makefile: do not edit */"; \
+	    print "#include \"tools/view/view.h\""; print "const unsigned char view_page_html[] = {" } \
+	  { line = ""; for (i = 1; i <= NF; i++) { line = line "0x" $$i ","; n++ } print line } \
+	  END { print "0x00 };"; print "const size_t view_page_html_len = " n ";" }' >$@.tmp && mv $@.tmp $@
 
 $(B)/obj/empty.o: | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
@@ -268,12 +319,40 @@ pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 # botmon and mapedit neither link libccd nor OSMesa, and no program links
 # cmocka.
 define tool_rule
-$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ)
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
+
+# The names robot_api.h declares, as a linker dynamic list.
+$(B)/robot_api.dynlist: include/robot_api.h | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(Q){ echo '{'; sed -n 's/^[a-z_0-9 ]*[ *]\([A-Z][A-Za-z0-9]*\)(.*;.*/  \1;/p' $<; echo '};'; } > $@
+
+# The AIs botsim offers by name: the topological AI (src/ai) and each
+# example (src/ai/examples/NAME/), built as shared objects into
+# $(B)/lib/navbot/ai/NAME.so (installed as PREFIX/lib/navbot/ai/) and
+# loaded by the same path as a user's AI.  Their objects are compiled
+# again position-independent, with the portable code's flags.
+AI_EXAMPLES := $(notdir $(patsubst %/,%,$(wildcard src/ai/examples/*/)))
+BUILTIN_AIS := topo $(AI_EXAMPLES)
+AI_SO := $(foreach a,$(BUILTIN_AIS),$(B)/lib/navbot/ai/$(a).so)
+ai_so_src = $(if $(filter topo,$(1)),$(call lib_src,ai),$(wildcard src/ai/examples/$(1)/*.c))
+pic = $(patsubst %.c,$(B)/pic/%.o,$(1))
+$(B)/pic/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(PORT_STD) $(PORT_WARN) -fPIC $(OPT) $(WARN) $(SANFLAGS) -Iinclude -I$(<D) $(DEPFLAGS) -c $< -o $@
+define ai_so_rule
+$(B)/lib/navbot/ai/$(1).so: $(call pic,$(call ai_so_src,$(1)))
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)$$(CC) -shared $$(OPT) $$^ -o $$@
+endef
+$(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
+-include $(patsubst %.o,%.d,$(call pic,$(foreach a,$(BUILTIN_AIS),$(call ai_so_src,$(a)))))
 
 # Unit suites, benchmarks and fuzz replays link every host library (a test
 # may reach into any layer); AI suites link the cmocka mock of robot_api.h
@@ -292,7 +371,13 @@ $(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MO
 $(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
+	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
+	  $(PEER_LIBS_$*) $(HOST_LDLIBS) -o $@
+
+# bench_qt casts its rays through Box2D too, in C++ (linked by g++).
+PEER_bench_qt := $(B)/obj/tests/bench/bench_qt_box2d.o
+PEER_LIBS_bench_qt = $(BOX2D_LIBS)
+$(B)/bench/bench_qt: $(PEER_bench_qt)
 
 # bench_sim times the simulator's subsystems through wrappers of its own.
 WRAP_bench_sim := -Wl,--wrap=sim_drive_tick -Wl,--wrap=sim_collide_move -Wl,--wrap=sim_ir_tick -Wl,--wrap=sim_sonar_tick
@@ -311,14 +396,14 @@ $(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
-FUZZ_LIB_SRC = $(foreach l,$(HOST_LIBS),$(call lib_src,$(l)))
+FUZZ_LIB_SRC = $(foreach l,$(HOST_LIBS),$(call lib_src,$(l)) $(LIB_GEN_$(l)))
 $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) FUZZ $@
 	$(Q)$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L $(FUZZ_FLAGS) $(CPPFLAGS) $(PKG_CFLAGS) \
 	  $< $(FUZZ_LIB_SRC) tests/san_hooks.c $(HOST_LDLIBS) -o $@
 
--include $(ALL_OBJ:.o=.d)
+-include $(ALL_OBJ:.o=.d) $(BENCH_CXX_SRC:%.cc=$(B)/obj/%.d)
 
 # ---------------------------------------------------------------------------
 # Top-level targets
@@ -326,7 +411,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 .PHONY: all build demo test unit scenarios bench portcheck fuzz clean
 all: build
 
-build: $(ALL_LIBS) $(BINS) $(UNITS) $(BENCHES) $(REPLAYS)
+build: $(ALL_LIBS) $(BINS) $(AI_SO) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
@@ -348,7 +433,7 @@ RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
 	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
-san-units: $(UNITS) $(REPLAYS) $(BINS)
+san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@$(PORTCHECK)
@@ -362,6 +447,8 @@ scenarios: $(BINS) $(ALL_LIBS)
 
 bench: all $(PORT_OBJ)
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench.sh $(BENCHES)
+	@echo "== bench_view (botsim with the live view: tests/bench_view.sh)"
+	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/bench_view.sh
 	@echo "== firmware sizes (make portcheck, make firmware-size)"
 	@$(PORTCHECK)
 	@$(FW_SIZE_REPORT)
@@ -468,3 +555,58 @@ FW_SIZE_REPORT = avr-size -t $(PORT_OBJ) | awk -v flash=$(FW_FLASH) -v ram=$(FW_
 
 firmware-size: $(PORT_OBJ)
 	@$(FW_SIZE_REPORT)
+
+# ---------------------------------------------------------------------------
+# Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
+# headers (what an AI of one's own is written against), the built-in AIs,
+# the robot and beam models with the maps (found by the installed botsim
+# without --robot), the example AIs' sources to copy, and navbot.pc for
+# `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.
+PREFIX ?= /usr/local
+DESTDIR ?=
+I_BIN := $(DESTDIR)$(PREFIX)/bin
+I_INC := $(DESTDIR)$(PREFIX)/include/navbot
+I_AI := $(DESTDIR)$(PREFIX)/lib/navbot/ai
+I_PC := $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_SHARE := $(DESTDIR)$(PREFIX)/share/navbot
+INSTALL_MAPS := $(wildcard maps/*.map maps/*.truth maps/*.commands maps/floors/*)
+INSTALL_EXAMPLES := $(wildcard src/ai/examples/*/*)
+INSTALL_FILES = $(addprefix $(I_BIN)/,$(TOOLS)) $(I_INC)/robot_api.h $(I_INC)/robot_ai.h \
+  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(I_PC)/navbot.pc \
+  $(patsubst maps/%,$(I_SHARE)/maps/%,$(INSTALL_MAPS)) \
+  $(patsubst src/ai/examples/%,$(I_SHARE)/examples/%,$(INSTALL_EXAMPLES))
+
+# navbot.pc: an AI links nothing (the body that loads or links it provides
+# robot_api.h), so it gives only the headers' folder:
+#   cc -std=c99 -shared -fPIC $(pkg-config --cflags navbot) myai.c -o myai.so
+define NAVBOT_PC
+prefix=$(PREFIX)
+includedir=$${prefix}/include/navbot
+aidir=$${prefix}/lib/navbot/ai
+datadir=$${prefix}/share/navbot
+
+Name: navbot
+Description: robot_api.h and robot_ai.h, to write an AI for the navbot robot, its simulator and its firmware
+Version: $(NAVBOT_VERSION)
+Cflags: -I$${includedir}
+endef
+export NAVBOT_PC
+
+.PHONY: install uninstall
+install: $(BINS) $(AI_SO)
+	@mkdir -p $(I_BIN) $(I_INC) $(I_AI) $(I_PC) $(I_SHARE)/maps/floors
+	$(Q)for t in $(TOOLS); do install -m 755 $(B)/bin/$$t $(I_BIN)/$$t; done
+	$(Q)install -m 644 include/robot_api.h include/robot_ai.h $(I_INC)/
+	$(Q)for a in $(BUILTIN_AIS); do install -m 644 $(B)/lib/navbot/ai/$$a.so $(I_AI)/$$a.so; done
+	$(Q)for f in $(INSTALL_MAPS); do install -m 644 $$f $(I_SHARE)/$$f; done
+	$(Q)for f in $(INSTALL_EXAMPLES); do d=$(I_SHARE)/examples/$${f#src/ai/examples/}; \
+	  mkdir -p $$(dirname $$d); install -m 644 $$f $$d; done
+	$(Q)printf '%s\n' "$$NAVBOT_PC" > $(I_PC)/navbot.pc
+	@echo "install: navbot under $(DESTDIR)$(PREFIX) (pkg-config --cflags navbot; botsim --ai FILE.c)"
+
+uninstall:
+	$(Q)rm -f $(INSTALL_FILES)
+	$(Q)for d in $(I_SHARE)/examples/* $(I_SHARE)/examples $(I_SHARE)/maps/floors $(I_SHARE)/maps $(I_SHARE) \
+	  $(I_AI) $(DESTDIR)$(PREFIX)/lib/navbot $(I_INC); do [ -d $$d ] && rmdir $$d 2>/dev/null; done; true
+	@echo "uninstall: navbot removed from $(DESTDIR)$(PREFIX)"
+

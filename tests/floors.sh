@@ -52,9 +52,8 @@ if [ "${1:-}" = "--one" ]; then
     base=${map%.map}
     loops=$(grep -c '^loop ' "$base.truth")
     until=${FLOORS_UNTIL:-$((1500 * loops + 1000))}
-    bin=$FLOORS_BIN
-    [ "$loops" -gt "$LARGE_LOOPS" ] && bin=$FLOORS_LARGE
-    set -- "$bin/botsim" "$map" --truth "$base.truth"
+    set -- "$FLOORS_BIN/botsim" "$map" --truth "$base.truth"
+    [ "$loops" -gt "$LARGE_LOOPS" ] && set -- "$@" --ai "$FLOORS_LARGE"
     [ -r "$base.commands" ] && set -- "$@" --commands "$base.commands"
     set -- "$@" --seed "$seed" --until "$until" --quiet --report "$FLOORS_OUT/reports/$name+$seed.json"
     if "$@" 2>"$FLOORS_OUT/logs/$name+$seed.err"; then
@@ -154,13 +153,14 @@ fi
 
 [ -x "$BIN/botsim" ] || die "no $BIN/botsim (build first: make -s build, or give --bin)"
 mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
-# A floor of more than LARGE_LOOPS loops runs on a build with a graph pool
-# of LARGE_POOL nodes (the default 400 fits the firmware's RAM, not a
-# 20-loop floor: docs/ai.md), made in build/large when missing.
-LARGE=$ROOT/build/large/bin
+# A floor of more than LARGE_LOOPS loops runs the AI built with a graph
+# pool of LARGE_POOL nodes (the default 400 fits the firmware's RAM, not a
+# 20-loop floor: docs/ai.md), a shared object botsim loads by its path
+# (--ai), made in build/large (or brought up to date) first.
+LARGE=$ROOT/build/large/lib/navbot/ai/topo.so
 if echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
-    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
-        die "cannot build the large-pool botsim ($LARGE)"
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "$LARGE" >&2 ||
+        die "cannot build the large-pool AI ($LARGE)"
 fi
 export FLOORS_OUT="$OUT" FLOORS_BIN="$BIN" FLOORS_LARGE="$LARGE"
 [ -n "$UNTIL" ] && export FLOORS_UNTIL="$UNTIL"

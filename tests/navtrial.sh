@@ -26,7 +26,8 @@
 #                     command given after --, and if it closed LOOPS loops,
 #                     the trials on the graph it made, with its fault options
 #                     (--noise --ir-noise --dark --slip --sonar-loss --gaps
-#                     --gap-width --robot-scale) and map; REPORT is the mapping run's report
+#                     --gap-width --robot-scale), its AI (--ai: the large-pool
+#                     build of a big floor) and map; REPORT is the mapping run's report
 #                     with navigations and navigations_ok set to the trials'
 # Prints one line per trial (from, to, ok, error cm, collisions, seconds) and a
 # summary "navigation: K of N reached within 50 cm (P%)".  Exit 0 when all trials
@@ -59,11 +60,18 @@ if [ "$after" = 1 ]; then
     # the mapping run: botsim MAP options..., with a graph and a report of ours
     [ $# -ge 2 ] || die "--after-map needs the mapping command after --"
     botsim=$1 map=$2
-    faults=$(echo "$@" | awk '{ for (i = 3; i < NF; i++) if ($i ~ /^--(ir-noise|dark|slip|sonar-loss|gaps|gap-width|robot-scale)$/) printf " %s %s", $i, $(i + 1) }')
+    faults=$(echo "$@" | awk '{ for (i = 3; i < NF; i++) if ($i ~ /^--(ir-noise|dark|slip|sonar-loss|gaps|gap-width|robot-scale|ai)$/) printf " %s %s", $i, $(i + 1) }')
     case " $* " in *" --noise "*) noise=$(echo "$@" | awk '{ for (i = 1; i < NF; i++) if ($i == "--noise") print $(i + 1) }') ;; esac
     work=$(mktemp -d "${TMPDIR:-/tmp}/navtrial.XXXXXX")
     trap 'rm -rf "$work"' EXIT
-    "$@" --graph "$work/map.graph" --report "$work/map.json" || exit 1
+    rc=0
+    "$@" --graph "$work/map.graph" --report "$work/map.json" || rc=$?
+    # exit 1: the mapping run failed while running (a command the AI
+    # refused, its loop having gone wrong) with its outputs complete: scored
+    # by its report, with no navigations; anything else is no trial
+    if [ "$rc" -ne 0 ]; then
+        [ "$rc" -eq 1 ] && [ -s "$work/map.json" ] && ! grep -q '"interrupted":' "$work/map.json" || exit 1
+    fi
     closed=$(sed -n 's/.*"loops_closed": *\([0-9]*\).*/\1/p' "$work/map.json")
     ok=0 n=0
     if [ "${closed:-0}" -ge "$loops" ]; then

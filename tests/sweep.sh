@@ -33,9 +33,10 @@
 #   explore-NAME   the floor (or vansco) with `explore all` and no other
 #            command (maps/floors/explore-all.commands); `explores`: every
 #            floor of more than one loop, and vansco
-#   A floor of more than LARGE_LOOPS (10) loops runs on the build with a
-#   larger graph pool (build/large, AI_POOL=LARGE_POOL: docs/ai.md), made
-#   (or brought up to date) first.
+#   A floor of more than LARGE_LOOPS (10) loops runs the AI built with a
+#   larger graph pool (botsim --ai build/large/lib/navbot/ai/topo.so,
+#   AI_POOL=LARGE_POOL: docs/ai.md, docs/floors.md), made (or brought up
+#   to date) first.
 # A mapping trial succeeds when the AI closed every expected loop
 # (loops_closed >= expected), found every ground-truth junction
 # (truth.junctions_found == truth.junctions) and never touched a wall
@@ -48,6 +49,8 @@
 # of failed runs), results.tsv (one line a trial), summary.tsv (one line a
 # condition, also printed), fifty.tsv (where success falls under 50%),
 # plot.tsv and sweep.png (success against fault level, by tools plotsweep).
+# The last line gives the run's wall time and the CPU time (user and
+# system) of all its trials, the figure to compare on a shared machine.
 # Paths must not contain blanks.
 set -u
 
@@ -73,14 +76,16 @@ usage() {
 
 # ---- trial types ------------------------------------------------------------
 
-# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV BOUND TBIN for a trial type.
+# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV BOUND TAI for a trial type
+# (TAI: botsim's --ai option, empty for the built-in topo).
 LARGE_LOOPS=10
 LARGE_POOL=1600
+LARGE_AI=$ROOT/build/large/lib/navbot/ai/topo.so
 type_info() {
     CMDS=""
     NAV=0
     BOUND=0
-    TBIN=$BIN
+    TAI=
     case $1 in
     floor-*|floornav-*|floornavu-*|explore-*)
         name=${1#*-}
@@ -98,7 +103,7 @@ type_info() {
         UNTIL=$((1500 * LOOPS + 1000))
         BOUND=30
         grep -q '^class angled' "$TRUTH" && BOUND=50
-        [ "$LOOPS" -gt "$LARGE_LOOPS" ] && TBIN=$ROOT/build/large/bin
+        [ "$LOOPS" -gt "$LARGE_LOOPS" ] && TAI="--ai $LARGE_AI"
         return ;;
     loop)    MAP=$ROOT/maps/loop.map TRUTH=$ROOT/maps/loop.truth UNTIL=1500 ;;
     vansco)  MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 ;;
@@ -137,7 +142,8 @@ fault_args() {
 # tests/navtrial.sh running botsim's mapping and then its navigations.
 trial_cmd() {
     type_info "$1"
-    c="$TBIN/botsim $MAP --truth $TRUTH"
+    c="$BIN/botsim $MAP --truth $TRUTH"
+    [ -n "$TAI" ] && c="$c $TAI"
     [ -n "$CMDS" ] && c="$c --commands $CMDS"
     c="$c --seed $4 --until $UNTIL --quiet"
     f=$(fault_args "$2" "$3")
@@ -165,7 +171,14 @@ if [ "${1:-}" = "--one" ]; then
         rm -f "$OUT/logs/$id.err"
     else
         rc=$?
-        rm -f "$OUT/reports/$id.json"
+        # exit 1 is a failure while running with the outputs complete (a
+        # command the AI refused, its loop having gone wrong; the AI's fault):
+        # a trial that ran, scored by its report as --summarize scores an
+        # --emit run's; any other status, or a run cut short by a signal,
+        # leaves no report (docs/files.md)
+        if [ "$rc" -ne 1 ] || grep -q '"interrupted":' "$OUT/reports/$id.json" 2>/dev/null; then
+            rm -f "$OUT/reports/$id.json"
+        fi
         echo "exit status $rc: $cmd" >>"$OUT/logs/$id.err"
     fi
     echo "$id $rc $(( $(date +%s) - t0 ))" >>"$OUT/done.log"
@@ -389,6 +402,17 @@ AWK
 
 # ---- run ---------------------------------------------------------------------------
 
+# Seconds now (to the ms where date knows %N), and the CPU seconds, user
+# plus system, of every process this shell has waited for: the second line
+# of the shell's own `times` (its children's, which hold theirs), so it is
+# run here and not in a command substitution's subshell.
+now_s() { date +%s.%N 2>/dev/null | awk '{ printf "%.3f", ($0 ~ /N/ ? int($0) : $0) }'; }
+children_cpu() {
+    times >"$OUT/times.txt"
+    awk 'NR == 2 { n = 0; for (i = 1; i <= 2; i++) { split($i, p, "m"); sub(/s$/, "", p[2]); n += p[1] * 60 + p[2] } printf "%.3f", n }' "$OUT/times.txt"
+    rm -f "$OUT/times.txt"
+}
+
 if [ "$MODE" = summarize ]; then
     summarize
     exit 0
@@ -403,10 +427,10 @@ for t in $(echo "$plan" | awk '{ print $1 }' | sort -u); do
 done
 mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 echo "$plan" | expand >"$OUT/trials.tsv.new" || exit 2
-# floors too large for the default graph pool run on a build with a larger one
-if cut -f1 "$OUT/trials.tsv.new" | sort -u | while read -r t; do type_info "$t"; [ "$TBIN" != "$BIN" ] && echo x; done | grep -q x; then
-    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" build/large/bin/botsim >&2 ||
-        die "cannot build the large-pool botsim (build/large)"
+# floors too large for the default graph pool run the AI built with a larger one
+if cut -f1 "$OUT/trials.tsv.new" | sort -u | while read -r t; do type_info "$t"; [ -n "$TAI" ] && echo x; done | grep -q x; then
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "$LARGE_AI" >&2 ||
+        die "cannot build the large-pool AI ($LARGE_AI)"
 fi
 mv "$OUT/trials.tsv.new" "$OUT/trials.tsv"
 total=$(wc -l <"$OUT/trials.tsv")
@@ -427,6 +451,8 @@ done <"$OUT/trials.tsv" >"$todo"
 ntodo=$(wc -l <"$todo")
 [ "$QUIET" -eq 1 ] || echo "sweep: $ntodo of $total trials to run, $JOBS at a time, into $OUT"
 start=$(date +%s)
+start_wall=$(now_s)
+children_cpu >"$OUT/cpu0.txt"
 # progress on a terminal, from the trials' lines in done.log
 progress() {
     while :; do
@@ -452,5 +478,9 @@ if [ -n "$ppid_" ]; then
     printf '\rsweep: %d/%d trials done%40s\n' "$(wc -l <"$OUT/done.log")" "$ntodo" "" >&2
 fi
 rm -f "$todo"
-[ "$QUIET" -eq 1 ] || echo "sweep: $ntodo trials in $(( $(date +%s) - start )) s"
+wall=$(awk -v a="$start_wall" -v b="$(now_s)" 'BEGIN { printf "%.1f", b - a }')
+children_cpu >"$OUT/cpu1.txt"
+cpu=$(awk 'NR == FNR { a = $1; next } { printf "%.1f", $1 - a }' "$OUT/cpu0.txt" "$OUT/cpu1.txt")
+rm -f "$OUT/cpu0.txt" "$OUT/cpu1.txt"
 summarize
+echo "sweep: $ntodo trials in $wall s wall, $cpu s CPU ($JOBS at a time)"

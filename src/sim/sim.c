@@ -72,6 +72,7 @@ static void api_beep(void *c, int16_t n, int16_t ms) { sim_emit(c, SIM_EV_BEEP, 
 static void api_send_node(void *c, const RobotNode *n) { sim_emit(c, SIM_EV_NODE, 0, 0, n, NULL); }
 static void api_send_status(void *c, uint8_t st, uint16_t arg) { sim_emit(c, SIM_EV_STATUS, st, arg, NULL, NULL); }
 static void api_send_text(void *c, const char *t) { sim_emit(c, SIM_EV_TEXT, 0, 0, NULL, t); }
+static void api_send_value(void *c, const char *k, int32_t v) { sim_emit(c, SIM_EV_VALUE, v, 0, NULL, k); }
 
 static void platform_init(Sim *s)
 {
@@ -98,6 +99,7 @@ static void platform_init(Sim *s)
         .send_node = api_send_node,
         .send_status = api_send_status,
         .send_text = api_send_text,
+        .send_value = api_send_value,
         .mouse = api_mouse,
     };
 }
@@ -107,7 +109,8 @@ static void platform_init(Sim *s)
 static int surfaces_ir(Sim *s)
 {
     s->seg_ir = malloc((s->w->nseg + 1) * sizeof *s->seg_ir);
-    if (s->seg_ir == NULL) return -1;
+    s->sonar_seen = calloc(s->w->nseg + 1, sizeof *s->sonar_seen);
+    if (s->seg_ir == NULL || s->sonar_seen == NULL) return -1;
     SimRng rng;
     sim_rng_seed(&rng, s->opt.seed, STREAM_WORLD);
     for (size_t i = 0; i < s->w->nseg; i++) {
@@ -182,6 +185,7 @@ void sim_free(Sim *s)
     sim_collide_free(s);
     qt_list_free(&s->scratch);
     free(s->seg_ir);
+    free(s->sonar_seen);
     free(s);
 }
 

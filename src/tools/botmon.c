@@ -18,10 +18,23 @@
  * renderer (src/sim/draw/draw.h) that botsim's --graph-png uses, over a map if
  * one is given.
  *
- * Output files are written under a temporary name and renamed when
- * complete, so a reader never finds half a graph or half a log.  Any bad
- * input ends with one line naming the place and a non-zero exit; garbage
- * inside a stream is not bad input but noise, and the decoders skip it.
+ * --serve shows the same in the live view (src/tools/view): each message
+ * the trace hands out becomes the event botsim's log would hold (nodes,
+ * the AI's status when it changes, the reported pose, texts) or a value
+ * to plot (the sensors, the tx queue); a replay can be paused, stepped
+ * (a second of the recording) and sped up from the page, a live robot
+ * commanded.
+ *
+ * Inputs and outputs go through the one reader and writer
+ * (src/api/host/infile.h, outfile.h; docs/files.md): the outputs are
+ * reserved before anything is read, so one that is the input or another
+ * output is refused at once (exit 2), and each is replaced whole when
+ * complete, so a reader never finds half a graph or half a log.  SIGINT
+ * stops at the next record or poll: botmon writes what it received, says
+ * it was interrupted, and exits 1; SIGTERM and SIGHUP abandon, leaving no
+ * temporary and the old files.  Any bad input ends with one line naming
+ * the place and a non-zero exit; garbage inside a stream is not bad input
+ * but noise, and the decoders skip it.
  */
 #define _XOPEN_SOURCE 700
 
@@ -41,13 +54,17 @@
 
 #include "api/host/command.h"
 #include "api/host/graph_io.h"
+#include "api/host/infile.h"
 #include "api/host/link_text.h"
 #include "api/host/link_trace.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "api/host/radio_log.h"
 #include "api/link/link.h"
 #include "sim/draw/draw.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "tools/view/view.h"
 
 #define MAX_SENDS 64
 
@@ -67,6 +84,7 @@ typedef struct Options {
     long timeout_ms;
     long time_ms; /* live: stop after this long; 0 never */
     long give_up_s; /* live --send: give up on unacknowledged commands after this long */
+    const char *serve; /* the live view's [ADDR:]PORT, or NULL */
 } Options;
 
 typedef struct Monitor {
@@ -80,15 +98,19 @@ typedef struct Monitor {
     bool live;
     LinkUartStats uart; /* live: the serial line's framing counters */
     bool keep_partial;  /* failed, but what was received is still worth writing */
+    OutFile *graph_out, *png_out; /* reserved before the run (outfile.h) */
+    View *view;         /* --serve */
+    bool have_status;   /* the last AI status published, to publish changes only */
+    uint8_t status;
+    uint16_t status_arg;
+    uint32_t t_ms;      /* the time of the last message */
+    bool paused, stepping;
+    bool paused_shown;  /* the page has been told it is paused */
+    uint32_t step_end;
 } Monitor;
 
-static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
+/* SIGINT asked to stop (outfile.h), at a record or a poll. */
+static bool stop_requested(void) { return outfile_interrupted() != 0; }
 
 static void usage(FILE *f)
 {
@@ -104,6 +126,9 @@ static void usage(FILE *f)
           "  --map FILE      draw it over this map (.map or .qt), placed at the map's robot\n"
           "  --start X,Y,DEG   ... or here: where the robot started mapping, in the map\n"
           "  --replay [F]    replay a log in real time, or F times faster\n"
+          "  --serve [ADDR:]PORT  the live view in a browser (127.0.0.1 unless ADDR names\n"
+          "                  another; PORT 0: any free one); a log is replayed at --replay's\n"
+          "                  pace (default 1)\n"
           "live options:\n"
           "  --send 'CMD'    send a command (repeatable); without --time, exit when all are done\n"
           "                  (without --send, commands are read from stdin, one a line)\n"
@@ -128,15 +153,13 @@ static int fail_usage(const char *fmt, ...)
     return 2;
 }
 
-static bool parse_number(const char *s, double lo, double hi, double *out)
+/* A number by the one rule (num.h); msg says why not. */
+static bool parse_number(const char *s, NumRange r, double *out, char *msg, size_t msglen)
 {
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*s == '\0' || *end != '\0' || errno != 0 || !(v >= lo && v <= hi)) return false;
-    *out = v;
-    return true;
+    return num_parse(s, r, out, msg, msglen) == 0;
 }
+
+#define REPLAY_RANGE ((NumRange){ 1e-3, 1e6, false, false })
 
 static int parse_args(int argc, char **argv, Options *o)
 {
@@ -147,6 +170,7 @@ static int parse_args(int argc, char **argv, Options *o)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         double v;
+        char msg[200];
         const char *next = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             usage(stdout);
@@ -159,16 +183,15 @@ static int parse_args(int argc, char **argv, Options *o)
             o->stats = true;
         } else if (strcmp(a, "--replay") == 0) {
             o->replay = 1.0;
-            if (next && parse_number(next, 1e-3, 1e6, &v)) {
-                o->replay = v;
+            if (next && num_is_decimal(next)) {
+                /* a number is the factor (not an input file called "0") */
+                if (!parse_number(next, REPLAY_RANGE, &o->replay, msg, sizeof msg))
+                    return fail_usage("--replay: the factor must be 0.001..1000000: %s", msg);
                 i++;
-            } else if (next && parse_number(next, -INFINITY, INFINITY, &v)) {
-                /* a number, but no factor: not an input file called "0" */
-                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", next);
             }
         } else if (strncmp(a, "--replay=", 9) == 0) {
-            if (!parse_number(a + 9, 1e-3, 1e6, &o->replay))
-                return fail_usage("--replay: the factor must be 0.001..1000000, not '%s'", a + 9);
+            if (!parse_number(a + 9, REPLAY_RANGE, &o->replay, msg, sizeof msg))
+                return fail_usage("--replay: the factor must be 0.001..1000000: %s", msg);
         } else if (strcmp(a, "--graph-png") == 0 || strcmp(a, "--map") == 0 || strcmp(a, "--start") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
@@ -177,33 +200,33 @@ static int parse_args(int argc, char **argv, Options *o)
             } else if (strcmp(a, "--map") == 0) {
                 o->map = next;
             } else {
-                char *end;
-                const char *p = next;
-                for (int k = 0; k < 3; k++) {
-                    errno = 0;
-                    o->start[k] = strtod(p, &end);
-                    if (end == p || errno != 0 || !isfinite(o->start[k]) || *end != (k < 2 ? ',' : '\0'))
-                        return fail_usage("--start needs X,Y,DEG, not '%s'", next);
-                    p = end + 1;
-                }
+                const NumRange w = { 0, GRAPH_IO_WORLD_CM, true, false };
+                const NumRange r[3] = { w, w, { -36000, 36000, false, false } };
+                if (num_list(next, 3, r, o->start, msg, sizeof msg) != 0)
+                    return fail_usage("--start X,Y,DEG: %s", msg);
                 o->have_start = true;
             }
         } else if (strcmp(a, "--graph") == 0 || strcmp(a, "--record") == 0 || strcmp(a, "--send") == 0 ||
                    strcmp(a, "--time") == 0 || strcmp(a, "--timeout") == 0 || strcmp(a, "--baud") == 0 ||
-                   strcmp(a, "--give-up") == 0) {
+                   strcmp(a, "--give-up") == 0 || strcmp(a, "--serve") == 0) {
             if (next == NULL) return fail_usage("%s needs an argument", a);
             i++;
             if (strcmp(a, "--graph") == 0) {
                 o->graph = next;
+            } else if (strcmp(a, "--serve") == 0) {
+                uint32_t addr;
+                uint16_t port;
+                char why[200];
+                if (view_parse_listen(next, &addr, &port, why, sizeof why) != 0) return fail_usage("--serve: %s", why);
+                o->serve = next;
             } else if (strcmp(a, "--record") == 0) {
                 o->record = next;
             } else if (strcmp(a, "--send") == 0) {
                 if (o->nsends == MAX_SENDS) return fail_usage("too many --send (at most %d)", MAX_SENDS);
                 o->sends[o->nsends++] = next;
             } else {
-                double lo = strcmp(a, "--baud") == 0 ? 50 : 1;
-                if (!parse_number(next, lo, 1e9, &v) || v != (double)(long)v)
-                    return fail_usage("bad number '%s'", next);
+                NumRange r = { strcmp(a, "--baud") == 0 ? 50 : 1, 1e9, false, true };
+                if (!parse_number(next, r, &v, msg, sizeof msg)) return fail_usage("%s: %s", a, msg);
                 *(strcmp(a, "--time") == 0      ? &o->time_ms
                   : strcmp(a, "--timeout") == 0 ? &o->timeout_ms
                   : strcmp(a, "--give-up") == 0 ? &o->give_up_s
@@ -226,9 +249,107 @@ static int parse_args(int argc, char **argv, Options *o)
 /* ------------------------------------------------------------------------ */
 /* Output                                                                    */
 
+/* ---- the live view ------------------------------------------------------------- */
+
+static const char *node_type(uint8_t t)
+{
+    return t == ROBOT_NODE_LANDMARK ? "landmark" : t == ROBOT_NODE_DECISION ? "decision" : t == ROBOT_NODE_UNKNOWN ? "unknown" : "?";
+}
+
+/* A node as botsim's log writes it (without the true pose botmon never knows). */
+static int node_event(char *b, size_t cap, double t, const RobotNode *n)
+{
+    int k = snprintf(b, cap, "{\"t\":%.3f,\"event\":\"node\",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u,"
+                             "\"heading\":%u,\"side\":%u,\"lm\":%u,\"size\":%d,\"links\":[",
+                     t, n->id, node_type(n->type), n->x, n->y, n->loop, n->heading, n->side, n->event, n->size);
+    for (int d = 0; d < ROBOT_DIRS; d++) {
+        if (n->link[d] == ROBOT_NODE_NONE) k += snprintf(b + k, cap - (size_t)k, d ? ",null" : "null");
+        else k += snprintf(b + k, cap - (size_t)k, d ? ",%u" : "%u", n->link[d]);
+    }
+    k += snprintf(b + k, cap - (size_t)k, "],\"path\":[%u,%u,%u,%u]}", n->path[0], n->path[1], n->path[2], n->path[3]);
+    return k;
+}
+
+static void value_event(Monitor *mon, double t, const char *key, double v)
+{
+    char b[160];
+    int k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"value\",\"key\":\"%s\",\"value\":%g}", t, key, v);
+    view_event(mon->view, NULL, b, (size_t)k);
+}
+
+/* A text as a JSON string (its bytes from the robot: escape what JSON
+ * cannot hold as it is). */
+static int json_text(char *b, size_t cap, const char *s)
+{
+    size_t k = 0;
+    b[k++] = '"';
+    for (const unsigned char *p = (const unsigned char *)s; *p && k + 8 < cap; p++) {
+        if (*p == '"' || *p == '\\') k += (size_t)snprintf(b + k, cap - k, "\\%c", *p);
+        else if (*p < 0x20 || *p >= 0x7f) k += (size_t)snprintf(b + k, cap - k, "\\u%04x", *p);
+        else b[k++] = (char)*p;
+    }
+    b[k++] = '"';
+    b[k] = '\0';
+    return (int)k;
+}
+
+static void publish_message(Monitor *mon, uint32_t t_ms, const LinkMsg *m)
+{
+    char b[1024], key[24];
+    double t = t_ms / 1000.0;
+    int k = 0;
+    static const char *const ir[5] = { "ir.front", "ir.rfront", "ir.lfront", "ir.left", "ir.right" };
+    switch (m->type) {
+    case LINK_MSG_NODE:
+        k = node_event(b, sizeof b, t, &m->u.node.node);
+        snprintf(key, sizeof key, "node:%u", m->u.node.node.id);
+        view_event(mon->view, key, b, (size_t)k);
+        break;
+    case LINK_MSG_STATUS:
+        value_event(mon, t, "txq", m->u.status.txq);
+        if (mon->have_status && m->u.status.ai_status == mon->status && m->u.status.ai_arg == mon->status_arg) break;
+        mon->have_status = true;
+        mon->status = m->u.status.ai_status;
+        mon->status_arg = m->u.status.ai_arg;
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"status\",\"status\":%u,\"arg\":%u}", t, mon->status, mon->status_arg);
+        view_event(mon->view, "status", b, (size_t)k);
+        break;
+    case LINK_MSG_POSE:
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"pose\",\"x\":%d,\"y\":%d,\"heading\":%.1f}", t, m->u.pose.x,
+                     m->u.pose.y, m->u.pose.heading / 10.0);
+        view_event(mon->view, "pose", b, (size_t)k);
+        break;
+    case LINK_MSG_SENSORS:
+        for (int i = 0; i < 5; i++) {
+            if (m->u.sensors.ir[i] != IR_NONE) value_event(mon, t, ir[i], m->u.sensors.ir[i]);
+        }
+        value_event(mon, t, "sonar", m->u.sensors.sonar);
+        break;
+    case LINK_MSG_VALUE: {
+        /* the AI's own series (SendValue), as botsim's log writes them */
+        char name[8 * ROBOT_VALUE_KEY_MAX + 8];
+        json_text(name, sizeof name, m->u.value.key);
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"value\",\"key\":%s,\"value\":%ld}", t, name,
+                     (long)m->u.value.value);
+        view_event(mon->view, NULL, b, (size_t)k);
+        break;
+    }
+    case LINK_MSG_TEXT:
+        k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"text\",\"text\":", t);
+        k += json_text(b + k, sizeof b - (size_t)k - 2, m->u.text.text);
+        b[k++] = '}';
+        view_event(mon->view, NULL, b, (size_t)k);
+        break;
+    default:
+        break;
+    }
+}
+
 static void print_message(void *user, uint32_t t_ms, int dir, const LinkMsg *m)
 {
     Monitor *mon = user;
+    mon->t_ms = t_ms;
+    if (mon->view && dir == RADIO_LOG_TO_PC) publish_message(mon, t_ms, m);
     if (mon->opt->quiet) return;
     const char *from = dir == RADIO_LOG_TO_PC ? "robot" : "pc";
     char buf[1024];
@@ -281,9 +402,10 @@ static void print_stats(const Monitor *mon, bool failed)
            up->packets, dn->lost + up->lost, dn->corrupted + up->corrupted);
     printf("messages         %u to robot, %u to pc (%u with a good CRC but bad contents)\n", dn->messages,
            up->messages, up->bad_messages + dn->bad_messages);
-    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u\n",
+    printf("  to pc          status %u, pose %u, sensors %u, node %u, text %u, cmdack %u, value %u\n",
            up->by_type[LINK_MSG_STATUS & 7], up->by_type[LINK_MSG_POSE & 7], up->by_type[LINK_MSG_SENSORS & 7],
-           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7]);
+           up->by_type[LINK_MSG_NODE & 7], up->by_type[LINK_MSG_TEXT & 7], up->by_type[LINK_MSG_CMDACK & 7],
+           up->by_type[LINK_MSG_VALUE & 7]);
     printf("  to robot       ack %u, command %u\n", dn->by_type[LINK_MSG_ACK & 7], dn->by_type[LINK_MSG_COMMAND & 7]);
     printf("crc errors       %u (corrupted messages caught)\n", crc);
     printf("corrupted accepted %s\n", corrupt);
@@ -299,47 +421,36 @@ static void print_stats(const Monitor *mon, bool failed)
         printf("uart             not in a log\n");
 }
 
-/* Write the rebuilt graph through a temporary file. */
-static int write_graph(const Monitor *mon, const char *path)
+/* The rebuilt graph's nodes (the caller frees), or NULL having said so. */
+static RobotNode *graph_nodes(const Monitor *mon, size_t *n)
 {
-    size_t n = link_trace_graph(mon->trace, NULL, 0);
-    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
-    if (nodes == NULL) {
-        fprintf(stderr, "botmon: out of memory\n");
-        return -1;
-    }
-    link_trace_graph(mon->trace, nodes, n);
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    int rc = -1;
-    if (f == NULL) {
-        fprintf(stderr, "botmon: %s: cannot create: %s\n", tmp, strerror(errno));
-    } else {
-        rc = graph_io_write(f, nodes, n, NULL, NULL);
-        if (fclose(f) != 0) rc = -1;
-        if (rc == 0 && rename(tmp, path) != 0) rc = -1;
-        if (rc != 0) {
-            fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", path, strerror(errno));
-            remove(tmp);
-        }
-    }
+    *n = link_trace_graph(mon->trace, NULL, 0);
+    RobotNode *nodes = malloc((*n ? *n : 1) * sizeof *nodes);
+    if (nodes == NULL) fprintf(stderr, "botmon: out of memory\n");
+    else link_trace_graph(mon->trace, nodes, *n);
+    return nodes;
+}
+
+/* Write the rebuilt graph into its reserved output. */
+static int write_graph(const Monitor *mon, OutFile *out)
+{
+    size_t n;
+    RobotNode *nodes = graph_nodes(mon, &n);
+    if (nodes == NULL) return -1;
+    int rc = graph_io_write(outfile_stream(out), nodes, n, NULL, NULL);
+    if (rc != 0) fprintf(stderr, "botmon: %s: cannot write the graph: %s\n", outfile_name(out), strerror(errno));
     free(nodes);
     return rc;
 }
 
 /* Draw the rebuilt graph, over the map if there is one, as botsim draws
  * its own (--graph-png). */
-static int write_graph_png(const Monitor *mon, const char *path)
+static int write_graph_png(const Monitor *mon, OutFile *out)
 {
     const Options *o = mon->opt;
-    size_t n = link_trace_graph(mon->trace, NULL, 0);
-    RobotNode *nodes = malloc((n ? n : 1) * sizeof *nodes);
-    if (nodes == NULL) {
-        fprintf(stderr, "botmon: out of memory\n");
-        return -1;
-    }
-    link_trace_graph(mon->trace, nodes, n);
+    size_t n;
+    RobotNode *nodes = graph_nodes(mon, &n);
+    if (nodes == NULL) return -1;
     DrawFrame f = { 0, 0, 0 };
     if (o->have_start) {
         f = (DrawFrame){ o->start[0], o->start[1], o->start[2] };
@@ -357,7 +468,7 @@ static int write_graph_png(const Monitor *mon, const char *path)
         v.x1 = fmax(v.x1, wx + 80), v.y1 = fmax(v.y1, wy + 80);
     }
     char err[512];
-    Draw *d = draw_begin(path, v, err, sizeof err);
+    Draw *d = draw_begin_into(out, outfile_name(out), v, err, sizeof err);
     int rc = -1;
     if (d != NULL) {
         draw_grid(d, 100);
@@ -375,8 +486,18 @@ static int write_graph_png(const Monitor *mon, const char *path)
 static int finish(Monitor *mon, int rc)
 {
     bool write = rc == 0 || mon->keep_partial;
-    if (write && mon->opt->graph && write_graph(mon, mon->opt->graph) != 0) rc = 1;
-    if (write && mon->opt->graph_png && write_graph_png(mon, mon->opt->graph_png) != 0) rc = 1;
+    bool ok = write && (mon->graph_out == NULL || write_graph(mon, mon->graph_out) == 0) &&
+              (mon->png_out == NULL || write_graph_png(mon, mon->png_out) == 0);
+    OutFile *outs[2] = { mon->graph_out, mon->png_out };
+    mon->graph_out = mon->png_out = NULL;
+    char err[512];
+    if (ok && outfile_commit(outs, 2, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        rc = 1;
+    } else if (!ok) {
+        for (int k = 0; k < 2; k++) outfile_discard(outs[k]);
+        if (write) rc = 1;
+    }
     if (mon->opt->stats) print_stats(mon, rc != 0);
     if (fflush(stdout) != 0 && rc == 0) {
         fprintf(stderr, "botmon: write error on standard output\n");
@@ -398,8 +519,73 @@ static uint32_t now_ms(void)
 static void sleep_ms(uint32_t ms)
 {
     struct timespec ts = {(time_t)(ms / 1000), (long)(ms % 1000) * 1000000L};
-    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !stop_requested) {
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR && !stop_requested()) {
     }
+}
+
+/* ------------------------------------------------------------------------ */
+/* The live view's controls                                                  */
+
+#define STEP_MS 1000 /* a step of a replay: a second of the recording */
+
+/* A replay's pace: this wall time was this recorded time. */
+typedef struct Pace {
+    double replay; /* 0: as fast as possible */
+    bool anchored;
+    uint32_t wall, rec;
+} Pace;
+
+static void publish_run(Monitor *mon, const Pace *p)
+{
+    char b[160];
+    int k = snprintf(b, sizeof b, "{\"t\":%.3f,\"event\":\"run\",\"paused\":%s,\"speed\":%g,\"rt\":%g}",
+                     mon->t_ms / 1000.0, mon->paused ? "true" : "false", p->replay, mon->paused ? 0.0 : p->replay);
+    view_event(mon->view, "run", b, (size_t)k);
+    mon->paused_shown = mon->paused;
+}
+
+static bool replay_control(Monitor *mon, Pace *p, const char *text, char *msg, size_t msglen)
+{
+    char word[16] = "", arg[64] = "";
+    int n = sscanf(text, "%15s %63s", word, arg);
+    double v = 0;
+    if (strcmp(word, "pause") == 0 && n == 1) {
+        mon->paused = true;
+        mon->stepping = false;
+        snprintf(msg, msglen, "paused at %.3f s of the recording", mon->t_ms / 1000.0);
+    } else if (strcmp(word, "resume") == 0 && n == 1) {
+        mon->paused = mon->stepping = false;
+        snprintf(msg, msglen, "replaying");
+    } else if (strcmp(word, "step") == 0 && (n == 1 || num_parse(arg, (NumRange){ 1, 3.6e6, false, true }, &v, msg, msglen) == 0)) {
+        mon->paused = false;
+        mon->stepping = true;
+        mon->step_end = mon->t_ms + (n == 1 ? STEP_MS : (uint32_t)v);
+        snprintf(msg, msglen, "stepping to %.3f s of the recording", mon->step_end / 1000.0);
+    } else if (strcmp(word, "speed") == 0 && n == 2 && (strcmp(arg, "max") == 0 || num_parse(arg, (NumRange){ 1e-3, 1e6, false, false }, &v, msg, msglen) == 0)) {
+        p->replay = v;
+        snprintf(msg, msglen, v > 0 ? "replay at %gx" : "replay as fast as possible", v);
+    } else {
+        snprintf(msg, msglen, "unknown control '%.60s' (pause, resume, step [MS], speed FACTOR|max)", text);
+        return false;
+    }
+    p->anchored = false; /* the pace starts again from here */
+    publish_run(mon, p);
+    return true;
+}
+
+/* The page's requests on a replay; a paused replay waits here. */
+static void replay_serve(Monitor *mon, Pace *p)
+{
+    do {
+        if (mon->paused && !mon->paused_shown) publish_run(mon, p);
+        ViewRequest q;
+        while (view_take(mon->view, &q)) {
+            char msg[VIEW_TEXT_MAX];
+            bool ok = q.kind == VIEW_CONTROL && replay_control(mon, p, q.text, msg, sizeof msg);
+            if (q.kind == VIEW_COMMAND) snprintf(msg, sizeof msg, "a recording takes no commands");
+            view_reply(mon->view, q.id, ok, msg);
+        }
+    } while (mon->paused && !stop_requested() && (view_wait(mon->view, 250), true));
 }
 
 /* ------------------------------------------------------------------------ */
@@ -411,7 +597,7 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     RadioLogReader rd;
     if (radio_log_open(&rd, f, name, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2; /* not a radio log: an input error */
     }
     /* Only the simulated radio knows what was sent as well as received. */
     bool truth = strncmp(rd.note, "sim ", 4) == 0;
@@ -422,21 +608,26 @@ static int run_log(Monitor *mon, FILE *f, const char *name)
     }
     RadioLogRecord rec;
     int rc;
-    uint32_t wall0 = now_ms(), first = 0;
-    bool any = false;
-    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested) {
-        if (mon->opt->replay > 0) {
-            if (!any) first = rec.t_ms;
-            uint32_t due = (uint32_t)((rec.t_ms - first) / mon->opt->replay);
-            uint32_t elapsed = now_ms() - wall0;
-            if (due > elapsed) sleep_ms(due - elapsed);
+    /* a recording to watch plays at its own pace unless --replay says otherwise */
+    Pace p = { .replay = mon->opt->replay > 0 ? mon->opt->replay : mon->view ? 1 : 0 };
+    if (mon->view) publish_run(mon, &p);
+    while ((rc = radio_log_read(&rd, &rec, err, sizeof err)) == 1 && !stop_requested()) {
+        if (mon->stepping && rec.t_ms >= mon->step_end) mon->paused = true, mon->stepping = false;
+        if (mon->view && (mon->paused || view_pending(mon->view))) replay_serve(mon, &p);
+        if (!p.anchored) p = (Pace){ p.replay, true, now_ms(), rec.t_ms };
+        while (p.replay > 0 && !stop_requested()) {
+            uint32_t due = (uint32_t)((rec.t_ms - p.rec) / p.replay), elapsed = now_ms() - p.wall;
+            if (due <= elapsed) break;
+            uint32_t ms = due - elapsed > 100 ? 100 : due - elapsed; /* the page's requests meanwhile */
+            if (mon->view == NULL) sleep_ms(due - elapsed);
+            else if (view_wait(mon->view, (int)ms)) replay_serve(mon, &p);
+            if (!p.anchored) p = (Pace){ p.replay, true, now_ms(), rec.t_ms };
         }
-        any = true;
         link_trace_record(mon->trace, &rec);
     }
     if (rc < 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2; /* a log cut or corrupt: an input error (what came before it was shown) */
     }
     return 0;
 }
@@ -575,6 +766,29 @@ static void read_stdin(Live *lv)
     }
 }
 
+/* The page's requests on a live robot: commands go to it; a robot on the
+ * radio cannot be paused. */
+static void live_serve(Live *lv)
+{
+    ViewRequest q;
+    while (view_take(lv->mon->view, &q)) {
+        char msg[VIEW_TEXT_MAX] = "";
+        RobotCommand c;
+        bool ok = false;
+        if (q.kind == VIEW_CONTROL) {
+            snprintf(msg, sizeof msg, "a live robot cannot be paused, stepped or sped up");
+        } else if (command_parse(q.text, &c, msg, sizeof msg) != 1) {
+            if (msg[0] == '\0') snprintf(msg, sizeof msg, "nothing to send");
+        } else if (link_master_command(&lv->master, &c) != LINK_OK) {
+            snprintf(msg, sizeof msg, "the command queue is full; try again");
+        } else {
+            ok = true;
+            snprintf(msg, sizeof msg, "sent: %.200s", q.text);
+        }
+        view_reply(lv->mon->view, q.id, ok, msg);
+    }
+}
+
 static void take_packet(Live *lv, uint32_t t, const uint8_t *pkt, size_t k)
 {
     note_packet(lv, t, RADIO_LOG_TO_PC, pkt, k);
@@ -668,7 +882,7 @@ static int run_live(Monitor *mon, const char *path)
     uint32_t last_retx = 0;
     bool warned = false;
     mon->live = true;
-    while (!stop_requested) {
+    while (!stop_requested()) {
         uint32_t t = now_ms() - lv.t0;
         if (o->time_ms > 0 && t >= (uint32_t)o->time_ms) break;
         if (o->nsends > 0 && o->time_ms == 0 && link_master_commands_pending(&lv.master) == 0) break;
@@ -723,6 +937,7 @@ static int run_live(Monitor *mon, const char *path)
             while ((k = link_uart_idle(&u, pkt)) > 0) take_packet(&lv, now_ms() - lv.t0, pkt, k);
         }
         if (np == 2 && (pf[1].revents & (POLLIN | POLLHUP))) read_stdin(&lv);
+        if (mon->view && view_pending(mon->view)) live_serve(&lv);
     }
     close(fd);
     mon->uart = u.stats;
@@ -743,13 +958,19 @@ static int run_input(Monitor *mon)
     const Options *o = mon->opt;
     struct stat st;
     int rc;
+    char err[512];
     if (strcmp(o->input, "-") == 0) {
         if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
-        return run_log(mon, stdin, "stdin");
+        FILE *in = infile_open("-", "the input", err, sizeof err);
+        if (in == NULL) {
+            fprintf(stderr, "botmon: %s\n", err);
+            return 2; /* an input that cannot be read */
+        }
+        return run_log(mon, in, "stdin");
     }
     if (stat(o->input, &st) != 0) {
         fprintf(stderr, "botmon: %s: %s\n", o->input, strerror(errno));
-        return 1;
+        return 2;
     }
     if (S_ISCHR(st.st_mode)) {
         if (o->replay > 0) return fail_usage("%s", "--replay needs a log, not a device");
@@ -757,17 +978,39 @@ static int run_input(Monitor *mon)
     }
     if (S_ISDIR(st.st_mode)) {
         fprintf(stderr, "botmon: %s: is a directory\n", o->input);
-        return 1;
+        return 2;
     }
     if (o->nsends) return fail_usage("%s", "--send needs a device, not a log");
-    FILE *f = fopen(o->input, "rb");
+    FILE *f = infile_open(o->input, "the input", err, sizeof err);
     if (f == NULL) {
-        fprintf(stderr, "botmon: %s: cannot open: %s\n", o->input, strerror(errno));
-        return 1;
+        fprintf(stderr, "botmon: %s\n", err);
+        return 2;
     }
     rc = run_log(mon, f, o->input);
-    fclose(f);
+    infile_close(f);
     return rc;
+}
+
+/* The outputs, reserved before any input is read: a path that cannot be
+ * written, a picture type not known, or an output that is another output
+ * or (once read) the input fails at once. */
+static int reserve_outputs(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    char err[512];
+    DrawView any = { 0, 0, 100, 100, 100 };
+    if (o->graph_png && draw_check(o->graph_png, any, err, sizeof err) != 0) {
+        fprintf(stderr, "botmon: %s\n", err);
+        return 2;
+    }
+    if (o->graph && (mon->graph_out = outfile_open(o->graph, err, sizeof err)) == NULL) goto fail;
+    if (o->graph_png && (mon->png_out = outfile_open(o->graph_png, err, sizeof err)) == NULL) goto fail;
+    return 0;
+fail:
+    /* an output that is an input, or that cannot be made where the
+     * command line names it: found before any work, a usage error */
+    fprintf(stderr, "botmon: %s\n", err);
+    return 2;
 }
 
 /* --map: read before any work, so that a bad map is found at once. */
@@ -778,14 +1021,47 @@ static int load_map(Monitor *mon)
     Qt *tree = NULL;
     if (map_load_tree(o->map, &mon->world, &tree, err, sizeof err) != 0) {
         fprintf(stderr, "botmon: %s\n", err);
-        return 1;
+        return 2; /* an input error */
     }
     qt_free(tree);
     mon->have_world = true;
     if (!mon->world.has_robot && !o->have_start) {
         fprintf(stderr, "botmon: %s: the map places no robot; give --start X,Y,DEG\n", o->map);
+        return 2;
+    }
+    return 0;
+}
+
+/* The live view: the floor (the --map, or none), where the graph sits in
+ * it, and what kind of input this is. */
+static int start_view(Monitor *mon)
+{
+    const Options *o = mon->opt;
+    char err[512], *json = NULL;
+    size_t len = 0;
+    ViewConfig cfg = { .listen = o->serve, .program = "botmon" };
+    mon->view = view_start(&cfg, err, sizeof err);
+    if (mon->view == NULL) {
+        fprintf(stderr, "botmon: --serve: %s\n", err);
         return 1;
     }
+    struct stat st;
+    bool replay = strcmp(o->input, "-") == 0 || stat(o->input, &st) != 0 || !S_ISCHR(st.st_mode);
+    char b[128];
+    int k = snprintf(b, sizeof b, "{\"event\":\"hello\",\"program\":\"botmon\",\"replay\":%s}", replay ? "true" : "false");
+    view_event(mon->view, "hello", b, (size_t)k);
+    double f[3] = { 0, 0, 0 };
+    if (o->have_start) memcpy(f, o->start, sizeof f);
+    else if (mon->have_world) f[0] = mon->world.robot_x, f[1] = mon->world.robot_y, f[2] = mon->world.robot_heading;
+    FILE *j = open_memstream(&json, &len);
+    if (j == NULL) return 1;
+    fputc('{', j);
+    if (mon->have_world) map_json_world(j, &mon->world);
+    else fputs("\"source\":\"\",\"bounds\":null,\"surfaces\":[],\"groups\":[],\"segments\":[],\"tris\":[],\"placement\":null", j);
+    fprintf(j, ",\"model\":[],\"beam\":[],\"frame\":[%g,%g,%g],\"program\":\"botmon\"}", f[0], f[1], f[2]);
+    if (fclose(j) == 0) view_set_world(mon->view, json, len);
+    free(json);
+    fprintf(stderr, "botmon: view: %s\n", view_url(mon->view));
     return 0;
 }
 
@@ -794,23 +1070,31 @@ int main(int argc, char **argv)
     Options o;
     int rc = parse_args(argc, argv, &o);
     if (rc != 0) return rc;
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    outfile_signals("botmon", OUTFILE_SIGINT_STOPS);
     signal(SIGPIPE, SIG_IGN);
     Monitor mon;
     memset(&mon, 0, sizeof mon);
     mon.opt = &o;
-    rc = o.map ? load_map(&mon) : 0;
+    rc = reserve_outputs(&mon);
+    if (rc == 0 && o.map) rc = load_map(&mon);
+    if (rc == 0 && o.serve) rc = start_view(&mon);
     if (rc == 0) rc = run_input(&mon);
+    if (outfile_interrupted()) {
+        /* what arrived is true, and all there will be: written, and said */
+        fprintf(stderr, "botmon: interrupted by %s: the outputs hold what was received until then\n",
+                outfile_signal_name(outfile_interrupted()));
+        mon.keep_partial = mon.trace != NULL;
+        rc = 1;
+    }
     if (mon.trace != NULL) {
         rc = finish(&mon, rc);
         link_trace_free(mon.trace);
     } else if (rc == 0) {
         rc = 1;
     }
+    view_stop(mon.view);
+    outfile_discard(mon.graph_out);
+    outfile_discard(mon.png_out);
     if (mon.have_world) map_world_free(&mon.world);
     return rc;
 }

@@ -5,19 +5,38 @@
  * Each subcommand is a small function over the world library (src/sim/world/map.h,
  * qt.h, draw.h).  Output meant for shell tools (query, ray) is one record a
  * line with plain numbers; every error is one line on stderr and a non-zero
- * exit, and files are written atomically so a failure leaves nothing behind.
+ * exit (2 for usage, docs/files.md).  Inputs go through the bounded reader
+ * and outputs through the one output writer (src/api/host/infile.h,
+ * outfile.h): an output that is an input is refused, a file is replaced
+ * whole or not at all, and any of SIGINT, SIGTERM or SIGHUP abandons the
+ * run leaving no temporary (mapedit has nothing half done worth keeping).
+ *
+ * mapedit view FILE.map --serve [ADDR:]PORT is the thesis's map editor
+ * for any text editor: the live view (src/tools/view) draws the map and
+ * draws it again each time FILE or a file it includes is saved (their
+ * modification times, sizes and inodes looked at every 250 ms, which also
+ * sees an editor that saves by renaming a new file over the old); a parse
+ * error is shown on the page with its FILE:LINE over the map as last
+ * loaded.  The includes to watch are found by reading the `include` lines
+ * of each file, the same relative-to-the-including-file rule the parser
+ * follows.
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <time.h>
 #include <unistd.h>
 #include <sys/stat.h>
 
+#include "api/host/infile.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "sim/draw/draw.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "tools/view/view.h"
 
 static const char usage[] =
     "usage: mapedit build IN... -o OUT.qt [--extent CM] [--depth N]\n"
@@ -27,13 +46,26 @@ static const char usage[] =
     "       mapedit ray FILE X Y DEG [MAX]\n"
     "       mapedit render IN... -o OUT.png|.svg|.pdf [--view X0,Y0,X1,Y1] [--scale PX_PER_M]\n"
     "                      [--grid] [--robot ROBOT.map]\n"
+    "       mapedit view FILE.map --serve [ADDR:]PORT [--robot ROBOT.map]\n"
+    "                      the live view: the map in a browser, drawn again whenever FILE or\n"
+    "                      a file it includes is saved; a parse error shown with its line\n"
     "IN and FILE are .map or .qt files; '-' reads a map from stdin.  Several IN\n"
     "are text maps read in order as one map: a base, then files of edits.\n";
 
+/* A failure: one line; 2 if it was a refusal (an output that is an
+ * input, stdin twice), else 1. */
 static int die(const char *msg)
 {
     fprintf(stderr, "mapedit: %s\n", msg);
-    return 1;
+    return outfile_refused() ? 2 : 1;
+}
+
+/* An input that does not load (it does not parse, is over its limit, or
+ * cannot be read): an input error, exit 2. */
+static int bad_input(const char *msg)
+{
+    fprintf(stderr, "mapedit: %s\n", msg);
+    return 2;
 }
 
 /* A usage error: one line naming the problem (and the argument at fault),
@@ -46,14 +78,23 @@ static int bad_arg(const char *msg, const char *arg)
 
 static int bad_usage(const char *msg) { return bad_arg(msg, NULL); }
 
-static bool number(const char *s, double *v)
+/* "WHAT: why the number is refused", as a usage error. */
+static int bad_num(const char *what, const char *msg)
 {
-    char *end;
-    errno = 0;
-    if (strpbrk(s, "xXpP") != NULL) return false; /* decimal only, as in maps */
-    *v = strtod(s, &end);
-    return end != s && *end == '\0' && errno == 0 && isfinite(*v);
+    char line[300];
+    snprintf(line, sizeof line, "%s: %s", what, msg);
+    return bad_usage(line);
 }
+
+/* An option's or argument's number by the one rule (num.h): 0, or the
+ * usage error naming it. */
+static int number(const char *what, const char *s, NumRange r, double *v)
+{
+    char msg[200];
+    return num_parse(s, r, v, msg, sizeof msg) == 0 ? 0 : bad_num(what, msg);
+}
+
+#define WORLD_COORD ((NumRange){ -MAP_WORLD_CM, 2 * MAP_WORLD_CM, false, false })
 
 /* The inputs of build, flatten and render: one .map or .qt, or several
  * text maps read as one (a base map, then files of edits). */
@@ -92,10 +133,9 @@ static int cmd_build(int argc, char **argv)
         if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--extent") == 0) {
-            if (!number(argv[++i], &extent) || extent <= 0) return bad_usage("--extent needs a positive number");
+            if (number("--extent", argv[++i], (NumRange){ 1, 1e7, false, false }, &extent) != 0) return 2;
         } else if (strcmp(argv[i], "--depth") == 0) {
-            if (!number(argv[++i], &depth) || depth < 0 || depth > QT_MAX_DEPTH || depth != floor(depth))
-                return bad_usage("--depth needs a whole number 0..12");
+            if (number("--depth", argv[++i], (NumRange){ 0, QT_MAX_DEPTH, false, true }, &depth) != 0) return 2;
         } else if (take_input(&in, argv[i]) <= 0) {
             return bad_arg("build: unexpected argument", argv[i]);
         }
@@ -103,7 +143,7 @@ static int cmd_build(int argc, char **argv)
     if (in.n == 0 || out == NULL) return bad_usage("build needs IN and -o OUT.qt");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     Qt *qt = qt_build(&w, extent, (int)depth, err, sizeof err);
     int rc = 0;
     if (qt == NULL || qt_file_save(out, &w, qt, err, sizeof err) != 0) rc = die(err);
@@ -121,7 +161,7 @@ static int cmd_info(int argc, char **argv)
     if (map_load_tree(argv[0], &w, &qt, why, sizeof why) != 0) {
         /* a robot or beam map lives in its own frame, outside the world:
          * describe it without a tree */
-        if (strcmp(argv[0], "-") == 0 || map_load(argv[0], &w, err, sizeof err) != 0) return die(why);
+        if (strcmp(argv[0], "-") == 0 || map_load(argv[0], &w, err, sizeof err) != 0) return bad_input(why);
     }
     printf("file: %s\n", argv[0]);
     printf("segments: %zu\n", w.nseg);
@@ -173,27 +213,20 @@ static int cmd_flatten(int argc, char **argv)
     if (in.n == 0) return bad_usage("flatten needs IN");
     MapWorld w;
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     int rc = 0;
     if (out == NULL) {
         if (map_write_flat(stdout, &w) != 0 || fflush(stdout) != 0) rc = die("cannot write to stdout");
     } else {
-        char tmp[4096];
-        snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", out);
-        int fd = mkstemp(tmp);
-        if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-        FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-        if (f == NULL) {
-            fprintf(stderr, "mapedit: %s: cannot create: %s\n", out, strerror(errno));
+        OutFile *o = outfile_open(out, err, sizeof err);
+        if (o == NULL) {
+            rc = die(err);
+        } else if (map_write_flat(outfile_stream(o), &w) != 0) {
+            outfile_discard(o);
+            fprintf(stderr, "mapedit: %s: cannot write\n", out);
             rc = 1;
-        } else {
-            bool ok = map_write_flat(f, &w) == 0;
-            ok = fclose(f) == 0 && ok;
-            if (!ok || rename(tmp, out) != 0) {
-                unlink(tmp);
-                fprintf(stderr, "mapedit: %s: cannot write\n", out);
-                rc = 1;
-            }
+        } else if (outfile_close(o, err, sizeof err) != 0) {
+            rc = die(err);
         }
     }
     map_world_free(&w);
@@ -203,7 +236,7 @@ static int cmd_flatten(int argc, char **argv)
 static int load_tree(const char *path, MapWorld *w, Qt **qt)
 {
     char err[MAP_ERR_MAX];
-    if (map_load_tree(path, w, qt, err, sizeof err) != 0) return die(err);
+    if (map_load_tree(path, w, qt, err, sizeof err) != 0) return bad_input(err);
     return 0;
 }
 
@@ -211,13 +244,14 @@ static int cmd_query(int argc, char **argv)
 {
     double r[4];
     if (argc != 5) return bad_usage("query needs FILE X0 Y0 X1 Y1");
+    static const char *const names[] = { "X0", "Y0", "X1", "Y1" };
     for (int i = 0; i < 4; i++) {
-        if (!number(argv[i + 1], &r[i])) return bad_usage("query: X0 Y0 X1 Y1 must be numbers");
+        if (number(names[i], argv[i + 1], WORLD_COORD, &r[i]) != 0) return 2;
     }
     double x0 = fmin(r[0], r[2]), x1 = fmax(r[0], r[2]), y0 = fmin(r[1], r[3]), y1 = fmax(r[1], r[3]);
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return 2;
     QtList l = { 0 };
     int rc = 0;
     if (qt_query(qt, x0, y0, x1, y1, &l) != 0) {
@@ -240,12 +274,13 @@ static int cmd_ray(int argc, char **argv)
 {
     if (argc != 4 && argc != 5) return bad_usage("ray needs FILE X Y DEG [MAX]");
     double x, y, deg, max = 2 * MAP_WORLD_CM;
-    if (!number(argv[1], &x) || !number(argv[2], &y) || !number(argv[3], &deg) ||
-        (argc == 5 && (!number(argv[4], &max) || max < 0)))
-        return bad_usage("ray: X Y DEG [MAX] must be numbers (MAX not negative)");
+    if (number("X", argv[1], WORLD_COORD, &x) != 0 || number("Y", argv[2], WORLD_COORD, &y) != 0 ||
+        number("DEG", argv[3], (NumRange){ -3600, 3600, false, false }, &deg) != 0 ||
+        (argc == 5 && number("MAX", argv[4], (NumRange){ 0, 4 * MAP_WORLD_CM, false, false }, &max) != 0))
+        return 2;
     MapWorld w;
     Qt *qt;
-    if (load_tree(argv[0], &w, &qt) != 0) return 1;
+    if (load_tree(argv[0], &w, &qt) != 0) return 2;
     QtHit h;
     double a = deg * M_PI / 180;
     if (qt_ray(qt, x, y, cos(a), sin(a), max, &h)) {
@@ -272,12 +307,14 @@ static int cmd_render(int argc, char **argv)
         if (strcmp(argv[i], "-o") == 0) {
             out = argv[++i];
         } else if (strcmp(argv[i], "--scale") == 0) {
-            if (!number(argv[++i], &scale) || scale <= 0) return bad_usage("--scale needs a positive number");
+            if (number("--scale", argv[++i], (NumRange){ 0.001, 100000, false, false }, &scale) != 0) return 2;
         } else if (strcmp(argv[i], "--view") == 0) {
-            char tail;
-            if (sscanf(argv[++i], "%lf,%lf,%lf,%lf%c", &view.x0, &view.y0, &view.x1, &view.y1, &tail) != 4 ||
-                !isfinite(view.x0) || !isfinite(view.y0) || !isfinite(view.x1) || !isfinite(view.y1) ||
-                !(view.x1 > view.x0) || !(view.y1 > view.y0))
+            const NumRange r[4] = { WORLD_COORD, WORLD_COORD, WORLD_COORD, WORLD_COORD };
+            double v[4];
+            char msg[200];
+            if (num_list(argv[++i], 4, r, v, msg, sizeof msg) != 0) return bad_num("--view", msg);
+            view = (DrawView){ v[0], v[1], v[2], v[3], 0 };
+            if (!(view.x1 > view.x0) || !(view.y1 > view.y0))
                 return bad_usage("--view needs X0,Y0,X1,Y1 with X1 > X0 and Y1 > Y0");
             have_view = true;
         } else if (strcmp(argv[i], "--grid") == 0) {
@@ -291,10 +328,10 @@ static int cmd_render(int argc, char **argv)
     if (in.n == 0 || out == NULL) return bad_usage("render needs IN and -o OUT");
     MapWorld w, model = { 0 };
     char err[MAP_ERR_MAX];
-    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return die(err);
+    if (map_load_many(in.path, in.n, &w, err, sizeof err) != 0) return bad_input(err);
     if (robot && map_load(robot, &model, err, sizeof err) != 0) {
         map_world_free(&w);
-        return die(err);
+        return bad_input(err);
     }
     if (!have_view) view = draw_view_fit(&w, scale, 50);
     view.scale = scale;
@@ -316,8 +353,199 @@ static int cmd_render(int argc, char **argv)
     return rc;
 }
 
+/* ---- view: the map in the live view, reloaded when saved ---------------------------- */
+
+#define WATCH_MAX 64
+#define WATCH_MS 250
+
+typedef struct Watched {
+    char path[4096];
+    bool exists;
+    struct timespec mtime;
+    off_t size;
+    ino_t ino;
+} Watched;
+
+typedef struct Watch {
+    Watched f[WATCH_MAX];
+    size_t n;
+} Watch;
+
+static volatile sig_atomic_t view_stop_asked;
+static void on_stop(int sig)
+{
+    (void)sig;
+    view_stop_asked = 1;
+}
+
+static void watch_add(Watch *w, const char *path);
+
+/* The files a map includes: its `include FILE` statements, FILE relative
+ * to the including file's directory (as map_parse.c resolves it). */
+static void watch_includes(Watch *w, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return;
+    const char *slash = strrchr(path, '/');
+    int dirlen = slash ? (int)(slash - path + 1) : 0;
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        char *save = NULL, *prev = NULL;
+        for (char *t = strtok_r(line, " \t\r\n{}", &save); t; prev = t, t = strtok_r(NULL, " \t\r\n{}", &save)) {
+            if (t[0] == '#') break;
+            if (prev && strcmp(prev, "include") == 0) {
+                char inc[4096];
+                if (t[0] == '/') snprintf(inc, sizeof inc, "%s", t);
+                else snprintf(inc, sizeof inc, "%.*s%s", dirlen, path, t);
+                watch_add(w, inc);
+            }
+        }
+    }
+    fclose(f);
+}
+
+static void look_at(Watched *f)
+{
+    struct stat st;
+    f->exists = stat(f->path, &st) == 0;
+    f->mtime = f->exists ? st.st_mtim : (struct timespec){ 0, 0 };
+    f->size = f->exists ? st.st_size : 0;
+    f->ino = f->exists ? st.st_ino : 0;
+}
+
+static void watch_add(Watch *w, const char *path)
+{
+    for (size_t i = 0; i < w->n; i++) {
+        if (strcmp(w->f[i].path, path) == 0) return; /* seen (an include loop stops here too) */
+    }
+    if (w->n == WATCH_MAX) return;
+    Watched *f = &w->f[w->n++];
+    snprintf(f->path, sizeof f->path, "%s", path);
+    look_at(f);
+    watch_includes(w, path);
+}
+
+/* True if any watched file is not as it was. */
+static bool watch_changed(Watch *w)
+{
+    for (size_t i = 0; i < w->n; i++) {
+        Watched now = w->f[i];
+        look_at(&now);
+        if (now.exists != w->f[i].exists || now.size != w->f[i].size || now.ino != w->f[i].ino ||
+            now.mtime.tv_sec != w->f[i].mtime.tv_sec || now.mtime.tv_nsec != w->f[i].mtime.tv_nsec)
+            return true;
+    }
+    return false;
+}
+
+/* "FILE:LINE: message" as an error event (the page shows it over the map).
+ * FILE is what comes before the first ":DIGITS:" (a path may hold colons). */
+static void publish_error(View *v, const char *err)
+{
+    char file[1024] = "", b[2048];
+    long line = 0;
+    const char *msg = err;
+    for (const char *c = strchr(err, ':'); c; c = strchr(c + 1, ':')) {
+        char *end;
+        long n = strtol(c + 1, &end, 10);
+        if (end == c + 1 || *end != ':' || c[1] < '0' || c[1] > '9' || (size_t)(c - err) >= sizeof file) continue;
+        snprintf(file, sizeof file, "%.*s", (int)(c - err), err);
+        line = n;
+        msg = end + 1 + (end[1] == ' ');
+        break;
+    }
+    FILE *f = fmemopen(b, sizeof b, "w");
+    if (f == NULL) return;
+    fputs("{\"event\":\"error\",\"file\":\"", f);
+    for (const char *p = file; *p; p++) fprintf(f, *p == '"' || *p == '\\' ? "\\%c" : (unsigned char)*p < 0x20 ? "?" : "%c", *p);
+    fprintf(f, "\",\"line\":%ld,\"message\":\"", line);
+    for (const char *p = msg; *p; p++) fprintf(f, *p == '"' || *p == '\\' ? "\\%c" : (unsigned char)*p < 0x20 ? "?" : "%c", *p);
+    fputs("\"}", f);
+    long n = ftell(f);
+    fclose(f);
+    if (n > 0 && (size_t)n < sizeof b) view_event(v, "error", b, (size_t)n);
+}
+
+static void publish_map(View *v, const char *path, const MapWorld *model)
+{
+    MapWorld w;
+    char err[MAP_ERR_MAX];
+    infile_reset(); /* view writes nothing: the inputs need not be remembered, reload after reload */
+    if (map_load(path, &w, err, sizeof err) != 0) {
+        publish_error(v, err);
+        return;
+    }
+    char *json = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&json, &len);
+    if (f != NULL) {
+        fputc('{', f);
+        map_json_world(f, &w);
+        fputs(",\"model\":", f);
+        map_json_model(f, model);
+        fputs(",\"beam\":[],\"frame\":null,\"program\":\"mapedit\"}", f);
+        if (fclose(f) == 0) view_set_world(v, json, len);
+        free(json);
+    }
+    static const char ok[] = "{\"event\":\"error\",\"message\":null}";
+    view_event(v, "error", ok, sizeof ok - 1);
+    map_world_free(&w);
+}
+
+static int cmd_view(int argc, char **argv)
+{
+    static const char *const valued[] = { "--serve", "--robot", NULL };
+    const char *file = NULL, *serve = NULL, *robot = NULL;
+    for (int i = 0; i < argc; i++) {
+        if (needs_value(argc, argv, i, valued)) return bad_arg("missing value for", argv[i]);
+        if (strcmp(argv[i], "--serve") == 0) serve = argv[++i];
+        else if (strcmp(argv[i], "--robot") == 0) robot = argv[++i];
+        else if (argv[i][0] != '-' && file == NULL) file = argv[i];
+        else return bad_arg("view: unexpected argument", argv[i]);
+    }
+    if (file == NULL || serve == NULL) return bad_usage("view needs FILE.map and --serve [ADDR:]PORT");
+    char err[MAP_ERR_MAX];
+    uint32_t addr;
+    uint16_t port;
+    if (view_parse_listen(serve, &addr, &port, err, sizeof err) != 0) return bad_arg("--serve", err);
+    MapWorld model = { 0 };
+    if (robot && map_load(robot, &model, err, sizeof err) != 0) return die(err);
+    ViewConfig cfg = { .listen = serve, .program = "mapedit" };
+    View *v = view_start(&cfg, err, sizeof err);
+    if (v == NULL) {
+        map_world_free(&model);
+        return die(err);
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    static const char hello[] = "{\"event\":\"hello\",\"program\":\"mapedit\",\"replay\":false}";
+    view_event(v, "hello", hello, sizeof hello - 1);
+    fprintf(stderr, "mapedit: view: %s (watching %s; Ctrl-C ends)\n", view_url(v), file);
+    static Watch w;
+    w.n = 0;
+    watch_add(&w, file);
+    publish_map(v, file, &model);
+    while (!view_stop_asked) {
+        struct timespec t = { 0, WATCH_MS * 1000000L };
+        nanosleep(&t, NULL);
+        ViewRequest q;
+        while (view_take(v, &q)) view_reply(v, q.id, false, "mapedit takes no commands: edit the file");
+        if (!watch_changed(&w)) continue;
+        w.n = 0; /* the includes may have changed too */
+        watch_add(&w, file);
+        publish_map(v, file, &model);
+    }
+    view_stop(v);
+    map_world_free(&model);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    outfile_signals("mapedit", OUTFILE_SIGINT_ABANDONS);
     if (argc < 2) return bad_usage("missing command");
     const char *c = argv[1];
     int n = argc - 2;
@@ -329,6 +557,7 @@ int main(int argc, char **argv)
     else if (strcmp(c, "query") == 0) rc = cmd_query(n, a);
     else if (strcmp(c, "ray") == 0) rc = cmd_ray(n, a);
     else if (strcmp(c, "render") == 0) rc = cmd_render(n, a);
+    else if (strcmp(c, "view") == 0) rc = cmd_view(n, a);
     if (rc >= 0) {
         /* a full disk or a closed pipe must not pass for success */
         if (fflush(stdout) != 0 || ferror(stdout)) return rc ? rc : die("cannot write to standard output");

@@ -874,9 +874,10 @@ static void describe_step(size_t k, char *out, size_t len)
         if (e->tag == T_SNRKIND) scan = 2;
         if (e->tag == T_STATUS) {
             static const char *const names[] = { "idle", "mapping", "loop closed", "navigating", "goal reached",
-                                                 "pool full", "lost", "bad command", "collision" };
+                                                 "pool full", "lost", "bad command", "collision",
+                                                 "gave up", "stuck", "explored" };
             size_t l = strlen(status);
-            snprintf(status + l, sizeof status - l, "%s%s", l ? ", " : "", e->a < 9 ? names[e->a] : "?");
+            snprintf(status + l, sizeof status - l, "%s%s", l ? ", " : "", e->a < sizeof names / sizeof names[0] ? names[e->a] : "?");
         }
     }
     snprintf(out, len, "%s%s%s%s%s%d node%s sent", cmd ? "a command; " : "", status, status[0] ? "; " : "",

@@ -25,7 +25,7 @@ static uint32_t rnd(void)
 static void random_node(RobotNode *n)
 {
     memset(n, 0, sizeof *n);
-    n->id = (uint16_t)rnd();
+    n->id = (uint16_t)(rnd() % ROBOT_NODE_NONE); /* NONE is no node's id */
     n->type = (uint8_t)(1 + rnd() % 3);
     n->heading = (uint8_t)(rnd() % 4);
     n->x = (int16_t)rnd();
@@ -72,7 +72,7 @@ static void random_msg(LinkMsg *m)
         for (int i = 0; i < m->u.text.len; i++) m->u.text.text[i] = (char)(1 + rnd() % 255);
         break;
     case LINK_MSG_CMDACK: m->u.cmdack = (uint8_t)rnd(); break;
-    case LINK_MSG_ACK: m->u.ack = (LinkAck){(uint16_t)rnd(), (uint8_t)rnd()}; break;
+    case LINK_MSG_ACK: m->u.ack = (LinkAck){(uint16_t)(rnd() % ROBOT_NODE_NONE), (uint8_t)rnd()}; break;
     case LINK_MSG_COMMAND:
         m->u.command.seq = (uint8_t)rnd();
         m->u.command.cmd = (RobotCommand){(uint8_t)(1 + rnd() % 6), (uint8_t)(rnd() % 4), (uint8_t)(rnd() % 2),
@@ -179,9 +179,90 @@ static void test_worst_case_stuffing(void **state)
     assert_int_equal(link_encode(&nm, frame, sizeof frame), LINK_ERANGE);
 }
 
+/* ROBOT_NODE_NONE ("no node") is never a node: a well-formed node or ack
+ * message carrying it, with a good CRC, is refused by the decoder on either
+ * end, and never encoded (botmon's trace tables have NONE entries). */
+static void test_node_none_refused(void **state)
+{
+    (void)state;
+    LinkMsg m;
+    memset(&m, 0, sizeof m);
+    m.type = LINK_MSG_NODE;
+    m.u.node.node = (RobotNode){ .id = 7, .type = ROBOT_NODE_DECISION, .parent = ROBOT_NODE_NONE };
+    for (int d = 0; d < ROBOT_DIRS; d++) m.u.node.node.link[d] = ROBOT_NODE_NONE;
+    uint8_t body[LINK_BODY_MAX];
+    int n = link_body_encode(&m, body, sizeof body);
+    assert_int_equal(n, 1 + LINK_LEN_NODE);
+    LinkMsg out;
+    assert_int_equal(link_body_decode(body, (size_t)n, &out), LINK_OK);
+    body[2] = 0xFF, body[3] = 0xFF; /* the id, little-endian after TYPE and ver */
+    assert_int_equal(link_body_decode(body, (size_t)n, &out), LINK_ERANGE);
+    /* the same through a whole frame with its CRC made good */
+    uint8_t frame[LINK_FRAME_MAX];
+    size_t fl = link_frame(body, (size_t)n, frame, sizeof frame);
+    assert_true(fl > 0);
+    LinkDecoder dec;
+    link_dec_init(&dec);
+    int last = 0;
+    for (size_t i = 0; i < fl; i++) last = link_dec_push(&dec, frame[i]);
+    assert_int_equal(last, LINK_DEC_FRAME);
+    assert_int_equal(link_body_decode(dec.body, link_dec_body_len(&dec), &out), LINK_ERANGE);
+    m.u.node.node.id = ROBOT_NODE_NONE;
+    assert_false(link_node_valid(&m.u.node.node));
+    assert_int_equal(link_encode(&m, frame, sizeof frame), LINK_ERANGE);
+    /* an ack of node NONE */
+    memset(&m, 0, sizeof m);
+    m.type = LINK_MSG_ACK;
+    m.u.ack.id = ROBOT_NODE_NONE;
+    assert_int_equal(link_encode(&m, frame, sizeof frame), LINK_ERANGE);
+    uint8_t ack[1 + LINK_LEN_ACK] = { LINK_MSG_ACK, 0xFF, 0xFF, 1 };
+    assert_int_equal(link_body_decode(ack, sizeof ack, &out), LINK_ERANGE);
+    ack[1] = 0xFE;
+    assert_int_equal(link_body_decode(ack, sizeof ack, &out), LINK_OK);
+}
+
 /* Many messages in one stream, cut into packets of random size: every
  * message comes out once, in order, whether a packet holds several or a
  * message spans several. */
+/* SendValue's keys: 1..8 printable characters round trip; an empty key,
+ * a blank, a control or non-ASCII byte, or bytes after the padding are
+ * refused both ways; the robot's endpoint cuts a long key to 8. */
+static void test_value_keys(void **state)
+{
+    (void)state;
+    static const char *const good[] = { "x", "speed", "a.b:c[7]", "~!\"\\#$%&" };
+    static const char *const bad[] = { "", "a b", "tab\there", "\x7f", "caf\xc3\xa9" };
+    LinkMsg m, back;
+    uint8_t body[LINK_BODY_MAX];
+    for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+        memset(&m, 0, sizeof m);
+        m.type = LINK_MSG_VALUE;
+        strcpy(m.u.value.key, good[i]);
+        m.u.value.value = -123456 * (int32_t)i;
+        int n = link_body_encode(&m, body, sizeof body);
+        assert_int_equal(n, 1 + LINK_LEN_VALUE);
+        assert_int_equal(link_body_decode(body, (size_t)n, &back), LINK_OK);
+        assert_string_equal(back.u.value.key, good[i]);
+        assert_int_equal(back.u.value.value, m.u.value.value);
+    }
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        memset(&m, 0, sizeof m);
+        m.type = LINK_MSG_VALUE;
+        strcpy(m.u.value.key, bad[i]);
+        assert_int_equal(link_body_encode(&m, body, sizeof body), LINK_ERANGE);
+    }
+    /* on the wire: a character after the padding, or a key of padding only */
+    uint8_t wire[1 + LINK_LEN_VALUE] = { LINK_MSG_VALUE, 'a', 0, 'b', 0, 0, 0, 0, 0, 1, 0, 0, 0 };
+    assert_int_equal(link_body_decode(wire, sizeof wire, &back), LINK_ERANGE);
+    wire[1] = 0;
+    wire[3] = 0;
+    assert_int_equal(link_body_decode(wire, sizeof wire, &back), LINK_ERANGE);
+    LinkRobot r;
+    link_robot_init(&r, 0);
+    assert_int_equal(link_robot_send_value(&r, "longer_than_eight", 5), LINK_OK);
+    assert_int_equal(link_robot_send_value(&r, "no good", 5), LINK_ERANGE);
+}
+
 static void test_split_and_packed(void **state)
 {
     (void)state;
@@ -320,7 +401,8 @@ int main(void)
         cmocka_unit_test(test_checksums),        cmocka_unit_test(test_headers),
         cmocka_unit_test(test_round_trip),       cmocka_unit_test(test_worst_case_stuffing),
         cmocka_unit_test(test_split_and_packed), cmocka_unit_test(test_crc_rejects_bit_errors),
-        cmocka_unit_test(test_resync_after_garbage), cmocka_unit_test(test_uart),
+        cmocka_unit_test(test_resync_after_garbage), cmocka_unit_test(test_uart), cmocka_unit_test(test_node_none_refused),
+        cmocka_unit_test(test_value_keys),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

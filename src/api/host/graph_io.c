@@ -18,6 +18,8 @@
  */
 
 #include "api/host/graph_io.h"
+#include "api/host/num.h"
+#include "api/host/strbuf.h"
 
 #include <errno.h>
 #include <math.h>
@@ -44,51 +46,38 @@ static const char *name_of(const char *const *names, size_t n, unsigned v)
 /* ------------------------------------------------------------------------ */
 /* Writing                                                                   */
 
-/* snprintf into buf at *at, never past len, tracking the would-be length. */
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-
-static void add(char *buf, size_t len, size_t *at, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(*at < len ? buf + *at : NULL, *at < len ? len - *at : 0, fmt, ap);
-    va_end(ap);
-    if (n > 0) *at += (size_t)n;
-}
-
 static void add_id(char *buf, size_t len, size_t *at, const char *prefix, uint16_t id)
 {
     if (id == ROBOT_NODE_NONE)
-        add(buf, len, at, "%s-", prefix);
+        strbuf_add(buf, len, at, "%s-", prefix);
     else
-        add(buf, len, at, "%s%u", prefix, (unsigned)id);
+        strbuf_add(buf, len, at, "%s%u", prefix, (unsigned)id);
 }
 
 int graph_io_node_format(const RobotNode *n, const GraphTruth *truth, char *buf, size_t len)
 {
     size_t at = 0;
     if (len > 0) buf[0] = '\0';
-    add(buf, len, &at, "id=%u type=%s heading=%s x=%d y=%d", (unsigned)n->id,
+    strbuf_add(buf, len, &at, "id=%u type=%s heading=%s x=%d y=%d", (unsigned)n->id,
         name_of(type_names, COUNT(type_names), n->type),
         name_of(dir_names, COUNT(dir_names), n->heading), (int)n->x, (int)n->y);
     for (int d = 0; d < ROBOT_DIRS; d++) add_id(buf, len, &at, d == 0 ? " links=" : ",", n->link[d]);
     add_id(buf, len, &at, " loop=", n->loop);
-    add(buf, len, &at, " side=%s", name_of(side_names, COUNT(side_names), n->side));
+    strbuf_add(buf, len, &at, " side=%s", name_of(side_names, COUNT(side_names), n->side));
     if (n->type == ROBOT_NODE_LANDMARK || n->event != 0 || n->size != 0)
-        add(buf, len, &at, " event=%s size=%d", name_of(event_names, COUNT(event_names), n->event),
+        strbuf_add(buf, len, &at, " event=%s size=%d", name_of(event_names, COUNT(event_names), n->event),
             (int)n->size);
     bool any_path = false;
     for (int d = 0; d < ROBOT_DIRS; d++) any_path |= n->path[d] != 0;
     if (n->type == ROBOT_NODE_DECISION || any_path) {
         for (int d = 0; d < ROBOT_DIRS; d++)
-            add(buf, len, &at, "%s%s", d == 0 ? " path=" : ",",
+            strbuf_add(buf, len, &at, "%s%s", d == 0 ? " path=" : ",",
                 name_of(path_names, COUNT(path_names), n->path[d]));
     }
     if (n->type == ROBOT_NODE_UNKNOWN || n->parent != ROBOT_NODE_NONE)
         add_id(buf, len, &at, " parent=", n->parent);
     if (truth != NULL && truth->valid)
-        add(buf, len, &at, " truth=%.3f,%.3f,%.3f", truth->x, truth->y, truth->heading);
+        strbuf_add(buf, len, &at, " truth=%.3f,%.3f,%.3f", truth->x, truth->y, truth->heading);
     return (int)at;
 }
 
@@ -111,14 +100,14 @@ int graph_io_write(FILE *f, const RobotNode *nodes, size_t count, const GraphTru
 /* ------------------------------------------------------------------------ */
 /* Parsing one node line                                                     */
 
+/* Numbers by the one rule (num.h). */
 static bool parse_int(const char *s, long lo, long hi, long *out)
 {
-    if (*s == '\0' || *s == ' ' || *s == '+') return false;
-    errno = 0;
-    char *end;
-    long v = strtol(s, &end, 10);
-    if (*end != '\0' || errno != 0 || v < lo || v > hi) return false;
-    *out = v;
+    double v;
+    char msg[160];
+    if (*s == '+' || num_parse(s, (NumRange){ (double)lo, (double)hi, false, true }, &v, msg, sizeof msg) != 0)
+        return false;
+    *out = (long)v;
     return true;
 }
 
@@ -155,16 +144,7 @@ static bool split_list(char *s, char **parts, int want)
     return n == want;
 }
 
-static bool parse_double(const char *s, double *out)
-{
-    if (*s == '\0' || *s == ' ') return false;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*end != '\0' || errno != 0 || !isfinite(v)) return false;
-    *out = v;
-    return true;
-}
+static bool parse_pose(const char *s, GraphTruth *out);
 
 enum {
     K_ID, K_TYPE, K_HEADING, K_X, K_Y, K_LINKS, K_LOOP, K_SIDE, K_EVENT, K_SIZE, K_PATH,
@@ -235,13 +215,9 @@ static int parse_field(int k, char *val, RobotNode *n, GraphTruth *t, char *err,
         return 0;
     }
     case K_TRUTH: {
-        char copy[LINE_MAX_LEN];
-        snprintf(copy, sizeof copy, "%s", val);
-        if (!split_list(copy, parts, 3)) break;
-        double xyz[3];
-        for (int j = 0; j < 3; j++)
-            if (!parse_double(parts[j], &xyz[j])) return bad_value("truth", parts[j], err, errlen);
-        if (t != NULL) *t = (GraphTruth){true, xyz[0], xyz[1], xyz[2]};
+        GraphTruth pose;
+        if (!parse_pose(val, &pose)) return bad_value("truth", val, err, errlen);
+        if (t != NULL) *t = pose;
         return 0;
     }
     }
@@ -344,19 +320,14 @@ static int next_line(Reader *r, char **out)
     }
 }
 
-/* "x,y,heading" of finite numbers. */
+/* "x,y,heading": a world pose, x and y inside the world [0, 12800). */
 static bool parse_pose(const char *s, GraphTruth *out)
 {
+    const NumRange w = { 0, GRAPH_IO_WORLD_CM, true, false };
+    const NumRange r[3] = { w, w, NUM_ANY };
     double v[3];
-    const char *p = s;
-    for (int k = 0; k < 3; k++) {
-        char *end;
-        errno = 0;
-        v[k] = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(v[k])) return false;
-        if (*end != (k < 2 ? ',' : '\0')) return false;
-        p = end + 1;
-    }
+    char msg[160];
+    if (num_list(s, 3, r, v, msg, sizeof msg) != 0) return false;
     out->valid = true;
     out->x = v[0], out->y = v[1], out->heading = v[2];
     return true;

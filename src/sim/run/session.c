@@ -13,9 +13,13 @@
 #include "sim/run/session.h"
 
 #include "api/host/command.h"
+#include "api/host/infile.h"
+#include "api/host/num.h"
+#include "api/host/outfile.h"
 #include "sim/draw/draw.h"
 #include "sim/run/hil.h"
 #include "sim/run/radio.h"
+#include "sim/run/video.h"
 #include "sim/draw/render3d.h"
 #include "sim/sim_internal.h"
 
@@ -27,6 +31,8 @@
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
+
+_Static_assert((long)GRAPH_IO_WORLD_CM == (long)MAP_WORLD_CM, "the graph reader's world is the map's");
 
 #define FLUSH_S 30.0       /* at most this long after the end for the radio to deliver */
 #define SETTLE_MS 3000     /* the AI keeps stepping this long after its last task */
@@ -62,11 +68,39 @@ struct Session {
     Hil *hil;
     const char *script_name;
     /* records */
-    FILE *log;             /* written as log_tmp, renamed into place when the run succeeds */
-    char log_tmp[4096];
-    /* the report, graph and picture: temporaries made by session_create, filled
-     * and renamed into place at the end of the run */
-    struct { const char *path; char tmp[4096]; } out[4]; /* OUT_N */
+    /* every output through the one writer (src/api/host/outfile.h): reserved
+     * by session_create, filled, and committed together at the end of the run */
+    OutFile *log_out;
+    FILE *log;             /* log_out's stream */
+    OutFile *out[4];       /* OUT_N: the report, graph, picture and LCD */
+    /* the AI's refusals (ROBOT_STATUS_BAD_COMMAND) */
+    int cmd_line;          /* script line of the last AI command issued (0: none or the radio) */
+    RobotCommand cmd_last;
+    uint32_t refused;
+    int refused_line;
+    RobotCommand refused_cmd;
+    /* an interrupted run (SIGINT): the signal and the simulated time */
+    int interrupted;
+    uint32_t interrupted_ms;
+    /* with a watch (opt.watch): each event is formatted once into evf, a
+     * memory stream, then copied to the log and handed to the watch */
+    FILE *evf;
+    char *evmem;
+    size_t evsize;
+    /* --realtime's anchor: this wall time was this simulated time */
+    double pace_wall;
+    uint32_t pace_ms;
+    uint32_t watch_next;   /* the simulated ms the watch wants its next tick at */
+    /* the pose the internal monitor last received (robot frame) */
+    bool have_reported;
+    double reported[3];
+    /* --video: the encoder, a frame every video_every ms, drawn into vbuf
+     * (width vw; the 2D view vpart wide at the left, the 3D view beside it) */
+    Video *video;
+    uint32_t next_video, video_every;
+    DrawView vview;
+    int vw, vh, vpart;
+    uint8_t *vbuf, *v3d;
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -90,8 +124,6 @@ static double wall_now(void)
     return t.tv_sec + t.tv_nsec * 1e-9;
 }
 
-static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen);
-static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
 static int reserve_outputs(Session *s, char *err, size_t errlen);
 static int finish_outputs(Session *s, char *err, size_t errlen);
 static void drop_outputs(Session *s);
@@ -161,78 +193,160 @@ static void store_node(Session *s, const RobotNode *n, SimPose pose)
 
 /* ---- the log ---------------------------------------------------------------------- */
 
-/* A JSON string: quotes, backslashes and control characters escaped, so a
- * path or text holding them still gives valid JSON (bytes from 0x80 pass
- * through: UTF-8 stays readable). */
+/* The length of the valid UTF-8 sequence at p (1..4), or 0 if it is not
+ * one (a stray continuation, a truncated or overlong sequence, a
+ * surrogate, or past U+10FFFF). */
+static int utf8_len(const unsigned char *p)
+{
+    int n = p[0] >= 0xF0 && p[0] <= 0xF4 ? 4 : p[0] >= 0xE0 ? 3 : p[0] >= 0xC2 && p[0] < 0xE0 ? 2 : 0;
+    if (n == 0 || (n == 3 && p[0] >= 0xF0)) return 0;
+    for (int i = 1; i < n; i++) {
+        if ((p[i] & 0xC0) != 0x80) return 0;
+    }
+    unsigned cp = n == 2 ? (p[0] & 0x1Fu) : n == 3 ? (p[0] & 0x0Fu) : (p[0] & 0x07u);
+    for (int i = 1; i < n; i++) cp = cp << 6 | (p[i] & 0x3Fu);
+    static const unsigned least[5] = { 0, 0, 0x80, 0x800, 0x10000 };
+    if (cp < least[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+    return n;
+}
+
+/* A JSON string, always valid UTF-8: quotes, backslashes and control
+ * characters escaped; valid UTF-8 kept as it is; a byte that is not part
+ * of a valid sequence (a path in Latin-1, a binary file's name) written
+ * as \u00XX, the byte's value, so no byte is lost (docs/files.md). */
 static void json_string(FILE *f, const char *str)
 {
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)str; *p; p++) {
+        int n = *p >= 0x80 ? utf8_len(p) : 1;
         if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
         else if (*p == '\n') fputs("\\n", f);
         else if (*p == '\t') fputs("\\t", f);
-        else if (*p < 0x20 || *p == 0x7f) fprintf(f, "\\u%04x", *p);
+        else if (*p < 0x20 || *p == 0x7f || n == 0) fprintf(f, "\\u%04x", *p);
+        else if (n > 1) fwrite(p, 1, (size_t)n, f), p += n - 1;
         else fputc(*p, f);
     }
     fputc('"', f);
 }
 
-static void log_head(Session *s, const SimEvent *ev, const char *what)
+/* Where the next event goes: the log itself, or (with a watch) the memory
+ * stream it is formatted in once for both; NULL if nobody wants events. */
+static FILE *ev_begin(Session *s)
 {
-    fprintf(s->log, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", ev->time_ms / 1000.0, what,
-            ev->pose.x, ev->pose.y, ev->pose.heading);
+    if (s->opt.watch == NULL) return s->log;
+    fseeko(s->evf, 0, SEEK_SET);
+    return s->evf;
+}
+
+/* Close the event's object and deliver it. */
+static void ev_end(Session *s)
+{
+    if (s->opt.watch == NULL) {
+        fputs("}\n", s->log);
+        return;
+    }
+    fputc('}', s->evf);
+    long n = ftell(s->evf);
+    if (fflush(s->evf) != 0 || n <= 0) {
+        set_err(s, "out of memory");
+        return;
+    }
+    if (s->log) {
+        fwrite(s->evmem, 1, (size_t)n, s->log);
+        fputc('\n', s->log);
+    }
+    s->opt.watch->event(s->opt.watch->ctx, s->evmem, (size_t)n);
+}
+
+static void log_head(FILE *f, uint32_t time_ms, SimPose pose, const char *what)
+{
+    fprintf(f, "{\"t\":%.3f,\"event\":\"%s\",\"true\":[%.2f,%.2f,%.2f]", time_ms / 1000.0, what, pose.x, pose.y,
+            pose.heading);
+}
+
+/* A node's links and paths, so that the graph can be drawn from the log. */
+static void log_node(FILE *f, const RobotNode *n)
+{
+    fprintf(f, ",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u,\"heading\":%u,\"side\":%u,\"lm\":%u,\"size\":%d",
+            n->id, type_name(n->type), n->x, n->y, n->loop, n->heading, n->side, n->event, n->size);
+    fputs(",\"links\":[", f);
+    for (int d = 0; d < ROBOT_DIRS; d++) {
+        if (n->link[d] == ROBOT_NODE_NONE) fprintf(f, d ? ",null" : "null");
+        else fprintf(f, d ? ",%u" : "%u", n->link[d]);
+    }
+    fputs("],\"path\":[", f);
+    for (int d = 0; d < ROBOT_DIRS; d++) fprintf(f, d ? ",%u" : "%u", n->path[d]);
+    fputc(']', f);
 }
 
 static void log_event(Session *s, const SimEvent *ev)
 {
-    if (s->log == NULL) return;
+    FILE *f = ev_begin(s);
+    if (f == NULL) return;
     switch (ev->kind) {
     case SIM_EV_COLLISION:
-        log_head(s, ev, "collision");
-        fprintf(s->log, ",\"bumps\":%d", ev->arg);
+        log_head(f, ev->time_ms, ev->pose, "collision");
+        fprintf(f, ",\"bumps\":%d", ev->arg);
         break;
     case SIM_EV_BEEP:
-        log_head(s, ev, "beep");
-        fprintf(s->log, ",\"count\":%d,\"ms\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "beep");
+        fprintf(f, ",\"count\":%d,\"ms\":%d", ev->arg, ev->arg2);
         break;
     case SIM_EV_NODE: {
-        const RobotNode *n = ev->node;
-        log_head(s, ev, "node");
-        fprintf(s->log, ",\"id\":%u,\"type\":\"%s\",\"x\":%d,\"y\":%d,\"loop\":%u", n->id, type_name(n->type), n->x, n->y,
-                n->loop);
+        log_head(f, ev->time_ms, ev->pose, "node");
+        log_node(f, ev->node);
         break;
     }
     case SIM_EV_STATUS:
-        log_head(s, ev, "status");
-        fprintf(s->log, ",\"status\":%d,\"arg\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "status");
+        fprintf(f, ",\"status\":%d,\"arg\":%d", ev->arg, ev->arg2);
         break;
     case SIM_EV_TEXT: {
-        log_head(s, ev, "text");
-        fputs(",\"text\":", s->log);
-        json_string(s->log, ev->text);
+        log_head(f, ev->time_ms, ev->pose, "text");
+        fputs(",\"text\":", f);
+        json_string(f, ev->text);
+        break;
+    }
+    case SIM_EV_VALUE: {
+        log_head(f, ev->time_ms, ev->pose, "value");
+        fputs(",\"key\":", f);
+        json_string(f, ev->text);
+        fprintf(f, ",\"value\":%ld", (long)ev->arg);
         break;
     }
     case SIM_EV_SCAN: {
-        log_head(s, ev, "scan");
-        fprintf(s->log, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
+        log_head(f, ev->time_ms, ev->pose, "scan");
+        fprintf(f, ",\"right\":%d,\"forward\":%d,\"left\":%d", ev->arg & 15, (ev->arg >> 4) & 15, (ev->arg >> 8) & 15);
         int16_t rd[3][11];
         if (sim_sonar_scan(s->sim, rd)) {
-            fputs(",\"readings\":[", s->log);
+            fputs(",\"readings\":[", f);
             for (int d = 0; d < 3; d++) {
-                fputs(d ? ",[" : "[", s->log);
-                for (int i = 0; i < 11; i++) fprintf(s->log, i ? ",%d" : "%d", rd[d][i]);
-                fputc(']', s->log);
+                fputs(d ? ",[" : "[", f);
+                for (int i = 0; i < 11; i++) fprintf(f, i ? ",%d" : "%d", rd[d][i]);
+                fputc(']', f);
             }
-            fputc(']', s->log);
+            fputc(']', f);
         }
         break;
     }
     case SIM_EV_TIMEOUT:
-        log_head(s, ev, "timeout");
-        fprintf(s->log, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
+        log_head(f, ev->time_ms, ev->pose, "timeout");
+        fprintf(f, ",\"goal\":%d,\"done\":%d", ev->arg, ev->arg2);
         break;
     }
-    fputs("}\n", s->log);
+    ev_end(s);
+}
+
+/* A command the run issued: the script's or a live one (`from`). */
+static void log_command(Session *s, const char *text, const char *from)
+{
+    FILE *f = ev_begin(s);
+    if (f == NULL) return;
+    log_head(f, sim_time_ms(s->sim), sim_pose(s->sim), "command");
+    fputs(",\"text\":", f);
+    json_string(f, text);
+    fprintf(f, ",\"from\":\"%s\"", from);
+    ev_end(s);
 }
 
 /* ---- status: what the AI says it is doing ----------------------------------------- */
@@ -265,6 +379,10 @@ static void on_status(Session *s, const SimEvent *ev)
         int32_t i = s->index[(uint16_t)ev->arg2];
         s->res.goal_err_cm = i >= 0 ? hypot(ev->pose.x - s->truth[i].x, ev->pose.y - s->truth[i].y) : -1;
         if (s->res.goal_err_cm >= 0 && s->res.goal_err_cm <= 50) s->res.navigations_ok++;
+    }
+    if (st == ROBOT_STATUS_BAD_COMMAND) {
+        /* the first refusal is the one the summary names */
+        if (s->refused++ == 0) s->refused_line = s->cmd_line, s->refused_cmd = s->cmd_last;
     }
     if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
     if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
@@ -334,6 +452,9 @@ static void listener(void *ctx, const SimEvent *ev)
     case SIM_EV_TEXT:
         if (s->radio && s->hil == NULL) link_robot_send_text(radio_robot(s->radio), ev->text);
         break;
+    case SIM_EV_VALUE:
+        if (s->radio && s->hil == NULL) link_robot_send_value(radio_robot(s->radio), ev->text, ev->arg);
+        break;
     default:
         break;
     }
@@ -394,7 +515,7 @@ static int nearest_decision(const Session *s, double x, double y)
 /* Through the API, as the script's author thinks of it. */
 static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
 
-static void issue(Session *s, SessionCmd *c)
+static void issue(Session *s, SessionCmd *c, const char *from)
 {
     switch (c->kind) {
     case SESSION_AI: {
@@ -410,6 +531,11 @@ static void issue(Session *s, SessionCmd *c)
             }
             cmd.node = (uint16_t)id;
         }
+        char words[96];
+        command_format(&cmd, words, sizeof words);
+        log_command(s, words, from);
+        s->cmd_line = c->line;
+        s->cmd_last = cmd;
         if (s->hil) hil_command(s->hil, &cmd);
         else s->opt.ai->command(&cmd);
         s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
@@ -447,13 +573,13 @@ static void run_script(Session *s)
             return;
         }
         s->next++;
-        issue(s, c);
+        issue(s, c, "script");
     }
 }
 
 static bool script_done(const Session *s)
 {
-    return s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
+    return !s->opt.hold && s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
            (s->opt.ai != NULL || robot_idle());
 }
 
@@ -540,6 +666,40 @@ static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
     draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
 }
 
+/* The 3D scene as it is now, for a frame or the video. */
+static void scene3d(Session *s, Render3dScene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->world = s->world;
+    sc->robot = sim_robot_map(s->robot);
+    sc->pose = sim_pose(s->sim);
+    sc->beam = s->robot->beam;
+    sc->nbeam = s->robot->nbeam;
+    sc->camera = s->opt.overview_3d ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW;
+    if (!s->opt.overview_3d) {
+        /* a wall behind the robot would hide it: the camera comes in
+         * front of that wall */
+        double clear = sim_clear_distance(s->sim, sc->pose.x, sc->pose.y, sc->pose.heading + 180, 250);
+        sc->follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
+    }
+    if (sim_sonar_last(s->sim, &sc->sonar_x, &sc->sonar_y, &sc->sonar_dir, &sc->sonar_range)) sc->have_sonar = true;
+    for (int k = 0; k < RP_IR_COUNT; k++) {
+        sc->ir_hit[k] = sim_ir_ray(s->sim, k, &sc->ir[k][0], &sc->ir[k][1], &sc->ir[k][2], &sc->ir[k][3]) &&
+                        sim_ir_value(s->sim, k) != IR_NONE;
+    }
+}
+
+/* What a 2D frame shows: the scene, the sensors, the time, the LCD. */
+static void frame2d(Session *s, Draw *d, DrawView v)
+{
+    draw_scene(s, d, false);
+    draw_sensors(s, d);
+    char text[128];
+    snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
+    draw_text(d, 10, 20, 14, text);
+    if (s->hil) draw_lcd_inset(s, d, v);
+}
+
 static int write_frame(Session *s)
 {
     char path[4096], err[MAP_ERR_MAX];
@@ -550,12 +710,7 @@ static int write_frame(Session *s)
         set_err(s, err);
         return -1;
     }
-    draw_scene(s, d, false);
-    draw_sensors(s, d);
-    char text[128];
-    snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
-    draw_text(d, 10, 20, 14, text);
-    if (s->hil) draw_lcd_inset(s, d, v);
+    frame2d(s, d, v);
     if (draw_end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -563,24 +718,7 @@ static int write_frame(Session *s)
     if (s->opt.frames_3d) {
         snprintf(path, sizeof path, "%s/frame%05u-3d.png", s->opt.frames_dir, s->frame_no);
         Render3dScene sc;
-        memset(&sc, 0, sizeof sc);
-        sc.world = s->world;
-        sc.robot = sim_robot_map(s->robot);
-        sc.pose = sim_pose(s->sim);
-        sc.beam = s->robot->beam;
-        sc.nbeam = s->robot->nbeam;
-        sc.camera = s->opt.overview_3d ? RENDER3D_OVERVIEW : RENDER3D_FOLLOW;
-        if (!s->opt.overview_3d) {
-            /* a wall behind the robot would hide it: the camera comes in
-             * front of that wall */
-            double clear = sim_clear_distance(s->sim, sc.pose.x, sc.pose.y, sc.pose.heading + 180, 250);
-            sc.follow_back = clear < 250 ? (clear > 60 ? clear - 20 : 40) : 0;
-        }
-        if (sim_sonar_last(s->sim, &sc.sonar_x, &sc.sonar_y, &sc.sonar_dir, &sc.sonar_range)) sc.have_sonar = true;
-        for (int k = 0; k < RP_IR_COUNT; k++) {
-            sc.ir_hit[k] = sim_ir_ray(s->sim, k, &sc.ir[k][0], &sc.ir[k][1], &sc.ir[k][2], &sc.ir[k][3]) &&
-                           sim_ir_value(s->sim, k) != IR_NONE;
-        }
+        scene3d(s, &sc);
         if (render3d_png(&sc, 800, 600, path, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
@@ -590,7 +728,108 @@ static int write_frame(Session *s)
     return 0;
 }
 
+/* ---- the video ---------------------------------------------------------------------- */
+
+#define VIDEO_FPS 25
+
+/* The 2D view for a box of w x h pixels: the frames' view (the map's
+ * bounds and 50 cm) scaled to fit and centred, exactly that size. */
+static DrawView video_view(const Session *s, int w, int h)
+{
+    DrawView v = draw_view_fit(s->world, 40, 50);
+    double sc = fmin(w / (v.x1 - v.x0), h / (v.y1 - v.y0)); /* px per cm */
+    double cx = (v.x0 + v.x1) / 2, cy = (v.y0 + v.y1) / 2;
+    /* a hair inside, so that rounding up never makes it a pixel larger */
+    double hw = (w - 0.01) / sc / 2, hh = (h - 0.01) / sc / 2;
+    return (DrawView){ cx - hw, cy - hh, cx + hw, cy + hh, sc * 100 };
+}
+
+static int video_setup(Session *s, char *err, size_t errlen)
+{
+    const SessionOptions *o = &s->opt;
+    int parts = o->frames_3d ? 2 : 1;
+    if (o->video_width > 0) {
+        s->vw = o->video_width;
+        s->vh = o->video_height;
+        s->vpart = s->vw / parts;
+    } else {
+        DrawView v = draw_view_fit(s->world, 40, 50);
+        s->vpart = ((int)ceil((v.x1 - v.x0) * 0.4) + 1) & ~1;
+        s->vh = ((int)ceil((v.y1 - v.y0) * 0.4) + 1) & ~1;
+        s->vw = s->vpart * parts;
+    }
+    if (s->vpart < 8 || s->vh < 8) {
+        snprintf(err, errlen, "%s: a video of %d x %d is too small", o->video_path, s->vw, s->vh);
+        return -1;
+    }
+    s->vview = video_view(s, s->vpart, s->vh);
+    s->vbuf = calloc((size_t)s->vw * (size_t)s->vh, 4);
+    s->v3d = o->frames_3d ? malloc((size_t)s->vpart * (size_t)s->vh * 4) : NULL;
+    if (s->vbuf == NULL || (o->frames_3d && s->v3d == NULL)) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    double rate = o->video_rate > 0 ? o->video_rate : 10;
+    s->video_every = (uint32_t)fmax(1, round(rate * 1000 / VIDEO_FPS));
+    s->video = video_open(o->video_path, s->vw, s->vh, VIDEO_FPS, err, errlen);
+    return s->video ? 0 : -1;
+}
+
+/* GL's bottom-up R, G, B, A rows into the frame's native words, at x0. */
+static void paste_3d(Session *s, int x0)
+{
+    for (int y = 0; y < s->vh; y++) {
+        const uint8_t *src = s->v3d + (size_t)(s->vh - 1 - y) * (size_t)s->vpart * 4;
+        uint32_t *dst = (uint32_t *)(void *)(s->vbuf + ((size_t)y * (size_t)s->vw + (size_t)x0) * 4);
+        for (int x = 0; x < s->vpart; x++, src += 4) dst[x] = 0xff000000u | (uint32_t)src[0] << 16 | (uint32_t)src[1] << 8 | src[2];
+    }
+}
+
+static int video_add(Session *s)
+{
+    char err[MAP_ERR_MAX];
+    Draw *d = draw_begin_image(s->vview, err, sizeof err);
+    if (d == NULL) {
+        set_err(s, err);
+        return -1;
+    }
+    frame2d(s, d, s->vview);
+    int stride, w, h;
+    const uint8_t *px = draw_pixels(d, &stride);
+    draw_size(d, &w, &h);
+    for (int y = 0; y < s->vh && y < h; y++)
+        memcpy(s->vbuf + (size_t)y * (size_t)s->vw * 4, px + (size_t)y * (size_t)stride, (size_t)(w < s->vpart ? w : s->vpart) * 4);
+    draw_abort(d);
+    if (s->v3d) {
+        Render3dScene sc;
+        scene3d(s, &sc);
+        if (render3d_rgba(&sc, s->vpart, s->vh, s->v3d, err, sizeof err) != 0) {
+            set_err(s, err);
+            return -1;
+        }
+        paste_3d(s, s->vw - s->vpart);
+    }
+    if (video_frame(s->video, s->vbuf, s->vw * 4, err, sizeof err) != 0) {
+        set_err(s, err);
+        return -1;
+    }
+    return 0;
+}
+
 /* ---- life cycle ----------------------------------------------------------------------- */
+
+/* What the internal monitor receives: the robot's reported pose, which is
+ * what it believes (dead reckoning), to show apart from the truth. */
+static void on_monitor(void *user, int event, const LinkMsg *m, uint32_t now_ms)
+{
+    (void)now_ms;
+    Session *s = user;
+    if (event != LINK_EV_MESSAGE || m->type != LINK_MSG_POSE) return;
+    s->have_reported = true;
+    s->reported[0] = m->u.pose.x;
+    s->reported[1] = m->u.pose.y;
+    s->reported[2] = m->u.pose.heading / 10.0;
+}
 
 static int radio_setup(Session *s, char *err, size_t errlen)
 {
@@ -609,6 +848,7 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     }
     s->radio = radio_new(&rc, err, errlen);
     if (s->radio == NULL) return -1;
+    radio_set_monitor(s->radio, on_monitor, s);
     if (s->opt.radio_log && radio_record_open(s->radio, s->opt.radio_log, err, errlen) != 0) return -1;
     if (s->opt.radio_pty) {
         char path[256];
@@ -664,19 +904,24 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
         goto fail;
     }
     if (reserve_outputs(s, err, errlen) != 0) goto fail;
-    if (script == NULL && s->opt.ai && s->opt.ai->command) {
+    if (script == NULL && s->opt.ai) {
+        /* no script: an AI that takes commands is told to map, as the
+         * thesis's robot was; one that takes none runs to --until */
         s->cmds = calloc(1, sizeof *s->cmds);
         if (s->cmds == NULL) goto oom;
-        s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
+        if (s->opt.ai->command)
+            s->cmds[0] = (SessionCmd){ .kind = SESSION_AI, .at = -1, .ai = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT } };
+        else
+            s->cmds[0] = (SessionCmd){ .kind = SESSION_WAIT, .at = -1, .seconds = s->opt.until_s };
         s->ncmd = 1;
     }
     if (s->opt.log_path) {
-        s->log = open_tmp(s->opt.log_path, s->log_tmp, sizeof s->log_tmp, err, errlen);
-        if (s->log == NULL) {
-            s->log_tmp[0] = '\0'; /* open_tmp removed it */
-            goto fail;
-        }
+        s->log_out = outfile_open(s->opt.log_path, err, errlen);
+        if (s->log_out == NULL) goto fail;
+        s->log = outfile_stream(s->log_out);
     }
+    if (s->opt.watch && (s->evf = open_memstream(&s->evmem, &s->evsize)) == NULL) goto oom;
+    if (s->opt.video_path && video_setup(s, err, errlen) != 0) goto fail;
     if (s->opt.frames_dir && mkdir(s->opt.frames_dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create the frames directory: %s", s->opt.frames_dir, strerror(errno));
         goto fail;
@@ -718,7 +963,6 @@ void session_free(Session *s)
 {
     if (s == NULL) return;
     /* the run failed or never ran: no output is left, whole or half-written */
-    if (s->log) fclose(s->log);
     drop_outputs(s);
     if (s->radio) {
         char err[MAP_ERR_MAX];
@@ -727,6 +971,11 @@ void session_free(Session *s)
     }
     hil_free(s->hil);
     robot_platform_set(NULL);
+    if (s->evf) fclose(s->evf);
+    free(s->evmem);
+    video_free(s->video); /* not finished: its temporary goes */
+    free(s->vbuf);
+    free(s->v3d);
     free(s->cmds);
     free(s->backlog);
     free(s->nodes);
@@ -750,12 +999,26 @@ static void progress(Session *s, double *last)
 static void pace(Session *s)
 {
     if (s->opt.realtime <= 0 || sim_time_ms(s->sim) % 10) return;
-    double want = sim_time_ms(s->sim) / 1000.0 / s->opt.realtime;
-    double ahead = want - (wall_now() - s->wall0);
+    double want = (sim_time_ms(s->sim) - s->pace_ms) / 1000.0 / s->opt.realtime;
+    double ahead = want - (wall_now() - s->pace_wall);
     if (ahead > 0) {
         struct timespec t = { (time_t)ahead, (long)((ahead - floor(ahead)) * 1e9) };
         nanosleep(&t, NULL);
     }
+}
+
+/* The loaded AI crashed or hung (aiload's guard caught it): the run ends
+ * here, but as a run, with its outputs. */
+static bool ai_faulted(Session *s)
+{
+    const char *f = s->opt.ai_info ? aiload_fault() : NULL;
+    if (f == NULL) return false;
+    if (s->res.ai_fault[0] == '\0') {
+        snprintf(s->res.ai_fault, sizeof s->res.ai_fault, "%s", f);
+        s->res.ai_fault_s = sim_time_ms(s->sim) / 1000.0;
+    }
+    s->ended = true;
+    return true;
 }
 
 static int one_ms(Session *s, bool ai_on)
@@ -777,6 +1040,7 @@ static int one_ms(Session *s, bool ai_on)
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
     }
+    if (ai_faulted(s)) return -1;
     char err[MAP_ERR_MAX];
     if (s->radio) {
         if (s->nbacklog) radio_drain(s);
@@ -786,10 +1050,20 @@ static int one_ms(Session *s, bool ai_on)
             return -1;
         }
         RobotCommand c;
-        while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c))
+        while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c)) {
+            s->cmd_line = 0; /* from the radio */
+            s->cmd_last = c;
+            char words[96];
+            command_format(&c, words, sizeof words);
+            log_command(s, words, "radio"); /* a live botmon's, say: the log says where it came from */
             s->opt.ai->command(&c);
+        }
     }
     if (now % TRAIL_EVERY_MS == 0) trail_add(s);
+    if (s->video && now >= s->next_video) {
+        if (video_add(s) != 0) return -1;
+        s->next_video = now + s->video_every;
+    }
     if (s->opt.frames_dir && now >= s->next_frame) {
         if (write_frame(s) != 0) return -1;
         s->next_frame = now + s->opt.frame_every_ms;
@@ -797,29 +1071,58 @@ static int one_ms(Session *s, bool ai_on)
     return s->failed ? -1 : 0;
 }
 
+void session_set_realtime(Session *s, double factor)
+{
+    s->opt.realtime = factor > 0 ? factor : 0;
+    s->pace_wall = wall_now();
+    s->pace_ms = sim_time_ms(s->sim);
+}
+
+double session_realtime(const Session *s) { return s->opt.realtime; }
+
+/* After each simulated millisecond: the watch's turn, then the pace. */
+static void after_ms(Session *s, double *last)
+{
+    if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, last);
+    if (s->opt.watch && sim_time_ms(s->sim) >= s->watch_next) s->watch_next = s->opt.watch->tick(s->opt.watch->ctx, s);
+    pace(s);
+}
+
+/* A SIGINT (outfile.h) ends the run at this step, a safe point: the
+ * outputs are still written, whole, and say so. */
+static bool stop_asked(Session *s)
+{
+    if (s->interrupted == 0 && outfile_interrupted() != 0) {
+        s->interrupted = outfile_interrupted();
+        s->interrupted_ms = sim_time_ms(s->sim);
+    }
+    return s->interrupted != 0;
+}
+
 int session_run(Session *s, char *err, size_t errlen)
 {
     s->wall0 = wall_now();
+    s->pace_wall = s->wall0;
+    s->pace_ms = sim_time_ms(s->sim);
     double last = s->wall0;
     uint32_t until = (uint32_t)(s->opt.until_s * 1000);
     int rc = 0;
-    while (sim_time_ms(s->sim) < until) {
+    while (sim_time_ms(s->sim) < until && !stop_asked(s)) {
         run_script(s);
         if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
-        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
-        pace(s);
+        after_ms(s, &last);
     }
+    ai_faulted(s); /* a fault in the AI's init or a command ends the run too */
     /* the AI, now idle, still sends the nodes it has changed a few a step,
      * and the radio delivers what is on its way: give both time (paced
      * like the rest, since a live botmon is still listening) */
     uint32_t t_end = sim_time_ms(s->sim);
     uint32_t settle_end = t_end + SETTLE_MS, flush_end = t_end + (uint32_t)(FLUSH_S * 1000);
-    while (!s->failed && !s->ended && sim_time_ms(s->sim) < flush_end &&
+    while (!s->failed && !s->ended && !stop_asked(s) && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
-        if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, &last);
-        pace(s);
+        after_ms(s, &last);
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
@@ -891,6 +1194,10 @@ static void compute_results(Session *s)
     r->openings_found = covered(s, s->opening, s->nopening, ROBOT_NODE_UNKNOWN, OPENING_TOL);
     r->loop_gap_cm = s->gap;
     r->collisions = sim_stats(s->sim)->collisions;
+    r->refused = s->refused;
+    r->refused_line = s->refused_line;
+    r->interrupted = s->interrupted;
+    r->interrupted_s = s->interrupted_ms / 1000.0;
 }
 
 static int add_point(double (**pts)[2], int *n, double x, double y)
@@ -904,42 +1211,61 @@ static int add_point(double (**pts)[2], int *n, double x, double y)
     return 0;
 }
 
-int session_load_truth(Session *s, const char *path, char *err, size_t errlen)
+/* The words of one truth line (comment cut, at most n). */
+static int truth_words(char *line, char **w, int n)
 {
-    FILE *f = fopen(path, "r");
-    if (f == NULL) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    int k = 0;
+    for (char *save = NULL, *t = strtok_r(line, " \t\r", &save); t && k < n; t = strtok_r(NULL, " \t\r", &save))
+        w[k++] = t;
+    return k;
+}
+
+/* One truth line: 0, or -1 with the message (no FILE:LINE). */
+static int truth_line(Session *s, char *line, char *msg, size_t msglen)
+{
+    char *w[6];
+    int n = truth_words(line, w, 6);
+    /* loop and start describe the floor to the scenario tests, and class
+     * (rectilinear or angled) to tests/floors.sh: nothing to score here */
+    if (n == 0 || strcmp(w[0], "loop") == 0 || strcmp(w[0], "start") == 0 || strcmp(w[0], "class") == 0) return 0;
+    bool junction = strcmp(w[0], "junction") == 0, opening = strcmp(w[0], "opening") == 0;
+    int first = junction ? 2 : 3; /* junction NAME X Y; opening BLOCK FACE X Y */
+    if ((!junction && !opening) || n != first + 2) {
+        snprintf(msg, msglen, "expected junction NAME X Y, opening BLOCK FACE X Y, loop, start or class");
         return -1;
     }
-    char line[512];
+    const NumRange world = { 0, MAP_WORLD_CM, true, false };
+    double x, y;
+    char why[160];
+    if (num_parse(w[first], world, &x, why, sizeof why) != 0 || num_parse(w[first + 1], world, &y, why, sizeof why) != 0) {
+        snprintf(msg, msglen, "%s: %s", w[0], why);
+        return -1;
+    }
+    int rc = junction ? add_point(&s->junction, &s->njunction, x, y) : add_point(&s->opening, &s->nopening, x, y);
+    if (rc != 0) snprintf(msg, msglen, "out of memory");
+    return rc;
+}
+
+int session_load_truth(Session *s, const char *path, char *err, size_t errlen)
+{
+    char *text;
+    size_t len;
+    if (infile_read(path, "--truth", INFILE_TRUTH, 0, &text, &len, err, errlen) != 0) return -1;
     int no = 0, rc = 0;
-    while (rc == 0 && fgets(line, sizeof line, f)) {
+    for (char *save = NULL, *line = text; rc == 0 && line && *line; line = save) {
+        char *nl = strchr(line, '\n');
+        save = nl ? nl + 1 : NULL;
+        if (nl) *nl = '\0';
         no++;
-        char kind[32], a[64], b[64];
-        double x, y;
-        char *hash = strchr(line, '#');
-        if (hash) *hash = '\0';
-        if (sscanf(line, "%31s", kind) != 1) continue;
-        if (strcmp(kind, "junction") == 0) {
-            if (sscanf(line, "%*s %63s %lf %lf", a, &x, &y) != 3) goto bad;
-            rc = add_point(&s->junction, &s->njunction, x, y);
-        } else if (strcmp(kind, "opening") == 0) {
-            if (sscanf(line, "%*s %63s %63s %lf %lf", a, b, &x, &y) != 4) goto bad;
-            rc = add_point(&s->opening, &s->nopening, x, y);
-        } else if (strcmp(kind, "class") == 0) { /* class rectilinear|angled: for tests/floors.sh; ignored here */
-        } else if (strcmp(kind, "loop") != 0 && strcmp(kind, "start") != 0) {
-            goto bad;
+        char msg[300];
+        if (truth_line(s, line, msg, sizeof msg) != 0) {
+            snprintf(err, errlen, "%s:%d: %s", path, no, msg);
+            rc = -1;
         }
-        continue;
-    bad:
-        snprintf(err, errlen, "%s:%d: expected junction NAME X Y, opening BLOCK FACE X Y, loop or start", path, no);
-        rc = -1;
     }
-    if (rc == 0 && ferror(f)) {
-        snprintf(err, errlen, "%s: read error", path);
-        rc = -1;
-    }
-    fclose(f);
+    free(text);
     return rc;
 }
 
@@ -949,6 +1275,48 @@ const SessionResult *session_result(Session *s)
     return &s->res;
 }
 
+int session_command(Session *s, const char *line, const char *from, char *err, size_t errlen)
+{
+    SessionCmd c;
+    char msg[256];
+    int rc = session_cmd_parse(line, &c, msg, sizeof msg);
+    const char *why = rc < 0 ? msg : rc == 0 ? "nothing to do (a blank line or a comment)" : NULL;
+    if (why == NULL && c.at >= 0) why = "a live command is issued when it comes: no @SECONDS";
+    if (why == NULL && (c.kind == SESSION_WAIT || c.kind == SESSION_IDLE))
+        why = "wait and idle order the lines of a script; live, pause instead";
+    if (why == NULL && c.kind == SESSION_AI && (s->opt.ai == NULL || s->opt.ai->command == NULL))
+        why = s->opt.ai ? "the AI takes no commands" : "an AI command, but the run has no AI (--ai none)";
+    if (why == NULL && c.kind == SESSION_AI && c.near && nearest_decision(s, c.x, c.y) < 0) {
+        snprintf(msg, sizeof msg, "no decision node near %g %g yet", c.x, c.y);
+        why = msg;
+    }
+    if (why) {
+        snprintf(err, errlen, "%s", why);
+        return -1;
+    }
+    if (c.kind != SESSION_AI) {
+        char text[128];
+        size_t n = strcspn(line, "#\r\n");
+        snprintf(text, sizeof text, "%.*s", (int)(n < 120 ? n : 120), line);
+        log_command(s, text, from);
+    }
+    c.line = 0;
+    issue(s, &c, from);
+    return 0;
+}
+
+Sim *session_sim(Session *s) { return s->sim; }
+SimPose session_frame(const Session *s) { return frame_pose(s); }
+uint32_t session_loops(const Session *s) { return s->res.loops_closed; }
+bool session_ending(const Session *s) { return s->ended || s->failed || outfile_interrupted() != 0; }
+
+bool session_reported_pose(const Session *s, double pose[3])
+{
+    if (!s->have_reported) return false;
+    memcpy(pose, s->reported, sizeof s->reported);
+    return true;
+}
+
 size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth **truth)
 {
     *nodes = s->nodes;
@@ -956,30 +1324,32 @@ size_t session_graph(const Session *s, const RobotNode **nodes, const GraphTruth
     return s->nnodes;
 }
 
-/* Open `path` for writing under a temporary name. */
-static FILE *open_tmp(const char *path, char *tmp, size_t n, char *err, size_t errlen)
-{
-    snprintf(tmp, n, "%s.tmpXXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd >= 0) (void)fchmod(fd, 0644); /* mkstemp's 0600 is too private for an output */
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (f == NULL) {
-        if (fd >= 0) close(fd), unlink(tmp);
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-    }
-    return f;
-}
 
-static int close_tmp(FILE *f, const char *tmp, const char *path, char *err, size_t errlen)
+/* Where the AI came from and what its steps cost (aiload.h), for the
+ * report: the kind, the shared object and the content hash that name it
+ * exactly, host time a step against ROBOT_STEP_MS, and its fault. */
+static void report_ai(const Session *s, FILE *f)
 {
-    bool ok = !ferror(f);
-    ok = fclose(f) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) {
-        unlink(tmp);
-        snprintf(err, errlen, "%s: cannot write", path);
-        return -1;
+    static const char *const kinds[] = { "none", "builtin", "object", "source" };
+    const AiloadInfo *in = s->opt.ai_info;
+    if (in && in->kind != AILOAD_NONE) {
+        fprintf(f, "  \"ai_source\": {\"kind\": \"%s\", \"path\": ", kinds[in->kind]);
+        json_string(f, in->kind == AILOAD_SOURCE ? in->source : in->path);
+        fputs(", \"object\": ", f);
+        json_string(f, in->path);
+        fprintf(f, ", \"hash\": \"%s\"},\n", in->hash);
+        AiloadStats st = aiload_stats();
+        fprintf(f, "  \"ai_cost\": {\"steps\": %llu, \"step_us_mean\": %.1f, \"step_us_max\": %.1f, "
+                   "\"budget_us\": %d, \"overruns\": %llu",
+                (unsigned long long)st.steps, st.mean_us, st.max_us, ROBOT_STEP_MS * 1000, (unsigned long long)st.overruns);
+        if (st.instr_counted) fprintf(f, ", \"instructions_mean\": %.0f, \"instructions_max\": %.0f", st.mean_instr, st.max_instr);
+        fputs("},\n", f);
     }
-    return 0;
+    if (s->res.ai_fault[0]) {
+        fputs("  \"ai_fault\": {\"message\": ", f);
+        json_string(f, s->res.ai_fault);
+        fprintf(f, ", \"sim_seconds\": %.3f},\n", s->res.ai_fault_s);
+    }
 }
 
 static void report_to(Session *s, FILE *f)
@@ -1003,6 +1373,7 @@ static void report_to(Session *s, FILE *f)
     fputs("  \"ai\": ", f);
     json_string(f, s->opt.ai ? s->opt.ai->name : "none");
     fputs(",\n", f);
+    report_ai(s, f);
     fprintf(f, "  \"body\": \"%s\",\n", s->hil ? "firmware" : "direct");
     if (s->hil) {
         HilStats hs;
@@ -1035,6 +1406,17 @@ static void report_to(Session *s, FILE *f)
     fprintf(f, "  \"end_pose\": [%.1f, %.1f, %.1f],\n", end.x, end.y, end.heading);
     fprintf(f, "  \"sensors\": {\"ir_readings\": %u, \"sonar_pings\": %u, \"mouse_counts\": [%lld, %lld], \"mouse_lost_ms\": %u},\n",
             st->ir_readings, st->sonar_pings, (long long)st->mouse_x, (long long)st->mouse_y, st->mouse_lost_ms);
+    if (s->refused) {
+        char words[96];
+        command_format(&s->refused_cmd, words, sizeof words);
+        fprintf(f, "  \"refused\": {\"count\": %u, \"line\": %d, \"command\": ", s->refused, s->refused_line);
+        json_string(f, words);
+        fputs("},\n", f);
+    }
+    if (s->interrupted) {
+        fprintf(f, "  \"interrupted\": {\"signal\": \"%s\", \"sim_seconds\": %.3f},\n",
+                outfile_signal_name(s->interrupted), s->interrupted_ms / 1000.0);
+    }
     if (s->radio) {
         const RadioStats *rs = radio_stats(s->radio);
         fprintf(f, "  \"radio\": {\"to_pc\": {\"packets\": %u, \"lost\": %u, \"corrupted\": %u}, "
@@ -1047,13 +1429,23 @@ static void report_to(Session *s, FILE *f)
     fprintf(f, "}\n");
 }
 
-int session_write_report(Session *s, const char *path, char *err, size_t errlen)
+/* One output alone: opened, filled by fill(), committed (or discarded). */
+static int write_one(Session *s, const char *path, int (*fill)(Session *, FILE *), char *err, size_t errlen)
 {
-    char tmp[4096];
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
-    if (f == NULL) return -1;
+    OutFile *o = outfile_open(path, err, errlen);
+    if (o == NULL) return -1;
+    if (fill(s, outfile_stream(o)) != 0) {
+        snprintf(err, errlen, "%s: cannot write", path);
+        outfile_discard(o);
+        return -1;
+    }
+    return outfile_close(o, err, errlen);
+}
+
+static int report_fill(Session *s, FILE *f)
+{
     report_to(s, f);
-    return close_tmp(f, tmp, path, err, errlen);
+    return 0;
 }
 
 static int graph_to(Session *s, FILE *f)
@@ -1063,28 +1455,29 @@ static int graph_to(Session *s, FILE *f)
     return graph_io_write(f, s->nodes, s->nnodes, s->truth, &origin);
 }
 
+int session_write_report(Session *s, const char *path, char *err, size_t errlen)
+{
+    return write_one(s, path, report_fill, err, errlen);
+}
+
 int session_write_graph(Session *s, const char *path, char *err, size_t errlen)
 {
-    char tmp[4096];
-    FILE *f = open_tmp(path, tmp, sizeof tmp, err, errlen);
-    if (f == NULL) return -1;
-    if (graph_to(s, f) != 0) {
-        fclose(f);
-        unlink(tmp);
-        snprintf(err, errlen, "%s: cannot write", path);
-        return -1;
-    }
-    return close_tmp(f, tmp, path, err, errlen);
+    return write_one(s, path, graph_to, err, errlen);
 }
 
 static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
+
+static void graph_picture(Session *s, Draw *d)
+{
+    draw_grid(d, 100);
+    draw_scene(s, d, true);
+}
 
 int session_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 {
     Draw *d = draw_begin(path, graph_view(s), err, errlen);
     if (d == NULL) return -1;
-    draw_grid(d, 100);
-    draw_scene(s, d, true);
+    graph_picture(s, d);
     return draw_end(d, err, errlen);
 }
 
@@ -1092,16 +1485,10 @@ int session_write_graph_png(Session *s, const char *path, char *err, size_t errl
 
 enum { OUT_REPORT, OUT_GRAPH, OUT_PNG, OUT_LCD, OUT_N };
 
-/* The extension of the file name in path ("" if none). */
-static const char *extension(const char *path)
-{
-    const char *slash = strrchr(path, '/'), *dot = strrchr(path, '.');
-    return dot && (slash == NULL || dot > slash) ? dot : "";
-}
-
-/* Create an empty temporary for each output beside it, so that a path that
- * cannot be written fails now, before the run.  The picture's keeps its
- * extension, since the drawing code picks the format by the name. */
+/* Reserve every output now, so that a path that cannot be written, one
+ * that is an input or another output, or a --graph-png x.bmp fails before
+ * the run, not after it (the picture's type and size checked by the
+ * drawing code itself). */
 static int reserve_outputs(Session *s, char *err, size_t errlen)
 {
     const char *paths[OUT_N] = { s->opt.report_path, s->opt.graph_path, s->opt.graph_png_path, s->opt.lcd_path };
@@ -1109,99 +1496,61 @@ static int reserve_outputs(Session *s, char *err, size_t errlen)
         snprintf(err, errlen, "%s: there is an LCD only with --firmware", paths[OUT_LCD]);
         return -1;
     }
-    if (paths[OUT_PNG]) {
-        /* its type and size, checked by the drawing code itself */
-        Draw *d = draw_begin(paths[OUT_PNG], graph_view(s), err, errlen);
-        if (d == NULL) return -1;
-        draw_abort(d);
-    }
+    if (paths[OUT_PNG] && draw_check(paths[OUT_PNG], graph_view(s), err, errlen) != 0) return -1;
     for (int k = 0; k < OUT_N; k++) {
         if (paths[k] == NULL) continue;
-        const char *ext = k == OUT_PNG || k == OUT_LCD ? extension(paths[k]) : "";
-        int fd = -1;
-        errno = EEXIST;
-        for (int tries = 0; fd < 0 && errno == EEXIST && tries < 100; tries++) {
-            int n = snprintf(s->out[k].tmp, sizeof s->out[k].tmp, "%s.tmp%ld-%d%s", paths[k], (long)getpid(), tries, ext);
-            if (n < 0 || (size_t)n >= sizeof s->out[k].tmp) {
-                s->out[k].tmp[0] = '\0';
-                snprintf(err, errlen, "%.60s...: path too long", paths[k]);
-                return -1;
-            }
-            fd = open(s->out[k].tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-        }
-        if (fd < 0) {
-            s->out[k].tmp[0] = '\0';
-            snprintf(err, errlen, "%s: cannot create: %s", paths[k], strerror(errno));
-            return -1;
-        }
-        close(fd);
-        s->out[k].path = paths[k];
+        s->out[k] = outfile_open(paths[k], err, errlen);
+        if (s->out[k] == NULL) return -1;
     }
     return 0;
 }
 
 static void drop_outputs(Session *s)
 {
-    if (s->log_tmp[0]) unlink(s->log_tmp);
-    s->log_tmp[0] = '\0';
+    outfile_discard(s->log_out);
+    s->log_out = NULL;
+    s->log = NULL;
     for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].tmp[0]) unlink(s->out[k].tmp);
-        s->out[k].tmp[0] = '\0';
+        outfile_discard(s->out[k]);
+        s->out[k] = NULL;
     }
 }
 
-/* Fill the temporaries, then rename them all into place.  The radio log
- * (renamed by the radio when it is finished) goes first, so that what
- * follows it is only renames of files already written. */
+/* Write output k into its reserved file. */
+static int fill_output(Session *s, int k, char *err, size_t errlen)
+{
+    OutFile *o = s->out[k];
+    if (k == OUT_PNG) {
+        Draw *d = draw_begin_into(o, outfile_name(o), graph_view(s), err, errlen);
+        if (d == NULL) return -1;
+        graph_picture(s, d);
+        return draw_end(d, err, errlen);
+    }
+    if (k == OUT_LCD) return draw_lcd_png_into(o, hil_lcd(s->hil), HIL_LCD_SCALE, err, errlen);
+    int rc = k == OUT_REPORT ? report_fill(s, outfile_stream(o)) : graph_to(s, outfile_stream(o));
+    if (rc != 0) snprintf(err, errlen, "%s: cannot write", outfile_name(o));
+    return rc;
+}
+
+/* Fill the outputs, then commit them all together with the logs
+ * (outfile_commit: all renamed with the signals blocked, or none). */
 static int finish_outputs(Session *s, char *err, size_t errlen)
 {
-    if (s->log) {
-        bool ok = !ferror(s->log);
-        ok = fclose(s->log) == 0 && ok;
-        s->log = NULL;
-        if (!ok) {
-            snprintf(err, errlen, "%s: cannot write", s->opt.log_path);
-            return -1;
-        }
-    }
     for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].path == NULL) continue;
-        int rc = 0;
-        if (k == OUT_PNG || k == OUT_LCD) {
-            char msg[MAP_ERR_MAX];
-            rc = k == OUT_PNG ? session_write_graph_png(s, s->out[k].tmp, msg, sizeof msg)
-                              : session_write_lcd_png(s, s->out[k].tmp, msg, sizeof msg);
-        } else {
-            FILE *f = fopen(s->out[k].tmp, "w");
-            if (f == NULL) {
-                rc = -1;
-            } else {
-                if (k == OUT_REPORT) report_to(s, f);
-                else rc = graph_to(s, f);
-                rc = ferror(f) ? -1 : rc;
-                rc = fclose(f) != 0 ? -1 : rc;
-            }
-        }
-        if (rc != 0) {
-            snprintf(err, errlen, "%s: cannot write", s->out[k].path);
-            return -1;
-        }
+        if (s->out[k] && fill_output(s, k, err, errlen) != 0) return -1;
     }
-    if (s->radio && radio_record_finish(s->radio, err, errlen) != 0) return -1;
-    if (s->log_tmp[0] && rename(s->log_tmp, s->opt.log_path) != 0) {
-        snprintf(err, errlen, "%s: cannot rename into place: %s", s->opt.log_path, strerror(errno));
+    OutFile *all[OUT_N + 3] = { s->log_out };
+    if (s->radio && radio_record_end(s->radio, &all[1], err, errlen) != 0) return -1;
+    if (s->video && video_finish(s->video, err, errlen) != 0) {
+        outfile_discard(all[1]); /* the radio log, ended: nobody else holds it now */
         return -1;
     }
-    s->log_tmp[0] = '\0';
-    for (int k = 0; k < OUT_N; k++) {
-        if (s->out[k].path == NULL) continue;
-        if (rename(s->out[k].tmp, s->out[k].path) != 0) {
-            snprintf(err, errlen, "%s: cannot rename into place: %s", s->out[k].path, strerror(errno));
-            return -1;
-        }
-        s->out[k].tmp[0] = '\0';
-    }
-    return 0;
+    for (int k = 0; k < OUT_N; k++) all[2 + k] = s->out[k];
+    all[OUT_N + 2] = s->video ? video_output(s->video) : NULL; /* finished: video_free leaves it alone */
+    s->log_out = NULL;
+    s->log = NULL;
+    memset(s->out, 0, sizeof s->out);
+    return outfile_commit(all, OUT_N + 3, err, errlen);
 }
 
 int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen)
@@ -1216,6 +1565,7 @@ int session_write_lcd_png(Session *s, const char *path, char *err, size_t errlen
 void session_print_summary(Session *s, FILE *f)
 {
     const SessionResult *r = session_result(s);
+    if (r->ai_fault[0]) fprintf(f, "botsim: %s at %.3f s simulated; the run ended there\n", r->ai_fault, r->ai_fault_s);
     fprintf(f, "botsim: %.1f s simulated in %.2f s (%.0fx real time), %.1f m travelled, %u collisions\n", r->sim_s,
             r->wall_s, r->wall_s > 0 ? r->sim_s / r->wall_s : 0.0, sim_stats(s->sim)->distance_cm / 100, r->collisions);
     fprintf(f, "botsim: %zu nodes (%u decision, %u landmark, %u unknown), %u loops closed", s->nnodes,
@@ -1230,6 +1580,18 @@ void session_print_summary(Session *s, FILE *f)
         hil_stats(s->hil, &hs);
         fprintf(f, "botsim: firmware: %u AI steps, %u pings (%u echoes), %u mouse packets, %u move timeouts, %u nodes refused\n",
                 hs.ai_steps, hs.pings, hs.echoes, hs.mouse_packets, hs.mv_timeouts, hs.nodes_refused);
+    }
+    if (r->refused) {
+        char words[96], where[300] = "its default command";
+        command_format(&s->refused_cmd, words, sizeof words);
+        if (r->refused_line > 0) snprintf(where, sizeof where, "%s:%d", s->script_name, r->refused_line);
+        else if (s->opt.radio_pty) snprintf(where, sizeof where, "the radio or its default command");
+        fprintf(f, "botsim: the AI refused %u command%s, first '%s' (%s)\n", r->refused, r->refused == 1 ? "" : "s",
+                words, where);
+    }
+    if (r->interrupted) {
+        fprintf(f, "botsim: interrupted by %s at %.3f s simulated: the outputs hold the run up to then\n",
+                outfile_signal_name(r->interrupted), r->interrupted_s);
     }
     if (r->navigations) {
         fprintf(f, "botsim: %u navigations, %u reached within 50 cm; last goal %d %s (%.1f cm)\n", r->navigations,
