@@ -146,7 +146,7 @@ $(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
 # words; tests/scenarios/lib_deps.sh checks every include and every symbol
 # against it (`make print-libs` prints it for that check).
 
-LIBS := run board draw sim world view apihost os c167 link api ai
+LIBS := run board draw video sim world view apihost os c167 link api ai
 
 LIB_DIR_api     := src/api
 LIB_DIR_link    := src/api/link
@@ -156,6 +156,7 @@ LIB_DIR_world   := src/sim/world
 LIB_DIR_sim     := src/sim
 LIB_DIR_draw    := src/sim/draw
 LIB_DIR_run     := src/sim/run
+LIB_DIR_video   := src/sim/video
 LIB_DIR_os      := src/os
 LIB_DIR_c167    := src/os/port/host/c167
 LIB_DIR_board   := src/os/port/host/board
@@ -171,13 +172,14 @@ LIB_USES_draw    := sim world apihost api
 LIB_USES_os      := c167 link api
 LIB_USES_c167    :=
 LIB_USES_board   := os c167 apihost link api
-LIB_USES_run     := draw sim world board view os c167 apihost link api
+LIB_USES_run     := draw video sim world board view os c167 apihost link api
+LIB_USES_video   := apihost
 LIB_USES_view    := apihost link api
 
 LIB_PKG_sim  := ccd
 LIB_PKG_draw := cairo osmesa
 LIB_PKG_view := libmicrohttpd
-LIB_PKG_run  := libavformat libavcodec libswscale libavutil
+LIB_PKG_video := libavformat libavcodec libswscale libavutil
 
 # Sources a build makes: the live view's page, embedded into libview as a
 # C array (the page stays a real file, src/tools/view/view.html).
@@ -197,9 +199,14 @@ TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
 TOOL_USES_mapedit   := draw world view apihost
 TOOL_USES_botsim    := run
 # botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
-# robot_api.h calls, and only those, for the AI's shared object to call.
-TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist
-TOOL_DEPS_botsim    := $(B)/robot_api.dynlist
+# robot_api.h calls for the AI's shared object to call.  It reaches the
+# drawing and the video only through plugins (PLUGINS below), loaded when
+# a run asks for a picture, a frame or a video: it links neither libdraw
+# nor libvideo nor their packages (TOOL_LOADS), and exports what the
+# plugins call back.
+TOOL_LOADS_botsim   := draw video
+TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+TOOL_DEPS_botsim    := $(B)/robot_api.dynlist $(B)/plugin_host.dynlist
 TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
@@ -209,6 +216,10 @@ TOOL_PKG_plotsweep  := cairo
 uses_all = $(foreach u,$(LIB_USES_$(1)),$(u) $(call uses_all,$(u)))
 libs_for = $(filter $(1) $(foreach l,$(1),$(call uses_all,$(l))),$(LIBS))
 pkgs_for = $(sort $(foreach l,$(call libs_for,$(1)),$(LIB_PKG_$(l))))
+# tool_libs T: the libraries program T links (its TOOL_USES with all they
+# use, less those it only loads as plugins); tool_pkgs T: their packages.
+tool_libs = $(filter-out $(TOOL_LOADS_$(1)),$(call libs_for,$(TOOL_USES_$(1))))
+tool_pkgs = $(sort $(foreach l,$(call tool_libs,$(1)),$(LIB_PKG_$(l))))
 lib_file = $(B)/lib/lib$(1).a
 
 .PHONY: print-libs
@@ -315,14 +326,15 @@ $(B)/obj/empty.o: | $(BUILD)/.deps-ok
 LDFLAGS_ALL := -Wl,--as-needed
 pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 
-# A program links its own libraries (TOOL_USES) and their packages only:
-# botmon and mapedit neither link libccd nor OSMesa, and no program links
-# cmocka.
+# A program links its own libraries (TOOL_USES, less TOOL_LOADS) and their
+# packages only: botmon and mapedit neither link libccd nor OSMesa, botsim
+# neither cairo nor OSMesa nor FFmpeg (its plugins do), and no program
+# links cmocka.
 define tool_rule
-$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call tool_libs,$(1)),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call tool_pkgs,$(1)) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
@@ -354,6 +366,52 @@ endef
 $(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
 -include $(patsubst %.o,%.d,$(call pic,$(foreach a,$(BUILTIN_AIS),$(call ai_so_src,$(a)))))
 
+# ---------------------------------------------------------------------------
+# Plugins (src/sim/run/plugin.h; docs/build.md): what botsim loads with
+# dlopen only when a run asks for it, each $(B)/lib/navbot/NAME.so (PREFIX/
+# lib/navbot/ installed, beside the AIs' ai/): some of a library's sources
+# compiled again position-independent (into $(B)/plugin/) and linked with
+# their own packages; a version script exports the plugin's table,
+# NAME_plugin, and nothing else.  What the plugins call back into the
+# program (the output writer, the map's bounds) every program that may
+# load them exports: plugin_host.dynlist, the names the plugins' objects
+# leave undefined that the host libraries define.
+PLUGINS := draw render3d video
+PLUGIN_SRC_draw     := src/sim/draw/draw.c src/sim/draw/draw_plugin.c
+PLUGIN_SRC_render3d := src/sim/draw/render3d.c src/sim/draw/render3d_plugin.c
+PLUGIN_SRC_video    := src/sim/video/video.c src/sim/video/video_plugin.c
+PLUGIN_PKG_draw     := cairo
+PLUGIN_PKG_render3d := osmesa cairo
+PLUGIN_PKG_video    := libavformat libavcodec libswscale libavutil
+PLUGIN_SO := $(foreach p,$(PLUGINS),$(B)/lib/navbot/$(p).so)
+plugin_obj = $(patsubst %.c,$(B)/plugin/%.o,$(PLUGIN_SRC_$(1)))
+PLUGIN_OBJ := $(foreach p,$(PLUGINS),$(call plugin_obj,$(p)))
+PLUGIN_HOST_LIBS = $(foreach l,$(filter-out $(TOOL_LOADS_botsim),$(HOST_LIBS)),$(call lib_file,$(l)))
+
+$(B)/plugin/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(HOST_STD) -fPIC $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+define plugin_rule
+$(B)/lib/navbot/$(1).so: $(call plugin_obj,$(1))
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)echo '{ global: $(1)_plugin; local: *; };' >$$@.ver
+	$$(Q)$$(CC) -shared $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) -Wl,--version-script=$$@.ver $$^ \
+	  $$(call pkg_libs,$(PLUGIN_PKG_$(1))) -lm -o $$@
+	@rm -f $$@.ver
+endef
+$(foreach p,$(PLUGINS),$(eval $(call plugin_rule,$(p))))
+-include $(PLUGIN_OBJ:.o=.d)
+
+$(B)/plugin_host.dynlist: $(PLUGIN_OBJ) $(PLUGIN_HOST_LIBS)
+	@mkdir -p $(@D)
+	$(Q)nm -g --defined-only $(PLUGIN_HOST_LIBS) | awk 'NF == 3 { print $$3 }' | LC_ALL=C sort -u >$@.defs
+	$(Q)nm -u $(PLUGIN_OBJ) | awk '$$1 == "U" { print $$2 }' | LC_ALL=C sort -u | LC_ALL=C comm -12 - $@.defs | \
+	  awk 'BEGIN { print "{" } { print "  " $$1 ";" } END { print "};" }' >$@.tmp && mv $@.tmp $@
+	@rm -f $@.defs
+
 # Unit suites, benchmarks and fuzz replays link every host library (a test
 # may reach into any layer); AI suites link the cmocka mock of robot_api.h
 # and libai alone.
@@ -361,17 +419,20 @@ HOST_LIB_FILES := $(foreach l,$(HOST_LIBS),$(call lib_file,$(l)))
 HOST_LDLIBS = $(call pkg_libs,$(call pkgs_for,run)) -lm
 unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
 MOCK_OBJ := $(call obj,$(MOCK_SRC))
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ)
+# They export what the plugins call back, as botsim does, so that a
+# session drawing through them (test_run_session's frames) finds it.
+PLUGIN_HOST_LD := -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) \
+	$(Q)$(CC) $(OPT) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(SAN_OBJ) $(WRAP_$*) \
 	  $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(call lib_file,ai),$(call lib_file,ai) $(HOST_LIB_FILES)) \
 	  $(HOST_LDLIBS) $(CMOCKA_LIBS) -o $@
 
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
+	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
 	  $(PEER_LIBS_$*) $(HOST_LDLIBS) -o $@
 
 # bench_qt casts its rays through Box2D too, in C++ (linked by g++).
@@ -411,7 +472,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 .PHONY: all build demo test unit scenarios bench portcheck fuzz clean
 all: build
 
-build: $(ALL_LIBS) $(BINS) $(AI_SO) $(UNITS) $(BENCHES) $(REPLAYS)
+build: $(ALL_LIBS) $(BINS) $(AI_SO) $(PLUGIN_SO) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
@@ -433,16 +494,16 @@ RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
 	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
-san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO)
+san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO) $(PLUGIN_SO)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@$(PORTCHECK)
 	@$(RUN_TESTS) $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
-unit: $(UNITS)
+unit: $(UNITS) $(PLUGIN_SO)
 	@$(RUN_TESTS) $(UNITS)
 
-scenarios: $(BINS) $(ALL_LIBS)
+scenarios: $(BINS) $(ALL_LIBS) $(AI_SO) $(PLUGIN_SO)
 	@$(RUN_TESTS) $(SCENARIOS)
 
 bench: all $(PORT_OBJ)
@@ -559,6 +620,7 @@ firmware-size: $(PORT_OBJ)
 # ---------------------------------------------------------------------------
 # Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
 # headers (what an AI of one's own is written against), the built-in AIs,
+# botsim's plugins (draw.so, render3d.so, video.so in PREFIX/lib/navbot),
 # the robot and beam models with the maps (found by the installed botsim
 # without --robot), the example AIs' sources to copy, and navbot.pc for
 # `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.
@@ -567,12 +629,13 @@ DESTDIR ?=
 I_BIN := $(DESTDIR)$(PREFIX)/bin
 I_INC := $(DESTDIR)$(PREFIX)/include/navbot
 I_AI := $(DESTDIR)$(PREFIX)/lib/navbot/ai
+I_PLUGIN := $(DESTDIR)$(PREFIX)/lib/navbot
 I_PC := $(DESTDIR)$(PREFIX)/lib/pkgconfig
 I_SHARE := $(DESTDIR)$(PREFIX)/share/navbot
 INSTALL_MAPS := $(wildcard maps/*.map maps/*.truth maps/*.commands maps/floors/*)
 INSTALL_EXAMPLES := $(wildcard src/ai/examples/*/*)
 INSTALL_FILES = $(addprefix $(I_BIN)/,$(TOOLS)) $(I_INC)/robot_api.h $(I_INC)/robot_ai.h \
-  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(I_PC)/navbot.pc \
+  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(addprefix $(I_PLUGIN)/,$(addsuffix .so,$(PLUGINS))) $(I_PC)/navbot.pc \
   $(patsubst maps/%,$(I_SHARE)/maps/%,$(INSTALL_MAPS)) \
   $(patsubst src/ai/examples/%,$(I_SHARE)/examples/%,$(INSTALL_EXAMPLES))
 
@@ -593,11 +656,12 @@ endef
 export NAVBOT_PC
 
 .PHONY: install uninstall
-install: $(BINS) $(AI_SO)
+install: $(BINS) $(AI_SO) $(PLUGIN_SO)
 	@mkdir -p $(I_BIN) $(I_INC) $(I_AI) $(I_PC) $(I_SHARE)/maps/floors
 	$(Q)for t in $(TOOLS); do install -m 755 $(B)/bin/$$t $(I_BIN)/$$t; done
 	$(Q)install -m 644 include/robot_api.h include/robot_ai.h $(I_INC)/
 	$(Q)for a in $(BUILTIN_AIS); do install -m 644 $(B)/lib/navbot/ai/$$a.so $(I_AI)/$$a.so; done
+	$(Q)for p in $(PLUGINS); do install -m 644 $(B)/lib/navbot/$$p.so $(I_PLUGIN)/$$p.so; done
 	$(Q)for f in $(INSTALL_MAPS); do install -m 644 $$f $(I_SHARE)/$$f; done
 	$(Q)for f in $(INSTALL_EXAMPLES); do d=$(I_SHARE)/examples/$${f#src/ai/examples/}; \
 	  mkdir -p $$(dirname $$d); install -m 644 $$f $$d; done

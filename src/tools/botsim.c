@@ -33,7 +33,7 @@
 #include "sim/run/live.h"
 #include "tools/view/view.h"
 #include "sim/run/session.h"
-#include "sim/run/video.h"
+#include "sim/run/plugin.h"
 #include "sim/sim.h"
 
 static const char usage[] =
@@ -102,6 +102,19 @@ static int bad_num(const char *opt, const char *msg)
 {
     fprintf(stderr, "botsim: %s: %s (see botsim --help)\n", opt, msg);
     return 2;
+}
+
+/* --video's file: a name whose codec the video plugin has (the plugin,
+ * FFmpeg's libraries, loaded for it now).  0, or 2 said. */
+static int video_codec(const char *path)
+{
+    char why[MAP_ERR_MAX];
+    const VideoPlugin *vp = plugin_video(why, sizeof why);
+    if (vp == NULL) {
+        fprintf(stderr, "botsim: %s\n", why);
+        return 2;
+    }
+    return vp->codec_for(path) ? 0 : bad("--video needs a .mp4 or .webm file name", path);
 }
 
 #define WORLD_CM ((NumRange){ 0, MAP_WORLD_CM, true, false })
@@ -302,8 +315,7 @@ static int parse(int argc, char **argv, Args *a)
     if (a->ses.frames_3d && a->ses.frames_dir == NULL && a->ses.video_path == NULL)
         return bad("--3d needs --frames DIR or --video FILE", NULL);
     if (a->have_video_opt && a->ses.video_path == NULL) return bad("--video-rate and --video-size need --video FILE", NULL);
-    if (a->ses.video_path && video_codec_for(a->ses.video_path) == NULL)
-        return bad("--video needs a .mp4 or .webm file name", a->ses.video_path);
+    if (a->ses.video_path && video_codec(a->ses.video_path) != 0) return 2;
     if (a->have_every && a->ses.frames_dir == NULL) return bad("--every needs --frames DIR", NULL);
     if (a->have_camera && !a->ses.frames_3d) return bad("--3d-camera needs --3d", NULL);
     if (a->ses.firmware && a->have_period)

@@ -6,8 +6,10 @@
 # botsim (which finds its robot model and built-in AIs by itself) on an
 # installed map, directly and on the simulated C167 (--firmware): no
 # collision, and the two bodies travel alike (within 10%) over the same
-# two simulated minutes; the same source run as --ai FILE.c too; then
-# `make uninstall` leaves nothing of navbot behind.
+# two simulated minutes; the same source run as --ai FILE.c too; the
+# installed botsim draws a frame and a 3D frame through its installed
+# plugins (PREFIX/lib/navbot/*.so); then `make uninstall` leaves nothing
+# of navbot behind.
 #
 # It installs the plain build, so it runs in the plain pass of make test
 # only (the sanitizer pass says so and passes).
@@ -20,6 +22,7 @@ mk() { MAKEFLAGS= MAKELEVEL= make -s --no-print-directory "$@"; }
 mk install PREFIX=$P > $T/install.out 2>&1 || { cat $T/install.out; fail "make install"; }
 for f in bin/botsim bin/botmon bin/mapedit include/navbot/robot_api.h include/navbot/robot_ai.h \
          lib/navbot/ai/topo.so lib/navbot/ai/wallfollow.so lib/pkgconfig/navbot.pc \
+         lib/navbot/draw.so lib/navbot/render3d.so lib/navbot/video.so \
          share/navbot/maps/robot.map share/navbot/maps/beam.map share/navbot/maps/vansco.map \
          share/navbot/examples/wallfollow/wallfollow.c; do
     [ -f $P/$f ] || fail "make install did not install $f"
@@ -39,6 +42,8 @@ botsim $MAP --ai ./myai.so --until 120 --quiet --report direct.json || fail "ins
 botsim $MAP --ai ./myai.so --firmware --until 120 --quiet --report fw.json || fail "... --firmware"
 botsim $MAP --ai ./myai.c --until 120 --quiet --report src.json || fail "... --ai ./myai.c"
 botsim $P/share/navbot/maps/loop.map --until 60 --quiet --report topo.json || fail "the built-in topo AI, installed"
+botsim $P/share/navbot/maps/loop.map --until 2 --quiet --frames fr --3d || fail "the installed botsim's frames (its plugins)"
+[ -s fr/frame00000.png ] && [ -s fr/frame00000-3d.png ] || fail "no frames from the installed plugins: $(ls fr)"
 field() { sed -n "s/.*\"$2\": \\([-0-9.]*\\).*/\\1/p" "$1" | head -1; }
 for r in direct fw src; do
     [ "$(field $r.json collisions)" = 0 ] || fail "$r: the AI collided"

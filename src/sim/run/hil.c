@@ -24,7 +24,7 @@
 #include "os/os_move.h"
 #include "os/port/host/c167/c167_host.h"
 #include "os/port/host/board/board.h"
-#include "sim/draw/draw.h"
+#include "sim/run/plugin.h"
 #include "sim/sim_internal.h"
 
 #define US_PER_CM 58.3  /* round trip at 343 m/s, as os_sonar.c converts */
@@ -227,7 +227,8 @@ const uint8_t *hil_lcd(const Hil *h)
 
 int hil_write_lcd_png(const Hil *h, const char *path, char *err, size_t errlen)
 {
-    return draw_lcd_png(path, hil_lcd(h), HIL_LCD_SCALE, err, errlen);
+    const DrawPlugin *dp = plugin_draw(err, errlen); /* cairo, loaded only now */
+    return dp ? dp->lcd_png(path, hil_lcd(h), HIL_LCD_SCALE, err, errlen) : -1;
 }
 
 void hil_stats(const Hil *h, HilStats *st)

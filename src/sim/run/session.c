@@ -16,11 +16,9 @@
 #include "api/host/infile.h"
 #include "api/host/num.h"
 #include "api/host/outfile.h"
-#include "sim/draw/draw.h"
 #include "sim/run/hil.h"
+#include "sim/run/plugin.h"
 #include "sim/run/radio.h"
-#include "sim/run/video.h"
-#include "sim/draw/render3d.h"
 #include "sim/sim_internal.h"
 
 #include <errno.h>
@@ -101,6 +99,10 @@ struct Session {
     DrawView vview;
     int vw, vh, vpart;
     uint8_t *vbuf, *v3d;
+    /* the plugins the run's outputs need (plugin.h), or NULL */
+    const DrawPlugin *dp;
+    const Render3dPlugin *r3d;
+    const VideoPlugin *vp;
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -602,11 +604,11 @@ static void trail_add(Session *s)
 
 static void draw_scene(Session *s, Draw *d, bool labels)
 {
-    draw_world(d, s->world);
-    draw_polyline(d, s->trail, s->ntrail, 0x9fb8e0, 1.5);
+    s->dp->world(d, s->world);
+    s->dp->polyline(d, s->trail, s->ntrail, 0x9fb8e0, 1.5);
     SimPose st = frame_pose(s);
     DrawFrame f = { st.x, st.y, st.heading };
-    draw_graph(d, s->nodes, s->nnodes, f, labels);
+    s->dp->graph(d, s->nodes, s->nnodes, f, labels);
 }
 
 static void draw_sensors(Session *s, Draw *d)
@@ -615,8 +617,8 @@ static void draw_sensors(Session *s, Draw *d)
         double x0, y0, x1, y1;
         bool hit = sim_ir_ray(s->sim, k, &x0, &y0, &x1, &y1);
         if (hit && sim_ir_value(s->sim, k) != IR_NONE) {
-            draw_segment(d, x0, y0, x1, y1, 0xe03030, 1);
-            draw_dot(d, x1, y1, 2, 0xe03030);
+            s->dp->segment(d, x0, y0, x1, y1, 0xe03030, 1);
+            s->dp->dot(d, x1, y1, 2, 0xe03030);
         }
     }
     double x, y, dir, range;
@@ -636,10 +638,10 @@ static void draw_sensors(Session *s, Draw *d)
                 pts[2 * n] = x + c * cut - sn * py, pts[2 * n + 1] = y + sn * cut + c * py, n++;
             }
         }
-        draw_polygon(d, pts, n, 0x30a030, 0.18);
+        s->dp->polygon(d, pts, n, 0x30a030, 0.18);
     }
     SimPose p = sim_pose(s->sim);
-    draw_robot(d, sim_robot_map(s->robot), p.x, p.y, p.heading, 0xc02020);
+    s->dp->robot(d, sim_robot_map(s->robot), p.x, p.y, p.heading, 0xc02020);
 }
 
 /* Under --firmware, the robot's LCD at 2x (1x if the frame is too small
@@ -648,7 +650,7 @@ static void draw_sensors(Session *s, Draw *d)
 static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
 {
     int w, h, k = HIL_LCD_SCALE;
-    draw_size(d, &w, &h);
+    s->dp->size_of(d, &w, &h);
     if (w < DRAW_LCD_W * k + 40 || h < DRAW_LCD_H * k + 40) k = 1;
     SimPose p = sim_pose(s->sim);
     double rx = (p.x - v.x0) * v.scale / 100, ry = (v.y1 - p.y) * v.scale / 100;
@@ -663,7 +665,7 @@ static void draw_lcd_inset(Session *s, Draw *d, DrawView v)
             best = i;
         }
     }
-    draw_lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
+    s->dp->lcd(d, hil_lcd(s->hil), cx[best], cy[best], k);
 }
 
 /* The 3D scene as it is now, for a frame or the video. */
@@ -696,22 +698,22 @@ static void frame2d(Session *s, Draw *d, DrawView v)
     draw_sensors(s, d);
     char text[128];
     snprintf(text, sizeof text, "t = %.1f s   nodes %zu", sim_time_ms(s->sim) / 1000.0, s->nnodes);
-    draw_text(d, 10, 20, 14, text);
+    s->dp->text(d, 10, 20, 14, text);
     if (s->hil) draw_lcd_inset(s, d, v);
 }
 
 static int write_frame(Session *s)
 {
     char path[4096], err[MAP_ERR_MAX];
-    DrawView v = draw_view_fit(s->world, 40, 50);
+    DrawView v = s->dp->view_fit(s->world, 40, 50);
     snprintf(path, sizeof path, "%s/frame%05u.png", s->opt.frames_dir, s->frame_no);
-    Draw *d = draw_begin(path, v, err, sizeof err);
+    Draw *d = s->dp->begin(path, v, err, sizeof err);
     if (d == NULL) {
         set_err(s, err);
         return -1;
     }
     frame2d(s, d, v);
-    if (draw_end(d, err, sizeof err) != 0) {
+    if (s->dp->end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
     }
@@ -719,7 +721,7 @@ static int write_frame(Session *s)
         snprintf(path, sizeof path, "%s/frame%05u-3d.png", s->opt.frames_dir, s->frame_no);
         Render3dScene sc;
         scene3d(s, &sc);
-        if (render3d_png(&sc, 800, 600, path, err, sizeof err) != 0) {
+        if (s->r3d->png(&sc, 800, 600, path, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
         }
@@ -736,7 +738,7 @@ static int write_frame(Session *s)
  * bounds and 50 cm) scaled to fit and centred, exactly that size. */
 static DrawView video_view(const Session *s, int w, int h)
 {
-    DrawView v = draw_view_fit(s->world, 40, 50);
+    DrawView v = s->dp->view_fit(s->world, 40, 50);
     double sc = fmin(w / (v.x1 - v.x0), h / (v.y1 - v.y0)); /* px per cm */
     double cx = (v.x0 + v.x1) / 2, cy = (v.y0 + v.y1) / 2;
     /* a hair inside, so that rounding up never makes it a pixel larger */
@@ -753,7 +755,7 @@ static int video_setup(Session *s, char *err, size_t errlen)
         s->vh = o->video_height;
         s->vpart = s->vw / parts;
     } else {
-        DrawView v = draw_view_fit(s->world, 40, 50);
+        DrawView v = s->dp->view_fit(s->world, 40, 50);
         s->vpart = ((int)ceil((v.x1 - v.x0) * 0.4) + 1) & ~1;
         s->vh = ((int)ceil((v.y1 - v.y0) * 0.4) + 1) & ~1;
         s->vw = s->vpart * parts;
@@ -771,7 +773,7 @@ static int video_setup(Session *s, char *err, size_t errlen)
     }
     double rate = o->video_rate > 0 ? o->video_rate : 10;
     s->video_every = (uint32_t)fmax(1, round(rate * 1000 / VIDEO_FPS));
-    s->video = video_open(o->video_path, s->vw, s->vh, VIDEO_FPS, err, errlen);
+    s->video = s->vp->open(o->video_path, s->vw, s->vh, VIDEO_FPS, err, errlen);
     return s->video ? 0 : -1;
 }
 
@@ -788,28 +790,28 @@ static void paste_3d(Session *s, int x0)
 static int video_add(Session *s)
 {
     char err[MAP_ERR_MAX];
-    Draw *d = draw_begin_image(s->vview, err, sizeof err);
+    Draw *d = s->dp->begin_image(s->vview, err, sizeof err);
     if (d == NULL) {
         set_err(s, err);
         return -1;
     }
     frame2d(s, d, s->vview);
     int stride, w, h;
-    const uint8_t *px = draw_pixels(d, &stride);
-    draw_size(d, &w, &h);
+    const uint8_t *px = s->dp->pixels(d, &stride);
+    s->dp->size_of(d, &w, &h);
     for (int y = 0; y < s->vh && y < h; y++)
         memcpy(s->vbuf + (size_t)y * (size_t)s->vw * 4, px + (size_t)y * (size_t)stride, (size_t)(w < s->vpart ? w : s->vpart) * 4);
-    draw_abort(d);
+    s->dp->abort(d);
     if (s->v3d) {
         Render3dScene sc;
         scene3d(s, &sc);
-        if (render3d_rgba(&sc, s->vpart, s->vh, s->v3d, err, sizeof err) != 0) {
+        if (s->r3d->rgba(&sc, s->vpart, s->vh, s->v3d, err, sizeof err) != 0) {
             set_err(s, err);
             return -1;
         }
         paste_3d(s, s->vw - s->vpart);
     }
-    if (video_frame(s->video, s->vbuf, s->vw * 4, err, sizeof err) != 0) {
+    if (s->vp->frame(s->video, s->vbuf, s->vw * 4, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
     }
@@ -858,6 +860,18 @@ static int radio_setup(Session *s, char *err, size_t errlen)
     return 0;
 }
 
+/* The plugins the outputs asked for need (plugin.h), loaded now, so that
+ * a run that cannot draw or encode what it should never starts. */
+static int load_plugins(Session *s, char *err, size_t errlen)
+{
+    const SessionOptions *o = &s->opt;
+    bool draws = o->frames_dir || o->graph_png_path || o->lcd_path || o->video_path;
+    if (draws && (s->dp = plugin_draw(err, errlen)) == NULL) return -1;
+    if (o->frames_3d && (o->frames_dir || o->video_path) && (s->r3d = plugin_render3d(err, errlen)) == NULL) return -1;
+    if (o->video_path && (s->vp = plugin_video(err, errlen)) == NULL) return -1;
+    return 0;
+}
+
 Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SessionOptions *opt,
                     FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
                     const GraphTruth *truth_in, char *err, size_t errlen)
@@ -903,7 +917,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
         snprintf(err, errlen, "a graph to load, but %s", s->opt.ai ? "the AI takes no graph (its load entry is NULL)" : "the run has no AI");
         goto fail;
     }
-    if (reserve_outputs(s, err, errlen) != 0) goto fail;
+    if (load_plugins(s, err, errlen) != 0 || reserve_outputs(s, err, errlen) != 0) goto fail;
     if (script == NULL && s->opt.ai) {
         /* no script: an AI that takes commands is told to map, as the
          * thesis's robot was; one that takes none runs to --until */
@@ -973,7 +987,7 @@ void session_free(Session *s)
     robot_platform_set(NULL);
     if (s->evf) fclose(s->evf);
     free(s->evmem);
-    video_free(s->video); /* not finished: its temporary goes */
+    if (s->video) s->vp->free(s->video); /* not finished: its temporary goes */
     free(s->vbuf);
     free(s->v3d);
     free(s->cmds);
@@ -1463,20 +1477,21 @@ int session_write_graph(Session *s, const char *path, char *err, size_t errlen)
     return write_one(s, path, graph_to, err, errlen);
 }
 
-static DrawView graph_view(const Session *s) { return draw_view_fit(s->world, 100, 80); }
+static DrawView graph_view(const Session *s) { return s->dp->view_fit(s->world, 100, 80); }
 
 static void graph_picture(Session *s, Draw *d)
 {
-    draw_grid(d, 100);
+    s->dp->grid(d, 100);
     draw_scene(s, d, true);
 }
 
 int session_write_graph_png(Session *s, const char *path, char *err, size_t errlen)
 {
-    Draw *d = draw_begin(path, graph_view(s), err, errlen);
+    if (s->dp == NULL && (s->dp = plugin_draw(err, errlen)) == NULL) return -1;
+    Draw *d = s->dp->begin(path, graph_view(s), err, errlen);
     if (d == NULL) return -1;
     graph_picture(s, d);
-    return draw_end(d, err, errlen);
+    return s->dp->end(d, err, errlen);
 }
 
 /* ---- session_run's outputs: all or nothing ---------------------------------------------- */
@@ -1494,7 +1509,7 @@ static int reserve_outputs(Session *s, char *err, size_t errlen)
         snprintf(err, errlen, "%s: there is an LCD only with --firmware", paths[OUT_LCD]);
         return -1;
     }
-    if (paths[OUT_PNG] && draw_check(paths[OUT_PNG], graph_view(s), err, errlen) != 0) return -1;
+    if (paths[OUT_PNG] && s->dp->check(paths[OUT_PNG], graph_view(s), err, errlen) != 0) return -1;
     for (int k = 0; k < OUT_N; k++) {
         if (paths[k] == NULL) continue;
         s->out[k] = outfile_open(paths[k], err, errlen);
@@ -1519,12 +1534,12 @@ static int fill_output(Session *s, int k, char *err, size_t errlen)
 {
     OutFile *o = s->out[k];
     if (k == OUT_PNG) {
-        Draw *d = draw_begin_into(o, outfile_name(o), graph_view(s), err, errlen);
+        Draw *d = s->dp->begin_into(o, outfile_name(o), graph_view(s), err, errlen);
         if (d == NULL) return -1;
         graph_picture(s, d);
-        return draw_end(d, err, errlen);
+        return s->dp->end(d, err, errlen);
     }
-    if (k == OUT_LCD) return draw_lcd_png_into(o, hil_lcd(s->hil), HIL_LCD_SCALE, err, errlen);
+    if (k == OUT_LCD) return s->dp->lcd_png_into(o, hil_lcd(s->hil), HIL_LCD_SCALE, err, errlen);
     int rc = k == OUT_REPORT ? report_fill(s, outfile_stream(o)) : graph_to(s, outfile_stream(o));
     if (rc != 0) snprintf(err, errlen, "%s: cannot write", outfile_name(o));
     return rc;
@@ -1539,12 +1554,12 @@ static int finish_outputs(Session *s, char *err, size_t errlen)
     }
     OutFile *all[OUT_N + 3] = { s->log_out };
     if (s->radio && radio_record_end(s->radio, &all[1], err, errlen) != 0) return -1;
-    if (s->video && video_finish(s->video, err, errlen) != 0) {
+    if (s->video && s->vp->finish(s->video, err, errlen) != 0) {
         outfile_discard(all[1]); /* the radio log, ended: nobody else holds it now */
         return -1;
     }
     for (int k = 0; k < OUT_N; k++) all[2 + k] = s->out[k];
-    all[OUT_N + 2] = s->video ? video_output(s->video) : NULL; /* finished: video_free leaves it alone */
+    all[OUT_N + 2] = s->video ? s->vp->output(s->video) : NULL; /* finished: video_free leaves it alone */
     s->log_out = NULL;
     s->log = NULL;
     memset(s->out, 0, sizeof s->out);

@@ -102,7 +102,7 @@ typedef struct SessionOptions {
     bool firmware;             /* run the AI on the C167 firmware (src/sim/run/hil.h) */
     const SessionWatch *watch; /* or NULL */
     const char *video_path;    /* --video: the 2D view (and, with frames_3d, the 3D view beside it) as
-                                * .mp4 or .webm (src/sim/run/video.h), or NULL */
+                                * .mp4 or .webm (src/sim/video/video.h), or NULL */
     double video_rate;         /* simulated seconds a second of video (0: 10) */
     int video_width, video_height; /* the video's size (0: the 2D frames', twice as wide with 3D) */
     bool hold;                 /* the end of the script does not end the run (live commands may follow):

@@ -8,7 +8,7 @@
  * regular file (a FIFO, standard output) nothing can seek, and MP4 is
  * written fragmented instead, which needs no going back.
  */
-#include "sim/run/video.h"
+#include "sim/video/video.h"
 
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
