@@ -457,14 +457,46 @@ static void on_fault(int sig, siginfo_t *si, void *uc)
     siglongjmp(g.jump, 1);
 }
 
+/* The watchdog naps on a condition, not in nanosleep, so that
+ * aiload_close wakes it at once: a run that ends would otherwise wait up
+ * to a whole nap for it (50 ms of wall time at the end of every botsim
+ * run, more than a short run's simulating). */
+static pthread_mutex_t watch_mu = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t watch_cv;
+static bool watch_cv_made;
+
+static void make_watch_cv(void)
+{
+    if (watch_cv_made) return;
+    pthread_condattr_t a;
+    pthread_condattr_init(&a);
+    pthread_condattr_setclock(&a, CLOCK_MONOTONIC);
+    pthread_cond_init(&watch_cv, &a);
+    pthread_condattr_destroy(&a);
+    watch_cv_made = true;
+}
+
+/* 50 ms, or less if told to stop: true if told. */
+static bool watch_nap(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    t.tv_nsec += 50 * 1000 * 1000;
+    if (t.tv_nsec >= 1000000000) t.tv_sec++, t.tv_nsec -= 1000000000;
+    pthread_mutex_lock(&watch_mu);
+    while (!g.stop_watch && pthread_cond_timedwait(&watch_cv, &watch_mu, &t) != ETIMEDOUT) {
+    }
+    bool stop = g.stop_watch;
+    pthread_mutex_unlock(&watch_mu);
+    return stop;
+}
+
 static void *watch(void *arg)
 {
     (void)arg;
     uint64_t last = 0;
     double since = 0;
-    while (!g.stop_watch) {
-        struct timespec t = { 0, 50 * 1000 * 1000 };
-        nanosleep(&t, NULL);
+    while (!watch_nap()) {
         uint64_t seq = g.seq;
         if (!g.inside || seq != last) {
             last = seq;
@@ -640,6 +672,7 @@ const RobotAi *aiload_guard(const RobotAi *ai, const AiloadOptions *opt)
     install_handlers();
     g.main_thread = pthread_self();
     if (!g.watching) {
+        make_watch_cv();
         g.stop_watch = false;
         g.watching = pthread_create(&g.watchdog, NULL, watch, NULL) == 0;
     }
@@ -682,7 +715,10 @@ AiloadStats aiload_stats(void)
 void aiload_close(void)
 {
     if (g.watching) {
+        pthread_mutex_lock(&watch_mu);
         g.stop_watch = true;
+        pthread_cond_signal(&watch_cv);
+        pthread_mutex_unlock(&watch_mu);
         pthread_join(g.watchdog, NULL);
         g.watching = false;
     }
