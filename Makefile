@@ -200,11 +200,11 @@ TOOL_USES_mapedit   := draw world view apihost
 TOOL_USES_botsim    := run
 # botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
 # robot_api.h calls for the AI's shared object to call.  It reaches the
-# drawing and the video only through plugins (PLUGINS below), loaded when
-# a run asks for a picture, a frame or a video: it links neither libdraw
-# nor libvideo nor their packages (TOOL_LOADS), and exports what the
-# plugins call back.
-TOOL_LOADS_botsim   := draw video
+# drawing, the video and the live view only through plugins (PLUGINS
+# below), loaded when a run asks for a picture, a frame, a video or
+# --serve: it links neither libdraw, libvideo nor libview nor their
+# packages (TOOL_LOADS), and exports what the plugins call back.
+TOOL_LOADS_botsim   := draw video view
 TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist -Wl,--dynamic-list=$(B)/plugin_host.dynlist
 TOOL_DEPS_botsim    := $(B)/robot_api.dynlist $(B)/plugin_host.dynlist
 TOOL_USES_botmon    := draw world view apihost link
@@ -376,13 +376,15 @@ $(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
 # program (the output writer, the map's bounds) every program that may
 # load them exports: plugin_host.dynlist, the names the plugins' objects
 # leave undefined that the host libraries define.
-PLUGINS := draw render3d video
+PLUGINS := draw render3d video view
 PLUGIN_SRC_draw     := src/sim/draw/draw.c src/sim/draw/draw_plugin.c
 PLUGIN_SRC_render3d := src/sim/draw/render3d.c src/sim/draw/render3d_plugin.c
 PLUGIN_SRC_video    := src/sim/video/video.c src/sim/video/video_plugin.c
+PLUGIN_SRC_view     := src/tools/view/view_http.c src/tools/view/view_hub.c src/tools/view/view_plugin.c $(LIB_GEN_view)
 PLUGIN_PKG_draw     := cairo
 PLUGIN_PKG_render3d := osmesa cairo
 PLUGIN_PKG_video    := libavformat libavcodec libswscale libavutil
+PLUGIN_PKG_view     := libmicrohttpd
 PLUGIN_SO := $(foreach p,$(PLUGINS),$(B)/lib/navbot/$(p).so)
 plugin_obj = $(patsubst %.c,$(B)/plugin/%.o,$(PLUGIN_SRC_$(1)))
 PLUGIN_OBJ := $(foreach p,$(PLUGINS),$(call plugin_obj,$(p)))
@@ -620,7 +622,7 @@ firmware-size: $(PORT_OBJ)
 # ---------------------------------------------------------------------------
 # Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
 # headers (what an AI of one's own is written against), the built-in AIs,
-# botsim's plugins (draw.so, render3d.so, video.so in PREFIX/lib/navbot),
+# botsim's plugins (draw.so, render3d.so, video.so, view.so in PREFIX/lib/navbot),
 # the robot and beam models with the maps (found by the installed botsim
 # without --robot), the example AIs' sources to copy, and navbot.pc for
 # `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.

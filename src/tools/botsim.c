@@ -31,7 +31,6 @@
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
 #include "sim/run/live.h"
-#include "tools/view/view.h"
 #include "sim/run/session.h"
 #include "sim/run/plugin.h"
 #include "sim/sim.h"
@@ -325,8 +324,13 @@ static int parse(int argc, char **argv, Args *a)
     if (a->serve) {
         uint32_t addr;
         uint16_t port;
-        char why[200];
-        if (view_parse_listen(a->serve, &addr, &port, why, sizeof why) != 0) return bad("--serve", why);
+        char why[MAP_ERR_MAX];
+        const ViewPlugin *vp = plugin_view(why, sizeof why); /* libmicrohttpd, loaded for --serve */
+        if (vp == NULL) {
+            fprintf(stderr, "botsim: %s\n", why);
+            return 2;
+        }
+        if (vp->parse_listen(a->serve, &addr, &port, why, sizeof why) != 0) return bad("--serve", why);
         if (!a->have_realtime) a->ses.realtime = 1; /* a run to watch goes at the pace of the watcher */
         a->ses.hold = a->commands == NULL;          /* no script: the page is the operator */
     }

@@ -1,10 +1,11 @@
 #!/bin/sh
 # botsim_plugins.sh - botsim's heavy libraries are plugins (docs/build.md,
 # "Plugins"; src/sim/run/plugin.h): botsim itself links neither cairo nor
-# OSMesa nor FFmpeg's libraries; a run that draws nothing loads no plugin,
+# OSMesa nor FFmpeg's libraries nor libmicrohttpd; a run that draws and
+# serves nothing loads no plugin,
 # so it runs with the plugin folder empty; a run asked for a picture, a
 # 3D frame or a video whose plugin cannot load is refused before it
-# starts (exit 2, nothing written) with one line naming the plugin and
+# starts (exit 2, nothing written; --serve likewise) with one line naming the plugin and
 # why: the file missing, a library it needs missing (by that library's
 # name), or a plugin of another build.  NAVBOT_PLUGIN_DIR points the
 # lookup at a folder made here.
@@ -16,7 +17,7 @@ CC=${CC:-cc}
 
 # 1. what botsim links
 needed=$(readelf -d "$BOTSIM" | sed -n 's/.*Shared library: \[\(.*\)\]/\1/p' | tr '\n' ' ')
-for lib in libcairo libOSMesa libavcodec libavformat libswscale libavutil; do
+for lib in libcairo libOSMesa libavcodec libavformat libswscale libavutil libmicrohttpd; do
     case " $needed" in *" $lib"*) fail "botsim links $lib: $needed" ;; esac
 done
 echo "botsim_plugins: botsim needs only: $needed"
@@ -44,6 +45,7 @@ mkdir -p $T/out
 refused $T/empty "draw.so (2D frames and pictures): cannot load: $T/empty/draw.so: cannot open" --graph-png $T/out/p.png
 refused $T/empty "draw.so" --frames $T/out/f
 refused $T/empty "video.so (--video): cannot load" --video $T/out/v.mp4
+refused $T/empty "view.so (--serve): cannot load" --serve 0
 
 # 3. a plugin whose library is missing: the message names the library
 mkdir -p $T/gone $T/lib

@@ -22,7 +22,7 @@ mk() { MAKEFLAGS= MAKELEVEL= make -s --no-print-directory "$@"; }
 mk install PREFIX=$P > $T/install.out 2>&1 || { cat $T/install.out; fail "make install"; }
 for f in bin/botsim bin/botmon bin/mapedit include/navbot/robot_api.h include/navbot/robot_ai.h \
          lib/navbot/ai/topo.so lib/navbot/ai/wallfollow.so lib/pkgconfig/navbot.pc \
-         lib/navbot/draw.so lib/navbot/render3d.so lib/navbot/video.so \
+         lib/navbot/draw.so lib/navbot/render3d.so lib/navbot/video.so lib/navbot/view.so \
          share/navbot/maps/robot.map share/navbot/maps/beam.map share/navbot/maps/vansco.map \
          share/navbot/examples/wallfollow/wallfollow.c; do
     [ -f $P/$f ] || fail "make install did not install $f"

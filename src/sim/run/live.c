@@ -18,7 +18,7 @@
 
 #include "api/host/num.h"
 #include "sim/sim_internal.h"
-#include "tools/view/view.h"
+#include "sim/run/plugin.h"
 
 #define LOOK_EVERY_MS 10      /* simulated ms between ticks: requests and, while watched, looks */
 #define TICK_WALL_S (1.0 / 30) /* at most this many tick events a wall second */
@@ -26,6 +26,7 @@
 #define PAUSED_WAIT_MS 250    /* a paused run looks at its queue this often */
 
 struct Live {
+    const ViewPlugin *vp; /* the live view, loaded for it (plugin.h) */
     View *view;
     SessionWatch watch;
     const MapWorld *world;
@@ -52,7 +53,7 @@ static double wall_now(void)
 
 static void publish(Live *lv, const char *key, int n)
 {
-    if (n > 0 && (size_t)n < sizeof lv->buf) view_event(lv->view, key, lv->buf, (size_t)n);
+    if (n > 0 && (size_t)n < sizeof lv->buf) lv->vp->event(lv->view, key, lv->buf, (size_t)n);
 }
 
 /* ---- events from the session ---------------------------------------------------- */
@@ -91,7 +92,7 @@ static void on_event(void *ctx, const char *json, size_t len)
     } else if (ev && n == 6 && memcmp(ev, "status", 6) == 0) {
         k = "status";
     }
-    view_event(lv->view, k, json, len);
+    lv->vp->event(lv->view, k, json, len);
 }
 
 /* ---- what a watching page sees ---------------------------------------------------- */
@@ -208,7 +209,7 @@ static bool control(Live *lv, Session *s, const char *text, char *msg, size_t ms
 static void serve(Live *lv, Session *s)
 {
     ViewRequest q;
-    while (view_take(lv->view, &q)) {
+    while (lv->vp->take(lv->view, &q)) {
         char msg[VIEW_TEXT_MAX];
         bool ok;
         if (q.kind == VIEW_CONTROL) {
@@ -217,7 +218,7 @@ static void serve(Live *lv, Session *s)
             ok = session_command(s, q.text, "view", msg, sizeof msg) == 0;
             if (ok) snprintf(msg, sizeof msg, "issued at %.3f s: %.200s", sim_time_ms(session_sim(s)) / 1000.0, q.text);
         }
-        view_reply(lv->view, q.id, ok, msg);
+        lv->vp->reply(lv->view, q.id, ok, msg);
     }
 }
 
@@ -228,7 +229,7 @@ static void hold(Live *lv, Session *s)
     publish_run(lv, s);
     publish_tick(lv, s);
     while (lv->paused && !session_ending(s)) {
-        if (view_wait(lv->view, PAUSED_WAIT_MS)) serve(lv, s);
+        if (lv->vp->wait(lv->view, PAUSED_WAIT_MS)) serve(lv, s);
     }
     session_set_realtime(s, session_realtime(s)); /* the pause is not made up for */
     lv->rt_wall = 0;
@@ -238,7 +239,7 @@ static void start(Live *lv, Session *s)
 {
     char *json = NULL;
     size_t len = 0;
-    if (world_json(lv, s, &json, &len) == 0) view_set_world(lv->view, json, len);
+    if (world_json(lv, s, &json, &len) == 0) lv->vp->set_world(lv->view, json, len);
     free(json);
     lv->started = true;
     publish_run(lv, s);
@@ -252,10 +253,10 @@ static uint32_t tick(void *ctx, Session *s)
     uint32_t now = sim_time_ms(session_sim(s));
     if (!lv->started) start(lv, s);
     if (lv->stepping && now >= lv->step_end) lv->stepping = false, lv->paused = true;
-    if (view_pending(lv->view)) serve(lv, s);
+    if (lv->vp->pending(lv->view)) serve(lv, s);
     if (lv->paused) hold(lv, s);
     now = sim_time_ms(session_sim(s));
-    if (view_watched(lv->view)) look(lv, s, now);
+    if (lv->vp->watched(lv->view)) look(lv, s, now);
     uint32_t next = now + LOOK_EVERY_MS;
     return lv->stepping && lv->step_end < next ? lv->step_end : next;
 }
@@ -270,7 +271,8 @@ Live *live_new(const LiveOptions *o, const MapWorld *world, const SimRobot *robo
         return NULL;
     }
     ViewConfig cfg = { .listen = o->listen, .program = "botsim" };
-    lv->view = view_start(&cfg, err, errlen);
+    lv->vp = plugin_view(err, errlen);
+    lv->view = lv->vp ? lv->vp->start(&cfg, err, errlen) : NULL;
     if (lv->view == NULL) {
         free(lv);
         return NULL;
@@ -286,11 +288,11 @@ Live *live_new(const LiveOptions *o, const MapWorld *world, const SimRobot *robo
 }
 
 const SessionWatch *live_watch(Live *lv) { return &lv->watch; }
-const char *live_url(const Live *lv) { return view_url(lv->view); }
+const char *live_url(const Live *lv) { return lv->vp->url(lv->view); }
 
 void live_free(Live *lv)
 {
     if (lv == NULL) return;
-    view_stop(lv->view);
+    lv->vp->stop(lv->view);
     free(lv);
 }

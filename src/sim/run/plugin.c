@@ -31,6 +31,7 @@ typedef struct Slot {
 static Slot draw_slot = { "draw.so", "draw_plugin", "2D frames and pictures", DRAW_PLUGIN_ABI, sizeof(DrawPlugin), NULL };
 static Slot r3d_slot = { "render3d.so", "render3d_plugin", "3D frames", RENDER3D_PLUGIN_ABI, sizeof(Render3dPlugin), NULL };
 static Slot video_slot = { "video.so", "video_plugin", "--video", VIDEO_PLUGIN_ABI, sizeof(VideoPlugin), NULL };
+static Slot view_slot = { "view.so", "view_plugin", "--serve", VIEW_PLUGIN_ABI, sizeof(ViewPlugin), NULL };
 
 int plugin_dir(char *out, size_t n)
 {
@@ -77,10 +78,7 @@ static const void *load(Slot *s, char *err, size_t errlen)
         return NULL;
     }
     const uint32_t *t = dlsym(dl, s->table);
-    if (check_table(s, path, t, err, errlen) != 0) {
-        dlclose(dl); /* nothing of it was called */
-        return NULL;
-    }
+    if (check_table(s, path, t, err, errlen) != 0) return NULL; /* left loaded: see the top */
     s->loaded = t;
     return t;
 }
@@ -88,3 +86,4 @@ static const void *load(Slot *s, char *err, size_t errlen)
 const DrawPlugin *plugin_draw(char *err, size_t errlen) { return load(&draw_slot, err, errlen); }
 const Render3dPlugin *plugin_render3d(char *err, size_t errlen) { return load(&r3d_slot, err, errlen); }
 const VideoPlugin *plugin_video(char *err, size_t errlen) { return load(&video_slot, err, errlen); }
+const ViewPlugin *plugin_view(char *err, size_t errlen) { return load(&view_slot, err, errlen); }

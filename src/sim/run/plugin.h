@@ -5,8 +5,9 @@
  *   draw.so      2D frames, the graph picture, the LCD picture   cairo
  *   render3d.so  3D frames                                       OSMesa (LLVM), cairo
  *   video.so     --video                                         FFmpeg's libraries
+ *   view.so      --serve (the live view)                         libmicrohttpd, GnuTLS
  *
- * botsim links none of them: loading and relocating them cost some 60 ms
+ * botsim links none of them: loading and relocating them cost some 70 ms
  * of CPU at every start, far more than a short run (a sweep's trial, a
  * test) spends simulating.  A plugin is found as NAME.so in the folder
  * $NAVBOT_PLUGIN_DIR names, else in lib/navbot beside the program's bin/
@@ -33,6 +34,7 @@
 #include "sim/draw/draw_plugin.h"
 #include "sim/draw/render3d_plugin.h"
 #include "sim/video/video_plugin.h"
+#include "tools/view/view_plugin.h"
 
 #define PLUGIN_ENV "NAVBOT_PLUGIN_DIR"
 
@@ -40,6 +42,7 @@
 const DrawPlugin *plugin_draw(char *err, size_t errlen);
 const Render3dPlugin *plugin_render3d(char *err, size_t errlen);
 const VideoPlugin *plugin_video(char *err, size_t errlen);
+const ViewPlugin *plugin_view(char *err, size_t errlen);
 
 /* The folder plugins are looked for in.  0, or -1 if it cannot be told. */
 int plugin_dir(char *out, size_t n);
