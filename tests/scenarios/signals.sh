@@ -71,7 +71,7 @@ mapedit_trial() {
     sig=$1 k=$2 d=$T/mapedit.$sig.$k
     mkdir -p $d && cd $d || return
     prev v.png
-    signalled $k $sig 0.02 0.5 mapedit render $OLDPWD/$M/vansco.map -o v.png --scale 100 --grid
+    signalled $k $sig 0.01 $MAPEDIT_HI mapedit render $T/tiled.map -o v.png --scale 40 --grid
     no_temps . || return
     if [ $rc -eq 0 ]; then
         cmp -s v.png $T/ref.png || { echo "FAIL: mapedit $sig $k: exit 0 but not the whole picture"; return; }
@@ -105,7 +105,18 @@ botmon_trial() {
 # references: the whole outputs
 botsim $M/loop.map --until 40 --quiet --radio-log $T/l.rlog || fail "the radio log"
 botmon $T/l.rlog -q --graph $T/ref.graph || fail "the reference graph"
-mapedit render $M/vansco.map -o $T/ref.png --scale 100 --grid || fail "the reference picture"
+# mapedit's picture: vansco.map tiled 5 x 7 (33,320 segments) at 40 px/m,
+# a picture of some 5,000 x 4,800 pixels, and the signals spread over
+# four fifths of the time the reference took (PNG is written fast: a
+# fixed window would miss it)
+{ echo "include $PWD/$M/vansco.map"
+  for i in 0 1 2 3 4; do for j in 0 1 2 3 4 5 6; do
+    [ $i$j = 00 ] || echo "use floor as t$i$j at $((400 + 2450 * i)) $((400 + 1700 * j))"
+  done; done; } > $T/tiled.map
+t0=$(date +%s%N)
+mapedit render $T/tiled.map -o $T/ref.png --scale 40 --grid || fail "the reference picture"
+MAPEDIT_HI=$(awk -v a="$t0" -v b="$(date +%s%N)" 'BEGIN { h = (b - a) / 1e9 * 0.8; printf "%.3f", (h > 0.03 ? h : 0.03) }')
+echo "signals: mapedit's reference took $(awk -v h="$MAPEDIT_HI" 'BEGIN { printf "%.2f", h / 0.8 }') s; its signals within $MAPEDIT_HI s"
 
 for tool in botsim mapedit botmon; do
     (

@@ -5,14 +5,17 @@
  * and maps world centimetres into it by hand (px = (x - x0) * s, py =
  * (y1 - y) * s), so line widths and symbol sizes stay in pixels whatever
  * the zoom.  Every picture goes to its file through the one output writer
- * (src/api/host/outfile.h): cairo writes into the output's stream (PNG at
- * the end, SVG and PDF as they go), so a temporary is renamed into place
- * only when cairo reports success, and a FIFO or "-" is written straight
- * through like any other output.
+ * (src/api/host/outfile.h): SVG and PDF by cairo into the output's stream
+ * as they go, PNG at the end by draw_png.c (cairo's own PNG writer was
+ * four fifths of a frame's time: the same pixels, made five times
+ * faster), so a temporary is renamed into place only when the picture is
+ * whole, and a FIFO or "-" is written straight through like any other
+ * output.
  */
 #include "sim/draw/draw.h"
 
 #include "api/host/outfile.h"
+#include "sim/draw/draw_png.h"
 
 #include <cairo.h>
 #include <cairo-pdf.h>
@@ -208,24 +211,69 @@ void draw_abort(Draw *d)
     outfile_discard(out); /* after cairo, which may still write into it */
 }
 
+/* The picture into its output: PNG by draw_png.c, SVG and PDF by cairo
+ * (which has written most of it already). */
+static int finish(Draw *d, const char *name, char *err, size_t errlen)
+{
+    if (d->fmt == FMT_PNG) {
+        int stride;
+        const uint8_t *px = draw_pixels(d, &stride);
+        return draw_png_write(outfile_stream(d->out), name, px, d->w, d->h, stride, DRAW_PNG_CAIRO, err, errlen);
+    }
+    cairo_surface_finish(d->surface);
+    cairo_status_t st = cairo_surface_status(d->surface);
+    if (st == CAIRO_STATUS_SUCCESS) return 0;
+    snprintf(err, errlen, "%s: %s", name, cairo_status_to_string(st));
+    return -1;
+}
+
 int draw_end(Draw *d, char *err, size_t errlen)
 {
-    cairo_status_t st;
-    const char *name = outfile_name(d->out);
-    if (d->fmt == FMT_PNG) {
-        st = cairo_surface_write_to_png_stream(d->surface, to_stream, outfile_stream(d->out));
-    } else {
-        cairo_surface_finish(d->surface);
-        st = cairo_surface_status(d->surface);
-    }
-    if (st != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: %s", name, cairo_status_to_string(st));
+    if (finish(d, outfile_name(d->out), err, errlen) != 0) {
         draw_abort(d);
         return -1;
     }
     OutFile *out = d->own ? d->out : NULL;
     release(d);
     return out ? outfile_close(out, err, errlen) : 0;
+}
+
+struct DrawLayer {
+    int w, h, stride;
+    uint8_t *px;
+};
+
+DrawLayer *draw_layer_save(Draw *d)
+{
+    if (d->fmt != FMT_PNG) return NULL;
+    int stride;
+    const uint8_t *px = draw_pixels(d, &stride);
+    DrawLayer *l = malloc(sizeof *l);
+    size_t n = (size_t)stride * (size_t)d->h;
+    uint8_t *copy = l ? malloc(n) : NULL;
+    if (copy == NULL) {
+        free(l);
+        return NULL;
+    }
+    memcpy(copy, px, n);
+    *l = (DrawLayer){ d->w, d->h, stride, copy };
+    return l;
+}
+
+int draw_layer_restore(Draw *d, const DrawLayer *l)
+{
+    if (d->fmt != FMT_PNG || l == NULL || l->w != d->w || l->h != d->h) return -1;
+    cairo_surface_flush(d->surface);
+    if (cairo_image_surface_get_stride(d->surface) != l->stride) return -1;
+    memcpy(cairo_image_surface_get_data(d->surface), l->px, (size_t)l->stride * (size_t)l->h);
+    cairo_surface_mark_dirty(d->surface);
+    return 0;
+}
+
+void draw_layer_free(DrawLayer *l)
+{
+    if (l) free(l->px);
+    free(l);
 }
 
 void draw_size(const Draw *d, int *w, int *h)

@@ -65,6 +65,16 @@ int draw_end(Draw *d, char *err, size_t errlen);
 /* Free without writing. */
 void draw_abort(Draw *d);
 
+/* A picture's pixels kept to start others of the same size with: a run's
+ * frames all begin with the same world, which is drawn once, kept, and
+ * copied into each frame (the same pixels as drawing it again).  save:
+ * NULL if the picture is not an image (SVG, PDF) or there is no memory
+ * (the caller then draws as before); restore: -1 if the sizes differ. */
+typedef struct DrawLayer DrawLayer;
+DrawLayer *draw_layer_save(Draw *d);
+int draw_layer_restore(Draw *d, const DrawLayer *l);
+void draw_layer_free(DrawLayer *l);
+
 void draw_grid(Draw *d, double step_cm);
 void draw_world(Draw *d, const MapWorld *w);
 

@@ -30,4 +30,7 @@ const DrawPlugin draw_plugin = {
     .lcd = draw_lcd,
     .lcd_png = draw_lcd_png,
     .lcd_png_into = draw_lcd_png_into,
+    .layer_save = draw_layer_save,
+    .layer_restore = draw_layer_restore,
+    .layer_free = draw_layer_free,
 };

@@ -40,6 +40,9 @@ typedef struct DrawPlugin {
     void (*lcd)(Draw *d, const uint8_t *fb, int px, int py, int scale);
     int (*lcd_png)(const char *path, const uint8_t *fb, int scale, char *err, size_t errlen);
     int (*lcd_png_into)(OutFile *out, const uint8_t *fb, int scale, char *err, size_t errlen);
+    DrawLayer *(*layer_save)(Draw *d);
+    int (*layer_restore)(Draw *d, const DrawLayer *l);
+    void (*layer_free)(DrawLayer *l);
 } DrawPlugin;
 
 /* The table, in draw.so (and in libdraw, for programs that link it). */

@@ -1,25 +1,26 @@
 /*
- * render3d.c - botsim's 3D frames: OSMesa, legacy OpenGL, PNG via cairo.
+ * render3d.c - botsim's 3D frames: OSMesa, legacy OpenGL, PNG by draw_png.c.
  *
  * Every call stands alone: it works out the geometry that needs memory (the
  * clipped sonar wedge, the robot's lid, the camera) before touching GL,
- * then creates an OSMesa context over a buffer it owns, draws in immediate
- * mode, and destroys the context, so no GL state outlives the call and a
- * failure half way cannot leak one.  Shading is done on the CPU, not with
+ * then binds the process's one OSMesa context to a buffer, draws in
+ * immediate mode, and lets the context go, its state as it found it (the
+ * context is kept, because making one costs more than a frame).  Shading is done on the CPU, not with
  * GL lighting: each vertical face takes one shade from how the side the
  * camera sees faces a fixed sun, darkened towards its foot, and tops are
  * lighter; that is enough for walls to read as solid and stays
  * deterministic.  The camera matrices are built by hand (no GLU).  Opaque
  * geometry goes first, then the translucent sonar wedge with depth writes
- * off.  The bottom-up RGBA buffer is copied into a top-down cairo image and
- * written through the one output writer (src/api/host/outfile.h).
+ * off.  The bottom-up RGBA buffer is written as PNG (draw_png.h, row by
+ * row from the bottom) through the one output writer
+ * (src/api/host/outfile.h).
  */
 #include "sim/draw/render3d.h"
 
 #include "api/host/outfile.h"
+#include "sim/draw/draw_png.h"
 
 #include <GL/osmesa.h>
-#include <cairo.h>
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -513,64 +514,47 @@ static void draw_scene(const Render3dScene *sc, const Prep *p, int width, int he
 
 /* ---- output -------------------------------------------------------------- */
 
-static cairo_status_t write_fd(void *closure, const unsigned char *data, unsigned int length)
-{
-    return fwrite(data, 1, length, closure) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
-}
-
-/* GL's rows run bottom-up in RGBA bytes; cairo's RGB24 top-down in native
- * 32-bit words. */
-static cairo_surface_t *to_cairo(const GLubyte *rgba, int width, int height)
-{
-    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
-    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) return img;
-    cairo_surface_flush(img);
-    unsigned char *data = cairo_image_surface_get_data(img);
-    const int stride = cairo_image_surface_get_stride(img);
-    for (int y = 0; y < height; y++) {
-        const GLubyte *src = rgba + (size_t)(height - 1 - y) * (size_t)width * 4;
-        uint32_t *dst = (uint32_t *)(void *)(data + (size_t)y * (size_t)stride);
-        for (int x = 0; x < width; x++, src += 4) {
-            dst[x] = (uint32_t)src[0] << 16 | (uint32_t)src[1] << 8 | src[2];
-        }
-    }
-    cairo_surface_mark_dirty(img);
-    return img;
-}
-
 /* The PNG through the one output writer (a temporary renamed into place,
  * or straight through to a FIFO or "-"); nothing is left on failure. */
-static int write_png(cairo_surface_t *img, const char *path, char *err, size_t errlen)
+static int write_png(const GLubyte *rgba, int width, int height, const char *path, char *err, size_t errlen)
 {
     OutFile *out = outfile_open(path, err, errlen);
     if (out == NULL) return -1;
-    const cairo_status_t st = cairo_surface_write_to_png_stream(img, write_fd, outfile_stream(out));
-    if (st != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, cairo_status_to_string(st));
+    /* GL's rows run bottom-up: the picture's top row is the last */
+    const ptrdiff_t stride = (ptrdiff_t)width * 4;
+    const uint8_t *top = rgba + (size_t)(height - 1) * (size_t)stride;
+    if (draw_png_write(outfile_stream(out), path, top, width, height, -stride, DRAW_PNG_GL, err, errlen) != 0) {
         outfile_discard(out);
         return -1;
     }
     return outfile_close(out, err, errlen);
 }
 
-/* The GL part: a context over `rgba`, the scene, and the context gone. */
+/* The one OSMesa context, made at the first frame and kept: making one
+ * cost more than drawing a frame (llvmpipe compiles its shaders for each
+ * context anew, through LLVM).  Each frame binds its own buffer to it and
+ * starts from the same state (draw_scene sets all it uses, and the
+ * attribute stack puts back whatever it changed), so a frame is the same
+ * whatever frames came before it. */
+static OSMesaContext kept_ctx;
+
+/* The GL part: the context over `rgba`, the scene, the context let go. */
 static int render(const Render3dScene *sc, const Prep *p, GLubyte *rgba, int width, int height, const char *path,
                   char *err, size_t errlen)
 {
-    OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
-    if (ctx == NULL) {
+    if (kept_ctx == NULL && (kept_ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL)) == NULL) {
         snprintf(err, errlen, "%s: cannot create an OSMesa context", path);
         return -1;
     }
-    if (!OSMesaMakeCurrent(ctx, rgba, GL_UNSIGNED_BYTE, width, height)) {
+    if (!OSMesaMakeCurrent(kept_ctx, rgba, GL_UNSIGNED_BYTE, width, height)) {
         snprintf(err, errlen, "%s: OSMesa cannot render %d x %d pixels", path, width, height);
-        OSMesaDestroyContext(ctx);
         return -1;
     }
+    glPushAttrib(GL_ALL_ATTRIB_BITS);
     draw_scene(sc, p, width, height);
+    glPopAttrib();
     const GLenum e = glGetError();
     OSMesaMakeCurrent(NULL, NULL, GL_UNSIGNED_BYTE, 0, 0);
-    OSMesaDestroyContext(ctx);
     if (e != GL_NO_ERROR) {
         snprintf(err, errlen, "%s: OpenGL error 0x%04x", path, (unsigned)e);
         return -1;
@@ -579,9 +563,9 @@ static int render(const Render3dScene *sc, const Prep *p, GLubyte *rgba, int wid
 }
 
 /* Mesa 22's OSMesaDestroyContext does not free the framebuffer record that
- * OSMesaMakeCurrent made for the context (about 180 bytes a frame).  The
- * sanitizer builds hide leaks allocated inside libOSMesa with the
- * LeakSanitizer hook in tests/san_hooks.c. */
+ * OSMesaMakeCurrent made for the context, and the kept context is never
+ * destroyed.  The sanitizer builds hide leaks allocated inside libOSMesa
+ * with the LeakSanitizer hook in tests/san_hooks.c. */
 
 int render3d_rgba(const Render3dScene *sc, int width, int height, uint8_t *rgba, char *err, size_t errlen)
 {
@@ -625,13 +609,7 @@ int render3d_png(const Render3dScene *sc, int width, int height, const char *pat
     }
     p.view = sc->camera == RENDER3D_FOLLOW ? follow_view(sc) : overview_view(&p, (double)width / height);
     if (render(sc, &p, rgba, width, height, path, err, errlen) != 0) goto done;
-    cairo_surface_t *img = to_cairo(rgba, width, height);
-    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: %s", path, cairo_status_to_string(cairo_surface_status(img)));
-    } else {
-        rc = write_png(img, path, err, errlen);
-    }
-    cairo_surface_destroy(img);
+    rc = write_png(rgba, width, height, path, err, errlen);
 done:
     free(rgba);
     free(p.wedge);

@@ -103,6 +103,9 @@ struct Session {
     const DrawPlugin *dp;
     const Render3dPlugin *r3d;
     const VideoPlugin *vp;
+    /* the world as the frames and the video frames start: drawn once each
+     * (draw.h's layers), or NULL */
+    DrawLayer *frame_world, *video_world;
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -602,9 +605,18 @@ static void trail_add(Session *s)
     s->ntrail++;
 }
 
+/* The world into d: from the layer *kept if there is one, else drawn (and,
+ * with `kept`, kept for the next frame). */
+static void draw_world_layer(Session *s, Draw *d, DrawLayer **kept)
+{
+    if (kept && *kept && s->dp->layer_restore(d, *kept) == 0) return;
+    s->dp->world(d, s->world);
+    if (kept && *kept == NULL) *kept = s->dp->layer_save(d);
+}
+
+/* What moves over the world: the trail and the graph so far. */
 static void draw_scene(Session *s, Draw *d, bool labels)
 {
-    s->dp->world(d, s->world);
     s->dp->polyline(d, s->trail, s->ntrail, 0x9fb8e0, 1.5);
     SimPose st = frame_pose(s);
     DrawFrame f = { st.x, st.y, st.heading };
@@ -691,9 +703,11 @@ static void scene3d(Session *s, Render3dScene *sc)
     }
 }
 
-/* What a 2D frame shows: the scene, the sensors, the time, the LCD. */
-static void frame2d(Session *s, Draw *d, DrawView v)
+/* What a 2D frame shows: the world (from the layer *kept), the scene, the
+ * sensors, the time, the LCD. */
+static void frame2d(Session *s, Draw *d, DrawView v, DrawLayer **kept)
 {
+    draw_world_layer(s, d, kept);
     draw_scene(s, d, false);
     draw_sensors(s, d);
     char text[128];
@@ -712,7 +726,7 @@ static int write_frame(Session *s)
         set_err(s, err);
         return -1;
     }
-    frame2d(s, d, v);
+    frame2d(s, d, v, &s->frame_world);
     if (s->dp->end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -795,7 +809,7 @@ static int video_add(Session *s)
         set_err(s, err);
         return -1;
     }
-    frame2d(s, d, s->vview);
+    frame2d(s, d, s->vview, &s->video_world);
     int stride, w, h;
     const uint8_t *px = s->dp->pixels(d, &stride);
     s->dp->size_of(d, &w, &h);
@@ -988,6 +1002,7 @@ void session_free(Session *s)
     if (s->evf) fclose(s->evf);
     free(s->evmem);
     if (s->video) s->vp->free(s->video); /* not finished: its temporary goes */
+    if (s->dp) s->dp->layer_free(s->frame_world), s->dp->layer_free(s->video_world);
     free(s->vbuf);
     free(s->v3d);
     free(s->cmds);
@@ -1482,6 +1497,7 @@ static DrawView graph_view(const Session *s) { return s->dp->view_fit(s->world, 
 static void graph_picture(Session *s, Draw *d)
 {
     s->dp->grid(d, 100);
+    draw_world_layer(s, d, NULL);
     draw_scene(s, d, true);
 }
 

@@ -1,0 +1,321 @@
+/* Unit tests for the PNG writer (src/sim/draw/draw_png.c) and its
+ * compressor (draw_deflate.c): streams of rows of every kind (random
+ * bytes, runs of one byte and of one pixel at and around every match
+ * length boundary, rows of one byte, empty) inflate back by zlib to the
+ * very bytes, Adler-32 included; pictures written by it decode (by
+ * cairo's own reader) to the pixels they were made from, opaque (RGB) or
+ * with transparency (RGBA, to what cairo's writer gives), in cairo's
+ * layout and GL's bottom-up one, across many IDAT chunks; a write that
+ * fails says so. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <cairo.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zlib.h>
+
+#include "sim/draw/draw_deflate.h"
+#include "sim/draw/draw_png.h"
+
+static uint64_t rng = 88172645463325252ull;
+static uint32_t next(void)
+{
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (uint32_t)(rng >> 16);
+}
+
+/* A row of n bytes made of pieces: random bytes, runs of one byte, runs
+ * of one bpp-byte pixel, of lengths near 3, 258 and their multiples. */
+static void make_row(uint8_t *b, size_t n, size_t bpp)
+{
+    static const size_t lens[] = { 1, 2, 3, 4, 5, 8, 9, 255, 256, 257, 258, 259, 260, 261, 515, 516, 517, 518, 1000 };
+    size_t i = 0;
+    while (i < n) {
+        size_t len = lens[next() % (sizeof lens / sizeof lens[0])], kind = next() % 3;
+        uint8_t v = (uint8_t)(next() % 4 == 0 ? 0 : next());
+        for (size_t k = 0; k < len && i < n; k++, i++) {
+            if (kind == 0) b[i] = (uint8_t)next();
+            else if (kind == 1) b[i] = v;
+            else b[i] = k < bpp ? (uint8_t)next() : b[i - bpp];
+        }
+    }
+}
+
+/* rows of the given lengths through one stream, inflated and compared */
+static void round_trip(const size_t *len, int nrows, size_t bpp)
+{
+    size_t total = 0;
+    for (int r = 0; r < nrows; r++) total += len[r];
+    uint8_t *in = malloc(total + 1), *out = malloc(DRAW_DEFLATE_WORST(total) + 64), *back = malloc(total + 1);
+    assert_non_null(in);
+    assert_non_null(out);
+    assert_non_null(back);
+    DrawDeflate z;
+    draw_deflate_begin(&z, out, DRAW_DEFLATE_WORST(total) + 64);
+    size_t at = 0;
+    for (int r = 0; r < nrows; r++) {
+        make_row(in + at, len[r], bpp);
+        if (r % 5 == 4) memset(in + at, 0, len[r]); /* a row that repeats the one above */
+        draw_deflate_data(&z, in + at, len[r], bpp);
+        at += len[r];
+    }
+    draw_deflate_end(&z);
+    assert_true(z.n <= DRAW_DEFLATE_WORST(total) + 16);
+    uLongf got = total + 1;
+    assert_int_equal(uncompress(back, &got, out, z.n), Z_OK); /* checks the Adler-32 too */
+    assert_int_equal(got, total);
+    assert_memory_equal(back, in, total);
+    free(in);
+    free(out);
+    free(back);
+}
+
+static void test_deflate_rows(void **state)
+{
+    (void)state;
+    for (size_t bpp = 3; bpp <= 4; bpp++) {
+        for (int trial = 0; trial < 60; trial++) {
+            size_t len[12];
+            int n = 1 + (int)(next() % 12);
+            for (int r = 0; r < n; r++) len[r] = 1 + next() % 5000;
+            round_trip(len, n, bpp);
+        }
+    }
+}
+
+static void test_deflate_edges(void **state)
+{
+    (void)state;
+    static const size_t one[] = { 1 }, two[] = { 2, 1, 3 }, long_row[] = { 70000 };
+    round_trip(one, 1, 3);
+    round_trip(two, 3, 4);
+    round_trip(long_row, 1, 3);
+    round_trip(NULL, 0, 3); /* no data at all: an empty stream */
+    /* one byte over and over, every length near the match boundaries */
+    for (size_t n = 1; n < 800; n++) {
+        uint8_t *in = malloc(n), out[2048], back[800];
+        memset(in, (int)(n % 3 == 0 ? 0 : n), n);
+        DrawDeflate z;
+        draw_deflate_begin(&z, out, sizeof out);
+        draw_deflate_data(&z, in, n, 3);
+        draw_deflate_end(&z);
+        uLongf got = sizeof back;
+        assert_int_equal(uncompress(back, &got, out, z.n), Z_OK);
+        assert_int_equal(got, n);
+        assert_memory_equal(back, in, n);
+        free(in);
+    }
+}
+
+/* ---- pictures ------------------------------------------------------------- */
+
+typedef struct Mem {
+    unsigned char *p;
+    size_t n, at;
+} Mem;
+
+static cairo_status_t mem_read(void *c, unsigned char *data, unsigned int len)
+{
+    Mem *m = c;
+    if (m->at + len > m->n) return CAIRO_STATUS_READ_ERROR;
+    memcpy(data, m->p + m->at, len);
+    m->at += len;
+    return CAIRO_STATUS_SUCCESS;
+}
+
+static cairo_status_t mem_write(void *c, const unsigned char *data, unsigned int len)
+{
+    Mem *m = c;
+    unsigned char *np = realloc(m->p, m->n + len);
+    if (np == NULL) return CAIRO_STATUS_WRITE_ERROR;
+    memcpy(np + m->n, data, len);
+    m->p = np;
+    m->n += len;
+    return CAIRO_STATUS_SUCCESS;
+}
+
+/* The PNG in a memory stream through draw_png_write, read back by cairo. */
+static cairo_surface_t *through_ours(const uint8_t *top, int w, int h, ptrdiff_t stride, DrawPngLayout layout)
+{
+    char *buf = NULL, err[256];
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    assert_int_equal(draw_png_write(f, "mem.png", top, w, h, stride, layout, err, sizeof err), 0);
+    fclose(f);
+    Mem m = { (unsigned char *)buf, len, 0 };
+    cairo_surface_t *s = cairo_image_surface_create_from_png_stream(mem_read, &m);
+    assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
+    free(buf);
+    return s;
+}
+
+/* The same picture through cairo's own writer and back. */
+static cairo_surface_t *through_cairo(cairo_surface_t *img)
+{
+    Mem m = { NULL, 0, 0 };
+    assert_int_equal(cairo_surface_write_to_png_stream(img, mem_write, &m), CAIRO_STATUS_SUCCESS);
+    cairo_surface_t *s = cairo_image_surface_create_from_png_stream(mem_read, &m);
+    free(m.p);
+    return s;
+}
+
+static void assert_same_pixels(cairo_surface_t *a, cairo_surface_t *b)
+{
+    int w = cairo_image_surface_get_width(a), h = cairo_image_surface_get_height(a);
+    assert_int_equal(cairo_image_surface_get_width(b), w);
+    assert_int_equal(cairo_image_surface_get_height(b), h);
+    assert_int_equal(cairo_image_surface_get_format(a), cairo_image_surface_get_format(b));
+    cairo_surface_flush(a);
+    cairo_surface_flush(b);
+    for (int y = 0; y < h; y++) {
+        const uint8_t *ra = cairo_image_surface_get_data(a) + (size_t)y * (size_t)cairo_image_surface_get_stride(a);
+        const uint8_t *rb = cairo_image_surface_get_data(b) + (size_t)y * (size_t)cairo_image_surface_get_stride(b);
+        assert_memory_equal(ra, rb, (size_t)w * 4);
+    }
+}
+
+/* An opaque picture read back (RGB24) against the one it was made of. */
+static void assert_same_rgb(cairo_surface_t *back, cairo_surface_t *img)
+{
+    int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
+    assert_int_equal(cairo_image_surface_get_format(back), CAIRO_FORMAT_RGB24);
+    for (int y = 0; y < h; y++) {
+        const uint32_t *ra = (const uint32_t *)(const void *)(cairo_image_surface_get_data(back) + (size_t)y * (size_t)cairo_image_surface_get_stride(back));
+        const uint32_t *rb = (const uint32_t *)(const void *)(cairo_image_surface_get_data(img) + (size_t)y * (size_t)cairo_image_surface_get_stride(img));
+        for (int x = 0; x < w; x++) {
+            assert_int_equal(rb[x] >> 24, 0xff);
+            assert_int_equal(ra[x] & 0xffffffu, rb[x] & 0xffffffu);
+        }
+    }
+}
+
+/* A picture as botsim's are (white, lines, a filled shape, text), and
+ * with `holes` some pixels made transparent or half so. */
+static cairo_surface_t *picture(int w, int h, bool holes, bool noise)
+{
+    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+    cairo_t *cr = cairo_create(img);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.4, 0.9);
+    cairo_set_line_width(cr, 2);
+    for (int i = 0; i < 20; i++) {
+        cairo_move_to(cr, next() % (unsigned)w, next() % (unsigned)h);
+        cairo_line_to(cr, next() % (unsigned)w, next() % (unsigned)h);
+        cairo_stroke(cr);
+    }
+    cairo_set_source_rgba(cr, 0.1, 0.8, 0.2, 0.3);
+    cairo_rectangle(cr, w / 4.0, h / 4.0, w / 2.0, h / 3.0);
+    cairo_fill(cr);
+    cairo_move_to(cr, 5, 15);
+    cairo_show_text(cr, "t = 12.3 s");
+    if (holes) {
+        cairo_set_operator(cr, CAIRO_OPERATOR_SOURCE);
+        cairo_set_source_rgba(cr, 0.5, 0.25, 1, 0.5);
+        cairo_rectangle(cr, 0, 0, w / 3.0, h / 5.0);
+        cairo_fill(cr);
+        cairo_set_source_rgba(cr, 0, 0, 0, 0);
+        cairo_rectangle(cr, w / 2.0, h / 2.0, 7, 9);
+        cairo_fill(cr);
+    }
+    cairo_destroy(cr);
+    if (noise) { /* photographs compress badly: every IDAT path taken */
+        cairo_surface_flush(img);
+        uint8_t *d = cairo_image_surface_get_data(img);
+        for (int y = 0; y < h; y++) {
+            uint32_t *row = (uint32_t *)(void *)(d + (size_t)y * (size_t)cairo_image_surface_get_stride(img));
+            for (int x = 0; x < w; x++) row[x] = 0xff000000u | (next() & 0xffffffu);
+        }
+        cairo_surface_mark_dirty(img);
+    }
+    return img;
+}
+
+static void check_picture(int w, int h, bool holes, bool noise)
+{
+    cairo_surface_t *img = picture(w, h, holes, noise);
+    cairo_surface_flush(img);
+    cairo_surface_t *ours = through_ours(cairo_image_surface_get_data(img), w, h, cairo_image_surface_get_stride(img),
+                                         DRAW_PNG_CAIRO);
+    cairo_surface_t *theirs = through_cairo(img);
+    assert_same_pixels(ours, theirs); /* what cairo's writer gives, exactly */
+    if (!holes) assert_same_rgb(ours, img);
+    cairo_surface_destroy(ours);
+    cairo_surface_destroy(theirs);
+    cairo_surface_destroy(img);
+}
+
+static void test_png_cairo_pictures(void **state)
+{
+    (void)state;
+    check_picture(1, 1, false, false);
+    check_picture(3, 2, false, false);
+    check_picture(558, 398, false, false); /* a loop.map frame's size */
+    check_picture(301, 207, true, false);  /* transparency: RGBA */
+    check_picture(640, 480, false, true);  /* noise: many IDAT chunks */
+    check_picture(97, 61, true, true);
+}
+
+/* GL's rows bottom-up in R, G, B, A bytes: the PNG is the picture the
+ * right way up, its alpha ignored. */
+static void test_png_gl_rows(void **state)
+{
+    (void)state;
+    int w = 123, h = 77;
+    uint8_t *rgba = malloc((size_t)w * (size_t)h * 4);
+    assert_non_null(rgba);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            uint8_t *p = rgba + ((size_t)y * (size_t)w + (size_t)x) * 4;
+            p[0] = (uint8_t)(x * 2), p[1] = (uint8_t)y, p[2] = (uint8_t)(x < 40 ? 200 : next()), p[3] = (uint8_t)next();
+        }
+    ptrdiff_t stride = (ptrdiff_t)w * 4;
+    cairo_surface_t *s = through_ours(rgba + (size_t)(h - 1) * (size_t)stride, w, h, -stride, DRAW_PNG_GL);
+    assert_int_equal(cairo_image_surface_get_format(s), CAIRO_FORMAT_RGB24);
+    cairo_surface_flush(s);
+    for (int y = 0; y < h; y++) {
+        const uint32_t *row = (const uint32_t *)(const void *)(cairo_image_surface_get_data(s) + (size_t)y * (size_t)cairo_image_surface_get_stride(s));
+        for (int x = 0; x < w; x++) {
+            const uint8_t *p = rgba + ((size_t)(h - 1 - y) * (size_t)w + (size_t)x) * 4;
+            assert_int_equal(row[x] & 0xffffffu, (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]);
+        }
+    }
+    cairo_surface_destroy(s);
+    free(rgba);
+}
+
+static void test_png_write_fails(void **state)
+{
+    (void)state;
+    FILE *f = fopen("/dev/full", "w");
+    if (f == NULL) skip();
+    cairo_surface_t *img = picture(200, 100, false, true);
+    cairo_surface_flush(img);
+    char err[256] = "";
+    int rc = draw_png_write(f, "full.png", cairo_image_surface_get_data(img), 200, 100, cairo_image_surface_get_stride(img),
+                            DRAW_PNG_CAIRO, err, sizeof err);
+    fclose(f);
+    assert_int_equal(rc, -1);
+    assert_non_null(strstr(err, "full.png: cannot write"));
+    cairo_surface_destroy(img);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_deflate_rows),
+        cmocka_unit_test(test_deflate_edges),
+        cmocka_unit_test(test_png_cairo_pictures),
+        cmocka_unit_test(test_png_gl_rows),
+        cmocka_unit_test(test_png_write_fails),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
