@@ -206,7 +206,8 @@ TOOL_USES_botsim    := run
 # --serve: it links neither libdraw, libvideo nor libview nor their
 # packages (TOOL_LOADS), and exports what the plugins call back.
 TOOL_LOADS_botsim   := draw video view
-TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+TOOL_LDFLAGS_botsim = -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+TOOL_LTO_botsim = $(LTO)
 TOOL_DEPS_botsim    := $(B)/robot_api.dynlist $(B)/plugin_host.dynlist
 TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
@@ -281,10 +282,30 @@ $(foreach l,$(PORT_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_
 $(foreach l,$(C99_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_STD)))
 STD := $(HOST_STD)
 
+# Link-time optimization for botsim: the libraries' and the programs'
+# objects carry their compiler's intermediate code beside the machine code
+# (fat objects: every other program links the machine code as before), and
+# botsim's link inlines across the modules (the session's many small calls
+# of the simulator's, the radio's and the link's accessors every
+# millisecond, the simulator's own between its models): some 20% of a
+# run's CPU time.  The arithmetic does not change: C11 mode keeps
+# -ffp-contract=off, and nothing else is relaxed, so runs stay bit for bit
+# the same.  Every other link says -fno-lto (gcc would otherwise optimize
+# any link of such objects whole, and slowly): bench_sim's too, whose
+# wrappers (--wrap) would not see the calls LTO resolves inside its code;
+# bench_botsim times botsim as built.  The sanitizer build has none.
+LTO := -flto=auto -ffat-lto-objects
+NO_LTO := -fno-lto
+ifeq ($(SAN),1)
+  LTO :=
+  NO_LTO :=
+endif
+LTO_OBJ = $(call obj,$(LIB_SRC) $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+
 $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) CC $<
-	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(Q)$(CC) $(STD) $(OPT) $(if $(filter $@,$(LTO_OBJ)),$(LTO)) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 # C++ only where a benchmark's peer is a C++ library (tests/bench/*.cc).
 CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wformat=2 -Wundef
@@ -335,7 +356,7 @@ define tool_rule
 $(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call tool_libs,$(1)),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call tool_pkgs,$(1)) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(or $$(TOOL_LTO_$(1)),$$(NO_LTO)) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call tool_pkgs,$(1)) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
@@ -428,14 +449,14 @@ PLUGIN_HOST_LD := -Wl,--dynamic-list=$(B)/plugin_host.dynlist
 $(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(SAN_OBJ) $(WRAP_$*) \
+	$(Q)$(CC) $(OPT) $(NO_LTO) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(SAN_OBJ) $(WRAP_$*) \
 	  $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(call lib_file,ai),$(call lib_file,ai) $(HOST_LIB_FILES)) \
 	  $(HOST_LDLIBS) $(CMOCKA_LIBS) -o $@
 
 $(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
+	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(NO_LTO) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
 	  $(PEER_LIBS_$*) $(HOST_LDLIBS) -o $@
 
 # bench_qt casts its rays through Box2D too, in C++ (linked by g++).
@@ -456,7 +477,7 @@ WRAP_test_os_e2e := -Wl,--wrap=pathway_classify
 $(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(HOST_LIB_FILES)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $(filter %.o,$^) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(NO_LTO) $(SANFLAGS) $(filter %.o,$^) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g

@@ -9,6 +9,13 @@
  * botsim is $NAVBOT_BIN/botsim (make bench sets it), run from the
  * repository root.
  *
+ * The vansco job (maps/vansco.commands: the whole mapping job bench_sim
+ * runs through the session API), as botsim itself runs it: its real-time
+ * factor by CPU time, the simulated seconds from its report.  botsim is
+ * built with link-time optimization and bench_sim is not (its wrappers
+ * need the calls LTO would resolve away), so this is the figure of the
+ * program a user runs.
+ *
  * Start-up: `botsim maps/loop.map --ai none --commands /dev/null --quiet`
  * (no AI, an empty script: the world loaded, the run set up, three
  * simulated seconds of settling, the outputs none) and the same with the
@@ -91,6 +98,35 @@ static int startup(void)
     return 0;
 }
 
+/* ---- the vansco job ---------------------------------------------------------- */
+
+static int job(const char *dir)
+{
+    enum { RUNS = 5 };
+    char rep[4200];
+    snprintf(rep, sizeof rep, "%s/vansco.json", dir);
+    char *argv[] = { (char *)botsim, "maps/vansco.map", "--commands", "maps/vansco.commands", "--quiet", "--report", rep, NULL };
+    double t[RUNS], sim_s = 0;
+    for (int r = 0; r < RUNS; r++) {
+        if ((t[r] = cpu_of(argv)) < 0) {
+            fprintf(stderr, "botsim: the vansco job failed\n");
+            return 1;
+        }
+    }
+    FILE *f = fopen(rep, "r");
+    char line[256];
+    while (f && fgets(line, sizeof line, f)) {
+        const char *p = strstr(line, "\"sim_seconds\": ");
+        if (p) sim_s = atof(p + 15);
+    }
+    if (f) fclose(f);
+    unlink(rep);
+    double m = median(t, RUNS);
+    printf("botsim: the vansco job, %.1f s simulated: real-time factor by CPU time %.0fx median, %.0fx best (%d runs; %.0f ns a simulated ms)\n",
+           sim_s, sim_s / m, sim_s / t[0], RUNS, m / (sim_s * 1000) * 1e9);
+    return 0;
+}
+
 /* ---- frames -------------------------------------------------------------- */
 
 static int count_frames(const char *dir, int *n2, int *n3)
@@ -159,6 +195,7 @@ int main(void)
     char dir[] = "/tmp/bench_botsim.XXXXXX";
     if (mkdtemp(dir) == NULL) return 1;
     int rc = startup();
+    if (rc == 0) rc = job(dir);
     if (rc == 0) rc = frames("loop.map", dir);
     if (rc == 0) rc = frames("vansco.map", dir);
     clear_dir(dir);
