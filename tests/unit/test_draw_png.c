@@ -1,12 +1,9 @@
-/* Unit tests for the PNG writer (src/sim/draw/draw_png.c) and its
- * compressor (draw_deflate.c): streams of rows of every kind (random
- * bytes, runs of one byte and of one pixel at and around every match
- * length boundary, rows of one byte, empty) inflate back by zlib to the
- * very bytes, Adler-32 included; pictures written by it decode (by
- * cairo's own reader) to the pixels they were made from, opaque (RGB) or
+/* Unit tests for the PNG writer (src/sim/draw/draw_png.c): pictures
+ * written by it decode (by cairo's own reader) to the pixels they were
+ * made from, opaque (RGB, through libpng's filler and BGR transforms) or
  * with transparency (RGBA, to what cairo's writer gives), in cairo's
- * layout and GL's bottom-up one, across many IDAT chunks; a write that
- * fails says so. */
+ * layout and GL's bottom-up one, noise that compresses badly included; a
+ * write that fails says so. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -19,9 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <zlib.h>
 
-#include "sim/draw/draw_deflate.h"
 #include "sim/draw/draw_png.h"
 
 static uint64_t rng = 88172645463325252ull;
@@ -29,89 +24,6 @@ static uint32_t next(void)
 {
     rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
     return (uint32_t)(rng >> 16);
-}
-
-/* A row of n bytes made of pieces: random bytes, runs of one byte, runs
- * of one bpp-byte pixel, of lengths near 3, 258 and their multiples. */
-static void make_row(uint8_t *b, size_t n, size_t bpp)
-{
-    static const size_t lens[] = { 1, 2, 3, 4, 5, 8, 9, 255, 256, 257, 258, 259, 260, 261, 515, 516, 517, 518, 1000 };
-    size_t i = 0;
-    while (i < n) {
-        size_t len = lens[next() % (sizeof lens / sizeof lens[0])], kind = next() % 3;
-        uint8_t v = (uint8_t)(next() % 4 == 0 ? 0 : next());
-        for (size_t k = 0; k < len && i < n; k++, i++) {
-            if (kind == 0) b[i] = (uint8_t)next();
-            else if (kind == 1) b[i] = v;
-            else b[i] = k < bpp ? (uint8_t)next() : b[i - bpp];
-        }
-    }
-}
-
-/* rows of the given lengths through one stream, inflated and compared */
-static void round_trip(const size_t *len, int nrows, size_t bpp)
-{
-    size_t total = 0;
-    for (int r = 0; r < nrows; r++) total += len[r];
-    uint8_t *in = malloc(total + 1), *out = malloc(DRAW_DEFLATE_WORST(total) + 64), *back = malloc(total + 1);
-    assert_non_null(in);
-    assert_non_null(out);
-    assert_non_null(back);
-    DrawDeflate z;
-    draw_deflate_begin(&z, out, DRAW_DEFLATE_WORST(total) + 64);
-    size_t at = 0;
-    for (int r = 0; r < nrows; r++) {
-        make_row(in + at, len[r], bpp);
-        if (r % 5 == 4) memset(in + at, 0, len[r]); /* a row that repeats the one above */
-        draw_deflate_data(&z, in + at, len[r], bpp);
-        at += len[r];
-    }
-    draw_deflate_end(&z);
-    assert_true(z.n <= DRAW_DEFLATE_WORST(total) + 16);
-    uLongf got = total + 1;
-    assert_int_equal(uncompress(back, &got, out, z.n), Z_OK); /* checks the Adler-32 too */
-    assert_int_equal(got, total);
-    assert_memory_equal(back, in, total);
-    free(in);
-    free(out);
-    free(back);
-}
-
-static void test_deflate_rows(void **state)
-{
-    (void)state;
-    for (size_t bpp = 3; bpp <= 4; bpp++) {
-        for (int trial = 0; trial < 60; trial++) {
-            size_t len[12];
-            int n = 1 + (int)(next() % 12);
-            for (int r = 0; r < n; r++) len[r] = 1 + next() % 5000;
-            round_trip(len, n, bpp);
-        }
-    }
-}
-
-static void test_deflate_edges(void **state)
-{
-    (void)state;
-    static const size_t one[] = { 1 }, two[] = { 2, 1, 3 }, long_row[] = { 70000 };
-    round_trip(one, 1, 3);
-    round_trip(two, 3, 4);
-    round_trip(long_row, 1, 3);
-    round_trip(NULL, 0, 3); /* no data at all: an empty stream */
-    /* one byte over and over, every length near the match boundaries */
-    for (size_t n = 1; n < 800; n++) {
-        uint8_t *in = malloc(n), out[2048], back[800];
-        memset(in, (int)(n % 3 == 0 ? 0 : n), n);
-        DrawDeflate z;
-        draw_deflate_begin(&z, out, sizeof out);
-        draw_deflate_data(&z, in, n, 3);
-        draw_deflate_end(&z);
-        uLongf got = sizeof back;
-        assert_int_equal(uncompress(back, &got, out, z.n), Z_OK);
-        assert_int_equal(got, n);
-        assert_memory_equal(back, in, n);
-        free(in);
-    }
 }
 
 /* ---- pictures ------------------------------------------------------------- */
@@ -227,7 +139,7 @@ static cairo_surface_t *picture(int w, int h, bool holes, bool noise)
         cairo_fill(cr);
     }
     cairo_destroy(cr);
-    if (noise) { /* photographs compress badly: every IDAT path taken */
+    if (noise) { /* photographs compress badly: many IDAT chunks */
         cairo_surface_flush(img);
         uint8_t *d = cairo_image_surface_get_data(img);
         for (int y = 0; y < h; y++) {
@@ -311,8 +223,6 @@ static void test_png_write_fails(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_deflate_rows),
-        cmocka_unit_test(test_deflate_edges),
         cmocka_unit_test(test_png_cairo_pictures),
         cmocka_unit_test(test_png_gl_rows),
         cmocka_unit_test(test_png_write_fails),

@@ -1,42 +1,32 @@
 /*
- * draw_png.c - the fast PNG writer (draw_png.h).
+ * draw_png.c - the fast PNG writer (draw_png.h), on libpng.
  *
- * Signature, IHDR, bKGD (white, as cairo writes it), IDAT chunks of at
- * most OUT_CHUNK bytes as the compressor (draw_deflate.h) fills them,
- * IEND; every chunk's CRC-32 by zlib.  Each row is made straight from the
- * pixels into `line` (its first byte the filter type) and compressed, so
- * the memory is one row and one chunk whatever the picture's size.
+ * libpng does the format (chunks, CRCs, filtering, zlib); this file only
+ * chooses what makes frames cheap and hands it the rows as they lie in
+ * memory.  Each row is filtered by the row above ("up") and nothing else:
+ * cairo's writer lets libpng try all five filters on every row, most of a
+ * frame's time, while a frame's rows are mostly the rows above them and
+ * become zeros under "up".  zlib runs at level 1: a filtered frame is
+ * mostly runs of zeros, which its fastest match search finds as well as
+ * any (its run-length strategy is both slower and larger here).
  *
- * The opaque rows (every 2D frame, every 3D frame) take the fast path: a
- * row equal to the one above is all zeros at once (memcmp, memset), and
- * any other is the byte-wise difference of each pixel's word and the word
- * above it, done four bytes at a time with the borrows kept from crossing
- * bytes (SWAR), of which the three colour bytes are kept.  Pictures with
- * transparent pixels (none that botsim makes) go the plain way: each pixel
- * unpremultiplied as cairo does, into RGBA, filtered "up" against the row
- * before.
+ * The opaque pictures (every 2D and 3D frame) go to libpng as they are,
+ * 32-bit pixels with the fourth byte dropped by libpng's filler transform
+ * (and B, G, R swapped for cairo's words on a little-endian machine).
+ * Pictures with transparent pixels (none that botsim makes) are
+ * unpremultiplied as cairo does, a row at a time, into RGBA.  Either way
+ * the pixels a reader decodes are exactly those cairo's writer gives.
+ *
+ * libpng reports errors by longjmp: the one setjmp is in write_rows, and
+ * everything it frees is allocated before it.
  */
 #include "sim/draw/draw_png.h"
 
-#include "sim/draw/draw_deflate.h"
-
+#include <png.h>
+#include <setjmp.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
-#include <zlib.h>
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
-
-#define OUT_CHUNK 65536
-#define FILTER_UP 2
-
-typedef struct Png {
-    FILE *f;
-    DrawDeflate z;
-    uint8_t out[OUT_CHUNK];
-    bool bad;
-} Png;
 
 typedef struct Pixels {
     const uint8_t *top;
@@ -46,109 +36,34 @@ typedef struct Pixels {
     bool alpha;
 } Pixels;
 
-static void put32(uint8_t *p, uint32_t v)
+typedef struct Failure {
+    char msg[160];
+} Failure;
+
+static void on_error(png_structp png, png_const_charp msg)
 {
-    p[0] = (uint8_t)(v >> 24), p[1] = (uint8_t)(v >> 16), p[2] = (uint8_t)(v >> 8), p[3] = (uint8_t)v;
+    Failure *f = png_get_error_ptr(png);
+    snprintf(f->msg, sizeof f->msg, "%s", msg);
+    png_longjmp(png, 1);
 }
 
-static void chunk(Png *p, const char *type, const uint8_t *data, uint32_t n)
+static void on_warning(png_structp png, png_const_charp msg)
 {
-    uint8_t head[8], tail[4];
-    put32(head, n);
-    memcpy(head + 4, type, 4);
-    uLong crc = crc32(crc32(0L, Z_NULL, 0), head + 4, 4);
-    if (n) crc = crc32(crc, data, n);
-    put32(tail, (uint32_t)crc);
-    if (fwrite(head, 1, 8, p->f) != 8 || (n && fwrite(data, 1, n, p->f) != n) || fwrite(tail, 1, 4, p->f) != 4) p->bad = true;
+    (void)png, (void)msg; /* nothing botsim writes provokes one worth a line */
 }
 
-/* The compressed bytes so far out as one IDAT, unless there is room for
- * `need` more. */
-static void make_room(Png *p, size_t need)
+static const uint8_t *row_of(const Pixels *px, int y)
 {
-    if (p->z.n + need <= OUT_CHUNK) return;
-    chunk(p, "IDAT", p->out, (uint32_t)p->z.n);
-    p->z.n = 0;
-}
-
-static void feed(Png *p, const uint8_t *b, size_t n, size_t bpp)
-{
-    make_room(p, DRAW_DEFLATE_WORST(n));
-    draw_deflate_data(&p->z, b, n, bpp);
-}
-
-/* ---- rows ----------------------------------------------------------------- */
-
-static const uint32_t *row_of(const Pixels *px, int y)
-{
-    return (const uint32_t *)(const void *)(px->top + (ptrdiff_t)y * px->stride);
-}
-
-/* Byte-wise a - b of four bytes at once, no borrow crossing a byte. */
-static uint32_t sub_bytes(uint32_t a, uint32_t b)
-{
-    return ((a | 0x80808080u) - (b & 0x7f7f7f7fu)) ^ ((a ^ ~b) & 0x80808080u);
-}
-
-/* A word whose first three bytes in memory are w's R, G, B: on a
- * little-endian machine cairo's 0xAARRGGBB byte-swapped and shifted,
- * GL's R, G, B, A bytes as they are. */
-static uint32_t rgb_word(uint32_t w, DrawPngLayout layout)
-{
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    return layout == DRAW_PNG_CAIRO ? __builtin_bswap32(w) >> 8 : w;
-#else
-    uint8_t b[4] = { 0 };
-    if (layout == DRAW_PNG_CAIRO) b[0] = (uint8_t)(w >> 16), b[1] = (uint8_t)(w >> 8), b[2] = (uint8_t)w;
-    else memcpy(b, &w, 4);
-    uint32_t r;
-    memcpy(&r, b, 4);
-    return r;
-#endif
-}
-
-/* n differences of words (SSE2's byte-wise subtraction four pixels at a
- * time where there is SSE2), into d. */
-static void sub_words(const uint32_t *cur, const uint32_t *prev, uint32_t *d, int n)
-{
-    int x = 0;
-#ifdef __SSE2__
-    for (; x + 4 <= n; x += 4) {
-        __m128i a = _mm_loadu_si128((const __m128i *)(const void *)(cur + x));
-        __m128i b = _mm_loadu_si128((const __m128i *)(const void *)(prev + x));
-        _mm_storeu_si128((__m128i *)(void *)(d + x), _mm_sub_epi8(a, b));
-    }
-#endif
-    for (; x < n; x++) d[x] = sub_bytes(cur[x], prev[x]);
-}
-
-/* An opaque row y "up"-filtered (the first against a row of zeros) into
- * line, which has a byte to spare at its end: each pixel is stored as a
- * whole word, its fourth byte overwritten by the next pixel's first.
- * `tmp` holds a row of words. */
-static void opaque_line(const Pixels *px, int y, uint8_t *line, uint32_t *tmp)
-{
-    const uint32_t *cur = row_of(px, y), *prev = y ? row_of(px, y - 1) : NULL;
-    size_t n = (size_t)px->width * 3;
-    line[0] = FILTER_UP;
-    if (prev && memcmp(cur, prev, (size_t)px->width * 4) == 0) {
-        memset(line + 1, 0, n);
-        return;
-    }
-    const uint32_t *d = cur;
-    if (prev) sub_words(cur, prev, tmp, px->width), d = tmp;
-    uint8_t *o = line + 1;
-    for (int x = 0; x < px->width; x++, o += 3) {
-        uint32_t w = rgb_word(d[x], px->layout);
-        memcpy(o, &w, 4);
-    }
+    return px->top + (ptrdiff_t)y * px->stride;
 }
 
 /* cairo's unpremultiplying (cairo-png.c), to the same bytes. */
-static void unpremultiply(const uint32_t *row, int width, uint8_t *o)
+static void unpremultiply(const uint8_t *src, int width, uint8_t *o)
 {
     for (int x = 0; x < width; x++, o += 4) {
-        uint32_t p = row[x], al = p >> 24;
+        uint32_t p;
+        memcpy(&p, src + (size_t)x * 4, 4);
+        uint32_t al = p >> 24;
         if (al == 0) {
             o[0] = o[1] = o[2] = o[3] = 0;
             continue;
@@ -160,27 +75,13 @@ static void unpremultiply(const uint32_t *row, int width, uint8_t *o)
     }
 }
 
-/* A row with alpha: RGBA, "up"-filtered against `prev` (the row above,
- * unpremultiplied; zeros for the first), which becomes this row. */
-static void alpha_line(const Pixels *px, int y, uint8_t *line, uint8_t *prev)
-{
-    size_t n = (size_t)px->width * 4;
-    line[0] = FILTER_UP;
-    unpremultiply(row_of(px, y), px->width, line + 1);
-    for (size_t k = 0; k < n; k++) {
-        uint8_t v = line[1 + k];
-        line[1 + k] = (uint8_t)(v - prev[k]);
-        prev[k] = v;
-    }
-}
-
 /* Every alpha byte 0xff: the words ANDed four at a time, in four
  * independent chains. */
 static bool is_opaque(const Pixels *px)
 {
     if (px->layout == DRAW_PNG_GL) return true;
     for (int y = 0; y < px->height; y++) {
-        const uint32_t *r = row_of(px, y);
+        const uint32_t *r = (const uint32_t *)(const void *)row_of(px, y);
         uint32_t a[4] = { ~0u, ~0u, ~0u, ~0u };
         int x = 0;
         for (; x + 4 <= px->width; x += 4) a[0] &= r[x], a[1] &= r[x + 1], a[2] &= r[x + 2], a[3] &= r[x + 3];
@@ -190,35 +91,54 @@ static bool is_opaque(const Pixels *px)
     return true;
 }
 
-static int rows(Png *p, const Pixels *px)
+/* What libpng is told of the picture and of the rows it will be given. */
+static void describe(png_structp png, png_infop info, const Pixels *px)
 {
-    size_t bpp = px->alpha ? 4 : 3, n = (size_t)px->width * bpp;
-    uint8_t *line = malloc(n + 2), *prev = px->alpha ? calloc(n, 1) : NULL;
-    uint32_t *tmp = malloc((size_t)px->width * 4);
-    int rc = line && tmp && (prev || !px->alpha) ? 0 : -1;
-    for (int y = 0; y < px->height && rc == 0; y++) {
-        if (px->alpha) alpha_line(px, y, line, prev);
-        else opaque_line(px, y, line, tmp);
-        feed(p, line, n + 1, bpp);
+    png_set_IHDR(png, info, (png_uint_32)px->width, (png_uint_32)px->height, 8,
+                 px->alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_color_16 white = { .red = 0xff, .green = 0xff, .blue = 0xff, .gray = 0xff };
+    png_set_bKGD(png, info, &white); /* as cairo's writer says */
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+    png_set_compression_level(png, 1);
+    png_write_info(png, info);
+    if (px->alpha) return; /* rows made RGBA by unpremultiply */
+    bool little = true;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    little = false;
+#endif
+    if (px->layout == DRAW_PNG_GL || little) {
+        /* R,G,B,A bytes (GL) or B,G,R,A (cairo's words, little-endian) */
+        png_set_filler(png, 0, PNG_FILLER_AFTER);
+        if (px->layout == DRAW_PNG_CAIRO) png_set_bgr(png);
+    } else {
+        png_set_filler(png, 0, PNG_FILLER_BEFORE); /* A,R,G,B bytes */
     }
-    free(line);
-    free(prev);
-    free(tmp);
-    return rc;
 }
 
-static void head(Png *p, const Pixels *px)
+static int write_rows(FILE *f, const Pixels *px, uint8_t *line, Failure *fail)
 {
-    static const uint8_t sig[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
-    static const uint8_t white[6] = { 0, 0xff, 0, 0xff, 0, 0xff };
-    uint8_t ihdr[13] = { 0 };
-    put32(ihdr, (uint32_t)px->width);
-    put32(ihdr + 4, (uint32_t)px->height);
-    ihdr[8] = 8;                 /* bits a sample */
-    ihdr[9] = px->alpha ? 6 : 2; /* RGBA or RGB */
-    if (fwrite(sig, 1, 8, p->f) != 8) p->bad = true;
-    chunk(p, "IHDR", ihdr, 13);
-    chunk(p, "bKGD", white, 6);
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, fail, on_error, on_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (info == NULL) {
+        png_destroy_write_struct(&png, NULL);
+        snprintf(fail->msg, sizeof fail->msg, "out of memory");
+        return -1;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        return -1;
+    }
+    png_init_io(png, f);
+    describe(png, info, px);
+    for (int y = 0; y < px->height; y++) {
+        const uint8_t *r = row_of(px, y);
+        if (px->alpha) unpremultiply(r, px->width, line), r = line;
+        png_write_row(png, r);
+    }
+    png_write_end(png, NULL);
+    png_destroy_write_struct(&png, &info);
+    return 0;
 }
 
 int draw_png_write(FILE *f, const char *name, const uint8_t *top, int width, int height, ptrdiff_t stride,
@@ -226,24 +146,15 @@ int draw_png_write(FILE *f, const char *name, const uint8_t *top, int width, int
 {
     Pixels px = { top, stride, width, height, layout, false };
     px.alpha = !is_opaque(&px);
-    Png *p = calloc(1, sizeof *p);
-    if (p == NULL) {
+    uint8_t *line = px.alpha ? malloc((size_t)width * 4) : NULL;
+    Failure fail = { "" };
+    if (px.alpha && line == NULL) {
         snprintf(err, errlen, "%s: out of memory", name);
         return -1;
     }
-    p->f = f;
-    head(p, &px);
-    draw_deflate_begin(&p->z, p->out, OUT_CHUNK);
-    int rc = rows(p, &px);
-    if (rc == 0) {
-        make_room(p, 16);
-        draw_deflate_end(&p->z);
-        chunk(p, "IDAT", p->out, (uint32_t)p->z.n);
-        chunk(p, "IEND", NULL, 0);
-    }
-    bool bad = p->bad || ferror(f);
-    free(p);
-    if (rc != 0) snprintf(err, errlen, "%s: out of memory", name);
-    else if (bad) snprintf(err, errlen, "%s: cannot write", name);
-    return rc != 0 || bad ? -1 : 0;
+    int rc = write_rows(f, &px, line, &fail);
+    free(line);
+    if (rc == 0 && ferror(f)) rc = -1;
+    if (rc != 0) snprintf(err, errlen, "%s: %s", name, ferror(f) || !fail.msg[0] ? "cannot write" : fail.msg);
+    return rc;
 }

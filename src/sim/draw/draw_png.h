@@ -3,15 +3,14 @@
  * makes (draw.c's pictures and frames, render3d.c's 3D frames).
  *
  * cairo's own writer (libpng trying all five filters on every row, zlib at
- * its default level) was four fifths of a 2D frame's time.  This one
- * filters every row by the row above ("up": a frame's rows are mostly the
- * rows above them, which then become zeros), straight from the 32-bit
- * pixels, and compresses the rows as they are made with a deflate encoder
- * made for them (draw_deflate.h).  The pixels a reader decodes are
- * exactly those cairo's writer gave (the same colour type: RGB for an
- * opaque picture, RGBA with cairo's unpremultiplying otherwise; the same
- * bKGD chunk); the file is a little larger and made about ten times
- * faster.
+ * its default level) was four fifths of a 2D frame's time.  This one asks
+ * libpng for what suits frames: every row filtered by the row above ("up":
+ * a frame's rows are mostly the rows above them, which then become zeros)
+ * and zlib's fastest level, the pixels handed
+ * over as they lie in memory (cairo's 32-bit words or GL's bottom-up RGBA
+ * rows).  The pixels a reader decodes are exactly those cairo's writer
+ * gave (the same colour type: RGB for an opaque picture, RGBA with
+ * cairo's unpremultiplying otherwise; the same bKGD chunk).
  */
 #ifndef DRAW_PNG_H
 #define DRAW_PNG_H
