@@ -62,7 +62,10 @@ usage() {
 
 # ---- trial types ------------------------------------------------------------
 
-# type_info TYPE: sets MAP TRUTH CMDS UNTIL LOOPS NAV for a trial type.
+# type_info TYPE: sets MAP TRUTH CMDS UNTIL NAV for a trial type;
+# type_loops then LOOPS, the loops its truth has (a grep: only where it is
+# wanted, not for every plain trial).
+type_loops() { LOOPS=$(grep -c '^loop ' "$TRUTH"); }
 type_info() {
     CMDS=""
     NAV=0
@@ -73,7 +76,6 @@ type_info() {
     vansconav) MAP=$ROOT/maps/vansco.map TRUTH=$ROOT/maps/vansco.truth CMDS=$ROOT/maps/vansco.commands UNTIL=4000 NAV=2 ;;
     *) die "unknown trial type '$1' (loop, vansco, loopnav, vansconav)" ;;
     esac
-    LOOPS=$(grep -c '^loop ' "$TRUTH")
 }
 
 # fault_args FAULT LEVEL: botsim's options for a condition.
@@ -97,6 +99,7 @@ trial_cmd() {
     [ -n "$f" ] && c="$c $f"
     r=$OUT/reports/$1+$2+$3+$4.json
     if [ "$NAV" -gt 0 ]; then
+        type_loops
         u=""
         [ "$NAV" -eq 2 ] && u="--unknown"
         echo "sh $ROOT/tests/navtrial.sh --after-map $LOOPS $r --pairs ${NAV_PAIRS:-10} --seed $4 --jobs 1 $u -- $c"
@@ -112,14 +115,17 @@ if [ "${1:-}" = "--one" ]; then
     id="$1+$2+$3+$4"
     t0=$(date +%s)
     cmd=$(trial_cmd "$@")
-    rm -f "$OUT/logs/$id.err"
-    if $cmd 2>"$OUT/logs/$id.err"; then
+    # the trial's stderr is kept in memory and written out only if it
+    # fails: no file to make and remove for each of the thousands that
+    # pass (processes are a good share of a short trial's cost)
+    exec 3>&1
+    if err=$($cmd 2>&1 >&3); then
         rc=0
-        rm -f "$OUT/logs/$id.err"
+        [ ! -e "$OUT/logs/$id.err" ] || rm -f "$OUT/logs/$id.err" # an earlier failure's, with --resume
     else
         rc=$?
         rm -f "$OUT/reports/$id.json"
-        echo "exit status $rc: $cmd" >>"$OUT/logs/$id.err"
+        { [ -z "$err" ] || printf '%s\n' "$err"; echo "exit status $rc: $cmd"; } >"$OUT/logs/$id.err"
     fi
     echo "$id $rc $(( $(date +%s) - t0 ))" >>"$OUT/done.log"
     exit 0
@@ -200,6 +206,7 @@ summarize() {
     [ -r "$OUT/trials.tsv" ] || die "no $OUT/trials.tsv: nothing was planned there"
     for t in $(cut -f1 "$OUT/trials.tsv" | sort -u); do
         type_info "$t"
+        type_loops
         echo "$t $LOOPS $NAV"
     done >"$OUT/types.txt"
     awk -v out="$OUT" -f - "$OUT/types.txt" "$OUT/trials.tsv" <<'AWK'
