@@ -39,6 +39,7 @@
 #include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "bench_stat.h"
 
 static const char *botsim;
 
@@ -57,18 +58,6 @@ static double cpu_of(char *const argv[])
     struct rusage ru;
     if (wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
     return ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 + ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
 }
 
 /* ---- start-up ------------------------------------------------------------ */
@@ -91,7 +80,7 @@ static int startup(void)
         }
     }
     for (int k = 0; k < 3; k++) {
-        double m = median(t[k], RUNS);
+        double m = bench_median(t[k], RUNS);
         printf("botsim: start-up, %-32s %6.2f ms of CPU median, %6.2f best (%d runs in turns)\n", what[k], m * 1e3,
                t[k][0] * 1e3, RUNS);
     }
@@ -121,7 +110,7 @@ static int job(const char *dir)
     }
     if (f) fclose(f);
     unlink(rep);
-    double m = median(t, RUNS);
+    double m = bench_median(t, RUNS);
     printf("botsim: the vansco job, %.1f s simulated: real-time factor by CPU time %.0fx median, %.0fx best (%d runs; %.0f ns a simulated ms)\n",
            sim_s, sim_s / m, sim_s / t[0], RUNS, m / (sim_s * 1000) * 1e9);
     return 0;
@@ -178,7 +167,7 @@ static int frames(const char *map, const char *dir)
         d3[r] = (c - b) / n3;
     }
     printf("botsim: frames, %-10s 2D %6.2f ms of CPU a frame, 3D (800 x 600) %6.2f ms (medians of %d rounds of %d frames)\n",
-           map, median(d2, ROUNDS) * 1e3, median(d3, ROUNDS) * 1e3, ROUNDS, n2);
+           map, bench_median(d2, ROUNDS) * 1e3, bench_median(d3, ROUNDS) * 1e3, ROUNDS, n2);
     return 0;
 }
 

@@ -30,6 +30,7 @@
 #include "bench_qt_box2d.h"
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "bench_stat.h"
 
 /* cm: Box2D's float distances against the tree's doubles (a float's step
  * at 128 m is 0.0015 cm, and its intersection arithmetic rounds more) */
@@ -227,18 +228,6 @@ static Agree box2d_agree(const Caster *c, const Ray *rays, size_t n, double len)
     return a;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
-
 #define ROUNDS 7
 #define NRAYS 100000
 
@@ -257,9 +246,9 @@ static void bench_len(const Caster *c, const Ray *rays, size_t nbrute, double le
         ratio_x[r] = c->box ? rt[r] / rx[r] : 0;
     }
     rate(c, M_TREE, rays, nbrute, len, &cs); /* the brute-force rays, through the tree */
-    printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s (%5.0fx)", len, median(rt, ROUNDS) / 1e6,
-           median(rb, ROUNDS) / 1e6, median(ratio_b, ROUNDS));
-    if (c->box) printf("  Box2D %5.2f M/s (%4.1fx)", median(rx, ROUNDS) / 1e6, median(ratio_x, ROUNDS));
+    printf("qt:   %3.0f cm rays: tree %6.2f M/s  brute %8.4f M/s (%5.0fx)", len, bench_median(rt, ROUNDS) / 1e6,
+           bench_median(rb, ROUNDS) / 1e6, bench_median(ratio_b, ROUNDS));
+    if (c->box) printf("  Box2D %5.2f M/s (%4.1fx)", bench_median(rx, ROUNDS) / 1e6, bench_median(ratio_x, ROUNDS));
     printf("\n");
     printf("qt:                same answers: brute force %s on %zu rays", cs == cb ? "yes" : "NO", nbrute);
     if (c->box) {

@@ -48,6 +48,7 @@
 #include "sim/world/qt.h"
 #include "sim/run/session.h"
 #include "sim/sim.h"
+#include "bench_stat.h"
 
 static double cpu_now(void)
 {
@@ -142,12 +143,6 @@ static int run(const MapWorld *w, Qt *qt, const SimRobot *r, Result *out)
     return rc;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* ---- scale: the floor tiled -------------------------------------------------- */
 
 #define TILE_X 2450
@@ -203,7 +198,7 @@ static int scale(const SimRobot *r)
             qt_free(qt[k]);
             map_world_free(&w[k]);
         }
-        qsort(load[k], TIMES, sizeof *load[k], cmp_double);
+        qsort(load[k], TIMES, sizeof *load[k], bench_cmp_double);
     }
     for (int i = 0; i < TURNS; i++) {
         for (int k = 0; k < 2; k++) {
@@ -211,7 +206,7 @@ static int scale(const SimRobot *r)
             cpu[k][i] = res[k].cpu_s;
         }
     }
-    for (int k = 0; k < 2; k++) qsort(cpu[k], TURNS, sizeof *cpu[k], cmp_double);
+    for (int k = 0; k < 2; k++) qsort(cpu[k], TURNS, sizeof *cpu[k], bench_cmp_double);
     printf("sim: scale: vansco.map %zu segments parsed and built in %.1f ms; tiled 5 x 7, %zu segments, in %.1f ms (CPU, median of %d)\n",
            w[0].nseg, load[0][TIMES / 2] * 1e3, w[1].nseg, load[1][TIMES / 2] * 1e3, TIMES);
     printf("sim: scale: the job, in turns: real-time factor by CPU time %.0fx on the tiled floor, %.0fx on vansco.map (medians of %d); %s\n",
@@ -256,8 +251,8 @@ int main(int argc, char **argv)
         wall[i] = res.wall_s;
         cpu[i] = res.cpu_s;
     }
-    qsort(wall, RUNS, sizeof *wall, cmp_double);
-    qsort(cpu, RUNS, sizeof *cpu, cmp_double);
+    qsort(wall, RUNS, sizeof *wall, bench_cmp_double);
+    qsort(cpu, RUNS, sizeof *cpu, bench_cmp_double);
     printf("sim: vansco.map, vansco.commands, topo AI, noise 1, 1 ms ticks, no frames: %u nodes, %u loops closed\n",
            res.nodes, res.loops);
     printf("sim: %.1f s simulated (%.0f ticks), %d runs: wall %.3f s best, %.3f s median; CPU %.3f s best, %.3f s median\n",
