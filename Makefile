@@ -80,7 +80,8 @@ endif
 # ---------------------------------------------------------------------------
 # Debian packages, and why each is needed (docs/build.md says more):
 #   libccd-dev      convex collision of the robot body (simulator)
-#   libcairo2-dev   2D drawing, PNG/SVG/PDF output (mapedit, botsim, botmon)
+#   libcairo2-dev   2D drawing, SVG/PDF output (mapedit, botsim, botmon)
+#   libpng-dev      the frames' PNG writer (src/sim/draw/draw_png.c: libpng, zlib at level 1)
 #   libosmesa6-dev  offscreen OpenGL for the 3D frames (botsim --3d)
 #   libcmocka-dev   unit tests and mocks
 #   pkg-config      finding the above
@@ -94,7 +95,7 @@ endif
 #   ffmpeg          ffprobe, which the video test reads a written video back with
 #   chromium chromium-driver  headless Chromium and its WebDriver, the live view's browser test
 #   python3         the browser test's WebDriver client and the view scenarios (standard library only)
-DEBS := libccd-dev libcairo2-dev libosmesa6-dev libcmocka-dev pkg-config \
+DEBS := libccd-dev libcairo2-dev libpng-dev libosmesa6-dev libcmocka-dev pkg-config \
         gcc-avr avr-libc clang libclang-rt-14-dev valgrind libbox2d-dev g++ libmicrohttpd-dev \
         libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg chromium chromium-driver python3
 
@@ -134,7 +135,7 @@ $(BUILD)/.deps-ok: Makefile
 define lazy_pkg
 $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo libpng osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 $(eval $(call lazy_pkg,BOX2D_CFLAGS,--cflags box2d))
 $(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
@@ -146,7 +147,7 @@ $(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
 # words; tests/scenarios/lib_deps.sh checks every include and every symbol
 # against it (`make print-libs` prints it for that check).
 
-LIBS := run board draw sim world view apihost os c167 link api ai
+LIBS := run board draw video sim world view apihost os c167 link api ai
 
 LIB_DIR_api     := src/api
 LIB_DIR_link    := src/api/link
@@ -156,6 +157,7 @@ LIB_DIR_world   := src/sim/world
 LIB_DIR_sim     := src/sim
 LIB_DIR_draw    := src/sim/draw
 LIB_DIR_run     := src/sim/run
+LIB_DIR_video   := src/sim/video
 LIB_DIR_os      := src/os
 LIB_DIR_c167    := src/os/port/host/c167
 LIB_DIR_board   := src/os/port/host/board
@@ -171,13 +173,14 @@ LIB_USES_draw    := sim world apihost api
 LIB_USES_os      := c167 link api
 LIB_USES_c167    :=
 LIB_USES_board   := os c167 apihost link api
-LIB_USES_run     := draw sim world board view os c167 apihost link api
+LIB_USES_run     := draw video sim world board view os c167 apihost link api
+LIB_USES_video   := apihost
 LIB_USES_view    := apihost link api
 
 LIB_PKG_sim  := ccd
-LIB_PKG_draw := cairo osmesa
+LIB_PKG_draw := cairo libpng osmesa
 LIB_PKG_view := libmicrohttpd
-LIB_PKG_run  := libavformat libavcodec libswscale libavutil
+LIB_PKG_video := libavformat libavcodec libswscale libavutil
 
 # Sources a build makes: the live view's page, embedded into libview as a
 # C array (the page stays a real file, src/tools/view/view.html).
@@ -197,9 +200,15 @@ TOOLS := $(basename $(notdir $(wildcard src/tools/*.c)))
 TOOL_USES_mapedit   := draw world view apihost
 TOOL_USES_botsim    := run
 # botsim loads its AI at run time (src/sim/run/aiload.c): it exports the
-# robot_api.h calls, and only those, for the AI's shared object to call.
-TOOL_LDFLAGS_botsim := -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist
-TOOL_DEPS_botsim    := $(B)/robot_api.dynlist
+# robot_api.h calls for the AI's shared object to call.  It reaches the
+# drawing, the video and the live view only through plugins (PLUGINS
+# below), loaded when a run asks for a picture, a frame, a video or
+# --serve: it links neither libdraw, libvideo nor libview nor their
+# packages (TOOL_LOADS), and exports what the plugins call back.
+TOOL_LOADS_botsim   := draw video view
+TOOL_LDFLAGS_botsim = -pthread -Wl,--dynamic-list=$(B)/robot_api.dynlist -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+TOOL_LTO_botsim = $(LTO)
+TOOL_DEPS_botsim    := $(B)/robot_api.dynlist $(B)/plugin_host.dynlist
 TOOL_USES_botmon    := draw world view apihost link
 TOOL_USES_plotsweep := apihost
 TOOL_PKG_plotsweep  := cairo
@@ -209,6 +218,10 @@ TOOL_PKG_plotsweep  := cairo
 uses_all = $(foreach u,$(LIB_USES_$(1)),$(u) $(call uses_all,$(u)))
 libs_for = $(filter $(1) $(foreach l,$(1),$(call uses_all,$(l))),$(LIBS))
 pkgs_for = $(sort $(foreach l,$(call libs_for,$(1)),$(LIB_PKG_$(l))))
+# tool_libs T: the libraries program T links (its TOOL_USES with all they
+# use, less those it only loads as plugins); tool_pkgs T: their packages.
+tool_libs = $(filter-out $(TOOL_LOADS_$(1)),$(call libs_for,$(TOOL_USES_$(1))))
+tool_pkgs = $(sort $(foreach l,$(call tool_libs,$(1)),$(LIB_PKG_$(l))))
 lib_file = $(B)/lib/lib$(1).a
 
 .PHONY: print-libs
@@ -269,10 +282,30 @@ $(foreach l,$(PORT_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_
 $(foreach l,$(C99_LIBS),$(eval $(call obj,$(call lib_src,$(l))): STD := $(PORT_STD)))
 STD := $(HOST_STD)
 
+# Link-time optimization for botsim: the libraries' and the programs'
+# objects carry their compiler's intermediate code beside the machine code
+# (fat objects: every other program links the machine code as before), and
+# botsim's link inlines across the modules (the session's many small calls
+# of the simulator's, the radio's and the link's accessors every
+# millisecond, the simulator's own between its models): some 20% of a
+# run's CPU time.  The arithmetic does not change: C11 mode keeps
+# -ffp-contract=off, and nothing else is relaxed, so runs stay bit for bit
+# the same.  Every other link says -fno-lto (gcc would otherwise optimize
+# any link of such objects whole, and slowly): bench_sim's too, whose
+# wrappers (--wrap) would not see the calls LTO resolves inside its code;
+# bench_botsim times botsim as built.  The sanitizer build has none.
+LTO := -flto=auto -ffat-lto-objects
+NO_LTO := -fno-lto
+ifeq ($(SAN),1)
+  LTO :=
+  NO_LTO :=
+endif
+LTO_OBJ = $(call obj,$(LIB_SRC) $(addprefix src/tools/,$(addsuffix .c,$(TOOLS))))
+
 $(B)/obj/%.o: %.c | $(BUILD)/.deps-ok
 	@mkdir -p $(@D)
 	$(say) CC $<
-	$(Q)$(CC) $(STD) $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(Q)$(CC) $(STD) $(OPT) $(if $(filter $@,$(LTO_OBJ)),$(LTO)) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 # C++ only where a benchmark's peer is a C++ library (tests/bench/*.cc).
 CXX_WARN := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wformat=2 -Wundef
@@ -315,14 +348,15 @@ $(B)/obj/empty.o: | $(BUILD)/.deps-ok
 LDFLAGS_ALL := -Wl,--as-needed
 pkg_libs = $(if $(strip $(1)),$(shell $(PKG_CONFIG) --libs $(1)))
 
-# A program links its own libraries (TOOL_USES) and their packages only:
-# botmon and mapedit neither link libccd nor OSMesa, and no program links
-# cmocka.
+# A program links its own libraries (TOOL_USES, less TOOL_LOADS) and their
+# packages only: botmon and mapedit neither link libccd nor OSMesa, botsim
+# neither cairo nor OSMesa nor FFmpeg (its plugins do), and no program
+# links cmocka.
 define tool_rule
-$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call libs_for,$(TOOL_USES_$(1))),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
+$(B)/bin/$(1): $(B)/obj/src/tools/$(1).o $(foreach l,$(call tool_libs,$(1)),$(call lib_file,$(l))) $(SAN_OBJ) $(TOOL_DEPS_$(1))
 	@mkdir -p $$(@D)
 	$$(say) LINK $$@
-	$$(Q)$$(CC) $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call pkgs_for,$(TOOL_USES_$(1))) $(TOOL_PKG_$(1))) -lm -o $$@
+	$$(Q)$$(CC) $$(OPT) $$(or $$(TOOL_LTO_$(1)),$$(NO_LTO)) $$(SANFLAGS) $(LDFLAGS_ALL) $(TOOL_LDFLAGS_$(1)) $$(filter %.o %.a,$$^) $$(call pkg_libs,$(call tool_pkgs,$(1)) $(TOOL_PKG_$(1))) -lm -o $$@
 endef
 $(foreach t,$(TOOLS),$(eval $(call tool_rule,$(t))))
 
@@ -354,6 +388,54 @@ endef
 $(foreach a,$(BUILTIN_AIS),$(eval $(call ai_so_rule,$(a))))
 -include $(patsubst %.o,%.d,$(call pic,$(foreach a,$(BUILTIN_AIS),$(call ai_so_src,$(a)))))
 
+# ---------------------------------------------------------------------------
+# Plugins (src/sim/run/plugin.h; docs/build.md): what botsim loads with
+# dlopen only when a run asks for it, each $(B)/lib/navbot/NAME.so (PREFIX/
+# lib/navbot/ installed, beside the AIs' ai/): some of a library's sources
+# compiled again position-independent (into $(B)/plugin/) and linked with
+# their own packages; a version script exports the plugin's table,
+# NAME_plugin, and nothing else.  What the plugins call back into the
+# program (the output writer, the map's bounds) every program that may
+# load them exports: plugin_host.dynlist, the names the plugins' objects
+# leave undefined that the host libraries define.
+PLUGINS := draw render3d video view
+PLUGIN_SRC_draw     := src/sim/draw/draw.c src/sim/draw/draw_png.c src/sim/draw/draw_plugin.c
+PLUGIN_SRC_render3d := src/sim/draw/render3d.c src/sim/draw/draw_png.c src/sim/draw/render3d_plugin.c
+PLUGIN_SRC_video    := src/sim/video/video.c src/sim/video/video_plugin.c
+PLUGIN_SRC_view     := src/tools/view/view_http.c src/tools/view/view_hub.c src/tools/view/view_plugin.c $(LIB_GEN_view)
+PLUGIN_PKG_draw     := cairo libpng
+PLUGIN_PKG_render3d := osmesa libpng
+PLUGIN_PKG_video    := libavformat libavcodec libswscale libavutil
+PLUGIN_PKG_view     := libmicrohttpd
+PLUGIN_SO := $(foreach p,$(PLUGINS),$(B)/lib/navbot/$(p).so)
+plugin_obj = $(patsubst %.c,$(B)/plugin/%.o,$(PLUGIN_SRC_$(1)))
+PLUGIN_OBJ := $(foreach p,$(PLUGINS),$(call plugin_obj,$(p)))
+PLUGIN_HOST_LIBS = $(foreach l,$(filter-out $(TOOL_LOADS_botsim),$(HOST_LIBS)),$(call lib_file,$(l)))
+
+$(B)/plugin/%.o: %.c | $(BUILD)/.deps-ok
+	@mkdir -p $(@D)
+	$(say) CC $<
+	$(Q)$(CC) $(HOST_STD) -fPIC $(OPT) $(WARN) $(SANFLAGS) $(CPPFLAGS) $(PKG_CFLAGS) $(DEPFLAGS) -c $< -o $@
+
+define plugin_rule
+$(B)/lib/navbot/$(1).so: $(call plugin_obj,$(1))
+	@mkdir -p $$(@D)
+	$$(say) LINK $$@
+	$$(Q)echo '{ global: $(1)_plugin; local: *; };' >$$@.ver
+	$$(Q)$$(CC) -shared $$(OPT) $$(SANFLAGS) $(LDFLAGS_ALL) -Wl,--version-script=$$@.ver $$^ \
+	  $$(call pkg_libs,$(PLUGIN_PKG_$(1))) -lm -o $$@
+	@rm -f $$@.ver
+endef
+$(foreach p,$(PLUGINS),$(eval $(call plugin_rule,$(p))))
+-include $(PLUGIN_OBJ:.o=.d)
+
+$(B)/plugin_host.dynlist: $(PLUGIN_OBJ) $(PLUGIN_HOST_LIBS)
+	@mkdir -p $(@D)
+	$(Q)nm -g --defined-only $(PLUGIN_HOST_LIBS) | awk 'NF == 3 { print $$3 }' | LC_ALL=C sort -u >$@.defs
+	$(Q)nm -u $(PLUGIN_OBJ) | awk '$$1 == "U" { print $$2 }' | LC_ALL=C sort -u | LC_ALL=C comm -12 - $@.defs | \
+	  awk 'BEGIN { print "{" } { print "  " $$1 ";" } END { print "};" }' >$@.tmp && mv $@.tmp $@
+	@rm -f $@.defs
+
 # Unit suites, benchmarks and fuzz replays link every host library (a test
 # may reach into any layer); AI suites link the cmocka mock of robot_api.h
 # and libai alone.
@@ -361,17 +443,20 @@ HOST_LIB_FILES := $(foreach l,$(HOST_LIBS),$(call lib_file,$(l)))
 HOST_LDLIBS = $(call pkg_libs,$(call pkgs_for,run)) -lm
 unit_lib = $(word 2,$(subst _, ,$(notdir $(1))))
 MOCK_OBJ := $(call obj,$(MOCK_SRC))
-$(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ)
+# They export what the plugins call back, as botsim does, so that a
+# session drawing through them (test_run_session's frames) finds it.
+PLUGIN_HOST_LD := -Wl,--dynamic-list=$(B)/plugin_host.dynlist
+$(B)/tests/%: $(B)/obj/tests/unit/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(MOCK_OBJ) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $< $(SAN_OBJ) $(WRAP_$*) \
+	$(Q)$(CC) $(OPT) $(NO_LTO) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(SAN_OBJ) $(WRAP_$*) \
 	  $(if $(filter ai,$(call unit_lib,$*)),$(MOCK_OBJ) $(call lib_file,ai),$(call lib_file,ai) $(HOST_LIB_FILES)) \
 	  $(HOST_LDLIBS) $(CMOCKA_LIBS) -o $@
 
-$(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ)
+$(B)/bench/%: $(B)/obj/tests/bench/%.o $(HOST_LIB_FILES) $(call lib_file,ai) $(SAN_OBJ) $(B)/plugin_host.dynlist
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(SANFLAGS) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
+	$(Q)$(if $(PEER_$*),$(CXX),$(CC)) $(OPT) $(NO_LTO) $(SANFLAGS) $(PLUGIN_HOST_LD) $< $(PEER_$*) $(WRAP_$*) $(SAN_OBJ) $(call lib_file,ai) $(HOST_LIB_FILES) \
 	  $(PEER_LIBS_$*) $(HOST_LDLIBS) -o $@
 
 # bench_qt casts its rays through Box2D too, in C++ (linked by g++).
@@ -392,7 +477,7 @@ WRAP_test_os_e2e := -Wl,--wrap=pathway_classify
 $(B)/fuzz-replay/%: $(B)/obj/tests/fuzz/%.o $(B)/obj/tests/fuzz/replay_main.o $(SAN_OBJ) $(HOST_LIB_FILES)
 	@mkdir -p $(@D)
 	$(say) LINK $@
-	$(Q)$(CC) $(OPT) $(SANFLAGS) $(filter %.o,$^) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
+	$(Q)$(CC) $(OPT) $(NO_LTO) $(SANFLAGS) $(filter %.o,$^) $(HOST_LIB_FILES) $(HOST_LDLIBS) -o $@
 
 FUZZ_CC ?= clang
 FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -O1 -g
@@ -411,7 +496,7 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_LIB_SRC) tests/san_hooks.c | $(BUILD)/.de
 .PHONY: all build demo test unit scenarios bench portcheck fuzz clean
 all: build
 
-build: $(ALL_LIBS) $(BINS) $(AI_SO) $(UNITS) $(BENCHES) $(REPLAYS)
+build: $(ALL_LIBS) $(BINS) $(AI_SO) $(PLUGIN_SO) $(UNITS) $(BENCHES) $(REPLAYS)
 
 demo: all
 	@NAVBOT_BIN=$(abspath $(B)/bin) sh tests/demo.sh
@@ -433,16 +518,16 @@ RUN_TESTS = NAVBOT_BIN=$(abspath $(B)/bin) NAVBOT_TESTS=$(abspath $(B)/tests) sh
 .PHONY: san-build san-units
 san-build: | $(BUILD)/.deps-ok
 	+$(Q)$(MAKE) --no-print-directory SAN=1 san-units
-san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO)
+san-units: $(UNITS) $(REPLAYS) $(BINS) $(AI_SO) $(PLUGIN_SO)
 
 test: build $(PORT_OBJ) $(if $(SAN_PASS),san-build)
 	@$(PORTCHECK)
 	@$(RUN_TESTS) $(UNITS) $(REPLAYS) $(SCENARIOS) $(SAN_PASS)
 
-unit: $(UNITS)
+unit: $(UNITS) $(PLUGIN_SO)
 	@$(RUN_TESTS) $(UNITS)
 
-scenarios: $(BINS) $(ALL_LIBS)
+scenarios: $(BINS) $(ALL_LIBS) $(AI_SO) $(PLUGIN_SO)
 	@$(RUN_TESTS) $(SCENARIOS)
 
 bench: all $(PORT_OBJ)
@@ -559,6 +644,7 @@ firmware-size: $(PORT_OBJ)
 # ---------------------------------------------------------------------------
 # Install (docs/your-ai.md, docs/build.md): the programs, navbot's two
 # headers (what an AI of one's own is written against), the built-in AIs,
+# botsim's plugins (draw.so, render3d.so, video.so, view.so in PREFIX/lib/navbot),
 # the robot and beam models with the maps (found by the installed botsim
 # without --robot), the example AIs' sources to copy, and navbot.pc for
 # `pkg-config --cflags navbot`.  `make uninstall` removes exactly these.
@@ -567,12 +653,13 @@ DESTDIR ?=
 I_BIN := $(DESTDIR)$(PREFIX)/bin
 I_INC := $(DESTDIR)$(PREFIX)/include/navbot
 I_AI := $(DESTDIR)$(PREFIX)/lib/navbot/ai
+I_PLUGIN := $(DESTDIR)$(PREFIX)/lib/navbot
 I_PC := $(DESTDIR)$(PREFIX)/lib/pkgconfig
 I_SHARE := $(DESTDIR)$(PREFIX)/share/navbot
 INSTALL_MAPS := $(wildcard maps/*.map maps/*.truth maps/*.commands maps/floors/*)
 INSTALL_EXAMPLES := $(wildcard src/ai/examples/*/*)
 INSTALL_FILES = $(addprefix $(I_BIN)/,$(TOOLS)) $(I_INC)/robot_api.h $(I_INC)/robot_ai.h \
-  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(I_PC)/navbot.pc \
+  $(addprefix $(I_AI)/,$(addsuffix .so,$(BUILTIN_AIS))) $(addprefix $(I_PLUGIN)/,$(addsuffix .so,$(PLUGINS))) $(I_PC)/navbot.pc \
   $(patsubst maps/%,$(I_SHARE)/maps/%,$(INSTALL_MAPS)) \
   $(patsubst src/ai/examples/%,$(I_SHARE)/examples/%,$(INSTALL_EXAMPLES))
 
@@ -593,11 +680,12 @@ endef
 export NAVBOT_PC
 
 .PHONY: install uninstall
-install: $(BINS) $(AI_SO)
+install: $(BINS) $(AI_SO) $(PLUGIN_SO)
 	@mkdir -p $(I_BIN) $(I_INC) $(I_AI) $(I_PC) $(I_SHARE)/maps/floors
 	$(Q)for t in $(TOOLS); do install -m 755 $(B)/bin/$$t $(I_BIN)/$$t; done
 	$(Q)install -m 644 include/robot_api.h include/robot_ai.h $(I_INC)/
 	$(Q)for a in $(BUILTIN_AIS); do install -m 644 $(B)/lib/navbot/ai/$$a.so $(I_AI)/$$a.so; done
+	$(Q)for p in $(PLUGINS); do install -m 644 $(B)/lib/navbot/$$p.so $(I_PLUGIN)/$$p.so; done
 	$(Q)for f in $(INSTALL_MAPS); do install -m 644 $$f $(I_SHARE)/$$f; done
 	$(Q)for f in $(INSTALL_EXAMPLES); do d=$(I_SHARE)/examples/$${f#src/ai/examples/}; \
 	  mkdir -p $$(dirname $$d); install -m 644 $$f $$d; done
