@@ -159,7 +159,7 @@ mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 # (--ai), made in build/large (or brought up to date) first.
 LARGE=$ROOT/build/large/lib/navbot/ai/topo.so
 if echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
-    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "$LARGE" >&2 ||
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "${LARGE#"$ROOT"/}" >&2 ||
         die "cannot build the large-pool AI ($LARGE)"
 fi
 export FLOORS_OUT="$OUT" FLOORS_BIN="$BIN" FLOORS_LARGE="$LARGE"

@@ -436,7 +436,7 @@ mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 echo "$plan" | expand >"$OUT/trials.tsv.new" || exit 2
 # floors too large for the default graph pool run the AI built with a larger one
 if cut -f1 "$OUT/trials.tsv.new" | sort -u | while read -r t; do type_info "$t"; [ -n "$TAI" ] && echo x; done | grep -q x; then
-    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "$LARGE_AI" >&2 ||
+    make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "${LARGE_AI#"$ROOT"/}" >&2 ||
         die "cannot build the large-pool AI ($LARGE_AI)"
 fi
 mv "$OUT/trials.tsv.new" "$OUT/trials.tsv"
