@@ -70,7 +70,8 @@ typedef struct Odo {
     int32_t turn_rot;     /* mdeg the mouse saw during it */
     bool grid_set;        /* the building's grid has been seen */
     int32_t grid;         /* its direction, mdeg, 0..90000 */
-    int32_t grid_run;     /* mm of straight wall seen before it is set */
+    int32_t grid_run;     /* mm of straight wall seen along it (weighted) */
+    int32_t alt, alt_run; /* a second candidate: walls not along the grid, and how much of them */
     bool grid_early;      /* the last grid sample came before the first turn */
     int32_t turns;        /* turns on the spot of 45 degrees or more made */
 } Odo;
@@ -127,6 +128,7 @@ void ai_odo_init(void)
     odo.turning = false;
     odo.grid_set = false;
     odo.grid = odo.grid_run = 0;
+    odo.alt = odo.alt_run = 0;
     odo.grid_early = false;
     odo.turns = 0;
 }
@@ -270,6 +272,37 @@ int32_t ai_odo_rot(void) { return odo.rot; }
 #define GRID_GAIN 64
 #define GRID_TURNS 8      /* a wall seen after 8 turns counts half as much as one before any */
 
+/* A wall not along the grid: a candidate of its own.  The first straight
+ * wall seen sets the grid, and one that read a few degrees out (a line
+ * through staggered cubicle faces, a door leaf) would hold it there for
+ * good, every true wall being too far off it to count: so the walls off
+ * the grid are gathered too, the most of them by length in one second
+ * candidate (each that fits neither takes from it, the majority vote of
+ * a stream), and when that candidate has more wall behind it than the
+ * grid, it is the grid, and the old one keeps half its weight (so that
+ * one more wall of it does not swap them back). */
+static void grid_other(int32_t m, int32_t wt)
+{
+    int32_t gap = m - odo.alt;
+    if (gap > 45000) gap -= 90000;
+    if (gap < -45000) gap += 90000;
+    if (odo.alt_run > 0 && gap < GRID_NEAR && gap > -GRID_NEAR) {
+        odo.alt_run += wt;
+        odo.alt = (odo.alt + gap * wt / odo.alt_run + 90000) % 90000;
+    } else if (odo.alt_run <= wt) {
+        odo.alt = m;
+        odo.alt_run = wt;
+    } else {
+        odo.alt_run -= wt;
+    }
+    if (odo.alt_run <= odo.grid_run) return;
+    int32_t g = odo.grid, r = odo.grid_run;
+    odo.grid = odo.alt;
+    odo.grid_run = odo.alt_run;
+    odo.alt = g;
+    odo.alt_run = r / 2; /* outvoted: it must win more than its share back */
+}
+
 bool ai_odo_grid_wall(int32_t wall, int32_t mm, int32_t *axis)
 {
     int32_t m = ai_norm(wall) % 90000;
@@ -292,6 +325,8 @@ bool ai_odo_grid_wall(int32_t wall, int32_t mm, int32_t *axis)
     } else if (gap < GRID_NEAR && gap > -GRID_NEAR) {
         odo.grid_run += wt;
         odo.grid = (odo.grid + gap * wt / odo.grid_run + 90000) % 90000;
+    } else {
+        grid_other(m, wt);
     }
     if (!odo.grid_set) {
         bool early = odo.rot < 45000 && odo.rot > -45000;
@@ -316,6 +351,7 @@ void ai_odo_grid_reset(void)
 {
     odo.grid_set = false;
     odo.grid_run = 0;
+    odo.alt_run = 0;
     odo.rot = 0; /* "early" again: the heading is as good as at the start */
     odo.grid_early = true;
 }

@@ -333,6 +333,33 @@ static void test_grid(void **state)
     assert_false(ai_odo_grid(&g));
 }
 
+/* A first wall that read 10 degrees out (a line through staggered faces)
+ * sets the grid, but the walls along the true grid, more of them by
+ * length, outvote it, whatever else comes between them; until then they
+ * correct nothing. */
+static void test_grid_outvoted(void **state)
+{
+    (void)state;
+    int32_t g, axis = 0;
+    for (int i = 0; i < 300; i++) ai_odo_grid_wall(80000, 10, &axis);
+    assert_true(ai_odo_grid(&g));
+    assert_int_equal(g, 80000);
+    ai_odo_set_heading(500);
+    bool swapped = false;
+    for (int i = 0; i < 40 && !swapped; i++) {
+        assert_false(ai_odo_grid_wall(45000, 50, &axis)); /* a slanted wing */
+        swapped = ai_odo_grid_wall(500, 300, &axis);
+        if (!swapped) assert_int_equal(ai_odo_heading(), 500);
+    }
+    assert_true(swapped);
+    assert_true(ai_odo_grid(&g));
+    assert_true(g >= 0 && g < 1000);
+    /* and the true grid stays: one more short wrong reading does not undo it */
+    assert_false(ai_odo_grid_wall(80000, 300, &axis));
+    assert_true(ai_odo_grid(&g));
+    assert_true(g >= 0 && g < 1000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -348,6 +375,7 @@ int main(void)
         cmocka_unit_test_setup(test_turn_by_encoders, setup),
         cmocka_unit_test_setup(test_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_grid, setup),
+        cmocka_unit_test_setup(test_grid_outvoted, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
