@@ -1138,6 +1138,15 @@ static void peek_step(void)
 bool ai_map_step(void)
 {
     if (!mp.running) return false;
+#ifdef AI_DEBUG
+    static MapState said = MS_IDLE;
+    if (mp.state != said) {
+        AI_SAY3("ms", mp.state, said, 0); /* the mapper's state as it changes, and what the IRs read then */
+        AI_SAY3("ir", (int32_t)IRGetLeftD() * 1000 + IRGetRightD(), IRGetFrontD(),
+                (int32_t)IRGetLFrontD() * 1000 + IRGetRFrontD());
+    }
+    said = mp.state;
+#endif
     switch (mp.state) {
     case MS_RETREAT:
         if (ai_nav_step()) return true;

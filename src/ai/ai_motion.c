@@ -113,13 +113,19 @@ MoveResult ai_motion_turn_step(void)
 
 /* A move straight on edges away from anything its side sensors see this
  * close, so a turn on the spot where it stops has room to swing the body's
- * corners round (22 cm from the centre; the side sensors stand 3 cm out). */
+ * corners round (22 cm from the centre; the side sensors stand 3 cm out):
+ * any turn lifts one corner of each side towards that side's wall, so a
+ * wall this near cannot be turned away from, only driven away from.  The
+ * edge is at about 9 degrees a second (at 3.3, the heading hold steering
+ * back as soon as the reading cleared, it got too little clear in the
+ * length of an approach): half of the first collisions on the floor suite
+ * were turns begun with a side wall within the corners' swing. */
 #define SIDE_CLEAR 24
 static int8_t keep_clear(int8_t angle)
 {
     int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), r = ai_ir_raw(ROBOT_SIDE_RIGHT);
-    if (l != IR_NONE && l < SIDE_CLEAR) angle = -3;
-    if (r != IR_NONE && r < SIDE_CLEAR) angle = (int8_t)(angle + 3);
+    if (l != IR_NONE && l < SIDE_CLEAR) angle = -8;
+    if (r != IR_NONE && r < SIDE_CLEAR) angle = (int8_t)(angle + 8);
     return angle;
 }
 

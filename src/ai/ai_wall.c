@@ -369,6 +369,11 @@ static void avoid_out(int32_t mm)
 static MoveResult avoid_step(void)
 {
     uint8_t who;
+#ifdef AI_DEBUG
+    static uint8_t said = AV_NONE;
+    if (w.avoid != said) AI_SAY3("av", w.avoid, said, 0); /* passing's state as it changes */
+    said = (uint8_t)w.avoid;
+#endif
     switch (w.avoid) {
     case AV_TURN:
         if (ai_motion_turn_step() != MOVE_DONE) return MOVE_RUNNING;

@@ -17,6 +17,10 @@
 # black filing cabinet becomes two half-wild readings in a row, which the
 # AI's median of five does not always remove (docs/firmware.md, "Hardware in
 # the loop").  More fails, and every step of the direct run must be found.
+# For the same reason one wall contact of the direct run may come out as a
+# step in the firmware's (a loss as a "further": at the end of a wall the
+# surface beyond lies just within the IR's reach or just out of it), at the
+# same place (graph_match.awk's flips); a contact missing altogether fails.
 set -u
 T=$NAVBOT_TMP
 M=maps/loop.map
@@ -37,9 +41,9 @@ for n in 0 1; do
         [ "$(field $k "$T/f$n.json")" = 0 ] || fail "noise $n: firmware $k = $(field $k "$T/f$n.json")"
     done
     [ "$(field mouse_packets "$T/f$n.json")" -gt 10000 ] || fail "noise $n: the mouse did not report through PS/2"
-    if [ $n = 0 ]; then extra=0; else extra=4; fi
+    if [ $n = 0 ]; then extra=0 flips=0; else extra=4 flips=1; fi
     echo "noise $n: direct against firmware"
-    awk -v tol=30 -v extra=$extra -f "$AWK" "$T/d$n.graph" "$T/f$n.graph" || fail "noise $n: the graphs differ"
+    awk -v tol=30 -v extra=$extra -v flips=$flips -f "$AWK" "$T/d$n.graph" "$T/f$n.graph" || fail "noise $n: the graphs differ"
     # the firmware's serial port went through the radio model: botmon
     # rebuilds exactly the robot's graph from the log (truth aside)
     botmon -q --stats --graph "$T/m$n.graph" "$T/f$n.rlog" >"$T/stats$n.txt" || fail "noise $n: botmon"

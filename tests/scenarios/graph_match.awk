@@ -14,6 +14,12 @@
 #             reference's must have one of the same event within tol in the
 #             other; the other may have at most `extra` more (0: the counts
 #             must be equal)
+#             With -v flips=N (N > 0) contacts are paired by place instead
+#             (each with the nearest unused one of the same event), and up
+#             to N of the reference's may pair with a step of the other in
+#             their stead: a loss with a "further", a gain with a "closer"
+#             (the wall beyond an end just within the IR's reach or just out
+#             of it); the counts may then differ by as many.
 #   edge      a "further" step the loss of the wall follows within 10 cm: the
 #             end of the wall seen at a slant, whose last readings may or may
 #             not rise far enough to count as a step before contact is lost.
@@ -24,6 +30,7 @@
 BEGIN {
     if (tol == "") tol = 30
     if (extra == "") extra = 0
+    if (flips == "") flips = 0
     bad = 0
 }
 FNR == 1 { f++ }
@@ -77,19 +84,61 @@ function in_order(c,    i, d, worst) {
     printf "%-8s %3d %3d  max %5.1f cm\n", c, cnt[1, c], cnt[2, c], worst
     if (worst > maxd) maxd = worst
 }
+# Contacts paired by place; a reference contact with no partner may pair
+# with a step of the other (a loss with a further, a gain with a closer),
+# at most `flips` of them (flipped[] keeps those steps from the steps'
+# own pairing).
+function by_place_contacts(    i, j, d, best, bd, want, nflip, worst) {
+    worst = 0
+    nflip = 0
+    for (i = 1; i <= cnt[1, "contact"]; i++) {
+        best = -1
+        for (j = 1; j <= cnt[2, "contact"]; j++) {
+            if (cused[j] || E[2, "contact", j] != E[1, "contact", i]) continue
+            d = sqrt((X[1, "contact", i] - X[2, "contact", j]) ^ 2 + (Y[1, "contact", i] - Y[2, "contact", j]) ^ 2)
+            if (best < 0 || d < bd) { best = j; bd = d }
+        }
+        if (best >= 0 && bd <= tol) {
+            cused[best] = 1
+            if (bd > worst) worst = bd
+            continue
+        }
+        want = E[1, "contact", i] == "loss" ? "further" : "closer"
+        best = -1
+        for (j = 1; j <= cnt[2, "step"]; j++) {
+            if (flipped[j] || E[2, "step", j] != want) continue
+            d = sqrt((X[1, "contact", i] - X[2, "step", j]) ^ 2 + (Y[1, "contact", i] - Y[2, "step", j]) ^ 2)
+            if (best < 0 || d < bd) { best = j; bd = d }
+        }
+        if (best >= 0 && bd <= tol && nflip < flips + 0) {
+            flipped[best] = 1
+            nflip++
+            if (bd > worst) worst = bd
+        } else {
+            fail(sprintf("contact landmark %d (%s at %d,%d) has no partner within %g cm", i, E[1, "contact", i], X[1, "contact", i], Y[1, "contact", i], tol))
+        }
+    }
+    d = cnt[1, "contact"] - cnt[2, "contact"]
+    if (d < 0) d = -d
+    if (d > nflip) fail("contact nodes: " cnt[1, "contact"] + 0 " in the reference, " cnt[2, "contact"] + 0 " here")
+    printf "%-8s %3d %3d  max %5.1f cm (%d read as a step)\n", "contact", cnt[1, "contact"], cnt[2, "contact"], worst, nflip
+    if (worst > maxd) maxd = worst
+}
+
 END {
     if (f != 2) { print "graph_match: need two graph files"; exit 2 }
     print "class    ref other"
     in_order("decision")
     in_order("unknown")
-    in_order("contact")
+    if (flips + 0 > 0) by_place_contacts()
+    else in_order("contact")
     # step landmarks: each reference step to the nearest unused one of the same event
     worst = 0
     for (i = 1; i <= cnt[1, "step"]; i++) {
         if (EDGE[1, i]) continue
         best = -1
         for (j = 1; j <= cnt[2, "step"]; j++) {
-            if (used[j] || EDGE[2, j] || E[2, "step", j] != E[1, "step", i]) continue
+            if (used[j] || flipped[j] || EDGE[2, j] || E[2, "step", j] != E[1, "step", i]) continue
             d = dist("step", i, j)
             if (best < 0 || d < bd) { best = j; bd = d }
         }
