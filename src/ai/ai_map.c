@@ -566,7 +566,10 @@ static uint16_t new_loop_id(void)
     return ++mp.loops;
 }
 
-void ai_map_start(uint8_t side)
+/* What a new loop starts from, whether mapped where the robot stands or
+ * explored from a node: no bumps, junctions, scans or retreats yet, the
+ * side to follow, a loop id of its own. */
+static void begin_loop(uint8_t side)
 {
     mp.bump_count = 0;
     mp.have_dec = false;
@@ -581,6 +584,11 @@ void ai_map_start(uint8_t side)
     mp.side = side;
     mp.at_node = false;
     mp.loop = new_loop_id();
+}
+
+void ai_map_start(uint8_t side)
+{
+    begin_loop(side);
     mp.prev = mp.anchor = mp.origin = AI_NONE;
     mp.anchor_meter = ai_odo_meter();
     mp.recording = false; /* until the first loss of contact */
@@ -594,19 +602,7 @@ void ai_map_start(uint8_t side)
 
 void ai_map_explore(uint16_t node, uint8_t dir, uint8_t side)
 {
-    mp.bump_count = 0;
-    mp.have_dec = false;
-    mp.rescans = 0;
-    mp.scan_rep = 0;
-    mp.retreats = 0;
-    mp.blind = 0;
-    mp.back_mdeg = 0;
-    mp.blocks_only = false;
-    mp.scan_x = ai_odo_x() + 10L * SCAN_SAME_MM; /* no scan here yet */
-    mp.scan_y = ai_odo_y();
-    mp.side = side;
-    mp.at_node = false;
-    mp.loop = new_loop_id();
+    begin_loop(side);
     mp.origin = node;
     mp.explore_dir = dir;
     mp.anchor = AI_NONE;
