@@ -72,17 +72,26 @@ static void chain(RobotNode *n)
     n[2].path[ROBOT_DIR_N] = ROBOT_PATH_UNKNOWN;
 }
 
-static void test_nearest_hallway(void **state)
+/* The graph n (count nodes) loaded, the robot put at node 1 facing east
+ * and told "explore all"; returns the status count before the command,
+ * so that the statuses it caused can be looked up. */
+static uint32_t explore_all_from(const RobotNode *n, uint16_t count)
 {
-    (void)state;
-    RobotNode n[4];
-    chain(n);
-    assert_true(ai_load(n, 4));
+    assert_true(ai_load(n, count));
     send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
     tick_n(2);
     uint32_t from = mock.n_status;
     send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
     tick_n(5);
+    return from;
+}
+
+static void test_nearest_hallway(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    uint32_t from = explore_all_from(n, 4);
     /* node 2's hallway south is nearer than node 4's north: a loop from 2 */
     assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 2);
     assert_int_equal(ai_graph_node(2)->path[ROBOT_DIR_S], ROBOT_PATH_EXPLORED);
@@ -104,12 +113,7 @@ static void test_rank_straight_on(void **state)
      * heading): none, though it is nearer */
     n[3].heading = ROBOT_DIR_N;
     n[3].path[ROBOT_DIR_N] = ROBOT_PATH_UNKNOWN;
-    assert_true(ai_load(n, 4));
-    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
-    tick_n(2);
-    uint32_t from = mock.n_status;
-    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
-    tick_n(5);
+    uint32_t from = explore_all_from(n, 4);
     assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 4);
 }
 
@@ -120,12 +124,7 @@ static void test_none_left(void **state)
     chain(n);
     n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
     n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
-    assert_true(ai_load(n, 4));
-    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
-    tick_n(2);
-    uint32_t from = mock.n_status;
-    send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
-    tick_n(5);
+    uint32_t from = explore_all_from(n, 4);
     /* nothing to explore: explored, and the robot is where it started */
     assert_int_equal(status_arg(ROBOT_STATUS_EXPLORED, from), 1);
     assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), -1);
