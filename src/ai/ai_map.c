@@ -101,6 +101,7 @@ typedef struct Mapper {
     bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
+    int32_t bump_meter;   /* odometer at the last bump */
     int8_t nudge_rot;     /* the turn after backing off a bump, + counter-clockwise */
     bool blocks_only;     /* explore all: an explored loop turning away from its wall is given up */
     int32_t bend_turn;    /* mdeg turned back to scan at a bend */
@@ -539,14 +540,21 @@ static void scan(void)
 }
 
 #define BUMPS_MAX 5
+#define BUMP_AGAIN_MM 300 /* a bump this soon after the last one: wedged */
 
 /* A bump: back off, turn a little away from it, carry on; too many on one
- * loop and mapping gives up rather than grind along a wall. */
+ * loop and mapping gives up rather than grind along a wall.  So it does
+ * when the robot bumps again within a back-off and a turn or two of the
+ * last bump: it is wedged (a pocket between furniture and a wall, a
+ * corner its body cannot turn in), and every try from there is another
+ * collision. */
 static void back_up(void)
 {
     mp.bumps = BMPGetByte();
     ai_status(ROBOT_STATUS_COLLISION, mp.bumps);
-    if (++mp.bump_count > BUMPS_MAX) {
+    bool again = mp.bump_count > 0 && ai_odo_meter() - mp.bump_meter < BUMP_AGAIN_MM;
+    mp.bump_meter = ai_odo_meter();
+    if (++mp.bump_count > BUMPS_MAX || again) {
         stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
         return;
     }

@@ -350,30 +350,49 @@ static void test_loop_id_after_load(void **state)
     assert_int_equal(ai_graph_node(a)->loop, 8);
 }
 
-/* Mapping that gives up (bumped once too often) leaves the robot off the
- * graph: idle with no node, a goto refused. */
-static void test_lost_mapping_leaves_graph(void **state)
+/* Bumps every `apart` ticks while mapping along a wall, until mapping
+ * gives up or `most` bumps. */
+static void bump_along(int most, int apart)
 {
-    (void)state;
     small_graph();
     send_cmd(cmd(ROBOT_CMD_AT, 3, ROBOT_DIR_E, 0));
     mock.ir[MOCK_IR_RIGHT] = 35;
     tick_n(6);
     send_cmd(cmd(ROBOT_CMD_MAP, 0, 0, ROBOT_SIDE_RIGHT));
     tick_n(20);
-    for (int k = 0; k < 6 && mock_status_count(ROBOT_STATUS_LOST) == 0; k++) {
+    for (int k = 0; k < most && mock_status_count(ROBOT_STATUS_LOST) == 0; k++) {
         mock.bumps = BMP_FRONTRIGHT;
         ai_test_tick();
         mock.bumps = 0;
         /* the wall stays put: the side reading from the pose (the nudges
          * turn the robot; a reading that turned with it would be a bend) */
-        for (int i = 0; i < 60; i++) {
+        for (int i = 0; i < apart; i++) {
             double h = mock.heading_deg * 3.14159265358979 / 180;
             double t = (mock.y_mm + 380) / cos(h) / 10 - 3;
             mock.ir[MOCK_IR_RIGHT] = t > 10 && t < 80 ? (uint8_t)lround(t) : IR_NONE;
             ai_test_tick();
         }
     }
+}
+
+/* A bump again right after backing off from the last (within 30 cm of
+ * travel): the robot is wedged, and mapping gives up at once. */
+static void test_wedged_gives_up(void **state)
+{
+    (void)state;
+    bump_along(6, 20);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_COLLISION), 2);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_LOST), 1);
+    assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
+}
+
+/* Mapping that gives up (bumped once too often, each bump well on from
+ * the last) leaves the robot off the graph: idle with no node, a goto
+ * refused. */
+static void test_lost_mapping_leaves_graph(void **state)
+{
+    (void)state;
+    bump_along(6, 150);
     assert_int_equal(mock_status_count(ROBOT_STATUS_COLLISION), 6);
     assert_int_equal(mock_status_count(ROBOT_STATUS_LOST), 1);
     assert_int_equal(mock_last_status().status, ROBOT_STATUS_IDLE);
@@ -428,6 +447,7 @@ int main(void)
         cmocka_unit_test_setup(test_abandoned_loop_id, setup),
         cmocka_unit_test_setup(test_loop_id_after_load, setup),
         cmocka_unit_test_setup(test_lost_mapping_leaves_graph, setup),
+        cmocka_unit_test_setup(test_wedged_gives_up, setup),
         cmocka_unit_test_setup(test_explore_marks_way, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
