@@ -415,6 +415,10 @@ static void retreat_done(void)
     mp.dec_x = mp.node_x = (int32_t)en->x * 10;
     mp.dec_y = mp.node_y = (int32_t)en->y * 10;
     ai_motion_turn_mdeg(ai_norm((int32_t)en->th * 10 - ai_odo_heading()));
+    /* the way is the entry's heading itself, not the reference turned by
+     * as much: that kept whatever yaw the robot had (a wall followed at a
+     * slant, a turn not yet steered out) */
+    ai_odo_set_ref((int32_t)en->th * 10);
     mp.state = MS_RETREAT_TURN;
 }
 
@@ -1186,6 +1190,12 @@ bool ai_map_step(void)
                 if (off >= -GRID_SNAP && off <= GRID_SNAP) want = ai_norm(grid + q * 90000);
             }
             ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
+            /* the robot faces `want`, and steers by it: the reference
+             * turned by as much would keep the yaw it arrived with (the
+             * route's last hop along a cut corner's wall, the reference
+             * lagging the heading), and every move after would hold
+             * that error */
+            ai_odo_set_ref(want);
             /* straight on from a bend node: back to the lane it came along */
             mp.shift = o->size != 0 && mp.explore_dir == o->heading ? (int16_t)-o->size : 0;
         }
