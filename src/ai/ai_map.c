@@ -795,6 +795,8 @@ static void revise_clones(uint16_t loop)
  * robot (the beam looked through a gap, or a black cabinet hid from the
  * IR) is no junction: no decision node, and the robot carries on to find
  * the wall again.  A first loop begins at its first real junction. */
+static void junction_turn(int8_t quarters);
+
 static void decide(void)
 {
     int16_t k[3];
@@ -906,8 +908,40 @@ static void decide(void)
         seek(ai_param(P_SEEK_MAX));
         return;
     }
-    ai_motion_turn_start(mp.quarters);
+    junction_turn(mp.quarters);
     mp.state = MS_TURN;
+}
+
+#define GRID_TURN_MIN 15000L /* mdeg: a grid line nearer than this round is no turn */
+
+/* The turn at a junction, a quarter either way (or round): along the
+ * building's grid when it is known.  The robot's reference is the wall it
+ * lost, and where that wall was bending (the far end of a cut corner, a
+ * rounded one) it points between the grid's directions: a quarter from
+ * there would send the robot across the hallway at a slant (the end of a
+ * 30-degree cut, the reference at -65: turned to -155, not -90).  So a
+ * quarter turn goes to the first grid direction at least GRID_TURN_MIN
+ * round in its sense; on a square corner that is the quarter, squared to
+ * the grid (the reference's own degree or two of error taken out). */
+static void junction_turn(int8_t quarters)
+{
+    int32_t grid;
+    if ((quarters != 1 && quarters != -1) || !ai_odo_grid(&grid)) {
+        ai_motion_turn_start(quarters);
+        return;
+    }
+    int32_t ref = ai_odo_ref();
+    int32_t d = ai_norm(grid - ref); /* a grid direction, from the reference */
+    int32_t m = d % 90000;           /* the nearest round counter-clockwise, 0..90 */
+    if (m < 0) m += 90000;
+    int32_t turn;
+    if (quarters > 0) turn = m < GRID_TURN_MIN ? m + 90000 : m;
+    else {
+        int32_t c = m == 0 ? 0 : 90000 - m; /* the nearest round clockwise */
+        turn = -(c < GRID_TURN_MIN ? c + 90000 : c);
+    }
+    AI_SAY3("jturn", ref, grid, turn);
+    ai_motion_turn_mdeg(turn);
 }
 
 /* A bend: the wall followed has turned by a corner's worth without a
