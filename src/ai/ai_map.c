@@ -797,6 +797,17 @@ static void revise_clones(uint16_t loop)
  * the wall again.  A first loop begins at its first real junction. */
 static void junction_turn(int8_t quarters);
 
+/* The turn (mdeg, sense `towards`) from the reference round to the next
+ * grid direction that way, when the reference is more than GRID_SNAP off
+ * the grid; else 0. */
+static int32_t grid_towards(int32_t grid, int8_t towards)
+{
+    int32_t m = ai_norm(grid - ai_odo_ref()) % 90000; /* counter-clockwise to a grid direction */
+    if (m < 0) m += 90000;
+    if (m <= GRID_SNAP || m >= 90000 - GRID_SNAP) return 0;
+    return towards > 0 ? m : -(90000 - m);
+}
+
 static void decide(void)
 {
     int16_t k[3];
@@ -850,6 +861,16 @@ static void decide(void)
             return;
         }
         mp.blind++;
+        /* the wall lost while it was still bending (the far end of a cut
+         * corner, the robot swung wide of it): straight on would cross
+         * the hallway at a slant, so first round to the grid towards it */
+        int32_t grid, sq;
+        if (mp.blind == 1 && ai_odo_grid(&grid) && (sq = grid_towards(grid, towards)) != 0) {
+            mp.straight = false;
+            ai_motion_turn_mdeg(sq);
+            mp.state = MS_TURN;
+            return;
+        }
         seek(ai_param(P_SEEK_MAX));
         return;
     }
