@@ -1110,7 +1110,7 @@ static void peek_room(int16_t in)
 }
 
 #define CORRIDOR_IN 80 /* cm: in this far, the robot looks round */
-#define CORRIDOR_W 130 /* cm: walls both sides this near each other are a corridor's, no room's ... */
+#define CORRIDOR_W 170 /* cm: walls both sides this near each other are a corridor's, no room's ... */
 #define CORRIDOR_PROBE 90 /* ... when they last this much further (a door leaf swung into a room does not) */
 
 static void peek_step(void)
