@@ -101,6 +101,7 @@ typedef struct Mapper {
     bool at_node;         /* mapping ended standing at mp.prev (a loop closed) */
     uint8_t bumps;        /* the switches of the last bump */
     uint8_t bump_count;   /* bumps on this loop */
+    int32_t bump_meter;   /* odometer at the last bump */
     int8_t nudge_rot;     /* the turn after backing off a bump, + counter-clockwise */
     bool blocks_only;     /* explore all: an explored loop turning away from its wall is given up */
     int32_t bend_turn;    /* mdeg turned back to scan at a bend */
@@ -414,6 +415,10 @@ static void retreat_done(void)
     mp.dec_x = mp.node_x = (int32_t)en->x * 10;
     mp.dec_y = mp.node_y = (int32_t)en->y * 10;
     ai_motion_turn_mdeg(ai_norm((int32_t)en->th * 10 - ai_odo_heading()));
+    /* the way is the entry's heading itself, not the reference turned by
+     * as much: that kept whatever yaw the robot had (a wall followed at a
+     * slant, a turn not yet steered out) */
+    ai_odo_set_ref((int32_t)en->th * 10);
     mp.state = MS_RETREAT_TURN;
 }
 
@@ -539,14 +544,21 @@ static void scan(void)
 }
 
 #define BUMPS_MAX 5
+#define BUMP_AGAIN_MM 300 /* a bump this soon after the last one: wedged */
 
 /* A bump: back off, turn a little away from it, carry on; too many on one
- * loop and mapping gives up rather than grind along a wall. */
+ * loop and mapping gives up rather than grind along a wall.  So it does
+ * when the robot bumps again within a back-off and a turn or two of the
+ * last bump: it is wedged (a pocket between furniture and a wall, a
+ * corner its body cannot turn in), and every try from there is another
+ * collision. */
 static void back_up(void)
 {
     mp.bumps = BMPGetByte();
     ai_status(ROBOT_STATUS_COLLISION, mp.bumps);
-    if (++mp.bump_count > BUMPS_MAX) {
+    bool again = mp.bump_count > 0 && ai_odo_meter() - mp.bump_meter < BUMP_AGAIN_MM;
+    mp.bump_meter = ai_odo_meter();
+    if (++mp.bump_count > BUMPS_MAX || again) {
         stop_mapping(ROBOT_STATUS_LOST, mp.prev == AI_NONE ? 0 : mp.prev);
         return;
     }
@@ -779,6 +791,19 @@ static void revise_clones(uint16_t loop)
  * robot (the beam looked through a gap, or a black cabinet hid from the
  * IR) is no junction: no decision node, and the robot carries on to find
  * the wall again.  A first loop begins at its first real junction. */
+static void junction_turn(int8_t quarters);
+
+/* The turn (mdeg, sense `towards`) from the reference round to the next
+ * grid direction that way, when the reference is more than GRID_SNAP off
+ * the grid; else 0. */
+static int32_t grid_towards(int32_t grid, int8_t towards)
+{
+    int32_t m = ai_norm(grid - ai_odo_ref()) % 90000; /* counter-clockwise to a grid direction */
+    if (m < 0) m += 90000;
+    if (m <= GRID_SNAP || m >= 90000 - GRID_SNAP) return 0;
+    return towards > 0 ? m : -(90000 - m);
+}
+
 static void decide(void)
 {
     int16_t k[3];
@@ -832,6 +857,16 @@ static void decide(void)
             return;
         }
         mp.blind++;
+        /* the wall lost while it was still bending (the far end of a cut
+         * corner, the robot swung wide of it): straight on would cross
+         * the hallway at a slant, so first round to the grid towards it */
+        int32_t grid, sq;
+        if (mp.blind == 1 && ai_odo_grid(&grid) && (sq = grid_towards(grid, towards)) != 0) {
+            mp.straight = false;
+            ai_motion_turn_mdeg(sq);
+            mp.state = MS_TURN;
+            return;
+        }
         seek(ai_param(P_SEEK_MAX));
         return;
     }
@@ -890,8 +925,40 @@ static void decide(void)
         seek(ai_param(P_SEEK_MAX));
         return;
     }
-    ai_motion_turn_start(mp.quarters);
+    junction_turn(mp.quarters);
     mp.state = MS_TURN;
+}
+
+#define GRID_TURN_MIN 15000L /* mdeg: a grid line nearer than this round is no turn */
+
+/* The turn at a junction, a quarter either way (or round): along the
+ * building's grid when it is known.  The robot's reference is the wall it
+ * lost, and where that wall was bending (the far end of a cut corner, a
+ * rounded one) it points between the grid's directions: a quarter from
+ * there would send the robot across the hallway at a slant (the end of a
+ * 30-degree cut, the reference at -65: turned to -155, not -90).  So a
+ * quarter turn goes to the first grid direction at least GRID_TURN_MIN
+ * round in its sense; on a square corner that is the quarter, squared to
+ * the grid (the reference's own degree or two of error taken out). */
+static void junction_turn(int8_t quarters)
+{
+    int32_t grid;
+    if ((quarters != 1 && quarters != -1) || !ai_odo_grid(&grid)) {
+        ai_motion_turn_start(quarters);
+        return;
+    }
+    int32_t ref = ai_odo_ref();
+    int32_t d = ai_norm(grid - ref); /* a grid direction, from the reference */
+    int32_t m = d % 90000;           /* the nearest round counter-clockwise, 0..90 */
+    if (m < 0) m += 90000;
+    int32_t turn;
+    if (quarters > 0) turn = m < GRID_TURN_MIN ? m + 90000 : m;
+    else {
+        int32_t c = m == 0 ? 0 : 90000 - m; /* the nearest round clockwise */
+        turn = -(c < GRID_TURN_MIN ? c + 90000 : c);
+    }
+    AI_SAY3("jturn", ref, grid, turn);
+    ai_motion_turn_mdeg(turn);
 }
 
 /* A bend: the wall followed has turned by a corner's worth without a
@@ -1039,7 +1106,7 @@ static void peek_room(int16_t in)
 }
 
 #define CORRIDOR_IN 80 /* cm: in this far, the robot looks round */
-#define CORRIDOR_W 130 /* cm: walls both sides this near each other are a corridor's, no room's ... */
+#define CORRIDOR_W 170 /* cm: walls both sides this near each other are a corridor's, no room's ... */
 #define CORRIDOR_PROBE 90 /* ... when they last this much further (a door leaf swung into a room does not) */
 
 static void peek_step(void)
@@ -1183,6 +1250,12 @@ bool ai_map_step(void)
                 if (off >= -GRID_SNAP && off <= GRID_SNAP) want = ai_norm(grid + q * 90000);
             }
             ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
+            /* the robot faces `want`, and steers by it: the reference
+             * turned by as much would keep the yaw it arrived with (the
+             * route's last hop along a cut corner's wall, the reference
+             * lagging the heading), and every move after would hold
+             * that error */
+            ai_odo_set_ref(want);
             /* straight on from a bend node: back to the lane it came along */
             mp.shift = o->size != 0 && mp.explore_dir == o->heading ? (int16_t)-o->size : 0;
         }
