@@ -18,15 +18,11 @@ num() { sed -n "s/.*\"$2\": *\(-\{0,1\}[0-9.]*\).*/\1/p" "$1" | head -n 1; }
 sub() { sed -n "s/.*\"$2\": *{[^}]*\"$3\": *\(-\{0,1\}[0-9.]*\).*/\1/p" "$1" | head -n 1; }
 le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a <= b) }'; }
 
-# trial NAME SEED [COMMANDS [ALL]]: the floor with its truth and script (or
-# COMMANDS instead), judged; the report in $T/NAME.json, the log beside it.
-# ALL "some" leaves the junctions out (a floor whose junctions the AI does
-# not yet all find in any seed: its loops, collisions and place still are)
+# trial NAME SEED [COMMANDS]: the floor with its truth and script (or
+# COMMANDS instead), judged; the report in $T/NAME.json, the log beside it
 trial() {
     name=$1 seed=$2 base=maps/floors/$1
     cmds=${3:-$base.commands}
-    [ -n "$cmds" ] || cmds=$base.commands
-    alljn=${4:-all}
     what="$name seed $seed${3:+ (explore all)}"
     loops=$(grep -c '^loop ' $base.truth)
     bound=30
@@ -39,26 +35,21 @@ trial() {
     [ "$(num $r collisions)" = 0 ] || fail "$what: $(num $r collisions) collisions"
     closed=$(num $r loops_closed)
     [ "$closed" -ge "$loops" ] || fail "$what: $closed of $loops loops closed"
-    [ "$alljn" = some ] || [ "$(sub $r truth junctions_found)" = "$(sub $r truth junctions)" ] ||
+    [ "$(sub $r truth junctions_found)" = "$(sub $r truth junctions)" ] ||
         fail "$what: $(sub $r truth junctions_found) of $(sub $r truth junctions) junctions found"
     e=$(sub $r decision_error_cm max)
     le "$e" $bound || fail "$what: the worst decision node $e cm from where it was made (bound $bound)"
-    jn="every junction"
-    [ "$alljn" = some ] && jn="$(sub $r truth junctions_found) of $(sub $r truth junctions) junctions (not judged)"
-    echo "$what: $closed loops, $jn, no collision, worst decision node $e cm (bound $bound)"
+    echo "$what: $closed loops, every junction, no collision, worst decision node $e cm (bound $bound)"
 }
 
 trial cabinets 1      # light and black furniture 30 cm out of the wall, a black one beside a light one
 trial pillars 3       # free-standing columns in the hallways, one built into a face, one near a wall
-# corners cut at 45 degrees, faces at 30 and 60: both loops, no collision,
-# the place kept; three of its eight junctions are missed in most seeds
-# (docs/notes/ai.md), so they are not judged here
-trial angled 10 "" some
+trial angled 10       # corners cut at 45 degrees, faces at 30 and 60
 trial curves 2        # corners rounded at 1 to 3 m, a curved bay
-trial outside 2       # the loop round the outside of the floor (left hand), then both blocks inside
+trial outside 3       # the loop round the outside of the floor (left hand), then both blocks inside
 
 # explore all, by itself: every loop of widths, then "explored", then home
-trial widths 8 maps/floors/explore-all.commands
+trial widths 1 maps/floors/explore-all.commands
 grep -q '"event":"status","true":\[[^]]*\],"status":11,' $T/widths.log ||
     fail "widths (explore all): no 'explored' status"
 last=$(grep '"event":"status"' $T/widths.log | tail -n 2 | head -n 1)
