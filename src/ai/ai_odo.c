@@ -59,6 +59,7 @@ typedef struct Odo {
     int32_t efrac;        /* encoder travel x scale not yet a whole um */
     int32_t win_enc, win_mouse; /* the tracking check: um by encoders, by mouse */
     bool mouse_ok;
+    bool mouse_untried;   /* no stretch of travel has checked the mouse yet */
     int32_t cal_enc, cal_mouse; /* the encoder scale's stretch: um by each */
     int16_t enc_scale;    /* learnt: mm of floor per 1000 mm the encoders count */
     int32_t t90;          /* learnt: encoder ticks of a 90-degree turn, x100 */
@@ -122,6 +123,7 @@ void ai_odo_init(void)
     odo.mfrac = odo.cfrac = odo.xfrac = odo.efrac = 0;
     odo.win_enc = odo.win_mouse = 0;
     odo.mouse_ok = false;
+    odo.mouse_untried = true;
     odo.cal_enc = odo.cal_mouse = 0;
     odo.p_scale = odo.p_t90 = odo.p_udeg = -1;
     learnt_reset();
@@ -175,6 +177,7 @@ static void mouse_check(int32_t enc_um, int32_t mouse_um)
     if (odo.win_enc < TRUST_WINDOW_UM) return;
     odo.mouse_ok = odo.udeg != 0 && ai_param(P_MOUSE_UDEG) != 0 &&
                    odo.win_mouse / 100 * 1000 >= odo.win_enc / 100 * TRUST_PERMILLE;
+    odo.mouse_untried = false;
     odo.win_enc = odo.win_mouse = 0;
 }
 
@@ -216,9 +219,13 @@ static int16_t odo_turned(void)
 }
 
 /* The turn is over: keep how far it really went.  The encoders' figure
- * stands unless the mouse has been tracking and agrees with it to within
- * half; when it does, the mouse's figure also teaches the ticks a
- * quarter turn takes. */
+ * stands unless the mouse has been tracking (or has not been tried yet)
+ * and agrees with it to within half; when it does, the mouse's figure
+ * also teaches the ticks a quarter turn takes.  A robot whose first move
+ * is a turn (put down at a node and sent somewhere) has travelled no
+ * stretch to try the mouse on, and its encoders count that turn at the
+ * untaught ticks a quarter turn takes, degrees out for the whole route:
+ * the mouse's figure, if it agrees, is the better one then too. */
 static void turn_end(void)
 {
     int16_t ticks = odo_turned();
@@ -226,7 +233,7 @@ static void turn_end(void)
     if (odo.turn_ticks < 0) enc = -enc;
     int32_t gap = odo.turn_rot - enc, half = (enc < 0 ? -enc : enc) / 2;
     bool agree = gap <= half && gap >= -half;
-    bool by_mouse = odo.mouse_ok && agree;
+    bool by_mouse = (odo.mouse_ok || odo.mouse_untried) && agree && odo.udeg != 0 && ai_param(P_MOUSE_UDEG) != 0;
     int32_t turned = by_mouse ? odo.turn_rot : enc;
     AI_SAY3("turn", odo.turn_rot, enc, by_mouse ? odo.th : -odo.th);
     odo.th = ai_norm(odo.th + turned);

@@ -6,9 +6,7 @@
 # when the robot reaches the goal node within 50 cm of where the node was
 # made.  The issue's figures (99% and 95%) are measured over many maps and
 # pairs by `make sweep`; here every trial of these seeds must succeed,
-# bar one in each set (the graph is the one this seed's mapping makes, so
-# any change to the mapper draws new routes; one route in twenty missed is
-# within the sweep's figures, two are not).
+# bar one of the cubicle set.
 set -eu
 T=$NAVBOT_TMP
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -18,7 +16,7 @@ grep -q '"loops_closed": 4' $T/map.json || fail "the map did not close its four 
 B=$(command -v botsim)
 sh tests/navtrial.sh --botsim "$B" --pairs 20 --seed 2 --jobs 2 $T/g.graph >$T/dec.txt
 cat $T/dec.txt
-grep -q '^navigation: \(19\|20\) of 20 ' $T/dec.txt || fail "decision goals: $(tail -n 1 $T/dec.txt)"
+grep -q '^navigation: 20 of 20 ' $T/dec.txt || fail "decision goals: $(tail -n 1 $T/dec.txt)"
 sh tests/navtrial.sh --botsim "$B" --pairs 20 --seed 2 --unknown --jobs 2 $T/g.graph >$T/unk.txt
 cat $T/unk.txt
 grep -q '^navigation: \(19\|20\) of 20 ' $T/unk.txt || fail "goals with cubicles: $(tail -n 1 $T/unk.txt)"

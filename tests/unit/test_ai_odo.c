@@ -282,6 +282,23 @@ static void test_turn_by_encoders(void **state)
     assert_int_equal(ai_odo_t90(), 1900);
 }
 
+/* A robot whose first move is a turn (put down at a node, sent on): no
+ * travel has tried the mouse yet, but a turn it saw and that agrees with
+ * the encoders is taken from it, not from the untaught ticks; after a
+ * stretch on which the mouse saw nothing, its turns no longer count. */
+static void test_first_turn_by_mouse(void **state)
+{
+    (void)state;
+    assert_false(ai_odo_mouse_ok());
+    turn_quarter(-21, 21, 3453); /* 21 ticks counted for the default 19, the mouse saw 90 degrees */
+    assert_true(labs((long)ai_odo_yaw()) <= 30);
+    ai_odo_yaw_set(0);
+    for (int i = 0; i < 40; i++) ticks(1, 1); /* 24 cm, the mouse still */
+    assert_false(ai_odo_mouse_ok());
+    turn_quarter(-21, 21, 3453);
+    assert_int_equal(ai_odo_yaw(), 21 * 9000000 / ai_odo_t90() - 90000);
+}
+
 static void test_turn_by_mouse(void **state)
 {
     (void)state;
@@ -373,6 +390,7 @@ int main(void)
         cmocka_unit_test_setup(test_mouse_fallback, setup),
         cmocka_unit_test_setup(test_mouse_trust_threshold, setup),
         cmocka_unit_test_setup(test_turn_by_encoders, setup),
+        cmocka_unit_test_setup(test_first_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_grid, setup),
         cmocka_unit_test_setup(test_grid_outvoted, setup),
