@@ -117,6 +117,20 @@ const RobotNode *mock_node(uint16_t id)
     return NULL;
 }
 
+RobotNode mock_new_node(uint16_t id, uint8_t type, int16_t x, int16_t y)
+{
+    RobotNode r;
+    memset(&r, 0, sizeof r);
+    r.id = id;
+    r.type = type;
+    r.x = x;
+    r.y = y;
+    r.loop = 1;
+    r.parent = ROBOT_NODE_NONE;
+    for (int d = 0; d < ROBOT_DIRS; d++) r.link[d] = ROBOT_NODE_NONE;
+    return r;
+}
+
 uint32_t mock_status_count(uint8_t status)
 {
     uint32_t n = mock.n_status < MOCK_STATUS_MAX ? mock.n_status : MOCK_STATUS_MAX, c = 0;

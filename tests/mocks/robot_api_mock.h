@@ -109,6 +109,9 @@ void mock_world_step(uint32_t ms);
 
 /* The last SendNode of node `id`, or NULL if it was never sent. */
 const RobotNode *mock_node(uint16_t id);
+/* A node to hand to ai_load: `id` of `type` at (x, y) on loop 1, heading
+ * east, with no parent, no links and no pathway kinds. */
+RobotNode mock_new_node(uint16_t id, uint8_t type, int16_t x, int16_t y);
 /* How many SendStatus(status, ...) calls there were. */
 uint32_t mock_status_count(uint8_t status);
 /* The last status sent (ROBOT_STATUS_IDLE, arg 0 when none was). */

@@ -27,25 +27,12 @@ static void set(uint8_t param, int16_t value)
     ai_command(&c);
 }
 
-static RobotNode rnode(uint16_t id, uint8_t type, int16_t x, int16_t y)
-{
-    RobotNode r;
-    memset(&r, 0, sizeof r);
-    r.id = id;
-    r.type = type;
-    r.x = x;
-    r.y = y;
-    r.loop = 1;
-    r.parent = ROBOT_NODE_NONE;
-    for (int d = 0; d < ROBOT_DIRS; d++) r.link[d] = ROBOT_NODE_NONE;
-    return r;
-}
 
 /* Junction 3 at the origin, junction 9 two metres east, landmark 5 north. */
 static void small_graph(void)
 {
-    RobotNode n[3] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0),
-                       rnode(5, ROBOT_NODE_LANDMARK, 0, 150) };
+    RobotNode n[3] = { mock_new_node(3, ROBOT_NODE_DECISION, 0, 0), mock_new_node(9, ROBOT_NODE_DECISION, 200, 0),
+                       mock_new_node(5, ROBOT_NODE_LANDMARK, 0, 150) };
     n[0].link[ROBOT_DIR_E] = 9;
     n[1].link[ROBOT_DIR_W] = 3;
     n[0].link[ROBOT_DIR_N] = 5;
@@ -340,7 +327,7 @@ static void test_abandoned_loop_id(void **state)
 static void test_loop_id_after_load(void **state)
 {
     (void)state;
-    RobotNode n[2] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0) };
+    RobotNode n[2] = { mock_new_node(3, ROBOT_NODE_DECISION, 0, 0), mock_new_node(9, ROBOT_NODE_DECISION, 200, 0) };
     n[0].loop = 7;
     n[1].loop = 2;
     assert_true(ai_load(n, 2));
@@ -409,7 +396,7 @@ static void test_lost_mapping_leaves_graph(void **state)
 static void test_explore_marks_way(void **state)
 {
     (void)state;
-    RobotNode n[2] = { rnode(3, ROBOT_NODE_DECISION, 0, 0), rnode(9, ROBOT_NODE_DECISION, 200, 0) };
+    RobotNode n[2] = { mock_new_node(3, ROBOT_NODE_DECISION, 0, 0), mock_new_node(9, ROBOT_NODE_DECISION, 200, 0) };
     n[0].link[ROBOT_DIR_E] = 9;
     n[1].link[ROBOT_DIR_W] = 3;
     n[0].path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;

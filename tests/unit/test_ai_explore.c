@@ -17,19 +17,9 @@ static int setup(void **state)
 
 static RobotNode dnode(uint16_t id, int16_t x, int16_t y, uint8_t heading)
 {
-    RobotNode r;
-    memset(&r, 0, sizeof r);
-    r.id = id;
-    r.type = ROBOT_NODE_DECISION;
-    r.x = x;
-    r.y = y;
+    RobotNode r = mock_new_node(id, ROBOT_NODE_DECISION, x, y);
     r.heading = heading;
-    r.loop = 1;
-    r.parent = ROBOT_NODE_NONE;
-    for (int d = 0; d < ROBOT_DIRS; d++) {
-        r.link[d] = ROBOT_NODE_NONE;
-        r.path[d] = ROBOT_PATH_WALL;
-    }
+    for (int d = 0; d < ROBOT_DIRS; d++) r.path[d] = ROBOT_PATH_WALL;
     return r;
 }
 

@@ -138,14 +138,11 @@ static void test_send_some_sends_max_in_order(void **state)
     assert_false(ai_graph_dirty());
 }
 
+/* A node of `type` at the origin, as test_load's graphs want it (no loop). */
 static RobotNode rnode(uint16_t id, uint8_t type)
 {
-    RobotNode r;
-    memset(&r, 0, sizeof r);
-    r.id = id;
-    r.type = type;
-    r.parent = ROBOT_NODE_NONE;
-    for (int d = 0; d < ROBOT_DIRS; d++) r.link[d] = ROBOT_NODE_NONE;
+    RobotNode r = mock_new_node(id, type, 0, 0);
+    r.loop = 0;
     return r;
 }
 
