@@ -23,17 +23,7 @@ if ! command -v chromium >/dev/null 2>&1 || ! command -v chromedriver >/dev/null
     exit 0
 fi
 
-# url_of FILE PROG: the URL the program printed (it prints it before it runs)
-url_of() {
-    i=0
-    while [ $i -lt 300 ]; do
-        u=$(sed -n "s/^$2: view: //p" "$1")
-        [ -n "$u" ] && { echo "$u"; return 0; }
-        sleep 0.1
-        i=$((i + 1))
-    done
-    return 1
-}
+. tests/scenarios/view.inc
 
 botsim maps/loop.map --serve 0 --realtime 20 --quiet --log "$T/live.jsonl" 2>"$T/botsim.err" &
 pid=$!

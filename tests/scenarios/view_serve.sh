@@ -18,16 +18,7 @@ set -u
 T=${NAVBOT_TMP:-$(mktemp -d)}
 fail() { echo "view_serve: FAIL: $*"; exit 1; }
 command -v python3 >/dev/null 2>&1 || { echo "view_serve: SKIP: no python3"; exit 0; }
-url_of() {
-    i=0
-    while [ $i -lt 300 ]; do
-        u=$(sed -n "s/^$2: view: \([^ ]*\).*/\1/p" "$1")
-        [ -n "$u" ] && { echo "$u"; return 0; }
-        sleep 0.1
-        i=$((i + 1))
-    done
-    return 1
-}
+. tests/scenarios/view.inc
 
 # usage errors
 botsim maps/loop.map --serve 70000 2>$T/e.txt; [ $? -eq 2 ] || fail "--serve 70000 is not a usage error"

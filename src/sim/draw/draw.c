@@ -117,6 +117,17 @@ int draw_check(const char *path, DrawView view, char *err, size_t errlen)
     return check(path, view, &fmt, &w, &h, err, errlen);
 }
 
+/* A new surface made ready to draw on: white, round caps and joins. */
+static Draw *ready(Draw *d)
+{
+    d->cr = cairo_create(d->surface);
+    cairo_set_source_rgb(d->cr, 1, 1, 1);
+    cairo_paint(d->cr);
+    cairo_set_line_cap(d->cr, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_join(d->cr, CAIRO_LINE_JOIN_ROUND);
+    return d;
+}
+
 Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, size_t errlen)
 {
     Format fmt;
@@ -142,12 +153,7 @@ Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, 
         draw_abort(d);
         return NULL;
     }
-    d->cr = cairo_create(d->surface);
-    cairo_set_source_rgb(d->cr, 1, 1, 1);
-    cairo_paint(d->cr);
-    cairo_set_line_cap(d->cr, CAIRO_LINE_CAP_ROUND);
-    cairo_set_line_join(d->cr, CAIRO_LINE_JOIN_ROUND);
-    return d;
+    return ready(d);
 }
 
 Draw *draw_begin_image(DrawView view, char *err, size_t errlen)
@@ -167,12 +173,7 @@ Draw *draw_begin_image(DrawView view, char *err, size_t errlen)
         draw_abort(d);
         return NULL;
     }
-    d->cr = cairo_create(d->surface);
-    cairo_set_source_rgb(d->cr, 1, 1, 1);
-    cairo_paint(d->cr);
-    cairo_set_line_cap(d->cr, CAIRO_LINE_CAP_ROUND);
-    cairo_set_line_join(d->cr, CAIRO_LINE_JOIN_ROUND);
-    return d;
+    return ready(d);
 }
 
 const uint8_t *draw_pixels(Draw *d, int *stride)
