@@ -119,7 +119,9 @@ static void ray_segs(double px, double py, double rx, double ry, double max, con
  * more than the product and the quotient can round) or t <= TINY (where
  * a product could lose its precision), so that it lets through every lane
  * whose quotient is within lim, and a few more: the lanes that may hit.
- * Only those (about one a ray) pay for the division, and the exact
+ * Its parallel test is only d > 0 (ray_segs's, a threshold on d, costs
+ * four more instructions a block).  Only the lanes let through (about one
+ * a ray) pay for the division, the parallel test and the exact
  * comparisons of ray_segs, which the tree's answers therefore share. */
 #define WIDEN (1 + 1e-15)
 #define TINY 1e-300
@@ -143,9 +145,19 @@ static inline RayK ray_k(double px, double py, double rx, double ry)
 }
 
 #ifdef __SSE2__
-/* Block b's lanes that may hit within lim (limw = lim * WIDEN), as a
- * mask; their t and d, signs removed, in *at and *ad. */
-static inline __m128d ray_block(const RayK *r, __m128d limw, const QtBlock *b, __m128d *at, __m128d *ad)
+/* lim * WIDEN in every lane, and a block's t and d (signs removed). */
+typedef __m128d Lim;
+typedef struct Lanes {
+    __m128d t, d;
+} Lanes;
+
+static inline Lim lim_k(double lim) { return _mm_set1_pd(lim * WIDEN); }
+
+/* The lanes of block b that may hit within lim, as bits, and their t and
+ * d in *l.  A superset of the lanes ray_segs accepts: d > 0 stands for
+ * its parallel test (which lanes_take makes for the few let through), and
+ * t >= 0 and u >= 0 are decided as one minimum. */
+static inline int block_lanes(const RayK *r, Lim limw, const QtBlock *b, Lanes *l)
 {
     const __m128d sign_bit = _mm_set1_pd(-0.0), zero = _mm_setzero_pd();
     __m128d x1 = _mm_load_pd(b->x1), y1 = _mm_load_pd(b->y1), dx = _mm_load_pd(b->dx), dy = _mm_load_pd(b->dy);
@@ -155,64 +167,83 @@ static inline __m128d ray_block(const RayK *r, __m128d limw, const QtBlock *b, _
     __m128d u = _mm_sub_pd(_mm_mul_pd(wx, r->ry), _mm_mul_pd(wy, r->rx));
     __m128d sign = _mm_and_pd(d, sign_bit);
     __m128d sd = _mm_xor_pd(d, sign), st = _mm_xor_pd(t, sign), su = _mm_xor_pd(u, sign);
-    __m128d eps = _mm_mul_pd(_mm_set1_pd(PARALLEL_EPS), _mm_add_pd(_mm_andnot_pd(sign_bit, dx), _mm_andnot_pd(sign_bit, dy)));
-    __m128d ok = _mm_and_pd(_mm_cmpgt_pd(sd, eps), _mm_cmpge_pd(st, zero));
-    ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmpge_pd(su, zero), _mm_cmple_pd(su, sd)));
-    __m128d within = _mm_or_pd(_mm_cmple_pd(st, _mm_mul_pd(limw, sd)), _mm_cmple_pd(st, _mm_set1_pd(TINY)));
-    *at = st;
-    *ad = sd;
-    return _mm_and_pd(ok, within);
+    __m128d ok = _mm_and_pd(_mm_cmpgt_pd(sd, zero), _mm_cmpge_pd(_mm_min_pd(st, su), zero));
+    __m128d within = _mm_cmple_pd(st, _mm_max_pd(_mm_mul_pd(limw, sd), _mm_set1_pd(TINY)));
+    l->t = st;
+    l->d = sd;
+    return _mm_movemask_pd(_mm_and_pd(_mm_and_pd(ok, _mm_cmple_pd(su, sd)), within));
 }
 
-/* The lanes of block b that may hit within lim, as bits; at[], ad[]. */
-static inline int block_lanes(const RayK *r, double lim, const QtBlock *b, double at[QT_LANES], double ad[QT_LANES])
+static inline void lanes_get(const Lanes *l, double at[QT_LANES], double ad[QT_LANES])
 {
-    __m128d vt, vd;
-    int m = _mm_movemask_pd(ray_block(r, _mm_set1_pd(lim * WIDEN), b, &vt, &vd));
-    _mm_storeu_pd(at, vt);
-    _mm_storeu_pd(ad, vd);
-    return m;
+    _mm_storeu_pd(at, l->t);
+    _mm_storeu_pd(ad, l->d);
 }
 #else
-static inline int block_lanes(const RayK *r, double lim, const QtBlock *b, double at[QT_LANES], double ad[QT_LANES])
+typedef double Lim;
+typedef struct Lanes {
+    double t[QT_LANES], d[QT_LANES];
+} Lanes;
+
+static inline Lim lim_k(double lim) { return lim * WIDEN; }
+
+static inline int block_lanes(const RayK *r, Lim limw, const QtBlock *b, Lanes *l)
 {
     int mask = 0;
-    double limw = lim * WIDEN;
     for (int j = 0; j < QT_LANES; j++) {
         double d = r->rx * b->dy[j] - r->ry * b->dx[j];
         double wx = b->x1[j] - r->px, wy = b->y1[j] - r->py;
         double t = wx * b->dy[j] - wy * b->dx[j];
         double u = wx * r->ry - wy * r->rx;
         double s = copysign(1.0, d), sd = d * s, st = t * s, su = u * s;
-        int ok = (sd > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j]))) & (st >= 0) & (su >= 0) & (su <= sd) &
-                 ((st <= limw * sd) | (st <= TINY));
-        at[j] = st;
-        ad[j] = sd;
+        int ok = (sd > 0) & (st >= 0) & (su >= 0) & (su <= sd) & ((st <= limw * sd) | (st <= TINY));
+        l->t[j] = st;
+        l->d[j] = sd;
         mask |= ok << j;
     }
     return mask;
 }
+
+static inline void lanes_get(const Lanes *l, double at[QT_LANES], double ad[QT_LANES])
+{
+    memcpy(at, l->t, sizeof l->t);
+    memcpy(ad, l->d, sizeof l->d);
+}
 #endif
 
-/* Blocks b[0..n) against the ray, as ray_segs: the lanes the kernel lets
- * through get ray_segs's exact quotient and comparisons against lim =
- * min(max, best) (NaN if max is, as then ray_segs accepts nothing). */
+/* The lanes `ok` of block b, let through by block_lanes, with ray_segs's
+ * parallel test, quotient and comparisons against lim = min(max, best).
+ * True if the best moved. */
+static bool lanes_take(const QtBlock *b, int ok, const Lanes *l, double lim, double *bt, uint32_t *bid)
+{
+    double at[QT_LANES], ad[QT_LANES];
+    bool moved = false;
+    lanes_get(l, at, ad);
+    for (int j = 0; j < QT_LANES; j++) {
+        if (!(ok >> j & 1) || !(ad[j] > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j])))) continue;
+        double q = at[j] / ad[j];
+        if (q <= lim && (q < *bt || (q == *bt && b->id[j] < *bid))) {
+            *bt = q;
+            *bid = b->id[j];
+            moved = true;
+        }
+    }
+    return moved;
+}
+
+/* Blocks b[0..n) against the ray, as ray_segs (lim is NaN if max is, as
+ * then ray_segs accepts nothing). */
 static inline void ray_blocks(const RayK *r, double max, const QtBlock *b, size_t n, double *bt, uint32_t *bid)
 {
     double lim = max >= *bt ? *bt : max;
+    Lim limw = lim_k(lim);
     for (size_t k = 0; k < n; k++) {
-        double at[QT_LANES], ad[QT_LANES];
-        int ok = block_lanes(r, lim, &b[k], at, ad);
-        if (!ok) continue;
-        for (int j = 0; j < QT_LANES; j++) {
-            if (!(ok >> j & 1)) continue;
-            double q = at[j] / ad[j];
-            if (q <= lim && (q < *bt || (q == *bt && b[k].id[j] < *bid))) {
-                *bt = q;
-                *bid = b[k].id[j];
-            }
+        Lanes l;
+        int ok = block_lanes(r, limw, &b[k], &l);
+        if (ok && lanes_take(&b[k], ok, &l, lim, bt, bid)) {
+            lim = max >= *bt ? *bt : max; /* for the next block */
+            limw = lim_k(lim);
         }
-        lim = max >= *bt ? *bt : max; /* for the next block: the best may have moved */
     }
 }
 
