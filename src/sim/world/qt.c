@@ -708,41 +708,54 @@ static inline CellView cell_view(const Qt *qt, int32_t ix, int32_t iy)
 /* A ray's walk over the grid: the current cell, the steps, and the
  * crossing of cell column edge i at t = i * kx + cx (kx = leaf / dx,
  * cx = -x / dx, with i one past the cell moving right), so that a step
- * costs no division; along an axis (dx = 0) kx = 0 and cx = inf. */
+ * costs no division; along an axis (dx = 0) kx = 0 and cx = inf.  tx and
+ * ty are where the ray leaves the current cell's column and row: a leaf
+ * step moves one of them on, recomputing only that one. */
 typedef struct Walk {
     int32_t ix, iy, sx, sy, ox, oy;
     double kx, cx, ky, cy;
+    double tx, ty;
 } Walk;
 
-/* A component too small for leaf / d to be finite (or NaN) moves the ray
- * less than 1e-300 cm across the world: it is taken as 0. */
+/* One reciprocal for both of an axis's constants (they need only be close:
+ * see cell_of).  A component too small for leaf / d to be finite (or NaN)
+ * moves the ray less than 1e-300 cm across the world: it is taken as 0. */
 static void walk_axis(double o, double d, double leaf, int32_t *s, int32_t *off, double *k, double *c)
 {
+    double inv = 1 / d;
     *s = d > 0 ? 1 : -1;
     *off = d > 0;
-    *k = leaf / d;
-    *c = -o / d;
+    *k = leaf * inv;
+    *c = -o * inv;
     if (!isfinite(*k) || !isfinite(*c)) {
         *k = 0;
         *c = INFINITY;
     }
 }
 
-/* Leave the quadrant of w x w cells holding the current cell (w = 1: a
- * leaf) at t = min(tx, ty), into the cell the ray enters; across a corner
- * (tx == ty) it moves diagonally. */
-static void walk_step(const Qt *qt, Walk *k, int32_t w, double x, double y, double dx, double dy, double tx, double ty)
+/* Where the ray crosses column edge i (row edge, with ky and cy). */
+static inline double edge_t(int32_t i, double k, double c) { return i * k + c; }
+
+/* From a leaf into the neighbouring cell the ray enters at min(tx, ty);
+ * across a corner (tx == ty) it moves diagonally. */
+static inline void leaf_step(Walk *k)
+{
+    bool row = !(k->tx <= k->ty), col = !row, both = k->tx == k->ty;
+    if (col) {
+        k->ix += k->sx;
+        k->tx = edge_t(k->ix + k->ox, k->kx, k->cx);
+    }
+    if (row || both) {
+        k->iy += k->sy;
+        k->ty = edge_t(k->iy + k->oy, k->ky, k->cy);
+    }
+}
+
+/* Leave the empty quadrant of w x w cells (w > 1) holding the current cell
+ * at t = min(tx, ty) of its edges, into the cell the ray enters. */
+static void quad_step(const Qt *qt, Walk *k, int32_t w, double x, double y, double dx, double dy, double tx, double ty)
 {
     int32_t bx = k->ix & ~(w - 1), by = k->iy & ~(w - 1);
-    if (w == 1) {
-        if (!(tx <= ty)) {
-            k->iy += k->sy;
-        } else {
-            k->ix += k->sx;
-            if (tx == ty) k->iy += k->sy;
-        }
-        return;
-    }
     if (tx <= ty) {
         k->ix = k->sx > 0 ? bx + w : bx - 1;
         int32_t ny = cell_of(qt, y + dy * tx);
@@ -753,7 +766,13 @@ static void walk_step(const Qt *qt, Walk *k, int32_t w, double x, double y, doub
         int32_t nx = cell_of(qt, x + dx * ty);
         k->ix = nx < bx ? bx : nx >= bx + w ? bx + w - 1 : nx;
     }
+    k->tx = edge_t(k->ix + k->ox, k->kx, k->cx);
+    k->ty = edge_t(k->iy + k->oy, k->ky, k->cy);
 }
+
+/* Is the walk's cell off the grid?  cells is a power of two, so one test
+ * of the bits above it catches both sides of both axes. */
+static inline bool off_grid(const Qt *qt, const Walk *k) { return ((uint32_t)k->ix | (uint32_t)k->iy) >> qt->depth != 0; }
 
 bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
 {
@@ -762,22 +781,28 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     double bt = INFINITY;
     uint32_t bid = QT_NONE;
     const int depth = qt->depth;
-    const int32_t cells = (int32_t)qt->cells;
     Walk k = { .ix = cell_of(qt, x + dx * t), .iy = cell_of(qt, y + dy * t) };
     const RayK rk = ray_k(x, y, dx, dy);
     walk_axis(x, dx, qt->leaf, &k.sx, &k.ox, &k.kx, &k.cx);
     walk_axis(y, dy, qt->leaf, &k.sy, &k.oy, &k.ky, &k.cy);
+    k.tx = edge_t(k.ix + k.ox, k.kx, k.cx);
+    k.ty = edge_t(k.iy + k.oy, k.ky, k.cy);
     for (;;) {
         CellView c = cell_view(qt, k.ix, k.iy);
         if (c.cnt) ray_blocks(&rk, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
-        /* where the ray leaves the cell's quadrant (w x w cells) */
-        int32_t w = (int32_t)1 << (depth - c.level);
-        int32_t ex = (k.ix & ~(w - 1)) + (k.ox ? w : 0), ey = (k.iy & ~(w - 1)) + (k.oy ? w : 0);
-        double tx = ex * k.kx + k.cx, ty = ey * k.ky + k.cy;
-        double texit = tx < ty ? tx : ty;
-        if (bt < texit || texit >= tend) break;
-        walk_step(qt, &k, w, x, y, dx, dy, tx, ty);
-        if (k.ix < 0 || k.iy < 0 || k.ix >= cells || k.iy >= cells) break;
+        if (c.level == depth) { /* a leaf */
+            double texit = k.tx < k.ty ? k.tx : k.ty;
+            if (bt < texit || texit >= tend) break;
+            leaf_step(&k);
+        } else { /* where the ray leaves the empty quadrant (w x w cells) */
+            int32_t w = (int32_t)1 << (depth - c.level);
+            int32_t ex = (k.ix & ~(w - 1)) + k.ox * w, ey = (k.iy & ~(w - 1)) + k.oy * w;
+            double tx = edge_t(ex, k.kx, k.cx), ty = edge_t(ey, k.ky, k.cy);
+            double texit = tx < ty ? tx : ty;
+            if (bt < texit || texit >= tend) break;
+            quad_step(qt, &k, w, x, y, dx, dy, tx, ty);
+        }
+        if (off_grid(qt, &k)) break;
     }
     return make_hit(x, y, dx, dy, bt, bid, hit);
 }
