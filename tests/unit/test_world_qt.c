@@ -232,6 +232,40 @@ static void test_rays_collinear(void **state)
     }
 }
 
+/* Segments crossing a ray at angles either side of the parallel test's
+ * threshold (PARALLEL_EPS, 1e-9 radians): the tree's block filter only
+ * asks d > 0 and leaves the threshold to the few lanes it lets through,
+ * which must still refuse the ones brute force refuses, and only those. */
+static void test_rays_near_parallel(void **state)
+{
+    (void)state;
+    const double alpha[] = { 0.2e-9, 0.5e-9, 0.8e-9, 0.95e-9, 1.0e-9, 1.05e-9, 1.2e-9, 1.5e-9, 2e-9, 5e-9, 1e-8 };
+    const double theta[] = { 0, 0.3, 1.1, 2.5, 3.9, 5.6 };
+    int seen = 0, refused = 0;
+    for (size_t i = 0; i < sizeof theta / sizeof *theta; i++) {
+        for (size_t j = 0; j < sizeof alpha / sizeof *alpha; j++) {
+            double c = cos(theta[i]), s = sin(theta[i]), px = 3000 + 700 * (double)j, py = 3000 + 900 * (double)i;
+            double mx = px + 100 * c, my = py + 100 * s, sc = cos(theta[i] + alpha[j]), ss = sin(theta[i] + alpha[j]);
+            char text[160];
+            snprintf(text, sizeof text, "line %.17g %.17g %.17g %.17g\n", mx - 150 * sc, my - 150 * ss, mx + 150 * sc,
+                     my + 150 * ss);
+            MapWorld w;
+            char err[MAP_ERR_MAX];
+            assert_int_equal(map_parse_string(text, "near.map", &w, err, sizeof err), 0);
+            Qt *qt = qt_build(&w, 12800, 7, err, sizeof err);
+            assert_non_null(qt);
+            QtHit h;
+            check_dir(qt, px, py, c, s, 300);
+            check_dir(qt, mx - 50 * c, my - 50 * s, c, s, 300);
+            if (qt_ray_brute(qt, px, py, c, s, 300, &h)) seen++;
+            else refused++;
+            qt_free(qt);
+            map_world_free(&w);
+        }
+    }
+    assert_true(seen > 0 && refused > 0); /* both sides of the threshold were met */
+}
+
 static void test_rays_edge_cases(void **state)
 {
     (void)state;
@@ -691,6 +725,7 @@ int main(void)
         cmocka_unit_test(test_rays_grid_walls),
         cmocka_unit_test(test_rays_edge_cases),
         cmocka_unit_test(test_rays_collinear),
+        cmocka_unit_test(test_rays_near_parallel),
         cmocka_unit_test(test_rays_at_their_range),
         cmocka_unit_test(test_rect_queries_random),
         cmocka_unit_test(test_leaf_segments),
