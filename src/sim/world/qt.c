@@ -772,7 +772,10 @@ static void quad_step(const Qt *qt, Walk *k, int32_t w, double x, double y, doub
 
 /* Is the walk's cell off the grid?  cells is a power of two, so one test
  * of the bits above it catches both sides of both axes. */
-static inline bool off_grid(const Qt *qt, const Walk *k) { return ((uint32_t)k->ix | (uint32_t)k->iy) >> qt->depth != 0; }
+static inline bool off_grid(const Qt *qt, const Walk *k)
+{
+    return ((uint32_t)k->ix | (uint32_t)k->iy) >> qt->depth != 0;
+}
 
 bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
 {
