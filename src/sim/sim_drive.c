@@ -18,7 +18,10 @@
  *     the body goes exactly as far as the encoders count.
  * So dead reckoning from the encoders drifts a few per cent at noise 1, as
  * the thesis's robot did.  A body held by a wall does not stop its tracks: they
- * spin, and the encoders go on counting.
+ * spin, and the encoders go on counting.  A tick moves the body along its
+ * heading at mid-tick, whose cos and sin come from sim_trig.c (libm's for
+ * the nearest 1/32 rad, kept, turned by a short series), since libm's
+ * every tick cost a tenth of a run.
  *
  * The mouse sits between the treads in front; it sees the floor move under
  * it: a rotation alone moves the floor sideways under it (its Y), straight
@@ -59,7 +62,6 @@ void sim_drive_init(Sim *s)
     Drive *d = &s->drive;
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
-    d->trig_th = NAN; /* no tick's heading yet */
     d->asym = sim_rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
     /* the mouse draws from its own stream, so its noise leaves the
      * drive's draws alone */
@@ -298,13 +300,8 @@ void sim_drive_tick(Sim *s)
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) / track_eff(s); /* rad/s */
-    double dth = w * dt, th = s->pose.heading * M_PI / 180 + dth / 2;
-    if (th != d->trig_th) { /* the same heading as the last tick's (no noise, no turn): the same trigonometry */
-        d->trig_th = th;
-        d->cos_th = cos(th);
-        d->sin_th = sin(th);
-    }
-    double c = d->cos_th, sn = d->sin_th;
+    double dth = w * dt, c, sn;
+    sim_trig(&s->trig, s->pose.heading * M_PI / 180 + dth / 2, &c, &sn); /* the mid-tick heading */
     double dx = v * dt * c, dy = v * dt * sn;
     SimPose before = s->pose;
     sim_collide_move(s, dx, dy, dth * 180 / M_PI);

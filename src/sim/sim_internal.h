@@ -1,7 +1,7 @@
 /*
  * sim_internal.h - the simulator's state, shared by its modules (sim.c,
- * sim_robot.c, sim_drive.c, sim_collide.c, sim_ir.c, sim_sonar.c) and
- * nobody else.
+ * sim_robot.c, sim_drive.c, sim_collide.c, sim_ir.c, sim_sonar.c,
+ * sim_rng.c, sim_trig.c) and nobody else.
  */
 #ifndef SIM_INTERNAL_H
 #define SIM_INTERNAL_H
@@ -22,6 +22,18 @@ void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream);
 uint64_t sim_rng_u64(SimRng *r);
 double sim_rng_uniform(SimRng *r); /* [0, 1) */
 double sim_rng_gauss(SimRng *r);   /* standard normal */
+
+/* ---- cos and sin of a slowly moving angle (sim_trig.c) ------------------- */
+
+typedef struct SimTrig {
+    bool valid;
+    int64_t cell;  /* the kept cell: the angle rounded to 1/32 rad, in 32nds */
+    double c, s;   /* libm's cos and sin of the cell's angle */
+} SimTrig;
+
+/* cos and sin of x radians, within 1.1e-16 of libm's; a function of x
+ * alone, the kept cell only saving time. */
+void sim_trig(SimTrig *t, double x, double *c, double *s);
 
 /* ---- the robot model ------------------------------------------------------ */
 
@@ -60,7 +72,6 @@ typedef struct Drive {
     int32_t base1, base2;      /* where SEReset put the API counters */
     double slip_dev, turn_dev; /* slowly varying slip deviations */
     double asym;               /* fixed left/right track difference */
-    double trig_th, cos_th, sin_th; /* the last tick's mid-tick heading (rad) and its cos, sin */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */
@@ -71,6 +82,7 @@ typedef struct IrState {
     double mv; /* the sensor's output voltage for this reading */
     bool hit;
     double ox, oy, hx, hy; /* beam origin and hit point, world */
+    double cos_a, sin_a;   /* of the sensor's angle on the body */
 } IrState;
 
 typedef enum { SONAR_FORWARD, SONAR_SCAN } SonarMode;
@@ -121,6 +133,7 @@ struct Sim {
     bool external;     /* the body is driven from outside (sim_external) */
     uint32_t t;
     SimPose pose, start;
+    SimTrig trig;      /* the heading's cos and sin (the drive's, the sensors' poses) */
     RobotPlatform plat;
     SimListener listener;
     void *lctx;

@@ -86,15 +86,18 @@ static double cm_at(double mv)
     return curve_cm(i - 1) + f * (curve_cm(i) - curve_cm(i - 1));
 }
 
-static void sensor_pose(const Sim *s, int k, double *x, double *y, double *dx, double *dy)
+/* The beam's origin and direction in the world: the heading's cos and sin
+ * (sim_trig) turned by the sensor's fixed angle (kept since init). */
+static void sensor_pose(Sim *s, int k, double *x, double *y, double *dx, double *dy)
 {
     const MapIr *ir = &s->r->ir[k];
-    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    const IrState *st = &s->ir[k];
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
     *x = s->pose.x + c * ir->x - sn * ir->y;
     *y = s->pose.y + sn * ir->x + c * ir->y;
-    double a = h + ir->angle * M_PI / 180;
-    *dx = cos(a);
-    *dy = sin(a);
+    *dx = c * st->cos_a - sn * st->sin_a;
+    *dy = sn * st->cos_a + c * st->sin_a;
 }
 
 static void reading(Sim *s, int k)
@@ -157,6 +160,8 @@ void sim_ir_init(Sim *s)
         s->ir[k].mv = volts_at(INFINITY);
         /* staggered like free-running sensors, the same for every seed */
         s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
+        s->ir[k].cos_a = cos(s->r->ir[k].angle * M_PI / 180);
+        s->ir[k].sin_a = sin(s->r->ir[k].angle * M_PI / 180);
     }
     s->ir_due = first_due(s);
 }

@@ -401,7 +401,8 @@ static void ping_now(Sim *s, int dir, int idx)
 {
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
-    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + so->angle;
     double r = sim_sonar_ping(s, x, y, a, true);
@@ -459,7 +460,8 @@ double sim_sonar_ping_at(Sim *s, double angle_deg)
 {
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
-    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + angle_deg;
     double r = sim_sonar_ping(s, x, y, a, true);
