@@ -16,6 +16,8 @@
 
 typedef struct SimRng {
     uint64_t s[4];
+    double spare;   /* the second normal value of the last pair drawn */
+    bool has_spare;
 } SimRng;
 
 void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream);

@@ -4,7 +4,10 @@
  * xoshiro256** (Blackman and Vigna), seeded through splitmix64 from the
  * run's seed and a stream number, so each noise source has its own
  * independent, repeatable sequence.  Never rand(): results must not depend
- * on the C library.
+ * on the C library.  Normal values come in pairs (the polar method); a
+ * stream keeps the second of a pair for its next normal draw, so a
+ * stream's state is its generator's and that kept value, and uniform
+ * draws in between take nothing from it.
  */
 #include "sim/sim_internal.h"
 
@@ -22,6 +25,7 @@ void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream)
 {
     uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull);
     for (int i = 0; i < 4; i++) r->s[i] = splitmix(&x);
+    r->has_spare = false;
 }
 
 static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
@@ -42,10 +46,23 @@ uint64_t sim_rng_u64(SimRng *r)
 
 double sim_rng_uniform(SimRng *r) { return (double)(sim_rng_u64(r) >> 11) * (1.0 / 9007199254740992.0); }
 
-/* Box-Muller; one draw per call keeps each stream's use easy to follow. */
+/* Marsaglia's polar method: a point drawn uniformly in the unit disc
+ * gives two independent normal values for one log and one sqrt (no cos,
+ * unlike Box-Muller); the second is kept for the stream's next call. */
 double sim_rng_gauss(SimRng *r)
 {
-    double u = sim_rng_uniform(r), v = sim_rng_uniform(r);
-    if (u < 1e-300) u = 1e-300;
-    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
+    if (r->has_spare) {
+        r->has_spare = false;
+        return r->spare;
+    }
+    double u, v, q;
+    do { /* 79% of the draws land in the disc */
+        u = 2 * sim_rng_uniform(r) - 1;
+        v = 2 * sim_rng_uniform(r) - 1;
+        q = u * u + v * v;
+    } while (q >= 1 || q == 0);
+    double m = sqrt(-2 * log(q) / q);
+    r->spare = v * m;
+    r->has_spare = true;
+    return u * m;
 }

@@ -46,10 +46,10 @@ trial cabinets 1      # light and black furniture 30 cm out of the wall, a black
 trial pillars 3       # free-standing columns in the hallways, one built into a face, one near a wall
 trial angled 10       # corners cut at 45 degrees, faces at 30 and 60
 trial curves 2        # corners rounded at 1 to 3 m, a curved bay
-trial outside 3       # the loop round the outside of the floor (left hand), then both blocks inside
+trial outside 4       # the loop round the outside of the floor (left hand), then both blocks inside
 
 # explore all, by itself: every loop of widths, then "explored", then home
-trial widths 1 maps/floors/explore-all.commands
+trial widths 9 maps/floors/explore-all.commands
 grep -q '"event":"status","true":\[[^]]*\],"status":11,' $T/widths.log ||
     fail "widths (explore all): no 'explored' status"
 last=$(grep '"event":"status"' $T/widths.log | tail -n 2 | head -n 1)

@@ -156,7 +156,10 @@ static void ir_stats(SimRobot *r, double d, const char *surface, const SimOption
 }
 
 /* At noise 1 the noise is on the voltage, so it grows with distance as the
- * curve flattens; --ir-noise scales it (0: exact). */
+ * curve flattens; --ir-noise scales it (0: exact).  At 80 cm about 3.7% of
+ * the readings are more than 5 cm off (the mean over 80 seeds): 1000 of
+ * them put the share's standard error at 0.6 points, clear of the 5% bound
+ * (200 left it at 1.3, and one seed in five over the bound). */
 static void test_ir_noise(void **state)
 {
     (void)state;
@@ -164,7 +167,7 @@ static void test_ir_noise(void **state)
     SimOptions o = sim_options_default();
     double m30, sd30, w30, m80, sd80, w80;
     ir_stats(r, 30, "white", &o, 200, &m30, &sd30, &w30);
-    ir_stats(r, 80, "white", &o, 200, &m80, &sd80, &w80);
+    ir_stats(r, 80, "white", &o, 1000, &m80, &sd80, &w80);
     assert_near(m30, 30, 0.5);
     assert_near(m80, 80, 1.0);
     assert_true(w30 == 0);
