@@ -57,6 +57,11 @@
 #define GRAZE_DEG 10.0    /* a wall met this near parallel by the beam is grazed */
 #define GRAZE_GAIN 0.5    /* the diffuse echo of a grazed wall (before the beam's gain) */
 
+/* A length in the world: sqrt, since coordinates in centimetres are far
+ * from where hypot's care against overflow and underflow matters (that
+ * care was about 2% of a vansco run). */
+static double length(double dx, double dy) { return sqrt(dx * dx + dy * dy); }
+
 static double beam_gain(const Sim *s, double off)
 {
     double f = fabs(off) / s->r->beam_half;
@@ -103,7 +108,7 @@ typedef struct Ping {
 static bool in_sight(const Ping *p, double x, double y, uint32_t self)
 {
     QtHit h;
-    double r = hypot(x - p->ox, y - p->oy);
+    double r = length(x - p->ox, y - p->oy);
     if (r <= SHADOW_EPS) return true;
     if (!qt_ray(p->s->qt, p->ox, p->oy, (x - p->ox) / r, (y - p->oy) / r, r - SHADOW_EPS, &h)) return true;
     return h.seg == self;
@@ -231,7 +236,7 @@ static void echo_segment(Ping *p, uint32_t id)
     double uf = ((p->ox - g->x1) * dx + (p->oy - g->y1) * dy) / l2;
     double u = uf < t0 ? t0 : uf > t1 ? t1 : uf;
     double qx = g->x1 + u * dx, qy = g->y1 + u * dy;
-    double r = hypot(qx - p->ox, qy - p->oy);
+    double r = length(qx - p->ox, qy - p->oy);
     /* a small face returns little: the echo grows with the face's width
      * in the beam, up to SIZE_REF */
     double size = (t1 - t0) * sqrt(l2) / SIZE_REF;
@@ -239,7 +244,7 @@ static void echo_segment(Ping *p, uint32_t id)
     if (r > 0) {
         /* sight is tested a little inside the face: where two solids abut,
          * a face's end lies in the seam and only its inside is hidden */
-        double in = fmin(SEAM, (t1 - t0) * sqrt(l2) / 2) / sqrt(l2);
+        double half = (t1 - t0) * sqrt(l2) / 2, in = (half < SEAM ? half : SEAM) / sqrt(l2);
         double us = u == t0 ? u + in : u == t1 ? u - in : u;
         consider(p, (Echo){ r, qx, qy, g->x1 + us * dx, g->y1 + us * dy, size, id, u != uf ? ECHO_SLANT : ECHO_SQUARE });
     }
@@ -247,7 +252,7 @@ static void echo_segment(Ping *p, uint32_t id)
     for (int e = 0; e < 2; e++) {
         double ex = e ? g->x2 : g->x1, ey = e ? g->y2 : g->y1;
         if (!inside_beam(p, ex, ey)) continue;
-        double re = hypot(ex - p->ox, ey - p->oy);
+        double re = length(ex - p->ox, ey - p->oy);
         if (re > 0) consider(p, (Echo){ re, ex, ey, ex, ey, 0, id, ECHO_END });
     }
 }
@@ -261,7 +266,7 @@ static void late_echo(Ping *p)
     QtHit h1, h2;
     if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, range, &h1)) return;
     const MapSeg *g = &s->w->segs[h1.seg];
-    double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = hypot(nx, ny);
+    double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = length(nx, ny);
     nx /= nl, ny /= nl;
     double dn = p->c * nx + p->sn * ny;
     if (acos(fmin(fabs(dn), 1.0)) <= crit) return; /* square enough: the direct echo covers it */
@@ -269,7 +274,7 @@ static void late_echo(Ping *p)
     double sx = h1.x + rx * 0.01, sy = h1.y + ry * 0.01;
     if (!qt_ray(s->qt, sx, sy, rx, ry, range - h1.t, &h2)) return;
     const MapSeg *g2 = &s->w->segs[h2.seg];
-    double mx = -(g2->y2 - g2->y1), my = g2->x2 - g2->x1, ml = hypot(mx, my);
+    double mx = -(g2->y2 - g2->y1), my = g2->x2 - g2->x1, ml = length(mx, my);
     double inc2 = acos(fmin(fabs((rx * mx + ry * my) / ml), 1.0));
     if (inc2 > crit) return;
     double S1 = s->w->surfaces[g->surface].sonar, S2 = s->w->surfaces[g2->surface].sonar;
