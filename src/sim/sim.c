@@ -256,7 +256,7 @@ bool sim_body_intersects(const Sim *s, SimPose pose) { return sim_collide_inters
 double sim_clear_distance(const Sim *s, double x, double y, double dir_deg, double max)
 {
     QtHit h;
-    double a = dir_deg * M_PI / 180;
+    double a = dir_deg * SIM_RAD;
     return qt_ray(s->qt, x, y, cos(a), sin(a), max, &h) ? h.t : max;
 }
 

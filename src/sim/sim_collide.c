@@ -93,7 +93,7 @@ double sim_collide_seg_seg_dist(double ax, double ay, double bx, double by, doub
 
 static void body_points(const Sim *s, SimPose p, double *out)
 {
-    double c = cos(p.heading * M_PI / 180), sn = sin(p.heading * M_PI / 180);
+    double c = cos(p.heading * SIM_RAD), sn = sin(p.heading * SIM_RAD);
     for (size_t i = 0; i < s->r->nhull; i++) {
         double x = s->r->hull[2 * i], y = s->r->hull[2 * i + 1];
         out[2 * i] = p.x + c * x - sn * y;
@@ -288,7 +288,7 @@ static void update_contact(Sim *s)
     double pts[2 * SIM_HULL_MAX];
     size_t n = s->r->nhull;
     body_points(s, s->pose, pts);
-    double c = cos(s->pose.heading * M_PI / 180), sn = sin(s->pose.heading * M_PI / 180);
+    double c = cos(s->pose.heading * SIM_RAD), sn = sin(s->pose.heading * SIM_RAD);
     for (size_t i = 0; i < s->cc.cand.n; i++) {
         const MapSeg *g = &s->w->segs[s->cc.cand.ids[i]];
         if (sim_collide_seg_point_dist(g->x1, g->y1, g->x2, g->y2, s->pose.x, s->pose.y) > s->r->radius + 1.0) continue;
@@ -323,7 +323,7 @@ void sim_collide_move(Sim *s, double dx, double dy, double dth)
      * (which, with nothing in reach, ends where the plain move does), so
      * plain sqrt will do; hypot's care for huge and tiny components cost
      * a tenth of a tick */
-    double m = sqrt(dx * dx + dy * dy) + fabs(dth) * M_PI / 180 * s->r->radius;
+    double m = sqrt(dx * dx + dy * dy) + fabs(dth) * SIM_RAD * s->r->radius;
     if (m == 0 && !s->touching) return;
     if (!c->valid || fabs(s->pose.x - c->cx) > CACHE_DRIFT || fabs(s->pose.y - c->cy) > CACHE_DRIFT) {
         if (cache_gather(s) != 0) return; /* stand still: the run fails (sim_error) */
@@ -342,7 +342,7 @@ void sim_collide_move(Sim *s, double dx, double dy, double dth)
         return;
     }
     SimPose goal = { s->pose.x + dx, s->pose.y + dy, s->pose.heading + dth };
-    int pieces = (int)ceil(fabs(dth) * M_PI / 180 / PIECE_RAD);
+    int pieces = (int)ceil(fabs(dth) * SIM_RAD / PIECE_RAD);
     if (pieces < 1) pieces = 1;
     SimPose a = s->pose;
     for (int k = 1; k <= pieces; k++) {

@@ -301,12 +301,12 @@ void sim_drive_tick(Sim *s)
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) / track_eff(s); /* rad/s */
     double dth = w * dt, c, sn;
-    sim_trig(&s->trig, s->pose.heading * M_PI / 180 + dth / 2, &c, &sn); /* the mid-tick heading */
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD + dth / 2, &c, &sn); /* the mid-tick heading */
     double dx = v * dt * c, dy = v * dt * sn;
     SimPose before = s->pose;
-    sim_collide_move(s, dx, dy, dth * 180 / M_PI);
+    sim_collide_move(s, dx, dy, dth * SIM_DEG);
     double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
-    double mth = (s->pose.heading - before.heading) * M_PI / 180;
+    double mth = (s->pose.heading - before.heading) * SIM_RAD;
     s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);
     mouse_tick(s, mdx * c + mdy * sn, -mdx * sn + mdy * c, mth);
 blocking:

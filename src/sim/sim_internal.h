@@ -11,6 +11,11 @@
 #define SIM_HULL_MAX 64
 #define SIM_BEAM_MAX 32
 #define SIM_SKIN 0.001 /* cm kept between the body and any wall */
+/* Degrees to radians and back by one multiplication: `x * M_PI / 180`
+ * is a division (C evaluates left to right), a dozen cycles each on the
+ * tick's path from the heading to the body's move. */
+#define SIM_RAD (M_PI / 180)
+#define SIM_DEG (180 / M_PI)
 
 /* ---- random numbers: xoshiro256**, one stream per source ---------------- */
 

@@ -93,7 +93,7 @@ static void sensor_pose(Sim *s, int k, double *x, double *y, double *dx, double 
     const MapIr *ir = &s->r->ir[k];
     const IrState *st = &s->ir[k];
     double c, sn;
-    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD, &c, &sn);
     *x = s->pose.x + c * ir->x - sn * ir->y;
     *y = s->pose.y + sn * ir->x + c * ir->y;
     *dx = c * st->cos_a - sn * st->sin_a;

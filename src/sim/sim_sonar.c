@@ -127,7 +127,7 @@ static double echo_strength(const Ping *p, const Echo *e)
     const MapSeg *g = &s->w->segs[e->seg];
     double S = s->w->surfaces[g->surface].sonar;
     if (e->kind == ECHO_END) return S * EDGE_GAIN * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
-    double crit = s->r->sonar.critical * M_PI / 180;
+    double crit = s->r->sonar.critical * SIM_RAD;
     double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
     double inc = 0;
     if (e->kind == ECHO_SLANT) {
@@ -142,7 +142,7 @@ static double echo_strength(const Ping *p, const Echo *e)
      * scatter a weak diffuse echo back from where the cone meets it -
      * the reading down a hallway.  A wall struck more steeply crosses
      * the beam in a short footprint and stays a mirror. */
-    if (M_PI / 2 - inc <= GRAZE_DEG * M_PI / 180 && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
+    if (M_PI / 2 - inc <= GRAZE_DEG * SIM_RAD && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
     return S * fall * e->size * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
 }
 
@@ -262,7 +262,7 @@ static void echo_segment(Ping *p, uint32_t id)
 static void late_echo(Ping *p)
 {
     Sim *s = p->s;
-    double crit = s->r->sonar.critical * M_PI / 180, range = s->r->beam_range;
+    double crit = s->r->sonar.critical * SIM_RAD, range = s->r->beam_range;
     QtHit h1, h2;
     if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, range, &h1)) return;
     const MapSeg *g = &s->w->segs[h1.seg];
@@ -323,7 +323,7 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     p.nwait = 0;
     p.s = s;
     p.ox = x, p.oy = y;
-    p.c = cos(dir_deg * M_PI / 180), p.sn = sin(dir_deg * M_PI / 180);
+    p.c = cos(dir_deg * SIM_RAD), p.sn = sin(dir_deg * SIM_RAD);
     p.n = s->r->nbeam;
     for (size_t i = 0; i < p.n; i++) {
         double bx = s->r->beam[2 * i], by = s->r->beam[2 * i + 1];
@@ -407,7 +407,7 @@ static void ping_now(Sim *s, int dir, int idx)
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
     double c, sn;
-    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + so->angle;
     double r = sim_sonar_ping(s, x, y, a, true);
@@ -466,7 +466,7 @@ double sim_sonar_ping_at(Sim *s, double angle_deg)
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
     double c, sn;
-    sim_trig(&s->trig, s->pose.heading * M_PI / 180, &c, &sn);
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + angle_deg;
     double r = sim_sonar_ping(s, x, y, a, true);
