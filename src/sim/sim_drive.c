@@ -20,7 +20,7 @@
  * the thesis's robot did.  A body held by a wall does not stop its tracks: they
  * spin, and the encoders go on counting.  A tick moves the body along its
  * heading at mid-tick, whose cos and sin come from sim_trig.c (libm's for
- * the nearest 1/32 rad, kept, turned by a short series), since libm's
+ * the nearest 1/128 rad, kept, turned by a short series), since libm's
  * every tick cost a tenth of a run.
  *
  * The mouse sits between the treads in front; it sees the floor move under

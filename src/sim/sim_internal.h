@@ -34,7 +34,7 @@ double sim_rng_gauss(SimRng *r);   /* standard normal */
 
 typedef struct SimTrig {
     bool valid;
-    int64_t cell;  /* the kept cell: the angle rounded to 1/32 rad, in 32nds */
+    double a;      /* the kept cell's angle: a multiple of 1/128 rad */
     double c, s;   /* libm's cos and sin of the cell's angle */
 } SimTrig;
 

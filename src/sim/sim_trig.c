@@ -4,49 +4,61 @@
  * The body's heading changes by a small fraction of a degree a tick, yet
  * the drive needed its cos and sin every tick and the IR and the sonar
  * again for their poses: libm's sincos was a tenth of a run's time.  Here
- * the angle x (radians) is split into the nearest multiple of 1/32 rad,
- * a, and the rest e = x - a (|e| <= 1/64).  The cos and sin of a come from
- * libm and are kept until the angle leaves a's cell (a robot turning at
- * 90 degrees a second stays about 20 ticks in one); those of e from their
- * Taylor series, which at |e| <= 1/64 the terms kept give to below 1e-19;
- * the angle-addition formulas join the two.  So the result is a function
- * of x alone (not of the calls before it, so no error can build up from
- * call to call), and differs from libm's by at most half a unit in the
- * last place of 1 (1.1e-16, over 20 million angles within 100 rad of 0);
- * the kept cell changes only the time it takes.
+ * the angle x (radians) is split into the nearest multiple of 1/128 rad,
+ * a, and the rest e = x - a (|e| <= 1/256).  The cos and sin of a come
+ * from libm and are kept until the angle leaves a's cell (a robot turning
+ * at 90 degrees a second stays about 5 ticks in one, one going straight
+ * for good); those of e from their Taylor series, which at |e| <= 1/256
+ * the terms kept give to within 5e-18; the angle-addition formulas join
+ * the two.  So the result is a function of x alone (not of the calls
+ * before it, so no error can build up from call to call), and differs
+ * from libm's by at most half a unit in the last place of 1 (1.1e-16,
+ * over 20 million angles within 100 rad of 0); the kept cell changes only
+ * the time it takes.
+ *
+ * The path is short on purpose, since the body's move waits for it: an
+ * angle strictly inside the kept cell goes straight to the series (the
+ * cell's angle is then the one the rounding would give); the rounding
+ * adds and takes away 1.5 * 2^52 (no conversion to an integer and back);
+ * the polynomials are of degree 4 and 5.
  */
 #include "sim/sim_internal.h"
 
 #include <math.h>
 
-#define CELLS_PER_RAD 32.0
+#define CELLS_PER_RAD 128.0
+#define ROUNDER 0x1.8p52 /* x + ROUNDER - ROUNDER is x rounded to a whole number, |x| < 2^51 */
 
-/* 1 - cos e and sin e for |e| <= 1/64: the next terms are e^8 / 8! and
- * e^9 / 9!, below 1e-19.  One minus the cosine, so that the sum below
+/* 1 - cos e and sin e for |e| <= 1/256: the next terms, e^6 / 6! and
+ * e^7 / 7!, are below 5e-18.  One minus the cosine, so that the sum below
  * adds a small correction to the kept value instead of scaling it. */
 static void small_angle(double e, double *one_minus_cos, double *sin_e)
 {
     double e2 = e * e;
-    *one_minus_cos = e2 * (1.0 / 2 - e2 * (1.0 / 24 - e2 * (1.0 / 720)));
-    *sin_e = e * (1 - e2 * (1.0 / 6 - e2 * (1.0 / 120 - e2 * (1.0 / 5040))));
+    *one_minus_cos = e2 * (1.0 / 2 - e2 * (1.0 / 24));
+    *sin_e = e - e * e2 * (1.0 / 6 - e2 * (1.0 / 120));
 }
 
 void sim_trig(SimTrig *t, double x, double *c, double *s)
 {
-    if (!(fabs(x) < 1e15)) { /* no cell to round to (or not a number): libm's own */
+    if (!(fabs(x) < 1e12)) { /* no cell to round to (or not a number): libm's own */
         *c = cos(x);
         *s = sin(x);
         return;
     }
-    int64_t k = (int64_t)(x * CELLS_PER_RAD + (x < 0 ? -0.5 : 0.5));
-    if (!t->valid || k != t->cell) {
-        t->cell = k;
+    /* still strictly inside the kept cell: its angle is the nearest
+     * multiple, as the rounding below would find, so the result is the
+     * same, without the rounding's wait */
+    double e = x - t->a;
+    if (!t->valid || !(fabs(e) < 0.5 / CELLS_PER_RAD)) {
+        t->a = (x * CELLS_PER_RAD + ROUNDER - ROUNDER) / CELLS_PER_RAD;
         t->valid = true;
-        t->c = cos((double)k / CELLS_PER_RAD);
-        t->s = sin((double)k / CELLS_PER_RAD);
+        t->c = cos(t->a);
+        t->s = sin(t->a);
+        e = x - t->a;
     }
     double mc, se;
-    small_angle(x - (double)k / CELLS_PER_RAD, &mc, &se);
+    small_angle(e, &mc, &se);
     *c = t->c - (t->c * mc + t->s * se);
     *s = t->s - (t->s * mc - t->c * se);
 }

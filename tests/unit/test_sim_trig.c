@@ -36,13 +36,13 @@ static void test_against_libm(void **state)
     }
 }
 
-/* The edges of the cells (odd multiples of 1/64 rad) and next to them. */
+/* The edges of the cells (odd multiples of 1/256 rad) and next to them. */
 static void test_cell_edges(void **state)
 {
     (void)state;
     SimTrig t = { 0 };
     for (int k = -2000; k <= 2000; k++) {
-        double x = (2 * k + 1) / 64.0;
+        double x = (2 * k + 1) / 256.0;
         check(&t, x);
         check(&t, nextafter(x, INFINITY));
         check(&t, nextafter(x, -INFINITY));
@@ -52,18 +52,21 @@ static void test_cell_edges(void **state)
     check(&t, 1e-300);
 }
 
-/* The result depends on the angle alone, not on the cell kept. */
+/* The result depends on the angle alone, not on the cell kept: after any
+ * other angle, near or far, and on either side of a cell's edge. */
 static void test_history_free(void **state)
 {
     (void)state;
-    SimTrig warm = { 0 }, cold;
-    double c1, s1, c2, s2, x = 1.234567;
-    for (double y = -3; y < 3; y += 0.01) {
-        cold = (SimTrig){ 0 };
-        sim_trig(&warm, y, &c1, &s1);
-        sim_trig(&warm, x, &c1, &s1);
-        sim_trig(&cold, x, &c2, &s2);
-        assert_true(c1 == c2 && s1 == s2);
+    double edge = 3 / 256.0, xs[] = { 1.234567, edge, nextafter(edge, 0), nextafter(edge, 1) };
+    for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+        for (double y = -3; y < 3; y += 0.001) {
+            SimTrig warm = { 0 }, cold = { 0 };
+            double c1, s1, c2, s2;
+            sim_trig(&warm, y, &c1, &s1);
+            sim_trig(&warm, xs[i], &c1, &s1);
+            sim_trig(&cold, xs[i], &c2, &s2);
+            assert_true(c1 == c2 && s1 == s2);
+        }
     }
 }
 
