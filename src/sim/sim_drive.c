@@ -57,6 +57,16 @@
 
 static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
 
+/* Effective track separation for rotation: the scrub of skid steering.
+ * Kept as its inverse, since it changes only with the deviations (every
+ * DEV_EVERY ms) and a division every tick would delay the heading. */
+static void set_track_eff(Sim *s)
+{
+    double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
+    if (ts < 0) ts = 0;
+    s->drive.inv_track_eff = 1 / (s->r->drive.track * (1 + ts));
+}
+
 void sim_drive_init(Sim *s)
 {
     Drive *d = &s->drive;
@@ -71,15 +81,9 @@ void sim_drive_init(Sim *s)
     m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
     m->jitter_x = m->jitter_y = 1;
     m->next_jitter = 0;
+    set_track_eff(s);
 }
 
-/* Effective track separation for rotation: the scrub of skid steering. */
-static double track_eff(const Sim *s)
-{
-    double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
-    if (ts < 0) ts = 0;
-    return s->r->drive.track * (1 + ts);
-}
 
 static void set_targets(Sim *s, double v, double w_deg)
 {
@@ -246,6 +250,7 @@ static void update_deviations(Sim *s)
     double a = exp(-DEV_EVERY / DEV_TAU_MS), b = sqrt(1 - a * a), k = s->opt.noise * s->opt.slip;
     d->slip_dev = a * d->slip_dev + b * SLIP_DEV * k * sim_rng_gauss(&s->rng_drive);
     d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * sim_rng_gauss(&s->rng_drive);
+    set_track_eff(s);
 }
 
 /* trunc(v), the common case (a count's fraction and a tick's motion) by
@@ -299,7 +304,7 @@ void sim_drive_tick(Sim *s)
     double slip = md->slip * s->opt.noise * s->opt.slip + d->slip_dev;
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
-    double w = (r - l) / track_eff(s); /* rad/s */
+    double w = (r - l) * d->inv_track_eff; /* rad/s */
     double dth = w * dt, c, sn;
     sim_trig(&s->trig, s->pose.heading * SIM_RAD + dth / 2, &c, &sn); /* the mid-tick heading */
     double dx = v * dt * c, dy = v * dt * sn;

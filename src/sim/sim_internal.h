@@ -8,6 +8,8 @@
 
 #include "sim/sim.h"
 
+#include <math.h>
+
 #define SIM_HULL_MAX 64
 #define SIM_BEAM_MAX 32
 #define SIM_SKIN 0.001 /* cm kept between the body and any wall */
@@ -32,15 +34,40 @@ double sim_rng_gauss(SimRng *r);   /* standard normal */
 
 /* ---- cos and sin of a slowly moving angle (sim_trig.c) ------------------- */
 
+#define SIM_TRIG_CELLS 128.0 /* cells a radian */
+
 typedef struct SimTrig {
     bool valid;
     double a;      /* the kept cell's angle: a multiple of 1/128 rad */
-    double c, s;   /* libm's cos and sin of the cell's angle */
+    double c, s;   /* libm's cos and sin of it */
 } SimTrig;
 
+void sim_trig_cell(SimTrig *t, double x);          /* keep x's cell */
+void sim_trig_libm(double x, double *c, double *s); /* beyond any cell */
+
 /* cos and sin of x radians, within 1.1e-16 of libm's; a function of x
- * alone, the kept cell only saving time. */
-void sim_trig(SimTrig *t, double x, double *c, double *s);
+ * alone, the kept cell only saving time.  Inline, since the body's move
+ * waits for it.  An angle strictly inside the kept cell has that cell's
+ * angle as its nearest multiple (what sim_trig_cell would find); 1 - cos e
+ * and sin e of the rest, |e| <= 1/256, to within 5e-18 (the next terms,
+ * e^6 / 6! and e^7 / 7!); one minus the cosine, so that the sums add a
+ * small correction to the kept values instead of scaling them. */
+static inline void sim_trig(SimTrig *t, double x, double *c, double *s)
+{
+    if (!(fabs(x) < 1e12)) { /* no cell to round to (or not a number) */
+        sim_trig_libm(x, c, s);
+        return;
+    }
+    double e = x - t->a;
+    if (!t->valid || !(fabs(e) < 0.5 / SIM_TRIG_CELLS)) {
+        sim_trig_cell(t, x);
+        e = x - t->a;
+    }
+    double e2 = e * e;
+    double mc = e2 * (1.0 / 2 - e2 * (1.0 / 24)), se = e - e * e2 * (1.0 / 6 - e2 * (1.0 / 120));
+    *c = t->c - (t->c * mc + t->s * se);
+    *s = t->s - (t->s * mc - t->c * se);
+}
 
 /* ---- the robot model ------------------------------------------------------ */
 
@@ -79,6 +106,7 @@ typedef struct Drive {
     int32_t base1, base2;      /* where SEReset put the API counters */
     double slip_dev, turn_dev; /* slowly varying slip deviations */
     double asym;               /* fixed left/right track difference */
+    double inv_track_eff;      /* 1 / the effective track separation for rotation, 1/cm */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */

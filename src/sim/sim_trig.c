@@ -20,45 +20,26 @@
  * angle strictly inside the kept cell goes straight to the series (the
  * cell's angle is then the one the rounding would give); the rounding
  * adds and takes away 1.5 * 2^52 (no conversion to an integer and back);
- * the polynomials are of degree 4 and 5.
+ * the polynomials are of degree 4 and 5; and that path is inline
+ * (sim_internal.h), only the move to another cell, with its libm calls,
+ * here.
  */
 #include "sim/sim_internal.h"
 
 #include <math.h>
 
-#define CELLS_PER_RAD 128.0
 #define ROUNDER 0x1.8p52 /* x + ROUNDER - ROUNDER is x rounded to a whole number, |x| < 2^51 */
 
-/* 1 - cos e and sin e for |e| <= 1/256: the next terms, e^6 / 6! and
- * e^7 / 7!, are below 5e-18.  One minus the cosine, so that the sum below
- * adds a small correction to the kept value instead of scaling it. */
-static void small_angle(double e, double *one_minus_cos, double *sin_e)
+void sim_trig_cell(SimTrig *t, double x)
 {
-    double e2 = e * e;
-    *one_minus_cos = e2 * (1.0 / 2 - e2 * (1.0 / 24));
-    *sin_e = e - e * e2 * (1.0 / 6 - e2 * (1.0 / 120));
+    t->a = (x * SIM_TRIG_CELLS + ROUNDER - ROUNDER) / SIM_TRIG_CELLS;
+    t->valid = true;
+    t->c = cos(t->a);
+    t->s = sin(t->a);
 }
 
-void sim_trig(SimTrig *t, double x, double *c, double *s)
+void sim_trig_libm(double x, double *c, double *s)
 {
-    if (!(fabs(x) < 1e12)) { /* no cell to round to (or not a number): libm's own */
-        *c = cos(x);
-        *s = sin(x);
-        return;
-    }
-    /* still strictly inside the kept cell: its angle is the nearest
-     * multiple, as the rounding below would find, so the result is the
-     * same, without the rounding's wait */
-    double e = x - t->a;
-    if (!t->valid || !(fabs(e) < 0.5 / CELLS_PER_RAD)) {
-        t->a = (x * CELLS_PER_RAD + ROUNDER - ROUNDER) / CELLS_PER_RAD;
-        t->valid = true;
-        t->c = cos(t->a);
-        t->s = sin(t->a);
-        e = x - t->a;
-    }
-    double mc, se;
-    small_angle(e, &mc, &se);
-    *c = t->c - (t->c * mc + t->s * se);
-    *s = t->s - (t->s * mc - t->c * se);
+    *c = cos(x);
+    *s = sin(x);
 }
