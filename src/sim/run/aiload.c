@@ -22,7 +22,11 @@
  * entry.  SIGSEGV, SIGBUS, SIGFPE and SIGILL, on an alternate stack (a
  * runaway recursion overflows the normal one), jump back out when they
  * come from inside the AI, and fall through to the default action (a
- * crash of botsim's own) otherwise.  A watchdog thread looks every 50 ms
+ * crash of botsim's own) otherwise.  The jump point leaves the signal
+ * mask out (saving it is a system call every step: 48,000 in a vansco
+ * run, 3% of its CPU time): the handlers block nothing (SA_NODEFER, an
+ * empty mask), so the mask after a jump is the one before, and fault_now
+ * unblocks the signal all the same.  A watchdog thread looks every 50 ms
  * at the step counter; a step that has not ended within the hang limit
  * gets SIGUSR2, whose handler jumps out the same way.  After a fault the
  * AI is never called again (its state is whatever the fault left) and
@@ -599,7 +603,7 @@ static void step_stats(double us, uint64_t instr, bool counted)
 static void t_init(void)
 {
     if (!enter("init")) return;
-    if (sigsetjmp(g.jump, 1) == 0) g.real->init();
+    if (sigsetjmp(g.jump, 0) == 0) g.real->init();
     else fault_now();
     leave();
 }
@@ -626,7 +630,7 @@ __attribute__((noinline)) static void timed_step(void)
 static void t_step(void)
 {
     if (!enter("step")) return;
-    if (sigsetjmp(g.jump, 1) == 0) timed_step();
+    if (sigsetjmp(g.jump, 0) == 0) timed_step();
     else fault_now();
     leave();
 }
@@ -634,7 +638,7 @@ static void t_step(void)
 static void t_command(const RobotCommand *cmd)
 {
     if (!enter("command")) return;
-    if (sigsetjmp(g.jump, 1) == 0) g.real->command(cmd);
+    if (sigsetjmp(g.jump, 0) == 0) g.real->command(cmd);
     else fault_now();
     leave();
 }
@@ -644,7 +648,7 @@ static bool t_load(const RobotNode *nodes, uint16_t count)
     static volatile bool ok; /* set inside the guard, read after it */
     ok = false;
     if (!enter("graph load")) return false;
-    if (sigsetjmp(g.jump, 1) == 0) ok = g.real->load(nodes, count);
+    if (sigsetjmp(g.jump, 0) == 0) ok = g.real->load(nodes, count);
     else fault_now();
     leave();
     return ok;
