@@ -93,6 +93,7 @@ typedef struct Echo {
 typedef struct Ping {
     double ox, oy, c, sn;  /* transducer, axis */
     double poly[2 * SIM_BEAM_MAX];
+    double edge[2 * SIM_BEAM_MAX]; /* poly's edges, vertex i to i + 1: worked out once a ping */
     size_t n;
     double best;           /* nearest echo so far */
     double min;            /* blanking */
@@ -194,8 +195,7 @@ static void consider(Ping *p, Echo e)
 static bool inside_beam(const Ping *p, double x, double y)
 {
     for (size_t i = 0; i < p->n; i++) {
-        size_t j = (i + 1) % p->n;
-        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        double ex = p->edge[2 * i], ey = p->edge[2 * i + 1];
         if (ex * (y - p->poly[2 * i + 1]) - ey * (x - p->poly[2 * i]) < 0) return false;
     }
     return true;
@@ -206,8 +206,7 @@ static bool clip(const Ping *p, double ax, double ay, double dx, double dy, doub
 {
     double lo = 0, hi = 1;
     for (size_t i = 0; i < p->n; i++) {
-        size_t j = (i + 1) % p->n;
-        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        double ex = p->edge[2 * i], ey = p->edge[2 * i + 1];
         /* inside: ex * (y - vy) - ey * (x - vx) >= 0 */
         double num = ex * (ay - p->poly[2 * i + 1]) - ey * (ax - p->poly[2 * i]);
         double den = ex * dy - ey * dx;
@@ -329,6 +328,13 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
         double bx = s->r->beam[2 * i], by = s->r->beam[2 * i + 1];
         p.poly[2 * i] = x + p.c * bx - p.sn * by;
         p.poly[2 * i + 1] = y + p.sn * bx + p.c * by;
+    }
+    /* the edges, for every segment's clip and every end's test (a
+     * modulo each, a 64-bit division, when they were worked out there) */
+    for (size_t i = 0; i < p.n; i++) {
+        size_t j = (i + 1) % p.n;
+        p.edge[2 * i] = p.poly[2 * j] - p.poly[2 * i];
+        p.edge[2 * i + 1] = p.poly[2 * j + 1] - p.poly[2 * i + 1];
     }
     p.best = INFINITY;
     p.min = s->r->sonar.min;
