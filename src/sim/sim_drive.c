@@ -18,7 +18,10 @@
  *     the body goes exactly as far as the encoders count.
  * So dead reckoning from the encoders drifts a few per cent at noise 1, as
  * the thesis's robot did.  A body held by a wall does not stop its tracks: they
- * spin, and the encoders go on counting.
+ * spin, and the encoders go on counting.  A tick moves the body along its
+ * heading at mid-tick, whose cos and sin come from sim_trig.c (libm's for
+ * the nearest 1/128 rad, kept, turned by a short series), since libm's
+ * every tick cost a tenth of a run.
  *
  * The mouse sits between the treads in front; it sees the floor move under
  * it: a rotation alone moves the floor sideways under it (its Y), straight
@@ -54,12 +57,21 @@
 
 static int clamp9(int v) { return v < -9 ? -9 : v > 9 ? 9 : v; }
 
+/* Effective track separation for rotation: the scrub of skid steering.
+ * Kept as its inverse, since it changes only with the deviations (every
+ * DEV_EVERY ms) and a division every tick would delay the heading. */
+static void set_track_eff(Sim *s)
+{
+    double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
+    if (ts < 0) ts = 0;
+    s->drive.inv_track_eff = 1 / (s->r->drive.track * (1 + ts));
+}
+
 void sim_drive_init(Sim *s)
 {
     Drive *d = &s->drive;
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
-    d->trig_th = NAN; /* no tick's heading yet */
     d->asym = sim_rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
     /* the mouse draws from its own stream, so its noise leaves the
      * drive's draws alone */
@@ -69,15 +81,9 @@ void sim_drive_init(Sim *s)
     m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
     m->jitter_x = m->jitter_y = 1;
     m->next_jitter = 0;
+    set_track_eff(s);
 }
 
-/* Effective track separation for rotation: the scrub of skid steering. */
-static double track_eff(const Sim *s)
-{
-    double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
-    if (ts < 0) ts = 0;
-    return s->r->drive.track * (1 + ts);
-}
 
 static void set_targets(Sim *s, double v, double w_deg)
 {
@@ -244,6 +250,7 @@ static void update_deviations(Sim *s)
     double a = exp(-DEV_EVERY / DEV_TAU_MS), b = sqrt(1 - a * a), k = s->opt.noise * s->opt.slip;
     d->slip_dev = a * d->slip_dev + b * SLIP_DEV * k * sim_rng_gauss(&s->rng_drive);
     d->turn_dev = a * d->turn_dev + b * TURN_DEV * k * sim_rng_gauss(&s->rng_drive);
+    set_track_eff(s);
 }
 
 /* trunc(v), the common case (a count's fraction and a tick's motion) by
@@ -297,19 +304,14 @@ void sim_drive_tick(Sim *s)
     double slip = md->slip * s->opt.noise * s->opt.slip + d->slip_dev;
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
-    double w = (r - l) / track_eff(s); /* rad/s */
-    double dth = w * dt, th = s->pose.heading * M_PI / 180 + dth / 2;
-    if (th != d->trig_th) { /* the same heading as the last tick's (no noise, no turn): the same trigonometry */
-        d->trig_th = th;
-        d->cos_th = cos(th);
-        d->sin_th = sin(th);
-    }
-    double c = d->cos_th, sn = d->sin_th;
+    double w = (r - l) * d->inv_track_eff; /* rad/s */
+    double dth = w * dt, c, sn;
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD + dth / 2, &c, &sn); /* the mid-tick heading */
     double dx = v * dt * c, dy = v * dt * sn;
     SimPose before = s->pose;
-    sim_collide_move(s, dx, dy, dth * 180 / M_PI);
+    sim_collide_move(s, dx, dy, dth * SIM_DEG);
     double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
-    double mth = (s->pose.heading - before.heading) * M_PI / 180;
+    double mth = (s->pose.heading - before.heading) * SIM_RAD;
     s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);
     mouse_tick(s, mdx * c + mdy * sn, -mdx * sn + mdy * c, mth);
 blocking:

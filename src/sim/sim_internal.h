@@ -1,27 +1,73 @@
 /*
  * sim_internal.h - the simulator's state, shared by its modules (sim.c,
- * sim_robot.c, sim_drive.c, sim_collide.c, sim_ir.c, sim_sonar.c) and
- * nobody else.
+ * sim_robot.c, sim_drive.c, sim_collide.c, sim_ir.c, sim_sonar.c,
+ * sim_rng.c, sim_trig.c) and nobody else.
  */
 #ifndef SIM_INTERNAL_H
 #define SIM_INTERNAL_H
 
 #include "sim/sim.h"
 
+#include <math.h>
+
 #define SIM_HULL_MAX 64
 #define SIM_BEAM_MAX 32
 #define SIM_SKIN 0.001 /* cm kept between the body and any wall */
+/* Degrees to radians and back by one multiplication: `x * M_PI / 180`
+ * is a division (C evaluates left to right), a dozen cycles each on the
+ * tick's path from the heading to the body's move. */
+#define SIM_RAD (M_PI / 180)
+#define SIM_DEG (180 / M_PI)
 
 /* ---- random numbers: xoshiro256**, one stream per source ---------------- */
 
 typedef struct SimRng {
     uint64_t s[4];
+    double spare;   /* the second normal value of the last pair drawn */
+    bool has_spare;
 } SimRng;
 
 void sim_rng_seed(SimRng *r, uint64_t seed, uint64_t stream);
 uint64_t sim_rng_u64(SimRng *r);
 double sim_rng_uniform(SimRng *r); /* [0, 1) */
 double sim_rng_gauss(SimRng *r);   /* standard normal */
+
+/* ---- cos and sin of a slowly moving angle (sim_trig.c) ------------------- */
+
+#define SIM_TRIG_CELLS 128.0 /* cells a radian */
+
+typedef struct SimTrig {
+    bool valid;
+    double a;      /* the kept cell's angle: a multiple of 1/128 rad */
+    double c, s;   /* libm's cos and sin of it */
+} SimTrig;
+
+void sim_trig_cell(SimTrig *t, double x);          /* keep x's cell */
+void sim_trig_libm(double x, double *c, double *s); /* beyond any cell */
+
+/* cos and sin of x radians, within 1.1e-16 of libm's; a function of x
+ * alone, the kept cell only saving time.  Inline, since the body's move
+ * waits for it.  An angle strictly inside the kept cell has that cell's
+ * angle as its nearest multiple (what sim_trig_cell would find); 1 - cos e
+ * and sin e of the rest, |e| <= 1/256, to within 5e-18 (the next terms,
+ * e^6 / 6! and e^7 / 7!); one minus the cosine, so that the sums add a
+ * small correction to the kept values instead of scaling them. */
+static inline void sim_trig(SimTrig *t, double x, double *c, double *s)
+{
+    if (!(fabs(x) < 1e12)) { /* no cell to round to (or not a number) */
+        sim_trig_libm(x, c, s);
+        return;
+    }
+    double e = x - t->a;
+    if (!t->valid || !(fabs(e) < 0.5 / SIM_TRIG_CELLS)) {
+        sim_trig_cell(t, x);
+        e = x - t->a;
+    }
+    double e2 = e * e;
+    double mc = e2 * (1.0 / 2 - e2 * (1.0 / 24)), se = e - e * e2 * (1.0 / 6 - e2 * (1.0 / 120));
+    *c = t->c - (t->c * mc + t->s * se);
+    *s = t->s - (t->s * mc - t->c * se);
+}
 
 /* ---- the robot model ------------------------------------------------------ */
 
@@ -60,7 +106,7 @@ typedef struct Drive {
     int32_t base1, base2;      /* where SEReset put the API counters */
     double slip_dev, turn_dev; /* slowly varying slip deviations */
     double asym;               /* fixed left/right track difference */
-    double trig_th, cos_th, sin_th; /* the last tick's mid-tick heading (rad) and its cos, sin */
+    double inv_track_eff;      /* 1 / the effective track separation for rotation, 1/cm */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */
@@ -71,6 +117,7 @@ typedef struct IrState {
     double mv; /* the sensor's output voltage for this reading */
     bool hit;
     double ox, oy, hx, hy; /* beam origin and hit point, world */
+    double cos_a, sin_a;   /* of the sensor's angle on the body */
 } IrState;
 
 typedef enum { SONAR_FORWARD, SONAR_SCAN } SonarMode;
@@ -121,6 +168,7 @@ struct Sim {
     bool external;     /* the body is driven from outside (sim_external) */
     uint32_t t;
     SimPose pose, start;
+    SimTrig trig;      /* the heading's cos and sin (the drive's, the sensors' poses) */
     RobotPlatform plat;
     SimListener listener;
     void *lctx;

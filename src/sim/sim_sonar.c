@@ -57,6 +57,11 @@
 #define GRAZE_DEG 10.0    /* a wall met this near parallel by the beam is grazed */
 #define GRAZE_GAIN 0.5    /* the diffuse echo of a grazed wall (before the beam's gain) */
 
+/* A length in the world: sqrt, since coordinates in centimetres are far
+ * from where hypot's care against overflow and underflow matters (that
+ * care was about 2% of a vansco run). */
+static double length(double dx, double dy) { return sqrt(dx * dx + dy * dy); }
+
 static double beam_gain(const Sim *s, double off)
 {
     double f = fabs(off) / s->r->beam_half;
@@ -88,6 +93,7 @@ typedef struct Echo {
 typedef struct Ping {
     double ox, oy, c, sn;  /* transducer, axis */
     double poly[2 * SIM_BEAM_MAX];
+    double edge[2 * SIM_BEAM_MAX]; /* poly's edges, vertex i to i + 1: worked out once a ping */
     size_t n;
     double best;           /* nearest echo so far */
     double min;            /* blanking */
@@ -103,7 +109,7 @@ typedef struct Ping {
 static bool in_sight(const Ping *p, double x, double y, uint32_t self)
 {
     QtHit h;
-    double r = hypot(x - p->ox, y - p->oy);
+    double r = length(x - p->ox, y - p->oy);
     if (r <= SHADOW_EPS) return true;
     if (!qt_ray(p->s->qt, p->ox, p->oy, (x - p->ox) / r, (y - p->oy) / r, r - SHADOW_EPS, &h)) return true;
     return h.seg == self;
@@ -122,7 +128,7 @@ static double echo_strength(const Ping *p, const Echo *e)
     const MapSeg *g = &s->w->segs[e->seg];
     double S = s->w->surfaces[g->surface].sonar;
     if (e->kind == ECHO_END) return S * EDGE_GAIN * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
-    double crit = s->r->sonar.critical * M_PI / 180;
+    double crit = s->r->sonar.critical * SIM_RAD;
     double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
     double inc = 0;
     if (e->kind == ECHO_SLANT) {
@@ -137,7 +143,7 @@ static double echo_strength(const Ping *p, const Echo *e)
      * scatter a weak diffuse echo back from where the cone meets it -
      * the reading down a hallway.  A wall struck more steeply crosses
      * the beam in a short footprint and stays a mirror. */
-    if (M_PI / 2 - inc <= GRAZE_DEG * M_PI / 180 && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
+    if (M_PI / 2 - inc <= GRAZE_DEG * SIM_RAD && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
     return S * fall * e->size * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
 }
 
@@ -189,8 +195,7 @@ static void consider(Ping *p, Echo e)
 static bool inside_beam(const Ping *p, double x, double y)
 {
     for (size_t i = 0; i < p->n; i++) {
-        size_t j = (i + 1) % p->n;
-        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        double ex = p->edge[2 * i], ey = p->edge[2 * i + 1];
         if (ex * (y - p->poly[2 * i + 1]) - ey * (x - p->poly[2 * i]) < 0) return false;
     }
     return true;
@@ -201,8 +206,7 @@ static bool clip(const Ping *p, double ax, double ay, double dx, double dy, doub
 {
     double lo = 0, hi = 1;
     for (size_t i = 0; i < p->n; i++) {
-        size_t j = (i + 1) % p->n;
-        double ex = p->poly[2 * j] - p->poly[2 * i], ey = p->poly[2 * j + 1] - p->poly[2 * i + 1];
+        double ex = p->edge[2 * i], ey = p->edge[2 * i + 1];
         /* inside: ex * (y - vy) - ey * (x - vx) >= 0 */
         double num = ex * (ay - p->poly[2 * i + 1]) - ey * (ax - p->poly[2 * i]);
         double den = ex * dy - ey * dx;
@@ -231,7 +235,7 @@ static void echo_segment(Ping *p, uint32_t id)
     double uf = ((p->ox - g->x1) * dx + (p->oy - g->y1) * dy) / l2;
     double u = uf < t0 ? t0 : uf > t1 ? t1 : uf;
     double qx = g->x1 + u * dx, qy = g->y1 + u * dy;
-    double r = hypot(qx - p->ox, qy - p->oy);
+    double r = length(qx - p->ox, qy - p->oy);
     /* a small face returns little: the echo grows with the face's width
      * in the beam, up to SIZE_REF */
     double size = (t1 - t0) * sqrt(l2) / SIZE_REF;
@@ -239,7 +243,7 @@ static void echo_segment(Ping *p, uint32_t id)
     if (r > 0) {
         /* sight is tested a little inside the face: where two solids abut,
          * a face's end lies in the seam and only its inside is hidden */
-        double in = fmin(SEAM, (t1 - t0) * sqrt(l2) / 2) / sqrt(l2);
+        double half = (t1 - t0) * sqrt(l2) / 2, in = (half < SEAM ? half : SEAM) / sqrt(l2);
         double us = u == t0 ? u + in : u == t1 ? u - in : u;
         consider(p, (Echo){ r, qx, qy, g->x1 + us * dx, g->y1 + us * dy, size, id, u != uf ? ECHO_SLANT : ECHO_SQUARE });
     }
@@ -247,7 +251,7 @@ static void echo_segment(Ping *p, uint32_t id)
     for (int e = 0; e < 2; e++) {
         double ex = e ? g->x2 : g->x1, ey = e ? g->y2 : g->y1;
         if (!inside_beam(p, ex, ey)) continue;
-        double re = hypot(ex - p->ox, ey - p->oy);
+        double re = length(ex - p->ox, ey - p->oy);
         if (re > 0) consider(p, (Echo){ re, ex, ey, ex, ey, 0, id, ECHO_END });
     }
 }
@@ -257,11 +261,11 @@ static void echo_segment(Ping *p, uint32_t id)
 static void late_echo(Ping *p)
 {
     Sim *s = p->s;
-    double crit = s->r->sonar.critical * M_PI / 180, range = s->r->beam_range;
+    double crit = s->r->sonar.critical * SIM_RAD, range = s->r->beam_range;
     QtHit h1, h2;
     if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, range, &h1)) return;
     const MapSeg *g = &s->w->segs[h1.seg];
-    double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = hypot(nx, ny);
+    double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = length(nx, ny);
     nx /= nl, ny /= nl;
     double dn = p->c * nx + p->sn * ny;
     if (acos(fmin(fabs(dn), 1.0)) <= crit) return; /* square enough: the direct echo covers it */
@@ -269,7 +273,7 @@ static void late_echo(Ping *p)
     double sx = h1.x + rx * 0.01, sy = h1.y + ry * 0.01;
     if (!qt_ray(s->qt, sx, sy, rx, ry, range - h1.t, &h2)) return;
     const MapSeg *g2 = &s->w->segs[h2.seg];
-    double mx = -(g2->y2 - g2->y1), my = g2->x2 - g2->x1, ml = hypot(mx, my);
+    double mx = -(g2->y2 - g2->y1), my = g2->x2 - g2->x1, ml = length(mx, my);
     double inc2 = acos(fmin(fabs((rx * mx + ry * my) / ml), 1.0));
     if (inc2 > crit) return;
     double S1 = s->w->surfaces[g->surface].sonar, S2 = s->w->surfaces[g2->surface].sonar;
@@ -318,12 +322,19 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     p.nwait = 0;
     p.s = s;
     p.ox = x, p.oy = y;
-    p.c = cos(dir_deg * M_PI / 180), p.sn = sin(dir_deg * M_PI / 180);
+    p.c = cos(dir_deg * SIM_RAD), p.sn = sin(dir_deg * SIM_RAD);
     p.n = s->r->nbeam;
     for (size_t i = 0; i < p.n; i++) {
         double bx = s->r->beam[2 * i], by = s->r->beam[2 * i + 1];
         p.poly[2 * i] = x + p.c * bx - p.sn * by;
         p.poly[2 * i + 1] = y + p.sn * bx + p.c * by;
+    }
+    /* the edges, for every segment's clip and every end's test (a
+     * modulo each, a 64-bit division, when they were worked out there) */
+    for (size_t i = 0; i < p.n; i++) {
+        size_t j = (i + 1) % p.n;
+        p.edge[2 * i] = p.poly[2 * j] - p.poly[2 * i];
+        p.edge[2 * i + 1] = p.poly[2 * j + 1] - p.poly[2 * i + 1];
     }
     p.best = INFINITY;
     p.min = s->r->sonar.min;
@@ -401,7 +412,8 @@ static void ping_now(Sim *s, int dir, int idx)
 {
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
-    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + so->angle;
     double r = sim_sonar_ping(s, x, y, a, true);
@@ -459,7 +471,8 @@ double sim_sonar_ping_at(Sim *s, double angle_deg)
 {
     SonarState *so = &s->sonar;
     const MapSonar *m = &s->r->sonar;
-    double h = s->pose.heading * M_PI / 180, c = cos(h), sn = sin(h);
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD, &c, &sn);
     double x = s->pose.x + c * m->x - sn * m->y, y = s->pose.y + sn * m->x + c * m->y;
     double a = s->pose.heading + m->angle + angle_deg;
     double r = sim_sonar_ping(s, x, y, a, true);
