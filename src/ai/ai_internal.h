@@ -141,6 +141,12 @@ void ai_ir_update(void);      /* sample all five sensors; once a step */
 bool ai_ir_wall(uint8_t side); /* contact after the gap filter */
 int16_t ai_ir_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
 int16_t ai_ir_raw(uint8_t side);  /* last reading, cm, 255 = none */
+/* Something beside the robot out to the sensor's reach, by the same gap
+ * filter as contact: the median of the last readings that saw it, cm,
+ * IR_NONE without.
+ * Beyond P_CONTACT_MAX a wall is too far to follow, not to measure a
+ * hallway's width by. */
+int16_t ai_ir_seen(uint8_t side);
 /* Drift towards (-) or away from (+) the wall, cm/s x 10, over the last
  * second of contact (by the samples' time stamps), and how far the
  * readings scatter about that trend (cm x 10); false until there is
@@ -251,6 +257,7 @@ typedef struct AiNode {
     int16_t th;         /* the measured heading when made, cdeg (the axis `heading` is its nearest) */
     bool dirty;         /* to be sent */
     uint8_t clone;      /* bit d: link[d] is a clone link (a guess, revisable) */
+    uint8_t lane;       /* cm to the followed wall beside the robot when made; 0: none seen */
 } AiNode;
 
 void ai_graph_init(void);
@@ -286,7 +293,13 @@ uint32_t ai_path_dist(uint16_t id); /* a settled node's distance from `from`; 0x
  * is.  Spread the difference back over the loop's nodes in proportion to
  * the distance travelled to each, and mark them for sending.  Returns the
  * largest correction in cm. */
-int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter);
+int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int16_t fix_x, int16_t fix_y,
+                      int32_t start_meter, int32_t end_meter);
+/* Where the robot stands level with node `a` when it is `lane_now` cm
+ * from the wall `a` was made beside (mm, robot frame): the node's place
+ * moved away from that wall by the difference of the lanes.  False, and
+ * the node's own place, when either lane is unknown (0). */
+bool ai_loop_place(const AiNode *a, uint8_t lane_now, int32_t *x_mm, int32_t *y_mm);
 
 /* ---- the decision level ------------------------------------------------------------------ */
 

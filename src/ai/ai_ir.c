@@ -15,6 +15,10 @@
  *     steers on: a step that comes late is as far from the others as the
  *     clock says, so it does not bend the rate (a reading the gap filter
  *     passes over adds no time, as it adds no sample);
+ *   - the same gap filter out to the sensor's reach (ai_ir_seen), with a
+ *     median of its own: a hallway's width is measured by walls that can
+ *     stand beyond following contact (a 160 cm hallway with the robot in
+ *     its middle puts both at the edge of P_CONTACT_MAX);
  *   - a change log: a small ring of (time, filtered distance) entries, one
  *     each time the filtered value changes (contact lost counts as a
  *     change to IR_NONE), so the history says when, not only what.
@@ -51,6 +55,11 @@ typedef struct Side {
     int16_t dist;
     bool wall;
     uint8_t none_run, seen_run;
+    /* the same gap filter out to the sensor's reach (beyond contact too) */
+    bool far;
+    uint8_t any_run, far_none_run; /* readings in a row that saw anything / nothing */
+    uint8_t fhist[MEDIAN_N];       /* the last readings that saw something, a ring */
+    uint8_t nfhist, hfhist;
     int16_t series[SERIES_N]; /* filtered distance per step, oldest first */
     uint32_t stamp[SERIES_N]; /* ... and when it was read, ms */
     uint8_t nseries;
@@ -86,12 +95,11 @@ void ai_ir_init(void)
     ir.front = IR_NONE;
 }
 
-static int16_t median(const Side *s)
+static int16_t median_of(const uint8_t *hist, uint8_t n)
 {
     uint8_t v[MEDIAN_N];
-    uint8_t n = s->nhist;
     for (uint8_t i = 0; i < n; i++) {
-        uint8_t x = s->hist[i];
+        uint8_t x = hist[i];
         uint8_t j = i;
         while (j > 0 && v[j - 1] > x) {
             v[j] = v[j - 1];
@@ -132,9 +140,28 @@ static void log_change(Side *s)
     if (s->nlog < IR_LOG_N) s->nlog++;
 }
 
+static uint8_t run_on(uint8_t n) { return n < 255 ? (uint8_t)(n + 1) : 255; }
+
+static void sample_far(Side *s, uint8_t raw)
+{
+    if (raw == IR_NONE) {
+        s->any_run = 0;
+        s->far_none_run = run_on(s->far_none_run);
+        if (s->far_none_run >= ai_param(P_LOSS_N)) s->far = false, s->nfhist = 0;
+        return;
+    }
+    s->far_none_run = 0;
+    s->any_run = run_on(s->any_run);
+    s->fhist[s->hfhist] = raw;
+    s->hfhist = (uint8_t)((s->hfhist + 1) % MEDIAN_N);
+    if (s->nfhist < MEDIAN_N) s->nfhist++;
+    if (s->any_run >= ai_param(P_GAIN_N)) s->far = true;
+}
+
 static void sample_side(Side *s, uint8_t raw)
 {
     s->raw = raw;
+    sample_far(s, raw);
     bool seen = raw != IR_NONE && raw <= (uint8_t)ai_param(P_CONTACT_MAX);
     if (!seen) {
         if (s->none_run < 255) s->none_run++;
@@ -152,7 +179,7 @@ static void sample_side(Side *s, uint8_t raw)
     s->hist[s->hhist] = raw;
     s->hhist = (uint8_t)((s->hhist + 1) % MEDIAN_N);
     if (s->nhist < MEDIAN_N) s->nhist++;
-    s->dist = median(s);
+    s->dist = median_of(s->hist, s->nhist);
     if (!s->wall && s->seen_run >= ai_param(P_GAIN_N)) {
         s->wall = true;
         s->nseries = 0;
@@ -223,6 +250,11 @@ void ai_ir_update(void)
 bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].wall; }
 int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
+int16_t ai_ir_seen(uint8_t side)
+{
+    const Side *s = &ir.side[side & 1];
+    return s->far ? median_of(s->fhist, s->nfhist) : (int16_t)IR_NONE;
+}
 uint8_t ai_ir_front(void) { return ir.front; }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
 bool ai_ir_diag_blocked(uint8_t side)

@@ -1,8 +1,11 @@
 /*
  * ai_loop.c - closing a loop (thesis 4.3.9).
  *
- * Back where a loop began, odometry disagrees with the node it is at by
- * the error gathered on the way round.  That error is random, so it is
+ * Back where a loop began, odometry disagrees with where the robot truly
+ * is by the error gathered on the way round.  Where it truly is, is the
+ * node it came back to, moved across the way by the difference of the
+ * lanes (ai_map.c: a wall met again after another turn is followed
+ * further out or nearer in than it was the first time).  That error is random, so it is
  * shared out: each node of the loop moves by the fraction of the loop's
  * length travelled when it was made, the first not at all, the last by
  * nearly the whole gap.  The nodes moved are marked for sending, so the
@@ -10,11 +13,11 @@
  */
 #include "ai_internal.h"
 
-int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int32_t start_meter, int32_t end_meter)
+int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, int16_t fix_x, int16_t fix_y,
+                      int32_t start_meter, int32_t end_meter)
 {
-    const AiNode *target = ai_graph_node(at);
-    if (target == 0) return 0;
-    int32_t ex = (int32_t)target->x - now_x, ey = (int32_t)target->y - now_y;
+    if (ai_graph_node(at) == 0) return 0;
+    int32_t ex = (int32_t)fix_x - now_x, ey = (int32_t)fix_y - now_y;
     int32_t span = end_meter - start_meter;
     if (span <= 0) return 0;
     int16_t largest = 0;
@@ -35,4 +38,16 @@ int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, 
         if (mag > largest) largest = (int16_t)mag;
     }
     return largest;
+}
+
+bool ai_loop_place(const AiNode *a, uint8_t lane_now, int32_t *x_mm, int32_t *y_mm)
+{
+    *x_mm = (int32_t)a->x * 10;
+    *y_mm = (int32_t)a->y * 10;
+    if (a->lane == 0 || lane_now == 0) return false;
+    int32_t off = ((int32_t)lane_now - a->lane) * 10;
+    int32_t away = (int32_t)a->th * 10 + (a->side == ROBOT_SIDE_RIGHT ? 90000 : -90000);
+    *x_mm += ai_mul_cos(off, away);
+    *y_mm += ai_mul_sin(off, away);
+    return true;
 }

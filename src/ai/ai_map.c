@@ -164,6 +164,26 @@ static bool kinds_agree(uint8_t a, uint8_t b)
  * chose the way on, the other two within kinds_agree.  The signature is
  * the anchor's scan as taken, kept aside, since its pathway kinds become
  * "explored" as the robot leaves it. */
+static int32_t dist_mm(int32_t x, int32_t y);
+
+/* How far the robot stands from the wall it follows, cm; 0: no wall in
+ * contact.  The same measure every node records (AiNode.lane). */
+static uint8_t lane_now(void)
+{
+    int16_t d = ai_ir_wall(mp.side) ? ai_ir_dist(mp.side) : 0;
+    return (uint8_t)(d > 0 && d < 255 ? d : 0);
+}
+
+/* Where the robot is if it stands at node `a` again: the node's place,
+ * moved across the way by how much further from the same wall it is now
+ * than it was then (a wall met again after another turn is followed on
+ * the lane the turn left it on).  Odometry's error is the rest. */
+static void place_again(const AiNode *a, int32_t *x_mm, int32_t *y_mm)
+{
+    bool same_wall = a->side == mp.side && a->heading == ai_odo_dir();
+    ai_loop_place(a, same_wall ? lane_now() : 0, x_mm, y_mm);
+}
+
 static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
     if (a->type != type || a->event != event || a->heading != ai_odo_dir()) return false;
@@ -175,10 +195,9 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
         }
     }
     if (ai_odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
-    int32_t dx = (int32_t)a->x - cm(ai_odo_x()), dy = (int32_t)a->y - cm(ai_odo_y());
-    if (dx < 0) dx = -dx;
-    if (dy < 0) dy = -dy;
-    return dx + dy <= ai_param(P_CLOSE_DIST);
+    int32_t x, y;
+    place_again(a, &x, &y);
+    return dist_mm(x, y) <= (int32_t)ai_param(P_CLOSE_DIST) * 10;
 }
 
 /* A later loop closing on its anchor: link the node it was explored from
@@ -271,8 +290,10 @@ static void close_loop(uint16_t at)
 {
     AiNode *a = ai_graph_node(at);
     int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
+    int32_t fx, fy;
+    place_again(a, &fx, &fy);
     close_heading(a);
-    ai_loop_close(mp.loop, at, x, y, at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
+    ai_loop_close(mp.loop, at, x, y, cm(fx), cm(fy), at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
     if (a->link[ai_odo_dir_add(h, 2)] == AI_NONE) {
@@ -282,7 +303,7 @@ static void close_loop(uint16_t at)
     } else if (at != mp.anchor) {
         close_retro(h);
     }
-    ai_odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
+    ai_odo_set_pos(fx, fy);
     mp.prev = at;
     mp.at_node = true;
     ai_graph_touch(at);
@@ -472,6 +493,7 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     n->y = cm(ai_odo_y());
     n->loop = mp.loop;
     n->meter = ai_odo_meter();
+    n->lane = lane_now();
     if (mp.prev != AI_NONE) {
         AiNode *p = ai_graph_node(mp.prev);
         uint8_t h = ai_odo_dir();
@@ -1109,6 +1131,17 @@ static void peek_room(int16_t in)
 #define CORRIDOR_W 170 /* cm: walls both sides this near each other are a corridor's, no room's ... */
 #define CORRIDOR_PROBE 90 /* ... when they last this much further (a door leaf swung into a room does not) */
 
+/* How far apart the walls beside the robot are, cm (INT16_MAX when a
+ * side sees nothing): by the side sensors out to their reach, not only
+ * within following contact, since a hallway of CORRIDOR_W with the robot
+ * in its middle puts both walls at the edge of contact. */
+static int16_t walls_apart(void)
+{
+    int16_t l = ai_ir_seen(ROBOT_SIDE_LEFT), rt = ai_ir_seen(ROBOT_SIDE_RIGHT);
+    if (l == IR_NONE || rt == IR_NONE) return INT16_MAX;
+    return (int16_t)(l + rt + 2 * IR_DIAG_Y);
+}
+
 static void peek_step(void)
 {
     MoveResult r;
@@ -1137,10 +1170,8 @@ static void peek_step(void)
         /* walls close both sides (the scan's, and the side sensors'
          * under CORRIDOR_W apart: no office is that narrow) and the way
          * on open */
-        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
         bool narrow = k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
-                      ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) && l != IR_NONE && rt != IR_NONE &&
-                      l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W;
+                      walls_apart() <= CORRIDOR_W;
         /* or the wall followed goes on beside the robot and the way on is
          * a hallway's, open far ahead (round a block's corner, its next
          * face: the doorways across it made the scan at the corner hear
@@ -1161,12 +1192,10 @@ static void peek_step(void)
     case MS_PEEK_PROBE: {
         r = ai_room_enter_step();
         int16_t in = (int16_t)(mp.peek_in + ai_room_entered());
-        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
-        bool both = mp.probe_both ? ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) &&
-                                        (l == IR_NONE || rt == IR_NONE || l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W)
-                                  : ai_ir_wall(mp.side);
+        bool both = mp.probe_both ? walls_apart() <= CORRIDOR_W : ai_ir_wall(mp.side);
         if (r == MOVE_BUMP || (r == MOVE_DONE && ai_room_entered() < CORRIDOR_PROBE - 5) || !both) {
             /* the walls parted, or something stood ahead: a room after all */
+            AI_SAY3("probe", r, walls_apart(), ai_room_entered());
             ai_motion_motor_stop();
             peek_room(in);
             return;

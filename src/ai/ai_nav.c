@@ -25,8 +25,9 @@
  * skipping any it missed.  Where the robot is comes from odometry; a node
  * passed puts it at the node's place along the way only when the two
  * agree to within SNAP_MM and a share of the distance since the last such
- * fix, which takes out odometry's drift, and across the way always (the
- * robot keeps the mapper's lane along the same wall).  An event that
+ * fix, which takes out odometry's drift, and across the way always: where
+ * the mapper was, moved by the difference of the lanes when the node was
+ * made beside a wall (each node keeps how far from its wall it was).  An event that
  * matches nothing is a gap the mapper did not see, or the mapped loss come
  * early: the robot carries on blind towards where the next loss is
  * expected, seeking the wall on the way - a wall found again is followed
@@ -158,9 +159,29 @@ static void place_at(uint16_t id)
     nv.hop_start = nv.fixed_at = ai_odo_meter();
 }
 
+/* The robot's offset across its way `th` from where it stands if it is
+ * level with node `n` (mm, left +): the node's place moved by the
+ * difference of the lanes to the node's wall, when the node was made
+ * beside one; false when it was and the robot does not see it now. */
+static bool lane_across(const AiNode *n, int32_t th, int32_t *across)
+{
+    int32_t x = (int32_t)n->x * 10, y = (int32_t)n->y * 10;
+    if (n->lane != 0) {
+        /* the wall is on the node's side going its way, the other side going back */
+        int32_t rel = ai_norm(th - (int32_t)n->th * 10);
+        bool same = rel < 90000 && rel > -90000;
+        uint8_t side = same ? n->side : (uint8_t)(n->side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT);
+        int16_t d = ai_ir_wall(side) ? ai_ir_dist(side) : 0;
+        if (!ai_loop_place(n, (uint8_t)(d > 0 && d < 255 ? d : 0), &x, &y)) return false;
+    }
+    int32_t dx = x - ai_odo_x(), dy = y - ai_odo_y();
+    *across = -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
+    return true;
+}
+
 /* Passing node `id`: it is the current node; the position is fixed to
  * its place along the way the robot goes if odometry agrees closely
- * enough, and across the way always. */
+ * enough, and across the way whenever the lanes can be compared. */
 static void pass_node(uint16_t id)
 {
     const AiNode *n = ai_graph_node(id);
@@ -175,11 +196,14 @@ static void pass_node(uint16_t id)
         fy += ai_mul_sin(along, th);
         nv.fixed_at = ai_odo_meter();
     }
-    /* Across the way the robot is where the mapper was: it keeps the same
-     * lane along the same wall, give or take the lane's width.  Odometry
-     * would instead carry its drift across, where no event along the way
-     * can see it, until a turn makes it an error along the next hop. */
-    if (n->type != ROBOT_NODE_UNKNOWN && across < 1000 && across > -1000) {
+    /* Across the way the robot is where the mapper was, moved by how
+     * much further from the node's wall it is now than the mapper was
+     * (a node made just after a turn, before the lane was reached, stands
+     * further out than the lane the robot passes it on).  Odometry would
+     * instead carry its drift across, where no event along the way can
+     * see it, until a turn makes it an error along the next hop.  A node
+     * made beside a wall the robot does not see now says nothing across. */
+    if (n->type != ROBOT_NODE_UNKNOWN && lane_across(n, th, &across) && across < 1000 && across > -1000) {
         fx -= ai_mul_sin(across, th);
         fy += ai_mul_cos(across, th);
     }

@@ -197,6 +197,31 @@ static void test_slope_window(void **state)
     assert_true(ai_ir_slope(ROBOT_SIDE_RIGHT, &rate, &scatter));
 }
 
+/* A wall beyond following contact (P_CONTACT_MAX, 80 cm) is still seen
+ * out to the sensor's reach, through the same gap filter: after P_GAIN_N
+ * readings, as the median of the last ones; a reading that sees nothing
+ * now and then does not lose it, P_LOSS_N in a row do. */
+static void test_seen_beyond_contact(void **state)
+{
+    (void)state;
+    const uint8_t far[] = { 92, 88, 95, 90 };
+    uint32_t t = 1000;
+    for (int i = 0; i < 3; i++) sample_at(t += 35, far[i]);
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE); /* three: not yet */
+    sample_at(t += 35, far[3]);
+    assert_false(ai_ir_wall(ROBOT_SIDE_RIGHT));
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), 92); /* the median of 88 90 92 95 (the upper middle) */
+    sample_at(t += 35, IR_NONE);
+    sample_at(t += 35, 91);
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), 91);
+    for (int i = 0; i < 5; i++) sample_at(t += 35, IR_NONE);
+    assert_int_not_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
+    sample_at(t += 35, IR_NONE);
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
+    sample_at(t += 35, 60); /* near again: seen only after the gain filter */
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -205,6 +230,7 @@ int main(void)
         cmocka_unit_test_setup(test_slope_same_at_35ms, setup),
         cmocka_unit_test_setup(test_slope_late_steps, setup),
         cmocka_unit_test_setup(test_slope_window, setup),
+        cmocka_unit_test_setup(test_seen_beyond_contact, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

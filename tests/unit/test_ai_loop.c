@@ -89,7 +89,7 @@ static void test_error_spread(void **state)
     int32_t end = start + 2000 * 10;
     ai_test_flush();
     uint32_t sent = mock.n_nodes;
-    int16_t largest = ai_loop_close(1, l.anchor, 37, -52, start, end);
+    int16_t largest = ai_loop_close(1, l.anchor, 37, -52, 0, 0, start, end);
     int32_t ex = -37, ey = 52;
     check_moved(&l, ex, ey, start, end - start);
     /* the anchor and a node made as the loop began not at all */
@@ -142,7 +142,7 @@ static void test_start_offset(void **state)
     (void)state;
     Loop l;
     rectangle(&l, 3, 100, 200, 300, 300, 30, 123456);
-    ai_loop_close(3, l.anchor, 150, 180, 123456, 123456 + 12000);
+    ai_loop_close(3, l.anchor, 150, 180, 100, 200, 123456, 123456 + 12000);
     check_moved(&l, -50, 20, 123456, 12000);
 }
 
@@ -154,7 +154,7 @@ static void test_long_loop(void **state)
     rectangle(&l, 1, 0, 0, 9000, 6000, 600, 0);
     assert_true(l.n <= 64);
     int32_t span = 30000 * 10;
-    int16_t largest = ai_loop_close(1, l.anchor, -180, 170, 0, span);
+    int16_t largest = ai_loop_close(1, l.anchor, -180, 170, 0, 0, 0, span);
     check_moved(&l, 180, -170, 0, span);
     assert_in_range(largest, 330, 350);
 }
@@ -164,10 +164,10 @@ static void test_nothing_to_do(void **state)
     (void)state;
     Loop l;
     rectangle(&l, 1, 0, 0, 200, 200, 50, 1000);
-    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 1000, 1000), 0); /* no length */
-    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 1000, 900), 0);
-    assert_int_equal(ai_loop_close(1, 399, 30, 30, 1000, 9000), 0); /* no such anchor */
-    assert_int_equal(ai_loop_close(1, l.anchor, 0, 0, 1000, 9000), 0); /* no gap */
+    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 0, 0, 1000, 1000), 0); /* no length */
+    assert_int_equal(ai_loop_close(1, l.anchor, 30, 30, 0, 0, 1000, 900), 0);
+    assert_int_equal(ai_loop_close(1, 399, 30, 30, 0, 0, 1000, 9000), 0); /* no such anchor */
+    assert_int_equal(ai_loop_close(1, l.anchor, 0, 0, 0, 0, 1000, 9000), 0); /* no gap */
     for (int i = 0; i < l.n; i++) {
         assert_int_equal(ai_graph_node(l.ids[i])->x, l.x[i]);
         assert_int_equal(ai_graph_node(l.ids[i])->y, l.y[i]);
@@ -233,6 +233,34 @@ static void test_close_on_signature(void **state)
     assert_int_equal(mock_status_count(ROBOT_STATUS_MAPPING), 1); /* still mapping */
 }
 
+/* The place level with a node made 35 cm off its wall, for a robot 75 cm
+ * off it: 40 cm further from the wall, whichever side it was on and
+ * whatever the node's heading; no move when either lane is unknown. */
+static void test_place_on_another_lane(void **state)
+{
+    (void)state;
+    AiNode a = { .type = ROBOT_NODE_LANDMARK, .x = 100, .y = -50, .th = 0, .side = ROBOT_SIDE_RIGHT, .lane = 35 };
+    int32_t x, y;
+    assert_true(ai_loop_place(&a, 75, &x, &y));
+    assert_int_equal(x, 1000);
+    assert_int_equal(y, -500 + 400); /* the right wall going east is south: away is north */
+    a.side = ROBOT_SIDE_LEFT;
+    assert_true(ai_loop_place(&a, 75, &x, &y));
+    assert_int_equal(y, -500 - 400);
+    assert_true(ai_loop_place(&a, 20, &x, &y)); /* nearer in: towards the wall */
+    assert_int_equal(y, -500 + 150);
+    a.th = 9000; /* north, the left wall west: away is east */
+    assert_true(ai_loop_place(&a, 75, &x, &y));
+    assert_int_equal(x, 1000 + 400);
+    assert_int_equal(y, -500);
+    assert_false(ai_loop_place(&a, 0, &x, &y));
+    assert_int_equal(x, 1000);
+    assert_int_equal(y, -500);
+    a.lane = 0;
+    assert_false(ai_loop_place(&a, 75, &x, &y));
+    assert_int_equal(x, 1000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -241,6 +269,7 @@ int main(void)
         cmocka_unit_test_setup(test_long_loop, setup),
         cmocka_unit_test_setup(test_nothing_to_do, setup),
         cmocka_unit_test_setup(test_close_on_signature, setup),
+        cmocka_unit_test_setup(test_place_on_another_lane, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
