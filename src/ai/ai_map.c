@@ -826,6 +826,26 @@ static int32_t grid_towards(int32_t grid, int8_t towards)
     return towards > 0 ? m : -(90000 - m);
 }
 
+/* Exploring, with no wall gained yet on the side: the robot is still in
+ * the junction the loop is explored from (a cut corner's node stands short
+ * of the crossing's middle, and 60 cm clear of it end inside it).  A
+ * hallway on the side is that junction's own, not the loop's way; the
+ * way explored is straight on, and a wall across it is the corner of the
+ * block to map (its cut face, met head on): turned from, it is on the
+ * side, and the seek after the turn gains it.  No node: the junction is
+ * the one explored from. */
+static void explore_cross(bool ahead_open, bool other_open, int8_t towards)
+{
+    mp.straight = ahead_open;
+    if (ahead_open) {
+        seek(ai_param(P_SEEK_MAX));
+        return;
+    }
+    if (other_open) junction_turn((int8_t)-towards);
+    else ai_motion_turn_start(2);
+    mp.state = MS_TURN;
+}
+
 static void decide(void)
 {
     int16_t k[3];
@@ -890,6 +910,10 @@ static void decide(void)
             return;
         }
         seek(ai_param(P_SEEK_MAX));
+        return;
+    }
+    if (mp.origin != AI_NONE && mp.anchor == AI_NONE) {
+        explore_cross(k[SNR_FORWARD] != SNR_WALL, other_k != SNR_WALL, towards);
         return;
     }
     mp.recording = true;

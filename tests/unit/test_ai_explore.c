@@ -135,10 +135,36 @@ static void test_off_graph_maps_first(void **state)
     assert_true(mock.speed > 0); /* seeking its first wall */
 }
 
+/* Exploring straight on from a junction whose node stands short of the
+ * crossing's middle (a cut corner's), the robot scans before it has met
+ * any wall: hallways on every side are that junction's own.  It goes on
+ * straight, makes no node there, and turns into none of them. */
+static void test_explore_on_through_crossing(void **state)
+{
+    (void)state;
+    RobotNode n = dnode(1, 0, 0, ROBOT_DIR_E);
+    n.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
+    assert_true(ai_load(&n, 1));
+    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
+    tick_n(2);
+    for (int k = 0; k < 3; k++) mock.kinds[k] = SNR_HALLWAY;
+    uint32_t nodes = mock.n_nodes;
+    send(ROBOT_CMD_EXPLORE, 1, ROBOT_DIR_E);
+    for (int i = 0; i < 2000 && mock.n_scan == 0; i++) ai_test_tick();
+    assert_int_equal(mock.n_scan, 1);
+    double x = mock.x_mm;
+    tick_n(mock.scan_steps + 60);
+    assert_true(mock.heading_deg > -30 && mock.heading_deg < 30); /* no quarter turn */
+    assert_true(mock.x_mm > x + 100);                               /* on, straight */
+    assert_int_equal(ai_test_sent(ROBOT_NODE_DECISION, nodes), -1); /* no node */
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_MAPPING);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_nearest_hallway, setup),
+        cmocka_unit_test_setup(test_explore_on_through_crossing, setup),
         cmocka_unit_test_setup(test_rank_straight_on, setup),
         cmocka_unit_test_setup(test_none_left, setup),
         cmocka_unit_test_setup(test_off_graph_maps_first, setup),
