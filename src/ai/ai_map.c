@@ -498,6 +498,12 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
         AiNode *p = ai_graph_node(mp.prev);
         uint8_t h = ai_odo_dir();
         if (p && p->link[h] == AI_NONE) ai_graph_link(mp.prev, h, id);
+        else if (p && mp.prev == mp.origin && mp.anchor == AI_NONE && p->link[mp.explore_dir] == AI_NONE &&
+                 n->link[ai_odo_dir_add(mp.explore_dir, 2)] == AI_NONE)
+            /* an explored loop's first node, reached round a turn: linked
+             * the way the loop left the node it was explored from, so that
+             * it hangs on the graph (a route must lead back from it) */
+            ai_graph_link(mp.prev, mp.explore_dir, id);
         /* the way out is travelled now; the link may be older (an
          * explore from a node already linked that way), so mark it too */
         if (p && p->type == ROBOT_NODE_DECISION && p->path[h] != ROBOT_PATH_EXPLORED) {
@@ -826,14 +832,16 @@ static int32_t grid_towards(int32_t grid, int8_t towards)
     return towards > 0 ? m : -(90000 - m);
 }
 
-/* Exploring, with no wall gained yet on the side: the robot is still in
- * the junction the loop is explored from (a cut corner's node stands short
- * of the crossing's middle, and 60 cm clear of it end inside it).  A
- * hallway on the side is that junction's own, not the loop's way; the
- * way explored is straight on, and a wall across it is the corner of the
- * block to map (its cut face, met head on): turned from, it is on the
- * side, and the seek after the turn gains it.  No node: the junction is
- * the one explored from. */
+/* Exploring, with no wall gained yet on the side, and the sonar hearing
+ * the way on open: the robot is still in the junction the loop is
+ * explored from (a cut corner's node stands short of the crossing's
+ * middle, and 60 cm clear of it end inside it).  A hallway on the side is
+ * that junction's own, not the loop's way; the way explored is straight
+ * on, and what the IRs see close ahead there is the corner of the block
+ * to map (its cut face, met head on): turned from, it is on the side, and
+ * the seek after the turn gains it.  No node: the junction is the one
+ * explored from.  (A wall the sonar hears ahead is the end of the way
+ * explored, a junction of its own: the caller's rules.) */
 static void explore_cross(bool ahead_open, bool other_open, int8_t towards)
 {
     mp.straight = ahead_open;
@@ -858,6 +866,7 @@ static void decide(void)
      * made of it (its echo glanced off an acute corner, or it passed a
      * post): the way straight on is no way */
     uint8_t who;
+    bool heard_open = k[SNR_FORWARD] != SNR_WALL; /* the sonar's own word on the way on */
     bool in_way = ai_ir_ahead(&who) < ai_param(P_FRONT_STOP);
     if (!in_way && ai_ir_front_blocked()) {
         in_way = true;
@@ -912,7 +921,7 @@ static void decide(void)
         seek(ai_param(P_SEEK_MAX));
         return;
     }
-    if (mp.origin != AI_NONE && mp.anchor == AI_NONE) {
+    if (mp.origin != AI_NONE && mp.anchor == AI_NONE && heard_open) {
         explore_cross(k[SNR_FORWARD] != SNR_WALL, other_k != SNR_WALL, towards);
         return;
     }
@@ -950,6 +959,7 @@ static void decide(void)
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
     n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
+    if (!mp.running) return; /* the node gave the loop up: no turn after it */
     if (side_k == SNR_HALLWAY) {
         mp.quarters = towards;
     } else if (side_k == SNR_UNKNOWN && ai_param(P_PEEK) > 0) {
@@ -1050,6 +1060,7 @@ static void bend_decide(void)
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = kinds[2];
     n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
+    if (!mp.running) return; /* the node gave the loop up */
     /* on round the bend: the way on is the side it bends to */
     uint8_t on = mp.bend_turn * (mp.side == ROBOT_SIDE_RIGHT ? 1 : -1) > 0 ? ai_odo_dir_side(h, mp.side)
                                                                            : ai_odo_dir_side(h, (uint8_t)(1 - mp.side));

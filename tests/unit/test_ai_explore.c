@@ -160,11 +160,37 @@ static void test_explore_on_through_crossing(void **state)
     assert_int_equal(mock_last_status().status, ROBOT_STATUS_MAPPING);
 }
 
+/* ... but a wall the sonar hears ahead ends the way explored: a junction
+ * of its own (a T at the end of a stub), with its node, and the loop turns
+ * into the side hallway as a loop anywhere does. */
+static void test_explore_stops_at_a_t(void **state)
+{
+    (void)state;
+    RobotNode n = dnode(1, 0, 0, ROBOT_DIR_E);
+    n.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
+    assert_true(ai_load(&n, 1));
+    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
+    tick_n(2);
+    mock.kinds[SNR_RIGHT] = SNR_HALLWAY;
+    mock.kinds[SNR_FORWARD] = SNR_WALL;
+    mock.kinds[SNR_LEFT] = SNR_HALLWAY;
+    uint32_t nodes = mock.n_nodes;
+    send(ROBOT_CMD_EXPLORE, 1, ROBOT_DIR_E);
+    for (int i = 0; i < 2000 && mock.n_scan == 0; i++) ai_test_tick();
+    assert_int_equal(mock.n_scan, 1);
+    tick_n(mock.scan_steps + 2 + MOCK_TICKS90 + 3);
+    assert_true(mock.heading_deg < -60 && mock.heading_deg > -120); /* turned right */
+    int i = ai_test_sent(ROBOT_NODE_DECISION, nodes);
+    assert_true(i >= 0);
+    assert_int_equal(mock.nodes[i].link[ROBOT_DIR_W], 1); /* linked back to the node explored from */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_nearest_hallway, setup),
         cmocka_unit_test_setup(test_explore_on_through_crossing, setup),
+        cmocka_unit_test_setup(test_explore_stops_at_a_t, setup),
         cmocka_unit_test_setup(test_rank_straight_on, setup),
         cmocka_unit_test_setup(test_none_left, setup),
         cmocka_unit_test_setup(test_off_graph_maps_first, setup),
