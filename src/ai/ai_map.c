@@ -164,6 +164,26 @@ static bool kinds_agree(uint8_t a, uint8_t b)
  * chose the way on, the other two within kinds_agree.  The signature is
  * the anchor's scan as taken, kept aside, since its pathway kinds become
  * "explored" as the robot leaves it. */
+static int32_t dist_mm(int32_t x, int32_t y);
+
+/* How far the robot stands from the wall it follows, cm; 0: no wall in
+ * contact.  The same measure every node records (AiNode.lane). */
+static uint8_t lane_now(void)
+{
+    int16_t d = ai_ir_wall(mp.side) ? ai_ir_dist(mp.side) : 0;
+    return (uint8_t)(d > 0 && d < 255 ? d : 0);
+}
+
+/* Where the robot is if it stands at node `a` again: the node's place,
+ * moved across the way by how much further from the same wall it is now
+ * than it was then (a wall met again after another turn is followed on
+ * the lane the turn left it on).  Odometry's error is the rest. */
+static void place_again(const AiNode *a, int32_t *x_mm, int32_t *y_mm)
+{
+    bool same_wall = a->side == mp.side && a->heading == ai_odo_dir();
+    ai_loop_place(a, same_wall ? lane_now() : 0, x_mm, y_mm);
+}
+
 static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
     if (a->type != type || a->event != event || a->heading != ai_odo_dir()) return false;
@@ -175,10 +195,9 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
         }
     }
     if (ai_odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
-    int32_t dx = (int32_t)a->x - cm(ai_odo_x()), dy = (int32_t)a->y - cm(ai_odo_y());
-    if (dx < 0) dx = -dx;
-    if (dy < 0) dy = -dy;
-    return dx + dy <= ai_param(P_CLOSE_DIST);
+    int32_t x, y;
+    place_again(a, &x, &y);
+    return dist_mm(x, y) <= (int32_t)ai_param(P_CLOSE_DIST) * 10;
 }
 
 /* A later loop closing on its anchor: link the node it was explored from
@@ -271,8 +290,10 @@ static void close_loop(uint16_t at)
 {
     AiNode *a = ai_graph_node(at);
     int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
+    int32_t fx, fy;
+    place_again(a, &fx, &fy);
     close_heading(a);
-    ai_loop_close(mp.loop, at, x, y, at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
+    ai_loop_close(mp.loop, at, x, y, cm(fx), cm(fy), at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
     if (a->link[ai_odo_dir_add(h, 2)] == AI_NONE) {
@@ -282,7 +303,7 @@ static void close_loop(uint16_t at)
     } else if (at != mp.anchor) {
         close_retro(h);
     }
-    ai_odo_set_pos((int32_t)a->x * 10, (int32_t)a->y * 10);
+    ai_odo_set_pos(fx, fy);
     mp.prev = at;
     mp.at_node = true;
     ai_graph_touch(at);
@@ -472,10 +493,17 @@ static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8
     n->y = cm(ai_odo_y());
     n->loop = mp.loop;
     n->meter = ai_odo_meter();
+    n->lane = lane_now();
     if (mp.prev != AI_NONE) {
         AiNode *p = ai_graph_node(mp.prev);
         uint8_t h = ai_odo_dir();
         if (p && p->link[h] == AI_NONE) ai_graph_link(mp.prev, h, id);
+        else if (p && mp.prev == mp.origin && mp.anchor == AI_NONE && p->link[mp.explore_dir] == AI_NONE &&
+                 n->link[ai_odo_dir_add(mp.explore_dir, 2)] == AI_NONE)
+            /* an explored loop's first node, reached round a turn: linked
+             * the way the loop left the node it was explored from, so that
+             * it hangs on the graph (a route must lead back from it) */
+            ai_graph_link(mp.prev, mp.explore_dir, id);
         /* the way out is travelled now; the link may be older (an
          * explore from a node already linked that way), so mark it too */
         if (p && p->type == ROBOT_NODE_DECISION && p->path[h] != ROBOT_PATH_EXPLORED) {
@@ -804,6 +832,28 @@ static int32_t grid_towards(int32_t grid, int8_t towards)
     return towards > 0 ? m : -(90000 - m);
 }
 
+/* Exploring, with no wall gained yet on the side, and the sonar hearing
+ * the way on open: the robot is still in the junction the loop is
+ * explored from (a cut corner's node stands short of the crossing's
+ * middle, and 60 cm clear of it end inside it).  A hallway on the side is
+ * that junction's own, not the loop's way; the way explored is straight
+ * on, and what the IRs see close ahead there is the corner of the block
+ * to map (its cut face, met head on): turned from, it is on the side, and
+ * the seek after the turn gains it.  No node: the junction is the one
+ * explored from.  (A wall the sonar hears ahead is the end of the way
+ * explored, a junction of its own: the caller's rules.) */
+static void explore_cross(bool ahead_open, bool other_open, int8_t towards)
+{
+    mp.straight = ahead_open;
+    if (ahead_open) {
+        seek(ai_param(P_SEEK_MAX));
+        return;
+    }
+    if (other_open) junction_turn((int8_t)-towards);
+    else ai_motion_turn_start(2);
+    mp.state = MS_TURN;
+}
+
 static void decide(void)
 {
     int16_t k[3];
@@ -816,6 +866,7 @@ static void decide(void)
      * made of it (its echo glanced off an acute corner, or it passed a
      * post): the way straight on is no way */
     uint8_t who;
+    bool heard_open = k[SNR_FORWARD] != SNR_WALL; /* the sonar's own word on the way on */
     bool in_way = ai_ir_ahead(&who) < ai_param(P_FRONT_STOP);
     if (!in_way && ai_ir_front_blocked()) {
         in_way = true;
@@ -870,6 +921,10 @@ static void decide(void)
         seek(ai_param(P_SEEK_MAX));
         return;
     }
+    if (mp.origin != AI_NONE && mp.anchor == AI_NONE && heard_open) {
+        explore_cross(k[SNR_FORWARD] != SNR_WALL, other_k != SNR_WALL, towards);
+        return;
+    }
     mp.recording = true;
     if (mp.have_dec && dist_mm(mp.dec_x, mp.dec_y) < DEC_MIN_MM) {
         /* the same junction again (the robot came back out of a room and
@@ -904,6 +959,7 @@ static void decide(void)
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = path_kind(k[SNR_LEFT]);
     n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
+    if (!mp.running) return; /* the node gave the loop up: no turn after it */
     if (side_k == SNR_HALLWAY) {
         mp.quarters = towards;
     } else if (side_k == SNR_UNKNOWN && ai_param(P_PEEK) > 0) {
@@ -1004,6 +1060,7 @@ static void bend_decide(void)
     n->path[ai_odo_dir_side(h, ROBOT_SIDE_LEFT)] = kinds[2];
     n->path[ai_odo_dir_add(h, 2)] = ROBOT_PATH_EXPLORED;
     mp.decision = id;
+    if (!mp.running) return; /* the node gave the loop up */
     /* on round the bend: the way on is the side it bends to */
     uint8_t on = mp.bend_turn * (mp.side == ROBOT_SIDE_RIGHT ? 1 : -1) > 0 ? ai_odo_dir_side(h, mp.side)
                                                                            : ai_odo_dir_side(h, (uint8_t)(1 - mp.side));
@@ -1109,6 +1166,17 @@ static void peek_room(int16_t in)
 #define CORRIDOR_W 170 /* cm: walls both sides this near each other are a corridor's, no room's ... */
 #define CORRIDOR_PROBE 90 /* ... when they last this much further (a door leaf swung into a room does not) */
 
+/* How far apart the walls beside the robot are, cm (INT16_MAX when a
+ * side sees nothing): by the side sensors out to their reach, not only
+ * within following contact, since a hallway of CORRIDOR_W with the robot
+ * in its middle puts both walls at the edge of contact. */
+static int16_t walls_apart(void)
+{
+    int16_t l = ai_ir_seen(ROBOT_SIDE_LEFT), rt = ai_ir_seen(ROBOT_SIDE_RIGHT);
+    if (l == IR_NONE || rt == IR_NONE) return INT16_MAX;
+    return (int16_t)(l + rt + 2 * IR_DIAG_Y);
+}
+
 static void peek_step(void)
 {
     MoveResult r;
@@ -1137,10 +1205,8 @@ static void peek_step(void)
         /* walls close both sides (the scan's, and the side sensors'
          * under CORRIDOR_W apart: no office is that narrow) and the way
          * on open */
-        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
         bool narrow = k[SNR_RIGHT] == SNR_WALL && k[SNR_LEFT] == SNR_WALL && k[SNR_FORWARD] != SNR_WALL &&
-                      ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) && l != IR_NONE && rt != IR_NONE &&
-                      l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W;
+                      walls_apart() <= CORRIDOR_W;
         /* or the wall followed goes on beside the robot and the way on is
          * a hallway's, open far ahead (round a block's corner, its next
          * face: the doorways across it made the scan at the corner hear
@@ -1161,12 +1227,10 @@ static void peek_step(void)
     case MS_PEEK_PROBE: {
         r = ai_room_enter_step();
         int16_t in = (int16_t)(mp.peek_in + ai_room_entered());
-        int16_t l = ai_ir_raw(ROBOT_SIDE_LEFT), rt = ai_ir_raw(ROBOT_SIDE_RIGHT);
-        bool both = mp.probe_both ? ai_ir_wall(ROBOT_SIDE_LEFT) && ai_ir_wall(ROBOT_SIDE_RIGHT) &&
-                                        (l == IR_NONE || rt == IR_NONE || l + rt + 2 * IR_DIAG_Y <= CORRIDOR_W)
-                                  : ai_ir_wall(mp.side);
+        bool both = mp.probe_both ? walls_apart() <= CORRIDOR_W : ai_ir_wall(mp.side);
         if (r == MOVE_BUMP || (r == MOVE_DONE && ai_room_entered() < CORRIDOR_PROBE - 5) || !both) {
             /* the walls parted, or something stood ahead: a room after all */
+            AI_SAY3("probe", r, walls_apart(), ai_room_entered());
             ai_motion_motor_stop();
             peek_room(in);
             return;
