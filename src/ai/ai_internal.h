@@ -298,7 +298,13 @@ int16_t ai_loop_close(uint16_t loop, uint16_t at, int16_t now_x, int16_t now_y, 
 /* Where the robot stands level with node `a` when it is `lane_now` cm
  * from the wall `a` was made beside (mm, robot frame): the node's place
  * moved away from that wall by the difference of the lanes.  False, and
- * the node's own place, when either lane is unknown (0). */
+ * the node's own place, when either lane is unknown (0) or they differ by
+ * less than AI_LANE_SAME: a lane is measured to within a few centimetres
+ * (the median of readings at the moment of an event, a face seen past a
+ * cubicle's opening), and a difference of that size is no other lane but
+ * the robot's own scatter about the mapper's, which the node's place
+ * says better. */
+#define AI_LANE_SAME 20
 bool ai_loop_place(const AiNode *a, uint8_t lane_now, int32_t *x_mm, int32_t *y_mm);
 
 /* ---- the decision level ------------------------------------------------------------------ */

@@ -46,6 +46,7 @@ bool ai_loop_place(const AiNode *a, uint8_t lane_now, int32_t *x_mm, int32_t *y_
     *y_mm = (int32_t)a->y * 10;
     if (a->lane == 0 || lane_now == 0) return false;
     int32_t off = ((int32_t)lane_now - a->lane) * 10;
+    if (off < AI_LANE_SAME * 10 && off > -AI_LANE_SAME * 10) return false; /* the same lane, give or take */
     int32_t away = (int32_t)a->th * 10 + (a->side == ROBOT_SIDE_RIGHT ? 90000 : -90000);
     *x_mm += ai_mul_cos(off, away);
     *y_mm += ai_mul_sin(off, away);

@@ -160,23 +160,20 @@ static void place_at(uint16_t id)
 }
 
 /* The robot's offset across its way `th` from where it stands if it is
- * level with node `n` (mm, left +): the node's place moved by the
- * difference of the lanes to the node's wall, when the node was made
- * beside one; false when it was and the robot does not see it now. */
-static bool lane_across(const AiNode *n, int32_t th, int32_t *across)
+ * level with node `n` (mm, left +): the node's place, moved by the
+ * difference of the lanes to the node's wall when both are known and
+ * differ by a lane's width (ai_loop_place). */
+static int32_t lane_across(const AiNode *n, int32_t th)
 {
-    int32_t x = (int32_t)n->x * 10, y = (int32_t)n->y * 10;
-    if (n->lane != 0) {
-        /* the wall is on the node's side going its way, the other side going back */
-        int32_t rel = ai_norm(th - (int32_t)n->th * 10);
-        bool same = rel < 90000 && rel > -90000;
-        uint8_t side = same ? n->side : (uint8_t)(n->side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT);
-        int16_t d = ai_ir_wall(side) ? ai_ir_dist(side) : 0;
-        if (!ai_loop_place(n, (uint8_t)(d > 0 && d < 255 ? d : 0), &x, &y)) return false;
-    }
+    int32_t x, y;
+    /* the wall is on the node's side going its way, the other side going back */
+    int32_t rel = ai_norm(th - (int32_t)n->th * 10);
+    bool same = rel < 90000 && rel > -90000;
+    uint8_t side = same ? n->side : (uint8_t)(n->side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT);
+    int16_t d = ai_ir_wall(side) ? ai_ir_dist(side) : 0;
+    ai_loop_place(n, (uint8_t)(d > 0 && d < 255 ? d : 0), &x, &y);
     int32_t dx = x - ai_odo_x(), dy = y - ai_odo_y();
-    *across = -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
-    return true;
+    return -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
 }
 
 /* Passing node `id`: it is the current node; the position is fixed to
@@ -201,9 +198,9 @@ static void pass_node(uint16_t id)
      * (a node made just after a turn, before the lane was reached, stands
      * further out than the lane the robot passes it on).  Odometry would
      * instead carry its drift across, where no event along the way can
-     * see it, until a turn makes it an error along the next hop.  A node
-     * made beside a wall the robot does not see now says nothing across. */
-    if (n->type != ROBOT_NODE_UNKNOWN && lane_across(n, th, &across) && across < 1000 && across > -1000) {
+     * see it, until a turn makes it an error along the next hop. */
+    if (n->type != ROBOT_NODE_UNKNOWN) across = lane_across(n, th);
+    if (n->type != ROBOT_NODE_UNKNOWN && across < 1000 && across > -1000) {
         fx -= ai_mul_sin(across, th);
         fy += ai_mul_cos(across, th);
     }

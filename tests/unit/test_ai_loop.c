@@ -235,7 +235,8 @@ static void test_close_on_signature(void **state)
 
 /* The place level with a node made 35 cm off its wall, for a robot 75 cm
  * off it: 40 cm further from the wall, whichever side it was on and
- * whatever the node's heading; no move when either lane is unknown. */
+ * whatever the node's heading; no move when either lane is unknown, or
+ * when they differ by less than AI_LANE_SAME (a lane's scatter). */
 static void test_place_on_another_lane(void **state)
 {
     (void)state;
@@ -247,8 +248,12 @@ static void test_place_on_another_lane(void **state)
     a.side = ROBOT_SIDE_LEFT;
     assert_true(ai_loop_place(&a, 75, &x, &y));
     assert_int_equal(y, -500 - 400);
-    assert_true(ai_loop_place(&a, 20, &x, &y)); /* nearer in: towards the wall */
-    assert_int_equal(y, -500 + 150);
+    assert_true(ai_loop_place(&a, 10, &x, &y)); /* nearer in: towards the wall */
+    assert_int_equal(y, -500 + 250);
+    assert_false(ai_loop_place(&a, 35 + AI_LANE_SAME - 1, &x, &y)); /* within a lane's scatter: the node's place */
+    assert_int_equal(y, -500);
+    assert_false(ai_loop_place(&a, 35 - AI_LANE_SAME + 1, &x, &y));
+    assert_int_equal(y, -500);
     a.th = 9000; /* north, the left wall west: away is east */
     assert_true(ai_loop_place(&a, 75, &x, &y));
     assert_int_equal(x, 1000 + 400);
