@@ -4,8 +4,9 @@
  * Back where a loop began, odometry disagrees with where the robot truly
  * is by the error gathered on the way round.  Where it truly is, is the
  * node it came back to, moved across the way by the difference of the
- * lanes (ai_map.c: a wall met again after another turn is followed
- * further out or nearer in than it was the first time).  That error is random, so it is
+ * lanes when they differ by a lane's width (ai_loop_place: a wall met
+ * again after another turn is followed further out or nearer in than it
+ * was the first time).  That error is random, so it is
  * shared out: each node of the loop moves by the fraction of the loop's
  * length travelled when it was made, the first not at all, the last by
  * nearly the whole gap.  The nodes moved are marked for sending, so the

@@ -157,13 +157,6 @@ static bool kinds_agree(uint8_t a, uint8_t b)
     return a == b || a == ROBOT_PATH_UNKNOWN || b == ROBOT_PATH_UNKNOWN;
 }
 
-/* Is a node about to be made the loop's anchor again?  Same kind, same
- * heading, near it, after a loop's worth of travel; for a decision node,
- * the same 3-point signature too (the thesis's "a similar decision node
- * with a similar sonar signature"): the followed side exactly, since it
- * chose the way on, the other two within kinds_agree.  The signature is
- * the anchor's scan as taken, kept aside, since its pathway kinds become
- * "explored" as the robot leaves it. */
 static int32_t dist_mm(int32_t x, int32_t y);
 
 /* How far the robot stands from the wall it follows, cm; 0: no wall in
@@ -184,6 +177,13 @@ static void place_again(const AiNode *a, int32_t *x_mm, int32_t *y_mm)
     ai_loop_place(a, same_wall ? lane_now() : 0, x_mm, y_mm);
 }
 
+/* Is a node about to be made the loop's anchor again?  Same kind, same
+ * heading, near it, after a loop's worth of travel; for a decision node,
+ * the same 3-point signature too (the thesis's "a similar decision node
+ * with a similar sonar signature"): the followed side exactly, since it
+ * chose the way on, the other two within kinds_agree.  The signature is
+ * the anchor's scan as taken, kept aside, since its pathway kinds become
+ * "explored" as the robot leaves it. */
 static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint8_t *kinds)
 {
     if (a->type != type || a->event != event || a->heading != ai_odo_dir()) return false;
@@ -1230,7 +1230,7 @@ static void peek_step(void)
         bool both = mp.probe_both ? walls_apart() <= CORRIDOR_W : ai_ir_wall(mp.side);
         if (r == MOVE_BUMP || (r == MOVE_DONE && ai_room_entered() < CORRIDOR_PROBE - 5) || !both) {
             /* the walls parted, or something stood ahead: a room after all */
-            AI_SAY3("probe", r, walls_apart(), ai_room_entered());
+            AI_SAY3("probe", r, walls_apart(), ai_room_entered()); /* why the peek says room */
             ai_motion_motor_stop();
             peek_room(in);
             return;

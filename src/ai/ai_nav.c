@@ -26,9 +26,9 @@
  * passed puts it at the node's place along the way only when the two
  * agree to within SNAP_MM and a share of the distance since the last such
  * fix, which takes out odometry's drift, and across the way always: where
- * the mapper was, moved by the difference of the lanes when the node was
- * made beside a wall (each node keeps how far from its wall it was).  An event that
- * matches nothing is a gap the mapper did not see, or the mapped loss come
+ * the mapper was, moved by the difference of the lanes when the two
+ * differ by a lane's width (each node keeps how far from its wall it was;
+ * ai_loop_place).  An event that matches nothing is a gap the mapper did not see, or the mapped loss come
  * early: the robot carries on blind towards where the next loss is
  * expected, seeking the wall on the way - a wall found again is followed
  * on; none by then, and the robot is at that loss.  Going the other way,
