@@ -159,6 +159,8 @@ static bool kinds_agree(uint8_t a, uint8_t b)
 
 static int32_t dist_mm(int32_t x, int32_t y);
 
+#define CLOSE_ACROSS_MM 600 /* the anchor no further than this across the way (of P_CLOSE_DIST in all) */
+
 /* How far the robot stands from the wall it follows, cm; 0: no wall in
  * contact.  The same measure every node records (AiNode.lane). */
 static uint8_t lane_now(void)
@@ -197,6 +199,12 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
     if (ai_odo_meter() - mp.anchor_meter < LOOP_MIN_MM) return false;
     int32_t x, y;
     place_again(a, &x, &y);
+    /* across the way the robot's place is held by the wall it follows, so
+     * it has drifted far less there than along: a node as far across as a
+     * hallway is wide is the other side of it (or another junction) */
+    int32_t th = (int32_t)ai_odo_dir() * 90000;
+    int32_t across = -ai_mul_sin(x - ai_odo_x(), th) + ai_mul_cos(y - ai_odo_y(), th);
+    if (across > CLOSE_ACROSS_MM || across < -CLOSE_ACROSS_MM) return false;
     return dist_mm(x, y) <= (int32_t)ai_param(P_CLOSE_DIST) * 10;
 }
 

@@ -216,6 +216,36 @@ static bool square(int16_t forward, int16_t left)
     return mock_status_count(ROBOT_STATUS_LOOP_CLOSED) == 1;
 }
 
+/* The square loop of square(), its last leg begun `across` mm off the
+ * anchor's line (odometry moved to the left of the way, as a robot coming
+ * back along the hallway's other side would be): whether it closed. */
+static bool square_across(int32_t across)
+{
+    ai_test_reset();
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    ticks(6);
+    RobotCommand c = { .op = ROBOT_CMD_MAP, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&c);
+    leg(40, SNR_WALL, SNR_WALL);
+    for (int k = 0; k < 3; k++) leg(300, SNR_WALL, SNR_WALL);
+    ai_odo_set_pos(ai_odo_x(), ai_odo_y() + across); /* heading east: left is +y */
+    leg(300, SNR_WALL, SNR_WALL);
+    return mock_status_count(ROBOT_STATUS_LOOP_CLOSED) == 1;
+}
+
+/* A junction like the anchor but a hallway's width across the way from it
+ * is the other side of the hallway (or another junction), not the anchor:
+ * across the way the robot drifts far less than along it. */
+static void test_close_not_across(void **state)
+{
+    (void)state;
+    assert_true(square_across(0));
+    assert_true(square_across(400));
+    assert_true(square_across(-400));
+    assert_false(square_across(900)); /* within P_CLOSE_DIST, but across */
+    assert_false(square_across(-900));
+}
+
 /* The loop closes at a junction with the anchor's whole 3-point
  * signature: the followed side exactly, the other two alike or one of
  * them unknown (a room, or a wall far off: the classifier's middle
@@ -274,6 +304,7 @@ int main(void)
         cmocka_unit_test_setup(test_long_loop, setup),
         cmocka_unit_test_setup(test_nothing_to_do, setup),
         cmocka_unit_test_setup(test_close_on_signature, setup),
+        cmocka_unit_test_setup(test_close_not_across, setup),
         cmocka_unit_test_setup(test_place_on_another_lane, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
