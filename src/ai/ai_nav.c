@@ -49,7 +49,8 @@
 #define SNAP_SHARE 25   /* ... or to 1/25 of the way since the last fix */
 #define BACK_OFF_CM 10
 #define PAST_LOSS_MM 400 /* followed this far (and an eighth of the way) past an expected loss: there */
-#define MOVE_SHORT_MM 300 /* a move to a decision node stopped by a wall this short of its end: there */
+#define MOVE_SHORT_MM 300 /* a move to a decision node stopped by a wall this short of its end: there ... */
+#define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the move more: odometry's scale is off by a few per cent */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 
 typedef enum {
@@ -652,8 +653,11 @@ bool ai_nav_step(void)
         break;
     case NS_MOVE:
         r = ai_motion_move_step();
-        /* stopped by what stands ahead near the end of the move: there */
-        if (r == MOVE_DONE || (r == MOVE_FRONT && ai_odo_meter() - nv.hop_start >= nv.move_mm - MOVE_SHORT_MM))
+        /* stopped by what stands ahead near the end of the move: there
+         * (a long blind move, along an outer wall with nothing on it to
+         * fix the position by, comes up short by its length's share) */
+        if (r == MOVE_DONE ||
+            (r == MOVE_FRONT && ai_odo_meter() - nv.hop_start >= nv.move_mm - MOVE_SHORT_MM - nv.move_mm / MOVE_SHORT_SHARE))
             arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;
