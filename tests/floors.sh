@@ -4,7 +4,7 @@
 # operator script at each seed, one line per floor and a summary.
 #
 #   sh tests/floors.sh [--seeds LIST] [--until S] [--jobs J] [--out DIR]
-#                      [--bin DIR] [--trials] [--check] [FLOOR...]
+#                      [--bin DIR] [--large AI.so] [--trials] [--check] [FLOOR...]
 #     FLOOR      a floor's name (lring) or its .map; default every
 #                maps/floors/*.map that has a .truth beside it
 #     --seeds    seeds as 1,2,3 or 1-5 (default 1-5)
@@ -12,6 +12,10 @@
 #     --jobs     trials at once (default 1: each trial is a whole core)
 #     --out      reports/ and logs/ go here (default out/floors)
 #     --bin      where botsim and mapedit are (default build/bin)
+#     --large    the large-pool AI for floors of more than ten loops
+#                (default: built from this tree into build/large); give
+#                the one built from the same sources as --bin's to compare
+#                two builds on gen-large too
 #     --trials   print every trial's line too, not only each floor's
 #     --check    run nothing; check the truth instead: every junction and
 #                the start at least 30 cm from any wall, every opening
@@ -39,11 +43,12 @@ OUT=out/floors
 SEEDS=1-5
 UNTIL=
 JOBS=1
+LARGE_AI=
 TRIALS=0
 CHECK=0
 
 die() { echo "floors: $*" >&2; exit 2; }
-usage() { sed -n '2,17p' "$PROG" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
+usage() { sed -n '2,22p' "$PROG" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
 
 # ---- one trial (what xargs runs): NAME MAP SEED --------------------------------
 
@@ -74,6 +79,7 @@ while [ $# -gt 0 ]; do
     --jobs) JOBS=${2:?}; shift ;;
     --out) OUT=${2:?}; shift ;;
     --bin) BIN=${2:?}; shift ;;
+    --large) LARGE_AI=${2:?}; shift ;;
     --trials) TRIALS=1 ;;
     --check) CHECK=1 ;;
     -h|--help) usage 0 ;;
@@ -158,7 +164,10 @@ mkdir -p "$OUT/reports" "$OUT/logs" || die "cannot create $OUT"
 # 20-loop floor: docs/ai.md), a shared object botsim loads by its path
 # (--ai), made in build/large (or brought up to date) first.
 LARGE=$ROOT/build/large/lib/navbot/ai/topo.so
-if echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
+if [ -n "$LARGE_AI" ]; then
+    case $LARGE_AI in /*) LARGE=$LARGE_AI ;; *) LARGE=$(pwd)/$LARGE_AI ;; esac
+    [ -r "$LARGE" ] || die "no large-pool AI '$LARGE_AI'"
+elif echo "$floors" | while read -r name map; do [ "$(grep -c '^loop ' "${map%.map}.truth")" -gt "$LARGE_LOOPS" ] && echo x; done | grep -q x; then
     make -s -C "$ROOT" BUILD=build/large OPT="-O2 -g -DAI_POOL=$LARGE_POOL" "${LARGE#"$ROOT"/}" >&2 ||
         die "cannot build the large-pool AI ($LARGE)"
 fi
