@@ -48,18 +48,21 @@
  * (28 * 28 * 1000^2 < 2^31). */
 #define SLOPE_SPAN_MS 1000u
 
-typedef struct Side {
-    uint8_t raw;
+/* The gap filter over one sensor's readings: contact on after P_GAIN_N
+ * readings in a row that count, off after P_LOSS_N that do not, and a
+ * median of the last ones that did (forgotten with the contact). */
+typedef struct Gap {
     uint8_t hist[MEDIAN_N];
     uint8_t nhist, hhist;
-    int16_t dist;
-    bool wall;
-    uint8_t none_run, seen_run;
-    /* the same gap filter out to the sensor's reach (beyond contact too) */
-    bool far;
-    uint8_t any_run, far_none_run; /* readings in a row that saw anything / nothing */
-    uint8_t fhist[MEDIAN_N];       /* the last readings that saw something, a ring */
-    uint8_t nfhist, hfhist;
+    uint8_t seen_run, none_run;
+    bool on;
+} Gap;
+
+typedef struct Side {
+    uint8_t raw;
+    Gap near;    /* readings within P_CONTACT_MAX: the wall followed */
+    Gap far;     /* any reading, out to the sensor's reach (ai_ir_seen) */
+    int16_t dist; /* near's median, while it has readings */
     int16_t series[SERIES_N]; /* filtered distance per step, oldest first */
     uint32_t stamp[SERIES_N]; /* ... and when it was read, ms */
     uint8_t nseries;
@@ -131,7 +134,7 @@ static void push_series(Side *s, int16_t d)
  * each change goes into the ring, the oldest entry giving way. */
 static void log_change(Side *s)
 {
-    int16_t v = s->wall ? s->dist : (int16_t)IR_NONE;
+    int16_t v = s->near.on ? s->dist : (int16_t)IR_NONE;
     if (v == s->logged) return;
     s->logged = v;
     s->log[s->log_head].t = ir.now;
@@ -142,49 +145,41 @@ static void log_change(Side *s)
 
 static uint8_t run_on(uint8_t n) { return n < 255 ? (uint8_t)(n + 1) : 255; }
 
-static void sample_far(Side *s, uint8_t raw)
+/* One reading into a gap filter, `seen` saying whether it counts; true
+ * when it is the one that gains contact. */
+static bool gap_sample(Gap *g, uint8_t raw, bool seen)
 {
-    if (raw == IR_NONE) {
-        s->any_run = 0;
-        s->far_none_run = run_on(s->far_none_run);
-        if (s->far_none_run >= ai_param(P_LOSS_N)) s->far = false, s->nfhist = 0;
-        return;
+    if (!seen) {
+        g->none_run = run_on(g->none_run);
+        g->seen_run = 0;
+        if (g->none_run >= ai_param(P_LOSS_N)) {
+            g->on = false;
+            g->nhist = 0; /* old readings say nothing about the next wall */
+            g->hhist = 0;
+        }
+        return false;
     }
-    s->far_none_run = 0;
-    s->any_run = run_on(s->any_run);
-    s->fhist[s->hfhist] = raw;
-    s->hfhist = (uint8_t)((s->hfhist + 1) % MEDIAN_N);
-    if (s->nfhist < MEDIAN_N) s->nfhist++;
-    if (s->any_run >= ai_param(P_GAIN_N)) s->far = true;
+    g->seen_run = run_on(g->seen_run);
+    g->none_run = 0;
+    g->hist[g->hhist] = raw;
+    g->hhist = (uint8_t)((g->hhist + 1) % MEDIAN_N);
+    if (g->nhist < MEDIAN_N) g->nhist++;
+    if (g->on || g->seen_run < ai_param(P_GAIN_N)) return false;
+    g->on = true;
+    return true;
 }
 
 static void sample_side(Side *s, uint8_t raw)
 {
     s->raw = raw;
-    sample_far(s, raw);
+    gap_sample(&s->far, raw, raw != IR_NONE);
     bool seen = raw != IR_NONE && raw <= (uint8_t)ai_param(P_CONTACT_MAX);
-    if (!seen) {
-        if (s->none_run < 255) s->none_run++;
-        s->seen_run = 0;
-        if (s->none_run >= ai_param(P_LOSS_N)) {
-            s->wall = false;
-            s->nhist = 0; /* old readings say nothing about the next wall */
-            s->hhist = 0;
-        }
-        log_change(s);
-        return;
+    bool gained = gap_sample(&s->near, raw, seen);
+    if (seen) {
+        s->dist = median_of(s->near.hist, s->near.nhist);
+        if (gained) s->nseries = 0;
+        if (s->near.on) push_series(s, s->dist);
     }
-    if (s->seen_run < 255) s->seen_run++;
-    s->none_run = 0;
-    s->hist[s->hhist] = raw;
-    s->hhist = (uint8_t)((s->hhist + 1) % MEDIAN_N);
-    if (s->nhist < MEDIAN_N) s->nhist++;
-    s->dist = median_of(s->hist, s->nhist);
-    if (!s->wall && s->seen_run >= ai_param(P_GAIN_N)) {
-        s->wall = true;
-        s->nseries = 0;
-    }
-    if (s->wall) push_series(s, s->dist);
     log_change(s);
 }
 
@@ -247,13 +242,13 @@ void ai_ir_update(void)
     }
 }
 
-bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].wall; }
+bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].near.on; }
 int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
 int16_t ai_ir_seen(uint8_t side)
 {
-    const Side *s = &ir.side[side & 1];
-    return s->far ? median_of(s->fhist, s->nfhist) : (int16_t)IR_NONE;
+    const Gap *g = &ir.side[side & 1].far;
+    return g->on ? median_of(g->hist, g->nhist) : (int16_t)IR_NONE;
 }
 uint8_t ai_ir_front(void) { return ir.front; }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
@@ -293,12 +288,12 @@ void ai_ir_forget(uint8_t side)
 {
     Side *s = &ir.side[side & 1];
     s->nseries = 0;
-    s->nhist = 0;
-    s->hhist = 0;
-    if (s->wall) {
-        s->hist[0] = (uint8_t)(s->raw != IR_NONE ? s->raw : s->dist);
-        s->nhist = 1;
-        s->hhist = 1;
+    s->near.nhist = 0;
+    s->near.hhist = 0;
+    if (s->near.on) {
+        s->near.hist[0] = (uint8_t)(s->raw != IR_NONE ? s->raw : s->dist);
+        s->near.nhist = 1;
+        s->near.hhist = 1;
     }
 }
 

@@ -214,12 +214,19 @@ static void test_seen_beyond_contact(void **state)
     sample_at(t += 35, IR_NONE);
     sample_at(t += 35, 91);
     assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), 91);
+    sample_at(t += 35, 93);
+    sample_at(t += 35, 95);
     for (int i = 0; i < 5; i++) sample_at(t += 35, IR_NONE);
     assert_int_not_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
     sample_at(t += 35, IR_NONE);
     assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
-    sample_at(t += 35, 60); /* near again: seen only after the gain filter */
+    /* near again: seen only after the gain filter, by the new readings
+     * alone (none of the lost wall's, whatever the ring's place) */
+    const uint8_t again[] = { 40, 41, 42, 43 };
+    for (int i = 0; i < 3; i++) sample_at(t += 35, again[i]);
     assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), IR_NONE);
+    sample_at(t += 35, again[3]);
+    assert_int_equal(ai_ir_seen(ROBOT_SIDE_RIGHT), 42);
 }
 
 int main(void)
