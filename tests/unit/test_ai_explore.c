@@ -62,14 +62,19 @@ static void chain(RobotNode *n)
     n[2].path[ROBOT_DIR_N] = ROBOT_PATH_UNKNOWN;
 }
 
-/* The graph n (count nodes) loaded, the robot put at node 1 facing east
- * and told "explore all"; returns the status count before the command,
- * so that the statuses it caused can be looked up. */
-static uint32_t explore_all_from(const RobotNode *n, uint16_t count)
+/* The graph n (count nodes) loaded and the robot put at node 1 facing east. */
+static void at_node1(const RobotNode *n, uint16_t count)
 {
     assert_true(ai_load(n, count));
     send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
     tick_n(2);
+}
+
+/* ... and told "explore all"; returns the status count before the command,
+ * so that the statuses it caused can be looked up. */
+static uint32_t explore_all_from(const RobotNode *n, uint16_t count)
+{
+    at_node1(n, count);
     uint32_t from = mock.n_status;
     send(ROBOT_CMD_EXPLORE, ROBOT_NODE_NONE, 0);
     tick_n(5);
@@ -135,6 +140,24 @@ static void test_off_graph_maps_first(void **state)
     assert_true(mock.speed > 0); /* seeking its first wall */
 }
 
+/* Node 1 alone, a hallway east of it; "explore 1 east right" with the
+ * sonar's scan saying right, forward, left; runs until that first scan
+ * is taken.  Returns the count of nodes sent before the command. */
+static uint32_t explore_to_first_scan(int16_t right, int16_t forward, int16_t left)
+{
+    RobotNode n = dnode(1, 0, 0, ROBOT_DIR_E);
+    n.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
+    at_node1(&n, 1);
+    mock.kinds[SNR_RIGHT] = right;
+    mock.kinds[SNR_FORWARD] = forward;
+    mock.kinds[SNR_LEFT] = left;
+    uint32_t nodes = mock.n_nodes;
+    send(ROBOT_CMD_EXPLORE, 1, ROBOT_DIR_E);
+    for (int i = 0; i < 2000 && mock.n_scan == 0; i++) ai_test_tick();
+    assert_int_equal(mock.n_scan, 1);
+    return nodes;
+}
+
 /* Exploring straight on from a junction whose node stands short of the
  * crossing's middle (a cut corner's), the robot scans before it has met
  * any wall: hallways on every side are that junction's own.  It goes on
@@ -142,16 +165,7 @@ static void test_off_graph_maps_first(void **state)
 static void test_explore_on_through_crossing(void **state)
 {
     (void)state;
-    RobotNode n = dnode(1, 0, 0, ROBOT_DIR_E);
-    n.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
-    assert_true(ai_load(&n, 1));
-    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
-    tick_n(2);
-    for (int k = 0; k < 3; k++) mock.kinds[k] = SNR_HALLWAY;
-    uint32_t nodes = mock.n_nodes;
-    send(ROBOT_CMD_EXPLORE, 1, ROBOT_DIR_E);
-    for (int i = 0; i < 2000 && mock.n_scan == 0; i++) ai_test_tick();
-    assert_int_equal(mock.n_scan, 1);
+    uint32_t nodes = explore_to_first_scan(SNR_HALLWAY, SNR_HALLWAY, SNR_HALLWAY);
     double x = mock.x_mm;
     tick_n(mock.scan_steps + 60);
     assert_true(mock.heading_deg > -30 && mock.heading_deg < 30); /* no quarter turn */
@@ -166,18 +180,7 @@ static void test_explore_on_through_crossing(void **state)
 static void test_explore_stops_at_a_t(void **state)
 {
     (void)state;
-    RobotNode n = dnode(1, 0, 0, ROBOT_DIR_E);
-    n.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
-    assert_true(ai_load(&n, 1));
-    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
-    tick_n(2);
-    mock.kinds[SNR_RIGHT] = SNR_HALLWAY;
-    mock.kinds[SNR_FORWARD] = SNR_WALL;
-    mock.kinds[SNR_LEFT] = SNR_HALLWAY;
-    uint32_t nodes = mock.n_nodes;
-    send(ROBOT_CMD_EXPLORE, 1, ROBOT_DIR_E);
-    for (int i = 0; i < 2000 && mock.n_scan == 0; i++) ai_test_tick();
-    assert_int_equal(mock.n_scan, 1);
+    uint32_t nodes = explore_to_first_scan(SNR_HALLWAY, SNR_WALL, SNR_HALLWAY);
     tick_n(mock.scan_steps + 2 + MOCK_TICKS90 + 3);
     assert_true(mock.heading_deg < -60 && mock.heading_deg > -120); /* turned right */
     int i = ai_test_sent(ROBOT_NODE_DECISION, nodes);
@@ -194,9 +197,7 @@ static bool goto_stopped_short(int32_t short_mm)
     ai_test_reset();
     RobotNode n[2] = { dnode(1, 0, 0, ROBOT_DIR_E), dnode(2, 2000, 0, ROBOT_DIR_E) };
     link(&n[0], ROBOT_DIR_E, &n[1]);
-    assert_true(ai_load(n, 2));
-    send(ROBOT_CMD_AT, 1, ROBOT_DIR_E);
-    tick_n(2);
+    at_node1(n, 2);
     uint32_t from = mock.n_status;
     send(ROBOT_CMD_GOTO, 2, 0);
     for (int i = 0; i < 20000 && status_arg(ROBOT_STATUS_GOAL_REACHED, from) < 0 && status_arg(ROBOT_STATUS_LOST, from) < 0; i++) {
