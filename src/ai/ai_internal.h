@@ -73,6 +73,9 @@ int16_t ai_cos(int32_t mdeg);
 int32_t ai_atan2(int32_t y, int32_t x); /* mdeg, (-180000, 180000] */
 int32_t ai_mul_sin(int32_t v, int32_t mdeg); /* v sin, rounded, |v| < 2^30 */
 int32_t ai_mul_cos(int32_t v, int32_t mdeg);
+/* The offset (dx, dy) along the direction mdeg, and across it (left +). */
+int32_t ai_along(int32_t dx, int32_t dy, int32_t mdeg);
+int32_t ai_across(int32_t dx, int32_t dy, int32_t mdeg);
 uint32_t ai_isqrt32(uint32_t v);
 
 /* ---- odometry (ai_odo.c) ------------------------------------------------------ */

@@ -203,7 +203,7 @@ static bool like_anchor(const AiNode *a, uint8_t type, uint8_t event, const uint
      * it has drifted far less there than along: a node as far across as a
      * hallway is wide is the other side of it (or another junction) */
     int32_t th = (int32_t)ai_odo_dir() * 90000;
-    int32_t across = -ai_mul_sin(x - ai_odo_x(), th) + ai_mul_cos(y - ai_odo_y(), th);
+    int32_t across = ai_across(x - ai_odo_x(), y - ai_odo_y(), th);
     if (across > CLOSE_ACROSS_MM || across < -CLOSE_ACROSS_MM) return false;
     return dist_mm(x, y) <= (int32_t)ai_param(P_CLOSE_DIST) * 10;
 }

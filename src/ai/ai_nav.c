@@ -174,19 +174,18 @@ static int32_t lane_across(const AiNode *n, int32_t th)
     int16_t d = ai_ir_wall(side) ? ai_ir_dist(side) : 0;
     ai_loop_place(n, (uint8_t)(d > 0 && d < 255 ? d : 0), &x, &y);
     int32_t dx = x - ai_odo_x(), dy = y - ai_odo_y();
-    return -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
+    return ai_across(dx, dy, th);
 }
 
 /* Passing node `id`: it is the current node; the position is fixed to
  * its place along the way the robot goes if odometry agrees closely
- * enough, and across the way whenever the lanes can be compared. */
+ * enough, and across the way always (moved by the lanes: lane_across). */
 static void pass_node(uint16_t id)
 {
     const AiNode *n = ai_graph_node(id);
     int32_t th = ai_odo_heading();
     int32_t dx = (int32_t)n->x * 10 - ai_odo_x(), dy = (int32_t)n->y * 10 - ai_odo_y();
-    int32_t along = ai_mul_cos(dx, th) + ai_mul_sin(dy, th);
-    int32_t across = -ai_mul_sin(dx, th) + ai_mul_cos(dy, th);
+    int32_t along = ai_along(dx, dy, th);
     int32_t window = SNAP_MM + (ai_odo_meter() - nv.fixed_at) / SNAP_SHARE;
     int32_t fx = 0, fy = 0;
     if (along <= window && along >= -window) {
@@ -200,8 +199,8 @@ static void pass_node(uint16_t id)
      * further out than the lane the robot passes it on).  Odometry would
      * instead carry its drift across, where no event along the way can
      * see it, until a turn makes it an error along the next hop. */
-    if (n->type != ROBOT_NODE_UNKNOWN) across = lane_across(n, th);
-    if (n->type != ROBOT_NODE_UNKNOWN && across < 1000 && across > -1000) {
+    int32_t across = n->type != ROBOT_NODE_UNKNOWN ? lane_across(n, th) : 1000;
+    if (across < 1000 && across > -1000) {
         fx -= ai_mul_sin(across, th);
         fy += ai_mul_cos(across, th);
     }

@@ -91,6 +91,8 @@ static int32_t mul_q14(int32_t v, int16_t s)
 
 int32_t ai_mul_sin(int32_t v, int32_t mdeg) { return mul_q14(v, ai_sin(mdeg)); }
 int32_t ai_mul_cos(int32_t v, int32_t mdeg) { return mul_q14(v, ai_cos(mdeg)); }
+int32_t ai_along(int32_t dx, int32_t dy, int32_t mdeg) { return ai_mul_cos(dx, mdeg) + ai_mul_sin(dy, mdeg); }
+int32_t ai_across(int32_t dx, int32_t dy, int32_t mdeg) { return -ai_mul_sin(dx, mdeg) + ai_mul_cos(dy, mdeg); }
 
 /* Integer square root, bit by bit. */
 uint32_t ai_isqrt32(uint32_t v)

@@ -309,7 +309,7 @@ static void note_points(void)
         int32_t th = ai_odo_heading();
         int32_t px = ai_odo_x() + ai_mul_cos((int32_t)p.x * 10, th) - ai_mul_sin((int32_t)p.y * 10, th);
         int32_t py = ai_odo_y() + ai_mul_sin((int32_t)p.x * 10, th) + ai_mul_cos((int32_t)p.y * 10, th);
-        int32_t out = ai_mul_cos(px - w.av_x, across) + ai_mul_sin(py - w.av_y, across);
+        int32_t out = ai_along(px - w.av_x, py - w.av_y, across);
         if (out > w.av_far) w.av_far = out;
     }
 }
@@ -525,7 +525,7 @@ static bool wall_fit(int32_t *dir, int16_t *rms_mm, int32_t *mx, int32_t *my)
 static void wall_lock(int32_t axis, int32_t mx, int32_t my)
 {
     int32_t nrm = axis + 90000;
-    int32_t c = ai_mul_cos(mx, nrm) + ai_mul_sin(my, nrm);
+    int32_t c = ai_along(mx, my, nrm);
     bool same_axis = ai_norm(axis - w.lock_axis) < 1000 && ai_norm(axis - w.lock_axis) > -1000;
     bool near = c - w.lock_c <= LOCK_SAME && w.lock_c - c <= LOCK_SAME;
     if (w.lock != LOCK_ON || !same_axis) {
