@@ -188,6 +188,7 @@ void ai_step(void)
         int32_t grid;
         bool gs = ai_odo_grid(&grid);
         AI_SAY3("yaw", ai_odo_yaw(), ai_odo_heading(), gs ? grid : -1);
+        AI_SAY3("pos", ai_odo_x() / 10, ai_odo_y() / 10, ai_odo_meter() / 10);
     }
 #endif
     ai_graph_send_some(SENDS_PER_STEP);

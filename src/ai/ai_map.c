@@ -234,26 +234,6 @@ static void link_clone(void)
 static void revise_clones(uint16_t loop);
 static void abandon(int32_t after, uint8_t kind);
 
-/* Back at a decision anchor the robot stands where it stood when the
- * loop began, facing as it faced then (the same approach to the same
- * wall's end): the difference of the headings is what the heading gained
- * in error on the way round.  It is taken out, the mouse's degrees a
- * count are corrected by it over the loop's turning (a loop round a block
- * turns a whole turn, more or less one; the error grows with it), and the
- * building's grid is learnt again in the corrected heading. */
-static void close_heading(const AiNode *a)
-{
-    if (a->type != ROBOT_NODE_DECISION) return;
-    int32_t e = ai_norm(ai_odo_heading() - (int32_t)a->th * 10);
-    if (e > 10000 || e < -10000) return; /* not the same approach: say nothing */
-    int32_t net = ai_odo_rot() - mp.anchor_rot;
-    (void)net;
-}
-
-/* The loop closes at node `at` of its own (its anchor, or a later one:
- * the loop came back to where it really began, whether on purpose or
- * not - a robot that left its first wall for another and went round
- * that one): the gap is shared out over the nodes made since `at`. */
 /* How far the robot is from a place, mm (Manhattan: a bound, cheaply). */
 static int32_t dist_mm(int32_t x, int32_t y)
 {
@@ -294,13 +274,17 @@ static void close_retro(uint8_t h)
     ai_graph_link(p, h, mp.anchor);
 }
 
+/* The loop closes at node `at` of its own (its anchor, or a later one:
+ * the loop came back to where it really began, whether on purpose or
+ * not - a robot that left its first wall for another and went round
+ * that one): the gap is shared out over the nodes made since `at`. */
 static void close_loop(uint16_t at)
 {
     AiNode *a = ai_graph_node(at);
     int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
     int32_t fx, fy;
     place_again(a, &fx, &fy);
-    close_heading(a);
+    AI_SAY3("closed", at, cm(fx), cm(fy)); /* where the closing puts the robot: against the truth, a wrong closing */
     ai_loop_close(mp.loop, at, x, y, cm(fx), cm(fy), at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
