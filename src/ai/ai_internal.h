@@ -221,7 +221,8 @@ int8_t ai_motion_heading_hold(int8_t limit); /* steering that turns the yaw back
 int32_t ai_motion_heading_hold_x1000(void);  /* ... before rounding, thousandths of a step */
 int8_t ai_motion_steer_fine(int32_t u_x1000, int8_t limit); /* a fine command, dithered to steps */
 void ai_motion_turn_start(int8_t quarters); /* + counter-clockwise */
-void ai_motion_turn_mdeg(int32_t mdeg);     /* a turn of any angle, + counter-clockwise */
+void ai_motion_turn_mdeg(int32_t mdeg);     /* the reference turned by any angle, + counter-clockwise, and the robot to face it */
+void ai_motion_turn_to(int32_t th);         /* turn to face heading th, mdeg: the reference from then on */
 MoveResult ai_motion_turn_step(void);
 void ai_motion_seek_start(uint8_t side, int16_t max_cm); /* straight on until a wall on `side` */
 MoveResult ai_motion_seek_step(void);

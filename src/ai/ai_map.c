@@ -427,11 +427,8 @@ static void retreat_done(void)
     mp.have_dec = true;
     mp.dec_x = mp.node_x = (int32_t)en->x * 10;
     mp.dec_y = mp.node_y = (int32_t)en->y * 10;
-    ai_motion_turn_mdeg(ai_norm((int32_t)en->th * 10 - ai_odo_heading()));
-    /* the way is the entry's heading itself, not the reference turned by
-     * as much: that kept whatever yaw the robot had (a wall followed at a
-     * slant, a turn not yet steered out) */
-    ai_odo_set_ref((int32_t)en->th * 10);
+    /* the way is the entry's heading itself */
+    ai_motion_turn_to((int32_t)en->th * 10);
     mp.state = MS_RETREAT_TURN;
 }
 
@@ -1025,7 +1022,7 @@ static void bend_start(void)
     int32_t away = mp.side == ROBOT_SIDE_RIGHT ? 1 : -1; /* counter-clockwise is away from the wall */
     if (mp.bend_off == 0) mp.bend_off = (int16_t)(b > 0 ? -away : away);
     /* back to face the way the straight wall before the bend ran */
-    mp.bend_turn = ai_norm(ai_wall_bend_line() - ai_odo_heading());
+    mp.bend_turn = ai_norm(ai_wall_bend_line() - ai_odo_ref());
     ai_wall_bend_done();
     ai_motion_motor_stop();
     ai_motion_turn_mdeg(mp.bend_turn);
@@ -1305,13 +1302,10 @@ bool ai_map_step(void)
                 int32_t off = d - q * 90000;
                 if (off >= -GRID_SNAP && off <= GRID_SNAP) want = ai_norm(grid + q * 90000);
             }
-            ai_motion_turn_mdeg(ai_norm(want - ai_odo_heading()));
-            /* the robot faces `want`, and steers by it: the reference
-             * turned by as much would keep the yaw it arrived with (the
-             * route's last hop along a cut corner's wall, the reference
-             * lagging the heading), and every move after would hold
-             * that error */
-            ai_odo_set_ref(want);
+            /* the robot faces `want`, and steers by it, whatever yaw it
+             * arrived with (the route's last hop along a cut corner's
+             * wall, the reference lagging the heading) */
+            ai_motion_turn_to(want);
             /* straight on from a bend node: back to the lane it came along */
             mp.shift = o->size != 0 && mp.explore_dir == o->heading ? (int16_t)-o->size : 0;
         }

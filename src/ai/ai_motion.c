@@ -93,16 +93,42 @@ bool ai_motion_bumped(void)
 
 void ai_motion_turn_start(int8_t quarters) { ai_motion_turn_mdeg((int32_t)quarters * 90000L); }
 
-/* A turn on the spot by mdeg (counter-clockwise positive): the reference
- * heading turns by as much, and MVTurn by the ticks odometry has learnt
- * such a turn takes; the heading hold after it takes out what is left. */
-void ai_motion_turn_mdeg(int32_t mdeg)
+#define YAW_TAKEN ((int32_t)45000) /* mdeg of yaw a turn takes out, at most */
+
+/* A turn on the spot by `rot` mdeg (counter-clockwise positive) with the
+ * reference heading turned by `axis`: MVTurn by the ticks odometry has
+ * learnt such a turn takes; the heading hold after it takes out what is
+ * left. */
+static void turn(int32_t rot, int32_t axis)
 {
     ai_odo_command(0);
-    if (mdeg == 0) return;
-    int16_t ticks = ai_odo_ticks_for(mdeg);
+    int16_t ticks = rot != 0 ? ai_odo_ticks_for(rot) : 0;
     if (ticks != 0) MVTurn(ticks);
-    ai_odo_turn_begin(ticks, mdeg);
+    ai_odo_turn_begin(ticks, axis);
+}
+
+/* The reference turns by mdeg, and the robot to face it: the yaw it had
+ * (a wall followed at a slant, a turn's error not yet steered out) goes
+ * in the same turn.  Turned by mdeg alone, the robot would keep that yaw,
+ * and the first move after it - a seek that meets a wall at once - would
+ * go on at that slant, and the next turn add its own. */
+void ai_motion_turn_mdeg(int32_t mdeg)
+{
+    if (mdeg == 0) {
+        ai_odo_command(0);
+        return;
+    }
+    int32_t yaw = ai_odo_yaw();
+    if (yaw > YAW_TAKEN) yaw = YAW_TAKEN;
+    if (yaw < -YAW_TAKEN) yaw = -YAW_TAKEN;
+    turn(mdeg - yaw, mdeg);
+}
+
+/* Turn to face heading `th` (mdeg), the shorter way round; it is the
+ * reference from then on. */
+void ai_motion_turn_to(int32_t th)
+{
+    turn(ai_norm(th - ai_odo_heading()), ai_norm(th - ai_odo_ref()));
 }
 
 MoveResult ai_motion_turn_step(void)

@@ -377,7 +377,7 @@ static void begin_hop(void)
         bool along = along_pair(a, b);
         int32_t need = along ? (int32_t)60000 : FACE_MIN;
         if (turn > need || turn < -need) {
-            ai_motion_turn_mdeg(turn);
+            ai_motion_turn_to(nv.hop_th);
             nv.state = NS_TURN;
             return;
         }

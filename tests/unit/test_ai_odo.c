@@ -318,8 +318,31 @@ static void test_turn_by_mouse(void **state)
     assert_int_equal(ai_odo_yaw(), 21 * 9000000 / t90 - 90000);
     assert_int_equal(ai_odo_t90(), t90); /* ... and nothing learnt from it */
     /* a turn asked for takes the ticks learnt */
+    ai_odo_yaw_set(0);
     ai_motion_turn_start(1);
     assert_int_equal(mock.last_turn, (9000 * t90 + 450000) / 900000);
+}
+
+/* A turn takes out the yaw the robot had (a wall followed at a slant):
+ * it ends facing the reference turned, not the reference's error kept;
+ * only so much of it, though; a turn to a heading is from the heading. */
+static void test_turn_takes_out_yaw(void **state)
+{
+    (void)state;
+    int32_t t90 = ai_odo_t90();
+    ai_odo_set_ref(0);
+    ai_odo_yaw_set(10000); /* the robot points 10 degrees left of the reference */
+    ai_motion_turn_start(1);
+    assert_int_equal(mock.last_turn, (8000 * t90 + 450000) / 900000);
+    assert_int_equal(ai_odo_ref(), ai_norm(ai_odo_heading() - 10000 + 90000));
+    ai_odo_yaw_set(-70000); /* more than a turn takes out: 45 degrees of it */
+    ai_motion_turn_mdeg(-90000);
+    assert_int_equal(mock.last_turn, -((4500 * t90 + 450000) / 900000));
+    ai_odo_yaw_set(20000);
+    int32_t th = ai_odo_heading();
+    ai_motion_turn_to(ai_norm(th + 30000));
+    assert_int_equal(mock.last_turn, (3000 * t90 + 450000) / 900000);
+    assert_int_equal(ai_odo_ref(), ai_norm(th + 30000));
 }
 
 /* Straight walls along the building's grid correct the heading. */
@@ -392,6 +415,7 @@ int main(void)
         cmocka_unit_test_setup(test_turn_by_encoders, setup),
         cmocka_unit_test_setup(test_first_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_turn_by_mouse, setup),
+        cmocka_unit_test_setup(test_turn_takes_out_yaw, setup),
         cmocka_unit_test_setup(test_grid, setup),
         cmocka_unit_test_setup(test_grid_outvoted, setup),
     };
