@@ -31,7 +31,9 @@
  * ai_loop_place).  An event that matches nothing is a gap the mapper did not see, or the mapped loss come
  * early: the robot carries on blind towards where the next loss is
  * expected, seeking the wall on the way - a wall found again is followed
- * on; none by then, and the robot is at that loss.  Going the other way,
+ * on; none by then, and the robot is at that loss.  With no loss ahead
+ * but a gain (the wall the mapper's own seek met), it seeks as far as
+ * that gain, and the wall found is that node.  Going the other way,
  * a mapped loss is felt as a gain and the reverse; steps count alike
  * whichever way they face.  Something close ahead or a bump while
  * following or seeking a wall is not on the map: the robot backs off,
@@ -50,7 +52,7 @@
 #define BACK_OFF_CM 10
 #define PAST_LOSS_MM 400 /* followed this far (and an eighth of the way) past an expected loss: there */
 #define MOVE_SHORT_MM 300 /* a move to a decision node stopped by a wall this short of its end: there ... */
-#define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the move more: odometry's scale is off by a few per cent */
+#define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the way since the last fix more: odometry's scale is off by a few per cent */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 
 typedef enum {
@@ -82,6 +84,7 @@ typedef struct Nav {
     int32_t hop_start;  /* odometer at the current node */
     int32_t move_mm;    /* a blind move's length */
     int32_t fixed_at;   /* odometer at the last position fix */
+    bool blind;         /* the node now reached was reached by odometry alone */
     int32_t hop_th;     /* the heading the hop is travelled at, mdeg */
     bool ok;
     bool known;         /* the robot's node is known */
@@ -188,11 +191,13 @@ static void pass_node(uint16_t id)
     int32_t along = ai_along(dx, dy, th);
     int32_t window = SNAP_MM + (ai_odo_meter() - nv.fixed_at) / SNAP_SHARE;
     int32_t fx = 0, fy = 0;
-    if (along <= window && along >= -window) {
+    /* a blind move's end agrees with odometry by construction: no fix */
+    if (along <= window && along >= -window && !nv.blind) {
         fx += ai_mul_cos(along, th);
         fy += ai_mul_sin(along, th);
         nv.fixed_at = ai_odo_meter();
     }
+    nv.blind = false;
     /* Across the way the robot is where the mapper was, moved by how
      * much further from the node's wall it is now than the mapper was
      * (a node made just after a turn, before the lane was reached, stands
@@ -456,16 +461,31 @@ static void recover(MoveResult r)
 }
 
 /* The first node ahead, before the next decision node, that is felt as
- * a loss: its route index, or -1. */
-static int32_t next_loss(void)
+ * `event`: its route index, or -1. */
+static int32_t next_felt(uint8_t event)
 {
     for (uint16_t i = nv.at; i < nv.nroute; i++) {
         const AiNode *n = ai_graph_node(nv.route[i]);
         if (n->type != ROBOT_NODE_LANDMARK) break;
         uint8_t d = link_dir(i == nv.at ? nv.current : nv.route[i - 1], nv.route[i]);
-        if (felt_event(n, d) == ROBOT_LM_LOSS) return i;
+        if (felt_event(n, d) == event) return i;
     }
     return -1;
+}
+
+/* How far a reseek for a lost wall goes: to the loss expected next (and
+ * no further: none by then, and the robot is at it); else to where the
+ * wall is mapped to begin again, and as far past it again as an event
+ * may come late (plausible); else RESEEK_CM. */
+static int16_t reseek_cm(int32_t loss)
+{
+    int32_t gone = ai_odo_meter() - nv.hop_start;
+    if (loss >= 0) return (int16_t)((way_to((uint16_t)loss) - gone) / 10 + 1);
+    int32_t gain = next_felt(ROBOT_LM_GAIN);
+    if (gain < 0) return RESEEK_CM;
+    int32_t want = way_to((uint16_t)gain);
+    int32_t mm = want - gone + want / 2 + 800;
+    return (int16_t)(mm > RESEEK_CM * 10 ? mm / 10 : RESEEK_CM);
 }
 
 /* A step or a gain the mapper saw that this pass does not (a double
@@ -529,18 +549,13 @@ static void on_follow(MoveResult r)
             arrive(nv.route[i], (uint16_t)i);
             break;
         }
-        i = next_loss();
+        i = next_felt(ROBOT_LM_LOSS);
         nv.expect = i;
-        if (i >= 0) {
-            int32_t left = way_to((uint16_t)i) - (ai_odo_meter() - nv.hop_start);
-            if (left <= 0) {
-                arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
-                break;
-            }
-            ai_motion_seek_start(nv.side, (int16_t)(left / 10 + 1));
-        } else {
-            ai_motion_seek_start(nv.side, RESEEK_CM);
+        if (i >= 0 && way_to((uint16_t)i) <= ai_odo_meter() - nv.hop_start) {
+            arrive(nv.route[i], (uint16_t)i); /* late: the wall ran on a little */
+            break;
         }
+        ai_motion_seek_start(nv.side, reseek_cm(i));
         nv.state = NS_RESEEK;
         break;
     case MOVE_RUNNING:
@@ -558,6 +573,7 @@ static void on_follow(MoveResult r)
 bool ai_nav_step(void)
 {
     MoveResult r;
+    int32_t i;
     switch (nv.state) {
     case NS_IDLE:
         return false;
@@ -596,8 +612,11 @@ bool ai_nav_step(void)
         }
         r = ai_motion_seek_step();
         if (r == MOVE_DONE) {
+            /* the wall again: where the mapper's own seek met it, a gain */
             ai_wall_regain(nv.side);
             nv.state = NS_FOLLOW;
+            i = match(ROBOT_LM_GAIN, 0);
+            if (i >= 0) arrive(nv.route[i], (uint16_t)i);
         } else if (r == MOVE_LIMIT && nv.expect >= 0) {
             arrive(nv.route[nv.expect], (uint16_t)nv.expect); /* no wall: that loss it was */
         } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
@@ -653,10 +672,13 @@ bool ai_nav_step(void)
     case NS_MOVE:
         r = ai_motion_move_step();
         /* stopped by what stands ahead near the end of the move: there
-         * (a long blind move, along an outer wall with nothing on it to
-         * fix the position by, comes up short by its length's share) */
+         * (the move's length came from odometry, which has drifted by a
+         * share of the way since it was last fixed: a few blind moves in
+         * a row along an outer wall with nothing on it come up short) */
+        nv.blind = r == MOVE_DONE;
         if (r == MOVE_DONE ||
-            (r == MOVE_FRONT && ai_odo_meter() - nv.hop_start >= nv.move_mm - MOVE_SHORT_MM - nv.move_mm / MOVE_SHORT_SHARE))
+            (r == MOVE_FRONT && ai_odo_meter() - nv.hop_start >=
+                                    nv.move_mm - MOVE_SHORT_MM - (ai_odo_meter() - nv.fixed_at) / MOVE_SHORT_SHARE))
             arrive(nv.route[nv.at], nv.at);
         else if (r != MOVE_RUNNING) finish(false);
         break;

@@ -188,40 +188,12 @@ static void test_explore_stops_at_a_t(void **state)
     assert_int_equal(mock.nodes[i].link[ROBOT_DIR_W], 1); /* linked back to the node explored from */
 }
 
-/* A route's blind move of 20 m to a decision node, stopped by a wall 90
- * cm short of where odometry puts the node: there, since odometry's scale
- * is off by a few per cent over such a move (a twentieth of it allowed,
- * and 30 cm); 150 cm short is something in the way, and the route fails. */
-static bool goto_stopped_short(int32_t short_mm)
-{
-    ai_test_reset();
-    RobotNode n[2] = { dnode(1, 0, 0, ROBOT_DIR_E), dnode(2, 2000, 0, ROBOT_DIR_E) };
-    link(&n[0], ROBOT_DIR_E, &n[1]);
-    at_node1(n, 2);
-    uint32_t from = mock.n_status;
-    send(ROBOT_CMD_GOTO, 2, 0);
-    for (int i = 0; i < 20000 && status_arg(ROBOT_STATUS_GOAL_REACHED, from) < 0 && status_arg(ROBOT_STATUS_LOST, from) < 0; i++) {
-        if (mock.x_mm >= 20000 - short_mm) mock.ir[MOCK_IR_FRONT] = 15;
-        ai_test_tick();
-    }
-    return status_arg(ROBOT_STATUS_GOAL_REACHED, from) == 2;
-}
-
-static void test_long_move_short(void **state)
-{
-    (void)state;
-    assert_true(goto_stopped_short(0));
-    assert_true(goto_stopped_short(900));
-    assert_false(goto_stopped_short(1500));
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_nearest_hallway, setup),
         cmocka_unit_test_setup(test_explore_on_through_crossing, setup),
         cmocka_unit_test_setup(test_explore_stops_at_a_t, setup),
-        cmocka_unit_test_setup(test_long_move_short, setup),
         cmocka_unit_test_setup(test_rank_straight_on, setup),
         cmocka_unit_test_setup(test_none_left, setup),
         cmocka_unit_test_setup(test_off_graph_maps_first, setup),

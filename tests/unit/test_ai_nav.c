@@ -1,0 +1,139 @@
+/* The navigator (src/ai/ai_nav.c) on a loaded graph, against the mock
+ * body: a blind move to a decision node stopped by a wall a little short
+ * of its end is there, by a share of the way odometry went unchecked
+ * (the end of a blind move is no check); a wall lost along the way with
+ * the next node ahead a gain is sought as far as that gain, and found
+ * there, it is that node. */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+static RobotNode dnode(uint16_t id, int16_t x, int16_t y)
+{
+    RobotNode r = mock_new_node(id, ROBOT_NODE_DECISION, x, y);
+    r.heading = ROBOT_DIR_E;
+    for (int d = 0; d < ROBOT_DIRS; d++) r.path[d] = ROBOT_PATH_WALL;
+    return r;
+}
+
+static RobotNode lnode(uint16_t id, int16_t x, uint8_t event)
+{
+    RobotNode r = mock_new_node(id, ROBOT_NODE_LANDMARK, x, 0);
+    r.heading = ROBOT_DIR_E;
+    r.side = ROBOT_SIDE_RIGHT;
+    r.event = event;
+    return r;
+}
+
+/* a - b, b east of a */
+static void link_east(RobotNode *a, RobotNode *b)
+{
+    a->link[ROBOT_DIR_E] = b->id;
+    b->link[ROBOT_DIR_W] = a->id;
+    if (a->type == ROBOT_NODE_DECISION) a->path[ROBOT_DIR_E] = ROBOT_PATH_EXPLORED;
+    if (b->type == ROBOT_NODE_DECISION) b->path[ROBOT_DIR_W] = ROBOT_PATH_EXPLORED;
+}
+
+static void command(uint8_t op, uint16_t node)
+{
+    RobotCommand c = { .op = op, .node = node, .dir = ROBOT_DIR_E, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&c);
+}
+
+/* The graph loaded, the robot put at node 1 facing east, and sent to
+ * `goal`; each step `world` (if any) sets the readings from the true pose.
+ * True if the goal was reached. */
+static bool go(const RobotNode *n, uint16_t count, uint16_t goal, void (*world)(void), int32_t wall_at_mm)
+{
+    assert_true(ai_load(n, count));
+    command(ROBOT_CMD_AT, 1);
+    ai_test_tick();
+    ai_test_tick();
+    uint32_t reached = mock_status_count(ROBOT_STATUS_GOAL_REACHED);
+    command(ROBOT_CMD_GOTO, goal);
+    for (int i = 0; i < 20000 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == reached &&
+                    mock_status_count(ROBOT_STATUS_LOST) == 0;
+         i++) {
+        if (world) world();
+        if (wall_at_mm > 0 && mock.x_mm >= wall_at_mm) mock.ir[MOCK_IR_FRONT] = 15;
+        ai_test_tick();
+    }
+    return mock_status_count(ROBOT_STATUS_GOAL_REACHED) > reached && ai_nav_current() == goal;
+}
+
+/* One blind move of 20 m, stopped short by a wall where the node should
+ * be: 90 cm short is there (a twentieth of the way, and 30 cm); 150 cm
+ * short is something in the way, and the route fails. */
+static bool one_move_short(int32_t short_mm)
+{
+    ai_test_reset();
+    RobotNode n[2] = { dnode(1, 0, 0), dnode(2, 2000, 0) };
+    link_east(&n[0], &n[1]);
+    return go(n, 2, 2, NULL, short_mm > 0 ? 20000 - short_mm : 0);
+}
+
+static void test_move_short(void **state)
+{
+    (void)state;
+    assert_true(one_move_short(0));
+    assert_true(one_move_short(900));
+    assert_false(one_move_short(1500));
+}
+
+/* Two blind moves of 10 m in a row: the first one's end is where
+ * odometry says, which checks nothing, so the second one stopped 90 cm
+ * short is still within a twentieth of the 19 m since the last check;
+ * 150 cm short is not. */
+static bool two_moves_short(int32_t short_mm)
+{
+    ai_test_reset();
+    RobotNode n[3] = { dnode(1, 0, 0), dnode(2, 1000, 0), dnode(3, 2000, 0) };
+    link_east(&n[0], &n[1]);
+    link_east(&n[1], &n[2]);
+    return go(n, 3, 3, NULL, 20000 - short_mm);
+}
+
+static void test_moves_short_add_up(void **state)
+{
+    (void)state;
+    assert_true(two_moves_short(900));
+    assert_false(two_moves_short(1500));
+}
+
+/* A wall on the right, 20 cm off, from 1.5 m to 3 m along the way. */
+static void gap_wall(void)
+{
+    bool wall = mock.x_mm >= 1500 && mock.x_mm <= 3000;
+    mock.ir[MOCK_IR_RIGHT] = wall ? 20 : IR_NONE;
+}
+
+/* The robot at the loss that ends one wall (node 1), the next wall's
+ * gain 1.5 m on (node 2), and a junction after it (node 3): no wall at
+ * the start, and the reseek must go on past RESEEK_CM to the gain, where
+ * the wall found is that node - and on to the junction. */
+static void test_reseek_to_gain(void **state)
+{
+    (void)state;
+    RobotNode n[3] = { lnode(1, 0, ROBOT_LM_LOSS), lnode(2, 150, ROBOT_LM_GAIN), dnode(3, 250, 0) };
+    link_east(&n[0], &n[1]);
+    link_east(&n[1], &n[2]);
+    mock.ir[MOCK_IR_LEFT] = IR_NONE;
+    mock.ir[MOCK_IR_FRONT] = mock.ir[MOCK_IR_LFRONT] = mock.ir[MOCK_IR_RFRONT] = IR_NONE;
+    assert_true(go(n, 3, 3, gap_wall, 0));
+    assert_in_range((long)mock.x_mm, 2300, 2700);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_move_short, setup),
+        cmocka_unit_test_setup(test_moves_short_add_up, setup),
+        cmocka_unit_test_setup(test_reseek_to_gain, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
