@@ -437,6 +437,51 @@ static void retreat_done(void)
  * Returns its id; AI_NONE when the pool is full (mapping has then
  * stopped) or when the node closed the loop (mapping has then stopped
  * too). */
+/* The robot turns round at decision node `id` (a dead end, a junction it
+ * scans again and again) to leave it in direction h, which the node's
+ * way in holds.  Linked to nothing, the next node would cut the graph
+ * there (a loop with two such breaks falls in two, and no route crosses
+ * them).  So the turn round gets a node of its own in the same place,
+ * made while the robot is there: joined to `id` across the way (towards
+ * the wall to follow, else the other side; both taken, no node), with h
+ * free for the way on.  A route goes from one to the other without
+ * moving (ai_nav.c).  Returns the new node, or AI_NONE. */
+static uint16_t turn_round_twin(uint16_t id, uint8_t h)
+{
+    AiNode *p = ai_graph_node(id);
+    uint8_t across = ai_odo_dir_side(h, mp.side);
+    if (p->link[across] != AI_NONE) across = ai_odo_dir_add(across, 2);
+    if (p->link[across] != AI_NONE) return AI_NONE;
+    uint16_t t = ai_graph_new(ROBOT_NODE_DECISION);
+    if (t == AI_NONE) return AI_NONE;
+    p = ai_graph_node(id);
+    AiNode *n = ai_graph_node(t);
+    n->heading = h;
+    n->th = (int16_t)(ai_norm((int32_t)p->th * 10 + (int32_t)((h + 4 - p->heading) % 4) * 90000) / 10);
+    n->side = mp.side;
+    n->x = p->x;
+    n->y = p->y;
+    n->loop = p->loop;
+    n->meter = ai_odo_meter();
+    for (uint8_t d = 0; d < ROBOT_DIRS; d++) n->path[d] = ROBOT_PATH_WALL;
+    n->path[h] = ROBOT_PATH_EXPLORED; /* the way back, travelled */
+    ai_graph_link(id, across, t);
+    p->path[across] = n->path[ai_odo_dir_add(across, 2)] = ROBOT_PATH_EXPLORED;
+    return t;
+}
+
+/* Leaving the junction the robot stands at (its last node, within
+ * DEC_MIN_MM) in direction `going`: a turn round there gets its own node
+ * (turn_round_twin), which the next node is linked from. */
+static void leave_junction(uint8_t going)
+{
+    AiNode *p = ai_graph_node(mp.prev);
+    if (p == 0 || mp.prev != mp.decision || p->link[going] == AI_NONE) return;
+    if (!mp.have_dec || dist_mm(mp.dec_x, mp.dec_y) >= DEC_MIN_MM) return; /* not there */
+    uint16_t t = turn_round_twin(mp.prev, going);
+    if (t != AI_NONE) mp.prev = mp.decision = t;
+}
+
 static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
     if (!mp.recording) return AI_NONE;
@@ -880,6 +925,7 @@ static void decide(void)
     if (mp.scan_rep >= SCANS_ESCAPE) {
         /* scanning again and again where it stands: away from the wall */
         mp.straight = false;
+        leave_junction(ai_odo_dir_add(h, (int8_t)-towards));
         ai_motion_turn_start((int8_t)-towards);
         mp.state = MS_TURN;
         return;
@@ -929,6 +975,7 @@ static void decide(void)
         else if (other_k != SNR_WALL) mp.quarters = (int8_t)-towards;
         else mp.quarters = 2;
         mp.straight = mp.quarters == 0;
+        leave_junction(ai_odo_dir_add(h, mp.quarters));
         if (mp.quarters == 0) {
             seek(ai_param(P_SEEK_MAX));
             return;
@@ -966,6 +1013,7 @@ static void decide(void)
     }
     mp.straight = mp.quarters == 0;
     link_clones(id, ai_odo_dir_add(h, mp.quarters), 0xFF);
+    leave_junction(ai_odo_dir_add(h, mp.quarters));
     if (mp.quarters == 0) {
         seek(ai_param(P_SEEK_MAX));
         return;

@@ -372,9 +372,17 @@ static void begin_hop(void)
     nv.hop_start = ai_odo_meter();
     nv.recoveries = 0;
     nv.seeking = false;
+    const AiNode *a = ai_graph_node(nv.current), *b = ai_graph_node(next);
+    if (a->type == ROBOT_NODE_DECISION && b->type == ROBOT_NODE_DECISION && a->x == b->x && a->y == b->y) {
+        /* a dead end and its turn round: one place */
+        AI_SAY3("nav hop", nv.current, next, 0);
+        nv.state = NS_MOVE;
+        nv.blind = true;
+        arrive(next, nv.at);
+        return;
+    }
     nv.hop_th = hop_heading(nv.current, next, d);
     AI_SAY3("nav hop", nv.current, next, nv.hop_th);
-    const AiNode *a = ai_graph_node(nv.current), *b = ai_graph_node(next);
     /* out of a room backwards, without turning; along a wall the
      * follower turns to it, unless the way is the other way round */
     if (a->type != ROBOT_NODE_UNKNOWN) {

@@ -43,10 +43,10 @@ trial() {
 }
 
 trial cabinets 1      # light and black furniture 30 cm out of the wall, a black one beside a light one
-trial pillars 4       # free-standing columns in the hallways, one built into a face, one near a wall
+trial pillars 2       # free-standing columns in the hallways, one built into a face, one near a wall
 trial angled 10       # corners cut at 45 degrees, faces at 30 and 60
-trial curves 2        # corners rounded at 1 to 3 m, a curved bay
-trial outside 4       # the loop round the outside of the floor (left hand), then both blocks inside
+trial curves 1        # corners rounded at 1 to 3 m, a curved bay
+trial outside 1       # the loop round the outside of the floor (left hand), then both blocks inside
 
 # explore all, by itself: every loop of widths, then "explored", then home
 trial widths 9 maps/floors/explore-all.commands

@@ -178,6 +178,57 @@ static void test_nodes_after_turn(void **state)
     assert_int_equal(mock_status_count(ROBOT_STATUS_MAPPING), 1);
 }
 
+/* A dead end: the robot turns round at its decision node, whose way back
+ * is its way in, already linked.  The turn round gets a node of its own
+ * in the same place, joined to the dead end's across the way (towards
+ * the wall now followed), and the first node back is linked from it: the
+ * graph stays in one piece. */
+static void test_dead_end_twin(void **state)
+{
+    (void)state;
+    to_scan(ROBOT_SIDE_RIGHT);
+    mock.kinds[SNR_RIGHT] = H; /* a right turn into the stub */
+    mock.kinds[SNR_FORWARD] = W;
+    mock.kinds[SNR_LEFT] = W;
+    for (int i = 0; i < 40 && !(mock.n_turn == 1 && !mock.mv_blocking); i++) map_tick();
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_S);
+    for (int i = 0; i < 30; i++) map_tick();
+    mock.ir[MOCK_IR_RIGHT] = 40; /* the stub's wall */
+    for (int i = 0; i < 200; i++) map_tick();
+    mock.ir[MOCK_IR_RIGHT] = IR_NONE; /* its end: walls all round */
+    mock.kinds[SNR_RIGHT] = W;
+    mock.kinds[SNR_FORWARD] = W;
+    mock.kinds[SNR_LEFT] = W;
+    for (int i = 0; i < 400 && !(mock.n_turn == 2 && !mock.mv_blocking); i++) map_tick();
+    assert_int_equal(mock.n_scan, 2);
+    assert_int_equal(mock.last_turn, 38);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_N);
+    for (int i = 0; i < 30; i++) map_tick();
+    mock.ir[MOCK_IR_RIGHT] = 40; /* the stub's other wall, going back */
+    for (int i = 0; i < 60; i++) map_tick();
+    ai_test_flush();
+    const RobotNode *loss = mock_node(2), *end = mock_node(3), *twin = mock_node(4), *back = mock_node(5);
+    assert_non_null(loss);
+    assert_int_equal(loss->event, ROBOT_LM_LOSS);
+    assert_non_null(end);
+    assert_non_null(twin);
+    assert_non_null(back);
+    assert_int_equal(end->type, ROBOT_NODE_DECISION);
+    assert_int_equal(end->link[ROBOT_DIR_N], 2); /* the way in */
+    assert_int_equal(twin->type, ROBOT_NODE_DECISION);
+    assert_int_equal(twin->heading, ROBOT_DIR_N);
+    assert_int_equal(twin->x, end->x);
+    assert_int_equal(twin->y, end->y);
+    assert_int_equal(end->link[ROBOT_DIR_E], 4); /* across, towards the wall followed back */
+    assert_int_equal(twin->link[ROBOT_DIR_W], 3);
+    assert_int_equal(back->type, ROBOT_NODE_LANDMARK);
+    assert_int_equal(back->event, ROBOT_LM_GAIN);
+    assert_int_equal(twin->link[ROBOT_DIR_N], 5);
+    assert_int_equal(back->link[ROBOT_DIR_S], 4);
+    assert_int_equal(twin->path[ROBOT_DIR_N], ROBOT_PATH_EXPLORED);
+    assert_int_equal(twin->path[ROBOT_DIR_S], ROBOT_PATH_WALL);
+}
+
 /* A room on the followed side: turn to it, go in (slowly, P_PEEK at most),
  * make an unknown node there with the decision node as its parent, back
  * out the same way, turn back and go on. */
@@ -246,6 +297,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_patterns, setup),
         cmocka_unit_test_setup(test_nodes_after_turn, setup),
+        cmocka_unit_test_setup(test_dead_end_twin, setup),
         cmocka_unit_test_setup(test_peek_room, setup),
         cmocka_unit_test_setup(test_peek_stops_short, setup),
     };

@@ -3,7 +3,7 @@
  * of its end is there, by a share of the way odometry went unchecked
  * (the end of a blind move is no check); a wall lost along the way with
  * the next node ahead a gain is sought as far as that gain, and found
- * there, it is that node. */
+ * there, it is that node; a dead end and its turn round are one place. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -128,12 +128,32 @@ static void test_reseek_to_gain(void **state)
     assert_in_range((long)mock.x_mm, 2300, 2700);
 }
 
+/* A dead end (node 2) and its turn round (node 3, the same place, joined
+ * across the way): a route through them passes from one to the other
+ * without turning or moving, and turns once, to go back. */
+static void test_through_dead_end(void **state)
+{
+    (void)state;
+    RobotNode n[4] = { dnode(1, 0, 0), dnode(2, 200, 0), dnode(3, 200, 0), dnode(4, 0, 60) };
+    link_east(&n[0], &n[1]);
+    n[1].link[ROBOT_DIR_N] = 3;
+    n[2].link[ROBOT_DIR_S] = 2;
+    n[2].heading = ROBOT_DIR_W;
+    n[2].link[ROBOT_DIR_W] = 4;
+    n[3].link[ROBOT_DIR_E] = 3;
+    assert_true(go(n, 4, 4, NULL, 0));
+    assert_int_equal(mock.n_turn, 1);
+    assert_true(fabs(mock.x_mm) < 100);
+    assert_in_range((long)mock.y_mm, 500, 700);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_move_short, setup),
         cmocka_unit_test_setup(test_moves_short_add_up, setup),
         cmocka_unit_test_setup(test_reseek_to_gain, setup),
+        cmocka_unit_test_setup(test_through_dead_end, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
