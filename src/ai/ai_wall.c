@@ -204,6 +204,12 @@ void ai_wall_regain(uint8_t side)
     w.age = 0;
     w.off = 0;
     if (lock != LOCK_OFF) w.lock = LOCK_AGAIN;
+    /* ... unless the way has turned by more than a quarter since the
+     * straight the bend counts from (the robot turned at a junction and
+     * sought on, at a slant, to a wall it calls the same): a bend that
+     * big, all at once, is no corner the wall made */
+    int32_t turned = ai_norm(ai_odo_ref() - w.bend_base);
+    if (turned > BEND_NEXT || turned < -BEND_NEXT) bend_reset();
 }
 
 static void avoid_begin(void);

@@ -6,7 +6,7 @@
  * commanded angle * 10/9 deg/s and the test computes the side reading from
  * the geometry): a heading error dies out, the robot returns to its lane,
  * and no oscillation grows, with and without IR noise, slipping tracks
- * and the mouse. */
+ * and the mouse.  A wall regained keeps its bend, unless the way turned. */
 #include "ai_test.h"
 
 #define STEPS_S (1000 / ROBOT_STEP_MS) /* steps a second (28) */
@@ -280,6 +280,24 @@ static void test_damped_with_slip(void **state)
     }
 }
 
+/* The same wall regained after a gap keeps the bend it had (a doorway in
+ * a rounded corner); regained with the way turned by more than a quarter
+ * since the straight the bend counts from (a turn at a junction, a seek
+ * on at a slant), it is a new straight: no bend of half a turn at once. */
+static void test_regain_keeps_bend_unless_turned(void **state)
+{
+    (void)state;
+    start_on(ROBOT_SIDE_RIGHT, 35);
+    int32_t base = ai_wall_bend_line();
+    ai_odo_set_ref(ai_norm(base + 30000));
+    ai_wall_regain(ROBOT_SIDE_RIGHT);
+    assert_int_equal(ai_wall_bend_line(), base);
+    ai_odo_set_ref(ai_norm(base + 120000));
+    ai_wall_regain(ROBOT_SIDE_RIGHT);
+    assert_int_equal(ai_wall_bend_line(), ai_norm(base + 120000));
+    assert_int_equal(ai_wall_bend(), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -292,6 +310,7 @@ int main(void)
         cmocka_unit_test_setup(test_lane_return, setup),
         cmocka_unit_test_setup(test_damped_with_noise, setup),
         cmocka_unit_test_setup(test_damped_with_slip, setup),
+        cmocka_unit_test_setup(test_regain_keeps_bend_unless_turned, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
