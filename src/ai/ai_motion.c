@@ -24,12 +24,21 @@
 
 #define HOLD_MAX 4 /* steering steps used to hold a heading */
 
+typedef enum {
+    TURN_PLAIN,  /* the turn itself (or none) */
+    TURN_SLANT,  /* making room: turned a little towards the near side ... */
+    TURN_BACK,   /* ... backing off at that slant, away from it */
+} TurnPhase;
+
 typedef struct Motion {
     uint8_t side;
     int32_t start;
     int32_t limit;
     int8_t speed;
     bool active;
+    TurnPhase phase;
+    int32_t rest;   /* making room: the turn still to make, mdeg */
+    int16_t back;   /* ... and the back-off, cm */
 } Motion;
 
 static Motion m;
@@ -107,20 +116,80 @@ static void turn(int32_t rot, int32_t axis)
     ai_odo_turn_begin(ticks, axis);
 }
 
+/* Room to turn.  On the spot, a corner of the body swings out to 22 cm
+ * from the centre: the front corner on the side turned towards, 9 cm past
+ * that side, and the rear corner on the other side, 5 cm past it.  The
+ * side sensors stand 10 cm inside the body's sides, so a quarter turn
+ * wants the side turned towards to read ROOM_TOWARDS and the other
+ * ROOM_AWAY.  Short of that on one side (a junction's scan stopped beside
+ * a desk in a narrow passage), with the other side to spare, the robot
+ * first makes room: it turns a little towards the near side (its front
+ * corner swings out less for a small turn), backs off at that slant,
+ * which takes it away from that side, and then makes the rest of the
+ * turn.  The way back is the way it came, so it is clear. */
+#define ROOM_TOWARDS 21
+#define ROOM_AWAY 16
+#define ROOM_TURN ((int32_t)45000) /* mdeg: a turn this big needs the room */
+#define ROOM_BACK_MAX 30           /* cm backed off at most */
+
+static int16_t room_side(uint8_t side)
+{
+    int16_t d = ai_ir_seen(side);
+    return d == (int16_t)IR_NONE ? INT16_MAX : d;
+}
+
+/* The slant (mdeg, towards the near side) and back-off (cm) that make
+ * room for a turn of rot, or false when the turn has room (or room
+ * cannot be made). */
+static bool room_plan(int32_t rot, int32_t *slant, int16_t *back)
+{
+    if (rot < ROOM_TURN && rot > -ROOM_TURN) return false;
+    int16_t l = room_side(ROBOT_SIDE_LEFT), r = room_side(ROBOT_SIDE_RIGHT);
+    int16_t need_l = rot > 0 ? ROOM_TOWARDS : ROOM_AWAY, need_r = rot > 0 ? ROOM_AWAY : ROOM_TOWARDS;
+    bool left = l < need_l;
+    if (left == (r < need_r)) return false; /* room both sides, or neither */
+    int16_t near = left ? l : r, short_cm = (int16_t)((left ? need_l - l : need_r - r) + 1);
+    int16_t spare = left ? (int16_t)(r == INT16_MAX ? INT16_MAX : r - need_r) : (int16_t)(l == INT16_MAX ? INT16_MAX : l - need_l);
+    if (spare < short_cm) return false;
+    /* the front corner, turned towards the near side by 25 degrees, swings
+     * 6.4 cm past the body's side; by 15, 4.2 */
+    int32_t a = near >= 18 ? 25000 : near >= 15 ? 15000 : 0;
+    if (a == 0) return false;
+    int32_t cm = (int32_t)short_cm * 16384 / ai_sin(a);
+    *back = (int16_t)(cm > ROOM_BACK_MAX ? ROOM_BACK_MAX : cm);
+    *slant = left ? a : -a;
+    return true;
+}
+
+static int32_t yaw_taken(void)
+{
+    int32_t yaw = ai_odo_yaw();
+    if (yaw > YAW_TAKEN) yaw = YAW_TAKEN;
+    if (yaw < -YAW_TAKEN) yaw = -YAW_TAKEN;
+    return yaw;
+}
+
 /* The reference turns by mdeg, and the robot to face it: the yaw it had
  * (a wall followed at a slant, a turn's error not yet steered out) goes
  * in the same turn.  Turned by mdeg alone, the robot would keep that yaw,
  * and the first move after it - a seek that meets a wall at once - would
- * go on at that slant, and the next turn add its own. */
+ * go on at that slant, and the next turn add its own.  A big turn with a
+ * side too near makes room first (room_plan). */
 void ai_motion_turn_mdeg(int32_t mdeg)
 {
+    m.phase = TURN_PLAIN;
     if (mdeg == 0) {
         ai_odo_command(0);
         return;
     }
-    int32_t yaw = ai_odo_yaw();
-    if (yaw > YAW_TAKEN) yaw = YAW_TAKEN;
-    if (yaw < -YAW_TAKEN) yaw = -YAW_TAKEN;
+    int32_t yaw = yaw_taken(), slant;
+    if (room_plan(mdeg - yaw, &slant, &m.back)) {
+        AI_SAY3("room", slant, m.back, mdeg);
+        m.phase = TURN_SLANT;
+        m.rest = mdeg - slant;
+        turn(slant - yaw, slant);
+        return;
+    }
     turn(mdeg - yaw, mdeg);
 }
 
@@ -128,13 +197,27 @@ void ai_motion_turn_mdeg(int32_t mdeg)
  * reference from then on. */
 void ai_motion_turn_to(int32_t th)
 {
+    m.phase = TURN_PLAIN;
     turn(ai_norm(th - ai_odo_heading()), ai_norm(th - ai_odo_ref()));
 }
 
 MoveResult ai_motion_turn_step(void)
 {
-    if (MVIsBlocking()) return MOVE_RUNNING;
-    return MOVE_DONE;
+    switch (m.phase) {
+    case TURN_SLANT:
+        if (MVIsBlocking()) return MOVE_RUNNING;
+        ai_motion_move_start((int16_t)-m.back);
+        m.phase = TURN_BACK;
+        return MOVE_RUNNING;
+    case TURN_BACK:
+        if (ai_motion_move_step() == MOVE_RUNNING) return MOVE_RUNNING;
+        m.phase = TURN_PLAIN; /* backed off, or touched something behind: the rest of the turn */
+        turn(m.rest - yaw_taken(), m.rest);
+        return MOVE_RUNNING;
+    default:
+        if (MVIsBlocking()) return MOVE_RUNNING;
+        return MOVE_DONE;
+    }
 }
 
 /* A move straight on edges away from anything its side sensors see this
@@ -227,6 +310,7 @@ MoveResult ai_motion_move_step(void)
 void ai_motion_nudge_rot(int8_t rot)
 {
     int16_t t = (int16_t)(ai_param(P_TICKS90) / 4);
+    m.phase = TURN_PLAIN;
     ai_odo_command(0);
     if (rot < 0) t = (int16_t)-t;
     MVTurn(t);

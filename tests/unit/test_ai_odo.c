@@ -4,7 +4,8 @@
  * heading when it tracks the floor and its count as the distance, the
  * fallback to the commanded rotation when it does not, the encoder scale
  * and the ticks of a quarter turn learnt from the mouse, turns on the spot
- * measured by the encoders or the mouse, and the building's grid. */
+ * measured by the encoders or the mouse, a turn's yaw taken out and room
+ * made for it beside a wall, and the building's grid. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -345,6 +346,56 @@ static void test_turn_takes_out_yaw(void **state)
     assert_int_equal(ai_odo_ref(), ai_norm(th + 30000));
 }
 
+/* One step of a turn under way: readings, the turn's poll, 35 ms of the
+ * world; the turns and the furthest back the robot went are counted. */
+static MoveResult turn_tick(double *least_x)
+{
+    ai_odo_update();
+    ai_ir_update();
+    MoveResult r = ai_motion_turn_step();
+    mock_world_step(ROBOT_STEP_MS);
+    if (mock.x_mm < *least_x) *least_x = mock.x_mm;
+    return r;
+}
+
+/* A quarter turn left with a wall 17 cm off the left sensor: the front
+ * corner would swing into it, so the robot first turns 15 degrees
+ * towards it, backs off at that slant (away from it) and makes the rest
+ * of the turn; it ends facing the reference turned by the quarter.  With
+ * the wall 30 cm off, one plain turn. */
+static double turn_left_beside(uint8_t left_cm, uint32_t *turns)
+{
+    setup(NULL);
+    mock.ir[MOCK_IR_LEFT] = left_cm;
+    for (int i = 0; i < 10; i++) {
+        ai_odo_update();
+        ai_ir_update();
+    }
+    int32_t ref = ai_odo_ref();
+    ai_motion_turn_start(1);
+    double least_x = 0;
+    int i;
+    for (i = 0; i < 400 && turn_tick(&least_x) == MOVE_RUNNING; i++) {
+    }
+    assert_true(i < 400);
+    assert_int_equal(ai_odo_ref(), ai_norm(ref + 90000));
+    assert_true(fabs(mock.heading_deg - 90) < 6);
+    *turns = mock.n_turn;
+    return least_x;
+}
+
+static void test_turn_makes_room(void **state)
+{
+    (void)state;
+    uint32_t turns;
+    double x = turn_left_beside(17, &turns);
+    assert_int_equal(turns, 2);
+    assert_true(x < -150 && x > -250); /* 5 cm of room at 15 degrees: 19 cm back */
+    x = turn_left_beside(30, &turns);
+    assert_int_equal(turns, 1);
+    assert_true(x > -5);
+}
+
 /* Straight walls along the building's grid correct the heading. */
 static void test_grid(void **state)
 {
@@ -416,6 +467,7 @@ int main(void)
         cmocka_unit_test_setup(test_first_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_turn_by_mouse, setup),
         cmocka_unit_test_setup(test_turn_takes_out_yaw, setup),
+        cmocka_unit_test_setup(test_turn_makes_room, setup),
         cmocka_unit_test_setup(test_grid, setup),
         cmocka_unit_test_setup(test_grid_outvoted, setup),
     };
