@@ -38,7 +38,8 @@
  * whichever way they face.  Something close ahead or a bump while
  * following or seeking a wall is not on the map: the robot backs off,
  * turns a little away and carries on along the same wall - a few times a
- * hop before it gives up.
+ * hop before it gives up.  A seek for a hop's first wall that runs out
+ * goes across the way to it (cross_start).
  */
 #include "ai_internal.h"
 
@@ -54,6 +55,7 @@
 #define MOVE_SHORT_MM 300 /* a move to a decision node stopped by a wall this short of its end: there ... */
 #define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the way since the last fix more: odometry's scale is off by a few per cent */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
+#define CROSS_CM 200    /* across the way to a wall not found, at most */
 
 typedef enum {
     NS_IDLE,
@@ -67,6 +69,9 @@ typedef enum {
     NS_LEAVE,
     NS_BACK,    /* recovering: backing off */
     NS_NUDGE,   /* recovering: turning a little away */
+    NS_CROSS_TURN, /* a hop's wall not found: turning to face its side ... */
+    NS_CROSS,      /* ... across to it ... */
+    NS_CROSS_BACK, /* ... and back to the hop's way, beside it */
 } NavState;
 
 typedef struct Nav {
@@ -80,6 +85,7 @@ typedef struct Nav {
     bool following;     /* the hop just ended was along a wall, still in contact */
     int32_t expect;     /* reseeking: the route index of the loss expected, or -1 */
     bool seeking;       /* recovering on the way to a hop's first wall */
+    bool crossed;       /* this hop went across to find its wall */
     int8_t away;        /* the nudge after backing off: + counter-clockwise */
     int32_t hop_start;  /* odometer at the current node */
     int32_t move_mm;    /* a blind move's length */
@@ -372,6 +378,7 @@ static void begin_hop(void)
     nv.hop_start = ai_odo_meter();
     nv.recoveries = 0;
     nv.seeking = false;
+    nv.crossed = false;
     const AiNode *a = ai_graph_node(nv.current), *b = ai_graph_node(next);
     if (a->type == ROBOT_NODE_DECISION && b->type == ROBOT_NODE_DECISION && a->x == b->x && a->y == b->y) {
         /* a dead end and its turn round: one place */
@@ -535,6 +542,21 @@ static bool past_loss(void)
     return true;
 }
 
+/* A seek for the wall a hop begins at that ran its length without it:
+ * the robot is further across the way from that wall than the side
+ * sensor reaches (its place came from blind moves, and odometry carried
+ * their sideways drift).  It turns to face the wall's side and goes
+ * across until something stands ahead, which is the wall, turns back to
+ * the hop's way with the wall beside it, and is at the node - once a
+ * hop; nothing within CROSS_CM, and the route fails. */
+static void cross_start(void)
+{
+    nv.crossed = true;
+    AI_SAY3("nav cross", nv.current, nv.route[nv.at], nv.side);
+    ai_motion_turn_start(nv.side == ROBOT_SIDE_LEFT ? 1 : -1);
+    nv.state = NS_CROSS_TURN;
+}
+
 static void on_follow(MoveResult r)
 {
     bool closer;
@@ -649,9 +671,33 @@ bool ai_nav_step(void)
         } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
             nv.seeking = true;
             recover(r);
+        } else if (r == MOVE_LIMIT && !nv.crossed) {
+            cross_start();
         } else if (r != MOVE_RUNNING) {
             finish(false);
         }
+        break;
+    case NS_CROSS_TURN:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        ai_motion_move_start(CROSS_CM);
+        nv.state = NS_CROSS;
+        break;
+    case NS_CROSS:
+        r = ai_motion_move_step();
+        if (r == MOVE_RUNNING) break;
+        if (r != MOVE_FRONT) {
+            finish(false); /* nothing there, or a bump: lost */
+            break;
+        }
+        ai_motion_turn_start(nv.side == ROBOT_SIDE_LEFT ? -1 : 1);
+        nv.state = NS_CROSS_BACK;
+        break;
+    case NS_CROSS_BACK:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        /* beside the wall the hop begins at, somewhere along it: there,
+         * as far as odometry agrees (pass_node) */
+        nv.state = NS_SEEK;
+        arrive(nv.route[nv.at], nv.at);
         break;
     case NS_BACK:
         if (ai_motion_move_step() == MOVE_RUNNING) break;

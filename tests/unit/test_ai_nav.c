@@ -3,7 +3,8 @@
  * of its end is there, by a share of the way odometry went unchecked
  * (the end of a blind move is no check); a wall lost along the way with
  * the next node ahead a gain is sought as far as that gain, and found
- * there, it is that node; a dead end and its turn round are one place. */
+ * there, it is that node; a hop's first wall out of the side sensor's
+ * reach is gone across to; a dead end and its turn round are one place. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -128,6 +129,47 @@ static void test_reseek_to_gain(void **state)
     assert_in_range((long)mock.x_mm, 2300, 2700);
 }
 
+/* A wall along y = -110 cm from x = -50 to 600 cm, and the five IRs cast
+ * at it from the true pose (sensor places and directions as the robot's:
+ * front, the diagonals at 15 degrees, the sides), 10 to 120 cm. */
+#define PI 3.14159265358979323846
+
+static uint8_t ir_to_wall(double fx, double fy, double deg)
+{
+    double x = mock.x_mm / 10, y = mock.y_mm / 10, h = mock.heading_deg * PI / 180;
+    double sx = x + fx * cos(h) - fy * sin(h), sy = y + fx * sin(h) + fy * cos(h);
+    double dx = cos(h + deg * PI / 180), dy = sin(h + deg * PI / 180);
+    if (dy > -1e-6) return IR_NONE;
+    double t = (-110 - sy) / dy, hx = sx + t * dx;
+    if (t < 10 || t > 120 || hx < -50 || hx > 600) return IR_NONE;
+    return (uint8_t)t;
+}
+
+static void far_wall(void)
+{
+    mock.ir[MOCK_IR_FRONT] = ir_to_wall(8, 0, 0);
+    mock.ir[MOCK_IR_LFRONT] = ir_to_wall(8, 3, 15);
+    mock.ir[MOCK_IR_RFRONT] = ir_to_wall(8, -3, -15);
+    mock.ir[MOCK_IR_LEFT] = ir_to_wall(0, 3, 90);
+    mock.ir[MOCK_IR_RIGHT] = ir_to_wall(0, -3, -90);
+}
+
+/* From a junction (node 1) to the gain where a wall begins on the right
+ * (node 2) and on along it to its end (node 3), with the robot a metre
+ * further from that wall than the mapper was: the seek runs its length
+ * with the wall out of reach, so the robot turns to the wall's side, goes
+ * across to it, turns back beside it, and follows it to its end. */
+static void test_across_to_the_wall(void **state)
+{
+    (void)state;
+    RobotNode n[3] = { dnode(1, 0, 0), lnode(2, 100, ROBOT_LM_GAIN), lnode(3, 500, ROBOT_LM_LOSS) };
+    link_east(&n[0], &n[1]);
+    link_east(&n[1], &n[2]);
+    assert_true(go(n, 3, 3, far_wall, 0));
+    assert_in_range((long)mock.x_mm, 5500, 6800); /* at the wall's end */
+    assert_true(mock.y_mm < -500);                /* beside it, not where the mapper's lane was */
+}
+
 /* A dead end (node 2) and its turn round (node 3, the same place, joined
  * across the way): a route through them passes from one to the other
  * without turning or moving, and turns once, to go back. */
@@ -154,6 +196,7 @@ int main(void)
         cmocka_unit_test_setup(test_moves_short_add_up, setup),
         cmocka_unit_test_setup(test_reseek_to_gain, setup),
         cmocka_unit_test_setup(test_through_dead_end, setup),
+        cmocka_unit_test_setup(test_across_to_the_wall, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
