@@ -34,7 +34,8 @@
  * across the way: the module stops for the decision level (MOVE_FRONT).
  * Seen on the followed side only, it is something standing out of the
  * wall - a cabinet, a bookshelf, a column - and the module passes it: it
- * turns away on the spot until the way ahead is clear, drives out until
+ * turns away on the spot until the way ahead is clear and the angle will
+ * clear what it saw before the nose gets there (pass_angle), drives out until
  * the robot will clear the furthest point of it seen by MARGIN_PASS, turns
  * back to the wall's direction and follows on, its lane moved out by as
  * much; the side IR then meets the obstacle's face as a step closer (a
@@ -84,6 +85,8 @@
 #define CLEAR_AHEAD 40   /* cm ahead of the bumper that must be clear to drive out */
 #define AVOID_STEP ((int32_t)15000) /* mdeg a turn-away step */
 #define AVOID_MAX ((int32_t)75000) /* ... and at most this far: past it, a wall across */
+#define PASS_MAX ((int32_t)60000)  /* the angle a close thing is passed at, at most */
+#define PASS_SIDE 17                /* cm: the wall's side nearer than this, one turn step only */
 #define AVOID_SETTLE 2    /* steps for fresh readings after a turn step */
 #define AVOID_MORE_MM 100 /* driving out again when turning back finds the thing ahead */
 
@@ -133,6 +136,8 @@ typedef struct Wall {
     int32_t av_turned;  /* mdeg turned away */
     int32_t av_x, av_y; /* where it began, mm */
     int32_t av_far;     /* the furthest point out seen, mm from there across the wall */
+    int32_t av_near;    /* the nearest point in the path seen, mm from there along the wall */
+    int16_t av_side;    /* the wall's side reading then, cm (IR_NONE: none) */
     int32_t av_start;   /* driving out: odometer at the start */
 } Wall;
 
@@ -317,7 +322,32 @@ static void note_points(void)
         int32_t py = ai_odo_y() + ai_mul_sin((int32_t)p.x * 10, th) + ai_mul_cos((int32_t)p.y * 10, th);
         int32_t out = ai_along(px - w.av_x, py - w.av_y, across);
         if (out > w.av_far) w.av_far = out;
+        /* in the body's path (not the wall beside it, seen ahead at a slant) */
+        int32_t along = ai_along(px - w.av_x, py - w.av_y, w.av_wall);
+        if (out >= -(int32_t)(AI_HALF_W + MARGIN_PASS) * 10 && along < w.av_near) w.av_near = along;
     }
+}
+
+/* The least angle to drive out at: the body's near side must be clear
+ * of the furthest point out seen (and MARGIN_PASS) by the time the nose
+ * reaches the nearest one in the path.  The way looking clear after a
+ * turn is not enough: a black cabinet's corner is seen late or not at
+ * all, and driving out at 15 degrees from 20 cm short of it meets it
+ * with the front corner.  At most PASS_MAX (beyond, it is left to the
+ * way ahead: a wall across, if that stays blocked). */
+static int32_t pass_angle(void)
+{
+    if (w.av_near >= 100000L || w.av_far <= -100000L) return 0;
+    /* turned on the spot, the rear corner on the wall's side swings up to
+     * 5 cm past the body's side towards the wall: nearer than that (the
+     * side sensor stands 10 cm in), no more than one step */
+    if (w.av_side < PASS_SIDE) return AVOID_STEP;
+    int32_t out = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
+    int32_t room = w.av_near - (int32_t)AI_NOSE * 10;
+    if (out <= 0) return 0;
+    if (room < 10) return PASS_MAX;
+    int32_t a = ai_atan2(out, room);
+    return a > PASS_MAX ? PASS_MAX : a;
 }
 
 static void avoid_begin(void)
@@ -328,6 +358,8 @@ static void avoid_begin(void)
     w.av_x = ai_odo_x();
     w.av_y = ai_odo_y();
     w.av_far = -100000L;
+    w.av_near = 100000L;
+    w.av_side = ai_ir_raw(w.side);
     ai_motion_motor_stop();
     note_points();
     w.av_turned += AVOID_STEP;
@@ -392,7 +424,7 @@ static MoveResult avoid_step(void)
             return MOVE_RUNNING;
         }
         note_points();
-        if (path_ahead(&who) > CLEAR_AHEAD) {
+        if (path_ahead(&who) > CLEAR_AHEAD && w.av_turned >= pass_angle()) {
             int32_t need = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
             int32_t s = ai_sin(w.av_turned);
             avoid_out(need <= 0 ? 0 : need * 16384 / (s > 1000 ? s : 1000));

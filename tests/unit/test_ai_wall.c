@@ -298,6 +298,29 @@ static void test_regain_keeps_bend_unless_turned(void **state)
     assert_int_equal(ai_wall_bend(), 0);
 }
 
+/* Something standing out of the right wall, seen once by the right
+ * diagonal sensor 20 cm off (27 cm ahead, 8 cm right of the centre) and
+ * then no more (a black cabinet's corner): the robot turns away until
+ * driving out clears that corner by the body's half width and the margin
+ * before the nose gets there - about 54 degrees - not just until the way
+ * ahead looks clear (the first 15-degree step). */
+static void test_pass_angle(void **state)
+{
+    (void)state;
+    start_on(ROBOT_SIDE_RIGHT, 35);
+    for (int i = 0; i < 30; i++) follow_step();
+    double h0 = mock.heading_deg;
+    mock.ir[MOCK_IR_RFRONT] = 20;
+    int i;
+    for (i = 0; i < 10 && mock.n_turn == 0; i++) follow_step();
+    assert_true(mock.n_turn > 0);
+    mock.ir[MOCK_IR_RFRONT] = IR_NONE;
+    for (i = 0; i < 400 && !(mock.speed > 0 && !mock.mv_blocking); i++) follow_step();
+    assert_true(i < 400);
+    assert_true(mock.heading_deg - h0 > 45); /* turned left, away from the wall, far enough */
+    assert_true(mock.heading_deg - h0 < 65);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -311,6 +334,7 @@ int main(void)
         cmocka_unit_test_setup(test_damped_with_noise, setup),
         cmocka_unit_test_setup(test_damped_with_slip, setup),
         cmocka_unit_test_setup(test_regain_keeps_bend_unless_turned, setup),
+        cmocka_unit_test_setup(test_pass_angle, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
