@@ -10,7 +10,8 @@
  *   - to a decision node: a blind move to its place from where the robot
  *     is (the mapper's approach, or a clone across a hallway);
  *   - a decision node to the landmark where a wall begins: face the way
- *     the mapper went and seek the wall;
+ *     the mapper went and seek the wall (further than a seek reaches:
+ *     follow the wall the mapper came along);
  *   - into an unknown node: face the room and enter it; out of one: back
  *     out by the distance in.
  * Directions are headings, not axes: every node keeps the heading the
@@ -56,6 +57,8 @@
 #define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the way since the last fix more: odometry's scale is off by a few per cent */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 #define CROSS_CM 200    /* across the way to a wall not found, at most */
+#define SEEK_REACH_MM 5000 /* a junction to a landmark further than this: no seek of the mapper's (two of
+                            * P_SEEK_MAX at most, and a margin) but a wall followed */
 
 typedef enum {
     NS_IDLE,
@@ -354,6 +357,13 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         nv.move_mm = mm;
         ai_motion_move_start((int16_t)(mm / 10));
         nv.state = NS_MOVE;
+    } else if (a->type == ROBOT_NODE_DECISION && node_dist(from, to) > SEEK_REACH_MM) {
+        /* further than the mapper's seeks reach: it came the other way,
+         * along a wall that ran from the landmark to the junction, and
+         * the wall is beside the robot from here to where it ends */
+        nv.side = hop_side(b, d);
+        ai_wall_start(nv.side);
+        nv.state = NS_FOLLOW;
     } else if (a->type == ROBOT_NODE_DECISION) {
         nv.side = hop_side(b, d);
         ai_motion_seek_start(nv.side, (int16_t)(node_dist(from, to) / 10 + 150));

@@ -4,7 +4,8 @@
  * (the end of a blind move is no check); a wall lost along the way with
  * the next node ahead a gain is sought as far as that gain, and found
  * there, it is that node; a hop's first wall out of the side sensor's
- * reach is gone across to; a dead end and its turn round are one place. */
+ * reach is gone across to; a junction to a landmark further than a seek
+ * goes is a wall followed; a dead end and its turn round are one place. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -129,23 +130,26 @@ static void test_reseek_to_gain(void **state)
     assert_in_range((long)mock.x_mm, 2300, 2700);
 }
 
-/* A wall along y = -110 cm from x = -50 to 600 cm, and the five IRs cast
- * at it from the true pose (sensor places and directions as the robot's:
- * front, the diagonals at 15 degrees, the sides), 10 to 120 cm. */
+/* One wall along the x axis, at y = wall_y cm from x = wall_x0 to wall_x1,
+ * and the five IRs cast at it from the true pose (sensor places and
+ * directions as the robot's: front, the diagonals at 15 degrees, the
+ * sides), 10 to 120 cm. */
 #define PI 3.14159265358979323846
+
+static double wall_y, wall_x0, wall_x1;
 
 static uint8_t ir_to_wall(double fx, double fy, double deg)
 {
     double x = mock.x_mm / 10, y = mock.y_mm / 10, h = mock.heading_deg * PI / 180;
     double sx = x + fx * cos(h) - fy * sin(h), sy = y + fx * sin(h) + fy * cos(h);
     double dx = cos(h + deg * PI / 180), dy = sin(h + deg * PI / 180);
-    if (dy > -1e-6) return IR_NONE;
-    double t = (-110 - sy) / dy, hx = sx + t * dx;
-    if (t < 10 || t > 120 || hx < -50 || hx > 600) return IR_NONE;
+    if (fabs(dy) < 1e-6 || (wall_y - sy) / dy < 0) return IR_NONE;
+    double t = (wall_y - sy) / dy, hx = sx + t * dx;
+    if (t < 10 || t > 120 || hx < wall_x0 || hx > wall_x1) return IR_NONE;
     return (uint8_t)t;
 }
 
-static void far_wall(void)
+static void cast_irs(void)
 {
     mock.ir[MOCK_IR_FRONT] = ir_to_wall(8, 0, 0);
     mock.ir[MOCK_IR_LFRONT] = ir_to_wall(8, 3, 15);
@@ -165,9 +169,28 @@ static void test_across_to_the_wall(void **state)
     RobotNode n[3] = { dnode(1, 0, 0), lnode(2, 100, ROBOT_LM_GAIN), lnode(3, 500, ROBOT_LM_LOSS) };
     link_east(&n[0], &n[1]);
     link_east(&n[1], &n[2]);
-    assert_true(go(n, 3, 3, far_wall, 0));
+    wall_y = -110, wall_x0 = -50, wall_x1 = 600; /* a metre further off than the mapper's lane */
+    assert_true(go(n, 3, 3, cast_irs, 0));
     assert_in_range((long)mock.x_mm, 5500, 6800); /* at the wall's end */
     assert_true(mock.y_mm < -500);                /* beside it, not where the mapper's lane was */
+}
+
+/* A junction (node 1) reached by the mapper along a wall 8 m long that
+ * began at landmark 2, now travelled the other way: further than any seek
+ * of the mapper's, so the robot follows that wall (on its left going
+ * east) to where it ends, rather than taking the wall beside it at once
+ * for the landmark 8 m away. */
+static void test_long_way_to_a_landmark_along_its_wall(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { dnode(1, 0, 0), lnode(2, 800, ROBOT_LM_GAIN) };
+    n[1].heading = ROBOT_DIR_W; /* mapped going west, from 2 to 1 */
+    n[0].link[ROBOT_DIR_E] = 2;
+    n[0].path[ROBOT_DIR_E] = ROBOT_PATH_EXPLORED;
+    n[1].link[ROBOT_DIR_W] = 1;
+    wall_y = 30, wall_x0 = -50, wall_x1 = 800;
+    assert_true(go(n, 2, 2, cast_irs, 0));
+    assert_in_range((long)mock.x_mm, 7500, 8800);
 }
 
 /* A dead end (node 2) and its turn round (node 3, the same place, joined
@@ -197,6 +220,7 @@ int main(void)
         cmocka_unit_test_setup(test_reseek_to_gain, setup),
         cmocka_unit_test_setup(test_through_dead_end, setup),
         cmocka_unit_test_setup(test_across_to_the_wall, setup),
+        cmocka_unit_test_setup(test_long_way_to_a_landmark_along_its_wall, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
