@@ -89,6 +89,7 @@ typedef struct Nav {
     int32_t expect;     /* reseeking: the route index of the loss expected, or -1 */
     bool seeking;       /* recovering on the way to a hop's first wall */
     bool crossed;       /* this hop went across to find its wall */
+    bool cross_follow;  /* ... the wall it follows (else the one it begins at) */
     int8_t away;        /* the nudge after backing off: + counter-clockwise */
     int32_t hop_start;  /* odometer at the current node */
     int32_t move_mm;    /* a blind move's length */
@@ -659,6 +660,11 @@ bool ai_nav_step(void)
             if (i >= 0) arrive(nv.route[i], (uint16_t)i);
         } else if (r == MOVE_LIMIT && nv.expect >= 0) {
             arrive(nv.route[nv.expect], (uint16_t)nv.expect); /* no wall: that loss it was */
+        } else if (r == MOVE_LIMIT && nv.at < nv.nroute && bend(ai_graph_node(nv.route[nv.at])) && plausible(nv.at)) {
+            arrive(nv.route[nv.at], nv.at); /* the wall bent away where the mapper saw the bend */
+        } else if (r == MOVE_LIMIT && !nv.crossed) {
+            nv.cross_follow = true; /* the hop's wall out of reach: across to it, and on along it */
+            cross_start();
         } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
             recover(r);
         } else if (r != MOVE_RUNNING) {
@@ -682,6 +688,7 @@ bool ai_nav_step(void)
             nv.seeking = true;
             recover(r);
         } else if (r == MOVE_LIMIT && !nv.crossed) {
+            nv.cross_follow = false;
             cross_start();
         } else if (r != MOVE_RUNNING) {
             finish(false);
@@ -704,6 +711,12 @@ bool ai_nav_step(void)
         break;
     case NS_CROSS_BACK:
         if (ai_motion_turn_step() != MOVE_DONE) break;
+        if (nv.cross_follow) {
+            /* beside the wall the hop follows again */
+            ai_wall_regain(nv.side);
+            nv.state = NS_FOLLOW;
+            break;
+        }
         /* beside the wall the hop begins at, somewhere along it: there,
          * as far as odometry agrees (pass_node) */
         nv.state = NS_SEEK;

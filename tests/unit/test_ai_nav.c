@@ -5,13 +5,18 @@
  * the next node ahead a gain is sought as far as that gain, and found
  * there, it is that node; a hop's first wall out of the side sensor's
  * reach is gone across to; a junction to a landmark further than a seek
- * goes is a wall followed; a dead end and its turn round are one place. */
+ * goes is a wall followed; a wall lost short of a bend node and not found
+ * again is the bend; a dead end and its turn round are one place. */
 #include "ai_test.h"
+
+static double wall_y, wall_x0, wall_x1;
+static double step_y, step_x0, step_x1; /* a second piece of wall, if step_x1 > step_x0 */
 
 static int setup(void **state)
 {
     (void)state;
     ai_test_reset();
+    step_x0 = step_x1 = 0;
     return 0;
 }
 
@@ -136,16 +141,21 @@ static void test_reseek_to_gain(void **state)
  * sides), 10 to 120 cm. */
 #define PI 3.14159265358979323846
 
-static double wall_y, wall_x0, wall_x1;
+static double ray_to(double sx, double sy, double dx, double dy, double y0, double x0, double x1)
+{
+    if (fabs(dy) < 1e-6 || (y0 - sy) / dy < 0) return INFINITY;
+    double t = (y0 - sy) / dy, hx = sx + t * dx;
+    return hx < x0 || hx > x1 ? INFINITY : t;
+}
 
 static uint8_t ir_to_wall(double fx, double fy, double deg)
 {
     double x = mock.x_mm / 10, y = mock.y_mm / 10, h = mock.heading_deg * PI / 180;
     double sx = x + fx * cos(h) - fy * sin(h), sy = y + fx * sin(h) + fy * cos(h);
     double dx = cos(h + deg * PI / 180), dy = sin(h + deg * PI / 180);
-    if (fabs(dy) < 1e-6 || (wall_y - sy) / dy < 0) return IR_NONE;
-    double t = (wall_y - sy) / dy, hx = sx + t * dx;
-    if (t < 10 || t > 120 || hx < wall_x0 || hx > wall_x1) return IR_NONE;
+    double t = ray_to(sx, sy, dx, dy, wall_y, wall_x0, wall_x1);
+    if (step_x1 > step_x0) t = fmin(t, ray_to(sx, sy, dx, dy, step_y, step_x0, step_x1));
+    if (t < 10 || t > 120) return IR_NONE;
     return (uint8_t)t;
 }
 
@@ -193,6 +203,40 @@ static void test_long_way_to_a_landmark_along_its_wall(void **state)
     assert_in_range((long)mock.x_mm, 7500, 8800);
 }
 
+/* Along a wall from the gain where it begins (node 1) to a step back in
+ * it 5 m on (node 2), with the robot a metre further from it than the
+ * mapper was: the wall is lost at once, and the short reseek finds
+ * nothing (no loss or gain is mapped ahead), so the robot goes across to
+ * the wall, turns back beside it and follows it to the step. */
+static void test_across_to_the_wall_followed(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { lnode(1, 0, ROBOT_LM_GAIN), lnode(2, 500, ROBOT_LM_FURTHER) };
+    n[1].size = 20;
+    link_east(&n[0], &n[1]);
+    wall_y = -110, wall_x0 = -50, wall_x1 = 500;
+    step_y = -130, step_x0 = 500, step_x1 = 800;
+    assert_true(go(n, 2, 2, cast_irs, 0));
+    assert_in_range((long)mock.x_mm, 4500, 6000);
+    assert_true(mock.y_mm < -500); /* beside the wall */
+}
+
+/* Along a wall to a bend node 3 m on (where the mapper saw the wall turn
+ * a corner's worth), the wall lost 2 m on, where it bends away more
+ * sharply than this pass can follow: the reseek finds nothing, and short
+ * of the bend by no more than an event may be early, the robot is at it. */
+static void test_bend_where_the_wall_went(void **state)
+{
+    (void)state;
+    RobotNode n[2] = { lnode(1, 0, ROBOT_LM_GAIN), dnode(2, 300, 0) };
+    n[1].size = -10; /* a bend node: the wall turned clockwise */
+    n[1].side = ROBOT_SIDE_RIGHT;
+    link_east(&n[0], &n[1]);
+    wall_y = -30, wall_x0 = -50, wall_x1 = 200;
+    assert_true(go(n, 2, 2, cast_irs, 0));
+    assert_in_range((long)mock.x_mm, 2500, 3300);
+}
+
 /* A dead end (node 2) and its turn round (node 3, the same place, joined
  * across the way): a route through them passes from one to the other
  * without turning or moving, and turns once, to go back. */
@@ -221,6 +265,8 @@ int main(void)
         cmocka_unit_test_setup(test_through_dead_end, setup),
         cmocka_unit_test_setup(test_across_to_the_wall, setup),
         cmocka_unit_test_setup(test_long_way_to_a_landmark_along_its_wall, setup),
+        cmocka_unit_test_setup(test_across_to_the_wall_followed, setup),
+        cmocka_unit_test_setup(test_bend_where_the_wall_went, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
