@@ -432,11 +432,6 @@ static void retreat_done(void)
     mp.state = MS_RETREAT_TURN;
 }
 
-/* Make a node where the robot is, linked from the last one; `kinds` is a
- * decision node's scan (right, forward, left as ROBOT_PATH_*), else NULL.
- * Returns its id; AI_NONE when the pool is full (mapping has then
- * stopped) or when the node closed the loop (mapping has then stopped
- * too). */
 /* The robot turns round at decision node `id` (a dead end, a junction it
  * scans again and again) to leave it in direction h, which the node's
  * way in holds.  Linked to nothing, the next node would cut the graph
@@ -482,6 +477,11 @@ static void leave_junction(uint8_t going)
     if (t != AI_NONE) mp.prev = mp.decision = t;
 }
 
+/* Make a node where the robot is, linked from the last one; `kinds` is a
+ * decision node's scan (right, forward, left as ROBOT_PATH_*), else NULL.
+ * Returns its id; AI_NONE when the pool is full (mapping has then
+ * stopped) or when the node closed the loop (mapping has then stopped
+ * too). */
 static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
     if (!mp.recording) return AI_NONE;

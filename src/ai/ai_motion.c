@@ -12,7 +12,9 @@
  * error into the next one.
  *
  * A blind turn is MVTurn by a multiple of the calibrated ticks for 90
- * degrees (P_TICKS90); odometry's axis heading changes with it.  The
+ * degrees (P_TICKS90); odometry's axis heading changes with it.  A turn
+ * ends facing the reference turned, whatever yaw the robot began with,
+ * and a big one beside a wall first makes room for the body's corners.  The
  * thesis's "programmed turn" is a blind turn then seek: straight on until
  * the side sensor gains a wall.  A blind move is straight on by a
  * distance, measured by odometry.  Each is polled and stops on a bump;
@@ -149,7 +151,8 @@ static bool room_plan(int32_t rot, int32_t *slant, int16_t *back)
     bool left = l < need_l;
     if (left == (r < need_r)) return false; /* room both sides, or neither */
     int16_t near = left ? l : r, short_cm = (int16_t)((left ? need_l - l : need_r - r) + 1);
-    int16_t spare = left ? (int16_t)(r == INT16_MAX ? INT16_MAX : r - need_r) : (int16_t)(l == INT16_MAX ? INT16_MAX : l - need_l);
+    int16_t other = left ? r : l, need_other = left ? need_r : need_l;
+    int16_t spare = other == INT16_MAX ? INT16_MAX : (int16_t)(other - need_other);
     if (spare < short_cm) return false;
     /* the front corner, turned towards the near side by 25 degrees, swings
      * 6.4 cm past the body's side; by 15, 4.2 */
