@@ -118,19 +118,13 @@ static void turn(int32_t rot, int32_t axis)
     ai_odo_turn_begin(ticks, axis);
 }
 
-/* Room to turn.  On the spot, a corner of the body swings out to 22 cm
- * from the centre: the front corner on the side turned towards, 9 cm past
- * that side, and the rear corner on the other side, 5 cm past it.  The
- * side sensors stand 10 cm inside the body's sides, so a quarter turn
- * wants the side turned towards to read ROOM_TOWARDS and the other
- * ROOM_AWAY.  Short of that on one side (a junction's scan stopped beside
- * a desk in a narrow passage), with the other side to spare, the robot
- * first makes room: it turns a little towards the near side (its front
- * corner swings out less for a small turn), backs off at that slant,
- * which takes it away from that side, and then makes the rest of the
- * turn.  The way back is the way it came, so it is clear. */
-#define ROOM_TOWARDS 21
-#define ROOM_AWAY 16
+/* Room to turn (AI_ROOM_TOWARDS, AI_ROOM_AWAY).  Short of it on one side
+ * (a junction's scan stopped beside a desk in a narrow passage), with the
+ * other side to spare, the robot first makes room: it turns a little
+ * towards the near side (its front corner swings out less for a small
+ * turn), backs off at that slant, which takes it away from that side, and
+ * then makes the rest of the turn.  The way back is the way it came, so
+ * it is clear. */
 #define ROOM_TURN ((int32_t)45000) /* mdeg: a turn this big needs the room */
 #define ROOM_BACK_MAX 30           /* cm backed off at most */
 
@@ -147,7 +141,7 @@ static bool room_plan(int32_t rot, int32_t *slant, int16_t *back)
 {
     if (rot < ROOM_TURN && rot > -ROOM_TURN) return false;
     int16_t l = room_side(ROBOT_SIDE_LEFT), r = room_side(ROBOT_SIDE_RIGHT);
-    int16_t need_l = rot > 0 ? ROOM_TOWARDS : ROOM_AWAY, need_r = rot > 0 ? ROOM_AWAY : ROOM_TOWARDS;
+    int16_t need_l = rot > 0 ? AI_ROOM_TOWARDS : AI_ROOM_AWAY, need_r = rot > 0 ? AI_ROOM_AWAY : AI_ROOM_TOWARDS;
     bool left = l < need_l;
     if (left == (r < need_r)) return false; /* room both sides, or neither */
     int16_t near = left ? l : r, short_cm = (int16_t)((left ? need_l - l : need_r - r) + 1);

@@ -559,10 +559,12 @@ static bool past_loss(void)
  * their sideways drift).  It turns to face the wall's side and goes
  * across until something stands ahead, which is the wall, turns back to
  * the hop's way with the wall beside it, and is at the node - once a
- * hop; nothing within CROSS_CM, and the route fails. */
-static void cross_start(void)
+ * hop; nothing within CROSS_CM, and the route fails.  Lost along the
+ * way (follow), the robot then follows that wall on instead. */
+static void cross_start(bool follow)
 {
     nv.crossed = true;
+    nv.cross_follow = follow;
     AI_SAY3("nav cross", nv.current, nv.route[nv.at], nv.side);
     ai_motion_turn_start(nv.side == ROBOT_SIDE_LEFT ? 1 : -1);
     nv.state = NS_CROSS_TURN;
@@ -663,8 +665,7 @@ bool ai_nav_step(void)
         } else if (r == MOVE_LIMIT && nv.at < nv.nroute && bend(ai_graph_node(nv.route[nv.at])) && plausible(nv.at)) {
             arrive(nv.route[nv.at], nv.at); /* the wall bent away where the mapper saw the bend */
         } else if (r == MOVE_LIMIT && !nv.crossed) {
-            nv.cross_follow = true; /* the hop's wall out of reach: across to it, and on along it */
-            cross_start();
+            cross_start(true); /* the hop's wall out of reach: across to it, and on along it */
         } else if (r == MOVE_FRONT || r == MOVE_BUMP) {
             recover(r);
         } else if (r != MOVE_RUNNING) {
@@ -688,8 +689,7 @@ bool ai_nav_step(void)
             nv.seeking = true;
             recover(r);
         } else if (r == MOVE_LIMIT && !nv.crossed) {
-            nv.cross_follow = false;
-            cross_start();
+            cross_start(false);
         } else if (r != MOVE_RUNNING) {
             finish(false);
         }

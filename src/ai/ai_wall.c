@@ -86,7 +86,6 @@
 #define AVOID_STEP ((int32_t)15000) /* mdeg a turn-away step */
 #define AVOID_MAX ((int32_t)75000) /* ... and at most this far: past it, a wall across */
 #define PASS_MAX ((int32_t)60000)  /* the angle a close thing is passed at, at most */
-#define PASS_SIDE 17                /* cm: the wall's side nearer than this, one turn step only */
 #define AVOID_SETTLE 2    /* steps for fresh readings after a turn step */
 #define AVOID_MORE_MM 100 /* driving out again when turning back finds the thing ahead */
 
@@ -338,10 +337,9 @@ static void note_points(void)
 static int32_t pass_angle(void)
 {
     if (w.av_near >= 100000L || w.av_far <= -100000L) return 0;
-    /* turned on the spot, the rear corner on the wall's side swings up to
-     * 5 cm past the body's side towards the wall: nearer than that (the
-     * side sensor stands 10 cm in), no more than one step */
-    if (w.av_side < PASS_SIDE) return AVOID_STEP;
+    /* turning away, the rear corner on the wall's side swings towards the
+     * wall: without the room for it, no more than one step */
+    if (w.av_side < AI_ROOM_AWAY) return AVOID_STEP;
     int32_t out = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
     int32_t room = w.av_near - (int32_t)AI_NOSE * 10;
     if (out <= 0) return 0;
