@@ -23,7 +23,10 @@
  * when, after P_LOOP_MIN of travel, the robot makes a node like the anchor
  * (same kind, same heading) within P_CLOSE_DIST of it: the robot is taken
  * to be at the anchor, the gap is spread back over the loop, and mapping
- * stops to wait for the next command.  When a later loop closes on its
+ * stops to wait for the next command.  An anchor that is a gain (where a
+ * later loop's wall began) says poorly where along the way the robot is,
+ * so that closing is made good at the node after it (confirm_node).
+ * When a later loop closes on its
  * anchor, the decision node just passed is the clone, across the hallway,
  * of the node the loop was explored from: the two are linked (the thesis's
  * cloned decision nodes), so the graph holds both sides of a hallway.
@@ -80,6 +83,9 @@ typedef enum {
     MS_BEND_BACK,  /* ... and on along it again */
 } MapState;
 
+#define CONFIRM_MAX_MM 3000L   /* a closing at a gain is confirmed at the node after it if this near ... */
+#define CONFIRM_WINDOW_MM 1000L /* ... and felt this near where it should be */
+
 typedef struct Mapper {
     MapState state;
     uint8_t side;
@@ -120,6 +126,9 @@ typedef struct Mapper {
     uint8_t retreats;       /* retreats on this loop */
     int32_t scan_x, scan_y; /* where the last scan was taken, mm */
     uint8_t scan_rep;       /* scans in a row at that place */
+    uint16_t confirm;       /* a loop closing at its gain: the node after it, which confirms where (else AI_NONE) */
+    int32_t confirm_meter;  /* ... the odometer at the gain */
+    int32_t confirm_x, confirm_y; /* ... odometry's error there as the gain saw it, mm */
 } Mapper;
 
 static Mapper mp;
@@ -127,7 +136,7 @@ static Mapper mp;
 void ai_map_init(void)
 {
     memset(&mp, 0, sizeof mp);
-    mp.prev = mp.anchor = mp.origin = mp.decision = AI_NONE;
+    mp.prev = mp.anchor = mp.origin = mp.decision = mp.confirm = AI_NONE;
 }
 
 static int16_t cm(int32_t mm) { return (int16_t)(mm >= 0 ? (mm + 5) / 10 : (mm - 5) / 10); }
@@ -277,15 +286,16 @@ static void close_retro(uint8_t h)
 /* The loop closes at node `at` of its own (its anchor, or a later one:
  * the loop came back to where it really began, whether on purpose or
  * not - a robot that left its first wall for another and went round
- * that one): the gap is shared out over the nodes made since `at`. */
-static void close_loop(uint16_t at)
+ * that one): the gap between odometry and (fx, fy), where the robot
+ * truly is, is shared out over the nodes made since `at`, up to odometer
+ * `end`, and mapping stops with the robot at node `stand` (`at`, or the
+ * node after it that confirmed the closing). */
+static void close_at(uint16_t at, uint16_t stand, int32_t fx, int32_t fy, int32_t end)
 {
     AiNode *a = ai_graph_node(at);
-    int16_t x = cm(ai_odo_x()), y = cm(ai_odo_y());
-    int32_t fx, fy;
-    place_again(a, &fx, &fy);
-    AI_SAY3("closed", at, cm(fx), cm(fy)); /* where the closing puts the robot: against the truth, a wrong closing */
-    ai_loop_close(mp.loop, at, x, y, cm(fx), cm(fy), at == mp.anchor ? mp.anchor_meter : a->meter, ai_odo_meter());
+    AI_SAY3("closed", stand, cm(fx), cm(fy)); /* where the closing puts the robot: against the truth, a wrong closing */
+    ai_loop_close(mp.loop, stand, cm(ai_odo_x()), cm(ai_odo_y()), cm(fx), cm(fy),
+                  at == mp.anchor ? mp.anchor_meter : a->meter, end);
     revise_clones(mp.loop);
     uint8_t h = ai_odo_dir();
     if (a->link[ai_odo_dir_add(h, 2)] == AI_NONE) {
@@ -296,10 +306,89 @@ static void close_loop(uint16_t at)
         close_retro(h);
     }
     ai_odo_set_pos(fx, fy);
-    mp.prev = at;
+    mp.prev = stand;
     mp.at_node = true;
-    ai_graph_touch(at);
-    stop_mapping(ROBOT_STATUS_LOOP_CLOSED, at);
+    ai_graph_touch(stand);
+    stop_mapping(ROBOT_STATUS_LOOP_CLOSED, stand);
+}
+
+/* Where a wall begins is seen where the robot's path came into the side
+ * sensor's reach, which depends on its lane and the angle it came at: a
+ * seek across a wide hallway at a slant gains the wall half a metre
+ * later than a robot on the lane along it.  The wall's end, or a step in
+ * it, is felt at the same place along whatever the lane.  So a loop
+ * closing at its anchor, a gain, is confirmed at the node after it along
+ * the wall, a loss or a step a few metres on: the robot follows on to
+ * it, and the fix along the way comes from there (across, from the
+ * gain).  That node, or AI_NONE to close at the gain. */
+static uint16_t confirm_node(uint16_t at)
+{
+    const AiNode *a = ai_graph_node(at);
+    if (at != mp.anchor || a->type != ROBOT_NODE_LANDMARK || a->event != ROBOT_LM_GAIN) return AI_NONE;
+    uint16_t id = a->link[a->heading];
+    const AiNode *n = ai_graph_node(id);
+    if (n == 0 || n->type != ROBOT_NODE_LANDMARK || n->loop != mp.loop || n->event == ROBOT_LM_GAIN) return AI_NONE;
+    int32_t dx = (int32_t)n->x - a->x, dy = (int32_t)n->y - a->y;
+    if (((dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy)) * 10 > CONFIRM_MAX_MM) return AI_NONE;
+    return id;
+}
+
+static void close_loop(uint16_t at)
+{
+    int32_t fx, fy;
+    place_again(ai_graph_node(at), &fx, &fy);
+    uint16_t next = confirm_node(at);
+    if (next == AI_NONE) {
+        close_at(at, at, fx, fy, ai_odo_meter());
+        return;
+    }
+    AI_SAY3("confirm", at, next, 0);
+    mp.confirm = next;
+    mp.confirm_meter = ai_odo_meter();
+    mp.confirm_x = fx - ai_odo_x();
+    mp.confirm_y = fy - ai_odo_y();
+}
+
+/* Following on from a closing at a gain: how far past where the node
+ * after it should be felt the robot now is, mm (negative: short of it). */
+static int32_t confirm_off(void)
+{
+    const AiNode *a = ai_graph_node(mp.anchor), *n = ai_graph_node(mp.confirm);
+    int32_t want = ai_along(((int32_t)n->x - a->x) * 10, ((int32_t)n->y - a->y) * 10, (int32_t)a->th * 10);
+    return ai_odo_meter() - mp.confirm_meter - want;
+}
+
+/* ... and the node felt (`felt`: the same kind of event), or something
+ * else (a junction, the wall's end before the step looked for), or
+ * nothing by where it should have been.  Felt near where it should be,
+ * it fixes the position along the way; else odometry's stands there,
+ * which over one loop drifts less than a gain seen from another lane
+ * may be off. */
+static void confirm_end(bool felt)
+{
+    int32_t off = confirm_off();
+    int32_t th = ai_odo_heading();
+    /* across the way, the gain's fix */
+    int32_t across = ai_across(mp.confirm_x, mp.confirm_y, th);
+    int32_t fx = ai_odo_x() - ai_mul_sin(across, th), fy = ai_odo_y() + ai_mul_cos(across, th);
+    uint16_t stand = mp.anchor;
+    if (felt && off <= CONFIRM_WINDOW_MM && off >= -CONFIRM_WINDOW_MM) {
+        int32_t x, y;
+        place_again(ai_graph_node(mp.confirm), &x, &y);
+        int32_t along = ai_along(x - fx, y - fy, th);
+        fx += ai_mul_cos(along, th);
+        fy += ai_mul_sin(along, th);
+        stand = mp.confirm;
+    }
+    mp.confirm = AI_NONE;
+    close_at(mp.anchor, stand, fx, fy, mp.confirm_meter);
+}
+
+static bool confirm_missed(void)
+{
+    if (confirm_off() <= CONFIRM_WINDOW_MM) return false;
+    confirm_end(false);
+    return true;
 }
 
 /* A junction scanned now against one of this loop's decision nodes made
@@ -484,6 +573,13 @@ static void leave_junction(uint8_t going)
  * too). */
 static uint16_t make_node(uint8_t type, uint8_t event, int16_t size, const uint8_t *kinds)
 {
+    if (mp.confirm != AI_NONE) {
+        /* a step not mapped the first time round is passed over */
+        const AiNode *c = ai_graph_node(mp.confirm);
+        bool step = type == ROBOT_NODE_LANDMARK && (event == ROBOT_LM_CLOSER || event == ROBOT_LM_FURTHER);
+        if (event == c->event || !step) confirm_end(type == c->type && event == c->event);
+        return AI_NONE;
+    }
     if (!mp.recording) return AI_NONE;
     AiNode *a = ai_graph_node(mp.anchor);
     if (a && like_anchor(a, type, event, kinds)) {
@@ -657,6 +753,7 @@ static void begin_loop(uint8_t side)
     mp.scan_y = ai_odo_y();
     mp.side = side;
     mp.at_node = false;
+    mp.confirm = AI_NONE;
     mp.loop = new_loop_id();
 }
 
@@ -1311,6 +1408,7 @@ bool ai_map_step(void)
     }
     said = mp.state;
 #endif
+    if (mp.confirm != AI_NONE && confirm_missed()) return false;
     switch (mp.state) {
     case MS_RETREAT:
         if (ai_nav_step()) return true;

@@ -185,10 +185,18 @@ static void ticks(int n)
 /* Follow the right wall for `steps` steps, then it ends; the scan at the
  * junction says hallway on the right (so the robot turns into it),
  * `forward` and `left`.  Runs until the turn is over or mapping stops. */
+static void turn_at_end(int16_t forward, int16_t left);
+
 static void leg(int steps, int16_t forward, int16_t left)
 {
     mock.ir[MOCK_IR_RIGHT] = 35;
     ticks(steps);
+    turn_at_end(forward, left);
+}
+
+/* ... the wall ends here: on to the junction, its scan, the turn. */
+static void turn_at_end(int16_t forward, int16_t left)
+{
     mock.ir[MOCK_IR_RIGHT] = IR_NONE;
     mock.kinds[SNR_RIGHT] = SNR_HALLWAY;
     mock.kinds[SNR_FORWARD] = forward;
@@ -296,6 +304,70 @@ static void test_place_on_another_lane(void **state)
     assert_int_equal(x, 1000);
 }
 
+/* ---- closing at a gain, confirmed where the wall after it ends (src/ai/ai_map.c) ---- */
+
+/* A loop explored east from a lone junction (node 1): the wall on the
+ * right, once the robot is clear of the junction, is gained (the loop's
+ * anchor) and lost 150 steps on, and the loop goes round a rectangle of
+ * right turns.  Back on the first stretch the robot seeks at once, and
+ * the wall comes into the side sensor `late` mm further on than the first
+ * time (as a seek at a slant, or from another lane, sees it), but ends
+ * where it ended.  Returns how far odometry is from the truth once the
+ * loop has closed (mm), and the node it closed at in *at. */
+static double closing_at_gain(int late, uint16_t *at)
+{
+    ai_test_reset();
+    RobotNode o = mock_new_node(1, ROBOT_NODE_DECISION, 0, 0);
+    o.heading = ROBOT_DIR_E;
+    for (int d = 0; d < ROBOT_DIRS; d++) o.path[d] = ROBOT_PATH_WALL;
+    o.path[ROBOT_DIR_E] = ROBOT_PATH_HALLWAY;
+    assert_true(ai_load(&o, 1));
+    RobotCommand c = { .op = ROBOT_CMD_AT, .node = 1, .dir = ROBOT_DIR_E };
+    ai_command(&c);
+    ticks(2);
+    c = (RobotCommand){ .op = ROBOT_CMD_EXPLORE, .node = 1, .dir = ROBOT_DIR_E, .side = ROBOT_SIDE_RIGHT };
+    ai_command(&c);
+    ticks(30);
+    uint32_t from = mock.n_nodes;
+    double on = mock.x_mm;
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    ticks(150);
+    double off = mock.x_mm;
+    turn_at_end(SNR_WALL, SNR_WALL);
+    int gain = ai_test_sent(ROBOT_NODE_LANDMARK, from);
+    assert_true(gain >= 0);
+    assert_int_equal(mock.nodes[gain].event, ROBOT_LM_GAIN); /* the anchor */
+    leg(600, SNR_WALL, SNR_WALL);
+    leg(150, SNR_WALL, SNR_WALL);
+    leg(600, SNR_WALL, SNR_WALL);
+    /* east again along the first stretch: the wall seen `late` mm later */
+    for (int i = 0; i < 1000 && mock.x_mm < on + late; i++) ai_test_tick();
+    mock.ir[MOCK_IR_RIGHT] = 35;
+    for (int i = 0; i < 1000 && mock.x_mm < off; i++) ai_test_tick();
+    mock.ir[MOCK_IR_RIGHT] = IR_NONE;
+    for (int i = 0; i < 100 && mock_status_count(ROBOT_STATUS_LOOP_CLOSED) == 0; i++) ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_LOOP_CLOSED), 1);
+    *at = mock_last_status().arg;
+    return hypot(ai_odo_x() - mock.x_mm, ai_odo_y() - mock.y_mm);
+}
+
+/* A gain is a poor place to take the robot to be at: where a wall begins
+ * is seen where the robot's path came into the sensor's reach.  Here the
+ * first pass gained it only once clear of the junction, 38 cm later than
+ * a robot seeking all along does; closing there would put the robot that
+ * far off.  The closing is made good at the loss after it, where the
+ * first stretch's wall ends, whether the wall was seen early or late. */
+static void test_close_at_gain_confirmed(void **state)
+{
+    (void)state;
+    uint16_t at;
+    assert_true(closing_at_gain(0, &at) < 30.0);
+    uint16_t loss = at;
+    assert_true(closing_at_gain(300, &at) < 30.0); /* 30 cm later than that */
+    assert_int_equal(at, loss);
+    assert_int_equal(ai_graph_node(at)->event, ROBOT_LM_LOSS);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -306,6 +378,7 @@ int main(void)
         cmocka_unit_test_setup(test_close_on_signature, setup),
         cmocka_unit_test_setup(test_close_not_across, setup),
         cmocka_unit_test_setup(test_place_on_another_lane, setup),
+        cmocka_unit_test_setup(test_close_at_gain_confirmed, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
