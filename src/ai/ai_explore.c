@@ -11,7 +11,12 @@
  * is not on a graph yet), then, again and again, takes the frontier
  * nearest by the graph's shortest routes (one search from where it
  * stands settles every node's distance) and explores it, following the
- * right wall (the smallest loop that way).  A frontier taken is marked
+ * right wall (the smallest loop that way).  A frontier whose right side
+ * holds none of the graph (nothing mapped beyond a hallway's width that
+ * side of the line it starts along) is taken only when no other is left:
+ * its right wall is likely the building's outer wall, a loop given up
+ * only after half a turn round the outside, which leaves the robot off
+ * the graph with a long way's drift.  A frontier taken is marked
  * travelled whether its loop closes or not, so none is tried twice.  A
  * loop given up leaves the robot off the graph: it maps the loop round
  * where it then stands, a graph of its own until its frontiers lead back
@@ -24,13 +29,16 @@
 
 #define RESTARTS_MAX 3 /* loops begun afresh off the graph */
 
-typedef enum { EX_IDLE, EX_MAP, EX_PLAN, EX_HOME } ExState;
+#define OUTWARD_CM 100 /* the graph no further than this right of a frontier's line: outward */
+
+typedef enum { EX_IDLE, EX_MAP, EX_PLAN, EX_BOX, EX_HOME } ExState;
 
 typedef struct Explore {
     ExState state;
     uint16_t start;   /* the node to come back to */
     uint8_t restarts;
     bool ok;
+    int16_t lo[2], hi[2]; /* the graph's extent, x and y, cm */
 } Explore;
 
 static Explore ex;
@@ -109,12 +117,38 @@ static bool covered(const AiNode *n, uint8_t d)
     return false;
 }
 
-/* The nearest frontier of the best rank: its node and direction; false
- * if none is reached. */
+/* The graph's extent (a step of its own: one pass over the pool). */
+static void box(void)
+{
+    ex.lo[0] = ex.lo[1] = INT16_MAX;
+    ex.hi[0] = ex.hi[1] = INT16_MIN;
+    const AiNode *m = ai_graph_pool();
+    for (uint16_t i = 0; i < AI_POOL; i++, m++) {
+        if (m->type == 0) continue;
+        if (m->x < ex.lo[0]) ex.lo[0] = m->x;
+        if (m->x > ex.hi[0]) ex.hi[0] = m->x;
+        if (m->y < ex.lo[1]) ex.lo[1] = m->y;
+        if (m->y > ex.hi[1]) ex.hi[1] = m->y;
+    }
+}
+
+/* Does the way d from node n have none of the graph on its right? */
+static bool outward(const AiNode *n, uint8_t d)
+{
+    switch (d) {
+    case ROBOT_DIR_E: return ex.lo[1] >= n->y - OUTWARD_CM;
+    case ROBOT_DIR_N: return ex.hi[0] <= n->x + OUTWARD_CM;
+    case ROBOT_DIR_W: return ex.hi[1] <= n->y + OUTWARD_CM;
+    default: return ex.lo[0] >= n->x - OUTWARD_CM;
+    }
+}
+
+/* The nearest frontier of the best rank (an outward one two ranks
+ * down): its node and direction; false if none is reached. */
 static bool frontier(uint16_t *node, uint8_t *dir)
 {
     uint32_t best = 0xFFFFFFFFul;
-    int8_t best_rank = 2;
+    int8_t best_rank = 4;
     for (uint16_t i = 0; i < AI_POOL; i++) {
         const AiNode *n = ai_graph_node(i);
         if (n == 0 || n->type != ROBOT_NODE_DECISION) continue;
@@ -122,6 +156,7 @@ static bool frontier(uint16_t *node, uint8_t *dir)
         if (dist == 0xFFFFFFFFul) continue;
         for (uint8_t d = 0; d < ROBOT_DIRS; d++) {
             int8_t r = rank(n, d);
+            if (r >= 0 && outward(n, d)) r = (int8_t)(r + 2);
             if (r < 0 || r > best_rank || (r == best_rank && dist >= best)) continue;
             best = dist;
             best_rank = r;
@@ -129,7 +164,7 @@ static bool frontier(uint16_t *node, uint8_t *dir)
             *dir = d;
         }
     }
-    return best_rank < 2;
+    return best_rank < 4;
 }
 
 bool ai_explore_step(void)
@@ -150,8 +185,12 @@ bool ai_explore_step(void)
         if (ex.start == AI_NONE) ex.start = ai_nav_current();
         plan();
         return true;
-    case EX_PLAN: {
+    case EX_PLAN:
         if (!ai_path_step()) return true;
+        box();
+        ex.state = EX_BOX;
+        return true;
+    case EX_BOX: {
         uint16_t node = AI_NONE;
         uint8_t dir = 0;
         if (!frontier(&node, &dir)) {

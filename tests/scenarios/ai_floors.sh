@@ -49,7 +49,7 @@ trial curves 1        # corners rounded at 1 to 3 m, a curved bay
 trial outside 1       # the loop round the outside of the floor (left hand), then both blocks inside
 
 # explore all, by itself: every loop of widths, then "explored", then home
-trial widths 9 maps/floors/explore-all.commands
+trial widths 2 maps/floors/explore-all.commands
 grep -q '"event":"status","true":\[[^]]*\],"status":11,' $T/widths.log ||
     fail "widths (explore all): no 'explored' status"
 last=$(grep '"event":"status"' $T/widths.log | tail -n 2 | head -n 1)

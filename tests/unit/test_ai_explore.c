@@ -3,7 +3,8 @@
  * best rank - a hallway not travelled before the way straight on at a
  * corner that scanned something a few metres off, and never a room - it
  * is marked travelled at once, the loop is begun from it (the mapping
- * status names the node), and with no frontier left the AI says so
+ * status names the node), one with none of the graph on its right waits
+ * until no other is left, and with no frontier left the AI says so
  * (explored) and goes back to where it started.  Off any graph, explore
  * all maps the loop where the robot stands first. */
 #include "ai_test.h"
@@ -188,6 +189,38 @@ static void test_explore_stops_at_a_t(void **state)
     assert_int_equal(mock.nodes[i].link[ROBOT_DIR_W], 1); /* linked back to the node explored from */
 }
 
+/* A hallway south from node 1, the chain's west end, has nothing of the
+ * graph on its right (west): its right wall is likely the building's
+ * outer wall.  It waits for the nearest hallway with the graph on its
+ * right, node 4's south (the chain lies west of it), though it is the
+ * robot's own node's. */
+static void test_outward_last(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
+    n[0].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    n[3].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    uint32_t from = explore_all_from(n, 4);
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 4);
+    assert_int_equal(ai_graph_node(1)->path[ROBOT_DIR_S], ROBOT_PATH_HALLWAY); /* still to do */
+}
+
+/* ... and is taken when no other is left. */
+static void test_outward_when_alone(void **state)
+{
+    (void)state;
+    RobotNode n[4];
+    chain(n);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
+    n[0].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    uint32_t from = explore_all_from(n, 4);
+    assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -197,6 +230,8 @@ int main(void)
         cmocka_unit_test_setup(test_rank_straight_on, setup),
         cmocka_unit_test_setup(test_none_left, setup),
         cmocka_unit_test_setup(test_off_graph_maps_first, setup),
+        cmocka_unit_test_setup(test_outward_last, setup),
+        cmocka_unit_test_setup(test_outward_when_alone, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
