@@ -179,13 +179,16 @@ int16_t ai_ir_ahead(uint8_t *who);
  * clear is the body's half-width and a margin either side. */
 #define AI_HALF_W 13
 #define AI_NOSE 18
-/* A turn on the spot swings a corner of the body out to 22 cm from the
- * centre: the front corner on the side turned towards, 9 cm past that
- * side, and the rear corner on the other side, 5 cm past it.  The side
- * sensors stand 10 cm inside the sides, so a turn wants the side turned
- * towards to read AI_ROOM_TOWARDS and the other AI_ROOM_AWAY, cm. */
-#define AI_ROOM_TOWARDS 21
-#define AI_ROOM_AWAY 16
+/* A turn on the spot swings the body's corners out to 22 cm from the
+ * centre (36 x 26 cm, the centre of rotation in its middle): the front
+ * corner on the side turned towards and the rear corner on the other side
+ * each end 9 cm past that side, once the turn passes 54 degrees; one
+ * 15-degree step takes the rear corner 4 cm past.  The side sensors stand
+ * 10 cm inside the sides, so a turn of 45 degrees or more wants
+ * AI_ROOM_TURN cm on both sensors, and a step the side turned away from
+ * AI_ROOM_STEP. */
+#define AI_ROOM_TURN 21
+#define AI_ROOM_STEP 16
 #define AI_CORRIDOR 17
 #define IR_FRONT_X 8 /* the front sensors stand 8 cm ahead of the centre ... */
 #define IR_DIAG_Y 3  /* ... the diagonal ones 3 cm to either side */

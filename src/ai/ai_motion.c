@@ -118,7 +118,7 @@ static void turn(int32_t rot, int32_t axis)
     ai_odo_turn_begin(ticks, axis);
 }
 
-/* Room to turn (AI_ROOM_TOWARDS, AI_ROOM_AWAY).  Short of it on one side
+/* Room to turn (AI_ROOM_TURN).  Short of it on one side
  * (a junction's scan stopped beside a desk in a narrow passage), with the
  * other side to spare, the robot first makes room: it turns a little
  * towards the near side (its front corner swings out less for a small
@@ -141,12 +141,11 @@ static bool room_plan(int32_t rot, int32_t *slant, int16_t *back)
 {
     if (rot < ROOM_TURN && rot > -ROOM_TURN) return false;
     int16_t l = room_side(ROBOT_SIDE_LEFT), r = room_side(ROBOT_SIDE_RIGHT);
-    int16_t need_l = rot > 0 ? AI_ROOM_TOWARDS : AI_ROOM_AWAY, need_r = rot > 0 ? AI_ROOM_AWAY : AI_ROOM_TOWARDS;
-    bool left = l < need_l;
-    if (left == (r < need_r)) return false; /* room both sides, or neither */
-    int16_t near = left ? l : r, short_cm = (int16_t)((left ? need_l - l : need_r - r) + 1);
-    int16_t other = left ? r : l, need_other = left ? need_r : need_l;
-    int16_t spare = other == INT16_MAX ? INT16_MAX : (int16_t)(other - need_other);
+    bool left = l < AI_ROOM_TURN;
+    if (left == (r < AI_ROOM_TURN)) return false; /* room both sides, or neither */
+    int16_t near = left ? l : r, short_cm = (int16_t)(AI_ROOM_TURN - near + 1);
+    int16_t other = left ? r : l;
+    int16_t spare = other == INT16_MAX ? INT16_MAX : (int16_t)(other - AI_ROOM_TURN);
     if (spare < short_cm) return false;
     /* the front corner, turned towards the near side by 25 degrees, swings
      * 6.4 cm past the body's side; by 15, 4.2 */

@@ -339,7 +339,7 @@ static int32_t pass_angle(void)
     if (w.av_near >= 100000L || w.av_far <= -100000L) return 0;
     /* turning away, the rear corner on the wall's side swings towards the
      * wall: without the room for it, no more than one step */
-    if (w.av_side < AI_ROOM_AWAY) return AVOID_STEP;
+    if (w.av_side < AI_ROOM_STEP) return AVOID_STEP;
     int32_t out = w.av_far + (int32_t)(AI_HALF_W + MARGIN_PASS) * 10;
     int32_t room = w.av_near - (int32_t)AI_NOSE * 10;
     if (out <= 0) return 0;

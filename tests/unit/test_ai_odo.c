@@ -358,15 +358,18 @@ static MoveResult turn_tick(double *least_x)
     return r;
 }
 
-/* A quarter turn left with a wall 17 cm off the left sensor: the front
- * corner would swing into it, so the robot first turns 15 degrees
+/* A quarter turn left with walls `left_cm` and `right_cm` off the side
+ * sensors (IR_NONE: none): a wall 17 cm off the left one, where the front
+ * corner would swing into it, and the robot first turns 15 degrees
  * towards it, backs off at that slant (away from it) and makes the rest
  * of the turn; it ends facing the reference turned by the quarter.  With
- * the wall 30 cm off, one plain turn. */
-static double turn_left_beside(uint8_t left_cm, uint32_t *turns)
+ * the wall 30 cm off, one plain turn.  Returns the least x the robot's
+ * centre reached (mm; backing off is negative). */
+static double turn_left_between(uint8_t left_cm, uint8_t right_cm, uint32_t *turns)
 {
     setup(NULL);
     mock.ir[MOCK_IR_LEFT] = left_cm;
+    mock.ir[MOCK_IR_RIGHT] = right_cm;
     for (int i = 0; i < 10; i++) {
         ai_odo_update();
         ai_ir_update();
@@ -384,6 +387,8 @@ static double turn_left_beside(uint8_t left_cm, uint32_t *turns)
     return least_x;
 }
 
+static double turn_left_beside(uint8_t left_cm, uint32_t *turns) { return turn_left_between(left_cm, IR_NONE, turns); }
+
 static void test_turn_makes_room(void **state)
 {
     (void)state;
@@ -394,6 +399,14 @@ static void test_turn_makes_room(void **state)
     x = turn_left_beside(30, &turns);
     assert_int_equal(turns, 1);
     assert_true(x > -5);
+    /* the rear corner on the right swings as far out as the front one on
+     * the left: a desk 18 cm off the right sensor wants room too (turned
+     * 15 degrees towards it first, backed off) */
+    x = turn_left_between(IR_NONE, 18, &turns);
+    assert_int_equal(turns, 2);
+    assert_true(x < -50);
+    x = turn_left_between(IR_NONE, 30, &turns);
+    assert_int_equal(turns, 1);
 }
 
 /* Straight walls along the building's grid correct the heading. */
