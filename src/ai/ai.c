@@ -16,7 +16,7 @@
 #define SENDS_PER_STEP 4
 #define CMD_QUEUE 4 /* commands that may arrive between two steps */
 
-typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV, MODE_EXPLORE } Mode;
+typedef enum { MODE_IDLE, MODE_MAP, MODE_NAV, MODE_EXPLORE, MODE_REJOIN } Mode;
 
 typedef struct Ai {
     Mode mode;
@@ -105,12 +105,22 @@ static void go_idle(void)
 
 static void refuse(void) { ai_status(ROBOT_STATUS_BAD_COMMAND, ai.cmd.op); }
 
-static void do_command(void)
+/* Off the graph, a goto or an explore first goes back onto it at the
+ * junction nearest where odometry puts it (ai_nav_rejoin), then is acted
+ * on from there; with none near, refused. */
+static void rejoin_or_refuse(void)
 {
-    ai.cmd = ai.queue[ai.head];
-    ai.head = (uint8_t)((ai.head + 1) % CMD_QUEUE);
-    ai.count--;
-    const RobotCommand *c = &ai.cmd;
+    if (!ai_nav_rejoin()) {
+        refuse();
+        go_idle();
+        return;
+    }
+    ai_status(ROBOT_STATUS_NAVIGATING, ai_nav_goal());
+    ai.mode = MODE_REJOIN;
+}
+
+static void act(const RobotCommand *c)
+{
     switch (c->op) {
     case ROBOT_CMD_MAP:
         if (c->side > 1) {
@@ -119,6 +129,7 @@ static void do_command(void)
         }
         ai_odo_set_pos(0, 0);
         ai_odo_set_dir(ROBOT_DIR_E);
+        ai_nav_framed();
         ai_map_start(c->side);
         ai.mode = MODE_MAP;
         return;
@@ -129,19 +140,26 @@ static void do_command(void)
             ai.mode = MODE_EXPLORE;
             return;
         }
-        if (c->side > 1 || c->dir > 3 || ai_graph_node(c->node) == 0 || ai_graph_node(c->node)->type != ROBOT_NODE_DECISION ||
-            ai_nav_current() == AI_NONE) {
+        if (c->side > 1 || c->dir > 3 || ai_graph_node(c->node) == 0 || ai_graph_node(c->node)->type != ROBOT_NODE_DECISION) {
             refuse();
             go_idle();
+            return;
+        }
+        if (ai_nav_current() == AI_NONE) {
+            rejoin_or_refuse();
             return;
         }
         ai_map_explore(c->node, c->dir, c->side);
         ai.mode = MODE_MAP;
         return;
     case ROBOT_CMD_GOTO:
-        if (ai_graph_node(c->node) == 0 || ai_nav_current() == AI_NONE) {
+        if (ai_graph_node(c->node) == 0) {
             refuse();
             go_idle();
+            return;
+        }
+        if (ai_nav_current() == AI_NONE) {
+            rejoin_or_refuse();
             return;
         }
         ai_status(ROBOT_STATUS_NAVIGATING, c->node);
@@ -174,6 +192,14 @@ static void do_command(void)
     }
 }
 
+static void do_command(void)
+{
+    ai.cmd = ai.queue[ai.head];
+    ai.head = (uint8_t)((ai.head + 1) % CMD_QUEUE);
+    ai.count--;
+    act(&ai.cmd);
+}
+
 void ai_step(void)
 {
     if (!ai.started) {
@@ -203,6 +229,16 @@ void ai_step(void)
     case MODE_EXPLORE:
         if (!ai_explore_step()) {
             if (ai_explore_succeeded()) ai_status(ROBOT_STATUS_GOAL_REACHED, ai_nav_current());
+            go_idle();
+        }
+        break;
+    case MODE_REJOIN:
+        if (ai_nav_step()) break;
+        if (ai_nav_succeeded()) {
+            act(&ai.cmd); /* on the graph again: the command from here */
+        } else {
+            ai_status(ROBOT_STATUS_LOST, 0);
+            ai_nav_set_current(AI_NONE);
             go_idle();
         }
         break;

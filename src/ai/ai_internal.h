@@ -332,11 +332,14 @@ uint16_t ai_map_last_node(void);                                 /* the node map
 
 void ai_nav_init(void);
 void ai_nav_goto(uint16_t goal);
+bool ai_nav_rejoin(void);                                        /* off the graph: back onto it at the junction nearest; false if none */
+void ai_nav_framed(void);                                        /* odometry now runs in the graph's frame (a map begun) */
 void ai_nav_at(uint16_t node, uint8_t dir);
 void ai_nav_set_current(uint16_t node);                          /* the robot is at node (mapping says); AI_NONE: off the graph */
 bool ai_nav_step(void);                                          /* false when navigation is over */
 bool ai_nav_succeeded(void);
 uint16_t ai_nav_current(void);
+uint16_t ai_nav_goal(void);
 
 /* explore all (ai_explore.c): frontier exploration over the graph */
 void ai_explore_init(void);

@@ -57,6 +57,7 @@
 #define MOVE_SHORT_SHARE 20 /* ... and a twentieth of the way since the last fix more: odometry's scale is off by a few per cent */
 #define FACE_MIN ((int32_t)8000) /* mdeg: a hop's heading this near the robot's needs no turn */
 #define CROSS_CM 200    /* across the way to a wall not found, at most */
+#define REJOIN_MM 3000  /* off the graph: back onto it at a junction this near, at most (by |dx| + |dy|) */
 #define SEEK_REACH_MM 5000 /* a junction to a landmark further than this: no seek of the mapper's (two of
                             * P_SEEK_MAX at most, and a margin) but a wall followed */
 
@@ -75,6 +76,7 @@ typedef enum {
     NS_CROSS_TURN, /* a hop's wall not found: turning to face its side ... */
     NS_CROSS,      /* ... across to it ... */
     NS_CROSS_BACK, /* ... and back to the hop's way, beside it */
+    NS_REJOIN,     /* off the graph: turning to the junction it goes back onto it at */
 } NavState;
 
 typedef struct Nav {
@@ -98,6 +100,7 @@ typedef struct Nav {
     int32_t hop_th;     /* the heading the hop is travelled at, mdeg */
     bool ok;
     bool known;         /* the robot's node is known */
+    bool framed;        /* odometry runs in the graph's frame (an at, a map since the graph came) */
 } Nav;
 
 static Nav nv;
@@ -109,6 +112,7 @@ void ai_nav_init(void)
 }
 
 uint16_t ai_nav_current(void) { return nv.current; }
+uint16_t ai_nav_goal(void) { return nv.goal; }
 bool ai_nav_succeeded(void) { return nv.ok; }
 
 static int32_t node_th(const AiNode *n) { return (int32_t)n->th * 10; }
@@ -169,6 +173,7 @@ static void place_at(uint16_t id)
     if (n == 0) return;
     nv.current = id;
     nv.known = true;
+    nv.framed = true;
     ai_odo_set_pos((int32_t)n->x * 10, (int32_t)n->y * 10);
     nv.hop_start = nv.fixed_at = ai_odo_meter();
 }
@@ -255,6 +260,44 @@ static void finish(bool ok)
     ai_motion_motor_stop();
     nv.state = NS_IDLE;
     nv.ok = ok;
+}
+
+void ai_nav_framed(void) { nv.framed = true; }
+
+/* Off the graph (a route or a loop given up, a stop) with odometry still
+ * in the graph's frame: back onto it at the junction nearest where
+ * odometry puts the robot, within REJOIN_MM - a blind move to its place,
+ * as to any junction, after which the robot stands there.  False, and
+ * nothing done, when there is none or odometry is not in the frame (a
+ * graph loaded, no at yet). */
+bool ai_nav_rejoin(void)
+{
+    if (!nv.framed) return false;
+    uint16_t best = AI_NONE;
+    int32_t best_d = REJOIN_MM;
+    const AiNode *n = ai_graph_pool();
+    for (uint16_t i = 0; i < AI_POOL; i++, n++) {
+        if (n->type != ROBOT_NODE_DECISION) continue;
+        int32_t dx = (int32_t)n->x * 10 - ai_odo_x(), dy = (int32_t)n->y * 10 - ai_odo_y();
+        int32_t d = (dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy);
+        if (d < best_d) {
+            best_d = d;
+            best = i;
+        }
+    }
+    if (best == AI_NONE) return false;
+    AI_SAY3("nav rejoin", best, best_d, 0);
+    nv.goal = best;
+    nv.ok = false;
+    nv.route[0] = best;
+    nv.nroute = 1;
+    nv.at = 0;
+    nv.hop_start = ai_odo_meter();
+    nv.recoveries = 0;
+    nv.hop_th = bearing_from_here(best);
+    ai_motion_turn_to(nv.hop_th);
+    nv.state = NS_REJOIN;
+    return true;
 }
 
 void ai_nav_goto(uint16_t goal)
@@ -693,6 +736,13 @@ bool ai_nav_step(void)
         } else if (r != MOVE_RUNNING) {
             finish(false);
         }
+        break;
+    case NS_REJOIN:
+        if (ai_motion_turn_step() != MOVE_DONE) break;
+        nv.move_mm = dist_from_here(nv.goal);
+        ai_odo_set_ref(bearing_from_here(nv.goal));
+        ai_motion_move_start((int16_t)(nv.move_mm / 10));
+        nv.state = NS_MOVE;
         break;
     case NS_CROSS_TURN:
         if (ai_motion_turn_step() != MOVE_DONE) break;

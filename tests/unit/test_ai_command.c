@@ -271,8 +271,10 @@ static uint16_t junction(int16_t right)
 }
 
 /* Stopped while navigating, between nodes: the robot is off the graph -
- * idle with no node - and a goto is refused (it would start from a node
- * the robot has left) until "at" says where it is. */
+ * idle with no node.  A goto does not start from the node it left: it
+ * first goes back onto the graph at the junction nearest where odometry
+ * puts it (navigating there), then acts from there; with no junction
+ * within 3 m it is refused until "at" says where the robot is. */
 static void test_stop_leaves_graph(void **state)
 {
     (void)state;
@@ -288,19 +290,33 @@ static void test_stop_leaves_graph(void **state)
     assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
     assert_int_equal(ai_nav_current(), AI_NONE);
     uint32_t nav = mock_status_count(ROBOT_STATUS_NAVIGATING);
+    int32_t x = ai_odo_x(), y = ai_odo_y();
+    ai_odo_set_pos(x, y + 4000); /* 4 m off: no junction near */
     send_cmd(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
     ai_test_tick();
     assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
     assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), nav);
+    ai_odo_set_pos(x, y);
+    send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
+    ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    assert_int_equal(mock_last_status().status, ROBOT_STATUS_NAVIGATING);
+    assert_int_equal(mock_last_status().arg, 3); /* back to 3 first, the nearer */
+    for (int i = 0; i < 800 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == 0; i++) ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 1);
+    assert_int_equal(ai_nav_current(), 9);
+    assert_true(fabs(mock.x_mm - 2000) < 150); /* at 9, truly */
     /* a stop while idle at a node leaves it there */
     send_cmd(cmd(ROBOT_CMD_AT, 9, ROBOT_DIR_W, 0));
     ai_test_tick();
     send_cmd(cmd(ROBOT_CMD_STOP, 0, 0, 0));
     ai_test_tick();
     assert_int_equal(mock_last_status().arg, 9);
+    nav = mock_status_count(ROBOT_STATUS_NAVIGATING);
     send_cmd(cmd(ROBOT_CMD_GOTO, 3, 0, 0));
     ai_test_tick();
     assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), nav + 1);
+    assert_int_equal(mock_last_status().arg, 3); /* straight to 3: no rejoining */
 }
 
 /* A loop stopped half way keeps its id: the next loop takes a new one;
@@ -374,8 +390,8 @@ static void test_wedged_gives_up(void **state)
 }
 
 /* Mapping that gives up (bumped once too often, each bump well on from
- * the last) leaves the robot off the graph: idle with no node, a goto
- * refused. */
+ * the last) leaves the robot off the graph: idle with no node; a goto
+ * goes back onto it first, at the nearest junction. */
 static void test_lost_mapping_leaves_graph(void **state)
 {
     (void)state;
@@ -386,8 +402,8 @@ static void test_lost_mapping_leaves_graph(void **state)
     assert_int_equal(mock_last_status().arg, ROBOT_NODE_NONE);
     send_cmd(cmd(ROBOT_CMD_GOTO, 9, 0, 0));
     ai_test_tick();
-    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
-    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 0);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 0);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 1);
 }
 
 /* An explore from a node already linked the way it leaves, whose

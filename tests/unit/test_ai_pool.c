@@ -131,21 +131,22 @@ static void test_full_at_landmark(void **state)
     assert_int_equal(gain->event, ROBOT_LM_GAIN);
     assert_int_equal(dec->link[ROBOT_DIR_S], AI_POOL - 1);
     assert_int_equal(gain->link[ROBOT_DIR_N], AI_POOL - 2);
-    /* off the graph, a goto is refused (it would start from a node the
-     * robot has left) */
-    command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
-    ai_test_tick();
-    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
-    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 0);
-    /* told where it is, the full graph still routes: back to the junction */
-    command(ROBOT_CMD_AT, AI_POOL - 1, ROBOT_DIR_S, 0);
-    command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
+    /* off the graph, a goto first goes back onto it at the junction
+     * nearest where odometry puts the robot - the last one made, the goal
+     * here - and the full graph still routes */
     int i;
+    command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
     for (i = 0; i < 600 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == 0; i++) ai_test_tick();
-    assert_int_equal(mock_status_count(ROBOT_STATUS_NAVIGATING), 1);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 0);
     assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 1);
     assert_int_equal(mock_last_status().arg, AI_POOL - 2);
-    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 1);
+    /* told where it is, the same: from the gain back to the junction */
+    command(ROBOT_CMD_AT, AI_POOL - 1, ROBOT_DIR_S, 0);
+    command(ROBOT_CMD_GOTO, AI_POOL - 2, 0, 0);
+    for (i = 0; i < 600 && mock_status_count(ROBOT_STATUS_GOAL_REACHED) == 1; i++) ai_test_tick();
+    assert_int_equal(mock_status_count(ROBOT_STATUS_GOAL_REACHED), 2);
+    assert_int_equal(mock_last_status().arg, AI_POOL - 2);
+    assert_int_equal(mock_status_count(ROBOT_STATUS_BAD_COMMAND), 0);
 }
 
 /* One node to spare: the junction takes it; the room's node does not fit.
