@@ -11,6 +11,8 @@
 #     content hash) with its step cost;
 #   - SendValue reaches the event log and, over the radio, botmon's JSON
 #     lines, from both bodies;
+#   - a script's command lasts until the AI says idle, not only until it
+#     says lost (explore all goes on after a loop it gave up);
 #   - what goes wrong gets one line and a non-zero exit before anything
 #     runs: a missing file, a compile error (with the compiler's own
 #     messages), a source without the robot_ai table, an unknown name;
@@ -99,6 +101,29 @@ for fw in "" --firmware; do
     [ "$n" -ge 9 ] || fail "botmon saw $n values over the radio $fw, not 9 or more"
     grep -q '"value":280}' $T/v.mon || fail "botmon did not get the 10th second's value $fw"
 done
+
+# ---- a command is over when the AI says idle, not when it says lost -------
+# (explore all says lost for a loop it gives up, and maps on)
+cat > $T/lostthen.c <<'EOF'
+#include "robot_ai.h"
+static int32_t n = -1;
+static void i(void) { n = -1; }
+static void c(const RobotCommand *cmd) { if (cmd->op == ROBOT_CMD_MAP) n = 0; }
+static void s(void)
+{
+    if (n < 0) return;
+    n++;
+    if (n == 1) SendStatus(ROBOT_STATUS_MAPPING, 0);
+    if (n == 100) SendStatus(ROBOT_STATUS_LOST, 0); /* a part given up, about 3.5 s in */
+    if (n == 101) SendStatus(ROBOT_STATUS_MAPPING, 0); /* ... and on */
+    if (n == 400) { SendStatus(ROBOT_STATUS_IDLE, 0); n = -1; } /* done, 14 s in */
+}
+ROBOT_AI("lostthen", i, s, c, NULL);
+EOF
+echo "map right" > $T/lostthen.commands
+botsim $MAP --ai $T/lostthen.c --commands $T/lostthen.commands --quiet --report $T/lostthen.json || fail "lostthen AI"
+secs=$(field $T/lostthen.json sim_seconds)
+awk -v s="$secs" 'BEGIN { exit !(s >= 14) }' || fail "the run ended at $secs s, at the lost status, not at idle (14 s)"
 
 # ---- refused before anything runs ----------------------------------------
 expect_usage() { # WHAT MESSAGE ARGS...

@@ -356,10 +356,13 @@ static void log_command(Session *s, const char *text, const char *from)
 
 /* ---- status: what the AI says it is doing ----------------------------------------- */
 
+/* A command is over when the AI says it is idle again.  Lost, a full
+ * pool or a loop given up end a part of the work, not always the
+ * command: explore all maps on from where it stands after a loop it had
+ * to give up, and says idle only when it is done. */
 static bool finishing_status(uint8_t st)
 {
-    return st == ROBOT_STATUS_IDLE || st == ROBOT_STATUS_LOST || st == ROBOT_STATUS_BAD_COMMAND ||
-           st == ROBOT_STATUS_POOL_FULL;
+    return st == ROBOT_STATUS_IDLE || st == ROBOT_STATUS_BAD_COMMAND;
 }
 
 static void on_status(Session *s, const SimEvent *ev)
