@@ -66,6 +66,7 @@ void ai_init(void)
     ai_params_reset();
     ai_odo_init();
     ai_ir_init();
+    ai_near_init();
     ai_motion_init();
     ai_wall_init();
     ai_room_init();
@@ -208,6 +209,7 @@ void ai_step(void)
     }
     ai_odo_update();
     ai_ir_update();
+    ai_near_update();
 #ifdef AI_DEBUG
     static uint16_t dbg_n;
     if (++dbg_n % 20 == 0) {

@@ -194,6 +194,12 @@ int16_t ai_ir_ahead(uint8_t *who);
 #define IR_DIAG_Y 3  /* ... the diagonal ones 3 cm to either side */
 void ai_ir_front_clear(void);     /* forget readings taken before a turn */
 
+/* ---- points seen near (ai_near.c) ------------------------------------------------------- */
+
+void ai_near_init(void);
+void ai_near_update(void);       /* the readings within reach as points; once a step, after ai_ir_update */
+int32_t ai_near_turn_room(void); /* mm to move straight (+ on) before a turn on the spot, 0: none */
+
 /* ---- movement ------------------------------------------------------------------------ */
 
 typedef enum {

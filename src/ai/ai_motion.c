@@ -127,6 +127,7 @@ static void turn(int32_t rot, int32_t axis)
  * it is clear. */
 #define ROOM_TURN ((int32_t)45000) /* mdeg: a turn this big needs the room */
 #define ROOM_BACK_MAX 30           /* cm backed off at most */
+#define NEAR_MOVE_MIN 20           /* mm: a shorter move for the points seen near is none */
 
 static int16_t room_side(uint8_t side)
 {
@@ -184,6 +185,16 @@ void ai_motion_turn_mdeg(int32_t mdeg)
         m.phase = TURN_SLANT;
         m.rest = mdeg - slant;
         turn(slant - yaw, slant);
+        return;
+    }
+    /* something seen beside the body's front or rear half, in no beam
+     * now: straight back or on out of the corners' way first */
+    int32_t mv = mdeg - yaw >= ROOM_TURN || mdeg - yaw <= -ROOM_TURN ? ai_near_turn_room() : 0;
+    if (mv >= NEAR_MOVE_MIN || mv <= -NEAR_MOVE_MIN) {
+        AI_SAY3("near", mv, 0, mdeg);
+        m.phase = TURN_BACK;
+        m.rest = mdeg;
+        ai_motion_move_start((int16_t)(mv / 10));
         return;
     }
     turn(mdeg - yaw, mdeg);

@@ -1,0 +1,122 @@
+/*
+ * ai_near.c - points seen near: a short memory of where the rangefinders
+ * met something, for turns on the spot.
+ *
+ * A turn on the spot swings the body's corners out to 22 cm from the
+ * centre, all round.  The side sensors look out from the middle of the
+ * sides only, so a desk's corner or a post beside the front half (or the
+ * rear half) is not in any beam when the robot stops beside it - but the
+ * diagonal sensors saw it on the way in, half a metre back.  So each step
+ * every reading within NEAR_CM becomes a point in odometry's frame (one
+ * a sensor for every NEAR_APART mm of the robot's travel or turn, into a
+ * ring of NEAR_N), forgotten after NEAR_TRAVEL_MM of travel; before a big
+ * turn, a point within NEAR_SAFE_MM of the centre (and outside the body:
+ * one inside is a reading gone stale or wrong) asks for a straight move
+ * first, back when the points are beside the front half, on when beside
+ * the rear, until they are all clear of the corners' circle.
+ */
+#include "ai_internal.h"
+
+#include <string.h>
+
+#define NEAR_N 32            /* points kept */
+#define NEAR_CM 50           /* readings this near become points */
+#define NEAR_APART 40        /* mm: a sensor's next point at least this far from its last */
+#define NEAR_TRAVEL_MM 1500L /* points older than this much travel are forgotten */
+#define NEAR_SAFE_MM 245L    /* the corners' circle (222 mm) and a margin */
+#define NEAR_MOVE_MM 150L    /* the straight move a turn is put off for, at most */
+#define BODY_X_MM 180L       /* the body: 36 x 26 cm about the centre of rotation */
+#define BODY_Y_MM 130L
+
+typedef struct NearPoint {
+    int32_t x, y;  /* mm, odometry's frame */
+    int32_t meter; /* odometer when seen */
+} NearPoint;
+
+typedef struct Near {
+    NearPoint pt[NEAR_N];
+    uint8_t n, head;
+    int32_t last_x[5], last_y[5]; /* each sensor's last point */
+    bool have_last[5];
+} Near;
+
+static Near nr;
+
+/* The five sensors (maps/robot.map): place on the body (cm) and facing. */
+static const int8_t SENSOR_X[5] = { IR_FRONT_X, IR_FRONT_X, IR_FRONT_X, 0, 0 };
+static const int8_t SENSOR_Y[5] = { 0, IR_DIAG_Y, -IR_DIAG_Y, IR_DIAG_Y, -IR_DIAG_Y };
+static const int32_t SENSOR_A[5] = { 0, 15000L, -15000L, 90000L, -90000L };
+
+void ai_near_init(void) { memset(&nr, 0, sizeof nr); }
+
+static uint8_t reading(uint8_t k)
+{
+    switch (k) {
+    case 0: return IRGetFrontD();
+    case 1: return IRGetLFrontD();
+    case 2: return IRGetRFrontD();
+    case 3: return IRGetLeftD();
+    default: return IRGetRightD();
+    }
+}
+
+static void add(uint8_t k, int32_t x, int32_t y)
+{
+    if (nr.have_last[k]) {
+        int32_t dx = x - nr.last_x[k], dy = y - nr.last_y[k];
+        if ((dx < 0 ? -dx : dx) + (dy < 0 ? -dy : dy) < NEAR_APART) return;
+    }
+    nr.have_last[k] = true;
+    nr.last_x[k] = x;
+    nr.last_y[k] = y;
+    NearPoint *p = &nr.pt[nr.head];
+    p->x = x;
+    p->y = y;
+    p->meter = ai_odo_meter();
+    nr.head = (uint8_t)((nr.head + 1) % NEAR_N);
+    if (nr.n < NEAR_N) nr.n++;
+}
+
+void ai_near_update(void)
+{
+    int32_t th = ai_odo_heading(), ox = ai_odo_x(), oy = ai_odo_y();
+    for (uint8_t k = 0; k < 5; k++) {
+        uint8_t d = reading(k);
+        if (d == IR_NONE || d > NEAR_CM) continue;
+        int32_t sx = (int32_t)SENSOR_X[k] * 10, sy = (int32_t)SENSOR_Y[k] * 10, a = th + SENSOR_A[k];
+        int32_t x = ox + ai_mul_cos(sx, th) - ai_mul_sin(sy, th) + ai_mul_cos((int32_t)d * 10, a);
+        int32_t y = oy + ai_mul_sin(sx, th) + ai_mul_cos(sy, th) + ai_mul_sin((int32_t)d * 10, a);
+        add(k, x, y);
+    }
+}
+
+/* The straight move (mm, + forward) that clears every recent point near
+ * the body out of the corners' circle before a turn on the spot: 0 when
+ * none is in it, or when points ahead and behind both are (no move
+ * helps).  Up to NEAR_MOVE_MM. */
+int32_t ai_near_turn_room(void)
+{
+    int32_t th = ai_odo_heading(), back = 0, on = 0;
+    for (uint8_t i = 0; i < nr.n; i++) {
+        const NearPoint *p = &nr.pt[i];
+        if (ai_odo_meter() - p->meter > NEAR_TRAVEL_MM) continue;
+        int32_t dx = p->x - ai_odo_x(), dy = p->y - ai_odo_y();
+        int32_t bx = ai_along(dx, dy, th), by = ai_across(dx, dy, th);
+        if (by >= NEAR_SAFE_MM || by <= -NEAR_SAFE_MM || bx >= NEAR_SAFE_MM || bx <= -NEAR_SAFE_MM) continue;
+        int32_t r2 = bx * bx + by * by;
+        if (r2 >= NEAR_SAFE_MM * NEAR_SAFE_MM) continue;
+        if (bx < BODY_X_MM && bx > -BODY_X_MM && by < BODY_Y_MM && by > -BODY_Y_MM) continue; /* inside: stale */
+        /* level with the point, the circle's edge stands this far along */
+        int32_t edge = (int32_t)ai_isqrt32((uint32_t)(NEAR_SAFE_MM * NEAR_SAFE_MM - by * by));
+        if (bx >= 0) {
+            if (edge - bx > back) back = edge - bx;
+        } else if (edge + bx > on) {
+            on = edge + bx;
+        }
+    }
+    if (back > 0 && on > 0) return 0;
+    int32_t mv = back > 0 ? -back : on;
+    if (mv > NEAR_MOVE_MM) mv = NEAR_MOVE_MM;
+    if (mv < -NEAR_MOVE_MM) mv = -NEAR_MOVE_MM;
+    return mv;
+}

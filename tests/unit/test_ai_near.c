@@ -1,0 +1,105 @@
+/* Points seen near (src/ai/ai_near.c): a reading becomes a point in
+ * odometry's frame; before a turn on the spot, a point beside the body
+ * inside the corners' circle asks for the straight move that takes it out
+ * (back for one beside the front half, on for one beside the rear half,
+ * nothing when both, or when the point lies inside the body, or after a
+ * metre and a half of travel); and a big turn makes that move first. */
+#include "ai_test.h"
+
+static int setup(void **state)
+{
+    (void)state;
+    ai_test_reset();
+    return 0;
+}
+
+/* The right-front sensor reads 40 cm at the origin, facing east: a point
+ * 47 cm ahead and 13.4 cm to the right of the centre. */
+static void seen_right_front(void)
+{
+    ai_odo_set_pos(0, 0);
+    mock.ir[MOCK_IR_RFRONT] = 40;
+    ai_near_update();
+    mock.ir[MOCK_IR_RFRONT] = IR_NONE;
+}
+
+static void test_point_beside_front_half(void **state)
+{
+    (void)state;
+    seen_right_front();
+    ai_odo_set_pos(300, 0); /* 30 cm on: the point beside the front half */
+    int32_t mv = ai_near_turn_room();
+    assert_true(mv < -30 && mv > -50); /* back by about 4 cm */
+    ai_odo_set_pos(600, 0); /* past it: beside the rear half */
+    mv = ai_near_turn_room();
+    assert_true(mv > 60 && mv < 80); /* on by about 7 cm */
+    ai_odo_set_pos(0, 0); /* still 47 cm ahead: clear of the corners */
+    assert_int_equal(ai_near_turn_room(), 0);
+    ai_odo_set_pos(400, -50); /* it would be inside the body: a stale point */
+    assert_int_equal(ai_near_turn_room(), 0);
+}
+
+/* A wall alongside, seen all the way: points beside both halves, and no
+ * straight move helps (the side sensors' own room is for that). */
+static void test_wall_alongside(void **state)
+{
+    (void)state;
+    mock.ir[MOCK_IR_RIGHT] = 14;
+    for (int32_t x = -400; x <= 0; x += 50) {
+        ai_odo_set_pos(x, 0);
+        ai_near_update();
+    }
+    assert_int_equal(ai_near_turn_room(), 0);
+}
+
+/* Forgotten after 1.5 m of travel. */
+static void test_forgotten(void **state)
+{
+    (void)state;
+    seen_right_front();
+    for (int i = 0; i < 130; i++) { /* 130 ticks of 1.2 cm, both tracks */
+        mock.tick1 = (int16_t)(mock.tick1 + 1);
+        mock.tick2 = (int16_t)(mock.tick2 + 1);
+        ai_odo_update();
+    }
+    ai_odo_set_pos(300, 0);
+    assert_int_equal(ai_near_turn_room(), 0);
+}
+
+/* A quarter turn with the point beside the front half: the robot backs
+ * off first, then turns. */
+static void test_turn_backs_off_first(void **state)
+{
+    (void)state;
+    ai_odo_set_pos(0, 0);
+    ai_odo_set_heading(0);
+    mock.ir[MOCK_IR_RFRONT] = 40;
+    ai_near_update();
+    mock.ir[MOCK_IR_RFRONT] = IR_NONE;
+    ai_odo_set_pos(300, 0);
+    double x0 = mock.x_mm, least = x0;
+    ai_motion_turn_mdeg(90000);
+    int i;
+    MoveResult r = MOVE_RUNNING;
+    for (i = 0; i < 400 && r == MOVE_RUNNING; i++) {
+        ai_odo_update();
+        ai_ir_update();
+        r = ai_motion_turn_step();
+        mock_world_step(ROBOT_STEP_MS);
+        if (mock.x_mm < least) least = mock.x_mm;
+    }
+    assert_int_equal(r, MOVE_DONE);
+    assert_true(least < x0 - 20); /* backed off */
+    assert_true(fabs(mock.heading_deg - 90) < 6);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_point_beside_front_half, setup),
+        cmocka_unit_test_setup(test_wall_alongside, setup),
+        cmocka_unit_test_setup(test_forgotten, setup),
+        cmocka_unit_test_setup(test_turn_backs_off_first, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
