@@ -144,6 +144,8 @@ void ai_ir_update(void);      /* sample all five sensors; once a step */
 bool ai_ir_wall(uint8_t side); /* contact after the gap filter */
 int16_t ai_ir_dist(uint8_t side); /* filtered distance, cm (meaningful with contact) */
 int16_t ai_ir_raw(uint8_t side);  /* last reading, cm, 255 = none */
+enum { AI_IR_FRONT, AI_IR_LFRONT, AI_IR_RFRONT, AI_IR_LEFT, AI_IR_RIGHT, AI_IR_N };
+uint8_t ai_ir_reading(uint8_t which); /* this step's reading of sensor AI_IR_*, cm, IR_NONE = none */
 /* Something beside the robot out to the sensor's reach, by the same gap
  * filter as contact: the median of the last readings that saw it, cm,
  * IR_NONE without.

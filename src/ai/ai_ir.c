@@ -74,6 +74,7 @@ typedef struct Side {
 typedef struct IrLog {
     Side side[IR_SIDES];
     uint8_t front;
+    uint8_t reading[AI_IR_N]; /* this step's five readings, cm (AI_IR_*) */
     uint8_t blocked_run;
     uint8_t blocked_who; /* the sensors that saw the blockage (ai_ir_blocked_who) */
     int16_t ahead;       /* cm ahead of the bumper of the nearest thing in the path */
@@ -96,6 +97,7 @@ void ai_ir_init(void)
         ir.side[s].logged = IR_NONE; /* no contact yet: the first wall is a change */
     }
     ir.front = IR_NONE;
+    memset(ir.reading, IR_NONE, sizeof ir.reading);
 }
 
 static int16_t median_of(const uint8_t *hist, uint8_t n)
@@ -199,9 +201,14 @@ static void stamp_now(void)
 void ai_ir_update(void)
 {
     stamp_now();
-    sample_side(&ir.side[ROBOT_SIDE_RIGHT], IRGetRightD());
-    sample_side(&ir.side[ROBOT_SIDE_LEFT], IRGetLeftD());
+    ir.reading[AI_IR_RIGHT] = IRGetRightD();
+    ir.reading[AI_IR_LEFT] = IRGetLeftD();
+    sample_side(&ir.side[ROBOT_SIDE_RIGHT], ir.reading[AI_IR_RIGHT]);
+    sample_side(&ir.side[ROBOT_SIDE_LEFT], ir.reading[AI_IR_LEFT]);
     uint8_t f = IRGetFrontD(), l = IRGetLFrontD(), r = IRGetRFrontD();
+    ir.reading[AI_IR_FRONT] = f;
+    ir.reading[AI_IR_LFRONT] = l;
+    ir.reading[AI_IR_RFRONT] = r;
     uint8_t m = f < l ? f : l;
     m = m < r ? m : r;
     ir.front = m;
@@ -243,6 +250,7 @@ void ai_ir_update(void)
 }
 
 bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].near.on; }
+uint8_t ai_ir_reading(uint8_t which) { return which < AI_IR_N ? ir.reading[which] : IR_NONE; }
 int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
 int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
 int16_t ai_ir_seen(uint8_t side)

@@ -36,29 +36,19 @@ typedef struct NearPoint {
 typedef struct Near {
     NearPoint pt[NEAR_N];
     uint8_t n, head;
-    int32_t last_x[5], last_y[5]; /* each sensor's last point */
-    bool have_last[5];
+    int32_t last_x[AI_IR_N], last_y[AI_IR_N]; /* each sensor's last point */
+    bool have_last[AI_IR_N];
 } Near;
 
 static Near nr;
 
-/* The five sensors (maps/robot.map): place on the body (cm) and facing. */
-static const int8_t SENSOR_X[5] = { IR_FRONT_X, IR_FRONT_X, IR_FRONT_X, 0, 0 };
-static const int8_t SENSOR_Y[5] = { 0, IR_DIAG_Y, -IR_DIAG_Y, IR_DIAG_Y, -IR_DIAG_Y };
-static const int32_t SENSOR_A[5] = { 0, 15000L, -15000L, 90000L, -90000L };
+/* The five sensors in AI_IR_* order (maps/robot.map): place on the body
+ * (cm) and facing. */
+static const int8_t SENSOR_X[AI_IR_N] = { IR_FRONT_X, IR_FRONT_X, IR_FRONT_X, 0, 0 };
+static const int8_t SENSOR_Y[AI_IR_N] = { 0, IR_DIAG_Y, -IR_DIAG_Y, IR_DIAG_Y, -IR_DIAG_Y };
+static const int32_t SENSOR_A[AI_IR_N] = { 0, 15000L, -15000L, 90000L, -90000L };
 
 void ai_near_init(void) { memset(&nr, 0, sizeof nr); }
-
-static uint8_t reading(uint8_t k)
-{
-    switch (k) {
-    case 0: return IRGetFrontD();
-    case 1: return IRGetLFrontD();
-    case 2: return IRGetRFrontD();
-    case 3: return IRGetLeftD();
-    default: return IRGetRightD();
-    }
-}
 
 static void add(uint8_t k, int32_t x, int32_t y)
 {
@@ -80,8 +70,8 @@ static void add(uint8_t k, int32_t x, int32_t y)
 void ai_near_update(void)
 {
     int32_t th = ai_odo_heading(), ox = ai_odo_x(), oy = ai_odo_y();
-    for (uint8_t k = 0; k < 5; k++) {
-        uint8_t d = reading(k);
+    for (uint8_t k = 0; k < AI_IR_N; k++) {
+        uint8_t d = ai_ir_reading(k); /* ai_ir_update's, this step */
         if (d == IR_NONE || d > NEAR_CM) continue;
         int32_t sx = (int32_t)SENSOR_X[k] * 10, sy = (int32_t)SENSOR_Y[k] * 10, a = th + SENSOR_A[k];
         int32_t x = ox + ai_mul_cos(sx, th) - ai_mul_sin(sy, th) + ai_mul_cos((int32_t)d * 10, a);

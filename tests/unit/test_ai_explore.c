@@ -189,35 +189,38 @@ static void test_explore_stops_at_a_t(void **state)
     assert_int_equal(mock.nodes[i].link[ROBOT_DIR_W], 1); /* linked back to the node explored from */
 }
 
-/* A hallway south from node 1, the chain's west end, has nothing of the
- * graph on its right (west): its right wall is likely the building's
- * outer wall.  It waits for the nearest hallway with the graph on its
- * right, node 4's south (the chain lies west of it), though it is the
- * robot's own node's. */
+/* The chain with a hallway south from node 1, its west end, which has
+ * nothing of the graph on its right (west), and none at nodes 2 and 4
+ * but node 4's south when `node4`; the status count before explore all. */
+static uint32_t outward_chain(RobotNode *n, bool node4)
+{
+    chain(n);
+    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
+    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
+    n[0].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    if (node4) n[3].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
+    return explore_all_from(n, 4);
+}
+
+/* Node 1's hallway south: its right wall is likely the building's outer
+ * wall.  It waits for the nearest hallway with the graph on its right,
+ * node 4's south (the chain lies west of it), though it is the robot's
+ * own node's. */
 static void test_outward_last(void **state)
 {
     (void)state;
     RobotNode n[4];
-    chain(n);
-    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
-    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
-    n[0].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
-    n[3].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
-    uint32_t from = explore_all_from(n, 4);
+    uint32_t from = outward_chain(n, true);
     assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 4);
     assert_int_equal(ai_graph_node(1)->path[ROBOT_DIR_S], ROBOT_PATH_HALLWAY); /* still to do */
 }
 
-/* ... and is taken when no other is left. */
+/* ... and is taken when no other is left (it waits; it is not dropped). */
 static void test_outward_when_alone(void **state)
 {
     (void)state;
     RobotNode n[4];
-    chain(n);
-    n[3].path[ROBOT_DIR_N] = ROBOT_PATH_WALL;
-    n[1].path[ROBOT_DIR_S] = ROBOT_PATH_WALL;
-    n[0].path[ROBOT_DIR_S] = ROBOT_PATH_HALLWAY;
-    uint32_t from = explore_all_from(n, 4);
+    uint32_t from = outward_chain(n, false);
     assert_int_equal(status_arg(ROBOT_STATUS_MAPPING, from), 1);
 }
 

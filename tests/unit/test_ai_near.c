@@ -1,4 +1,5 @@
-/* Points seen near (src/ai/ai_near.c): a reading becomes a point in
+/* Points seen near (src/ai/ai_near.c): a reading (ai_ir_update's, this
+ * step's: sense() below) becomes a point in
  * odometry's frame; before a turn on the spot, a point beside the body
  * inside the corners' circle asks for the straight move that takes it out
  * (back for one beside the front half, on for one beside the rear half,
@@ -13,13 +14,20 @@ static int setup(void **state)
     return 0;
 }
 
+/* One step's sensing: the readings taken, then made points. */
+static void sense(void)
+{
+    ai_ir_update();
+    ai_near_update();
+}
+
 /* The right-front sensor reads 40 cm at the origin, facing east: a point
  * 47 cm ahead and 13.4 cm to the right of the centre. */
 static void seen_right_front(void)
 {
     ai_odo_set_pos(0, 0);
     mock.ir[MOCK_IR_RFRONT] = 40;
-    ai_near_update();
+    sense();
     mock.ir[MOCK_IR_RFRONT] = IR_NONE;
 }
 
@@ -47,7 +55,7 @@ static void test_wall_alongside(void **state)
     mock.ir[MOCK_IR_RIGHT] = 14;
     for (int32_t x = -400; x <= 0; x += 50) {
         ai_odo_set_pos(x, 0);
-        ai_near_update();
+        sense();
     }
     assert_int_equal(ai_near_turn_room(), 0);
 }
@@ -74,7 +82,7 @@ static void test_turn_backs_off_first(void **state)
     ai_odo_set_pos(0, 0);
     ai_odo_set_heading(0);
     mock.ir[MOCK_IR_RFRONT] = 40;
-    ai_near_update();
+    sense();
     mock.ir[MOCK_IR_RFRONT] = IR_NONE;
     ai_odo_set_pos(300, 0);
     double x0 = mock.x_mm, least = x0;
