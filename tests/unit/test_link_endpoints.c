@@ -381,6 +381,50 @@ static void test_master_refuses_bad_commands(void **state)
     assert_int_equal(link_master_commands_pending(&m), LINK_MASTER_CMDQ);
 }
 
+/* link_master_poll_due against link_master_poll itself: a copy of the
+ * master polled at every ms from now up to the due time sends nothing
+ * before it and a packet at it; in every state the run passes through
+ * (never sent, waiting for an answer, answered with poll_ms to wait,
+ * timed out), for several poll_ms and timeouts, answers sometimes lost. */
+static void check_due(const LinkMaster *m, uint32_t now)
+{
+    uint32_t due = link_master_poll_due(m, now);
+    assert_true((int32_t)(due - now) >= 0);
+    for (uint32_t t = now; t != due + 1; t++) {
+        LinkMaster copy = *m;
+        uint8_t p[LINK_PACKET_MAX];
+        size_t n = link_master_poll(&copy, t, p);
+        if (t == due) assert_true(n > 0);
+        else assert_int_equal(n, 0);
+        if (t != due) assert_memory_equal(&copy, m, sizeof copy); /* a poll that sends nothing changes nothing */
+    }
+}
+
+static void test_master_poll_due(void **state)
+{
+    (void)state;
+    const uint32_t polls[] = { 0, 1, 7, 40 }, timeouts[] = { 1, 5, 100 };
+    for (size_t i = 0; i < 4; i++) {
+        for (size_t j = 0; j < 3; j++) {
+            LinkRobot r;
+            LinkMaster m;
+            Seen seen;
+            setup_pair(&r, &m, &seen);
+            m.cfg.poll_ms = polls[i];
+            m.cfg.timeout_ms = timeouts[j];
+            uint32_t now = 4294967000u; /* the clock wraps on the way */
+            for (int k = 0; k < 200; k++, now += (uint32_t)(k % 5)) {
+                check_due(&m, now);
+                uint8_t p[LINK_PACKET_MAX], a[LINK_PACKET_MAX];
+                size_t n = link_master_poll(&m, now, p);
+                if (n == 0 || k % 3 == 0) continue; /* every third answer lost */
+                size_t got = link_robot_packet(&r, now, p, n, a);
+                if (got) link_master_packet(&m, now + 1, a, got);
+            }
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -395,6 +439,7 @@ int main(void)
         cmocka_unit_test(test_packing_and_spanning),
         cmocka_unit_test(test_txq_overflow_and_flush),
         cmocka_unit_test(test_master_refuses_bad_commands),
+        cmocka_unit_test(test_master_poll_due),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,6 +21,7 @@
 #include "api/host/graph_io.h"
 #include "api/host/link_trace.h"
 #include "api/host/radio_log.h"
+#include "api/host/robot_platform.h"
 #include "sim/run/radio.h"
 
 #define IDS 80
@@ -413,6 +414,37 @@ static void test_committed_log(void **state)
     remove(logpath);
 }
 
+/* radio_telemetry_due against radio_telemetry_step: over a minute of
+ * ms, with statuses sent in between (which move the status timer), a
+ * step at a ms not due changes neither the telemetry nor what the robot
+ * has queued, and a due one moves a timer on; the timers come due every
+ * ODO_PERIOD_MS, OS_MON_STATUS_MS and OS_LINK_TELEMETRY_MS as before. */
+static void test_telemetry_due(void **state)
+{
+    (void)state;
+    RadioTelemetry t;
+    LinkRobot r;
+    RobotPlatform p;
+    memset(&p, 0, sizeof p);
+    radio_telemetry_init(&t);
+    link_robot_init(&r, 0);
+    int steps = 0;
+    for (uint32_t now = 1; now <= 60000; now++) {
+        if (now % 1777 == 0) radio_telemetry_status(&t, &r, 3, (uint16_t)now, now);
+        bool due = radio_telemetry_due(&t, now);
+        RadioTelemetry before = t;
+        uint16_t txq = r.txq_count;
+        radio_telemetry_step(&t, &r, &p, (int32_t)now, (int32_t)(2 * now), now);
+        bool moved = t.next_odo != before.next_odo || t.next_status != before.next_status || t.next_pose != before.next_pose;
+        assert_int_equal(moved, due);
+        if (!due) assert_int_equal(r.txq_count, txq);
+        if (!due) assert_memory_equal(&t, &before, sizeof t);
+        steps += due;
+    }
+    /* odometry every 50 ms (1200), poses every 250 (240), statuses about every s */
+    assert_in_range(steps, 1200, 1200 + 60 + 10);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -423,6 +455,7 @@ int main(void)
         cmocka_unit_test(test_repeatable_from_seed),
         cmocka_unit_test(test_uart_robot_port),
         cmocka_unit_test(test_committed_log),
+        cmocka_unit_test(test_telemetry_due),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -505,6 +505,12 @@ void link_master_init(LinkMaster *m, const LinkMasterConfig *cfg);
  * passed), or the previous one again when its timeout has run out. */
 size_t link_master_poll(LinkMaster *m, uint32_t now_ms, uint8_t *out);
 
+/* The first millisecond from now_ms on at which link_master_poll would
+ * send: before it, it returns 0 and changes nothing, until a packet from
+ * the robot (link_master_packet) or a command (link_master_command)
+ * changes the master; so a caller may leave the polls out till then. */
+uint32_t link_master_poll_due(const LinkMaster *m, uint32_t now_ms);
+
 /* Handle a packet received from the robot; decoded messages go to the
  * callback, node messages are acknowledged. */
 void link_master_packet(LinkMaster *m, uint32_t now_ms, const uint8_t *pkt, size_t len);

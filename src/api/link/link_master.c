@@ -107,6 +107,14 @@ size_t link_master_poll(LinkMaster *m, uint32_t now_ms, uint8_t *out)
     return m->pkt_len;
 }
 
+uint32_t link_master_poll_due(const LinkMaster *m, uint32_t now_ms)
+{
+    /* the same tests as link_master_poll's, solved for the time */
+    uint32_t wait = m->waiting ? m->cfg.timeout_ms : m->sent_any ? m->cfg.poll_ms : 0;
+    uint32_t since = (uint32_t)(now_ms - m->sent_ms);
+    return wait == 0 || since >= wait ? now_ms : now_ms + (wait - since);
+}
+
 static void hand_up(LinkMaster *m, int event, const LinkMsg *msg, uint32_t now_ms)
 {
     if (m->cfg.fn != NULL) m->cfg.fn(m->cfg.user, event, msg, now_ms);

@@ -77,6 +77,7 @@ struct Radio {
     RadioLogWriter log;
     bool logging, log_failed;
     uint32_t now, last_log_t;
+    uint32_t due;          /* radio_step has nothing to do before this ms (radio_due) */
     RadioStats stats;
     RadioTelemetry telemetry;
 };
@@ -499,9 +500,41 @@ static int read_pty(Radio *r, char *err, size_t errlen)
 /* ------------------------------------------------------------------------ */
 /* Stepping                                                                  */
 
+/* The earlier of two times not before r->now. */
+static uint32_t earlier(const Radio *r, uint32_t a, uint32_t b)
+{
+    return (uint32_t)(a - r->now) < (uint32_t)(b - r->now) ? a : b;
+}
+
+/* The first ms after r->now at which a step can do anything: a flight
+ * arriving, a held packet free to go, the master's next poll.  Nothing
+ * but a step changes these (a host's LinkRobot calls only change what the
+ * robot answers when it is polled); a pty or a UART side is read every
+ * ms.  A time already past counts as now. */
+static uint32_t next_due(const Radio *r)
+{
+    if (r->pc_port != PORT_ENDPOINT || r->robot_port != PORT_ENDPOINT) return r->now + 1;
+    uint32_t due = link_master_poll_due(&r->master, r->now + 1);
+    for (int i = 0; i < r->nflight; i++) {
+        uint32_t a = r->flight[i].arrive;
+        due = earlier(r, due, (int32_t)(a - r->now) > 0 ? a : r->now + 1);
+    }
+    for (int k = 0; k < 2; k++) {
+        const Module *m = &r->mod[k];
+        if (!m->held) continue;
+        uint32_t go = (int32_t)(m->ready_at - r->air_until) > 0 ? m->ready_at : r->air_until;
+        due = earlier(r, due, (int32_t)(go - r->now) > 0 ? go : r->now + 1);
+    }
+    return due;
+}
+
+bool radio_due(const Radio *r, uint32_t now_ms) { return (int32_t)(now_ms - r->due) >= 0; }
+
 int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen)
 {
+    bool due = radio_due(r, now_ms);
     r->now = now_ms;
+    if (!due) return 0; /* every test below would fail: most ms */
     deliver_arrived(r);
     uint8_t pkt[LINK_PACKET_MAX];
     if (r->pc_port == PORT_ENDPOINT) {
@@ -520,6 +553,7 @@ int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen)
     /* The robot answers first when both could go: it was spoken to. */
     try_start(r, MOD_ROBOT);
     try_start(r, MOD_PC);
+    r->due = next_due(r);
     if (r->log_failed) {
         snprintf(err, errlen, "radio: cannot write the radio log");
         return -1;

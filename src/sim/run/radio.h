@@ -34,7 +34,7 @@
  * given meanwhile is dropped, as the thesis's module ignored a request it
  * could not serve (counted as lost and in RadioStats.busy_drops).
  *
- * Cost: radio_step with nothing in flight is a few comparisons (plus a
+ * Cost: radio_step with nothing due is one comparison (radio_due; a
  * non-blocking read() in pty mode), so calling it every ms is cheap.
  *
  * Integration in botsim, in short:
@@ -129,6 +129,12 @@ void radio_record_abandon(Radio *r);
  * when the log cannot be written or the pty fails. */
 int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen);
 
+/* Whether radio_step at now_ms would do anything but note the time: a
+ * flight arriving, a held packet free to go, the internal master's poll
+ * (pty and UART sides: every ms).  Worked out at the end of each step,
+ * since nothing else changes it, so that most ms cost one comparison. */
+bool radio_due(const Radio *r, uint32_t now_ms);
+
 typedef struct RadioDirStats {
     uint32_t packets;      /* transmissions started */
     uint32_t bytes;        /* data bytes in them */
@@ -168,6 +174,7 @@ typedef struct RadioTelemetry {
     uint8_t ai_status;  /* of the latest SendStatus */
     uint16_t ai_arg;
     uint32_t next_odo;  /* the next odometry update, as the firmware's */
+    uint32_t due;       /* the earliest of the three: a step before it does nothing */
     Odo odo;            /* dead reckoning, the firmware's own (api/odo.h) */
 } RadioTelemetry;
 
@@ -176,6 +183,9 @@ void radio_telemetry_init(RadioTelemetry *t);
 void radio_telemetry_status(RadioTelemetry *t, LinkRobot *r, uint8_t status, uint16_t arg, uint32_t now_ms);
 void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const struct RobotPlatform *p, int32_t enc_left,
                           int32_t enc_right, uint32_t now_ms);
+/* Whether a step at now_ms has anything to do (a caller can spare
+ * itself gathering the step's arguments when not). */
+bool radio_telemetry_due(const RadioTelemetry *t, uint32_t now_ms);
 /* The internal robot's (initialised by radio_new). */
 RadioTelemetry *radio_telemetry(Radio *r);
 

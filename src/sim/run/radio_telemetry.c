@@ -28,6 +28,18 @@
  * same room temperature rather than 0. */
 #define TELEMETRY_TEMP_C 25
 
+/* The earliest of the three timers, kept whenever one moves, so that
+ * the millisecond with nothing due (most of them) costs one test. */
+static void set_due(RadioTelemetry *t)
+{
+    uint32_t due = t->next_odo;
+    if ((int32_t)(t->next_status - due) < 0) due = t->next_status;
+    if ((int32_t)(t->next_pose - due) < 0) due = t->next_pose;
+    t->due = due;
+}
+
+bool radio_telemetry_due(const RadioTelemetry *t, uint32_t now) { return (int32_t)(now - t->due) >= 0; }
+
 void radio_telemetry_init(RadioTelemetry *t)
 {
     memset(t, 0, sizeof *t);
@@ -35,6 +47,7 @@ void radio_telemetry_init(RadioTelemetry *t)
     t->next_pose = OS_LINK_TELEMETRY_MS;
     t->next_odo = ODO_PERIOD_MS;
     t->odo = odo_start();
+    set_due(t);
 }
 
 static void send_status(RadioTelemetry *t, LinkRobot *r, uint32_t now)
@@ -47,6 +60,7 @@ static void send_status(RadioTelemetry *t, LinkRobot *r, uint32_t now)
     ls.ticks = now;
     link_robot_send_status(r, &ls);
     t->next_status = now + OS_MON_STATUS_MS;
+    set_due(t);
 }
 
 void radio_telemetry_status(RadioTelemetry *t, LinkRobot *r, uint8_t status, uint16_t arg, uint32_t now)
@@ -59,13 +73,16 @@ void radio_telemetry_status(RadioTelemetry *t, LinkRobot *r, uint8_t status, uin
 void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const RobotPlatform *p, int32_t enc_left,
                           int32_t enc_right, uint32_t now)
 {
+    if (!radio_telemetry_due(t, now)) return;
     if ((int32_t)(now - t->next_odo) >= 0) {
         odo_update(&t->odo, enc_left, enc_right);
         t->next_odo = now + ODO_PERIOD_MS;
+        set_due(t);
     }
     if ((int32_t)(now - t->next_status) >= 0) send_status(t, r, now);
     if ((int32_t)(now - t->next_pose) < 0) return;
     t->next_pose = now + OS_LINK_TELEMETRY_MS;
+    set_due(t);
     LinkSensors s;
     memset(&s, 0, sizeof s);
     for (int i = 0; i < 5; i++) s.ir[i] = p->ir ? p->ir(p->ctx, i) : IR_NONE;

@@ -52,6 +52,7 @@ struct Session {
     bool ended;
     /* the AI */
     uint32_t next_ai;
+    bool ai_called;        /* an AI entry ran since ai_faulted last looked */
     /* the graph as sent, with truth */
     RobotNode *nodes;
     GraphTruth *truth;
@@ -113,6 +114,7 @@ struct Session {
     double wall0;
     double *trail;
     size_t ntrail, captrail;
+    uint32_t next_trail;   /* the next multiple of TRAIL_EVERY_MS to look at */
     uint32_t next_frame;
     unsigned frame_no;
     /* ground truth to score against */
@@ -546,6 +548,7 @@ static void issue(Session *s, SessionCmd *c, const char *from)
         s->cmd_last = cmd;
         if (s->hil) hil_command(s->hil, &cmd);
         else s->opt.ai->command(&cmd);
+        s->ai_called = true;
         s->waiting_ai = cmd.op == ROBOT_CMD_MAP || cmd.op == ROBOT_CMD_EXPLORE || cmd.op == ROBOT_CMD_GOTO;
         s->seen_busy = false;
         break;
@@ -906,6 +909,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
     if (s->opt.until_s <= 0) s->opt.until_s = DEFAULT_UNTIL;
     if (s->opt.frame_every_ms == 0) s->opt.frame_every_ms = 1000;
     s->res.goal = -1;
+    s->ai_called = true; /* the AI's init and load come before the first ms */
     s->index = malloc(65536 * sizeof *s->index);
     if (s->index == NULL) goto oom;
     for (int i = 0; i < 65536; i++) s->index[i] = -1;
@@ -1053,6 +1057,48 @@ static bool ai_faulted(Session *s)
     return true;
 }
 
+/* Whether the radio's side of this ms has anything to do: the node
+ * backlog, a timer of the direct robot's telemetry, the channel.  The
+ * robot's commands come only out of a channel step (a packet delivered
+ * to it), and are taken at once, so they wait on nothing else. */
+static bool radio_wanted(const Session *s, uint32_t now)
+{
+    return s->nbacklog || radio_due(s->radio, now) || (s->hil == NULL && radio_telemetry_due(radio_telemetry(s->radio), now));
+}
+
+/* The radio's side of a millisecond, when radio_wanted: the backlog, the
+ * telemetry, the channel, and the commands the robot took from it. */
+static int radio_ms(Session *s, uint32_t now)
+{
+    char err[MAP_ERR_MAX];
+    if (s->nbacklog) radio_drain(s);
+    if (s->hil == NULL && radio_telemetry_due(radio_telemetry(s->radio), now)) radio_robot_telemetry(s, now);
+    if (radio_step(s->radio, now, err, sizeof err) != 0) {
+        set_err(s, err);
+        return -1;
+    }
+    RobotCommand c;
+    while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c)) {
+        s->cmd_line = 0; /* from the radio */
+        s->cmd_last = c;
+        char words[96];
+        command_format(&c, words, sizeof words);
+        log_command(s, words, "radio"); /* a live botmon's, say: the log says where it came from */
+        s->opt.ai->command(&c);
+        s->ai_called = true;
+    }
+    return 0;
+}
+
+/* A trail point every TRAIL_EVERY_MS of simulated time: the next one's
+ * time kept, so that the other ms cost a comparison, not a division. */
+static void trail_ms(Session *s, uint32_t now)
+{
+    if (now < s->next_trail) return;
+    if (now % TRAIL_EVERY_MS == 0) trail_add(s);
+    s->next_trail = now - now % TRAIL_EVERY_MS + TRAIL_EVERY_MS;
+}
+
 static int one_ms(Session *s, bool ai_on)
 {
     if (s->hil) {
@@ -1071,27 +1117,16 @@ static int one_ms(Session *s, bool ai_on)
     if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
+        s->ai_called = true;
     }
-    if (ai_faulted(s)) return -1;
-    char err[MAP_ERR_MAX];
-    if (s->radio) {
-        if (s->nbacklog) radio_drain(s);
-        if (s->hil == NULL) radio_robot_telemetry(s, now);
-        if (radio_step(s->radio, now, err, sizeof err) != 0) {
-            set_err(s, err);
-            return -1;
-        }
-        RobotCommand c;
-        while (s->hil == NULL && s->opt.ai && s->opt.ai->command && link_robot_command(radio_robot(s->radio), &c)) {
-            s->cmd_line = 0; /* from the radio */
-            s->cmd_last = c;
-            char words[96];
-            command_format(&c, words, sizeof words);
-            log_command(s, words, "radio"); /* a live botmon's, say: the log says where it came from */
-            s->opt.ai->command(&c);
-        }
+    /* an AI can fault only inside one of its entries: under the firmware
+     * any ms (it steps the AI), else only after the session called one */
+    if (s->hil || s->ai_called) {
+        s->ai_called = false;
+        if (ai_faulted(s)) return -1;
     }
-    if (now % TRAIL_EVERY_MS == 0) trail_add(s);
+    if (s->radio && radio_wanted(s, now) && radio_ms(s, now) != 0) return -1;
+    trail_ms(s, now);
     if (s->video && now >= s->next_video) {
         if (video_add(s) != 0) return -1;
         s->next_video = now + s->video_every;
@@ -1111,6 +1146,10 @@ void session_set_realtime(Session *s, double factor)
 }
 
 double session_realtime(const Session *s) { return s->opt.realtime; }
+
+/* Whether after_ms has anything to do: the progress line, a watch, or
+ * pacing asked for (--realtime, or the live view's session_set_realtime). */
+static bool after_wanted(const Session *s) { return s->opt.progress || s->opt.watch || s->opt.realtime > 0; }
 
 /* After each simulated millisecond: the watch's turn, then the pace. */
 static void after_ms(Session *s, double *last)
@@ -1143,7 +1182,7 @@ int session_run(Session *s, char *err, size_t errlen)
         run_script(s);
         if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
-        after_ms(s, &last);
+        if (after_wanted(s)) after_ms(s, &last);
     }
     ai_faulted(s); /* a fault in the AI's init or a command ends the run too */
     /* the AI, now idle, still sends the nodes it has changed a few a step,
@@ -1154,7 +1193,7 @@ int session_run(Session *s, char *err, size_t errlen)
     while (!s->failed && !s->ended && !stop_asked(s) && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
-        after_ms(s, &last);
+        if (after_wanted(s)) after_ms(s, &last);
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
