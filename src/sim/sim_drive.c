@@ -73,6 +73,9 @@ void sim_drive_init(Sim *s)
     memset(d, 0, sizeof *d);
     d->ramp = s->r->drive.accel;
     d->asym = sim_rng_gauss(&s->rng_drive) * ASYM_DEV * s->opt.noise * s->opt.slip;
+    d->tick_cm = s->r->drive.tick * (s->opt.robot_scale > 0 ? s->opt.robot_scale : 1.0);
+    d->slip_base = s->r->drive.slip * s->opt.noise * s->opt.slip;
+    d->next_dev = s->t - s->t % DEV_EVERY + (s->t % DEV_EVERY ? DEV_EVERY : 0);
     /* the mouse draws from its own stream, so its noise leaves the
      * drive's draws alone */
     MouseState *m = &s->mouse;
@@ -80,6 +83,7 @@ void sim_drive_init(Sim *s)
     m->scale_x = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
     m->scale_y = 1 + MOUSE_SCALE_DEV * s->opt.noise * sim_rng_gauss(&m->rng);
     m->jitter_x = m->jitter_y = 1;
+    m->max2 = s->r->mouse.max_speed * s->r->mouse.max_speed;
     m->next_jitter = 0;
     set_track_eff(s);
 }
@@ -264,7 +268,7 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
     if (!m->present) return;
     /* the floor's motion under the mouse, in the robot frame */
     double mx = fwd - dth_rad * m->y, my = lat + dth_rad * m->x;
-    if ((mx * mx + my * my) * 1e6 > m->max_speed * m->max_speed) {
+    if ((mx * mx + my * my) * 1e6 > s->mouse.max2) {
         s->stats.mouse_lost_ms++;
         return;
     }
@@ -286,9 +290,12 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
 void sim_drive_tick(Sim *s)
 {
     Drive *d = &s->drive;
-    const MapDrive *md = &s->r->drive;
     const double dt = 0.001;
-    if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
+    /* the deviations every DEV_EVERY ms (at ms 0, 10, 20...) */
+    if (s->t >= d->next_dev) {
+        d->next_dev = s->t - s->t % DEV_EVERY + DEV_EVERY;
+        if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
+    }
     d->vl = approach(d->vl, d->target_l, d->ramp * dt);
     d->vr = approach(d->vr, d->target_r, d->ramp * dt);
     if (d->vl == 0 && d->vr == 0 && !s->touching) goto blocking;
@@ -296,12 +303,11 @@ void sim_drive_tick(Sim *s)
     d->travel_l += d->vl * dt;
     d->travel_r += d->vr * dt;
     /* --robot-scale: the tracks go further (or less far) a tick than the model says */
-    double tick = md->tick * (s->opt.robot_scale > 0 ? s->opt.robot_scale : 1.0);
-    d->ticks_l += count_ticks(&d->travel_l, tick);
-    d->ticks_r += count_ticks(&d->travel_r, tick);
+    d->ticks_l += count_ticks(&d->travel_l, d->tick_cm);
+    d->ticks_r += count_ticks(&d->travel_r, d->tick_cm);
     /* the body: slip going straight, scrub turning, the tracks' difference */
     double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
-    double slip = md->slip * s->opt.noise * s->opt.slip + d->slip_dev;
+    double slip = d->slip_base + d->slip_dev;
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) * d->inv_track_eff; /* rad/s */

@@ -107,6 +107,11 @@ typedef struct Drive {
     double slip_dev, turn_dev; /* slowly varying slip deviations */
     double asym;               /* fixed left/right track difference */
     double inv_track_eff;      /* 1 / the effective track separation for rotation, 1/cm */
+    /* fixed for the run, worked out once instead of every tick (the same
+     * products, so the same values) */
+    double tick_cm;            /* an encoder tick's travel (--robot-scale) */
+    double slip_base;          /* the model's slip at this noise and --slip */
+    uint32_t next_dev;         /* the next update of the deviations (every DEV_EVERY ms) */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */
@@ -141,6 +146,7 @@ typedef struct SonarState {
 
 typedef struct MouseState {
     double fx, fy; /* counts not yet whole */
+    double max2;   /* the square of its top speed, cm/s (fixed for the run) */
     double scale_x, scale_y; /* this run's resolution error (1 at noise 0) */
     double jitter_x, jitter_y; /* the count jitter of the current 10 ms */
     uint32_t next_jitter;      /* when it is drawn again */
