@@ -9,6 +9,10 @@
  * is all the report needs to compare the robot's map with the world.  The
  * wall clock is read only for the report's wall-time fields, the progress
  * line and --realtime pacing, so every other output repeats exactly.
+ * Most milliseconds only the tick has work: the AI's next step, the next
+ * trail point, the radio's and the telemetry's next events are kept as
+ * times (radio_due, radio_telemetry_due), so that such a millisecond
+ * costs a few comparisons.
  */
 #include "sim/run/session.h"
 
