@@ -81,7 +81,7 @@ endif
 # Debian packages, and why each is needed (docs/build.md says more):
 #   libccd-dev      convex collision of the robot body (simulator)
 #   libcairo2-dev   2D drawing, SVG/PDF output (mapedit, botsim, botmon)
-#   libpng-dev      the frames' PNG writer (src/sim/draw/draw_png.c: libpng, zlib at level 1)
+#   zlib1g-dev      the frames' PNG writer (src/sim/draw/draw_png.c: zlib's deflate at level 1, in bands)
 #   libosmesa6-dev  offscreen OpenGL for the 3D frames (botsim --3d)
 #   libcmocka-dev   unit tests and mocks
 #   pkg-config      finding the above
@@ -95,7 +95,7 @@ endif
 #   ffmpeg          ffprobe, which the video test reads a written video back with
 #   chromium chromium-driver  headless Chromium and its WebDriver, the live view's browser test
 #   python3         the browser test's WebDriver client and the view scenarios (standard library only)
-DEBS := libccd-dev libcairo2-dev libpng-dev libosmesa6-dev libcmocka-dev pkg-config \
+DEBS := libccd-dev libcairo2-dev zlib1g-dev libosmesa6-dev libcmocka-dev pkg-config \
         gcc-avr avr-libc clang libclang-rt-14-dev valgrind libbox2d-dev g++ libmicrohttpd-dev \
         libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg chromium chromium-driver python3
 
@@ -135,7 +135,7 @@ $(BUILD)/.deps-ok: Makefile
 define lazy_pkg
 $(1) = $$(eval $(1) := $$(shell $(PKG_CONFIG) $(2)))$$($(1))
 endef
-$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo libpng osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
+$(eval $(call lazy_pkg,PKG_CFLAGS,--cflags ccd cairo zlib osmesa cmocka libmicrohttpd libavcodec libavformat libswscale libavutil))
 $(eval $(call lazy_pkg,CMOCKA_LIBS,--libs cmocka))
 $(eval $(call lazy_pkg,BOX2D_CFLAGS,--cflags box2d))
 $(eval $(call lazy_pkg,BOX2D_LIBS,--libs box2d))
@@ -178,7 +178,7 @@ LIB_USES_video   := apihost
 LIB_USES_view    := apihost link api
 
 LIB_PKG_sim  := ccd
-LIB_PKG_draw := cairo libpng osmesa
+LIB_PKG_draw := cairo zlib osmesa
 LIB_PKG_view := libmicrohttpd
 LIB_PKG_video := libavformat libavcodec libswscale libavutil
 
@@ -403,8 +403,8 @@ PLUGIN_SRC_draw     := src/sim/draw/draw.c src/sim/draw/draw_png.c src/sim/draw/
 PLUGIN_SRC_render3d := src/sim/draw/render3d.c src/sim/draw/draw_png.c src/sim/draw/render3d_plugin.c
 PLUGIN_SRC_video    := src/sim/video/video.c src/sim/video/video_plugin.c
 PLUGIN_SRC_view     := src/tools/view/view_http.c src/tools/view/view_hub.c src/tools/view/view_plugin.c $(LIB_GEN_view)
-PLUGIN_PKG_draw     := cairo libpng
-PLUGIN_PKG_render3d := osmesa libpng
+PLUGIN_PKG_draw     := cairo zlib
+PLUGIN_PKG_render3d := osmesa zlib
 PLUGIN_PKG_video    := libavformat libavcodec libswscale libavutil
 PLUGIN_PKG_view     := libmicrohttpd
 PLUGIN_SO := $(foreach p,$(PLUGINS),$(B)/lib/navbot/$(p).so)

@@ -1,9 +1,14 @@
 /* Unit tests for the PNG writer (src/sim/draw/draw_png.c): pictures
- * written by it decode (by cairo's own reader) to the pixels they were
- * made from, opaque (RGB, through libpng's filler and BGR transforms) or
- * with transparency (RGBA, to what cairo's writer gives), in cairo's
- * layout and GL's bottom-up one, noise that compresses badly included; a
- * write that fails says so. */
+ * written by it decode (by cairo's own reader, i.e. libpng and zlib) to
+ * the pixels they were made from, opaque (RGB) or with transparency
+ * (RGBA, to what cairo's writer gives), in cairo's layout and GL's
+ * bottom-up one, noise that compresses badly included; a write that
+ * fails says so.  Through a cache (DrawPngCache), a series of pictures
+ * that differ in a band, in the last row of a band (which the next band's
+ * first row is filtered by), in the first row, in size and in kind each
+ * decode to their own pixels and are byte for byte the file written
+ * without a cache: a band kept that should have been compressed again
+ * fails both. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -60,12 +65,36 @@ static cairo_surface_t *through_ours(const uint8_t *top, int w, int h, ptrdiff_t
     size_t len = 0;
     FILE *f = open_memstream(&buf, &len);
     assert_non_null(f);
-    assert_int_equal(draw_png_write(f, "mem.png", top, w, h, stride, layout, err, sizeof err), 0);
+    assert_int_equal(draw_png_write(f, "mem.png", top, w, h, stride, layout, NULL, err, sizeof err), 0);
     fclose(f);
     Mem m = { (unsigned char *)buf, len, 0 };
     cairo_surface_t *s = cairo_image_surface_create_from_png_stream(mem_read, &m);
     assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
     free(buf);
+    return s;
+}
+
+/* A cairo picture's PNG file, in memory, through `cache` (may be NULL). */
+static Mem png_file(cairo_surface_t *img, DrawPngCache *cache)
+{
+    char *buf = NULL, err[256];
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    cairo_surface_flush(img);
+    assert_int_equal(draw_png_write(f, "mem.png", cairo_image_surface_get_data(img), cairo_image_surface_get_width(img),
+                                    cairo_image_surface_get_height(img), cairo_image_surface_get_stride(img),
+                                    DRAW_PNG_CAIRO, cache, err, sizeof err),
+                     0);
+    fclose(f);
+    return (Mem){ (unsigned char *)buf, len, 0 };
+}
+
+static cairo_surface_t *decoded(Mem *m)
+{
+    m->at = 0;
+    cairo_surface_t *s = cairo_image_surface_create_from_png_stream(mem_read, m);
+    assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
     return s;
 }
 
@@ -213,11 +242,148 @@ static void test_png_write_fails(void **state)
     cairo_surface_flush(img);
     char err[256] = "";
     int rc = draw_png_write(f, "full.png", cairo_image_surface_get_data(img), 200, 100, cairo_image_surface_get_stride(img),
-                            DRAW_PNG_CAIRO, err, sizeof err);
+                            DRAW_PNG_CAIRO, NULL, err, sizeof err);
     fclose(f);
     assert_int_equal(rc, -1);
     assert_non_null(strstr(err, "full.png: cannot write"));
     cairo_surface_destroy(img);
+}
+
+/* A copy of a picture, to change some of its rows in. */
+static cairo_surface_t *copy_of(cairo_surface_t *img)
+{
+    int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
+    cairo_surface_t *c = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+    cairo_t *cr = cairo_create(c);
+    cairo_set_source_surface(cr, img, 0, 0);
+    cairo_set_operator(cr, CAIRO_OPERATOR_SOURCE);
+    cairo_paint(cr);
+    cairo_destroy(cr);
+    return c;
+}
+
+/* Rows [y0, y1) of a copy of img painted a colour, nothing else changed. */
+static cairo_surface_t *with_rows(cairo_surface_t *img, int y0, int y1, double r, double g, double b)
+{
+    cairo_surface_t *c = copy_of(img);
+    cairo_t *cr = cairo_create(c);
+    cairo_set_source_rgb(cr, r, g, b);
+    cairo_rectangle(cr, 30, y0, 40, y1 - y0);
+    cairo_fill(cr);
+    cairo_destroy(cr);
+    return c;
+}
+
+/* img through the cache: its own pixels, and the very file that writing it
+ * alone gives. */
+static void check_cached(cairo_surface_t *img, DrawPngCache *cache, bool opaque)
+{
+    Mem alone = png_file(img, NULL), kept = png_file(img, cache);
+    assert_int_equal(kept.n, alone.n);
+    assert_memory_equal(kept.p, alone.p, alone.n);
+    cairo_surface_t *back = decoded(&kept);
+    if (opaque) {
+        assert_same_rgb(back, img);
+    } else {
+        cairo_surface_t *theirs = through_cairo(img);
+        assert_same_pixels(back, theirs);
+        cairo_surface_destroy(theirs);
+    }
+    cairo_surface_destroy(back);
+    free(alone.p);
+    free(kept.p);
+}
+
+static void test_png_bands_kept(void **state)
+{
+    (void)state;
+    DrawPngCache *cache = draw_png_cache_new();
+    assert_non_null(cache);
+    cairo_surface_t *a = picture(301, 207, false, false);
+    cairo_surface_t *b = with_rows(a, 40, 50, 0.9, 0.1, 0.1);   /* inside a band */
+    cairo_surface_t *c = with_rows(a, 31, 32, 0.1, 0.1, 0.9);   /* a band's last row only */
+    cairo_surface_t *d = with_rows(a, 0, 1, 0.2, 0.7, 0.2);     /* the first row */
+    cairo_surface_t *e = with_rows(a, 200, 207, 0.5, 0.5, 0.1); /* the short last band */
+    cairo_surface_t *series[] = { a, b, a, a, c, a, d, a, e, a };
+    for (size_t i = 0; i < sizeof series / sizeof series[0]; i++) check_cached(series[i], cache, true);
+    cairo_surface_t *other = picture(97, 61, false, false); /* another size, then back */
+    check_cached(other, cache, true);
+    check_cached(b, cache, true);
+    cairo_surface_t *holes = picture(301, 207, true, false); /* another kind (RGBA), then back */
+    check_cached(holes, cache, false);
+    check_cached(holes, cache, false);
+    check_cached(a, cache, true);
+    cairo_surface_t *all[] = { a, b, c, d, e, other, holes };
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) cairo_surface_destroy(all[i]);
+    draw_png_cache_free(cache);
+}
+
+/* A write that failed leaves the cache to start afresh: the next picture's
+ * file is whole and right. */
+static void test_png_bands_after_failure(void **state)
+{
+    (void)state;
+    FILE *full = fopen("/dev/full", "w");
+    if (full == NULL) skip();
+    DrawPngCache *cache = draw_png_cache_new();
+    cairo_surface_t *a = picture(640, 480, false, true), *b = with_rows(a, 100, 120, 0.3, 0.3, 0.3);
+    check_cached(a, cache, true);
+    cairo_surface_flush(b);
+    char err[256] = "";
+    assert_int_equal(draw_png_write(full, "full.png", cairo_image_surface_get_data(b), 640, 480,
+                                    cairo_image_surface_get_stride(b), DRAW_PNG_CAIRO, cache, err, sizeof err),
+                     -1);
+    fclose(full);
+    assert_non_null(strstr(err, "full.png: cannot write"));
+    check_cached(b, cache, true);
+    check_cached(a, cache, true);
+    cairo_surface_destroy(a);
+    cairo_surface_destroy(b);
+    draw_png_cache_free(cache);
+}
+
+/* GL's bottom-up rows through a cache, as render3d.c writes them. */
+static void test_png_bands_gl(void **state)
+{
+    (void)state;
+    int w = 800, h = 600;
+    size_t n = (size_t)w * (size_t)h * 4;
+    uint8_t *rgba = malloc(n);
+    assert_non_null(rgba);
+    for (size_t i = 0; i < n; i++) rgba[i] = (uint8_t)(i / 4000 + (i % 4 == 3 ? 0 : i % 7));
+    DrawPngCache *cache = draw_png_cache_new();
+    ptrdiff_t stride = (ptrdiff_t)w * 4;
+    for (int round = 0; round < 4; round++) {
+        if (round == 2) memset(rgba + (size_t)(h / 2) * (size_t)stride, 0x55, (size_t)stride * 3); /* rows mid-picture */
+        if (round == 3) rgba[n - 1 - 4] ^= 0x80; /* the picture's top row, in GL's last */
+        Mem m[2];
+        for (int k = 0; k < 2; k++) {
+            char *buf = NULL, err[256];
+            size_t len = 0;
+            FILE *f = open_memstream(&buf, &len);
+            assert_int_equal(draw_png_write(f, "gl.png", rgba + (size_t)(h - 1) * (size_t)stride, w, h, -stride,
+                                            DRAW_PNG_GL, k ? cache : NULL, err, sizeof err),
+                             0);
+            fclose(f);
+            m[k] = (Mem){ (unsigned char *)buf, len, 0 };
+        }
+        assert_int_equal(m[0].n, m[1].n);
+        assert_memory_equal(m[0].p, m[1].p, m[0].n);
+        cairo_surface_t *s = decoded(&m[1]);
+        cairo_surface_flush(s);
+        for (int y = 0; y < h; y++) {
+            const uint32_t *row = (const uint32_t *)(const void *)(cairo_image_surface_get_data(s) + (size_t)y * (size_t)cairo_image_surface_get_stride(s));
+            for (int x = 0; x < w; x++) {
+                const uint8_t *p = rgba + ((size_t)(h - 1 - y) * (size_t)w + (size_t)x) * 4;
+                assert_int_equal(row[x] & 0xffffffu, (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]);
+            }
+        }
+        cairo_surface_destroy(s);
+        free(m[0].p);
+        free(m[1].p);
+    }
+    draw_png_cache_free(cache);
+    free(rgba);
 }
 
 int main(void)
@@ -226,6 +392,9 @@ int main(void)
         cmocka_unit_test(test_png_cairo_pictures),
         cmocka_unit_test(test_png_gl_rows),
         cmocka_unit_test(test_png_write_fails),
+        cmocka_unit_test(test_png_bands_kept),
+        cmocka_unit_test(test_png_bands_after_failure),
+        cmocka_unit_test(test_png_bands_gl),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

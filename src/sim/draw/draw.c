@@ -8,9 +8,10 @@
  * (src/api/host/outfile.h): SVG and PDF by cairo into the output's stream
  * as they go, PNG at the end by draw_png.c (cairo's own PNG writer was
  * four fifths of a frame's time: the same pixels, made five times
- * faster), so a temporary is renamed into place only when the picture is
- * whole, and a FIFO or "-" is written straight through like any other
- * output.
+ * faster; a run's frames also hand it the cache of the frame before, so
+ * that only the bands of rows that changed are compressed again), so a
+ * temporary is renamed into place only when the picture is whole, and a
+ * FIFO or "-" is written straight through like any other output.
  */
 #include "sim/draw/draw.h"
 
@@ -39,7 +40,8 @@ struct Draw {
     double s; /* pixels per cm */
     int w, h;
     OutFile *out;
-    bool own; /* draw_begin opened out: draw_end commits it */
+    bool own;           /* draw_begin opened out: draw_end commits it */
+    DrawPngCache *bands; /* the PNG's bands of the picture before, or NULL */
 };
 
 static void px(const Draw *d, double x, double y, double *ox, double *oy)
@@ -219,7 +221,8 @@ static int finish(Draw *d, const char *name, char *err, size_t errlen)
     if (d->fmt == FMT_PNG) {
         int stride;
         const uint8_t *px = draw_pixels(d, &stride);
-        return draw_png_write(outfile_stream(d->out), name, px, d->w, d->h, stride, DRAW_PNG_CAIRO, err, errlen);
+        return draw_png_write(outfile_stream(d->out), name, px, d->w, d->h, stride, DRAW_PNG_CAIRO, d->bands, err,
+                              errlen);
     }
     cairo_surface_finish(d->surface);
     cairo_status_t st = cairo_surface_status(d->surface);
@@ -237,6 +240,11 @@ int draw_end(Draw *d, char *err, size_t errlen)
     OutFile *out = d->own ? d->out : NULL;
     release(d);
     return out ? outfile_close(out, err, errlen) : 0;
+}
+
+void draw_png_bands(Draw *d, DrawPngCache *c)
+{
+    d->bands = c;
 }
 
 struct DrawLayer {

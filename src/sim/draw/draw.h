@@ -17,6 +17,7 @@
 #include <stdint.h>
 
 #include "api/host/outfile.h"
+#include "sim/draw/draw_png.h"
 #include "robot_api.h"
 #include "sim/world/map.h"
 
@@ -74,6 +75,13 @@ typedef struct DrawLayer DrawLayer;
 DrawLayer *draw_layer_save(Draw *d);
 int draw_layer_restore(Draw *d, const DrawLayer *l);
 void draw_layer_free(DrawLayer *l);
+
+/* A run's frames, written one after another at one size, differ in a few
+ * rows: with a cache (draw_png.h: draw_png_cache_new, one for the run),
+ * draw_end compresses only the bands of rows that changed since the
+ * picture written before through it (the same file either way).  For a
+ * PNG only; c may be NULL (the default: everything compressed). */
+void draw_png_bands(Draw *d, DrawPngCache *c);
 
 void draw_grid(Draw *d, double step_cm);
 void draw_world(Draw *d, const MapWorld *w);

@@ -33,4 +33,7 @@ const DrawPlugin draw_plugin = {
     .layer_save = draw_layer_save,
     .layer_restore = draw_layer_restore,
     .layer_free = draw_layer_free,
+    .png_cache_new = draw_png_cache_new,
+    .png_cache_free = draw_png_cache_free,
+    .png_bands = draw_png_bands,
 };

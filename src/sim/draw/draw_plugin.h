@@ -14,7 +14,7 @@
 
 #include "sim/draw/draw.h"
 
-#define DRAW_PLUGIN_ABI 1u
+#define DRAW_PLUGIN_ABI 2u
 
 typedef struct DrawPlugin {
     uint32_t abi;  /* DRAW_PLUGIN_ABI */
@@ -43,6 +43,9 @@ typedef struct DrawPlugin {
     DrawLayer *(*layer_save)(Draw *d);
     int (*layer_restore)(Draw *d, const DrawLayer *l);
     void (*layer_free)(DrawLayer *l);
+    DrawPngCache *(*png_cache_new)(void);
+    void (*png_cache_free)(DrawPngCache *c);
+    void (*png_bands)(Draw *d, DrawPngCache *c);
 } DrawPlugin;
 
 /* The table, in draw.so (and in libdraw, for programs that link it). */

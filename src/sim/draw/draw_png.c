@@ -1,32 +1,47 @@
 /*
- * draw_png.c - the fast PNG writer (draw_png.h), on libpng.
+ * draw_png.c - the fast PNG writer (draw_png.h): the container written
+ * here, the compression zlib's.
  *
- * libpng does the format (chunks, CRCs, filtering, zlib); this file only
- * chooses what makes frames cheap and hands it the rows as they lie in
- * memory.  Each row is filtered by the row above ("up") and nothing else:
- * cairo's writer lets libpng try all five filters on every row, most of a
- * frame's time, while a frame's rows are mostly the rows above them and
- * become zeros under "up".  zlib runs at level 1: a filtered frame is
+ * Each row is filtered by the row above ("up") and nothing else: a
+ * frame's rows are mostly the rows above them and become zeros under
+ * "up", and trying all five filters on every row (cairo's writer) was
+ * most of a frame's time.  zlib runs at level 1: a filtered frame is
  * mostly runs of zeros, which its fastest match search finds as well as
  * any (its run-length strategy is both slower and larger here).
  *
- * The opaque pictures (every 2D and 3D frame) go to libpng as they are,
- * 32-bit pixels with the fourth byte dropped by libpng's filler transform
- * (and B, G, R swapped for cairo's words on a little-endian machine).
- * Pictures with transparent pixels (none that botsim makes) are
- * unpremultiplied as cairo does, a row at a time, into RGBA.  Either way
- * the pixels a reader decodes are exactly those cairo's writer gives.
+ * The picture is compressed in bands of BAND_ROWS rows, each a raw
+ * deflate stream of its own (deflateReset before it, a sync flush after
+ * it, so it ends on a byte boundary and nothing in it refers to another
+ * band), one IDAT chunk a band between a chunk with the zlib header and
+ * one with the Adler-32 of all the filtered bytes (zlib's adler32_combine
+ * of the bands' own).  A band's bytes, its Adler-32 and its chunk's CRC
+ * then depend on its rows and the row above them alone, so a cache
+ * (DrawPngCache) that keeps the last picture's rows keeps each band's
+ * bytes too, and a run's next frame, which differs in a few rows (the
+ * robot, its beams, the trail's new points, the time), compresses only
+ * the bands those rows touch: the file is byte for byte what compressing
+ * every band would give.  zlib's deflate was most of a frame's time; the
+ * PNG container is a few dozen lines, libpng's per-row transforms were
+ * the next largest part of a frame, and it has no way to take bytes
+ * compressed before.
  *
- * libpng reports errors by longjmp: the one setjmp is in write_rows, and
- * everything it frees is allocated before it.
+ * The opaque pictures (every 2D and 3D frame) become RGB, the fourth byte
+ * dropped (and cairo's 32-bit words read as words, so byte order does not
+ * matter).  Pictures with transparent pixels (none that botsim makes) are
+ * unpremultiplied as cairo does into RGBA.  Either way the pixels a
+ * reader decodes are exactly those cairo's writer gives, with its bKGD.
  */
 #include "sim/draw/draw_png.h"
 
-#include <png.h>
-#include <setjmp.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
+#include <zlib.h>
+
+#define BAND_ROWS 16
+#define Z_LEVEL 1
+#define Z_WINDOW 15 /* 32 KB, what the zlib header below says */
+#define Z_MEMLEVEL 8
 
 typedef struct Pixels {
     const uint8_t *top;
@@ -36,26 +51,48 @@ typedef struct Pixels {
     bool alpha;
 } Pixels;
 
-typedef struct Failure {
-    char msg[160];
-} Failure;
+/* One band's compressed bytes and what the file needs of them. */
+typedef struct Band {
+    uint8_t *z;
+    size_t n, cap;
+    size_t raw;     /* its filtered bytes */
+    uint32_t adler; /* Adler-32 of those */
+    uint32_t crc;   /* CRC of its IDAT chunk: "IDAT" and z */
+    bool dirty;     /* to be compressed for this picture */
+} Band;
 
-static void on_error(png_structp png, png_const_charp msg)
-{
-    Failure *f = png_get_error_ptr(png);
-    snprintf(f->msg, sizeof f->msg, "%s", msg);
-    png_longjmp(png, 1);
-}
-
-static void on_warning(png_structp png, png_const_charp msg)
-{
-    (void)png, (void)msg; /* nothing botsim writes provokes one worth a line */
-}
+struct DrawPngCache {
+    int width, height;
+    DrawPngLayout layout;
+    bool alpha;
+    bool have;      /* bands and rows are the last picture's */
+    bool keep;      /* rows are kept (false for a picture alone) */
+    uint8_t *rows;  /* the last picture's rows as given: width * 4 bytes each, top first */
+    Band *bands;
+    int nbands;
+    uint8_t *filt;  /* one band's filtered rows */
+    uint8_t *line[2]; /* a row and the one above it, as PNG's bytes */
+    z_stream z;
+    bool zok;
+};
 
 static const uint8_t *row_of(const Pixels *px, int y)
 {
     return px->top + (ptrdiff_t)y * px->stride;
 }
+
+static size_t src_bytes(int width)
+{
+    return (size_t)width * 4;
+}
+
+/* A row's bytes in the PNG, filter byte excluded: RGB or RGBA. */
+static size_t png_bytes(const Pixels *px)
+{
+    return (size_t)px->width * (px->alpha ? 4 : 3);
+}
+
+/* ---- pixels --------------------------------------------------------------- */
 
 /* cairo's unpremultiplying (cairo-png.c), to the same bytes. */
 static void unpremultiply(const uint8_t *src, int width, uint8_t *o)
@@ -75,6 +112,23 @@ static void unpremultiply(const uint8_t *src, int width, uint8_t *o)
     }
 }
 
+/* Row y as the PNG's R, G, B (and A) bytes. */
+static void png_row(const Pixels *px, int y, uint8_t *o)
+{
+    const uint8_t *s = row_of(px, y);
+    if (px->alpha) {
+        unpremultiply(s, px->width, o);
+    } else if (px->layout == DRAW_PNG_GL) {
+        for (int x = 0; x < px->width; x++, s += 4, o += 3) o[0] = s[0], o[1] = s[1], o[2] = s[2];
+    } else {
+        for (int x = 0; x < px->width; x++, s += 4, o += 3) {
+            uint32_t p; /* a native word: A, R, G, B from the top byte down */
+            memcpy(&p, s, 4);
+            o[0] = (uint8_t)(p >> 16), o[1] = (uint8_t)(p >> 8), o[2] = (uint8_t)p;
+        }
+    }
+}
+
 /* Every alpha byte 0xff: the words ANDed four at a time, in four
  * independent chains. */
 static bool is_opaque(const Pixels *px)
@@ -91,70 +145,232 @@ static bool is_opaque(const Pixels *px)
     return true;
 }
 
-/* What libpng is told of the picture and of the rows it will be given. */
-static void describe(png_structp png, png_infop info, const Pixels *px)
+/* ---- the cache ------------------------------------------------------------ */
+
+DrawPngCache *draw_png_cache_new(void)
 {
-    png_set_IHDR(png, info, (png_uint_32)px->width, (png_uint_32)px->height, 8,
-                 px->alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_color_16 white = { .red = 0xff, .green = 0xff, .blue = 0xff, .gray = 0xff };
-    png_set_bKGD(png, info, &white); /* as cairo's writer says */
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
-    png_set_compression_level(png, 1);
-    png_write_info(png, info);
-    if (px->alpha) return; /* rows made RGBA by unpremultiply */
-    bool little = true;
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
-    little = false;
-#endif
-    if (px->layout == DRAW_PNG_GL || little) {
-        /* R,G,B,A bytes (GL) or B,G,R,A (cairo's words, little-endian) */
-        png_set_filler(png, 0, PNG_FILLER_AFTER);
-        if (px->layout == DRAW_PNG_CAIRO) png_set_bgr(png);
-    } else {
-        png_set_filler(png, 0, PNG_FILLER_BEFORE); /* A,R,G,B bytes */
+    DrawPngCache *c = calloc(1, sizeof *c);
+    if (c) c->keep = true;
+    return c;
+}
+
+/* Everything sized by the picture, freed: the cache is empty again. */
+static void forget(DrawPngCache *c)
+{
+    for (int b = 0; b < c->nbands; b++) free(c->bands[b].z);
+    free(c->bands);
+    free(c->rows);
+    free(c->filt);
+    free(c->line[0]);
+    free(c->line[1]);
+    c->bands = NULL, c->rows = c->filt = c->line[0] = c->line[1] = NULL;
+    c->nbands = 0;
+    c->have = false;
+}
+
+void draw_png_cache_free(DrawPngCache *c)
+{
+    if (c == NULL) return;
+    forget(c);
+    if (c->zok) deflateEnd(&c->z);
+    free(c);
+}
+
+/* The cache made ready for px: kept if it is of a picture of the same
+ * size and kind, else emptied and sized anew.  -1: no memory. */
+static int fit(DrawPngCache *c, const Pixels *px)
+{
+    if (c->nbands > 0 && c->width == px->width && c->height == px->height && c->layout == px->layout &&
+        c->alpha == px->alpha)
+        return 0;
+    forget(c);
+    size_t filt = (size_t)BAND_ROWS * (1 + png_bytes(px));
+    c->width = px->width, c->height = px->height, c->layout = px->layout, c->alpha = px->alpha;
+    c->nbands = (px->height + BAND_ROWS - 1) / BAND_ROWS;
+    c->bands = calloc((size_t)c->nbands, sizeof *c->bands);
+    c->filt = malloc(filt);
+    c->line[0] = malloc(png_bytes(px));
+    c->line[1] = malloc(png_bytes(px));
+    if (c->keep) c->rows = malloc(src_bytes(px->width) * (size_t)px->height);
+    if (!c->zok) c->zok = deflateInit2(&c->z, Z_LEVEL, Z_DEFLATED, -Z_WINDOW, Z_MEMLEVEL, Z_DEFAULT_STRATEGY) == Z_OK;
+    if (c->bands && c->filt && c->line[0] && c->line[1] && (c->rows || !c->keep) && c->zok) return 0;
+    forget(c);
+    return -1;
+}
+
+/* Rows [y0, y1) as they were in the last picture. */
+static bool rows_same(const DrawPngCache *c, const Pixels *px, int y0, int y1)
+{
+    size_t n = src_bytes(px->width);
+    for (int y = y0; y < y1; y++)
+        if (memcmp(c->rows + (size_t)y * n, row_of(px, y), n) != 0) return false;
+    return true;
+}
+
+/* A band is compressed again if one of its rows, or the row above them
+ * (which its first row is filtered by), changed. */
+static void mark_dirty(DrawPngCache *c, const Pixels *px)
+{
+    for (int b = 0; b < c->nbands; b++) {
+        int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS < px->height ? y0 + BAND_ROWS : px->height;
+        c->bands[b].dirty = !c->have || !rows_same(c, px, y0 > 0 ? y0 - 1 : 0, y1);
     }
 }
 
-static int write_rows(FILE *f, const Pixels *px, uint8_t *line, Failure *fail)
+/* The dirty bands' rows kept for the next picture (the others are the
+ * same already). */
+static void keep_rows(DrawPngCache *c, const Pixels *px)
 {
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, fail, on_error, on_warning);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    if (info == NULL) {
-        png_destroy_write_struct(&png, NULL);
-        snprintf(fail->msg, sizeof fail->msg, "out of memory");
-        return -1;
+    size_t n = src_bytes(px->width);
+    for (int b = 0; b < c->nbands; b++) {
+        if (!c->bands[b].dirty) continue;
+        int y1 = (b + 1) * BAND_ROWS < px->height ? (b + 1) * BAND_ROWS : px->height;
+        for (int y = b * BAND_ROWS; y < y1; y++) memcpy(c->rows + (size_t)y * n, row_of(px, y), n);
     }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        return -1;
+    c->have = true;
+}
+
+/* ---- compressing ---------------------------------------------------------- */
+
+/* Band b's rows filtered ("up"; the first row of the picture "none") into
+ * c->filt; their count of bytes. */
+static size_t filter_band(DrawPngCache *c, const Pixels *px, int b)
+{
+    size_t n = png_bytes(px);
+    int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS < px->height ? y0 + BAND_ROWS : px->height;
+    uint8_t *above = c->line[0], *cur = c->line[1], *o = c->filt;
+    if (y0 > 0) png_row(px, y0 - 1, above);
+    for (int y = y0; y < y1; y++, o += 1 + n) {
+        png_row(px, y, cur);
+        if (y == 0) {
+            o[0] = 0;
+            memcpy(o + 1, cur, n);
+        } else {
+            o[0] = 2;
+            for (size_t i = 0; i < n; i++) o[1 + i] = (uint8_t)(cur[i] - above[i]);
+        }
+        uint8_t *t = above;
+        above = cur, cur = t;
     }
-    png_init_io(png, f);
-    describe(png, info, px);
-    for (int y = 0; y < px->height; y++) {
-        const uint8_t *r = row_of(px, y);
-        if (px->alpha) unpremultiply(r, px->width, line), r = line;
-        png_write_row(png, r);
+    return (size_t)(o - c->filt);
+}
+
+/* c->filt's first `raw` bytes deflated into band bd, a stream of its own:
+ * the last band ends the deflate stream, every other ends on a byte
+ * boundary with a sync flush.  -1 with zlib's message. */
+static int deflate_band(DrawPngCache *c, Band *bd, size_t raw, bool last, const char **why)
+{
+    if (deflateReset(&c->z) != Z_OK) return *why = "zlib cannot reset", -1;
+    size_t need = (size_t)deflateBound(&c->z, (uLong)raw) + 16; /* and a sync flush's empty block */
+    if (bd->cap < need) {
+        uint8_t *nz = realloc(bd->z, need);
+        if (nz == NULL) return *why = "out of memory", -1;
+        bd->z = nz, bd->cap = need;
     }
-    png_write_end(png, NULL);
-    png_destroy_write_struct(&png, &info);
+    c->z.next_in = c->filt, c->z.avail_in = (uInt)raw;
+    c->z.next_out = bd->z, c->z.avail_out = (uInt)bd->cap;
+    int rc = deflate(&c->z, last ? Z_FINISH : Z_SYNC_FLUSH);
+    if (last ? rc != Z_STREAM_END : rc != Z_OK || c->z.avail_in != 0 || c->z.avail_out == 0)
+        return *why = c->z.msg ? c->z.msg : "zlib cannot compress", -1;
+    bd->n = bd->cap - c->z.avail_out;
+    bd->raw = raw;
+    bd->adler = (uint32_t)adler32(1L, c->filt, (uInt)raw);
+    bd->crc = (uint32_t)crc32(crc32(0L, (const Bytef *)"IDAT", 4), bd->z, (uInt)bd->n);
+    return 0;
+}
+
+static int compress_dirty(DrawPngCache *c, const Pixels *px, const char **why)
+{
+    for (int b = 0; b < c->nbands; b++) {
+        if (!c->bands[b].dirty) continue;
+        size_t raw = filter_band(c, px, b);
+        if (deflate_band(c, &c->bands[b], raw, b == c->nbands - 1, why) != 0) return -1;
+    }
+    return 0;
+}
+
+/* ---- the file ------------------------------------------------------------- */
+
+static void put32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v >> 24), p[1] = (uint8_t)(v >> 16), p[2] = (uint8_t)(v >> 8), p[3] = (uint8_t)v;
+}
+
+/* A chunk whose data's CRC is known (crc covers the type and the data). */
+static void chunk_crc(FILE *f, const char *type, const uint8_t *data, size_t n, uint32_t crc)
+{
+    uint8_t head[8], tail[4];
+    put32(head, (uint32_t)n);
+    memcpy(head + 4, type, 4);
+    put32(tail, crc);
+    fwrite(head, 1, 8, f);
+    if (n > 0) fwrite(data, 1, n, f);
+    fwrite(tail, 1, 4, f);
+}
+
+static void chunk(FILE *f, const char *type, const uint8_t *data, size_t n)
+{
+    uLong crc = crc32(0L, (const Bytef *)type, 4);
+    if (n > 0) crc = crc32(crc, data, (uInt)n); /* crc32 of NULL is its start value, not the same */
+    chunk_crc(f, type, data, n, (uint32_t)crc);
+}
+
+/* Signature, header, bKGD (white, as cairo's writer says), the zlib
+ * stream as a chunk for its header, one for each band and one for its
+ * Adler-32, the end. */
+static void write_file(FILE *f, const DrawPngCache *c)
+{
+    static const uint8_t signature[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
+    static const uint8_t white[6] = { 0, 0xff, 0, 0xff, 0, 0xff };
+    static const uint8_t zhead[2] = { 0x78, 0x01 }; /* deflate, 32 KB window, fastest level */
+    uint8_t ihdr[13] = { 0 };
+    put32(ihdr, (uint32_t)c->width);
+    put32(ihdr + 4, (uint32_t)c->height);
+    ihdr[8] = 8;                   /* bits a sample */
+    ihdr[9] = c->alpha ? 6 : 2;    /* RGBA or RGB; compression, filter method, no interlace: 0 */
+    fwrite(signature, 1, sizeof signature, f);
+    chunk(f, "IHDR", ihdr, sizeof ihdr);
+    chunk(f, "bKGD", white, sizeof white);
+    chunk(f, "IDAT", zhead, sizeof zhead);
+    uLong adler = 1L;
+    for (int b = 0; b < c->nbands; b++) {
+        const Band *bd = &c->bands[b];
+        chunk_crc(f, "IDAT", bd->z, bd->n, bd->crc);
+        adler = adler32_combine(adler, bd->adler, (z_off_t)bd->raw);
+    }
+    uint8_t ztail[4];
+    put32(ztail, (uint32_t)adler);
+    chunk(f, "IDAT", ztail, sizeof ztail);
+    chunk(f, "IEND", NULL, 0);
+}
+
+/* ---- writing -------------------------------------------------------------- */
+
+static int write_cached(FILE *f, DrawPngCache *c, const Pixels *px, const char **why)
+{
+    if (fit(c, px) != 0) return *why = "out of memory", -1;
+    mark_dirty(c, px);
+    if (compress_dirty(c, px, why) != 0) return -1;
+    write_file(f, c);
+    if (c->keep) keep_rows(c, px);
     return 0;
 }
 
 int draw_png_write(FILE *f, const char *name, const uint8_t *top, int width, int height, ptrdiff_t stride,
-                   DrawPngLayout layout, char *err, size_t errlen)
+                   DrawPngLayout layout, DrawPngCache *cache, char *err, size_t errlen)
 {
     Pixels px = { top, stride, width, height, layout, false };
     px.alpha = !is_opaque(&px);
-    uint8_t *line = px.alpha ? malloc((size_t)width * 4) : NULL;
-    Failure fail = { "" };
-    if (px.alpha && line == NULL) {
-        snprintf(err, errlen, "%s: out of memory", name);
-        return -1;
+    DrawPngCache *c = cache ? cache : draw_png_cache_new();
+    const char *why = "out of memory";
+    int rc = -1;
+    if (c != NULL) {
+        c->keep = cache != NULL; /* a picture alone keeps no rows */
+        rc = write_cached(f, c, &px, &why);
     }
-    int rc = write_rows(f, &px, line, &fail);
-    free(line);
-    if (rc == 0 && ferror(f)) rc = -1;
-    if (rc != 0) snprintf(err, errlen, "%s: %s", name, ferror(f) || !fail.msg[0] ? "cannot write" : fail.msg);
+    if (rc == 0 && ferror(f)) rc = -1, why = "cannot write";
+    if (rc != 0 && c != NULL) c->have = false; /* the next picture starts afresh */
+    if (c != cache) draw_png_cache_free(c);
+    if (rc != 0) snprintf(err, errlen, "%s: %s", name, why);
     return rc;
 }

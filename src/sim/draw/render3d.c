@@ -13,7 +13,7 @@
  * geometry goes first, then the translucent sonar wedge with depth writes
  * off.  The bottom-up RGBA buffer is written as PNG (draw_png.h, row by
  * row from the bottom) through the one output writer
- * (src/api/host/outfile.h).
+ * (src/api/host/outfile.h), with the bands of the frame before kept.
  */
 #include "sim/draw/render3d.h"
 
@@ -514,22 +514,6 @@ static void draw_scene(const Render3dScene *sc, const Prep *p, int width, int he
 
 /* ---- output -------------------------------------------------------------- */
 
-/* The PNG through the one output writer (a temporary renamed into place,
- * or straight through to a FIFO or "-"); nothing is left on failure. */
-static int write_png(const GLubyte *rgba, int width, int height, const char *path, char *err, size_t errlen)
-{
-    OutFile *out = outfile_open(path, err, errlen);
-    if (out == NULL) return -1;
-    /* GL's rows run bottom-up: the picture's top row is the last */
-    const ptrdiff_t stride = (ptrdiff_t)width * 4;
-    const uint8_t *top = rgba + (size_t)(height - 1) * (size_t)stride;
-    if (draw_png_write(outfile_stream(out), path, top, width, height, -stride, DRAW_PNG_GL, err, errlen) != 0) {
-        outfile_discard(out);
-        return -1;
-    }
-    return outfile_close(out, err, errlen);
-}
-
 /* The one OSMesa context, made at the first frame and kept: making one
  * cost more than drawing a frame (llvmpipe compiles its shaders for each
  * context anew, through LLVM).  Each frame binds its own buffer to it and
@@ -537,6 +521,31 @@ static int write_png(const GLubyte *rgba, int width, int height, const char *pat
  * attribute stack puts back whatever it changed), so a frame is the same
  * whatever frames came before it. */
 static OSMesaContext kept_ctx;
+
+/* The last 3D frame's PNG bands (draw_png.h), kept like the context: the
+ * rows that did not change since the frame before (the sky over a follow
+ * camera's horizon, most of an overview) are not compressed again.  The
+ * file is the same with it or without it, so frames stay independent.
+ * NULL until the first frame, and if there was no memory for it. */
+static DrawPngCache *kept_bands;
+
+/* The PNG through the one output writer (a temporary renamed into place,
+ * or straight through to a FIFO or "-"); nothing is left on failure. */
+static int write_png(const GLubyte *rgba, int width, int height, const char *path, char *err, size_t errlen)
+{
+    OutFile *out = outfile_open(path, err, errlen);
+    if (out == NULL) return -1;
+    if (kept_bands == NULL) kept_bands = draw_png_cache_new();
+    /* GL's rows run bottom-up: the picture's top row is the last */
+    const ptrdiff_t stride = (ptrdiff_t)width * 4;
+    const uint8_t *top = rgba + (size_t)(height - 1) * (size_t)stride;
+    if (draw_png_write(outfile_stream(out), path, top, width, height, -stride, DRAW_PNG_GL, kept_bands, err, errlen) !=
+        0) {
+        outfile_discard(out);
+        return -1;
+    }
+    return outfile_close(out, err, errlen);
+}
 
 /* The GL part: the context over `rgba`, the scene, the context let go. */
 static int render(const Render3dScene *sc, const Prep *p, GLubyte *rgba, int width, int height, const char *path,

@@ -111,6 +111,7 @@ struct Session {
     /* the world as the frames and the video frames start: drawn once each
      * (draw.h's layers), or NULL */
     DrawLayer *frame_world, *video_world;
+    DrawPngCache *frame_bands; /* the last 2D frame's PNG bands (draw_png.h), NULL before the first */
     Radio *radio;
     RobotNode *backlog;    /* nodes the radio's node table could not take yet */
     size_t nbacklog, capbacklog;
@@ -737,6 +738,8 @@ static int write_frame(Session *s)
         return -1;
     }
     frame2d(s, d, v, &s->frame_world);
+    if (s->frame_bands == NULL) s->frame_bands = s->dp->png_cache_new(); /* NULL: compressed whole */
+    s->dp->png_bands(d, s->frame_bands);
     if (s->dp->end(d, err, sizeof err) != 0) {
         set_err(s, err);
         return -1;
@@ -1013,7 +1016,11 @@ void session_free(Session *s)
     if (s->evf) fclose(s->evf);
     free(s->evmem);
     if (s->video) s->vp->free(s->video); /* not finished: its temporary goes */
-    if (s->dp) s->dp->layer_free(s->frame_world), s->dp->layer_free(s->video_world);
+    if (s->dp) {
+        s->dp->layer_free(s->frame_world);
+        s->dp->layer_free(s->video_world);
+        s->dp->png_cache_free(s->frame_bands);
+    }
     free(s->vbuf);
     free(s->v3d);
     free(s->cmds);
