@@ -68,6 +68,7 @@ struct DrawPngCache {
     bool have;      /* bands and rows are the last picture's */
     bool keep;      /* rows are kept (false for a picture alone) */
     uint8_t *rows;  /* the last picture's rows as given: width * 4 bytes each, top first */
+    uint8_t *changed; /* a flag a row: not as it was in the last picture */
     Band *bands;
     int nbands;
     uint8_t *filt;  /* one band's filtered rows */
@@ -90,6 +91,11 @@ static size_t src_bytes(int width)
 static size_t png_bytes(const Pixels *px)
 {
     return (size_t)px->width * (px->alpha ? 4 : 3);
+}
+
+static int band_end(const Pixels *px, int b)
+{
+    return (b + 1) * BAND_ROWS < px->height ? (b + 1) * BAND_ROWS : px->height;
 }
 
 /* ---- pixels --------------------------------------------------------------- */
@@ -129,19 +135,25 @@ static void png_row(const Pixels *px, int y, uint8_t *o)
     }
 }
 
-/* Every alpha byte 0xff: the words ANDed four at a time, in four
- * independent chains. */
-static bool is_opaque(const Pixels *px)
+/* Every alpha byte of row y 0xff: the words ANDed four at a time, in
+ * four independent chains. */
+static bool row_opaque(const Pixels *px, int y)
+{
+    const uint32_t *r = (const uint32_t *)(const void *)row_of(px, y);
+    uint32_t a[4] = { ~0u, ~0u, ~0u, ~0u };
+    int x = 0;
+    for (; x + 4 <= px->width; x += 4) a[0] &= r[x], a[1] &= r[x + 1], a[2] &= r[x + 2], a[3] &= r[x + 3];
+    for (; x < px->width; x++) a[0] &= r[x];
+    return ((a[0] & a[1] & a[2] & a[3]) >> 24) == 0xff;
+}
+
+/* Every row that `only` flags (every row if NULL) opaque; GL's alpha is
+ * not looked at. */
+static bool rows_opaque(const Pixels *px, const uint8_t *only)
 {
     if (px->layout == DRAW_PNG_GL) return true;
-    for (int y = 0; y < px->height; y++) {
-        const uint32_t *r = (const uint32_t *)(const void *)row_of(px, y);
-        uint32_t a[4] = { ~0u, ~0u, ~0u, ~0u };
-        int x = 0;
-        for (; x + 4 <= px->width; x += 4) a[0] &= r[x], a[1] &= r[x + 1], a[2] &= r[x + 2], a[3] &= r[x + 3];
-        for (; x < px->width; x++) a[0] &= r[x];
-        if (((a[0] & a[1] & a[2] & a[3]) >> 24) != 0xff) return false;
-    }
+    for (int y = 0; y < px->height; y++)
+        if ((only == NULL || only[y]) && !row_opaque(px, y)) return false;
     return true;
 }
 
@@ -160,10 +172,11 @@ static void forget(DrawPngCache *c)
     for (int b = 0; b < c->nbands; b++) free(c->bands[b].z);
     free(c->bands);
     free(c->rows);
+    free(c->changed);
     free(c->filt);
     free(c->line[0]);
     free(c->line[1]);
-    c->bands = NULL, c->rows = c->filt = c->line[0] = c->line[1] = NULL;
+    c->bands = NULL, c->rows = c->changed = c->filt = c->line[0] = c->line[1] = NULL;
     c->nbands = 0;
     c->have = false;
 }
@@ -177,34 +190,45 @@ void draw_png_cache_free(DrawPngCache *c)
 }
 
 /* The cache made ready for px: kept if it is of a picture of the same
- * size and kind, else emptied and sized anew.  -1: no memory. */
+ * size and layout, else emptied and sized anew (for RGBA, the larger of
+ * the two kinds).  -1: no memory. */
 static int fit(DrawPngCache *c, const Pixels *px)
 {
-    if (c->nbands > 0 && c->width == px->width && c->height == px->height && c->layout == px->layout &&
-        c->alpha == px->alpha)
-        return 0;
+    if (c->nbands > 0 && c->width == px->width && c->height == px->height && c->layout == px->layout) return 0;
     forget(c);
-    size_t filt = (size_t)BAND_ROWS * (1 + png_bytes(px));
-    c->width = px->width, c->height = px->height, c->layout = px->layout, c->alpha = px->alpha;
+    size_t line = src_bytes(px->width);
+    c->width = px->width, c->height = px->height, c->layout = px->layout;
     c->nbands = (px->height + BAND_ROWS - 1) / BAND_ROWS;
     c->bands = calloc((size_t)c->nbands, sizeof *c->bands);
-    c->filt = malloc(filt);
-    c->line[0] = malloc(png_bytes(px));
-    c->line[1] = malloc(png_bytes(px));
-    if (c->keep) c->rows = malloc(src_bytes(px->width) * (size_t)px->height);
+    c->changed = malloc((size_t)px->height);
+    c->filt = malloc((size_t)BAND_ROWS * (1 + line));
+    c->line[0] = malloc(line);
+    c->line[1] = malloc(line);
+    if (c->keep) c->rows = malloc(line * (size_t)px->height);
     if (!c->zok) c->zok = deflateInit2(&c->z, Z_LEVEL, Z_DEFLATED, -Z_WINDOW, Z_MEMLEVEL, Z_DEFAULT_STRATEGY) == Z_OK;
-    if (c->bands && c->filt && c->line[0] && c->line[1] && (c->rows || !c->keep) && c->zok) return 0;
+    if (c->bands && c->changed && c->filt && c->line[0] && c->line[1] && (c->rows || !c->keep) && c->zok) return 0;
     forget(c);
     return -1;
 }
 
-/* Rows [y0, y1) as they were in the last picture. */
-static bool rows_same(const DrawPngCache *c, const Pixels *px, int y0, int y1)
+/* Which rows are not as they were in the last picture (all of them if
+ * there was none to compare with). */
+static void find_changes(DrawPngCache *c, const Pixels *px)
 {
     size_t n = src_bytes(px->width);
-    for (int y = y0; y < y1; y++)
-        if (memcmp(c->rows + (size_t)y * n, row_of(px, y), n) != 0) return false;
-    return true;
+    for (int y = 0; y < px->height; y++)
+        c->changed[y] = !c->have || memcmp(c->rows + (size_t)y * n, row_of(px, y), n) != 0;
+}
+
+/* Whether the picture has transparent pixels: the rows that did not
+ * change are as opaque as they were, so after an opaque picture only the
+ * changed ones are looked at.  A change of kind changes every row's
+ * bytes in the PNG: nothing is kept. */
+static void find_kind(DrawPngCache *c, Pixels *px)
+{
+    px->alpha = !rows_opaque(px, c->have && !c->alpha ? c->changed : NULL);
+    if (c->have && px->alpha != c->alpha) memset(c->changed, 1, (size_t)px->height);
+    c->alpha = px->alpha;
 }
 
 /* A band is compressed again if one of its rows, or the row above them
@@ -212,46 +236,68 @@ static bool rows_same(const DrawPngCache *c, const Pixels *px, int y0, int y1)
 static void mark_dirty(DrawPngCache *c, const Pixels *px)
 {
     for (int b = 0; b < c->nbands; b++) {
-        int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS < px->height ? y0 + BAND_ROWS : px->height;
-        c->bands[b].dirty = !c->have || !rows_same(c, px, y0 > 0 ? y0 - 1 : 0, y1);
+        int y = b * BAND_ROWS > 0 ? b * BAND_ROWS - 1 : 0, y1 = band_end(px, b);
+        while (y < y1 && !c->changed[y]) y++;
+        c->bands[b].dirty = y < y1;
     }
 }
 
-/* The dirty bands' rows kept for the next picture (the others are the
- * same already). */
+/* The changed rows kept for the next picture. */
 static void keep_rows(DrawPngCache *c, const Pixels *px)
 {
     size_t n = src_bytes(px->width);
-    for (int b = 0; b < c->nbands; b++) {
-        if (!c->bands[b].dirty) continue;
-        int y1 = (b + 1) * BAND_ROWS < px->height ? (b + 1) * BAND_ROWS : px->height;
-        for (int y = b * BAND_ROWS; y < y1; y++) memcpy(c->rows + (size_t)y * n, row_of(px, y), n);
-    }
+    for (int y = 0; y < px->height; y++)
+        if (c->changed[y]) memcpy(c->rows + (size_t)y * n, row_of(px, y), n);
     c->have = true;
 }
 
 /* ---- compressing ---------------------------------------------------------- */
 
-/* Band b's rows filtered ("up"; the first row of the picture "none") into
- * c->filt; their count of bytes. */
-static size_t filter_band(DrawPngCache *c, const Pixels *px, int b)
+/* Row y filtered by the row above ("up") into o, for an opaque picture:
+ * straight from the words, the difference of each byte of R, G, B. */
+static void filter_up(const Pixels *px, int y, uint8_t *o)
+{
+    const uint8_t *s = row_of(px, y), *a = row_of(px, y - 1);
+    if (px->layout == DRAW_PNG_GL) {
+        for (int x = 0; x < px->width; x++, s += 4, a += 4, o += 3)
+            o[0] = (uint8_t)(s[0] - a[0]), o[1] = (uint8_t)(s[1] - a[1]), o[2] = (uint8_t)(s[2] - a[2]);
+        return;
+    }
+    for (int x = 0; x < px->width; x++, s += 4, a += 4, o += 3) {
+        uint32_t p, q; /* native words: A, R, G, B from the top byte down */
+        memcpy(&p, s, 4);
+        memcpy(&q, a, 4);
+        o[0] = (uint8_t)((p >> 16) - (q >> 16)), o[1] = (uint8_t)((p >> 8) - (q >> 8)), o[2] = (uint8_t)(p - q);
+    }
+}
+
+/* Row y, filtered, into o (its filter byte first): "up", but for the
+ * picture's first row ("none").  The RGBA rows are unpremultiplied into
+ * c->line first (the row above kept from the last call: rows go in
+ * order within a band). */
+static void filter_row(DrawPngCache *c, const Pixels *px, int y, uint8_t *o)
 {
     size_t n = png_bytes(px);
-    int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS < px->height ? y0 + BAND_ROWS : px->height;
-    uint8_t *above = c->line[0], *cur = c->line[1], *o = c->filt;
-    if (y0 > 0) png_row(px, y0 - 1, above);
-    for (int y = y0; y < y1; y++, o += 1 + n) {
-        png_row(px, y, cur);
-        if (y == 0) {
-            o[0] = 0;
-            memcpy(o + 1, cur, n);
-        } else {
-            o[0] = 2;
-            for (size_t i = 0; i < n; i++) o[1 + i] = (uint8_t)(cur[i] - above[i]);
-        }
-        uint8_t *t = above;
-        above = cur, cur = t;
+    o[0] = y == 0 ? 0 : 2;
+    if (!px->alpha && y > 0) {
+        filter_up(px, y, o + 1);
+        return;
     }
+    uint8_t *cur = c->line[y & 1], *above = c->line[(y + 1) & 1];
+    png_row(px, y, cur);
+    if (y == 0) {
+        memcpy(o + 1, cur, n);
+        return;
+    }
+    if (y % BAND_ROWS == 0) png_row(px, y - 1, above);
+    for (size_t i = 0; i < n; i++) o[1 + i] = (uint8_t)(cur[i] - above[i]);
+}
+
+/* Band b's rows filtered into c->filt; their count of bytes. */
+static size_t filter_band(DrawPngCache *c, const Pixels *px, int b)
+{
+    uint8_t *o = c->filt;
+    for (int y = b * BAND_ROWS; y < band_end(px, b); y++, o += 1 + png_bytes(px)) filter_row(c, px, y, o);
     return (size_t)(o - c->filt);
 }
 
@@ -346,9 +392,11 @@ static void write_file(FILE *f, const DrawPngCache *c)
 
 /* ---- writing -------------------------------------------------------------- */
 
-static int write_cached(FILE *f, DrawPngCache *c, const Pixels *px, const char **why)
+static int write_cached(FILE *f, DrawPngCache *c, Pixels *px, const char **why)
 {
     if (fit(c, px) != 0) return *why = "out of memory", -1;
+    find_changes(c, px);
+    find_kind(c, px);
     mark_dirty(c, px);
     if (compress_dirty(c, px, why) != 0) return -1;
     write_file(f, c);
@@ -360,7 +408,6 @@ int draw_png_write(FILE *f, const char *name, const uint8_t *top, int width, int
                    DrawPngLayout layout, DrawPngCache *cache, char *err, size_t errlen)
 {
     Pixels px = { top, stride, width, height, layout, false };
-    px.alpha = !is_opaque(&px);
     DrawPngCache *c = cache ? cache : draw_png_cache_new();
     const char *why = "out of memory";
     int rc = -1;
