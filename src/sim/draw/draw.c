@@ -42,6 +42,8 @@ struct Draw {
     OutFile *out;
     bool own;           /* draw_begin opened out: draw_end commits it */
     DrawPngCache *bands; /* the PNG's bands of the picture before, or NULL */
+    uint8_t *pixels;     /* an image's own memory (see image_surface) */
+    bool blank;          /* not yet painted white (see cr_of) */
 };
 
 static void px(const Draw *d, double x, double y, double *ox, double *oy)
@@ -119,14 +121,49 @@ int draw_check(const char *path, DrawView view, char *err, size_t errlen)
     return check(path, view, &fmt, &w, &h, err, errlen);
 }
 
-/* A new surface made ready to draw on: white, round caps and joins. */
+/* An image surface over memory of the Draw's own, from malloc: cairo's
+ * own image surface is calloc'ed, its zeroing (or, fresh from the
+ * system, its pages' faults) a tenth of a frame's time, and every pixel
+ * is painted white at once anyway (ready). */
+static cairo_surface_t *image_surface(Draw *d)
+{
+    int stride = cairo_format_stride_for_width(CAIRO_FORMAT_ARGB32, d->w);
+    if (stride > 0) d->pixels = malloc((size_t)stride * (size_t)d->h);
+    if (d->pixels == NULL) return cairo_image_surface_create(CAIRO_FORMAT_ARGB32, d->w, d->h); /* its own error */
+    return cairo_image_surface_create_for_data(d->pixels, CAIRO_FORMAT_ARGB32, d->w, d->h, stride);
+}
+
+/* The white ground (painted as the source, so the memory under it is
+ * never read). */
+static void ground(Draw *d)
+{
+    cairo_set_source_rgb(d->cr, 1, 1, 1);
+    cairo_set_operator(d->cr, CAIRO_OPERATOR_SOURCE);
+    cairo_paint(d->cr);
+    cairo_set_operator(d->cr, CAIRO_OPERATOR_OVER);
+    d->blank = false;
+}
+
+/* The context to draw with: every use goes through here, so an image
+ * gets its white ground before anything is drawn on it or read from it,
+ * and not at all if a layer (draw_layer_restore) covers it first: a run's
+ * frames all start from one, and painting white under it was a twentieth
+ * of a frame's time. */
+static cairo_t *cr_of(Draw *d)
+{
+    if (d->blank) ground(d);
+    return d->cr;
+}
+
+/* A new surface made ready to draw on: round caps and joins, and white
+ * (an image's at its first use). */
 static Draw *ready(Draw *d)
 {
     d->cr = cairo_create(d->surface);
-    cairo_set_source_rgb(d->cr, 1, 1, 1);
-    cairo_paint(d->cr);
     cairo_set_line_cap(d->cr, CAIRO_LINE_CAP_ROUND);
     cairo_set_line_join(d->cr, CAIRO_LINE_JOIN_ROUND);
+    d->blank = true;
+    if (d->fmt != FMT_PNG) ground(d); /* a vector picture's first thing, as it always was */
     return d;
 }
 
@@ -147,7 +184,7 @@ Draw *draw_begin_into(OutFile *out, const char *name, DrawView view, char *err, 
     d->h = h;
     d->out = out;
     FILE *f = outfile_stream(out);
-    if (fmt == FMT_PNG) d->surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, d->w, d->h);
+    if (fmt == FMT_PNG) d->surface = image_surface(d);
     else if (fmt == FMT_SVG) d->surface = cairo_svg_surface_create_for_stream(to_stream, f, d->w, d->h);
     else d->surface = cairo_pdf_surface_create_for_stream(to_stream, f, d->w, d->h);
     if (cairo_surface_status(d->surface) != CAIRO_STATUS_SUCCESS) {
@@ -169,7 +206,7 @@ Draw *draw_begin_image(DrawView view, char *err, size_t errlen)
         return NULL;
     }
     *d = (Draw){ .fmt = FMT_PNG, .view = view, .s = view.scale / 100.0, .w = w, .h = h };
-    d->surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+    d->surface = image_surface(d);
     if (cairo_surface_status(d->surface) != CAIRO_STATUS_SUCCESS) {
         snprintf(err, errlen, "a picture of %d x %d: %s", w, h, cairo_status_to_string(cairo_surface_status(d->surface)));
         draw_abort(d);
@@ -180,6 +217,7 @@ Draw *draw_begin_image(DrawView view, char *err, size_t errlen)
 
 const uint8_t *draw_pixels(Draw *d, int *stride)
 {
+    (void)cr_of(d); /* the ground, if nothing was drawn */
     cairo_surface_flush(d->surface);
     *stride = cairo_image_surface_get_stride(d->surface);
     return cairo_image_surface_get_data(d->surface);
@@ -203,6 +241,7 @@ static void release(Draw *d)
 {
     if (d->cr) cairo_destroy(d->cr);
     if (d->surface) cairo_surface_destroy(d->surface);
+    free(d->pixels); /* after the surface over it */
     free(d);
 }
 
@@ -276,6 +315,7 @@ int draw_layer_restore(Draw *d, const DrawLayer *l)
     if (cairo_image_surface_get_stride(d->surface) != l->stride) return -1;
     memcpy(cairo_image_surface_get_data(d->surface), l->px, (size_t)l->stride * (size_t)l->h);
     cairo_surface_mark_dirty(d->surface);
+    d->blank = false; /* every pixel is the layer's */
     return 0;
 }
 
@@ -293,7 +333,7 @@ void draw_size(const Draw *d, int *w, int *h)
 
 void draw_grid(Draw *d, double step)
 {
-    cairo_t *cr = d->cr;
+    cairo_t *cr = cr_of(d);
     if (!(step > 0) || (d->view.x1 - d->view.x0) / step > 2000) return;
     cairo_save(cr);
     cairo_set_font_size(cr, 10);
@@ -337,7 +377,7 @@ static uint32_t lighten(uint32_t c, double f)
 
 void draw_world(Draw *d, const MapWorld *w)
 {
-    cairo_t *cr = d->cr;
+    cairo_t *cr = cr_of(d);
     for (size_t i = 0; i < w->ntri; i++) {
         const MapTri *t = &w->tris[i];
         double x, y;
@@ -369,20 +409,20 @@ void draw_segment(Draw *d, double x1, double y1, double x2, double y2, uint32_t 
     double ax, ay, bx, by;
     px(d, x1, y1, &ax, &ay);
     px(d, x2, y2, &bx, &by);
-    cairo_move_to(d->cr, ax, ay);
-    cairo_line_to(d->cr, bx, by);
-    set_color(d->cr, color, 1);
-    cairo_set_line_width(d->cr, width_px);
-    cairo_stroke(d->cr);
+    cairo_move_to(cr_of(d), ax, ay);
+    cairo_line_to(cr_of(d), bx, by);
+    set_color(cr_of(d), color, 1);
+    cairo_set_line_width(cr_of(d), width_px);
+    cairo_stroke(cr_of(d));
 }
 
 void draw_dot(Draw *d, double x, double y, double radius_px, uint32_t color)
 {
     double cx, cy;
     px(d, x, y, &cx, &cy);
-    cairo_arc(d->cr, cx, cy, radius_px, 0, 2 * M_PI);
-    set_color(d->cr, color, 1);
-    cairo_fill(d->cr);
+    cairo_arc(cr_of(d), cx, cy, radius_px, 0, 2 * M_PI);
+    set_color(cr_of(d), color, 1);
+    cairo_fill(cr_of(d));
 }
 
 static void path_points(Draw *d, const double *xy, size_t n)
@@ -390,8 +430,8 @@ static void path_points(Draw *d, const double *xy, size_t n)
     for (size_t i = 0; i < n; i++) {
         double x, y;
         px(d, xy[2 * i], xy[2 * i + 1], &x, &y);
-        if (i == 0) cairo_move_to(d->cr, x, y);
-        else cairo_line_to(d->cr, x, y);
+        if (i == 0) cairo_move_to(cr_of(d), x, y);
+        else cairo_line_to(cr_of(d), x, y);
     }
 }
 
@@ -399,18 +439,18 @@ void draw_polygon(Draw *d, const double *xy, size_t n, uint32_t color, double al
 {
     if (n < 3) return;
     path_points(d, xy, n);
-    cairo_close_path(d->cr);
-    set_color(d->cr, color, alpha);
-    cairo_fill(d->cr);
+    cairo_close_path(cr_of(d));
+    set_color(cr_of(d), color, alpha);
+    cairo_fill(cr_of(d));
 }
 
 void draw_polyline(Draw *d, const double *xy, size_t n, uint32_t color, double width_px)
 {
     if (n < 2) return;
     path_points(d, xy, n);
-    set_color(d->cr, color, 1);
-    cairo_set_line_width(d->cr, width_px);
-    cairo_stroke(d->cr);
+    set_color(cr_of(d), color, 1);
+    cairo_set_line_width(cr_of(d), width_px);
+    cairo_stroke(cr_of(d));
 }
 
 void draw_robot(Draw *d, const MapWorld *model, double x, double y, double heading, uint32_t color)
@@ -429,25 +469,25 @@ void draw_pose(Draw *d, double x, double y, double heading, uint32_t color)
     double cx, cy;
     px(d, x, y, &cx, &cy);
     double r = 15 * d->s < 5 ? 5 : 15 * d->s;
-    cairo_arc(d->cr, cx, cy, r, 0, 2 * M_PI);
-    set_color(d->cr, color, 1);
-    cairo_set_line_width(d->cr, 1.5);
-    cairo_stroke(d->cr);
+    cairo_arc(cr_of(d), cx, cy, r, 0, 2 * M_PI);
+    set_color(cr_of(d), color, 1);
+    cairo_set_line_width(cr_of(d), 1.5);
+    cairo_stroke(cr_of(d));
     double a = heading * M_PI / 180;
-    cairo_move_to(d->cr, cx, cy);
-    cairo_line_to(d->cr, cx + 2 * r * cos(a), cy - 2 * r * sin(a));
-    cairo_stroke(d->cr);
+    cairo_move_to(cr_of(d), cx, cy);
+    cairo_line_to(cr_of(d), cx + 2 * r * cos(a), cy - 2 * r * sin(a));
+    cairo_stroke(cr_of(d));
 }
 
 void draw_text(Draw *d, double x, double y, double size, const char *text)
 {
-    cairo_save(d->cr);
-    cairo_set_font_size(d->cr, size);
-    cairo_set_source_rgb(d->cr, 0.1, 0.1, 0.1);
-    cairo_move_to(d->cr, x, y);
-    cairo_show_text(d->cr, text);
-    cairo_new_path(d->cr); /* show_text leaves a current point behind */
-    cairo_restore(d->cr);
+    cairo_save(cr_of(d));
+    cairo_set_font_size(cr_of(d), size);
+    cairo_set_source_rgb(cr_of(d), 0.1, 0.1, 0.1);
+    cairo_move_to(cr_of(d), x, y);
+    cairo_show_text(cr_of(d), text);
+    cairo_new_path(cr_of(d)); /* show_text leaves a current point behind */
+    cairo_restore(cr_of(d));
 }
 
 /* ---- the graph ----------------------------------------------------------------- */
@@ -494,7 +534,7 @@ static void arrow(cairo_t *cr, double x, double y, double ux, double uy, double 
 
 static void draw_node(Draw *d, const RobotNode *n, DrawFrame f, bool label)
 {
-    cairo_t *cr = d->cr;
+    cairo_t *cr = cr_of(d);
     double wx, wy, x, y;
     cairo_new_path(cr);
     graph_point(f, n, &wx, &wy);
@@ -540,7 +580,7 @@ static void draw_node(Draw *d, const RobotNode *n, DrawFrame f, bool label)
 
 void draw_graph(Draw *d, const RobotNode *nodes, size_t n, DrawFrame f, bool labels)
 {
-    cairo_t *cr = d->cr;
+    cairo_t *cr = cr_of(d);
     cairo_set_line_width(cr, 1.0);
     set_color(cr, 0x7a7a7a, 1);
     for (size_t i = 0; i < n; i++) {
@@ -600,10 +640,10 @@ void draw_lcd(Draw *d, const uint8_t *fb, int px, int py, int scale)
     cairo_surface_t *img = lcd_surface(fb);
     if (cairo_surface_status(img) == CAIRO_STATUS_SUCCESS) {
         /* a dark bezel, so the panel reads as a display and not as map */
-        set_color(d->cr, 0x303830, 1);
-        cairo_rectangle(d->cr, px - 4, py - 4, DRAW_LCD_W * scale + 8, DRAW_LCD_H * scale + 8);
-        cairo_fill(d->cr);
-        lcd_paint(d->cr, img, px, py, scale);
+        set_color(cr_of(d), 0x303830, 1);
+        cairo_rectangle(cr_of(d), px - 4, py - 4, DRAW_LCD_W * scale + 8, DRAW_LCD_H * scale + 8);
+        cairo_fill(cr_of(d));
+        lcd_paint(cr_of(d), img, px, py, scale);
     }
     cairo_surface_destroy(img);
 }
@@ -617,7 +657,7 @@ static int lcd_into(Draw *d, const char *name, const uint8_t *fb, int scale, cha
         draw_abort(d);
         return -1;
     }
-    lcd_paint(d->cr, img, 0, 0, scale);
+    lcd_paint(cr_of(d), img, 0, 0, scale);
     cairo_surface_destroy(img);
     return draw_end(d, err, errlen);
 }
