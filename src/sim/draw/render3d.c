@@ -529,6 +529,23 @@ static OSMesaContext kept_ctx;
  * NULL until the first frame, and if there was no memory for it. */
 static DrawPngCache *kept_bands;
 
+/* The frame's buffer, kept too and grown when a frame is larger: a new
+ * one each frame (2 MB at 800 x 600) came fresh from the system, its
+ * pages faulted in anew.  NULL: no memory. */
+static GLubyte *kept_rgba;
+static size_t kept_rgba_size;
+
+static GLubyte *frame_buffer(int width, int height)
+{
+    size_t n = (size_t)width * (size_t)height * 4;
+    if (n > kept_rgba_size) {
+        free(kept_rgba);
+        kept_rgba = malloc(n);
+        kept_rgba_size = kept_rgba ? n : 0;
+    }
+    return kept_rgba;
+}
+
 /* The PNG through the one output writer (a temporary renamed into place,
  * or straight through to a FIFO or "-"); nothing is left on failure. */
 static int write_png(const GLubyte *rgba, int width, int height, const char *path, char *err, size_t errlen)
@@ -610,7 +627,7 @@ int render3d_png(const Render3dScene *sc, int width, int height, const char *pat
     }
     Prep p = { 0 };
     scene_bounds(sc, &p);
-    GLubyte *rgba = malloc((size_t)width * (size_t)height * 4);
+    GLubyte *rgba = frame_buffer(width, height);
     int rc = -1;
     if (rgba == NULL || prep_wedge(sc, &p) != 0 || prep_lid(sc, &p) != 0) {
         snprintf(err, errlen, "%s: out of memory", path);
@@ -620,7 +637,6 @@ int render3d_png(const Render3dScene *sc, int width, int height, const char *pat
     if (render(sc, &p, rgba, width, height, path, err, errlen) != 0) goto done;
     rc = write_png(rgba, width, height, path, err, errlen);
 done:
-    free(rgba);
     free(p.wedge);
     free(p.lid);
     return rc;
