@@ -120,6 +120,7 @@ typedef struct Mapper {
     uint8_t rescans;        /* junctions scanned again at the last decision node's place */
     int16_t peek_in;        /* cm gone into a room before probing on */
     bool probe_both;        /* ... between walls both sides (else along the wall followed) */
+    bool peek_other;        /* on the way in, the other side sensor saw something (a doorway's jamb) */
     uint8_t blind;          /* seeks straight on in a row past a wall the scan heard but the IR lost */
     int32_t back_mdeg;      /* turned towards that wall to seek it, mdeg */
     uint16_t entry;         /* retreating: the decision node a small cycle was entered from */
@@ -1311,6 +1312,36 @@ static int16_t walls_apart(void)
     return (int16_t)(l + rt + 2 * IR_DIAG_Y);
 }
 
+/* The robot faces along the building's grid (within GRID_SNAP): a
+ * hallway's turn is square to it, a look in at a slant is none. */
+static bool on_grid(void)
+{
+    int32_t grid;
+    if (!ai_odo_grid(&grid)) return false;
+    int32_t m = ai_norm(ai_odo_heading() - grid) % 90000;
+    if (m < 0) m += 90000;
+    return m <= GRID_SNAP || m >= 90000 - GRID_SNAP;
+}
+
+/* Looked into, no room: the junction's way this side is a hallway. */
+static void peek_way_on(void)
+{
+    AiNode *d = ai_graph_node(mp.decision);
+    if (d) {
+        d->path[ai_odo_dir()] = ROBOT_PATH_HALLWAY;
+        ai_graph_touch(mp.decision);
+    }
+}
+
+/* ... and the loop's way on, along the wall followed. */
+static void peek_hallway(void)
+{
+    peek_way_on();
+    mp.straight = false;
+    if (ai_ir_wall(mp.side)) follow();
+    else seek(ai_param(P_SEEK_MAX));
+}
+
 static void peek_step(void)
 {
     MoveResult r;
@@ -1318,9 +1349,11 @@ static void peek_step(void)
     case MS_PEEK_TURN:
         if (ai_motion_turn_step() != MOVE_DONE) return;
         ai_room_enter_start(ai_param(P_PEEK));
+        mp.peek_other = false;
         mp.state = MS_PEEK_IN;
         return;
     case MS_PEEK_IN:
+        if (ai_ir_seen(mp.side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT) != IR_NONE) mp.peek_other = true;
         r = ai_room_enter_step();
         if (r == MOVE_RUNNING) return;
         /* a look round from in there: a room, or a narrow hallway whose
@@ -1347,6 +1380,24 @@ static void peek_step(void)
          * rooms) */
         bool along = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT] == SNR_WALL && ai_ir_wall(mp.side) &&
                      k[SNR_FORWARD] == SNR_HALLWAY;
+        /* or the wall followed goes on beside the robot into a corner
+         * ahead while the other side is open, to the scan (a hallway)
+         * and to the side sensor, now and on the way in (no doorway's
+         * jamb), the robot square to the grid: the inside of a wide
+         * hallway's turn (round the reflex corner under a block's
+         * overhang), not a room's */
+        bool corner = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT] == SNR_WALL && ai_ir_wall(mp.side) &&
+                      k[SNR_FORWARD] == SNR_WALL && k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT] == SNR_HALLWAY &&
+                      walls_apart() == INT16_MAX && !mp.peek_other && on_grid();
+        if (corner) {
+            AI_SAY3("corner", ai_odo_heading(), 0, 0); /* the look found a hallway's turn */
+            /* a junction where it stands, its way on round to the open
+             * side as from any: following on into the corner instead
+             * drove the robot into the jamb of a doorway in its far wall */
+            peek_way_on();
+            decide();
+            return;
+        }
         if (narrow || along) {
             /* a hallway if the walls go on */
             mp.peek_in = ai_room_entered();
@@ -1370,16 +1421,8 @@ static void peek_step(void)
             return;
         }
         if (r == MOVE_RUNNING) return;
-        /* the walls went on: no room but a narrow hallway - the loop's
-         * way on, along the wall followed */
-        AiNode *d = ai_graph_node(mp.decision);
-        if (d) {
-            d->path[ai_odo_dir()] = ROBOT_PATH_HALLWAY;
-            ai_graph_touch(mp.decision);
-        }
-        mp.straight = false;
-        if (ai_ir_wall(mp.side)) follow();
-        else seek(ai_param(P_SEEK_MAX));
+        /* the walls went on: no room but a narrow hallway */
+        peek_hallway();
         return;
     }
 

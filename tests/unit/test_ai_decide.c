@@ -292,6 +292,86 @@ static void test_peek_stops_short(void **state)
     assert_int_equal(room->type, ROBOT_NODE_UNKNOWN);
 }
 
+/* The way on round a block's corner into a wide hallway, whose end the
+ * scan at the corner heard as a room's back: looked into, the wall
+ * followed goes on beside the robot into a corner ahead, and the other
+ * side is open, seen by neither the scan nor the side sensor.  That is
+ * the hallway turning: a junction where the robot stands, and round to
+ * the other side as from any.  With something beside it on the other
+ * side (a door's leaf inside a room), or a jamb beside it on the way in
+ * (a doorway), it is a room as before; so it is where the building's
+ * grid is not known, or the robot stands at a slant to it. */
+static void peek_corner(uint8_t other_ir, bool grid, bool jamb)
+{
+    to_scan(ROBOT_SIDE_RIGHT);
+    /* the building's grid, as 3 m of straight wall along it would give */
+    int32_t axis;
+    for (int i = 0; grid && i < 300; i++) (void)ai_odo_grid_wall(0, 10, &axis);
+    mock.kinds[SNR_RIGHT] = U;
+    mock.kinds[SNR_FORWARD] = H;
+    mock.kinds[SNR_LEFT] = W;
+    int in = 0;
+    for (int i = 0; i < 1200 && mock.n_turn < 2; i++) {
+        if (mock.n_turn == 1 && !mock.mv_blocking) {
+            mock.ir[MOCK_IR_RIGHT] = 40;       /* the block's next face */
+            /* a doorway's jamb beside the robot as it goes in */
+            mock.ir[MOCK_IR_LEFT] = jamb && in++ < 8 ? 30 : other_ir;
+            mock.kinds[SNR_RIGHT] = W;
+            mock.kinds[SNR_FORWARD] = W;      /* the hallway's end, metres off */
+            mock.kinds[SNR_LEFT] = H;
+        }
+        map_tick();
+    }
+    for (int i = 0; i < 40 && mock.mv_blocking; i++) map_tick();
+    ai_test_flush();
+}
+
+static void test_peek_corner(void **state)
+{
+    (void)state;
+    peek_corner(IR_NONE, true, false);
+    assert_int_equal(mock.n_scan, 2);            /* the look from inside */
+    assert_int_equal(mock.n_turn, 2);
+    assert_int_equal(mock.last_turn, 19);        /* round to the other side, not back out */
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_E);
+    assert_int_equal(ai_test_sent(ROBOT_NODE_UNKNOWN, 0), -1);
+    const RobotNode *dec = mock_node(0), *turn = mock_node(1);
+    assert_non_null(dec);
+    assert_non_null(turn);
+    assert_int_equal(dec->type, ROBOT_NODE_DECISION);
+    assert_int_equal(turn->type, ROBOT_NODE_DECISION);
+    assert_int_equal(dec->link[ROBOT_DIR_S], 1);
+    assert_int_equal(turn->link[ROBOT_DIR_N], 0);
+    assert_in_range(dec->y - turn->y, 80, 92);   /* where the look was taken */
+    assert_int_equal(turn->path[ROBOT_DIR_E], ROBOT_PATH_HALLWAY);
+    assert_int_equal(turn->path[ROBOT_DIR_W], ROBOT_PATH_WALL);
+}
+
+static void test_peek_corner_room(void **state)
+{
+    (void)state;
+    peek_corner(50, true, false);
+    assert_int_equal(mock.last_turn, 19); /* out again and back to the way on */
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_E);
+    assert_true(ai_test_sent(ROBOT_NODE_UNKNOWN, 0) >= 0);
+}
+
+static void test_peek_corner_doorway(void **state)
+{
+    (void)state;
+    peek_corner(IR_NONE, true, true);
+    assert_true(ai_test_sent(ROBOT_NODE_UNKNOWN, 0) >= 0);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_E);
+}
+
+static void test_peek_corner_off_grid(void **state)
+{
+    (void)state;
+    peek_corner(IR_NONE, false, false);
+    assert_true(ai_test_sent(ROBOT_NODE_UNKNOWN, 0) >= 0);
+    assert_int_equal(ai_odo_dir(), ROBOT_DIR_E);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -300,6 +380,10 @@ int main(void)
         cmocka_unit_test_setup(test_dead_end_twin, setup),
         cmocka_unit_test_setup(test_peek_room, setup),
         cmocka_unit_test_setup(test_peek_stops_short, setup),
+        cmocka_unit_test_setup(test_peek_corner, setup),
+        cmocka_unit_test_setup(test_peek_corner_room, setup),
+        cmocka_unit_test_setup(test_peek_corner_doorway, setup),
+        cmocka_unit_test_setup(test_peek_corner_off_grid, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
