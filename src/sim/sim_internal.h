@@ -229,6 +229,10 @@ void sim_sonar_start_scan(Sim *s);
 void sim_sonar_reset(Sim *s);
 /* Range of one ping from (x, y) along dir_deg: cm, or 0 for no echo. */
 double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy);
+/* The nearest echo's exact range (INFINITY: none) from (x, y) facing
+ * dir_deg, without noise: by the ping's band search, or (every) from every
+ * segment of the world at once, the reference the search must equal. */
+double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every);
 
 /* small geometry shared by the modules */
 double sim_collide_seg_point_dist(double ax, double ay, double bx, double by, double px, double py);

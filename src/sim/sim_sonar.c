@@ -22,7 +22,10 @@
  * beam's edge and with range; the nearest echo above the threshold is the
  * reading, with range noise.  The beam is searched in distance bands (1.5,
  * 4 m, then the rest) through the quad tree, stopping at the first band
- * holding an echo, since no farther segment can echo nearer.
+ * holding an echo, since no farther segment can echo nearer; a band's
+ * candidates are the segments of the leaves it crosses, gathered a row of
+ * leaves at a time (not the leaves under its bounding box, two to four
+ * times as many for a diagonal beam), each leaf once a ping.
  *
  * Cost: the reading is the nearest echo that is strong enough and in
  * sight, whatever order the echoes are met in.  So each segment first
@@ -257,13 +260,14 @@ static void echo_segment(Ping *p, uint32_t id)
 }
 
 /* A mirror-like wall on the axis may bounce the sound to one that faces
- * it: a late echo. */
-static void late_echo(Ping *p)
+ * it: a late echo.  The axis ray looks for the first wall within reach
+ * (the beam's range). */
+static void late_echo(Ping *p, double reach)
 {
     Sim *s = p->s;
     double crit = s->r->sonar.critical * SIM_RAD, range = s->r->beam_range;
     QtHit h1, h2;
-    if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, range, &h1)) return;
+    if (!qt_ray(s->qt, p->ox, p->oy, p->c, p->sn, reach, &h1)) return;
     const MapSeg *g = &s->w->segs[h1.seg];
     double nx = -(g->y2 - g->y1), ny = g->x2 - g->x1, nl = length(nx, ny);
     nx /= nl, ny /= nl;
@@ -281,13 +285,13 @@ static void late_echo(Ping *p)
     if (r >= p->min && r < p->best && S1 * S2 * LATE_GAIN * range_gain(s, r) >= p->threshold) p->best = r;
 }
 
-/* The world bounding box of the beam cut at x <= xe (transducer frame). */
-static void band_box(const Ping *p, const Sim *s, double xe, double box[4])
+/* The beam cut at x <= xe (transducer frame), in the world: out gets its
+ * vertices in order (at most one more than the beam's), the count is
+ * returned. */
+static size_t band_poly(const Ping *p, const Sim *s, double xe, double *out)
 {
     const double *b = s->r->beam;
-    size_t n = s->r->nbeam;
-    box[0] = box[1] = INFINITY;
-    box[2] = box[3] = -INFINITY;
+    size_t n = s->r->nbeam, m = 0;
     for (size_t i = 0; i < n; i++) {
         size_t j = (i + 1) % n;
         double ax = b[2 * i], ay = b[2 * i + 1], bx = b[2 * j], by = b[2 * j + 1];
@@ -298,12 +302,154 @@ static void band_box(const Ping *p, const Sim *s, double xe, double box[4])
             double f = (xe - ax) / (bx - ax);
             pts[k++] = xe, pts[k++] = ay + f * (by - ay);
         }
-        for (int q = 0; q < k; q += 2) {
-            double wx = p->ox + p->c * pts[q] - p->sn * pts[q + 1], wy = p->oy + p->sn * pts[q] + p->c * pts[q + 1];
-            box[0] = fmin(box[0], wx), box[1] = fmin(box[1], wy);
-            box[2] = fmax(box[2], wx), box[3] = fmax(box[3], wy);
+        for (int q = 0; q < k; q += 2, m++) {
+            out[2 * m] = p->ox + p->c * pts[q] - p->sn * pts[q + 1];
+            out[2 * m + 1] = p->oy + p->sn * pts[q] + p->c * pts[q + 1];
         }
     }
+    return m;
+}
+
+/* ---- the candidates: the leaves under the beam, row by row ------------------ */
+
+/* A band's candidates are the segments of the leaves its part of the beam
+ * crosses.  The bounding box of that part held two to four times as many
+ * leaves as the thin beam crosses when it runs diagonally, each leaf's
+ * segments gathered and each segment marked seen again in every wider
+ * band.  So the beam is covered a row of leaves at a time: in each row,
+ * the columns from the band's leftmost point in that row to its rightmost
+ * (its vertices there and its edges' crossings of the row's sides, with
+ * COVER_MARGIN, far beyond any rounding of those points, so a leaf the
+ * beam touches is never missed), and of those only the columns no
+ * narrower band of the same ping took already.  A beam over more than
+ * COVER_ROWS rows (a tree of small leaves) takes the band's box instead. */
+#define COVER_ROWS 64
+#define COVER_MARGIN 1e-3
+
+typedef struct Cover {
+    double leaf, inv;           /* the leaves' side, cm, and its inverse */
+    int32_t cells;              /* leaves along a side */
+    int32_t r0, nrow;           /* the whole beam's rows (nrow 0: boxes instead) */
+    int32_t lo[COVER_ROWS], hi[COVER_ROWS]; /* each row's columns taken so far (lo > hi: none) */
+} Cover;
+
+/* The leaf column (row) of coordinate v, clamped to the grid.  Rounding
+ * may put v a cell off at a cell's side: callers ask for v - COVER_MARGIN
+ * and v + COVER_MARGIN. */
+static int32_t cover_cell(const Cover *c, double v)
+{
+    double q = v * c->inv;
+    if (!(q >= 0)) return 0;
+    return q >= c->cells ? c->cells - 1 : (int32_t)q;
+}
+
+static double min2(double a, double b) { return b < a ? b : a; }
+static double max2(double a, double b) { return b > a ? b : a; }
+
+/* The rows the beam (its world outline) spans. */
+static void cover_init(Cover *c, const Sim *s, const Ping *p)
+{
+    c->cells = (int32_t)1 << qt_depth(s->qt);
+    c->leaf = qt_extent(s->qt) / c->cells;
+    c->inv = c->cells / qt_extent(s->qt);
+    double y0 = INFINITY, y1 = -INFINITY;
+    for (size_t i = 0; i < p->n; i++) y0 = min2(y0, p->poly[2 * i + 1]), y1 = max2(y1, p->poly[2 * i + 1]);
+    c->r0 = cover_cell(c, y0 - COVER_MARGIN);
+    int32_t r1 = cover_cell(c, y1 + COVER_MARGIN);
+    c->nrow = r1 - c->r0 + 1 <= COVER_ROWS ? r1 - c->r0 + 1 : 0;
+    for (int32_t r = 0; r < c->nrow; r++) c->lo[r] = 1, c->hi[r] = 0;
+}
+
+/* A band's x extent in each row, rows ra .. ra + n - 1 (rounding may
+ * take a band's cut a row beyond the whole beam's). */
+#define BAND_ROWS (COVER_ROWS + 2)
+typedef struct Rows {
+    int32_t ra, n;
+    double lo[BAND_ROWS], hi[BAND_ROWS];
+} Rows;
+
+static void rows_add(Rows *w, int32_t r, double x)
+{
+    int32_t k = r - w->ra;
+    w->lo[k] = min2(w->lo[k], x), w->hi[k] = max2(w->hi[k], x);
+}
+
+/* Convex polygon v's (m vertices) x extent in each row it reaches: a
+ * vertex counts in its row (both, within COVER_MARGIN of a side), an
+ * edge's crossing of a side in the rows on either side of it.  False if
+ * it spans more than BAND_ROWS rows. */
+static bool band_rows(const Cover *c, const double *v, size_t m, Rows *w)
+{
+    double y0 = INFINITY, y1 = -INFINITY;
+    for (size_t i = 0; i < m; i++) y0 = min2(y0, v[2 * i + 1]), y1 = max2(y1, v[2 * i + 1]);
+    w->ra = cover_cell(c, y0 - COVER_MARGIN);
+    w->n = cover_cell(c, y1 + COVER_MARGIN) - w->ra + 1;
+    if (w->n > BAND_ROWS) return false;
+    for (int32_t k = 0; k < w->n; k++) w->lo[k] = INFINITY, w->hi[k] = -INFINITY;
+    for (size_t i = 0; i < m; i++) {
+        size_t j = i + 1 == m ? 0 : i + 1;
+        double px = v[2 * i], py = v[2 * i + 1], qx = v[2 * j], qy = v[2 * j + 1];
+        int32_t a = cover_cell(c, py - COVER_MARGIN), b = cover_cell(c, py + COVER_MARGIN);
+        for (int32_t r = a; r <= b; r++) rows_add(w, r, px);
+        double ylo = min2(py, qy), yhi = max2(py, qy);
+        for (int32_t r = cover_cell(c, ylo) + 1; r <= cover_cell(c, yhi); r++) {
+            double y = r * c->leaf;
+            if (!(y > ylo && y < yhi)) continue;
+            double x = px + (y - py) / (qy - py) * (qx - px);
+            rows_add(w, r - 1, x), rows_add(w, r, x);
+        }
+    }
+    return true;
+}
+
+/* The segments of leaves a..b of row r.  The rectangle lies inside those
+ * leaves, a quarter leaf from their sides, so the leaf index takes exactly
+ * them; the quadrant descent of a tree without one stops at quadrants
+ * holding them, linked with every segment touching them. */
+static int cover_push(const Cover *c, Qt *qt, int32_t r, int32_t a, int32_t b, QtList *out)
+{
+    double L = c->leaf;
+    return qt_leaf_segments(qt, (a + 0.25) * L, (r + 0.25) * L, (b + 0.75) * L, (r + 0.75) * L, out);
+}
+
+static int box_band(Qt *qt, const double *v, size_t m, QtList *out);
+
+/* Gather into out the segments of the leaves band polygon v (m vertices)
+ * crosses that no narrower band took.  0, or -1 out of memory. */
+static int cover_band(Cover *c, Qt *qt, const double *v, size_t m, QtList *out)
+{
+    Rows w;
+    if (!band_rows(c, v, m, &w)) return box_band(qt, v, m, out);
+    for (int32_t i = 0; i < w.n; i++) {
+        int32_t r = w.ra + i, k = r - c->r0;
+        if (!(w.lo[i] <= w.hi[i])) continue;
+        int32_t a = cover_cell(c, w.lo[i] - COVER_MARGIN), b = cover_cell(c, w.hi[i] + COVER_MARGIN);
+        if (k < 0 || k >= c->nrow) { /* a row beyond the whole beam's, by rounding: taken, not kept */
+            if (cover_push(c, qt, r, a, b, out) != 0) return -1;
+            continue;
+        }
+        if (c->lo[k] > c->hi[k]) {
+            if (cover_push(c, qt, r, a, b, out) != 0) return -1;
+            c->lo[k] = a, c->hi[k] = b;
+            continue;
+        }
+        if (a < c->lo[k] && cover_push(c, qt, r, a, c->lo[k] - 1, out) != 0) return -1;
+        if (b > c->hi[k] && cover_push(c, qt, r, c->hi[k] + 1, b, out) != 0) return -1;
+        c->lo[k] = a < c->lo[k] ? a : c->lo[k];
+        c->hi[k] = b > c->hi[k] ? b : c->hi[k];
+    }
+    return 0;
+}
+
+/* Without a cover: the segments of the leaves under the band's box. */
+static int box_band(Qt *qt, const double *v, size_t m, QtList *out)
+{
+    double box[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+    for (size_t i = 0; i < m; i++) {
+        box[0] = fmin(box[0], v[2 * i]), box[1] = fmin(box[1], v[2 * i + 1]);
+        box[2] = fmax(box[2], v[2 * i]), box[3] = fmax(box[3], v[2 * i + 1]);
+    }
+    return qt_leaf_segments(qt, box[0], box[1], box[2], box[3], out);
 }
 
 /* A new mark for the segments one ping's band search meets. */
@@ -316,56 +462,93 @@ static uint32_t sonar_search(Sim *s)
     return s->sonar_search;
 }
 
-double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
+/* The transducer at (x, y) facing dir_deg, with the echo threshold. */
+static void ping_init(Ping *p, Sim *s, double x, double y, double dir_deg, double threshold)
 {
-    Ping p;
-    p.nwait = 0;
-    p.s = s;
-    p.ox = x, p.oy = y;
-    p.c = cos(dir_deg * SIM_RAD), p.sn = sin(dir_deg * SIM_RAD);
-    p.n = s->r->nbeam;
-    for (size_t i = 0; i < p.n; i++) {
+    p->nwait = 0;
+    p->s = s;
+    p->ox = x, p->oy = y;
+    p->c = cos(dir_deg * SIM_RAD), p->sn = sin(dir_deg * SIM_RAD);
+    p->n = s->r->nbeam;
+    for (size_t i = 0; i < p->n; i++) {
         double bx = s->r->beam[2 * i], by = s->r->beam[2 * i + 1];
-        p.poly[2 * i] = x + p.c * bx - p.sn * by;
-        p.poly[2 * i + 1] = y + p.sn * bx + p.c * by;
+        p->poly[2 * i] = x + p->c * bx - p->sn * by;
+        p->poly[2 * i + 1] = y + p->sn * bx + p->c * by;
     }
     /* the edges, for every segment's clip and every end's test (a
      * modulo each, a 64-bit division, when they were worked out there) */
-    for (size_t i = 0; i < p.n; i++) {
-        size_t j = (i + 1) % p.n;
-        p.edge[2 * i] = p.poly[2 * j] - p.poly[2 * i];
-        p.edge[2 * i + 1] = p.poly[2 * j + 1] - p.poly[2 * i + 1];
+    for (size_t i = 0; i < p->n; i++) {
+        size_t j = (i + 1) % p->n;
+        p->edge[2 * i] = p->poly[2 * j] - p->poly[2 * i];
+        p->edge[2 * i + 1] = p->poly[2 * j + 1] - p->poly[2 * i + 1];
     }
-    p.best = INFINITY;
-    p.min = s->r->sonar.min;
-    p.threshold = s->r->sonar.threshold;
-    s->stats.sonar_pings++;
-    if (noisy && s->opt.noise > 0) p.threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
-    /* bands: once an echo lies within a band, nothing outside it can be
-     * nearer; otherwise widen and look again.  The candidates are the
-     * segments of the leaves under the band's box: any superset of those
-     * touching the box gives the same reading (a segment outside it can
-     * only echo from beyond the band, and the last band holds all).  A
-     * wider band's hold the narrower's, whose echoes are decided already:
-     * only the new ones are looked at, and only for an echo nearer than
-     * the one found. */
+    p->best = INFINITY;
+    p->min = s->r->sonar.min;
+    p->threshold = threshold;
+}
+
+/* The nearest echo by bands: once an echo lies within a band, nothing
+ * outside it can be nearer; otherwise widen and look again.  The
+ * candidates are the segments of leaves the band crosses: any superset of
+ * those touching it gives the same reading (a segment outside it can only
+ * echo from beyond the band, and the last band holds all).  A wider
+ * band's hold the narrower's, whose echoes are decided already: only the
+ * new ones are looked at, and only for an echo nearer than the one
+ * found. */
+static void search_bands(Ping *p, Sim *s)
+{
     const double bands[3] = { 150, 400, s->r->beam_range };
     uint32_t search = sonar_search(s);
+    Cover cover;
+    cover_init(&cover, s, p);
     for (int k = 0; k < 3; k++) {
-        double box[4];
-        band_box(&p, s, bands[k], box);
+        double v[2 * (SIM_BEAM_MAX + 1)];
+        size_t m = band_poly(p, s, bands[k], v);
         s->scratch.n = 0;
-        if (qt_leaf_segments(s->qt, box[0], box[1], box[2], box[3], &s->scratch) != 0) break;
+        int rc = cover.nrow > 0 ? cover_band(&cover, s->qt, v, m, &s->scratch) : box_band(s->qt, v, m, &s->scratch);
+        if (rc != 0) break;
         for (size_t i = 0; i < s->scratch.n; i++) {
             uint32_t id = s->scratch.ids[i];
             if (s->sonar_seen[id] == search) continue;
             s->sonar_seen[id] = search;
-            echo_segment(&p, id);
+            echo_segment(p, id);
         }
-        decide(&p);
-        if (p.best <= bands[k]) break;
+        decide(p);
+        if (p->best <= bands[k]) break;
     }
-    late_echo(&p);
+}
+
+/* The reference: every segment of the world in one pass, and the late
+ * echo's axis ray to the beam's range. */
+static void search_all(Ping *p, const Sim *s)
+{
+    for (uint32_t id = 0; id < s->w->nseg; id++) echo_segment(p, id);
+    decide(p);
+    late_echo(p, s->r->beam_range);
+}
+
+double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every)
+{
+    Ping p;
+    ping_init(&p, s, x, y, dir_deg, s->r->sonar.threshold);
+    if (every) {
+        search_all(&p, s);
+    } else {
+        search_bands(&p, s);
+        late_echo(&p, s->r->beam_range);
+    }
+    return p.best;
+}
+
+double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
+{
+    Ping p;
+    double threshold = s->r->sonar.threshold;
+    s->stats.sonar_pings++;
+    if (noisy && s->opt.noise > 0) threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
+    ping_init(&p, s, x, y, dir_deg, threshold);
+    search_bands(&p, s);
+    late_echo(&p, s->r->beam_range);
     if (p.best == INFINITY || p.best > s->r->sonar.max) return 0;
     if (noisy && s->opt.sonar_loss > 0 && sim_rng_uniform(&s->rng_sonar) < s->opt.sonar_loss) return 0;
     double r = p.best;
