@@ -261,7 +261,8 @@ static void echo_segment(Ping *p, uint32_t id)
 
 /* A mirror-like wall on the axis may bounce the sound to one that faces
  * it: a late echo.  The axis ray looks for the first wall within reach
- * (the beam's range). */
+ * (at most the beam's range): it finds the same one within any reach
+ * holding it. */
 static void late_echo(Ping *p, double reach)
 {
     Sim *s = p->s;
@@ -527,6 +528,16 @@ static void search_all(Ping *p, const Sim *s)
     late_echo(p, s->r->beam_range);
 }
 
+/* The late echo after the direct ones: its range is at least its first
+ * leg's (rounding the sum of that and a length cannot make it smaller),
+ * so a first wall no nearer than the echo found cannot make a nearer one,
+ * and the axis ray need look only that far. */
+static void late_after(Ping *p, const Sim *s)
+{
+    double range = s->r->beam_range;
+    late_echo(p, p->best < range ? p->best : range);
+}
+
 double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every)
 {
     Ping p;
@@ -535,7 +546,7 @@ double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every)
         search_all(&p, s);
     } else {
         search_bands(&p, s);
-        late_echo(&p, s->r->beam_range);
+        late_after(&p, s);
     }
     return p.best;
 }
@@ -548,7 +559,7 @@ double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy)
     if (noisy && s->opt.noise > 0) threshold *= 1 + 0.1 * s->opt.noise * sim_rng_gauss(&s->rng_sonar);
     ping_init(&p, s, x, y, dir_deg, threshold);
     search_bands(&p, s);
-    late_echo(&p, s->r->beam_range);
+    late_after(&p, s);
     if (p.best == INFINITY || p.best > s->r->sonar.max) return 0;
     if (noisy && s->opt.sonar_loss > 0 && sim_rng_uniform(&s->rng_sonar) < s->opt.sonar_loss) return 0;
     double r = p.best;
