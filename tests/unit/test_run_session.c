@@ -8,8 +8,9 @@
  * behind (event and radio logs, report, graph, picture), and a path that
  * cannot be written, a picture of unknown type or an AI command without
  * an AI is refused before the run; --realtime paces the settling tail too;
- * running out of memory for the collision cache fails the run; and every
- * word of the script language parses, or is refused with its message. */
+ * running out of memory for the collision cache fails the run; every
+ * word of the script language parses, or is refused with its message;
+ * and each script line goes at the very ms it may. */
 #include "sim_test.h"
 
 #include <cairo.h>
@@ -299,6 +300,127 @@ static void test_robot_script(void **state)
     assert_near(sim_pose(sim).x, st.x, 1e-9);
     session_free(s);
     sim_free(sim);
+}
+
+/* The script's lines in the event log: time (ms) and text of each
+ * "command" event, and of each status (text "status N"). */
+typedef struct Line {
+    uint32_t ms;
+    char text[64];
+} Line;
+
+static size_t log_lines(const char *path, Line *out, size_t max)
+{
+    FILE *in = fopen(path, "r");
+    assert_non_null(in);
+    char buf[4096];
+    size_t n = 0;
+    while (fgets(buf, sizeof buf, in) && n < max) {
+        double t;
+        int st;
+        const char *text = strstr(buf, "\"text\":\"");
+        if (sscanf(buf, "{\"t\":%lf", &t) != 1) continue;
+        if (strstr(buf, "\"event\":\"command\"") && text) {
+            out[n].ms = (uint32_t)lround(t * 1000);
+            snprintf(out[n].text, sizeof out[n].text, "%.*s", (int)strcspn(text + 8, "\""), text + 8);
+            n++;
+        } else if (strstr(buf, "\"event\":\"status\"") && sscanf(strstr(buf, "\"status\":"), "\"status\":%d", &st) == 1) {
+            out[n].ms = (uint32_t)lround(t * 1000);
+            snprintf(out[n].text, sizeof out[n].text, "status %d", st);
+            n++;
+        }
+    }
+    fclose(in);
+    return n;
+}
+
+/* Run `script` over loop.map (noise 0) with the AI or none, its event log
+ * read back into `lines`; returns their count, and the end's time. */
+static size_t script_run(Fix *f, const RobotAi *ai, const char *script, Line *lines, size_t max, uint32_t *end_ms)
+{
+    char err[MAP_ERR_MAX] = "", path[512];
+    snprintf(path, sizeof path, "%s/turns.log", f->dir);
+    SimOptions so = sim_options_default();
+    so.noise = 0;
+    Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
+    assert_non_null(sim);
+    SessionOptions o = session_options_default();
+    o.ai = ai;
+    o.log_path = path;
+    o.until_s = 60;
+    FILE *sc = fmemopen((void *)script, strlen(script), "r");
+    Session *s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    fclose(sc);
+    if (s == NULL) fail_msg("%s", err);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    *end_ms = sim_time_ms(sim);
+    session_free(s);
+    sim_free(sim);
+    return log_lines(path, lines, max);
+}
+
+/* Step sim until the robot is idle (as the script's idle sees it). */
+static void until_idle(Sim *sim)
+{
+    while (MVIsBlocking() || SNRIsBlocking()) sim_step(sim);
+}
+
+/* Each line at the very ms the script may go on: the script is looked at
+ * only when something it waits on can have changed (session.c's
+ * script_wake), so a wake missed or a ms late shows here.  Without an
+ * AI: the end of a script whose last move has to finish, and a wait after
+ * an idle (against the same moves stepped directly).  With the AI: a
+ * timed line while a command runs, a wait, the line after a goto when the
+ * AI refuses it, and the end after a last wait. */
+static void test_script_turns(void **state)
+{
+    Fix *f = *state;
+    Line l[64];
+    uint32_t end;
+    /* two moves stepped directly, idle at ms moved[i]: an odd and an even
+     * count of ms, so that looking every other ms would miss one */
+    const int speed[2] = { 5, 3 }, ticks[2] = { 50, 47 };
+    char script[128];
+    for (int i = 0; i < 2; i++) {
+        SimOptions so = sim_options_default();
+        so.noise = 0;
+        char err[MAP_ERR_MAX] = "";
+        Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
+        assert_non_null(sim);
+        robot_platform_set(sim_platform(sim));
+        MVGoFowardT((int8_t)speed[i], (int16_t)ticks[i]);
+        until_idle(sim);
+        uint32_t moved = sim_time_ms(sim);
+        robot_platform_set(NULL);
+        sim_free(sim);
+        assert_true(moved > 1000);
+        assert_int_equal(moved % 2, (uint32_t)i); /* as it is: one odd, one even */
+        /* the end (then the settling) when the last move is done; after an
+         * idle, a wait from there */
+        snprintf(script, sizeof script, "forward %d %d\n", speed[i], ticks[i]);
+        script_run(f, NULL, script, l, 64, &end);
+        assert_int_equal(end, moved + 3000);
+        snprintf(script, sizeof script, "forward %d %d\nidle\nwait 0.003\n", speed[i], ticks[i]);
+        script_run(f, NULL, script, l, 64, &end);
+        assert_int_equal(end, moved + 3 + 3000);
+    }
+
+    size_t n = script_run(f, &robot_ai, "map right\n@2 stop\nwait 0.05\ngoto 999\nstop\nwait 0.1\n", l, 64, &end);
+    uint32_t refused = 0;
+    const char *want[] = { "map right", "stop", "goto 999", "stop" };
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (strcmp(l[i].text, "status 7") == 0 && refused == 0) refused = l[i].ms;
+        if (strncmp(l[i].text, "status", 6) == 0) continue;
+        assert_true(k < 4);
+        assert_string_equal(l[i].text, want[k]);
+        const uint32_t at[] = { 0, 2000, 2050, refused };
+        if (l[i].ms != at[k]) fail_msg("'%s' (command %zu) at %u ms, not %u", l[i].text, k + 1, l[i].ms, at[k]);
+        k++;
+    }
+    assert_int_equal(k, 4);
+    assert_true(refused > 2050);
+    assert_int_equal(end, refused + 100 + 3000);
 }
 
 /* No temporary of any kind in the fixture's directory. */
@@ -593,6 +715,7 @@ int main(void)
         cmocka_unit_test(test_robot_script), cmocka_unit_test(test_failed_run_leaves_no_log),
         cmocka_unit_test(test_script_words), cmocka_unit_test(test_outputs_checked_first),
         cmocka_unit_test(test_realtime_paces_the_tail), cmocka_unit_test(test_collision_cache_out_of_memory),
+        cmocka_unit_test(test_script_turns),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -10,9 +10,10 @@
  * wall clock is read only for the report's wall-time fields, the progress
  * line and --realtime pacing, so every other output repeats exactly.
  * Most milliseconds only the tick has work: the AI's next step, the next
- * trail point, the radio's and the telemetry's next events are kept as
- * times (radio_due, radio_telemetry_due), so that such a millisecond
- * costs a few comparisons.
+ * trail point, the radio's and the telemetry's next events and the next
+ * ms the script can move are kept as times (radio_due,
+ * radio_telemetry_due, script_wake), so that such a millisecond costs a
+ * few comparisons.
  */
 #include "sim/run/session.h"
 
@@ -54,6 +55,7 @@ struct Session {
     uint32_t wait_until;
     bool waiting_idle;
     bool ended;
+    uint32_t script_next;  /* the script has nothing to do before this ms (script_turn) */
     /* the AI */
     uint32_t next_ai;
     bool ai_called;        /* an AI entry ran since ai_faulted last looked */
@@ -401,6 +403,7 @@ static void on_status(Session *s, const SimEvent *ev)
     }
     if (st == ROBOT_STATUS_MAPPING || st == ROBOT_STATUS_NAVIGATING) s->seen_busy = true;
     if (st == ROBOT_STATUS_BAD_COMMAND || (finishing_status(st) && s->seen_busy)) s->waiting_ai = false;
+    s->script_next = 0; /* the script waits on the AI: look again at once */
     if (s->radio && s->hil == NULL) /* the firmware reports the AI's status itself */
         radio_telemetry_status(radio_telemetry(s->radio), radio_robot(s->radio), st, (uint16_t)ev->arg2, ev->time_ms);
 }
@@ -532,6 +535,7 @@ static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
 
 static void issue(Session *s, SessionCmd *c, const char *from)
 {
+    s->script_next = 0; /* a live command may change what the script waits on */
     switch (c->kind) {
     case SESSION_AI: {
         if (s->opt.ai == NULL || s->opt.ai->command == NULL) return; /* session_create refuses such a script */
@@ -597,6 +601,37 @@ static bool script_done(const Session *s)
 {
     return !s->opt.hold && s->next >= s->ncmd && !s->waiting_ai && !s->waiting_idle && sim_time_ms(s->sim) >= s->wait_until &&
            (s->opt.ai != NULL || robot_idle());
+}
+
+/* After run_script and a script_done that was false at `now`: the first
+ * ms at which either could find otherwise, as things stand.  What the
+ * robot does moves idle (looked at every ms while the script waits on
+ * it); the time moves a timed line's turn and a wait's end; only a status
+ * (on_status) or a command (issue) moves the rest, and they set
+ * script_next to 0. */
+static uint32_t script_wake(const Session *s, uint32_t now)
+{
+    if (s->waiting_idle) return now + 1;
+    if (s->next < s->ncmd) {
+        const SessionCmd *c = &s->cmds[s->next];
+        if (c->at >= 0) return (uint32_t)(c->at * 1000);
+        return s->waiting_ai ? UINT32_MAX : s->wait_until;
+    }
+    if (s->opt.hold || s->waiting_ai) return UINT32_MAX;
+    return now < s->wait_until ? s->wait_until : now + 1; /* then (no AI) until the robot is idle */
+}
+
+/* The script's part of a ms: issue what is due; true if it is done.  Most
+ * milliseconds nothing can have changed for it (script_wake), and it costs
+ * a comparison. */
+static bool script_turn(Session *s)
+{
+    uint32_t now = sim_time_ms(s->sim);
+    if (now < s->script_next) return false;
+    run_script(s);
+    bool done = script_done(s);
+    s->script_next = done ? now + 1 : script_wake(s, now);
+    return done;
 }
 
 /* ---- frames ------------------------------------------------------------------------- */
@@ -1190,8 +1225,8 @@ int session_run(Session *s, char *err, size_t errlen)
     uint32_t until = (uint32_t)(s->opt.until_s * 1000);
     int rc = 0;
     while (sim_time_ms(s->sim) < until && !stop_asked(s)) {
-        run_script(s);
-        if (s->failed || s->ended || (script_done(s) && sim_time_ms(s->sim) > 0)) break;
+        bool done = script_turn(s);
+        if (s->failed || s->ended || (done && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
         if (after_wanted(s)) after_ms(s, &last);
     }
