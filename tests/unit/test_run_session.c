@@ -10,7 +10,9 @@
  * an AI is refused before the run; --realtime paces the settling tail too;
  * running out of memory for the collision cache fails the run; every
  * word of the script language parses, or is refused with its message;
- * and each script line goes at the very ms it may. */
+ * each script line goes at the very ms it may; and a run whose quiet
+ * milliseconds skip all but the tick writes what one looked at in full
+ * every ms writes. */
 #include "sim_test.h"
 
 #include <cairo.h>
@@ -423,6 +425,76 @@ static void test_script_turns(void **state)
     assert_int_equal(end, refused + 100 + 3000);
 }
 
+/* A watch that does nothing, every ms. */
+static void quiet_event(void *ctx, const char *json, size_t len)
+{
+    (void)ctx, (void)json, (void)len;
+}
+
+static uint32_t quiet_tick(void *ctx, Session *s)
+{
+    (void)ctx;
+    return sim_time_ms(session_sim(s)) + 1;
+}
+
+/* The AI mapping loop.map for `until` s, writing TAG.log, .rlog, .json,
+ * .graph, .png and frames in TAG-frames, with or without a watch. */
+static void quiet_run(Fix *f, const char *tag, bool watched, double until)
+{
+    char p[6][512], err[MAP_ERR_MAX] = "";
+    const char *ext[6] = { "log", "rlog", "json", "graph", "png", "frames" };
+    for (int i = 0; i < 6; i++) snprintf(p[i], sizeof p[i], "%s/%s.%s", f->dir, tag, ext[i]);
+    SimOptions so = sim_options_default();
+    so.seed = 3;
+    Sim *sim = sim_create(&f->world, f->tree, f->robot, NULL, &so, err, sizeof err);
+    assert_non_null(sim);
+    const SessionWatch w = { NULL, quiet_event, quiet_tick };
+    SessionOptions o = session_options_default();
+    o.ai = &robot_ai;
+    o.until_s = until;
+    o.log_path = p[0];
+    o.radio_log = p[1];
+    o.report_path = p[2];
+    o.graph_path = p[3];
+    o.graph_png_path = p[4];
+    o.frames_dir = p[5];
+    o.frame_every_ms = 7001;
+    o.watch = watched ? &w : NULL;
+    o.radio_opts[0] = "loss=0.5"; /* retries: the node table fills, and nodes wait in the backlog */
+    o.nradio_opts = 1;
+    Session *s = session_create(sim, f->robot, &f->world, &o, NULL, "", NULL, 0, NULL, err, sizeof err);
+    if (s == NULL) fail_msg("%s", err);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    session_free(s);
+    sim_free(sim);
+}
+
+/* Most ms one_ms does only the tick (session.c's quiet_from: the AI's,
+ * the trail's, the frames', the radio's and the telemetry's next times);
+ * with a watch it looks at everything every ms.  Both runs must write
+ * the same event log, radio log, graph, picture (the trail), frames and
+ * report: a due time missed or late changes some of them. */
+static void test_quiet_ms(void **state)
+{
+    Fix *f = *state;
+    quiet_run(f, "quiet", false, 120);
+    quiet_run(f, "watched", true, 120);
+    const char *ext[5] = { "log", "rlog", "graph", "png", "frames/frame00003.png" };
+    for (int i = 0; i < 5; i++) {
+        char a[64], b[64];
+        snprintf(a, sizeof a, "quiet.%s", ext[i]);
+        snprintf(b, sizeof b, "watched.%s", ext[i]);
+        if (!same_file(f, a, b)) fail_msg("%s and %s differ", a, b);
+    }
+    char pa[512], pb[512];
+    snprintf(pa, sizeof pa, "%s/quiet.json", f->dir);
+    snprintf(pb, sizeof pb, "%s/watched.json", f->dir);
+    char *ra = report_sans_wall(pa), *rb = report_sans_wall(pb);
+    assert_string_equal(ra, rb);
+    free(ra);
+    free(rb);
+}
+
 /* No temporary of any kind in the fixture's directory. */
 static void assert_no_tmp(Fix *f)
 {
@@ -715,7 +787,7 @@ int main(void)
         cmocka_unit_test(test_robot_script), cmocka_unit_test(test_failed_run_leaves_no_log),
         cmocka_unit_test(test_script_words), cmocka_unit_test(test_outputs_checked_first),
         cmocka_unit_test(test_realtime_paces_the_tail), cmocka_unit_test(test_collision_cache_out_of_memory),
-        cmocka_unit_test(test_script_turns),
+        cmocka_unit_test(test_script_turns),        cmocka_unit_test(test_quiet_ms),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

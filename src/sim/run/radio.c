@@ -529,6 +529,7 @@ static uint32_t next_due(const Radio *r)
 }
 
 bool radio_due(const Radio *r, uint32_t now_ms) { return (int32_t)(now_ms - r->due) >= 0; }
+uint32_t radio_due_at(const Radio *r) { return r->due; }
 
 int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen)
 {

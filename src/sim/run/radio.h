@@ -134,6 +134,9 @@ int radio_step(Radio *r, uint32_t now_ms, char *err, size_t errlen);
  * (pty and UART sides: every ms).  Worked out at the end of each step,
  * since nothing else changes it, so that most ms cost one comparison. */
 bool radio_due(const Radio *r, uint32_t now_ms);
+/* The ms radio_due turns true at (a wrapping time: due at any now_ms with
+ * (int32_t)(now_ms - it) >= 0). */
+uint32_t radio_due_at(const Radio *r);
 
 typedef struct RadioDirStats {
     uint32_t packets;      /* transmissions started */
@@ -186,6 +189,8 @@ void radio_telemetry_step(RadioTelemetry *t, LinkRobot *r, const struct RobotPla
 /* Whether a step at now_ms has anything to do (a caller can spare
  * itself gathering the step's arguments when not). */
 bool radio_telemetry_due(const RadioTelemetry *t, uint32_t now_ms);
+/* The ms radio_telemetry_due turns true at (wrapping, as radio_due_at). */
+uint32_t radio_telemetry_due_at(const RadioTelemetry *t);
 /* The internal robot's (initialised by radio_new). */
 RadioTelemetry *radio_telemetry(Radio *r);
 

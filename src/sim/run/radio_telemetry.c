@@ -39,6 +39,7 @@ static void set_due(RadioTelemetry *t)
 }
 
 bool radio_telemetry_due(const RadioTelemetry *t, uint32_t now) { return (int32_t)(now - t->due) >= 0; }
+uint32_t radio_telemetry_due_at(const RadioTelemetry *t) { return t->due; }
 
 void radio_telemetry_init(RadioTelemetry *t)
 {

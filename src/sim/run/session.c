@@ -59,6 +59,7 @@ struct Session {
     /* the AI */
     uint32_t next_ai;
     bool ai_called;        /* an AI entry ran since ai_faulted last looked */
+    uint32_t quiet_until;  /* one_ms has only the tick to do before this ms (quiet_from) */
     /* the graph as sent, with truth */
     RobotNode *nodes;
     GraphTruth *truth;
@@ -458,6 +459,7 @@ static bool radio_quiet(const Session *s)
 static void listener(void *ctx, const SimEvent *ev)
 {
     Session *s = ctx;
+    s->quiet_until = 0; /* an event may give the radio work: one_ms looks at all */
     log_event(s, ev);
     switch (ev->kind) {
     case SIM_EV_NODE:
@@ -536,6 +538,7 @@ static bool robot_idle(void) { return !MVIsBlocking() && !SNRIsBlocking(); }
 static void issue(Session *s, SessionCmd *c, const char *from)
 {
     s->script_next = 0; /* a live command may change what the script waits on */
+    s->quiet_until = 0; /* and give the AI or the radio work */
     switch (c->kind) {
     case SESSION_AI: {
         if (s->opt.ai == NULL || s->opt.ai->command == NULL) return; /* session_create refuses such a script */
@@ -1136,6 +1139,36 @@ static int radio_ms(Session *s, uint32_t now)
     return 0;
 }
 
+/* The first ms of a wrapping due time (radio_due_at) from now on, as a
+ * plain time: runs end long before 2^31 ms. */
+static uint32_t from_due(uint32_t due, uint32_t now)
+{
+    int32_t d = (int32_t)(due - now);
+    return d > 0 ? now + (uint32_t)d : now;
+}
+
+static uint32_t earliest(uint32_t a, uint32_t b) { return b < a ? b : a; }
+
+/* After one_ms's full part at `now`: the first ms at which it could have
+ * more than the tick to do, as things stand: the AI's step, the trail,
+ * the video's and the frames' next, the radio's and the telemetry's due
+ * times.  Nothing else moves them but an event (listener), a command
+ * (issue) and a watch (after_ms), which set quiet_until to 0; under the
+ * firmware, with AI faults to look at or a node backlog, every ms. */
+static uint32_t quiet_from(const Session *s, uint32_t now)
+{
+    if (s->hil || s->ai_called || s->nbacklog) return 0;
+    uint32_t t = s->next_trail;
+    if (s->opt.ai) t = earliest(t, s->next_ai);
+    if (s->video) t = earliest(t, s->next_video);
+    if (s->opt.frames_dir) t = earliest(t, s->next_frame);
+    if (s->radio) {
+        t = earliest(t, from_due(radio_due_at(s->radio), now));
+        t = earliest(t, from_due(radio_telemetry_due_at(radio_telemetry(s->radio)), now));
+    }
+    return t;
+}
+
 /* A trail point every TRAIL_EVERY_MS of simulated time: the next one's
  * time kept, so that the other ms cost a comparison, not a division. */
 static void trail_ms(Session *s, uint32_t now)
@@ -1160,6 +1193,7 @@ static int one_ms(Session *s, bool ai_on)
         return -1;
     }
     uint32_t now = sim_time_ms(s->sim);
+    if (now < s->quiet_until) return s->failed ? -1 : 0; /* most ms */
     if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
@@ -1181,6 +1215,7 @@ static int one_ms(Session *s, bool ai_on)
         if (write_frame(s) != 0) return -1;
         s->next_frame = now + s->opt.frame_every_ms;
     }
+    s->quiet_until = quiet_from(s, now);
     return s->failed ? -1 : 0;
 }
 
@@ -1200,6 +1235,7 @@ static bool after_wanted(const Session *s) { return s->opt.progress || s->opt.wa
 /* After each simulated millisecond: the watch's turn, then the pace. */
 static void after_ms(Session *s, double *last)
 {
+    s->quiet_until = 0; /* a watch may change anything */
     if (s->opt.progress && sim_time_ms(s->sim) % 1000 == 0) progress(s, last);
     if (s->opt.watch && sim_time_ms(s->sim) >= s->watch_next) s->watch_next = s->opt.watch->tick(s->opt.watch->ctx, s);
     pace(s);
