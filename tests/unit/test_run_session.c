@@ -602,7 +602,8 @@ static void test_outputs_checked_first(void **state)
 
 /* --realtime paces the settling after the script as well: a run of 0.2 s
  * of script and 3 s of settling, at 20 times real time, takes at least
- * 3.2 / 20 s of wall clock (unpaced, the settling takes milliseconds). */
+ * 3.2 / 20 s of wall clock (unpaced, the settling takes milliseconds);
+ * and so does a pace set by session_set_realtime. */
 static void test_realtime_paces_the_tail(void **state)
 {
     Fix *f = *state;
@@ -619,6 +620,19 @@ static void test_realtime_paces_the_tail(void **state)
     const SessionResult *r = session_result(s);
     assert_true(r->sim_s >= 3.2);
     if (r->wall_s < 0.97 * r->sim_s / 20) fail_msg("%.3f s simulated in %.3f s: the tail was not paced", r->sim_s, r->wall_s);
+    session_free(s);
+    sim_free(sim);
+    /* the pace set after the session is made (as the live view does) */
+    sim = sim_create(&f->world, f->tree, f->robot, NULL, NULL, err, sizeof err);
+    o.realtime = 0;
+    sc = fmemopen((void *)script, strlen(script), "r");
+    s = session_create(sim, f->robot, &f->world, &o, sc, "script", NULL, 0, NULL, err, sizeof err);
+    fclose(sc);
+    if (s == NULL) fail_msg("%s", err);
+    session_set_realtime(s, 20);
+    if (session_run(s, err, sizeof err) != 0) fail_msg("%s", err);
+    r = session_result(s);
+    if (r->wall_s < 0.97 * r->sim_s / 20) fail_msg("%.3f s simulated in %.3f s: session_set_realtime did not pace", r->sim_s, r->wall_s);
     session_free(s);
     sim_free(sim);
 }

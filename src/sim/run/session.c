@@ -97,6 +97,7 @@ struct Session {
     double pace_wall;
     uint32_t pace_ms;
     uint32_t watch_next;   /* the simulated ms the watch wants its next tick at */
+    bool after_on;         /* after_ms has something to do (after_wanted), kept as opt changes */
     /* the pose the internal monitor last received (robot frame) */
     bool have_reported;
     double reported[3];
@@ -937,6 +938,11 @@ static int load_plugins(Session *s, char *err, size_t errlen)
     return 0;
 }
 
+/* Whether after_ms has anything to do: the progress line, a watch, or
+ * pacing asked for (--realtime, or the live view's session_set_realtime).
+ * Kept in after_on (a double's comparison every ms was 9 instructions). */
+static bool after_wanted(const Session *s) { return s->opt.progress || s->opt.watch || s->opt.realtime > 0; }
+
 Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, const SessionOptions *opt,
                     FILE *script, const char *script_name, const RobotNode *graph_in, size_t ngraph_in,
                     const GraphTruth *truth_in, char *err, size_t errlen)
@@ -950,6 +956,7 @@ Session *session_create(Sim *sim, const SimRobot *robot, const MapWorld *world, 
     s->robot = robot;
     s->world = world;
     s->opt = *opt;
+    s->after_on = after_wanted(s);
     if (s->opt.ai_period_ms == 0) s->opt.ai_period_ms = ROBOT_STEP_MS;
     if (s->opt.until_s <= 0) s->opt.until_s = DEFAULT_UNTIL;
     if (s->opt.frame_every_ms == 0) s->opt.frame_every_ms = 1000;
@@ -1222,15 +1229,13 @@ static int one_ms(Session *s, bool ai_on)
 void session_set_realtime(Session *s, double factor)
 {
     s->opt.realtime = factor > 0 ? factor : 0;
+    s->after_on = after_wanted(s);
     s->pace_wall = wall_now();
     s->pace_ms = sim_time_ms(s->sim);
 }
 
 double session_realtime(const Session *s) { return s->opt.realtime; }
 
-/* Whether after_ms has anything to do: the progress line, a watch, or
- * pacing asked for (--realtime, or the live view's session_set_realtime). */
-static bool after_wanted(const Session *s) { return s->opt.progress || s->opt.watch || s->opt.realtime > 0; }
 
 /* After each simulated millisecond: the watch's turn, then the pace. */
 static void after_ms(Session *s, double *last)
@@ -1264,7 +1269,7 @@ int session_run(Session *s, char *err, size_t errlen)
         bool done = script_turn(s);
         if (s->failed || s->ended || (done && sim_time_ms(s->sim) > 0)) break;
         if (one_ms(s, true) != 0) break;
-        if (after_wanted(s)) after_ms(s, &last);
+        if (s->after_on) after_ms(s, &last);
     }
     ai_faulted(s); /* a fault in the AI's init or a command ends the run too */
     /* the AI, now idle, still sends the nodes it has changed a few a step,
@@ -1275,7 +1280,7 @@ int session_run(Session *s, char *err, size_t errlen)
     while (!s->failed && !s->ended && !stop_asked(s) && sim_time_ms(s->sim) < flush_end &&
            (sim_time_ms(s->sim) < settle_end || !radio_quiet(s))) {
         if (one_ms(s, true) != 0) break;
-        if (after_wanted(s)) after_ms(s, &last);
+        if (s->after_on) after_ms(s, &last);
     }
     if (s->opt.progress) fputc('\n', stderr);
     s->res.sim_s = sim_time_ms(s->sim) / 1000.0;
