@@ -1185,7 +1185,10 @@ static void trail_ms(Session *s, uint32_t now)
     s->next_trail = now - now % TRAIL_EVERY_MS + TRAIL_EVERY_MS;
 }
 
-static int one_ms(Session *s, bool ai_on)
+static int busy_ms(Session *s, uint32_t now, bool ai_on);
+
+/* A simulated ms: the tick, then what else is due. */
+static inline int one_ms(Session *s, bool ai_on)
 {
     if (s->hil) {
         /* a millisecond of firmware (the AI steps inside it) against the
@@ -1201,6 +1204,13 @@ static int one_ms(Session *s, bool ai_on)
     }
     uint32_t now = sim_time_ms(s->sim);
     if (now < s->quiet_until) return s->failed ? -1 : 0; /* most ms */
+    return busy_ms(s, now, ai_on);
+}
+
+/* The rest of a ms that is not quiet: the AI's step, its faults, the
+ * radio, the trail, video and frames. */
+static int busy_ms(Session *s, uint32_t now, bool ai_on)
+{
     if (s->hil == NULL && ai_on && s->opt.ai && now >= s->next_ai) {
         s->opt.ai->step();
         s->next_ai = now + s->opt.ai_period_ms;
