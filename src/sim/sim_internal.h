@@ -231,7 +231,8 @@ void sim_sonar_reset(Sim *s);
 double sim_sonar_ping(Sim *s, double x, double y, double dir_deg, bool noisy);
 /* The nearest echo's exact range (INFINITY: none) from (x, y) facing
  * dir_deg, without noise: by the ping's band search, or (every) from every
- * segment of the world at once, the reference the search must equal. */
+ * segment of the world at once with none of the search's shortcuts, the
+ * reference the search must equal. */
 double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every);
 
 /* small geometry shared by the modules */

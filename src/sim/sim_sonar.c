@@ -101,6 +101,7 @@ typedef struct Ping {
     double best;           /* nearest echo so far */
     double min;            /* blanking */
     double threshold;
+    bool plain;            /* the reference: each strength as one product (sim_sonar_nearest) */
     Sim *s;
     Echo wait[ECHO_CHUNK]; /* echoes not yet decided */
     size_t nwait;
@@ -124,13 +125,17 @@ static double off_axis(const Ping *p, double x, double y)
     return atan2(-p->sn * dx + p->c * dy, p->c * dx + p->sn * dy);
 }
 
-/* How strong an echo is. */
-static double echo_strength(const Ping *p, const Echo *e)
+/* Whether an echo is strong enough.  The beam's gain (an arctangent) is
+ * worked out last: it is at most 1, so with it left out the product, a
+ * (non-negative) times the range gain, rounded the same way (rounding is
+ * monotonic), is an upper bound on the strength, and an echo under the
+ * threshold even so (most, struck too steeply) is too weak. */
+static bool strong_enough(const Ping *p, const Echo *e)
 {
     const Sim *s = p->s;
     const MapSeg *g = &s->w->segs[e->seg];
     double S = s->w->surfaces[g->surface].sonar;
-    if (e->kind == ECHO_END) return S * EDGE_GAIN * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
+    if (e->kind == ECHO_END) return S * EDGE_GAIN * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r) >= p->threshold;
     double crit = s->r->sonar.critical * SIM_RAD;
     double dx = g->x2 - g->x1, dy = g->y2 - g->y1, l2 = dx * dx + dy * dy;
     double inc = 0;
@@ -147,7 +152,9 @@ static double echo_strength(const Ping *p, const Echo *e)
      * the reading down a hallway.  A wall struck more steeply crosses
      * the beam in a short footprint and stays a mirror. */
     if (M_PI / 2 - inc <= GRAZE_DEG * SIM_RAD && fall < GRAZE_GAIN) fall = GRAZE_GAIN;
-    return S * fall * e->size * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r);
+    double a = S * fall * e->size;
+    if (!p->plain && !(a * range_gain(s, e->r) >= p->threshold)) return false;
+    return a * beam_gain(s, off_axis(p, e->qx, e->qy)) * range_gain(s, e->r) >= p->threshold;
 }
 
 /* The incidence's fall and the beam's gain are at most 1 (and the range
@@ -176,7 +183,7 @@ static void decide(Ping *p)
         size_t k = 0;
         for (size_t i = 1; i < n; i++) k = echo_cmp(&w[i], &w[k]) < 0 ? i : k;
         if (!(w[k].r < p->best)) break;
-        if (echo_strength(p, &w[k]) >= p->threshold && in_sight(p, w[k].sx, w[k].sy, w[k].seg)) {
+        if (strong_enough(p, &w[k]) && in_sight(p, w[k].sx, w[k].sy, w[k].seg)) {
             p->best = w[k].r;
             break;
         }
@@ -486,6 +493,7 @@ static void ping_init(Ping *p, Sim *s, double x, double y, double dir_deg, doubl
     p->best = INFINITY;
     p->min = s->r->sonar.min;
     p->threshold = threshold;
+    p->plain = false;
 }
 
 /* The nearest echo by bands: once an echo lies within a band, nothing
@@ -519,8 +527,9 @@ static void search_bands(Ping *p, Sim *s)
     }
 }
 
-/* The reference: every segment of the world in one pass, and the late
- * echo's axis ray to the beam's range. */
+/* The reference: every segment of the world in one pass (with each
+ * strength as one product: p->plain), and the late echo's axis ray to
+ * the beam's range. */
 static void search_all(Ping *p, const Sim *s)
 {
     for (uint32_t id = 0; id < s->w->nseg; id++) echo_segment(p, id);
@@ -542,6 +551,7 @@ double sim_sonar_nearest(Sim *s, double x, double y, double dir_deg, bool every)
 {
     Ping p;
     ping_init(&p, s, x, y, dir_deg, s->r->sonar.threshold);
+    p.plain = every;
     if (every) {
         search_all(&p, s);
     } else {
