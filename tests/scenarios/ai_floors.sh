@@ -6,7 +6,8 @@
 # within its class's bound (30 cm on a rectilinear floor, 50 cm on an
 # angled one).  The floors cover the issue's cases: furniture standing out
 # of the walls, pillars, walls at 30/45/60 degrees, walls rounded at 1 m
-# and more, the loop round the outside of a floor; and `explore all` with
+# and more, the loop round the outside of a floor, dead ends and a wide
+# hallway's turn; and `explore all` with
 # no other command maps every loop of a two-loop floor by itself, says it
 # has (status explored) and goes back to where it began.  The figures over
 # many seeds are `make sweep`'s (docs/ai.md); these seeds are ones the
@@ -47,6 +48,7 @@ trial pillars 2       # free-standing columns in the hallways, one built into a 
 trial angled 10       # corners cut at 45 degrees, faces at 30 and 60
 trial curves 1        # corners rounded at 1 to 3 m, a curved bay
 trial outside 1       # the loop round the outside of the floor (left hand), then both blocks inside
+trial stubs 2         # a dead end, stubs, and a 3 m hallway round the reflex corner under a block's overhang
 
 # explore all, by itself: every loop of widths, then "explored", then home
 trial widths 2 maps/floors/explore-all.commands
