@@ -123,6 +123,12 @@ typedef struct IrState {
     bool hit;
     double ox, oy, hx, hy; /* beam origin and hit point, world */
     double cos_a, sin_a;   /* of the sensor's angle on the body */
+    /* the last cast's answer (hit, ox..hy above, best, refl) and the body
+     * pose it was cast from, bit for bit: the world is static, so the
+     * same pose gives the same hit (sim_ir.c) */
+    bool cast_kept;
+    uint64_t cast_pose[3];
+    double best, refl;     /* the nearest hit's distance, its reflectivity */
 } IrState;
 
 typedef enum { SONAR_FORWARD, SONAR_SCAN } SonarMode;

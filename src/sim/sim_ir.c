@@ -30,6 +30,15 @@
  * The voltage of each reading is kept too (sim_ir_mv): under botsim
  * --firmware it is what the firmware's A/D converter samples, and the
  * firmware does the conversion to centimetres itself.
+ *
+ * Cost: a reading's three rays are most of it.  The robot stands still
+ * for a tenth of a run (scans, waits, stops), and the world never changes
+ * during a run (the map's gaps and dark segments are made before it
+ * starts), so a sensor's rays cast from the same body pose, bit for bit,
+ * hit what they hit last time: each sensor keeps its last cast with the
+ * pose it came from and casts again only when the pose differs.  The
+ * noise is drawn afterwards, from the same stream in the same order,
+ * whether the hit was cast or kept.
  */
 #include "sim/sim_internal.h"
 
@@ -37,6 +46,7 @@
 
 #include <math.h>
 #include <stdbool.h>
+#include <string.h>
 
 #define SEE_WHITE 150.0 /* cm a white wall is detected out to */
 #define DARK 0.3        /* reflectivity below which readings go wrong */
@@ -100,7 +110,17 @@ static void sensor_pose(Sim *s, int k, double *x, double *y, double *dx, double 
     *dy = sn * st->cos_a + c * st->sin_a;
 }
 
-static void reading(Sim *s, int k)
+/* The pose as its bits: two poses are the same cast's only if every
+ * double is the same, bit for bit (-0 and 0, say, are not). */
+static void pose_bits(SimPose p, uint64_t bits[3])
+{
+    const double v[3] = { p.x, p.y, p.heading };
+    memcpy(bits, v, sizeof v);
+}
+
+/* Sensor k's three rays from the body's pose: the nearest hit (st->hit,
+ * best, refl, the origin and the hit point). */
+static void cast(Sim *s, int k)
 {
     const MapIr *ir = &s->r->ir[k];
     IrState *st = &s->ir[k];
@@ -121,6 +141,27 @@ static void reading(Sim *s, int k)
             st->hx = x + dx * h.t, st->hy = y + dy * h.t;
         }
     }
+    st->best = best, st->refl = refl;
+}
+
+/* Cast again unless the kept cast is from this very pose. */
+static void cast_at_pose(Sim *s, int k)
+{
+    IrState *st = &s->ir[k];
+    uint64_t bits[3];
+    pose_bits(s->pose, bits);
+    if (st->cast_kept && memcmp(bits, st->cast_pose, sizeof bits) == 0) return;
+    cast(s, k);
+    memcpy(st->cast_pose, bits, sizeof bits);
+    st->cast_kept = true;
+}
+
+static void reading(Sim *s, int k)
+{
+    const MapIr *ir = &s->r->ir[k];
+    IrState *st = &s->ir[k];
+    cast_at_pose(s, k);
+    double best = st->best, refl = st->refl;
     s->stats.ir_readings++;
     SimRng *rng = &s->rng_ir[k];
     double level = s->opt.noise * s->opt.ir_noise;
@@ -158,6 +199,7 @@ void sim_ir_init(Sim *s)
     for (int k = 0; k < RP_IR_COUNT; k++) {
         s->ir[k].value = IR_NONE;
         s->ir[k].mv = volts_at(INFINITY);
+        s->ir[k].cast_kept = false; /* nothing cast yet */
         /* staggered like free-running sensors, the same for every seed */
         s->ir[k].next_ms = (uint32_t)(k * 7 % (int)s->r->ir[k].period);
         s->ir[k].cos_a = cos(s->r->ir[k].angle * M_PI / 180);
