@@ -33,6 +33,12 @@
  * true motion (a fresh factor every 10 ms: drawn every tick it would cost
  * more than the rest of the mouse); at rest it counts nothing.
  *
+ * A tick's motion (each track's travel, the body's travel and turn) is
+ * a function of the tracks' speeds and of the deviations alone, and the
+ * speeds stay put between the ramps (mostly at their targets), so it is
+ * kept, the same products in the same order, until a speed (bit for bit)
+ * or the deviations change.
+ *
  * Under botsim --firmware the tracks are driven from outside instead: the
  * firmware's H-bridge duties go through a motor model (sim_drive_motors:
  * a dead band, a linear rise to full speed, and the load of skid steering)
@@ -65,6 +71,7 @@ static void set_track_eff(Sim *s)
     double ts = s->r->drive.turn_slip * s->opt.slip + s->drive.turn_dev;
     if (ts < 0) ts = 0;
     s->drive.inv_track_eff = 1 / (s->r->drive.track * (1 + ts));
+    s->drive.motion_kept = false; /* the turn rate and the slip with it */
 }
 
 void sim_drive_init(Sim *s)
@@ -287,35 +294,60 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
     s->mouse.fy -= wy;
 }
 
-void sim_drive_tick(Sim *s)
+#define DT 0.001 /* s a tick */
+
+/* A tick's motion at speeds vl, vr: each track's travel, and the body's
+ * (slip going straight, scrub turning, the tracks' difference), kept in
+ * d with the speeds' bits. */
+static void tick_motion(Drive *d, const uint64_t speeds[2])
 {
-    Drive *d = &s->drive;
-    const double dt = 0.001;
-    /* the deviations every DEV_EVERY ms (at ms 0, 10, 20...) */
-    if (s->t >= d->next_dev) {
-        d->next_dev = s->t - s->t % DEV_EVERY + DEV_EVERY;
-        if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
-    }
-    d->vl = approach(d->vl, d->target_l, d->ramp * dt);
-    d->vr = approach(d->vr, d->target_r, d->ramp * dt);
-    if (d->vl == 0 && d->vr == 0 && !s->touching) goto blocking;
-    /* encoders count the tracks */
-    d->travel_l += d->vl * dt;
-    d->travel_r += d->vr * dt;
-    /* --robot-scale: the tracks go further (or less far) a tick than the model says */
-    d->ticks_l += count_ticks(&d->travel_l, d->tick_cm);
-    d->ticks_r += count_ticks(&d->travel_r, d->tick_cm);
-    /* the body: slip going straight, scrub turning, the tracks' difference */
     double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
     double slip = d->slip_base + d->slip_dev;
     if (slip < 0) slip = 0;
     double v = (l + r) / 2 * (1 - slip);
     double w = (r - l) * d->inv_track_eff; /* rad/s */
-    double dth = w * dt, c, sn;
-    sim_trig(&s->trig, s->pose.heading * SIM_RAD + dth / 2, &c, &sn); /* the mid-tick heading */
-    double dx = v * dt * c, dy = v * dt * sn;
+    d->step_l = d->vl * DT;
+    d->step_r = d->vr * DT;
+    d->step_v = v * DT;
+    d->step_th = w * DT;
+    d->half_th = d->step_th / 2;
+    d->step_deg = d->step_th * SIM_DEG;
+    memcpy(d->motion_speeds, speeds, sizeof d->motion_speeds);
+    d->motion_kept = true;
+}
+
+/* The kept motion, worked out again if the speeds are not its own. */
+static void current_motion(Drive *d)
+{
+    uint64_t speeds[2];
+    const double v[2] = { d->vl, d->vr };
+    memcpy(speeds, v, sizeof speeds);
+    if (!d->motion_kept || speeds[0] != d->motion_speeds[0] || speeds[1] != d->motion_speeds[1]) tick_motion(d, speeds);
+}
+
+void sim_drive_tick(Sim *s)
+{
+    Drive *d = &s->drive;
+    /* the deviations every DEV_EVERY ms (at ms 0, 10, 20...) */
+    if (s->t >= d->next_dev) {
+        d->next_dev = s->t - s->t % DEV_EVERY + DEV_EVERY;
+        if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
+    }
+    d->vl = approach(d->vl, d->target_l, d->ramp * DT);
+    d->vr = approach(d->vr, d->target_r, d->ramp * DT);
+    if (d->vl == 0 && d->vr == 0 && !s->touching) goto blocking;
+    current_motion(d);
+    /* encoders count the tracks */
+    d->travel_l += d->step_l;
+    d->travel_r += d->step_r;
+    /* --robot-scale: the tracks go further (or less far) a tick than the model says */
+    d->ticks_l += count_ticks(&d->travel_l, d->tick_cm);
+    d->ticks_r += count_ticks(&d->travel_r, d->tick_cm);
+    double c, sn;
+    sim_trig(&s->trig, s->pose.heading * SIM_RAD + d->half_th, &c, &sn); /* the mid-tick heading */
+    double dx = d->step_v * c, dy = d->step_v * sn;
     SimPose before = s->pose;
-    sim_collide_move(s, dx, dy, dth * SIM_DEG);
+    sim_collide_move(s, dx, dy, d->step_deg);
     double mdx = s->pose.x - before.x, mdy = s->pose.y - before.y;
     double mth = (s->pose.heading - before.heading) * SIM_RAD;
     s->stats.distance_cm += sqrt(mdx * mdx + mdy * mdy);

@@ -112,6 +112,15 @@ typedef struct Drive {
     double tick_cm;            /* an encoder tick's travel (--robot-scale) */
     double slip_base;          /* the model's slip at this noise and --slip */
     uint32_t next_dev;         /* the next update of the deviations (every DEV_EVERY ms) */
+    /* a tick's motion at the tracks' present speeds (sim_drive.c's
+     * tick_motion), the same products as worked out every tick, kept
+     * while the speeds and the deviations stay as they are */
+    bool motion_kept;          /* cleared whenever the deviations move */
+    uint64_t motion_speeds[2]; /* the bits of vl and vr it is for */
+    double step_l, step_r;     /* each track's travel a tick, cm */
+    double step_v;             /* the body's travel a tick, cm */
+    double step_th, half_th;   /* its turn a tick, and half that, radians */
+    double step_deg;           /* its turn a tick, degrees */
 } Drive;
 
 /* ---- sensors ---------------------------------------------------------------- */

@@ -1,12 +1,19 @@
 /* Unit tests for what the simulator keeps from one tick to the next
- * because its answer cannot have changed (src/sim/sim_ir.c): each kept
- * answer must be the answer worked out afresh.
+ * because its answer cannot have changed (src/sim/sim_ir.c,
+ * sim_drive.c): each kept answer must be the answer worked out afresh.
  *   IR: each sensor keeps its last cast with the body pose it was cast
  *   from.  A robot standing on the thesis's floor is read, its pose moved
  *   by the smallest step (in x, in y, in heading) that changes a fresh
  *   simulator's readings, and read again: every sensor's value, voltage
  *   and ray must be the fresh simulator's at the moved pose, not the
- *   kept ones.  A kept cast that ignored any part of the pose would fail. */
+ *   kept ones.  A kept cast that ignored any part of the pose would fail.
+ *   Drive: a tick's motion is kept while the tracks' speeds and the slip
+ *   deviations stay as they are.  Through ramps, turns, stops, moves by
+ *   ticks and outside drive (one command every few ms, at noise 1, so the
+ *   deviations move every 10 ms), each tick's encoders and body motion in
+ *   open floor must be what the drive's formulas give from that tick's
+ *   speeds and deviations, worked out afresh.  A motion kept across a
+ *   speed's change or a deviations' update would fail. */
 #include "sim_test.h"
 
 #include "sim/sim_internal.h"
@@ -122,10 +129,87 @@ static void test_ir_cast_moved(void **state)
     world_free(&f);
 }
 
+/* ---- drive: the kept motion ---------------------------------------------------- */
+
+/* A track's travel and ticks after one tick's step, as the drive counts them. */
+static void count(double *travel, int32_t *ticks, double step, double tick)
+{
+    *travel += step;
+    while (*travel >= tick) *travel -= tick, ++*ticks;
+    while (*travel <= -tick) *travel += tick, --*ticks;
+}
+
+/* One tick checked against the drive's formulas worked out afresh from
+ * the speeds and deviations the tick used (the drive's state after it:
+ * the deviations move, and the speeds ramp, before the motion). */
+static void check_tick(Sim *s, uint32_t ms)
+{
+    const Drive *d = &s->drive;
+    SimPose p = s->pose;
+    double tl = d->travel_l, tr = d->travel_r;
+    int32_t kl = d->ticks_l, kr = d->ticks_r;
+    sim_step(s);
+    if (d->vl == 0 && d->vr == 0) {
+        assert_memory_equal(&p, &s->pose, sizeof p);
+        return;
+    }
+    const double dt = 0.001;
+    double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
+    double slip = d->slip_base + d->slip_dev;
+    if (slip < 0) slip = 0;
+    double v = (l + r) / 2 * (1 - slip), w = (r - l) * d->inv_track_eff, dth = w * dt, c, sn;
+    SimTrig trig = { 0 };
+    sim_trig(&trig, p.heading * SIM_RAD + dth / 2, &c, &sn);
+    SimPose want = { p.x + v * dt * c, p.y + v * dt * sn, p.heading + dth * SIM_DEG };
+    count(&tl, &kl, d->vl * dt, d->tick_cm);
+    count(&tr, &kr, d->vr * dt, d->tick_cm);
+    if (memcmp(&want, &s->pose, sizeof want) != 0 || tl != d->travel_l || tr != d->travel_r || kl != d->ticks_l || kr != d->ticks_r)
+        fail_msg("ms %u: the tick's motion is not the one its speeds (%.17g, %.17g) and deviations give", ms, d->vl, d->vr);
+}
+
+static void command(Sim *s, int k)
+{
+    switch (k % 9) {
+    case 0: sim_drive_go(s, 5, 0); break;
+    case 1: sim_drive_go(s, 3, 4); break;
+    case 2: sim_drive_turn(s, 19); break;
+    case 3: sim_drive_all_stop(s); break;
+    case 4: sim_drive_go_ticks(s, -4, 30); break;
+    case 5: sim_drive_turn(s, -7); break;
+    case 6: sim_drive_targets(s, 12.5, -3.25); break;
+    case 7: sim_drive_brake(s, 1); break;
+    default: sim_drive_go(s, 9, -9); break;
+    }
+}
+
+static void test_drive_motion_kept(void **state)
+{
+    (void)state;
+    World f;
+    char err[MAP_ERR_MAX] = "";
+    if (map_parse_string("line 0 0 10 0\n", "far.map", &f.w, err, sizeof err) != 0) fail_msg("world: %s", err);
+    f.qt = qt_build(&f.w, MAP_WORLD_CM, QT_DEFAULT_DEPTH, err, sizeof err);
+    if (f.qt == NULL) fail_msg("tree: %s", err);
+    f.r = trobot();
+    Sim *s = standing(&f, (SimPose){ 5000, 5000, 17 });
+    uint64_t x = 7;
+    for (uint32_t ms = 0, next = 0, k = 0; ms < 6000; ms++) {
+        if (ms == next) {
+            x = x * 6364136223846793005u + 1442695040888963407u;
+            command(s, (int)(k++ + (x >> 60)));
+            next = ms + 3 + (uint32_t)(x >> 58); /* 3 to 66 ms: ramps cut short, speeds held */
+        }
+        check_tick(s, ms);
+    }
+    sim_free(s);
+    world_free(&f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ir_cast_moved),
+        cmocka_unit_test(test_drive_motion_kept),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
