@@ -246,6 +246,20 @@ static double approach(double v, double target, double step)
     return v - step > target ? v - step : target;
 }
 
+static uint64_t bits(double v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    return b;
+}
+
+/* Both tracks at their targets, bit for bit: approach would return each
+ * target itself (its step is never negative), so the ramp is skipped. */
+static bool settled(const Drive *d)
+{
+    return bits(d->vl) == bits(d->target_l) && bits(d->vr) == bits(d->target_r);
+}
+
 /* Whole ticks out of a track's accumulated travel. */
 static int32_t count_ticks(double *travel, double tick)
 {
@@ -299,7 +313,7 @@ static void mouse_tick(Sim *s, double fwd, double lat, double dth_rad)
 /* A tick's motion at speeds vl, vr: each track's travel, and the body's
  * (slip going straight, scrub turning, the tracks' difference), kept in
  * d with the speeds' bits. */
-static void tick_motion(Drive *d, const uint64_t speeds[2])
+static void tick_motion(Drive *d, uint64_t bits_l, uint64_t bits_r)
 {
     double l = d->vl * (1 + d->asym), r = d->vr * (1 - d->asym);
     double slip = d->slip_base + d->slip_dev;
@@ -312,17 +326,15 @@ static void tick_motion(Drive *d, const uint64_t speeds[2])
     d->step_th = w * DT;
     d->half_th = d->step_th / 2;
     d->step_deg = d->step_th * SIM_DEG;
-    memcpy(d->motion_speeds, speeds, sizeof d->motion_speeds);
+    d->motion_speeds[0] = bits_l, d->motion_speeds[1] = bits_r;
     d->motion_kept = true;
 }
 
 /* The kept motion, worked out again if the speeds are not its own. */
 static void current_motion(Drive *d)
 {
-    uint64_t speeds[2];
-    const double v[2] = { d->vl, d->vr };
-    memcpy(speeds, v, sizeof speeds);
-    if (!d->motion_kept || speeds[0] != d->motion_speeds[0] || speeds[1] != d->motion_speeds[1]) tick_motion(d, speeds);
+    uint64_t l = bits(d->vl), r = bits(d->vr);
+    if (!d->motion_kept || l != d->motion_speeds[0] || r != d->motion_speeds[1]) tick_motion(d, l, r);
 }
 
 void sim_drive_tick(Sim *s)
@@ -333,8 +345,10 @@ void sim_drive_tick(Sim *s)
         d->next_dev = s->t - s->t % DEV_EVERY + DEV_EVERY;
         if (s->t % DEV_EVERY == 0 && s->opt.noise > 0) update_deviations(s);
     }
-    d->vl = approach(d->vl, d->target_l, d->ramp * DT);
-    d->vr = approach(d->vr, d->target_r, d->ramp * DT);
+    if (!settled(d)) {
+        d->vl = approach(d->vl, d->target_l, d->ramp * DT);
+        d->vr = approach(d->vr, d->target_r, d->ramp * DT);
+    }
     if (d->vl == 0 && d->vr == 0 && !s->touching) goto blocking;
     current_motion(d);
     /* encoders count the tracks */

@@ -8,12 +8,14 @@
  *   and ray must be the fresh simulator's at the moved pose, not the
  *   kept ones.  A kept cast that ignored any part of the pose would fail.
  *   Drive: a tick's motion is kept while the tracks' speeds and the slip
- *   deviations stay as they are.  Through ramps, turns, stops, moves by
+ *   deviations stay as they are, and the ramp is skipped while both
+ *   tracks are at their targets.  Through ramps, turns, stops, moves by
  *   ticks and outside drive (one command every few ms, at noise 1, so the
- *   deviations move every 10 ms), each tick's encoders and body motion in
- *   open floor must be what the drive's formulas give from that tick's
- *   speeds and deviations, worked out afresh.  A motion kept across a
- *   speed's change or a deviations' update would fail. */
+ *   deviations move every 10 ms), each tick's speeds, encoders and body
+ *   motion in open floor must be what the drive's formulas give from that
+ *   tick's targets, speeds and deviations, worked out afresh.  A motion
+ *   kept across a speed's change or a deviations' update, or a ramp
+ *   skipped with a track off its target, would fail. */
 #include "sim_test.h"
 
 #include "sim/sim_internal.h"
@@ -139,6 +141,13 @@ static void count(double *travel, int32_t *ticks, double step, double tick)
     while (*travel <= -tick) *travel += tick, --*ticks;
 }
 
+/* A track's speed a ramp's step towards its target. */
+static double ramped(double v, double target, double step)
+{
+    if (v < target) return v + step < target ? v + step : target;
+    return v - step > target ? v - step : target;
+}
+
 /* One tick checked against the drive's formulas worked out afresh from
  * the speeds and deviations the tick used (the drive's state after it:
  * the deviations move, and the speeds ramp, before the motion). */
@@ -146,9 +155,12 @@ static void check_tick(Sim *s, uint32_t ms)
 {
     const Drive *d = &s->drive;
     SimPose p = s->pose;
+    double vl = ramped(d->vl, d->target_l, d->ramp * 0.001), vr = ramped(d->vr, d->target_r, d->ramp * 0.001);
     double tl = d->travel_l, tr = d->travel_r;
     int32_t kl = d->ticks_l, kr = d->ticks_r;
     sim_step(s);
+    if (memcmp(&vl, &d->vl, sizeof vl) != 0 || memcmp(&vr, &d->vr, sizeof vr) != 0)
+        fail_msg("ms %u: the tracks' speeds (%.17g, %.17g) are not their ramps' (%.17g, %.17g)", ms, d->vl, d->vr, vl, vr);
     if (d->vl == 0 && d->vr == 0) {
         assert_memory_equal(&p, &s->pose, sizeof p);
         return;
