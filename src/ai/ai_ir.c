@@ -59,7 +59,6 @@ typedef struct Gap {
 } Gap;
 
 typedef struct Side {
-    uint8_t raw;
     Gap near;    /* readings within P_CONTACT_MAX: the wall followed */
     Gap far;     /* any reading, out to the sensor's reach (ai_ir_seen) */
     int16_t dist; /* near's median, while it has readings */
@@ -93,7 +92,6 @@ void ai_ir_init(void)
 {
     memset(&ir, 0, sizeof ir);
     for (uint8_t s = 0; s < IR_SIDES; s++) {
-        ir.side[s].raw = IR_NONE;
         ir.side[s].logged = IR_NONE; /* no contact yet: the first wall is a change */
     }
     ir.front = IR_NONE;
@@ -173,7 +171,6 @@ static bool gap_sample(Gap *g, uint8_t raw, bool seen)
 
 static void sample_side(Side *s, uint8_t raw)
 {
-    s->raw = raw;
     gap_sample(&s->far, raw, raw != IR_NONE);
     bool seen = raw != IR_NONE && raw <= (uint8_t)ai_param(P_CONTACT_MAX);
     bool gained = gap_sample(&s->near, raw, seen);
@@ -252,7 +249,7 @@ void ai_ir_update(void)
 bool ai_ir_wall(uint8_t side) { return ir.side[side & 1].near.on; }
 uint8_t ai_ir_reading(uint8_t which) { return which < AI_IR_N ? ir.reading[which] : IR_NONE; }
 int16_t ai_ir_dist(uint8_t side) { return ir.side[side & 1].dist; }
-int16_t ai_ir_raw(uint8_t side) { return ir.side[side & 1].raw; }
+int16_t ai_ir_raw(uint8_t side) { return ir.reading[(side & 1) == ROBOT_SIDE_LEFT ? AI_IR_LEFT : AI_IR_RIGHT]; }
 int16_t ai_ir_seen(uint8_t side)
 {
     const Gap *g = &ir.side[side & 1].far;
@@ -299,7 +296,8 @@ void ai_ir_forget(uint8_t side)
     s->near.nhist = 0;
     s->near.hhist = 0;
     if (s->near.on) {
-        s->near.hist[0] = (uint8_t)(s->raw != IR_NONE ? s->raw : s->dist);
+        int16_t raw = ai_ir_raw(side);
+        s->near.hist[0] = (uint8_t)(raw != IR_NONE ? raw : s->dist);
         s->near.nhist = 1;
         s->near.hhist = 1;
     }

@@ -953,14 +953,28 @@ static void revise_clones(uint16_t loop)
  * the wall again.  A first loop begins at its first real junction. */
 static void junction_turn(int8_t quarters);
 
+/* From heading th counter-clockwise to the nearest grid direction that
+ * way, mdeg, 0 .. 89999. */
+static int32_t grid_round(int32_t grid, int32_t th)
+{
+    int32_t m = ai_norm(grid - th) % 90000;
+    return m < 0 ? m + 90000 : m;
+}
+
+/* Heading th within GRID_SNAP of a grid direction. */
+static bool on_grid_at(int32_t grid, int32_t th)
+{
+    int32_t m = grid_round(grid, th);
+    return m <= GRID_SNAP || m >= 90000 - GRID_SNAP;
+}
+
 /* The turn (mdeg, sense `towards`) from the reference round to the next
  * grid direction that way, when the reference is more than GRID_SNAP off
  * the grid; else 0. */
 static int32_t grid_towards(int32_t grid, int8_t towards)
 {
-    int32_t m = ai_norm(grid - ai_odo_ref()) % 90000; /* counter-clockwise to a grid direction */
-    if (m < 0) m += 90000;
-    if (m <= GRID_SNAP || m >= 90000 - GRID_SNAP) return 0;
+    if (on_grid_at(grid, ai_odo_ref())) return 0;
+    int32_t m = grid_round(grid, ai_odo_ref());
     return towards > 0 ? m : -(90000 - m);
 }
 
@@ -1139,9 +1153,7 @@ static void junction_turn(int8_t quarters)
         return;
     }
     int32_t ref = ai_odo_ref();
-    int32_t d = ai_norm(grid - ref); /* a grid direction, from the reference */
-    int32_t m = d % 90000;           /* the nearest round counter-clockwise, 0..90 */
-    if (m < 0) m += 90000;
+    int32_t m = grid_round(grid, ref); /* the nearest grid direction round counter-clockwise */
     int32_t turn;
     if (quarters > 0) turn = m < GRID_TURN_MIN ? m + 90000 : m;
     else {
@@ -1312,15 +1324,19 @@ static int16_t walls_apart(void)
     return (int16_t)(l + rt + 2 * IR_DIAG_Y);
 }
 
+/* The side sensor away from the wall followed sees nothing out to its
+ * reach. */
+static bool other_clear(void)
+{
+    return ai_ir_seen(mp.side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT) == IR_NONE;
+}
+
 /* The robot faces along the building's grid (within GRID_SNAP): a
  * hallway's turn is square to it, a look in at a slant is none. */
 static bool on_grid(void)
 {
     int32_t grid;
-    if (!ai_odo_grid(&grid)) return false;
-    int32_t m = ai_norm(ai_odo_heading() - grid) % 90000;
-    if (m < 0) m += 90000;
-    return m <= GRID_SNAP || m >= 90000 - GRID_SNAP;
+    return ai_odo_grid(&grid) && on_grid_at(grid, ai_odo_heading());
 }
 
 /* Looked into, no room: the junction's way this side is a hallway. */
@@ -1353,7 +1369,7 @@ static void peek_step(void)
         mp.state = MS_PEEK_IN;
         return;
     case MS_PEEK_IN:
-        if (ai_ir_seen(mp.side == ROBOT_SIDE_RIGHT ? ROBOT_SIDE_LEFT : ROBOT_SIDE_RIGHT) != IR_NONE) mp.peek_other = true;
+        if (!other_clear()) mp.peek_other = true;
         r = ai_room_enter_step();
         if (r == MOVE_RUNNING) return;
         /* a look round from in there: a room, or a narrow hallway whose
@@ -1369,6 +1385,8 @@ static void peek_step(void)
         if (SNRIsBlocking()) return;
         int16_t k[3];
         SNRGet3PointDistance(k);
+        int16_t side_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT];
+        int16_t other_k = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT];
         /* walls close both sides (the scan's, and the side sensors'
          * under CORRIDOR_W apart: no office is that narrow) and the way
          * on open */
@@ -1378,17 +1396,15 @@ static void peek_step(void)
          * a hallway's, open far ahead (round a block's corner, its next
          * face: the doorways across it made the scan at the corner hear
          * rooms) */
-        bool along = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT] == SNR_WALL && ai_ir_wall(mp.side) &&
-                     k[SNR_FORWARD] == SNR_HALLWAY;
+        bool along = side_k == SNR_WALL && ai_ir_wall(mp.side) && k[SNR_FORWARD] == SNR_HALLWAY;
         /* or the wall followed goes on beside the robot into a corner
          * ahead while the other side is open, to the scan (a hallway)
          * and to the side sensor, now and on the way in (no doorway's
          * jamb), the robot square to the grid: the inside of a wide
          * hallway's turn (round the reflex corner under a block's
          * overhang), not a room's */
-        bool corner = k[mp.side == ROBOT_SIDE_RIGHT ? SNR_RIGHT : SNR_LEFT] == SNR_WALL && ai_ir_wall(mp.side) &&
-                      k[SNR_FORWARD] == SNR_WALL && k[mp.side == ROBOT_SIDE_RIGHT ? SNR_LEFT : SNR_RIGHT] == SNR_HALLWAY &&
-                      walls_apart() == INT16_MAX && !mp.peek_other && on_grid();
+        bool corner = side_k == SNR_WALL && ai_ir_wall(mp.side) && k[SNR_FORWARD] == SNR_WALL && other_k == SNR_HALLWAY &&
+                      other_clear() && !mp.peek_other && on_grid();
         if (corner) {
             AI_SAY3("corner", ai_odo_heading(), 0, 0); /* the look found a hallway's turn */
             /* a junction where it stands, its way on round to the open

@@ -370,6 +370,15 @@ static int32_t hop_heading(uint16_t from, uint16_t to, uint8_t d)
     return reversed(b, d) ? ai_norm(node_th(a) + 180000) : node_th(b);
 }
 
+/* A blind move to a junction's place, holding its bearing. */
+static void move_to(uint16_t to)
+{
+    nv.move_mm = dist_from_here(to);
+    ai_odo_set_ref(bearing_from_here(to));
+    ai_motion_move_start((int16_t)(nv.move_mm / 10));
+    nv.state = NS_MOVE;
+}
+
 /* The move a hop needs, once the robot faces its way. */
 static void start_move(uint16_t from, uint16_t to, uint8_t d)
 {
@@ -396,11 +405,7 @@ static void start_move(uint16_t from, uint16_t to, uint8_t d)
         else ai_wall_start(side);
         nv.state = NS_FOLLOW;
     } else if (b->type == ROBOT_NODE_DECISION) {
-        int32_t mm = dist_from_here(to);
-        ai_odo_set_ref(bearing_from_here(to));
-        nv.move_mm = mm;
-        ai_motion_move_start((int16_t)(mm / 10));
-        nv.state = NS_MOVE;
+        move_to(to);
     } else if (a->type == ROBOT_NODE_DECISION && node_dist(from, to) > SEEK_REACH_MM) {
         /* further than the mapper's seeks reach: it came the other way,
          * along a wall that ran from the landmark to the junction, and
@@ -738,11 +743,7 @@ bool ai_nav_step(void)
         }
         break;
     case NS_REJOIN:
-        if (ai_motion_turn_step() != MOVE_DONE) break;
-        nv.move_mm = dist_from_here(nv.goal);
-        ai_odo_set_ref(bearing_from_here(nv.goal));
-        ai_motion_move_start((int16_t)(nv.move_mm / 10));
-        nv.state = NS_MOVE;
+        if (ai_motion_turn_step() == MOVE_DONE) move_to(nv.goal);
         break;
     case NS_CROSS_TURN:
         if (ai_motion_turn_step() != MOVE_DONE) break;

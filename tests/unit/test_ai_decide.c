@@ -310,12 +310,14 @@ static void peek_corner(uint8_t other_ir, bool grid, bool jamb)
     mock.kinds[SNR_RIGHT] = U;
     mock.kinds[SNR_FORWARD] = H;
     mock.kinds[SNR_LEFT] = W;
+    mock.scan_steps = 12; /* a look long enough for the side sensor's filter to see */
     int in = 0;
     for (int i = 0; i < 1200 && mock.n_turn < 2; i++) {
         if (mock.n_turn == 1 && !mock.mv_blocking) {
             mock.ir[MOCK_IR_RIGHT] = 40;       /* the block's next face */
-            /* a doorway's jamb beside the robot as it goes in */
-            mock.ir[MOCK_IR_LEFT] = jamb && in++ < 8 ? 30 : other_ir;
+            /* a doorway's jamb beside the robot as it goes in; other_ir
+             * only once the look from inside has begun */
+            mock.ir[MOCK_IR_LEFT] = jamb && in++ < 8 ? 30 : mock.n_scan >= 2 ? other_ir : IR_NONE;
             mock.kinds[SNR_RIGHT] = W;
             mock.kinds[SNR_FORWARD] = W;      /* the hallway's end, metres off */
             mock.kinds[SNR_LEFT] = H;
