@@ -246,18 +246,11 @@ static double approach(double v, double target, double step)
     return v - step > target ? v - step : target;
 }
 
-static uint64_t bits(double v)
-{
-    uint64_t b;
-    memcpy(&b, &v, sizeof b);
-    return b;
-}
-
 /* Both tracks at their targets, bit for bit: approach would return each
  * target itself (its step is never negative), so the ramp is skipped. */
 static bool settled(const Drive *d)
 {
-    return bits(d->vl) == bits(d->target_l) && bits(d->vr) == bits(d->target_r);
+    return sim_bits(d->vl) == sim_bits(d->target_l) && sim_bits(d->vr) == sim_bits(d->target_r);
 }
 
 /* Whole ticks out of a track's accumulated travel. */
@@ -333,7 +326,7 @@ static void tick_motion(Drive *d, uint64_t bits_l, uint64_t bits_r)
 /* The kept motion, worked out again if the speeds are not its own. */
 static void current_motion(Drive *d)
 {
-    uint64_t l = bits(d->vl), r = bits(d->vr);
+    uint64_t l = sim_bits(d->vl), r = sim_bits(d->vr);
     if (!d->motion_kept || l != d->motion_speeds[0] || r != d->motion_speeds[1]) tick_motion(d, l, r);
 }
 

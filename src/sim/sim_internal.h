@@ -9,6 +9,7 @@
 #include "sim/sim.h"
 
 #include <math.h>
+#include <string.h>
 
 #define SIM_HULL_MAX 64
 #define SIM_BEAM_MAX 32
@@ -44,6 +45,16 @@ typedef struct SimTrig {
 
 void sim_trig_cell(SimTrig *t, double x);          /* keep x's cell */
 void sim_trig_libm(double x, double *c, double *s); /* beyond any cell */
+
+/* A double's bits: what the kept answers (the drive's motion, the IR's
+ * casts) are keyed by, so that they hold for the very same value only
+ * (-0 and 0, say, are not). */
+static inline uint64_t sim_bits(double v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    return b;
+}
 
 /* cos and sin of x radians, within 1.1e-16 of libm's; a function of x
  * alone, the kept cell only saving time.  Inline, since the body's move

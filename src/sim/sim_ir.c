@@ -110,14 +110,6 @@ static void sensor_pose(Sim *s, int k, double *x, double *y, double *dx, double 
     *dy = sn * st->cos_a + c * st->sin_a;
 }
 
-/* The pose as its bits: two poses are the same cast's only if every
- * double is the same, bit for bit (-0 and 0, say, are not). */
-static void pose_bits(SimPose p, uint64_t bits[3])
-{
-    const double v[3] = { p.x, p.y, p.heading };
-    memcpy(bits, v, sizeof v);
-}
-
 /* Sensor k's three rays from the body's pose: the nearest hit (st->hit,
  * best, refl, the origin and the hit point). */
 static void cast(Sim *s, int k)
@@ -148,8 +140,7 @@ static void cast(Sim *s, int k)
 static void cast_at_pose(Sim *s, int k)
 {
     IrState *st = &s->ir[k];
-    uint64_t bits[3];
-    pose_bits(s->pose, bits);
+    const uint64_t bits[3] = { sim_bits(s->pose.x), sim_bits(s->pose.y), sim_bits(s->pose.heading) };
     if (st->cast_kept && memcmp(bits, st->cast_pose, sizeof bits) == 0) return;
     cast(s, k);
     memcpy(st->cast_pose, bits, sizeof bits);

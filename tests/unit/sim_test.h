@@ -93,6 +93,34 @@ static inline SimRobot *trobot_edit(const char *const *repl, int n)
 
 static inline SimRobot *trobot(void) { return trobot_edit(NULL, 0); }
 
+/* A suite whose fixture is the robot model alone. */
+typedef struct TRobotFix {
+    SimRobot *r;
+} TRobotFix;
+
+static inline int trobot_setup(void **state)
+{
+    TRobotFix *f = calloc(1, sizeof *f);
+    if (f == NULL) return -1;
+    f->r = trobot();
+    *state = f;
+    return 0;
+}
+
+static inline int trobot_teardown(void **state)
+{
+    TRobotFix *f = *state;
+    sim_robot_free(f->r);
+    free(f);
+    return 0;
+}
+
+/* A small generator of the suites' own (Knuth's 64-bit LCG), so that what
+ * they draw does not depend on the simulator's streams: the next state,
+ * and a uniform double in [0, 1) from its top 53 bits. */
+static inline uint64_t tlcg(uint64_t *x) { return *x = *x * 6364136223846793005u + 1442695040888963407u; }
+static inline double tunit(uint64_t *x) { return (double)(tlcg(x) >> 11) / 9007199254740992.0; }
+
 /* A simulator at `start` with the given noise level (the other knobs at
  * their defaults), installed as the body behind robot_api.h. */
 static inline Sim *tsim_opt(const TWorld *t, const SimRobot *r, SimPose start, const SimOptions *o)

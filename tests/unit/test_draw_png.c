@@ -138,6 +138,20 @@ static void assert_same_rgb(cairo_surface_t *back, cairo_surface_t *img)
     }
 }
 
+/* A picture read back against GL's bottom-up R, G, B, A rows it was
+ * written from (the alpha dropped). */
+static void assert_gl_rgb(cairo_surface_t *s, const uint8_t *rgba, int w, int h)
+{
+    cairo_surface_flush(s);
+    for (int y = 0; y < h; y++) {
+        const uint32_t *row = (const uint32_t *)(const void *)(cairo_image_surface_get_data(s) + (size_t)y * (size_t)cairo_image_surface_get_stride(s));
+        for (int x = 0; x < w; x++) {
+            const uint8_t *p = rgba + ((size_t)(h - 1 - y) * (size_t)w + (size_t)x) * 4;
+            assert_int_equal(row[x] & 0xffffffu, (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]);
+        }
+    }
+}
+
 /* A picture as botsim's are (white, lines, a filled shape, text), and
  * with `holes` some pixels made transparent or half so. */
 static cairo_surface_t *picture(int w, int h, bool holes, bool noise)
@@ -221,14 +235,7 @@ static void test_png_gl_rows(void **state)
     ptrdiff_t stride = (ptrdiff_t)w * 4;
     cairo_surface_t *s = through_ours(rgba + (size_t)(h - 1) * (size_t)stride, w, h, -stride, DRAW_PNG_GL);
     assert_int_equal(cairo_image_surface_get_format(s), CAIRO_FORMAT_RGB24);
-    cairo_surface_flush(s);
-    for (int y = 0; y < h; y++) {
-        const uint32_t *row = (const uint32_t *)(const void *)(cairo_image_surface_get_data(s) + (size_t)y * (size_t)cairo_image_surface_get_stride(s));
-        for (int x = 0; x < w; x++) {
-            const uint8_t *p = rgba + ((size_t)(h - 1 - y) * (size_t)w + (size_t)x) * 4;
-            assert_int_equal(row[x] & 0xffffffu, (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]);
-        }
-    }
+    assert_gl_rgb(s, rgba, w, h);
     cairo_surface_destroy(s);
     free(rgba);
 }
@@ -370,14 +377,7 @@ static void test_png_bands_gl(void **state)
         assert_int_equal(m[0].n, m[1].n);
         assert_memory_equal(m[0].p, m[1].p, m[0].n);
         cairo_surface_t *s = decoded(&m[1]);
-        cairo_surface_flush(s);
-        for (int y = 0; y < h; y++) {
-            const uint32_t *row = (const uint32_t *)(const void *)(cairo_image_surface_get_data(s) + (size_t)y * (size_t)cairo_image_surface_get_stride(s));
-            for (int x = 0; x < w; x++) {
-                const uint8_t *p = rgba + ((size_t)(h - 1 - y) * (size_t)w + (size_t)x) * 4;
-                assert_int_equal(row[x] & 0xffffffu, (uint32_t)p[0] << 16 | (uint32_t)p[1] << 8 | p[2]);
-            }
-        }
+        assert_gl_rgb(s, rgba, w, h);
         cairo_surface_destroy(s);
         free(m[0].p);
         free(m[1].p);

@@ -186,11 +186,7 @@ static void test_long_sweep(void **state)
 /* ---- random drives in clutter -------------------------------------------------- */
 
 static uint64_t lcg;
-static double urand(double lo, double hi)
-{
-    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
-    return lo + (hi - lo) * (double)(lcg >> 11) / 9007199254740992.0;
-}
+static double urand(double lo, double hi) { return lo + (hi - lo) * tunit(&lcg); }
 
 /* A 8 x 8 m room with boxes, slanted boxes, posts, thin walls and loose
  * lines, keeping 60 cm round the middle clear for the start. */

@@ -207,7 +207,7 @@ static void test_drive_motion_kept(void **state)
     uint64_t x = 7;
     for (uint32_t ms = 0, next = 0, k = 0; ms < 6000; ms++) {
         if (ms == next) {
-            x = x * 6364136223846793005u + 1442695040888963407u;
+            tlcg(&x);
             command(s, (int)(k++ + (x >> 60)));
             next = ms + 3 + (uint32_t)(x >> 58); /* 3 to 66 ms: ramps cut short, speeds held */
         }

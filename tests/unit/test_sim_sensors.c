@@ -289,28 +289,8 @@ static void test_ir_period(void **state)
 #define SY 3000.0
 static double beam_half_width(double x) { return 2 + x * (133.6 - 2) / 1000; }
 
-typedef struct SonarFix {
-    SimRobot *r;
-} SonarFix;
-
-static int sonar_setup(void **state)
-{
-    SonarFix *f = calloc(1, sizeof *f);
-    f->r = trobot();
-    *state = f;
-    return 0;
-}
-
-static int sonar_teardown(void **state)
-{
-    SonarFix *f = *state;
-    sim_robot_free(f->r);
-    free(f);
-    return 0;
-}
-
 /* One noise-free ping from (SX, SY) along `dir` in the world `text`. */
-static double probe(SonarFix *f, const char *text, double dir)
+static double probe(TRobotFix *f, const char *text, double dir)
 {
     char all[4096];
     snprintf(all, sizeof all, "surface curtain ir=1 sonar=0\n%s", text);
@@ -325,7 +305,7 @@ static double probe(SonarFix *f, const char *text, double dir)
 /* A wall square-on reads its distance, rounded; in every direction. */
 static void test_sonar_square_on(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     const double d[] = { 20, 57.4, 150, 400, 930 };
     for (size_t i = 0; i < sizeof d / sizeof *d; i++) {
         for (int a = 0; a < 360; a += 45) {
@@ -344,7 +324,7 @@ static void test_sonar_square_on(void **state)
  * it is not; on either side, near and far. */
 static void test_sonar_beam_edge(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     const double ranges[] = { 100, 400, 700 };
     for (size_t i = 0; i < 3; i++) {
         double x = SX + ranges[i], e = beam_half_width(ranges[i]);
@@ -372,7 +352,7 @@ static void test_sonar_beam_edge(void **state)
  * echoes from the nearest point the beam covers, steep it is a mirror. */
 static void test_sonar_incidence(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     const double echo[] = { 0, 5, -5, 10, 15, -15 }, mirror[] = { 35, -35, 45, 60, 75 };
     for (size_t i = 0; i < sizeof echo / sizeof *echo + sizeof mirror / sizeof *mirror; i++) {
         bool heard = i < sizeof echo / sizeof *echo;
@@ -401,7 +381,7 @@ static void test_sonar_incidence(void **state)
  * degrees (9.5 at the edge) is heard. */
 static void test_sonar_hallway(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     const double widths[] = { 100, 130, 160 };
     const double slope = (133.6 - 2) / 1000;
     for (size_t i = 0; i < 3; i++) {
@@ -445,7 +425,7 @@ static void test_sonar_hallway(void **state)
  * the curtain lets it be heard. */
 static void test_sonar_line_of_sight(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     char face[128], text[512];
     snprintf(face, sizeof face, "line %g %g %g %g\n", SX + 300, SY - 100, SX + 300, SY + 100);
     assert_near(probe(f, face, 0), 300, 1e-9);
@@ -469,7 +449,7 @@ static void test_sonar_line_of_sight(void **state)
  * it: a late echo at the length of both legs. */
 static void test_sonar_late_echo(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     char text[512];
     /* the 45-degree mirror through (SX+200, SY) sends the sound north, to
      * a wall 100 cm above the bounce that the beam itself does not cover */
@@ -488,7 +468,7 @@ static void test_sonar_late_echo(void **state)
  * echoes come before the posts' or after them. */
 static void test_sonar_many_echoes(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     char posts[4096] = "", wall[128], text[4096];
     size_t n = 0;
     for (int i = 0; i < 70; i++) {
@@ -507,7 +487,7 @@ static void test_sonar_many_echoes(void **state)
 /* Blanking (nothing nearer than 15 cm is heard) and the 10 m limit. */
 static void test_sonar_limits(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     const struct {
         double d, reads;
     } cases[] = { { 12, 0 }, { 16, 16 }, { 990, 990 }, { 1010, 0 } };
@@ -523,7 +503,7 @@ static void test_sonar_limits(void **state)
  * transducer 10 cm ahead of the centre; --sonar-loss 1 loses every echo. */
 static void test_sonar_forward_api(void **state)
 {
-    SonarFix *f = *state;
+    TRobotFix *f = *state;
     char text[128];
     snprintf(text, sizeof text, "line %g %g %g %g\n", RX + 210, RY - 200, RX + 210, RY + 200);
     TWorld *t = tworld(text);
@@ -563,5 +543,5 @@ int main(void)
         cmocka_unit_test(test_sonar_many_echoes),
         cmocka_unit_test(test_sonar_forward_api),  cmocka_unit_test(test_sonar_hallway),
     };
-    return cmocka_run_group_tests(tests, sonar_setup, sonar_teardown);
+    return cmocka_run_group_tests(tests, trobot_setup, trobot_teardown);
 }

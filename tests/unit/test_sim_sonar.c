@@ -13,34 +13,6 @@
 
 #include "sim/sim_internal.h"
 
-typedef struct Fix {
-    SimRobot *r;
-} Fix;
-
-static int setup(void **state)
-{
-    Fix *f = calloc(1, sizeof *f);
-    f->r = trobot();
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    Fix *f = *state;
-    sim_robot_free(f->r);
-    free(f);
-    return 0;
-}
-
-/* A small generator of its own, so the poses do not depend on the
- * simulator's streams. */
-static double unit(uint64_t *x)
-{
-    *x = *x * 6364136223846793005u + 1442695040888963407u;
-    return (double)(*x >> 11) / 9007199254740992.0;
-}
-
 typedef struct Probe {
     const MapWorld *w;
     Qt *qt;
@@ -63,8 +35,8 @@ static void probe_one(Probe *p, double x, double y, double dir)
 static void probe_world(Probe *p, double x0, double y0, double x1, double y1, double leaf, int n, uint64_t seed)
 {
     for (int i = 0; i < n; i++) {
-        double x = x0 + (x1 - x0) * unit(&seed), y = y0 + (y1 - y0) * unit(&seed);
-        probe_one(p, x, y, 360 * unit(&seed));
+        double x = x0 + (x1 - x0) * tunit(&seed), y = y0 + (y1 - y0) * tunit(&seed);
+        probe_one(p, x, y, 360 * tunit(&seed));
         /* onto the grid: a line, a corner, a line's point a hair off */
         double gx = round(x / leaf) * leaf, gy = round(y / leaf) * leaf;
         double dir = 45 * (double)(i % 8);
@@ -77,7 +49,7 @@ static void probe_world(Probe *p, double x0, double y0, double x1, double y1, do
     }
 }
 
-static void run_tree(Fix *f, const MapWorld *w, int depth, int n, uint64_t seed, int *echoes)
+static void run_tree(TRobotFix *f, const MapWorld *w, int depth, int n, uint64_t seed, int *echoes)
 {
     char err[MAP_ERR_MAX] = "";
     Qt *qt = qt_build(w, MAP_WORLD_CM, depth, err, sizeof err);
@@ -101,7 +73,7 @@ static void run_tree(Fix *f, const MapWorld *w, int depth, int n, uint64_t seed,
 /* Depth 7 (100 cm leaves, the default), 5 (400 cm), 9 (25 cm: the beam
  * spans more rows than the cover keeps when it runs diagonally) and 10
  * (12.5 cm, no leaf index). */
-static void run_depths(Fix *f, const MapWorld *w, int n, uint64_t seed)
+static void run_depths(TRobotFix *f, const MapWorld *w, int n, uint64_t seed)
 {
     const int depths[] = { 7, 5, 9, 10 };
     int echoes = 0;
@@ -109,7 +81,7 @@ static void run_depths(Fix *f, const MapWorld *w, int n, uint64_t seed)
     assert_true(echoes > 4 * n); /* most pings hear something: the test sees echoes, not silence */
 }
 
-static void run_file(Fix *f, const char *path, int n, uint64_t seed)
+static void run_file(TRobotFix *f, const char *path, int n, uint64_t seed)
 {
     MapWorld w;
     char err[MAP_ERR_MAX] = "";
@@ -152,5 +124,5 @@ int main(void)
         cmocka_unit_test(test_search_angled),
         cmocka_unit_test(test_search_grid_walls),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, trobot_setup, trobot_teardown);
 }
