@@ -122,7 +122,9 @@ static void ray_segs(double px, double py, double rx, double ry, double max, con
  * Its parallel test is only d > 0 (ray_segs's, a threshold on d, costs
  * four more instructions a block).  Only the lanes let through (about one
  * a ray) pay for the division, the parallel test and the exact
- * comparisons of ray_segs, which the tree's answers therefore share. */
+ * comparisons of ray_segs, which the tree's answers therefore share;
+ * they are taken lowest lane first by their mask's bits, so that the
+ * usual single candidate costs no branch for each lane it is not in. */
 #define WIDEN (1 + 1e-15)
 #define TINY 1e-300
 
@@ -214,19 +216,39 @@ static inline void lanes_get(const Lanes *l, double at[QT_LANES], double ad[QT_L
 /* The lanes `ok` of block b, let through by block_lanes, with ray_segs's
  * parallel test, quotient and comparisons against lim = min(max, best).
  * True if the best moved. */
+static inline bool lane_take(double t, double d, double dx, double dy, uint32_t id, double lim, double *bt,
+                             uint32_t *bid)
+{
+    if (!(d > PARALLEL_EPS * (fabs(dx) + fabs(dy)))) return false;
+    double q = t / d;
+    if (q <= lim && (q < *bt || (q == *bt && id < *bid))) {
+        *bt = q;
+        *bid = id;
+        return true;
+    }
+    return false;
+}
+
+/* The lowest lane set in a non-zero mask. */
+static inline int lowest_lane(int ok)
+{
+#ifdef __GNUC__
+    return __builtin_ctz((unsigned)ok);
+#else
+    int j = 0;
+    while (!(ok >> j & 1)) j++;
+    return j;
+#endif
+}
+
 static bool lanes_take(const QtBlock *b, int ok, const Lanes *l, double lim, double *bt, uint32_t *bid)
 {
     double at[QT_LANES], ad[QT_LANES];
     bool moved = false;
     lanes_get(l, at, ad);
-    for (int j = 0; j < QT_LANES; j++) {
-        if (!(ok >> j & 1) || !(ad[j] > PARALLEL_EPS * (fabs(b->dx[j]) + fabs(b->dy[j])))) continue;
-        double q = at[j] / ad[j];
-        if (q <= lim && (q < *bt || (q == *bt && b->id[j] < *bid))) {
-            *bt = q;
-            *bid = b->id[j];
-            moved = true;
-        }
+    for (; ok; ok &= ok - 1) { /* the lanes let through, usually one: no branch per lane */
+        int j = lowest_lane(ok);
+        moved |= lane_take(at[j], ad[j], b->dx[j], b->dy[j], b->id[j], lim, bt, bid);
     }
     return moved;
 }
