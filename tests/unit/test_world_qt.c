@@ -16,6 +16,7 @@
 
 #include "sim/world/map.h"
 #include "sim/world/qt.h"
+#include "sim/world/qt_internal.h"
 
 /* A small deterministic generator, so a failure can be replayed. */
 static uint64_t rng_state;
@@ -415,6 +416,27 @@ static void test_leaf_segments(void **state)
     leaf_segments_superset(10);
 }
 
+/* The tree's two ray kernels and block layouts (narrow SSE2 blocks of
+ * two, wide AVX blocks of four, chosen when a tree is built) must each
+ * give brute force's answers: the ray and leaf tests again with each
+ * forced (the suite's other tests use the CPU's choice).  Where the build
+ * has no wide kernel, forcing it gives the narrow one. */
+static void test_rays_each_kernel(void **state)
+{
+    for (int mode = 0; mode <= 1; mode++) {
+        bool wide = qt_wide_lanes(mode);
+        assert_true(mode == 0 ? !wide : true);
+        test_rays_random_maps(state);
+        test_rays_grid_walls(state);
+        test_rays_edge_cases(state);
+        test_rays_collinear(state);
+        test_rays_near_parallel(state);
+        test_rays_at_their_range(state);
+        test_leaf_segments(state);
+    }
+    qt_wide_lanes(-1);
+}
+
 static void test_descent_stops_at_inside_quadrant(void **state)
 {
     (void)state;
@@ -729,6 +751,7 @@ int main(void)
         cmocka_unit_test(test_rays_at_their_range),
         cmocka_unit_test(test_rect_queries_random),
         cmocka_unit_test(test_leaf_segments),
+        cmocka_unit_test(test_rays_each_kernel),
         cmocka_unit_test(test_descent_stops_at_inside_quadrant),
         cmocka_unit_test(test_outside_world_refused),
         cmocka_unit_test(test_file_round_trip),

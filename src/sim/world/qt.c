@@ -8,7 +8,10 @@
  * Leaves additionally keep a private copy of their segments' geometry, so a
  * ray cast reads one contiguous run per leaf instead of chasing indices;
  * the copies are stored field by field in blocks of QT_LANES segments,
- * which the tree's ray kernel tests without branches in vector registers.
+ * which the tree's ray kernel tests without branches in vector registers
+ * (blocks of QT_WIDE_LANES, tested in 256-bit registers, where the CPU
+ * has AVX: a tree picks its layout when it is built, and qt_ray the walk
+ * compiled for it).
  *
  * The leaf copies serve the sonar's rectangles too (qt_leaf_segments: the
  * segments of the leaves under a rectangle, with the leaf index).
@@ -36,6 +39,13 @@
 #include <string.h>
 #ifdef __SSE2__
 #include <emmintrin.h>
+#endif
+
+/* For the parts of the ray walk that both kernels' copies of it inline. */
+#ifdef __GNUC__
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
 #endif
 
 #define LINK_EPS 1e-7 /* quadrants are widened this much when linking */
@@ -269,6 +279,94 @@ static inline void ray_blocks(const RayK *r, double max, const QtBlock *b, size_
     }
 }
 
+/* The wide kernel: block_lanes's very operations, QT_WIDE_LANES lanes at
+ * a time in AVX registers, compiled for AVX alone (the rest of the
+ * program stays baseline x86-64) and chosen at run time, when a tree is
+ * built, by whether the CPU has it.  Each lane's arithmetic is the same
+ * IEEE operations as in block_lanes (AVX without FMA: no product is
+ * fused), so both kernels let through supersets of ray_segs's hits and
+ * give the same answers.  Compilers without GCC's target attribute, and
+ * CPUs other than x86, keep the narrow kernel only. */
+#if defined(__SSE2__) && defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define QT_WIDE 1
+#include <immintrin.h>
+#define WIDE_TARGET __attribute__((target("avx")))
+
+typedef struct RayW {
+    __m256d px, py, rx, ry;
+} RayW;
+
+typedef struct LanesW {
+    __m256d t, d;
+} LanesW;
+
+WIDE_TARGET static inline int blockw_lanes(const RayW *r, __m256d limw, const QtBlockW *b, LanesW *l)
+{
+    const __m256d sign_bit = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+    __m256d x1 = _mm256_load_pd(b->x1), y1 = _mm256_load_pd(b->y1), dx = _mm256_load_pd(b->dx),
+            dy = _mm256_load_pd(b->dy);
+    __m256d d = _mm256_sub_pd(_mm256_mul_pd(r->rx, dy), _mm256_mul_pd(r->ry, dx));
+    __m256d wx = _mm256_sub_pd(x1, r->px), wy = _mm256_sub_pd(y1, r->py);
+    __m256d t = _mm256_sub_pd(_mm256_mul_pd(wx, dy), _mm256_mul_pd(wy, dx));
+    __m256d u = _mm256_sub_pd(_mm256_mul_pd(wx, r->ry), _mm256_mul_pd(wy, r->rx));
+    __m256d sign = _mm256_and_pd(d, sign_bit);
+    __m256d sd = _mm256_xor_pd(d, sign), st = _mm256_xor_pd(t, sign), su = _mm256_xor_pd(u, sign);
+    /* the predicates of SSE2's cmpgt, cmpge and cmple: ordered, so NaN fails */
+    __m256d ok = _mm256_and_pd(_mm256_cmp_pd(sd, zero, _CMP_GT_OS),
+                               _mm256_cmp_pd(_mm256_min_pd(st, su), zero, _CMP_GE_OS));
+    __m256d lim = _mm256_max_pd(_mm256_mul_pd(limw, sd), _mm256_set1_pd(TINY));
+    __m256d within = _mm256_cmp_pd(st, lim, _CMP_LE_OS);
+    l->t = st;
+    l->d = sd;
+    return _mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(ok, _mm256_cmp_pd(su, sd, _CMP_LE_OS)), within));
+}
+
+WIDE_TARGET static bool lanesw_take(const QtBlockW *b, int ok, const LanesW *l, double lim, double *bt,
+                                    uint32_t *bid)
+{
+    double at[QT_WIDE_LANES], ad[QT_WIDE_LANES];
+    bool moved = false;
+    _mm256_storeu_pd(at, l->t);
+    _mm256_storeu_pd(ad, l->d);
+    for (; ok; ok &= ok - 1) { /* the lanes let through, usually one: no branch per lane */
+        int j = lowest_lane(ok);
+        moved |= lane_take(at[j], ad[j], b->dx[j], b->dy[j], b->id[j], lim, bt, bid);
+    }
+    return moved;
+}
+
+/* ray_blocks over wide blocks. */
+WIDE_TARGET static inline void rayw_blocks(const RayW *r, double max, const QtBlockW *b, size_t n, double *bt,
+                                           uint32_t *bid)
+{
+    double lim = max >= *bt ? *bt : max;
+    __m256d limw = _mm256_set1_pd(lim * WIDEN);
+    for (size_t k = 0; k < n; k++) {
+        LanesW l;
+        int ok = blockw_lanes(r, limw, &b[k], &l);
+        if (ok && lanesw_take(&b[k], ok, &l, lim, bt, bid)) {
+            lim = max >= *bt ? *bt : max;
+            limw = _mm256_set1_pd(lim * WIDEN);
+        }
+    }
+}
+
+static bool cpu_wide(void) { return __builtin_cpu_supports("avx"); }
+#else
+#define QT_WIDE 0
+static bool cpu_wide(void) { return false; }
+#endif
+
+static int wide_mode = -1;
+
+static bool use_wide(void) { return QT_WIDE && (wide_mode > 0 || (wide_mode < 0 && cpu_wide())); }
+
+bool qt_wide_lanes(int mode)
+{
+    wide_mode = mode;
+    return use_wide();
+}
+
 static void leafseg_set(QtLeafSeg *l, const QtSeg *g, uint32_t id)
 {
     *l = (QtLeafSeg){ g->x1, g->y1, g->dx, g->dy, id, 0 };
@@ -344,8 +442,8 @@ static void insert(Builder *b, uint32_t node, int level, double bx, double by, d
     }
 }
 
-/* The blocks of QT_LANES that hold cnt segments. */
-static uint32_t blocks_of(uint32_t cnt) { return cnt / QT_LANES + (cnt % QT_LANES != 0); }
+/* The blocks (of the tree's lanes) that hold cnt segments. */
+static uint32_t blocks_of(const Qt *qt, uint32_t cnt) { return cnt / qt->lanes + (cnt % qt->lanes != 0); }
 
 /* The leaf index: for each cell of the leaf grid, the deepest quadrant
  * that holds it - its level and, for a leaf, where its segment copies lie
@@ -357,7 +455,7 @@ static void dir_fill(Qt *qt, uint32_t node, int level, uint32_t cx, uint32_t cy)
     uint32_t w = 1u << (qt->depth - level);
     const QtNode *nd = &qt->nodes[node];
     if (level == qt->depth || nd->child == QT_NONE) {
-        uint32_t cnt = level == qt->depth ? blocks_of(nd->cnt) : 0;
+        uint32_t cnt = level == qt->depth ? blocks_of(qt, nd->cnt) : 0;
         QtCell e = { .off = nd->goff, .cnt_level = cnt << DIR_LEVEL_BITS | (uint32_t)level };
         for (uint32_t y = cy; y < cy + w; y++) {
             for (uint32_t x = cx; x < cx + w; x++) qt->dir[y << qt->depth | x] = e;
@@ -383,21 +481,40 @@ static int build_dir(Qt *qt)
     return 0;
 }
 
+/* Lane j of a leaf's copy: the segment's geometry and id, or past the
+ * leaf's end a segment of length 0 (which no ray hits) and QT_NONE. */
+static uint32_t leaf_lane(const Qt *qt, const QtNode *nd, uint32_t j, QtSeg *g)
+{
+    if (j >= nd->cnt) {
+        *g = (QtSeg){ 0, 0, 0, 0 };
+        return QT_NONE;
+    }
+    uint32_t id = qt->index[nd->off + j];
+    *g = qt->geo[id];
+    return id;
+}
+
 /* Copy a leaf's segments into its blocks, padding the last one. */
 static void leaf_blocks(const Qt *qt, const QtNode *nd, QtBlock *b)
 {
-    for (uint32_t j = 0; j < blocks_of(nd->cnt) * QT_LANES; j++) {
+    for (uint32_t j = 0; j < blocks_of(qt, nd->cnt) * QT_LANES; j++) {
         QtBlock *k = &b[j / QT_LANES];
         uint32_t l = j % QT_LANES;
-        if (j >= nd->cnt) {
-            k->x1[l] = k->y1[l] = k->dx[l] = k->dy[l] = 0;
-            k->id[l] = QT_NONE;
-            continue;
-        }
-        uint32_t id = qt->index[nd->off + j];
-        const QtSeg *g = &qt->geo[id];
-        k->x1[l] = g->x1, k->y1[l] = g->y1, k->dx[l] = g->dx, k->dy[l] = g->dy;
-        k->id[l] = id;
+        QtSeg g;
+        k->id[l] = leaf_lane(qt, nd, j, &g);
+        k->x1[l] = g.x1, k->y1[l] = g.y1, k->dx[l] = g.dx, k->dy[l] = g.dy;
+    }
+}
+
+/* The same into wide blocks. */
+static void leaf_blocks_wide(const Qt *qt, const QtNode *nd, QtBlockW *b)
+{
+    for (uint32_t j = 0; j < blocks_of(qt, nd->cnt) * QT_WIDE_LANES; j++) {
+        QtBlockW *k = &b[j / QT_WIDE_LANES];
+        uint32_t l = j % QT_WIDE_LANES;
+        QtSeg g;
+        k->id[l] = leaf_lane(qt, nd, j, &g);
+        k->x1[l] = g.x1, k->y1[l] = g.y1, k->dx[l] = g.dx, k->dy[l] = g.dy;
     }
 }
 
@@ -407,24 +524,31 @@ static int finish_tree(Qt *qt)
 {
     uint64_t nblocks = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
-        if (qt->level[i] == qt->depth) nblocks += blocks_of(qt->nodes[i].cnt);
+        if (qt->level[i] == qt->depth) nblocks += blocks_of(qt, qt->nodes[i].cnt);
     }
     if (nblocks >= QT_NONE) return -1;
     free(qt->lgeo);
+    free(qt->lgeow);
     free(qt->all);
     free(qt->stamp);
-    qt->lgeo = aligned_alloc(_Alignof(QtBlock), ((size_t)nblocks + 1) * sizeof *qt->lgeo); /* its vectors */
+    qt->lgeo = NULL;
+    qt->lgeow = NULL;
+    if (qt->lanes == QT_WIDE_LANES) /* aligned for their vectors */
+        qt->lgeow = aligned_alloc(_Alignof(QtBlockW), ((size_t)nblocks + 1) * sizeof *qt->lgeow);
+    else
+        qt->lgeo = aligned_alloc(_Alignof(QtBlock), ((size_t)nblocks + 1) * sizeof *qt->lgeo);
     qt->all = malloc(((size_t)qt->nseg + 1) * sizeof *qt->all);
     qt->stamp = calloc((size_t)qt->nseg + 1, sizeof *qt->stamp);
-    if (qt->lgeo == NULL || qt->all == NULL || qt->stamp == NULL) return -1;
+    if ((qt->lgeo == NULL && qt->lgeow == NULL) || qt->all == NULL || qt->stamp == NULL) return -1;
     for (uint32_t i = 0; i < qt->nseg; i++) leafseg_set(&qt->all[i], &qt->geo[i], i);
     uint32_t k = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
         QtNode *nd = &qt->nodes[i];
         nd->goff = k;
         if (qt->level[i] != qt->depth) continue;
-        leaf_blocks(qt, nd, qt->lgeo + k);
-        k += blocks_of(nd->cnt);
+        if (qt->lgeow) leaf_blocks_wide(qt, nd, qt->lgeow + k);
+        else leaf_blocks(qt, nd, qt->lgeo + k);
+        k += blocks_of(qt, nd->cnt);
     }
 
     return build_dir(qt);
@@ -438,6 +562,7 @@ static Qt *qt_alloc(const MapWorld *w, double extent, int depth)
     qt->extent = extent;
     qt->depth = depth;
     qt->cells = 1u << depth;
+    qt->lanes = use_wide() ? QT_WIDE_LANES : QT_LANES;
     qt->leaf = extent / qt->cells;
     qt->inv_leaf = qt->cells / extent;
     qt->nseg = (uint32_t)w->nseg;
@@ -603,6 +728,7 @@ void qt_free(Qt *qt)
     free(qt->index);
     free(qt->geo);
     free(qt->lgeo);
+    free(qt->lgeow);
     free(qt->all);
     free(qt->stamp);
     free(qt->dir);
@@ -631,11 +757,12 @@ void qt_stats(const Qt *qt, QtStats *st)
     }
     uint64_t blocks = 0;
     for (uint32_t i = 0; i < qt->nnode; i++) {
-        if (qt->level[i] == qt->depth) blocks += blocks_of(qt->nodes[i].cnt);
+        if (qt->level[i] == qt->depth) blocks += blocks_of(qt, qt->nodes[i].cnt);
     }
+    size_t block_size = qt->lgeow ? sizeof *qt->lgeow : sizeof *qt->lgeo;
     st->bytes = (uint64_t)qt->nnode * (sizeof *qt->nodes + 1) + (uint64_t)qt->nindex * sizeof *qt->index +
                 (uint64_t)qt->nseg * (sizeof *qt->geo + sizeof *qt->all + sizeof *qt->stamp) +
-                (blocks + 1) * sizeof *qt->lgeo + (qt->dir ? sizeof *qt->dir << (2 * qt->depth) : 0);
+                (blocks + 1) * block_size + (qt->dir ? sizeof *qt->dir << (2 * qt->depth) : 0);
 }
 
 /* ---- rays ------------------------------------------------------------------- */
@@ -665,7 +792,7 @@ bool qt_ray_brute(const Qt *qt, double x, double y, double dx, double dy, double
  * is just max: the walk stops at the box's edge anyway, when it leaves the
  * grid, and the four divisions, which every ray waited for before reaching
  * its first cell, are saved. */
-static bool clip_world(double e, double x, double y, double dx, double dy, double max, double *t0, double *t1)
+static ALWAYS_INLINE bool clip_world(double e, double x, double y, double dx, double dy, double max, double *t0, double *t1)
 {
     if (x >= 0 && y >= 0 && x < e && y < e) {
         *t0 = 0;
@@ -724,7 +851,7 @@ static inline CellView cell_view(const Qt *qt, int32_t ix, int32_t iy)
         level++;
     }
     const QtNode *nd = &qt->nodes[node];
-    return (CellView){ nd->goff, level == qt->depth ? blocks_of(nd->cnt) : 0, level };
+    return (CellView){ nd->goff, level == qt->depth ? blocks_of(qt, nd->cnt) : 0, level };
 }
 
 /* A ray's walk over the grid: the current cell, the steps, and the
@@ -775,7 +902,7 @@ static inline void leaf_step(Walk *k)
 
 /* Leave the empty quadrant of w x w cells (w > 1) holding the current cell
  * at t = min(tx, ty) of its edges, into the cell the ray enters. */
-static void quad_step(const Qt *qt, Walk *k, int32_t w, double x, double y, double dx, double dy, double tx, double ty)
+static ALWAYS_INLINE void quad_step(const Qt *qt, Walk *k, int32_t w, double x, double y, double dx, double dy, double tx, double ty)
 {
     int32_t bx = k->ix & ~(w - 1), by = k->iy & ~(w - 1);
     if (tx <= ty) {
@@ -799,7 +926,22 @@ static inline bool off_grid(const Qt *qt, const Walk *k)
     return ((uint32_t)k->ix | (uint32_t)k->iy) >> qt->depth != 0;
 }
 
-bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+/* A cell's blocks lgeo[off .. off + cnt) (or lgeow's) against the ray as
+ * its kernel takes it (RayK, or RayW), as ray_blocks. */
+typedef void CellTest(const void *ray, const Qt *qt, double max, uint32_t off, uint32_t cnt, double *bt,
+                      uint32_t *bid);
+
+static inline void cell_narrow(const void *ray, const Qt *qt, double max, uint32_t off, uint32_t cnt, double *bt,
+                               uint32_t *bid)
+{
+    ray_blocks(ray, max, qt->lgeo + off, cnt, bt, bid);
+}
+
+/* The walk, testing each cell with `test`: inlined into one function for
+ * each kernel, so that the wide one is compiled, walk and all, for the
+ * instructions its kernel needs. */
+static ALWAYS_INLINE bool ray_walk(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit,
+                                   const void *ray, CellTest *test)
 {
     double t, tend;
     if (!clip_world(qt->extent, x, y, dx, dy, max, &t, &tend)) return false;
@@ -807,14 +949,13 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
     uint32_t bid = QT_NONE;
     const int depth = qt->depth;
     Walk k = { .ix = cell_of(qt, x + dx * t), .iy = cell_of(qt, y + dy * t) };
-    const RayK rk = ray_k(x, y, dx, dy);
     walk_axis(x, dx, qt->leaf, &k.sx, &k.ox, &k.kx, &k.cx);
     walk_axis(y, dy, qt->leaf, &k.sy, &k.oy, &k.ky, &k.cy);
     k.tx = edge_t(k.ix + k.ox, k.kx, k.cx);
     k.ty = edge_t(k.iy + k.oy, k.ky, k.cy);
     for (;;) {
         CellView c = cell_view(qt, k.ix, k.iy);
-        if (c.cnt) ray_blocks(&rk, max, qt->lgeo + c.off, c.cnt, &bt, &bid);
+        if (c.cnt) test(ray, qt, max, c.off, c.cnt, &bt, &bid);
         if (c.level == depth) { /* a leaf */
             double texit = k.tx < k.ty ? k.tx : k.ty;
             if (bt < texit || texit >= tend) break;
@@ -830,6 +971,34 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
         if (off_grid(qt, &k)) break;
     }
     return make_hit(x, y, dx, dy, bt, bid, hit);
+}
+
+static bool ray_narrow(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+{
+    const RayK rk = ray_k(x, y, dx, dy);
+    return ray_walk(qt, x, y, dx, dy, max, hit, &rk, cell_narrow);
+}
+
+#if QT_WIDE
+WIDE_TARGET static inline void cell_wide(const void *ray, const Qt *qt, double max, uint32_t off, uint32_t cnt,
+                                         double *bt, uint32_t *bid)
+{
+    rayw_blocks(ray, max, qt->lgeow + off, cnt, bt, bid);
+}
+
+WIDE_TARGET static bool ray_wide(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+{
+    const RayW rw = { _mm256_set1_pd(x), _mm256_set1_pd(y), _mm256_set1_pd(dx), _mm256_set1_pd(dy) };
+    return ray_walk(qt, x, y, dx, dy, max, hit, &rw, cell_wide);
+}
+#endif
+
+bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, QtHit *hit)
+{
+#if QT_WIDE
+    if (qt->lgeow) return ray_wide(qt, x, y, dx, dy, max, hit);
+#endif
+    return ray_narrow(qt, x, y, dx, dy, max, hit);
 }
 
 /* ---- rectangles ------------------------------------------------------------- */
@@ -899,11 +1068,10 @@ int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *ou
 static int push_leaf(const Qt *qt, int32_t cx, int32_t cy, QtList *out)
 {
     CellView c = cell_view(qt, cx, cy);
-    for (uint32_t k = 0; k < c.cnt; k++) {
-        const QtBlock *b = &qt->lgeo[c.off + k];
-        for (int j = 0; j < QT_LANES; j++) {
-            if (b->id[j] != QT_NONE && list_push(out, b->id[j]) != 0) return -1;
-        }
+    for (uint32_t k = 0; k < c.cnt * qt->lanes; k++) {
+        uint32_t id = qt->lgeow ? qt->lgeow[c.off + k / QT_WIDE_LANES].id[k % QT_WIDE_LANES]
+                                : qt->lgeo[c.off + k / QT_LANES].id[k % QT_LANES];
+        if (id != QT_NONE && list_push(out, id) != 0) return -1;
     }
     return 0;
 }

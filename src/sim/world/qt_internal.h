@@ -41,6 +41,16 @@ typedef struct QtBlock {
     uint32_t id[QT_LANES];
 } QtBlock;
 
+/* The same, QT_WIDE_LANES at a time, for CPUs with 256-bit vectors (AVX):
+ * a tree chooses one layout when it is built (qt_wide_lanes), so that
+ * neither kind of CPU pays for the other's padding. */
+#define QT_WIDE_LANES 4
+typedef struct QtBlockW {
+    _Alignas(32) double x1[QT_WIDE_LANES];
+    double y1[QT_WIDE_LANES], dx[QT_WIDE_LANES], dy[QT_WIDE_LANES];
+    uint32_t id[QT_WIDE_LANES];
+} QtBlockW;
+
 /* A cell of the leaf grid as the ray walk reads it: the level of the
  * deepest quadrant holding it and, for a leaf, its segment blocks
  * lgeo[off .. off + cnt) (cnt is 0 for an empty quadrant of any level). */
@@ -54,6 +64,7 @@ struct Qt {
     double extent, leaf, inv_leaf;
     int depth;
     uint32_t cells;  /* leaves along one side: 2^depth */
+    uint32_t lanes;  /* QT_LANES, or QT_WIDE_LANES for wide blocks */
     QtNode *nodes;
     uint8_t *level;  /* depth of each node */
     uint32_t nnode;
@@ -63,10 +74,17 @@ struct Qt {
     uint32_t nseg;
     QtLeafSeg *all;  /* every segment, by index (brute force) */
     QtBlock *lgeo;   /* leaf copies, in blocks: a leaf's start at goff */
+    QtBlockW *lgeow; /* or in wide blocks (lgeo is then NULL) */
     QtCell *dir;     /* leaf index (NULL for deep trees) */
     uint32_t *stamp; /* de-duplication of rectangle queries */
     uint32_t epoch;
 };
+
+/* Whether trees built from now on use wide blocks: -1 (the default) if
+ * the CPU has AVX, 0 never, 1 always where the build has the wide kernel
+ * (for the tests, which check both kernels on one machine).  Returns
+ * whether they will. */
+bool qt_wide_lanes(int mode);
 
 Qt *qt_new_empty(const MapWorld *w, double extent, int depth);
 int qt_adopt_builder_arrays(Qt *qt, const void *bnodes, uint32_t n);
