@@ -1003,15 +1003,22 @@ bool qt_ray(const Qt *qt, double x, double y, double dx, double dy, double max, 
 
 /* ---- rectangles ------------------------------------------------------------- */
 
+/* Room in l for n more ids.  Returns 0, or -1 out of memory. */
+static int list_room(QtList *l, size_t n)
+{
+    if (l->n + n <= l->cap) return 0;
+    size_t ncap = l->cap ? l->cap * 2 : 64;
+    while (ncap < l->n + n) ncap *= 2;
+    uint32_t *ni = realloc(l->ids, ncap * sizeof *ni);
+    if (ni == NULL) return -1;
+    l->ids = ni;
+    l->cap = ncap;
+    return 0;
+}
+
 static int list_push(QtList *l, uint32_t id)
 {
-    if (l->n == l->cap) {
-        size_t ncap = l->cap ? l->cap * 2 : 64;
-        uint32_t *ni = realloc(l->ids, ncap * sizeof *ni);
-        if (ni == NULL) return -1;
-        l->ids = ni;
-        l->cap = ncap;
-    }
+    if (list_room(l, 1) != 0) return -1;
     l->ids[l->n++] = id;
     return 0;
 }
@@ -1064,14 +1071,26 @@ int qt_candidates(Qt *qt, double x0, double y0, double x1, double y1, QtList *ou
     return descend(qt, 0, 0, 0, 0, qt->extent, x0, y0, x1, y1, out);
 }
 
+/* The ids of a block's lanes, less the padding (QT_NONE): each written,
+ * and counted only if it is not padding, without a branch. */
+static inline int push_ids(const uint32_t *id, int lanes, QtList *out)
+{
+    if (list_room(out, (size_t)lanes) != 0) return -1;
+    for (int j = 0; j < lanes; j++) {
+        out->ids[out->n] = id[j];
+        out->n += id[j] != QT_NONE;
+    }
+    return 0;
+}
+
 /* The segments of one cell's leaf (none for an empty quadrant). */
 static int push_leaf(const Qt *qt, int32_t cx, int32_t cy, QtList *out)
 {
     CellView c = cell_view(qt, cx, cy);
-    for (uint32_t k = 0; k < c.cnt * qt->lanes; k++) {
-        uint32_t id = qt->lgeow ? qt->lgeow[c.off + k / QT_WIDE_LANES].id[k % QT_WIDE_LANES]
-                                : qt->lgeo[c.off + k / QT_LANES].id[k % QT_LANES];
-        if (id != QT_NONE && list_push(out, id) != 0) return -1;
+    for (uint32_t k = 0; k < c.cnt; k++) {
+        int rc = qt->lgeow ? push_ids(qt->lgeow[c.off + k].id, QT_WIDE_LANES, out)
+                           : push_ids(qt->lgeo[c.off + k].id, QT_LANES, out);
+        if (rc != 0) return -1;
     }
     return 0;
 }
