@@ -201,6 +201,10 @@ void ai_ir_front_clear(void);     /* forget readings taken before a turn */
 void ai_near_init(void);
 void ai_near_update(void);       /* the readings within reach as points; once a step, after ai_ir_update */
 int32_t ai_near_turn_room(void); /* mm to move straight (+ on) before a turn on the spot, 0: none */
+uint8_t ai_near_n(void);          /* points kept, recent or not */
+bool ai_near_get(uint8_t i, int32_t *x, int32_t *y); /* kept point i, odometry's frame, mm, if still recent */
+bool ai_near_front(uint8_t i, int32_t *x, int32_t *y); /* ... and seen by a front sensor facing within 30 degrees of now */
+int32_t ai_near_path(uint8_t *side); /* mm beyond the nose to the nearest kept point in the path (INT32_MAX: none), its side */
 
 /* ---- movement ------------------------------------------------------------------------ */
 

@@ -1018,6 +1018,12 @@ static void decide(void)
         in_way = true;
         who = ai_ir_blocked_who();
     }
+    uint8_t kept_side;
+    if (!in_way && ai_near_path(&kept_side) < (int32_t)ai_param(P_FRONT_STOP) * 10) {
+        /* a corner the diagonal sensor saw in the path, its beam gone by */
+        in_way = true;
+        who = kept_side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT;
+    }
     if (in_way && k[SNR_FORWARD] != SNR_WALL) {
         uint8_t mine = mp.side == ROBOT_SIDE_RIGHT ? AI_WHO_RFRONT : AI_WHO_LFRONT;
         if (side_k == SNR_WALL && who != 0 && (who & ~mine) == 0 && mp.scan_rep < SCANS_ESCAPE) {

@@ -254,10 +254,22 @@ void ai_motion_seek_start(uint8_t side, int16_t max_cm)
     ai_motion_motor_go((int8_t)ai_param(P_SPEED), ai_motion_heading_hold(HOLD_MAX));
 }
 
+/* Blocked ahead: the front sensors now, or a point kept from them that
+ * their beams have since gone past (ai_near_path). */
+static bool ahead_blocked(void)
+{
+    if (ai_ir_front_blocked()) return true;
+    uint8_t side;
+    int32_t d = ai_near_path(&side);
+    if (d >= (int32_t)(ai_param(P_FRONT_STOP) - 10) * 10) return false;
+    AI_SAY3("kept", d, side, 0);
+    return true;
+}
+
 MoveResult ai_motion_seek_step(void)
 {
     if (ai_motion_bumped()) return MOVE_BUMP;
-    if (ai_ir_front_blocked()) {
+    if (ahead_blocked()) {
         ai_motion_motor_stop();
         return MOVE_FRONT;
     }
@@ -294,7 +306,7 @@ MoveResult ai_motion_move_step(void)
         m.active = false;
         return MOVE_BUMP;
     }
-    if (m.speed > 0 && ai_ir_front_blocked()) {
+    if (m.speed > 0 && ahead_blocked()) {
         ai_motion_motor_stop();
         m.active = false;
         return MOVE_FRONT;

@@ -13,7 +13,10 @@
  * turn, a point within NEAR_SAFE_MM of the centre (and outside the body:
  * one inside is a reading gone stale or wrong) asks for a straight move
  * first, back when the points are beside the front half, on when beside
- * the rear, until they are all clear of the corners' circle.
+ * the rear, until they are all clear of the corners' circle.  Driving on,
+ * a point a front sensor saw in the body's path stops the robot as the
+ * sensor itself would have, after its beam has gone by the corner
+ * (ai_near_path).
  */
 #include "ai_internal.h"
 
@@ -31,6 +34,8 @@
 typedef struct NearPoint {
     int32_t x, y;  /* mm, odometry's frame */
     int32_t meter; /* odometer when seen */
+    int16_t th;    /* heading when seen, degrees */
+    uint8_t k;     /* the sensor (AI_IR_*) */
 } NearPoint;
 
 typedef struct Near {
@@ -63,6 +68,8 @@ static void add(uint8_t k, int32_t x, int32_t y)
     p->x = x;
     p->y = y;
     p->meter = ai_odo_meter();
+    p->th = (int16_t)(ai_odo_heading() / 1000);
+    p->k = k;
     nr.head = (uint8_t)((nr.head + 1) % NEAR_N);
     if (nr.n < NEAR_N) nr.n++;
 }
@@ -109,4 +116,48 @@ int32_t ai_near_turn_room(void)
     if (mv > NEAR_MOVE_MM) mv = NEAR_MOVE_MM;
     if (mv < -NEAR_MOVE_MM) mv = -NEAR_MOVE_MM;
     return mv;
+}
+
+#define PATH_TURNED 30         /* degrees: a point seen facing further round is no guide to the path */
+#define PATH_HALF_MM 150L      /* mm either side of the centre line: the body's half width and 2 cm */
+
+uint8_t ai_near_n(void) { return nr.n; }
+
+bool ai_near_get(uint8_t i, int32_t *x, int32_t *y)
+{
+    if (i >= nr.n || ai_odo_meter() - nr.pt[i].meter > NEAR_TRAVEL_MM) return false;
+    *x = nr.pt[i].x;
+    *y = nr.pt[i].y;
+    return true;
+}
+
+bool ai_near_front(uint8_t i, int32_t *x, int32_t *y)
+{
+    if (!ai_near_get(i, x, y) || nr.pt[i].k > AI_IR_RFRONT) return false;
+    int32_t turned = ai_norm(ai_odo_heading() - (int32_t)nr.pt[i].th * 1000);
+    return turned <= PATH_TURNED * 1000L && turned >= -PATH_TURNED * 1000L;
+}
+
+/* A diagonal sensor's beam meets a corner standing in the path only from
+ * some way off: nearer, it runs past the corner's side.  The robot driving
+ * on must still stop for it, and a point kept is what it stops for: the
+ * nearest one a front sensor saw, facing about the way the robot faces
+ * now (odometry's error in a turn would move it), in the body's path
+ * ahead (its half width and 2 cm, beyond the nose), as mm beyond the
+ * nose, with the side it lies on. */
+int32_t ai_near_path(uint8_t *side)
+{
+    int32_t th = ai_odo_heading(), best = INT32_MAX;
+    for (uint8_t i = 0; i < nr.n; i++) {
+        int32_t x, y;
+        if (!ai_near_front(i, &x, &y)) continue;
+        int32_t dx = x - ai_odo_x(), dy = y - ai_odo_y();
+        int32_t bx = ai_along(dx, dy, th), by = ai_across(dx, dy, th);
+        if (bx < BODY_X_MM || by >= PATH_HALF_MM || by <= -PATH_HALF_MM) continue;
+        if (bx - BODY_X_MM < best) {
+            best = bx - BODY_X_MM;
+            if (side) *side = by < 0 ? ROBOT_SIDE_RIGHT : ROBOT_SIDE_LEFT;
+        }
+    }
+    return best;
 }

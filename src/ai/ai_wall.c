@@ -306,24 +306,40 @@ static bool front_point(uint8_t which, Pt *p)
 
 static int16_t path_ahead(uint8_t *who) { return ai_ir_ahead(who); }
 
-/* The furthest out (away from the wall) any front reading in the path
- * reaches, as mm across the wall's direction from where passing began. */
-static void note_points(void)
+/* A point of the thing to pass (odometry's frame, mm) into the furthest
+ * out and the nearest in the path. */
+static void note_point(int32_t px, int32_t py)
 {
     int32_t across = w.av_wall + towards() * (int32_t)-90000; /* away from the wall */
+    int32_t out = ai_along(px - w.av_x, py - w.av_y, across);
+    if (out > w.av_far) w.av_far = out;
+    /* in the body's path (not the wall beside it, seen ahead at a slant) */
+    int32_t along = ai_along(px - w.av_x, py - w.av_y, w.av_wall);
+    if (out >= -(int32_t)(AI_HALF_W + MARGIN_PASS) * 10 && along < w.av_near) w.av_near = along;
+}
+
+/* The furthest out (away from the wall) any front reading in the path
+ * reaches, as mm across the wall's direction from where passing began;
+ * and the points kept from readings before (ai_near), ahead of the
+ * centre and as near as the readings count: a corner whose beam has gone
+ * by its side is still there. */
+static void note_points(void)
+{
+    int32_t th = ai_odo_heading();
     for (uint8_t k = 0; k < 3; k++) {
         Pt p;
         if (!front_point(k, &p)) continue;
         if (p.x - AI_NOSE > CLEAR_AHEAD + 30) continue; /* far: not the obstacle */
         /* the point in the odometry frame, mm */
-        int32_t th = ai_odo_heading();
-        int32_t px = ai_odo_x() + ai_mul_cos((int32_t)p.x * 10, th) - ai_mul_sin((int32_t)p.y * 10, th);
-        int32_t py = ai_odo_y() + ai_mul_sin((int32_t)p.x * 10, th) + ai_mul_cos((int32_t)p.y * 10, th);
-        int32_t out = ai_along(px - w.av_x, py - w.av_y, across);
-        if (out > w.av_far) w.av_far = out;
-        /* in the body's path (not the wall beside it, seen ahead at a slant) */
-        int32_t along = ai_along(px - w.av_x, py - w.av_y, w.av_wall);
-        if (out >= -(int32_t)(AI_HALF_W + MARGIN_PASS) * 10 && along < w.av_near) w.av_near = along;
+        note_point(ai_odo_x() + ai_mul_cos((int32_t)p.x * 10, th) - ai_mul_sin((int32_t)p.y * 10, th),
+                   ai_odo_y() + ai_mul_sin((int32_t)p.x * 10, th) + ai_mul_cos((int32_t)p.y * 10, th));
+    }
+    int32_t x, y;
+    for (uint8_t i = 0; i < ai_near_n(); i++) {
+        if (!ai_near_front(i, &x, &y)) continue;
+        int32_t bx = ai_along(x - ai_odo_x(), y - ai_odo_y(), th);
+        if (bx <= 0 || bx > (int32_t)(AI_NOSE + CLEAR_AHEAD + 30) * 10) continue;
+        note_point(x, y);
     }
 }
 

@@ -4,7 +4,8 @@
  * inside the corners' circle asks for the straight move that takes it out
  * (back for one beside the front half, on for one beside the rear half,
  * nothing when both, or when the point lies inside the body, or after a
- * metre and a half of travel); and a big turn makes that move first. */
+ * metre and a half of travel); and a big turn makes that move first.
+ * A point a front sensor saw in the path stops a seek short of it. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -101,6 +102,63 @@ static void test_turn_backs_off_first(void **state)
     assert_true(fabs(mock.heading_deg - 90) < 6);
 }
 
+/* A corner in the path, seen by the right diagonal sensor 40 cm off (a
+ * point 46.6 cm ahead and 13.4 cm right: inside the 15 cm either side of
+ * the centre line the body needs): ai_near_path gives it as mm beyond
+ * the nose (18 cm), on the right, until the robot is level with it, or
+ * has turned more than 30 degrees; one 20 cm to the right is out of the
+ * path, and a side sensor's point is none of its business. */
+static void test_path_point(void **state)
+{
+    (void)state;
+    seen_right_front();
+    uint8_t side = 9;
+    int32_t d = ai_near_path(&side);
+    assert_true(d > 276 && d < 296);
+    assert_int_equal(side, ROBOT_SIDE_RIGHT);
+    ai_odo_set_pos(200, 0);
+    d = ai_near_path(NULL);
+    assert_true(d > 76 && d < 96);
+    ai_odo_set_pos(300, 0); /* beside the body's front half: not ahead */
+    assert_int_equal(ai_near_path(NULL), INT32_MAX);
+    ai_odo_set_pos(200, 0);
+    ai_odo_set_heading(-35000); /* turned 35 degrees since: no guide */
+    assert_int_equal(ai_near_path(NULL), INT32_MAX);
+    ai_test_reset();
+    ai_odo_set_pos(0, 0);
+    mock.ir[MOCK_IR_RFRONT] = 65; /* 19.8 cm right */
+    sense();
+    assert_int_equal(ai_near_path(NULL), INT32_MAX);
+    ai_test_reset();
+    ai_odo_set_pos(0, 0);
+    mock.ir[MOCK_IR_RIGHT] = 30; /* a side sensor's point: the wall beside, no guide ahead */
+    sense();
+    ai_odo_set_pos(-400, -300);
+    assert_int_equal(ai_near_path(NULL), INT32_MAX);
+}
+
+/* Seeking straight on, with the corner seen once in the path and then
+ * never again (the beam runs by its side): the seek stops short of it,
+ * the nose about P_FRONT_STOP - 10 cm from it. */
+static void test_seek_stops_for_kept_point(void **state)
+{
+    (void)state;
+    seen_right_front();
+    double corner = 466; /* mm, where the point lies ahead */
+    ai_motion_seek_start(ROBOT_SIDE_RIGHT, 200);
+    MoveResult r = MOVE_RUNNING;
+    for (int i = 0; i < 400 && r == MOVE_RUNNING; i++) {
+        ai_odo_update();
+        ai_ir_update();
+        ai_near_update();
+        r = ai_motion_seek_step();
+        mock_world_step(ROBOT_STEP_MS);
+    }
+    assert_int_equal(r, MOVE_FRONT);
+    double gap = corner - 180 - mock.x_mm; /* nose to the corner */
+    assert_true(gap > 100 && gap < (ai_param(P_FRONT_STOP) - 10) * 10 + 5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -108,6 +166,8 @@ int main(void)
         cmocka_unit_test_setup(test_wall_alongside, setup),
         cmocka_unit_test_setup(test_forgotten, setup),
         cmocka_unit_test_setup(test_turn_backs_off_first, setup),
+        cmocka_unit_test_setup(test_path_point, setup),
+        cmocka_unit_test_setup(test_seek_stops_for_kept_point, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
