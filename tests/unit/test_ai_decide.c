@@ -229,6 +229,32 @@ static void test_dead_end_twin(void **state)
     assert_int_equal(twin->path[ROBOT_DIR_S], ROBOT_PATH_WALL);
 }
 
+/* The wall's side and the way on both walls and a hallway to the scan
+ * (a gap: straight on), but a corner the right diagonal sensor saw in
+ * the path, 32 cm ahead and 9.5 cm right, that no sensor sees now (its
+ * beam gone by the side of it, a black cabinet's face): something in the
+ * way on the wall's side, passed - the robot turns away from the wall
+ * (a first step of 15 degrees, to the left) instead of seeking straight
+ * into it, and makes no node. */
+static void test_kept_corner_passed(void **state)
+{
+    (void)state;
+    to_scan(ROBOT_SIDE_RIGHT);
+    mock.ir[MOCK_IR_RFRONT] = 25;
+    ai_ir_update();
+    ai_near_update();
+    mock.ir[MOCK_IR_RFRONT] = IR_NONE;
+    for (int i = 0; i < 3; i++) ai_ir_update();
+    mock.kinds[SNR_RIGHT] = W;
+    mock.kinds[SNR_FORWARD] = H;
+    mock.kinds[SNR_LEFT] = W;
+    uint32_t sent = mock.n_nodes;
+    for (int i = 0; i < mock.scan_steps + 6 && mock.n_turn == 0; i++) map_tick();
+    assert_int_equal(mock.n_turn, 1);
+    assert_true(mock.last_turn > 0 && mock.last_turn < 19); /* left, less than a quarter */
+    assert_int_equal(ai_test_sent(ROBOT_NODE_DECISION, sent), -1);
+}
+
 /* A room on the followed side: turn to it, go in (slowly, P_PEEK at most),
  * make an unknown node there with the decision node as its parent, back
  * out the same way, turn back and go on. */
@@ -380,6 +406,7 @@ int main(void)
         cmocka_unit_test_setup(test_patterns, setup),
         cmocka_unit_test_setup(test_nodes_after_turn, setup),
         cmocka_unit_test_setup(test_dead_end_twin, setup),
+        cmocka_unit_test_setup(test_kept_corner_passed, setup),
         cmocka_unit_test_setup(test_peek_room, setup),
         cmocka_unit_test_setup(test_peek_stops_short, setup),
         cmocka_unit_test_setup(test_peek_corner, setup),
