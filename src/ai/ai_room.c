@@ -9,6 +9,8 @@
  */
 #include "ai_internal.h"
 
+#include <stddef.h>
+
 #define ROOM_SPEED 2   /* 10 cm/s */
 #define ROOM_AHEAD 35  /* cm: stop when the front IRs see this close */
 #define ROOM_SIDE 18   /* cm: edge away from a side this close */
@@ -38,7 +40,9 @@ MoveResult ai_room_enter_step(void)
     r.entered = (int16_t)((ai_odo_meter() - r.start) / 10);
     if (ai_motion_bumped()) return MOVE_BUMP;
     uint8_t front = ai_ir_front();
-    if ((front != IR_NONE && front <= ROOM_AHEAD) || ai_odo_meter() - r.start >= r.limit) {
+    /* a corner kept from a diagonal sensor stops it too (ai_near_path) */
+    bool kept = ai_near_path(NULL) <= (int32_t)(ROOM_AHEAD + IR_FRONT_X - AI_NOSE) * 10;
+    if ((front != IR_NONE && front <= ROOM_AHEAD) || kept || ai_odo_meter() - r.start >= r.limit) {
         ai_motion_motor_stop();
         return MOVE_DONE;
     }

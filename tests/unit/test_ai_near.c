@@ -5,7 +5,8 @@
  * (back for one beside the front half, on for one beside the rear half,
  * nothing when both, or when the point lies inside the body, or after a
  * metre and a half of travel); and a big turn makes that move first.
- * A point a front sensor saw in the path stops a seek short of it. */
+ * A point a front sensor saw in the path stops a seek, and the way into
+ * a room, short of it. */
 #include "ai_test.h"
 
 static int setup(void **state)
@@ -137,6 +138,24 @@ static void test_path_point(void **state)
     assert_int_equal(ai_near_path(NULL), INT32_MAX);
 }
 
+#define CORNER_MM 466.0 /* where seen_right_front's point lies ahead */
+
+/* A move's steps, sensing and keeping points as the AI step does, until
+ * it is no longer running (or `max` steps): its end, and the nose's
+ * distance to the corner then, mm. */
+static MoveResult drive(MoveResult (*step)(void), int max, double *gap)
+{
+    MoveResult r = MOVE_RUNNING;
+    for (int i = 0; i < max && r == MOVE_RUNNING; i++) {
+        ai_odo_update();
+        sense();
+        r = step();
+        mock_world_step(ROBOT_STEP_MS);
+    }
+    *gap = CORNER_MM - 180 - mock.x_mm;
+    return r;
+}
+
 /* Seeking straight on, with the corner seen once in the path and then
  * never again (the beam runs by its side): the seek stops short of it,
  * the nose about P_FRONT_STOP - 10 cm from it. */
@@ -144,19 +163,23 @@ static void test_seek_stops_for_kept_point(void **state)
 {
     (void)state;
     seen_right_front();
-    double corner = 466; /* mm, where the point lies ahead */
     ai_motion_seek_start(ROBOT_SIDE_RIGHT, 200);
-    MoveResult r = MOVE_RUNNING;
-    for (int i = 0; i < 400 && r == MOVE_RUNNING; i++) {
-        ai_odo_update();
-        ai_ir_update();
-        ai_near_update();
-        r = ai_motion_seek_step();
-        mock_world_step(ROBOT_STEP_MS);
-    }
-    assert_int_equal(r, MOVE_FRONT);
-    double gap = corner - 180 - mock.x_mm; /* nose to the corner */
+    double gap;
+    assert_int_equal(drive(ai_motion_seek_step, 400, &gap), MOVE_FRONT);
     assert_true(gap > 100 && gap < (ai_param(P_FRONT_STOP) - 10) * 10 + 5);
+}
+
+/* Going into a room slowly, the same: it stops short of a kept corner
+ * that no sensor sees now, as for one the front sensors see (35 cm from
+ * them, 25 cm beyond the nose), not at the end of the way in. */
+static void test_room_entry_stops_for_kept_point(void **state)
+{
+    (void)state;
+    seen_right_front();
+    ai_room_enter_start(100);
+    double gap;
+    assert_int_equal(drive(ai_room_enter_step, 600, &gap), MOVE_DONE);
+    assert_true(gap > 200 && gap < 255);
 }
 
 int main(void)
@@ -168,6 +191,7 @@ int main(void)
         cmocka_unit_test_setup(test_turn_backs_off_first, setup),
         cmocka_unit_test_setup(test_path_point, setup),
         cmocka_unit_test_setup(test_seek_stops_for_kept_point, setup),
+        cmocka_unit_test_setup(test_room_entry_stops_for_kept_point, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
