@@ -45,7 +45,7 @@ trial() {
 
 trial cabinets 1      # light and black furniture 30 cm out of the wall, a black one beside a light one
 trial pillars 2       # free-standing columns in the hallways, one built into a face, one near a wall
-trial angled 10       # corners cut at 45 degrees, faces at 30 and 60
+trial angled 12       # corners cut at 45 degrees, faces at 30 and 60
 trial curves 1        # corners rounded at 1 to 3 m, a curved bay
 trial outside 1       # the loop round the outside of the floor (left hand), then both blocks inside
 trial stubs 2         # a dead end, stubs, and a 3 m hallway round the reflex corner under a block's overhang
