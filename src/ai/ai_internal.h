@@ -164,6 +164,7 @@ uint8_t ai_ir_changes(uint8_t side); /* change log entries held, up to IR_LOG_N 
 bool ai_ir_change(uint8_t side, uint8_t back, IrChange *out);
 uint8_t ai_ir_front(void);        /* nearest of the three front IRs, cm */
 bool ai_ir_front_blocked(void);   /* something in the path, close, two readings in a row */
+int16_t ai_ir_stop_cm(void);      /* cm beyond the nose nearer than which a thing in the path blocks it */
 /* Which front sensors saw the blockage: bit 0 front, 1 left front, 2 right front. */
 uint8_t ai_ir_blocked_who(void);
 /* The diagonal sensor on that side sees something in the path within
@@ -202,8 +203,7 @@ void ai_near_init(void);
 void ai_near_update(void);       /* the readings within reach as points; once a step, after ai_ir_update */
 int32_t ai_near_turn_room(void); /* mm to move straight (+ on) before a turn on the spot, 0: none */
 uint8_t ai_near_n(void);          /* points kept, recent or not */
-bool ai_near_get(uint8_t i, int32_t *x, int32_t *y); /* kept point i, odometry's frame, mm, if still recent */
-bool ai_near_front(uint8_t i, int32_t *x, int32_t *y); /* ... and seen by a front sensor facing within 30 degrees of now */
+bool ai_near_front(uint8_t i, int32_t *x, int32_t *y); /* kept point i (odometry's frame, mm) if recent and seen by a front sensor facing within 30 degrees of now */
 int32_t ai_near_path(uint8_t *side); /* mm beyond the nose to the nearest kept point in the path (INT32_MAX: none), its side */
 
 /* ---- movement ------------------------------------------------------------------------ */

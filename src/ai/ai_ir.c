@@ -237,7 +237,7 @@ void ai_ir_update(void)
         }
         *run = in ? (uint8_t)(*run < 255 ? *run + 1 : 255) : 0;
     }
-    if (ir.ahead < ai_param(P_FRONT_STOP) - 10) {
+    if (ir.ahead < ai_ir_stop_cm()) {
         if (ir.blocked_run == 0) ir.blocked_who = 0;
         if (ir.blocked_run < 255) ir.blocked_run++;
         ir.blocked_who = (uint8_t)(ir.blocked_who | ir.ahead_who);
@@ -256,6 +256,9 @@ int16_t ai_ir_seen(uint8_t side)
     return g->on ? median_of(g->hist, g->nhist) : (int16_t)IR_NONE;
 }
 uint8_t ai_ir_front(void) { return ir.front; }
+/* What stands nearer than this beyond the nose blocks the way: the
+ * front stop less 10 cm for the readings' lag. */
+int16_t ai_ir_stop_cm(void) { return (int16_t)(ai_param(P_FRONT_STOP) - 10); }
 bool ai_ir_front_blocked(void) { return ir.blocked_run >= 2; }
 bool ai_ir_diag_blocked(uint8_t side)
 {

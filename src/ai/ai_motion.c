@@ -261,7 +261,7 @@ static bool ahead_blocked(void)
     if (ai_ir_front_blocked()) return true;
     uint8_t side;
     int32_t d = ai_near_path(&side);
-    if (d >= (int32_t)(ai_param(P_FRONT_STOP) - 10) * 10) return false;
+    if (d >= (int32_t)ai_ir_stop_cm() * 10) return false;
     AI_SAY3("kept", d, side, 0);
     return true;
 }

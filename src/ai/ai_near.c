@@ -87,6 +87,15 @@ void ai_near_update(void)
     }
 }
 
+/* Kept point i (odometry's frame, mm), if it is still recent. */
+static bool near_get(uint8_t i, int32_t *x, int32_t *y)
+{
+    if (i >= nr.n || ai_odo_meter() - nr.pt[i].meter > NEAR_TRAVEL_MM) return false;
+    *x = nr.pt[i].x;
+    *y = nr.pt[i].y;
+    return true;
+}
+
 /* The straight move (mm, + forward) that clears every recent point near
  * the body out of the corners' circle before a turn on the spot: 0 when
  * none is in it, or when points ahead and behind both are (no move
@@ -95,9 +104,9 @@ int32_t ai_near_turn_room(void)
 {
     int32_t th = ai_odo_heading(), back = 0, on = 0;
     for (uint8_t i = 0; i < nr.n; i++) {
-        const NearPoint *p = &nr.pt[i];
-        if (ai_odo_meter() - p->meter > NEAR_TRAVEL_MM) continue;
-        int32_t dx = p->x - ai_odo_x(), dy = p->y - ai_odo_y();
+        int32_t x, y;
+        if (!near_get(i, &x, &y)) continue;
+        int32_t dx = x - ai_odo_x(), dy = y - ai_odo_y();
         int32_t bx = ai_along(dx, dy, th), by = ai_across(dx, dy, th);
         if (by >= NEAR_SAFE_MM || by <= -NEAR_SAFE_MM || bx >= NEAR_SAFE_MM || bx <= -NEAR_SAFE_MM) continue;
         int32_t r2 = bx * bx + by * by;
@@ -123,17 +132,9 @@ int32_t ai_near_turn_room(void)
 
 uint8_t ai_near_n(void) { return nr.n; }
 
-bool ai_near_get(uint8_t i, int32_t *x, int32_t *y)
-{
-    if (i >= nr.n || ai_odo_meter() - nr.pt[i].meter > NEAR_TRAVEL_MM) return false;
-    *x = nr.pt[i].x;
-    *y = nr.pt[i].y;
-    return true;
-}
-
 bool ai_near_front(uint8_t i, int32_t *x, int32_t *y)
 {
-    if (!ai_near_get(i, x, y) || nr.pt[i].k > AI_IR_RFRONT) return false;
+    if (!near_get(i, x, y) || nr.pt[i].k > AI_IR_RFRONT) return false;
     int32_t turned = ai_norm(ai_odo_heading() - (int32_t)nr.pt[i].th * 1000);
     return turned <= PATH_TURNED * 1000L && turned >= -PATH_TURNED * 1000L;
 }

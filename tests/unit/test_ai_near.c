@@ -166,7 +166,7 @@ static void test_seek_stops_for_kept_point(void **state)
     ai_motion_seek_start(ROBOT_SIDE_RIGHT, 200);
     double gap;
     assert_int_equal(drive(ai_motion_seek_step, 400, &gap), MOVE_FRONT);
-    assert_true(gap > 100 && gap < (ai_param(P_FRONT_STOP) - 10) * 10 + 5);
+    assert_true(gap > 100 && gap < ai_ir_stop_cm() * 10 + 5);
 }
 
 /* Going into a room slowly, the same: it stops short of a kept corner
